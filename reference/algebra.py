@@ -1,0 +1,132 @@
+"""Small linear algebra of rotations, as the lecture uses it.
+
+The skew matrix is written out because it is the point of the slide ("Das Kreuzprodukt kann man
+darstellen als a× · b"); quaternion conversions go through scipy's ``Rotation`` in one place, so the
+(w, x, y, z) order of scenes and the (x, y, z, w) order of scipy never meet anywhere else.
+
+All functions broadcast over leading axes: a ``(..., 3)`` vector gives a ``(..., 3, 3)`` matrix.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+__all__ = [
+    "skew",
+    "unskew",
+    "exp_so3",
+    "dexpinv_so3",
+    "orthonormalize",
+    "orthonormality_error",
+    "quat_wxyz_to_matrix",
+    "matrix_to_quat_wxyz",
+    "rotation_angle_between",
+]
+
+
+def skew(a):
+    """The skew-symmetric matrix [a]× with [a]× b = a × b.
+
+    ::
+
+        [a]× = [[  0, -a3,  a2],
+                [ a3,   0, -a1],
+                [-a2,  a1,   0]]
+
+    (The extracted slide prints ``a2`` where ``az`` is meant; see ``derivations``.)
+
+    a : (..., 3)  ->  (..., 3, 3)
+    """
+    a = np.asarray(a, dtype=float)
+    a1, a2, a3 = a[..., 0], a[..., 1], a[..., 2]
+    zero = np.zeros_like(a1)
+    return np.stack(
+        [
+            np.stack([zero, -a3, a2], axis=-1),
+            np.stack([a3, zero, -a1], axis=-1),
+            np.stack([-a2, a1, zero], axis=-1),
+        ],
+        axis=-2,
+    )
+
+
+def unskew(A):
+    """The vector a of a skew matrix A = [a]× (the antisymmetric part is used). (..., 3, 3) -> (..., 3)"""
+    A = np.asarray(A, dtype=float)
+    return 0.5 * np.stack(
+        [A[..., 2, 1] - A[..., 1, 2], A[..., 0, 2] - A[..., 2, 0], A[..., 1, 0] - A[..., 0, 1]], axis=-1
+    )
+
+
+def exp_so3(theta):
+    """The rotation exp([θ]×): a turn by |θ| rad about θ/|θ| (Rodrigues' formula, via scipy).
+
+    theta : (..., 3) rotation vector, rad  ->  (..., 3, 3)
+    """
+    theta = np.asarray(theta, dtype=float)
+    flat = theta.reshape(-1, 3)
+    return Rotation.from_rotvec(flat).as_matrix().reshape(theta.shape[:-1] + (3, 3))
+
+
+def dexpinv_so3(theta, u):
+    """The inverse of the derivative of the exponential map on so(3), applied to u.
+
+    ::
+
+        dexp⁻¹_θ(u) = u − ½ θ×u + (1 − (|θ|/2) cot(|θ|/2)) / |θ|² · θ×(θ×u)
+
+    It turns the body of a Lie-group ODE R' = [ω]× R into an ODE on the algebra, θ' = dexp⁻¹_θ(ω), used by
+    the Runge–Kutta–Munthe-Kaas method. For small |θ| the coefficient tends to 1/12.
+
+    theta, u : (..., 3)  ->  (..., 3)
+    """
+    theta = np.asarray(theta, dtype=float)
+    u = np.asarray(u, dtype=float)
+    a = np.linalg.norm(theta, axis=-1, keepdims=True)
+    small = a < 1e-4
+    a_safe = np.where(small, 1.0, a)
+    half = 0.5 * a_safe
+    coef = np.where(small, 1.0 / 12.0 + a**2 / 720.0, (1.0 - half / np.tan(half)) / a_safe**2)
+    tu = np.cross(theta, u)
+    return u - 0.5 * tu + coef * np.cross(theta, tu)
+
+
+def orthonormalize(R):
+    """The rotation nearest to R in the Frobenius norm (polar decomposition, via SVD). (..., 3, 3)"""
+    U, _, Vt = np.linalg.svd(R)
+    Q = U @ Vt
+    # A reflection (det −1) cannot come from a small perturbation of a rotation, but guard anyway.
+    d = np.sign(np.linalg.det(Q))[..., None, None]
+    return np.where(d < 0, U @ np.diag([1.0, 1.0, -1.0]) @ Vt, Q)
+
+
+def orthonormality_error(R):
+    """‖RᵀR − I‖ (Frobenius norm): how far R has left SO(3). (..., 3, 3) -> (...)"""
+    R = np.asarray(R, dtype=float)
+    return np.linalg.norm(np.swapaxes(R, -1, -2) @ R - np.eye(3), axis=(-2, -1))
+
+
+def quat_wxyz_to_matrix(q):
+    """Rotation matrix (body → world) of a unit quaternion in the scene order (w, x, y, z). (..., 4) -> (..., 3, 3)"""
+    q = np.asarray(q, dtype=float)
+    xyzw = np.concatenate([q[..., 1:], q[..., :1]], axis=-1).reshape(-1, 4)
+    return Rotation.from_quat(xyzw).as_matrix().reshape(q.shape[:-1] + (3, 3))
+
+
+def matrix_to_quat_wxyz(R):
+    """Unit quaternion (w, x, y, z) with w ≥ 0 of a rotation matrix. (..., 3, 3) -> (..., 4)"""
+    R = np.asarray(R, dtype=float)
+    xyzw = Rotation.from_matrix(R.reshape(-1, 3, 3)).as_quat(canonical=True)
+    return np.concatenate([xyzw[:, 3:], xyzw[:, :3]], axis=-1).reshape(R.shape[:-2] + (4,))
+
+
+def rotation_angle_between(Ra, Rb):
+    """The angle (rad) of the rotation Ra Rbᵀ: the orientation error between two rotations. -> (...)
+
+    Computed from the rotation vector, which is accurate for small angles (an arccos of the trace is not).
+    Ra, Rb need only be near SO(3); they are projected onto it first.
+    """
+    D = orthonormalize(np.asarray(Ra) @ np.swapaxes(np.asarray(Rb), -1, -2))
+    flat = D.reshape(-1, 3, 3)
+    return np.linalg.norm(Rotation.from_matrix(flat).as_rotvec(), axis=-1).reshape(D.shape[:-2])

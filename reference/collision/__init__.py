@@ -1,0 +1,1 @@
+"""Collisions: time of impact, contacts, classification by v_rel and the collision impulse."""
