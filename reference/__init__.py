@@ -4,3 +4,26 @@
     scene = rb.load_scene("scene.toml")
     traj = rb.simulate(scene, integrator="rk4", dt=1e-3)
 """
+
+from .bodies import Model
+from .integrators import INTEGRATORS
+# TEMP until scene.py lands: from .scene import Scene, SceneError, load_scene
+from .simulate import SimulationError, build_pipeline, simulate
+from .state import State
+from .trajectory import Event, Trajectory
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Event",
+    "INTEGRATORS",
+    "Model",
+    "Scene",
+    "SceneError",
+    "SimulationError",
+    "State",
+    "Trajectory",
+    "build_pipeline",
+    "load_scene",
+    "simulate",
+]

@@ -13,6 +13,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 __all__ = [
+    "cross",
     "skew",
     "unskew",
     "exp_so3",
@@ -23,6 +24,19 @@ __all__ = [
     "matrix_to_quat_wxyz",
     "rotation_angle_between",
 ]
+
+
+def cross(a, b):
+    """a × b over the last axis, written out (numpy's ``cross`` costs ~30× more on small arrays). (..., 3)"""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    a1, a2, a3 = a[..., 0], a[..., 1], a[..., 2]
+    b1, b2, b3 = b[..., 0], b[..., 1], b[..., 2]
+    c = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    c[..., 0] = a2 * b3 - a3 * b2
+    c[..., 1] = a3 * b1 - a1 * b3
+    c[..., 2] = a1 * b2 - a2 * b1
+    return c
 
 
 def skew(a):
@@ -39,16 +53,11 @@ def skew(a):
     a : (..., 3)  ->  (..., 3, 3)
     """
     a = np.asarray(a, dtype=float)
-    a1, a2, a3 = a[..., 0], a[..., 1], a[..., 2]
-    zero = np.zeros_like(a1)
-    return np.stack(
-        [
-            np.stack([zero, -a3, a2], axis=-1),
-            np.stack([a3, zero, -a1], axis=-1),
-            np.stack([-a2, a1, zero], axis=-1),
-        ],
-        axis=-2,
-    )
+    A = np.zeros(a.shape + (3,))
+    A[..., 0, 1], A[..., 0, 2] = -a[..., 2], a[..., 1]
+    A[..., 1, 0], A[..., 1, 2] = a[..., 2], -a[..., 0]
+    A[..., 2, 0], A[..., 2, 1] = -a[..., 1], a[..., 0]
+    return A
 
 
 def unskew(A):
@@ -60,13 +69,24 @@ def unskew(A):
 
 
 def exp_so3(theta):
-    """The rotation exp([θ]×): a turn by |θ| rad about θ/|θ| (Rodrigues' formula, via scipy).
+    """The rotation exp([θ]×): a turn by |θ| rad about θ/|θ|, by Rodrigues' formula
+
+    ::
+
+        exp([θ]×) = I + (sin|θ| / |θ|) [θ]× + ((1 − cos|θ|) / |θ|²) [θ]×²
+
+    (Taylor series of the two coefficients below |θ| = 1e-4, where they lose digits.)
 
     theta : (..., 3) rotation vector, rad  ->  (..., 3, 3)
     """
     theta = np.asarray(theta, dtype=float)
-    flat = theta.reshape(-1, 3)
-    return Rotation.from_rotvec(flat).as_matrix().reshape(theta.shape[:-1] + (3, 3))
+    a = np.sqrt(np.sum(theta * theta, axis=-1))[..., None, None]
+    small = a < 1e-4
+    a_safe = np.where(small, 1.0, a)
+    sinc = np.where(small, 1.0 - a**2 / 6.0, np.sin(a_safe) / a_safe)
+    cosc = np.where(small, 0.5 - a**2 / 24.0, (1.0 - np.cos(a_safe)) / a_safe**2)
+    K = skew(theta)
+    return np.eye(3) + sinc * K + cosc * (K @ K)
 
 
 def dexpinv_so3(theta, u):
@@ -83,13 +103,13 @@ def dexpinv_so3(theta, u):
     """
     theta = np.asarray(theta, dtype=float)
     u = np.asarray(u, dtype=float)
-    a = np.linalg.norm(theta, axis=-1, keepdims=True)
+    a = np.sqrt(np.sum(theta * theta, axis=-1, keepdims=True))
     small = a < 1e-4
     a_safe = np.where(small, 1.0, a)
     half = 0.5 * a_safe
     coef = np.where(small, 1.0 / 12.0 + a**2 / 720.0, (1.0 - half / np.tan(half)) / a_safe**2)
-    tu = np.cross(theta, u)
-    return u - 0.5 * tu + coef * np.cross(theta, tu)
+    tu = cross(theta, u)
+    return u - 0.5 * tu + coef * cross(theta, tu)
 
 
 def orthonormalize(R):

@@ -73,7 +73,7 @@ class State:
 
     def omega(self, model):
         """ω = J⁻¹ L: angular velocity, world frame, rad/s. (N, 3)"""
-        return np.einsum("nij,nj->ni", self.J_inv(model), self.L)
+        return (self.J_inv(model) @ self.L[:, :, None])[:, :, 0]
 
     def energy(self, model):
         """Kinetic energy per body, J. (N,)"""

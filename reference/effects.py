@@ -1,0 +1,59 @@
+"""The effects a scene may declare, and the forces and torques they produce ("berechne f und τ").
+
+Each effect is a small object with a ``name``, a one-line ``explain`` for ``rigid simulate --explain``, and
+``force_torque(model, state) -> (f, τ)``, both (N, 3) in the world frame (N, N·m). The simulator builds its
+list of effects from the scene and calls nothing else: an effect that is not declared is never computed.
+
+Contact and friction are not forces here: they act through impulses in the collision stage.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Gravity", "Damping", "FORCE_EFFECTS"]
+
+
+@dataclass(frozen=True)
+class Gravity:
+    """Uniform gravity acting at the centre of mass:  f = m g,  τ = 0.
+
+    g : (3,) m/s², world frame. Static bodies (inverse mass 0) feel no force.
+    """
+
+    g: np.ndarray
+    name: str = "gravity"
+
+    @property
+    def explain(self):
+        return f"gravity: f = m g with g = {np.asarray(self.g).tolist()} m/s² at each COM (no torque)"
+
+    def force_torque(self, model, state):
+        m = np.where(model.dynamic, model.m, 0.0)
+        f = m[:, None] * np.asarray(self.g, dtype=float)[None, :]  # f = m g
+        return f, np.zeros_like(f)
+
+
+@dataclass(frozen=True)
+class Damping:
+    """Linear drag on both momenta:  f = −c_lin p,  τ = −c_ang L  (rates in 1/s).
+
+    Alone, it has the closed form p(t) = p₀ e^(−c_lin t), L(t) = L₀ e^(−c_ang t).
+    """
+
+    linear: float
+    angular: float
+    name: str = "damping"
+
+    @property
+    def explain(self):
+        return f"damping: f = -{self.linear:g}/s · p, tau = -{self.angular:g}/s · L"
+
+    def force_torque(self, model, state):
+        return -self.linear * state.p, -self.angular * state.L
+
+
+# The effects that are forces (as opposed to "contact" and "friction", which are impulses).
+FORCE_EFFECTS = ("gravity", "damping")

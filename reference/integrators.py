@@ -1,0 +1,410 @@
+"""Integrators: from the lecture's explicit Euler to the exact motion.
+
+An integrator is data — its name, its order, what it preserves and how it fails — plus either
+
+* ``step(system, state, h) -> State``: one fixed step, driven by the shared loop ``integrate``; or
+* ``solve(system, state0, t_out, dt, **options) -> list[State]``: the whole trajectory at once
+  (``adaptive`` hands it to scipy, ``exact`` evaluates the closed form).
+
+``INTEGRATORS`` maps each name to its ``Integrator``; ``integrate`` is the one shared advance.
+
+Every step starts from an immutable ``State`` and returns a new one.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .algebra import dexpinv_so3, exp_so3
+from .dynamics import derivative
+from .state import State
+
+__all__ = [
+    "Integrator",
+    "INTEGRATORS",
+    "IntegratorError",
+    "euler_step",
+    "symplectic_euler_step",
+    "rk4_step",
+    "rkmk4_step",
+    "splitting_step",
+    "integrate",
+    "pack",
+    "unpack",
+    "output_steps",
+]
+
+
+class IntegratorError(ValueError):
+    """An integrator asked to do what it cannot (an unknown name, ``exact`` with a torque, a bad option)."""
+
+
+@dataclass(frozen=True)
+class Integrator:
+    """Name, order and character of a method, and the function that advances it."""
+
+    name: str
+    order: int | None  # global order of accuracy (None: set by tolerances, or exact)
+    summary: str  # the update, in one line
+    preserves: str  # what it keeps exactly (to round-off)
+    fails: str  # how it goes wrong
+    step: Callable | None = None  # fixed-step methods
+    solve: Callable | None = None  # whole-trajectory methods
+    options: tuple = field(default=())  # keyword options it accepts
+
+    @property
+    def fixed_step(self):
+        return self.step is not None
+
+
+# --------------------------------------------------------------------------------------------------
+# Fixed-step methods
+# --------------------------------------------------------------------------------------------------
+
+
+def _moved(state, ds, h):
+    """s + h·ṡ, component by component (no projection of R)."""
+    return State(
+        x=state.x + h * ds.xdot,
+        R=state.R + h * ds.Rdot,
+        p=state.p + h * ds.pdot,
+        L=state.L + h * ds.Ldot,
+    )
+
+
+def euler_step(model, state, force, torque, h):
+    """The lecture's explicit Euler step, exactly as on the slide (no hidden fix):
+
+    ::
+
+        x ← x + h m⁻¹ p
+        p ← p + h f
+        R ← R + h (J⁻¹ L)× R
+        L ← L + h τ
+
+    The R update is R ← (I + h[ω]×) R, and I + h[ω]× has singular values 1, √(1 + h²|ω|²), √(1 + h²|ω|²):
+    every step stretches the body across ω, so R leaves SO(3) and the energy grows (see ``derivations``).
+    """
+    return _moved(state, derivative(model, state, force, torque), h)
+
+
+def _euler(system, state, h):
+    return euler_step(system.model, state, *system.force_torque(state), h)
+
+
+def symplectic_euler_step(system, state, h):
+    """Semi-implicit (symplectic) Euler: kick the momenta, then move with the new momenta.
+
+    ::
+
+        p ← p + h f(s),   L ← L + h τ(s)
+        x ← x + h m⁻¹ p
+        R ← exp(h [ω]×) R   with ω = R J0⁻¹ Rᵀ L (new L, old R)
+
+    For the translation this is the symplectic Euler method; the rotation is the Lie–Euler step, so R stays
+    on SO(3) to round-off, but the rotational energy is not conserved (first order drift).
+    """
+    f, tau = system.force_torque(state)
+    p = state.p + h * f  # p ← p + h f
+    L = state.L + h * tau  # L ← L + h τ
+    kicked = state.replace(p=p, L=L)
+    x = state.x + h * kicked.v(system.model)  # x ← x + h p/m
+    R = exp_so3(h * kicked.omega(system.model)) @ state.R  # R ← exp(h[ω]×) R
+    return State(x=x, R=R, p=p, L=L)
+
+
+def rk4_step(system, state, h):
+    """The classical Runge–Kutta method of order 4 on s = (x, R, p, L), with R treated as 9 numbers.
+
+    ::
+
+        k1 = ṡ(s),  k2 = ṡ(s + h/2 k1),  k3 = ṡ(s + h/2 k2),  k4 = ṡ(s + h k3)
+        s ← s + h/6 (k1 + 2 k2 + 2 k3 + k4)
+
+    R drifts off SO(3) by O(h⁴) per unit time; the stages evaluate J⁻¹ = R J0⁻¹ Rᵀ at the drifted R.
+    """
+    k1 = system.derivative(state)
+    k2 = system.derivative(_moved(state, k1, h / 2))
+    k3 = system.derivative(_moved(state, k2, h / 2))
+    k4 = system.derivative(_moved(state, k3, h))
+    return State(
+        x=state.x + h / 6 * (k1.xdot + 2 * k2.xdot + 2 * k3.xdot + k4.xdot),
+        R=state.R + h / 6 * (k1.Rdot + 2 * k2.Rdot + 2 * k3.Rdot + k4.Rdot),
+        p=state.p + h / 6 * (k1.pdot + 2 * k2.pdot + 2 * k3.pdot + k4.pdot),
+        L=state.L + h / 6 * (k1.Ldot + 2 * k2.Ldot + 2 * k3.Ldot + k4.Ldot),
+    )
+
+
+def rkmk4_step(system, state, h):
+    """Runge–Kutta–Munthe-Kaas of order 4: the classical RK4 tableau on the Lie algebra of SO(3).
+
+    R is written R = exp([θ]×) R₀ and θ follows θ' = dexp⁻¹_θ(ω) (see ``algebra.dexpinv_so3``); x, p, L
+    take ordinary RK4 stages:
+
+    ::
+
+        θ₁ = 0,        K₁ = dexp⁻¹_θ₁(ω(s₁))
+        θ₂ = h/2 K₁,   K₂ = dexp⁻¹_θ₂(ω(s₂)),   s₂ = (x + h/2 ẋ₁, exp(θ₂) R, …)
+        θ₃ = h/2 K₂,   K₃ = dexp⁻¹_θ₃(ω(s₃))
+        θ₄ = h K₃,     K₄ = dexp⁻¹_θ₄(ω(s₄))
+        R ← exp(h/6 (K₁ + 2K₂ + 2K₃ + K₄)) R
+
+    Every stage and the result lie on SO(3) to round-off. Energy and |L| drift like any non-symplectic
+    method of order 4: O(h⁴) per unit time.
+    """
+    k1 = _lie_slopes(system, state, np.zeros_like(state.x))
+    th2 = h / 2 * k1[0]
+    k2 = _lie_slopes(system, _lie_stage(state, th2, h / 2, k1), th2)
+    th3 = h / 2 * k2[0]
+    k3 = _lie_slopes(system, _lie_stage(state, th3, h / 2, k2), th3)
+    th4 = h * k3[0]
+    k4 = _lie_slopes(system, _lie_stage(state, th4, h, k3), th4)
+    theta, dx, dp, dL = (h / 6 * (a + 2 * b + 2 * c + d) for a, b, c, d in zip(k1, k2, k3, k4))
+    return State(x=state.x + dx, R=exp_so3(theta) @ state.R, p=state.p + dp, L=state.L + dL)
+
+
+def _lie_slopes(system, stage, theta):
+    """(K, ẋ, ṗ, L̇) at a stage whose rotation is exp([θ]×) R₀:  K = dexp⁻¹_θ(ω)."""
+    f, tau = system.force_torque(stage)
+    return dexpinv_so3(theta, stage.omega(system.model)), stage.v(system.model), f, tau
+
+
+def _lie_stage(state, theta, ch, slopes):
+    """The stage state (x + c h ẋ, exp([θ]×) R, p + c h ṗ, L + c h L̇) from the previous stage's slopes."""
+    _, xdot, pdot, Ldot = slopes
+    return State(x=state.x + ch * xdot, R=exp_so3(theta) @ state.R, p=state.p + ch * pdot, L=state.L + ch * Ldot)
+
+
+def _principal_axes(model):
+    """Principal frames V (N, 3, 3) with det V = +1 and inverse moments 1/Iₖ (N, 3) (0 for static bodies)."""
+    inv_I, V = np.linalg.eigh(model.J0_inv)  # J0⁻¹ = V diag(1/I) Vᵀ
+    V = V * np.sign(np.linalg.det(V))[:, None, None]
+    return V, inv_I
+
+
+def free_rotation_splitting(model, R, L, h):
+    """Advance R by h under the torque-free motion, with L (world) fixed, by exact planar rotations.
+
+    In the principal frame the kinetic energy splits as T = Σₖ L̄ₖ²/(2Iₖ), L̄ = (RV)ᵀ L. Each part alone is
+    an exact rotation of the body about its own principal axis k by the angle h·L̄ₖ/Iₖ (L̄ₖ is constant
+    under it). The symmetric composition
+
+        T₁(h/2) ∘ T₂(h/2) ∘ T₃(h) ∘ T₂(h/2) ∘ T₁(h/2)
+
+    is symplectic, time-reversible and of order 2 (Dullweber, Leimkuhler & McLachlan 1997). It keeps R on
+    SO(3) and L exactly, and the energy error stays bounded over long times (no drift).
+    """
+    V, inv_I = _principal_axes(model)
+    Q = R @ V  # principal frame → world
+    for k, frac in ((0, 0.5), (1, 0.5), (2, 1.0), (1, 0.5), (0, 0.5)):
+        Lbar_k = np.einsum("ni,ni->n", Q[:, :, k], L)  # L̄ₖ = (Q eₖ)·L
+        angle = frac * h * Lbar_k * inv_I[:, k]
+        axis = np.zeros((model.n, 3))
+        axis[:, k] = 1.0
+        Q = Q @ exp_so3(angle[:, None] * axis)  # turn about the body's own axis k
+    return Q @ np.swapaxes(V, -1, -2)
+
+
+def splitting_step(system, state, h):
+    """Strang splitting: half kick, drift (translation and exact-planar-rotation free motion), half kick.
+
+    ::
+
+        p ← p + h/2 f,  L ← L + h/2 τ
+        x ← x + h p/m,  R ← free_rotation_splitting(R, L, h)
+        p ← p + h/2 f,  L ← L + h/2 τ    (forces at the new configuration)
+
+    Symplectic and time-reversible for forces that depend on the configuration only; order 2.
+    """
+    model = system.model
+    f, tau = system.force_torque(state)
+    p = state.p + h / 2 * f
+    L = state.L + h / 2 * tau
+    half = state.replace(p=p, L=L)
+    drifted = State(
+        x=state.x + h * half.v(model),
+        R=free_rotation_splitting(model, state.R, L, h),
+        p=p,
+        L=L,
+    )
+    f, tau = system.force_torque(drifted)
+    return drifted.replace(p=drifted.p + h / 2 * f, L=drifted.L + h / 2 * tau)
+
+
+# --------------------------------------------------------------------------------------------------
+# Whole-trajectory methods
+# --------------------------------------------------------------------------------------------------
+
+
+def pack(state):
+    """The one place where a State becomes a flat vector (for scipy): [x (3N), R (9N), p (3N), L (3N)]."""
+    return np.concatenate([state.x.ravel(), state.R.ravel(), state.p.ravel(), state.L.ravel()])
+
+
+def unpack(y, n):
+    """The inverse of ``pack`` for N = n bodies."""
+    i = np.cumsum([0, 3 * n, 9 * n, 3 * n, 3 * n])
+    return State(
+        x=y[i[0] : i[1]].reshape(n, 3),
+        R=y[i[1] : i[2]].reshape(n, 3, 3),
+        p=y[i[2] : i[3]].reshape(n, 3),
+        L=y[i[3] : i[4]].reshape(n, 3),
+    )
+
+
+# DOP853 defaults: tight enough that the integrator error is below 1e-8 rad over 10 s for the bodies of
+# the test suite, loose enough to stay above round-off (relative 1e-13 is where DOP853 stops improving).
+ADAPTIVE_RTOL = 1e-12
+ADAPTIVE_ATOL = 1e-12
+
+
+def _adaptive_solve(system, state0, t_out, dt, rtol=ADAPTIVE_RTOL, atol=ADAPTIVE_ATOL, method="DOP853"):
+    """scipy's ``solve_ivp`` on the packed state; error per step ≤ atol + rtol·|y|."""
+    n = system.model.n
+
+    def rhs(_t, y):
+        ds = system.derivative(unpack(y, n))
+        return np.concatenate([ds.xdot.ravel(), ds.Rdot.ravel(), ds.pdot.ravel(), ds.Ldot.ravel()])
+
+    sol = solve_ivp(rhs, (t_out[0], t_out[-1]), pack(state0), method=method, t_eval=t_out, rtol=rtol, atol=atol)
+    if not sol.success:
+        raise IntegratorError(f"adaptive: solve_ivp failed: {sol.message}")
+    _adaptive_solve.last_nfev = sol.nfev
+    return [unpack(sol.y[:, j], n) for j in range(len(t_out))]
+
+
+def _exact_solve(system, state0, t_out, dt):
+    """The exact free flight: ballistic centre of mass and the torque-free rotation.
+
+    ::
+
+        x(t) = x₀ + v₀ t + ½ g t²,   p(t) = p₀ + m g t,   L(t) = L₀,
+        R(t) = torque-free rotation of J0 from R₀ with the conserved L₀ (``free_rotation``)
+
+    Uniform gravity acts at the COM and gives no torque; any other effect is refused.
+    """
+    from .free_rotation import torque_free_rotation
+
+    model = system.model
+    others = [e.name for e in system.effects if e.name != "gravity"]
+    if others:
+        raise IntegratorError(
+            f"exact: the closed form covers free flight and uniform gravity only; the scene declares {others}"
+        )
+    t = np.asarray(t_out, dtype=float) - t_out[0]
+    g = np.zeros(3)
+    for e in system.effects:
+        g = np.asarray(e.g, dtype=float)
+    dyn = model.dynamic
+    v0 = state0.v(model)
+    x = state0.x[None] + t[:, None, None] * v0[None] + 0.5 * t[:, None, None] ** 2 * np.where(dyn, 1.0, 0.0)[None, :, None] * g
+    p = state0.p[None] + t[:, None, None] * np.where(dyn, model.m, 0.0)[None, :, None] * g
+    R = np.repeat(state0.R[None], len(t), axis=0)
+    for i in np.flatnonzero(dyn):
+        R[:, i] = torque_free_rotation(model.J0[i], state0.R[i], state0.L[i], t)
+    return [State(x=x[j], R=R[j], p=p[j], L=state0.L) for j in range(len(t))]
+
+
+INTEGRATORS = {
+    it.name: it
+    for it in [
+        Integrator(
+            "euler", 1, "s ← s + h ṡ(s), exactly as on the slide",
+            "nothing: not even RᵀR = I",
+            "R's singular values grow by √(1 + h²|ω|²) per step: the body inflates, energy grows",
+            step=_euler,
+        ),
+        Integrator(
+            "symplectic_euler", 1, "kick p, L; then x ← x + h p/m, R ← exp(h[ω]×)R",
+            "R on SO(3); symplectic for the translation (bounded energy error under gravity)",
+            "first order; rotational energy drifts",
+            step=symplectic_euler_step,
+        ),
+        Integrator(
+            "rk4", 4, "classical Runge–Kutta 4 on (x, R, p, L), R as 9 numbers",
+            "nothing exactly; errors are O(h⁴)",
+            "R drifts slowly off SO(3); energy and |L| drift secularly",
+            step=rk4_step,
+        ),
+        Integrator(
+            "rkmk4", 4, "Runge–Kutta–Munthe-Kaas 4: RK4 on so(3) with dexp⁻¹, R ← exp(θ)R",
+            "R on SO(3) to round-off",
+            "energy and |L| drift like RK4 (not symplectic)",
+            step=rkmk4_step,
+        ),
+        Integrator(
+            "splitting", 2, "Strang: half kick, drift with exact planar rotations T1 T2 T3 T2 T1, half kick",
+            "R on SO(3), world L exactly (torque-free), symplectic and time-reversible",
+            "second order only: the phase error grows linearly in time, energy error bounded",
+            step=splitting_step,
+        ),
+        Integrator(
+            "adaptive", None, "scipy solve_ivp (DOP853, order 8) with error control atol + rtol|y|",
+            "nothing exactly; error set by rtol/atol",
+            "cost grows as tolerances tighten; R drifts off SO(3) at the tolerance level",
+            solve=_adaptive_solve,
+            options=("rtol", "atol", "method"),
+        ),
+        Integrator(
+            "exact", None, "closed form: ballistic COM, torque-free rotation by Jacobi elliptic functions",
+            "everything, to round-off",
+            "refuses any effect other than gravity",
+            solve=_exact_solve,
+        ),
+    ]
+}
+
+
+# --------------------------------------------------------------------------------------------------
+# The shared advance
+# --------------------------------------------------------------------------------------------------
+
+
+def output_steps(t_out, dt):
+    """Number of equal steps per output interval: the smallest k with (t_{j+1} − t_j)/k ≤ dt.
+
+    When an interval is a whole multiple of dt (the usual case) the step is exactly dt.
+    """
+    gaps = np.diff(np.asarray(t_out, dtype=float))
+    return np.maximum(1, np.ceil(gaps / dt * (1.0 - 1e-12))).astype(int)
+
+
+def get(name):
+    """The integrator called ``name``, or an IntegratorError listing the known names."""
+    try:
+        return INTEGRATORS[name]
+    except KeyError:
+        raise IntegratorError(f"unknown integrator {name!r}; known: {', '.join(INTEGRATORS)}") from None
+
+
+def integrate(integrator, system, state0, t_out, dt, progress=None, **options):
+    """Advance ``state0`` (at t_out[0]) through the output times t_out with ``integrator``.
+
+    Fixed-step methods take ``output_steps(t_out, dt)`` equal steps between outputs. ``progress`` is an
+    optional callable(steps_done) for long runs. Returns a list of States, one per output time.
+    """
+    if isinstance(integrator, str):
+        integrator = get(integrator)
+    unknown = set(options) - set(integrator.options)
+    if unknown:
+        allowed = ", ".join(integrator.options) or "none"
+        raise IntegratorError(f"{integrator.name}: unknown option(s) {sorted(unknown)}; allowed: {allowed}")
+    if not (math.isfinite(dt) and dt > 0):
+        raise IntegratorError(f"dt must be a finite number > 0 s, got {dt!r}")
+    if not integrator.fixed_step:
+        return integrator.solve(system, state0, np.asarray(t_out, dtype=float), dt, **options)
+    states = [state0]
+    state = state0
+    for gap, k in zip(np.diff(t_out), output_steps(t_out, dt)):
+        h = gap / k
+        for _ in range(k):
+            state = integrator.step(system, state, h)
+        if progress is not None:
+            progress(k)
+        states.append(state)
+    return states

@@ -1,0 +1,654 @@
+"""Scenes: the TOML scene format v1 (DESIGN.md, "Scene format v1"), read and checked.
+
+A scene says what to simulate and nothing else: the bodies (shape, mass, body inertia and initial state),
+the effects that act on them (only those are simulated), and the time grid (duration, dt, output_dt).
+
+    scene = load_scene("racket.toml")      # or scene_from_dict({...})
+    model = scene.model()                  # the constant part: m, J0, shapes   (reference.bodies.Model)
+    s0 = scene.initial_state()             # the changing part: x, R, p, L      (reference.state.State)
+
+A scene is in SI units; vectors are in the world frame except ``size``, ``inertia`` (body frame about the
+centre of mass) and a plane's ``normal`` (world frame, as a plane has no orientation of its own).
+Quaternions are (w, x, y, z), body → world. The initial state follows from the scene as
+
+    x = position,   R = R(q),   p = m v,   L = J ω = R J0 Rᵀ ω        (p = L = 0 for a static body)
+
+Checking is strict because a typo must never silently change the physics: an unknown key, a missing or
+ill-typed value, NaN or inf, an impossible inertia or a contradiction between effects and tables is a
+``SceneError`` that names the file, the body and the field and says what is allowed. Only the first
+problem found is reported.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import tomllib
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import bodies
+from .algebra import quat_wxyz_to_matrix
+from .state import State
+
+__all__ = [
+    "SceneError",
+    "BodySpec",
+    "ContactSpec",
+    "DampingSpec",
+    "Scene",
+    "EFFECTS",
+    "SHAPES",
+    "load_scene",
+    "scene_from_dict",
+]
+
+EFFECTS = ("gravity", "contact", "friction", "damping")  # known in v1; "friction" needs "contact"
+SHAPES = ("box", "sphere", "plane")
+DEFAULT_GRAVITY = (0.0, 0.0, -9.81)  # m/s², used only with the "gravity" effect
+
+# A quaternion typed to 7 significant digits has |q| within about 1e-7 of 1; 1e-6 accepts that and
+# rejects a quaternion someone forgot to normalise (|q| = 1.0001 is not a typo of a unit quaternion).
+TOL_QUAT_NORM = 1e-6
+
+# The keys allowed at each level, in the order the format documents them.
+SCENE_KEYS = (
+    "name", "description", "duration", "dt", "output_dt", "integrator", "effects", "gravity",
+    "contact", "damping", "bodies",
+)  # fmt: skip
+CONTACT_KEYS = ("restitution", "friction")
+DAMPING_KEYS = ("linear", "angular")
+BODY_KEYS = (
+    "name", "shape", "static", "size", "radius", "normal", "mass", "inertia",
+    "position", "orientation", "velocity", "angular_velocity",
+)  # fmt: skip
+
+# The one dimension key of each shape, and how to write it.
+SHAPE_KEY = {"box": "size", "sphere": "radius", "plane": "normal"}
+SHAPE_KEY_HELP = {
+    "box": "size = [a, b, c], the full edge lengths in m, each > 0",
+    "sphere": "radius, a finite number > 0 m",
+    "plane": "normal = [nx, ny, nz], the outward normal in the world frame (non-zero)",
+}
+
+
+# --- errors ---------------------------------------------------------------------------------------
+
+
+class SceneError(ValueError):
+    """A scene that cannot be simulated as written.
+
+    file   : the scene's file path (or "<builtin:NAME>", "<dict>")
+    body   : the body's name (or "bodies[i]" when it has no usable name); None for scene-level problems
+    field  : the key, dotted inside a table ("contact.restitution"); None for the file as a whole
+    reason : what is wrong and what is allowed
+
+    ``str(err)`` is one line:  ``<file>: body '<name>': field '<field>': <reason>``.
+    """
+
+    def __init__(self, file, reason, body=None, field=None):
+        self.file = str(file)
+        self.body = body
+        self.field = field
+        self.reason = " ".join(str(reason).splitlines())  # one line, always
+        super().__init__(str(self))
+
+    def __str__(self):
+        parts = [self.file]
+        if self.body is not None:
+            parts.append(f"body '{self.body}'")
+        if self.field is not None:
+            parts.append(f"field '{self.field}'")
+        return ": ".join(parts + [self.reason])
+
+    def __reduce__(self):  # picklable across processes despite the custom signature
+        return (SceneError, (self.file, self.reason, self.body, self.field))
+
+
+# --- the parsed scene -------------------------------------------------------------------------------
+
+
+def _frozen(values, shape=None):
+    """A read-only float copy, so that nobody can change a scene behind its back."""
+    arr = np.array(values, dtype=float)
+    if shape is not None:
+        arr = arr.reshape(shape)
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class BodySpec:
+    """One body as the scene describes it (checked; arrays are read-only).
+
+    name             : unique within the scene
+    shape            : "box" | "sphere" | "plane"
+    static           : never moves (inverse mass and inertia 0); a plane is always static
+    mass             : kg; math.inf for a static body
+    J0               : (3, 3) body inertia about the COM, kg m², checked by bodies.check_inertia; None if static
+    position         : (3,) COM (for a plane: a point on it), world frame, m
+    orientation      : (4,) unit quaternion (w, x, y, z), body → world (normalised copy of the input)
+    velocity         : (3,) COM velocity, world frame, m/s
+    angular_velocity : (3,) ω, world frame, rad/s
+    size             : (3,) box: full edge lengths, m
+    radius           : sphere radius, m
+    normal           : (3,) plane: outward unit normal, world frame (the solid is on the other side)
+    """
+
+    name: str
+    shape: str
+    static: bool
+    mass: float
+    J0: np.ndarray | None
+    position: np.ndarray
+    orientation: np.ndarray
+    velocity: np.ndarray
+    angular_velocity: np.ndarray
+    size: np.ndarray | None = None
+    radius: float | None = None
+    normal: np.ndarray | None = None
+
+    def shape_dict(self):
+        """The shape and its dimension, as ``Model.shapes`` holds it: {"shape": ..., "size"|"radius"|"normal": ...}."""
+        key = SHAPE_KEY[self.shape]
+        return {"shape": self.shape, key: getattr(self, key)}
+
+
+@dataclass(frozen=True, eq=False)
+class ContactSpec:
+    """The [contact] table: restitution ε in [0, 1] and Coulomb friction μ ≥ 0 (None: not given), for every pair."""
+
+    restitution: float
+    friction: float | None
+
+
+@dataclass(frozen=True, eq=False)
+class DampingSpec:
+    """The [damping] table: rates in 1/s, ṗ = −linear·p and L̇ = −angular·L, so p(t) = p0 e^(−linear·t)."""
+
+    linear: float
+    angular: float
+
+
+@dataclass(frozen=True, eq=False)
+class Scene:
+    """A checked scene. Build it with ``load_scene`` or ``scene_from_dict``; vary it with ``replace``.
+
+    name, description : what it is
+    duration          : simulated time, s
+    dt                : step of fixed-step integrators, s
+    output_dt         : sampling of the recorded trajectory, s (≥ dt; the scene's dt if not given)
+    integrator        : default integrator name, or None (the simulator checks the name)
+    effects           : the effects to simulate, each once, from EFFECTS
+    gravity           : (3,) m/s², used only with "gravity"
+    contact, damping  : the [contact] and [damping] tables, or None
+    bodies            : the bodies, in scene order (the order of the trajectory's arrays)
+    source            : where it came from: a file path, "<builtin:NAME>" or "<dict>"
+    """
+
+    name: str
+    description: str
+    duration: float
+    dt: float
+    output_dt: float
+    integrator: str | None
+    effects: tuple[str, ...]
+    gravity: np.ndarray
+    contact: ContactSpec | None
+    damping: DampingSpec | None
+    bodies: tuple[BodySpec, ...]
+    source: str
+
+    def model(self):
+        """The constant model of the bodies: names, masses, body inertias and shapes (``bodies.Model``)."""
+        return bodies.Model.from_bodies(
+            [b.name for b in self.bodies],
+            [b.mass for b in self.bodies],
+            [b.J0 for b in self.bodies],
+            shapes=[b.shape_dict() for b in self.bodies],
+            static=[b.static for b in self.bodies],
+        )
+
+    def initial_state(self):
+        """s0 = (x, R, p, L):  x = position,  R = R(q),  p = m v,  L = R J0 Rᵀ ω  (p = L = 0 if static)."""
+        x = np.array([b.position for b in self.bodies])
+        R = quat_wxyz_to_matrix(np.array([b.orientation for b in self.bodies]))
+        p = np.zeros((len(self.bodies), 3))
+        L = np.zeros((len(self.bodies), 3))
+        for i, b in enumerate(self.bodies):
+            if not b.static:
+                p[i] = b.mass * b.velocity  # p = m v
+                L[i] = R[i] @ b.J0 @ R[i].T @ b.angular_velocity  # L = J ω,  J = R J0 Rᵀ
+        return State(x=x, R=R, p=p, L=L)
+
+    def replace(self, **changes):
+        """A copy with some fields changed (``dataclasses.replace``; the new values are not re-checked)."""
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self):
+        """The scene as a plain dict in format v1, such that ``scene_from_dict(scene.to_dict())`` is the same scene.
+
+        The inertia is always written out as a 3×3 matrix, so nothing depends on the default.
+        """
+        data = {
+            "name": self.name,
+            "description": self.description,
+            "duration": self.duration,
+            "dt": self.dt,
+            "output_dt": self.output_dt,
+            "effects": list(self.effects),
+            "gravity": self.gravity.tolist(),
+        }
+        if self.integrator is not None:
+            data["integrator"] = self.integrator
+        if self.contact is not None:
+            data["contact"] = {"restitution": self.contact.restitution}
+            if self.contact.friction is not None:
+                data["contact"]["friction"] = self.contact.friction
+        if self.damping is not None:
+            data["damping"] = {"linear": self.damping.linear, "angular": self.damping.angular}
+        data["bodies"] = [_body_to_dict(b) for b in self.bodies]
+        return data
+
+
+def _body_to_dict(b):
+    d = {"name": b.name, "shape": b.shape, "static": b.static}
+    key = SHAPE_KEY[b.shape]
+    value = getattr(b, key)
+    d[key] = value.tolist() if isinstance(value, np.ndarray) else value
+    if not b.static:
+        d["mass"] = b.mass
+        d["inertia"] = b.J0.tolist()
+    d["position"] = b.position.tolist()
+    if b.shape != "plane":  # a plane takes no orientation (see _parse_body)
+        d["orientation"] = b.orientation.tolist()
+    if not b.static:
+        d["velocity"] = b.velocity.tolist()
+        d["angular_velocity"] = b.angular_velocity.tolist()
+    return d
+
+
+# --- reading ------------------------------------------------------------------------------------------
+
+
+def load_scene(path, *, name_for_errors=None):
+    """Read and check a TOML scene file. Raises SceneError naming ``name_for_errors`` (default: the path).
+
+    ``Scene.source`` is ``name_for_errors`` if given (e.g. "<builtin:tennis-racket>"), else the path.
+    """
+    label = str(path) if name_for_errors is None else str(name_for_errors)
+    try:
+        with open(path, "rb") as f:
+            data = tomllib.load(f)
+    except tomllib.TOMLDecodeError as err:
+        raise SceneError(label, f"TOML syntax error: {err}") from err
+    except UnicodeDecodeError as err:
+        raise SceneError(label, f"is not UTF-8 text (byte {err.start}); a TOML file must be UTF-8") from err
+    except OSError as err:
+        raise SceneError(label, f"cannot read the scene file: {err.strerror or err}") from err
+    return scene_from_dict(data, source=label)
+
+
+def scene_from_dict(data, source="<dict>"):
+    """Check a scene given as a dict (as ``tomllib`` returns it) and build it. Raises SceneError naming ``source``."""
+    return _parse_scene(data, _Where(str(source)))
+
+
+class _Where:
+    """Where in the scene the checker is, so that every error names the file, the body and the field."""
+
+    def __init__(self, file, body=None):
+        self.file = file
+        self.body = body
+
+    def inside(self, body):
+        return _Where(self.file, body)
+
+    def fail(self, field, reason):
+        raise SceneError(self.file, reason, body=self.body, field=field)
+
+
+def _parse_scene(data, w):
+    if not isinstance(data, dict):
+        w.fail(None, f"a scene must be a table of keys, got {_show(data)}")
+    _check_keys(w, data, SCENE_KEYS, "")
+
+    name = _string(w, "name", _required(w, data, "name", "the scene's name, a non-empty string"), "the scene's name")
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        w.fail("description", f"must be a string, got {_show(description)}")
+
+    # time grid
+    duration = _positive(w, "duration", _required(w, data, "duration", "the simulated time, a number > 0 s"), "s")
+    dt = _positive(w, "dt", _required(w, data, "dt", "the time step, a number > 0 s"), "s")
+    output_dt = dt
+    if "output_dt" in data:
+        output_dt = _positive(w, "output_dt", data["output_dt"], "s")
+        if output_dt < dt:
+            w.fail(
+                "output_dt",
+                f"must be >= dt = {dt!r} s (a trajectory cannot be sampled more finely than it is computed), "
+                f"got {output_dt!r}",
+            )
+    integrator = None
+    if "integrator" in data:
+        integrator = _string(w, "integrator", data["integrator"], "an integrator name such as \"rk4\"")
+
+    # effects and their tables
+    effects = _effects(w, data.get("effects", []))
+    gravity = _frozen(_vector(w, "gravity", data.get("gravity", DEFAULT_GRAVITY), 3, "m/s²"))
+    contact = _contact(w, data["contact"]) if "contact" in data else None
+    damping = _damping(w, data["damping"]) if "damping" in data else None
+    if "contact" in effects and contact is None:
+        w.fail("contact", 'missing; effects lists "contact", so a [contact] table with restitution in [0, 1] is required')
+    if "friction" in effects and contact.friction is None:
+        w.fail("contact.friction", 'missing; effects lists "friction", so [contact] needs friction, a Coulomb μ >= 0')
+    if "damping" in effects and damping is None:
+        w.fail("damping", 'missing; effects lists "damping", so a [damping] table with linear and angular rates >= 0 1/s is required')
+
+    # bodies
+    raw = _required(w, data, "bodies", "at least one body, each a [[bodies]] table")
+    if not isinstance(raw, (list, tuple)) or not all(isinstance(b, dict) for b in raw):
+        w.fail("bodies", f"must be an array of tables, each written [[bodies]], got {_show(raw)}")
+    if not raw:
+        w.fail("bodies", "is empty; a scene needs at least one [[bodies]] table")
+    first_index = {}  # body name → index of the first body with it
+    specs = []
+    for i, table in enumerate(raw):
+        spec = _parse_body(w, i, table, first_index)
+        first_index[spec.name] = i
+        specs.append(spec)
+
+    return Scene(
+        name=name,
+        description=description,
+        duration=duration,
+        dt=dt,
+        output_dt=output_dt,
+        integrator=integrator,
+        effects=effects,
+        gravity=gravity,
+        contact=contact,
+        damping=damping,
+        bodies=tuple(specs),
+        source=w.file,
+    )
+
+
+def _effects(w, value):
+    known = ", ".join(EFFECTS)
+    if not isinstance(value, (list, tuple)) or not all(isinstance(e, str) for e in value):
+        w.fail("effects", f"must be a list of effect names from {known}, got {_show(value)}")
+    effects = []
+    for e in value:
+        if e not in EFFECTS:
+            w.fail("effects", f"unknown effect {e!r}{_did_you_mean(e, EFFECTS)}; known effects: {known}")
+        if e in effects:
+            w.fail("effects", f"lists {e!r} twice; list each effect once")
+        effects.append(e)
+    if "friction" in effects and "contact" not in effects:
+        w.fail("effects", '"friction" needs "contact" (friction acts only at contacts); add "contact" to effects')
+    return tuple(effects)
+
+
+def _contact(w, table):
+    if not isinstance(table, dict):
+        w.fail("contact", f"must be a table [contact] with restitution (and friction), got {_show(table)}")
+    _check_keys(w, table, CONTACT_KEYS, "contact.")
+    allowed_e = "a finite number in [0, 1] (ε: 0 plastic, 1 elastic)"
+    e = _number(w, "contact.restitution", _required(w, table, "restitution", allowed_e, "contact."), allowed_e)
+    if not 0.0 <= e <= 1.0:
+        w.fail("contact.restitution", f"must be {allowed_e}, got {e!r}")
+    mu = None
+    if "friction" in table:
+        allowed_mu = "a finite number >= 0 (Coulomb μ)"
+        mu = _number(w, "contact.friction", table["friction"], allowed_mu)
+        if mu < 0.0:
+            w.fail("contact.friction", f"must be {allowed_mu}, got {mu!r}")
+    return ContactSpec(restitution=e, friction=mu)
+
+
+def _damping(w, table):
+    if not isinstance(table, dict):
+        w.fail("damping", f"must be a table [damping] with linear and angular rates in 1/s, got {_show(table)}")
+    _check_keys(w, table, DAMPING_KEYS, "damping.")
+    rates = {}
+    for key in DAMPING_KEYS:
+        allowed = "a finite number >= 0 1/s (use 0 for none)"
+        field = "damping." + key
+        rates[key] = _number(w, field, _required(w, table, key, f"the {key} damping rate, {allowed}", "damping."), allowed)
+        if rates[key] < 0.0:
+            w.fail(field, f"must be {allowed}; a negative rate would feed energy in, got {rates[key]!r}")
+    return DampingSpec(**rates)
+
+
+def _parse_body(w_scene, i, table, first_index):
+    if not isinstance(table, dict):  # pragma: no cover - the caller checks that every body is a table
+        w_scene.fail(f"bodies[{i}]", f"must be a table, got {_show(table)}")
+    raw_name = table.get("name")
+    w = w_scene.inside(raw_name if isinstance(raw_name, str) and raw_name.strip() else f"bodies[{i}]")
+    _check_keys(w, table, BODY_KEYS, "")
+
+    name = _string(w, "name", _required(w, table, "name", "a non-empty string naming the body"), "the body's name")
+    if name in first_index:
+        w.fail("name", f"duplicate: bodies[{first_index[name]}] is already called {name!r}; body names must be unique")
+
+    shape = _required(w, table, "shape", "one of " + ", ".join(SHAPES))
+    if shape not in SHAPES:
+        hint = _did_you_mean(shape, SHAPES) if isinstance(shape, str) else ""
+        w.fail("shape", f"must be one of {', '.join(SHAPES)}{hint}, got {_show(shape)}")
+
+    is_plane = shape == "plane"
+    static = table.get("static", is_plane)
+    if not isinstance(static, bool):
+        w.fail("static", f"must be true or false, got {_show(static)}")
+    if is_plane and not static:
+        w.fail("static", "a plane is always static; leave static out or set static = true")
+    who = "a plane" if is_plane else "a static body"
+
+    # the shape's dimension, and no other shape's
+    for other, key in SHAPE_KEY.items():
+        if other != shape and key in table:
+            w.fail(key, f"a {shape} has no {key} (only a {other} has); a {shape} takes {SHAPE_KEY_HELP[shape]}")
+    key = SHAPE_KEY[shape]
+    dim = _required(w, table, key, f"for a {shape}: {SHAPE_KEY_HELP[shape]}")
+    size = radius = normal = None
+    if shape == "box":
+        size = _vector(w, "size", dim, 3, "full edge lengths, m, each > 0")
+        if np.any(size <= 0.0):
+            w.fail("size", f"must be 3 edge lengths > 0 m, got {_show(dim)}")
+        size = _frozen(size)
+    elif shape == "sphere":
+        radius = _positive(w, "radius", dim, "m")
+    else:
+        n = _vector(w, "normal", dim, 3, "the outward normal, world frame, non-zero")
+        if not np.linalg.norm(n) > 0.0:
+            w.fail("normal", f"must be a non-zero vector (the outward normal, world frame), got {_show(dim)}")
+        normal = _frozen(n / np.linalg.norm(n))
+
+    # mass and body inertia: J0 about the COM, body frame
+    if static:
+        for k in ("mass", "inertia"):
+            if k in table:
+                fix = "leave it out" if is_plane else "leave it out, or set static = false to let the body move"
+                w.fail(k, f"{who} has no {k}: it never moves (its inverse mass and inertia are 0); {fix}")
+        mass, J0 = math.inf, None
+    else:
+        mass = _positive(w, "mass", _required(w, table, "mass", "the body's mass, a number > 0 kg"), "kg")
+        if "inertia" in table:
+            J0 = _inertia(w, table["inertia"])
+        elif shape == "box":
+            J0 = bodies.check_inertia(bodies.box_inertia(mass, size))
+        else:
+            J0 = bodies.check_inertia(bodies.sphere_inertia(mass, radius))
+        J0 = _frozen(J0)
+
+    # initial state
+    position = _frozen(_vector(w, "position", table.get("position", (0.0, 0.0, 0.0)), 3, "m"))
+    orientation = _frozen(_quaternion(w, table.get("orientation", (1.0, 0.0, 0.0, 0.0))))
+    if is_plane and np.linalg.norm(orientation[1:]) > TOL_QUAT_NORM:
+        w.fail(
+            "orientation",
+            "a plane is placed by position (a point on it) and normal (world frame) alone; "
+            "leave orientation out (or write [1, 0, 0, 0])",
+        )
+    velocity = _frozen(_vector(w, "velocity", table.get("velocity", (0.0, 0.0, 0.0)), 3, "m/s"))
+    angular_velocity = _frozen(
+        _vector(w, "angular_velocity", table.get("angular_velocity", (0.0, 0.0, 0.0)), 3, "rad/s, world frame")
+    )
+    if static:
+        for k, v in (("velocity", velocity), ("angular_velocity", angular_velocity)):
+            if np.any(v != 0.0):
+                w.fail(k, f"{who} never moves: {k} must be [0, 0, 0] or left out, got {_show(table[k])}")
+
+    return BodySpec(
+        name=name,
+        shape=shape,
+        static=static,
+        mass=mass,
+        J0=J0,
+        position=position,
+        orientation=orientation,
+        velocity=velocity,
+        angular_velocity=angular_velocity,
+        size=size,
+        radius=radius,
+        normal=normal,
+    )
+
+
+# --- checks of single values ---------------------------------------------------------------------------
+
+
+def _check_keys(w, table, allowed, prefix):
+    """Unknown keys are errors: a misspelt key must not silently fall back to a default."""
+    for key in table:
+        if key not in allowed:
+            where = f" in [{prefix.rstrip('.')}]" if prefix else ""
+            w.fail(
+                prefix + str(key),
+                f"unknown key{_did_you_mean(str(key), allowed)}; allowed keys{where}: {', '.join(allowed)}",
+            )
+
+
+def _required(w, table, key, what, prefix=""):
+    if key not in table:
+        w.fail(prefix + key, f"missing; required: {what}")
+    return table[key]
+
+
+def _did_you_mean(word, choices):
+    close = difflib.get_close_matches(word, choices, n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def _is_number(v):
+    """An int or float (numpy's included); a bool is not a number, even though Python says it is an int."""
+    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, (bool, np.bool_))
+
+
+def _as_float(v):
+    try:
+        return float(v)
+    except OverflowError:  # an integer beyond the range of a float
+        return math.inf
+
+
+def _number(w, field, value, allowed):
+    """A finite number, else an error saying ``must be <allowed>``."""
+    x = _as_float(value) if _is_number(value) else math.nan
+    if not math.isfinite(x):
+        w.fail(field, f"must be {allowed}, got {_show(value)}")
+    return x
+
+
+def _positive(w, field, value, unit):
+    allowed = f"a finite number > 0 {unit}"
+    x = _number(w, field, value, allowed)
+    if not x > 0.0:
+        w.fail(field, f"must be {allowed}, got {_show(value)}")
+    return x
+
+
+def _string(w, field, value, what):
+    if not isinstance(value, str) or not value.strip():
+        w.fail(field, f"must be a non-empty string ({what}), got {_show(value)}")
+    return value
+
+
+def _is_sequence(v):
+    return isinstance(v, (list, tuple)) or (isinstance(v, np.ndarray) and v.ndim >= 1)
+
+
+def _vector(w, field, value, n, meaning):
+    """A list of n finite numbers, as a float array (n,)."""
+    ok = _is_sequence(value) and len(value) == n and all(_is_number(v) for v in value)
+    arr = np.array([_as_float(v) for v in value]) if ok else None
+    if not ok or not np.all(np.isfinite(arr)):
+        w.fail(field, f"must be a list of {n} finite numbers ({meaning}), got {_show(value)}")
+    return arr
+
+
+def _quaternion(w, value):
+    """A unit quaternion (w, x, y, z), normalised; |q| must be within TOL_QUAT_NORM of 1."""
+    q = _vector(w, "orientation", value, 4, "a unit quaternion w, x, y, z")
+    norm = float(np.linalg.norm(q))
+    if norm == 0.0:
+        w.fail("orientation", "is the zero quaternion; must be a unit quaternion [w, x, y, z], e.g. [1, 0, 0, 0]")
+    if abs(norm - 1.0) > TOL_QUAT_NORM:
+        w.fail(
+            "orientation",
+            f"must be a unit quaternion [w, x, y, z] (norm within {TOL_QUAT_NORM:g} of 1), got norm {norm:.9g}",
+        )
+    return q / norm
+
+
+def _inertia(w, value):
+    """J0 from 3 principal moments or a 3×3 matrix, checked as physically possible (bodies.check_inertia)."""
+    allowed = "3 principal moments [I1, I2, I3] or a 3×3 matrix [[..], [..], [..]] in kg m², body frame about the COM"
+    ok = _is_sequence(value) and len(value) == 3
+    if ok and all(_is_number(v) for v in value):
+        J = np.array([_as_float(v) for v in value])
+    elif ok and all(_is_sequence(row) and len(row) == 3 and all(_is_number(v) for v in row) for row in value):
+        J = np.array([[_as_float(v) for v in row] for row in value])
+    else:
+        J = None
+    if J is None or not np.all(np.isfinite(J)):
+        w.fail("inertia", f"must be {allowed}, got {_show(value)}")
+    try:
+        return bodies.check_inertia(bodies.inertia_from_moments_or_matrix(J))
+    except bodies.InertiaError as err:
+        w.fail(
+            "inertia",
+            f"{err}; a rigid body's inertia is symmetric positive definite with I1 + I2 >= I3 for its principal moments",
+        )
+
+
+def _show(value, limit=80):
+    """A value as the scene's author wrote it, for an error message ("got ...")."""
+    if isinstance(value, (bool, np.bool_)):
+        return f"{str(bool(value)).lower()} (a boolean)"
+    if isinstance(value, str):
+        return f"{value!r} (a string)"
+    if isinstance(value, dict):
+        return "a table"
+    text = _fmt(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _fmt(value):
+    if isinstance(value, (bool, np.bool_)):
+        return str(bool(value)).lower()
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    if isinstance(value, str):
+        return repr(value)
+    if isinstance(value, dict):
+        return "{table}"
+    if _is_sequence(value):
+        return "[" + ", ".join(_fmt(v) for v in value) + "]"
+    return repr(value)

@@ -1,0 +1,138 @@
+"""The recorded motion: the state of every body at every output time, and how it was made.
+
+    t : (T,)          s
+    x : (T, N, 3)     COM, world, m
+    R : (T, N, 3, 3)  body → world
+    p : (T, N, 3)     linear momentum, world, kg m/s
+    L : (T, N, 3)     angular momentum about the COM, world, kg m²/s
+
+Saved as ``.npz`` (contract): arrays t, x, R, p, L, names and meta (a JSON string: scene, engine and its
+version, integrator, dt, package versions). ``m`` and ``J0`` are saved too when known, so that energies
+can be recomputed from the file alone.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["Trajectory", "Event"]
+
+
+@dataclass(frozen=True)
+class Event:
+    """A collision found during the run: time (s), the two bodies, contact kind and impulse magnitude (N s)."""
+
+    time: float
+    bodies: tuple
+    kind: str
+    impulse: float
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    t: np.ndarray
+    x: np.ndarray
+    R: np.ndarray
+    p: np.ndarray
+    L: np.ndarray
+    names: tuple
+    events: tuple = ()
+    meta: dict = field(default_factory=dict)
+    m: np.ndarray | None = None  # (N,) kg, inf for static bodies
+    J0: np.ndarray | None = None  # (N, 3, 3) body inertia, kg m²
+
+    @classmethod
+    def from_states(cls, t, states, names, model=None, events=(), meta=None):
+        """Stack a list of States (one per time) into arrays."""
+        return cls(
+            t=np.asarray(t, dtype=float),
+            x=np.stack([s.x for s in states]),
+            R=np.stack([s.R for s in states]),
+            p=np.stack([s.p for s in states]),
+            L=np.stack([s.L for s in states]),
+            names=tuple(names),
+            events=tuple(events),
+            meta=dict(meta or {}),
+            m=None if model is None else np.asarray(model.m),
+            J0=None if model is None else np.asarray(model.J0),
+        )
+
+    # --- derived -------------------------------------------------------------------------------
+    def omega(self):
+        """ω = R J0⁻¹ Rᵀ L, world, rad/s: (T, N, 3). Needs J0 (0 for static bodies)."""
+        J0_inv = _safe_inverse(self.J0)
+        Jinv = self.R @ J0_inv[None] @ np.swapaxes(self.R, -1, -2)
+        return np.einsum("tnij,tnj->tni", Jinv, self.L)
+
+    def body_omega(self):
+        """ω in the body frame, Rᵀ ω: (T, N, 3)."""
+        return np.einsum("tnji,tnj->tni", self.R, self.omega())
+
+    def kinetic_energy(self):
+        """T = ½ p·p/m + ½ L·ω per body, J: (T, N)."""
+        inv_m = np.where(np.isfinite(self.m), 1.0 / self.m, 0.0)
+        return 0.5 * inv_m[None] * np.einsum("tni,tni->tn", self.p, self.p) + 0.5 * np.einsum(
+            "tni,tni->tn", self.L, self.omega()
+        )
+
+    def index(self, name):
+        """Position of body ``name`` in the arrays."""
+        return self.names.index(name)
+
+    # --- files ---------------------------------------------------------------------------------
+    def save(self, path):
+        """Write the .npz atomically: a temporary file in the same folder, then renamed over ``path``."""
+        path = os.fspath(path)
+        folder = os.path.dirname(os.path.abspath(path))
+        os.makedirs(folder, exist_ok=True)
+        arrays = dict(t=self.t, x=self.x, R=self.R, p=self.p, L=self.L, names=np.array(self.names, dtype=str))
+        meta = dict(self.meta)
+        meta["events"] = [e.__dict__ for e in self.events]
+        arrays["meta"] = np.array(json.dumps(meta, sort_keys=True, default=_jsonable))
+        if self.m is not None:
+            arrays["m"] = self.m
+        if self.J0 is not None:
+            arrays["J0"] = self.J0
+        fd, tmp = tempfile.mkstemp(suffix=".npz", dir=folder)
+        try:
+            with os.fdopen(fd, "wb") as fh:
+                np.savez(fh, **arrays)
+            os.replace(tmp, path)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+            raise
+
+    @classmethod
+    def load(cls, path):
+        with np.load(path, allow_pickle=False) as data:
+            meta = json.loads(str(data["meta"]))
+            events = tuple(
+                Event(e["time"], tuple(e["bodies"]), e["kind"], e["impulse"]) for e in meta.pop("events", [])
+            )
+            return cls(
+                t=data["t"], x=data["x"], R=data["R"], p=data["p"], L=data["L"],
+                names=tuple(str(n) for n in data["names"]), events=events, meta=meta,
+                m=data["m"] if "m" in data else None, J0=data["J0"] if "J0" in data else None,
+            )
+
+
+def _safe_inverse(J0):
+    out = np.zeros_like(J0)
+    for i, J in enumerate(J0):
+        if np.any(J):
+            out[i] = np.linalg.inv(J)
+    return out
+
+
+def _jsonable(value):
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, (np.floating, np.integer)):
+        return value.item()
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
