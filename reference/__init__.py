@@ -7,7 +7,7 @@
 
 from .bodies import Model
 from .integrators import INTEGRATORS
-# TEMP until scene.py lands: from .scene import Scene, SceneError, load_scene
+from .scene import Scene, SceneError, load_scene
 from .simulate import SimulationError, build_pipeline, simulate
 from .state import State
 from .trajectory import Event, Trajectory

@@ -202,12 +202,20 @@ def free_rotation_splitting(model, R, L, h):
     V, inv_I = _principal_axes(model)
     Q = R @ V  # principal frame → world
     for k, frac in ((0, 0.5), (1, 0.5), (2, 1.0), (1, 0.5), (0, 0.5)):
-        Lbar_k = np.einsum("ni,ni->n", Q[:, :, k], L)  # L̄ₖ = (Q eₖ)·L
-        angle = frac * h * Lbar_k * inv_I[:, k]
-        axis = np.zeros((model.n, 3))
-        axis[:, k] = 1.0
-        Q = Q @ exp_so3(angle[:, None] * axis)  # turn about the body's own axis k
+        Lbar_k = np.sum(Q[:, :, k] * L, axis=-1)  # L̄ₖ = (Q eₖ)·L
+        Q = Q @ _planar_rotation(k, frac * h * Lbar_k * inv_I[:, k])  # turn about the body's own axis k
     return Q @ np.swapaxes(V, -1, -2)
+
+
+def _planar_rotation(k, angle):
+    """Rotations about coordinate axis k by ``angle`` (N,), rad: (N, 3, 3)."""
+    i, j = (k + 1) % 3, (k + 2) % 3
+    c, s = np.cos(angle), np.sin(angle)
+    G = np.zeros(angle.shape + (3, 3))
+    G[..., k, k] = 1.0
+    G[..., i, i], G[..., i, j] = c, -s
+    G[..., j, i], G[..., j, j] = s, c
+    return G
 
 
 def splitting_step(system, state, h):

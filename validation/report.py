@@ -1,0 +1,428 @@
+"""The report: the main job. Every number and figure in it is computed here, by code anyone can rerun.
+
+A section is one function ``section(progress) -> Section``: Markdown text plus figures. ``write_report``
+runs the sections, renders the figures to PNG and writes ``index.md`` and ``results.json`` into the output
+folder — all into a fresh folder first, which then replaces the old one whole, so a report is never half
+written.
+
+    rigid report --out docs/report            # everything
+    rigid report --only free-flight           # one section
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import shutil
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field, replace
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+import reference as rb  # noqa: E402
+from reference.algebra import orthonormality_error, quat_wxyz_to_matrix, rotation_angle_between  # noqa: E402
+from reference.integrators import INTEGRATORS  # noqa: E402
+
+from . import builtin  # noqa: E402
+
+# Energy and momentum errors below this are round-off; the log plots clip there so a zero stays visible.
+PLOT_FLOOR = 1e-17
+
+
+@dataclass
+class Figure:
+    name: str  # file name without extension
+    fig: object  # a matplotlib Figure
+    caption: str
+
+
+@dataclass
+class Section:
+    key: str
+    title: str
+    markdown: str  # may contain "{figure:NAME}" where a figure goes; the rest are appended
+    figures: list = field(default_factory=list)
+    data: dict = field(default_factory=dict)  # numbers for results.json
+
+
+def _remake(key):
+    return f"`rigid report --only {key} --out DIR`"
+
+
+# ----------------------------------------------------------------------------------------------------
+# Free flight
+# ----------------------------------------------------------------------------------------------------
+
+FIXED_STEP = [name for name, it in INTEGRATORS.items() if it.fixed_step]
+ORDER_DTS = (1e-2, 5e-3, 2.5e-3, 1.25e-3)
+ADAPTIVE_RTOLS = (1e-5, 1e-7, 1e-9, 1e-11)
+COLORS = {"euler": "tab:red", "symplectic_euler": "tab:orange", "rk4": "tab:blue", "rkmk4": "tab:green",
+          "splitting": "tab:purple", "adaptive": "tab:brown", "exact": "black"}
+
+
+def _timed(fn, *args, **kwargs):
+    t0 = time.perf_counter()
+    out = fn(*args, **kwargs)
+    return out, time.perf_counter() - t0
+
+
+def _energy_and_L_errors(traj):
+    E = traj.kinetic_energy().sum(axis=1)
+    L = traj.L.sum(axis=1)
+    dE = np.abs(E / E[0] - 1.0)
+    dL = np.linalg.norm(L - L[0], axis=-1) / np.linalg.norm(L[0])
+    return dE, dL
+
+
+def _max_orientation_error(traj, exact):
+    return float(np.max(rotation_angle_between(traj.R, exact.R)))
+
+
+def _fit_order(dts, errors):
+    """Least-squares slope of log(error) against log(dt)."""
+    return float(np.polyfit(np.log(dts), np.log(errors), 1)[0])
+
+
+def free_flight_section(progress):
+    key = "free-flight"
+    racket = builtin.resolve("tennis-racket")
+    data = {}
+
+    # 1. The flip, exact and with rk4 at the scene's dt.
+    progress("tennis racket: exact")
+    exact = rb.simulate(racket, integrator="exact")
+    runs = {}
+    for name in INTEGRATORS:
+        if name == "exact":
+            continue
+        progress(f"tennis racket: {name}")
+        runs[name], seconds = _timed(rb.simulate, racket, integrator=name)
+        data.setdefault("tennis_racket_seconds", {})[name] = seconds
+    runs["exact"] = exact
+
+    w_exact = exact.body_omega()[:, 0]
+    w_rk4 = runs["rk4"].body_omega()[:, 0]
+    fig1, ax = plt.subplots(figsize=(8, 3.6))
+    for k, c in zip(range(3), ("tab:blue", "tab:orange", "tab:green")):
+        ax.plot(exact.t, w_exact[:, k], color=c, lw=1.6, label=f"ω{k + 1} exact")
+        ax.plot(runs["rk4"].t, w_rk4[:, k], color="k", lw=0.7, ls="--", label="rk4, dt = 1 ms" if k == 0 else None)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("body-frame ω [rad/s]")
+    ax.set_title("Tennis racket 0.1×0.4×0.8 m spun about its intermediate axis")
+    ax.legend(ncol=4, fontsize=8, loc="lower right")
+    fig1.tight_layout()
+    flips = int(np.sum(np.diff(np.sign(w_exact[:, 1])) != 0))
+    data["tennis_racket_flips_exact"] = flips
+
+    # 2. Energy and |L| error of every integrator.
+    fig2, (axE, axL) = plt.subplots(1, 2, figsize=(10, 3.8), sharex=True)
+    table_drift = []
+    for name, traj in runs.items():
+        dE, dL = _energy_and_L_errors(traj)
+        axE.semilogy(traj.t, np.maximum(dE, PLOT_FLOOR), color=COLORS[name], label=name, lw=1)
+        axL.semilogy(traj.t, np.maximum(dL, PLOT_FLOOR), color=COLORS[name], label=name, lw=1)
+        table_drift.append((name, dE[-1], dL[-1], float(np.max(orthonormality_error(traj.R)))))
+    axE.set_title("|E(t)/E(0) − 1|")
+    axL.set_title("‖L(t) − L(0)‖ / ‖L(0)‖ (world)")
+    for a in (axE, axL):
+        a.set_xlabel("t [s]")
+        a.set_ylim(PLOT_FLOOR / 2, None)
+    axE.legend(fontsize=7, ncol=2)
+    fig2.tight_layout()
+    data["tennis_racket_final_errors"] = {n: {"energy": e, "L": l, "orthonormality_max": o} for n, e, l, o in table_drift}
+
+    # 3. ‖RᵀR − I‖: every integrator on the racket; and the lecture's Euler against its closed form.
+    spin = _pure_spin_scene()
+    h = spin.dt
+    progress("pure spin: euler")
+    euler_spin = rb.simulate(spin, integrator="euler")
+    w = np.linalg.norm(spin.bodies[0].angular_velocity)
+    n_steps = np.round(euler_spin.t / h)
+    closed = np.sqrt(2.0) * ((1.0 + h * h * w * w) ** n_steps - 1.0)
+    measured = orthonormality_error(euler_spin.R[:, 0])
+    data["euler_pure_spin"] = {"omega": w, "dt": h, "final_measured": float(measured[-1]),
+                               "final_closed_form": float(closed[-1]),
+                               "max_relative_difference": float(np.max(np.abs(measured[1:] / closed[1:] - 1)))}
+    fig3, (axR, axS) = plt.subplots(1, 2, figsize=(10, 3.8))
+    for name, traj in runs.items():
+        axR.semilogy(traj.t, np.maximum(orthonormality_error(traj.R[:, 0]), PLOT_FLOOR), color=COLORS[name],
+                     label=name, lw=1)
+    axR.set_title("‖RᵀR − I‖, tennis racket, dt = 1 ms")
+    axR.set_xlabel("t [s]")
+    axR.legend(fontsize=7, ncol=2)
+    axS.plot(euler_spin.t, measured, color=COLORS["euler"], lw=2.5, label="euler, measured")
+    axS.plot(euler_spin.t, closed, "k--", lw=1, label="√2((1 + h²|ω|²)ⁿ − 1)")
+    axS.set_title(f"lecture's Euler, pure spin |ω| = {w:g} rad/s, h = {h:g} s")
+    axS.set_xlabel("t [s]")
+    axS.legend(fontsize=8)
+    fig3.tight_layout()
+
+    # 4. Convergence order and cost on the spinning projectile (full inertia, gravity).
+    proj = builtin.resolve("spinning-projectile")
+    progress("projectile: exact")
+    proj_exact = rb.simulate(proj, integrator="exact")
+    order_rows, cost = [], {}
+    for name in FIXED_STEP:
+        errs, secs = [], []
+        for dt in ORDER_DTS:
+            progress(f"order: {name} dt={dt:g}")
+            traj, s = _timed(rb.simulate, proj, integrator=name, dt=dt)
+            errs.append(_max_orientation_error(traj, proj_exact))
+            secs.append(s)
+        cost[name] = (secs, errs)
+        order_rows.append((name, INTEGRATORS[name].order, _fit_order(ORDER_DTS, errs), errs[-1], secs[-1]))
+    errs, secs = [], []
+    for rtol in ADAPTIVE_RTOLS:
+        progress(f"adaptive rtol={rtol:g}")
+        traj, s = _timed(rb.simulate, proj, integrator="adaptive", rtol=rtol, atol=rtol * 1e-2)
+        errs.append(_max_orientation_error(traj, proj_exact))
+        secs.append(s)
+    cost["adaptive"] = (secs, errs)
+    data["orders"] = {n: {"declared": d, "measured": m, "finest_error": e, "finest_seconds": s}
+                      for n, d, m, e, s in order_rows}
+    data["work_precision"] = {n: {"seconds": s, "error": e} for n, (s, e) in cost.items()}
+
+    fig4, (axO, axW) = plt.subplots(1, 2, figsize=(10, 3.8))
+    for name in FIXED_STEP:
+        axO.loglog(ORDER_DTS, cost[name][1], "o-", color=COLORS[name], label=name)
+    axO.set_xlabel("dt [s]")
+    axO.set_ylabel("max orientation error [rad]")
+    axO.set_title("error against step")
+    axO.legend(fontsize=7)
+    for name, (s, e) in cost.items():
+        axW.loglog(s, e, "o-", color=COLORS[name], label=name)
+    axW.set_xlabel("wall time [s]")
+    axW.set_title("what accuracy costs in time")
+    fig4.tight_layout()
+
+    md = [
+        "The lecture's algorithm for a body in free flight, and what each integrator makes of it. The exact "
+        "motion (`exact`: ballistic centre of mass, torque-free rotation from Jacobi elliptic functions) is the "
+        "referee; `tests/test_free_rotation.py` checks it against an independent DOP853 solve of Euler's "
+        "equations and the quaternion ODE.",
+        "",
+        "### The tennis racket (Dzhanibekov) flip",
+        "",
+        f"Spun about its intermediate axis, the box turns over again and again: the exact solution changes the "
+        f"sign of ω₂ {flips} times in {racket.duration:g} s. rk4 at the scene's step (dashed) lies on it.",
+        "",
+        "{figure:tennis-racket-flip}",
+        "",
+        "### Conservation: energy and angular momentum",
+        "",
+        "Torque-free, both E and the world-frame L are constants. The lecture's Euler gains energy every step; "
+        "`splitting` keeps L exactly (its sub-steps rotate the body about its own axes with L fixed) and its "
+        "energy error stays bounded; `rk4` and `rkmk4` drift slowly, at O(h⁴).",
+        "",
+        "{figure:conservation}",
+        "",
+        "| integrator | E(T)/E(0) − 1 | ‖ΔL‖/‖L‖ at T | max ‖RᵀR − I‖ | wall time [s] |",
+        "|---|---|---|---|---|",
+    ]
+    for name, e, l, o in table_drift:
+        secs = data.get("tennis_racket_seconds", {}).get(name)
+        md.append(f"| {name} | {e:.2e} | {l:.2e} | {o:.2e} | {'' if secs is None else f'{secs:.2f}'} |")
+    md += [
+        "",
+        "### Leaving SO(3): ‖RᵀR − I‖",
+        "",
+        "The slide's update R ← R + h (J⁻¹L)× R equals (I + h[ω]×) R, and I + h[ω]× has singular values "
+        "1, √(1 + h²|ω|²), √(1 + h²|ω|²) (derivation `euler_leaves_so3`). For a pure spin about a principal "
+        f"axis ω stays constant, so after n steps ‖RᵀR − I‖ = √2((1 + h²|ω|²)ⁿ − 1) exactly: measured and closed "
+        f"form differ by at most {data['euler_pure_spin']['max_relative_difference']:.1e} (relative) here. "
+        "`rkmk4`, `splitting` and `exact` stay on SO(3) to round-off.",
+        "",
+        "{figure:orthonormality}",
+        "",
+        "### Convergence order and cost",
+        "",
+        f"Scene `spinning-projectile` (full non-diagonal inertia, tilted, off-axis spin, under gravity), "
+        f"{proj.duration:g} s; error = largest orientation error against `exact` over all output samples; "
+        f"order = least-squares slope over dt = {', '.join(f'{d:g}' for d in ORDER_DTS)} s. "
+        f"`adaptive` is run at rtol = {', '.join(f'{r:g}' for r in ADAPTIVE_RTOLS)} (atol = rtol/100). "
+        "Wall times are of this machine and run; they vary by a few percent between runs.",
+        "",
+        "| integrator | declared order | measured order | error at dt = "
+        f"{ORDER_DTS[-1]:g} s [rad] | wall time [s] | preserves |",
+        "|---|---|---|---|---|---|",
+    ]
+    for name, d, m, e, s in order_rows:
+        md.append(f"| {name} | {d} | {m:.2f} | {e:.2e} | {s:.2f} | {INTEGRATORS[name].preserves} |")
+    md += ["", "{figure:convergence}", ""]
+
+    remake = _remake(key)
+    figures = [
+        Figure("tennis-racket-flip", fig1, f"Body-frame angular velocity of the tennis racket. Remake: {remake}."),
+        Figure("conservation", fig2, f"Energy and angular-momentum error over time, every integrator, tennis racket, "
+                                     f"dt = {racket.dt:g} s. Remake: {remake}."),
+        Figure("orthonormality", fig3, f"Left: ‖RᵀR − I‖ for every integrator. Right: the lecture's Euler against "
+                                       f"its closed form. Remake: {remake}."),
+        Figure("convergence", fig4, f"Left: measured convergence. Right: work-precision. Remake: {remake}."),
+    ]
+    return Section(key, "Free flight: integrators against the exact motion", "\n".join(md), figures, data)
+
+
+def _pure_spin_scene():
+    """The major-axis box spun exactly about its major principal axis: ω stays constant, analytically."""
+    base = builtin.resolve("major-axis-spin")
+    body = base.bodies[0]
+    _, V = np.linalg.eigh(body.J0)  # principal axes in the body frame, moments ascending
+    axis_world = quat_wxyz_to_matrix(body.orientation) @ V[:, 2]
+    spun = replace(body, angular_velocity=5.0 * axis_world)
+    return base.replace(bodies=(spun,), effects=(), duration=5.0, dt=1e-3, output_dt=1e-2)
+
+
+# ----------------------------------------------------------------------------------------------------
+# Derivations
+# ----------------------------------------------------------------------------------------------------
+
+
+def derivations_section(progress):
+    import derivations
+
+    progress("derivations")
+    results = derivations.run_all()
+    md = [
+        "Every identity the lecture uses, proven with sympy on general symbols and, where `reference/` computes "
+        "the same quantity, cross-checked against the code at random points. The full page with statements and "
+        "proof outlines is [derivations.md](../derivations.md); the slides' errors are in "
+        "[errata.md](../errata.md). Remake: `rigid derive`.",
+        "",
+        "| # | identity | slide topic | holds | numeric cross-check | erratum |",
+        "|---|---|---|---|---|---|",
+    ]
+    for k, r in enumerate(results, 1):
+        num = "—" if r.numeric_check is None else ("passed" if r.numeric_check else "**FAILED**")
+        md.append(f"| {k} | `{r.name}` | {r.topic} | {'yes' if r.holds else '**NO**'} | {num} | "
+                  f"{'yes' if r.erratum else ''} |")
+    errata = [r for r in results if r.erratum]
+    if errata:
+        md += ["", "Errata found:", ""]
+        md += [f"- **{r.name}**: {r.erratum}" for r in errata]
+    data = derivations.to_json(results)
+    return Section("derivations", "Derivations and errata", "\n".join(md), [], data)
+
+
+SECTIONS = {
+    "free-flight": free_flight_section,
+    "derivations": derivations_section,
+}
+
+
+# ----------------------------------------------------------------------------------------------------
+# Writing
+# ----------------------------------------------------------------------------------------------------
+
+
+def versions():
+    """Versions of everything that made the report."""
+    import importlib.metadata as md
+
+    out = {"python": platform.python_version()}
+    for pkg in ("numpy", "scipy", "sympy", "matplotlib", "mujoco", "pybullet", "rigid-reference"):
+        try:
+            out[pkg] = md.version(pkg)
+        except md.PackageNotFoundError:
+            out[pkg] = "not installed"
+    return out
+
+
+def write_report(out="docs/report", only=None, progress=None):
+    """Run the sections and write ``out/index.md``, ``out/results.json`` and ``out/figures/*.png``."""
+    keys = list(SECTIONS) if only is None else [only]
+    unknown = [k for k in keys if k not in SECTIONS]
+    if unknown:
+        from .cli import CLIError
+
+        raise CLIError(f"unknown section {unknown[0]!r}; sections: {', '.join(SECTIONS)}")
+    if progress is None:
+        progress = _stderr_progress()
+    out = os.path.abspath(out)
+    parent = os.path.dirname(out)
+    os.makedirs(parent, exist_ok=True)
+    work = tempfile.mkdtemp(prefix=".report-", dir=parent)
+    try:
+        os.makedirs(os.path.join(work, "figures"))
+        sections = []
+        for k in keys:
+            t0 = time.perf_counter()
+            section = SECTIONS[k](progress)
+            section.data["seconds"] = time.perf_counter() - t0
+            sections.append(section)
+        text = _render(sections, work)
+        with open(os.path.join(work, "index.md"), "w", encoding="utf-8") as fh:
+            fh.write(text)
+        results = {"versions": versions(), "sections": {s.key: s.data for s in sections}}
+        with open(os.path.join(work, "results.json"), "w", encoding="utf-8") as fh:
+            json.dump(results, fh, indent=2, sort_keys=True, default=_jsonable)
+        _swap_into_place(work, out)
+    except BaseException:
+        shutil.rmtree(work, ignore_errors=True)
+        raise
+    progress(None)
+    return os.path.join(out, "index.md")
+
+
+def _render(sections, folder):
+    v = versions()
+    lines = [
+        "# Rigid-body reference: report",
+        "",
+        "Generated by `rigid report`; every figure and number below is computed by the code in this repository "
+        "(see each caption for the command that remakes it).",
+        "",
+        "Versions: " + ", ".join(f"{k} {val}" for k, val in v.items()) + ".",
+        "",
+        "Contents: " + ", ".join(f"[{s.title}](#{s.key})" for s in sections),
+        "",
+    ]
+    for s in sections:
+        lines += [f'<a id="{s.key}"></a>', "", f"## {s.title}", ""]
+        body = s.markdown
+        for f in s.figures:
+            path = os.path.join(folder, "figures", f"{f.name}.png")
+            f.fig.savefig(path, dpi=110, metadata={"Software": None})
+            plt.close(f.fig)
+            block = f"![{f.name}](figures/{f.name}.png)\n\n*{f.caption}*"
+            token = "{figure:" + f.name + "}"
+            body = body.replace(token, block) if token in body else body + "\n\n" + block
+        lines += [body, ""]
+    return "\n".join(lines)
+
+
+def _swap_into_place(work, out):
+    """Replace ``out`` by ``work`` in one rename (the old report is removed only after the new one is in)."""
+    old = None
+    if os.path.exists(out):
+        old = out + ".old-" + os.path.basename(work)
+        os.replace(out, old)
+    os.replace(work, out)
+    if old:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def _stderr_progress():
+    start = time.perf_counter()
+
+    def progress(what):
+        if what is None:
+            print(f"[report {time.perf_counter() - start:6.1f}s] done", file=sys.stderr)
+        else:
+            print(f"[report {time.perf_counter() - start:6.1f}s] {what}", file=sys.stderr, flush=True)
+
+    return progress
+
+
+def _jsonable(value):
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, (np.floating, np.integer)):
+        return value.item()
+    return str(value)
