@@ -73,11 +73,16 @@ def _timed(fn, *args, **kwargs):
     return out, time.perf_counter() - t0
 
 
-def _energy_and_L_errors(traj):
-    E = traj.kinetic_energy().sum(axis=1)
-    L = traj.L.sum(axis=1)
+def _energy_and_L_errors(traj, body=0):
+    """|E(t)/E(0) − 1| and the error of |L̄| = |Rᵀ L|, the body-frame angular momentum, of one body.
+
+    The world-frame L is a state variable with L̇ = τ = 0 here, so every integrator keeps it exactly; the
+    body sees |Rᵀ L|, which equals |L| only while R stays a rotation.
+    """
+    E = traj.kinetic_energy()[:, body]
+    Lbar = np.einsum("tji,tj->ti", traj.R[:, body], traj.L[:, body])
     dE = np.abs(E / E[0] - 1.0)
-    dL = np.linalg.norm(L - L[0], axis=-1) / np.linalg.norm(L[0])
+    dL = np.abs(np.linalg.norm(Lbar, axis=-1) / np.linalg.norm(traj.L[0, body]) - 1.0)
     return dE, dL
 
 
@@ -109,14 +114,14 @@ def free_flight_section(progress):
 
     w_exact = exact.body_omega()[:, 0]
     w_rk4 = runs["rk4"].body_omega()[:, 0]
-    fig1, ax = plt.subplots(figsize=(8, 3.6))
+    fig1, ax = plt.subplots(figsize=(8, 4.0))
     for k, c in zip(range(3), ("tab:blue", "tab:orange", "tab:green")):
         ax.plot(exact.t, w_exact[:, k], color=c, lw=1.6, label=f"ω{k + 1} exact")
         ax.plot(runs["rk4"].t, w_rk4[:, k], color="k", lw=0.7, ls="--", label="rk4, dt = 1 ms" if k == 0 else None)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("body-frame ω [rad/s]")
     ax.set_title("Tennis racket 0.1×0.4×0.8 m spun about its intermediate axis")
-    ax.legend(ncol=4, fontsize=8, loc="lower right")
+    ax.legend(ncol=4, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.18))
     fig1.tight_layout()
     flips = int(np.sum(np.diff(np.sign(w_exact[:, 1])) != 0))
     data["tennis_racket_flips_exact"] = flips
@@ -130,13 +135,13 @@ def free_flight_section(progress):
         axL.semilogy(traj.t, np.maximum(dL, PLOT_FLOOR), color=COLORS[name], label=name, lw=1)
         table_drift.append((name, dE[-1], dL[-1], float(np.max(orthonormality_error(traj.R)))))
     axE.set_title("|E(t)/E(0) − 1|")
-    axL.set_title("‖L(t) − L(0)‖ / ‖L(0)‖ (world)")
+    axL.set_title("| |RᵀL| / |L| − 1 |  (body-frame angular momentum)")
     for a in (axE, axL):
         a.set_xlabel("t [s]")
         a.set_ylim(PLOT_FLOOR / 2, None)
     axE.legend(fontsize=7, ncol=2)
     fig2.tight_layout()
-    data["tennis_racket_final_errors"] = {n: {"energy": e, "L": l, "orthonormality_max": o} for n, e, l, o in table_drift}
+    data["tennis_racket_final_errors"] = {n: {"energy": e, "body_L": l, "orthonormality_max": o} for n, e, l, o in table_drift}
 
     # 3. ‖RᵀR − I‖: every integrator on the racket; and the lecture's Euler against its closed form.
     spin = _pure_spin_scene()
@@ -217,13 +222,15 @@ def free_flight_section(progress):
         "",
         "### Conservation: energy and angular momentum",
         "",
-        "Torque-free, both E and the world-frame L are constants. The lecture's Euler gains energy every step; "
-        "`splitting` keeps L exactly (its sub-steps rotate the body about its own axes with L fixed) and its "
-        "energy error stays bounded; `rk4` and `rkmk4` drift slowly, at O(h⁴).",
+        "Torque-free, both E and the world-frame L are constants. L is a state variable with L̇ = τ = 0, so every "
+        "integrator keeps the world L exactly; what differs is the body's view of it, |RᵀL|, which equals |L| "
+        "only while R is a rotation. The lecture's Euler gains energy every step; `symplectic_euler` (a Lie–Euler "
+        "rotation) is first order too; `splitting` keeps R on SO(3) and its energy error oscillates without "
+        "drift; `rk4` and `rkmk4` are accurate to O(h⁴).",
         "",
         "{figure:conservation}",
         "",
-        "| integrator | E(T)/E(0) − 1 | ‖ΔL‖/‖L‖ at T | max ‖RᵀR − I‖ | wall time [s] |",
+        "| integrator | \\|E(T)/E(0) − 1\\| | \\|RᵀL\\|/\\|L\\| − 1 at T | max ‖RᵀR − I‖ | wall time [s] |",
         "|---|---|---|---|---|",
     ]
     for name, e, l, o in table_drift:

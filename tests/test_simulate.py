@@ -1,0 +1,142 @@
+"""The simulation loop: the pipeline follows the scene's effects, and nothing undeclared is computed."""
+
+import numpy as np
+import pytest
+
+import reference as rb
+from reference import effects as effects_module
+from reference.scene import scene_from_dict
+from reference.simulate import output_times
+
+BOX = {"name": "b", "shape": "box", "size": [0.2, 0.3, 0.5], "mass": 2.0, "position": [0, 0, 1],
+       "velocity": [1.0, 0.0, 2.0], "angular_velocity": [0.5, 1.0, 3.0]}
+
+
+def scene(effects=(), **extra):
+    data = {"name": "s", "duration": 1.0, "dt": 1e-2, "effects": list(effects), "bodies": [dict(BOX)]}
+    data.update(extra)
+    return scene_from_dict(data)
+
+
+def _forbid(monkeypatch, cls):
+    def boom(self, model, state):
+        raise AssertionError(f"{cls.__name__} was computed although the scene did not declare it")
+
+    monkeypatch.setattr(cls, "force_torque", boom)
+
+
+@pytest.mark.parametrize("integrator", ["euler", "rk4", "splitting", "adaptive", "exact"])
+def test_undeclared_effects_are_never_computed(monkeypatch, integrator):
+    # Free flight: neither gravity nor damping code may run, not even to return zero.
+    _forbid(monkeypatch, effects_module.Gravity)
+    _forbid(monkeypatch, effects_module.Damping)
+    traj = rb.simulate(scene(), integrator=integrator)
+    assert len(traj.t) == 101
+
+
+def test_declared_effect_is_computed_and_the_other_is_not(monkeypatch):
+    _forbid(monkeypatch, effects_module.Damping)
+    traj = rb.simulate(scene(["gravity"]), integrator="rk4")
+    # gravity acted: vz dropped by g·t
+    assert traj.p[-1, 0, 2] == pytest.approx(2.0 * (2.0 - 9.81 * 1.0), rel=1e-12)
+
+
+def test_collision_code_is_not_imported_for_free_flight():
+    import sys
+
+    sys.modules.pop("reference.collision.impulse", None)
+    rb.simulate(scene(), integrator="rk4")
+    assert "reference.collision.impulse" not in sys.modules
+
+
+def test_explain_lists_stages_and_skipped_effects():
+    text = rb.build_pipeline(scene(["gravity"]), "rk4").explain()
+    assert "gravity: f = m g" in text
+    assert "damping: not declared" in text
+    assert "collision code is never entered" in text
+    assert "rk4" in text
+
+
+def test_contact_scene_is_refused_clearly():
+    s = scene(["gravity", "contact"], contact={"restitution": 0.5})
+    with pytest.raises(rb.SimulationError, match="contact"):
+        rb.simulate(s)
+
+
+def test_damping_matches_its_closed_form():
+    # f = −c p, τ = −c L alone: p(t) = p0 e^(−c t), L(t) = L0 e^(−c t) exactly; rk4 at h = 1e-2 is accurate
+    # to (c h)⁴/120 per unit time ≈ 1e-12 relative.
+    s = scene(["damping"], damping={"linear": 0.5, "angular": 0.3})
+    traj = rb.simulate(s, integrator="rk4")
+    t = traj.t[:, None]
+    np.testing.assert_allclose(traj.p[:, 0], traj.p[0, 0] * np.exp(-0.5 * t), rtol=1e-10)
+    np.testing.assert_allclose(traj.L[:, 0], traj.L[0, 0] * np.exp(-0.3 * t), rtol=1e-10)
+
+
+@pytest.mark.parametrize("bad", [0.0, -1e-3, float("nan"), float("inf")])
+def test_bad_dt_is_rejected(bad):
+    with pytest.raises(rb.SimulationError, match="dt"):
+        rb.simulate(scene(), dt=bad)
+
+
+def test_bad_duration_is_rejected():
+    with pytest.raises(rb.SimulationError, match="duration"):
+        rb.simulate(scene(), duration=0.0)
+
+
+def test_unknown_integrator_lists_the_known_ones():
+    with pytest.raises(rb.SimulationError, match="known: euler"):
+        rb.simulate(scene(), integrator="verlet")
+
+
+def test_unknown_option_is_rejected():
+    with pytest.raises(rb.SimulationError, match="rtol"):
+        rb.simulate(scene(), integrator="rk4", rtol=1e-3)
+
+
+def test_output_times_cover_the_duration():
+    np.testing.assert_allclose(output_times(1.0, 0.25), [0, 0.25, 0.5, 0.75, 1.0])
+    np.testing.assert_allclose(output_times(1.0, 0.3), [0, 0.3, 0.6, 0.9, 1.0])
+
+
+def test_same_input_same_output():
+    a = rb.simulate(scene(["gravity"]), integrator="rkmk4")
+    b = rb.simulate(scene(["gravity"]), integrator="rkmk4")
+    np.testing.assert_array_equal(a.R, b.R)
+    np.testing.assert_array_equal(a.x, b.x)
+
+
+def test_trajectory_round_trip_and_meta(tmp_path):
+    traj = rb.simulate(scene(["gravity"]), integrator="rk4")
+    path = tmp_path / "out.npz"
+    traj.save(path)
+    back = rb.Trajectory.load(path)
+    for name in ("t", "x", "R", "p", "L"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(traj, name))
+    assert back.names == ("b",)
+    assert back.meta["engine"] == "reference" and back.meta["integrator"] == "rk4"
+    assert set(back.meta["versions"]) >= {"python", "numpy", "scipy"}
+    with np.load(path) as raw:
+        assert raw["x"].shape == (101, 1, 3) and raw["R"].shape == (101, 1, 3, 3)
+    assert [p.name for p in tmp_path.iterdir()] == ["out.npz"]  # no temporary file left behind
+
+
+def test_failed_save_leaves_nothing(tmp_path, monkeypatch):
+    traj = rb.simulate(scene(), integrator="euler")
+
+    def broken(*args, **kwargs):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(np, "savez", broken)
+    with pytest.raises(OSError):
+        traj.save(tmp_path / "out.npz")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_static_bodies_stay_put():
+    s = scene_from_dict({"name": "s", "duration": 0.5, "dt": 1e-2, "effects": ["gravity"],
+                         "bodies": [dict(BOX), {"name": "fixed", "shape": "box", "size": [1, 1, 1], "static": True,
+                                                "position": [5, 0, 0]}]})
+    traj = rb.simulate(s, integrator="rk4")
+    np.testing.assert_array_equal(traj.x[:, 1], np.tile([5.0, 0, 0], (len(traj.t), 1)))
+    np.testing.assert_array_equal(traj.p[:, 1], 0.0)
