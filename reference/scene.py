@@ -342,11 +342,16 @@ def _parse_scene(data, w):
     contact = _contact(w, data["contact"]) if "contact" in data else None
     damping = _damping(w, data["damping"]) if "damping" in data else None
     if "contact" in effects and contact is None:
-        w.fail("contact", 'missing; effects lists "contact", so a [contact] table with restitution in [0, 1] is required')
+        w.fail(
+            "contact", 'missing; effects lists "contact", so a [contact] table with restitution in [0, 1] is required'
+        )
     if "friction" in effects and contact.friction is None:
         w.fail("contact.friction", 'missing; effects lists "friction", so [contact] needs friction, a Coulomb μ >= 0')
     if "damping" in effects and damping is None:
-        w.fail("damping", 'missing; effects lists "damping", so a [damping] table with linear and angular rates >= 0 1/s is required')
+        w.fail(
+            "damping",
+            'missing; effects lists "damping", so a [damping] table with linear and angular rates >= 0 1/s is required',
+        )
 
     # bodies
     raw = _required(w, data, "bodies", "at least one body, each a [[bodies]] table")
@@ -398,7 +403,8 @@ def _contact(w, table):
         w.fail("contact", f"must be a table [contact] with restitution (and friction), got {_show(table)}")
     _check_keys(w, table, CONTACT_KEYS, "contact.")
     allowed_e = "a finite number in [0, 1] (ε: 0 plastic, 1 elastic)"
-    e = _number(w, "contact.restitution", _required(w, table, "restitution", allowed_e, "contact."), allowed_e)
+    e = _required(w, table, "restitution", allowed_e, "contact.", "in [contact]")
+    e = _number(w, "contact.restitution", e, allowed_e)
     if not 0.0 <= e <= 1.0:
         w.fail("contact.restitution", f"must be {allowed_e}, got {e!r}")
     mu = None
@@ -418,7 +424,7 @@ def _damping(w, table):
     for key in DAMPING_KEYS:
         allowed = "a finite number >= 0 1/s (use 0 for none)"
         field = "damping." + key
-        rates[key] = _number(w, field, _required(w, table, key, f"the {key} damping rate, {allowed}", "damping."), allowed)
+        rates[key] = _number(w, field, _required(w, table, key, allowed, "damping.", "in [damping]"), allowed)
         if rates[key] < 0.0:
             w.fail(field, f"must be {allowed}; a negative rate would feed energy in, got {rates[key]!r}")
     return DampingSpec(**rates)
@@ -453,7 +459,7 @@ def _parse_body(w_scene, i, table, first_index):
         if other != shape and key in table:
             w.fail(key, f"a {shape} has no {key} (only a {other} has); a {shape} takes {SHAPE_KEY_HELP[shape]}")
     key = SHAPE_KEY[shape]
-    dim = _required(w, table, key, f"for a {shape}: {SHAPE_KEY_HELP[shape]}")
+    dim = _required(w, table, key, SHAPE_KEY_HELP[shape], when=f"for a {shape}")
     size = radius = normal = None
     if shape == "box":
         size = _vector(w, "size", dim, 3, "full edge lengths, m, each > 0")
@@ -476,7 +482,9 @@ def _parse_body(w_scene, i, table, first_index):
                 w.fail(k, f"{who} has no {k}: it never moves (its inverse mass and inertia are 0); {fix}")
         mass, J0 = math.inf, None
     else:
-        mass = _positive(w, "mass", _required(w, table, "mass", "the body's mass, a number > 0 kg"), "kg")
+        mass = _required(w, table, "mass", "a number > 0 kg (or static = true for a body that never moves)",
+                         when="for a moving body")
+        mass = _positive(w, "mass", mass, "kg")
         if "inertia" in table:
             J0 = _inertia(w, table["inertia"])
         elif shape == "box":
@@ -533,9 +541,10 @@ def _check_keys(w, table, allowed, prefix):
             )
 
 
-def _required(w, table, key, what, prefix=""):
+def _required(w, table, key, what, prefix="", when=""):
+    """table[key], else "missing; required [when]: what"."""
     if key not in table:
-        w.fail(prefix + key, f"missing; required: {what}")
+        w.fail(prefix + key, f"missing; required{' ' + when if when else ''}: {what}")
     return table[key]
 
 
@@ -622,7 +631,7 @@ def _inertia(w, value):
     except bodies.InertiaError as err:
         w.fail(
             "inertia",
-            f"{err}; a rigid body's inertia is symmetric positive definite with I1 + I2 >= I3 for its principal moments",
+            f"{err}; allowed: a symmetric positive definite matrix whose principal moments satisfy I1 + I2 >= I3",
         )
 
 

@@ -167,7 +167,7 @@ def package_versions():
 
 def total_steps(scene, dt=None, duration=None):
     """How many fixed steps ``simulate`` will take (for progress bars)."""
-    dt = scene.dt if dt is None else dt
-    duration = scene.duration if duration is None else duration
+    dt = _positive(scene.dt if dt is None else dt, "dt")
+    duration = _positive(scene.duration if duration is None else duration, "duration")
     t = output_times(duration, max(scene.output_dt, dt))
     return int(_integrators.output_steps(t, dt).sum())

@@ -1,0 +1,435 @@
+"""Scene format v1: every bad input is one SceneError naming file, body and field; good input builds the
+model and the initial state s0 = (x, R, p, L) of the lecture.
+"""
+
+import math
+import pickle
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from reference import bodies
+from reference.algebra import quat_wxyz_to_matrix
+from reference.scene import (
+    EFFECTS,
+    SHAPES,
+    TOL_QUAT_NORM,
+    SceneError,
+    load_scene,
+    scene_from_dict,
+)
+from tests.strategies import spd_inertias, unit_quaternions, vectors
+
+# Values that pass through float arithmetic once (a product, a normalisation) agree to a few ulps.
+TOL_ROUNDOFF = 1e-12
+
+HEAD = 'name = "s"\nduration = 1.0\ndt = 0.01\n'
+BOX = 'name = "b"\nshape = "box"\nsize = [0.1, 0.4, 0.8]\nmass = 1.0\n'
+SPHERE = 'name = "b"\nshape = "sphere"\nradius = 0.1\nmass = 1.0\n'
+PLANE = 'name = "b"\nshape = "plane"\nnormal = [0.0, 0.0, 1.0]\n'
+STATIC_BOX = 'name = "b"\nshape = "box"\nsize = [1.0, 1.0, 1.0]\nstatic = true\n'
+
+
+def toml(head=HEAD, tables="", bodies=(BOX,)):
+    """A scene's text: top-level keys, then tables ([contact], [damping]), then one [[bodies]] per body."""
+    return head + tables + "".join("\n[[bodies]]\n" + b for b in bodies)
+
+
+def write(tmp_path, text, name="scene.toml"):
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def without(text, key):
+    """The text with the line that sets ``key`` removed."""
+    return "".join(line + "\n" for line in text.splitlines() if not line.startswith(key + " "))
+
+
+# (id, scene text, body, field, part of the reason). The reason must say what is allowed.
+BAD_TOP = [
+    ("syntax", HEAD + "mass = \n", None, None, "TOML syntax error"),
+    ("unknown-key", toml(HEAD + "durration = 2.0\n"), None, "durration", "did you mean 'duration'?"),
+    ("missing-name", toml(without(HEAD, "name")), None, "name", "missing; required"),
+    ("missing-duration", toml(without(HEAD, "duration")), None, "duration", "missing; required"),
+    ("missing-dt", toml(without(HEAD, "dt")), None, "dt", "missing; required"),
+    ("name-number", toml(HEAD.replace('"s"', "3")), None, "name", "must be a non-empty string"),
+    ("name-empty", toml(HEAD.replace('"s"', '""')), None, "name", "must be a non-empty string"),
+    ("description-number", toml(HEAD + "description = 1\n"), None, "description", "must be a string"),
+    ("duration-zero", toml(HEAD.replace("duration = 1.0", "duration = 0.0")), None, "duration", "> 0 s, got 0.0"),
+    ("duration-negative", toml(HEAD.replace("duration = 1.0", "duration = -1")), None, "duration", "got -1"),
+    ("duration-nan", toml(HEAD.replace("duration = 1.0", "duration = nan")), None, "duration", "finite number > 0 s, got nan"),
+    ("duration-inf", toml(HEAD.replace("duration = 1.0", "duration = inf")), None, "duration", "got inf"),
+    ("duration-string", toml(HEAD.replace("duration = 1.0", 'duration = "1"')), None, "duration", "(a string)"),
+    ("duration-bool", toml(HEAD.replace("duration = 1.0", "duration = true")), None, "duration", "(a boolean)"),
+    ("dt-zero", toml(HEAD.replace("dt = 0.01", "dt = 0.0")), None, "dt", "must be a finite number > 0 s, got 0.0"),
+    ("dt-minus-inf", toml(HEAD.replace("dt = 0.01", "dt = -inf")), None, "dt", "got -inf"),
+    ("output_dt-zero", toml(HEAD + "output_dt = 0.0\n"), None, "output_dt", "> 0 s"),
+    ("output_dt-below-dt", toml(HEAD + "output_dt = 0.001\n"), None, "output_dt", "must be >= dt = 0.01 s"),
+    ("integrator-empty", toml(HEAD + 'integrator = ""\n'), None, "integrator", "non-empty string"),
+    ("integrator-number", toml(HEAD + "integrator = 4\n"), None, "integrator", "non-empty string"),
+    ("effects-string", toml(HEAD + 'effects = "gravity"\n'), None, "effects", "must be a list of effect names"),
+    ("effects-number", toml(HEAD + "effects = [1]\n"), None, "effects", "must be a list of effect names"),
+    ("effect-unknown", toml(HEAD + 'effects = ["gravty"]\n'), None, "effects", "(did you mean 'gravity'?); known effects"),
+    ("effect-twice", toml(HEAD + 'effects = ["gravity", "gravity"]\n'), None, "effects", "twice"),
+    ("friction-without-contact", toml(HEAD + 'effects = ["friction"]\n', "[contact]\nrestitution = 0.5\nfriction = 0.3\n"),
+     None, "effects", '"friction" needs "contact"'),
+    ("contact-without-table", toml(HEAD + 'effects = ["contact"]\n'), None, "contact", "restitution in [0, 1]"),
+    ("friction-without-mu", toml(HEAD + 'effects = ["contact", "friction"]\n', "[contact]\nrestitution = 0.5\n"),
+     None, "contact.friction", "Coulomb μ >= 0"),
+    ("damping-without-table", toml(HEAD + 'effects = ["damping"]\n'), None, "damping", "linear and angular rates"),
+    ("gravity-short", toml(HEAD + "gravity = [0.0, -9.81]\n"), None, "gravity", "list of 3 finite numbers"),
+    ("gravity-nan", toml(HEAD + "gravity = [0.0, 0.0, nan]\n"), None, "gravity", "got [0.0, 0.0, nan]"),
+    ("gravity-string", toml(HEAD + 'gravity = ["down", 0.0, 0.0]\n'), None, "gravity", "list of 3 finite numbers"),
+    ("contact-not-table", toml(HEAD + "contact = 0.5\n"), None, "contact", "must be a table [contact]"),
+    ("contact-unknown-key", toml(tables="[contact]\nrestitutoin = 0.5\n"), None, "contact.restitutoin",
+     "allowed keys in [contact]: restitution, friction"),
+    ("contact-missing-restitution", toml(tables="[contact]\nfriction = 0.5\n"), None, "contact.restitution", "missing"),
+    ("restitution-above-1", toml(tables="[contact]\nrestitution = 1.5\n"), None, "contact.restitution", "in [0, 1]"),
+    ("restitution-negative", toml(tables="[contact]\nrestitution = -0.1\n"), None, "contact.restitution", "in [0, 1]"),
+    ("friction-negative", toml(tables="[contact]\nrestitution = 0.5\nfriction = -0.1\n"), None, "contact.friction", ">= 0"),
+    ("damping-negative", toml(tables="[damping]\nlinear = -0.1\nangular = 0.0\n"), None, "damping.linear", ">= 0 1/s"),
+    ("damping-missing-rate", toml(tables="[damping]\nlinear = 0.1\n"), None, "damping.angular", "missing"),
+    ("damping-unknown-key", toml(tables="[damping]\nlinear = 0.1\nangular = 0.1\nquadratic = 1.0\n"),
+     None, "damping.quadratic", "allowed keys in [damping]: linear, angular"),
+    ("bodies-missing", toml(bodies=()), None, "bodies", "missing; required"),
+    ("bodies-empty", toml(HEAD + "bodies = []\n", bodies=()), None, "bodies", "at least one"),
+    ("bodies-one-table", toml(tables="[bodies]\n" + BOX, bodies=()), None, "bodies", "array of tables"),
+    ("bodies-numbers", toml(HEAD + "bodies = [1, 2]\n", bodies=()), None, "bodies", "array of tables"),
+]
+
+BAD_BODY = [
+    ("unknown-key", [BOX + "mas = 1.0\n"], "b", "mas", "did you mean 'mass'?"),
+    ("missing-name", [without(BOX, "name")], "bodies[0]", "name", "missing; required"),
+    ("name-number", [BOX.replace('"b"', "5")], "bodies[0]", "name", "non-empty string"),
+    ("duplicate-name", [BOX, SPHERE], "b", "name", "duplicate: bodies[0] is already called 'b'"),
+    ("missing-shape", [without(BOX, "shape")], "b", "shape", "one of box, sphere, plane"),
+    ("unknown-shape", [BOX.replace('"box"', '"cube"')], "b", "shape", "must be one of box, sphere, plane"),
+    ("missing-mass", [without(BOX, "mass")], "b", "mass", "missing; required"),
+    ("mass-negative", [BOX.replace("mass = 1.0", "mass = -1.0")], "b", "mass", "must be a finite number > 0 kg, got -1.0"),
+    ("mass-zero", [BOX.replace("mass = 1.0", "mass = 0")], "b", "mass", "> 0 kg, got 0"),
+    ("mass-nan", [BOX.replace("mass = 1.0", "mass = nan")], "b", "mass", "got nan"),
+    ("mass-inf", [BOX.replace("mass = 1.0", "mass = inf")], "b", "mass", "got inf"),
+    ("mass-bool", [BOX.replace("mass = 1.0", "mass = true")], "b", "mass", "got true (a boolean)"),
+    ("mass-string", [BOX.replace("mass = 1.0", 'mass = "1"')], "b", "mass", "got '1' (a string)"),
+    ("box-missing-size", [without(BOX, "size")], "b", "size", "required for a box: size = [a, b, c]"),
+    ("box-size-short", [BOX.replace("[0.1, 0.4, 0.8]", "[0.1, 0.4]")], "b", "size", "list of 3 finite numbers"),
+    ("box-size-negative", [BOX.replace("[0.1, 0.4, 0.8]", "[0.1, -0.4, 0.8]")], "b", "size", "edge lengths > 0 m"),
+    ("box-size-zero", [BOX.replace("[0.1, 0.4, 0.8]", "[0.1, 0.0, 0.8]")], "b", "size", "edge lengths > 0 m"),
+    ("box-size-nan", [BOX.replace("[0.1, 0.4, 0.8]", "[0.1, nan, 0.8]")], "b", "size", "finite numbers"),
+    ("box-with-radius", [BOX + "radius = 0.1\n"], "b", "radius", "a box has no radius"),
+    ("sphere-missing-radius", [without(SPHERE, "radius")], "b", "radius", "required for a sphere"),
+    ("sphere-radius-zero", [SPHERE.replace("radius = 0.1", "radius = 0.0")], "b", "radius", "finite number > 0 m"),
+    ("sphere-radius-negative", [SPHERE.replace("radius = 0.1", "radius = -0.1")], "b", "radius", "> 0 m, got -0.1"),
+    ("sphere-with-size", [SPHERE + "size = [1.0, 1.0, 1.0]\n"], "b", "size", "a sphere has no size"),
+    ("sphere-with-normal", [SPHERE + "normal = [0.0, 0.0, 1.0]\n"], "b", "normal", "a sphere has no normal"),
+    ("plane-missing-normal", [without(PLANE, "normal")], "b", "normal", "required for a plane"),
+    ("plane-normal-zero", [PLANE.replace("[0.0, 0.0, 1.0]", "[0.0, 0.0, 0.0]")], "b", "normal", "non-zero"),
+    ("plane-not-static", [PLANE + "static = false\n"], "b", "static", "a plane is always static"),
+    ("plane-with-mass", [PLANE + "mass = 1.0\n"], "b", "mass", "a plane has no mass"),
+    ("plane-with-inertia", [PLANE + "inertia = [1.0, 1.0, 1.0]\n"], "b", "inertia", "a plane has no inertia"),
+    ("plane-with-velocity", [PLANE + "velocity = [1.0, 0.0, 0.0]\n"], "b", "velocity", "must be [0, 0, 0] or left out"),
+    ("plane-with-spin", [PLANE + "angular_velocity = [0.0, 0.0, 1.0]\n"], "b", "angular_velocity", "never moves"),
+    ("plane-tilted", [PLANE + "orientation = [0.0, 1.0, 0.0, 0.0]\n"], "b", "orientation", "leave orientation out"),
+    ("plane-with-radius", [PLANE + "radius = 1.0\n"], "b", "radius", "a plane has no radius"),
+    ("static-with-mass", [STATIC_BOX + "mass = 1.0\n"], "b", "mass", "a static body has no mass"),
+    ("static-with-inertia", [STATIC_BOX + "inertia = [1.0, 1.0, 1.0]\n"], "b", "inertia", "set static = false"),
+    ("static-moving", [STATIC_BOX + "velocity = [0.0, 0.0, -1.0]\n"], "b", "velocity", "a static body never moves"),
+    ("static-spinning", [STATIC_BOX + "angular_velocity = [0.0, 1.0, 0.0]\n"], "b", "angular_velocity", "[0, 0, 0]"),
+    ("static-string", [BOX + 'static = "yes"\n'], "b", "static", "must be true or false"),
+    ("inertia-triangle", [BOX + "inertia = [1.0, 1.0, 3.0]\n"], "b", "inertia",
+     "breaks the triangle inequality I1 + I2 >= I3"),
+    ("inertia-not-positive", [BOX + "inertia = [1.0, -1.0, 1.0]\n"], "b", "inertia", "not positive definite"),
+    ("inertia-zero", [BOX + "inertia = [0.0, 0.0, 0.0]\n"], "b", "inertia", "symmetric positive definite"),
+    ("inertia-not-symmetric", [BOX + "inertia = [[1.0, 0.5, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]\n"],
+     "b", "inertia", "not symmetric"),
+    ("inertia-two-moments", [BOX + "inertia = [1.0, 1.0]\n"], "b", "inertia", "3 principal moments [I1, I2, I3] or a 3×3"),
+    ("inertia-two-rows", [BOX + "inertia = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]\n"], "b", "inertia", "or a 3×3 matrix"),
+    ("inertia-nan", [BOX + "inertia = [1.0, nan, 1.0]\n"], "b", "inertia", "got [1.0, nan, 1.0]"),
+    ("inertia-string", [BOX + 'inertia = "big"\n'], "b", "inertia", "(a string)"),
+    ("orientation-zero", [BOX + "orientation = [0.0, 0.0, 0.0, 0.0]\n"], "b", "orientation", "zero quaternion"),
+    ("orientation-not-unit", [BOX + "orientation = [1.0, 0.0, 0.0, 0.1]\n"], "b", "orientation",
+     "unit quaternion [w, x, y, z] (norm within 1e-06 of 1), got norm 1.00498756"),
+    ("orientation-three", [BOX + "orientation = [1.0, 0.0, 0.0]\n"], "b", "orientation", "list of 4 finite numbers"),
+    ("position-short", [BOX + "position = [0.0, 0.0]\n"], "b", "position", "list of 3 finite numbers (m)"),
+    ("position-number", [BOX + "position = 1.0\n"], "b", "position", "got 1.0"),
+    ("velocity-string", [BOX + 'velocity = [0.0, "1", 0.0]\n'], "b", "velocity", "(m/s)"),
+    ("angular-velocity-inf", [BOX + "angular_velocity = [0.0, 0.0, inf]\n"], "b", "angular_velocity", "rad/s"),
+    ("second-body", [SPHERE.replace('"b"', '"a"'), BOX.replace("mass = 1.0", "mass = -2.0")], "b", "mass", "got -2.0"),
+]
+
+
+def load_error(tmp_path, text):
+    path = write(tmp_path, text)
+    with pytest.raises(SceneError) as info:
+        load_scene(path)
+    return path, info.value
+
+
+def assert_names(err, path, body, field, reason_part):
+    assert err.file == str(path)
+    assert err.body == body
+    assert err.field == field
+    assert reason_part in err.reason
+    expected = [str(path)] + ([f"body '{body}'"] if body else []) + ([f"field '{field}'"] if field else [])
+    assert str(err) == ": ".join(expected + [err.reason])
+    assert "\n" not in str(err)
+
+
+@pytest.mark.parametrize("text, body, field, reason_part", [c[1:] for c in BAD_TOP], ids=[c[0] for c in BAD_TOP])
+def test_bad_scene_is_rejected_naming_the_field(tmp_path, text, body, field, reason_part):
+    path, err = load_error(tmp_path, text)
+    assert_names(err, path, body, field, reason_part)
+
+
+@pytest.mark.parametrize("bodies_, body, field, reason_part", [c[1:] for c in BAD_BODY], ids=[c[0] for c in BAD_BODY])
+def test_bad_body_is_rejected_naming_body_and_field(tmp_path, bodies_, body, field, reason_part):
+    path, err = load_error(tmp_path, toml(bodies=bodies_))
+    assert_names(err, path, body, field, reason_part)
+
+
+def test_syntax_error_gives_line_and_column(tmp_path):
+    path, err = load_error(tmp_path, 'name = "s"\nduration = 1.0\ndt 0.01\n')
+    assert str(err).startswith(f"{path}: TOML syntax error: Expected '=' after a key")
+    assert "(at line 3, column 4)" in str(err)
+
+
+def test_unreadable_files_are_scene_errors(tmp_path):
+    with pytest.raises(SceneError, match="cannot read the scene file") as info:
+        load_scene(tmp_path / "missing.toml")
+    assert info.value.file == str(tmp_path / "missing.toml")
+    path = tmp_path / "latin1.toml"
+    path.write_bytes('name = "caf\u00e9"\n'.encode("latin-1"))
+    with pytest.raises(SceneError, match="UTF-8"):
+        load_scene(path)
+
+
+def test_name_for_errors_replaces_the_path(tmp_path):
+    path = write(tmp_path, toml(bodies=[BOX.replace("mass = 1.0", "mass = -1.0")]))
+    with pytest.raises(SceneError) as info:
+        load_scene(path, name_for_errors="racket.toml")
+    assert str(info.value) == "racket.toml: body 'b': field 'mass': must be a finite number > 0 kg, got -1.0"
+    assert load_scene(write(tmp_path, toml()), name_for_errors="<builtin:x>").source == "<builtin:x>"
+
+
+def test_only_the_first_error_is_reported(tmp_path):
+    """Three problems (dt, a body's mass, an unknown effect): the message is about the first in reading order."""
+    text = toml(HEAD.replace("dt = 0.01", "dt = -1.0") + 'effects = ["magic"]\n', bodies=[without(BOX, "mass")])
+    _, err = load_error(tmp_path, text)
+    assert err.field == "dt" and "magic" not in str(err)
+
+
+def test_scene_error_pickles_and_formats_without_body_or_field():
+    err = SceneError("s.toml", "line one\nline two", field="dt")
+    assert str(err) == "s.toml: field 'dt': line one line two"
+    back = pickle.loads(pickle.dumps(err))
+    assert (back.file, back.body, back.field, back.reason) == (err.file, err.body, err.field, err.reason)
+    assert str(SceneError("s.toml", "bad")) == "s.toml: bad"
+    assert isinstance(err, ValueError)
+
+
+# --- what is accepted, and the defaults ---------------------------------------------------------------
+
+
+def test_defaults(tmp_path):
+    scene = load_scene(write(tmp_path, toml(bodies=[BOX, SPHERE.replace('"b"', '"s"'), PLANE.replace('"b"', '"g"')])))
+    assert (scene.name, scene.description, scene.duration, scene.dt) == ("s", "", 1.0, 0.01)
+    assert scene.output_dt == scene.dt
+    assert scene.integrator is None and scene.effects == ()
+    assert scene.contact is None and scene.damping is None
+    np.testing.assert_array_equal(scene.gravity, [0.0, 0.0, -9.81])
+    assert scene.source == str(tmp_path / "scene.toml")
+    box, sphere, plane = scene.bodies
+    for b in scene.bodies:
+        np.testing.assert_array_equal(b.position, np.zeros(3))
+        np.testing.assert_array_equal(b.orientation, [1.0, 0.0, 0.0, 0.0])
+        np.testing.assert_array_equal(b.velocity, np.zeros(3))
+        np.testing.assert_array_equal(b.angular_velocity, np.zeros(3))
+    assert not box.static and not sphere.static and plane.static
+    np.testing.assert_allclose(box.J0, bodies.box_inertia(1.0, [0.1, 0.4, 0.8]), rtol=TOL_ROUNDOFF)
+    np.testing.assert_allclose(sphere.J0, bodies.sphere_inertia(1.0, 0.1), rtol=TOL_ROUNDOFF)
+    assert plane.mass == math.inf and plane.J0 is None
+    assert (box.radius, box.normal, sphere.size, plane.size) == (None, None, None, None)
+    assert sphere.radius == 0.1
+
+
+def test_accepted_edge_cases(tmp_path):
+    """Integers as numbers, output_dt = dt, near-unit quaternions, unused tables, a resting static body."""
+    head = 'name = "s"\nduration = 2\ndt = 1\noutput_dt = 1\ngravity = [0, 0, -1]\n'
+    tables = "[contact]\nrestitution = 1\nfriction = 0\n[damping]\nlinear = 0\nangular = 0\n"
+    near_unit = 1.0 + 0.5 * TOL_QUAT_NORM
+    bodies_ = [
+        BOX.replace("mass = 1.0", "mass = 2") + f"orientation = [{near_unit!r}, 0.0, 0.0, 0.0]\n",
+        STATIC_BOX.replace('"b"', '"wall"') + "velocity = [0.0, 0.0, 0.0]\n",
+        PLANE.replace('"b"', '"g"').replace("[0.0, 0.0, 1.0]", "[0.0, 3.0, 4.0]")
+        + "orientation = [1.0, 0.0, 0.0, 0.0]\nstatic = true\n",
+    ]
+    scene = load_scene(write(tmp_path, toml(head, tables, bodies_)))
+    assert (scene.duration, scene.dt, scene.output_dt) == (2.0, 1.0, 1.0)
+    assert scene.effects == () and scene.contact.restitution == 1.0 and scene.contact.friction == 0.0
+    assert (scene.damping.linear, scene.damping.angular) == (0.0, 0.0)
+    box, wall, plane = scene.bodies
+    assert box.mass == 2.0 and isinstance(box.mass, float)
+    np.testing.assert_array_equal(box.orientation, [1.0, 0.0, 0.0, 0.0])  # normalised
+    assert wall.static and wall.mass == math.inf
+    np.testing.assert_allclose(plane.normal, [0.0, 0.6, 0.8], rtol=TOL_ROUNDOFF)
+
+
+def test_explicit_inertia_moments_and_matrix(tmp_path):
+    J = [[0.034, 0.004, -0.003], [0.004, 0.028, 0.005], [-0.003, 0.005, 0.021]]
+    sphere = SPHERE.replace('"b"', '"c"') + "inertia = [1, 2, 3]\n"
+    scene = load_scene(write(tmp_path, toml(bodies=[BOX + f"inertia = {J}\n", sphere])))
+    np.testing.assert_array_equal(scene.bodies[0].J0, J)
+    np.testing.assert_array_equal(scene.bodies[1].J0, np.diag([1.0, 2.0, 3.0]))
+
+
+def test_scene_is_immutable(tmp_path):
+    scene = load_scene(write(tmp_path, toml()))
+    with pytest.raises(ValueError):
+        scene.bodies[0].position[0] = 1.0  # read-only array
+    with pytest.raises(ValueError):
+        scene.gravity[2] = 0.0
+    with pytest.raises(AttributeError):
+        scene.dt = 1.0
+    faster = scene.replace(dt=1e-3, effects=("gravity",))
+    assert (faster.dt, faster.effects, scene.dt, scene.effects) == (1e-3, ("gravity",), 0.01, ())
+
+
+def test_scene_from_dict_validates_the_same_way():
+    good = {"name": "d", "duration": 1.0, "dt": 0.1, "bodies": [
+        {"name": "b", "shape": "sphere", "radius": np.float64(0.5), "mass": 1, "velocity": np.array([1.0, 2.0, 3.0])}]}
+    scene = scene_from_dict(good)
+    assert scene.source == "<dict>"
+    np.testing.assert_array_equal(scene.bodies[0].velocity, [1.0, 2.0, 3.0])
+    with pytest.raises(SceneError) as info:
+        scene_from_dict({**good, "dt": True}, source="mine")
+    assert str(info.value).startswith("mine: field 'dt': must be a finite number > 0 s, got true (a boolean)")
+    with pytest.raises(SceneError, match="<dict>: a scene must be a table"):
+        scene_from_dict([1, 2])
+    with pytest.raises(SceneError, match="field 'mass'"):
+        scene_from_dict({**good, "bodies": [{**good["bodies"][0], "mass": 10**400}]})  # beyond a float
+
+
+def test_known_effects_and_shapes():
+    assert EFFECTS == ("gravity", "contact", "friction", "damping")
+    assert SHAPES == ("box", "sphere", "plane")
+
+
+# --- the model and the initial state --------------------------------------------------------------------
+
+TILTED = [0.8988771, 0.2996257, -0.1997505, 0.2496881]
+
+
+def test_model_has_masses_inertias_and_shapes(tmp_path):
+    box = BOX.replace("mass = 1.0", "mass = 2.0")
+    scene = load_scene(write(tmp_path, toml(bodies=[box, SPHERE.replace('"b"', '"s"'), PLANE.replace('"b"', '"g"')])))
+    model = scene.model()
+    assert model.names == ("b", "s", "g") and model.n == 3
+    np.testing.assert_array_equal(model.m, [2.0, 1.0, np.inf])
+    np.testing.assert_array_equal(model.inv_m, [0.5, 1.0, 0.0])  # static: inverse mass 0
+    np.testing.assert_array_equal(model.dynamic, [True, True, False])
+    np.testing.assert_allclose(model.J0[0], bodies.box_inertia(2.0, [0.1, 0.4, 0.8]), rtol=TOL_ROUNDOFF)
+    np.testing.assert_allclose(model.J0_inv[0] @ model.J0[0], np.eye(3), atol=TOL_ROUNDOFF)
+    np.testing.assert_array_equal(model.J0_inv[2], np.zeros((3, 3)))
+    assert model.shapes[0]["shape"] == "box" and list(model.shapes[0]["size"]) == [0.1, 0.4, 0.8]
+    assert model.shapes[1] == {"shape": "sphere", "radius": 0.1}
+    assert model.shapes[2]["shape"] == "plane" and list(model.shapes[2]["normal"]) == [0.0, 0.0, 1.0]
+
+
+def test_initial_state_p_is_mv_and_L_is_J_omega_in_world(tmp_path):
+    box = BOX + f"position = [1.0, 2.0, 3.0]\norientation = {TILTED}\nvelocity = [3.0, 0.0, 8.0]\n" \
+                "angular_velocity = [2.0, -3.0, 6.0]\n"
+    scene = load_scene(write(tmp_path, toml(bodies=[box.replace("mass = 1.0", "mass = 2.0"), PLANE.replace('"b"', '"g"')])))
+    model, s0 = scene.model(), scene.initial_state()
+    R = quat_wxyz_to_matrix(np.array(TILTED) / np.linalg.norm(TILTED))
+    J0 = bodies.box_inertia(2.0, [0.1, 0.4, 0.8])
+    np.testing.assert_array_equal(s0.x, [[1.0, 2.0, 3.0], [0.0, 0.0, 0.0]])
+    np.testing.assert_allclose(s0.R[0], R, atol=TOL_ROUNDOFF)
+    np.testing.assert_array_equal(s0.R[1], np.eye(3))
+    np.testing.assert_allclose(s0.p[0], [6.0, 0.0, 16.0], rtol=TOL_ROUNDOFF)  # p = m v
+    np.testing.assert_allclose(s0.L[0], R @ J0 @ R.T @ [2.0, -3.0, 6.0], rtol=TOL_ROUNDOFF)  # L = R J0 Rᵀ ω
+    np.testing.assert_array_equal(s0.p[1], np.zeros(3))
+    np.testing.assert_array_equal(s0.L[1], np.zeros(3))
+    # and the state's derived quantities give back what the scene says
+    np.testing.assert_allclose(s0.v(model)[0], [3.0, 0.0, 8.0], rtol=TOL_ROUNDOFF)
+    np.testing.assert_allclose(s0.omega(model)[0], [2.0, -3.0, 6.0], rtol=1e-10)
+
+
+# ω = J⁻¹ (J ω) loses about cond(J0) ulps; spd_inertias has cond(J0) ≤ 1600.
+TOL_OMEGA_ROUNDTRIP = 1e-10
+
+
+@given(q=unit_quaternions(), v=vectors(), w=vectors(), J0=spd_inertias(), mass=st.floats(0.1, 100.0))
+def test_initial_state_gives_back_the_scene_velocities(q, v, w, J0, mass):
+    """Whatever the orientation and inertia: v = p/m and ω = J⁻¹ L recover the scene's velocities."""
+    scene = scene_from_dict({"name": "h", "duration": 1.0, "dt": 0.1, "bodies": [
+        {"name": "b", "shape": "box", "size": [1.0, 1.0, 1.0], "mass": mass, "inertia": J0,
+         "orientation": q, "velocity": v, "angular_velocity": w}]})
+    model, s0 = scene.model(), scene.initial_state()
+    np.testing.assert_allclose(s0.v(model)[0], v, rtol=TOL_ROUNDOFF, atol=TOL_ROUNDOFF)
+    np.testing.assert_allclose(s0.omega(model)[0], w, atol=TOL_OMEGA_ROUNDTRIP * (1 + np.max(np.abs(w))))
+    np.testing.assert_allclose(s0.R[0].T @ s0.R[0], np.eye(3), atol=TOL_ROUNDOFF)
+
+
+# --- the full example of DESIGN.md, "Scene format v1" ------------------------------------------------------
+
+DESIGN_EXAMPLE = """\
+name = "tennis-racket"            # required
+description = "Dzhanibekov flip" # optional
+duration = 20.0                   # s, > 0
+dt = 1e-3                         # s, > 0: step of fixed-step integrators
+output_dt = 1e-2                  # optional: sampling of the recorded trajectory (default: dt)
+integrator = "rk4"                # optional default integrator
+effects = ["gravity", "contact", "friction"]   # only these are simulated
+gravity = [0.0, 0.0, -9.81]       # m/s², used with "gravity"
+
+[contact]                         # used with "contact"
+restitution = 0.5                 # ε in [0, 1], for every pair
+friction = 0.3                    # Coulomb μ ≥ 0, used with "friction"
+
+[[bodies]]
+name = "racket"
+shape = "box"                     # "box" | "sphere" | "plane"
+size = [0.1, 0.4, 0.8]            # box: full edge lengths, m
+# radius = 0.1                    # sphere, m
+mass = 1.0                        # kg > 0 (not for static bodies)
+# inertia = [Ixx, Iyy, Izz]       # optional, body frame about the COM: 3 principal moments or a 3×3 matrix;
+                                  # default: uniform density of the shape
+position = [0.0, 0.0, 0.0]        # m: COM; for a plane, a point on it
+orientation = [1.0, 0.0, 0.0, 0.0]  # unit quaternion w, x, y, z: body → world
+velocity = [0.0, 0.0, 0.0]        # m/s
+angular_velocity = [0.01, 5.0, 0.01]  # rad/s, world frame
+# normal = [0, 0, 1]              # plane only: outward normal; the solid is on the other side
+# static = true                   # never moves; a plane is always static
+"""
+
+
+def assert_same_scene(a, b):
+    assert a.to_dict() == b.to_dict()
+    for x, y in zip(a.bodies, b.bodies):
+        np.testing.assert_array_equal(x.J0, y.J0)
+
+
+def test_design_example_loads_and_round_trips(tmp_path):
+    scene = load_scene(write(tmp_path, DESIGN_EXAMPLE, "racket.toml"))
+    assert (scene.name, scene.description) == ("tennis-racket", "Dzhanibekov flip")
+    assert (scene.duration, scene.dt, scene.output_dt, scene.integrator) == (20.0, 1e-3, 1e-2, "rk4")
+    assert scene.effects == ("gravity", "contact", "friction")
+    assert (scene.contact.restitution, scene.contact.friction) == (0.5, 0.3)
+    (racket,) = scene.bodies
+    assert (racket.name, racket.shape, racket.static, racket.mass) == ("racket", "box", False, 1.0)
+    np.testing.assert_array_equal(racket.size, [0.1, 0.4, 0.8])
+    np.testing.assert_array_equal(racket.angular_velocity, [0.01, 5.0, 0.01])
+    assert_same_scene(scene_from_dict(scene.to_dict(), source=scene.source), scene)
+
+
+def test_to_dict_round_trips_every_shape(tmp_path):
+    tables = "[contact]\nrestitution = 0.2\n[damping]\nlinear = 0.1\nangular = 0.2\n"
+    bodies_ = [BOX + f"orientation = {TILTED}\nangular_velocity = [1.0, 2.0, 3.0]\n", SPHERE.replace('"b"', '"s"'),
+               PLANE.replace('"b"', '"g"') + "position = [0.0, 0.0, -1.0]\n", STATIC_BOX.replace('"b"', '"w"')]
+    scene = load_scene(write(tmp_path, toml(HEAD + 'integrator = "euler"\n', tables, bodies_)))
+    back = scene_from_dict(scene.to_dict())
+    assert_same_scene(back, scene)
+    np.testing.assert_array_equal(back.initial_state().L, scene.initial_state().L)
