@@ -52,3 +52,11 @@ def spd_inertias(draw):
     V = draw(rotations())
     J = V @ np.diag(I) @ V.T
     return 0.5 * (J + J.T)
+
+
+@st.composite
+def unit_vectors(draw):
+    """Unit 3-vectors; the z axis is an anchor."""
+    v = draw(st.one_of(st.just(np.array([0.0, 0.0, 1.0])), vectors(1.0)))
+    n = np.linalg.norm(v)
+    return np.array([0.0, 0.0, 1.0]) if n < 1e-3 else v / n

@@ -1,17 +1,19 @@
 """Properties over random bodies, inertias and states (strategies in tests/strategies.py)."""
 
 import numpy as np
-from hypothesis import given, settings
+import pytest
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from reference.algebra import orthonormality_error
+from reference.collision import impulse as imp
 from reference.bodies import Model
 from reference.dynamics import System
 from reference.effects import Gravity
 from reference.integrators import INTEGRATORS, integrate
 from reference.state import State
 
-from .strategies import rotations, spd_inertias, vectors
+from .strategies import rotations, spd_inertias, unit_vectors, vectors
 
 FIXED = [n for n, it in INTEGRATORS.items() if it.fixed_step]
 SO3_METHODS = ["symplectic_euler", "rkmk4", "splitting", "exact"]
@@ -94,3 +96,97 @@ def test_gravity_changes_p_by_m_g_t(bodies, g, name):
     model, s0 = bodies
     s = integrate(name, System(model, (Gravity(g),)), s0, T_OUT, DT)[-1]
     np.testing.assert_allclose(s.p, s0.p + model.m[:, None] * g * T_OUT[-1], atol=1e-11 * (1 + np.abs(g).max()))
+
+
+# --------------------------------------------------------------------------------------------------
+# The collision impulse (reference/collision/impulse.py)
+# --------------------------------------------------------------------------------------------------
+
+@st.composite
+def colliding_pairs(draw):
+    """Two bodies (B possibly static) touching at a point, with a normal n from B to A and v_rel < 0."""
+    bodies = []
+    for static in (False, draw(st.booleans())):
+        J0 = draw(spd_inertias())
+        R = draw(rotations())
+        m = draw(st.floats(0.1, 10.0))
+        inv_m, J_inv = (0.0, np.zeros((3, 3))) if static else (1.0 / m, R @ np.linalg.inv(J0) @ R.T)
+        v = np.zeros(3) if static else draw(vectors(5.0))
+        w = np.zeros(3) if static else draw(vectors(5.0))
+        r = draw(vectors(1.0))
+        bodies.append(dict(inv_m=inv_m, m=np.inf if static else m, J_inv=J_inv, J=None if static else R @ J0 @ R.T,
+                           v=v, w=w, r=r, x=draw(vectors(3.0))))
+    n = draw(unit_vectors())
+    a, b = bodies
+    v_rel = imp.relative_velocity(n, a["v"], a["w"], a["r"], b["v"], b["w"], b["r"])
+    if v_rel > -1e-3:  # make it colliding by flipping the normal, or skip if it is (nearly) resting
+        n = -n
+        v_rel = -v_rel
+    assume(v_rel < -1e-3)
+    return a, b, n, v_rel
+
+
+def _after(body, p, L):
+    if body["inv_m"] == 0.0:
+        return body["v"], body["w"]
+    return p * body["inv_m"], body["J_inv"] @ L
+
+
+def _momenta(body):
+    if body["inv_m"] == 0.0:
+        return np.zeros(3), np.zeros(3)
+    return body["v"] / body["inv_m"], body["J"] @ body["w"]
+
+
+def _impulse(a, b, n, v_rel, eps):
+    wa = imp.effective_inverse_mass(a["inv_m"], a["J_inv"], a["r"], n)
+    wb = imp.effective_inverse_mass(b["inv_m"], b["J_inv"], b["r"], n)
+    dp = imp.impulse_magnitude(v_rel, eps, wa, wb)
+    (pa, La), (pb, Lb) = _momenta(a), _momenta(b)
+    return (pa, La, pb, Lb), imp.apply_impulse(pa, La, pb, Lb, a["r"], b["r"], n, dp), (wa, wb, dp)
+
+
+# Impulses of ~10 N s on unit-scale bodies: round-off in momenta is ~1e-14, in velocities ~1e-12.
+TOL_IMPULSE = 1e-9
+
+
+@given(colliding_pairs(), st.floats(0.0, 1.0))
+def test_collision_obeys_the_restitution_law(pair, eps):
+    a, b, n, v_rel = pair
+    _, (pa, La, pb, Lb), _ = _impulse(a, b, n, v_rel, eps)
+    va, wa = _after(a, pa, La)
+    vb, wb = _after(b, pb, Lb)
+    v_rel_after = imp.relative_velocity(n, va, wa, a["r"], vb, wb, b["r"])
+    assert abs(v_rel_after + eps * v_rel) < TOL_IMPULSE * (1 + abs(v_rel))
+
+
+@given(colliding_pairs(), st.floats(0.0, 1.0), vectors(5.0))
+def test_collision_conserves_momentum_and_angular_momentum_about_any_point(pair, eps, origin):
+    a, b, n, v_rel = pair
+    (pa0, La0, pb0, Lb0), (pa, La, pb, Lb), _ = _impulse(a, b, n, v_rel, eps)
+    np.testing.assert_allclose(pa + pb, pa0 + pb0, atol=TOL_IMPULSE)
+    # The contact point is the same point for both bodies: x_c = x_a + r_a = x_b + r_b. Put B there.
+    xa = a["x"]
+    xb = xa + a["r"] - b["r"]
+
+    def total_L(pa, La, pb, Lb):  # about the fixed point `origin`: L_com + (x − o) × p
+        return La + np.cross(xa - origin, pa) + Lb + np.cross(xb - origin, pb)
+
+    np.testing.assert_allclose(total_L(pa, La, pb, Lb), total_L(pa0, La0, pb0, Lb0), atol=TOL_IMPULSE * 10)
+
+
+@given(colliding_pairs(), st.floats(0.0, 1.0))
+def test_collision_never_creates_energy_and_loses_the_predicted_amount(pair, eps):
+    a, b, n, v_rel = pair
+    _, (pa, La, pb, Lb), (wa, wb, dp) = _impulse(a, b, n, v_rel, eps)
+
+    def energy(body, v, w):
+        if body["inv_m"] == 0.0:
+            return 0.0
+        return 0.5 * v @ v / body["inv_m"] + 0.5 * w @ body["J"] @ w
+
+    before = energy(a, a["v"], a["w"]) + energy(b, b["v"], b["w"])
+    after = energy(a, *_after(a, pa, La)) + energy(b, *_after(b, pb, Lb))
+    dT = imp.energy_change(v_rel, eps, wa, wb)
+    assert dT <= 0.0
+    assert after - before == pytest.approx(dT, abs=TOL_IMPULSE * (1 + before))
