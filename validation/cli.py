@@ -153,11 +153,13 @@ def main(argv=None):
     from reference.scene import SceneError
     from reference.simulate import SimulationError
 
+    from .engines import EngineError
+
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except (SceneError, SimulationError, CLIError) as err:
+    except (SceneError, SimulationError, EngineError, CLIError) as err:
         print(f"rigid {args.command}: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except OSError as err:
