@@ -66,19 +66,25 @@ def cmd_simulate(args):
     if args.out:
         traj.save(args.out)
         print(f"wrote {args.out}", file=sys.stderr)
-    _print_summary(traj)
+    _print_summary(traj, scene)
     return 0
 
 
-def _print_summary(traj):
-    E = traj.kinetic_energy().sum(axis=1) if traj.J0 is not None else None
+def _print_summary(traj, scene):
+    E = None
+    if traj.J0 is not None:
+        E = traj.kinetic_energy().sum(axis=1)  # T
+        if "gravity" in scene.effects:  # + V = −Σ m g·x over the moving bodies
+            m = np.where(np.isfinite(traj.m), traj.m, 0.0)
+            E = E - np.einsum("n,tni,i->t", m, traj.x, np.asarray(scene.gravity, dtype=float))
     print(f"{traj.meta.get('scene')}: {len(traj.t)} samples, t = {traj.t[0]:g} … {traj.t[-1]:g} s, "
           f"engine {traj.meta.get('engine')}, integrator {traj.meta.get('integrator')}")
     for i, name in enumerate(traj.names):
         print(f"  {name:>16}: x(T) = {np.array2string(traj.x[-1, i], precision=6)} m, "
               f"L(T) = {np.array2string(traj.L[-1, i], precision=6)} kg m²/s")
     if E is not None and E[0] != 0:
-        print(f"  kinetic energy T(end)/T(0) − 1 = {E[-1] / E[0] - 1:.3e}")
+        kind = "mechanical energy (T + V)" if "gravity" in scene.effects else "kinetic energy"
+        print(f"  {kind}: E(end)/E(0) − 1 = {E[-1] / E[0] - 1:.3e}")
 
 
 def cmd_scenes(args):
