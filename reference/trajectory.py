@@ -93,7 +93,7 @@ class Trajectory:
         arrays = dict(t=self.t, x=self.x, R=self.R, p=self.p, L=self.L, names=np.array(self.names, dtype=str))
         meta = dict(self.meta)
         meta["events"] = [e.__dict__ for e in self.events]
-        arrays["meta"] = np.array(json.dumps(meta, sort_keys=True, default=_jsonable))
+        arrays["meta"] = np.array(json.dumps(meta, sort_keys=True, default=jsonable))
         if self.m is not None:
             arrays["m"] = self.m
         if self.J0 is not None:
@@ -130,7 +130,8 @@ def _safe_inverse(J0):
     return out
 
 
-def _jsonable(value):
+def jsonable(value):
+    """JSON form of numpy arrays and scalars (for ``json.dumps(default=...)``)."""
     if isinstance(value, np.ndarray):
         return value.tolist()
     if isinstance(value, (np.floating, np.integer)):

@@ -29,6 +29,7 @@ import numpy as np  # noqa: E402
 import reference as rb  # noqa: E402
 from reference.algebra import orthonormality_error, quat_wxyz_to_matrix, rotation_angle_between  # noqa: E402
 from reference.integrators import INTEGRATORS  # noqa: E402
+from reference.trajectory import jsonable  # noqa: E402
 
 from . import builtin  # noqa: E402
 
@@ -425,7 +426,7 @@ def write_report(out="docs/report", only=None, progress=None):
             fh.write(text)
         results = {"versions": versions(), "sections": {s.key: s.data for s in sections}}
         with open(os.path.join(work, "results.json"), "w", encoding="utf-8") as fh:
-            json.dump(results, fh, indent=2, sort_keys=True, default=_jsonable)
+            json.dump(results, fh, indent=2, sort_keys=True, default=jsonable)
         _swap_into_place(work, out)
     except BaseException:
         shutil.rmtree(work, ignore_errors=True)
@@ -483,10 +484,3 @@ def _stderr_progress():
 
     return progress
 
-
-def _jsonable(value):
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, (np.floating, np.integer)):
-        return value.item()
-    return str(value)
