@@ -88,7 +88,8 @@ def euler_step(model, state, force, torque, h):
         L ← L + h τ
 
     The R update is R ← (I + h[ω]×) R, and I + h[ω]× has singular values 1, √(1 + h²|ω|²), √(1 + h²|ω|²):
-    every step stretches the body across ω, so R leaves SO(3) and the energy grows (see ``derivations``).
+    every step stretches the body across ω, so R leaves SO(3) and the energy grows (derivation
+    ``euler_rotation_drift``).
     """
     return _moved(state, derivative(model, state, force, torque), h)
 

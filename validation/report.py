@@ -242,7 +242,7 @@ def free_flight_section(progress):
         "### Leaving SO(3): ‖RᵀR − I‖",
         "",
         "The slide's update R ← R + h (J⁻¹L)× R equals (I + h[ω]×) R, and I + h[ω]× has singular values "
-        "1, √(1 + h²|ω|²), √(1 + h²|ω|²) (derivation `euler_leaves_so3`). For a pure spin about a principal "
+        "1, √(1 + h²|ω|²), √(1 + h²|ω|²) (derivation `euler_rotation_drift`). For a pure spin about a principal "
         f"axis ω stays constant, so after n steps ‖RᵀR − I‖ = √2((1 + h²|ω|²)ⁿ − 1) exactly: measured and closed "
         f"form differ by at most {data['euler_pure_spin']['max_relative_difference']:.1e} (relative) here. "
         "`rkmk4`, `splitting` and `exact` stay on SO(3) to round-off.",
