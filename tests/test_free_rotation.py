@@ -12,14 +12,14 @@ from __future__ import annotations
 import mpmath
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
 from reference.free_rotation import _jacobi, body_angular_velocity, torque_free_rotation
 
+from .independent import ODE_ATOL, ODE_RTOL, matrix_quaternion, quaternion_matrix, reference_solve  # noqa: F401
+
 # --- tolerances ---------------------------------------------------------------------------------------
 
-ODE_RTOL = ODE_ATOL = 1e-13  # the referee's DOP853 tolerances
 # Against the referee over 10 s for well-conditioned bodies: DOP853 itself is ≤ 3e-12 rad (rad/s) off
 # there (measured); 1e-10 leaves it 30× room and is 100× tighter than the 1e-8 that callers require.
 TOL_VS_ODE = 1e-10
@@ -41,61 +41,7 @@ TOL_JACOBI = 1e-13
 TOL_VS_MPMATH = 1e-11
 
 
-# --- the independent referee --------------------------------------------------------------------------
-
-
-def quaternion_matrix(q):
-    """Body → world rotation of a unit quaternion q = (w, x, y, z), written out. (4,) -> (3, 3)"""
-    w, x, y, z = q / np.linalg.norm(q)
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-
-
-def matrix_quaternion(R):
-    """A unit quaternion (w, x, y, z) of the rotation R (Shepperd's method, largest pivot)."""
-    tr = np.trace(R)
-    k = np.argmax([tr, R[0, 0], R[1, 1], R[2, 2]])
-    if k == 0:
-        w = 0.5 * np.sqrt(1 + tr)
-        return np.array([w, R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / np.array([1, 4 * w, 4 * w, 4 * w])
-    i, j, l = [(0, 1, 2), (1, 2, 0), (2, 0, 1)][k - 1]
-    v = np.empty(3)
-    v[i] = 0.5 * np.sqrt(1 + R[i, i] - R[j, j] - R[l, l])
-    v[j] = (R[j, i] + R[i, j]) / (4 * v[i])
-    v[l] = (R[l, i] + R[i, l]) / (4 * v[i])
-    return np.concatenate([[(R[l, j] - R[j, l]) / (4 * v[i])], v])
-
-
-def euler_quaternion_rhs(J0, J0_inv):
-    """ẏ for y = (ω (3,) body frame, q (4,)): J0 ω̇ = (J0 ω) × ω,  q̇ = ½ q ⊗ (0, ω)."""
-
-    def rhs(_, y):
-        w, (qw, qx, qy, qz) = y[:3], y[3:]
-        w_dot = J0_inv @ np.cross(J0 @ w, w)
-        a, b, c = w
-        q_dot = 0.5 * np.array(
-            [-qx * a - qy * b - qz * c, qw * a + qy * c - qz * b, qw * b + qz * a - qx * c, qw * c + qx * b - qy * a]
-        )
-        return np.concatenate([w_dot, q_dot])
-
-    return rhs
-
-
-def reference_solve(J0, R0, w_body0, t):
-    """The referee at times t (all ≥ 0 or all ≤ 0, sorted away from 0): ω_body (T, 3), R (T, 3, 3), and the
-    number of DOP853 steps (12 evaluations each)."""
-    y0 = np.concatenate([w_body0, matrix_quaternion(R0)])
-    sol = solve_ivp(
-        euler_quaternion_rhs(J0, np.linalg.inv(J0)), (0.0, t[-1]), y0, method="DOP853",
-        rtol=ODE_RTOL, atol=ODE_ATOL, t_eval=t,
-    )
-    assert sol.success
-    return sol.y[:3].T, np.array([quaternion_matrix(q) for q in sol.y[3:].T]), sol.nfev // 12
+# --- the independent referee (tests/independent.py) -----------------------------------------------------
 
 
 def rotation_angle(R, R_ref):
