@@ -58,7 +58,11 @@ class System:
         """ṡ at ``state`` with the forces of the declared effects."""
         return derivative(self.model, state, *self.force_torque(state))
 
-    @property
-    def torque_free(self):
-        """True if no declared effect can produce a torque (gravity acts at the COM)."""
-        return all(e.name == "gravity" for e in self.effects)
+    def kick(self, state, h, reverse=False):
+        """Each effect's exact momentum flow over h in turn (in reverse order if ``reverse``), R and x fixed.
+
+        Composing kick(h/2), a drift, and kick(h/2, reverse=True) is symmetric, hence second order.
+        """
+        for effect in reversed(self.effects) if reverse else self.effects:
+            state = effect.kick(self.model, state, h)
+        return state

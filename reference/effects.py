@@ -1,8 +1,10 @@
 """The effects a scene may declare, and the forces and torques they produce ("berechne f und τ").
 
-Each effect is a small object with a ``name``, a one-line ``explain`` for ``rigid simulate --explain``, and
-``force_torque(model, state) -> (f, τ)``, both (N, 3) in the world frame (N, N·m). The simulator builds its
-list of effects from the scene and calls nothing else: an effect that is not declared is never computed.
+Each effect is a small object with a ``name``, a one-line ``explain`` for ``rigid simulate --explain``,
+``force_torque(model, state) -> (f, τ)``, both (N, 3) in the world frame (N, N·m), and
+``kick(model, state, h) -> State``: the exact flow of ṗ = f, L̇ = τ over h with the configuration (x, R) held
+fixed, which splitting methods compose. The simulator builds its list of effects from the scene and calls
+nothing else: an effect that is not declared is never computed.
 
 Contact and friction are not forces here: they act through impulses in the collision stage.
 """
@@ -35,6 +37,11 @@ class Gravity:
         f = m[:, None] * np.asarray(self.g, dtype=float)[None, :]  # f = m g
         return f, np.zeros_like(f)
 
+    def kick(self, model, state, h):
+        """p ← p + h m g (exact: the force is constant)."""
+        f, _ = self.force_torque(model, state)
+        return state.replace(p=state.p + h * f)
+
 
 @dataclass(frozen=True)
 class Damping:
@@ -53,6 +60,10 @@ class Damping:
 
     def force_torque(self, model, state):
         return -self.linear * state.p, -self.angular * state.L
+
+    def kick(self, model, state, h):
+        """p ← p e^(−c_lin h),  L ← L e^(−c_ang h) (exact flow of ṗ = −c p, L̇ = −c L)."""
+        return state.replace(p=state.p * np.exp(-self.linear * h), L=state.L * np.exp(-self.angular * h))
 
 
 # The effects that are forces (as opposed to "contact" and "friction", which are impulses).

@@ -224,25 +224,23 @@ def splitting_step(system, state, h):
 
     ::
 
-        p ← p + h/2 f,  L ← L + h/2 τ
+        (p, L) ← K(h/2)(p, L)          each effect's exact momentum flow, x and R held fixed
         x ← x + h p/m,  R ← free_rotation_splitting(R, L, h)
-        p ← p + h/2 f,  L ← L + h/2 τ    (forces at the new configuration)
+        (p, L) ← K(h/2)ᵀ(p, L)         the same flows in reverse order (forces at the new configuration)
 
-    Symplectic and time-reversible for forces that depend on the configuration only; order 2.
+    Gravity's kick is p ← p + (h/2) m g, damping's p ← p e^(−c h/2), L ← L e^(−c h/2). The step is a
+    symmetric composition of exact flows, so it is time-reversible and of order 2; it is symplectic when
+    the forces derive from a potential (gravity), not with damping, which is not conservative.
     """
     model = system.model
-    f, tau = system.force_torque(state)
-    p = state.p + h / 2 * f
-    L = state.L + h / 2 * tau
-    half = state.replace(p=p, L=L)
+    half = system.kick(state, h / 2)
     drifted = State(
         x=state.x + h * half.v(model),
-        R=free_rotation_splitting(model, state.R, L, h),
-        p=p,
-        L=L,
+        R=free_rotation_splitting(model, state.R, half.L, h),
+        p=half.p,
+        L=half.L,
     )
-    f, tau = system.force_torque(drifted)
-    return drifted.replace(p=drifted.p + h / 2 * f, L=drifted.L + h / 2 * tau)
+    return system.kick(drifted, h / 2, reverse=True)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -348,7 +346,7 @@ INTEGRATORS = {
         ),
         Integrator(
             "splitting", 2, "Strang: half kick, drift with exact planar rotations T1 T2 T3 T2 T1, half kick",
-            "R on SO(3), world L exactly (torque-free), symplectic and time-reversible",
+            "R on SO(3), world L exactly (torque-free); time-reversible, symplectic under gravity",
             "second order only: the phase error grows linearly in time, energy error bounded",
             step=splitting_step,
         ),

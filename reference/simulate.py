@@ -109,8 +109,43 @@ def output_times(duration, output_dt):
     return t
 
 
+# Limits on the size of one run: the samples must fit in memory (10⁷ samples of one body are ~2 GB),
+# and the step count must be representable and finishable (10¹⁰ steps of 60 µs are a week).
+MAX_SAMPLES = 10**7
+MAX_STEPS = 10**10
+
+
+@dataclass(frozen=True)
+class Sampling:
+    """The time grid of a run: checked dt and duration, output times t and fixed steps per interval."""
+
+    dt: float
+    duration: float
+    output_dt: float
+    t: np.ndarray  # (T,) output times, s
+    steps: np.ndarray  # (T−1,) equal steps between consecutive outputs, each ≤ dt
+
+
+def sampling(scene, dt=None, duration=None):
+    """The checked time grid for ``scene`` with optional dt and duration overrides (SimulationError if bad).
+
+    Output is sampled every ``scene.output_dt``, or every step if dt is larger.
+    """
+    dt = _positive(scene.dt if dt is None else dt, "dt")
+    duration = _positive(scene.duration if duration is None else duration, "duration")
+    output_dt = max(scene.output_dt, dt)
+    if not duration / output_dt <= MAX_SAMPLES:
+        raise SimulationError(
+            f"duration {duration:g} s sampled every {output_dt:g} s gives more than {MAX_SAMPLES:.0e} samples; "
+            "use a larger output_dt or a shorter duration")
+    if not duration / dt <= MAX_STEPS:
+        raise SimulationError(f"duration {duration:g} s at dt {dt:g} s is more than {MAX_STEPS:.0e} steps")
+    t = output_times(duration, output_dt)
+    return Sampling(dt, duration, output_dt, t, _integrators.output_steps(t, dt))
+
+
 def _positive(value, what):
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)) or not (
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or not (
         math.isfinite(value) and value > 0
     ):
         raise SimulationError(f"{what} must be a finite number > 0 s, got {value!r}")
@@ -128,18 +163,15 @@ def simulate(scene, integrator=None, dt=None, duration=None, progress=None, **op
 
     Output is sampled every ``scene.output_dt`` (or every step if dt is larger).
     """
-    dt = _positive(scene.dt if dt is None else dt, "dt")
-    duration = _positive(scene.duration if duration is None else duration, "duration")
+    grid = sampling(scene, dt, duration)
     pipeline = build_pipeline(scene, integrator)
-    output_dt = max(scene.output_dt, dt)
-    t = output_times(duration, output_dt)
     try:
         states = _integrators.integrate(
-            pipeline.integrator, pipeline.system, scene.initial_state(), t, dt, progress=progress, **options
+            pipeline.integrator, pipeline.system, scene.initial_state(), grid.t, grid.dt, progress=progress, **options
         )
     except _integrators.IntegratorError as err:
         raise SimulationError(str(err)) from None
-    steps = _integrators.output_steps(t, dt)
+    _check_finite(states, grid.t)
     meta = {
         "scene": scene.name,
         "source": scene.source,
@@ -147,14 +179,23 @@ def simulate(scene, integrator=None, dt=None, duration=None, progress=None, **op
         "engine_version": __version__,
         "integrator": pipeline.integrator.name,
         "options": {k: v for k, v in options.items()},
-        "dt": dt,
-        "max_step": float(np.max(np.diff(t) / steps)) if pipeline.integrator.fixed_step else None,
-        "duration": duration,
-        "output_dt": output_dt,
+        "dt": grid.dt,
+        "max_step": float(np.max(np.diff(grid.t) / grid.steps)) if pipeline.integrator.fixed_step else None,
+        "duration": grid.duration,
+        "output_dt": grid.output_dt,
         "effects": list(scene.effects),
         "versions": package_versions(),
     }
-    return Trajectory.from_states(t, states, pipeline.system.model.names, model=pipeline.system.model, meta=meta)
+    return Trajectory.from_states(grid.t, states, pipeline.system.model.names, model=pipeline.system.model, meta=meta)
+
+
+def _check_finite(states, t):
+    """SimulationError at the first sample where the motion left double precision (NaN or inf)."""
+    for ti, s in zip(t, states):
+        if not all(np.all(np.isfinite(a)) for a in (s.x, s.R, s.p, s.L)):
+            raise SimulationError(
+                f"the state is no longer finite at t = {ti:g} s (overflow: the step is too large for this "
+                "integrator, or the scene's values are too extreme)")
 
 
 def package_versions():
@@ -167,7 +208,4 @@ def package_versions():
 
 def total_steps(scene, dt=None, duration=None):
     """How many fixed steps ``simulate`` will take (for progress bars)."""
-    dt = _positive(scene.dt if dt is None else dt, "dt")
-    duration = _positive(scene.duration if duration is None else duration, "duration")
-    t = output_times(duration, max(scene.output_dt, dt))
-    return int(_integrators.output_steps(t, dt).sum())
+    return int(sampling(scene, dt, duration).steps.sum())

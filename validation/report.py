@@ -400,7 +400,11 @@ def versions():
 
 
 def write_report(out="docs/report", only=None, progress=None):
-    """Run the sections and write ``out/index.md``, ``out/results.json`` and ``out/figures/*.png``."""
+    """Run the sections and write ``out/index.md``, ``out/results.json`` and ``out/figures/*.png``.
+
+    Everything is made in a temporary folder first and moved into ``out`` only when complete; other files
+    in ``out`` are never touched.
+    """
     keys = list(SECTIONS) if only is None else [only]
     unknown = [k for k in keys if k not in SECTIONS]
     if unknown:
@@ -410,9 +414,8 @@ def write_report(out="docs/report", only=None, progress=None):
     if progress is None:
         progress = _stderr_progress()
     out = os.path.abspath(out)
-    parent = os.path.dirname(out)
-    os.makedirs(parent, exist_ok=True)
-    work = tempfile.mkdtemp(prefix=".report-", dir=parent)
+    os.makedirs(out, exist_ok=True)
+    work = tempfile.mkdtemp(prefix=".report-partial-", dir=out)  # same file system: renames are atomic
     try:
         os.makedirs(os.path.join(work, "figures"))
         sections = []
@@ -462,15 +465,22 @@ def _render(sections, folder):
     return "\n".join(lines)
 
 
+REPORT_FILES = ("index.md", "results.json")  # and the folder figures/: all that the report owns in DIR
+
+
 def _swap_into_place(work, out):
-    """Replace ``out`` by ``work`` in one rename (the old report is removed only after the new one is in)."""
-    old = None
-    if os.path.exists(out):
-        old = out + ".old-" + os.path.basename(work)
-        os.replace(out, old)
-    os.replace(work, out)
-    if old:
-        shutil.rmtree(old, ignore_errors=True)
+    """Move the finished report from ``work`` into ``out``, touching nothing else there.
+
+    Each file is renamed over its old version, so it appears whole or not at all. Figures of sections not
+    remade (``--only``) and other files in ``out`` (hand-written docs, say) are left alone.
+    """
+    figures = os.path.join(out, "figures")
+    os.makedirs(figures, exist_ok=True)
+    for name in sorted(os.listdir(os.path.join(work, "figures"))):
+        os.replace(os.path.join(work, "figures", name), os.path.join(figures, name))
+    for name in REPORT_FILES:
+        os.replace(os.path.join(work, name), os.path.join(out, name))
+    shutil.rmtree(work, ignore_errors=True)
 
 
 def _stderr_progress():

@@ -28,7 +28,6 @@ Each adapter module provides a session class ``Session(scene, model, state0, **o
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
@@ -66,19 +65,18 @@ def run(scene, engine="reference", dt=None, duration=None, **options):
 
         return rb.simulate(scene, dt=dt, duration=duration, **options)
     adapter = _adapter(engine)
-    dt = _positive(scene.dt if dt is None else dt, "dt")
-    duration = _positive(scene.duration if duration is None else duration, "duration")
-    check_supported(scene, engine)
-
-    from reference.integrators import output_steps
-    from reference.simulate import output_times, package_versions
+    from reference.simulate import SimulationError, package_versions, sampling
     from reference.trajectory import Trajectory
+
+    try:
+        grid = sampling(scene, dt, duration)  # the reference's checks and time grid
+    except SimulationError as err:
+        raise EngineError(str(err)) from None
+    check_supported(scene, engine)
+    dt, duration, output_dt, t, steps = grid.dt, grid.duration, grid.output_dt, grid.t, grid.steps
 
     model = scene.model()
     state0 = scene.initial_state()
-    output_dt = max(scene.output_dt, dt)
-    t = output_times(duration, output_dt)
-    steps = output_steps(t, dt)
 
     session = adapter.Session(scene, model, state0, **options)
     try:
@@ -223,14 +221,6 @@ def body_lines(scene, model):
         lines.append(f"  body {b.name!r}: mass {model.m[i]:g} kg, principal moments {np.round(I[i], 9).tolist()} kg m², "
                      f"{frame}; {b.shape} {dim}, collisions off")
     return lines
-
-
-def _positive(value, what):
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or not (
-        math.isfinite(value) and value > 0
-    ):
-        raise EngineError(f"{what} must be a finite number > 0 s, got {value!r}")
-    return float(value)
 
 
 def _adapter(engine):
