@@ -90,7 +90,7 @@ def check_inertia(J):
         raise InertiaError("is zero; it must be symmetric positive definite")
     if np.max(np.abs(J - J.T)) > TOL_INERTIA_INPUT * scale:
         raise InertiaError("is not symmetric")
-    I = np.linalg.eigvalsh(0.5 * (J + J.T))
+    I = scale * np.linalg.eigvalsh(0.5 * (J + J.T) / scale)  # scaled: no overflow for huge entries
     if I[0] <= 0.0:
         raise InertiaError(f"is not positive definite (principal moments {_fmt(I)})")
     if I[0] + I[1] < I[2] * (1.0 - TOL_INERTIA_INPUT):

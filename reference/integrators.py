@@ -56,6 +56,17 @@ class Integrator:
     step: Callable | None = None  # fixed-step methods
     solve: Callable | None = None  # whole-trajectory methods
     options: tuple = field(default=())  # keyword options it accepts
+    refuses: Callable | None = None  # refuses(system) -> reason (str) it cannot run it, or None
+
+    def check(self, system, options):
+        """IntegratorError if this method cannot run ``system`` or does not take one of ``options``."""
+        unknown = set(options) - set(self.options)
+        if unknown:
+            allowed = ", ".join(self.options) or "none"
+            raise IntegratorError(f"{self.name}: unknown option(s) {sorted(unknown)}; allowed: {allowed}")
+        reason = self.refuses(system) if self.refuses else None
+        if reason:
+            raise IntegratorError(reason)
 
     @property
     def fixed_step(self):
@@ -272,6 +283,11 @@ ADAPTIVE_ATOL = 1e-12
 
 def _adaptive_solve(system, state0, t_out, dt, rtol=ADAPTIVE_RTOL, atol=ADAPTIVE_ATOL, method="DOP853"):
     """scipy's ``solve_ivp`` on the packed state; error per step ≤ atol + rtol·|y|."""
+    for name, value in (("rtol", rtol), ("atol", atol)):
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)) or not (
+            math.isfinite(value) and value > 0
+        ):
+            raise IntegratorError(f"adaptive: {name} must be a finite number > 0, got {value!r}")
     n = system.model.n
 
     def rhs(_t, y):
@@ -281,7 +297,6 @@ def _adaptive_solve(system, state0, t_out, dt, rtol=ADAPTIVE_RTOL, atol=ADAPTIVE
     sol = solve_ivp(rhs, (t_out[0], t_out[-1]), pack(state0), method=method, t_eval=t_out, rtol=rtol, atol=atol)
     if not sol.success:
         raise IntegratorError(f"adaptive: solve_ivp failed: {sol.message}")
-    _adaptive_solve.last_nfev = sol.nfev
     return [unpack(sol.y[:, j], n) for j in range(len(t_out))]
 
 
@@ -293,16 +308,12 @@ def _exact_solve(system, state0, t_out, dt):
         x(t) = x₀ + v₀ t + ½ g t²,   p(t) = p₀ + m g t,   L(t) = L₀,
         R(t) = torque-free rotation of J0 from R₀ with the conserved L₀ (``free_rotation``)
 
-    Uniform gravity acts at the COM and gives no torque; any other effect is refused.
+    Uniform gravity acts at the COM and gives no torque; any other effect is refused (``_exact_refuses``,
+    checked by ``integrate`` before this runs).
     """
     from .free_rotation import torque_free_rotation
 
     model = system.model
-    others = [e.name for e in system.effects if e.name != "gravity"]
-    if others:
-        raise IntegratorError(
-            f"exact: the closed form covers free flight and uniform gravity only; the scene declares {others}"
-        )
     t = np.asarray(t_out, dtype=float) - t_out[0]
     g = np.zeros(3)
     for e in system.effects:
@@ -315,6 +326,14 @@ def _exact_solve(system, state0, t_out, dt):
     for i in np.flatnonzero(dyn):
         R[:, i] = torque_free_rotation(model.J0[i], state0.R[i], state0.L[i], t)
     return [State(x=x[j], R=R[j], p=p[j], L=state0.L) for j in range(len(t))]
+
+
+def _exact_refuses(system):
+    """Why ``exact`` cannot run this system (None if it can): it knows free flight and uniform gravity only."""
+    others = [e.name for e in system.effects if e.name != "gravity"]
+    if others:
+        return f"exact: the closed form covers free flight and uniform gravity only; the scene declares {others}"
+    return None
 
 
 INTEGRATORS = {
@@ -362,6 +381,7 @@ INTEGRATORS = {
             "everything, to round-off",
             "refuses any effect other than gravity",
             solve=_exact_solve,
+            refuses=_exact_refuses,
         ),
     ]
 }
@@ -397,10 +417,7 @@ def integrate(integrator, system, state0, t_out, dt, progress=None, **options):
     """
     if isinstance(integrator, str):
         integrator = get(integrator)
-    unknown = set(options) - set(integrator.options)
-    if unknown:
-        allowed = ", ".join(integrator.options) or "none"
-        raise IntegratorError(f"{integrator.name}: unknown option(s) {sorted(unknown)}; allowed: {allowed}")
+    integrator.check(system, options)
     if not (math.isfinite(dt) and dt > 0):
         raise IntegratorError(f"dt must be a finite number > 0 s, got {dt!r}")
     if not integrator.fixed_step:

@@ -31,6 +31,7 @@ import numpy as np
 
 from . import bodies
 from .algebra import quat_wxyz_to_matrix
+from .integrators import INTEGRATORS
 from .state import State
 
 __all__ = [
@@ -180,7 +181,7 @@ class Scene:
     duration          : simulated time, s
     dt                : step of fixed-step integrators, s
     output_dt         : sampling of the recorded trajectory, s (≥ dt; the scene's dt if not given)
-    integrator        : default integrator name, or None (the simulator checks the name)
+    integrator        : default integrator name (one of reference.integrators.INTEGRATORS), or None
     effects           : the effects to simulate, each once, from EFFECTS
     gravity           : (3,) m/s², used only with "gravity"
     contact, damping  : the [contact] and [damping] tables, or None
@@ -335,6 +336,8 @@ def _parse_scene(data, w):
     integrator = None
     if "integrator" in data:
         integrator = _string(w, "integrator", data["integrator"], "an integrator name such as \"rk4\"")
+        if integrator not in INTEGRATORS:
+            w.fail("integrator", f"unknown integrator {integrator!r}; known: {', '.join(INTEGRATORS)}")
 
     # effects and their tables
     effects = _effects(w, data.get("effects", []))
@@ -487,10 +490,14 @@ def _parse_body(w_scene, i, table, first_index):
         mass = _positive(w, "mass", mass, "kg")
         if "inertia" in table:
             J0 = _inertia(w, table["inertia"])
-        elif shape == "box":
-            J0 = bodies.check_inertia(bodies.box_inertia(mass, size))
         else:
-            J0 = bodies.check_inertia(bodies.sphere_inertia(mass, radius))
+            J0 = bodies.box_inertia(mass, size) if shape == "box" else bodies.sphere_inertia(mass, radius)
+            try:
+                J0 = bodies.check_inertia(J0)
+            except bodies.InertiaError as err:  # e.g. a tiny body whose inertia underflows to 0
+                dims = "size" if shape == "box" else "radius"
+                w.fail(dims, f"the uniform-density inertia of this {shape} {err}; give dimensions (or an "
+                             "inertia) of a physically sensible scale")
         J0 = _frozen(J0)
 
     # initial state

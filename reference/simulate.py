@@ -69,8 +69,11 @@ def _force_effects(scene):
     return tuple(effects)
 
 
-def build_pipeline(scene, integrator=None):
-    """The stages that ``simulate`` will run for ``scene``, each with its reason."""
+def build_pipeline(scene, integrator=None, **options):
+    """The stages that ``simulate`` will run for ``scene``, each with its reason.
+
+    SimulationError if the integrator is unknown, cannot run this scene, or does not take ``options``.
+    """
     name = integrator or scene.integrator or DEFAULT_INTEGRATOR
     try:
         method = _integrators.get(name)
@@ -82,6 +85,10 @@ def build_pipeline(scene, integrator=None):
             "(free flight only: effects 'gravity' and 'damping')"
         )
     system = System(scene.model(), _force_effects(scene))
+    try:
+        method.check(system, options)
+    except _integrators.IntegratorError as err:
+        raise SimulationError(str(err)) from None
     stages, skipped = [], []
     if system.effects:
         for e in system.effects:
@@ -164,11 +171,13 @@ def simulate(scene, integrator=None, dt=None, duration=None, progress=None, **op
     Output is sampled every ``scene.output_dt`` (or every step if dt is larger).
     """
     grid = sampling(scene, dt, duration)
-    pipeline = build_pipeline(scene, integrator)
+    pipeline = build_pipeline(scene, integrator, **options)
     try:
-        states = _integrators.integrate(
-            pipeline.integrator, pipeline.system, scene.initial_state(), grid.t, grid.dt, progress=progress, **options
-        )
+        with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported by _check_finite below
+            states = _integrators.integrate(
+                pipeline.integrator, pipeline.system, scene.initial_state(), grid.t, grid.dt, progress=progress,
+                **options,
+            )
     except _integrators.IntegratorError as err:
         raise SimulationError(str(err)) from None
     _check_finite(states, grid.t)

@@ -102,6 +102,7 @@ class Trajectory:
         try:
             with os.fdopen(fd, "wb") as fh:
                 np.savez(fh, **arrays)
+            os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it private; give it the usual permissions
             os.replace(tmp, path)
         except BaseException:
             if os.path.exists(tmp):
@@ -120,6 +121,12 @@ class Trajectory:
                 names=tuple(str(n) for n in data["names"]), events=events, meta=meta,
                 m=data["m"] if "m" in data else None, J0=data["J0"] if "J0" in data else None,
             )
+
+
+def _umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def _safe_inverse(J0):

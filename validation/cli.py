@@ -28,16 +28,25 @@ def _progress_bar(total, desc):
 
 def cmd_simulate(args):
     import reference as rb
-    from reference.simulate import total_steps
+    from reference.simulate import sampling, total_steps
 
     from . import builtin, engines
 
     scene = builtin.resolve(args.scene)
+    options = {}
+    if args.rtol is not None:
+        options["rtol"] = args.rtol
+    if args.atol is not None:
+        options["atol"] = args.atol
+    if args.engine != "reference" and (args.integrator or options):
+        raise CLIError("--integrator, --rtol and --atol apply to --engine reference only "
+                       f"(see `rigid simulate {args.scene} --engine {args.engine} --explain`)")
+    sampling(scene, args.dt, args.duration)  # checks dt and duration before anything runs
     if args.explain:
         if args.engine != "reference":
             print(engines.explain(scene, args.engine))
             return 0
-        pipeline = rb.build_pipeline(scene, args.integrator)
+        pipeline = rb.build_pipeline(scene, args.integrator, **options)
         model = pipeline.system.model
         print(f"scene {scene.name!r} from {scene.source}: {model.n} bodies ({int(model.dynamic.sum())} moving), "
               f"effects {list(scene.effects) or '[] (free flight)'}")
@@ -45,13 +54,8 @@ def cmd_simulate(args):
               f"output every {max(scene.output_dt, args.dt or scene.dt)} s")
         print(pipeline.explain())
         return 0
-    options = {}
-    if args.rtol is not None:
-        options["rtol"] = args.rtol
-    if args.atol is not None:
-        options["atol"] = args.atol
     if args.engine == "reference":
-        pipeline = rb.build_pipeline(scene, args.integrator)
+        pipeline = rb.build_pipeline(scene, args.integrator, **options)  # all checks before the progress bar
         bar = None
         if pipeline.integrator.fixed_step:
             bar = _progress_bar(total_steps(scene, args.dt, args.duration), f"{scene.name} ({pipeline.integrator.name})")
@@ -123,10 +127,17 @@ def cmd_report(args):
     return 0
 
 
+class _OneLineParser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line on stderr (exit 2), like every other bad input."""
+
+    def error(self, message):
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser():
     from reference.integrators import INTEGRATORS
 
-    parser = argparse.ArgumentParser(prog="rigid", description="Rigid-body reference simulator and validation suite")
+    parser = _OneLineParser(prog="rigid", description="Rigid-body reference simulator and validation suite")
     sub = parser.add_subparsers(dest="command", required=True)
 
     sim = sub.add_parser("simulate", help="simulate a scene (a TOML file or a built-in name)")
