@@ -16,7 +16,7 @@ from scipy.spatial.transform import Rotation
 
 from reference.free_rotation import _jacobi, body_angular_velocity, torque_free_rotation
 
-from .independent import ODE_ATOL, ODE_RTOL, matrix_quaternion, quaternion_matrix, reference_solve  # noqa: F401
+from .independent import ODE_ATOL, ODE_RTOL, matrix_quaternion, quaternion_matrix, reference_solve
 
 # --- tolerances ---------------------------------------------------------------------------------------
 
