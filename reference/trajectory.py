@@ -87,9 +87,6 @@ class Trajectory:
     # --- files ---------------------------------------------------------------------------------
     def save(self, path):
         """Write the .npz atomically: a temporary file in the same folder, then renamed over ``path``."""
-        path = os.fspath(path)
-        folder = os.path.dirname(os.path.abspath(path))
-        os.makedirs(folder, exist_ok=True)
         arrays = dict(t=self.t, x=self.x, R=self.R, p=self.p, L=self.L, names=np.array(self.names, dtype=str))
         meta = dict(self.meta)
         meta["events"] = [e.__dict__ for e in self.events]
@@ -98,16 +95,7 @@ class Trajectory:
             arrays["m"] = self.m
         if self.J0 is not None:
             arrays["J0"] = self.J0
-        fd, tmp = tempfile.mkstemp(suffix=".npz", dir=folder)
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                np.savez(fh, **arrays)
-            os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it private; give it the usual permissions
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
+        _write_atomic(path, "wb", lambda fh: np.savez(fh, **arrays))
 
     @classmethod
     def load(cls, path):
@@ -121,6 +109,31 @@ class Trajectory:
                 names=tuple(str(n) for n in data["names"]), events=events, meta=meta,
                 m=data["m"] if "m" in data else None, J0=data["J0"] if "J0" in data else None,
             )
+
+
+def write_text_atomic(path, text):
+    """Write ``text`` to ``path`` whole or not at all."""
+    _write_atomic(path, "w", lambda fh: fh.write(text))
+
+
+def _write_atomic(path, mode, write):
+    """Call write(file) on a temporary file in the target's folder, then rename it over ``path``.
+
+    A reader never sees a half-written file, and a failure leaves nothing behind.
+    """
+    path = os.fspath(path)
+    folder = os.path.dirname(os.path.abspath(path))
+    os.makedirs(folder, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(suffix=".partial", dir=folder)
+    try:
+        with os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8"})) as fh:
+            write(fh)
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it private; give it the usual permissions
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
 
 
 def _umask():

@@ -104,6 +104,11 @@ def cmd_derive(args):
     import derivations
 
     results = derivations.run_all(progress=(lambda name: print(f"  {name}", file=sys.stderr)) if not args.json else None)
+    if args.markdown:
+        from reference.trajectory import write_text_atomic
+
+        write_text_atomic(args.markdown, derivations.markdown(results))
+        print(f"wrote {args.markdown}", file=sys.stderr)
     if args.json:
         print(json.dumps(derivations.to_json(results), indent=2))
     else:
@@ -156,7 +161,9 @@ def build_parser():
     sc.set_defaults(func=cmd_scenes)
 
     de = sub.add_parser("derive", help="run every derivation check")
-    de.add_argument("--json", action="store_true")
+    de.add_argument("--json", action="store_true", help="print one JSON document on stdout")
+    de.add_argument("--markdown", metavar="FILE", default=None,
+                    help="also write the derivations page (as docs/derivations.md is made)")
     de.set_defaults(func=cmd_derive)
 
     rep = sub.add_parser("report", help="the main job: the report with figures")

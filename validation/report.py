@@ -51,6 +51,7 @@ class Section:
     markdown: str  # may contain "{figure:NAME}" where a figure goes; the rest are appended
     figures: list = field(default_factory=list)
     data: dict = field(default_factory=dict)  # numbers for results.json
+    files: dict = field(default_factory=dict)  # extra pages written beside index.md: name -> text
 
 
 def _remake(key):
@@ -300,8 +301,9 @@ def derivations_section(progress):
     md = [
         "Every identity the lecture uses, proven with sympy on general symbols and, where `reference/` computes "
         "the same quantity, cross-checked against the code at random points. The full page with statements and "
-        "proof outlines is [derivations.md](../derivations.md); the slides' errors are in "
-        "[errata.md](../errata.md). Remake: `rigid derive`.",
+        "proof outlines is [derivations.md](derivations.md) (written beside this report); the hand-written "
+        "discussion of the slides' errors, with the extraction artefacts told apart, is `docs/errata.md` in the "
+        "repository. Remake: `rigid derive` (table), `rigid report --only derivations --out DIR` (pages).",
         "",
         "| # | identity | slide topic | holds | numeric cross-check | erratum |",
         "|---|---|---|---|---|---|",
@@ -315,7 +317,8 @@ def derivations_section(progress):
         md += ["", "Errata found:", ""]
         md += [f"- **{r.name}**: {r.erratum}" for r in errata]
     data = derivations.to_json(results)
-    return Section("derivations", "Derivations and errata", "\n".join(md), [], data)
+    return Section("derivations", "Derivations and errata", "\n".join(md), [], data,
+                   files={"derivations.md": derivations.markdown(results)})
 
 
 # ----------------------------------------------------------------------------------------------------
@@ -427,10 +430,16 @@ def write_report(out="docs/report", only=None, progress=None):
         text = _render(sections, work)
         with open(os.path.join(work, "index.md"), "w", encoding="utf-8") as fh:
             fh.write(text)
+        extra = []
+        for section in sections:
+            for name, page in section.files.items():
+                with open(os.path.join(work, name), "w", encoding="utf-8") as fh:
+                    fh.write(page)
+                extra.append(name)
         results = {"versions": versions(), "sections": {s.key: s.data for s in sections}}
         with open(os.path.join(work, "results.json"), "w", encoding="utf-8") as fh:
             json.dump(results, fh, indent=2, sort_keys=True, default=jsonable)
-        _swap_into_place(work, out)
+        _swap_into_place(work, out, REPORT_FILES + tuple(extra))
     except BaseException:
         shutil.rmtree(work, ignore_errors=True)
         raise
@@ -468,7 +477,7 @@ def _render(sections, folder):
 REPORT_FILES = ("index.md", "results.json")  # and the folder figures/: all that the report owns in DIR
 
 
-def _swap_into_place(work, out):
+def _swap_into_place(work, out, files):
     """Move the finished report from ``work`` into ``out``, touching nothing else there.
 
     Each file is renamed over its old version, so it appears whole or not at all. Figures of sections not
@@ -478,7 +487,7 @@ def _swap_into_place(work, out):
     os.makedirs(figures, exist_ok=True)
     for name in sorted(os.listdir(os.path.join(work, "figures"))):
         os.replace(os.path.join(work, "figures", name), os.path.join(figures, name))
-    for name in REPORT_FILES:
+    for name in files:
         os.replace(os.path.join(work, name), os.path.join(out, name))
     shutil.rmtree(work, ignore_errors=True)
 
