@@ -71,3 +71,100 @@ def test_orthonormalize_and_angle_between():
     noisy = R + 1e-6 * np.arange(9).reshape(3, 3)
     assert orthonormality_error(orthonormalize(noisy)) < 1e-14
     assert rotation_angle_between(exp_so3(np.array([0, 0, 1e-9])), np.eye(3)) == pytest.approx(1e-9, rel=1e-6)
+
+
+# --------------------------------------------------------------------------------------------------
+# The small-angle series of exp_so3 and dexpinv_so3 (used below |θ| = 1e-4), against the closed forms
+# --------------------------------------------------------------------------------------------------
+
+SERIES_BRANCH = 1e-4  # rad: below this |θ| both functions switch to their Taylor series
+AXIS = np.array([0.6, -0.48, 0.64])  # a unit axis (0.36 + 0.2304 + 0.4096 = 1) with no zero component
+U = np.array([0.3, 1.0, -0.7])
+# Angles on both sides of the branch point; 5e-3 and 5e-2 are where a truncated series would already be
+# visible in double precision (its next terms, |θ|⁵/120 in exp and |θ|⁶/30240 in dexp⁻¹, exceed 1e-15 there).
+ANGLES = [5e-5, 0.99 * SERIES_BRANCH, 1.01 * SERIES_BRANCH, 5e-3, 5e-2, 1.0, 3.0]
+# Entries of a rotation matrix are ≤ 1 in size: a correct evaluation is within a few ulp of 1 (2.2e-16).
+TOL_ENTRY = 1e-15
+# The symmetric off-diagonal part of exp([θ]×) is ((1 − cos|θ|)/|θ|²) θᵢθⱼ ~ 4e-10 at |θ| = 5e-5, but it is
+# stored inside entries dominated by the antisymmetric part ~|θ|, whose ulp (~7e-21) limits it to ~2e-11
+# relative. 1e-10 sits between that and the |θ|²/12 ≥ 2e-10 relative size of the series' second term.
+TOL_SYMMETRIC_PART = 1e-10
+
+
+def _mp_vector(v):
+    import mpmath as mp
+
+    return [mp.mpf(float(x)) for x in v]
+
+
+def _mp_cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def exp_high_precision(theta):
+    """Rodrigues' formula in 40-digit arithmetic: I + (sin a/a) K + ((1 − cos a)/a²) K², rounded to doubles."""
+    import mpmath as mp
+
+    with mp.workdps(40):
+        t = _mp_vector(theta)
+        a = mp.sqrt(sum(x * x for x in t))
+        K = mp.matrix([[0, -t[2], t[1]], [t[2], 0, -t[0]], [-t[1], t[0], 0]])
+        E = mp.eye(3) + (mp.sin(a) / a) * K + ((1 - mp.cos(a)) / a**2) * (K * K)
+        return np.array([[float(E[i, j]) for j in range(3)] for i in range(3)])
+
+
+def dexpinv_high_precision(theta, u):
+    """u − ½ θ×u + ((1 − (a/2) cot(a/2))/a²) θ×(θ×u) in 40-digit arithmetic, rounded to doubles."""
+    import mpmath as mp
+
+    with mp.workdps(40):
+        t, w = _mp_vector(theta), _mp_vector(u)
+        a = mp.sqrt(sum(x * x for x in t))
+        coef = (1 - (a / 2) * mp.cot(a / 2)) / a**2
+        tu = _mp_cross(t, w)
+        ttu = _mp_cross(t, tu)
+        return np.array([float(w[i] - tu[i] / 2 + coef * ttu[i]) for i in range(3)])
+
+
+@pytest.mark.parametrize("angle", ANGLES)
+def test_exp_matches_high_precision_rodrigues_on_both_branches(angle):
+    theta = angle * AXIS
+    np.testing.assert_allclose(exp_so3(theta), exp_high_precision(theta), rtol=0, atol=TOL_ENTRY)
+
+
+@pytest.mark.parametrize("angle", [5e-5, 0.99 * SERIES_BRANCH])
+def test_exp_series_keeps_the_symmetric_part_to_its_resolution(angle):
+    theta = angle * AXIS
+    E, E_hp = exp_so3(theta), exp_high_precision(theta)
+    off = ~np.eye(3, dtype=bool)
+    S, S_hp = (E + E.T)[off] / 2, (E_hp + E_hp.T)[off] / 2
+    np.testing.assert_allclose(S, S_hp, rtol=TOL_SYMMETRIC_PART, atol=0)
+
+
+@pytest.mark.parametrize("angle", ANGLES)
+def test_dexpinv_matches_high_precision_closed_form_on_both_branches(angle):
+    # Relative to |u|: the θ×(θ×u) term is ~|θ|²/12 of u, so the series' leading coefficient 1/12 is
+    # checked to ~1e-15/(|θ|²/12) relative; its |θ|²/720 correction (~|θ|⁴ of u) is below double resolution.
+    theta = angle * AXIS
+    np.testing.assert_allclose(dexpinv_so3(theta, U), dexpinv_high_precision(theta, U),
+                               rtol=0, atol=TOL_ENTRY * np.linalg.norm(U))
+
+
+def test_exp_is_continuous_across_the_small_angle_branch():
+    # Along one axis exp(θ₊) = exp(θ₋) exp(θ₊ − θ₋), so ‖exp(θ₊) − exp(θ₋)‖_F = ‖exp(Δθ) − I‖_F = 2√2 sin(|Δθ|/2)
+    # exactly: the jump across the branch point is O(|Δθ|) = 2e-9, and any mismatch between series and
+    # closed form (a coefficient error ε moves entries by ~ε|θ|) shows on top of it.
+    below, above = 0.99999 * SERIES_BRANCH * AXIS, 1.00001 * SERIES_BRANCH * AXIS
+    jump = np.linalg.norm(exp_so3(above) - exp_so3(below))
+    expected = 2 * np.sqrt(2) * np.sin(np.linalg.norm(above - below) / 2)
+    # Round-off: entries within TOL_ENTRY of their true values, over a 2e-9 difference.
+    assert jump == pytest.approx(expected, rel=0, abs=3 * TOL_ENTRY)
+
+
+def test_dexpinv_is_continuous_across_the_small_angle_branch():
+    # dexp⁻¹_θ(u) − dexp⁻¹_θ'(u) is O(|θ − θ'|) (≈ ½ Δθ × u here); it must equal the high-precision difference.
+    below, above = 0.99999 * SERIES_BRANCH * AXIS, 1.00001 * SERIES_BRANCH * AXIS
+    jump = dexpinv_so3(above, U) - dexpinv_so3(below, U)
+    expected = dexpinv_high_precision(above, U) - dexpinv_high_precision(below, U)
+    assert np.linalg.norm(jump) <= np.linalg.norm(above - below) * np.linalg.norm(U)
+    np.testing.assert_allclose(jump, expected, rtol=0, atol=3 * TOL_ENTRY * np.linalg.norm(U))

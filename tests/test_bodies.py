@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 from hypothesis import given
+from scipy.spatial.transform import Rotation
 
 from reference.bodies import InertiaError, Model, box_inertia, check_inertia, particle_body, sphere_inertia
 from reference.state import State, inertia_world, inverse_inertia_world
@@ -66,3 +67,22 @@ def test_state_is_immutable():
     s = State(x=x, R=np.eye(3)[None], p=np.zeros((1, 3)), L=np.zeros((1, 3)))
     x[0, 0] = 5.0  # the caller's array is not the state's
     assert s.x[0, 0] == 0.0
+
+
+def test_flat_plate_on_the_triangle_bound_is_accepted():
+    # A plate in the xy plane has Iz = Σ m (x² + y²) = Ix + Iy: equality in I1 + I2 ≥ I3 is a real body.
+    check_inertia(np.diag([1.0, 2.0, 3.0]))
+    # The same plate in a tilted frame: eigvalsh returns the moments with round-off (~1e-16 relative),
+    # which the input tolerance TOL_INERTIA_INPUT = 1e-9 must absorb.
+    V = Rotation.from_rotvec([0.3, -1.1, 0.7]).as_matrix()
+    check_inertia(V @ np.diag([1.0, 2.0, 3.0]) @ V.T)
+    a, b, m = 0.3, 0.7, 2.0  # a uniform a × b plate of mass m
+    check_inertia(np.diag([m * b * b / 12, m * a * a / 12, m * (a * a + b * b) / 12]))
+
+
+@pytest.mark.parametrize("order", [(0, 1, 2), (2, 0, 1), (1, 2, 0)])
+def test_moments_beyond_the_triangle_bound_are_rejected(order):
+    # I1 + I2 = 3 < I3 = 3.001 by 3.3e-4 relative: far beyond the 1e-9 input tolerance, in any order.
+    moments = np.array([1.0, 2.0, 3.001])[list(order)]
+    with pytest.raises(InertiaError, match="triangle inequality"):
+        check_inertia(np.diag(moments))

@@ -1,6 +1,7 @@
 """The command line: bad input gives one line on stderr and a non-zero exit, never a traceback."""
 
 import json
+import re
 import subprocess
 import sys
 
@@ -104,3 +105,61 @@ def test_installed_console_script_reports_errors_without_traceback(tmp_path):
                           capture_output=True, text=True)
     assert proc.returncode == EXIT_BAD_INPUT
     assert len(proc.stderr.strip().splitlines()) == 1 and "Traceback" not in proc.stderr
+
+
+# The summary line "mechanical energy (T + V): E(end)/E(0) − 1 = …", printed with 4 significant digits.
+ENERGY_LINE = re.compile(r"mechanical energy \(T \+ V\): E\(end\)/E\(0\) − 1 = (\S+)")
+# exact keeps x, p, L and R to round-off; E ≈ 47 J is a sum of a few terms of that size: ~1e-15 relative.
+TOL_ENERGY_ROUNDOFF = 1e-13
+TOL_PRINTED = 1e-3  # relative: the change is printed as .3e
+
+
+def printed_energy_change(out):
+    match = ENERGY_LINE.search(out)
+    assert match, out
+    return float(match.group(1))
+
+
+@pytest.mark.parametrize("mass", [None, "2.5"])
+def test_summary_of_the_exact_projectile_conserves_mechanical_energy(capsys, tmp_path, mass):
+    # Gravity at the COM: T_rot is constant and ½m|v|² + m g z is the parabola's invariant, so T + V is
+    # conserved; exact reproduces it to round-off. The built-in projectile has m = 1 kg, so a copy with
+    # m = 2.5 kg (same explicit inertia) checks that V carries the mass.
+    scene = "spinning-projectile"
+    if mass is not None:
+        from pathlib import Path
+
+        import validation
+
+        text = (Path(validation.__file__).parent / "scenes" / "spinning-projectile.toml").read_text()
+        assert text.count("mass = 1.0") == 1
+        scene = tmp_path / "heavy.toml"
+        scene.write_text(text.replace("mass = 1.0", f"mass = {mass}"))
+    code, out, _ = run(capsys, "simulate", str(scene), "--integrator", "exact")
+    assert code == 0
+    assert abs(printed_energy_change(out)) < TOL_ENERGY_ROUNDOFF
+
+
+def test_summary_prints_the_mechanical_energy_change_of_euler_at_a_large_step(capsys, tmp_path):
+    # Explicit Euler at 10 ms visibly gains energy; the printed change must be T + V computed by hand from
+    # the written trajectory: T = ½|p|²/m + ½ L·ω with the lecture's ω = R J0⁻¹ Rᵀ L (Euler's R has left
+    # SO(3), so this is not (R J0 Rᵀ)⁻¹ L), and V = −m g·x.
+    from validation.builtin import resolve
+
+    path = tmp_path / "euler.npz"
+    code, out, _ = run(capsys, "simulate", "spinning-projectile", "--integrator", "euler", "--dt", "1e-2",
+                       "--out", str(path))
+    assert code == 0
+    change = printed_energy_change(out)
+    assert abs(change) > 1e-3  # first order at h|ω| = 0.07: far from round-off (1e-13)
+
+    traj = rb.Trajectory.load(path)
+    g = np.asarray(resolve("spinning-projectile").gravity, dtype=float)
+    m, J0 = traj.m[0], traj.J0[0]
+    p, L, R, x = traj.p[:, 0], traj.L[:, 0], traj.R[:, 0], traj.x[:, 0]
+
+    def energy(k):
+        omega = R[k] @ np.linalg.inv(J0) @ R[k].T @ L[k]
+        return 0.5 * p[k] @ p[k] / m + 0.5 * L[k] @ omega - m * g @ x[k]
+
+    assert change == pytest.approx(energy(-1) / energy(0) - 1, rel=TOL_PRINTED)

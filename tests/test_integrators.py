@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import example, given, settings
+from hypothesis import strategies as st
 
 import reference as rb
 from reference.algebra import orthonormality_error, quat_wxyz_to_matrix, rotation_angle_between
@@ -14,6 +16,7 @@ from reference.simulate import output_times
 from reference.state import State
 
 from . import independent
+from .strategies import rotations, spd_inertias, unit_vectors
 
 # The asymmetric body of the "Done when" check: full (non-diagonal) inertia, tilted, off-axis spin, under
 # gravity. Principal moments 0.0145, 0.0307, 0.0378: the triangle inequality holds.
@@ -178,3 +181,173 @@ def test_exact_refuses_damping():
     scene = thrown_scene(duration=1.0, effects=("damping",))
     with pytest.raises(rb.SimulationError, match="exact"):
         rb.simulate(scene, integrator="exact")
+
+
+# --------------------------------------------------------------------------------------------------
+# Damping alone: closed forms for position and orientation, so the order of x and R is measurable
+# --------------------------------------------------------------------------------------------------
+
+# Decay rates of the damped tumbling body, 1/s: large enough that c·h and k·h dominate the error terms, so
+# that a wrong weight or stage of x, p or L shows up in the measured order.
+C_LIN, K_ANG = 2.0, 1.0
+DAMPED_T = 1.0  # s
+ORDER_DTS = [1e-2, 5e-3, 2.5e-3]  # s; the errors stay well above round-off and the referee (~1e-12)
+
+
+def damped_scene():
+    return scene_from_dict({
+        "name": "damped", "duration": DAMPED_T, "dt": 1e-3, "output_dt": DAMPED_T, "effects": ["damping"],
+        "damping": {"linear": C_LIN, "angular": K_ANG},
+        "bodies": [{"name": "b", "shape": "box", "size": [0.3, 0.4, 0.5], "mass": 1.0,
+                    "inertia": J_FULL.tolist(), "position": X0.tolist(), "orientation": Q_TILT.tolist(),
+                    "velocity": V0.tolist(), "angular_velocity": W0.tolist()}],
+    })
+
+
+def damped_position(t):
+    """ṗ = −c p alone: p(t) = p0 e^(−ct), so x(t) = x0 + (p0/m)(1 − e^(−ct))/c."""
+    return X0 + V0 * (1.0 - np.exp(-C_LIN * t)) / C_LIN
+
+
+def damped_orientation(t):
+    """τ = −k L alone: L(t) = L0 e^(−kt), hence ω = J⁻¹L = e^(−kt) R J0⁻¹ Rᵀ L0 and dR/dt = e^(−kt) [J⁻¹L0]× R.
+
+    In the slowed clock s = (1 − e^(−kt))/k (ds/dt = e^(−kt)) this is dR/ds = [J⁻¹L0]× R: the torque-free
+    motion from the same R0 and L0. So R(t) = R_free(s(t)), which the independent referee gives.
+    """
+    s = (1.0 - np.exp(-K_ANG * t)) / K_ANG
+    R0 = independent.quaternion_matrix(Q_TILT)
+    _, R, _ = independent.reference_solve(J_FULL, R0, R0.T @ W0, np.array([s]))
+    return R[-1]
+
+
+@pytest.fixture(scope="module")
+def damped_runs():
+    """Final x and R of every fixed-step method at every step of ORDER_DTS (shared by the two order tests)."""
+    scene = damped_scene()
+    out = {}
+    for name in (n for n, it in INTEGRATORS.items() if it.fixed_step):
+        for dt in ORDER_DTS:
+            traj = rb.simulate(scene, integrator=name, dt=dt)
+            out[name, dt] = traj.x[-1, 0], traj.R[-1, 0]
+    return out
+
+
+# DOP853 at rtol = atol = 1e-13 is good to ~1e-12 (rad, m) over 1 s, like the referee: room for both.
+TOL_DAMPED_ADAPTIVE = 1e-10
+
+
+def test_damped_rotation_is_the_torque_free_rotation_in_a_slowed_clock():
+    # The closed forms above against a tight adaptive solve of the full equations of motion.
+    traj = rb.simulate(damped_scene(), integrator="adaptive", rtol=1e-13, atol=1e-13)
+    assert rotation_angle_between(traj.R[-1, 0], damped_orientation(DAMPED_T)) < TOL_DAMPED_ADAPTIVE
+    assert np.linalg.norm(traj.x[-1, 0] - damped_position(DAMPED_T)) < TOL_DAMPED_ADAPTIVE
+
+
+@pytest.mark.parametrize("name", [n for n, it in INTEGRATORS.items() if it.fixed_step])
+def test_measured_order_of_position_under_damping_equals_declared_order(name, damped_runs):
+    # Under constant gravity rk4 and splitting are exact for x; under damping ẋ = p/m varies, so every
+    # weight and stage offset of x and p counts.
+    errors = [np.linalg.norm(damped_runs[name, dt][0] - damped_position(DAMPED_T)) for dt in ORDER_DTS]
+    slope = np.polyfit(np.log(ORDER_DTS), np.log(errors), 1)[0]
+    assert abs(slope - INTEGRATORS[name].order) < TOL_ORDER_SLOPE, (name, errors, slope)
+
+
+@pytest.mark.parametrize("name", [n for n, it in INTEGRATORS.items() if it.fixed_step])
+def test_measured_order_of_orientation_under_damping_equals_declared_order(name, damped_runs):
+    R_true = damped_orientation(DAMPED_T)
+    errors = [rotation_angle_between(damped_runs[name, dt][1], R_true) for dt in ORDER_DTS]
+    slope = np.polyfit(np.log(ORDER_DTS), np.log(errors), 1)[0]
+    assert abs(slope - INTEGRATORS[name].order) < TOL_ORDER_SLOPE, (name, errors, slope)
+
+
+# The two Euler methods under constant gravity have discrete closed forms: p_n = p0 + n h m g exactly, and
+#   explicit Euler   x_N = x0 + h Σ_{n<N} p_n/m   = x0 + v0 T + ½ g T (T − h)
+#   symplectic Euler x_N = x0 + h Σ_{1≤n≤N} p_n/m = x0 + v0 T + ½ g T (T + h)
+# (T = N h). Both are first order, so only the sign of the ±½ g T h term tells "move with the new p" from
+# "move with the old p". Tolerance: round-off of 100 steps on metre-scale positions.
+TOL_DISCRETE_X = 1e-12  # m
+
+
+@pytest.mark.parametrize("name, sign", [("euler", -1.0), ("symplectic_euler", +1.0)])
+def test_euler_positions_follow_their_discrete_closed_form_under_gravity(name, sign):
+    model = Model.from_bodies(["b"], [2.0], [J_FULL])
+    system = System(model, (Gravity(G),))
+    s0 = State(x=X0[None], R=np.eye(3)[None], p=2.0 * V0[None], L=np.zeros((1, 3)))
+    h, T = 1e-2, 1.0
+    states = integrate(name, system, s0, np.array([0.0, T]), h)
+    np.testing.assert_allclose(states[-1].x[0], X0 + V0 * T + 0.5 * G * T * (T + sign * h),
+                               rtol=0, atol=TOL_DISCRETE_X)
+
+
+def test_splitting_is_exact_for_the_ballistic_parabola():
+    # Half kick, drift, half kick is velocity Verlet for the COM: x ← x + h (v + h g/2) is the exact
+    # increment of a parabola, so x(t) = x0 + v0 t + ½ g t² to round-off at any step.
+    model = Model.from_bodies(["b"], [2.0], [J_FULL])
+    system = System(model, (Gravity(G),))
+    s0 = State(x=X0[None], R=np.eye(3)[None], p=2.0 * V0[None], L=np.zeros((1, 3)))
+    t = np.linspace(0, 1.0, 11)
+    states = integrate("splitting", system, s0, t, 0.05)
+    for ti, s in zip(t, states):
+        np.testing.assert_allclose(s.x[0], X0 + V0 * ti + 0.5 * G * ti**2, rtol=0, atol=TOL_DISCRETE_X)
+
+
+# --------------------------------------------------------------------------------------------------
+# Splitting against the exact rotation for random bodies
+# --------------------------------------------------------------------------------------------------
+
+# A body whose principal frame from numpy's eigh (on J0⁻¹, as _principal_axes calls it) has det V = −1: the
+# racket box with its long edge along x. eigh sorts 1/I ascending, i.e. the axes in the order z, y, x — an
+# odd permutation.
+J_EIGH_REFLECTION = box_inertia(1.0, (0.8, 0.4, 0.1))
+# Strang splitting is second order: each step errs by O(h³Ω³), where Ω = |L|/I_min bounds every rate
+# L̄ₖ/Iₖ of the sub-flows, so after time T the angle error is ≤ C (hΩ)² ΩT. C = 1 is a generous constant
+# for the double commutators of the BCH remainder (over 300 random bodies the measured C is below 0.1).
+C_STRANG = 1.0
+STRANG_STEPS = 100  # steps over T = 1/Ω: hΩ = 0.01, ΩT = 1, bound 1e-4 rad
+
+
+@settings(max_examples=25)
+@given(spd_inertias(), rotations(), unit_vectors(), st.floats(0.5, 5.0))
+@example(J_EIGH_REFLECTION, np.eye(3), np.array([0.3, 0.5, 0.8]) / np.linalg.norm([0.3, 0.5, 0.8]), 3.0)
+def test_splitting_matches_the_exact_rotation_to_second_order(J0, R0, axis, speed):
+    model = Model.from_bodies(["b"], [1.0], [J0])
+    L = R0 @ J0 @ R0.T @ (speed * axis)  # L = J ω
+    s0 = State(x=np.zeros((1, 3)), R=R0[None], p=np.zeros((1, 3)), L=L[None])
+    omega_max = np.linalg.norm(L) / np.linalg.eigvalsh(J0)[0]  # Ω = |L| / I_min
+    T = 1.0 / omega_max
+    h = T / STRANG_STEPS
+    t = np.array([0.0, T])
+    R_split = integrate("splitting", System(model), s0, t, h)[-1].R[0]
+    R_exact = integrate("exact", System(model), s0, t, h)[-1].R[0]
+    assert rotation_angle_between(R_split, R_exact) <= C_STRANG * (h * omega_max) ** 2 * omega_max * T
+
+
+def test_the_example_body_has_a_reflected_eigh_frame():
+    # Keeps the @example above meaningful: if numpy's eigh ever returns det +1 here, pick another body.
+    model = Model.from_bodies(["b"], [1.0], [J_EIGH_REFLECTION])
+    assert np.linalg.det(np.linalg.eigh(model.J0_inv)[1])[0] < 0
+
+
+# --------------------------------------------------------------------------------------------------
+# adaptive: the tolerances reach solve_ivp
+# --------------------------------------------------------------------------------------------------
+
+# DOP853's global error follows its error scale atol + rtol|y| (y: metre-, radian- and unit-scale numbers
+# here). Loosening either tolerance from 1e-11 to 1e-4 must cost far more than 3 decades of accuracy
+# (it costs ~7); the tight run must be near its tolerance.
+TOL_ADAPTIVE_TIGHT = 1e-8  # rad over 2 s at rtol = atol = 1e-11
+ADAPTIVE_LOOSE_FACTOR = 1e3
+
+
+@pytest.mark.parametrize("loose", ["rtol", "atol"])
+def test_loose_adaptive_tolerance_gives_a_much_larger_error(loose):
+    scene = thrown_scene(duration=2.0, output_dt=0.1)
+    exact = rb.simulate(scene, integrator="exact")
+    tight = dict(rtol=1e-11, atol=1e-11)
+    errors = {}
+    for label, options in (("tight", tight), ("loose", {**tight, loose: 1e-4})):
+        traj = rb.simulate(scene, integrator="adaptive", **options)
+        errors[label] = np.max(rotation_angle_between(traj.R[:, 0], exact.R[:, 0]))
+    assert errors["tight"] < TOL_ADAPTIVE_TIGHT
+    assert errors["loose"] > ADAPTIVE_LOOSE_FACTOR * errors["tight"], errors

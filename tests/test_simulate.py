@@ -133,10 +133,33 @@ def test_failed_save_leaves_nothing(tmp_path, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_static_bodies_stay_put():
+TOL_TIME = 1e-14  # s: a few ulp of times ≤ 1 s (output times are k·output_dt, rounded once)
+TOL_EULER_Z = 1e-12  # m: round-off of 20 Euler steps on metre-scale positions
+
+
+@pytest.mark.parametrize("integrator", list(rb.INTEGRATORS))
+def test_static_bodies_stay_put(integrator):
+    # A static body has inverse mass and inertia 0: gravity gives it no force, so every integrator,
+    # the closed-form "exact" included, must leave it where it is, unturned, with p = L = 0 exactly.
     s = scene_from_dict({"name": "s", "duration": 0.5, "dt": 1e-2, "effects": ["gravity"],
                          "bodies": [dict(BOX), {"name": "fixed", "shape": "box", "size": [1, 1, 1], "static": True,
                                                 "position": [5, 0, 0]}]})
-    traj = rb.simulate(s, integrator="rk4")
+    traj = rb.simulate(s, integrator=integrator)
     np.testing.assert_array_equal(traj.x[:, 1], np.tile([5.0, 0, 0], (len(traj.t), 1)))
+    np.testing.assert_array_equal(traj.R[:, 1], np.tile(np.eye(3), (len(traj.t), 1, 1)))
     np.testing.assert_array_equal(traj.p[:, 1], 0.0)
+    np.testing.assert_array_equal(traj.L[:, 1], 0.0)
+    assert traj.x[-1, 0, 2] < traj.x[0, 0, 2] + 2.0 * 0.5  # while the dynamic box does fall: z < z0 + vz t
+
+
+def test_a_step_larger_than_output_dt_samples_every_step():
+    # output_dt = 0.01 s but dt = 0.05 s: output falls back to every step, t = 0, 0.05, 0.10, … 1.0, and each
+    # interval is one step of 0.05 s. Explicit Euler under gravity has the discrete closed form
+    # z_N = z0 + vz T + ½ g T (T − h) (p exact, x moved with the old p), which pins h = 0.05 s.
+    s = scene(["gravity"], output_dt=0.01)
+    traj = rb.simulate(s, integrator="euler", dt=0.05)
+    np.testing.assert_allclose(traj.t, 0.05 * np.arange(21), rtol=0, atol=TOL_TIME)
+    assert traj.meta["output_dt"] == 0.05 and traj.meta["max_step"] == pytest.approx(0.05, rel=TOL_TIME)
+    h, g = 0.05, -9.81
+    z = 1.0 + 2.0 * traj.t + 0.5 * g * traj.t * (traj.t - h)
+    np.testing.assert_allclose(traj.x[:, 0, 2], z, rtol=0, atol=TOL_EULER_Z)
