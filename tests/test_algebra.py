@@ -22,13 +22,15 @@ from .strategies import unit_quaternions, vectors
 
 # Finite differences with step 1e-6 are accurate to ~1e-10 on unit-scale quantities.
 TOL_FINITE_DIFFERENCE = 1e-8
+# Products and sums of a few unit-scale doubles (|a|, |b| ≤ 10: products ≤ 100, so ~1e-14 absolute).
+TOL_ROUNDOFF = 1e-12
 
 
 @given(vectors(), vectors())
 @example(np.zeros(3), np.ones(3))
 def test_skew_matrix_is_the_cross_product(a, b):
-    np.testing.assert_allclose(skew(a) @ b, np.cross(a, b), atol=1e-12)
-    np.testing.assert_allclose(cross(a, b), np.cross(a, b), atol=1e-12)
+    np.testing.assert_allclose(skew(a) @ b, np.cross(a, b), atol=TOL_ROUNDOFF)
+    np.testing.assert_allclose(cross(a, b), np.cross(a, b), atol=TOL_ROUNDOFF)
     np.testing.assert_array_equal(skew(a).T, -skew(a))
     np.testing.assert_allclose(unskew(skew(a)), a)
 
@@ -57,7 +59,7 @@ def test_quaternion_round_trip(q):
     R = quat_wxyz_to_matrix(q)
     assert orthonormality_error(R) < 1e-14
     q2 = matrix_to_quat_wxyz(R)
-    assert np.allclose(q2, q, atol=1e-12) or np.allclose(q2, -q, atol=1e-12)
+    assert np.allclose(q2, q, atol=TOL_ROUNDOFF) or np.allclose(q2, -q, atol=TOL_ROUNDOFF)
 
 
 def test_quaternion_order_is_w_first():

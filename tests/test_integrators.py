@@ -134,6 +134,8 @@ def test_lecture_euler_grows_R_exactly_as_the_closed_form():
     steps = np.round(t / h)
     closed = np.sqrt(2.0) * ((1 + h * h * 16.0) ** steps - 1)
     measured = np.array([orthonormality_error(s.R)[0] for s in states])
+    # n ≤ 500 matrix products, each exact to ~1e-16 relative: the two agree to ~1e-13; 1e-9 is far above that
+    # and far below any real deviation (one wrong step changes the result by h²|ω|² = 1.6e-3 relative).
     np.testing.assert_allclose(measured[1:], closed[1:], rtol=1e-9)
     assert measured[-1] > 1.0  # the body has visibly inflated: the error is not subtle
 
@@ -167,6 +169,7 @@ def test_rk4_is_exact_for_the_ballistic_parabola():
     t = np.linspace(0, 1.0, 11)
     states = integrate("rk4", system, s0, t, 0.05)
     for ti, s in zip(t, states):
+        # exact up to round-off of ~20 steps on |x| ~ 5 m: ~1e-14 m
         np.testing.assert_allclose(s.x[0], X0 + V0 * ti + 0.5 * G * ti**2, rtol=0, atol=1e-13)
 
 

@@ -87,6 +87,7 @@ def test_bodies_do_not_interact_through_vectorisation(bodies, name):
         one = Model.from_bodies([model.names[i]], [model.m[i]], [model.J0[i]])
         alone = integrate(name, System(one), State(x=s0.x[i:i + 1], R=s0.R[i:i + 1], p=s0.p[i:i + 1],
                                                    L=s0.L[i:i + 1]), T_OUT, DT)[-1]
+        # batched and single matmuls may round differently: ~1e-16 per step over 50 steps
         np.testing.assert_allclose(together.R[i], alone.R[0], atol=1e-13)
 
 
@@ -95,6 +96,7 @@ def test_bodies_do_not_interact_through_vectorisation(bodies, name):
 def test_gravity_changes_p_by_m_g_t(bodies, g, name):
     model, s0 = bodies
     s = integrate(name, System(model, (Gravity(g),)), s0, T_OUT, DT)[-1]
+    # constant force: every method adds h m g exactly per step, up to round-off (50 additions of ≤ 200 N s)
     np.testing.assert_allclose(s.p, s0.p + model.m[:, None] * g * T_OUT[-1], atol=1e-11 * (1 + np.abs(g).max()))
 
 

@@ -69,6 +69,7 @@ def test_damping_matches_its_closed_form():
     s = scene(["damping"], damping={"linear": 0.5, "angular": 0.3})
     traj = rb.simulate(s, integrator="rk4")
     t = traj.t[:, None]
+    # rk4: relative error (c h)⁵/120 per step, ~3e-12 over 100 steps at c h = 5e-3; 1e-10 leaves room above it
     np.testing.assert_allclose(traj.p[:, 0], traj.p[0, 0] * np.exp(-0.5 * t), rtol=1e-10)
     np.testing.assert_allclose(traj.L[:, 0], traj.L[0, 0] * np.exp(-0.3 * t), rtol=1e-10)
 
