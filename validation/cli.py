@@ -163,7 +163,7 @@ def build_parser():
     de = sub.add_parser("derive", help="run every derivation check")
     de.add_argument("--json", action="store_true", help="print one JSON document on stdout")
     de.add_argument("--markdown", metavar="FILE", default=None,
-                    help="also write the derivations page (as docs/derivations.md is made)")
+                    help="also write the derivations page (docs/derivations.md is made this way)")
     de.set_defaults(func=cmd_derive)
 
     rep = sub.add_parser("report", help="the main job: the report with figures")

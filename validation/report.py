@@ -5,8 +5,8 @@ runs the sections, renders the figures to PNG and writes ``index.md`` and ``resu
 folder — all into a fresh folder first, which then replaces the old one whole, so a report is never half
 written.
 
-    rigid report --out docs/report            # everything
-    rigid report --only free-flight           # one section
+    rigid report --out docs/report            # everything: index.md, results.json, figures/
+    rigid report --only free-flight           # one section: section-free-flight.md, its figures
 """
 
 from __future__ import annotations
@@ -403,7 +403,8 @@ def versions():
 
 
 def write_report(out="docs/report", only=None, progress=None):
-    """Run the sections and write ``out/index.md``, ``out/results.json`` and ``out/figures/*.png``.
+    """Run the sections and write ``out/index.md``, ``out/results.json`` and ``out/figures/*.png``
+    (with ``only``: ``out/section-SECTION.md`` and ``out/results-SECTION.json`` instead of the first two).
 
     Everything is made in a temporary folder first and moved into ``out`` only when complete; other files
     in ``out`` are never touched.
@@ -427,24 +428,27 @@ def write_report(out="docs/report", only=None, progress=None):
             section = SECTIONS[k](progress)
             section.data["seconds"] = time.perf_counter() - t0
             sections.append(section)
+        # The whole report is index.md + results.json; one section alone (--only) goes to section-SECTION.md +
+        # results-SECTION.json, so that remaking one figure never truncates the full report.
+        page, data_file = ("index.md", "results.json") if only is None else (f"section-{only}.md", f"results-{only}.json")
         text = _render(sections, work)
-        with open(os.path.join(work, "index.md"), "w", encoding="utf-8") as fh:
+        with open(os.path.join(work, page), "w", encoding="utf-8") as fh:
             fh.write(text)
         extra = []
         for section in sections:
-            for name, page in section.files.items():
+            for name, text_of_page in section.files.items():
                 with open(os.path.join(work, name), "w", encoding="utf-8") as fh:
-                    fh.write(page)
+                    fh.write(text_of_page)
                 extra.append(name)
         results = {"versions": versions(), "sections": {s.key: s.data for s in sections}}
-        with open(os.path.join(work, "results.json"), "w", encoding="utf-8") as fh:
+        with open(os.path.join(work, data_file), "w", encoding="utf-8") as fh:
             json.dump(results, fh, indent=2, sort_keys=True, default=jsonable)
-        _swap_into_place(work, out, REPORT_FILES + tuple(extra))
+        _swap_into_place(work, out, (page, data_file) + tuple(extra))
     except BaseException:
         shutil.rmtree(work, ignore_errors=True)
         raise
     progress(None)
-    return os.path.join(out, "index.md")
+    return os.path.join(out, page)
 
 
 def _render(sections, folder):
@@ -472,9 +476,6 @@ def _render(sections, folder):
             body = body.replace(token, block) if token in body else body + "\n\n" + block
         lines += [body, ""]
     return "\n".join(lines)
-
-
-REPORT_FILES = ("index.md", "results.json")  # and the folder figures/: all that the report owns in DIR
 
 
 def _swap_into_place(work, out, files):
