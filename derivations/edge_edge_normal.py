@@ -57,7 +57,9 @@ ERRATUM = (
     "instead of e_z, v_rel⁺ = 7 instead of 1, and the kinetic energy grows from 1/2 J to 25/2 J. Sign "
     "counterexample: the same fall with ea = e_y, eb = e_x gives ea × eb = −e_z and v_rel = +1, so the "
     "colliding contact is classified as separating and gets no impulse. Normalise n, and flip it if "
-    "n·(x_A − x_B) < 0."
+    "n·(x_A − x_B) < 0 (safe for convex bodies; in general orient it by the penetration direction). The "
+    "vertex–face rule of the same step ('the normal of the polygon involved') has the same gap: a face of A "
+    "has its outward normal from A to B and must be negated."
 )
 
 

@@ -56,7 +56,8 @@ ERRATUM = (
     "multiplies R by I + Δt[ω]×, whose singular values are 1, √(1 + Δt²‖ω‖²), √(1 + Δt²‖ω‖²): the body is "
     "stretched across ω and R grows like (1 + Δt²‖ω‖²)^{n/2} over n steps; then J⁻¹ = R J0⁻¹ Rᵀ is no longer "
     "the inverse of R J0 Rᵀ (for J0 = I, ω = e_z, Δt = 1/2: diag(5/4, 5/4, 1) vs diag(4/5, 4/5, 1)). The slide "
-    "should say that R must be re-orthonormalised (or updated as R ← exp(Δt[ω]×) R)."
+    "should say that R must be re-orthonormalised (or updated as R ← exp(Δt[ω]×) R). It also precomputes "
+    "only J0⁻¹ and never says that the loop's J⁻¹ is R J0⁻¹ Rᵀ, formed anew at every step."
 )
 ARTEFACTS = (
     "\"S+ = ∆t ·dS\" on the state-vector slide is S += Δt · dS (the \"+=\" split by the extraction).",
@@ -116,6 +117,12 @@ def cross_check(euler_step=None, samples=20, seed=118):
         for i in range(n):
             expected = np.array(f_sv(omega[i], h), dtype=float)
             if not c.close(np.linalg.svd(new.R[i], compute_uv=False), expected):
+                return False
+            # the update itself, from the model's J0⁻¹ (not from the reference's ω): R + h [R J0⁻¹ Rᵀ L]× R
+            R = state.R[i]
+            w = R @ model.J0_inv[i] @ R.T @ state.L[i]
+            W = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+            if not c.close(new.R[i], R + h * W @ R):
                 return False
     # compounding: det is multiplicative, so after n steps det Rₙ = Πₖ (1 + h²‖ωₖ‖²) exactly, whatever
     # the ωₖ of each step (here a torque-free anisotropic body, whose ω wanders as R drifts)

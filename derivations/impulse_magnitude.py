@@ -127,7 +127,9 @@ def prove():
     slide_root = len(slide_roots) == 1 and c.is_zero(slide_roots[0] - slide_formula(V, eps, Wa, Wb))
 
     half = sp.Rational(1, 2)
-    equal_bodies = (Wb - Wa).subs(Wb, Wa) == 0
+    # Two equal bodies meeting symmetrically (same m and J⁻¹, contact points mirrored, r_b = −r_a) have
+    # w_b = w_a for every n, so the slide's denominator w_b − w_a is identically zero there.
+    equal_bodies = c.is_zero(_w(s["ma"], s["Ka"], -s["ra"], n) - wa)
     p_slide = slide_formula(-1, half, 1, 3)
     p_true = impulse_formula(-1, half, 1, 3)
     counterexample = (
@@ -194,7 +196,7 @@ def cross_check(
         v_plus = v_rel_of(*new)
         true_wa = ma + np.cross(ra, n) @ Ka @ np.cross(ra, n)
         true_wb = mb + np.cross(rb, n) @ Kb @ np.cross(rb, n)
-        static_stays = mb > 0 or (c.close(mb * new[2], 0.0) and c.close(Kb @ new[3], 0.0))  # v = ω = 0
+        static_stays = mb > 0 or _static_body_stays(new)
         if not (
             c.close(dp, formula(v_minus, restitution, true_wa, true_wb))
             and c.close(v_plus, -restitution * v_minus)
@@ -202,6 +204,19 @@ def cross_check(
         ):
             return False
     return True
+
+
+def _static_body_stays(new):
+    """B static: after the impulse, the reference State of a static body (inverse mass and inertia 0, as
+    ``Model.from_bodies(static=...)`` makes it) still has v = 0 and ω = 0, whatever p and L it took up."""
+    from reference.bodies import Model
+    from reference.state import State
+
+    model = Model.from_bodies(["A", "B"], [1.0, np.inf], [np.eye(3), None], static=[False, True])
+    p_a, L_a, p_b, L_b = new
+    state = State(x=np.zeros((2, 3)), R=np.tile(np.eye(3), (2, 1, 1)), p=np.stack([p_a, p_b]),
+                  L=np.stack([L_a, L_b]))
+    return c.close(state.v(model)[1], 0.0) and c.close(state.omega(model)[1], 0.0)
 
 
 def derive():

@@ -71,7 +71,7 @@ def cross_check(derivative=None, samples=20, seed=107):
         model = c.random_model(gen, n)
         state = c.random_state(gen, n)
         ds = derivative(model, state, np.zeros((n, 3)), np.zeros((n, 3)))
-        Jinv_w = state.J_inv(model)
+        Jinv_w = state.R @ model.J0_inv @ np.swapaxes(state.R, 1, 2)  # R J0⁻¹ Rᵀ from the model, not the code
         expected = np.array([f(state.L[i], state.R[i], Jinv_w[i]) for i in range(n)], dtype=float)
         w, R0 = gen.normal(size=3), c.random_rotation(gen)
         fd = (exp_so3(h * w) @ R0 - exp_so3(-h * w) @ R0) / (2 * h)

@@ -16,7 +16,8 @@ from reference.collision import impulse as im
 from reference.integrators import euler_step
 from reference.state import State
 
-# Issue 3: "The whole run_all should take well under a minute"; it takes ~10 s on a laptop.
+# The lead's brief asked for run_all to take well under a minute (it takes ~7 s here); a budget of a minute
+# catches a derivation that falls back to a slow symbolic simplification.
 BUDGET_SECONDS = 60.0
 # Issue 3, "done when": at least 18 identities and at least two errata.
 MIN_IDENTITIES, MIN_ERRATA = 18, 2
@@ -188,11 +189,20 @@ def inertia_instead_of_inverse(inv_m, J_inv, r, n):
 SPHERE = sphere_inertia(2.0, 0.3)  # isotropic: J⁻¹ = I / (0.072 kg m²)
 
 
+RACKET = box_inertia(2.0, (0.1, 0.4, 0.8))  # anisotropic: principal moments 0.133, 0.108, 0.028 kg m²
+OFF_CENTRE = [0.3, -0.2, 0.5]  # m, a contact point off every principal axis
+
+
 @pytest.mark.parametrize("wrong", [misplaced_inverse_inertia, inertia_instead_of_inverse])
 def test_cross_checks_reject_a_wrong_denominator(wrong):
     # anisotropic random bodies, off-centre contact points (the defaults of the cross-checks)
     assert effective_inverse_mass.cross_check(wrong) is False
     assert impulse_magnitude.cross_check(effective_inverse_mass=wrong) is False
+    # and the same for one explicit anisotropic body and off-centre contact, where the reference passes
+    assert effective_inverse_mass.cross_check(wrong, inertia=RACKET, contact=OFF_CENTRE) is False
+    assert impulse_magnitude.cross_check(effective_inverse_mass=wrong, inertia_a=RACKET, inertia_b=RACKET,
+                                         contact=OFF_CENTRE) is False
+    assert impulse_magnitude.cross_check(inertia_a=RACKET, inertia_b=RACKET, contact=OFF_CENTRE) is True
 
 
 def test_the_reference_denominator_passes():
