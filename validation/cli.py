@@ -1,4 +1,4 @@
-"""The command line ``rigid``: simulate, scenes, derive, report.
+"""The command line ``rigid``: simulate, scenes, derive, bench, report.
 
 A bad input exits with status 2 and one line on stderr (no traceback); ``--json`` prints one JSON document
 on stdout; long work shows progress on stderr.
@@ -124,6 +124,22 @@ def cmd_derive(args):
     return EXIT_CHECK_FAILED if failed else 0
 
 
+def cmd_bench(args):
+    from . import bench
+
+    if args.steps < 1:
+        raise CLIError(f"--steps must be a whole number >= 1, got {args.steps}")
+    progress = None if args.json else (lambda what: print(f"  timing {what}", file=sys.stderr))
+    rows = bench.bench(steps=args.steps, progress=progress)
+    if args.json:
+        from reference.simulate import package_versions
+
+        print(json.dumps({"bench": rows, "versions": package_versions()}, indent=2))
+    else:
+        print(bench.format_table(rows))
+    return 0
+
+
 def cmd_report(args):
     from . import report
 
@@ -165,6 +181,11 @@ def build_parser():
     de.add_argument("--markdown", metavar="FILE", default=None,
                     help="also write the derivations page (docs/derivations.md is made this way)")
     de.set_defaults(func=cmd_derive)
+
+    be = sub.add_parser("bench", help="what a step costs per integrator, for 1 and for 64 bodies")
+    be.add_argument("--steps", type=int, default=2000, help="steps per measurement (default 2000)")
+    be.add_argument("--json", action="store_true")
+    be.set_defaults(func=cmd_bench)
 
     rep = sub.add_parser("report", help="the main job: the report with figures")
     rep.add_argument("--out", default="docs/report", help="folder (default: docs/report)")
