@@ -21,7 +21,7 @@ import numpy as np
 
 from . import integrators as _integrators
 from .dynamics import System
-from .effects import Damping, Gravity
+from .effects import FORCE_EFFECTS, Damping, Gravity
 from .trajectory import Trajectory
 
 __all__ = ["SimulationError", "Pipeline", "build_pipeline", "simulate", "DEFAULT_INTEGRATOR"]
@@ -98,7 +98,7 @@ def build_pipeline(scene, integrator=None, **options):
     how = "whole trajectory at once" if not method.fixed_step else "fixed step"
     stages.append(Stage("integrate", f"{method.name} ({how}): {method.summary}"))
     stages.append(Stage("record", "state at each output time"))
-    for effect in ("gravity", "damping"):
+    for effect in FORCE_EFFECTS:
         if effect not in scene.effects:
             skipped.append(Stage(effect, "not declared in effects: never computed"))
     skipped.append(
