@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import json
 import os
-import platform
 import shutil
 import sys
 import tempfile
@@ -390,11 +389,13 @@ SECTIONS = {
 
 
 def versions():
-    """Versions of everything that made the report."""
+    """Versions of everything that made the report: the simulator's, plus what the report and engines use."""
     import importlib.metadata as md
 
-    out = {"python": platform.python_version()}
-    for pkg in ("numpy", "scipy", "sympy", "matplotlib", "mujoco", "pybullet", "rigid-reference"):
+    from reference.simulate import package_versions
+
+    out = package_versions()
+    for pkg in ("sympy", "matplotlib", "mujoco", "pybullet"):
         try:
             out[pkg] = md.version(pkg)
         except md.PackageNotFoundError:

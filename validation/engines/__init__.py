@@ -29,6 +29,8 @@ Each adapter module provides a session class ``Session(scene, model, state0, **o
 from __future__ import annotations
 
 
+import importlib
+
 import numpy as np
 
 __all__ = ["ENGINES", "EngineError", "run", "explain", "principal_frames", "SUPPORTED_EFFECTS"]
@@ -240,6 +242,15 @@ def _version_or_missing(adapter):
         return adapter.version()
     except ImportError:
         return "not installed"
+
+
+def open_engine(engine, options, allowed):
+    """Check the adapter's options, then import the engine's Python module (EngineError if it is missing)."""
+    check_options(engine, options, allowed)
+    try:
+        return importlib.import_module(engine)
+    except ImportError as err:
+        raise EngineError(f"{engine} is not installed ({err})") from None
 
 
 def check_options(engine, options, allowed):

@@ -29,9 +29,9 @@ from reference.algebra import matrix_to_quat_wxyz, quat_wxyz_to_matrix
 from . import (
     EngineError,
     body_lines,
-    check_options,
     effect_lines,
     engine_initial_frames,
+    open_engine,
     state_from_engine,
 )
 
@@ -99,11 +99,7 @@ class Session:
     """One MuJoCo model and data for a scene; ``advance(h, k)`` takes k mj_steps of h seconds."""
 
     def __init__(self, scene, model, state0, integrator=DEFAULT_INTEGRATOR, **options):
-        check_options("mujoco", options, OPTIONS)
-        try:
-            import mujoco
-        except ImportError as err:
-            raise EngineError(f"mujoco is not installed ({err})") from None
+        mujoco = open_engine("mujoco", options, OPTIONS)
         self._mujoco = mujoco
         self.model, self.state0 = model, state0
         self.I, self.V, Q, v, omega = engine_initial_frames(model, state0)

@@ -34,9 +34,9 @@ from reference.algebra import matrix_to_quat_wxyz, quat_wxyz_to_matrix
 from . import (
     EngineError,
     body_lines,
-    check_options,
     effect_lines,
     engine_initial_frames,
+    open_engine,
     state_from_engine,
 )
 
@@ -71,11 +71,7 @@ class Session:
     """One pybullet DIRECT connection for a scene; ``advance(h, k)`` takes k stepSimulation calls of h seconds."""
 
     def __init__(self, scene, model, state0, maximal_coordinates=False, **options):
-        check_options("pybullet", options, OPTIONS)
-        try:
-            import pybullet
-        except ImportError as err:
-            raise EngineError(f"pybullet is not installed ({err})") from None
+        pybullet = open_engine("pybullet", options, OPTIONS)
         self._p = p = pybullet
         self.model, self.state0 = model, state0
         self.I, self.V, Q, v, omega = engine_initial_frames(model, state0)
