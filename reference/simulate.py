@@ -83,11 +83,6 @@ def build_pipeline(scene, integrator=None, *, dt=None, **options):
         method = _integrators.get(name)
     except _integrators.IntegratorError as err:
         raise SimulationError(str(err)) from None
-    if "friction" in scene.effects:
-        raise SimulationError(
-            f"scene {scene.name!r} declares 'friction': Coulomb friction is not implemented in this version "
-            "(contact is frictionless; remove 'friction' from effects)"
-        )
     system = System(scene.model(), _force_effects(scene))
     try:
         method.check(system, options)
@@ -143,7 +138,8 @@ def contact_settings(scene, method, dt=None):
     else:
         v_rest = default_resting_speed(g, scene.dt if dt is None else dt)
     toi = getattr(scene.contact, "toi", None) or "root"
-    return ContactSettings(restitution=scene.contact.restitution, toi=toi, resting_speed=v_rest)
+    mu = float(scene.contact.friction) if "friction" in scene.effects else 0.0
+    return ContactSettings(restitution=scene.contact.restitution, toi=toi, resting_speed=v_rest, friction=mu)
 
 
 def _contact_stages(contact):
@@ -157,9 +153,15 @@ def _contact_stages(contact):
         Stage("classify (step 4)", f"v_rel = n·(ẋa − ẋb): colliding below −{contact.resting_speed:.3g} m/s, "
                                    "resting within it, separating above"),
         Stage("impulses (steps 5, 6)", f"simultaneous Newton law with ε = {contact.restitution:g} in rounds "
-                                       "(a non-negative least-squares solve per round): no contact left approaching, order-independent"),
+                                       "(a non-negative least-squares solve per round): no contact left approaching, order-independent"
+              if not contact.friction else
+              f"in rounds, each Coulomb's law (μ = {contact.friction:g}, circular cone) in compression, then "
+              f"(1 + ε) times the compression impulse, ε = {contact.restitution:g}: energy never rises"),
         Stage("resting contact", "velocity-level complementarity (ε = 0) over the step: forces λ/h ≥ 0 that "
-                                 "hold, zero where the contact opens"),
+                                 "hold, zero where the contact opens" if not contact.friction else
+                                 f"velocity-level Coulomb complementarity (μ = {contact.friction:g}, circular cone, "
+                                 "active set) over the step: normal and friction forces λ/h; a slide that stops "
+                                 "within the step ends the sub-step there, and the contact sticks"),
         Stage("time of impact (step 1)", "conservative advancement (nothing tunnels), then " + toi),
     ]
 
@@ -262,7 +264,9 @@ def simulate(scene, integrator=None, dt=None, duration=None, progress=None, **op
     if loop is not None:
         c = pipeline.contact
         meta["contact"] = {"restitution": c.restitution, "toi": c.toi, "resting_speed": c.resting_speed,
-                           "impacts": len(loop.events), "substeps": loop.substeps,
+                           "friction": c.friction,
+                           "impacts": len(loop.events) - loop.stick_events, "stick_events": loop.stick_events,
+                           "substeps": loop.substeps,
                            "max_residual": loop.max_residual, "narrow_phase_calls": loop.narrow_calls,
                            "position_corrections": loop.lifts}
         events = tuple(loop.events)

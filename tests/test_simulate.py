@@ -57,11 +57,15 @@ def test_explain_lists_stages_and_skipped_effects():
     assert "rk4" in text
 
 
-def test_friction_scene_is_refused_clearly():
-    # Contact is frictionless in this version; a scene asking for friction must not run as something else.
-    s = scene(["gravity", "contact", "friction"], contact={"restitution": 0.5, "friction": 0.3})
-    with pytest.raises(rb.SimulationError, match="friction"):
-        rb.simulate(s)
+def test_friction_is_simulated_only_where_declared():
+    # The same scene with and without "friction": μ reaches the contact settings only when declared, and the
+    # explanation names Coulomb's law only then.
+    with_mu = scene(["gravity", "contact", "friction"], contact={"restitution": 0.5, "friction": 0.3})
+    without = scene(["gravity", "contact"], contact={"restitution": 0.5, "friction": 0.3})
+    assert rb.build_pipeline(with_mu, "rk4").contact.friction == 0.3
+    assert rb.build_pipeline(without, "rk4").contact.friction == 0.0
+    assert "Coulomb" in rb.build_pipeline(with_mu, "rk4").explain()
+    assert "Coulomb" not in rb.build_pipeline(without, "rk4").explain()
 
 
 def test_damping_matches_its_closed_form():

@@ -246,12 +246,16 @@ class ImpactResult:
     residual: float  # largest complementarity error of the rounds, m/s
 
 
-def impact_rounds(model, state, contacts, restitution, v_rest):
+def impact_rounds(model, state, contacts, restitution, v_rest, friction=0.0):
     """Resolve an impact at one instant in rounds (module docstring). contacts: the touching ContactPoints.
 
     The momenta change by impulses along the normals only: p ← p + Σ ±λ n, L ← L + Σ ±r × λ n (exactly the
-    slide's step 6 for every contact; a static body's p and L take up the reaction).
+    slide's step 6 for every contact; a static body's p and L take up the reaction). With friction μ > 0
+    each round is the impact law of ``friction.impact_impulse`` instead (Coulomb's law in compression, then
+    ε times the whole compression impulse), and the impulses have tangential parts.
     """
+    if friction > 0.0:
+        return _frictional_rounds(model, state, contacts, restitution, v_rest, friction)
     K = len(contacts)
     u0 = body_velocities(model, state)
     v_before = relative_velocities(model, state, contacts)
@@ -281,6 +285,36 @@ def impact_rounds(model, state, contacts, restitution, v_rest):
         raise ResponseError(f"impact did not settle in {rounds} rounds ({K} contacts)")
     P, H = wrench_of(state, contacts, total, model.n)
     new = state.replace(p=state.p + P, L=state.L + H)
+    v_after = relative_velocities(model, new, contacts)
+    return ImpactResult(new, classes, v_before, v_after, total, rounds, residual)
+
+
+def _frictional_rounds(model, state, contacts, restitution, v_rest, mu):
+    """impact_rounds with Coulomb friction: each round applies (1 + ε) λ_c over the contacts taken so far."""
+    from .friction import impact_impulse, wrench_of as vector_wrench
+
+    K = len(contacts)
+    v_before = relative_velocities(model, state, contacts)
+    classes = tuple(COLLIDING if v < -v_rest else (SEPARATING if v > v_rest else RESTING) for v in v_before)
+    total = np.zeros(K)
+    taken = np.zeros(K, bool)
+    threshold = max(v_rest, TOL_ROUND_SPEED * float(np.max(np.abs(v_before), initial=0.0)))
+    rounds, residual, new = 0, 0.0, state
+    for _ in range(MAX_ROUNDS_PER_CONTACT * max(K, 1)):
+        approaching = relative_velocities(model, new, contacts) < -threshold
+        if not np.any(approaching):
+            break
+        taken |= approaching
+        idx = np.flatnonzero(taken)
+        sub = [contacts[k] for k in idx]
+        lam, vectors, res = impact_impulse(model, new, sub, mu, restitution)
+        P, H = vector_wrench(new, sub, vectors, model.n)
+        new = new.replace(p=new.p + P, L=new.L + H)  # a static body's p and L take up the reaction
+        total[idx] += lam[:, 0]
+        residual = max(residual, res)
+        rounds += 1
+    else:
+        raise ResponseError(f"impact with friction did not settle in {rounds} rounds ({K} contacts)")
     v_after = relative_velocities(model, new, contacts)
     return ImpactResult(new, classes, v_before, v_after, total, rounds, residual)
 

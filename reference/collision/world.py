@@ -31,7 +31,7 @@ from ..dynamics import System
 from ..effects import Gravity
 from ..state import State
 from ..trajectory import Event
-from . import broad_phase, narrow_phase, response
+from . import broad_phase, friction, narrow_phase, response
 from .impulse import COLLIDING, RESTING, SEPARATING
 from .shapes import from_spec
 from .time_of_impact import TOL_BISECTION_TIME, first_contact
@@ -113,11 +113,13 @@ class ContactWrench:
 
 @dataclass(frozen=True)
 class ContactSettings:
-    """restitution ε; toi "root" | "bisection"; resting_speed v_rest (m/s); impacts with |v_rel| ≤ v_rest rest."""
+    """restitution ε; toi "root" | "bisection"; resting_speed v_rest (m/s): impacts with |v_rel| ≤ v_rest rest;
+    friction: Coulomb μ (0: frictionless, the normal-only solves of ``response``)."""
 
     restitution: float
     toi: str = "root"
     resting_speed: float = 0.0
+    friction: float = 0.0
 
 
 def exact_motion(system, state, h):
@@ -195,6 +197,7 @@ class ContactLoop:
     substeps: int = 0  # impacts found by the time-of-impact search
     narrow_calls: int = 0  # narrow-phase calls (0 when all bodies stay apart)
     lifts: int = 0  # post-stabilisation moves of penetrating contacts
+    stick_events: int = 0  # sliding contacts that stopped within a step (and stick from then on)
 
     def __post_init__(self):
         model = self.system.model
@@ -209,6 +212,7 @@ class ContactLoop:
         self._apart_until = -np.inf  # time up to which the broad phase has cleared every pair
         self._held_pairs = set()  # pairs held by resting forces in the previous stage
         self._horizon = 0.0
+        self._stopping = []  # contacts whose slip stops at the end of the current sub-step
 
     # --- stages ---------------------------------------------------------------------------------
     def _pairs(self, s0, s1, h):
@@ -267,19 +271,63 @@ class ContactLoop:
                 v_rel_after=float(v_after[k])))
 
     def _resting_wrench(self, state, resting, h):
-        """The constant contact forces over h that hold the resting contacts (λ/h), or None."""
+        """The constant contact forces over h that hold the resting contacts (λ/h), or None; and the length of
+        the sub-step they hold for: h, or less when a sliding contact stops within the step (friction)."""
         model = self.system.model
         if not resting:
-            return None
+            return None, h
         f, tau = self.system.force_torque(state)
         F = np.concatenate([model.inv_m[:, None] * f, (state.J_inv(model) @ tau[:, :, None])[:, :, 0]], axis=1)
-        u_star = response.body_velocities(model, state) + h * F  # u* = u + h M⁻¹F: where the smooth forces lead
+        u = response.body_velocities(model, state)
+        u_star = u + h * F  # u* = u + h M⁻¹F: where the smooth forces lead
+        if self.settings.friction > 0.0:
+            return self._friction_wrench(state, resting, u, F, h)
         lam, residual = response.resting_impulses(model, state, resting, u_star)
         self.max_residual = max(self.max_residual, residual)
         if not np.any(lam > 0.0):
-            return None
+            return None, h
         P, H = response.wrench_of(state, resting, lam, model.n)
-        return ContactWrench(P / h, H / h, self.radius)
+        return ContactWrench(P / h, H / h, self.radius), h
+
+    def _friction_wrench(self, state, resting, u, F, h):
+        """Resting contact with Coulomb friction over h: λ of ``friction.ContactProblem`` for u* = u + h M⁻¹F.
+
+        A contact that slides at the start of the step and sticks at its end stopped within it. Under
+        constant kinetic friction its slip s(τ) along the start direction ŝ is linear in τ (velocities are
+        affine in τ, the Jacobian is frozen over the step), so it stops at
+            τ* = h s(0) / (s(0) − s_kin(h))
+        where s_kin(h) is the slip that kinetic friction held on would reach at h. The sub-step then ends at
+        the earliest τ*, with the kinetic forces, and the contact sticks from there (a "stick" event).
+        """
+        model = self.system.model
+        problem = friction.ContactProblem.of(model, state, resting, self.settings.friction)
+        sol = problem.solve(u + h * F, u)
+        self.max_residual = max(self.max_residual, sol.residual)
+        slip0 = problem.velocities(u)[:, 1:]
+        speed0 = np.linalg.norm(slip0, axis=1)
+        v_slip = max(TOL_LEAVE * max(self.settings.resting_speed, self.speed_floor), self.speed_floor)
+        stopped = np.array([m == friction.STICK for m in sol.modes]) & (speed0 > v_slip)
+        span = h
+        self._stopping = []
+        if np.any(stopped):
+            try:
+                kinetic = problem.solve(u + h * F, u, keep_sliding=stopped)
+            except friction.FrictionError:  # no consistent modes with the slip held on: stop at the step's end
+                kinetic = sol
+            s_end = np.einsum("ki,ki->k", kinetic.velocity[:, 1:], slip0) / np.where(speed0 > 0, speed0, 1.0)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                tau = np.where(stopped & (s_end < speed0), h * speed0 / (speed0 - s_end), np.inf)
+            k = int(np.argmin(tau))
+            if 0.0 < tau[k] < h:
+                span = float(tau[k])
+                sol = problem.solve(u + span * F, u, keep_sliding=stopped)
+                self.max_residual = max(self.max_residual, sol.residual)
+                self._stopping = [resting[j] for j in np.flatnonzero(stopped & (tau <= span * (1 + 1e-12)))]
+        impulses = problem.impulses(sol.impulse)
+        if not np.any(sol.impulse[:, 0] > 0.0):
+            return None, span
+        P, H = friction.wrench_of(state, resting, impulses, model.n)
+        return ContactWrench(P / span, H / span, self.radius), span
 
     def _lift_out(self, state, touching):
         """Post-stabilisation: move the bodies (not their velocities) so that no contact penetrates.
@@ -405,22 +453,30 @@ class ContactLoop:
                 touching = self._contacts_now(state, pairs)
             held, leaving, resting = set(), set(), []
             step_system = system
+            span = rest  # the sub-step: the rest of the step, or up to where a sliding contact stops
+            self._stopping = []
             if touching:
                 state, resting = self._respond(state, t + done, touching)
-                wrench = self._resting_wrench(state, resting, rest)
+                wrench, span = self._resting_wrench(state, resting, rest)
                 if wrench is not None:
                     step_system = System(system.model, system.effects + (wrench,))
                 held = {_pair(c) for c in resting}
                 leaving = {_pair(c) for c in touching} - held
             self._held_pairs = held
-            end = self.motion(step_system, state, rest)
-            pairs = sorted(set(pairs) | set(self._pairs(state, end, rest)))  # along the motion as taken
-            hit = self._first_impact(step_system, state, end, rest, pairs, held, leaving)
+            end = self.motion(step_system, state, span)
+            pairs = sorted(set(pairs) | set(self._pairs(state, end, span)))  # along the motion as taken
+            hit = self._first_impact(step_system, state, end, span, pairs, held, leaving)
             if held:
-                rocking = self._new_contact_in_held(step_system, state, rest if hit is None else hit[0],
+                rocking = self._new_contact_in_held(step_system, state, span if hit is None else hit[0],
                                                     sorted(held & set(pairs)), resting)
                 if rocking is not None:
                     hit = (rocking, None)
+            if hit is None and span < rest:  # a sliding contact stopped: it sticks from here
+                self._record_stops(t + done + span, end)
+                state = end
+                done += span
+                self.substeps += 1
+                continue
             if hit is None:
                 return end
             tau = hit[0]
@@ -429,6 +485,16 @@ class ContactLoop:
             self.substeps += 1
         raise ContactError(f"more than {MAX_SUBSTEPS} impacts within one step at t = {t:g} s: bounces accumulate "
                            "faster than the step resolves them (raise [contact] resting_speed or lower dt)")
+
+    def _record_stops(self, t, state):
+        """A "stick" event for each contact whose slip stopped at t (v_rel: the normal velocities then)."""
+        if not self._stopping:
+            return
+        v = response.relative_velocities(self.system.model, state, self._stopping)
+        n = len(self._stopping)
+        self._record(t, self._stopping, tuple("stick" for _ in range(n)), v, v, np.zeros(n))
+        self.stick_events += n
+        self._stopping = []
 
     def _speed_scale(self, state, h):
         """The largest point speed |v| + |ω|ρ of the state, plus |g|·h, m/s."""
@@ -449,13 +515,14 @@ class ContactLoop:
         v = response.relative_velocities(model, state, touching)
         was_held = np.array([_pair(c) in self._held_pairs for c in touching])
         if np.any(v < -v_rest):
-            result = response.impact_rounds(model, state, touching, self.settings.restitution, v_rest)
+            result = response.impact_rounds(model, state, touching, self.settings.restitution, v_rest,
+                                            self.settings.friction)
             self.max_residual = max(self.max_residual, result.residual)
             hit = (result.impulse > 0.0) | (v < -v_rest)
             self._record(t, touching, result.classes, result.v_before, result.v_after, result.impulse, only=hit)
             state, v = result.state, result.v_after
         if np.any(v < -v_leave):  # landings too slow to bounce: plastic
-            result = response.impact_rounds(model, state, touching, 0.0, v_leave)
+            result = response.impact_rounds(model, state, touching, 0.0, v_leave, self.settings.friction)
             self.max_residual = max(self.max_residual, result.residual)
             landed = (result.impulse > 0.0) & (result.v_before < -v_leave) & ~was_held  # a new landing
             self._record(t, touching, tuple(RESTING for _ in touching), result.v_before, result.v_after,

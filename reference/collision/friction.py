@@ -1,0 +1,463 @@
+"""Friction: Coulomb's law at every contact, in impacts and in resting contact.
+
+The slides name friction only in their example of resting contact ("ein Würfel, der auf einer schiefen
+Ebene rutscht": a cube sliding down an incline). This file adds the tangential half of the contact.
+
+Contact frame. Contact k has its unit normal n (from B to A) and two tangents t1, t2 with (n, t1, t2)
+orthonormal (``tangent_basis``; nothing depends on which pair, by isotropy). The relative velocity of the
+two body points at the contact, ẋa − ẋb, has the components
+
+    v_k = (v_n, v_t) = (n, t1, t2)ᵀ (ẋa − ẋb)                         (v_n is the slide's v_rel)
+
+and A receives the impulse λ_n n + λ_t1 t1 + λ_t2 t2 (B the opposite). Stacked over K contacts,
+v = G u with the frame Jacobian G (3K × 6N, rows [d, r_a × d] at a and −[d, r_b × d] at b for d = n, t1,
+t2), Δu = M⁻¹Gᵀλ, and so
+
+    v⁺ = v_free + W λ,     W = G M⁻¹ Gᵀ  (3K × 3K, the Delassus matrix; for one contact its nn entry is
+                                           the slide's wa + wb)
+
+Coulomb's law, isotropic: the impulse lies in the circular cone K_μ = {(λ_n, λ_t) : |λ_t| ≤ μ λ_n} and
+
+    λ_n ≥ 0,  v_n⁺ ≥ 0,  λ_n v_n⁺ = 0           no pull, no penetration, a push only where in contact
+    |λ_t| < μ λ_n   ⇒  v_t⁺ = 0                  sticking
+    v_t⁺ ≠ 0        ⇒  λ_t = −μ λ_n v_t⁺/|v_t⁺|  sliding: full strength, against the slip
+
+(one μ for static and kinetic friction, as scene format v1 has it). This is the velocity-level problem of
+Stewart and Trinkle (1996) and Anitescu and Potra (1997) with the exact circular cone instead of their
+polyhedral one (a pyramid makes friction depend on the direction of sliding), and without the convex
+relaxation of Anitescu (2006), which replaces v_n⁺ ≥ 0 by v_n⁺ ≥ μ|v_t⁺| and so lifts a sliding body off
+its support at μ|v_t| — here a sliding box stays on the plane. De Saxcé's bipotential writes the law as
+one cone complementarity: with the modified velocity ũ = v⁺ + μ|v_t⁺| e_n,
+
+    λ ∈ K_μ,  ũ ∈ K_μ* = K_{1/μ},  λ·ũ = 0    ⇔    λ = P_K(λ − ũ)      (P_K: projection onto K_μ)
+
+and the misfit |λ − P_K(λ − ũ)| (λ scaled to m/s by the contact's own w = W_nn) is the residual this module
+reports: zero exactly when Coulomb's law holds.
+
+Solution. The law is not the optimality condition of a convex problem (unlike the frictionless LCP of
+``response.py``), and it need not have a unique solution. ``solve_coulomb`` finds one by an active set: guess
+each contact's mode (apart, sticking, or sliding in a direction ŝ), solve the linear equations the modes
+give (sticking: v⁺ = 0; sliding: v_n⁺ = 0 with λ_t = −μ λ_n ŝ; apart: λ = 0) by least squares with the
+minimum norm — so four coplanar corners that carry a box between them get the symmetric share of the
+unique motion — then correct the modes that break the law and solve again. The guess comes from the
+slip before the step, so a contact that went on sliding or sticking is solved in one round. Should the
+modes cycle, projected Gauss–Seidel on the cone (the method of most engines) finds the modes, and the
+active set finishes from them. The answer is verified: ``residual`` is computed from λ and v⁺ alone.
+
+What it does not do: Painlevé's paradox (a rod sliding with large μ for which the rigid problem has no
+solution or several) is not resolved — the active set then gives one of the solutions or none, and the
+residual says so; friction is one coefficient (no separate static μ, no rolling resistance, no torsional
+friction about the normal: a spinning top on its point never stops spinning).
+
+Impacts (``impact_impulse``). Newton's restitution law with friction gains energy if done naively: solving
+for v_n⁺ = −ε v_n⁻ and a sticking v_t⁺ = 0 can add energy when W couples the normal and the tangents (an
+off-centre contact). Here an impact is the compression of the frictional contact problem above with
+v_free = v⁻ (a perfectly plastic impact with Coulomb friction, λ_c), followed by restitution with ε times
+the whole compression impulse (Poisson's hypothesis applied to the whole impulse vector):
+
+    λ = (1 + ε) λ_c,    λ_c the solution of Coulomb's law for v_free = G u⁻
+
+It stays in the cone (a cone is closed under scaling), conserves momentum (internal impulses), and never
+gains energy for 0 ≤ ε ≤ 1:
+
+    ΔT = (1 + ε) λ_cᵀ v⁻ + ½ (1 + ε)² λ_cᵀ W λ_c,    λ_cᵀ v⁻ = λ_cᵀ v_c⁺ − λ_cᵀ W λ_c,
+    λ_cᵀ v_c⁺ = −Σ μ λ_n |v_t,c⁺| = −D ≤ 0 (slip work; λ_n v_n,c⁺ = 0),   so
+    ΔT = −(1 + ε) D − ½ (1 − ε²) λ_cᵀ W λ_c ≤ 0
+
+Without friction it is the slide's impulse (and the simultaneous Newton law of ``response.py``: that LCP's
+λ is (1 + ε) times its ε = 0 solution). A contact that slides throughout the impact gets Newton's law with
+Coulomb's full-strength friction; one that sticks in compression leaves with its tangential contact velocity
+reversed and scaled by ε, as a "superball" does (Garwin 1969; real balls lie between 0 and ε).
+
+Arrays: W (3K, 3K); v (3K,) or (K, 3) in the contact frame (n, t1, t2); λ likewise; units m/s and N s.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..algebra import cross
+
+from . import CollisionError
+
+__all__ = [
+    "APART",
+    "STICK",
+    "SLIDE",
+    "CoulombSolution",
+    "ContactProblem",
+    "FrictionError",
+    "tangent_basis",
+    "frame_jacobian",
+    "delassus",
+    "project_cone",
+    "coulomb_residual",
+    "solve_coulomb",
+    "contact_impulses",
+    "impact_impulse",
+    "world_impulses",
+    "wrench_of",
+    "TOL_MODE",
+]
+
+APART = "apart"  # λ = 0, v_n⁺ ≥ 0
+STICK = "stick"  # v⁺ = 0, λ in the cone
+SLIDE = "slide"  # v_n⁺ = 0, λ_t = −μ λ_n ŝ with ŝ = v_t⁺/|v_t⁺|
+
+# Modes are accepted when the law holds to this fraction of the problem's speed scale (max |v_free|, |Wλ|):
+# the active set's linear solve leaves ~1e-15 of it, so 1e-10 decides modes with five orders to spare and
+# never calls a contact sliding because of round-off.
+TOL_MODE = 1e-10
+# The slip directions of sliding contacts are iterated (ŝ ← v_t⁺/|v_t⁺|) until they change by less than this
+# (radians, roughly): round-off.
+TOL_SLIP_DIRECTION = 1e-14
+MAX_SLIP_ITERATIONS = 50
+# Mode corrections of the active set before falling back to projected Gauss–Seidel.
+MAX_MODE_ROUNDS = 30
+# Projected Gauss–Seidel sweeps (fallback only) and its stopping residual, relative to the speed scale.
+MAX_PGS_SWEEPS = 20000
+TOL_PGS = 1e-12
+
+
+class FrictionError(CollisionError):
+    """Coulomb's law could not be satisfied as asked."""
+
+
+@dataclass(frozen=True)
+class CoulombSolution:
+    """A solution of Coulomb's law at K contacts, in the contact frames (n, t1, t2).
+
+    impulse  : (K, 3) λ = (λ_n, λ_t1, λ_t2), N s, A's share (B gets −λ)
+    velocity : (K, 3) v⁺ = v_free + W λ, m/s
+    modes    : (K,) "apart" | "stick" | "slide"
+    residual : De Saxcé misfit max_k |λ̄_k − P_K(λ̄_k − ũ_k)|, m/s (λ̄ = W_nn λ): 0 when the law holds
+    method   : "active set" | "projected Gauss-Seidel"
+    """
+
+    impulse: np.ndarray
+    velocity: np.ndarray
+    modes: tuple
+    residual: float
+    method: str
+
+
+def tangent_basis(n):
+    """t1, t2 (K, 3) each: unit tangents with (n, t1, t2) a right-handed orthonormal frame.
+
+    t1 = (n × e)/|n × e| for the coordinate axis e least aligned with n, t2 = n × t1.
+    """
+    n = np.atleast_2d(np.asarray(n, dtype=float))
+    e = np.zeros_like(n)
+    e[np.arange(len(n)), np.argmin(np.abs(n), axis=1)] = 1.0
+    t1 = cross(n, e)
+    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
+    return t1, cross(n, t1)
+
+
+def _frames(contacts):
+    """(K, 3, 3) rows n, t1, t2 of each contact."""
+    n = np.array([c.normal for c in contacts], dtype=float).reshape(-1, 3)
+    t1, t2 = tangent_basis(n)
+    return np.stack([n, t1, t2], axis=1)
+
+
+def frame_jacobian(state, contacts, n_bodies, frames=None):
+    """G (K, 3, N, 6): v_k,d = Σ_i G[k, d, i] · u_i for d = n, t1, t2; rows [d, r_a × d] at a, −[d, r_b × d] at b."""
+    frames = _frames(contacts) if frames is None else frames
+    K = len(contacts)
+    G = np.zeros((K, 3, n_bodies, 6))
+    for k, c in enumerate(contacts):
+        ra = c.point - state.x[c.a]
+        rb = c.point - state.x[c.b]
+        G[k, :, c.a, :3] += frames[k]
+        G[k, :, c.a, 3:] += cross(ra[None, :], frames[k])
+        G[k, :, c.b, :3] -= frames[k]
+        G[k, :, c.b, 3:] -= cross(rb[None, :], frames[k])
+    return G
+
+
+def delassus(model, state, G):
+    """W = G M⁻¹ Gᵀ (3K, 3K) from G (K, 3, N, 6): M⁻¹ = diag(1/m I, J⁻¹) per body, 0 for static bodies."""
+    K, _, N, _ = G.shape
+    Minv = np.zeros((N, 6, 6))
+    Minv[:, :3, :3] = model.inv_m[:, None, None] * np.eye(3)
+    Minv[:, 3:, 3:] = state.J_inv(model)
+    Minv[~model.dynamic] = 0.0
+    Gf = G.reshape(3 * K, N, 6)
+    return np.einsum("aij,ijk,bik->ab", Gf, Minv, Gf)
+
+
+def project_cone(lam, mu):
+    """P_K(λ) (..., 3): the nearest point of the cone |λ_t| ≤ μ λ_n to λ = (λ_n, λ_t1, λ_t2).
+
+    Inside: λ.  In the polar cone (μ|λ_t| ≤ −λ_n): 0.  Else onto the cone's surface:
+    λ_n' = (λ_n + μ|λ_t|)/(1 + μ²),  λ_t' = μ λ_n' λ_t/|λ_t|.
+    """
+    lam = np.asarray(lam, dtype=float)
+    ln, lt = lam[..., 0], lam[..., 1:]
+    s = np.linalg.norm(lt, axis=-1)
+    out = np.array(lam)
+    polar = mu * s <= -ln
+    side = ~polar & (s > mu * ln)
+    n_new = (ln + mu * s) / (1.0 + mu * mu)
+    scale = np.where(s > 0.0, mu * n_new / np.where(s > 0.0, s, 1.0), 0.0)
+    out[..., 0] = np.where(polar, 0.0, np.where(side, n_new, ln))
+    out[..., 1:] = np.where(polar[..., None], 0.0, np.where(side[..., None], scale[..., None] * lt, lt))
+    return out
+
+
+def coulomb_residual(W, lam, v, mu):
+    """max_k |λ̄_k − P_K(λ̄_k − ũ_k)|, m/s: 0 exactly when (λ, v) satisfies Coulomb's law (De Saxcé).
+
+    λ̄ = W_nn,k λ_k (the speed the contact's normal impulse alone gives it), ũ = v + μ|v_t| e_n.
+    W (3K, 3K); lam, v (K, 3).
+    """
+    lam = np.asarray(lam, dtype=float).reshape(-1, 3)
+    v = np.asarray(v, dtype=float).reshape(-1, 3)
+    if len(lam) == 0:
+        return 0.0
+    w = np.diag(W)[0::3]
+    lam_bar = w[:, None] * lam
+    u = v.copy()
+    u[:, 0] += mu * np.linalg.norm(v[:, 1:], axis=1)
+    return float(np.max(np.linalg.norm(lam_bar - project_cone(lam_bar - u, mu), axis=1)))
+
+
+def _solve_modes(W, v_free, mu, modes, slip):
+    """λ (K, 3) and v⁺ (K, 3) for fixed modes, by minimum-norm least squares.
+
+    stick k: unknowns λ_k (3), equations v_k⁺ = 0 (3);  slide k: unknown λ_n,k, λ_k = λ_n,k (1, −μ ŝ_k),
+    equation v_n,k⁺ = 0;  apart k: λ_k = 0, no equation.
+    """
+    K = len(modes)
+    cols, rows = [], []
+    for k, m in enumerate(modes):
+        if m == STICK:
+            for d in range(3):
+                col = np.zeros(3 * K)
+                col[3 * k + d] = 1.0
+                cols.append(col)
+                rows.append(3 * k + d)
+        elif m == SLIDE:
+            col = np.zeros(3 * K)
+            col[3 * k] = 1.0
+            col[3 * k + 1:3 * k + 3] = -mu * slip[k]
+            cols.append(col)
+            rows.append(3 * k)
+    lam = np.zeros(3 * K)
+    if cols:
+        B = np.array(cols).T  # (3K, m): unknowns → λ
+        C = W[rows] @ B  # the equations' rows of W, on the unknowns
+        x = np.linalg.lstsq(C, -v_free[rows], rcond=None)[0]
+        lam = B @ x
+    v = v_free + W @ lam
+    return lam.reshape(K, 3), v.reshape(K, 3)
+
+
+def _unit(t, fallback):
+    s = np.linalg.norm(t)
+    return t / s if s > 0.0 else fallback
+
+
+def _active_set(W, v_free, mu, modes, slip, tol, fixed=None):
+    """Iterate modes until Coulomb's law holds (to tol, m/s); returns (λ, v, modes) or None if it does not settle.
+
+    fixed : (K,) bool or None: contacts that slide in their given direction whatever v⁺ (kinetic friction
+    held on, used to find when a slip stops within a step).
+    """
+    modes = list(modes)
+    fixed = np.zeros(len(modes), bool) if fixed is None else np.asarray(fixed, bool)
+    slip = np.array(slip, dtype=float)
+    w = np.maximum(np.diag(W)[0::3], 1e-300)
+    for _ in range(MAX_MODE_ROUNDS):
+        for _ in range(MAX_SLIP_ITERATIONS):  # ŝ ← v_t⁺/|v_t⁺| for the sliding contacts
+            lam, v = _solve_modes(W, v_free, mu, modes, slip)
+            change = 0.0
+            for k, m in enumerate(modes):
+                if m == SLIDE and not fixed[k] and np.linalg.norm(v[k, 1:]) > tol:
+                    new = v[k, 1:] / np.linalg.norm(v[k, 1:])
+                    if new @ slip[k] > 0.0:  # the slip keeps its sense; a reversal is a mode change below
+                        change = max(change, float(np.linalg.norm(new - slip[k])))
+                        slip[k] = new
+            if change <= TOL_SLIP_DIRECTION:
+                break
+        changed = False
+        for k, m in enumerate(modes):
+            ln, lt, vn, vt = w[k] * lam[k, 0], w[k] * lam[k, 1:], v[k, 0], v[k, 1:]
+            if fixed[k] and m == SLIDE and ln >= -tol:
+                continue
+            if m in (STICK, SLIDE) and ln < -tol:  # pulls: the contact opens
+                modes[k], changed = APART, True
+            elif m == STICK and np.linalg.norm(lt) > mu * ln + tol:  # outside the cone: it slides
+                modes[k], changed = SLIDE, True
+                slip[k] = _unit(-lt, slip[k])
+            elif m == SLIDE and (vt @ slip[k] < -tol or np.linalg.norm(vt - (vt @ slip[k]) * slip[k]) > tol):
+                modes[k], changed = STICK, True  # the slip would reverse: it stops within the step, and sticks
+            elif m == APART and vn < -tol:  # would penetrate: it is in contact
+                modes[k], changed = (SLIDE if mu == 0.0 else STICK), True
+        if not changed:
+            return lam, v, tuple(modes)
+    return None
+
+
+def _projected_gauss_seidel(W, v_free, mu, lam, tol):
+    """Block projected Gauss–Seidel on the cone: λ_k ← P_K(λ_k − ρ_k ũ_k), ρ_k = 1/λ_max(W_kk), sweep by sweep."""
+    K = len(lam)
+    lam = np.array(lam, dtype=float).reshape(K, 3)
+    rho = np.array([1.0 / max(np.max(np.linalg.eigvalsh(W[3 * k:3 * k + 3, 3 * k:3 * k + 3])), 1e-300)
+                    for k in range(K)])
+    flat = lam.reshape(-1)
+    for sweep in range(MAX_PGS_SWEEPS):
+        for k in range(K):
+            vk = v_free[3 * k:3 * k + 3] + W[3 * k:3 * k + 3] @ flat
+            u = vk.copy()
+            u[0] += mu * np.linalg.norm(vk[1:])
+            flat[3 * k:3 * k + 3] = project_cone(flat[3 * k:3 * k + 3] - rho[k] * u, mu)
+        if sweep % 10 == 9:
+            v = (v_free + W @ flat).reshape(K, 3)
+            if coulomb_residual(W, flat, v, mu) <= tol:
+                break
+    return flat.reshape(K, 3), (v_free + W @ flat).reshape(K, 3)
+
+
+def _modes_of(lam, v, mu, tol, w):
+    """The modes a (near-)solution shows: apart where λ_n ≈ 0, sliding on the cone's surface, else sticking."""
+    modes, slip = [], np.zeros((len(lam), 2))
+    for k in range(len(lam)):
+        ln, lt = w[k] * lam[k, 0], w[k] * lam[k, 1:]
+        if ln <= tol:
+            modes.append(APART)
+        elif mu > 0.0 and np.linalg.norm(lt) >= mu * ln - tol and np.linalg.norm(v[k, 1:]) > tol:
+            modes.append(SLIDE)
+            slip[k] = v[k, 1:] / np.linalg.norm(v[k, 1:])
+        elif mu == 0.0:
+            modes.append(SLIDE)
+        else:
+            modes.append(STICK)
+    return modes, slip
+
+
+def solve_coulomb(W, v_free, mu, slip_before=None, keep_sliding=None):
+    """A solution of Coulomb's law v⁺ = v_free + W λ at K contacts (module docstring).
+
+    W : (3K, 3K) Delassus matrix;  v_free : (3K,) or (K, 3) contact velocities without contact impulses, m/s;
+    mu : friction coefficient ≥ 0;  slip_before : (K, 2) tangential velocities before the step (m/s), to
+    guess the modes (sliding where they are not ~0), or None (guess: sticking);  keep_sliding : (K,) bool or
+    None: contacts that slide in the direction of slip_before throughout (kinetic friction held on).
+    -> CoulombSolution
+    """
+    W = np.asarray(W, dtype=float)
+    v_free = np.asarray(v_free, dtype=float).reshape(-1)
+    K = len(v_free) // 3
+    if K == 0:
+        return CoulombSolution(np.zeros((0, 3)), np.zeros((0, 3)), (), 0.0, "active set")
+    scale = max(float(np.max(np.abs(v_free))), 1e-300)
+    tol = TOL_MODE * scale
+    guess = np.zeros((K, 2)) if slip_before is None else np.asarray(slip_before, dtype=float).reshape(K, 2)
+    modes, slip = [], np.zeros((K, 2))
+    for k in range(K):
+        s = np.linalg.norm(guess[k])
+        if mu == 0.0:
+            modes.append(SLIDE)  # no friction: the tangents are free
+        elif s > tol:
+            modes.append(SLIDE)
+            slip[k] = guess[k] / s
+        else:
+            modes.append(STICK)
+    if keep_sliding is not None:
+        keep_sliding = np.asarray(keep_sliding, bool)
+        for k in np.flatnonzero(keep_sliding):
+            modes[k], slip[k] = SLIDE, _unit(guess[k], np.array([1.0, 0.0]))
+    found = _active_set(W, v_free, mu, modes, slip, tol, keep_sliding)
+    method = "active set"
+    if found is None and keep_sliding is None:  # modes cycled: let projected Gauss–Seidel find them, then finish exactly from those
+        lam0, v0 = _projected_gauss_seidel(W, v_free, mu, np.zeros((K, 3)), TOL_PGS * scale)
+        w = np.maximum(np.diag(W)[0::3], 1e-300)
+        modes, slip = _modes_of(lam0, v0, mu, 1e3 * tol, w)
+        found = _active_set(W, v_free, mu, modes, slip, tol)
+        if found is None:
+            found = (lam0, v0, tuple(_modes_of(lam0, v0, mu, tol, w)[0]))
+        method = "projected Gauss-Seidel"
+    if found is None:
+        raise FrictionError(f"Coulomb's law at {K} contacts: no consistent modes with kinetic friction held on")
+    lam, v, modes = found
+    return CoulombSolution(lam, v, modes, coulomb_residual(W, lam, v, mu), method)
+
+
+def world_impulses(contacts, lam, frames=None):
+    """The impulse vectors A receives at each contact, (K, 3) world: λ_n n + λ_t1 t1 + λ_t2 t2."""
+    frames = _frames(contacts) if frames is None else frames
+    return np.einsum("kd,kdi->ki", np.asarray(lam, dtype=float).reshape(-1, 3), frames)
+
+
+def wrench_of(state, contacts, impulses, n_bodies):
+    """The total impulse and its moment about each COM, (N, 3) each, from world impulse vectors (K, 3):
+    A gets +Λ_k and r_a × Λ_k, B gets −Λ_k and −r_b × Λ_k."""
+    P = np.zeros((n_bodies, 3))
+    H = np.zeros((n_bodies, 3))
+    for k, c in enumerate(contacts):
+        P[c.a] += impulses[k]
+        P[c.b] -= impulses[k]
+        H[c.a] += np.cross(c.point - state.x[c.a], impulses[k])
+        H[c.b] -= np.cross(c.point - state.x[c.b], impulses[k])
+    return P, H
+
+
+def _velocities(model, state):
+    return np.concatenate([state.v(model), state.omega(model)], axis=1)
+
+
+@dataclass(frozen=True)
+class ContactProblem:
+    """Coulomb's law at K contacts of a state, set up: frames (K, 3, 3), G (K, 3, N, 6), W (3K, 3K)."""
+
+    contacts: tuple
+    frames: np.ndarray
+    G: np.ndarray
+    W: np.ndarray
+    mu: float
+
+    @classmethod
+    def of(cls, model, state, contacts, mu):
+        frames = _frames(contacts)
+        G = frame_jacobian(state, contacts, model.n, frames)
+        return cls(tuple(contacts), frames, G, delassus(model, state, G), float(mu))
+
+    def velocities(self, u):
+        """Contact-frame velocities (K, 3) of body velocities u (N, 6)."""
+        return np.einsum("kdij,ij->kd", self.G, u)
+
+    def solve(self, u_free, u_before=None, keep_sliding=None):
+        """Coulomb's law for body velocities u_free (N, 6) before the contact impulses; u_before (N, 6): the
+        velocities at the start of the step, whose slip guesses the modes (default u_free). -> CoulombSolution"""
+        v_free = self.velocities(u_free)
+        before = v_free if u_before is None else self.velocities(u_before)
+        return solve_coulomb(self.W, v_free, self.mu, before[:, 1:], keep_sliding)
+
+    def impulses(self, lam):
+        """World impulse vectors (K, 3) of contact-frame impulses λ (K, 3)."""
+        return world_impulses(self.contacts, lam, self.frames)
+
+
+def contact_impulses(model, state, contacts, u_free, mu, u_before=None):
+    """Coulomb's law at the contacts for body velocities u_free (N, 6) without contact impulses.
+
+    u_before : (N, 6) the velocities at the start of the step, whose slip guesses the modes (default u_free).
+    -> (CoulombSolution, world impulse vectors (K, 3))
+    """
+    problem = ContactProblem.of(model, state, contacts, mu)
+    sol = problem.solve(u_free, u_before)
+    return sol, problem.impulses(sol.impulse)
+
+
+def impact_impulse(model, state, contacts, mu, restitution):
+    """The impact law with friction: λ = (1 + ε) λ_c, λ_c Coulomb's law for v_free = G u⁻ (module docstring).
+
+    -> (λ (K, 3) in the contact frames, world impulse vectors (K, 3), residual of the compression, m/s)
+    """
+    problem = ContactProblem.of(model, state, contacts, mu)
+    sol = problem.solve(_velocities(model, state))
+    lam = (1.0 + restitution) * sol.impulse
+    return lam, problem.impulses(lam), sol.residual
