@@ -213,6 +213,7 @@ class ContactLoop:
         self._held_pairs = set()  # pairs held by resting forces in the previous stage
         self._horizon = 0.0
         self._stopping = []  # contacts whose slip stops at the end of the current sub-step
+        self._sliding_pairs = set()  # pairs with a sliding contact in the last friction solve
 
     # --- stages ---------------------------------------------------------------------------------
     def _pairs(self, s0, s1, h):
@@ -306,23 +307,29 @@ class ContactLoop:
         slip0 = problem.velocities(u)[:, 1:]
         speed0 = np.linalg.norm(slip0, axis=1)
         v_slip = max(TOL_LEAVE * max(self.settings.resting_speed, self.speed_floor), self.speed_floor)
-        stopped = np.array([m == friction.STICK for m in sol.modes]) & (speed0 > v_slip)
+        # a contact stops if it slid: in the last solve (its pair had a sliding contact), or since it landed
+        # (its pair was not held). A contact that stuck in the last solve starts the next with a slip of
+        # O(|ω|² r h) — the constant-force step leaves a pivot's material point off its circle — which the
+        # next solve removes: that is no stop (and would cut every step of a pivot into ever shorter ones).
+        slid = np.array([_pair(c) in self._sliding_pairs or _pair(c) not in self._held_pairs for c in resting])
+        stopped = np.array([m == friction.STICK for m in sol.modes]) & (speed0 > v_slip) & slid
         span = h
         self._stopping = []
         if np.any(stopped):
             try:
                 kinetic = problem.solve(u + h * F, u, keep_sliding=stopped)
-            except friction.FrictionError:  # no consistent modes with the slip held on: stop at the step's end
-                kinetic = sol
-            s_end = np.einsum("ki,ki->k", kinetic.velocity[:, 1:], slip0) / np.where(speed0 > 0, speed0, 1.0)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                tau = np.where(stopped & (s_end < speed0), h * speed0 / (speed0 - s_end), np.inf)
-            k = int(np.argmin(tau))
-            if 0.0 < tau[k] < h:
-                span = float(tau[k])
-                sol = problem.solve(u + span * F, u, keep_sliding=stopped)
-                self.max_residual = max(self.max_residual, sol.residual)
-                self._stopping = [resting[j] for j in np.flatnonzero(stopped & (tau <= span * (1 + 1e-12)))]
+                s_end = np.einsum("ki,ki->k", kinetic.velocity[:, 1:], slip0) / np.where(speed0 > 0, speed0, 1.0)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    tau = np.where(stopped & (s_end < speed0), h * speed0 / (speed0 - s_end), np.inf)
+                k = int(np.argmin(tau))
+                if 0.0 < tau[k] < h:
+                    short = problem.solve(u + tau[k] * F, u, keep_sliding=stopped)
+                    sol, span = short, float(tau[k])
+                    self.max_residual = max(self.max_residual, sol.residual)
+                    self._stopping = [resting[j] for j in np.flatnonzero(stopped & (tau <= span * (1 + 1e-12)))]
+            except friction.FrictionError:
+                pass  # no consistent modes with the slip held on (the contact does not simply stop): the step's end
+        self._sliding_pairs = {_pair(c) for c, m in zip(resting, sol.modes) if m == friction.SLIDE}
         impulses = problem.impulses(sol.impulse)
         if not np.any(sol.impulse[:, 0] > 0.0):
             return None, span
@@ -530,9 +537,12 @@ class ContactLoop:
             state, v = result.state, result.v_after
         touch = np.array([self._touch(c.a, c.b) for c in touching])
         penetrating = np.array([c.distance for c in touching]) < -touch
-        # held: not moving apart, or still penetrating. (Holding also a contact that drifts apart slower than
-        # v_rest — the O(h²) residual the integrator leaves at a pivoting edge — removes the re-landing of such
-        # an edge every few steps but costs post-stabilisation energy, 6e-7 J on a tipping plank: not done.)
-        keep = (v <= v_leave) | penetrating
+        # held: not moving apart, or still penetrating. A contact of a pair held in the last stage stays held
+        # while it drifts apart slower than v_rest: a pivot's material point leaves its circle by O(|ω|² r h)
+        # over a constant-force step, so its contact "separates" at ~|ω|² r h < |g| h = v_rest each step (below
+        # v_rest as long as gravity keeps the pivot down). Without this the edge would fly and land again every
+        # step, and with friction every landing would cut the step again. Held, a contact that truly opens
+        # gets λ = 0 from the complementarity and leaves the contacts when its gap exceeds TOL_HOLD.
+        keep = (v <= np.where(was_held, max(v_rest, v_leave), v_leave)) | penetrating
         held = [c for c, k in zip(touching, keep) if k]
         return state, held
