@@ -14,7 +14,9 @@ from validation import builtin
 FREE_FLIGHT = ["damped-spin", "major-axis-spin", "spinning-projectile", "symmetric-top", "tennis-racket"]
 CONTACT = ["ball-drop", "billiard-break", "bouncing-ball-05", "bouncing-ball-09", "box-corner-drop", "box-flat-drop",
            "box-resting", "boxes-edge-on-edge", "bullet-wall", "cradle-gaps", "cradle-touching", "elastic-ball"]
-EXPECTED = sorted(FREE_FLIGHT + CONTACT)
+FRICTION = ["backspin-bounce", "box-slide-stop", "box-stack", "box-tipping", "incline-slide", "incline-stick",
+            "incline-yawed", "sphere-roll"]
+EXPECTED = sorted(FREE_FLIGHT + CONTACT + FRICTION)
 
 # A built-in scene must stay cheap for a fixed-step run: rk4 in numpy takes some 100 µs a step for one body.
 MAX_STEPS = 20_000
@@ -80,7 +82,7 @@ def test_resolve_rejects_unknown_names_listing_the_builtins():
     assert info.value.file == "tenis-racket"
     assert "no such file, and not a built-in scene" in str(info.value)
     assert ", ".join(EXPECTED) in str(info.value)
-    with pytest.raises(SceneError, match="no such built-in scene; built-in scenes: ball-drop"):
+    with pytest.raises(SceneError, match="no such built-in scene; built-in scenes: backspin-bounce, ball-drop"):
         builtin.scene_path("nope")
     with pytest.raises(SceneError, match="expected a Scene, a path"):
         builtin.resolve(42)
@@ -182,6 +184,13 @@ def test_contact_scenes_declare_contact_without_friction(name):
     scene = builtin.resolve(name)
     assert "contact" in scene.effects and "friction" not in scene.effects
     assert 0.0 <= scene.contact.restitution <= 1.0
+
+
+@pytest.mark.parametrize("name", FRICTION)
+def test_friction_scenes_declare_contact_and_friction(name):
+    scene = builtin.resolve(name)
+    assert scene.effects == ("gravity", "contact", "friction")
+    assert 0.0 < scene.contact.friction <= 1.0 and 0.0 <= scene.contact.restitution <= 1.0
 
 
 def test_ball_drop_is_a_contact_example_that_loads():

@@ -110,10 +110,11 @@ SLIDE = "slide"  # v_n⁺ = 0, λ_t = −μ λ_n ŝ with ŝ = v_t⁺/|v_t⁺|
 # the active set's linear solve leaves ~1e-15 of it, so 1e-10 decides modes with five orders to spare and
 # never calls a contact sliding because of round-off.
 TOL_MODE = 1e-10
-# The slip directions of sliding contacts are iterated (ŝ ← v_t⁺/|v_t⁺|) until they change by less than this
-# (radians, roughly): round-off.
+# The slip directions of sliding contacts are iterated (ŝ halfway towards v_t⁺/|v_t⁺|) until they change by
+# less than this (radians, roughly): round-off. The iteration contracts by about 2 per round where friction
+# turns the body (measured: 35 rounds from a guess 0.03 rad off), and takes one where the slip keeps its way.
 TOL_SLIP_DIRECTION = 1e-14
-MAX_SLIP_ITERATIONS = 50
+MAX_SLIP_ITERATIONS = 200
 # Mode corrections of the active set before falling back to projected Gauss–Seidel.
 MAX_MODE_ROUNDS = 30
 # Projected Gauss–Seidel sweeps (fallback only) and its stopping residual, relative to the speed scale.
@@ -272,7 +273,7 @@ def _active_set(W, v_free, mu, modes, slip, tol, fixed=None):
     slip = np.array(slip, dtype=float)
     w = np.maximum(np.diag(W)[0::3], 1e-300)
     for _ in range(MAX_MODE_ROUNDS):
-        for _ in range(MAX_SLIP_ITERATIONS):  # ŝ ← v_t⁺/|v_t⁺| for the sliding contacts
+        for _ in range(MAX_SLIP_ITERATIONS):  # ŝ ← (ŝ + v_t⁺/|v_t⁺|)/|…| for the sliding contacts
             lam, v = _solve_modes(W, v_free, mu, modes, slip)
             change = 0.0
             for k, m in enumerate(modes):
@@ -280,7 +281,9 @@ def _active_set(W, v_free, mu, modes, slip, tol, fixed=None):
                     new = v[k, 1:] / np.linalg.norm(v[k, 1:])
                     if new @ slip[k] > 0.0:  # the slip keeps its sense; a reversal is a mode change below
                         change = max(change, float(np.linalg.norm(new - slip[k])))
-                        slip[k] = new
+                        # halfway: the plain update ŝ ← v_t⁺/|v_t⁺| overshoots and oscillates where friction
+                        # turns the body (four corners of a box turned on an incline); the mean converges
+                        slip[k] = _unit(slip[k] + new, new)
             if change <= TOL_SLIP_DIRECTION:
                 break
         changed = False
@@ -429,12 +432,21 @@ class ContactProblem:
         """Contact-frame velocities (K, 3) of body velocities u (N, 6)."""
         return np.einsum("kdij,ij->kd", self.G, u)
 
-    def solve(self, u_free, u_before=None, keep_sliding=None):
+    def solve(self, u_free, u_before=None, keep_sliding=None, closing=None):
         """Coulomb's law for body velocities u_free (N, 6) before the contact impulses; u_before (N, 6): the
-        velocities at the start of the step, whose slip guesses the modes (default u_free). -> CoulombSolution"""
+        velocities at the start of the step, whose slip guesses the modes (default u_free); closing (K,) m/s
+        or None: the normal law becomes v_n⁺ ≥ −closing ⊥ λ_n (a loaded contact with a gap d approaches at
+        d/h and closes it over the step). -> CoulombSolution, its velocity the true v⁺"""
         v_free = self.velocities(u_free)
         before = v_free if u_before is None else self.velocities(u_before)
-        return solve_coulomb(self.W, v_free, self.mu, before[:, 1:], keep_sliding)
+        if closing is None:
+            return solve_coulomb(self.W, v_free, self.mu, before[:, 1:], keep_sliding)
+        shifted = v_free.copy()
+        shifted[:, 0] += closing  # v_n⁺ + closing ≥ 0
+        sol = solve_coulomb(self.W, shifted, self.mu, before[:, 1:], keep_sliding)
+        v = sol.velocity.copy()
+        v[:, 0] -= closing
+        return CoulombSolution(sol.impulse, v, sol.modes, sol.residual, sol.method)
 
     def impulses(self, lam):
         """World impulse vectors (K, 3) of contact-frame impulses λ (K, 3)."""

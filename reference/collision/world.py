@@ -293,6 +293,11 @@ class ContactLoop:
     def _friction_wrench(self, state, resting, u, F, h):
         """Resting contact with Coulomb friction over h: λ of ``friction.ContactProblem`` for u* = u + h M⁻¹F.
 
+        A held contact with a gap d > 0 (a pivot's point drifts off its circle by O(|ω|² r h²) per
+        constant-force step) may approach at d/h: where it carries load it closes the gap over the step, so
+        the drift does not add up until the pair counts as apart (then it would fly and land every few
+        steps). Where it carries none, the law is met with λ = 0 as before: nothing pulls.
+
         A contact that slides at the start of the step and sticks at its end stopped within it. Under
         constant kinetic friction its slip s(τ) along the start direction ŝ is linear in τ (velocities are
         affine in τ, the Jacobian is frozen over the step), so it stops at
@@ -302,7 +307,8 @@ class ContactLoop:
         """
         model = self.system.model
         problem = friction.ContactProblem.of(model, state, resting, self.settings.friction)
-        sol = problem.solve(u + h * F, u)
+        gaps = np.array([max(c.distance, 0.0) for c in resting])
+        sol = problem.solve(u + h * F, u, closing=gaps / h)
         self.max_residual = max(self.max_residual, sol.residual)
         slip0 = problem.velocities(u)[:, 1:]
         speed0 = np.linalg.norm(slip0, axis=1)
@@ -317,13 +323,13 @@ class ContactLoop:
         self._stopping = []
         if np.any(stopped):
             try:
-                kinetic = problem.solve(u + h * F, u, keep_sliding=stopped)
+                kinetic = problem.solve(u + h * F, u, keep_sliding=stopped, closing=gaps / h)
                 s_end = np.einsum("ki,ki->k", kinetic.velocity[:, 1:], slip0) / np.where(speed0 > 0, speed0, 1.0)
                 with np.errstate(divide="ignore", invalid="ignore"):
                     tau = np.where(stopped & (s_end < speed0), h * speed0 / (speed0 - s_end), np.inf)
                 k = int(np.argmin(tau))
                 if 0.0 < tau[k] < h:
-                    short = problem.solve(u + tau[k] * F, u, keep_sliding=stopped)
+                    short = problem.solve(u + tau[k] * F, u, keep_sliding=stopped, closing=gaps / tau[k])
                     sol, span = short, float(tau[k])
                     self.max_residual = max(self.max_residual, sol.residual)
                     self._stopping = [resting[j] for j in np.flatnonzero(stopped & (tau <= span * (1 + 1e-12)))]
@@ -543,6 +549,9 @@ class ContactLoop:
         # v_rest as long as gravity keeps the pivot down). Without this the edge would fly and land again every
         # step, and with friction every landing would cut the step again. Held, a contact that truly opens
         # gets λ = 0 from the complementarity and leaves the contacts when its gap exceeds TOL_HOLD.
-        keep = (v <= np.where(was_held, max(v_rest, v_leave), v_leave)) | penetrating
+        # (Only with friction, where the closing speed of _friction_wrench keeps such a gap from adding up;
+        # frictionless, a held gap would drift, so there the edge flies and lands, as docs/contact.md says.)
+        hysteresis = was_held & (self.settings.friction > 0.0)
+        keep = (v <= np.where(hysteresis, max(v_rest, v_leave), v_leave)) | penetrating
         held = [c for c, k in zip(touching, keep) if k]
         return state, held

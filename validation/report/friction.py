@@ -1,0 +1,941 @@
+"""Report section "friction": Coulomb friction against closed forms.
+
+Every expected value here is a closed form computed from the scene's own parameters (tilt, μ, ε, sizes,
+masses, g); the measured value comes from the trajectory and its events. Subsections:
+
+    incline          a(θ) over the tilt θ against g(sin θ − μ cos θ) above tan θ = μ and 0 below
+    isotropy         the 30° incline turned about the vertical: the same a to round-off (and what a pyramid gives)
+    rolling          the sphere's slip-to-roll transition: v(t), ω r(t), the stick time, 5v₀/7, m v₀²/7
+    stop             the box sliding to a stop: v₀²/(2μg), v₀/(μg), and no motion after it
+    backspin         the bounce with gross slip: v⁺, ω⁺, the impulse and the energy lost
+    at rest          the stack of three boxes for 10 s, the box held on the 30° incline for 2 s
+    tipping          θ̇(θ) of the box pivoting over the table's edge against its energy curve, and the order in dt
+    checks           every check with its closed form, measured value, tolerance and verdict
+
+Remake: ``rigid report --only friction`` (about half a minute on two cores; ``WORKLOAD`` sets what runs).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+import reference as rb
+from reference.collision.friction import tangent_basis
+from reference.scene import scene_from_dict
+
+from .. import builtin
+from .collisions import mechanical_energy
+from .common import COLORS, PLOT_FLOOR, Figure, Section, remake, timed
+
+KEY = "friction"
+
+
+@dataclass(frozen=True)
+class Workload:
+    """What the section runs. The default is the report's; tests pass a smaller one.
+
+    Durations of None are the scene's own.
+    """
+
+    tilts_deg: tuple = tuple(float(v) for v in np.linspace(2.0, 60.0, 21))  # the incline sweep, degrees
+    incline_mu: float = 0.3
+    incline_duration: float = 0.3  # s: constant forces are integrated exactly, a few steps show a
+    incline_dt: float = 1e-2
+    yaws_deg: tuple = tuple(float(v) for v in np.arange(0.0, 360.0, 15.0))  # the isotropy sweep, degrees
+    isotropy_tilt_deg: float = 30.0
+    roll_dts: tuple = (1e-3, 1e-2)  # sphere-roll with rk4 (exact refuses it: friction exerts a torque)
+    stop_integrators: tuple = ("rk4", "exact")
+    bounce_integrators: tuple = ("rk4", "exact")
+    bounce_duration: float = 0.65  # s: past the second landing at t₁ + 2εV/g = 0.6116 s
+    stack_integrators: tuple = ("rk4", "exact")
+    stack_duration: float | None = None  # the scene's 10 s
+    stick_integrators: tuple = ("rk4", "exact")
+    stick_duration: float | None = None  # the scene's 2 s
+    tipping_dts: tuple = (2e-3, 1e-3, 5e-4)
+    tipping_duration: float = 0.16  # s: the pivot (friction holds the edge up to θ ≈ 0.54 rad)
+    tipping_output_dt: float = 2e-3
+
+
+WORKLOAD = Workload()
+
+# --- tolerances -----------------------------------------------------------------------------------
+# The Done-when figures of the friction issue (the same as tests/test_friction.py).
+TOL_ACCELERATION = 1e-4  # relative: the sliding acceleration against g (sin θ − μ cos θ)
+TOL_ON_PLANE = 1e-6  # m: the sliding box stays on the plane (and goes straight down the slope)
+TOL_STICK = 1e-6  # m: a box held by friction moves less than this in 2 s
+TOL_STOP_DISTANCE = 1e-4  # relative: the box sliding to a stop, against v₀²/(2μg)
+TOL_AFTER_STOP = 1e-9  # m: and then stays
+TOL_ROLL_TIME = 1e-4  # relative: the sphere starts rolling at 2 v₀/(7 μ g)
+TOL_ROLL_SPEED = 1e-6  # relative: at 5 v₀/7
+TOL_STACK = 1e-6  # m: every box of the stack in 10 s
+TOL_ISOTROPY = 1e-9  # relative: the same acceleration on the incline turned by any yaw
+# Not among the Done-when figures: the tolerances tests/test_friction.py holds these to.
+TOL_STOP_TIME = 1e-9  # relative: the stop is found inside its step, at v₀/(μg)
+TOL_ROLL_ENERGY = 1e-9  # relative: the slip work m v₀²/7
+TOL_BOUNCE = 1e-12  # relative: the impulse, v⁺ and ω⁺ of the backspin bounce
+TOL_PIVOT_RATE = 2e-3  # relative: θ̇ against the energy curve after 0.05 s, at dt = 1e-3 (first order)
+TOL_PIVOT_CIRCLE = 2e-5  # m: the centre on its circle about the edge, at dt = 1e-3
+TOL_RESIDUAL = 1e-12  # m/s: the De Saxcé residual of every solve
+TOL_ENERGY_ROUNDOFF = 1e-12  # relative: energy rise of the resting scenes (round-off of ~10³ steps)
+
+PIVOT_SETTLE = 0.05  # s: the rate is compared after this (near θ = 0 the relative error of a small rate is large)
+
+
+# --- closed forms ---------------------------------------------------------------------------------
+
+
+def incline_acceleration(theta, mu, g):
+    """a = g (sin θ − μ cos θ) if tan θ > μ, else 0 (held by static friction), m/s²."""
+    theta = np.asarray(theta, dtype=float)
+    return np.where(np.tan(theta) > mu, g * (np.sin(theta) - mu * np.cos(theta)), 0.0)
+
+
+def pyramid_support(phi, kind):
+    """h(φ)/(μ f_n): the friction a pyramid opposes a slip with, for a slip at angle φ to its facet tangent t1.
+
+    The tangential forces a pyramid admits at normal force f_n, and their support function h(φ) = max f·(−ŝ)
+    over the set (maximal dissipation: the force that opposes the slip ŝ = −(cos φ, sin φ) most):
+
+        "inscribed"      f = Σ a_i (n + μ d_i), d_i ∈ {±t1, ±t2}, a_i ≥ 0 (edges on the cone):
+                         |f_1| + |f_2| ≤ μ f_n, h = μ f_n max(|cos φ|, |sin φ|)  (1/√2 on the diagonal)
+        "circumscribed"  |f_1| ≤ μ f_n and |f_2| ≤ μ f_n (each tangent clamped alone):
+                         h = μ f_n (|cos φ| + |sin φ|)                            (√2 on the diagonal)
+
+    Both are 1 along a facet tangent (φ = 0 mod 90°). Several contacts with the same normal and frame add
+    up to the same set scaled by the total f_n (homothetic sets), so a translating box feels h of the total.
+    """
+    c, s = np.abs(np.cos(phi)), np.abs(np.sin(phi))
+    if kind == "inscribed":
+        return np.maximum(c, s)
+    if kind == "circumscribed":
+        return c + s
+    raise ValueError(kind)
+
+
+def pyramid_ratio(theta, mu, phi, kind):
+    """a_pyramid / a_cone of the box sliding straight down at angle φ to the facets: (sin θ − μ h cos θ) /
+    (sin θ − μ cos θ) — the downhill acceleration at an instant the slip points straight down (except on a
+    facet or a diagonal the maximally dissipating force has a part across the slip, and the path veers)."""
+    return (np.sin(theta) - mu * pyramid_support(phi, kind) * np.cos(theta)) / (np.sin(theta) - mu * np.cos(theta))
+
+
+def incline_frame(tilt, yaw):
+    """(n, downhill) of a plane through the origin tilted by ``tilt`` towards the direction ``yaw`` about z."""
+    n = np.array([np.sin(tilt) * np.cos(yaw), np.sin(tilt) * np.sin(yaw), np.cos(tilt)])
+    downhill = np.array([np.cos(tilt) * np.cos(yaw), np.cos(tilt) * np.sin(yaw), -np.sin(tilt)])
+    return n, downhill
+
+
+def _quat(axis, angle):
+    axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+    return np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * axis])
+
+
+def _qmul(a, b):
+    w1, v1 = a[0], a[1:]
+    w2, v2 = b[0], b[1:]
+    return np.concatenate([[w1 * w2 - v1 @ v2], w1 * v2 + w2 * v1 + np.cross(v1, v2)])
+
+
+BOX = (0.4, 0.3, 0.2)  # m, the incline box of incline-slide
+BOX_MASS = 2.0  # kg
+
+
+def incline_scene(tilt, yaw, mu, g, duration, dt, eps=0.5):
+    """The box of incline-slide at rest, bottom face down, on a plane tilted by ``tilt`` towards ``yaw``, the
+    box turned with the plane. -> (scene, n, downhill). (As tests/test_friction.py's incline_scene, spin 0.)"""
+    q = _qmul(_quat([0, 0, 1], yaw), _quat([0, 1, 0], tilt))  # z → the plane's normal
+    n, downhill = incline_frame(tilt, yaw)
+    scene = scene_from_dict({
+        "name": "incline", "duration": duration, "dt": dt, "output_dt": dt,
+        "effects": ["gravity", "contact", "friction"], "gravity": [0, 0, -g],
+        "contact": {"restitution": eps, "friction": mu}, "bodies": [
+            {"name": "box", "shape": "box", "size": list(BOX), "mass": BOX_MASS,
+             "position": list(0.5 * BOX[2] * n), "orientation": list(q)},
+            {"name": "incline", "shape": "plane", "position": [0, 0, 0], "normal": list(n)}]})
+    return scene, n, downhill
+
+
+def sphere_roll_closed(v0, mu, g, r, m):
+    """The ball launched sliding at v₀ without spin: t* = 2v₀/(7μg), x(t*), 5v₀/7, the slip work m v₀²/7."""
+    t_star = 2.0 * v0 / (7.0 * mu * g)
+    return {"t_star": t_star, "x_star": v0 * t_star - 0.5 * mu * g * t_star**2, "v_roll": 5.0 * v0 / 7.0,
+            "energy_lost": m * v0**2 / 7.0}
+
+
+def backspin_closed(m, r, v_x, omega_y, h, mu, eps, g):
+    """The solid ball (I = 2/5 m r²) dropped from rest in z with its bottom h above the ground, v_x, ω_y.
+
+    V = √(2gh) at t₁ = V/g; slip s⁻ = v_x − ω_y r. Gross slip through the impact if s⁻ > (7/2) μ (1 + ε) V
+    (the slip falls by J_t (1/m + r²/I) = (7/2) J_t/m): then λ_n = (1 + ε) m V, J_t = μ λ_n against the slip,
+    v_x⁺ = v_x − J_t/m, ω_y⁺ = ω_y + r J_t/I, v_z⁺ = εV, the next landing at t₁ + 2εV/g, and
+    ΔE = −(1 − ε²) m V²/2 − J_t (s⁻ + s⁺)/2 (the slip is linear in the impulse: J_t times the mean slip).
+    """
+    I = 0.4 * m * r * r
+    V = math.sqrt(2.0 * g * h)
+    t1 = V / g
+    slip = v_x - omega_y * r
+    lam_n = (1.0 + eps) * m * V
+    J_t = mu * lam_n
+    slip_after = slip - J_t * (1.0 / m + r * r / I)
+    return {"V": V, "t1": t1, "slip_before": slip, "gross_slip": bool(slip > 3.5 * mu * (1.0 + eps) * V),
+            "impulse": lam_n, "J_t": J_t, "v_x": v_x - J_t / m, "v_z": eps * V, "omega_y": omega_y + r * J_t / I,
+            "slip_after": slip_after, "t2": t1 + 2.0 * eps * V / g,
+            "energy_change": -(1.0 - eps**2) * 0.5 * m * V * V - J_t * 0.5 * (slip + slip_after)}
+
+
+def pivot_closed(size, mass, overhang, g):
+    """The box of box-tipping pivoting on the table's edge: ρ, φ₀, I_e and θ̇(θ) from ½ I_e θ̇² = m g ρ (cos φ₀ −
+    cos(φ₀ + θ)). overhang: the centre's distance beyond the edge, m; c = half the height."""
+    c = 0.5 * size[2]
+    rho, phi0 = math.hypot(overhang, c), math.atan2(overhang, c)
+    I_e = mass * (size[0] ** 2 + size[2] ** 2) / 12.0 + mass * rho**2
+
+    def rate(theta):
+        return np.sqrt(np.maximum(2.0 * mass * g * rho * (np.cos(phi0) - np.cos(phi0 + theta)) / I_e, 0.0))
+
+    return rho, phi0, I_e, rate
+
+
+# --- the checks -----------------------------------------------------------------------------------
+
+
+class Checks:
+    """Every check of the section: (name, closed form, expected, measured, error, tolerance, verdict), and the
+    largest complementarity residual of all runs."""
+
+    def __init__(self):
+        self.rows = []
+        self.residuals = {}
+
+    def add(self, group, name, closed, expected, measured, error, tol, unit=""):
+        """A check that holds when error ≤ tol (tol None: shown, held to nothing)."""
+        ok = None if tol is None else bool(np.isfinite(error) and error <= tol)
+        row = {"group": group, "check": name, "closed_form": closed, "expected": _num(expected),
+               "measured": _num(measured), "error": _num(error), "tolerance": tol, "unit": unit, "meets_bound": ok}
+        self.rows.append(row)
+        return ok
+
+    def residual(self, label, traj):
+        self.residuals[label] = float(traj.meta["contact"]["max_residual"])
+
+
+def _num(v):
+    return None if v is None else float(v)
+
+
+# --- formatting -----------------------------------------------------------------------------------
+
+
+def _e(value, digits=1):
+    return "—" if value is None or not np.isfinite(value) else f"{value:.{digits}e}"
+
+
+def _g(value, digits=9):
+    return "—" if value is None or not np.isfinite(value) else f"{value:.{digits}g}"
+
+
+def _verdict(ok):
+    return "—" if ok is None else ("yes" if ok else "**no**")
+
+
+def _table(headers, rows):
+    lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return lines
+
+
+def _g_of(scene):
+    return float(np.linalg.norm(scene.gravity))
+
+
+# --- subsections ----------------------------------------------------------------------------------
+
+
+def _downhill_acceleration(traj, downhill, m):
+    """The box's acceleration along the slope from its velocities (exact under constant forces), m/s²."""
+    v = traj.p[:, 0] / m @ downhill
+    return float(np.polyfit(traj.t, v, 1)[0])
+
+
+def _incline(progress, w, checks, g):
+    """a(θ) over the tilt, against g (sin θ − μ cos θ) above tan θ = μ and 0 below."""
+    mu = w.incline_mu
+    rows = []
+    for deg in w.tilts_deg:
+        tilt = math.radians(deg)
+        progress(f"friction: incline θ = {deg:.1f}°")
+        scene, n, down = incline_scene(tilt, 0.0, mu, g, w.incline_duration, w.incline_dt)
+        traj, seconds = timed(rb.simulate, scene, integrator="rk4")
+        checks.residual(f"incline {deg:.1f}°", traj)
+        x = traj.x[:, 0]
+        a = _downhill_acceleration(traj, down, BOX_MASS)
+        a_closed = float(incline_acceleration(tilt, mu, g))
+        slides = math.tan(tilt) > mu
+        across = x - x[0] - np.outer((x - x[0]) @ down, down)
+        rows.append({"tilt_deg": deg, "slides": slides, "a": a, "a_closed": a_closed,
+                     "relative_error": abs(a / a_closed - 1.0) if slides else None,
+                     "absolute_error": abs(a - a_closed),
+                     "displacement": float(np.max(np.linalg.norm(x - x[0], axis=1))),
+                     "height_change": float(np.ptp(x @ n)), "across_slope": float(np.max(np.linalg.norm(across, axis=1))),
+                     "omega_max": float(np.max(np.linalg.norm(traj.omega()[:, 0], axis=1))),
+                     "colliding_events": sum(1 for e in traj.events if e.classification == "colliding"),
+                     "events": len(traj.events), "seconds": seconds})
+    slide = [r for r in rows if r["slides"]]
+    stick = [r for r in rows if not r["slides"]]
+    boundary = math.degrees(math.atan(mu))
+    res = {"mu": mu, "g": g, "duration": w.incline_duration, "dt": w.incline_dt, "boundary_deg": boundary,
+           "runs": rows,
+           "max_relative_error_slide": max((r["relative_error"] for r in slide), default=float("nan")),
+           "max_acceleration_stick": max((abs(r["a"]) for r in stick), default=float("nan")),
+           "max_displacement_stick": max((r["displacement"] for r in stick), default=float("nan")),
+           "max_height_change": max(r["height_change"] for r in rows),
+           "max_across_slope": max((r["across_slope"] for r in slide), default=float("nan")),
+           "max_omega": max(r["omega_max"] for r in rows),
+           "colliding_events": sum(r["colliding_events"] for r in rows)}
+    checks.add("incline", f"a(θ), {len(slide)} tilts with tan θ > μ", "g (sin θ − μ cos θ)", None, None,
+               res["max_relative_error_slide"], TOL_ACCELERATION, "relative")
+    if stick:
+        checks.add("incline", f"held, {len(stick)} tilts with tan θ < μ ({w.incline_duration:g} s)", "0 m",
+                   0.0, res["max_displacement_stick"], res["max_displacement_stick"], TOL_STICK, "m")
+    checks.add("incline", "on the plane (every tilt)", "n·x constant", None, None, res["max_height_change"],
+               TOL_ON_PLANE, "m")
+    checks.add("incline", "straight down the slope (sliding tilts)", "0 m across", 0.0, res["max_across_slope"],
+               res["max_across_slope"], TOL_ON_PLANE, "m")
+
+    fig, (ax, axe) = plt.subplots(1, 2, figsize=(10, 3.6))
+    th = np.radians(np.linspace(0.0, max(w.tilts_deg) + 2.0, 600))
+    ax.plot(np.degrees(th), incline_acceleration(th, mu, g), color="k", lw=1, label="g (sin θ − μ cos θ), 0 if tan θ ≤ μ")
+    ax.plot([r["tilt_deg"] for r in rows], [r["a"] for r in rows], "o", ms=4, color=COLORS["rk4"],
+            label=f"rk4, dt = {w.incline_dt:g} s")
+    ax.axvline(boundary, color="grey", ls=":", lw=1)
+    ax.text(boundary, ax.get_ylim()[1] * 0.9, f" tan θ = μ ({boundary:.2f}°)", fontsize=8)
+    ax.set_xlabel("tilt θ [°]")
+    ax.set_ylabel("acceleration down the slope [m/s²]")
+    ax.set_title(f"box on an incline, μ = {mu:g}", fontsize=9)
+    ax.legend(fontsize=7, loc="upper left")
+    err = [abs(r["a"] - r["a_closed"]) / (r["a_closed"] if r["slides"] else 1.0) for r in rows]
+    axe.semilogy([r["tilt_deg"] for r in rows], np.maximum(err, PLOT_FLOOR), "o", ms=4, color=COLORS["rk4"])
+    axe.axhline(TOL_ACCELERATION, color="grey", ls="--", lw=0.8)
+    axe.axvline(boundary, color="grey", ls=":", lw=1)
+    axe.set_xlabel("tilt θ [°]")
+    axe.set_ylabel("|a / a_closed − 1| (sliding), |a| [m/s²] (held)")
+    axe.set_title(f"error; dashed: the tolerance {TOL_ACCELERATION:g}; floor {PLOT_FLOOR:g}", fontsize=9)
+    fig.tight_layout()
+    return res, fig
+
+
+def _isotropy(progress, w, checks, g):
+    """The same incline turned about the vertical (the box with it): a(ψ)/a(0) − 1, and a pyramid's ratio."""
+    mu = w.incline_mu
+    tilt = math.radians(w.isotropy_tilt_deg)
+    rows = []
+    a0 = None
+    for deg in (0.0,) + tuple(y for y in w.yaws_deg if y != 0.0):
+        yaw = math.radians(deg)
+        progress(f"friction: incline yawed ψ = {deg:.0f}°")
+        scene, n, down = incline_scene(tilt, yaw, mu, g, w.incline_duration, w.incline_dt)
+        traj, seconds = timed(rb.simulate, scene, integrator="rk4")
+        checks.residual(f"isotropy {deg:.0f}°", traj)
+        x = traj.x[:, 0]
+        a = _downhill_acceleration(traj, down, BOX_MASS)
+        if a0 is None:
+            a0 = a
+        across = x - x[0] - np.outer((x - x[0]) @ down, down)
+        t1, t2 = tangent_basis(n)
+        phi = math.atan2(float(down @ t2[0]), float(down @ t1[0]))  # the slip's angle in the solver's contact frame
+        rows.append({"yaw_deg": deg, "a": a, "deviation": a / a0 - 1.0,
+                     "across_slope": float(np.max(np.linalg.norm(across, axis=1))), "frame_angle_deg": math.degrees(phi),
+                     "seconds": seconds})
+    rows.sort(key=lambda r: r["yaw_deg"])
+    a_closed = float(incline_acceleration(tilt, mu, g))
+    res = {"tilt_deg": w.isotropy_tilt_deg, "mu": mu, "a0": a0, "a_closed": a_closed,
+           "a0_relative_error": abs(a0 / a_closed - 1.0), "runs": rows,
+           "max_deviation": max(abs(r["deviation"]) for r in rows),
+           "max_across_slope": max(r["across_slope"] for r in rows),
+           "pyramid_inscribed_max": float(pyramid_ratio(tilt, mu, math.pi / 4, "inscribed") - 1.0),
+           "pyramid_circumscribed_min": float(pyramid_ratio(tilt, mu, math.pi / 4, "circumscribed") - 1.0)}
+    checks.add("isotropy", f"a(ψ) / a(0) − 1 over {len(rows)} yaws", "0", 0.0, None, res["max_deviation"],
+               TOL_ISOTROPY, "relative")
+    checks.add("isotropy", "a(0), θ = 30°", "g (sin θ − μ cos θ)", a_closed, a0, res["a0_relative_error"],
+               TOL_ISOTROPY, "relative")
+    checks.add("isotropy", "straight down the slope (every yaw)", "0 m across", 0.0, res["max_across_slope"],
+               res["max_across_slope"], TOL_ON_PLANE, "m")
+
+    fig, (ax, axr) = plt.subplots(1, 2, figsize=(10, 3.6))
+    yaws = [r["yaw_deg"] for r in rows]
+    ax.semilogy(yaws, np.maximum([abs(r["deviation"]) for r in rows], PLOT_FLOOR), "o", ms=4, color=COLORS["rk4"])
+    ax.axhline(TOL_ISOTROPY, color="grey", ls="--", lw=0.8)
+    ax.set_xlabel("yaw ψ [°]")
+    ax.set_ylabel("|a(ψ) / a(0) − 1|")
+    ax.set_xticks(np.arange(0, 361, 45))
+    ax.set_title(f"circular cone: dashed the tolerance {TOL_ISOTROPY:g}, floor {PLOT_FLOOR:g}", fontsize=9)
+    dense = np.radians(np.linspace(0.0, 360.0, 1441))
+    phis = []
+    for yaw in dense:
+        n, down = incline_frame(tilt, yaw)
+        t1, t2 = tangent_basis(n)
+        phis.append(math.atan2(float(down @ t2[0]), float(down @ t1[0])))
+    phis = np.array(phis)
+    axr.plot(np.degrees(dense), pyramid_ratio(tilt, mu, phis, "inscribed"), color="tab:red", lw=1,
+             label="inscribed pyramid (edges n ± μ tᵢ)")
+    axr.plot(np.degrees(dense), pyramid_ratio(tilt, mu, phis, "circumscribed"), color="tab:orange", lw=1,
+             label="circumscribed pyramid (|f_tᵢ| ≤ μ f_n)")
+    axr.plot(yaws, [r["a"] / a0 for r in rows], "o", ms=4, color=COLORS["rk4"], label="measured (circular cone)")
+    axr.set_xlabel("yaw ψ [°]")
+    axr.set_ylabel("a(ψ) / a(0)")
+    axr.set_xticks(np.arange(0, 361, 45))
+    axr.set_title("pyramids on this solver's contact frame (closed form)", fontsize=9)
+    axr.legend(fontsize=7, loc="lower left")
+    fig.tight_layout()
+    return res, fig
+
+
+def _rolling(progress, w, checks):
+    """sphere-roll: slip, spin-up and rolling against v₀ − μgt, (5/2)μgt, 5v₀/7 after t* = 2v₀/(7μg)."""
+    scene = builtin.resolve("sphere-roll")
+    ball = scene.bodies[0]
+    g, mu = _g_of(scene), float(scene.contact.friction)
+    v0, r, m = float(ball.velocity[0]), float(ball.radius), float(ball.mass)
+    closed = sphere_roll_closed(v0, mu, g, r, m)
+    rows, curves = [], {}
+    for dt in w.roll_dts:
+        progress(f"friction: sphere-roll rk4 dt={dt:g}")
+        traj, seconds = timed(rb.simulate, scene, integrator="rk4", dt=dt)
+        checks.residual(f"sphere-roll dt={dt:g}", traj)
+        sticks = [e.time for e in traj.events if e.classification == "stick"]
+        t_stick = sticks[0] if sticks else float("nan")
+        v = traj.p[:, 0, 0] / m
+        wr = traj.omega()[:, 0, 1] * r
+        rolling = traj.t > t_stick
+        sliding = (traj.t > 0.0) & (traj.t < t_stick)
+        E = traj.kinetic_energy()[:, 0]
+        row = {"dt": dt, "t_stick": t_stick, "stick_events": len(sticks), "events": len(traj.events),
+               "time_relative_error": abs(t_stick / closed["t_star"] - 1.0),
+               "roll_speed_error": float(np.max(np.abs(v[rolling] / closed["v_roll"] - 1.0))) if np.any(rolling) else float("nan"),
+               "roll_spin_error": float(np.max(np.abs(wr[rolling] / closed["v_roll"] - 1.0))) if np.any(rolling) else float("nan"),
+               "slide_speed_error": float(np.max(np.abs(v[sliding] - (v0 - mu * g * traj.t[sliding])))),
+               "slide_spin_error": float(np.max(np.abs(wr[sliding] - 2.5 * mu * g * traj.t[sliding]))),
+               "energy_lost": float(E[0] - E[-1]),
+               "x_at_stick": float(np.interp(t_stick, traj.t, traj.x[:, 0, 0])) if np.isfinite(t_stick) else None,
+               "seconds": seconds}
+        row["energy_relative_error"] = abs(row["energy_lost"] / closed["energy_lost"] - 1.0)
+        rows.append(row)
+        curves[dt] = (traj.t, v, wr)
+        checks.add("rolling", f"stick event, dt = {dt:g} s", "t* = 2v₀/(7μg)", closed["t_star"], t_stick,
+                   row["time_relative_error"], TOL_ROLL_TIME, "relative")
+        checks.add("rolling", f"v and ω r after t*, dt = {dt:g} s", "5v₀/7", closed["v_roll"], None,
+                   max(row["roll_speed_error"], row["roll_spin_error"]), TOL_ROLL_SPEED, "relative")
+        checks.add("rolling", f"energy lost, dt = {dt:g} s", "m v₀²/7", closed["energy_lost"], row["energy_lost"],
+                   row["energy_relative_error"], TOL_ROLL_ENERGY, "relative")
+    res = {"v0": v0, "mu": mu, "g": g, "radius": r, "mass": m, **closed, "runs": rows}
+
+    fig, (ax, axe) = plt.subplots(1, 2, figsize=(10, 3.6))
+    t = np.linspace(0.0, float(scene.duration), 500)
+    ax.plot(t, np.where(t < closed["t_star"], v0 - mu * g * t, closed["v_roll"]), color="k", lw=1,
+            label="v: v₀ − μgt, then 5v₀/7")
+    ax.plot(t, np.where(t < closed["t_star"], 2.5 * mu * g * t, closed["v_roll"]), color="grey", lw=1,
+            label="ω r: (5/2)μgt, then 5v₀/7")
+    dt0 = w.roll_dts[0]
+    tt, v, wr = curves[dt0]
+    ax.plot(tt, v, "o", ms=3, color=COLORS["rk4"], label=f"v, rk4 dt = {dt0:g} s")
+    ax.plot(tt, wr, "s", ms=3, mfc="none", color=COLORS["rk4"], label=f"ω r, rk4 dt = {dt0:g} s")
+    ax.axvline(closed["t_star"], color="grey", ls=":", lw=1)
+    ax.text(closed["t_star"], 0.2, " t*", fontsize=8)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("[m/s]")
+    ax.set_title(f"sphere-roll: v₀ = {v0:g} m/s, μ = {mu:g}", fontsize=9)
+    ax.legend(fontsize=7, loc="center right")
+    for dt, (tt, v, wr) in curves.items():
+        vc = np.where(tt < closed["t_star"], v0 - mu * g * tt, closed["v_roll"])
+        wc = np.where(tt < closed["t_star"], 2.5 * mu * g * tt, closed["v_roll"])
+        axe.semilogy(tt, np.maximum(np.abs(v - vc), PLOT_FLOOR), ".-", ms=3, lw=0.6, label=f"|v − closed|, dt = {dt:g} s")
+        axe.semilogy(tt, np.maximum(np.abs(wr - wc), PLOT_FLOOR), ".--", ms=3, lw=0.6, label=f"|ω r − closed|, dt = {dt:g} s")
+    axe.axvline(closed["t_star"], color="grey", ls=":", lw=1)
+    axe.set_xlabel("t [s]")
+    axe.set_ylabel("error [m/s]")
+    axe.set_title(f"error against the closed form (floor {PLOT_FLOOR:g})", fontsize=9)
+    axe.legend(fontsize=6)
+    fig.tight_layout()
+    return res, fig
+
+
+def _stop(progress, w, checks):
+    """box-slide-stop: distance v₀²/(2μg), stop time v₀/(μg), no motion after the stop."""
+    scene = builtin.resolve("box-slide-stop")
+    box = scene.bodies[0]
+    g, mu, m = _g_of(scene), float(scene.contact.friction), float(box.mass)
+    u0 = np.asarray(box.velocity, dtype=float)
+    v0 = float(np.linalg.norm(u0))
+    t_stop, d_stop = v0 / (mu * g), v0**2 / (2.0 * mu * g)
+    rows, curves = [], {}
+    for name in w.stop_integrators:
+        progress(f"friction: box-slide-stop {name}")
+        traj, seconds = timed(rb.simulate, scene, integrator=name)
+        checks.residual(f"box-slide-stop {name}", traj)
+        x = traj.x[:, 0]
+        stops = [e.time for e in traj.events if e.classification == "stick"]
+        t_s = stops[0] if stops else float("nan")
+        distance = float(np.linalg.norm(x[-1] - x[0]))
+        after = traj.t > t_s + 1e-9
+        drift = float(np.max(np.linalg.norm(x[after] - x[-1], axis=1))) if np.any(after) else float("nan")
+        speed_after = float(np.max(np.linalg.norm(traj.p[after, 0], axis=1) / m)) if np.any(after) else float("nan")
+        direction = (x[-1] - x[0]) / distance
+        row = {"integrator": name, "t_stop": t_s, "stick_events": len(stops), "events": len(traj.events),
+               "distance": distance, "distance_relative_error": abs(distance / d_stop - 1.0),
+               "time_relative_error": abs(t_s / t_stop - 1.0), "drift_after_stop": drift,
+               "speed_after_stop": speed_after,
+               "off_course": float(np.linalg.norm(direction - u0 / v0)),
+               "omega_max": float(np.max(np.linalg.norm(traj.omega()[:, 0], axis=1))), "seconds": seconds}
+        rows.append(row)
+        curves[name] = (traj.t, np.linalg.norm(traj.p[:, 0], axis=1) / m)
+        checks.add("stop", f"distance, {name}", "v₀²/(2μg)", d_stop, distance, row["distance_relative_error"],
+                   TOL_STOP_DISTANCE, "relative")
+        checks.add("stop", f"stop time (stick event), {name}", "v₀/(μg)", t_stop, t_s, row["time_relative_error"],
+                   TOL_STOP_TIME, "relative")
+        checks.add("stop", f"motion after the stop, {name}", "0 m", 0.0, drift, drift, TOL_AFTER_STOP, "m")
+    res = {"v0": v0, "mu": mu, "g": g, "t_stop": t_stop, "distance": d_stop, "runs": rows}
+
+    fig, ax = plt.subplots(figsize=(8, 3.2))
+    t = np.linspace(0.0, float(scene.duration), 500)
+    ax.plot(t, np.maximum(v0 - mu * g * t, 0.0), color="grey", lw=3, alpha=0.5, label="max(v₀ − μgt, 0)")
+    for name, (tt, s) in curves.items():
+        ax.plot(tt, s, "o" if name == "rk4" else "x", ms=3, color=COLORS[name], label=name)
+    ax.axvline(t_stop, color="grey", ls=":", lw=1)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("|v| [m/s]")
+    ax.set_title(f"box-slide-stop: v₀ = {v0:g} m/s, μ = {mu:g}; dotted: v₀/(μg) = {t_stop:.6f} s", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return res, fig
+
+
+def _backspin(progress, w, checks):
+    """backspin-bounce: v⁺, ω⁺, the impulse and ΔE of the bounce with gross slip, and the next landing."""
+    scene = builtin.resolve("backspin-bounce")
+    ball, ground = scene.bodies
+    g, mu, eps = _g_of(scene), float(scene.contact.friction), float(scene.contact.restitution)
+    m, r = float(ball.mass), float(ball.radius)
+    h = float(ball.position[2] - r - ground.position[2])
+    closed = backspin_closed(m, r, float(ball.velocity[0]), float(ball.angular_velocity[1]), h, mu, eps, g)
+    gvec = np.asarray(scene.gravity, dtype=float)
+    rows = []
+    for name in w.bounce_integrators:
+        progress(f"friction: backspin-bounce {name}")
+        traj, seconds = timed(rb.simulate, scene, integrator=name, duration=w.bounce_duration)
+        checks.residual(f"backspin-bounce {name}", traj)
+        hits = [e for e in traj.events if e.classification == "colliding"]
+        first = hits[0]
+        after = int(np.searchsorted(traj.t, first.time, side="right"))
+        tau = traj.t[after] - first.time
+        v_after = traj.p[after, 0] / m - gvec * tau  # back along the parabola to the impact
+        w_after = traj.omega()[after, 0]
+        E = mechanical_energy(traj, gvec)
+        dE = float(E[after] - E[after - 1])
+        second = hits[1].time if len(hits) > 1 else float("nan")
+        row = {"integrator": name, "t1": first.time, "impulse": first.impulse, "v_after": v_after.tolist(),
+               "omega_after": w_after.tolist(), "energy_change": dE, "t2": second, "colliding_events": len(hits),
+               "seconds": seconds,
+               "v_x_error": abs(v_after[0] / closed["v_x"] - 1.0), "v_z_error": abs(v_after[2] / closed["v_z"] - 1.0),
+               "omega_error": abs(w_after[1] / closed["omega_y"] - 1.0),
+               "impulse_error": abs(first.impulse / closed["impulse"] - 1.0),
+               "energy_error": abs(dE / closed["energy_change"] - 1.0),
+               "sideways": float(max(abs(v_after[1]), abs(w_after[0]), abs(w_after[2])))}
+        rows.append(row)
+        checks.add("backspin", f"normal impulse, {name}", "(1 + ε) m V", closed["impulse"], first.impulse,
+                   row["impulse_error"], TOL_BOUNCE, "relative")
+        checks.add("backspin", f"v_x⁺, {name}", "v_x − μ(1 + ε)V", closed["v_x"], v_after[0], row["v_x_error"],
+                   TOL_BOUNCE, "relative")
+        checks.add("backspin", f"v_z⁺, {name}", "εV", closed["v_z"], v_after[2], row["v_z_error"], TOL_BOUNCE,
+                   "relative")
+        checks.add("backspin", f"ω_y⁺, {name}", "ω_y + r μ(1 + ε) m V / I", closed["omega_y"], w_after[1],
+                   row["omega_error"], TOL_BOUNCE, "relative")
+        checks.add("backspin", f"ΔE of the bounce, {name}", "−(1 − ε²)mV²/2 − J_t(s⁻ + s⁺)/2",
+                   closed["energy_change"], dE, row["energy_error"], TOL_BOUNCE, "relative")
+        checks.add("backspin", f"second landing, {name}", "t₁ + 2εV/g", closed["t2"], second,
+                   abs(second - closed["t2"]), None, "s")
+    return {"mu": mu, "eps": eps, "g": g, "h": h, **closed, "runs": rows}
+
+
+def _at_rest(progress, w, checks):
+    """box-stack for 10 s and incline-stick for 2 s: displacement, energy change, residual, events."""
+    out = {}
+    for scene_name, integrators, duration, tol, label in (
+            ("box-stack", w.stack_integrators, w.stack_duration, TOL_STACK, "stack"),
+            ("incline-stick", w.stick_integrators, w.stick_duration, TOL_STICK, "stick")):
+        scene = builtin.resolve(scene_name)
+        gvec = np.asarray(scene.gravity, dtype=float)
+        dynamic = [i for i, b in enumerate(scene.bodies) if not (b.shape == "plane" or b.static)]
+        rows, curves = [], {}
+        for name in integrators:
+            progress(f"friction: {scene_name} {name}")
+            traj, seconds = timed(rb.simulate, scene, integrator=name, duration=duration)
+            checks.residual(f"{scene_name} {name}", traj)
+            disp = {traj.names[i]: float(np.max(np.linalg.norm(traj.x[:, i] - traj.x[0, i], axis=1))) for i in dynamic}
+            E = mechanical_energy(traj, gvec)
+            rows.append({"integrator": name, "duration": float(traj.t[-1]), "dt": traj.meta["dt"],
+                         "displacement": disp, "max_displacement": max(disp.values()),
+                         "energy_rise": float(np.max(E - E[0])), "energy_drop": float(np.max(E[0] - E)),
+                         "energy": float(E[0]), "events": len(traj.events),
+                         "residual": float(traj.meta["contact"]["max_residual"]), "seconds": seconds})
+            curves[name] = (traj.t, {traj.names[i]: np.linalg.norm(traj.x[:, i] - traj.x[0, i], axis=1) for i in dynamic})
+            T = float(traj.t[-1])
+            checks.add(label, f"{scene_name}: largest displacement in {T:g} s, {name}", "0 m", 0.0,
+                       rows[-1]["max_displacement"], rows[-1]["max_displacement"], tol, "m")
+            checks.add(label, f"{scene_name}: energy rise, {name}", "0 J", 0.0, rows[-1]["energy_rise"],
+                       rows[-1]["energy_rise"] / abs(rows[-1]["energy"]), TOL_ENERGY_ROUNDOFF, "relative")
+            checks.add(label, f"{scene_name}: contact events, {name}", "none", 0, len(traj.events), len(traj.events),
+                       0, "")
+        out[scene_name] = {"runs": rows, "curves": curves}
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.4))
+    for ax, (scene_name, res) in zip(axes, out.items()):
+        for name, (t, disp) in res.pop("curves").items():
+            for k, (body, d) in enumerate(disp.items()):
+                ax.semilogy(t, np.maximum(d, PLOT_FLOOR), ["-", "--", ":"][k % 3], color=COLORS[name], lw=1,
+                            label=f"{body}, {name}")
+        ax.axhline(TOL_STACK if scene_name == "box-stack" else TOL_STICK, color="grey", ls="--", lw=0.8)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("|x(t) − x(0)| [m]")
+        ax.set_title(f"{scene_name}: dashed the tolerance; floor {PLOT_FLOOR:g}", fontsize=9)
+        ax.legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    return out, fig
+
+
+def _tipping(progress, w, checks):
+    """box-tipping: θ̇(θ) during the pivot against ½ I_e θ̇² = m g ρ (cos φ₀ − cos(φ₀ + θ)), at three dt."""
+    scene = builtin.resolve("box-tipping")
+    box, table = scene.bodies[0], scene.bodies[1]
+    g, m = _g_of(scene), float(box.mass)
+    edge_x = float(table.position[0] + 0.5 * table.size[0])
+    top_z = float(table.position[2] + 0.5 * table.size[2])
+    overhang = float(box.position[0] - edge_x)
+    rho, phi0, I_e, rate = pivot_closed(box.size, m, overhang, g)
+    mu = float(scene.contact.friction)
+    rows, curves = [], {}
+    for dt in w.tipping_dts:
+        progress(f"friction: box-tipping rk4 dt={dt:g}")
+        sc = scene.replace(output_dt=max(w.tipping_output_dt, dt))
+        traj, seconds = timed(rb.simulate, sc, integrator="rk4", dt=dt, duration=w.tipping_duration)
+        checks.residual(f"box-tipping dt={dt:g}", traj)
+        R = traj.R[:, 0]
+        theta = np.arctan2(R[:, 0, 2], R[:, 2, 2])
+        thdot = traj.omega()[:, 0, 1]
+        closed = rate(theta)
+        late = traj.t > PIVOT_SETTLE
+        x = traj.x[:, 0]
+        circle = np.abs(np.hypot(x[:, 0] - edge_x, x[:, 2] - top_z) - rho)
+        E = mechanical_energy(traj, np.asarray(scene.gravity, dtype=float))
+        rows.append({"dt": dt, "theta_end": float(theta[-1]), "rate_end": float(thdot[-1]),
+                     "rate_closed_end": float(closed[-1]),
+                     "rate_error_end": float(abs(thdot[-1] / closed[-1] - 1.0)),
+                     "rate_error_max": float(np.max(np.abs(thdot[late] / closed[late] - 1.0))),
+                     "circle_error_max": float(np.max(circle)),
+                     "energy_rise_max": float(np.max(np.diff(E))), "energy_change": float(E[-1] - E[0]),
+                     "sideways": float(np.max(np.abs(x[:, 1]))),
+                     "colliding_events": sum(1 for e in traj.events if e.classification == "colliding"),
+                     "events": len(traj.events), "steps": int(round(w.tipping_duration / dt)), "seconds": seconds})
+        curves[dt] = (theta, thdot)
+    dts = np.array([r["dt"] for r in rows])
+    errs = np.array([r["rate_error_end"] for r in rows])
+    order = float(np.polyfit(np.log(dts), np.log(errs), 1)[0]) if len(rows) > 1 and np.all(errs > 0) else float("nan")
+    res = {"rho": rho, "phi0": phi0, "I_e": I_e, "mu": mu, "edge_x": edge_x, "top_z": top_z,
+           "duration": w.tipping_duration, "runs": rows, "order": order}
+    for row in rows:
+        at_1ms = abs(row["dt"] - 1e-3) < 1e-12
+        checks.add("tipping", f"θ̇ at t = {w.tipping_duration:g} s, dt = {row['dt']:g} s", "energy curve θ̇(θ)",
+                   row["rate_closed_end"], row["rate_end"], row["rate_error_end"],
+                   TOL_PIVOT_RATE if at_1ms else None, "relative")
+    for row in rows:
+        if abs(row["dt"] - 1e-3) < 1e-12:
+            checks.add("tipping", f"θ̇ after {PIVOT_SETTLE:g} s, dt = 1e-3 s", "energy curve θ̇(θ)", None, None,
+                       row["rate_error_max"], TOL_PIVOT_RATE, "relative")
+            checks.add("tipping", "centre on its circle about the edge, dt = 1e-3 s", "ρ", rho, None,
+                       row["circle_error_max"], TOL_PIVOT_CIRCLE, "m")
+    checks.add("tipping", f"order of the rate error in dt ({len(rows)} steps)", "1 (velocity-level contact at a pivot)",
+               1.0, order, abs(order - 1.0), None, "")
+
+    fig, (ax, axc) = plt.subplots(1, 2, figsize=(10, 3.6))
+    th = np.linspace(0.0, max(float(np.max(c[0])) for c in curves.values()) * 1.05, 400)
+    ax.plot(th, rate(th), color="k", lw=1, label="½ I_e θ̇² = m g ρ (cos φ₀ − cos(φ₀ + θ))")
+    for (dt, (theta, thdot)), marker in zip(curves.items(), "osx^"):
+        ax.plot(theta, thdot, marker, ms=3, mfc="none", label=f"rk4, dt = {dt:g} s")
+    ax.set_xlabel("θ [rad]")
+    ax.set_ylabel("θ̇ [rad/s]")
+    ax.set_title(f"box-tipping: the pivot, first {w.tipping_duration:g} s", fontsize=9)
+    ax.legend(fontsize=7)
+    axc.loglog(dts, errs, "o-", color=COLORS["rk4"], label="|θ̇/θ̇_closed − 1| at the end")
+    if np.isfinite(order):
+        axc.loglog(dts, errs[0] * dts / dts[0], ":", color="grey", label="slope 1")
+    axc.set_xlabel("dt [s]")
+    axc.set_ylabel("relative rate error")
+    axc.set_title(f"fitted order {order:.2f}", fontsize=9)
+    axc.legend(fontsize=7)
+    fig.tight_layout()
+    return res, fig
+
+
+# --- the section ----------------------------------------------------------------------------------
+
+
+def section(progress):
+    w = WORKLOAD
+    checks = Checks()
+    g = 9.81  # the friction scenes' gravity; the incline scenes are built with it
+    incline, fig_incline = _incline(progress, w, checks, g)
+    isotropy, fig_iso = _isotropy(progress, w, checks, g)
+    rolling, fig_roll = _rolling(progress, w, checks)
+    stop, fig_stop = _stop(progress, w, checks)
+    backspin = _backspin(progress, w, checks)
+    rest, fig_rest = _at_rest(progress, w, checks)
+    tipping, fig_tip = _tipping(progress, w, checks)
+    worst_label, worst = max(checks.residuals.items(), key=lambda kv: kv[1])
+    residual_ok = checks.add("residual", f"largest De Saxcé residual of all {len(checks.residuals)} runs "
+                             f"({worst_label})", "0 m/s", 0.0, worst, worst, TOL_RESIDUAL, "m/s")
+    rk = remake(KEY)
+
+    md = [
+        "The scenes with `friction` against the closed forms in their descriptions, computed here from the "
+        "scene's own parameters. Remake: " + rk + ".",
+        "",
+        "**The law.** Every contact obeys Coulomb's law with one μ for sticking and sliding and the exact "
+        "circular cone |λ_t| ≤ μ λ_n (`reference/collision/friction.py`). It is posed at the velocity level: "
+        "the contact velocities after the step are v⁺ = v_free + W λ, W = G M⁻¹ Gᵀ the Delassus matrix of the "
+        "contacts' frames (n, t1, t2), and the impulses λ must satisfy λ_n ≥ 0, v_n⁺ ≥ 0, λ_n v_n⁺ = 0 "
+        "(no pull, no penetration), v_t⁺ = 0 where |λ_t| < μ λ_n (sticking), and λ_t = −μ λ_n v_t⁺/|v_t⁺| where "
+        "it slides. Resting contact applies λ/h as constant forces over the step. This is Stewart and Trinkle's "
+        "problem with the round cone instead of a pyramid and without Anitescu's convex relaxation (which "
+        "would lift a sliding box off its plane at μ|v_t|).",
+        "",
+        "**The solve.** The law is not the optimality condition of a convex problem, so it is solved by an "
+        "active set: guess each contact's mode (apart, sticking, or sliding along ŝ) from the slip before the "
+        "step, solve the linear equations of those modes by minimum-norm least squares (four coplanar corners "
+        "share a load symmetrically), correct the modes that break the law and repeat; projected Gauss–Seidel "
+        "on the cone only supplies modes if the active set cycles. Every solution is verified by De Saxcé's "
+        "residual |λ̄ − P_K(λ̄ − ũ)| with ũ = v⁺ + μ|v_t⁺| e_n and λ̄ = W_nn λ (in m/s), which is zero exactly "
+        "when Coulomb's law holds; the largest over all runs of this section is "
+        f"{worst:.1e} m/s ({worst_label}; verdict at {TOL_RESIDUAL:g} m/s: {_verdict(residual_ok)}).",
+        "",
+        "**Impacts.** A colliding contact gets λ = (1 + ε) λ_c, λ_c the frictional compression impulse (Coulomb's "
+        "law with v_free = v⁻, as for a perfectly plastic impact): Poisson's restitution applied to the whole "
+        "impulse vector. It stays in the cone, conserves momentum, and its energy change "
+        "ΔT = −(1 + ε) D − ½(1 − ε²) λ_cᵀ W λ_c (D ≥ 0 the slip work of the compression) is never positive "
+        "for 0 ≤ ε ≤ 1 — Newton's law with a sticking tangent can add energy at an off-centre contact, this "
+        "cannot. A contact that slides throughout (the backspin bounce below) gets Newton's law with full "
+        "Coulomb friction.",
+        "",
+        "**Stop events.** A contact that slides at the start of a step and sticks at its end stopped inside "
+        "it. Under constant kinetic friction its slip along the start direction is linear in time, so it stops "
+        "at τ* = h s(0)/(s(0) − s_kin(h)), s_kin the slip kinetic friction held on would reach at h; the step "
+        "is cut there, a \"stick\" event recorded, and the contact sticks from then on. That is why the stop "
+        "time and the start of rolling below are found to round-off, not to a step.",
+        "",
+    ]
+
+    # incline
+    inc = incline
+    md += ["### The incline: acceleration over the tilt", ""]
+    md += [
+        f"The box of `incline-slide` ({BOX[0]:g} × {BOX[1]:g} × {BOX[2]:g} m, {BOX_MASS:g} kg) at rest on a plane "
+        f"tilted by θ, μ = {inc['mu']:g}, built with `scene_from_dict` as `tests/test_friction.py` does, "
+        f"{len(inc['runs'])} tilts from {min(w.tilts_deg):g}° to {max(w.tilts_deg):g}°, rk4 at dt = "
+        f"{inc['dt']:g} s for {inc['duration']:g} s (under constant forces the velocity-level step is exact for "
+        "a translating box). Closed form: a = g(sin θ − μ cos θ) above the stick–slip boundary tan θ = μ "
+        f"(θ = {inc['boundary_deg']:.4f}°), held (a = 0) below. The acceleration is the slope of a line fitted "
+        "to the velocity along the slope.",
+        "",
+    ]
+    md += _table(["quantity", "measured", "tolerance", "meets"], [
+        [f"max \\|a/a_closed − 1\\| where tan θ > μ ({sum(r['slides'] for r in inc['runs'])} tilts)",
+         _e(inc["max_relative_error_slide"]), f"{TOL_ACCELERATION:g}",
+         _verdict(inc["max_relative_error_slide"] <= TOL_ACCELERATION)],
+        [f"max \\|a\\| where tan θ < μ ({sum(not r['slides'] for r in inc['runs'])} tilts) [m/s²]",
+         _e(inc["max_acceleration_stick"]), "—", "—"],
+        [f"max displacement where tan θ < μ, {inc['duration']:g} s [m]", _e(inc["max_displacement_stick"]),
+         f"{TOL_STICK:g}", _verdict(inc["max_displacement_stick"] <= TOL_STICK)
+         if np.isfinite(inc["max_displacement_stick"]) else "—"],
+        ["max change of n·x, every tilt [m]", _e(inc["max_height_change"]), f"{TOL_ON_PLANE:g}",
+         _verdict(inc["max_height_change"] <= TOL_ON_PLANE)],
+        ["max distance across the slope [m]", _e(inc["max_across_slope"]), f"{TOL_ON_PLANE:g}",
+         _verdict(inc["max_across_slope"] <= TOL_ON_PLANE)],
+        ["max \\|ω\\| [rad/s]", _e(inc["max_omega"]), "—", "—"],
+        ["colliding events (restitution never acts)", inc["colliding_events"], "0", _verdict(inc["colliding_events"] == 0)],
+    ]) + ["", "{figure:friction-incline}", ""]
+
+    iso = isotropy
+    md += ["### Isotropy: the incline turned about the vertical", ""]
+    md += [
+        f"The {iso['tilt_deg']:g}° incline (μ = {iso['mu']:g}) turned by the yaw ψ about the vertical, the box "
+        f"turned with it, {len(iso['runs'])} yaws from 0° to {max(w.yaws_deg):g}°, as above. The circular cone "
+        "has no preferred direction, so a(ψ) must equal a(0): the largest |a(ψ)/a(0) − 1| is "
+        f"{_e(iso['max_deviation'])} (tolerance {TOL_ISOTROPY:g}: {_verdict(iso['max_deviation'] <= TOL_ISOTROPY)}), "
+        f"a(0) = {iso['a0']:.12f} m/s² against g(sin θ − μ cos θ) = {iso['a_closed']:.12f} m/s², and the largest "
+        f"distance across the slope is {_e(iso['max_across_slope'])} m. The solver's contact frame "
+        "(`tangent_basis`: t1 = n × e, e the axis least aligned with n) is fixed in the world, so the slope "
+        "direction moves through it as ψ turns, and a friction law tied to that frame would show it.",
+        "",
+        "A pyramid would. Derived here, not measured: under maximal dissipation the force opposing a slip at "
+        "angle φ to the facet tangent t1 is the pyramid's support function h(φ). A pyramid with its edges on "
+        "the cone (forces Σ aᵢ(n + μdᵢ), dᵢ = ±t1, ±t2 — the form of MuJoCo's pyramidal cone) admits "
+        "|f_1| + |f_2| ≤ μ f_n, h = μ f_n max(|cos φ|, |sin φ|): 1/√2 of the cone's friction on the diagonal, "
+        f"so the box slides faster, by up to {100 * iso['pyramid_inscribed_max']:+.1f} % on this incline "
+        "((sin θ − μ cos θ/√2)/(sin θ − μ cos θ) − 1). A pyramid that clamps each tangent alone, |f_i| ≤ μ f_n, "
+        "has h = μ f_n (|cos φ| + |sin φ|), √2 on the diagonal, and the box slides slower, by up to "
+        f"{100 * iso['pyramid_circumscribed_min']:.1f} %. The right panel draws both with φ(ψ) the slope's angle "
+        "in this solver's own frame (the frame switches its reference axis at ψ = 45° + k·90°, hence the jumps). "
+        "The ratio is the downhill acceleration at an instant the box slides straight down; off the facets and "
+        "diagonals the maximally dissipating force also pushes across the slip and the path veers. The "
+        "incline-yawed description quotes +31 % for MuJoCo's default pyramidal cone at ψ = 45°, in line with the "
+        "inscribed pyramid's diagonal value (engine runs with friction are not part of this report).",
+        "",
+        "{figure:friction-isotropy}",
+        "",
+    ]
+
+    rol = rolling
+    md += ["### The sphere: from sliding to rolling", ""]
+    md += [
+        f"`sphere-roll`: a solid ball (r = {rol['radius']:g} m, {rol['mass']:g} kg) launched at v₀ = {rol['v0']:g} "
+        f"m/s without spin, μ = {rol['mu']:g}. While it slides v = v₀ − μgt and ω r = (5/2)μgt; the slip "
+        f"vanishes at t* = 2v₀/(7μg) = {rol['t_star']:.9f} s (after {rol['x_star']:.6f} m) and from then on it "
+        f"rolls at 5v₀/7 = {rol['v_roll']:.9f} m/s, having lost m v₀²/7 = {rol['energy_lost']:.9f} J to slip. "
+        "rk4 (exact refuses it: friction exerts a torque) at two steps; the stick event is the one the step "
+        "cut at the stop (above).",
+        "",
+    ]
+    md += _table(["dt [s]", "stick event [s]", "\\|t/t* − 1\\|", "max \\|v/(5v₀/7) − 1\\| after",
+                  "max \\|ω r/(5v₀/7) − 1\\| after", "max \\|v − (v₀ − μgt)\\| before [m/s]",
+                  "max \\|ω r − (5/2)μgt\\| before [m/s]", "energy lost [J]", "\\|ΔE/(m v₀²/7) − 1\\|", "wall [s]"],
+                 [[f"{r['dt']:g}", f"{r['t_stick']:.9f}", _e(r["time_relative_error"]), _e(r["roll_speed_error"]),
+                   _e(r["roll_spin_error"]), _e(r["slide_speed_error"]), _e(r["slide_spin_error"]),
+                   f"{r['energy_lost']:.9f}", _e(r["energy_relative_error"]), f"{r['seconds']:.2f}"]
+                  for r in rol["runs"]]) + ["", "{figure:friction-rolling}", ""]
+
+    st = stop
+    md += ["### The box sliding to a stop", ""]
+    md += [
+        f"`box-slide-stop`: launched at v₀ = {st['v0']:g} m/s on flat ground, μ = {st['mu']:g}. It decelerates at "
+        f"μg and stops at v₀/(μg) = {st['t_stop']:.9f} s after v₀²/(2μg) = {st['distance']:.9f} m, then stays. "
+        "The stop time is the first stick event (four corners at once); \"after\" is the largest displacement "
+        "from the final position after it; \"off course\" is |direction of travel − v₀/|v₀||.",
+        "",
+    ]
+    md += _table(["integrator", "stop [s]", "\\|t/t_stop − 1\\|", "distance [m]", "\\|d/d_stop − 1\\|",
+                  "motion after the stop [m]", "max speed after [m/s]", "off course", "max \\|ω\\| [rad/s]",
+                  "events", "wall [s]"],
+                 [[r["integrator"], f"{r['t_stop']:.9f}", _e(r["time_relative_error"]), f"{r['distance']:.9f}",
+                   _e(r["distance_relative_error"]), _e(r["drift_after_stop"]), _e(r["speed_after_stop"]),
+                   _e(r["off_course"]), _e(r["omega_max"]), r["events"], f"{r['seconds']:.2f}"]
+                  for r in st["runs"]]) + ["", "{figure:friction-stop}", ""]
+
+    b = backspin
+    md += ["### The ball with backspin bouncing back", ""]
+    md += [
+        f"`backspin-bounce`: it lands at t₁ = V/g = {b['t1']:.9f} s with V = {b['V']:.9f} m/s; its contact point "
+        f"slips forward at s⁻ = v_x − ω_y r = {b['slip_before']:g} m/s, more than (7/2)μ(1 + ε)V = "
+        f"{3.5 * b['mu'] * (1 + b['eps']) * b['V']:.4g} m/s, so it slips through the whole impact "
+        f"(gross slip: {_verdict(b['gross_slip'])}): the normal impulse is (1 + ε)mV = {b['impulse']:.9f} N s and "
+        f"friction μ(1 + ε)mV = {b['J_t']:.9f} N s backwards, so it leaves at v = ({b['v_x']:.6g}, 0, "
+        f"{b['v_z']:.6g}) m/s with ω_y = {b['omega_y']:.6g} rad/s (the slip falls to s⁺ = {b['slip_after']:.6g} "
+        f"m/s) and lands again at t₁ + 2εV/g = {b['t2']:.9f} s. Energy: ΔE = −(1 − ε²)mV²/2 − J_t(s⁻ + s⁺)/2 = "
+        f"{b['energy_change']:.9f} J (the slip is linear in the impulse). v⁺ is the sample after the impact "
+        f"carried back to it along the parabola; ΔE is the change of T + V between the samples around it; "
+        f"the run is extended to {w.bounce_duration:g} s to see the second landing.",
+        "",
+    ]
+    md += _table(["integrator", "t₁ [s]", "λ_n [N s]", "v⁺ [m/s]", "ω⁺ [rad/s]", "ΔE [J]", "max rel. error",
+                  "second landing [s]", "wall [s]"],
+                 [[r["integrator"], f"{r['t1']:.9f}", f"{r['impulse']:.9f}",
+                   "(" + ", ".join(f"{v:+.9f}" for v in r["v_after"]) + ")",
+                   "(" + ", ".join(f"{v:+.6f}" for v in r["omega_after"]) + ")", f"{r['energy_change']:.9f}",
+                   _e(max(r["v_x_error"], r["v_z_error"], r["omega_error"], r["impulse_error"], r["energy_error"])),
+                   _g(r["t2"]), f"{r['seconds']:.2f}"] for r in b["runs"]]) + [""]
+
+    md += ["### At rest: the stack and the box held on the incline", ""]
+    md += [
+        "`box-stack`: three boxes stacked on the ground, resting on four corners per pair, friction 0.5, for "
+        "10 s; `incline-stick`: the box on the 30° incline with μ = 0.7 > tan 30°, for 2 s. Closed form: "
+        "nothing moves, the energy does not change, and no contact events happen. Displacement: the largest "
+        "|x(t) − x(0)| of each box; energy: the largest rise and drop of T + V; residual: the run's "
+        "`meta[\"contact\"][\"max_residual\"]`.",
+        "",
+    ]
+    table = []
+    for scene_name, res in rest.items():
+        for r in res["runs"]:
+            table.append([scene_name, r["integrator"], f"{r['dt']:g}", f"{r['duration']:g}",
+                          ", ".join(f"{k} {_e(v)}" for k, v in r["displacement"].items()),
+                          _e(r["energy_rise"]), _e(r["energy_drop"]), _e(r["residual"]), r["events"],
+                          f"{r['seconds']:.2f}"])
+    md += _table(["scene", "integrator", "dt [s]", "duration [s]", "max displacement [m]", "energy rise [J]",
+                  "energy drop [J]", "residual [m/s]", "events", "wall [s]"], table) + ["", "{figure:friction-rest}", ""]
+
+    tp = tipping
+    md += ["### The box tipping over the table's edge", ""]
+    md += [
+        f"`box-tipping`: while friction (μ = {tp['mu']:g}) holds the edge, the box turns about it, its centre on "
+        f"the circle of radius ρ = {tp['rho']:.6f} m, with ½ I_e θ̇² = m g ρ (cos φ₀ − cos(φ₀ + θ)), "
+        f"φ₀ = {tp['phi0']:.6f} rad, I_e = {tp['I_e']:.7f} kg m². θ from R (atan2(R_xz, R_zz)), θ̇ = ω_y. "
+        f"rk4 for the first {tp['duration']:g} s of the pivot at {len(tp['runs'])} steps. The velocity-level "
+        "contact is first order at a pivot: each constant-force step leaves the pivot's material point off its "
+        "circle by O(|ω|²ρh²), so the rate's error falls like h, whatever the integrator's order; the fitted "
+        f"order of the rate error at t = {tp['duration']:g} s is {tp['order']:.3f}. (The tolerances hold dt = 1e-3 "
+        "s, as the test does.)",
+        "",
+    ]
+    md += _table(["dt [s]", "steps", "θ at the end [rad]", "θ̇ [rad/s]", "θ̇ closed [rad/s]",
+                  "\\|θ̇/θ̇_closed − 1\\| at the end", f"max after {PIVOT_SETTLE:g} s", "max off the circle [m]",
+                  "max rise of T + V per sample [J]", "colliding events", "wall [s]"],
+                 [[f"{r['dt']:g}", r["steps"], f"{r['theta_end']:.6f}", f"{r['rate_end']:.6f}",
+                   f"{r['rate_closed_end']:.6f}", _e(r["rate_error_end"], 2), _e(r["rate_error_max"], 2),
+                   _e(r["circle_error_max"]), _e(r["energy_rise_max"]), r["colliding_events"], f"{r['seconds']:.2f}"]
+                  for r in tp["runs"]]) + ["", "{figure:friction-tipping}", ""]
+
+    md += ["### Every check", ""]
+    md += [
+        "Each check with its closed form, the expected and measured value, the error compared with the "
+        "tolerance, and the verdict. The tolerances are the Done-when figures of the friction issue "
+        f"(acceleration {TOL_ACCELERATION:g} relative, on the plane {TOL_ON_PLANE:g} m, stick {TOL_STICK:g} m in "
+        f"2 s, stop distance {TOL_STOP_DISTANCE:g}, after the stop {TOL_AFTER_STOP:g} m, roll time "
+        f"{TOL_ROLL_TIME:g}, roll speed {TOL_ROLL_SPEED:g}, stack {TOL_STACK:g} m in 10 s, isotropy "
+        f"{TOL_ISOTROPY:g}); the others are those `tests/test_friction.py` holds the same quantity to (stop time "
+        f"{TOL_STOP_TIME:g}, slip work {TOL_ROLL_ENERGY:g}, the bounce {TOL_BOUNCE:g}, the pivot rate "
+        f"{TOL_PIVOT_RATE:g} and circle {TOL_PIVOT_CIRCLE:g} m at dt = 1e-3 s, residual {TOL_RESIDUAL:g} m/s, "
+        f"energy rise {TOL_ENERGY_ROUNDOFF:g} relative); — : shown, held to nothing.",
+        "",
+    ]
+    rows_md = []
+    for c in checks.rows:
+        unit = f" {c['unit']}" if c["unit"] and c["unit"] != "relative" else ""
+        rows_md.append([c["group"], c["check"], c["closed_form"], _g(c["expected"]), _g(c["measured"]),
+                        _e(c["error"]) + (" (rel.)" if c["unit"] == "relative" else unit),
+                        "—" if c["tolerance"] is None else f"{c['tolerance']:g}", _verdict(c["meets_bound"])])
+    md += _table(["group", "check", "closed form", "expected", "measured", "error", "tolerance", "meets"], rows_md)
+    failed = [c["check"] for c in checks.rows if c["meets_bound"] is False]
+    held = [c for c in checks.rows if c["meets_bound"] is not None]
+    md += ["", f"{len(held) - len(failed)} of {len(held)} checks meet their tolerance"
+           + ("." if not failed else "; not met: " + "; ".join(failed) + "."), ""]
+
+    figures = [
+        Figure("friction-incline", fig_incline, f"Acceleration down the incline over the tilt θ (μ = {inc['mu']:g}), "
+               "measured (points) against g(sin θ − μ cos θ) above tan θ = μ (dotted) and 0 below; right: its "
+               f"error. Remake: {rk}."),
+        Figure("friction-isotropy", fig_iso, "Left: |a(ψ)/a(0) − 1| of the 30° incline turned by ψ about the "
+               f"vertical (round-off zeros clipped at {PLOT_FLOOR:g}). Right: a(ψ)/a(0) measured against the "
+               f"closed form for two friction pyramids on the solver's contact frame. Remake: {rk}."),
+        Figure("friction-rolling", fig_roll, "sphere-roll: v and ω r against v₀ − μgt, (5/2)μgt and 5v₀/7 after "
+               f"t* = 2v₀/(7μg) (dotted); right: the errors. Remake: {rk}."),
+        Figure("friction-stop", fig_stop, f"box-slide-stop: |v(t)| against max(v₀ − μgt, 0). Remake: {rk}."),
+        Figure("friction-rest", fig_rest, "Displacement of each box of box-stack (10 s) and of the box held on "
+               f"the incline (incline-stick, 2 s). Remake: {rk}."),
+        Figure("friction-tipping", fig_tip, "box-tipping: θ̇(θ) during the pivot against the energy curve, at three "
+               f"steps; right: the relative rate error at the end against dt. Remake: {rk}."),
+    ]
+    data = {"incline": incline, "isotropy": isotropy, "rolling": rolling, "stop": stop, "backspin": backspin,
+            "at_rest": rest, "tipping": tipping, "checks": checks.rows, "residuals": checks.residuals,
+            "max_residual": worst}
+    return Section(KEY, "Friction: Coulomb's law against closed forms", "\n".join(md), figures, data)
