@@ -31,7 +31,8 @@ class Event:
     bodies         : (name of A, name of B); the normal points from B to A
     kind           : contact kind: "vertex-face", "edge-edge", "sphere-plane", …
     impulse        : Δp, the normal impulse A received, N s (≥ 0; B received −Δp n)
-    classification : "colliding" | "resting" | "separating", by v_rel⁻ and the resting speed
+    classification : "colliding" | "resting" | "separating", by v_rel⁻ and the resting speed; or "stick":
+                     a sliding contact came to rest (friction; impulse 0, point the material point of A)
     point          : (3,) contact point, world, m
     normal         : (3,) unit normal from B to A, world
     v_rel_before   : v_rel⁻ = n·(ẋa − ẋb) before, m/s

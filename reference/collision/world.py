@@ -22,7 +22,7 @@ of impact is found along the very motion that is simulated.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -39,7 +39,9 @@ from .time_of_impact import TOL_BISECTION_TIME, first_contact
 from . import CollisionError
 
 __all__ = ["ContactWrench", "ContactLoop", "ContactSettings", "exact_motion", "TOL_TOUCH", "MAX_SUBSTEPS",
-           "default_resting_speed", "ContactError"]
+           "default_resting_speed", "ContactError", "STICK"]
+
+STICK = "stick"  # the classification of a stop event: a sliding contact came to rest within the step
 
 # Two shapes are "touching" when their distance is at most TOL_TOUCH × (ρa + ρb) (bounding radii; a
 # plane counts 0). The time of impact leaves them at |d| ~ 1e-16 of their size, so 1e-9 of it separates
@@ -332,7 +334,9 @@ class ContactLoop:
                     short = problem.solve(u + tau[k] * F, u, keep_sliding=stopped, closing=gaps / tau[k])
                     sol, span = short, float(tau[k])
                     self.max_residual = max(self.max_residual, sol.residual)
-                    self._stopping = [resting[j] for j in np.flatnonzero(stopped & (tau <= span * (1 + 1e-12)))]
+                    self._stopping = [(resting[j], state.R[resting[j].a].T @ (resting[j].point - state.x[resting[j].a]),
+                                       float(sol.velocity[j, 0]))
+                                      for j in np.flatnonzero(stopped & (tau <= span * (1 + 1e-12)))]
             except friction.FrictionError:
                 pass  # no consistent modes with the slip held on (the contact does not simply stop): the step's end
         self._sliding_pairs = {_pair(c) for c, m in zip(resting, sol.modes) if m == friction.SLIDE}
@@ -500,12 +504,20 @@ class ContactLoop:
                            "faster than the step resolves them (raise [contact] resting_speed or lower dt)")
 
     def _record_stops(self, t, state):
-        """A "stick" event for each contact whose slip stopped at t (v_rel: the normal velocities then)."""
+        """A "stick" event for each contact whose slip stopped at t: its point is the contact point at t (of the
+        pair's contacts now, the one nearest to where A's material point went), v_rel the normal velocity of the
+        solve (~0: it rests), the impulse 0 (no impact)."""
         if not self._stopping:
             return
-        v = response.relative_velocities(self.system.model, state, self._stopping)
-        n = len(self._stopping)
-        self._record(t, self._stopping, tuple("stick" for _ in range(n)), v, v, np.zeros(n))
+        moved = []
+        for c, local, _ in self._stopping:
+            carried = state.x[c.a] + state.R[c.a] @ local
+            now = self._contacts_now(state, [_pair(c)])
+            moved.append(min(now, key=lambda d: np.linalg.norm(d.point - carried)) if now else
+                         replace(c, point=carried))
+        v = np.array([vn for _, _, vn in self._stopping])
+        n = len(moved)
+        self._record(t, moved, tuple(STICK for _ in range(n)), v, v, np.zeros(n))
         self.stick_events += n
         self._stopping = []
 

@@ -14,7 +14,7 @@ import numpy as np
 from ..errors import UserError
 
 # The classifications of a contact event (``reference.collision.impulse``), in the order a summary lists them.
-EVENT_CLASSES = ("colliding", "resting", "separating")
+EVENT_CLASSES = ("colliding", "resting", "separating", "stick")  # stick: a slide that stopped (friction)
 
 
 def register(sub):
@@ -121,6 +121,8 @@ def contact_summary(events, contact):
     contact : ``traj.meta["contact"]`` (restitution, toi, resting_speed, max_residual, …)
     """
     counts = {c: sum(1 for e in events if e.classification == c) for c in EVENT_CLASSES}
+    if not counts["stick"]:
+        del counts["stick"]  # frictionless runs read as before
     other = len(events) - sum(counts.values())
     parts = [f"{n} {c}" for c, n in counts.items()] + ([f"{other} other"] if other else [])
     when = (f"first at t = {events[0].time:.9g} s, last at t = {events[-1].time:.9g} s" if events

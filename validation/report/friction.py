@@ -639,12 +639,28 @@ def _tipping(progress, w, checks):
                      "sideways": float(np.max(np.abs(x[:, 1]))),
                      "colliding_events": sum(1 for e in traj.events if e.classification == "colliding"),
                      "events": len(traj.events), "steps": int(round(w.tipping_duration / dt)), "seconds": seconds})
-        curves[dt] = (theta, thdot)
+        rows[-1]["first_event"] = traj.events[0].time if traj.events else None
+        curves[dt] = (traj.t, theta, thdot, closed)
+    # The rate error at the end, and at the last common sample before any run's first contact event (a run
+    # whose pivot leaves the hold band and lands again is no longer the pure pivot the closed form describes).
+    firsts = [r["first_event"] for r in rows if r["first_event"] is not None]
+    t_clean = min(firsts) if firsts else w.tipping_duration
+    for row, (t, theta, thdot, closed) in zip(rows, curves.values()):
+        i = int(np.searchsorted(t, t_clean, side="left")) - 1 if firsts else len(t) - 1
+        row["t_clean"] = float(t[i])
+        row["rate_error_clean"] = float(abs(thdot[i] / closed[i] - 1.0))
     dts = np.array([r["dt"] for r in rows])
+
+    def fitted_order(errs):
+        errs = np.asarray(errs)
+        return float(np.polyfit(np.log(dts), np.log(errs), 1)[0]) if len(errs) > 1 and np.all(errs > 0) else float("nan")
+
     errs = np.array([r["rate_error_end"] for r in rows])
-    order = float(np.polyfit(np.log(dts), np.log(errs), 1)[0]) if len(rows) > 1 and np.all(errs > 0) else float("nan")
+    errs_clean = np.array([r["rate_error_clean"] for r in rows])
+    order, order_clean = fitted_order(errs), fitted_order(errs_clean)
     res = {"rho": rho, "phi0": phi0, "I_e": I_e, "mu": mu, "edge_x": edge_x, "top_z": top_z,
-           "duration": w.tipping_duration, "runs": rows, "order": order}
+           "duration": w.tipping_duration, "runs": rows, "order": order, "t_clean": min(r["t_clean"] for r in rows),
+           "order_clean": order_clean}
     for row in rows:
         at_1ms = abs(row["dt"] - 1e-3) < 1e-12
         checks.add("tipping", f"θ̇ at t = {w.tipping_duration:g} s, dt = {row['dt']:g} s", "energy curve θ̇(θ)",
@@ -656,24 +672,27 @@ def _tipping(progress, w, checks):
                        row["rate_error_max"], TOL_PIVOT_RATE, "relative")
             checks.add("tipping", "centre on its circle about the edge, dt = 1e-3 s", "ρ", rho, None,
                        row["circle_error_max"], TOL_PIVOT_CIRCLE, "m")
-    checks.add("tipping", f"order of the rate error in dt ({len(rows)} steps)", "1 (velocity-level contact at a pivot)",
-               1.0, order, abs(order - 1.0), None, "")
+    checks.add("tipping", f"order of the rate error at t = {w.tipping_duration:g} s ({len(rows)} steps)",
+               "1 (velocity-level contact at a pivot)", 1.0, order, abs(order - 1.0), None, "")
+    checks.add("tipping", f"order of the rate error at t = {res['t_clean']:g} s, before any contact event",
+               "1 (velocity-level contact at a pivot)", 1.0, order_clean, abs(order_clean - 1.0), None, "")
 
     fig, (ax, axc) = plt.subplots(1, 2, figsize=(10, 3.6))
-    th = np.linspace(0.0, max(float(np.max(c[0])) for c in curves.values()) * 1.05, 400)
+    th = np.linspace(0.0, max(float(np.max(c[1])) for c in curves.values()) * 1.05, 400)
     ax.plot(th, rate(th), color="k", lw=1, label="½ I_e θ̇² = m g ρ (cos φ₀ − cos(φ₀ + θ))")
-    for (dt, (theta, thdot)), marker in zip(curves.items(), "osx^"):
+    for (dt, (_, theta, thdot, _)), marker in zip(curves.items(), "osx^"):
         ax.plot(theta, thdot, marker, ms=3, mfc="none", label=f"rk4, dt = {dt:g} s")
     ax.set_xlabel("θ [rad]")
     ax.set_ylabel("θ̇ [rad/s]")
     ax.set_title(f"box-tipping: the pivot, first {w.tipping_duration:g} s", fontsize=9)
     ax.legend(fontsize=7)
-    axc.loglog(dts, errs, "o-", color=COLORS["rk4"], label="|θ̇/θ̇_closed − 1| at the end")
-    if np.isfinite(order):
-        axc.loglog(dts, errs[0] * dts / dts[0], ":", color="grey", label="slope 1")
+    axc.loglog(dts, errs, "o-", color=COLORS["rk4"], label=f"at t = {w.tipping_duration:g} s (order {order:.2f})")
+    axc.loglog(dts, errs_clean, "s--", mfc="none", color="tab:green",
+               label=f"at t = {res['t_clean']:g} s (order {order_clean:.2f})")
+    axc.loglog(dts, errs_clean[-1] * dts / dts[-1], ":", color="grey", label="slope 1")
     axc.set_xlabel("dt [s]")
-    axc.set_ylabel("relative rate error")
-    axc.set_title(f"fitted order {order:.2f}", fontsize=9)
+    axc.set_ylabel("|θ̇/θ̇_closed − 1|")
+    axc.set_title("the rate error against dt", fontsize=9)
     axc.legend(fontsize=7)
     fig.tight_layout()
     return res, fig
@@ -882,18 +901,35 @@ def section(progress):
         f"φ₀ = {tp['phi0']:.6f} rad, I_e = {tp['I_e']:.7f} kg m². θ from R (atan2(R_xz, R_zz)), θ̇ = ω_y. "
         f"rk4 for the first {tp['duration']:g} s of the pivot at {len(tp['runs'])} steps. The velocity-level "
         "contact is first order at a pivot: each constant-force step leaves the pivot's material point off its "
-        "circle by O(|ω|²ρh²), so the rate's error falls like h, whatever the integrator's order; the fitted "
-        f"order of the rate error at t = {tp['duration']:g} s is {tp['order']:.3f}. (The tolerances hold dt = 1e-3 "
+        "circle by O(|ω|²ρh²), so the rate's error falls like h, whatever the integrator's order. Fitted order "
+        f"of the rate error at t = {tp['duration']:g} s: {tp['order']:.3f}; at t = {tp['t_clean']:g} s, the last "
+        f"sample before any run's first contact event: {tp['order_clean']:.3f}. (The tolerances hold dt = 1e-3 "
         "s, as the test does.)",
         "",
     ]
+    for r in tp["runs"]:
+        if r["events"]:
+            md += [f"At dt = {r['dt']:g} s the edge does not stay held: from t = {r['first_event']:.4f} s the drift "
+                   "off the circle opens a gap wider than the hold band (`TOL_HOLD` in "
+                   "`reference/collision/world.py`), the pair counts as apart, and it lands again as a \"resting\" "
+                   f"contact — {r['events']} events in {tp['duration']:g} s — and T + V rises between samples by up "
+                   f"to {r['energy_rise_max']:.1e} J. That run's error at the end is no longer the clean first-order "
+                   "one, hence the two fits.", ""]
+    held_runs = [r for r in tp["runs"] if not r["events"]]
+    if held_runs:
+        md += ["Where the edge stays held, T + V still rises between some samples, by at most "
+               + ", ".join(f"{r['energy_rise_max']:.1e} J (dt = {r['dt']:g} s)" for r in held_runs)
+               + ": small and falling fast with the step, but not the \"energy never rising\" the scene's "
+               "description asks for; it is shown here, held to no tolerance.", ""]
     md += _table(["dt [s]", "steps", "θ at the end [rad]", "θ̇ [rad/s]", "θ̇ closed [rad/s]",
-                  "\\|θ̇/θ̇_closed − 1\\| at the end", f"max after {PIVOT_SETTLE:g} s", "max off the circle [m]",
-                  "max rise of T + V per sample [J]", "colliding events", "wall [s]"],
+                  "\\|θ̇/θ̇_closed − 1\\| at the end", f"max after {PIVOT_SETTLE:g} s",
+                  f"at t = {tp['t_clean']:g} s", "max off the circle [m]",
+                  "max rise of T + V per sample [J]", "events (first at [s])", "wall [s]"],
                  [[f"{r['dt']:g}", r["steps"], f"{r['theta_end']:.6f}", f"{r['rate_end']:.6f}",
                    f"{r['rate_closed_end']:.6f}", _e(r["rate_error_end"], 2), _e(r["rate_error_max"], 2),
-                   _e(r["circle_error_max"]), _e(r["energy_rise_max"]), r["colliding_events"], f"{r['seconds']:.2f}"]
-                  for r in tp["runs"]]) + ["", "{figure:friction-tipping}", ""]
+                   _e(r["rate_error_clean"], 2), _e(r["circle_error_max"]), _e(r["energy_rise_max"]),
+                   f"{r['events']}" + ("" if r["first_event"] is None else f" ({r['first_event']:.4f})"),
+                   f"{r['seconds']:.2f}"] for r in tp["runs"]]) + ["", "{figure:friction-tipping}", ""]
 
     md += ["### Every check", ""]
     md += [
