@@ -108,7 +108,7 @@ def test_every_section_is_a_module_with_its_key():
     for key, fn in report.SECTIONS.items():
         module = importlib.import_module(fn.__module__)
         assert module.KEY == key and module.section is fn
-    assert list(report.SECTIONS) == ["free-flight", "engines", "derivations", "collisions"]
+    assert list(report.SECTIONS) == ["free-flight", "engines", "derivations", "collisions", "friction"]
 
 
 # --- collisions: the closed forms the section compares with --------------------------------------------------

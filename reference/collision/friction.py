@@ -248,13 +248,74 @@ def _solve_modes(W, v_free, mu, modes, slip):
             cols.append(col)
             rows.append(3 * k)
     lam = np.zeros(3 * K)
+    B = np.array(cols).T if cols else np.zeros((3 * K, 0))  # (3K, m): unknowns → λ
     if cols:
-        B = np.array(cols).T  # (3K, m): unknowns → λ
         C = W[rows] @ B  # the equations' rows of W, on the unknowns
         x = np.linalg.lstsq(C, -v_free[rows], rcond=None)[0]
         lam = B @ x
     v = v_free + W @ lam
-    return lam.reshape(K, 3), v.reshape(K, 3)
+    return lam.reshape(K, 3), v.reshape(K, 3), B
+
+
+def _cone_violations(lam, modes, mu, w, tol):
+    """Contacts whose impulse breaks its mode's bounds: λ_n < 0, or a sticking one outside the cone."""
+    out = []
+    for k, m in enumerate(modes):
+        ln, lt = w[k] * lam[k, 0], w[k] * lam[k, 1:]
+        if (m in (STICK, SLIDE) and ln < -tol) or (m == STICK and np.linalg.norm(lt) > mu * ln + tol):
+            out.append(k)
+    return out
+
+
+def _redistribute(W, B, lam, modes, mu, w, tol):
+    """Among the impulses that move the bodies alike, the least-norm one inside every cone, or None.
+
+    Where contacts are statically indeterminate (four corners of a box face; a box on a box) the impulses
+    λ + B N z, with N spanning the null space of W B, change no body's motion (W B z = 0 ⇔ M^(−½) Gᵀ B z = 0):
+    they are the forces that cancel inside the rigid bodies, as a table's four legs may share its weight in
+    any way. The minimum-norm λ of the least squares need not lie in the cones even when one of these does;
+    this finds the one of least norm that does (a strictly convex problem over a convex set: unique, and as
+    symmetric as the contacts), by SLSQP on z.
+    """
+    from scipy.optimize import minimize
+
+    WB = W @ B
+    if WB.shape[1] == 0:
+        return None
+    _, S, Vt = np.linalg.svd(WB)
+    rank = int(np.sum(S > S[0] * max(WB.shape) * np.finfo(float).eps)) if S.size and S[0] > 0 else 0
+    N = Vt[rank:].T  # (m, n_null)
+    if N.shape[1] == 0:
+        return None
+    x0 = np.linalg.lstsq(B, lam.reshape(-1), rcond=None)[0]
+    scale = max(float(np.max(np.abs(x0))), 1e-300)
+    x0 = x0 / scale
+    K = len(modes)
+    BN = (B @ N).reshape(K, 3, -1) * w[:, None, None]  # d(impulse in m/s)/dz, (K, 3, n_null)
+    base = (B @ x0).reshape(K, 3) * w[:, None]
+
+    def cone(z, k):  # μ² λ_n² − |λ_t|² ≥ 0
+        lk = base[k] + BN[k] @ z
+        return mu * mu * lk[0] ** 2 - lk[1:] @ lk[1:]
+
+    def cone_grad(z, k):
+        lk = base[k] + BN[k] @ z
+        return 2.0 * mu * mu * lk[0] * BN[k, 0] - 2.0 * lk[1:] @ BN[k, 1:]
+
+    cons = []
+    for k, m in enumerate(modes):
+        if m == STICK:
+            cons.append({"type": "ineq", "fun": cone, "jac": cone_grad, "args": (k,)})
+        if m in (STICK, SLIDE):
+            cons.append({"type": "ineq", "fun": lambda z, k: base[k, 0] + BN[k, 0] @ z,
+                         "jac": lambda z, k: BN[k, 0], "args": (k,)})
+    res = minimize(lambda z: 0.5 * np.sum((x0 + N @ z) ** 2), np.zeros(N.shape[1]),
+                   jac=lambda z: N.T @ (x0 + N @ z), constraints=cons, method="SLSQP",
+                   options={"ftol": 1e-16, "maxiter": 100})
+    new = (B @ (x0 + N @ res.x)).reshape(K, 3) * scale
+    if _cone_violations(new, modes, mu, w, tol):
+        return None
+    return new
 
 
 def _unit(t, fallback):
@@ -274,7 +335,7 @@ def _active_set(W, v_free, mu, modes, slip, tol, fixed=None):
     w = np.maximum(np.diag(W)[0::3], 1e-300)
     for _ in range(MAX_MODE_ROUNDS):
         for _ in range(MAX_SLIP_ITERATIONS):  # ŝ ← (ŝ + v_t⁺/|v_t⁺|)/|…| for the sliding contacts
-            lam, v = _solve_modes(W, v_free, mu, modes, slip)
+            lam, v, B = _solve_modes(W, v_free, mu, modes, slip)
             change = 0.0
             for k, m in enumerate(modes):
                 if m == SLIDE and not fixed[k] and np.linalg.norm(v[k, 1:]) > tol:
@@ -286,6 +347,11 @@ def _active_set(W, v_free, mu, modes, slip, tol, fixed=None):
                         slip[k] = _unit(slip[k] + new, new)
             if change <= TOL_SLIP_DIRECTION:
                 break
+        if _cone_violations(lam, modes, mu, w, tol):  # an indeterminate share may fit the cones: try first
+            shared = _redistribute(W, B, lam, modes, mu, w, tol)
+            if shared is not None:
+                lam = shared
+                v = (v_free + W @ lam.reshape(-1)).reshape(-1, 3)
         changed = False
         for k, m in enumerate(modes):
             ln, lt, vn, vt = w[k] * lam[k, 0], w[k] * lam[k, 1:], v[k, 0], v[k, 1:]
@@ -435,18 +501,21 @@ class ContactProblem:
     def solve(self, u_free, u_before=None, keep_sliding=None, closing=None):
         """Coulomb's law for body velocities u_free (N, 6) before the contact impulses; u_before (N, 6): the
         velocities at the start of the step, whose slip guesses the modes (default u_free); closing (K,) m/s
-        or None: the normal law becomes v_n⁺ ≥ −closing ⊥ λ_n (a loaded contact with a gap d approaches at
-        d/h and closes it over the step). -> CoulombSolution, its velocity the true v⁺"""
+        or None: the law is solved for v⁺ + c, c the contact velocities of a rigid motion nearest to normal
+        speeds `closing` (a loaded contact with a gap d approaches at d/h and closes it over the step).
+        -> CoulombSolution, its velocity the true v⁺"""
         v_free = self.velocities(u_free)
         before = v_free if u_before is None else self.velocities(u_before)
         if closing is None:
             return solve_coulomb(self.W, v_free, self.mu, before[:, 1:], keep_sliding)
-        shifted = v_free.copy()
-        shifted[:, 0] += closing  # v_n⁺ + closing ≥ 0
-        sol = solve_coulomb(self.W, shifted, self.mu, before[:, 1:], keep_sliding)
-        v = sol.velocity.copy()
-        v[:, 0] -= closing
-        return CoulombSolution(sol.impulse, v, sol.modes, sol.residual, sol.method)
+        # v⁺ + c with c the nearest to (closing, 0, 0) of the contact velocities a motion of the bodies can
+        # have (c = W W⁺ t): closing that no rigid motion gives while the other contacts hold would make the
+        # law unsolvable
+        target = np.zeros_like(v_free)
+        target[:, 0] = closing
+        shift = (self.W @ np.linalg.lstsq(self.W, target.reshape(-1), rcond=None)[0]).reshape(-1, 3)
+        sol = solve_coulomb(self.W, v_free + shift, self.mu, before[:, 1:], keep_sliding)
+        return CoulombSolution(sol.impulse, sol.velocity - shift, sol.modes, sol.residual, sol.method)
 
     def impulses(self, lam):
         """World impulse vectors (K, 3) of contact-frame impulses λ (K, 3)."""

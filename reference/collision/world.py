@@ -59,6 +59,10 @@ TOL_LEAVE = 1e-6
 # times the scene's speed scale (its largest initial point speed, plus |g|·dt) a contact neither approaches
 # nor separates. Without it, two touching bodies at rest in free space would trade impacts of 1e-17 m/s.
 TOL_SPEED_ROUNDOFF = 1e-12
+# A slide stops inside the step (friction) only if Coulomb's law holds at the stop to this fraction of the
+# scene's speed scale: a slip that runs straight to zero leaves round-off (1e-16); one whose direction turns
+# on the way, or whose neighbours change mode, leaves far more, and then the contact stops at the step's end.
+TOL_STOP_RESIDUAL = 1e-9
 # A contact point of a held pair is one of the held ones if it lies within this fraction of the pair's size
 # of one in either body's frame (a corner is a corner of the box wherever the box is).
 TOL_SAME_FEATURE = 1e-6
@@ -216,6 +220,8 @@ class ContactLoop:
         self._horizon = 0.0
         self._stopping = []  # contacts whose slip stops at the end of the current sub-step
         self._sliding_pairs = set()  # pairs with a sliding contact in the last friction solve
+        self._step = 0.0  # the step being taken, s
+        self._loaded = {}  # pair -> points of A (body frame) that carried load in the last friction solve
 
     # --- stages ---------------------------------------------------------------------------------
     def _pairs(self, s0, s1, h):
@@ -247,7 +253,13 @@ class ContactLoop:
         return TOL_TOUCH * (self.radius[i] + self.radius[j])
 
     def _hold(self, i, j):
-        return TOL_HOLD * (self.radius[i] + self.radius[j])
+        """The gap up to which a held pair stays in contact: TOL_HOLD of its size; with friction at least
+        v_rest·h, the distance the velocity hysteresis of ``_respond`` lets a held contact drift in a step
+        (a pivot's point leaves its circle by |ω|² r h² < |g| h² = v_rest h while gravity holds it down)."""
+        band = TOL_HOLD * (self.radius[i] + self.radius[j])
+        if self.settings.friction > 0.0:
+            band = max(band, self.settings.resting_speed * self._step)
+        return band
 
     def _contacts_now(self, state, pairs):
         """Steps 2 and 3: all contact points of the touching pairs, as response.ContactPoint."""
@@ -309,7 +321,11 @@ class ContactLoop:
         """
         model = self.system.model
         problem = friction.ContactProblem.of(model, state, resting, self.settings.friction)
-        gaps = np.array([max(c.distance, 0.0) for c in resting])
+        # only contacts that carried load in the last solve (the same point of A) close their gaps: a landing
+        # corner is not pulled down, and round-off gaps at four corners (not those of any rigid motion that
+        # keeps them sticking) never make the law unsolvable
+        gaps = np.array([c.distance if c.distance > self._touch(c.a, c.b) and self._was_loaded(state, c) else 0.0
+                         for c in resting])
         sol = problem.solve(u + h * F, u, closing=gaps / h)
         self.max_residual = max(self.max_residual, sol.residual)
         slip0 = problem.velocities(u)[:, 1:]
@@ -330,8 +346,12 @@ class ContactLoop:
                 with np.errstate(divide="ignore", invalid="ignore"):
                     tau = np.where(stopped & (s_end < speed0), h * speed0 / (speed0 - s_end), np.inf)
                 k = int(np.argmin(tau))
+                short = None
                 if 0.0 < tau[k] < h:
                     short = problem.solve(u + tau[k] * F, u, keep_sliding=stopped, closing=gaps / tau[k])
+                # the sub-step holds the law if the slip really ran straight to 0 (one contact, or contacts that
+                # stop together); where the others change mode on the way, stop at the step's end instead
+                if short is not None and short.residual <= TOL_STOP_RESIDUAL * self.speed_floor / TOL_SPEED_ROUNDOFF:
                     sol, span = short, float(tau[k])
                     self.max_residual = max(self.max_residual, sol.residual)
                     self._stopping = [(resting[j], state.R[resting[j].a].T @ (resting[j].point - state.x[resting[j].a]),
@@ -340,6 +360,10 @@ class ContactLoop:
             except friction.FrictionError:
                 pass  # no consistent modes with the slip held on (the contact does not simply stop): the step's end
         self._sliding_pairs = {_pair(c) for c, m in zip(resting, sol.modes) if m == friction.SLIDE}
+        self._loaded = {}
+        for c, lam_n in zip(resting, sol.impulse[:, 0]):
+            if lam_n > 0.0:
+                self._loaded.setdefault(_pair(c), []).append(state.R[c.a].T @ (c.point - state.x[c.a]))
         impulses = problem.impulses(sol.impulse)
         if not np.any(sol.impulse[:, 0] > 0.0):
             return None, span
@@ -450,6 +474,7 @@ class ContactLoop:
         """s(t) → s(t + h) with every impact inside the step resolved at its time."""
         done = 0.0
         system = self.system
+        self._step = h
         if self.speed_floor is None:
             self.speed_floor = TOL_SPEED_ROUNDOFF * self._speed_scale(state, h)
         if t + h <= self._apart_until:  # the broad phase already cleared this step (see below)
@@ -502,6 +527,13 @@ class ContactLoop:
             self.substeps += 1
         raise ContactError(f"more than {MAX_SUBSTEPS} impacts within one step at t = {t:g} s: bounces accumulate "
                            "faster than the step resolves them (raise [contact] resting_speed or lower dt)")
+
+    def _was_loaded(self, state, c):
+        """Did this contact (the same point of body A, to within the hold band: a pivot's point drifts by up
+        to that in a step) carry load in the last friction solve?"""
+        local = state.R[c.a].T @ (c.point - state.x[c.a])
+        same = max(TOL_SAME_FEATURE * (self.radius[c.a] + self.radius[c.b]), self._hold(c.a, c.b))
+        return any(np.linalg.norm(local - k) <= same for k in self._loaded.get(_pair(c), ()))
 
     def _record_stops(self, t, state):
         """A "stick" event for each contact whose slip stopped at t: its point is the contact point at t (of the
