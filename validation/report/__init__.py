@@ -12,6 +12,7 @@ report is never half written.
     engines.py        the same scenes in MuJoCo and pybullet
     derivations.py    the sympy checks and the slides' errata
     collisions.py     bounces, resting, impacts and the conserved quantities against closed forms
+    friction.py       Coulomb friction: inclines, isotropy, rolling, stopping, backspin, stacking, tipping
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from reference.trajectory import jsonable  # noqa: E402
 
 from ..errors import UserError  # noqa: E402
-from . import collisions, derivations, engines, free_flight  # noqa: E402
+from . import collisions, derivations, engines, free_flight, friction  # noqa: E402
 
 __all__ = ["Figure", "Section", "SECTIONS", "write_report", "versions"]
 
@@ -40,6 +41,7 @@ SECTIONS = {
     engines.KEY: engines.section,
     derivations.KEY: derivations.section,
     collisions.KEY: collisions.section,
+    friction.KEY: friction.section,
 }
 
 

@@ -12,7 +12,7 @@ masses, g); the measured value comes from the trajectory and its events. Subsect
     tipping          θ̇(θ) of the box pivoting over the table's edge against its energy curve, and the order in dt
     checks           every check with its closed form, measured value, tolerance and verdict
 
-Remake: ``rigid report --only friction`` (about half a minute on two cores; ``WORKLOAD`` sets what runs).
+Remake: ``rigid report --only friction`` (about 20 s on two cores; ``WORKLOAD`` sets what runs).
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ import numpy as np
 
 import reference as rb
 from reference.collision.friction import tangent_basis
+from reference.collision.world import TOL_HOLD
 from reference.scene import scene_from_dict
 
 from .. import builtin
@@ -313,11 +314,11 @@ def _incline(progress, w, checks, g):
     ax.plot([r["tilt_deg"] for r in rows], [r["a"] for r in rows], "o", ms=4, color=COLORS["rk4"],
             label=f"rk4, dt = {w.incline_dt:g} s")
     ax.axvline(boundary, color="grey", ls=":", lw=1)
-    ax.text(boundary, ax.get_ylim()[1] * 0.9, f" tan θ = μ ({boundary:.2f}°)", fontsize=8)
+    ax.text(boundary, ax.get_ylim()[1] * 0.45, f" tan θ = μ ({boundary:.2f}°)", fontsize=8)
     ax.set_xlabel("tilt θ [°]")
     ax.set_ylabel("acceleration down the slope [m/s²]")
     ax.set_title(f"box on an incline, μ = {mu:g}", fontsize=9)
-    ax.legend(fontsize=7, loc="upper left")
+    ax.legend(fontsize=7, loc="lower right")
     err = [abs(r["a"] - r["a_closed"]) / (r["a_closed"] if r["slides"] else 1.0) for r in rows]
     axe.semilogy([r["tilt_deg"] for r in rows], np.maximum(err, PLOT_FLOOR), "o", ms=4, color=COLORS["rk4"])
     axe.axhline(TOL_ACCELERATION, color="grey", ls="--", lw=0.8)
@@ -381,6 +382,10 @@ def _isotropy(progress, w, checks, g):
         t1, t2 = tangent_basis(n)
         phis.append(math.atan2(float(down @ t2[0]), float(down @ t1[0])))
     phis = np.array(phis)
+    res["pyramid_inscribed_max_this_frame"] = float(np.max(pyramid_ratio(tilt, mu, phis, "inscribed")) - 1.0)
+    res["pyramid_circumscribed_min_this_frame"] = float(np.min(pyramid_ratio(tilt, mu, phis, "circumscribed")) - 1.0)
+    folded = math.degrees(phis[np.argmin(np.abs(np.degrees(dense) - 45.0))]) % 90.0
+    res["frame_angle_at_45_deg"] = float(min(folded, 90.0 - folded))  # from the nearest facet tangent
     axr.plot(np.degrees(dense), pyramid_ratio(tilt, mu, phis, "inscribed"), color="tab:red", lw=1,
              label="inscribed pyramid (edges n ± μ tᵢ)")
     axr.plot(np.degrees(dense), pyramid_ratio(tilt, mu, phis, "circumscribed"), color="tab:orange", lw=1,
@@ -633,13 +638,16 @@ def _tipping(progress, w, checks):
         rows.append({"dt": dt, "theta_end": float(theta[-1]), "rate_end": float(thdot[-1]),
                      "rate_closed_end": float(closed[-1]),
                      "rate_error_end": float(abs(thdot[-1] / closed[-1] - 1.0)),
-                     "rate_error_max": float(np.max(np.abs(thdot[late] / closed[late] - 1.0))),
+                     "rate_error_max": float(np.max(np.abs(thdot[late] / closed[late] - 1.0))) if np.any(late)
+                     else float("nan"),
                      "circle_error_max": float(np.max(circle)),
                      "energy_rise_max": float(np.max(np.diff(E))), "energy_change": float(E[-1] - E[0]),
                      "sideways": float(np.max(np.abs(x[:, 1]))),
                      "colliding_events": sum(1 for e in traj.events if e.classification == "colliding"),
                      "events": len(traj.events), "steps": int(round(w.tipping_duration / dt)), "seconds": seconds})
         rows[-1]["first_event"] = traj.events[0].time if traj.events else None
+        rows[-1]["rate_at_first_event"] = (float(np.interp(traj.events[0].time, traj.t, thdot)) if traj.events
+                                           else None)
         curves[dt] = (traj.t, theta, thdot, closed)
     # The rate error at the end, and at the last common sample before any run's first contact event (a run
     # whose pivot leaves the hold band and lands again is no longer the pure pivot the closed form describes).
@@ -658,7 +666,8 @@ def _tipping(progress, w, checks):
     errs = np.array([r["rate_error_end"] for r in rows])
     errs_clean = np.array([r["rate_error_clean"] for r in rows])
     order, order_clean = fitted_order(errs), fitted_order(errs_clean)
-    res = {"rho": rho, "phi0": phi0, "I_e": I_e, "mu": mu, "edge_x": edge_x, "top_z": top_z,
+    hold_band = TOL_HOLD * 0.5 * (float(np.linalg.norm(box.size)) + float(np.linalg.norm(table.size)))  # ρ: half-diagonals
+    res = {"rho": rho, "phi0": phi0, "I_e": I_e, "mu": mu, "edge_x": edge_x, "top_z": top_z, "hold_band": hold_band,
            "duration": w.tipping_duration, "runs": rows, "order": order, "t_clean": min(r["t_clean"] for r in rows),
            "order_clean": order_clean}
     for row in rows:
@@ -804,8 +813,12 @@ def section(progress):
         f"so the box slides faster, by up to {100 * iso['pyramid_inscribed_max']:+.1f} % on this incline "
         "((sin θ − μ cos θ/√2)/(sin θ − μ cos θ) − 1). A pyramid that clamps each tangent alone, |f_i| ≤ μ f_n, "
         "has h = μ f_n (|cos φ| + |sin φ|), √2 on the diagonal, and the box slides slower, by up to "
-        f"{100 * iso['pyramid_circumscribed_min']:.1f} %. The right panel draws both with φ(ψ) the slope's angle "
-        "in this solver's own frame (the frame switches its reference axis at ψ = 45° + k·90°, hence the jumps). "
+        f"{-100 * iso['pyramid_circumscribed_min']:.1f} %. The right panel draws both with φ(ψ) the slope's angle "
+        "in this solver's own frame; that frame switches its reference axis at ψ = 45° + k·90° (hence the cusps), "
+        f"where the slope lies {iso['frame_angle_at_45_deg']:.1f}° from the nearest facet tangent rather than on "
+        "the diagonal (45°), so a "
+        f"pyramid on it would give {100 * iso['pyramid_inscribed_max_this_frame']:+.1f} % and "
+        f"{100 * iso['pyramid_circumscribed_min_this_frame']:+.1f} % at most. "
         "The ratio is the downhill acceleration at an instant the box slides straight down; off the facets and "
         "diagonals the maximally dissipating force also pushes across the slip and the path veers. The "
         "incline-yawed description quotes +31 % for MuJoCo's default pyramidal cone at ψ = 45°, in line with the "
@@ -909,11 +922,14 @@ def section(progress):
     ]
     for r in tp["runs"]:
         if r["events"]:
-            md += [f"At dt = {r['dt']:g} s the edge does not stay held: from t = {r['first_event']:.4f} s the drift "
-                   "off the circle opens a gap wider than the hold band (`TOL_HOLD` in "
-                   "`reference/collision/world.py`), the pair counts as apart, and it lands again as a \"resting\" "
-                   f"contact — {r['events']} events in {tp['duration']:g} s — and T + V rises between samples by up "
-                   f"to {r['energy_rise_max']:.1e} J. That run's error at the end is no longer the clean first-order "
+            md += [f"At dt = {r['dt']:g} s the edge does not stay held: from t = {r['first_event']:.4f} s "
+                   f"(θ̇ = {r['rate_at_first_event']:.3f} rad/s) the gap each constant-force step leaves at the "
+                   "pivot, about θ̇²ρh², is wider than the hold band TOL_HOLD·(ρa + ρb) = "
+                   f"{tp['hold_band']:.2e} m (`reference/collision/world.py`; it is reached near θ̇ = "
+                   f"√(band/ρ)/h = {math.sqrt(tp['hold_band'] / tp['rho']) / r['dt']:.2f} rad/s), the pair counts as "
+                   "apart, and it lands again as a \"resting\" contact — "
+                   f"{r['events']} events in {tp['duration']:g} s — while T + V rises between samples by up to "
+                   f"{r['energy_rise_max']:.1e} J. That run's error at the end is no longer the clean first-order "
                    "one, hence the two fits.", ""]
     held_runs = [r for r in tp["runs"] if not r["events"]]
     if held_runs:
