@@ -338,7 +338,7 @@ def _active_set(W, v_free, mu, modes, slip, tol, fixed=None):
             lam, v, B = _solve_modes(W, v_free, mu, modes, slip)
             change = 0.0
             for k, m in enumerate(modes):
-                if m == SLIDE and not fixed[k] and np.linalg.norm(v[k, 1:]) > tol:
+                if m == SLIDE and mu > 0.0 and not fixed[k] and np.linalg.norm(v[k, 1:]) > tol:
                     new = v[k, 1:] / np.linalg.norm(v[k, 1:])
                     if new @ slip[k] > 0.0:  # the slip keeps its sense; a reversal is a mode change below
                         change = max(change, float(np.linalg.norm(new - slip[k])))
@@ -362,7 +362,8 @@ def _active_set(W, v_free, mu, modes, slip, tol, fixed=None):
             elif m == STICK and np.linalg.norm(lt) > mu * ln + tol:  # outside the cone: it slides
                 modes[k], changed = SLIDE, True
                 slip[k] = _unit(-lt, slip[k])
-            elif m == SLIDE and (vt @ slip[k] < -tol or np.linalg.norm(vt - (vt @ slip[k]) * slip[k]) > tol):
+            elif m == SLIDE and mu > 0.0 and (vt @ slip[k] < -tol or
+                                              np.linalg.norm(vt - (vt @ slip[k]) * slip[k]) > tol):
                 modes[k], changed = STICK, True  # the slip would reverse: it stops within the step, and sticks
             elif m == APART and vn < -tol:  # would penetrate: it is in contact
                 modes[k], changed = (SLIDE if mu == 0.0 else STICK), True
