@@ -155,8 +155,8 @@ def _contact_stages(contact):
         Stage("impulses (steps 5, 6)", f"simultaneous Newton law with ε = {contact.restitution:g} in rounds "
                                        "(a non-negative least-squares solve per round): no contact left approaching, order-independent"
               if not contact.friction else
-              f"in rounds, each Coulomb's law (μ = {contact.friction:g}, circular cone) in compression, then "
-              f"(1 + ε) times the compression impulse, ε = {contact.restitution:g}: energy never rises"),
+              f"in rounds, each Poisson's two phases with Coulomb's law (μ = {contact.friction:g}, circular cone) in "
+              f"both, restitution ε = {contact.restitution:g} of the normal impulse: energy never rises"),
         Stage("resting contact", "velocity-level complementarity (ε = 0) over the step: forces λ/h ≥ 0 that "
                                  "hold, zero where the contact opens" if not contact.friction else
                                  f"velocity-level Coulomb complementarity (μ = {contact.friction:g}, circular cone, "

@@ -287,8 +287,10 @@ def _seeded_liftable_problem(seed):
     R = [np.linalg.qr(gen.normal(size=(3, 3)))[0] for _ in range(n_dyn)]
     R = [Q * np.sign(np.linalg.det(Q)) for Q in R] + [np.eye(3)]
     zero = np.zeros((1, 3))
-    s = _state(model, np.concatenate([gen.uniform(-1, 1, (n_dyn, 3)), zero]), R,
-               np.concatenate([gen.uniform(-2, 2, (n_dyn, 3)), zero]), np.concatenate([gen.uniform(-2, 2, (n_dyn, 3)), zero]))
+    x = np.concatenate([gen.uniform(-1, 1, (n_dyn, 3)), zero])
+    v = np.concatenate([gen.uniform(-2, 2, (n_dyn, 3)), zero])
+    w = np.concatenate([gen.uniform(-2, 2, (n_dyn, 3)), zero])
+    s = _state(model, x, R, v, w)
     pairs = [(0, 1)] if n_dyn == 1 else [(0, 2), (1, 2), (1, 0)]
     contacts = []
     for _ in range(int(gen.integers(1, 5))):
@@ -512,7 +514,9 @@ def test_contact_problem_is_the_point_mobility_of_the_contacts(problem, mu):
 # --------------------------------------------------------------------------------------------------
 
 
-# generic problems (one sliding contact, one of two) where a slide whose direction has turned must be caught
+# Two generic problems (seed 111: one contact; seed 19: two) where the active set must reject a slide whose
+# direction has turned: without its check |v_t − (v_t·ŝ)ŝ| > tol it returns friction off the slip (residual
+# 0.34 and 0.28 m/s).
 @example(problem=_seeded_liftable_problem(111), mu=0.9786071257151672)
 @example(problem=_seeded_liftable_problem(19), mu=1.3981056783153425)
 @given(solvable_problems, st.floats(0.0, MU_MAX_LIFTABLE, **finite))
@@ -662,38 +666,53 @@ def test_sliding_sphere_impact_is_newtons_impulse_with_full_coulomb_friction(m, 
         np.testing.assert_allclose(u[3:], w_after, atol=TOL_CLOSED_FORM * (1.0 + np.abs(w_after).max()))
         vc = _point_velocity(model, state, 0, contacts[0].point)
         speed = slip_speed - 3.5 * mu * (1.0 + eps) * approach
-        np.testing.assert_allclose(vc, eps * approach * n + speed * s_hat, atol=TOL_CLOSED_FORM * (approach + slip_speed))
+        np.testing.assert_allclose(vc, eps * approach * n + speed * s_hat,
+                                   atol=TOL_CLOSED_FORM * (approach + slip_speed))
         assert u[3:] @ n == pytest.approx(omega @ n, abs=TOL_CLOSED_FORM * (1.0 + np.abs(omega).max()))
 
 
 @given(**sphere_cases, margin=st.floats(1.0, 10.0, **finite))
 @settings(max_examples=30)
-def test_sticking_sphere_impact_reverses_the_contact_velocity_times_eps(m, r, n, point, approach, slip_speed,
-                                                                      slip_angle, omega, eps, margin):
+def test_sticking_sphere_impact_stops_the_slip_and_returns_eps_of_the_approach(m, r, n, point, approach, slip_speed,
+                                                                                slip_angle, omega, eps, margin):
     # Sticking in compression needs |λ_t| = (2m/7)|s| ≤ μ m a, i.e. μ ≥ 2|s|/(7a); then λ_c = (m a, −(2m/7) s)
-    # zeroes the contact velocity, the impact gives (1 + ε) λ_c, and the contact leaves at −ε (v⁻): its normal
-    # and its tangential velocity reversed and scaled by ε. The energy lost is ½(1 − ε²) λ_cᵀ W λ_c with
-    # W = diag(1/m, 7/(2m), 7/(2m)): ½(1 − ε²) m (a² + (2/7)|s|²).
+    # zeroes the contact velocity. Restitution adds ε m a along n; for a sphere W = diag(1/m, 7/(2m), 7/(2m))
+    # does not couple n and t, so that normal impulse leaves the (zero) slip alone and maximal dissipation
+    # takes no friction: λ = ((1 + ε) m a, −(2m/7) s), and the contact leaves at ε a along n without slip.
+    # Energy lost: ½ λ_cᵀWλ_c − ½ ε² m a² = ½ m ((1 − ε²) a² + (2/7)|s|²).
     F = _own_frame(n, slip_angle)
     slip = slip_speed * F[1]
     mu = margin * 2.0 * slip_speed / (7.0 * approach)
     model, s, contacts = _sphere_on_plane(m, r, n, point, approach, slip, omega)
-    compression = m * approach * n - 2.0 * m / 7.0 * slip
+    total = (1.0 + eps) * m * approach * n - 2.0 * m / 7.0 * slip
     lam, vectors_, _ = impact_impulse(model, s, contacts, mu, eps)
-    np.testing.assert_allclose(vectors_[0], (1.0 + eps) * compression,
-                               atol=TOL_CLOSED_FORM * (1.0 + eps) * m * (approach + slip_speed))
+    np.testing.assert_allclose(vectors_[0], total, atol=TOL_CLOSED_FORM * (1.0 + eps) * m * (approach + slip_speed))
     v_before = _point_velocity(model, s, 0, contacts[0].point)
     np.testing.assert_allclose(v_before, -approach * n + slip, atol=TOL_CLOSED_FORM * (1 + approach + slip_speed))
     T0 = _energy(model, s)
-    loss = 0.5 * (1.0 - eps**2) * m * (approach**2 + 2.0 / 7.0 * slip_speed**2)
-    v_after, w_after = _sphere_after(m, r, n, s, (1.0 + eps) * compression)
+    loss = 0.5 * m * ((1.0 - eps**2) * approach**2 + 2.0 / 7.0 * slip_speed**2)
+    v_after, w_after = _sphere_after(m, r, n, s, total)
     for state in (_apply(model, s, contacts, vectors_), impact_rounds(model, s, contacts, eps, 0.0, friction=mu).state):
         u = _velocities(model, state)[0]
         np.testing.assert_allclose(u[:3], v_after, atol=TOL_CLOSED_FORM * (1.0 + np.abs(v_after).max()))
         np.testing.assert_allclose(u[3:], w_after, atol=TOL_CLOSED_FORM * (1.0 + np.abs(w_after).max()))
-        np.testing.assert_allclose(_point_velocity(model, state, 0, contacts[0].point), -eps * v_before,
+        np.testing.assert_allclose(_point_velocity(model, state, 0, contacts[0].point), eps * approach * n,
                                    atol=TOL_CLOSED_FORM * (approach + slip_speed))
         assert _energy(model, state) == pytest.approx(T0 - loss, abs=TOL_CLOSED_FORM * T0)
+
+
+def test_a_slip_that_stops_during_restitution_stays_stopped():
+    # Routh's sphere: m = r = 1, v = (0.5, 0, −1), no spin, μ = 0.1, ε = 1 on the floor z = 0. Compression
+    # (normal impulse 1) slides: friction 0.1 lowers the slip 0.5 by 3.5·0.1 to 0.15. Restitution (normal 1
+    # more) would lower it by 0.35 at full friction, past zero: it sticks once the friction reaches 0.15/3.5,
+    # so the whole tangential impulse is 0.1 + 0.15/3.5 = 1/7 and the ball leaves without slip (the scaled
+    # law (1 + ε) λ_c would have reversed it to −0.2).
+    model, s, contacts = _sphere_on_plane(1.0, 1.0, np.array([0.0, 0.0, 1.0]), np.zeros(3), 1.0,
+                                          np.array([0.5, 0.0, 0.0]), np.zeros(3))
+    _, vectors_, _ = impact_impulse(model, s, contacts, 0.1, 1.0)
+    np.testing.assert_allclose(vectors_[0], [-1.0 / 7.0, 0.0, 2.0], atol=1e-13)
+    after = _apply(model, s, contacts, vectors_)
+    np.testing.assert_allclose(_point_velocity(model, after, 0, contacts[0].point), [0.0, 0.0, 1.0], atol=1e-13)
 
 
 # --------------------------------------------------------------------------------------------------

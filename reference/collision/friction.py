@@ -51,23 +51,25 @@ friction about the normal: a spinning top on its point never stops spinning).
 
 Impacts (``impact_impulse``). Newton's restitution law with friction gains energy if done naively: solving
 for v_n⁺ = −ε v_n⁻ and a sticking v_t⁺ = 0 can add energy when W couples the normal and the tangents (an
-off-centre contact). Here an impact is the compression of the frictional contact problem above with
-v_free = v⁻ (a perfectly plastic impact with Coulomb friction, λ_c), followed by restitution with ε times
-the whole compression impulse (Poisson's hypothesis applied to the whole impulse vector):
+off-centre contact). Here an impact has Poisson's two phases, each with Coulomb's law:
 
-    λ = (1 + ε) λ_c,    λ_c the solution of Coulomb's law for v_free = G u⁻
+    compression   λ_c: Coulomb's law for v_free = v⁻ (a perfectly plastic impact with friction)
+    restitution   λ_r: normal impulses ε λ_n,c (Poisson), friction of maximal dissipation from the velocity
+                  v₁ = v⁻ + W λ_c after compression: min ½ λ_rᵀWλ_r + λ_rᵀv₁ over |λ_r,t| ≤ μ ε λ_n,c
+    λ = λ_c + λ_r
 
-It stays in the cone (a cone is closed under scaling), conserves momentum (internal impulses), and never
-gains energy for 0 ≤ ε ≤ 1:
+so the contact sticks or slides in each phase as Coulomb says, and a slip that stops during restitution
+stays stopped (Routh's result for a sphere). It conserves momentum (internal impulses), stays in the cone,
+and never gains energy for 0 ≤ ε ≤ 1: λ_r,t = ε λ_c,t is one of the frictions the restitution minimises
+over, so ΔT is at most that of λ = (1 + ε) λ_c, and
 
-    ΔT = (1 + ε) λ_cᵀ v⁻ + ½ (1 + ε)² λ_cᵀ W λ_c,    λ_cᵀ v⁻ = λ_cᵀ v_c⁺ − λ_cᵀ W λ_c,
-    λ_cᵀ v_c⁺ = −Σ μ λ_n |v_t,c⁺| = −D ≤ 0 (slip work; λ_n v_n,c⁺ = 0),   so
-    ΔT = −(1 + ε) D − ½ (1 − ε²) λ_cᵀ W λ_c ≤ 0
+    ΔT((1 + ε) λ_c) = (1 + ε) λ_cᵀ v⁻ + ½ (1 + ε)² λ_cᵀ W λ_c,    λ_cᵀ v⁻ = λ_cᵀ v₁ − λ_cᵀ W λ_c,
+    λ_cᵀ v₁ = −Σ μ λ_n |v_t,1| = −D ≤ 0 (slip work; λ_n v_n,1 = 0),   so
+    ΔT ≤ −(1 + ε) D − ½ (1 − ε²) λ_cᵀ W λ_c ≤ 0
 
 Without friction it is the slide's impulse (and the simultaneous Newton law of ``response.py``: that LCP's
 λ is (1 + ε) times its ε = 0 solution). A contact that slides throughout the impact gets Newton's law with
-Coulomb's full-strength friction; one that sticks in compression leaves with its tangential contact velocity
-reversed and scaled by ε, as a "superball" does (Garwin 1969; real balls lie between 0 and ε).
+Coulomb's full-strength friction; one that sticks leaves with no tangential contact velocity.
 
 Arrays: W (3K, 3K); v (3K,) or (K, 3) in the contact frame (n, t1, t2); λ likewise; units m/s and N s.
 """
@@ -117,6 +119,11 @@ TOL_SLIP_DIRECTION = 1e-14
 MAX_SLIP_ITERATIONS = 200
 # Mode corrections of the active set before falling back to projected Gauss–Seidel.
 MAX_MODE_ROUNDS = 30
+# Block Gauss–Seidel for the restitution phase's friction (a convex problem: it converges; one contact takes
+# one sweep): it stops when a sweep changes no contact's tangential velocity by more than this fraction of the
+# speeds (round-off), or after so many sweeps.
+TOL_RESTITUTION = 1e-13
+MAX_RESTITUTION_SWEEPS = 1000
 # Projected Gauss–Seidel sweeps (fallback only) and its stopping residual, relative to the speed scale.
 MAX_PGS_SWEEPS = 20000
 TOL_PGS = 1e-12
@@ -534,12 +541,67 @@ def contact_impulses(model, state, contacts, u_free, mu, u_before=None):
     return sol, problem.impulses(sol.impulse)
 
 
+def restitution_friction(W, v1, lam_n, mu, start=None):
+    """The restitution phase's friction: λ_t (K, 2) of maximal dissipation with the normal impulses fixed.
+
+    With λ_n fixed, Coulomb's friction is the minimiser of the kinetic energy after the phase,
+        min ½ λᵀWλ + λᵀv₁  over |λ_t,k| ≤ μ λ_n,k                      (a convex problem: unique v_t⁺)
+    whose optimality conditions are exactly the law's tangential half: v_t⁺ = 0 inside the disc (sticking),
+    λ_t = −μ λ_n v_t⁺/|v_t⁺| on its rim (sliding). Solved by block Gauss–Seidel over the contacts (each
+    block the exact minimiser over its disc, by the disc's projection of the Newton point if it lies inside,
+    else by a one-dimensional search on the rim's multiplier), warm-started from ``start``.
+    W (3K, 3K); v1 (3K,) contact velocities before the phase; lam_n (K,) fixed normal impulses.
+    """
+    from scipy.optimize import brentq
+
+    K = len(lam_n)
+    lt = np.zeros((K, 2)) if start is None else np.array(start, dtype=float).reshape(K, 2)
+    Wr = W.reshape(K, 3, K, 3)
+    lam = np.zeros((K, 3))
+    lam[:, 0] = lam_n
+    lam[:, 1:] = lt
+    scale = max(float(np.max(np.abs(v1))), 1e-300)
+    for _ in range(MAX_RESTITUTION_SWEEPS):
+        biggest = 0.0
+        for k in range(K):
+            radius = mu * lam_n[k]
+            A = Wr[k, 1:, k, 1:]  # (2, 2) the block's tangential mobility
+            # the tangential velocity without this block's friction
+            b = v1[3 * k + 1:3 * k + 3] + W[3 * k + 1:3 * k + 3] @ lam.reshape(-1) - A @ lam[k, 1:]
+            if radius <= 0.0:
+                new = np.zeros(2)
+            else:
+                free = -np.linalg.solve(A, b)  # sticking: A x + b = 0
+                if np.linalg.norm(free) <= radius:
+                    new = free
+                else:  # on the rim: (A + κ I) x = −b with |x| = radius, κ > 0
+                    def rim(kappa):
+                        return np.linalg.norm(np.linalg.solve(A + kappa * np.eye(2), -b)) - radius
+                    hi = 1.0
+                    while rim(hi) > 0.0:
+                        hi *= 2.0
+                    kappa = brentq(rim, 0.0, hi, xtol=1e-16 * hi, rtol=4 * np.finfo(float).eps)
+                    new = np.linalg.solve(A + kappa * np.eye(2), -b)
+            biggest = max(biggest, float(np.max(np.abs(A @ (new - lam[k, 1:])))))
+            lam[k, 1:] = new
+        if biggest <= TOL_RESTITUTION * scale:  # the sweep changed no tangential velocity beyond round-off
+            break
+    return lam[:, 1:]
+
+
 def impact_impulse(model, state, contacts, mu, restitution):
-    """The impact law with friction: λ = (1 + ε) λ_c, λ_c Coulomb's law for v_free = G u⁻ (module docstring).
+    """The impact law with friction (module docstring): compression λ_c by Coulomb's law for v_free = G u⁻,
+    then restitution with the normal impulses ε λ_n,c and Coulomb's friction (``restitution_friction``).
 
     -> (λ (K, 3) in the contact frames, world impulse vectors (K, 3), residual of the compression, m/s)
     """
     problem = ContactProblem.of(model, state, contacts, mu)
     sol = problem.solve(_velocities(model, state))
-    lam = (1.0 + restitution) * sol.impulse
+    lam = sol.impulse.copy()
+    if restitution > 0.0:
+        v1 = (problem.velocities(_velocities(model, state)) + (problem.W @ sol.impulse.reshape(-1)).reshape(-1, 3))
+        rest_n = restitution * sol.impulse[:, 0]
+        rest_t = restitution_friction(problem.W, v1.reshape(-1), rest_n, mu, start=restitution * sol.impulse[:, 1:])
+        lam[:, 0] += rest_n
+        lam[:, 1:] += rest_t
     return lam, problem.impulses(lam), sol.residual

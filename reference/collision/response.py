@@ -252,7 +252,8 @@ def impact_rounds(model, state, contacts, restitution, v_rest, friction=0.0):
     The momenta change by impulses along the normals only: p ← p + Σ ±λ n, L ← L + Σ ±r × λ n (exactly the
     slide's step 6 for every contact; a static body's p and L take up the reaction). With friction μ > 0
     each round is the impact law of ``friction.impact_impulse`` instead (Coulomb's law in compression, then
-    ε times the whole compression impulse), and the impulses have tangential parts.
+    restitution of ε times its normal impulse with Coulomb's friction again), and the impulses have tangential
+    parts (``ImpactResult.impulse`` keeps the normal ones, as for an Event).
     """
     if friction > 0.0:
         return _frictional_rounds(model, state, contacts, restitution, v_rest, friction)
@@ -290,7 +291,7 @@ def impact_rounds(model, state, contacts, restitution, v_rest, friction=0.0):
 
 
 def _frictional_rounds(model, state, contacts, restitution, v_rest, mu):
-    """impact_rounds with Coulomb friction: each round applies (1 + ε) λ_c over the contacts taken so far."""
+    """impact_rounds with Coulomb friction: each round is ``friction.impact_impulse`` over the contacts taken so far."""
     from .friction import impact_impulse, wrench_of as vector_wrench
 
     K = len(contacts)

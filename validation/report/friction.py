@@ -748,13 +748,15 @@ def section(progress):
         "when Coulomb's law holds; the largest over all runs of this section is "
         f"{worst:.1e} m/s ({worst_label}; verdict at {TOL_RESIDUAL:g} m/s: {_verdict(residual_ok)}).",
         "",
-        "**Impacts.** A colliding contact gets λ = (1 + ε) λ_c, λ_c the frictional compression impulse (Coulomb's "
-        "law with v_free = v⁻, as for a perfectly plastic impact): Poisson's restitution applied to the whole "
-        "impulse vector. It stays in the cone, conserves momentum, and its energy change "
-        "ΔT = −(1 + ε) D − ½(1 − ε²) λ_cᵀ W λ_c (D ≥ 0 the slip work of the compression) is never positive "
+        "**Impacts.** A colliding contact gets Poisson's two phases with Coulomb's law in each: the compression "
+        "impulse λ_c solves the law with v_free = v⁻ (a perfectly plastic impact with friction), the restitution "
+        "adds ε λ_n,c along the normals and the friction of maximal dissipation from the velocity after "
+        "compression. It stays in the cone and conserves momentum, and since ε λ_c,t is one of the frictions the "
+        "restitution minimises over, its energy change is at most that of (1 + ε) λ_c, "
+        "ΔT = −(1 + ε) D − ½(1 − ε²) λ_cᵀ W λ_c (D ≥ 0 the slip work of the compression), never positive "
         "for 0 ≤ ε ≤ 1 — Newton's law with a sticking tangent can add energy at an off-centre contact, this "
         "cannot. A contact that slides throughout (the backspin bounce below) gets Newton's law with full "
-        "Coulomb friction.",
+        "Coulomb friction; a slip that stops during the impact stays stopped.",
         "",
         "**Stop events.** A contact that slides at the start of a step and sticks at its end stopped inside "
         "it. Under constant kinetic friction its slip along the start direction is linear in time, so it stops "
