@@ -8,7 +8,10 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
+from scipy.spatial.transform import Rotation
+
 import reference as rb
+from reference.algebra import matrix_to_quat_wxyz
 from reference.scene import scene_from_dict
 from validation import builtin
 
@@ -28,26 +31,22 @@ TOL_STACK = 1e-6  # m: the top of the stack in 10 s
 TOL_ISOTROPY = 1e-9  # relative: the same acceleration on the incline turned by any yaw
 # The Coulomb residual (De Saxcé misfit, m/s) the active set leaves: round-off of speeds of order 1 m/s.
 TOL_RESIDUAL = 1e-12
+# Round-off of O(1) velocities, positions and momenta after some 10³ steps (each step adds ~1e-16).
+TOL_ROUNDOFF = 1e-12
+# A "stick" event's time: the stop is found by a linear formula, exact to round-off; 1e-9 relative leaves
+# three orders above what is measured (1e-14) and is still six below a step's granularity.
+TOL_EVENT_TIME = 1e-9
+# rad/s: a translating box's spin is round-off of torques that balance (~1e-14 measured); a box turned by
+# an unbalanced friction torque spins at 1e-3 (the oscillating slip directions did).
+TOL_SPIN = 1e-9
 # Round-off of energies of order 10 J summed over some 10³ steps.
 TOL_ENERGY_ROUNDOFF = 1e-12
-
-
-def quat(axis, angle):
-    axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
-    return np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * axis])
-
-
-def qmul(a, b):
-    w1, v1 = a[0], a[1:]
-    w2, v2 = b[0], b[1:]
-    return np.concatenate([[w1 * w2 - v1 @ v2], w1 * v2 + w2 * v1 + np.cross(v1, v2)])
 
 
 def incline_scene(tilt, yaw, spin, mu, eps=0.5, duration=0.5, dt=1e-2):
     """A box at rest, bottom face down, on a plane tilted by ``tilt`` towards the direction ``yaw`` (about z),
     the box turned by ``spin`` about the plane's normal. Gravity −z. Returns (scene, normal, downhill)."""
-    q_plane = qmul(quat([0, 0, 1], yaw), quat([0, 1, 0], tilt))  # z → the plane's normal
-    q_box = qmul(q_plane, quat([0, 0, 1], spin))
+    q_box = matrix_to_quat_wxyz(Rotation.from_euler("ZYZ", [yaw, tilt, spin]).as_matrix())  # Rz(yaw) Ry(tilt) Rz(spin)
     n = np.array([np.sin(tilt) * np.cos(yaw), np.sin(tilt) * np.sin(yaw), np.cos(tilt)])
     downhill = np.array([np.cos(tilt) * np.cos(yaw), np.cos(tilt) * np.sin(yaw), -np.sin(tilt)])
     scene = scene_from_dict({
@@ -87,7 +86,7 @@ def test_incline_slides_above_tan_theta_and_sticks_below(tilt, yaw, spin, mu, ep
     x = traj.x[:, 0]
     assert not [e for e in traj.events if e.classification == "colliding"]  # no hop
     assert np.ptp(x @ n) <= TOL_ON_PLANE
-    assert np.max(np.linalg.norm(traj.omega()[:, 0], axis=1)) <= 1e-9  # it does not turn
+    assert np.max(np.linalg.norm(traj.omega()[:, 0], axis=1)) <= TOL_SPIN  # it does not turn
     assert traj.meta["contact"]["max_residual"] <= TOL_RESIDUAL
     if ratio > 1.0:
         expected = G * (np.sin(tilt) - mu * np.cos(tilt))
@@ -124,7 +123,7 @@ def test_exact_gives_the_incline_as_rk4_does():
     scene = builtin.resolve("incline-slide")
     ex = rb.simulate(scene, integrator="exact")
     rk = rb.simulate(scene, integrator="rk4")
-    np.testing.assert_allclose(ex.x[:, 0], rk.x[:, 0], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(ex.x[:, 0], rk.x[:, 0], rtol=0, atol=TOL_ROUNDOFF)
 
 
 @given(st.floats(-np.pi, np.pi), st.floats(-np.pi, np.pi))
@@ -156,13 +155,13 @@ def test_box_slides_to_a_stop_after_v0_squared_over_2_mu_g(integrator):
     traj = rb.simulate(scene, integrator=integrator)
     x = traj.x[:, 0]
     stops = [e for e in traj.events if e.classification == "stick"]
-    assert stops and stops[0].time == pytest.approx(v0 / (mu * G), rel=1e-9)  # found inside its step
+    assert stops and stops[0].time == pytest.approx(v0 / (mu * G), rel=TOL_EVENT_TIME)  # found inside its step
     distance = np.linalg.norm(x[-1] - x[0])
     assert distance == pytest.approx(v0**2 / (2 * mu * G), rel=TOL_STOP_DISTANCE)
     after = traj.t > stops[0].time + 1e-9
     assert np.max(np.linalg.norm(x[after] - x[-1], axis=1)) <= TOL_AFTER_STOP
     direction = (x[-1] - x[0]) / distance
-    np.testing.assert_allclose(direction, box.velocity / v0, atol=1e-12)  # no turning off course
+    np.testing.assert_allclose(direction, box.velocity / v0, atol=TOL_ROUNDOFF)  # no turning off course
 
 
 def test_sliding_sphere_rolls_from_2v0_over_7_mu_g_at_5v0_over_7():
@@ -178,10 +177,10 @@ def test_sliding_sphere_rolls_from_2v0_over_7_mu_g_at_5v0_over_7():
     np.testing.assert_allclose(v, 5 * v0 / 7, rtol=TOL_ROLL_SPEED)
     np.testing.assert_allclose(w * r, 5 * v0 / 7, rtol=TOL_ROLL_SPEED)  # rolls: ω r = v
     E = traj.kinetic_energy()[:, 0]
-    assert E[0] - E[-1] == pytest.approx(m * v0**2 / 7, rel=1e-9)  # the slip work
+    assert E[0] - E[-1] == pytest.approx(m * v0**2 / 7, rel=TOL_EVENT_TIME)  # the slip work (the stop's round-off)
     before = (traj.t > 0.05) & (traj.t < stick.time)  # sliding: v = v₀ − μ g t, ω r = (5/2) μ g t
-    np.testing.assert_allclose(traj.p[before, 0, 0] / m, v0 - mu * G * traj.t[before], rtol=1e-12)
-    np.testing.assert_allclose(traj.omega()[before, 0, 1] * r, 2.5 * mu * G * traj.t[before], rtol=1e-9)
+    np.testing.assert_allclose(traj.p[before, 0, 0] / m, v0 - mu * G * traj.t[before], rtol=TOL_ROUNDOFF)
+    np.testing.assert_allclose(traj.omega()[before, 0, 1] * r, 2.5 * mu * G * traj.t[before], rtol=TOL_ROUNDOFF)
 
 
 def test_ball_with_backspin_bounces_back():
@@ -193,13 +192,13 @@ def test_ball_with_backspin_bounces_back():
     V = np.sqrt(2 * G * (ball.position[2] - r))
     traj = rb.simulate(scene, integrator="rk4")
     (hit,) = [e for e in traj.events if e.classification == "colliding"]
-    assert hit.time == pytest.approx(V / G, rel=1e-9)
-    assert hit.impulse == pytest.approx((1 + eps) * m * V, rel=1e-12)
+    assert hit.time == pytest.approx(V / G, rel=TOL_EVENT_TIME)
+    assert hit.impulse == pytest.approx((1 + eps) * m * V, rel=TOL_ROUNDOFF)
     j = traj.t > hit.time
     J_t = mu * (1 + eps) * m * V
-    np.testing.assert_allclose(traj.p[j, 0, 0] / m, ball.velocity[0] - J_t / m, rtol=1e-12)
+    np.testing.assert_allclose(traj.p[j, 0, 0] / m, ball.velocity[0] - J_t / m, rtol=TOL_ROUNDOFF)
     I = 0.4 * m * r * r
-    np.testing.assert_allclose(traj.omega()[j, 0, 1], ball.angular_velocity[1] + r * J_t / I, rtol=1e-12)
+    np.testing.assert_allclose(traj.omega()[j, 0, 1], ball.angular_velocity[1] + r * J_t / I, rtol=TOL_ROUNDOFF)
     assert traj.p[-1, 0, 0] < 0.0  # it comes back
 
 
@@ -216,7 +215,7 @@ def test_three_box_stack_stands_still():
     assert not traj.events
     E = traj.kinetic_energy().sum(axis=1) + G * (traj.m[None, :3] * traj.x[:, :3, 2]).sum(axis=1)
     assert np.max(E - E[0]) <= TOL_ENERGY_ROUNDOFF * E[0]
-    assert traj.meta["contact"]["max_residual"] <= 1e-12
+    assert traj.meta["contact"]["max_residual"] <= TOL_RESIDUAL
 
 
 def test_box_pivots_over_the_table_edge_on_its_energy_curve():
@@ -238,4 +237,4 @@ def test_box_pivots_over_the_table_edge_on_its_energy_curve():
     x = traj.x[:, 0]
     assert np.max(np.abs(np.hypot(x[:, 0] - 0.5, x[:, 2] - 0.8) - rho)) <= 2e-5
     assert not [e for e in traj.events if e.classification == "colliding"]
-    assert np.all(np.abs(x[:, 1]) <= 1e-12)  # symmetric: no sideways motion
+    assert np.all(np.abs(x[:, 1]) <= TOL_ROUNDOFF)  # symmetric: no sideways motion

@@ -81,6 +81,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..algebra import cross
+from .response import body_velocities, vector_wrench
 
 from . import CollisionError
 
@@ -100,7 +101,6 @@ __all__ = [
     "contact_impulses",
     "impact_impulse",
     "world_impulses",
-    "wrench_of",
     "TOL_MODE",
 ]
 
@@ -469,23 +469,6 @@ def world_impulses(contacts, lam, frames=None):
     return np.einsum("kd,kdi->ki", np.asarray(lam, dtype=float).reshape(-1, 3), frames)
 
 
-def wrench_of(state, contacts, impulses, n_bodies):
-    """The total impulse and its moment about each COM, (N, 3) each, from world impulse vectors (K, 3):
-    A gets +Λ_k and r_a × Λ_k, B gets −Λ_k and −r_b × Λ_k."""
-    P = np.zeros((n_bodies, 3))
-    H = np.zeros((n_bodies, 3))
-    for k, c in enumerate(contacts):
-        P[c.a] += impulses[k]
-        P[c.b] -= impulses[k]
-        H[c.a] += np.cross(c.point - state.x[c.a], impulses[k])
-        H[c.b] -= np.cross(c.point - state.x[c.b], impulses[k])
-    return P, H
-
-
-def _velocities(model, state):
-    return np.concatenate([state.v(model), state.omega(model)], axis=1)
-
-
 @dataclass(frozen=True)
 class ContactProblem:
     """Coulomb's law at K contacts of a state, set up: frames (K, 3, 3), G (K, 3, N, 6), W (3K, 3K)."""
@@ -596,10 +579,10 @@ def impact_impulse(model, state, contacts, mu, restitution):
     -> (λ (K, 3) in the contact frames, world impulse vectors (K, 3), residual of the compression, m/s)
     """
     problem = ContactProblem.of(model, state, contacts, mu)
-    sol = problem.solve(_velocities(model, state))
+    sol = problem.solve(body_velocities(model, state))
     lam = sol.impulse.copy()
     if restitution > 0.0:
-        v1 = (problem.velocities(_velocities(model, state)) + (problem.W @ sol.impulse.reshape(-1)).reshape(-1, 3))
+        v1 = (problem.velocities(body_velocities(model, state)) + (problem.W @ sol.impulse.reshape(-1)).reshape(-1, 3))
         rest_n = restitution * sol.impulse[:, 0]
         rest_t = restitution_friction(problem.W, v1.reshape(-1), rest_n, mu, start=restitution * sol.impulse[:, 1:])
         lam[:, 0] += rest_n

@@ -81,6 +81,7 @@ __all__ = [
     "resting_impulses",
     "separating_displacement",
     "wrench_of",
+    "vector_wrench",
     "ImpactResult",
     "MAX_ROUNDS_PER_CONTACT",
     "ResponseError",
@@ -222,8 +223,15 @@ def _momenta(model, state, u):
 
 def wrench_of(state, contacts, lam, n_bodies):
     """The total impulse and its moment about each COM, (N, 3) and (N, 3): Σ ±λ n, Σ ±r × λ n."""
-    a, b, points, n = _arrays(contacts)
-    impulse = np.asarray(lam, dtype=float)[:, None] * n  # λ n: A gets +, B gets −
+    _, _, _, n = _arrays(contacts)
+    return vector_wrench(state, contacts, np.asarray(lam, dtype=float)[:, None] * n, n_bodies)
+
+
+def vector_wrench(state, contacts, impulse, n_bodies):
+    """The same for impulse vectors (K, 3) that A receives (B the opposite), normal and tangential alike:
+    Σ ±Λ_k per body and Σ ±r × Λ_k about its COM."""
+    a, b, points, _ = _arrays(contacts)
+    impulse = np.asarray(impulse, dtype=float).reshape(-1, 3)
     P = np.zeros((n_bodies, 3))
     H = np.zeros((n_bodies, 3))
     np.add.at(P, a, impulse)
@@ -292,7 +300,7 @@ def impact_rounds(model, state, contacts, restitution, v_rest, friction=0.0):
 
 def _frictional_rounds(model, state, contacts, restitution, v_rest, mu):
     """impact_rounds with Coulomb friction: each round is ``friction.impact_impulse`` over the contacts taken so far."""
-    from .friction import impact_impulse, wrench_of as vector_wrench
+    from .friction import impact_impulse
 
     K = len(contacts)
     v_before = relative_velocities(model, state, contacts)

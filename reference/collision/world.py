@@ -39,9 +39,9 @@ from .time_of_impact import TOL_BISECTION_TIME, first_contact
 from . import CollisionError
 
 __all__ = ["ContactWrench", "ContactLoop", "ContactSettings", "exact_motion", "TOL_TOUCH", "MAX_SUBSTEPS",
-           "default_resting_speed", "ContactError", "STICK"]
+           "default_resting_speed", "ContactError", "STICK", "hold_band"]
 
-STICK = "stick"  # the classification of a stop event: a sliding contact came to rest within the step
+STICK = friction.STICK  # the classification of a stop event: a sliding contact came to rest within the step
 
 # Two shapes are "touching" when their distance is at most TOL_TOUCH × (ρa + ρb) (bounding radii; a
 # plane counts 0). The time of impact leaves them at |d| ~ 1e-16 of their size, so 1e-9 of it separates
@@ -166,6 +166,17 @@ def exact_motion(system, state, h):
     return State(x=x, R=R, p=p, L=state.L)
 
 
+def hold_band(size, settings, h):
+    """The gap (m) up to which a pair held in the last stage stays in contact: TOL_HOLD of its size ρa + ρb;
+    with friction at least v_rest·h, the distance the velocity hysteresis of ``ContactLoop._respond`` lets a
+    held contact drift in a step of h (a pivot's point leaves its circle by |ω|² r h² < |g| h² = v_rest h
+    while gravity holds it down)."""
+    band = TOL_HOLD * size
+    if settings.friction > 0.0:
+        band = max(band, settings.resting_speed * h)
+    return band
+
+
 def _pair(c):
     """The sorted body pair (i, j) of a ContactPoint."""
     return (c.a, c.b) if c.a < c.b else (c.b, c.a)
@@ -253,13 +264,7 @@ class ContactLoop:
         return TOL_TOUCH * (self.radius[i] + self.radius[j])
 
     def _hold(self, i, j):
-        """The gap up to which a held pair stays in contact: TOL_HOLD of its size; with friction at least
-        v_rest·h, the distance the velocity hysteresis of ``_respond`` lets a held contact drift in a step
-        (a pivot's point leaves its circle by |ω|² r h² < |g| h² = v_rest h while gravity holds it down)."""
-        band = TOL_HOLD * (self.radius[i] + self.radius[j])
-        if self.settings.friction > 0.0:
-            band = max(band, self.settings.resting_speed * self._step)
-        return band
+        return hold_band(self.radius[i] + self.radius[j], self.settings, self._step)
 
     def _contacts_now(self, state, pairs):
         """Steps 2 and 3: all contact points of the touching pairs, as response.ContactPoint."""
@@ -294,9 +299,9 @@ class ContactLoop:
         f, tau = self.system.force_torque(state)
         F = np.concatenate([model.inv_m[:, None] * f, (state.J_inv(model) @ tau[:, :, None])[:, :, 0]], axis=1)
         u = response.body_velocities(model, state)
-        u_star = u + h * F  # u* = u + h M⁻¹F: where the smooth forces lead
         if self.settings.friction > 0.0:
             return self._friction_wrench(state, resting, u, F, h)
+        u_star = u + h * F  # u* = u + h M⁻¹F: where the smooth forces lead
         lam, residual = response.resting_impulses(model, state, resting, u_star)
         self.max_residual = max(self.max_residual, residual)
         if not np.any(lam > 0.0):
@@ -367,7 +372,7 @@ class ContactLoop:
         impulses = problem.impulses(sol.impulse)
         if not np.any(sol.impulse[:, 0] > 0.0):
             return None, span
-        P, H = friction.wrench_of(state, resting, impulses, model.n)
+        P, H = response.vector_wrench(state, resting, impulses, model.n)
         return ContactWrench(P / span, H / span, self.radius), span
 
     def _lift_out(self, state, touching):

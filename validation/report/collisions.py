@@ -29,7 +29,7 @@ from reference.algebra import quat_wxyz_to_matrix
 from reference.free_rotation import torque_free_rotation
 
 from .. import builtin
-from .common import COLORS, PLOT_FLOOR, Figure, Section, remake, timed
+from .common import COLORS, PLOT_FLOOR, Figure, Section, md_table, remake, sci, timed, verdict
 
 KEY = "collisions"
 
@@ -232,18 +232,7 @@ def angular_momentum_about_origin(traj, k):
 # --- formatting -----------------------------------------------------------------------------------
 
 
-def _e(value, digits=1):
-    return "—" if value is None or not np.isfinite(value) else f"{value:.{digits}e}"
-
-
-def _verdict(ok):
-    return "—" if ok is None else ("yes" if ok else "**no**")
-
-
-def _table(headers, rows):
-    lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
-    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
-    return lines
+_e, _verdict, _table = sci, verdict, md_table  # common formatting
 
 
 # --- subsections ----------------------------------------------------------------------------------

@@ -54,3 +54,25 @@ def timed(fn, *args, **kwargs):
     t0 = time.perf_counter()
     out = fn(*args, **kwargs)
     return out, time.perf_counter() - t0
+
+
+# --- formatting shared by the sections ------------------------------------------------------------
+
+
+def sci(value, digits=1):
+    """value in scientific notation, or "—" when missing or not finite."""
+    import numpy as np
+
+    return "—" if value is None or not np.isfinite(value) else f"{value:.{digits}e}"
+
+
+def verdict(ok):
+    """A table's verdict cell: yes, **no**, or — (no tolerance)."""
+    return "—" if ok is None else ("yes" if ok else "**no**")
+
+
+def md_table(headers, rows):
+    """Markdown table lines."""
+    lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return lines

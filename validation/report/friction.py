@@ -22,15 +22,17 @@ from dataclasses import dataclass
 
 import matplotlib.pyplot as plt
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 import reference as rb
+from reference.algebra import matrix_to_quat_wxyz
 from reference.collision.friction import tangent_basis
-from reference.collision.world import TOL_HOLD
+from reference.collision.world import hold_band
 from reference.scene import scene_from_dict
 
 from .. import builtin
 from .collisions import mechanical_energy
-from .common import COLORS, PLOT_FLOOR, Figure, Section, remake, timed
+from .common import COLORS, PLOT_FLOOR, Figure, Section, md_table, remake, sci, timed, verdict
 
 KEY = "friction"
 
@@ -131,17 +133,6 @@ def incline_frame(tilt, yaw):
     return n, downhill
 
 
-def _quat(axis, angle):
-    axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
-    return np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * axis])
-
-
-def _qmul(a, b):
-    w1, v1 = a[0], a[1:]
-    w2, v2 = b[0], b[1:]
-    return np.concatenate([[w1 * w2 - v1 @ v2], w1 * v2 + w2 * v1 + np.cross(v1, v2)])
-
-
 BOX = (0.4, 0.3, 0.2)  # m, the incline box of incline-slide
 BOX_MASS = 2.0  # kg
 
@@ -149,7 +140,7 @@ BOX_MASS = 2.0  # kg
 def incline_scene(tilt, yaw, mu, g, duration, dt, eps=0.5):
     """The box of incline-slide at rest, bottom face down, on a plane tilted by ``tilt`` towards ``yaw``, the
     box turned with the plane. -> (scene, n, downhill). (As tests/test_friction.py's incline_scene, spin 0.)"""
-    q = _qmul(_quat([0, 0, 1], yaw), _quat([0, 1, 0], tilt))  # z → the plane's normal
+    q = matrix_to_quat_wxyz(Rotation.from_euler("ZYZ", [yaw, tilt, 0.0]).as_matrix())  # z → the plane's normal
     n, downhill = incline_frame(tilt, yaw)
     scene = scene_from_dict({
         "name": "incline", "duration": duration, "dt": dt, "output_dt": dt,
@@ -232,22 +223,11 @@ def _num(v):
 # --- formatting -----------------------------------------------------------------------------------
 
 
-def _e(value, digits=1):
-    return "—" if value is None or not np.isfinite(value) else f"{value:.{digits}e}"
-
-
 def _g(value, digits=9):
     return "—" if value is None or not np.isfinite(value) else f"{value:.{digits}g}"
 
 
-def _verdict(ok):
-    return "—" if ok is None else ("yes" if ok else "**no**")
-
-
-def _table(headers, rows):
-    lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
-    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
-    return lines
+_e, _verdict, _table = sci, verdict, md_table  # common formatting
 
 
 def _g_of(scene):
@@ -621,6 +601,7 @@ def _tipping(progress, w, checks):
     overhang = float(box.position[0] - edge_x)
     rho, phi0, I_e, rate = pivot_closed(box.size, m, overhang, g)
     mu = float(scene.contact.friction)
+    size = 0.5 * (float(np.linalg.norm(box.size)) + float(np.linalg.norm(table.size)))  # ρa + ρb: half-diagonals
     rows, curves = [], {}
     for dt in w.tipping_dts:
         progress(f"friction: box-tipping rk4 dt={dt:g}")
@@ -646,6 +627,7 @@ def _tipping(progress, w, checks):
                      "colliding_events": sum(1 for e in traj.events if e.classification == "colliding"),
                      "events": len(traj.events), "steps": int(round(w.tipping_duration / dt)), "seconds": seconds})
         rows[-1]["first_event"] = traj.events[0].time if traj.events else None
+        rows[-1]["hold_band"] = hold_band(size, rb.build_pipeline(sc, "rk4", dt=dt).contact, dt)
         rows[-1]["rate_at_first_event"] = (float(np.interp(traj.events[0].time, traj.t, thdot)) if traj.events
                                            else None)
         curves[dt] = (traj.t, theta, thdot, closed)
@@ -666,8 +648,7 @@ def _tipping(progress, w, checks):
     errs = np.array([r["rate_error_end"] for r in rows])
     errs_clean = np.array([r["rate_error_clean"] for r in rows])
     order, order_clean = fitted_order(errs), fitted_order(errs_clean)
-    hold_band = TOL_HOLD * 0.5 * (float(np.linalg.norm(box.size)) + float(np.linalg.norm(table.size)))  # ρ: half-diagonals
-    res = {"rho": rho, "phi0": phi0, "I_e": I_e, "mu": mu, "edge_x": edge_x, "top_z": top_z, "hold_band": hold_band,
+    res = {"rho": rho, "phi0": phi0, "I_e": I_e, "mu": mu, "edge_x": edge_x, "top_z": top_z,
            "duration": w.tipping_duration, "runs": rows, "order": order, "t_clean": min(r["t_clean"] for r in rows),
            "order_clean": order_clean}
     for row in rows:
@@ -926,9 +907,9 @@ def section(progress):
         if r["events"]:
             md += [f"At dt = {r['dt']:g} s the edge does not stay held: from t = {r['first_event']:.4f} s "
                    f"(θ̇ = {r['rate_at_first_event']:.3f} rad/s) the gap each constant-force step leaves at the "
-                   "pivot, about θ̇²ρh², is wider than the hold band TOL_HOLD·(ρa + ρb) = "
-                   f"{tp['hold_band']:.2e} m (`reference/collision/world.py`; it is reached near θ̇ = "
-                   f"√(band/ρ)/h = {math.sqrt(tp['hold_band'] / tp['rho']) / r['dt']:.2f} rad/s), the pair counts as "
+                   "pivot, about θ̇²ρh², is wider than the hold band `world.hold_band` = "
+                   f"{r['hold_band']:.2e} m (it is reached near θ̇ = "
+                   f"√(band/ρ)/h = {math.sqrt(r['hold_band'] / tp['rho']) / r['dt']:.2f} rad/s), the pair counts as "
                    "apart, and it lands again as a \"resting\" contact — "
                    f"{r['events']} events in {tp['duration']:g} s — while T + V rises between samples by up to "
                    f"{r['energy_rise_max']:.1e} J. That run's error at the end is no longer the clean first-order "
