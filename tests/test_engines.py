@@ -291,28 +291,6 @@ def test_pybullet_damping_as_external_force_is_first_order():
 # --- refusals, options and the record ---------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("engine", ["mujoco", "pybullet"])
-def test_contact_scene_is_refused_with_one_line(engine):
-    scene = builtin.resolve("ball-drop")
-    with pytest.raises(EngineError, match="contact") as info:
-        engines.run(scene, engine)
-    assert "\n" not in str(info.value)
-    assert "contact" in engines.explain(scene, engine)
-
-
-@pytest.mark.parametrize("engine", ["mujoco", "pybullet"])
-def test_moving_convex_body_is_refused_and_explained(engine):
-    from reference.scene import scene_from_dict
-
-    scene = scene_from_dict({"name": "tet", "duration": 0.1, "dt": 1e-3, "bodies": [
-        {"name": "t", "shape": "convex", "vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], "mass": 1.0}]})
-    with pytest.raises(EngineError, match="convex") as info:
-        engines.run(scene, engine)
-    assert "\n" not in str(info.value)
-    text = engines.explain(scene, engine)
-    assert "CANNOT RUN" in text and "4 hull vertices" in text
-
-
 @pytest.mark.parametrize("engine, options", [("mujoco", {"integrator": "verlet"}), ("mujoco", {"substeps": 2}),
                                              ("pybullet", {"integrator": "RK4"}), ("nonsense", {})])
 def test_unknown_engine_or_option_is_an_engine_error(engine, options):

@@ -8,7 +8,7 @@ exits with ``EXIT_BAD_INPUT``. Errors of the simulator itself (``reference.Scene
 
 from __future__ import annotations
 
-__all__ = ["UserError", "CLIError", "EXIT_BAD_INPUT", "EXIT_CHECK_FAILED"]
+__all__ = ["UserError", "CLIError", "EngineError", "EXIT_BAD_INPUT", "EXIT_CHECK_FAILED"]
 
 EXIT_BAD_INPUT = 2  # a bad input: one line on stderr (argparse uses 2 for usage errors too)
 EXIT_CHECK_FAILED = 1  # the command ran, and a check it reports did not hold (``rigid derive``)
@@ -19,3 +19,11 @@ class UserError(Exception):
 
 
 CLIError = UserError  # the name the command line has always exported
+
+
+class EngineError(ValueError):
+    """A scene, option or setting that an engine adapter cannot represent (one-line message).
+
+    Defined here, below the engines, the command line and the report; ``validation.engines.EngineError``
+    is the same class.
+    """

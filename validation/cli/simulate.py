@@ -1,7 +1,7 @@
 """``rigid simulate`` and ``rigid scenes``: run one scene and print its summary (and its contact events).
 
-    rigid simulate SCENE [--engine E] [--integrator NAME] [--dt S] [--duration S] [--out FILE.npz]
-                         [--explain] [--events]
+    rigid simulate SCENE [--engine E] [--integrator NAME] [--bodies multibody|maximal] [--set KEY=VALUE ...]
+                         [--dt S] [--duration S] [--out FILE.npz] [--explain] [--events]
     rigid scenes
 """
 
@@ -23,7 +23,13 @@ def register(sub):
     sim = sub.add_parser("simulate", help="simulate a scene (a TOML file or a built-in name)")
     sim.add_argument("scene")
     sim.add_argument("--engine", default="reference", choices=["reference", "pybullet", "mujoco"])
-    sim.add_argument("--integrator", choices=list(INTEGRATORS), default=None)
+    sim.add_argument("--integrator", default=None,
+                     help=f"reference: {', '.join(INTEGRATORS)} (default: the scene's); mujoco: "
+                          "euler, implicit, implicitfast, rk4 (default rk4); pybullet has one")
+    sim.add_argument("--bodies", default=None, help="pybullet only: multibody (default, btMultiBody) | maximal "
+                                                    "(btRigidBody)")
+    sim.add_argument("--set", dest="settings", action="append", default=[], metavar="KEY=VALUE",
+                     help="an engine setting (repeatable); `--explain` with --engine lists them")
     sim.add_argument("--dt", type=float, default=None, help="step, s (default: the scene's)")
     sim.add_argument("--duration", type=float, default=None, help="s (default: the scene's)")
     sim.add_argument("--rtol", type=float, default=None, help="adaptive only")
@@ -46,6 +52,8 @@ def _progress_bar(total, desc):
 
 
 def cmd_simulate(args):
+    from reference.integrators import INTEGRATORS
+
     import reference as rb
     from reference.simulate import sampling, total_steps
 
@@ -57,13 +65,21 @@ def cmd_simulate(args):
         options["rtol"] = args.rtol
     if args.atol is not None:
         options["atol"] = args.atol
-    if args.engine != "reference" and (args.integrator or options):
-        raise UserError("--integrator, --rtol and --atol apply to --engine reference only "
-                        f"(see `rigid simulate {args.scene} --engine {args.engine} --explain`)")
+    if args.engine == "reference":
+        if args.integrator is not None and args.integrator not in INTEGRATORS:
+            raise UserError(f"unknown integrator {args.integrator!r} for --engine reference; allowed: "
+                            f"{', '.join(INTEGRATORS)}")
+        if args.bodies is not None or args.settings:
+            raise UserError("--bodies and --set apply to --engine pybullet or mujoco only")
+    else:
+        if options:
+            raise UserError("--rtol and --atol apply to --engine reference only "
+                            f"(see `rigid simulate {args.scene} --engine {args.engine} --explain`)")
+        engine_options = engines.cli_options(args.engine, args.integrator, args.bodies, args.settings)
     sampling(scene, args.dt, args.duration)  # checks dt and duration before anything runs
     if args.explain:
         if args.engine != "reference":
-            print(engines.explain(scene, args.engine))
+            print(engines.explain(scene, args.engine, dt=args.dt, **engine_options))
             return 0
         pipeline = rb.build_pipeline(scene, args.integrator, dt=args.dt, **options)
         model = pipeline.system.model
@@ -85,7 +101,9 @@ def cmd_simulate(args):
             if bar is not None:
                 bar.close()
     else:
-        traj = engines.run(scene, engine=args.engine, dt=args.dt, duration=args.duration)
+        traj = engines.run(scene, engine=args.engine, dt=args.dt, duration=args.duration, **engine_options)
+        for note in traj.meta.get("approximate", []):
+            print(f"approximate in {args.engine}: {note}", file=sys.stderr)
     if args.out:
         traj.save(args.out)
         print(f"wrote {args.out}", file=sys.stderr)

@@ -16,9 +16,12 @@ The translation shared by both engines lives here, in one place:
   only a diagonal, and it makes MuJoCo's per-dof damping exact (see ``mujoco_adapter``).
 * **Angular velocity** is handed over in the world frame, ω = J⁻¹ L; back, L = Q diag(I) Qᵀ ω.
 * **Momentum** p = m v, with the COM at the engine body's origin.
-* **Static bodies** are not created in the engine: in free flight (no "contact") nothing can act on or be
-  acted on by them. They are recorded at their fixed pose with p = L = 0, as the reference does.
-* **Contact** is refused with ``EngineError`` for now (free flight only).
+* **Static bodies** are not created in the engine in free flight (no "contact"): nothing can act on or be
+  acted on by them. With "contact" they are the engine's fixed geometry. Either way they are recorded at
+  their fixed pose with p = L = 0, as the reference does.
+* **Contact and friction** go through each engine's own contact model, with the scene's restitution and
+  friction mapped as each adapter states; what an engine only approximates is listed in the trajectory's
+  ``meta["approximate"]`` (and printed by ``explain``), never run silently as something else.
 
 Each adapter module provides a session class ``Session(scene, model, state0, **options)`` with
 ``advance(h, k)`` (k steps of h seconds), ``state()`` (a ``reference.state.State`` of all bodies),
@@ -37,13 +40,12 @@ __all__ = ["ENGINES", "EngineError", "run", "explain", "principal_frames", "SUPP
 
 ENGINES = ("reference", "pybullet", "mujoco")
 
-# What the adapters can represent: free flight under these force effects. ("contact" and "friction" are
-# impulses at collisions; the adapters refuse them until the collision stage exists.)
-SUPPORTED_EFFECTS = ("gravity", "damping")
+# What the adapters can represent: these effects (contact and friction through each engine's own contact
+# model, which only approximates the scene's: see each adapter's ``approximate``).
+SUPPORTED_EFFECTS = ("gravity", "damping", "contact", "friction")
 
 
-class EngineError(ValueError):
-    """A scene or option that an engine adapter cannot represent (one-line message)."""
+from ..errors import EngineError  # noqa: E402  (defined below the engines, the CLI and the report)
 
 
 # --- the one entry point ---------------------------------------------------------------------------------
@@ -57,10 +59,18 @@ def run(scene, engine="reference", dt=None, duration=None, **options):
                ``duration`` is split into equal steps ≤ dt, as the reference does)
     duration : s (default: the scene's)
     options  : "reference": passed to ``reference.simulate`` (integrator, rtol, …);
-               "mujoco": integrator = "RK4" (default) | "Euler" | "implicit" | "implicitfast";
-               "pybullet": maximal_coordinates = False (default, btMultiBody) | True (btRigidBody)
+               "mujoco": integrator = "rk4" (default) | "euler" | "implicit" | "implicitfast" (MuJoCo's own
+               names "RK4", "Euler" too), settings = {name: value} (``mujoco_adapter.SETTINGS``);
+               "pybullet": bodies = "multibody" (default, btMultiBody) | "maximal" (btRigidBody; the older
+               maximal_coordinates=True means the same), settings = {name: value}
+               (``pybullet_adapter.SETTINGS``)
 
-    Raises EngineError (one line) for an unknown engine or option, or a scene the engine cannot represent.
+    The trajectory's meta records the engine, its version, every setting (``engine_settings``; the ones
+    given in ``engine_settings["given"]``), what the engine can only approximate (``approximate``: a list of
+    sentences, empty if nothing) and, with contact, the deepest penetration over all steps.
+
+    Raises EngineError (one line) for an unknown engine, option or setting, or a scene the engine cannot
+    represent.
     """
     if engine == "reference":
         import reference as rb
@@ -80,13 +90,14 @@ def run(scene, engine="reference", dt=None, duration=None, **options):
     model = scene.model()
     state0 = scene.initial_state()
 
-    session = adapter.Session(scene, model, state0, **options)
+    session = adapter.Session(scene, model, state0, dt=dt, **options)
     try:
         states = [session.state()]
         for gap, k in zip(np.diff(t), steps):
             session.advance(gap / k, int(k))  # k equal steps of h = gap/k ≤ dt
             states.append(session.state())
         settings = dict(session.settings)
+        penetration = session.max_penetration
     finally:
         session.close()
 
@@ -99,7 +110,8 @@ def run(scene, engine="reference", dt=None, duration=None, **options):
         "engine_version": adapter.version(),
         "integrator": settings.pop("integrator"),
         "engine_settings": settings,
-        "options": dict(options),
+        "options": {k: v for k, v in options.items() if k != "settings"},
+        "approximate": list(session.approximate),
         "dt": dt,
         "max_step": float(np.max(np.diff(t) / steps)),
         "duration": duration,
@@ -107,11 +119,15 @@ def run(scene, engine="reference", dt=None, duration=None, **options):
         "effects": list(scene.effects),
         "versions": versions,
     }
+    if "contact" in scene.effects:
+        meta["engine_contact"] = {"max_penetration": penetration, "restitution": scene.contact.restitution,
+                                  "friction": scene.contact.friction if "friction" in scene.effects else 0.0}
     return Trajectory.from_states(t, states, model.names, model=model, meta=meta)
 
 
-def explain(scene, engine):
-    """How each scene parameter is mapped for ``engine``, and what it cannot represent (text, several lines)."""
+def explain(scene, engine, **options):
+    """How each scene parameter is mapped for ``engine`` with ``options`` (as ``run`` takes them), and what it
+    cannot represent or only approximates (text, several lines)."""
     if engine == "reference":
         import reference as rb
 
@@ -121,15 +137,49 @@ def explain(scene, engine):
     problem = _unsupported(scene, engine)
     if problem:
         lines.append(f"CANNOT RUN: {problem}")
-    lines += adapter.explain(scene)
+    lines += adapter.explain(scene, **options)
     return "\n".join(lines)
+
+
+def cli_options(engine, integrator=None, bodies=None, assignments=()):
+    """``run``'s options from the command line's --integrator, --bodies and --set KEY=VALUE (checked here).
+
+    Raises EngineError (one line, listing what is allowed) for an integrator, body kind or setting the
+    engine does not have.
+    """
+    from .settings import parse_assignment
+
+    adapter = _adapter(engine)
+    options = {}
+    if integrator is not None:
+        if engine != "mujoco":
+            raise EngineError(f"{engine} has one integrator (semi-implicit Euler): --integrator does not apply")
+        adapter._integrator_name(integrator)  # checks
+        options["integrator"] = integrator.lower()
+    if bodies is not None:
+        if engine != "pybullet":
+            raise EngineError(f"--bodies applies to pybullet only (multibody | maximal), not to {engine}")
+        options["bodies"] = adapter._body_kind(bodies, None)
+    settings = {}
+    for text in assignments:
+        try:
+            key, value = parse_assignment(text)
+        except ValueError as err:
+            raise EngineError(str(err)) from None
+        settings[key] = value
+    if settings:
+        from .settings import resolve
+
+        resolve(engine, adapter.SETTINGS, settings)  # checks every one before anything runs
+        options["settings"] = settings
+    return options
 
 
 # --- shared checks and frames ------------------------------------------------------------------------------
 
 
 def check_supported(scene, engine):
-    """Raise EngineError unless every effect and body of ``scene`` can be represented (free flight)."""
+    """Raise EngineError unless every effect of ``scene`` can be represented."""
     problem = _unsupported(scene, engine)
     if problem:
         raise EngineError(f"{engine}: scene {scene.name!r}: {problem}")
@@ -138,11 +188,7 @@ def check_supported(scene, engine):
 def _unsupported(scene, engine):
     extra = [e for e in scene.effects if e not in SUPPORTED_EFFECTS]
     if extra:
-        return (f"effects {extra} are not supported by the {engine} adapter yet "
-                f"(free flight only: {', '.join(SUPPORTED_EFFECTS)})")
-    for b in scene.bodies:
-        if not b.static and b.shape not in ("box", "sphere"):
-            return f"body {b.name!r}: a moving {b.shape!r} cannot be represented (moving bodies: box, sphere)"
+        return f"effects {extra} are not supported by the {engine} adapter (supported: {', '.join(SUPPORTED_EFFECTS)})"
     return None
 
 
@@ -206,23 +252,30 @@ def effect_lines(scene, gravity_line, damping_line):
     return lines
 
 
-def body_lines(scene, model):
-    """The bodies part of an explanation: mass, principal moments and frame, shape, static bodies."""
+def body_lines(scene, model, geoms):
+    """The bodies part of an explanation: mass, principal moments and frame, shape as the engine's geom.
+
+    geoms : the engine's geom for each shape, e.g. {"box": "type=box", "plane": "type=plane", ...}
+    """
     I, V = principal_frames(model)
+    contact = "contact" in scene.effects
     lines = []
     for i, b in enumerate(scene.bodies):
-        if b.static:
-            lines.append(f"  body {b.name!r}: static {b.shape} -> not created (free flight: nothing touches it); "
-                         "recorded at its fixed pose")
-            continue
         dim = (f"half extents {np.round(np.asarray(b.size) / 2, 6).tolist()} m" if b.shape == "box"
                else f"radius {b.radius:g} m" if b.shape == "sphere"
-               else f"{len(b.vertices)} hull vertices (not representable by this adapter yet)")
+               else f"normal {np.round(b.normal, 6).tolist()}" if b.shape == "plane"
+               else f"{len(b.vertices)} hull vertices (about the COM)")
+        geom = f"{b.shape} {dim} as {geoms[b.shape]}"
+        if b.static:
+            lines.append(f"  body {b.name!r}: static {geom} of fixed geometry, recorded at its fixed pose" if contact
+                         else f"  body {b.name!r}: static {b.shape} -> not created (free flight: nothing touches "
+                              "it); recorded at its fixed pose")
+            continue
         diagonal = np.allclose(V[i], np.eye(3))
         frame = "principal axes = body axes" if diagonal else \
             f"principal axes (columns of V) = {np.round(V[i], 6).tolist()}"
         lines.append(f"  body {b.name!r}: mass {model.m[i]:g} kg, principal moments {np.round(I[i], 9).tolist()} kg m², "
-                     f"{frame}; {b.shape} {dim}, collisions off")
+                     f"{frame}; {geom}, " + ("collides" if contact else "collisions off"))
     return lines
 
 

@@ -27,6 +27,8 @@ Translation (see also ``validation.engines`` and docs/engines.md), each item mea
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from reference.algebra import matrix_to_quat_wxyz, quat_wxyz_to_matrix
@@ -39,12 +41,13 @@ from . import (
     open_engine,
     state_from_engine,
 )
+from .settings import Setting, describe, resolve
 
 __all__ = ["Session", "explain", "version", "MAX_VELOCITY"]
 
 # Above any speed a scene can mean (m/s and rad/s), so that pybullet's clamp of base velocities never acts.
 MAX_VELOCITY = 1e10
-OPTIONS = ("maximal_coordinates",)
+OPTIONS = ("maximal_coordinates", "bodies", "settings")
 
 
 def version():
@@ -67,31 +70,98 @@ def _wxyz(q_xyzw):
     return np.array([w, x, y, z], dtype=float)
 
 
+GEOMS = {"box": "GEOM_BOX (half extents)", "sphere": "GEOM_SPHERE", "plane": "GEOM_PLANE (planeNormal)",
+         "convex": "GEOM_MESH from the vertices (a convex hull)"}
+BODIES = ("multibody", "maximal")
+
+# pybullet's own defaults (PhysicsServerCommandProcessor, measured on 3.2.7), set explicitly on every run: some of
+# them are process-global (contactBreakingThreshold) and would leak from one run into the next.
+SETTINGS = (
+    Setting("restitutionVelocityThreshold", "float", None, "below this approach speed, m/s, nothing bounces "
+            "(pybullet's default 0.2; here the reference's resting speed, |g| dt by default)", low=0.0),
+    Setting("contactBreakingThreshold", "float", 0.02, "contacts are kept or made this far apart, m "
+            "(process-global in pybullet: set on every run)", positive=True),
+    Setting("contactERP", "float", 0.08, "penetration push-out per step of a contact (pybullet's default)", low=0.0),
+    Setting("erp", "float", 0.2, "error reduction of non-contact constraints (pybullet's default)", low=0.0),
+    Setting("frictionERP", "float", 0.2, "error reduction of friction constraints (pybullet's default)", low=0.0),
+    Setting("enableConeFriction", "int", 1, "1: the circular cone (multibody solver); 0: the pyramid of two "
+            "directions", low=0),
+    Setting("numSolverIterations", "int", 50, "sequential-impulse iterations per step (pybullet's default)", low=1),
+    Setting("solverResidualThreshold", "float", 1e-7, "the solver stops below this residual (pybullet's default)",
+            positive=True),
+    Setting("useSplitImpulse", "int", 1, "1: push out deep penetration by a position-only impulse (rigid bodies "
+            "only; the multibody solver ignores it)", low=0),
+    Setting("splitImpulsePenetrationThreshold", "float", -0.04, "split impulse only for penetration deeper than "
+            "this, m (pybullet's default -0.04)"),
+    Setting("collisionMargin", "float", None, "every shape's collision margin, m (pybullet's default 0.001: inside "
+            "a box, outside a mesh)", low=0.0),
+)
+ENGINE_PARAMETERS = ("restitutionVelocityThreshold", "contactBreakingThreshold", "contactERP", "erp",
+                     "frictionERP", "enableConeFriction", "numSolverIterations", "solverResidualThreshold",
+                     "useSplitImpulse", "splitImpulsePenetrationThreshold")
+
+
+def _body_kind(bodies, maximal_coordinates):
+    if maximal_coordinates is not None:  # the older option: maximal_coordinates=True|False
+        return "maximal" if maximal_coordinates else "multibody"
+    if bodies not in BODIES:
+        raise EngineError(f"pybullet: unknown bodies {bodies!r}; allowed: {', '.join(BODIES)}")
+    return bodies
+
+
+def engine_parameters(scene, dt, values):
+    """The setPhysicsEngineParameter keywords of a run (every one explicit) and the per-body material."""
+    params = {k: values[k] for k in ENGINE_PARAMETERS}
+    if params["restitutionVelocityThreshold"] is None:
+        from reference.collision.world import default_resting_speed
+
+        rest = scene.contact.resting_speed if scene.contact and scene.contact.resting_speed else None
+        params["restitutionVelocityThreshold"] = rest if rest is not None else default_resting_speed(
+            scene.gravity if "gravity" in scene.effects else np.zeros(3), dt)
+    eps = scene.contact.restitution if scene.contact else 0.0
+    mu = scene.contact.friction if scene.contact and "friction" in scene.effects else 0.0
+    material = {"restitution": math.sqrt(eps), "lateralFriction": math.sqrt(mu), "rollingFriction": 0.0,
+                "spinningFriction": 0.0}
+    return params, material
+
+
 class Session:
     """One pybullet DIRECT connection for a scene; ``advance(h, k)`` takes k stepSimulation calls of h seconds."""
 
-    def __init__(self, scene, model, state0, maximal_coordinates=False, **options):
+    def __init__(self, scene, model, state0, dt=None, bodies="multibody", maximal_coordinates=None, settings=None,
+                 **options):
         pybullet = open_engine("pybullet", options, OPTIONS)
         self._p = p = pybullet
         self.model, self.state0 = model, state0
         self.I, self.V, Q, v, omega = engine_initial_frames(model, state0)
-        self.maximal = bool(maximal_coordinates)
+        self.kind = _body_kind(bodies, maximal_coordinates)
+        self.maximal = self.kind == "maximal"
         self.damping = scene.damping if "damping" in scene.effects else None
+        self.contact = "contact" in scene.effects
+        dt = scene.dt if dt is None else dt
+        values, chosen = resolve("pybullet", SETTINGS, settings)
+        params, self.material = engine_parameters(scene, dt, values)
+        self.margin = values["collisionMargin"]
         self.client = p.connect(p.DIRECT)
         self._h = None
+        self.max_penetration = 0.0
         try:
             g = scene.gravity if "gravity" in scene.effects else np.zeros(3)
             p.setGravity(*map(float, g), physicsClientId=self.client)
-            p.setPhysicsEngineParameter(fixedTimeStep=float(scene.dt), numSubSteps=0, physicsClientId=self.client)
+            p.setPhysicsEngineParameter(fixedTimeStep=float(dt), numSubSteps=0, physicsClientId=self.client)
+            p.setPhysicsEngineParameter(**params, physicsClientId=self.client)  # every run: some are global
             self.ids = np.flatnonzero(model.dynamic)
             self.handles = [self._create(scene.bodies[i], model.m[i], self.I[i], self.V[i], state0.x[i], Q[i],
                                          v[i], omega[i]) for i in self.ids]
+            self.statics = ([self._create_static(scene.bodies[i], state0.x[i], state0.R[i])
+                             for i in np.flatnonzero(~model.dynamic)] if self.contact else [])
         except BaseException:
             self.close()
             raise
         self.settings = {
             "integrator": "pybullet semi-implicit Euler (" + ("btRigidBody, maximal coordinates" if self.maximal
                                                               else "btMultiBody base") + ")",
+            "bodies": self.kind,
             "fixedTimeStep": "dt (the last output interval: equal steps <= dt)",
             "numSubSteps": 0,
             "gravity": [float(x) for x in g],
@@ -101,16 +171,51 @@ class Session:
             else "none",
             "maxJointVelocity": MAX_VELOCITY,
             "sleeping": "disabled",
+            "given": dict(chosen),
         }
+        self.approximate = []
+        if self.contact:
+            self.settings.update(params)
+            self.settings["material (every body)"] = dict(self.material)
+            self.settings["collisionMargin"] = self.margin if self.margin is not None else "pybullet default 0.001"
+            self.approximate = contact_approximations(scene, params)
+        else:
+            self.settings["collisions"] = "filtered out"
+
+    def _shape(self, body, V=None):
+        """The collision shape of ``body``; V: its principal axes (the shape is turned by Vᵀ inside the base)."""
+        p, c = self._p, self.client
+        extra = {} if V is None else {"collisionFrameOrientation": _xyzw(matrix_to_quat_wxyz(V.T))}
+        if body.shape == "box":
+            return p.createCollisionShape(p.GEOM_BOX, halfExtents=(np.asarray(body.size) / 2).tolist(),
+                                          physicsClientId=c, **extra)
+        if body.shape == "sphere":
+            return p.createCollisionShape(p.GEOM_SPHERE, radius=float(body.radius), physicsClientId=c)
+        if body.shape == "plane":
+            return p.createCollisionShape(p.GEOM_PLANE, planeNormal=np.asarray(body.normal).tolist(),
+                                          physicsClientId=c)
+        vertices = np.asarray(body.vertices) if V is None else np.asarray(body.vertices) @ V  # rows: Vᵀ v
+        return p.createCollisionShape(p.GEOM_MESH, vertices=vertices.tolist(), physicsClientId=c)
+
+    def _material(self, b):
+        p, c = self._p, self.client
+        extra = {} if self.margin is None else {"collisionMargin": float(self.margin)}
+        p.changeDynamics(b, -1, physicsClientId=c, **self.material, **extra)
+
+    def _create_static(self, body, x, R):
+        """A static body: mass 0 (pybullet's fixed), at its pose (a plane: a point on it and its normal)."""
+        p, c = self._p, self.client
+        orientation = [0, 0, 0, 1] if body.shape == "plane" else _xyzw(matrix_to_quat_wxyz(R))
+        b = p.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=self._shape(body), basePosition=x.tolist(),
+                              baseOrientation=orientation, useMaximalCoordinates=self.maximal, physicsClientId=c)
+        if b < 0:
+            raise EngineError(f"pybullet: createMultiBody failed for static body {body.name!r}")
+        self._material(b)
+        return b
 
     def _create(self, body, m, I, V, x, Q, v, omega):
         p, c = self._p, self.client
-        frame = _xyzw(matrix_to_quat_wxyz(V.T))  # our body axes inside the principal frame: Vᵀ
-        if body.shape == "box":
-            shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=(np.asarray(body.size) / 2).tolist(),
-                                           collisionFrameOrientation=frame, physicsClientId=c)
-        else:
-            shape = p.createCollisionShape(p.GEOM_SPHERE, radius=float(body.radius), physicsClientId=c)
+        shape = self._shape(body, V)  # our body axes inside the principal frame: Vᵀ
         b = p.createMultiBody(baseMass=float(m), baseCollisionShapeIndex=shape, basePosition=x.tolist(),
                               baseOrientation=_xyzw(matrix_to_quat_wxyz(Q)),
                               baseInertialFramePosition=[0, 0, 0], baseInertialFrameOrientation=[0, 0, 0, 1],
@@ -120,7 +225,10 @@ class Session:
         p.changeDynamics(b, -1, mass=float(m), localInertiaDiagonal=I.tolist(), linearDamping=0.0,
                          angularDamping=0.0, maxJointVelocity=MAX_VELOCITY,
                          activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING, physicsClientId=c)
-        p.setCollisionFilterGroupMask(b, -1, 0, 0, physicsClientId=c)  # collisions off
+        if self.contact:
+            self._material(b)
+        else:
+            p.setCollisionFilterGroupMask(b, -1, 0, 0, physicsClientId=c)  # collisions off
         p.resetBasePositionAndOrientation(b, x.tolist(), _xyzw(matrix_to_quat_wxyz(Q)), physicsClientId=c)
         p.resetBaseVelocity(b, v.tolist(), omega.tolist(), physicsClientId=c)  # both world frame
         return b
@@ -134,6 +242,14 @@ class Session:
             if self.damping is not None:
                 self._apply_damping()
             p.stepSimulation(physicsClientId=c)
+            if self.contact:
+                self._track_penetration()
+
+    def _track_penetration(self):
+        """The deepest penetration over all steps: −min contactDistance over pybullet's contact points."""
+        points = self._p.getContactPoints(physicsClientId=self.client)
+        if points:
+            self.max_penetration = max(self.max_penetration, -min(pt[8] for pt in points))
 
     def _apply_damping(self):
         """f = −c p, τ = −k L of the current state, at each COM, world frame (cleared by pybullet after the step).
@@ -173,12 +289,27 @@ class Session:
                 self.client = None
 
 
-def explain(scene, maximal_coordinates=False):
+def contact_approximations(scene, params):
+    """What pybullet's contact model does differently from the scene's, in sentences (for meta and tables)."""
+    eps = scene.contact.restitution
+    out = [f"restitution {eps:g}: applied only above restitutionVelocityThreshold "
+           f"{params['restitutionVelocityThreshold']:.3g} m/s, within contactBreakingThreshold "
+           f"{params['contactBreakingThreshold']:g} m (speculative contacts lose the gap/dt) and with "
+           f"contactERP {params['contactERP']:g} (push-out adds speed)"]
+    if "friction" in scene.effects and not params["enableConeFriction"]:
+        out.append(f"friction {scene.contact.friction:g}: pyramid of two directions (enableConeFriction 0)")
+    return out
+
+
+def explain(scene, bodies="multibody", maximal_coordinates=None, settings=None, dt=None):
     """How each scene parameter is mapped to pybullet (lines of text)."""
     model = scene.model()
-    kind = "btRigidBody (useMaximalCoordinates=True)" if maximal_coordinates else "btMultiBody base (default)"
+    maximal = _body_kind(bodies, maximal_coordinates) == "maximal"
+    values, chosen = resolve("pybullet", SETTINGS, settings)
+    kind = "btRigidBody (bodies=maximal, useMaximalCoordinates=True)" if maximal else \
+        "btMultiBody base (bodies=multibody, the default)"
     lines = ["mapping:"]
-    lines += body_lines(scene, model)
+    lines += body_lines(scene, model, GEOMS)
     lines += [
         f"  body: createMultiBody, {kind}; base frame = inertial frame = principal frame of J0, "
         "changeDynamics(mass=m, localInertiaDiagonal=principal moments); the shape is turned by V^T inside it",
@@ -198,14 +329,33 @@ def explain(scene, maximal_coordinates=False):
         "  integrator: semi-implicit Euler (pybullet has no other); the scene's integrator name applies to the "
         "reference only",
         "  gyroscopic term omega x J omega: included — " + (
-            "implicitly (energy decays slowly)" if maximal_coordinates else "explicitly (energy grows slowly)"),
+            "implicitly (energy decays slowly)" if maximal else "explicitly (energy grows slowly)"),
         f"  base velocity clamp (100 m/s, 100 rad/s by default): raised to {MAX_VELOCITY:g} (maxJointVelocity)",
-        "  sleeping: disabled; collisions: filtered out (group/mask 0)",
+        "  sleeping: disabled",
+    ]
+    approximate = []
+    if "contact" in scene.effects:
+        params, material = engine_parameters(scene, scene.dt if dt is None else dt, values)
+        approximate = contact_approximations(scene, params)
+        lines += [
+            "  contact: every body collides; static bodies are mass-0 bodies (a plane: GEOM_PLANE through its point)",
+            f"  material of EVERY body (static ones too): restitution sqrt(eps) = {material['restitution']:.6g}, "
+            f"lateralFriction sqrt(mu) = {material['lateralFriction']:.6g} (pybullet multiplies the two bodies' "
+            "values: the product is the scene's), rollingFriction = spinningFriction = 0",
+            "  setPhysicsEngineParameter on every run (contactBreakingThreshold is process-global): "
+            + ", ".join(f"{k}={v:g}" for k, v in params.items()),
+            "  collisionMargin: " + (f"{values['collisionMargin']:g} m" if values["collisionMargin"] is not None
+                                     else "pybullet's default 0.001 m (inside a box, outside a mesh)"),
+        ]
+    else:
+        lines.append("  collisions: filtered out (group/mask 0)")
+    if chosen:
+        lines.append("  given by --set: " + ", ".join(f"{k}={v}" for k, v in chosen.items()))
+    lines += ["settings (--set KEY=VALUE):"] + describe(SETTINGS)
+    lines += [
         "cannot represent:",
-        "  contact and friction (refused for now); pybullet multiplies the two bodies' restitution and friction",
         "  a full inertia matrix directly (only its diagonal): represented through the principal frame above",
         "  the scene's integrator: only first-order semi-implicit Euler is available",
     ]
-    if "contact" in scene.effects:
-        lines.append("  -> this scene declares 'contact': run() raises EngineError")
+    lines += ["approximate (marked in the result's meta):"] + ([f"  {a}" for a in approximate] or ["  nothing"])
     return lines
