@@ -109,8 +109,8 @@ def unilateral_restitution(zeta):
     x = (v₀/ω) e^{−βt} sin ωt. The contact pushes only while its force ω₀² x + 2βẋ > 0; that force vanishes
     at ωt_c = π − atan2(2βω, ω² − β²) (= π − 2 arctan(β/ω)), where ẋ(t_c) = −v₀ e^{−βt_c} exactly, so
         ε = exp(−(β/ω) (π − atan2(2βω, ω² − β²)))
-    (Schwager & Pöschel, Granular Matter 2007). Below exp(−ζπ/√(1 − ζ²)), the bilateral oscillator's value,
-    because the body leaves before x returns to 0. ζ → 1 gives ε → e⁻²; ζ = 0 gives 1.
+    (Schwager & Pöschel, Granular Matter 2007). Above exp(−ζπ/√(1 − ζ²)), the bilateral oscillator's value:
+    the body leaves before x returns to 0, so the damper has less time to take energy. ζ → 1 gives ε → e⁻²; ζ = 0 gives 1.
     """
     if zeta <= 0.0:
         return 1.0

@@ -29,6 +29,7 @@ from reference.algebra import quat_wxyz_to_matrix
 from reference.free_rotation import torque_free_rotation
 
 from .. import builtin
+from ..closed_forms import apex_heights, drop_geometry, impact_times, time_of_rest  # noqa: F401
 from .common import COLORS, PLOT_FLOOR, Figure, Section, md_table, remake, sci, timed, verdict
 
 KEY = "collisions"
@@ -93,42 +94,6 @@ REST_OUTPUT_DT = 1e-3  # s: fine enough to see the last bounces before t∞
 
 
 # --- closed forms ---------------------------------------------------------------------------------
-
-
-def drop_geometry(scene):
-    """A sphere dropped on a plane: (ball index, h0, g, ε, radius, plane height).
-
-    h0 : height of the sphere's bottom above the plane at t = 0, m (dropped from rest)
-    g  : |gravity|, m/s² (along −z, the plane's normal +z)
-    """
-    ball = next(i for i, b in enumerate(scene.bodies) if b.shape == "sphere")
-    plane = next(b for b in scene.bodies if b.shape == "plane")
-    body = scene.bodies[ball]
-    if not (np.allclose(plane.normal, [0, 0, 1]) and np.allclose(np.asarray(scene.gravity)[:2], 0)
-            and not np.any(body.velocity)):
-        raise ValueError(f"{scene.name}: not a drop from rest onto a horizontal plane")
-    h0 = float(body.position[2] - body.radius - plane.position[2])
-    return ball, h0, float(-scene.gravity[2]), float(scene.contact.restitution), float(body.radius), \
-        float(plane.position[2])
-
-
-def impact_times(h0, g, eps, n):
-    """t_k = t1 (1 + 2 Σ_{j=1}^{k−1} ε^j), k = 1..n, t1 = √(2 h0/g): the drop, then flights of 2 ε^j t1.
-
-    (= t1 (1 + 2ε(1 − ε^(k−1))/(1 − ε)) for ε < 1, and t1 (2k − 1) for ε = 1.)
-    """
-    t1 = math.sqrt(2.0 * h0 / g)
-    return np.array([t1 * (1.0 + 2.0 * sum(eps**j for j in range(1, k))) for k in range(1, n + 1)])
-
-
-def apex_heights(h0, eps, n):
-    """h_k = h0 ε^(2k), k = 1..n: the bottom's apex after bounce k (it leaves with ε^k of the first speed)."""
-    return np.array([h0 * eps ** (2 * k) for k in range(1, n + 1)])
-
-
-def time_of_rest(h0, g, eps):
-    """t∞ = t1 (1 + 2ε/(1 − ε)): the bounces' times sum to it."""
-    return math.sqrt(2.0 * h0 / g) * (1.0 + 2.0 * eps / (1.0 - eps))
 
 
 def rest_bound(eps, g, v_rest):

@@ -32,6 +32,7 @@ from reference.scene import scene_from_dict
 
 from .. import builtin
 from .collisions import mechanical_energy
+from ..closed_forms import incline_acceleration, incline_frame, sphere_roll_closed  # noqa: F401
 from .common import COLORS, PLOT_FLOOR, Figure, Section, md_table, remake, sci, timed, verdict
 
 KEY = "friction"
@@ -91,12 +92,6 @@ PIVOT_SETTLE = 0.05  # s: the rate is compared after this (near θ = 0 the relat
 # --- closed forms ---------------------------------------------------------------------------------
 
 
-def incline_acceleration(theta, mu, g):
-    """a = g (sin θ − μ cos θ) if tan θ > μ, else 0 (held by static friction), m/s²."""
-    theta = np.asarray(theta, dtype=float)
-    return np.where(np.tan(theta) > mu, g * (np.sin(theta) - mu * np.cos(theta)), 0.0)
-
-
 def pyramid_support(phi, kind):
     """h(φ)/(μ f_n): the friction a pyramid opposes a slip with, for a slip at angle φ to its facet tangent t1.
 
@@ -126,13 +121,6 @@ def pyramid_ratio(theta, mu, phi, kind):
     return (np.sin(theta) - mu * pyramid_support(phi, kind) * np.cos(theta)) / (np.sin(theta) - mu * np.cos(theta))
 
 
-def incline_frame(tilt, yaw):
-    """(n, downhill) of a plane through the origin tilted by ``tilt`` towards the direction ``yaw`` about z."""
-    n = np.array([np.sin(tilt) * np.cos(yaw), np.sin(tilt) * np.sin(yaw), np.cos(tilt)])
-    downhill = np.array([np.cos(tilt) * np.cos(yaw), np.cos(tilt) * np.sin(yaw), -np.sin(tilt)])
-    return n, downhill
-
-
 BOX = (0.4, 0.3, 0.2)  # m, the incline box of incline-slide
 BOX_MASS = 2.0  # kg
 
@@ -150,13 +138,6 @@ def incline_scene(tilt, yaw, mu, g, duration, dt, eps=0.5):
              "position": list(0.5 * BOX[2] * n), "orientation": list(q)},
             {"name": "incline", "shape": "plane", "position": [0, 0, 0], "normal": list(n)}]})
     return scene, n, downhill
-
-
-def sphere_roll_closed(v0, mu, g, r, m):
-    """The ball launched sliding at v₀ without spin: t* = 2v₀/(7μg), x(t*), 5v₀/7, the slip work m v₀²/7."""
-    t_star = 2.0 * v0 / (7.0 * mu * g)
-    return {"t_star": t_star, "x_star": v0 * t_star - 0.5 * mu * g * t_star**2, "v_roll": 5.0 * v0 / 7.0,
-            "energy_lost": m * v0**2 / 7.0}
 
 
 def backspin_closed(m, r, v_x, omega_y, h, mu, eps, g):

@@ -1,0 +1,106 @@
+"""``rigid compare``: one scene (or all) in the reference and every engine configuration, side by side.
+
+    rigid compare SCENE|--all [--engines mujoco pybullet] [--out DIR] [--json]
+                  [--save-baseline | --check-baseline] [--baselines DIR]
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+
+from ..errors import EXIT_CHECK_FAILED, UserError
+
+BASELINES = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "baselines")
+
+
+def register(sub):
+    co = sub.add_parser("compare", help="a scene in the reference and every engine configuration: errors "
+                                        "against the exact answer, plots, regression baselines")
+    co.add_argument("scene", nargs="?", help="a TOML file or a built-in name (or --all)")
+    co.add_argument("--all", action="store_true", help="every built-in scene")
+    co.add_argument("--engines", nargs="+", default=["mujoco", "pybullet"], choices=["mujoco", "pybullet"])
+    co.add_argument("--out", default=None, help="write per scene a plot (PNG) and the table (JSON) into DIR")
+    co.add_argument("--json", action="store_true", help="print one JSON document on stdout")
+    group = co.add_mutually_exclusive_group()
+    group.add_argument("--save-baseline", action="store_true",
+                       help="write every engine's metrics to BASELINES/<engine>-<version>.json")
+    group.add_argument("--check-baseline", action="store_true",
+                       help="list every metric that moved beyond its tolerance; exit 1 if any did")
+    co.add_argument("--baselines", default=BASELINES, help=f"the baseline directory (default {BASELINES})")
+    co.set_defaults(func=cmd_compare)
+
+
+def cmd_compare(args):
+    from .. import builtin, compare
+
+    if args.all == bool(args.scene):
+        raise UserError("give one SCENE or --all (not both, not neither)")
+    names = [name for name, _ in builtin.describe()] if args.all else [args.scene]
+    scenes = [builtin.resolve(name) for name in names]  # every scene checked before anything runs
+
+    def progress(message):
+        print(f"  {message}", file=sys.stderr, flush=True)
+
+    results = []
+    for k, scene in enumerate(scenes, 1):
+        print(f"[{k}/{len(scenes)}] {scene.name}", file=sys.stderr, flush=True)
+        result = compare.compare(scene, engines=tuple(args.engines), progress=progress)
+        results.append(result)
+        if args.out:
+            write_scene(result, scene, args.out)
+        if not args.json:
+            print(compare.format_table(result))
+            print()
+    status = 0
+    document = {"results": [compare.serialisable(r) for r in results]}
+    if args.save_baseline:
+        paths = compare.save_baseline(results, args.baselines)
+        document["baselines_written"] = paths
+        for path in paths:
+            print(f"wrote {path}", file=sys.stderr)
+    if args.check_baseline:
+        changes, notes = compare.check_baseline(results, args.baselines)
+        document["baseline"] = {"notes": notes, "changes": [
+            dict(zip(("engine", "version", "scene", "configuration", "metric", "old", "new"), c)) for c in changes]}
+        for note in notes:
+            print(note, file=sys.stderr)
+        if not args.json:
+            print(format_changes(changes))
+        if changes or any("no baseline stored" in n for n in notes):
+            status = EXIT_CHECK_FAILED
+    if args.json:
+        print(json.dumps(document, indent=1, allow_nan=True))
+    return status
+
+
+def format_changes(changes):
+    if not changes:
+        return "baseline: every metric within its tolerance"
+    lines = [f"baseline: {len(changes)} metric(s) moved beyond tolerance (scene, configuration, metric: old -> new)"]
+    for engine, version, scene, label, metric, old, new in changes:
+        lines.append(f"  {scene}, {label} ({engine} {version}), {metric}: {old!r} -> {new!r}")
+    return "\n".join(lines)
+
+
+def write_scene(result, scene, out):
+    """DIR/<scene>.png (the overlay plot) and DIR/<scene>.json (the table), each written whole."""
+    from .. import compare
+    from ..compare import _write_whole
+    from ..plots import comparison_figure
+
+    os.makedirs(out, exist_ok=True)
+    fig = comparison_figure(result, scene)
+    path = os.path.join(out, f"{scene.name}.png")
+    tmp = path + ".tmp.png"
+    try:
+        fig.savefig(tmp, dpi=110)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+    _write_whole(os.path.join(out, f"{scene.name}.json"), json.dumps(compare.serialisable(result), indent=1) + "\n")

@@ -1,0 +1,508 @@
+"""Engines side by side on one scene: every configuration against the exact answer or the reference's best.
+
+    result = compare(builtin.resolve("ball-drop"))            # every engine configuration, the reference
+    print(format_table(result))                               # one row per configuration
+    save_baseline([result, ...], "validation/baselines")      # per engine and version
+    moved = check_baseline([result, ...], "validation/baselines")   # every metric that moved
+
+A scene's metrics are of two kinds:
+
+* **against a closed form** where the mechanics gives one (``CLOSED_FORMS``: the apex heights and impact
+  times of a drop, an incline's acceleration, the drift of a body at rest, a slide's stopping distance, the
+  rolling speed, the cradle's final velocities, the bullet's rebound). The expected values come from
+  ``validation.closed_forms`` and the scene's own numbers, never from a simulation;
+* **against the reference's best** for the scene (``best_method``: the exact flow where the scene allows
+  it, else the scene's own method): the largest COM distance and orientation angle over the run. For a
+  torque-free scene the best is the exact motion, so these are errors against the closed form too.
+
+Every configuration also reports its energy change (T + V at the end minus at the start, J), the deepest penetration an engine
+let happen, and its wall time. What an engine only approximates (``meta["approximate"]``) is carried into
+every row and marked in every table.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from reference.algebra import rotation_angle_between
+
+from . import closed_forms as cf
+
+__all__ = ["Configuration", "CONFIGURATIONS", "CLOSED_FORMS", "compare", "best_method", "format_table",
+           "save_baseline", "check_baseline", "BASELINE_RTOL", "BASELINE_ATOL"]
+
+
+@dataclass(frozen=True)
+class Configuration:
+    """One way to run a scene: a label, the engine and ``validation.engines.run``'s options.
+
+    contact_only : run it only on scenes with contact (a contact setting means nothing in free flight)
+    friction_only: run it only on scenes with friction
+    """
+
+    label: str
+    engine: str
+    options: dict = field(default_factory=dict)
+    contact_only: bool = False
+    friction_only: bool = False
+
+    def applies(self, scene):
+        return (not self.contact_only or "contact" in scene.effects) and \
+            (not self.friction_only or "friction" in scene.effects)
+
+
+# The engine configurations every comparison runs (``--engines`` selects by engine). pybullet's defaults are
+# its own (contactERP 0.08, contactBreakingThreshold 0.02); "pybullet exact-eps" is the setting under which
+# its restitution is exact (no speculative contact margin, no push-out), to show what the defaults cost.
+CONFIGURATIONS = (
+    Configuration("mujoco rk4", "mujoco", {"integrator": "rk4"}),
+    Configuration("mujoco euler", "mujoco", {"integrator": "euler"}),
+    Configuration("mujoco implicitfast", "mujoco", {"integrator": "implicitfast"}, contact_only=True),
+    Configuration("mujoco rk4 pyramidal", "mujoco", {"integrator": "rk4", "settings": {"cone": "pyramidal"}},
+                  friction_only=True),
+    Configuration("pybullet", "pybullet", {"bodies": "multibody"}),
+    Configuration("pybullet maximal", "pybullet", {"bodies": "maximal"}),
+    Configuration("pybullet exact-eps", "pybullet", {"bodies": "multibody", "settings": {
+        "contactBreakingThreshold": 1e-4, "contactERP": 0.0, "erp": 0.0}}, contact_only=True),
+)
+
+# Built-in scenes with a closed form, and which one (see ``expected``).
+CLOSED_FORMS = {
+    "ball-drop": "drop", "bouncing-ball-05": "drop", "bouncing-ball-09": "drop", "elastic-ball": "drop",
+    "box-flat-drop": "drop",
+    "incline-slide": "incline", "incline-yawed": "incline", "incline-stick": "rest",
+    "box-resting": "rest", "box-stack": "rest",
+    "box-slide-stop": "slide-stop", "sphere-roll": "roll",
+    "cradle-gaps": "cradle", "cradle-touching": "cradle", "bullet-wall": "rebound",
+}
+BOUNCES = 3  # apex heights and impact times compared per drop
+FLIGHT_GAP = 2e-3  # m: a flight counts when the bottom rises this far above the plane (clear of any engine's
+#                    contact: MuJoCo's soft contact releases below the surface, pybullet's margin is 1 mm)
+FREE_FALL_TOLERANCE = 1e-6  # of g Δt: round-off in v_z over one output interval (~1e-16 m/s per step, 1e4 steps)
+
+# Baseline tolerance: engines are deterministic, so a metric moves only when the engine or its settings do.
+# 1e-6 relative allows for a different BLAS or compiler on another machine; the absolute floor keeps a
+# metric that is zero to round-off (a drift of 1e-15 m) from flagging noise.
+BASELINE_RTOL = 1e-6
+BASELINE_ATOL = 1e-9
+
+
+# --- the reference's best ----------------------------------------------------------------------------------
+
+
+def best_method(scene):
+    """The reference's most accurate method for ``scene`` and its options: the exact flow when the scene has
+    no damping (free flight and contact between torque-free flights), else the scene's own method."""
+    if "damping" in scene.effects:
+        return "adaptive", {"rtol": 1e-12, "atol": 1e-14}
+    return "exact", {}
+
+
+def _run_reference(scene, integrator, options):
+    import reference as rb
+    from reference.simulate import SimulationError
+
+    try:
+        return rb.simulate(scene, integrator=integrator, **options), integrator
+    except SimulationError:
+        own = scene.integrator or "rk4"
+        return rb.simulate(scene, integrator=own), own
+
+
+# --- measuring a trajectory -----------------------------------------------------------------------------------
+
+
+def _g(scene):
+    return float(np.linalg.norm(scene.gravity)) if "gravity" in scene.effects else 0.0
+
+
+def _moving(scene):
+    return [i for i, b in enumerate(scene.bodies) if not b.static]
+
+
+def _drop(scene):
+    """(body, bottom offset, plane height, h0, g, ε) of a drop from rest on a horizontal plane: a sphere, or
+    an axis-aligned box landing flat."""
+    i = _moving(scene)[0]
+    b = scene.bodies[i]
+    plane = next(p for p in scene.bodies if p.shape == "plane")
+    offset = b.radius if b.shape == "sphere" else 0.5 * float(b.size[2])
+    h0 = float(b.position[2] - offset - plane.position[2])
+    return i, offset, float(plane.position[2]), h0, _g(scene), float(scene.contact.restitution)
+
+
+def _flights(vz, t, g):
+    """The free flights of a dropped body: [(first, last), ...] runs of samples joined by free fall.
+
+    Between two samples of one flight v_z falls by exactly g Δt; any contact in between (an impact, a soft
+    contact's push, resting) breaks that. The comparison allows FREE_FALL_TOLERANCE of g Δt for round-off.
+    """
+    free = np.abs(np.diff(vz) + g * np.diff(t)) <= FREE_FALL_TOLERANCE * g * np.diff(t)
+    runs, start = [], None
+    for k, flag in enumerate(free):
+        if flag and start is None:
+            start = k
+        if not flag and start is not None:
+            runs.append((start, k))
+            start = None
+    if start is not None:
+        runs.append((start, len(t) - 1))
+    return runs
+
+
+def measure_drop(scene, traj):
+    """Apex heights (bottom above the plane) after bounces 1..BOUNCES and impact times 1..BOUNCES.
+
+    In flight z − offset + v_z²/(2g) is the apex of the parabola at every sample, and the landing follows
+    from the last sample of a flight: τ = (v_z + √(v_z² + 2 g gap))/g — both exact for ballistic motion, so
+    the output sampling does not limit them.
+    """
+    i, offset, z_plane, h0, g, eps = _drop(scene)
+    gap = traj.x[:, i, 2] - offset - z_plane
+    vz = traj.p[:, i, 2] / traj.m[i]
+    runs = [r for r in _flights(vz, traj.t, g) if gap[r[0] : r[1] + 1].max() > FLIGHT_GAP]
+    out = {}
+    for k in range(1, BOUNCES + 1):
+        out[f"apex {k} [m]"] = float("nan")
+        out[f"impact {k} [s]"] = float("nan")
+    for n, (a, b) in enumerate(runs[: BOUNCES + 1]):
+        if n >= 1:
+            out[f"apex {n} [m]"] = float(np.median(gap[a : b + 1] + vz[a : b + 1] ** 2 / (2.0 * g)))
+        if n < BOUNCES and b < len(traj.t) - 1:
+            out[f"impact {n + 1} [s]"] = float(traj.t[b] + (vz[b] + math.sqrt(vz[b] ** 2 + 2.0 * g * gap[b])) / g)
+    return out
+
+
+def _incline(scene):
+    i = _moving(scene)[0]
+    plane = next(p for p in scene.bodies if p.shape == "plane")
+    n = np.asarray(plane.normal, dtype=float)
+    g = np.asarray(scene.gravity, dtype=float)
+    along = g - (g @ n) * n
+    theta = math.acos(float(np.clip(-(g @ n) / np.linalg.norm(g), -1.0, 1.0)))
+    return i, along / np.linalg.norm(along), theta
+
+
+def measure_incline(scene, traj):
+    """The downhill acceleration, m/s²: the slope of the downhill velocity over the last three quarters of the
+    run (a constant force gives a straight line; the first quarter lets a soft contact settle)."""
+    i, downhill, _ = _incline(scene)
+    v = traj.p[:, i] / traj.m[i] @ downhill
+    keep = traj.t >= 0.25 * traj.t[-1]
+    return {"acceleration [m/s²]": float(np.polyfit(traj.t[keep], v[keep], 1)[0])}
+
+
+def measure_rest(scene, traj):
+    """The largest displacement of any moving body from where it started, m (a body at rest stays)."""
+    ids = _moving(scene)
+    return {"drift at rest [m]": float(np.max(np.linalg.norm(traj.x[:, ids] - traj.x[:1, ids], axis=-1)))}
+
+
+def measure_slide_stop(scene, traj):
+    i = _moving(scene)[0]
+    d = traj.x[-1, i, :2] - traj.x[0, i, :2]
+    return {"stopping distance [m]": float(np.linalg.norm(d)),
+            "final speed [m/s]": float(np.linalg.norm(traj.p[-1, i] / traj.m[i]))}
+
+
+def measure_roll(scene, traj):
+    i = _moving(scene)[0]
+    return {"rolling speed [m/s]": float(np.linalg.norm(traj.p[-1, i, :2] / traj.m[i]))}
+
+
+def measure_cradle(scene, traj):
+    ids = _moving(scene)
+    v = traj.p[-1, ids, 0] / traj.m[ids]
+    return {f"v {scene.bodies[i].name} [m/s]": float(x) for i, x in zip(ids, v)}
+
+
+def measure_rebound(scene, traj):
+    i = _moving(scene)[0]
+    return {"velocity after [m/s]": float(traj.p[-1, i, 0] / traj.m[i]),
+            "tunnelled": float(traj.x[-1, i, 0] > scene.bodies[1 - i].position[0])}
+
+
+MEASURES = {"drop": measure_drop, "incline": measure_incline, "rest": measure_rest,
+            "slide-stop": measure_slide_stop, "roll": measure_roll, "cradle": measure_cradle,
+            "rebound": measure_rebound}
+
+
+def expected(scene, kind):
+    """The closed-form values of ``kind``'s metrics for ``scene`` (same keys as its measure function)."""
+    if kind == "drop":
+        i, offset, z_plane, h0, g, eps = _drop(scene)
+        apex = cf.apex_heights(h0, eps, BOUNCES)
+        times = cf.impact_times(h0, g, eps, BOUNCES)
+        out = {}
+        for k in range(BOUNCES):
+            out[f"apex {k + 1} [m]"] = float(apex[k])
+            out[f"impact {k + 1} [s]"] = float(times[k])
+        return out
+    if kind == "incline":
+        _, _, theta = _incline(scene)
+        return {"acceleration [m/s²]": float(cf.incline_acceleration(theta, scene.contact.friction, _g(scene)))}
+    if kind == "rest":
+        return {"drift at rest [m]": 0.0}
+    if kind == "slide-stop":
+        v0 = float(np.linalg.norm(scene.bodies[_moving(scene)[0]].velocity))
+        return {"stopping distance [m]": v0**2 / (2.0 * scene.contact.friction * _g(scene)), "final speed [m/s]": 0.0}
+    if kind == "roll":
+        v0 = float(np.linalg.norm(scene.bodies[_moving(scene)[0]].velocity))
+        return {"rolling speed [m/s]": 5.0 * v0 / 7.0}
+    if kind == "cradle":  # equal masses, ε = 1: the first ball's velocity ends in the last one
+        ids = _moving(scene)
+        v0 = float(scene.bodies[ids[0]].velocity[0])
+        return {f"v {scene.bodies[i].name} [m/s]": (v0 if i == ids[-1] else 0.0) for i in ids}
+    if kind == "rebound":
+        i = _moving(scene)[0]
+        return {"velocity after [m/s]": -scene.contact.restitution * float(scene.bodies[i].velocity[0]),
+                "tunnelled": 0.0}
+    raise ValueError(kind)
+
+
+def mechanical_energy(scene, traj):
+    """T + V per sample, J (V = −Σ m g·x with gravity)."""
+    E = traj.kinetic_energy().sum(axis=1)
+    if "gravity" in scene.effects:
+        m = np.where(np.isfinite(traj.m), traj.m, 0.0)
+        E = E - np.einsum("n,tni,i->t", m, traj.x, np.asarray(scene.gravity, dtype=float))
+    return E
+
+
+def against(traj, best):
+    """The largest COM distance (m) and orientation angle (rad) of ``traj`` from ``best`` over all samples."""
+    ids = np.flatnonzero(np.isfinite(traj.m))
+    x = float(np.max(np.linalg.norm(traj.x[:, ids] - best.x[:, ids], axis=-1)))
+    R = float(np.max(rotation_angle_between(traj.R[:, ids], best.R[:, ids])))
+    return x, R
+
+
+# --- one scene ----------------------------------------------------------------------------------------------
+
+
+def compare(scene, engines=("mujoco", "pybullet"), progress=None, configurations=CONFIGURATIONS):
+    """Run ``scene`` in the reference (best method and the scene's own) and every configuration of ``engines``.
+
+    Returns a dict: scene, closed_form (kind or None), expected (closed-form values), best (method), and rows —
+    one per run: label, engine, version, metrics {name: value}, errors {name: value − expected} (closed
+    form), "COM vs best [m]", "orientation vs best [rad]", "energy change", "penetration [m]", seconds,
+    approximate (list of sentences), and the trajectory itself under "traj" (not serialised).
+    """
+    from . import engines as adapters
+
+    say = progress or (lambda message: None)
+    kind = CLOSED_FORMS.get(scene.name)
+    exp = expected(scene, kind) if kind else {}
+    runs = []
+    method, options = best_method(scene)
+    say(f"{scene.name}: reference {method}")
+    start = time.perf_counter()
+    best, method = _run_reference(scene, method, options)
+    runs.append(("reference " + method, "reference", best, time.perf_counter() - start))
+    own = scene.integrator or "rk4"
+    if own != method:
+        say(f"{scene.name}: reference {own}")
+        start = time.perf_counter()
+        runs.append((f"reference {own}", "reference", adapters.run(scene, "reference", integrator=own),
+                     time.perf_counter() - start))
+    for config in configurations:
+        if config.engine not in engines or not config.applies(scene):
+            continue
+        say(f"{scene.name}: {config.label}")
+        start = time.perf_counter()
+        traj = adapters.run(scene, config.engine, **config.options)
+        runs.append((config.label, config.engine, traj, time.perf_counter() - start))
+    E0 = None
+    rows = []
+    for label, engine, traj, seconds in runs:
+        E = mechanical_energy(scene, traj)
+        E0 = E[0] if E0 is None else E0
+        metrics = MEASURES[kind](scene, traj) if kind else {}
+        x_err, R_err = against(traj, best)
+        metrics.update({"COM vs best [m]": x_err, "orientation vs best [rad]": R_err,
+                        "energy change [J]": float(E[-1] - E[0])})
+        contact = traj.meta.get("engine_contact")
+        if contact is not None:
+            metrics["penetration [m]"] = float(contact["max_penetration"])
+        rows.append({
+            "label": label, "engine": engine,
+            "version": traj.meta.get("engine_version") or traj.meta.get("versions", {}).get("reference"),
+            "metrics": metrics,
+            "errors": {k: metrics[k] - v for k, v in exp.items() if k in metrics},
+            "seconds": seconds, "approximate": list(traj.meta.get("approximate", [])), "traj": traj,
+        })
+    return {"scene": scene.name, "closed_form": kind, "expected": exp, "best": f"reference {method}", "rows": rows}
+
+
+def serialisable(result):
+    """``result`` without the trajectories (for JSON)."""
+    return {**{k: v for k, v in result.items() if k != "rows"},
+            "rows": [{k: v for k, v in row.items() if k != "traj"} for row in result["rows"]]}
+
+
+# --- tables ----------------------------------------------------------------------------------------------------
+
+
+def _cell(value):
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "—"
+    return f"{value:.3e}" if abs(value) < 1e-3 or abs(value) >= 1e4 else f"{value:.6g}"
+
+
+def table_rows(result):
+    """(headers, rows) of ``result``: per configuration the closed-form errors (or the metric where the
+    expected value is 0), the errors against the reference's best, energy change, penetration, seconds; an
+    approximating configuration is marked with "≈"."""
+    closed = list(result["expected"])
+    headers = ["configuration"] + [f"{k} error" if result["expected"][k] else k for k in closed] + \
+        ["COM vs best [m]", "orientation vs best [rad]", "energy change [J]", "penetration [m]", "wall [s]"]
+    rows = []
+    for row in result["rows"]:
+        m, e = row["metrics"], row["errors"]
+        cells = [row["label"] + (" ≈" if row["approximate"] else "")]
+        cells += [_cell(e.get(k)) if result["expected"][k] else _cell(m.get(k)) for k in closed]
+        cells += [_cell(m["COM vs best [m]"]), _cell(m["orientation vs best [rad]"]), _cell(m["energy change [J]"]),
+                  _cell(m.get("penetration [m]")), f"{row['seconds']:.2f}"]
+        rows.append(cells)
+    return headers, rows
+
+
+def format_table(result):
+    """Plain text: the scene, what it is held against, one line per configuration, the approximations."""
+    headers, rows = table_rows(result)
+    widths = [max(len(h), *(len(r[c]) for r in rows)) for c, h in enumerate(headers)]
+    against_what = ("closed form: " + ", ".join(f"{k} = {_cell(v)}" for k, v in result["expected"].items())
+                    if result["expected"] else "no closed form: against " + result["best"])
+    lines = [f"{result['scene']} — {against_what}",
+             "  ".join(h.ljust(w) for h, w in zip(headers, widths)).rstrip()]
+    lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
+    notes = sorted({a for row in result["rows"] for a in row["approximate"]})
+    if notes:
+        lines.append("≈ approximate: " + "; ".join(notes))
+    return "\n".join(lines)
+
+
+# --- baselines ----------------------------------------------------------------------------------------------------
+
+
+def _baseline_path(directory, engine, version):
+    return os.path.join(directory, f"{engine}-{version}.json")
+
+
+def _write_whole(path, text):
+    """Write ``text`` to ``path`` whole or not at all (a temporary file renamed into place)."""
+    directory = os.path.dirname(os.path.abspath(path))
+    os.makedirs(directory, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=directory, suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def save_baseline(results, directory):
+    """Write every engine row's metrics of ``results`` to ``directory/<engine>-<version>.json``; returns the paths.
+
+    The file maps scene → configuration label → metric → value, with the versions that made it.
+    """
+    from reference.simulate import package_versions
+
+    per_engine = {}
+    for result in results:
+        for row in result["rows"]:
+            if row["engine"] == "reference":
+                continue
+            key = (row["engine"], row["version"])
+            per_engine.setdefault(key, {}).setdefault(result["scene"], {})[row["label"]] = row["metrics"]
+    paths = []
+    for (engine, version), scenes in sorted(per_engine.items()):
+        path = _baseline_path(directory, engine, version)
+        doc = {"engine": engine, "version": version, "versions": package_versions(),
+               "tolerance": {"rtol": BASELINE_RTOL, "atol": BASELINE_ATOL}, "scenes": scenes}
+        if os.path.exists(path):  # keep the scenes this run did not touch
+            with open(path, encoding="utf-8") as f:
+                old = json.load(f)
+            doc["scenes"] = {**old.get("scenes", {}), **scenes}
+        _write_whole(path, json.dumps(doc, indent=1, sort_keys=True, allow_nan=True) + "\n")
+        paths.append(path)
+    return paths
+
+
+def _version_key(version):
+    return tuple(int(p) if p.isdigit() else 0 for p in str(version).replace("-", ".").split("."))
+
+
+def nearest_baseline(directory, engine, version):
+    """(path, stored version, exact?) of the baseline for ``engine`` at ``version``, or the nearest stored
+    version if that one is missing; (None, None, False) if there is none for the engine."""
+    exact = _baseline_path(directory, engine, version)
+    if os.path.exists(exact):
+        return exact, version, True
+    if not os.path.isdir(directory):
+        return None, None, False
+    stored = [f[len(engine) + 1 : -5] for f in os.listdir(directory)
+              if f.startswith(engine + "-") and f.endswith(".json")]
+    if not stored:
+        return None, None, False
+    target = _version_key(version)
+    near = min(stored, key=lambda v: (sum(abs(a - b) * 1000.0 ** -k for k, (a, b) in
+                                          enumerate(zip(_version_key(v) + (0,) * 4, target + (0,) * 4)))))
+    return _baseline_path(directory, engine, near), near, False
+
+
+def moved(old, new, rtol=BASELINE_RTOL, atol=BASELINE_ATOL):
+    """Has a metric moved beyond the tolerance? (NaN against NaN has not; NaN against a number has.)"""
+    if old is None or new is None:
+        return old is not new
+    if math.isnan(old) or math.isnan(new):
+        return math.isnan(old) != math.isnan(new)
+    return abs(new - old) > rtol * abs(old) + atol
+
+
+def check_baseline(results, directory):
+    """Every engine metric of ``results`` against the stored baselines.
+
+    Returns (changes, notes): changes = [(engine, version, scene, configuration, metric, old, new)], one per
+    metric that moved beyond BASELINE_RTOL·|old| + BASELINE_ATOL, appeared or disappeared; notes = sentences
+    about which baseline each engine was compared with (the nearest stored version if its own is missing).
+    """
+    changes, notes, cache = [], [], {}
+    for result in results:
+        for row in result["rows"]:
+            if row["engine"] == "reference":
+                continue
+            key = (row["engine"], row["version"])
+            if key not in cache:
+                path, stored, exact = nearest_baseline(directory, *key)
+                if path is None:
+                    notes.append(f"{key[0]} {key[1]}: no baseline stored in {directory}")
+                    cache[key] = None
+                    continue
+                if not exact:
+                    notes.append(f"{key[0]} {key[1]}: no baseline for this version; compared with the nearest "
+                                 f"stored one, {key[0]} {stored}")
+                with open(path, encoding="utf-8") as f:
+                    cache[key] = (json.load(f), stored)
+            if cache[key] is None:
+                continue
+            doc, stored = cache[key]
+            old_metrics = doc["scenes"].get(result["scene"], {}).get(row["label"])
+            if old_metrics is None:
+                changes.append((*key, result["scene"], row["label"], "(not in the baseline)", None, None))
+                continue
+            for metric in sorted(set(old_metrics) | set(row["metrics"])):
+                old, new = old_metrics.get(metric), row["metrics"].get(metric)
+                if moved(old, new):
+                    changes.append((*key, result["scene"], row["label"], metric, old, new))
+    return changes, notes
