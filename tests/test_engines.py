@@ -332,3 +332,49 @@ def test_reference_engine_is_the_reference_simulator():
     a = engines.run(scene, "reference", integrator="rk4")
     b = rb.simulate(scene, integrator="rk4")
     assert np.array_equal(a.R, b.R) and a.meta["engine"] == "reference"
+
+
+# --- engine choices from the command line -----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--engine", "mujoco", "--integrator", "verlet"], "allowed: rk4, euler, implicit, implicitfast"),
+    (["--engine", "mujoco", "--set", "cone=round"], "elliptic | pyramidal"),
+    (["--engine", "mujoco", "--set", "nonsense=1"], "allowed: cone, impratio"),
+    (["--engine", "mujoco", "--set", "impratio=-1"], "impratio takes a number > 0"),
+    (["--engine", "mujoco", "--set", "solref=1"], "2 numbers"),
+    (["--engine", "pybullet", "--bodies", "soft"], "allowed: multibody, maximal"),
+    (["--engine", "pybullet", "--integrator", "rk4"], "one integrator"),
+    (["--engine", "pybullet", "--set", "numSolverIterations=2.5"], "a whole number >= 1"),
+    (["--engine", "mujoco", "--bodies", "maximal"], "pybullet only"),
+    (["--set", "cone=pyramidal"], "pybullet or mujoco only"),
+])
+def test_bad_engine_choices_are_one_line_listing_what_is_allowed(argv, message, capsys):
+    from validation.cli import main
+
+    assert main(["simulate", "ball-drop", *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and "\n" not in err
+
+
+def test_chosen_settings_reach_the_engine_and_the_meta():
+    _needs("mujoco")
+    _needs("pybullet")
+    scene = builtin.resolve("incline-slide").replace(duration=0.05)
+    mj = engines.run(scene, "mujoco", integrator="euler", settings={"impratio": "5", "cone": "pyramidal"})
+    assert mj.meta["engine_settings"]["given"] == {"impratio": 5.0, "cone": "pyramidal"}
+    assert mj.meta["engine_settings"]["cone"] == "pyramidal" and mj.meta["integrator"] == "mujoco Euler"
+    assert any("pyramidal" in a for a in mj.meta["approximate"])
+    pb = engines.run(scene, "pybullet", bodies="maximal", settings={"numSolverIterations": 7})
+    assert pb.meta["engine_settings"]["numSolverIterations"] == 7 and pb.meta["engine_settings"]["bodies"] == "maximal"
+    assert "restitutionVelocityThreshold" in pb.meta["engine_settings"]
+
+
+def test_pybullet_process_global_threshold_is_set_on_every_run():
+    """contactBreakingThreshold is global in pybullet: a run after one with another value must not inherit it."""
+    _needs("pybullet")
+    scene = builtin.resolve("ball-drop").replace(duration=1.0)
+    first = engines.run(scene, "pybullet")
+    engines.run(scene, "pybullet", settings={"contactBreakingThreshold": 1e-4})
+    again = engines.run(scene, "pybullet")
+    assert np.array_equal(first.x, again.x)

@@ -287,8 +287,12 @@ def against(traj, best):
 # --- one scene ----------------------------------------------------------------------------------------------
 
 
-def compare(scene, engines=("mujoco", "pybullet"), progress=None, configurations=CONFIGURATIONS):
+def compare(scene, engines=("mujoco", "pybullet"), progress=None, configurations=CONFIGURATIONS, overrides=None):
     """Run ``scene`` in the reference (best method and the scene's own) and every configuration of ``engines``.
+
+    overrides : {engine: {setting: value}} merged into every configuration of that engine (``--set``); the
+                label keeps the configuration's name, so a baseline check compares like with like and flags
+                what the setting changed.
 
     Returns a dict: scene, closed_form (kind or None), expected (closed-form values), best (method), and rows —
     one per run: label, engine, version, metrics {name: value}, errors {name: value − expected} (closed
@@ -315,6 +319,10 @@ def compare(scene, engines=("mujoco", "pybullet"), progress=None, configurations
     for config in configurations:
         if config.engine not in engines or not config.applies(scene):
             continue
+        extra = (overrides or {}).get(config.engine)
+        if extra:
+            config = Configuration(config.label, config.engine, {**config.options, "settings": {
+                **config.options.get("settings", {}), **extra}}, config.contact_only, config.friction_only)
         say(f"{scene.name}: {config.label}")
         start = time.perf_counter()
         traj = adapters.run(scene, config.engine, **config.options)
@@ -338,7 +346,8 @@ def compare(scene, engines=("mujoco", "pybullet"), progress=None, configurations
             "errors": {k: metrics[k] - v for k, v in exp.items() if k in metrics},
             "seconds": seconds, "approximate": list(traj.meta.get("approximate", [])), "traj": traj,
         })
-    return {"scene": scene.name, "closed_form": kind, "expected": exp, "best": f"reference {method}", "rows": rows}
+    return {"scene": scene.name, "closed_form": kind, "expected": exp, "best": f"reference {method}",
+            "contact": "contact" in scene.effects, "overrides": overrides or {}, "rows": rows}
 
 
 def serialisable(result):
@@ -378,8 +387,12 @@ def format_table(result):
     """Plain text: the scene, what it is held against, one line per configuration, the approximations."""
     headers, rows = table_rows(result)
     widths = [max(len(h), *(len(r[c]) for r in rows)) for c, h in enumerate(headers)]
-    against_what = ("closed form: " + ", ".join(f"{k} = {_cell(v)}" for k, v in result["expected"].items())
-                    if result["expected"] else "no closed form: against " + result["best"])
+    if result["expected"]:
+        against_what = "closed form: " + ", ".join(f"{k} = {_cell(v)}" for k, v in result["expected"].items())
+    elif result["best"] == "reference exact" and not result.get("contact"):
+        against_what = "against the exact motion (the closed-form flow, reference exact)"
+    else:
+        against_what = "no closed form: against " + result["best"]
     lines = [f"{result['scene']} — {against_what}",
              "  ".join(h.ljust(w) for h, w in zip(headers, widths)).rstrip()]
     lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]

@@ -1,6 +1,6 @@
 """``rigid compare``: one scene (or all) in the reference and every engine configuration, side by side.
 
-    rigid compare SCENE|--all [--engines mujoco pybullet] [--out DIR] [--json]
+    rigid compare SCENE|--all [--engines mujoco pybullet] [--set ENGINE:KEY=VALUE ...] [--out DIR] [--json]
                   [--save-baseline | --check-baseline] [--baselines DIR]
 """
 
@@ -21,6 +21,9 @@ def register(sub):
     co.add_argument("scene", nargs="?", help="a TOML file or a built-in name (or --all)")
     co.add_argument("--all", action="store_true", help="every built-in scene")
     co.add_argument("--engines", nargs="+", default=["mujoco", "pybullet"], choices=["mujoco", "pybullet"])
+    co.add_argument("--set", dest="settings", action="append", default=[], metavar="ENGINE:KEY=VALUE",
+                    help="an engine setting for every configuration of that engine (repeatable), e.g. "
+                         "mujoco:impratio=10 or pybullet:numSolverIterations=10")
     co.add_argument("--out", default=None, help="write per scene a plot (PNG) and the table (JSON) into DIR")
     co.add_argument("--json", action="store_true", help="print one JSON document on stdout")
     group = co.add_mutually_exclusive_group()
@@ -39,6 +42,7 @@ def cmd_compare(args):
         raise UserError("give one SCENE or --all (not both, not neither)")
     names = [name for name, _ in builtin.describe()] if args.all else [args.scene]
     scenes = [builtin.resolve(name) for name in names]  # every scene checked before anything runs
+    overrides = parse_overrides(args.settings, args.engines)
 
     def progress(message):
         print(f"  {message}", file=sys.stderr, flush=True)
@@ -46,7 +50,7 @@ def cmd_compare(args):
     results = []
     for k, scene in enumerate(scenes, 1):
         print(f"[{k}/{len(scenes)}] {scene.name}", file=sys.stderr, flush=True)
-        result = compare.compare(scene, engines=tuple(args.engines), progress=progress)
+        result = compare.compare(scene, engines=tuple(args.engines), progress=progress, overrides=overrides)
         results.append(result)
         if args.out:
             write_scene(result, scene, args.out)
@@ -73,6 +77,22 @@ def cmd_compare(args):
     if args.json:
         print(json.dumps(document, indent=1, allow_nan=True))
     return status
+
+
+def parse_overrides(assignments, engines):
+    """``["mujoco:impratio=10", ...]`` → {"mujoco": {"impratio": "10"}}, each checked against the engine's settings."""
+    from ..engines import cli_options
+
+    out = {}
+    for text in assignments:
+        engine, sep, rest = text.partition(":")
+        if not sep or engine not in ("mujoco", "pybullet"):
+            raise UserError(f"--set takes ENGINE:KEY=VALUE with ENGINE mujoco or pybullet, got {text!r}")
+        if engine not in engines:
+            raise UserError(f"--set {text!r}: {engine} is not among --engines {' '.join(engines)}")
+        options = cli_options(engine, assignments=[rest])  # checks the key and the value
+        out.setdefault(engine, {}).update(options["settings"])
+    return out
 
 
 def format_changes(changes):

@@ -1,0 +1,160 @@
+"""``rigid compare``: the closed-form metrics, the regression baselines, and the Done-when of the engines issue.
+
+The closed-form metrics are checked on the reference's exact flow (whose impacts are exact roots), so an
+error in the extraction (flights, ballistic invariants) shows up as a difference from the closed form.
+"""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import reference as rb
+from reference.algebra import rotation_angle_between
+from validation import builtin, compare, engines
+from validation.cli import main
+
+# The exact flow's impacts are roots to ~1e-15 s and its flights closed forms: the extracted apexes and impact
+# times may differ from the closed form by round-off of a few operations on numbers of order 1 (m, s).
+TOL_CLOSED_FORM = 1e-12
+
+
+def _needs(engine):
+    pytest.importorskip(engine, reason=f"{engine} is not installed")
+
+
+@pytest.mark.parametrize("name", ["ball-drop", "bouncing-ball-05", "box-flat-drop"])
+def test_drop_metrics_of_the_exact_flow_match_the_closed_form(name):
+    scene = builtin.resolve(name)
+    traj = rb.simulate(scene, integrator="exact")
+    measured = compare.measure_drop(scene, traj)
+    exp = compare.expected(scene, "drop")
+    assert set(measured) == set(exp) and len(exp) == 2 * compare.BOUNCES
+    for key, value in exp.items():
+        assert abs(measured[key] - value) <= TOL_CLOSED_FORM, (key, measured[key], value)
+
+
+def test_drop_metrics_see_a_wrong_restitution():
+    """The same extraction on a run with ε = 0.7 instead of 0.8 misses the closed form by the apex ratio."""
+    scene = builtin.resolve("ball-drop")
+    wrong = scene.replace(contact=scene.contact.__class__(**{**scene.contact.__dict__, "restitution": 0.7}))
+    measured = compare.measure_drop(scene, rb.simulate(wrong, integrator="exact"))
+    exp = compare.expected(scene, "drop")
+    assert measured["apex 1 [m]"] == pytest.approx(exp["apex 1 [m]"] * (0.7 / 0.8) ** 2, rel=1e-12)
+
+
+def test_incline_metric_of_the_exact_flow_is_the_closed_form():
+    scene = builtin.resolve("incline-slide")
+    traj = rb.simulate(scene, integrator="exact")
+    a = compare.measure_incline(scene, traj)["acceleration [m/s²]"]
+    g, mu = 9.81, scene.contact.friction
+    theta = math.acos(scene.bodies[1].normal[2])
+    assert a == pytest.approx(g * (math.sin(theta) - mu * math.cos(theta)), abs=1e-12)
+
+
+def test_compare_rows_and_approximations_for_a_contact_scene():
+    _needs("mujoco")
+    result = compare.compare(builtin.resolve("box-resting"), engines=("mujoco",))
+    labels = [r["label"] for r in result["rows"]]
+    assert labels[0].startswith("reference") and "mujoco rk4" in labels and "mujoco euler" in labels
+    mj = next(r for r in result["rows"] if r["label"] == "mujoco rk4")
+    assert mj["approximate"] and "restitution" in mj["approximate"][0]
+    assert mj["metrics"]["penetration [m]"] > 0.0  # soft contact penetrates
+    text = compare.format_table(result)
+    assert "mujoco rk4 ≈" in text and "approximate" in text
+    json.dumps(compare.serialisable(result))  # no trajectories, plain JSON
+
+
+def test_baseline_passes_unchanged_and_flags_a_changed_setting(tmp_path):
+    _needs("mujoco")
+    scene = builtin.resolve("box-resting").replace(duration=0.5)
+    base = [compare.compare(scene, engines=("mujoco",))]
+    paths = compare.save_baseline(base, str(tmp_path))
+    assert [p.split("/")[-1] for p in paths] == [f"mujoco-{engines._adapter('mujoco').version()}.json"]
+    doc = json.loads(open(paths[0]).read())
+    assert "versions" in doc and scene.name in doc["scenes"]
+    again = [compare.compare(scene, engines=("mujoco",))]
+    assert compare.check_baseline(again, str(tmp_path)) == ([], [])
+    changed = [compare.compare(scene, engines=("mujoco",), overrides={"mujoco": {"contact_time": 0.02}})]
+    changes, _ = compare.check_baseline(changed, str(tmp_path))
+    metrics = {c[4] for c in changes}
+    assert "penetration [m]" in metrics and all(c[2] == scene.name for c in changes)
+
+
+def test_unknown_version_is_compared_with_the_nearest_stored_one(tmp_path):
+    for v in ("3.1.0", "4.0.1", "4.2.0"):
+        (tmp_path / f"mujoco-{v}.json").write_text(json.dumps({"scenes": {}}))
+    path, stored, exact = compare.nearest_baseline(str(tmp_path), "mujoco", "4.1.0")
+    assert stored in ("4.0.1", "4.2.0") and not exact
+    path, stored, exact = compare.nearest_baseline(str(tmp_path), "mujoco", "3.1.5")
+    assert stored == "3.1.0"
+    assert compare.nearest_baseline(str(tmp_path), "pybullet", "3.2.7") == (None, None, False)
+
+
+def test_moved_treats_nan_and_tolerance_as_stated():
+    assert not compare.moved(1.0, 1.0 + 0.5e-6) and compare.moved(1.0, 1.0 + 2e-6)
+    assert not compare.moved(float("nan"), float("nan")) and compare.moved(float("nan"), 1.0)
+    assert not compare.moved(0.0, 1e-10) and compare.moved(0.0, 1e-8)
+
+
+def test_committed_baselines_hold_for_one_scene_on_this_install(capsys):
+    """The committed baselines (validation/baselines) pass for an installed engine version they were made
+    with; a changed setting exits 1 and names the metric."""
+    _needs("mujoco")
+    from validation.engines import mujoco_adapter
+
+    import os
+
+    if not os.path.exists(os.path.join(os.path.dirname(compare.__file__), "baselines",
+                                       f"mujoco-{mujoco_adapter.version()}.json")):
+        pytest.skip("no committed baseline for this MuJoCo version")
+    assert main(["compare", "box-slide-stop", "--engines", "mujoco", "--check-baseline"]) == 0
+    capsys.readouterr()
+    assert main(["compare", "box-slide-stop", "--engines", "mujoco", "--check-baseline",
+                 "--set", "mujoco:cone=pyramidal"]) == 1
+    out = capsys.readouterr().out
+    assert "box-slide-stop, mujoco rk4 (mujoco" in out and "stopping distance [m]" in out
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["compare"], "one SCENE or --all"),
+    (["compare", "ball-drop", "--all"], "one SCENE or --all"),
+    (["compare", "ball-drop", "--set", "cone=pyramidal"], "ENGINE:KEY=VALUE"),
+    (["compare", "ball-drop", "--set", "mujoco:cone=round"], "elliptic | pyramidal"),
+    (["compare", "ball-drop", "--engines", "pybullet", "--set", "mujoco:cone=pyramidal"], "not among --engines"),
+])
+def test_bad_compare_requests_are_one_line(argv, message, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and "\n" not in err
+
+
+def test_compare_writes_plot_and_table(tmp_path):
+    _needs("mujoco")
+    assert main(["compare", "ball-drop", "--engines", "mujoco", "--out", str(tmp_path), "--json"]) == 0
+    png = (tmp_path / "ball-drop.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    table = json.loads((tmp_path / "ball-drop.json").read_text())
+    assert table["closed_form"] == "drop" and not list(tmp_path.glob("*.tmp*"))
+
+
+# --- Done-when: a tilted body with a full inertia matrix spinning off-axis under gravity for 10 s -----------
+
+TOL_MUJOCO_RK4 = 1e-8  # rad: the issue's bound for MuJoCo's RK4 at dt = 1e-3 (measured 5.1e-11)
+PYBULLET_FIRST_ORDER = 0.1  # rad: "within its first-order error (about 0.1 rad)" at dt = 1e-4 (measured 0.054)
+
+
+def test_tumbling_projectile_in_mujoco_rk4_and_pybullet_against_the_exact_motion(tmp_path):
+    _needs("mujoco")
+    _needs("pybullet")
+    scene = builtin.resolve("tumbling-projectile")
+    exact = rb.simulate(scene, integrator="exact")
+    assert main(["simulate", "tumbling-projectile", "--engine", "mujoco", "--integrator", "rk4", "--dt", "1e-3",
+                 "--out", str(tmp_path / "mj.npz")]) == 0
+    mj = rb.Trajectory.load(tmp_path / "mj.npz")
+    assert mj.meta["integrator"] == "mujoco RK4" and np.array_equal(mj.t, exact.t)
+    assert rotation_angle_between(mj.R[:, 0], exact.R[:, 0]).max() <= TOL_MUJOCO_RK4
+    pb = engines.run(scene, "pybullet", dt=1e-4)
+    err = rotation_angle_between(pb.R[:, 0], exact.R[:, 0]).max()
+    assert 1e-3 < err <= PYBULLET_FIRST_ORDER  # first order: visibly wrong, but within its bound
