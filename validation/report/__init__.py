@@ -13,6 +13,7 @@ report is never half written.
     derivations.py    the sympy checks and the slides' errata
     collisions.py     bounces, resting, impacts and the conserved quantities against closed forms
     friction.py       Coulomb friction: inclines, isotropy, rolling, stopping, backspin, stacking, tipping
+    engine_contact.py the contact scenes in MuJoCo and pybullet against closed forms, what each gets wrong
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from reference.trajectory import jsonable  # noqa: E402
 
 from ..errors import UserError  # noqa: E402
-from . import collisions, derivations, engines, free_flight, friction  # noqa: E402
+from . import collisions, derivations, engine_contact, engines, free_flight, friction  # noqa: E402
 
 __all__ = ["Figure", "Section", "SECTIONS", "write_report", "versions"]
 
@@ -42,6 +43,7 @@ SECTIONS = {
     derivations.KEY: derivations.section,
     collisions.KEY: collisions.section,
     friction.KEY: friction.section,
+    engine_contact.KEY: engine_contact.section,
 }
 
 
