@@ -35,6 +35,31 @@ def test_drop_metrics_of_the_exact_flow_match_the_closed_form(name):
         assert abs(measured[key] - value) <= TOL_CLOSED_FORM, (key, measured[key], value)
 
 
+@pytest.mark.parametrize("name, integrator", [("box-corner-drop", "rk4"), ("backspin-bounce", "exact"),
+                                              ("billiard-break", "exact"), ("boxes-edge-on-edge", "exact")])
+def test_impact_metrics_of_the_reference_match_their_closed_forms(name, integrator):
+    """Corner-first impulse, backspin bounce (gross slip), conservation of momentum in the break and of
+    momentum and angular momentum between the two boxes. rk4 is exact on the corner box's parabola."""
+    scene = builtin.resolve(name)
+    kind = compare.CLOSED_FORMS[name]
+    measured = compare.MEASURES[kind](scene, rb.simulate(scene, integrator=integrator))
+    for key, value in compare.expected(scene, kind).items():
+        assert abs(measured[key] - value) <= TOL_CLOSED_FORM * max(1.0, abs(value)), (key, measured[key], value)
+
+
+# The pivot of box-tipping is first order in dt with velocity-level resting contact (docs/friction.md): at
+# dt = 1e-3 the rate is 1e-3 of itself off (measured 1.04e-3 at 0.2 rad); 2e-3 leaves room, 1e-2 would not see
+# a pivot about the wrong point (ρ off by a centimetre changes the rate by ~3e-2).
+TOL_PIVOT = 2e-3
+
+
+def test_pivot_rate_of_the_reference_is_the_closed_form_to_first_order():
+    scene = builtin.resolve("box-tipping")
+    measured = compare.measure_pivot(scene, rb.simulate(scene, integrator="rk4"))
+    (key, value), = compare.expected(scene, "pivot").items()
+    assert abs(measured[key] / value - 1.0) <= TOL_PIVOT
+
+
 def test_drop_metrics_see_a_wrong_restitution():
     """The same extraction on a run with ε = 0.7 instead of 0.8 misses the closed form by the apex ratio."""
     scene = builtin.resolve("ball-drop")

@@ -11,7 +11,7 @@ import math
 import numpy as np
 
 __all__ = ["drop_geometry", "impact_times", "apex_heights", "time_of_rest", "incline_acceleration",
-           "incline_frame", "sphere_roll_closed"]
+           "incline_frame", "sphere_roll_closed", "backspin_closed", "pivot_closed", "corner_impact"]
 
 
 def drop_geometry(scene):
@@ -68,3 +68,61 @@ def sphere_roll_closed(v0, mu, g, r, m):
     t_star = 2.0 * v0 / (7.0 * mu * g)
     return {"t_star": t_star, "x_star": v0 * t_star - 0.5 * mu * g * t_star**2, "v_roll": 5.0 * v0 / 7.0,
             "energy_lost": m * v0**2 / 7.0}
+
+
+def backspin_closed(m, r, v_x, omega_y, h, mu, eps, g):
+    """The solid ball (I = 2/5 m r²) dropped from rest in z with its bottom h above the ground, v_x, ω_y.
+
+    V = √(2gh) at t₁ = V/g; slip s⁻ = v_x − ω_y r. Gross slip through the impact if s⁻ > (7/2) μ (1 + ε) V
+    (the slip falls by J_t (1/m + r²/I) = (7/2) J_t/m): then λ_n = (1 + ε) m V, J_t = μ λ_n against the slip,
+    v_x⁺ = v_x − J_t/m, ω_y⁺ = ω_y + r J_t/I, v_z⁺ = εV, the next landing at t₁ + 2εV/g, and
+    ΔE = −(1 − ε²) m V²/2 − J_t (s⁻ + s⁺)/2 (the slip is linear in the impulse: J_t times the mean slip).
+    """
+    I = 0.4 * m * r * r
+    V = math.sqrt(2.0 * g * h)
+    t1 = V / g
+    slip = v_x - omega_y * r
+    lam_n = (1.0 + eps) * m * V
+    J_t = mu * lam_n
+    slip_after = slip - J_t * (1.0 / m + r * r / I)
+    return {"V": V, "t1": t1, "slip_before": slip, "gross_slip": bool(slip > 3.5 * mu * (1.0 + eps) * V),
+            "impulse": lam_n, "J_t": J_t, "v_x": v_x - J_t / m, "v_z": eps * V, "omega_y": omega_y + r * J_t / I,
+            "slip_after": slip_after, "t2": t1 + 2.0 * eps * V / g,
+            "energy_change": -(1.0 - eps**2) * 0.5 * m * V * V - J_t * 0.5 * (slip + slip_after)}
+
+
+def pivot_closed(size, mass, overhang, g):
+    """The box of box-tipping pivoting on the table's edge: ρ, φ₀, I_e and θ̇(θ) from ½ I_e θ̇² = m g ρ (cos φ₀ −
+    cos(φ₀ + θ)). overhang: the centre's distance beyond the edge, m; c = half the height."""
+    c = 0.5 * size[2]
+    rho, phi0 = math.hypot(overhang, c), math.atan2(overhang, c)
+    I_e = mass * (size[0] ** 2 + size[2] ** 2) / 12.0 + mass * rho**2
+
+    def rate(theta):
+        return np.sqrt(np.maximum(2.0 * mass * g * rho * (np.cos(phi0) - np.cos(phi0 + theta)) / I_e, 0.0))
+
+    return rho, phi0, I_e, rate
+
+
+def corner_impact(m, J0, R0, position, size, eps, g):
+    """A box dropped from rest, not spinning, at orientation R0 onto the plane z = 0: its first impact.
+
+    The lowest corner c (world offset r = R0 c from the COM) reaches z = 0 at t1 = √(2 z_low/g) at speed
+    V = g t1, the orientation still R0 (no spin before the impact). The slide's impulse along n = +z:
+    Δp = (1 + ε) V / w with w = 1/m + (r × n)ᵀ J⁻¹ (r × n), J⁻¹ = R0 J0⁻¹ R0ᵀ; ΔE = −(1 − ε²) V²/(2w).
+    Returns {"t1", "V", "impulse", "energy_change", "r"}.
+    """
+    half = 0.5 * np.asarray(size, dtype=float)
+    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half
+    world = corners @ np.asarray(R0).T  # r of each corner, world frame
+    k = int(np.argmin(world[:, 2]))
+    r = world[k]
+    z_low = float(position[2] + r[2])
+    t1 = math.sqrt(2.0 * z_low / g)
+    V = g * t1
+    n = np.array([0.0, 0.0, 1.0])
+    rn = np.cross(r, n)
+    J_inv = np.asarray(R0) @ np.linalg.inv(J0) @ np.asarray(R0).T
+    w = 1.0 / m + float(rn @ J_inv @ rn)
+    return {"t1": t1, "V": V, "impulse": (1.0 + eps) * V / w, "energy_change": -(1.0 - eps**2) * V * V / (2.0 * w),
+            "r": r}

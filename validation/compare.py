@@ -81,7 +81,10 @@ CLOSED_FORMS = {
     "box-resting": "rest", "box-stack": "rest",
     "box-slide-stop": "slide-stop", "sphere-roll": "roll",
     "cradle-gaps": "cradle", "cradle-touching": "cradle", "bullet-wall": "rebound",
+    "box-corner-drop": "corner", "backspin-bounce": "backspin", "billiard-break": "momentum",
+    "boxes-edge-on-edge": "momentum", "box-tipping": "pivot",
 }
+PIVOT_ANGLE = 0.2  # rad: where box-tipping's pivot rate is compared (reached at about 0.45 s, before it slides off)
 BOUNCES = 3  # apex heights and impact times compared per drop
 FLIGHT_GAP = 2e-3  # m: a flight counts when the bottom rises this far above the plane (clear of any engine's
 #                    contact: MuJoCo's soft contact releases below the surface, pybullet's margin is 1 mm)
@@ -229,7 +232,91 @@ def measure_rebound(scene, traj):
             "tunnelled": float(traj.x[-1, i, 0] > scene.bodies[1 - i].position[0])}
 
 
-MEASURES = {"drop": measure_drop, "incline": measure_incline, "rest": measure_rest,
+def _free_runs(scene, traj, i):
+    g = _g(scene)
+    return _flights(traj.p[:, i, 2] / traj.m[i], traj.t, g), g
+
+
+def _landing(traj, i, b, g, offset):
+    """The time the ballistic path from sample b brings the body's lowest point (``offset`` below the COM) to z = 0."""
+    z, vz = traj.x[b, i, 2] - offset, traj.p[b, i, 2] / traj.m[i]
+    return float(traj.t[b] + (vz + math.sqrt(vz * vz + 2.0 * g * max(z, 0.0))) / g)
+
+
+def measure_corner(scene, traj):
+    """The first impact of the box dropped corner first: its time (the ballistic landing of the lowest corner
+    from the last free sample) and its impulse, Δp_z = m (v_z⁺ − v_z⁻) with both velocities extrapolated
+    ballistically to that time from the free samples either side (NaN if another contact came first)."""
+    i = _moving(scene)[0]
+    runs, g = _free_runs(scene, traj, i)
+    out = {"impact 1 [s]": float("nan"), "impulse 1 [N s]": float("nan")}
+    if len(runs) < 1 or runs[0][1] >= len(traj.t) - 1:
+        return out
+    b = runs[0][1]
+    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * 0.5 * \
+        np.asarray(scene.bodies[i].size)
+    offset = -float(np.min(corners @ traj.R[b, i][2]))  # the lowest corner below the COM (orientation frozen)
+    t1 = _landing(traj, i, b, g, offset)
+    out["impact 1 [s]"] = t1
+    if len(runs) >= 2:
+        a = runs[1][0]
+        m = traj.m[i]
+        before = traj.p[b, i, 2] - m * g * (t1 - traj.t[b])
+        after = traj.p[a, i, 2] + m * g * (traj.t[a] - t1)
+        out["impulse 1 [N s]"] = float(after - before)
+    return out
+
+
+def measure_backspin(scene, traj):
+    """The backspin ball's first impact time, and in the flight after it v_x, ω_y (constant in flight) and the
+    apex of the bottom (z − r + v_z²/2g)."""
+    i = _moving(scene)[0]
+    r = scene.bodies[i].radius
+    runs, g = _free_runs(scene, traj, i)
+    out = {"impact 1 [s]": float("nan"), "apex 1 [m]": float("nan"), "v_x after 1 [m/s]": float("nan"),
+           "omega_y after 1 [rad/s]": float("nan")}
+    if runs and runs[0][1] < len(traj.t) - 1:
+        out["impact 1 [s]"] = _landing(traj, i, runs[0][1], g, r)
+    if len(runs) >= 2:
+        a, b = runs[1]
+        k = slice(a, b + 1)
+        vz = traj.p[k, i, 2] / traj.m[i]
+        out["apex 1 [m]"] = float(np.median(traj.x[k, i, 2] - r + vz * vz / (2.0 * g)))
+        out["v_x after 1 [m/s]"] = float(np.median(traj.p[k, i, 0] / traj.m[i]))
+        omega = np.einsum("tij,tj->ti", traj.R[k, i] @ np.linalg.inv(traj.J0[i]) @ np.swapaxes(traj.R[k, i], -1, -2),
+                          traj.L[k, i])
+        out["omega_y after 1 [rad/s]"] = float(np.median(omega[:, 1]))
+    return out
+
+
+def measure_momentum(scene, traj):
+    """The change of total momentum (horizontal only under gravity: the ground pushes vertically) and, in free
+    space, of the total angular momentum about the origin Σ (x × p + L): conserved by every impact."""
+    ids = _moving(scene)
+    P = traj.p[:, ids].sum(axis=1)
+    if "gravity" in scene.effects:
+        return {"horizontal momentum change [N s]": float(np.max(np.linalg.norm(P[:, :2] - P[:1, :2], axis=-1)))}
+    L = (np.cross(traj.x[:, ids], traj.p[:, ids]) + traj.L[:, ids]).sum(axis=1)
+    return {"momentum change [N s]": float(np.max(np.linalg.norm(P - P[:1], axis=-1))),
+            "angular momentum change [N m s]": float(np.max(np.linalg.norm(L - L[:1], axis=-1)))}
+
+
+def measure_pivot(scene, traj):
+    """box-tipping: the pivot rate θ̇ where the tilt θ (about y) first reaches PIVOT_ANGLE, interpolated."""
+    i = _moving(scene)[0]
+    R = traj.R[:, i]
+    theta = np.arctan2(R[:, 0, 2], R[:, 2, 2])
+    omega = np.einsum("tij,tj->ti", R @ np.linalg.inv(traj.J0[i]) @ np.swapaxes(R, -1, -2), traj.L[:, i])[:, 1]
+    past = np.flatnonzero(theta >= PIVOT_ANGLE)
+    if past.size == 0 or past[0] == 0:
+        return {f"pivot rate at {PIVOT_ANGLE:g} rad [rad/s]": float("nan")}
+    k = past[0]
+    s = (PIVOT_ANGLE - theta[k - 1]) / (theta[k] - theta[k - 1])
+    return {f"pivot rate at {PIVOT_ANGLE:g} rad [rad/s]": float(omega[k - 1] + s * (omega[k] - omega[k - 1]))}
+
+
+MEASURES = {"drop": measure_drop, "corner": measure_corner, "backspin": measure_backspin,
+            "momentum": measure_momentum, "pivot": measure_pivot, "incline": measure_incline, "rest": measure_rest,
             "slide-stop": measure_slide_stop, "roll": measure_roll, "cradle": measure_cradle,
             "rebound": measure_rebound}
 
@@ -245,6 +332,31 @@ def expected(scene, kind):
             out[f"apex {k + 1} [m]"] = float(apex[k])
             out[f"impact {k + 1} [s]"] = float(times[k])
         return out
+    if kind == "corner":
+        from reference.algebra import quat_wxyz_to_matrix
+
+        b = scene.bodies[_moving(scene)[0]]
+        c = cf.corner_impact(b.mass, b.J0, quat_wxyz_to_matrix(b.orientation), b.position, b.size,
+                             scene.contact.restitution, _g(scene))
+        return {"impact 1 [s]": c["t1"], "impulse 1 [N s]": c["impulse"]}
+    if kind == "backspin":
+        b = scene.bodies[_moving(scene)[0]]
+        c = cf.backspin_closed(b.mass, b.radius, float(b.velocity[0]), float(b.angular_velocity[1]),
+                               float(b.position[2] - b.radius), scene.contact.friction, scene.contact.restitution,
+                               _g(scene))
+        if not c["gross_slip"]:
+            raise ValueError(f"{scene.name}: the closed form assumes gross slip through the impact")
+        return {"impact 1 [s]": c["t1"], "apex 1 [m]": c["v_z"] ** 2 / (2.0 * _g(scene)),
+                "v_x after 1 [m/s]": c["v_x"], "omega_y after 1 [rad/s]": c["omega_y"]}
+    if kind == "momentum":
+        if "gravity" in scene.effects:
+            return {"horizontal momentum change [N s]": 0.0}
+        return {"momentum change [N s]": 0.0, "angular momentum change [N m s]": 0.0}
+    if kind == "pivot":
+        box, table = scene.bodies[0], scene.bodies[1]
+        edge_x = float(table.position[0] + 0.5 * table.size[0])
+        _, _, _, rate = cf.pivot_closed(box.size, float(box.mass), float(box.position[0] - edge_x), _g(scene))
+        return {f"pivot rate at {PIVOT_ANGLE:g} rad [rad/s]": float(rate(PIVOT_ANGLE))}
     if kind == "incline":
         _, _, theta = _incline(scene)
         return {"acceleration [m/s²]": float(cf.incline_acceleration(theta, scene.contact.friction, _g(scene)))}

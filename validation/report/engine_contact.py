@@ -93,6 +93,36 @@ def findings(results):
     return out
 
 
+RESTITUTIONS = (0.5, 0.8, 0.9, 1.0)
+MAPPING_RUNS = (("mujoco rk4", "mujoco", {"integrator": "rk4"}), ("mujoco euler", "mujoco", {"integrator": "euler"}),
+                ("pybullet", "pybullet", {}), ("pybullet exact-eps", "pybullet", {"settings": {
+                    "contactBreakingThreshold": 1e-4, "contactERP": 0.0, "erp": 0.0}}))
+
+
+def restitution_mapping(progress):
+    """The ε each engine achieves for the scene's ε: ball-drop with ε = 0.5 … 1, 1.5 s (first bounce),
+    measured as √(apex₁/h₀) — the rebound speed over the impact speed, from the ballistic apex."""
+    from dataclasses import replace
+
+    from .. import engines
+
+    base = builtin.resolve("ball-drop").replace(duration=1.5)
+    rows = []
+    for eps in RESTITUTIONS:
+        scene = base.replace(contact=replace(base.contact, restitution=eps))
+        _, _, _, h0, _, _ = compare._drop(scene)
+        row = {"restitution": eps}
+        for label, engine, options in MAPPING_RUNS:
+            progress(f"engine-contact: restitution {eps:g} {label}")
+            traj = engines.run(scene, engine, **options)
+            apex = compare.measure_drop(scene, traj)["apex 1 [m]"]
+            row[label] = math.sqrt(apex / h0) if apex == apex else float("nan")
+            if engine == "mujoco" and "penetration" not in row:
+                row["penetration"] = traj.meta["engine_contact"]["max_penetration"]
+        rows.append(row)
+    return rows
+
+
 def section(progress):
     names = [n for n, _ in builtin.describe() if "contact" in builtin.resolve(n).effects]
     results, figures = {}, []
@@ -116,7 +146,17 @@ def section(progress):
         "",
     ]
     md += [f"- *{engine}*: {text}" for engine, text in findings(results)]
-    md.append("")
+    mapping = restitution_mapping(progress)
+    labels = [label for label, _, _ in MAPPING_RUNS]
+    md += ["", "### How well each engine's restitution holds", "",
+           "ball-drop with the scene's ε set to each value, dt = 1 ms; the achieved ε is √(apex₁/h₀), the rebound "
+           "speed over the impact speed (from the ballistic apex, so the output sampling does not limit it). "
+           "MuJoCo's ε is the solref mapping of `mujoco_adapter.damping_ratio` (the unilateral spring–damper's "
+           "closed form, contact time 10 dt); pybullet's is √ε on each body with its default thresholds, and "
+           "with contactBreakingThreshold 1e-4, contactERP = erp = 0 (exact-eps).", "",
+           *md_table(["scene ε"] + [f"{label} ε" for label in labels] + ["MuJoCo rk4 penetration [mm]"],
+                     [[f"{r['restitution']:g}"] + [f"{r[label]:.4f}" for label in labels]
+                      + [f"{r['penetration'] * 1e3:.1f}"] for r in mapping]), ""]
     for name in names:
         result = results[name]
         headers, rows = compare.table_rows(result)
@@ -124,6 +164,6 @@ def section(progress):
                    if result["expected"] else f"no closed form: against {result['best']}")
         md += [f"### {name}", "", against, "", *md_table(headers, rows), "", f"{{figure:engine-contact-{name}}}", ""]
     md.append(f"Remake: {remake(KEY)}.")
-    data = {"scenes": {n: compare.serialisable(r) for n, r in results.items()},
+    data = {"scenes": {n: compare.serialisable(r) for n, r in results.items()}, "restitution_mapping": mapping,
             "findings": [{"engine": e, "text": t} for e, t in findings(results)]}
     return Section(KEY, "Contact scenes in MuJoCo and pybullet", "\n".join(md), figures, data)

@@ -32,7 +32,8 @@ from reference.scene import scene_from_dict
 
 from .. import builtin
 from .collisions import mechanical_energy
-from ..closed_forms import incline_acceleration, incline_frame, sphere_roll_closed  # noqa: F401
+from ..closed_forms import (backspin_closed, incline_acceleration, incline_frame, pivot_closed,  # noqa: F401
+                            sphere_roll_closed)
 from .common import COLORS, PLOT_FLOOR, Figure, Section, md_table, remake, sci, timed, verdict
 
 KEY = "friction"
@@ -138,40 +139,6 @@ def incline_scene(tilt, yaw, mu, g, duration, dt, eps=0.5):
              "position": list(0.5 * BOX[2] * n), "orientation": list(q)},
             {"name": "incline", "shape": "plane", "position": [0, 0, 0], "normal": list(n)}]})
     return scene, n, downhill
-
-
-def backspin_closed(m, r, v_x, omega_y, h, mu, eps, g):
-    """The solid ball (I = 2/5 m r²) dropped from rest in z with its bottom h above the ground, v_x, ω_y.
-
-    V = √(2gh) at t₁ = V/g; slip s⁻ = v_x − ω_y r. Gross slip through the impact if s⁻ > (7/2) μ (1 + ε) V
-    (the slip falls by J_t (1/m + r²/I) = (7/2) J_t/m): then λ_n = (1 + ε) m V, J_t = μ λ_n against the slip,
-    v_x⁺ = v_x − J_t/m, ω_y⁺ = ω_y + r J_t/I, v_z⁺ = εV, the next landing at t₁ + 2εV/g, and
-    ΔE = −(1 − ε²) m V²/2 − J_t (s⁻ + s⁺)/2 (the slip is linear in the impulse: J_t times the mean slip).
-    """
-    I = 0.4 * m * r * r
-    V = math.sqrt(2.0 * g * h)
-    t1 = V / g
-    slip = v_x - omega_y * r
-    lam_n = (1.0 + eps) * m * V
-    J_t = mu * lam_n
-    slip_after = slip - J_t * (1.0 / m + r * r / I)
-    return {"V": V, "t1": t1, "slip_before": slip, "gross_slip": bool(slip > 3.5 * mu * (1.0 + eps) * V),
-            "impulse": lam_n, "J_t": J_t, "v_x": v_x - J_t / m, "v_z": eps * V, "omega_y": omega_y + r * J_t / I,
-            "slip_after": slip_after, "t2": t1 + 2.0 * eps * V / g,
-            "energy_change": -(1.0 - eps**2) * 0.5 * m * V * V - J_t * 0.5 * (slip + slip_after)}
-
-
-def pivot_closed(size, mass, overhang, g):
-    """The box of box-tipping pivoting on the table's edge: ρ, φ₀, I_e and θ̇(θ) from ½ I_e θ̇² = m g ρ (cos φ₀ −
-    cos(φ₀ + θ)). overhang: the centre's distance beyond the edge, m; c = half the height."""
-    c = 0.5 * size[2]
-    rho, phi0 = math.hypot(overhang, c), math.atan2(overhang, c)
-    I_e = mass * (size[0] ** 2 + size[2] ** 2) / 12.0 + mass * rho**2
-
-    def rate(theta):
-        return np.sqrt(np.maximum(2.0 * mass * g * rho * (np.cos(phi0) - np.cos(phi0 + theta)) / I_e, 0.0))
-
-    return rho, phi0, I_e, rate
 
 
 # --- the checks -----------------------------------------------------------------------------------
