@@ -108,7 +108,8 @@ def test_every_section_is_a_module_with_its_key():
     for key, fn in report.SECTIONS.items():
         module = importlib.import_module(fn.__module__)
         assert module.KEY == key and module.section is fn
-    assert list(report.SECTIONS) == ["free-flight", "engines", "derivations", "collisions", "friction"]
+    assert list(report.SECTIONS) == ["free-flight", "engines", "derivations", "collisions", "friction",
+                                     "engine-contact"]
 
 
 # --- collisions: the closed forms the section compares with --------------------------------------------------
@@ -237,3 +238,38 @@ def test_collisions_section_as_in_the_report(tmp_path):
     runs = data["bounces"]["0.9"]["runs"]
     assert {r["integrator"] for r in runs} == set(collisions.ALL_INTEGRATORS)
     assert {r["dt"] for r in runs} == {1e-2, 1e-3, 1e-4}
+
+
+# --- engine-contact: the contact scenes in both engines --------------------------------------------------------
+
+
+# MuJoCo's achieved ε at τ = 10 dt: contacts found at step starts cost up to 4 % (docs/engines.md: 0.482 for
+# 0.5); pybullet with its exact-restitution settings: measured 0.8020 for 0.8.
+TOL_MUJOCO_EPS = 0.05
+TOL_PYBULLET_EXACT_EPS = 0.01
+
+
+def test_engine_contact_section_renders_its_tables_findings_and_figures(tmp_path, monkeypatch):
+    pytest.importorskip("mujoco")
+    pytest.importorskip("pybullet")
+    from validation.report import engine_contact
+
+    monkeypatch.setattr(engine_contact, "SCENES", ("ball-drop", "box-slide-stop", "box-flat-drop", "bullet-wall"))
+    monkeypatch.setattr(engine_contact, "RESTITUTIONS", (0.8,))
+    report.write_report(tmp_path, only="engine-contact", progress=lambda what: None)
+    text = (tmp_path / "section-engine-contact.md").read_text()
+    for name in engine_contact.SCENES:
+        assert f"### {name}" in text and (tmp_path / "figures" / f"engine-contact-{name}.png").stat().st_size > 0
+    assert "{figure:" not in text and "rigid report --only engine-contact" in text
+    data = json.loads((tmp_path / "results-engine-contact.json").read_text())["sections"]["engine-contact"]
+    engines_found = {f["engine"] for f in data["findings"]}
+    assert {"MuJoCo", "pybullet", "both"} <= engines_found
+    for f in data["findings"]:  # every finding carries a number from this run, none a missing one
+        assert any(ch.isdigit() for ch in f["text"]) and "nan" not in f["text"]
+    for name in engine_contact.SCENES:  # every engine row is marked approximate, every reference row is not
+        for row in data["scenes"][name]["rows"]:
+            assert bool(row["approximate"]) == (row["engine"] != "reference"), (name, row["label"])
+    assert "mujoco rk4 ≈" in text and "| reference exact |" in text
+    (mapping,) = data["restitution_mapping"]
+    assert abs(mapping["mujoco rk4"] - 0.8) < TOL_MUJOCO_EPS
+    assert abs(mapping["pybullet exact-eps"] - 0.8) < TOL_PYBULLET_EXACT_EPS

@@ -400,7 +400,8 @@ def against(traj, best):
 
 
 def compare(scene, engines=("mujoco", "pybullet"), progress=None, configurations=CONFIGURATIONS, overrides=None):
-    """Run ``scene`` in the reference (best method and the scene's own) and every configuration of ``engines``.
+    """Run ``scene`` in the reference (its best method, and the method the scene names if it names another) and
+    every configuration of ``engines``.
 
     overrides : {engine: {setting: value}} merged into every configuration of that engine (``--set``); the
                 label keeps the configuration's name, so a baseline check compares like with like and flags
@@ -422,8 +423,8 @@ def compare(scene, engines=("mujoco", "pybullet"), progress=None, configurations
     start = time.perf_counter()
     best, method = _run_reference(scene, method, options)
     runs.append(("reference " + method, "reference", best, time.perf_counter() - start))
-    own = scene.integrator or "rk4"
-    if own != method:
+    own = scene.integrator  # the method the scene names, if it names one
+    if own and own != method:
         say(f"{scene.name}: reference {own}")
         start = time.perf_counter()
         runs.append((f"reference {own}", "reference", adapters.run(scene, "reference", integrator=own),

@@ -17,6 +17,7 @@ from ..plots import comparison_figure
 from .common import Figure, Section, md_table, remake, sci
 
 KEY = "engine-contact"
+SCENES = None  # the built-in scenes to run (None: every one with contact); the tests run a few
 
 
 def _row(results, scene, label):
@@ -124,7 +125,7 @@ def restitution_mapping(progress):
 
 
 def section(progress):
-    names = [n for n, _ in builtin.describe() if "contact" in builtin.resolve(n).effects]
+    names = SCENES or [n for n, _ in builtin.describe() if "contact" in builtin.resolve(n).effects]
     results, figures = {}, []
     for name in names:
         scene = builtin.resolve(name)
