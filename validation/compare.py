@@ -463,10 +463,21 @@ def compare(scene, engines=("mujoco", "pybullet"), progress=None, configurations
             "contact": "contact" in scene.effects, "overrides": overrides or {}, "rows": rows}
 
 
+def clean(value):
+    """``value`` with every NaN replaced by None, recursively (strict JSON has no NaN: null is "not measured")."""
+    if isinstance(value, float) and math.isnan(value):
+        return None
+    if isinstance(value, dict):
+        return {k: clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [clean(v) for v in value]
+    return value
+
+
 def serialisable(result):
-    """``result`` without the trajectories (for JSON)."""
-    return {**{k: v for k, v in result.items() if k != "rows"},
-            "rows": [{k: v for k, v in row.items() if k != "traj"} for row in result["rows"]]}
+    """``result`` without the trajectories, NaN as None (for strict JSON)."""
+    return clean({**{k: v for k, v in result.items() if k != "rows"},
+                  "rows": [{k: v for k, v in row.items() if k != "traj"} for row in result["rows"]]})
 
 
 # --- tables ----------------------------------------------------------------------------------------------------
@@ -550,7 +561,7 @@ def save_baseline(results, directory):
             if row["engine"] == "reference":
                 continue
             key = (row["engine"], row["version"])
-            per_engine.setdefault(key, {}).setdefault(result["scene"], {})[row["label"]] = row["metrics"]
+            per_engine.setdefault(key, {}).setdefault(result["scene"], {})[row["label"]] = clean(row["metrics"])
     paths = []
     for (engine, version), scenes in sorted(per_engine.items()):
         path = _baseline_path(directory, engine, version)
@@ -560,7 +571,7 @@ def save_baseline(results, directory):
             with open(path, encoding="utf-8") as f:
                 old = json.load(f)
             doc["scenes"] = {**old.get("scenes", {}), **scenes}
-        _write_whole(path, json.dumps(doc, indent=1, sort_keys=True, allow_nan=True) + "\n")
+        _write_whole(path, json.dumps(doc, indent=1, sort_keys=True, allow_nan=False) + "\n")
         paths.append(path)
     return paths
 
@@ -588,7 +599,8 @@ def nearest_baseline(directory, engine, version):
 
 
 def moved(old, new, rtol=BASELINE_RTOL, atol=BASELINE_ATOL):
-    """Has a metric moved beyond the tolerance? (NaN against NaN has not; NaN against a number has.)"""
+    """Has a metric moved beyond the tolerance? (None or NaN — not measured — against the same has not;
+    against a number it has.)"""
     if old is None or new is None:
         return old is not new
     if math.isnan(old) or math.isnan(new):
@@ -627,8 +639,9 @@ def check_baseline(results, directory):
             if old_metrics is None:
                 changes.append((*key, result["scene"], row["label"], "(not in the baseline)", None, None))
                 continue
-            for metric in sorted(set(old_metrics) | set(row["metrics"])):
-                old, new = old_metrics.get(metric), row["metrics"].get(metric)
+            new_metrics = clean(row["metrics"])
+            for metric in sorted(set(old_metrics) | set(new_metrics)):
+                old, new = old_metrics.get(metric), new_metrics.get(metric)
                 if moved(old, new):
                     changes.append((*key, result["scene"], row["label"], metric, old, new))
     return changes, notes

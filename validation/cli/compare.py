@@ -75,7 +75,7 @@ def cmd_compare(args):
         if changes or any("no baseline stored" in n for n in notes):
             status = EXIT_CHECK_FAILED
     if args.json:
-        print(json.dumps(document, indent=1, allow_nan=True))
+        print(json.dumps(compare.clean(document), indent=1, allow_nan=False))
     return status
 
 
@@ -123,4 +123,5 @@ def write_scene(result, scene, out):
         import matplotlib.pyplot as plt
 
         plt.close(fig)
-    _write_whole(os.path.join(out, f"{scene.name}.json"), json.dumps(compare.serialisable(result), indent=1) + "\n")
+    _write_whole(os.path.join(out, f"{scene.name}.json"),
+                 json.dumps(compare.serialisable(result), indent=1, allow_nan=False) + "\n")

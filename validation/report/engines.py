@@ -16,9 +16,12 @@ from .common import PLOT_FLOOR, Figure, Section, remake, timed
 
 KEY = "engines"
 
-ENGINE_SCENES = ("spinning-projectile", "symmetric-top", "major-axis-spin", "tennis-racket")
+ENGINE_SCENES = ("spinning-projectile", "tumbling-projectile", "symmetric-top", "major-axis-spin", "tennis-racket")
 ENGINE_RUNS = (("mujoco", {"integrator": "RK4"}), ("mujoco", {"integrator": "Euler"}), ("pybullet", {}),
                ("reference", {"integrator": "rk4"}))
+# Extra runs at a finer step: (scene, engine, options, dt) — pybullet is first order, so its 10 s tumbling
+# projectile is shown at dt = 1e-4 too (the engines issue's bound: about 0.1 rad there).
+EXTRA_RUNS = (("tumbling-projectile", "pybullet", {}, 1e-4),)
 
 
 def section(progress):
@@ -29,10 +32,12 @@ def section(progress):
         scene = builtin.resolve(name)
         progress(f"engines: {name} exact")
         exact = rb.simulate(scene, integrator="exact")
-        for engine, options in ENGINE_RUNS:
-            label = engine + (f" {options['integrator']}" if options else "")
+        runs = [(engine, options, None) for engine, options in ENGINE_RUNS]
+        runs += [(engine, options, dt) for scene_name, engine, options, dt in EXTRA_RUNS if scene_name == name]
+        for engine, options, dt in runs:
+            label = engine + (f" {options['integrator']}" if options else "") + (f" dt={dt:g}" if dt else "")
             progress(f"engines: {name} {label}")
-            traj, seconds = timed(adapters.run, scene, engine=engine, **options)
+            traj, seconds = timed(adapters.run, scene, engine=engine, dt=dt, **options)
             err = rotation_angle_between(traj.R[:, 0], exact.R[:, 0])
             E = traj.kinetic_energy()[:, 0]
             rows.append((name, label, float(err.max()), float(np.max(np.linalg.norm(traj.x[:, 0] - exact.x[:, 0],
