@@ -11,7 +11,8 @@ from scipy.integrate import solve_ivp
 from reference.scene import SceneError, load_scene, scene_from_dict
 from validation import builtin
 
-FREE_FLIGHT = ["damped-spin", "major-axis-spin", "spinning-projectile", "symmetric-top", "tennis-racket"]
+FREE_FLIGHT = ["damped-spin", "major-axis-spin", "spinning-projectile", "symmetric-top", "tennis-racket",
+               "tumbling-projectile"]
 CONTACT = ["ball-drop", "billiard-break", "bouncing-ball-05", "bouncing-ball-09", "box-corner-drop", "box-flat-drop",
            "box-resting", "boxes-edge-on-edge", "bullet-wall", "cradle-gaps", "cradle-touching", "elastic-ball"]
 FRICTION = ["backspin-bounce", "box-slide-stop", "box-stack", "box-tipping", "incline-slide", "incline-stick",

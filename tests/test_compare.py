@@ -183,3 +183,79 @@ def test_tumbling_projectile_in_mujoco_rk4_and_pybullet_against_the_exact_motion
     pb = engines.run(scene, "pybullet", dt=1e-4)
     err = rotation_angle_between(pb.R[:, 0], exact.R[:, 0]).max()
     assert 1e-3 < err <= PYBULLET_FIRST_ORDER  # first order: visibly wrong, but within its bound
+
+
+# --- the metrics see what happens mid-run, not only at the end (from the mutation review) ---------------------
+
+
+def _copy(traj):
+    """A writable stand-in for a trajectory (what the metrics read, arrays copied), to perturb."""
+    from types import SimpleNamespace
+
+    return SimpleNamespace(t=traj.t, m=traj.m, J0=traj.J0,
+                           **{name: np.array(getattr(traj, name), copy=True) for name in ("x", "R", "p", "L")})
+
+
+def test_rest_drift_and_distance_from_best_are_maxima_over_the_run():
+    scene = builtin.resolve("box-resting").replace(duration=1.0)
+    best = rb.simulate(scene, integrator="exact")
+    moved = _copy(best)
+    k = len(moved.t) // 2
+    moved.x[k, 0] += [0.0, 3e-3, 0.0]  # away and back: the end is where it started
+    assert compare.measure_rest(scene, moved)["drift at rest [m]"] == pytest.approx(3e-3, rel=1e-9)
+    x_err, _ = compare.against(moved, best)
+    assert x_err == pytest.approx(3e-3, rel=1e-9)
+    from scipy.spatial.transform import Rotation
+
+    moved.R[k, 0] = Rotation.from_rotvec([0.0, 0.0, 0.02]).as_matrix() @ moved.R[k, 0]
+    assert compare.against(moved, best)[1] == pytest.approx(0.02, rel=1e-9)
+
+
+def test_momentum_under_gravity_ignores_the_ground_push():
+    scene = builtin.resolve("billiard-break")
+    traj = rb.simulate(scene, integrator="exact")
+    pushed = _copy(traj)
+    pushed.p[len(traj.t) // 2, 0, 2] += 1.0  # vertical: the ground may do this
+    assert compare.measure_momentum(scene, pushed)["horizontal momentum change [N s]"] < 1e-12
+    pushed.p[len(traj.t) // 2, 0, 0] += 1e-3  # horizontal: nothing may
+    assert compare.measure_momentum(scene, pushed)["horizontal momentum change [N s]"] == pytest.approx(1e-3, rel=1e-9)
+
+
+def test_drop_apex_is_robust_to_one_bad_sample_and_an_unfinished_flight_has_no_impact():
+    scene = builtin.resolve("ball-drop")
+    traj = rb.simulate(scene, integrator="exact")
+    exp = compare.expected(scene, "drop")
+    bad = _copy(traj)
+    runs = compare._flights(bad.p[:, 0, 2] / bad.m[0], bad.t, 9.81)
+    a, b = runs[1]
+    bad.x[a, 0, 2] += 0.05  # one sample off in the second flight; its neighbours still fall freely...
+    # ... so the flight splits there; the apex is the median of the rest and stays the closed form
+    assert abs(compare.measure_drop(scene, bad)["apex 1 [m]"] - exp["apex 1 [m]"]) < 1e-9
+    cut = scene.replace(duration=0.9)  # ends in the second flight (impact 2 at 1.114 s)
+    measured = compare.measure_drop(cut, rb.simulate(cut, integrator="exact"))
+    assert math.isnan(measured["impact 2 [s]"]) and not math.isnan(measured["apex 1 [m]"])
+
+
+def test_incline_fit_leaves_out_the_settling_quarter():
+    scene = builtin.resolve("incline-slide")
+    traj = rb.simulate(scene, integrator="exact")
+    early = _copy(traj)
+    n = int(0.2 * len(traj.t))
+    _, downhill, _ = compare._incline(scene)
+    early.p[:n, 0] += 0.5 * early.m[0] * downhill  # a transient in the first fifth only
+    a = compare.measure_incline(scene, early)["acceleration [m/s²]"]
+    assert a == pytest.approx(compare.expected(scene, "incline")["acceleration [m/s²]"], abs=1e-12)
+
+
+def test_save_baseline_keeps_other_scenes_and_check_reports_a_vanished_metric(tmp_path):
+    row = {"label": "mujoco rk4", "engine": "mujoco", "version": "9.9.9", "metrics": {"a": 1.0, "b": 2.0},
+           "errors": {}, "seconds": 0.0, "approximate": []}
+    first = {"scene": "one", "rows": [row]}
+    second = {"scene": "two", "rows": [dict(row, metrics={"a": 3.0})]}
+    compare.save_baseline([first], str(tmp_path))
+    (path,) = compare.save_baseline([second], str(tmp_path))
+    doc = json.loads(open(path).read())
+    assert set(doc["scenes"]) == {"one", "two"}
+    gone = {"scene": "one", "rows": [dict(row, metrics={"a": 1.0})]}
+    changes, notes = compare.check_baseline([gone], str(tmp_path))
+    assert [(c[2], c[4], c[5], c[6]) for c in changes] == [("one", "b", 2.0, None)] and notes == []

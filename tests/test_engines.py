@@ -378,3 +378,38 @@ def test_pybullet_process_global_threshold_is_set_on_every_run():
     engines.run(scene, "pybullet", settings={"contactBreakingThreshold": 1e-4})
     again = engines.run(scene, "pybullet")
     assert np.array_equal(first.x, again.x)
+
+
+@pytest.mark.parametrize("settings, message", [
+    ({"contactERP": "nan"}, "contactERP takes a number >= 0"),
+    ({"splitImpulsePenetrationThreshold": "inf"}, "a number finite"),
+    ({"contactBreakingThreshold": 0.0}, "a number > 0"),
+])
+def test_pybullet_settings_reject_non_finite_and_zero(settings, message):
+    from validation.engines import pybullet_adapter
+    from validation.engines.settings import resolve
+
+    with pytest.raises(EngineError, match=message):
+        resolve("pybullet", pybullet_adapter.SETTINGS, settings)
+
+
+@pytest.mark.parametrize("value", [0.0, float("nan"), "0", [1.0, float("inf")], 0.02])
+def test_mujoco_settings_reject_zero_nan_and_wrong_shapes_through_the_api(value):
+    from validation.engines import mujoco_adapter
+    from validation.engines.settings import resolve
+
+    key = "solref" if isinstance(value, (list, float)) and value != 0.0 else "impratio"
+    with pytest.raises(EngineError) as info:
+        resolve("mujoco", mujoco_adapter.SETTINGS, {key: value})
+    assert "\n" not in str(info.value)
+
+
+def test_pybullet_threshold_honours_an_explicit_resting_speed_of_zero():
+    from dataclasses import replace
+
+    from validation.engines import pybullet_adapter
+
+    scene = builtin.resolve("ball-drop")
+    scene = scene.replace(contact=replace(scene.contact, resting_speed=2e-3))
+    params, _ = pybullet_adapter.engine_parameters(scene, 1e-3, {s.name: s.default for s in pybullet_adapter.SETTINGS})
+    assert params["restitutionVelocityThreshold"] == 2e-3

@@ -445,3 +445,120 @@ def test_convex_body_rests_with_its_lowest_vertex_on_the_plane(engine):
     assert abs(lowest) < TOL_REST_HEIGHT
     assert abs(x[2] - com_z) < TOL_REST_HEIGHT
     assert tilt < TOL_REST_TILT
+
+
+# --- 6. orientation of the fixed geometry, and of an asymmetric hull (from the mutation review) ----------------
+
+# An irregular wedge (a triangular prism with a slanted face): its principal axes are not its body axes, so
+# its hull must be turned into the principal frame (Vᵀ) exactly as the inertia is.
+WEDGE = [[0.0, 0.0, 0.0], [0.3, 0.0, 0.0], [0.0, 0.2, 0.0], [0.0, 0.0, 0.12], [0.3, 0.0, 0.05],
+         [0.0, 0.2, 0.08]]
+
+
+@pytest.mark.parametrize("engine", ["mujoco", "pybullet"])
+def test_asymmetric_hull_rests_on_its_flat_face(engine):
+    """The wedge placed on its bottom face (z = 0 in its own vertices) stays there: every bottom vertex at
+    z ≈ 0, no tilt. A hull turned by V instead of Vᵀ (or not at all) would stand on a corner and fall."""
+    _needs(engine)
+    scene = scene_from_dict({
+        "name": "wedge", "duration": 0.5, "dt": 1e-3, "output_dt": 1e-2,
+        "effects": ["gravity", "contact", "friction"], "gravity": [0.0, 0.0, -9.81],
+        "contact": {"restitution": 0.2, "friction": 0.8},
+        "bodies": [{"name": "wedge", "shape": "convex", "vertices": WEDGE, "mass": 1.0, "position": [0, 0, 0]},
+                   {"name": "ground", "shape": "plane", "position": [0.0, 0.0, 0.0], "normal": [0.0, 0.0, 1.0]}]})
+    verts = np.asarray(scene.bodies[0].vertices)  # about the COM now
+    lift = -verts[:, 2].min()  # put the bottom face on the plane
+    scene = scene.replace(bodies=(scene.bodies[0].__class__(**{**scene.bodies[0].__dict__,
+                                                               "position": np.array([0.0, 0.0, lift])}),
+                                  scene.bodies[1]))
+    _, V = principal(scene.bodies[0].J0)
+    assert not np.allclose(np.abs(V), np.eye(3), atol=0.05)  # the case under test: principal ≠ body axes
+    traj = engines.run(scene, engine)
+    bottom = verts[:, 2] < verts[:, 2].min() + 1e-12
+    z = (verts @ traj.R[-1, 0].T + traj.x[-1, 0])[bottom, 2]
+    tilt = Rotation.from_matrix(traj.R[-1, 0] @ traj.R[0, 0].T).magnitude()
+    assert np.all(np.abs(z) < TOL_REST_HEIGHT), z
+    assert tilt < TOL_REST_TILT
+
+
+# The incline: MuJoCo RK4 and pybullet measured 1.2e-3 and 3e-4 m/s² from g (sin θ − μ cos θ) = 2.356 m/s²
+# (soft friction, first-order stepping); 1 % of a is far below what a wrongly oriented plane gives (a flat
+# plane: no sliding at all; a mirrored one: sliding the other way).
+TOL_INCLINE = 0.01
+
+
+@pytest.mark.parametrize("engine, options", [("mujoco", {"integrator": "rk4"}), ("pybullet", {})])
+def test_box_slides_down_a_tilted_plane_at_the_closed_form_acceleration(engine, options):
+    from validation import compare
+
+    _needs(engine)
+    scene = builtin.resolve("incline-slide")
+    traj = engines.run(scene, engine, **options)
+    (key, a_closed), = compare.expected(scene, "incline").items()
+    a = compare.measure_incline(scene, traj)[key]
+    assert abs(a / a_closed - 1.0) < TOL_INCLINE
+    _, downhill, _ = compare._incline(scene)
+    moved = traj.x[-1, 0] - traj.x[0, 0]
+    assert moved @ downhill > 0.99 * np.linalg.norm(moved)  # straight down the slope
+
+
+# A box held by static friction (μ = 0.9 > tan 20°) on a tilted static box: it stays within the engines'
+# creep (MuJoCo's soft friction: a few mm over 0.5 s at most); a ramp turned the wrong way or not at all would
+# leave the box tilted over a face it does not lie on, and it would tip off or slide away.
+TOL_RAMP_DRIFT = 5e-3
+
+
+@pytest.mark.parametrize("engine", ["mujoco", "pybullet"])
+def test_box_rests_on_a_tilted_static_box(engine):
+    _needs(engine)
+    tilt = Rotation.from_euler("y", 20, degrees=True)
+    q = tilt.as_quat()
+    wxyz_q = [q[3], q[0], q[1], q[2]]
+    up = tilt.apply([0.0, 0.0, 1.0])
+    ramp_size, box_size = np.array([2.0, 1.0, 0.2]), np.array([0.2, 0.2, 0.1])
+    centre = up * (0.5 * ramp_size[2] + 0.5 * box_size[2])
+    scene = scene_from_dict({
+        "name": "ramp", "duration": 0.5, "dt": 1e-3, "output_dt": 1e-2,
+        "effects": ["gravity", "contact", "friction"], "gravity": [0.0, 0.0, -9.81],
+        "contact": {"restitution": 0.0, "friction": 0.9},
+        "bodies": [{"name": "box", "shape": "box", "size": box_size.tolist(), "mass": 1.0,
+                    "position": centre.tolist(), "orientation": wxyz_q},
+                   {"name": "ramp", "shape": "box", "size": ramp_size.tolist(), "static": True,
+                    "position": [0.0, 0.0, 0.0], "orientation": wxyz_q}]})
+    traj = engines.run(scene, engine)
+    drift = np.max(np.linalg.norm(traj.x[:, 0] - traj.x[0, 0], axis=-1))
+    assert drift < TOL_RAMP_DRIFT, drift
+
+
+def test_mujoco_penetration_is_the_deepest_over_all_steps():
+    """ball-drop: the impact at 4.2 m/s sinks the ball about v τ/π ≈ 1.3 cm (τ = 10 ms); at rest it sinks
+    only (1 − d) g/(d K) ≈ 1e-6 m. The recorded maximum must be the impact's, not the last step's."""
+    _needs("mujoco")
+    traj = engines.run(builtin.resolve("ball-drop"), "mujoco")
+    v_impact, tau = math.sqrt(2 * 9.81 * 0.9), 10e-3
+    assert 0.5 * v_impact * tau / math.pi < traj.meta["engine_contact"]["max_penetration"] < 2 * v_impact * tau / math.pi
+
+
+def test_mujoco_solver_setting_reaches_the_model():
+    _needs("mujoco")
+    import mujoco
+
+    from validation.engines import mujoco_adapter
+
+    scene = builtin.resolve("ball-drop")
+    for name, enum in (("cg", mujoco.mjtSolver.mjSOL_CG), ("pgs", mujoco.mjtSolver.mjSOL_PGS),
+                       ("newton", mujoco.mjtSolver.mjSOL_NEWTON)):
+        session = mujoco_adapter.Session(scene, scene.model(), scene.initial_state(), settings={"solver": name})
+        assert session.m.opt.solver == enum
+
+
+def test_mujoco_plane_is_infinite():
+    """A ball dropped 50 m from the origin still lands on the plane (MuJoCo's plane size 0 0: infinite)."""
+    _needs("mujoco")
+    scene = builtin.resolve("ball-drop")
+    ball = scene.bodies[0]
+    far = scene.replace(duration=1.0, bodies=(ball.__class__(**{**ball.__dict__,
+                                                               "position": ball.position + [50.0, 50.0, 0.0]}),
+                                              scene.bodies[1]))
+    traj = engines.run(far, "mujoco")
+    assert traj.x[:, 0, 2].min() > 0.5 * ball.radius

@@ -872,7 +872,9 @@ def test_turning_the_scene_about_the_normal_turns_the_impulses(m, J0, R, v, w, o
     s2, c2 = scene(Rz)
     lam1, vec1, _ = impact_impulse(model, s1, c1, mu, eps)
     lam2, vec2, _ = impact_impulse(model, s2, c2, mu, eps)
-    scale = 1e-300 + np.abs(lam1).max()
+    # The momentum scale of the problem, m (|v| + |ω| · 1 m + 1 m/s): a body that barely approaches gets
+    # impulses of round-off size (1e-17 N s), which the scale of the impulses alone would make look large.
+    scale = np.abs(lam1).max() + m * (np.linalg.norm(v) + np.linalg.norm(w) + 1.0)
     np.testing.assert_allclose(vec2, vec1 @ Rz.T, atol=TOL_ISOTROPY * scale)
     np.testing.assert_allclose(lam2[:, 0], lam1[:, 0], atol=TOL_ISOTROPY * scale)
     np.testing.assert_allclose(np.linalg.norm(lam2[:, 1:], axis=1), np.linalg.norm(lam1[:, 1:], axis=1),

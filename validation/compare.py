@@ -238,15 +238,21 @@ def _free_runs(scene, traj, i):
 
 
 def _landing(traj, i, b, g, offset):
-    """The time the ballistic path from sample b brings the body's lowest point (``offset`` below the COM) to z = 0."""
+    """The time the ballistic path through sample b brings the body's lowest point (``offset`` below the COM)
+    to z = 0 while falling: t_b + (v_z + √(v_z² + 2 g z))/g (earlier than t_b if it is already below; NaN if
+    the parabola never reaches z = 0)."""
     z, vz = traj.x[b, i, 2] - offset, traj.p[b, i, 2] / traj.m[i]
-    return float(traj.t[b] + (vz + math.sqrt(vz * vz + 2.0 * g * max(z, 0.0))) / g)
+    disc = vz * vz + 2.0 * g * z
+    return float(traj.t[b] + (vz + math.sqrt(disc)) / g) if disc >= 0.0 else float("nan")
 
 
 def measure_corner(scene, traj):
     """The first impact of the box dropped corner first: its time (the ballistic landing of the lowest corner
     from the last free sample) and its impulse, Δp_z = m (v_z⁺ − v_z⁻) with both velocities extrapolated
-    ballistically to that time from the free samples either side (NaN if another contact came first)."""
+    ballistically to that time from the free samples either side. That is the impulse of the whole first
+    contact episode: one impact in the reference (checked against the closed form), in an engine whatever
+    its soft or sequential contact does before the box flies free again. NaN if the landing does not fall
+    between the last free sample and the next one."""
     i = _moving(scene)[0]
     runs, g = _free_runs(scene, traj, i)
     out = {"impact 1 [s]": float("nan"), "impulse 1 [N s]": float("nan")}
@@ -257,6 +263,8 @@ def measure_corner(scene, traj):
         np.asarray(scene.bodies[i].size)
     offset = -float(np.min(corners @ traj.R[b, i][2]))  # the lowest corner below the COM (orientation frozen)
     t1 = _landing(traj, i, b, g, offset)
+    if not traj.t[b] <= t1 <= traj.t[b + 1]:
+        return out
     out["impact 1 [s]"] = t1
     if len(runs) >= 2:
         a = runs[1][0]

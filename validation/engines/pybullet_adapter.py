@@ -115,7 +115,7 @@ def engine_parameters(scene, dt, values):
     if params["restitutionVelocityThreshold"] is None:
         from reference.collision.world import default_resting_speed
 
-        rest = scene.contact.resting_speed if scene.contact and scene.contact.resting_speed else None
+        rest = scene.contact.resting_speed if scene.contact is not None else None
         params["restitutionVelocityThreshold"] = rest if rest is not None else default_resting_speed(
             scene.gravity if "gravity" in scene.effects else np.zeros(3), dt)
     eps = scene.contact.restitution if scene.contact else 0.0

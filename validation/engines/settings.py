@@ -63,9 +63,9 @@ class Setting:
                 fail()
             return text
         if self.kind == "floats":
-            items = value.replace(",", " ").split() if isinstance(value, str) else list(value)
             counts = self.count if isinstance(self.count, tuple) else (self.count,)
             try:
+                items = value.replace(",", " ").split() if isinstance(value, str) else list(value)
                 numbers = [float(v) for v in items]
             except (TypeError, ValueError):
                 fail()
