@@ -38,25 +38,44 @@ def _quantity(result, scene):
 
 
 def comparison_figure(result, scene):
-    """Two panels over time, one line per configuration: the scene's own quantity, and E(t) − E(0)."""
-    from .compare import mechanical_energy
+    """Three panels over time, one line per configuration: the scene's own quantity (with the reference's
+    contact events as grey ticks), E(t) − E(0), and for the first moving body the first body-frame component
+    of ω (free flight: Rᵀ J⁻¹ L, where a first-order engine's tumbling drifts first) or |ω| (with contact:
+    where a landing spins a body up)."""
+    from .compare import _moving, mechanical_energy
 
     label, f, log = _quantity(result, scene)
-    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 3.8))
+    i = _moving(scene)[0]
+    contact = "contact" in scene.effects
+    fig, (a, b, c) = plt.subplots(1, 3, figsize=(15, 3.8))
+    best = result["rows"][0]["traj"]
     for row in result["rows"]:
         tr = row["traj"]
         name = row["label"] + (" ≈" if row["approximate"] else "")
-        style = "-" if row["engine"] != "reference" else "k--" if row is not result["rows"][0] else ":"
-        (a.semilogy if log else a.plot)(tr.t, f(tr), style if row["engine"] == "reference" else "-", label=name,
-                                        lw=1.2 if row["engine"] == "reference" else 1.0)
+        ref = row["engine"] == "reference"
+        style = ("k--" if row is result["rows"][0] else "k:") if ref else "-"
+        (a.semilogy if log else a.plot)(tr.t, f(tr), style, label=name, lw=1.2 if ref else 1.0)
         E = mechanical_energy(scene, tr)
-        b.plot(tr.t, E - E[0], style if row["engine"] == "reference" else "-", lw=1.0)
+        b.plot(tr.t, E - E[0], style, lw=1.0)
+        R = tr.R[:, i]
+        omega = np.einsum("tij,tj->ti", R @ np.linalg.inv(tr.J0[i]) @ np.swapaxes(R, -1, -2), tr.L[:, i])
+        if contact:
+            c.plot(tr.t, np.linalg.norm(omega, axis=-1), style, lw=0.9)
+        else:
+            c.plot(tr.t, np.einsum("tji,tj->ti", R, omega)[:, 0], style, lw=0.9)  # Rᵀ ω, first component
+    for e in getattr(best, "events", None) or []:  # the reference's impacts, as ticks on the time axis
+        a.axvline(e.time, color="0.85", lw=0.6, zorder=0)
     a.set_xlabel("t [s]")
     a.set_ylabel(label)
     b.set_xlabel("t [s]")
     b.set_ylabel("E(t) − E(0) [J]  (T + V)")
-    a.set_title(f"{scene.name}: {label.split(' [')[0]}")
-    b.set_title("energy")
+    c.set_xlabel("t [s]")
+    c.set_ylabel(f"|ω| of {scene.bodies[i].name} [rad/s]" if contact else
+                 f"body-frame ω₁ of {scene.bodies[i].name} [rad/s]")
+    a.set_title(f"{scene.name}: {label.split(' [')[0]}" + (" (grey: reference events)" if best.events else ""),
+                fontsize=9)
+    b.set_title("energy", fontsize=9)
+    c.set_title("angular speed" if contact else "angular velocity in the body frame, first component", fontsize=9)
     a.legend(fontsize=7, loc="best")
     fig.tight_layout()
     return fig
