@@ -66,7 +66,7 @@ def test_drop_metrics_see_a_wrong_restitution():
     wrong = scene.replace(contact=scene.contact.__class__(**{**scene.contact.__dict__, "restitution": 0.7}))
     measured = compare.measure_drop(scene, rb.simulate(wrong, integrator="exact"))
     exp = compare.expected(scene, "drop")
-    assert measured["apex 1 [m]"] == pytest.approx(exp["apex 1 [m]"] * (0.7 / 0.8) ** 2, rel=1e-12)
+    assert measured["bottom apex 1 [m]"] == pytest.approx(exp["bottom apex 1 [m]"] * (0.7 / 0.8) ** 2, rel=1e-12)
 
 
 def test_incline_metric_of_the_exact_flow_is_the_closed_form():
@@ -230,10 +230,10 @@ def test_drop_apex_is_robust_to_one_bad_sample_and_an_unfinished_flight_has_no_i
     a, b = runs[1]
     bad.x[a, 0, 2] += 0.05  # one sample off in the second flight; its neighbours still fall freely...
     # ... so the flight splits there; the apex is the median of the rest and stays the closed form
-    assert abs(compare.measure_drop(scene, bad)["apex 1 [m]"] - exp["apex 1 [m]"]) < 1e-9
+    assert abs(compare.measure_drop(scene, bad)["bottom apex 1 [m]"] - exp["bottom apex 1 [m]"]) < 1e-9
     cut = scene.replace(duration=0.9)  # ends in the second flight (impact 2 at 1.114 s)
     measured = compare.measure_drop(cut, rb.simulate(cut, integrator="exact"))
-    assert math.isnan(measured["impact 2 [s]"]) and not math.isnan(measured["apex 1 [m]"])
+    assert math.isnan(measured["impact 2 [s]"]) and not math.isnan(measured["bottom apex 1 [m]"])
 
 
 def test_incline_fit_leaves_out_the_settling_quarter():

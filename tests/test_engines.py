@@ -347,7 +347,7 @@ def test_reference_engine_is_the_reference_simulator():
     (["--engine", "pybullet", "--integrator", "rk4"], "one integrator"),
     (["--engine", "pybullet", "--set", "numSolverIterations=2.5"], "a whole number >= 1"),
     (["--engine", "mujoco", "--bodies", "maximal"], "pybullet only"),
-    (["--set", "cone=pyramidal"], "pybullet or mujoco only"),
+    (["--set", "cone=pyramidal"], "--set applies to --engine pybullet or mujoco only"),
 ])
 def test_bad_engine_choices_are_one_line_listing_what_is_allowed(argv, message, capsys):
     from validation.cli import main

@@ -161,7 +161,7 @@ def _flights(vz, t, g):
 
 
 def measure_drop(scene, traj):
-    """Apex heights (bottom above the plane) after bounces 1..BOUNCES and impact times 1..BOUNCES.
+    """Apex heights of the bottom above the plane after bounces 1..BOUNCES and impact times 1..BOUNCES.
 
     In flight z − offset + v_z²/(2g) is the apex of the parabola at every sample, and the landing follows
     from the last sample of a flight: τ = (v_z + √(v_z² + 2 g gap))/g — both exact for ballistic motion, so
@@ -173,11 +173,11 @@ def measure_drop(scene, traj):
     runs = [r for r in _flights(vz, traj.t, g) if gap[r[0] : r[1] + 1].max() > FLIGHT_GAP]
     out = {}
     for k in range(1, BOUNCES + 1):
-        out[f"apex {k} [m]"] = float("nan")
+        out[f"bottom apex {k} [m]"] = float("nan")
         out[f"impact {k} [s]"] = float("nan")
     for n, (a, b) in enumerate(runs[: BOUNCES + 1]):
         if n >= 1:
-            out[f"apex {n} [m]"] = float(np.median(gap[a : b + 1] + vz[a : b + 1] ** 2 / (2.0 * g)))
+            out[f"bottom apex {n} [m]"] = float(np.median(gap[a : b + 1] + vz[a : b + 1] ** 2 / (2.0 * g)))
         if n < BOUNCES and b < len(traj.t) - 1:
             out[f"impact {n + 1} [s]"] = float(traj.t[b] + (vz[b] + math.sqrt(vz[b] ** 2 + 2.0 * g * gap[b])) / g)
     return out
@@ -281,7 +281,7 @@ def measure_backspin(scene, traj):
     i = _moving(scene)[0]
     r = scene.bodies[i].radius
     runs, g = _free_runs(scene, traj, i)
-    out = {"impact 1 [s]": float("nan"), "apex 1 [m]": float("nan"), "v_x after 1 [m/s]": float("nan"),
+    out = {"impact 1 [s]": float("nan"), "bottom apex 1 [m]": float("nan"), "v_x after 1 [m/s]": float("nan"),
            "omega_y after 1 [rad/s]": float("nan")}
     if runs and runs[0][1] < len(traj.t) - 1:
         out["impact 1 [s]"] = _landing(traj, i, runs[0][1], g, r)
@@ -289,7 +289,7 @@ def measure_backspin(scene, traj):
         a, b = runs[1]
         k = slice(a, b + 1)
         vz = traj.p[k, i, 2] / traj.m[i]
-        out["apex 1 [m]"] = float(np.median(traj.x[k, i, 2] - r + vz * vz / (2.0 * g)))
+        out["bottom apex 1 [m]"] = float(np.median(traj.x[k, i, 2] - r + vz * vz / (2.0 * g)))
         out["v_x after 1 [m/s]"] = float(np.median(traj.p[k, i, 0] / traj.m[i]))
         omega = np.einsum("tij,tj->ti", traj.R[k, i] @ np.linalg.inv(traj.J0[i]) @ np.swapaxes(traj.R[k, i], -1, -2),
                           traj.L[k, i])
@@ -337,7 +337,7 @@ def expected(scene, kind):
         times = cf.impact_times(h0, g, eps, BOUNCES)
         out = {}
         for k in range(BOUNCES):
-            out[f"apex {k + 1} [m]"] = float(apex[k])
+            out[f"bottom apex {k + 1} [m]"] = float(apex[k])
             out[f"impact {k + 1} [s]"] = float(times[k])
         return out
     if kind == "corner":
@@ -354,7 +354,7 @@ def expected(scene, kind):
                                _g(scene))
         if not c["gross_slip"]:
             raise ValueError(f"{scene.name}: the closed form assumes gross slip through the impact")
-        return {"impact 1 [s]": c["t1"], "apex 1 [m]": c["v_z"] ** 2 / (2.0 * _g(scene)),
+        return {"impact 1 [s]": c["t1"], "bottom apex 1 [m]": c["v_z"] ** 2 / (2.0 * _g(scene)),
                 "v_x after 1 [m/s]": c["v_x"], "omega_y after 1 [rad/s]": c["omega_y"]}
     if kind == "momentum":
         if "gravity" in scene.effects:
@@ -461,7 +461,7 @@ def compare(scene, engines=("mujoco", "pybullet"), progress=None, configurations
         if contact is not None:
             metrics["penetration [m]"] = float(contact["max_penetration"])
         rows.append({
-            "label": label, "engine": engine,
+            "label": label, "engine": engine, "overrides": dict((overrides or {}).get(engine, {})),
             "version": traj.meta.get("engine_version") or traj.meta.get("versions", {}).get("reference"),
             "metrics": metrics,
             "errors": {k: metrics[k] - v for k, v in exp.items() if k in metrics},
@@ -497,6 +497,19 @@ def _cell(value):
     return f"{value:.3e}" if abs(value) < 1e-3 or abs(value) >= 1e4 else f"{value:.6g}"
 
 
+YES_NO = ("tunnelled",)  # metrics that are 0 or 1
+
+
+def _yes_no(value):
+    return "—" if value is None or value != value else ("yes" if value else "no")
+
+
+def display_label(row):
+    """The configuration's label, with any --set override it ran with (the baseline key stays the label)."""
+    extra = row.get("overrides") or {}
+    return row["label"] + ("".join(f" {k}={v}" for k, v in extra.items()) if extra else "")
+
+
 def table_rows(result):
     """(headers, rows) of ``result``: per configuration the closed-form errors (or the metric where the
     expected value is 0), the errors against the reference's best, energy change, penetration, seconds; an
@@ -507,8 +520,9 @@ def table_rows(result):
     rows = []
     for row in result["rows"]:
         m, e = row["metrics"], row["errors"]
-        cells = [row["label"] + (" ≈" if row["approximate"] else "")]
-        cells += [_cell(e.get(k)) if result["expected"][k] else _cell(m.get(k)) for k in closed]
+        cells = [display_label(row) + (" ≈" if row["approximate"] else "")]
+        cells += [_yes_no(m.get(k)) if k in YES_NO else _cell(e.get(k)) if result["expected"][k] else _cell(m.get(k))
+                  for k in closed]
         cells += [_cell(m["COM vs best [m]"]), _cell(m["orientation vs best [rad]"]), _cell(m["energy change [J]"]),
                   _cell(m.get("penetration [m]")), f"{row['seconds']:.2f}"]
         rows.append(cells)
@@ -528,10 +542,17 @@ def format_table(result):
     lines = [f"{result['scene']} — {against_what}",
              "  ".join(h.ljust(w) for h, w in zip(headers, widths)).rstrip()]
     lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
-    notes = sorted({a for row in result["rows"] for a in row["approximate"]})
-    if notes:
-        lines.append("≈ approximate: " + "; ".join(notes))
+    lines += approximation_notes(result)
     return "\n".join(lines)
+
+
+def approximation_notes(result):
+    """One line per distinct reason a configuration is approximate, naming the configurations it applies to."""
+    by_reason = {}
+    for row in result["rows"]:
+        for reason in row["approximate"]:
+            by_reason.setdefault(reason, []).append(display_label(row))
+    return [f"≈ {', '.join(labels)}: {reason}" for reason, labels in by_reason.items()]
 
 
 # --- baselines ----------------------------------------------------------------------------------------------------
@@ -549,6 +570,7 @@ def _write_whole(path, text):
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
             f.write(text)
+        os.chmod(tmp, 0o644)  # mkstemp makes it private; a result file is for everyone to read
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

@@ -125,3 +125,4 @@ def write_scene(result, scene, out):
         plt.close(fig)
     _write_whole(os.path.join(out, f"{scene.name}.json"),
                  json.dumps(compare.serialisable(result), indent=1, allow_nan=False) + "\n")
+    print(f"wrote {path} and {scene.name}.json", file=sys.stderr)

@@ -70,7 +70,8 @@ def cmd_simulate(args):
             raise UserError(f"unknown integrator {args.integrator!r} for --engine reference; allowed: "
                             f"{', '.join(INTEGRATORS)}")
         if args.bodies is not None or args.settings:
-            raise UserError("--bodies and --set apply to --engine pybullet or mujoco only")
+            given = "--bodies" if args.bodies is not None else "--set"
+            raise UserError(f"{given} applies to --engine pybullet or mujoco only (see --help)")
     else:
         if options:
             raise UserError("--rtol and --atol apply to --engine reference only "
@@ -127,7 +128,8 @@ def _print_summary(traj, scene):
               f"L(T) = {np.array2string(traj.L[-1, i], precision=6)} kg m²/s")
     if E is not None and E[0] != 0:
         kind = "mechanical energy (T + V)" if "gravity" in scene.effects else "kinetic energy"
-        print(f"  {kind}: E(end)/E(0) − 1 = {E[-1] / E[0] - 1:.3e}")
+        print(f"  {kind}: E(end)/E(0) − 1 = {E[-1] / E[0] - 1:.3e} (E(end) − E(0) = {E[-1] - E[0]:.6g} J, "
+              f"E(0) = {E[0]:.6g} J)")
     if "contact" in traj.meta:
         print("  " + contact_summary(traj.events, traj.meta["contact"]))
 

@@ -84,8 +84,8 @@ SETTINGS = (
     Setting("contactERP", "float", 0.08, "penetration push-out per step of a contact (pybullet's default)", low=0.0),
     Setting("erp", "float", 0.2, "error reduction of non-contact constraints (pybullet's default)", low=0.0),
     Setting("frictionERP", "float", 0.2, "error reduction of friction constraints (pybullet's default)", low=0.0),
-    Setting("enableConeFriction", "int", 1, "1: the circular cone (multibody solver); 0: the pyramid of two "
-            "directions", low=0),
+    Setting("enableConeFriction", "int", 1, "1: the circular cone (multibody solver only; rigid bodies always "
+            "use two directions); 0: the pyramid of two directions", low=0),
     Setting("numSolverIterations", "int", 50, "sequential-impulse iterations per step (pybullet's default)", low=1),
     Setting("solverResidualThreshold", "float", 1e-7, "the solver stops below this residual (pybullet's default)",
             positive=True),
@@ -178,7 +178,7 @@ class Session:
             self.settings.update(params)
             self.settings["material (every body)"] = dict(self.material)
             self.settings["collisionMargin"] = self.margin if self.margin is not None else "pybullet default 0.001"
-            self.approximate = contact_approximations(scene, params)
+            self.approximate = contact_approximations(scene, params, self.maximal)
         else:
             self.settings["collisions"] = "filtered out"
 
@@ -289,15 +289,31 @@ class Session:
                 self.client = None
 
 
-def contact_approximations(scene, params):
+def contact_approximations(scene, params, maximal=False):
     """What pybullet's contact model does differently from the scene's, in sentences (for meta and tables)."""
     eps = scene.contact.restitution
-    out = [f"restitution {eps:g}: applied only above restitutionVelocityThreshold "
-           f"{params['restitutionVelocityThreshold']:.3g} m/s, within contactBreakingThreshold "
-           f"{params['contactBreakingThreshold']:g} m (speculative contacts lose the gap/dt) and with "
-           f"contactERP {params['contactERP']:g} (push-out adds speed)"]
-    if "friction" in scene.effects and not params["enableConeFriction"]:
-        out.append(f"friction {scene.contact.friction:g}: pyramid of two directions (enableConeFriction 0)")
+    ways = []
+    if params["restitutionVelocityThreshold"] > 0:
+        ways.append(f"no bounce below {params['restitutionVelocityThreshold']:.3g} m/s "
+                    "(restitutionVelocityThreshold)")
+    if params["contactBreakingThreshold"] > 1e-3:
+        ways.append(f"speculative contacts up to {params['contactBreakingThreshold']:g} m apart lose gap/dt of "
+                    "the rebound (contactBreakingThreshold)")
+    if params["contactERP"] > 0:
+        ways.append(f"the penetration push-out adds speed (contactERP {params['contactERP']:g})")
+    out = [f"restitution {eps:g}: sequential impulses; " + ("; ".join(ways) if ways else
+           "exact at the first bounce (measured), the penetration left uncorrected")]
+    if "friction" in scene.effects:
+        mu = scene.contact.friction
+        if maximal:
+            out.append(f"friction {mu:g}: rigid-body solver, two friction directions per contact whatever "
+                       "enableConeFriction says (measured: 1.7 % too strong on an incline, and the sliding box "
+                       "turns by 1 rad)")
+        elif not params["enableConeFriction"]:
+            out.append(f"friction {mu:g}: pyramid of two directions (enableConeFriction 0)")
+        else:
+            out.append(f"friction {mu:g}: the multibody cone, still direction-dependent (measured: +8.7 % "
+                       "downhill acceleration with the box yawed 45° on the incline, exact along its edges)")
     return out
 
 
@@ -336,7 +352,7 @@ def explain(scene, bodies="multibody", maximal_coordinates=None, settings=None, 
     approximate = []
     if "contact" in scene.effects:
         params, material = engine_parameters(scene, scene.dt if dt is None else dt, values)
-        approximate = contact_approximations(scene, params)
+        approximate = contact_approximations(scene, params, maximal)
         lines += [
             "  contact: every body collides; static bodies are mass-0 bodies (a plane: GEOM_PLANE through its point)",
             f"  material of EVERY body (static ones too): restitution sqrt(eps) = {material['restitution']:.6g}, "

@@ -38,7 +38,7 @@ def findings(results):
     g = lambda *a, **k: _metric(results, *a, **k)  # noqa: E731
     if "ball-drop" in results:
         h0 = 0.9
-        eps_mj = math.sqrt(g("ball-drop", "mujoco rk4", "apex 1 [m]") / h0)
+        eps_mj = math.sqrt(g("ball-drop", "mujoco rk4", "bottom apex 1 [m]") / h0)
         out.append(("MuJoCo", f"**No restitution coefficient.** Its contact is a spring–damper; ε = 0.8 mapped "
                     f"to solref through the unilateral spring–damper's closed form rebounds with ε = {eps_mj:.4f} "
                     f"(ball-drop, RK4, first apex), and the ball sinks "
@@ -56,6 +56,22 @@ def findings(results):
                     f" m from the closed form with MuJoCo's default pyramidal cone, "
                     f"{g('box-slide-stop', 'mujoco rk4', 'stopping distance [m]', error=True):+.4f} m with the "
                     "elliptic one (used here by default)."))
+    if "incline-yawed" in results and "incline-slide" in results:
+        out.append(("MuJoCo", "**The pyramid on a yawed incline.** The same box on the same incline, turned 45° about "
+                    "the normal, slides "
+                    f"{g('incline-yawed', 'mujoco rk4 pyramidal', 'acceleration [m/s²]', error=True):+.3f} m/s² off "
+                    "g(sin θ − μ cos θ) with the pyramidal cone (along its edges: "
+                    f"{g('incline-slide', 'mujoco rk4 pyramidal', 'acceleration [m/s²]', error=True):+.1e}), "
+                    f"{g('incline-yawed', 'mujoco rk4', 'acceleration [m/s²]', error=True):+.1e} with the elliptic one."))
+        out.append(("pybullet", "**Friction depends on direction, even with the cone.** With enableConeFriction = 1 "
+                    "the multibody box slides down the incline "
+                    f"{g('incline-slide', 'pybullet', 'acceleration [m/s²]', error=True):+.1e} m/s² off the closed "
+                    "form along its edges, but "
+                    f"{g('incline-yawed', 'pybullet', 'acceleration [m/s²]', error=True):+.3f} m/s² off turned 45°. "
+                    "Maximal-coordinates bodies ignore the setting (two friction directions per contact): "
+                    f"{g('incline-slide', 'pybullet maximal', 'acceleration [m/s²]', error=True):+.3f} m/s² both ways, "
+                    "and the box turns by "
+                    f"{g('incline-slide', 'pybullet maximal', 'orientation vs best [rad]'):.2f} rad while it slides."))
     if "incline-stick" in results:
         out.append(("MuJoCo", f"**Soft friction creeps.** A box that static friction must hold on a 30° incline "
                     f"(μ = 0.7) creeps {g('incline-stick', 'mujoco rk4', 'drift at rest [m]') * 1e3:.2f} mm in "
@@ -63,10 +79,10 @@ def findings(results):
     if "ball-drop" in results:
         out.append(("pybullet", "**Defaults that change restitution.** With its defaults (contactERP 0.08, "
                     "contactBreakingThreshold 0.02 m) the ball's second apex misses by "
-                    f"{g('ball-drop', 'pybullet', 'apex 2 [m]', error=True):+.3f} m and the third bounce "
-                    + ("never happens" if math.isnan(g('ball-drop', 'pybullet', 'apex 3 [m]')) else "is off")
+                    f"{g('ball-drop', 'pybullet', 'bottom apex 2 [m]', error=True):+.3f} m and the third bounce "
+                    + ("never happens" if math.isnan(g('ball-drop', 'pybullet', 'bottom apex 3 [m]')) else "is off")
                     + "; with contactBreakingThreshold 1e-4, contactERP 0 and erp 0 (\"pybullet exact-eps\") "
-                    f"the apexes are within {max(abs(g('ball-drop', 'pybullet exact-eps', f'apex {k} [m]', error=True)) for k in (1, 2, 3)):.1e} m. "
+                    f"the apexes are within {max(abs(g('ball-drop', 'pybullet exact-eps', f'bottom apex {k} [m]', error=True)) for k in (1, 2, 3)):.1e} m. "
                     "Its restitution is the product of the two bodies' (each body gets √ε) and applies only above "
                     "restitutionVelocityThreshold (set to the reference's resting speed)."))
     if "box-flat-drop" in results:
@@ -116,7 +132,7 @@ def restitution_mapping(progress):
         for label, engine, options in MAPPING_RUNS:
             progress(f"engine-contact: restitution {eps:g} {label}")
             traj = engines.run(scene, engine, **options)
-            apex = compare.measure_drop(scene, traj)["apex 1 [m]"]
+            apex = compare.measure_drop(scene, traj)["bottom apex 1 [m]"]
             row[label] = math.sqrt(apex / h0) if apex == apex else float("nan")
             if engine == "mujoco" and "penetration" not in row:
                 row["penetration"] = traj.meta["engine_contact"]["max_penetration"]
