@@ -371,6 +371,7 @@ def test_projection_lies_in_the_cone_and_is_idempotent(lam, mu):
 
 
 @given(vectors(10.0), mus, st.integers(0, 2**32 - 1))
+@example(lam=np.array([1e-4, 0.0, 0.0]), mu=0.5, seed=0)  # a tiny λ inside the cone (found by a full run)
 def test_projection_is_the_nearest_point_of_the_cone(lam, mu, seed):
     p = project_cone(lam, mu)
     scale = 1.0 + np.linalg.norm(lam)
@@ -381,15 +382,20 @@ def test_projection_is_the_nearest_point_of_the_cone(lam, mu, seed):
         rho, r, phi = z
         return rho * np.array([1.0, mu * r * np.cos(phi), mu * r * np.sin(phi)])
 
-    phi0 = np.arctan2(lam[2], lam[1])
+    # The projection is positively homogeneous, P(cλ) = c P(λ), so the minimiser works on λ/|λ| and its
+    # answer is scaled back: L-BFGS-B's stopping tests are relative to |f| and its gradient, and at |λ| = 1e-4
+    # it stopped after two iterations 2e-5 away (found by a full run).
+    size = np.linalg.norm(lam)
+    unit = lam / size if size > 0 else lam
+    phi0 = np.arctan2(unit[2], unit[1])
     best = None
     for dphi in (0.0, np.pi / 2, np.pi, -np.pi / 2):
-        res = minimize(lambda z: np.sum((point(z) - lam) ** 2), [np.linalg.norm(lam), 0.5, phi0 + dphi],
+        res = minimize(lambda z: np.sum((point(z) - unit) ** 2), [np.linalg.norm(unit), 0.5, phi0 + dphi],
                        method="L-BFGS-B", bounds=[(0.0, None), (0.0, 1.0), (None, None)],
                        options=dict(ftol=1e-15, gtol=1e-15, maxiter=10000))
         if best is None or res.fun < best.fun:
             best = res
-    k_star = point(best.x)
+    k_star = size * point(best.x)
     assert np.linalg.norm(p - lam) <= np.linalg.norm(k_star - lam) + TOL_ROUNDOFF * scale
     np.testing.assert_allclose(p, k_star, atol=TOL_MINIMISER * scale)
 
@@ -1013,6 +1019,8 @@ def test_box_on_four_corners_moves_as_the_closed_form_in_any_contact_order(size,
        st.floats(0.0, 2 * np.pi, **finite), st.floats(0.0, 1.0, **finite), st.floats(0.5, 1.5, **finite),
        st.floats(1e-3, 1e-2, **finite))
 @settings(max_examples=30)
+@example(size=[0.5, 0.453125, 1.0], m=1.5, yaw=4.22154377503006, tilt_factor=0.0625, mu_factor=0.69140625,
+         h=0.0078125)  # found by a full run: a slender box barely sliding, the spin bound's worst case so far
 def test_box_on_an_incline_sticks_below_tan_theta_and_slides_above(size, m, yaw, tilt_factor, mu_factor, h):
     # A box flat on a plane tilted by θ about y (downhill d = (cos θ, 0, −sin θ)), turned by ψ about the
     # plane's normal, from rest over a step h: v_free = −g h e_z, i.e. g h cos θ into the plane and g h sin θ
@@ -1037,7 +1045,12 @@ def test_box_on_an_incline_sticks_below_tan_theta_and_slides_above(size, m, yaw,
     after = _velocities(model, _apply(model, s, contacts, prob.impulses(sol.impulse)))[0]
     slide = max(0.0, G * h * (np.sin(theta) - mu * np.cos(theta)))
     np.testing.assert_allclose(after[:3], slide * downhill, atol=TOL_BOX * G * h)
-    np.testing.assert_allclose(after[3:], 0.0, atol=TOL_BOX * G * h / min(size))
+    # A force error δF = TOL_BOX m g h at a corner turns the box by δω ≤ |r| δF / I_min: the half-diagonal over
+    # the smallest radius of gyration squared (a slender box turns most; measured 3.3e-11 rad/s on a
+    # 0.5 × 0.45 × 1 m box, within this bound 1.2e-10 and above the old, dimensionally too tight g h/min(size))
+    lever = 0.5 * float(np.linalg.norm(size))
+    gyration2 = float(np.linalg.eigvalsh(box_inertia(m, size))[0]) / m
+    np.testing.assert_allclose(after[3:], 0.0, atol=TOL_BOX * G * h * lever / gyration2)
 
 
 @given(st.lists(st.floats(0.1, 1.0, **finite), min_size=3, max_size=3), st.floats(0.1, 5.0, **finite),
