@@ -19,7 +19,7 @@ R_BALL = 0.1  # m
 T1 = np.sqrt(2 * H0 / G)  # s, first impact
 
 # Integrators exact on a parabola: between impacts they reproduce free fall to round-off.
-PARABOLA_EXACT = ["rk4", "rkmk4", "splitting", "adaptive"]
+PARABOLA_EXACT = ["rk4", "rk4_body", "rkmk4", "splitting", "adaptive"]
 # Done-when: apexes to 1e-6 relative, impact times to 1e-9 s (exact: 1e-12) for these integrators.
 TOL_APEX = 1e-6
 TOL_IMPACT_TIME = 1e-9

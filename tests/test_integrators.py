@@ -81,6 +81,57 @@ def test_measured_order_equals_declared_order(name):
     assert abs(slope - INTEGRATORS[name].order) < TOL_ORDER_SLOPE, (name, errors, slope)
 
 
+# The tennis racket near the separatrix, 10 s at dt = 1e-3 against the exact flow (two flips). Measured: the
+# lecture's rk4 1.0e-6 rad; rk4_body 5.9e-9 rad (20 s: 4.1e-8, MuJoCo's RK4 2.7e-9). rk4_body's error no longer
+# falls with dt there (2.4e-8 / 4.1e-8 / 3.8e-8 at dt = 2e-3 / 1e-3 / 5e-4 over 20 s): round-off amplified by
+# the flip, so the bound leaves a factor 5 above the measurement rather than the 16 of an h⁴ error.
+TOL_SEPARATRIX_RK4_BODY = 3e-8  # rad
+SEPARATRIX_GAIN = 100  # rk4_body at least this much more accurate than rk4 there (measured 170)
+
+
+def test_rk4_body_near_the_separatrix_beats_the_lectures_rk4():
+    from validation import builtin
+
+    scene = builtin.resolve("tennis-racket").replace(duration=10.0)
+    exact = rb.simulate(scene, integrator="exact")
+    err = {n: np.max(rotation_angle_between(rb.simulate(scene, integrator=n).R[:, 0], exact.R[:, 0]))
+           for n in ("rk4", "rk4_body")}
+    assert err["rk4_body"] < TOL_SEPARATRIX_RK4_BODY
+    assert err["rk4"] > SEPARATRIX_GAIN * err["rk4_body"]
+
+
+def test_rk4_body_is_the_quaternion_and_body_momentum_rk4():
+    """One step against RK4 written out here on (q, Λ) for a torque-free body: q̇ = ½ q ⊗ (0, J0⁻¹Λ),
+    Λ̇ = Λ × J0⁻¹Λ (Euler's equations), from scipy's quaternion conventions (not the integrator's helpers)."""
+    from scipy.spatial.transform import Rotation
+
+    J0 = J_FULL
+    system, s0 = _spin_system(J0, W0)
+    R0 = Rotation.from_quat([0.2, -0.1, 0.3, 0.9]).as_matrix()
+    s0 = State(x=s0.x, R=R0[None], p=s0.p, L=(R0 @ J0 @ W0)[None])
+    h = 1e-2
+
+    def f(y):
+        q, lam = y[:4], y[4:]
+        w_b = np.linalg.solve(J0, lam)
+        qw, qv = q[0], q[1:]
+        qdot = 0.5 * np.concatenate([[-qv @ w_b], qw * w_b + np.cross(qv, w_b)])  # q ⊗ (0, ω_b)
+        return np.concatenate([qdot, np.cross(lam, w_b)])
+
+    xyzw = Rotation.from_matrix(R0).as_quat()
+    y = np.concatenate([[xyzw[3]], xyzw[:3], R0.T @ s0.L[0]])
+    k1 = f(y)
+    k2 = f(y + h / 2 * k1)
+    k3 = f(y + h / 2 * k2)
+    k4 = f(y + h * k3)
+    y1 = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    q1 = y1[:4] / np.linalg.norm(y1[:4])
+    R1 = Rotation.from_quat([q1[1], q1[2], q1[3], q1[0]]).as_matrix()
+    s1 = INTEGRATORS["rk4_body"].step(system, s0, h)
+    np.testing.assert_allclose(s1.R[0], R1, atol=1e-14)
+    np.testing.assert_allclose(s1.L[0], R1 @ y1[4:], atol=1e-14)
+
+
 def test_ranking_of_accuracy_at_equal_step():
     # At one step size: Euler is worst, the fourth-order methods best (as MuJoCo's tests rank them).
     scene = thrown_scene(duration=1.0, output_dt=1.0)
@@ -97,7 +148,7 @@ def _spin_system(J0, w, n_bodies=1):
                                 p=np.zeros((n_bodies, 3)), L=L)
 
 
-@pytest.mark.parametrize("name", ["rkmk4", "splitting", "symplectic_euler"])
+@pytest.mark.parametrize("name", ["rkmk4", "rk4_body", "splitting", "symplectic_euler"])
 def test_lie_group_methods_keep_R_orthonormal(name):
     # 1e4 steps here; the 1e5-step version is test_lie_group_methods_keep_R_orthonormal_1e5 (slow).
     system, s0 = _spin_system(box_inertia(1.0, (0.1, 0.4, 0.8)), np.array([0.3, 5.0, 1.0]))

@@ -16,7 +16,7 @@ from reference.state import State
 from .strategies import rotations, spd_inertias, unit_vectors, vectors
 
 FIXED = [n for n, it in INTEGRATORS.items() if it.fixed_step]
-SO3_METHODS = ["symplectic_euler", "rkmk4", "splitting", "exact"]
+SO3_METHODS = ["symplectic_euler", "rk4_body", "rkmk4", "splitting", "exact"]
 # Round-off in a sum of ~100 steps of unit-scale quantities.
 TOL_ROUNDOFF = 1e-12
 
@@ -68,12 +68,12 @@ def test_lecture_euler_never_loses_energy(bodies):
 
 
 @settings(max_examples=15)
-@given(free_bodies(), st.sampled_from(["rk4", "rkmk4", "splitting", "exact"]))
+@given(free_bodies(), st.sampled_from(["rk4", "rk4_body", "rkmk4", "splitting", "exact"]))
 def test_accurate_methods_keep_energy(bodies, name):
     # |ω| ≤ 3√3 rad/s, h = 1e-2: splitting's bounded error is O((h|ω|)²) ≈ 3e-3 at worst; RK4-type O(h⁴)
     model, s0 = bodies
     E = np.array([s.energy(model) for s in integrate(name, System(model), s0, T_OUT, DT)])
-    tol = {"splitting": 5e-3, "rk4": 1e-5, "rkmk4": 1e-5, "exact": 1e-12}[name]
+    tol = {"splitting": 5e-3, "rk4": 1e-5, "rk4_body": 1e-5, "rkmk4": 1e-5, "exact": 1e-12}[name]
     assert np.all(np.abs(E - E[0]) <= tol * E[0] + 1e-14)
 
 

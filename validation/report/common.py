@@ -21,7 +21,8 @@ __all__ = ["Figure", "Section", "PLOT_FLOOR", "COLORS", "FIXED_STEP", "remake", 
 PLOT_FLOOR = 1e-17
 
 # One colour per integrator, the same in every figure of the report.
-COLORS = {"euler": "tab:red", "symplectic_euler": "tab:orange", "rk4": "tab:blue", "rkmk4": "tab:green",
+COLORS = {"euler": "tab:red", "symplectic_euler": "tab:orange", "rk4": "tab:blue", "rk4_body": "tab:cyan",
+          "rkmk4": "tab:green",
           "splitting": "tab:purple", "adaptive": "tab:brown", "exact": "black"}
 
 FIXED_STEP = [name for name, it in INTEGRATORS.items() if it.fixed_step]
