@@ -420,7 +420,8 @@ INTEGRATORS = {
         Integrator(
             "rk4_body", 4, "classical Runge–Kutta 4 on (x, q, p, RᵀL): unit quaternion, Euler's equations",
             "R on SO(3) to round-off (q normalised at every stage and step)",
-            "energy and |L| drift like RK4 (not symplectic), but 1000× less than rk4 near the separatrix",
+            "energy and world L drift at O(h⁴) (Λ = RᵀL is the state, not L); near the separatrix its orientation "
+            "error is 100–250× below rk4's",
             step=rk4_body_step,
         ),
         Integrator(

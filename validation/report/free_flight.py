@@ -84,7 +84,8 @@ def section(progress):
         dE, dL = _energy_and_L_errors(traj)
         axE.semilogy(traj.t, np.maximum(dE, PLOT_FLOOR), color=COLORS[name], label=name, lw=1)
         axL.semilogy(traj.t, np.maximum(dL, PLOT_FLOOR), color=COLORS[name], label=name, lw=1)
-        table_drift.append((name, dE[-1], dL[-1], float(np.max(orthonormality_error(traj.R)))))
+        table_drift.append((name, dE[-1], dL[-1], float(np.max(orthonormality_error(traj.R))),
+                            _max_orientation_error(traj, exact)))
     axE.set_title("|E(t)/E(0) − 1|")
     axL.set_title("| |RᵀL| / |L| − 1 |  (body-frame angular momentum)")
     for a in (axE, axL):
@@ -92,7 +93,8 @@ def section(progress):
         a.set_ylim(PLOT_FLOOR / 2, None)
     axE.legend(fontsize=7, ncol=2)
     fig2.tight_layout()
-    data["tennis_racket_final_errors"] = {n: {"energy": e, "body_L": l, "orthonormality_max": o} for n, e, l, o in table_drift}
+    data["tennis_racket_final_errors"] = {n: {"energy": e, "body_L": l, "orthonormality_max": o, "orientation_max": a}
+                                          for n, e, l, o, a in table_drift}
 
     # 3. ‖RᵀR − I‖: every integrator on the racket; and the lecture's Euler against its closed form.
     spin = _pure_spin_scene()
@@ -174,19 +176,26 @@ def section(progress):
         "### Conservation: energy and angular momentum",
         "",
         "Torque-free, both E and the world-frame L are constants. L is a state variable with L̇ = τ = 0, so every "
-        "integrator keeps the world L exactly; what differs is the body's view of it, |RᵀL|, which equals |L| "
+        "integrator that steps L keeps the world L exactly (`rk4_body` steps RᵀL instead and keeps L to O(h⁴)); "
+        "what differs is the body's view of it, |RᵀL|, which equals |L| "
         "only while R is a rotation. The lecture's Euler gains energy every step; `symplectic_euler` (a Lie–Euler "
         "rotation) is first order too; `splitting` keeps R on SO(3) and its energy error oscillates without "
-        "drift; `rk4` and `rkmk4` are accurate to O(h⁴).",
+        "drift; `rk4` and `rkmk4` are accurate to O(h⁴). Near the separatrix the formulation matters more than "
+        "the order: the lecture's `rk4` (R as 9 numbers, ω = R J0⁻¹ Rᵀ L) ends "
+        f"{data['tennis_racket_final_errors']['rk4']['orientation_max']:.1e} rad from the exact motion, `rk4_body` "
+        "(the same RK4 tableau on a unit quaternion and the body-frame angular momentum RᵀL, i.e. Euler's "
+        f"equations on their own, as MuJoCo integrates a free body) "
+        f"{data['tennis_racket_final_errors']['rk4_body']['orientation_max']:.1e} rad.",
         "",
         "{figure:conservation}",
         "",
-        "| integrator | \\|E(T)/E(0) − 1\\| | \\|RᵀL\\|/\\|L\\| − 1 at T | max ‖RᵀR − I‖ | wall time [s] |",
-        "|---|---|---|---|---|",
+        "| integrator | \\|E(T)/E(0) − 1\\| | \\|RᵀL\\|/\\|L\\| − 1 at T | max ‖RᵀR − I‖ | max orientation error [rad] "
+        "| wall time [s] |",
+        "|---|---|---|---|---|---|",
     ]
-    for name, e, l, o in table_drift:
+    for name, e, l, o, a in table_drift:
         secs = data.get("tennis_racket_seconds", {}).get(name)
-        md.append(f"| {name} | {e:.2e} | {l:.2e} | {o:.2e} | {'' if secs is None else f'{secs:.2f}'} |")
+        md.append(f"| {name} | {e:.2e} | {l:.2e} | {o:.2e} | {a:.2e} | {'' if secs is None else f'{secs:.2f}'} |")
     md += [
         "",
         "### Leaving SO(3): ‖RᵀR − I‖",
