@@ -47,11 +47,31 @@ def test_sweep_points_and_orders_of_the_spinning_projectile():
             assert all(a > b for a, b in zip(errs, errs[1:])), (name, errs)
 
 
-def test_sweep_refuses_a_scene_without_an_exact_motion(capsys):
-    assert main(["sweep", "ball-drop"]) == 2
+def test_sweep_refuses_a_scene_without_an_exact_answer(capsys, tmp_path):
+    assert main(["sweep", "damped-spin"]) == 2
     err = capsys.readouterr().err.strip()
-    assert "contact" in err and "\n" not in err
+    assert "damping" in err and "\n" not in err
+    mine = tmp_path / "mine.toml"  # a contact scene of one's own: no closed form to hold it against
+    mine.write_text(builtin.scene_path("ball-drop").read_text().replace('name = "ball-drop"', 'name = "my-drop"'))
+    assert main(["sweep", str(mine)]) == 2
+    assert "no closed form" in capsys.readouterr().err
     assert main(["sweep", "spinning-projectile", "--repeats", "0"]) == 2
+
+
+# The first apex of a drop: the reference's impacts are exact roots and its flights parabolas (rk4 and exact
+# to round-off, measured 3e-15 m); the lecture's Euler errs at first order (measured 3e-3 m at dt = 1 ms).
+TOL_DROP_APEX = 1e-12
+
+
+def test_contact_sweep_holds_each_method_against_the_closed_form():
+    scene = builtin.resolve("ball-drop").replace(duration=1.0)
+    result = sweep.sweep(scene, engines=(), factors=(2.0, 1.0), repeats=1)
+    assert result["quantity"] == "bottom apex 1 [m]" and result["closed_form"] == pytest.approx(0.576)
+    err = {(p["method"], p.get("dt")): p["quantity_error"] for p in result["points"]}
+    assert err[("exact", None)] < TOL_DROP_APEX and err[("rk4", 1e-3)] < TOL_DROP_APEX
+    assert err[("euler", 1e-3)] > 1e-3 and err[("euler", 2e-3)] > err[("euler", 1e-3)]
+    assert abs(result["orders"]["euler"]["measured"] - 1.0) < TOL_ORDER
+    assert "bottom apex 1" in sweep.format_table(result)
 
 
 def test_sweep_writes_json_csv_and_png_whole(tmp_path, monkeypatch):

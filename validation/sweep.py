@@ -10,8 +10,10 @@ DifferentialEquations.jl's work-precision diagrams take it); its **errors** are 
 energy error |E(t)/E(0) − 1| (T + V). The **measured order** of a fixed-step method is the least-squares slope
 of log error against log dt over its points above ``NOISE_FLOOR``, printed beside the declared one.
 
-This first step covers scenes whose exact motion is known in closed form (no contact, no damping); contact
-scenes and the cost of each effect follow in later steps of the work-precision issue.
+A built-in contact scene with a closed form (``compare.CLOSED_FORMS``) is swept the same way, its error the
+first closed-form quantity (a drop's first apex, an incline's acceleration, a resting box's drift), with
+``exact`` (event-driven) as one point of its own. Damped scenes have no exact motion and are refused; the
+cost of each effect follows in a later step of the work-precision issue.
 """
 
 from __future__ import annotations
@@ -80,9 +82,16 @@ def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repea
 
     from . import engines as adapters
 
-    if "contact" in scene.effects or "damping" in scene.effects:
-        raise ValueError(f"sweep: scene {scene.name!r} declares {sorted(set(scene.effects) & {'contact', 'damping'})}; "
-                         "this step of `rigid sweep` covers scenes with an exact motion (free flight, gravity)")
+    from .compare import CLOSED_FORMS
+
+    if "contact" in scene.effects:
+        if scene.name not in CLOSED_FORMS:
+            raise ValueError(f"sweep: contact scene {scene.name!r} has no closed form to measure the error against "
+                             f"(the built-in ones that do: {', '.join(sorted(CLOSED_FORMS))})")
+        return _sweep_contact(scene, engines, factors, repeats, progress)
+    if "damping" in scene.effects:
+        raise ValueError(f"sweep: scene {scene.name!r} declares damping, which has no exact motion to measure the "
+                         "error against (free flight with or without gravity, or a built-in contact scene)")
     factors = STEP_FACTORS if factors is None else factors
     rtols = RTOLS if rtols is None else rtols
     say = progress or (lambda message: None)
@@ -127,8 +136,71 @@ def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repea
             "orders": orders}
 
 
+def _contact_error(scene, traj, kind, key, value):
+    from .compare import MEASURES
+
+    measured = MEASURES[kind](scene, traj).get(key, float("nan"))
+    return abs(measured - value) if math.isfinite(measured) else float("nan")  # NaN: the run never showed it
+
+
+def _sweep_contact(scene, engines, factors, repeats, progress):
+    """A contact scene: the error is its first closed-form quantity's (``compare.expected``), e.g. the first
+    bounce's apex of a drop or an incline's acceleration; ``exact`` (event-driven) is one point of its own."""
+    import reference as rb
+    from reference.simulate import SimulationError
+
+    from . import engines as adapters
+    from .compare import CLOSED_FORMS, expected
+
+    factors = STEP_FACTORS if factors is None else factors
+    say = progress or (lambda message: None)
+    kind = CLOSED_FORMS[scene.name]
+    key, value = next(iter(expected(scene, kind).items()))
+    dts = [f * scene.dt for f in factors]
+    points, orders = [], {}
+
+    def add(method, engine, run, dt=None):
+        traj, seconds = _timed_min(run, repeats)
+        point = {"method": method, "engine": engine, "seconds": seconds,
+                 "quantity_error": _contact_error(scene, traj, kind, key, value)}
+        if dt is not None:
+            point["dt"] = dt
+        points.append(point)
+        return point["quantity_error"]
+
+    say(f"{scene.name}: exact")
+    try:
+        add("exact", "reference", lambda: rb.simulate(scene, integrator="exact"))
+    except SimulationError as err:
+        say(f"{scene.name}: exact refuses it ({err})")
+    runs = [(name, "reference", {"integrator": name}, it.order) for name, it in INTEGRATORS.items() if it.fixed_step]
+    runs += [c for c in ENGINE_CONFIGURATIONS if c[1] in engines]
+    for label, engine, options, declared in runs:
+        errs = []
+        for dt in dts:
+            say(f"{scene.name}: {label} dt={dt:g}")
+            errs.append(add(label, engine, lambda: adapters.run(scene, engine, dt=dt, **options), dt))
+        orders[label] = {"declared": declared, "measured": fitted_order(dts, errs, floor=1e-14)}
+    return {"scene": scene.name, "duration": scene.duration, "dts": dts, "repeats": repeats, "points": points,
+            "orders": orders, "quantity": key, "closed_form": value}
+
+
 def format_table(result):
     """Plain text: one line per point, then the measured orders beside the declared ones."""
+    if "quantity" in result:
+        lines = [f"{result['scene']} ({result['duration']:g} s): error of {result['quantity']} against its closed "
+                 f"form {result['closed_form']:.9g}, wall time = min of {result['repeats']} runs after a warm-up",
+                 f"{'method':<22} {'dt':>10} {'wall [s]':>10} {'error':>14}"]
+        for p in result["points"]:
+            err = p["quantity_error"]
+            lines.append(f"{p['method']:<22} {p.get('dt') or float('nan'):>10g} {p['seconds']:>10.4f} "
+                         + (f"{err:>14.3e}" if err is not None and err == err else f"{'not seen':>14}"))
+        lines.append("orders (slope of log error over log dt, where the error is not round-off):")
+        for name, o in result["orders"].items():
+            m = o["measured"]
+            lines.append(f"  {name:<22} declared (free flight) {o['declared']}, measured "
+                         + (f"{m:.2f}" if m is not None and m == m else "—"))
+        return "\n".join(lines)
     lines = [f"{result['scene']} ({result['duration']:g} s): error against the exact motion, wall time = min of "
              f"{result['repeats']} runs after a warm-up",
              f"{'method':<22} {'dt / rtol':>10} {'wall [s]':>10} {'orientation [rad]':>18} {'energy (rel.)':>14}"]
@@ -139,7 +211,8 @@ def format_table(result):
     lines.append("orders (slope of log error over log dt, points above the noise floor "
                  f"{NOISE_FLOOR:g} rad):")
     for name, o in result["orders"].items():
-        lines.append(f"  {name:<22} declared {o['declared']}, measured {o['measured']:.2f}")
+        m = o["measured"]
+        lines.append(f"  {name:<22} declared {o['declared']}, measured " + (f"{m:.2f}" if m is not None and m == m else "—"))
     return "\n".join(lines)
 
 
@@ -156,10 +229,13 @@ def figure(result):
     for k, name in enumerate(methods):
         pts = [p for p in result["points"] if p["method"] == name]
         style = "o-" if pts[0]["engine"] == "reference" else "s--"
-        ax.loglog([p["seconds"] for p in pts], [max(p["orientation_error"], 1e-17) for p in pts], style, ms=4,
+        errs = [p.get("orientation_error", p.get("quantity_error")) for p in pts]
+        errs = [float("nan") if e is None else max(e, 1e-17) for e in errs]
+        ax.loglog([p["seconds"] for p in pts], errs, style, ms=4,
                   color=colors[(2 * k) % 20 if k < 10 else (2 * k + 1) % 20], label=name)
     ax.set_xlabel("wall time [s] (min of repeats)")
-    ax.set_ylabel("max orientation error against exact [rad]")
+    ax.set_ylabel(f"error of {result['quantity']} against its closed form" if "quantity" in result
+                  else "max orientation error against exact [rad]")
     ax.set_title(f"{result['scene']}: what accuracy costs in time")
     ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()

@@ -13,7 +13,7 @@ import sys
 
 from ..errors import UserError
 
-CSV_COLUMNS = ("method", "engine", "dt", "rtol", "seconds", "orientation_error", "energy_error")
+CSV_COLUMNS = ("method", "engine", "dt", "rtol", "seconds", "orientation_error", "energy_error", "quantity_error")
 
 
 def register(sub):
@@ -29,7 +29,7 @@ def register(sub):
 
 def cmd_sweep(args):
     from .. import builtin, sweep
-    from ..compare import _write_whole
+    from ..compare import _write_whole, clean
     from reference.simulate import package_versions
 
     if args.repeats < 1:
@@ -41,6 +41,7 @@ def cmd_sweep(args):
     except ValueError as err:
         raise UserError(str(err)) from None
     result["versions"] = package_versions()
+    result = clean(result)  # strict JSON: a value not measured is null
     if args.out:
         os.makedirs(args.out, exist_ok=True)
         base = os.path.join(args.out, f"sweep-{scene.name}")
@@ -49,7 +50,7 @@ def cmd_sweep(args):
         writer = csv.DictWriter(buf, fieldnames=CSV_COLUMNS, extrasaction="ignore")
         writer.writeheader()
         for p in result["points"]:
-            writer.writerow({k: p.get(k, "") for k in CSV_COLUMNS})
+            writer.writerow({k: "" if p.get(k) is None else p[k] for k in CSV_COLUMNS})
         _write_whole(base + ".csv", buf.getvalue())
         fig = sweep.figure(result)
         tmp = base + ".tmp.png"
