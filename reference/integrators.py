@@ -188,20 +188,6 @@ def quaternion_product(a, b):
                            w1 * v2 + w2 * v1 + np.cross(v1, v2)], axis=1)
 
 
-def rotation_of(q):
-    """R(q) of quaternions (w, v), normalised first:  R = (w² − v·v) I + 2 v vᵀ + 2 w [v]×.   (N, 4) → (N, 3, 3)"""
-    q = q / np.linalg.norm(q, axis=1, keepdims=True)
-    w, v = q[:, 0], q[:, 1:]
-    R = (w * w - np.sum(v * v, axis=1))[:, None, None] * np.eye(3) + 2.0 * v[:, :, None] * v[:, None, :]
-    R[:, 0, 1] -= 2.0 * w * v[:, 2]
-    R[:, 0, 2] += 2.0 * w * v[:, 1]
-    R[:, 1, 0] += 2.0 * w * v[:, 2]
-    R[:, 1, 2] -= 2.0 * w * v[:, 0]
-    R[:, 2, 0] -= 2.0 * w * v[:, 1]
-    R[:, 2, 1] += 2.0 * w * v[:, 0]
-    return R
-
-
 def rk4_body_step(system, state, h):
     """Classical RK4 on (x, q, p, Λ): the orientation as a unit quaternion q and the angular momentum in the
     body frame, Λ = Rᵀ L — Euler's equations, as MuJoCo's RK4 integrates a free body:
@@ -215,7 +201,8 @@ def rk4_body_step(system, state, h):
     dt = 1e-3, 20 s): there ω = R J0⁻¹ Rᵀ L couples every error of R back into the rate of R (1.0e-5 rad);
     RK4 on a quaternion with world L removes the drift off SO(3) but not that coupling (3.5e-6 rad); with Λ
     the rate ω_b depends on Λ alone, Euler's equations are integrated on their own, and R only follows
-    (9.0e-9 rad; MuJoCo's RK4: 2.7e-9). Every stage's R is a rotation; |q| drifts by O(h⁵) per step and is
+    (9.0e-9 rad; MuJoCo's RK4: 2.7e-9; below that, round-off amplified by the flip sets a floor near 1e-8, which
+    grows with the number of steps). Every stage's R is a rotation; |q| drifts by O(h⁵) per step and is
     normalised away.
     """
     model = system.model
@@ -223,7 +210,7 @@ def rk4_body_step(system, state, h):
     zero = np.zeros((model.n, 1))
 
     def slopes(x, q, p, lam):
-        R = rotation_of(q)
+        R = quat_wxyz_to_matrix(q)  # normalises q
         stage = State(x=x, R=R, p=p, L=np.einsum("nij,nj->ni", R, lam))
         f, tau = system.force_torque(stage)
         omega_b = np.einsum("nij,nj->ni", model.J0_inv, lam)
@@ -236,7 +223,7 @@ def rk4_body_step(system, state, h):
     k3 = slopes(*(a + h / 2 * d for a, d in zip(y0, k2)))
     k4 = slopes(*(a + h * d for a, d in zip(y0, k3)))
     x, q, p, lam = (a + h / 6 * (d1 + 2 * d2 + 2 * d3 + d4) for a, d1, d2, d3, d4 in zip(y0, k1, k2, k3, k4))
-    R = rotation_of(q)
+    R = quat_wxyz_to_matrix(q)
     return State(x=x, R=R, p=p, L=np.einsum("nij,nj->ni", R, lam))
 
 
@@ -421,7 +408,7 @@ INTEGRATORS = {
             "rk4_body", 4, "classical Runge–Kutta 4 on (x, q, p, RᵀL): unit quaternion, Euler's equations",
             "R on SO(3) to round-off (q normalised at every stage and step)",
             "energy and world L drift at O(h⁴) (Λ = RᵀL is the state, not L); near the separatrix its orientation "
-            "error is 100–250× below rk4's",
+            "error is over 100× below rk4's",
             step=rk4_body_step,
         ),
         Integrator(

@@ -97,6 +97,14 @@ class Trajectory:
             "tni,tni->tn", self.L, self.omega()
         )
 
+    def mechanical_energy(self, gravity=None):
+        """E = T + V per sample, J: (T,). V = −Σ m g·x over the moving bodies (uniform gravity g, m/s²; none: V = 0)."""
+        E = self.kinetic_energy().sum(axis=1)
+        if gravity is None:
+            return E
+        m = np.where(np.isfinite(self.m), self.m, 0.0)
+        return E - np.einsum("n,tni,i->t", m, self.x, np.asarray(gravity, dtype=float))
+
     def index(self, name):
         """Position of body ``name`` in the arrays."""
         return self.names.index(name)

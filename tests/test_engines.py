@@ -393,12 +393,12 @@ def test_pybullet_settings_reject_non_finite_and_zero(settings, message):
         resolve("pybullet", pybullet_adapter.SETTINGS, settings)
 
 
-@pytest.mark.parametrize("value", [0.0, float("nan"), "0", [1.0, float("inf")], 0.02])
-def test_mujoco_settings_reject_zero_nan_and_wrong_shapes_through_the_api(value):
+@pytest.mark.parametrize("key, value", [("impratio", 0.0), ("impratio", "0"), ("solref", float("nan")),
+                                        ("solref", [1.0, float("inf")]), ("solref", 0.02)])
+def test_mujoco_settings_reject_zero_nan_and_wrong_shapes_through_the_api(key, value):
     from validation.engines import mujoco_adapter
     from validation.engines.settings import resolve
 
-    key = "solref" if isinstance(value, (list, float)) and value != 0.0 else "impratio"
     with pytest.raises(EngineError) as info:
         resolve("mujoco", mujoco_adapter.SETTINGS, {key: value})
     assert "\n" not in str(info.value)

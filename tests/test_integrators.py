@@ -82,11 +82,11 @@ def test_measured_order_equals_declared_order(name):
 
 
 # The tennis racket near the separatrix, 10 s at dt = 1e-3 against the exact flow (two flips). Measured: the
-# lecture's rk4 1.0e-6 rad; rk4_body 5.9e-9 rad (20 s: 4.1e-8, MuJoCo's RK4 2.7e-9). rk4_body's error no longer
-# falls with dt there (2.4e-8 / 4.1e-8 / 3.8e-8 at dt = 2e-3 / 1e-3 / 5e-4 over 20 s): round-off amplified by
-# the flip, so the bound leaves a factor 5 above the measurement rather than the 16 of an h⁴ error.
+# lecture's rk4 1.0e-6 rad; rk4_body 7.2e-9 rad (20 s: 9.0e-9, MuJoCo's RK4 2.7e-9). rk4_body's error no longer
+# falls with dt there (5.5e-9 / 9.0e-9 / 1.7e-8 at dt = 2e-3 / 1e-3 / 5e-4 over 20 s: it grows with the number
+# of steps): round-off amplified by the flip, so the bound leaves a factor 4 above the measurement.
 TOL_SEPARATRIX_RK4_BODY = 3e-8  # rad
-SEPARATRIX_GAIN = 100  # rk4_body at least this much more accurate than rk4 there (measured 170)
+SEPARATRIX_GAIN = 100  # rk4_body at least this much more accurate than rk4 there (measured 140)
 
 
 def test_rk4_body_near_the_separatrix_beats_the_lectures_rk4():

@@ -84,6 +84,6 @@ def test_sweep_writes_json_csv_and_png_whole(tmp_path, monkeypatch):
     doc = json.loads((tmp_path / "sweep-spinning-projectile.json").read_text())
     assert doc["versions"]["numpy"] == np.__version__ and doc["points"]
     rows = list(csv.DictReader((tmp_path / "sweep-spinning-projectile.csv").open()))
-    assert len(rows) == len(doc["points"]) and rows[0]["method"] == "euler"
+    assert len(rows) == len(doc["points"]) and {"euler", "adaptive"} <= {r["method"] for r in rows}
     assert (tmp_path / "sweep-spinning-projectile.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert not list(tmp_path.glob("*.tmp*"))

@@ -10,25 +10,31 @@ import math
 
 import numpy as np
 
+from reference.collision.shapes import box
+
 __all__ = ["drop_geometry", "impact_times", "apex_heights", "time_of_rest", "incline_acceleration",
            "incline_frame", "sphere_roll_closed", "backspin_closed", "pivot_closed", "corner_impact"]
 
 
 def drop_geometry(scene):
-    """A sphere dropped on a plane: (ball index, h0, g, ε, radius, plane height).
+    """A body dropped from rest on a horizontal plane, bottom first: (body index, h0, g, ε, bottom offset,
+    plane height). The body is the first sphere, or else the first box, axis-aligned so that it lands flat.
 
-    h0 : height of the sphere's bottom above the plane at t = 0, m (dropped from rest)
-    g  : |gravity|, m/s² (along −z, the plane's normal +z)
+    h0     : height of the body's bottom above the plane at t = 0, m
+    g      : |gravity|, m/s² (along −z, the plane's normal +z)
+    offset : the bottom's depth below the COM: the radius, or half the box's height, m
     """
-    ball = next(i for i, b in enumerate(scene.bodies) if b.shape == "sphere")
+    kinds = ("sphere", "box")
+    ball = next(i for kind in kinds for i, b in enumerate(scene.bodies) if b.shape == kind and not b.static)
     plane = next(b for b in scene.bodies if b.shape == "plane")
     body = scene.bodies[ball]
-    if not (np.allclose(plane.normal, [0, 0, 1]) and np.allclose(np.asarray(scene.gravity)[:2], 0)
-            and not np.any(body.velocity)):
-        raise ValueError(f"{scene.name}: not a drop from rest onto a horizontal plane")
-    h0 = float(body.position[2] - body.radius - plane.position[2])
-    return ball, h0, float(-scene.gravity[2]), float(scene.contact.restitution), float(body.radius), \
-        float(plane.position[2])
+    flat = body.shape == "sphere" or np.allclose(np.abs(body.orientation), [1, 0, 0, 0])
+    if not (flat and np.allclose(plane.normal, [0, 0, 1]) and np.allclose(np.asarray(scene.gravity)[:2], 0)
+            and not np.any(body.velocity) and not np.any(body.angular_velocity)):
+        raise ValueError(f"{scene.name}: not a drop from rest onto a horizontal plane, bottom first")
+    offset = float(body.radius) if body.shape == "sphere" else 0.5 * float(body.size[2])
+    h0 = float(body.position[2] - offset - plane.position[2])
+    return ball, h0, float(-scene.gravity[2]), float(scene.contact.restitution), offset, float(plane.position[2])
 
 
 def impact_times(h0, g, eps, n):
@@ -112,9 +118,7 @@ def corner_impact(m, J0, R0, position, size, eps, g):
     Δp = (1 + ε) V / w with w = 1/m + (r × n)ᵀ J⁻¹ (r × n), J⁻¹ = R0 J0⁻¹ R0ᵀ; ΔE = −(1 − ε²) V²/(2w).
     Returns {"t1", "V", "impulse", "energy_change", "r"}.
     """
-    half = 0.5 * np.asarray(size, dtype=float)
-    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half
-    world = corners @ np.asarray(R0).T  # r of each corner, world frame
+    world = box(size).vertices @ np.asarray(R0).T  # r of each corner, world frame
     k = int(np.argmin(world[:, 2]))
     r = world[k]
     z_low = float(position[2] + r[2])

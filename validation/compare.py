@@ -25,15 +25,16 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from reference.algebra import rotation_angle_between
+from reference.collision.shapes import box
 
 from . import closed_forms as cf
+from .files import write_whole
 
 __all__ = ["Configuration", "CONFIGURATIONS", "CLOSED_FORMS", "compare", "best_method", "format_table",
            "save_baseline", "check_baseline", "BASELINE_RTOL", "BASELINE_ATOL"]
@@ -64,7 +65,7 @@ class Configuration:
 CONFIGURATIONS = (
     Configuration("mujoco rk4", "mujoco", {"integrator": "rk4"}),
     Configuration("mujoco euler", "mujoco", {"integrator": "euler"}),
-    Configuration("mujoco implicitfast", "mujoco", {"integrator": "implicitfast"}, contact_only=True),
+    Configuration("mujoco implicitfast", "mujoco", {"integrator": "implicitfast"}),
     Configuration("mujoco rk4 pyramidal", "mujoco", {"integrator": "rk4", "settings": {"cone": "pyramidal"}},
                   friction_only=True),
     Configuration("pybullet", "pybullet", {"bodies": "multibody"}),
@@ -130,17 +131,6 @@ def _moving(scene):
     return [i for i, b in enumerate(scene.bodies) if not b.static]
 
 
-def _drop(scene):
-    """(body, bottom offset, plane height, h0, g, ε) of a drop from rest on a horizontal plane: a sphere, or
-    an axis-aligned box landing flat."""
-    i = _moving(scene)[0]
-    b = scene.bodies[i]
-    plane = next(p for p in scene.bodies if p.shape == "plane")
-    offset = b.radius if b.shape == "sphere" else 0.5 * float(b.size[2])
-    h0 = float(b.position[2] - offset - plane.position[2])
-    return i, offset, float(plane.position[2]), h0, _g(scene), float(scene.contact.restitution)
-
-
 def _flights(vz, t, g):
     """The free flights of a dropped body: [(first, last), ...] runs of samples joined by free fall.
 
@@ -167,7 +157,7 @@ def measure_drop(scene, traj):
     from the last sample of a flight: τ = (v_z + √(v_z² + 2 g gap))/g — both exact for ballistic motion, so
     the output sampling does not limit them.
     """
-    i, offset, z_plane, h0, g, eps = _drop(scene)
+    i, h0, g, eps, offset, z_plane = cf.drop_geometry(scene)
     gap = traj.x[:, i, 2] - offset - z_plane
     vz = traj.p[:, i, 2] / traj.m[i]
     runs = [r for r in _flights(vz, traj.t, g) if gap[r[0] : r[1] + 1].max() > FLIGHT_GAP]
@@ -259,8 +249,7 @@ def measure_corner(scene, traj):
     if len(runs) < 1 or runs[0][1] >= len(traj.t) - 1:
         return out
     b = runs[0][1]
-    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * 0.5 * \
-        np.asarray(scene.bodies[i].size)
+    corners = box(scene.bodies[i].size).vertices  # body frame, about the COM
     offset = -float(np.min(corners @ traj.R[b, i][2]))  # the lowest corner below the COM (orientation frozen)
     t1 = _landing(traj, i, b, g, offset)
     if not traj.t[b] <= t1 <= traj.t[b + 1]:
@@ -291,9 +280,7 @@ def measure_backspin(scene, traj):
         vz = traj.p[k, i, 2] / traj.m[i]
         out["bottom apex 1 [m]"] = float(np.median(traj.x[k, i, 2] - r + vz * vz / (2.0 * g)))
         out["v_x after 1 [m/s]"] = float(np.median(traj.p[k, i, 0] / traj.m[i]))
-        omega = np.einsum("tij,tj->ti", traj.R[k, i] @ np.linalg.inv(traj.J0[i]) @ np.swapaxes(traj.R[k, i], -1, -2),
-                          traj.L[k, i])
-        out["omega_y after 1 [rad/s]"] = float(np.median(omega[:, 1]))
+        out["omega_y after 1 [rad/s]"] = float(np.median(traj.omega()[k, i, 1]))
     return out
 
 
@@ -314,7 +301,7 @@ def measure_pivot(scene, traj):
     i = _moving(scene)[0]
     R = traj.R[:, i]
     theta = np.arctan2(R[:, 0, 2], R[:, 2, 2])
-    omega = np.einsum("tij,tj->ti", R @ np.linalg.inv(traj.J0[i]) @ np.swapaxes(R, -1, -2), traj.L[:, i])[:, 1]
+    omega = traj.omega()[:, i, 1]
     past = np.flatnonzero(theta >= PIVOT_ANGLE)
     if past.size == 0 or past[0] == 0:
         return {f"pivot rate at {PIVOT_ANGLE:g} rad [rad/s]": float("nan")}
@@ -332,7 +319,7 @@ MEASURES = {"drop": measure_drop, "corner": measure_corner, "backspin": measure_
 def expected(scene, kind):
     """The closed-form values of ``kind``'s metrics for ``scene`` (same keys as its measure function)."""
     if kind == "drop":
-        i, offset, z_plane, h0, g, eps = _drop(scene)
+        _, h0, g, eps, _, _ = cf.drop_geometry(scene)
         apex = cf.apex_heights(h0, eps, BOUNCES)
         times = cf.impact_times(h0, g, eps, BOUNCES)
         out = {}
@@ -388,12 +375,8 @@ def expected(scene, kind):
 
 
 def mechanical_energy(scene, traj):
-    """T + V per sample, J (V = −Σ m g·x with gravity)."""
-    E = traj.kinetic_energy().sum(axis=1)
-    if "gravity" in scene.effects:
-        m = np.where(np.isfinite(traj.m), traj.m, 0.0)
-        E = E - np.einsum("n,tni,i->t", m, traj.x, np.asarray(scene.gravity, dtype=float))
-    return E
+    """T + V per sample, J (V only with the scene's gravity)."""
+    return traj.mechanical_energy(scene.gravity if "gravity" in scene.effects else None)
 
 
 def against(traj, best):
@@ -448,11 +431,9 @@ def compare(scene, engines=("mujoco", "pybullet"), progress=None, configurations
         start = time.perf_counter()
         traj = adapters.run(scene, config.engine, **config.options)
         runs.append((config.label, config.engine, traj, time.perf_counter() - start))
-    E0 = None
     rows = []
     for label, engine, traj, seconds in runs:
         E = mechanical_energy(scene, traj)
-        E0 = E[0] if E0 is None else E0
         metrics = MEASURES[kind](scene, traj) if kind else {}
         x_err, R_err = against(traj, best)
         metrics.update({"COM vs best [m]": x_err, "orientation vs best [rad]": R_err,
@@ -562,22 +543,6 @@ def _baseline_path(directory, engine, version):
     return os.path.join(directory, f"{engine}-{version}.json")
 
 
-def _write_whole(path, text):
-    """Write ``text`` to ``path`` whole or not at all (a temporary file renamed into place)."""
-    directory = os.path.dirname(os.path.abspath(path))
-    os.makedirs(directory, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=directory, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.chmod(tmp, 0o644)  # mkstemp makes it private; a result file is for everyone to read
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def save_baseline(results, directory):
     """Write every engine row's metrics of ``results`` to ``directory/<engine>-<version>.json``; returns the paths.
 
@@ -601,7 +566,7 @@ def save_baseline(results, directory):
             with open(path, encoding="utf-8") as f:
                 old = json.load(f)
             doc["scenes"] = {**old.get("scenes", {}), **scenes}
-        _write_whole(path, json.dumps(doc, indent=1, sort_keys=True, allow_nan=False) + "\n")
+        write_whole(path, json.dumps(doc, indent=1, sort_keys=True, allow_nan=False) + "\n")
         paths.append(path)
     return paths
 

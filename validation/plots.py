@@ -57,12 +57,10 @@ def comparison_figure(result, scene):
         (a.semilogy if log else a.plot)(tr.t, f(tr), style, label=name, lw=1.2 if ref else 1.0)
         E = mechanical_energy(scene, tr)
         b.plot(tr.t, E - E[0], style, lw=1.0)
-        R = tr.R[:, i]
-        omega = np.einsum("tij,tj->ti", R @ np.linalg.inv(tr.J0[i]) @ np.swapaxes(R, -1, -2), tr.L[:, i])
         if contact:
-            c.plot(tr.t, np.linalg.norm(omega, axis=-1), style, lw=0.9)
+            c.plot(tr.t, np.linalg.norm(tr.omega()[:, i], axis=-1), style, lw=0.9)
         else:
-            c.plot(tr.t, np.einsum("tji,tj->ti", R, omega)[:, 0], style, lw=0.9)  # Rᵀ ω, first component
+            c.plot(tr.t, tr.body_omega()[:, i, 0], style, lw=0.9)  # Rᵀ ω, first component
     for e in getattr(best, "events", None) or []:  # the reference's impacts, as ticks on the time axis
         a.axvline(e.time, color="0.85", lw=0.6, zorder=0)
     a.set_xlabel("t [s]")

@@ -31,13 +31,6 @@ __all__ = ["sweep", "format_table", "fitted_order", "STEP_FACTORS", "RTOLS", "NO
 STEP_FACTORS = (4.0, 2.0, 1.0)  # dt = factor × the scene's dt: up to the scene's own step, never finer (cost)
 RTOLS = (1e-4, 1e-6, 1e-8, 1e-10)  # adaptive's points (atol = rtol/100)
 NOISE_FLOOR = 1e-12  # rad: errors below it are round-off amplified by the motion, not the method's error
-ENGINE_CONFIGURATIONS = (
-    ("mujoco rk4", "mujoco", {"integrator": "rk4"}, 4),
-    ("mujoco euler", "mujoco", {"integrator": "euler"}, 1),
-    ("mujoco implicitfast", "mujoco", {"integrator": "implicitfast"}, 1),
-    ("pybullet", "pybullet", {"bodies": "multibody"}, 1),
-    ("pybullet maximal", "pybullet", {"bodies": "maximal"}, 1),
-)
 
 
 def _errors(scene, traj, exact):
@@ -70,119 +63,92 @@ def fitted_order(dts, errors, floor=NOISE_FLOOR):
     return float(np.polyfit(d, e, 1)[0])
 
 
+def engine_configurations(scene, engines):
+    """The engine configurations of ``rigid compare`` (``compare.CONFIGURATIONS``) that apply to ``scene``, each
+    with the order of its method: 4 for RK4, 1 for every other engine integrator (semi-implicit Euler and
+    MuJoCo's implicit variants)."""
+    from .compare import CONFIGURATIONS
+
+    return [(c, 4 if c.options.get("integrator") == "rk4" else 1) for c in CONFIGURATIONS
+            if c.engine in engines and c.applies(scene)]
+
+
 def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repeats=2, progress=None):
-    """Every reference integrator (fixed-step ones at dt = factor × scene.dt, ``adaptive`` at each rtol) and
-    every engine configuration of ``engines`` at the same steps, against the exact motion.
+    """Every reference integrator (fixed-step ones at dt = factor × scene.dt, ``adaptive`` at each rtol in free
+    flight) and every engine configuration of ``engines`` at the same steps, against the exact answer.
 
-    Returns {"scene", "dts", "points": [{method, engine, dt | rtol, seconds, orientation_error,
-    energy_error}], "orders": {method: {"declared", "measured"}}}. Raises ValueError (one line) for a scene
-    without a closed-form motion (contact or damping).
+    Free flight: the errors are the orientation angle and relative energy against ``exact``. A built-in contact
+    scene with a closed form (``compare.CLOSED_FORMS``): the error is that of its first closed-form quantity
+    (a drop's first apex, an incline's acceleration, a resting box's drift), and ``exact`` (event-driven) is a
+    point of its own.
+
+    Returns {"scene", "dts", "points": [{method, engine, dt | rtol, seconds, errors…}], "orders": {method:
+    {"declared", "measured"}}} (contact: also "quantity", "closed_form"). Raises ValueError (one line) for a
+    scene without an exact answer (damping, or contact without a closed form).
     """
-    import reference as rb
-
-    from . import engines as adapters
-
-    from .compare import CLOSED_FORMS
-
-    if "contact" in scene.effects:
-        if scene.name not in CLOSED_FORMS:
-            raise ValueError(f"sweep: contact scene {scene.name!r} has no closed form to measure the error against "
-                             f"(the built-in ones that do: {', '.join(sorted(CLOSED_FORMS))})")
-        return _sweep_contact(scene, engines, factors, repeats, progress)
-    if "damping" in scene.effects:
-        raise ValueError(f"sweep: scene {scene.name!r} declares damping, which has no exact motion to measure the "
-                         "error against (free flight with or without gravity, or a built-in contact scene)")
-    factors = STEP_FACTORS if factors is None else factors
-    rtols = RTOLS if rtols is None else rtols
-    say = progress or (lambda message: None)
-    say(f"{scene.name}: exact")
-    exact = rb.simulate(scene, integrator="exact")
-    dts = [f * scene.dt for f in factors]
-    points, orders = [], {}
-    for name, it in INTEGRATORS.items():
-        if name == "exact":
-            continue
-        if it.fixed_step:
-            errs = []
-            for dt in dts:
-                say(f"{scene.name}: {name} dt={dt:g}")
-                traj, seconds = _timed_min(lambda: rb.simulate(scene, integrator=name, dt=dt), repeats)
-                angle, energy = _errors(scene, traj, exact)
-                points.append({"method": name, "engine": "reference", "dt": dt, "seconds": seconds,
-                               "orientation_error": angle, "energy_error": energy})
-                errs.append(angle)
-            orders[name] = {"declared": it.order, "measured": fitted_order(dts, errs)}
-        else:
-            for rtol in rtols:
-                say(f"{scene.name}: {name} rtol={rtol:g}")
-                traj, seconds = _timed_min(
-                    lambda: rb.simulate(scene, integrator=name, rtol=rtol, atol=rtol * 1e-2), repeats)
-                angle, energy = _errors(scene, traj, exact)
-                points.append({"method": name, "engine": "reference", "rtol": rtol, "seconds": seconds,
-                               "orientation_error": angle, "energy_error": energy})
-    for label, engine, options, declared in ENGINE_CONFIGURATIONS:
-        if engine not in engines:
-            continue
-        errs = []
-        for dt in dts:
-            say(f"{scene.name}: {label} dt={dt:g}")
-            traj, seconds = _timed_min(lambda: adapters.run(scene, engine, dt=dt, **options), repeats)
-            angle, energy = _errors(scene, traj, exact)
-            points.append({"method": label, "engine": engine, "dt": dt, "seconds": seconds,
-                           "orientation_error": angle, "energy_error": energy})
-            errs.append(angle)
-        orders[label] = {"declared": declared, "measured": fitted_order(dts, errs)}
-    return {"scene": scene.name, "duration": scene.duration, "dts": dts, "repeats": repeats, "points": points,
-            "orders": orders}
-
-
-def _contact_error(scene, traj, kind, key, value):
-    from .compare import MEASURES
-
-    measured = MEASURES[kind](scene, traj).get(key, float("nan"))
-    return abs(measured - value) if math.isfinite(measured) else float("nan")  # NaN: the run never showed it
-
-
-def _sweep_contact(scene, engines, factors, repeats, progress):
-    """A contact scene: the error is its first closed-form quantity's (``compare.expected``), e.g. the first
-    bounce's apex of a drop or an incline's acceleration; ``exact`` (event-driven) is one point of its own."""
     import reference as rb
     from reference.simulate import SimulationError
 
     from . import engines as adapters
-    from .compare import CLOSED_FORMS, expected
+    from .compare import CLOSED_FORMS, MEASURES, expected
 
     factors = STEP_FACTORS if factors is None else factors
+    rtols = RTOLS if rtols is None else rtols
     say = progress or (lambda message: None)
-    kind = CLOSED_FORMS[scene.name]
-    key, value = next(iter(expected(scene, kind).items()))
-    dts = [f * scene.dt for f in factors]
+    result = {"scene": scene.name, "duration": scene.duration, "repeats": repeats}
+    if "damping" in scene.effects:
+        raise ValueError(f"sweep: scene {scene.name!r} declares damping, which has no exact motion to measure the "
+                         "error against (free flight with or without gravity, or a built-in contact scene)")
+    if "contact" in scene.effects:
+        if scene.name not in CLOSED_FORMS:
+            raise ValueError(f"sweep: contact scene {scene.name!r} has no closed form to measure the error against "
+                             f"(the built-in ones that do: {', '.join(sorted(CLOSED_FORMS))})")
+        kind = CLOSED_FORMS[scene.name]
+        key, value = next(iter(expected(scene, kind).items()))
+        result.update(quantity=key, closed_form=value)
+
+        def errors(traj):
+            measured = MEASURES[kind](scene, traj).get(key, float("nan"))
+            return {"quantity_error": abs(measured - value)}  # NaN: the run never showed the quantity
+        main_error, floor = "quantity_error", 1e-14
+    else:
+        say(f"{scene.name}: exact")
+        exact = rb.simulate(scene, integrator="exact")
+
+        def errors(traj):
+            angle, energy = _errors(scene, traj, exact)
+            return {"orientation_error": angle, "energy_error": energy}
+        main_error, floor = "orientation_error", NOISE_FLOOR
+
     points, orders = [], {}
 
-    def add(method, engine, run, dt=None):
+    def point(method, engine, run, **where):
         traj, seconds = _timed_min(run, repeats)
-        point = {"method": method, "engine": engine, "seconds": seconds,
-                 "quantity_error": _contact_error(scene, traj, kind, key, value)}
-        if dt is not None:
-            point["dt"] = dt
-        points.append(point)
-        return point["quantity_error"]
+        points.append({"method": method, "engine": engine, **where, "seconds": seconds, **errors(traj)})
+        return points[-1][main_error]
 
-    say(f"{scene.name}: exact")
-    try:
-        add("exact", "reference", lambda: rb.simulate(scene, integrator="exact"))
-    except SimulationError as err:
-        say(f"{scene.name}: exact refuses it ({err})")
+    dts = [f * scene.dt for f in factors]
     runs = [(name, "reference", {"integrator": name}, it.order) for name, it in INTEGRATORS.items() if it.fixed_step]
-    runs += [c for c in ENGINE_CONFIGURATIONS if c[1] in engines]
+    runs += [(c.label, c.engine, c.options, order) for c, order in engine_configurations(scene, engines)]
+    if "contact" in scene.effects:
+        say(f"{scene.name}: exact")
+        try:
+            point("exact", "reference", lambda: rb.simulate(scene, integrator="exact"))
+        except SimulationError as err:
+            say(f"{scene.name}: exact refuses it ({err})")
+    else:
+        for rtol in rtols:
+            say(f"{scene.name}: adaptive rtol={rtol:g}")
+            point("adaptive", "reference",
+                  lambda: rb.simulate(scene, integrator="adaptive", rtol=rtol, atol=rtol * 1e-2), rtol=rtol)
     for label, engine, options, declared in runs:
         errs = []
         for dt in dts:
             say(f"{scene.name}: {label} dt={dt:g}")
-            errs.append(add(label, engine, lambda: adapters.run(scene, engine, dt=dt, **options), dt))
-        orders[label] = {"declared": declared, "measured": fitted_order(dts, errs, floor=1e-14)}
-    return {"scene": scene.name, "duration": scene.duration, "dts": dts, "repeats": repeats, "points": points,
-            "orders": orders, "quantity": key, "closed_form": value}
+            errs.append(point(label, engine, lambda: adapters.run(scene, engine, dt=dt, **options), dt=dt))
+        orders[label] = {"declared": declared, "measured": fitted_order(dts, errs, floor=floor)}
+    result.update(dts=dts, points=points, orders=orders)
+    return result
 
 
 def format_table(result):

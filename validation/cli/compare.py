@@ -107,22 +107,11 @@ def format_changes(changes):
 def write_scene(result, scene, out):
     """DIR/<scene>.png (the overlay plot) and DIR/<scene>.json (the table), each written whole."""
     from .. import compare
-    from ..compare import _write_whole
+    from ..files import save_figure, write_whole
     from ..plots import comparison_figure
 
-    os.makedirs(out, exist_ok=True)
-    fig = comparison_figure(result, scene)
     path = os.path.join(out, f"{scene.name}.png")
-    tmp = path + ".tmp.png"
-    try:
-        fig.savefig(tmp, dpi=110)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        import matplotlib.pyplot as plt
-
-        plt.close(fig)
-    _write_whole(os.path.join(out, f"{scene.name}.json"),
-                 json.dumps(compare.serialisable(result), indent=1, allow_nan=False) + "\n")
+    save_figure(comparison_figure(result, scene), path)
+    write_whole(os.path.join(out, f"{scene.name}.json"),
+                json.dumps(compare.serialisable(result), indent=1, allow_nan=False) + "\n")
     print(f"wrote {path} and {scene.name}.json", file=sys.stderr)

@@ -117,10 +117,7 @@ def cmd_simulate(args):
 def _print_summary(traj, scene):
     E = None
     if traj.J0 is not None:
-        E = traj.kinetic_energy().sum(axis=1)  # T
-        if "gravity" in scene.effects:  # + V = −Σ m g·x over the moving bodies
-            m = np.where(np.isfinite(traj.m), traj.m, 0.0)
-            E = E - np.einsum("n,tni,i->t", m, traj.x, np.asarray(scene.gravity, dtype=float))
+        E = traj.mechanical_energy(scene.gravity if "gravity" in scene.effects else None)  # T + V
     print(f"{traj.meta.get('scene')}: {len(traj.t)} samples, t = {traj.t[0]:g} … {traj.t[-1]:g} s, "
           f"engine {traj.meta.get('engine')}, integrator {traj.meta.get('integrator')}")
     for i, name in enumerate(traj.names):

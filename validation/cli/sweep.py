@@ -29,7 +29,8 @@ def register(sub):
 
 def cmd_sweep(args):
     from .. import builtin, sweep
-    from ..compare import _write_whole, clean
+    from ..compare import clean
+    from ..files import save_figure, write_whole
     from reference.simulate import package_versions
 
     if args.repeats < 1:
@@ -45,21 +46,14 @@ def cmd_sweep(args):
     if args.out:
         os.makedirs(args.out, exist_ok=True)
         base = os.path.join(args.out, f"sweep-{scene.name}")
-        _write_whole(base + ".json", json.dumps(result, indent=1, allow_nan=False) + "\n")
+        write_whole(base + ".json", json.dumps(result, indent=1, allow_nan=False) + "\n")
         buf = io.StringIO()
         writer = csv.DictWriter(buf, fieldnames=CSV_COLUMNS, extrasaction="ignore")
         writer.writeheader()
         for p in result["points"]:
             writer.writerow({k: "" if p.get(k) is None else p[k] for k in CSV_COLUMNS})
-        _write_whole(base + ".csv", buf.getvalue())
-        fig = sweep.figure(result)
-        tmp = base + ".tmp.png"
-        try:
-            fig.savefig(tmp, dpi=110)
-            os.replace(tmp, base + ".png")
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
+        write_whole(base + ".csv", buf.getvalue())
+        save_figure(sweep.figure(result), base + ".png")
         print(f"wrote {base}.json, .csv and .png", file=sys.stderr)
     if args.json:
         print(json.dumps(result, indent=1, allow_nan=False))

@@ -58,6 +58,7 @@ __all__ = ["Session", "mjcf", "explain", "version", "INTEGRATORS", "DEFAULT_INTE
 # Our option value → MuJoCo's integrator attribute (the names MJCF uses).
 INTEGRATORS = {"rk4": "RK4", "euler": "Euler", "implicit": "implicit", "implicitfast": "implicitfast"}
 DEFAULT_INTEGRATOR = "rk4"
+SOLVERS = {"newton": "Newton", "cg": "CG", "pgs": "PGS"}  # our setting value → MJCF's solver attribute
 OPTIONS = ("integrator", "settings")
 
 # Constant impedance d of every contact (solimp dmin = dmax = d): close to 1 so that the contact follows the
@@ -80,7 +81,7 @@ SETTINGS = (
     Setting("noslip_iterations", "int", 0, "MuJoCo's no-slip post-solve (default 0: off)", low=0),
     Setting("iterations", "int", 100, "constraint solver iterations (MuJoCo's default 100)", low=1),
     Setting("tolerance", "float", 1e-10, "constraint solver tolerance (MuJoCo's default 1e-8)", positive=True),
-    Setting("solver", "choice", "newton", "constraint solver (MuJoCo's default newton)", choices=("newton", "cg", "pgs")),
+    Setting("solver", "choice", "newton", "constraint solver (MuJoCo's default newton)", choices=tuple(SOLVERS)),
 )
 
 
@@ -231,7 +232,7 @@ def mjcf(scene, model=None, state0=None, dt=None, integrator=DEFAULT_INTEGRATOR,
     if contact:
         option += (f' cone="{values["cone"]}" impratio="{_f(values["impratio"])}" '
                    f'noslip_iterations="{values["noslip_iterations"]}" iterations="{values["iterations"]}" '
-                   f'tolerance="{_f(values["tolerance"])}" solver="{values["solver"].upper() if values["solver"] != "newton" else "Newton"}">\n'
+                   f'tolerance="{_f(values["tolerance"])}" solver="{SOLVERS[values["solver"]]}">\n'
                    f"  </option>\n")
     else:
         option += '>\n    <flag contact="disable"/>\n  </option>\n'

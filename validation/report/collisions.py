@@ -154,9 +154,8 @@ def _padded(values, n):
 
 
 def mechanical_energy(traj, gravity):
-    """E = T + V per sample, J: kinetic energy plus −Σ m g·x over the moving bodies."""
-    m = np.where(np.isfinite(traj.m), traj.m, 0.0)
-    return traj.kinetic_energy().sum(axis=1) - np.einsum("n,tni,i->t", m, traj.x, np.asarray(gravity, dtype=float))
+    """E = T + V per sample, J (``Trajectory.mechanical_energy``)."""
+    return traj.mechanical_energy(gravity)
 
 
 def state_at(traj, i, t, gravity):

@@ -18,7 +18,7 @@ from reference.integrators import INTEGRATORS  # noqa: E402
 __all__ = ["Figure", "Section", "PLOT_FLOOR", "COLORS", "FIXED_STEP", "remake", "timed"]
 
 # Energy and momentum errors below this are round-off; the log plots clip there so a zero stays visible.
-PLOT_FLOOR = 1e-17
+from ..plots import PLOT_FLOOR  # noqa: E402  (one floor for every figure of the project)
 
 # One colour per integrator, the same in every figure of the report.
 COLORS = {"euler": "tab:red", "symplectic_euler": "tab:orange", "rk4": "tab:blue", "rk4_body": "tab:cyan",

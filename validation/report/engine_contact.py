@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 
 from .. import builtin, compare
+from ..closed_forms import drop_geometry
 from ..plots import comparison_figure
 from .common import Figure, Section, md_table, remake, sci
 
@@ -111,9 +112,7 @@ def findings(results):
 
 
 RESTITUTIONS = (0.5, 0.8, 0.9, 1.0)
-MAPPING_RUNS = (("mujoco rk4", "mujoco", {"integrator": "rk4"}), ("mujoco euler", "mujoco", {"integrator": "euler"}),
-                ("pybullet", "pybullet", {}), ("pybullet exact-eps", "pybullet", {"settings": {
-                    "contactBreakingThreshold": 1e-4, "contactERP": 0.0, "erp": 0.0}}))
+MAPPING_LABELS = ("mujoco rk4", "mujoco euler", "pybullet", "pybullet exact-eps")  # of compare.CONFIGURATIONS
 
 
 def restitution_mapping(progress):
@@ -127,11 +126,12 @@ def restitution_mapping(progress):
     rows = []
     for eps in RESTITUTIONS:
         scene = base.replace(contact=replace(base.contact, restitution=eps))
-        _, _, _, h0, _, _ = compare._drop(scene)
+        _, h0, _, _, _, _ = drop_geometry(scene)
         row = {"restitution": eps}
-        for label, engine, options in MAPPING_RUNS:
+        for config in (c for c in compare.CONFIGURATIONS if c.label in MAPPING_LABELS):
+            label, engine = config.label, config.engine
             progress(f"engine-contact: restitution {eps:g} {label}")
-            traj = engines.run(scene, engine, **options)
+            traj = engines.run(scene, engine, **config.options)
             apex = compare.measure_drop(scene, traj)["bottom apex 1 [m]"]
             row[label] = math.sqrt(apex / h0) if apex == apex else float("nan")
             if engine == "mujoco" and "penetration" not in row:
@@ -164,7 +164,7 @@ def section(progress):
     ]
     md += [f"- *{engine}*: {text}" for engine, text in findings(results)]
     mapping = restitution_mapping(progress)
-    labels = [label for label, _, _ in MAPPING_RUNS]
+    labels = list(MAPPING_LABELS)
     md += ["", "### How well each engine's restitution holds", "",
            "ball-drop with the scene's ε set to each value, dt = 1 ms; the achieved ε is √(apex₁/h₀), the rebound "
            "speed over the impact speed (from the ballistic apex, so the output sampling does not limit it). "

@@ -1,0 +1,38 @@
+"""Result files written whole or not at all: into a temporary file beside the target, then renamed into place."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+
+__all__ = ["write_whole", "save_figure"]
+
+
+def write_whole(path, text):
+    """Write ``text`` to ``path`` whole or not at all (readable by everyone, as a result file should be)."""
+    directory = os.path.dirname(os.path.abspath(path))
+    os.makedirs(directory, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=directory, suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.chmod(tmp, 0o644)  # mkstemp makes it private
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def save_figure(fig, path, dpi=110):
+    """Save a matplotlib figure to ``path`` (PNG) whole or not at all, and close it."""
+    import matplotlib.pyplot as plt
+
+    tmp = path + ".tmp.png"
+    try:
+        fig.savefig(tmp, dpi=dpi)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        plt.close(fig)
