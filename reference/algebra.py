@@ -14,6 +14,8 @@ from scipy.spatial.transform import Rotation
 
 __all__ = [
     "cross",
+    "mat_vec",
+    "mat_T_vec",
     "skew",
     "unskew",
     "exp_so3",
@@ -37,6 +39,20 @@ def cross(a, b):
     c[..., 1] = a3 * b1 - a1 * b3
     c[..., 2] = a1 * b2 - a2 * b1
     return c
+
+
+def mat_vec(A, v):
+    """A v for stacks of 3×3 matrices and vectors. (..., 3)
+
+    The same product as ``(A @ v[..., None])[..., 0]``; numpy's matmul runs a loop of its own per 3×3
+    product, einsum one loop over the whole stack (about 1.5× less for a thousand bodies).
+    """
+    return np.einsum("...ij,...j->...i", A, v)
+
+
+def mat_T_vec(A, v):
+    """Aᵀ v for stacks of 3×3 matrices and vectors (for a rotation R, Rᵀ v is v in the body frame). (..., 3)"""
+    return np.einsum("...ji,...j->...i", A, v)
 
 
 def skew(a):
@@ -73,20 +89,26 @@ def exp_so3(theta):
 
     ::
 
-        exp([θ]×) = I + (sin|θ| / |θ|) [θ]× + ((1 − cos|θ|) / |θ|²) [θ]×²
+        exp([θ]×) = I + (sin|θ| / |θ|) [θ]× + ((1 − cos|θ|) / |θ|²) [θ]×²,   [θ]×² = θθᵀ − |θ|² I
 
-    (Taylor series of the two coefficients below |θ| = 1e-4, where they lose digits.)
+    The square comes from [a]×[b]× = b aᵀ − (a·b) I with b = a (derivation ``skew_associativity``), not from
+    a matrix product. Both coefficients are written with the half angle, sin|θ|/|θ| = 2 k cos(|θ|/2) and
+    (1 − cos|θ|)/|θ|² = 2 k², k = sin(|θ|/2)/|θ|, which has no cancellation at small angles (1 − cos does)
+    and tends to k = ½ as |θ| → 0 (|θ| = 0 itself is read as 1e-300, where sin(x) = x exactly).
 
     theta : (..., 3) rotation vector, rad  ->  (..., 3, 3)
     """
     theta = np.asarray(theta, dtype=float)
-    a = np.sqrt(np.sum(theta * theta, axis=-1))[..., None, None]
-    small = a < 1e-4
-    a_safe = np.where(small, 1.0, a)
-    sinc = np.where(small, 1.0 - a**2 / 6.0, np.sin(a_safe) / a_safe)
-    cosc = np.where(small, 0.5 - a**2 / 24.0, (1.0 - np.cos(a_safe)) / a_safe**2)
-    K = skew(theta)
-    return np.eye(3) + sinc * K + cosc * (K @ K)
+    a2 = theta[..., 0] ** 2 + theta[..., 1] ** 2 + theta[..., 2] ** 2
+    a = np.maximum(np.sqrt(a2), 1e-300)
+    k = np.sin(0.5 * a) / a
+    sinc = 2.0 * k * np.cos(0.5 * a)  # sin|θ| / |θ|
+    cosc = 2.0 * k * k  # (1 − cos|θ|) / |θ|²
+    E = np.einsum("...i,...j->...ij", cosc[..., None] * theta, theta) + skew(sinc[..., None] * theta)  # cθθᵀ + s[θ]×
+    diagonal = 1.0 - cosc * a2  # + (1 − c |θ|²) I
+    for i in range(3):
+        E[..., i, i] += diagonal
+    return E
 
 
 def dexpinv_so3(theta, u):

@@ -15,6 +15,8 @@ as in Box2D-Lite: the integrators need no special case for it.
 
 from __future__ import annotations
 
+import functools
+
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -203,6 +205,35 @@ class Model:
     def dynamic(self):
         """(N,) bool: which bodies move (inverse mass > 0)."""
         return self.inv_m > 0.0
+
+    @functools.cached_property
+    def principal_axes(self):
+        """(V, 1/I): principal frames V (N, 3, 3), det V = +1, columns the principal axes in the body frame,
+        and the inverse principal moments (N, 3); J0⁻¹ = V diag(1/I) Vᵀ (0 for static bodies). A body whose
+        J0 is diagonal (a box, a sphere, any body given in its principal frame) keeps V = I and its own axis
+        order; the others take eigh's. Computed once: the model is constant."""
+        inv_I, V = np.linalg.eigh(self.J0_inv)
+        V = V * np.sign(np.linalg.det(V))[:, None, None]
+        diagonal = np.all((self.J0_inv == 0.0) | np.eye(3, dtype=bool), axis=(1, 2))
+        V = np.where(diagonal[:, None, None], np.eye(3), V)
+        inv_I = np.where(diagonal[:, None], np.diagonal(self.J0_inv, axis1=1, axis2=2), inv_I)
+        for arr in (V, inv_I):
+            arr.setflags(write=False)
+        return V, inv_I
+
+    @functools.cached_property
+    def frames_principal(self):
+        """True if every body frame is principal: J0 (and J0⁻¹) diagonal for all bodies, so V = I."""
+        return bool(np.all((self.J0_inv == 0.0) | np.eye(3, dtype=bool)))
+
+    def body_rate(self, Lambda):
+        """ω_b = J0⁻¹ Λ: body-frame angular velocities from body-frame angular momenta Λ = Rᵀ L, (N, 3).
+
+        When every body frame is principal, J0⁻¹ is diagonal and the product is one multiplication.
+        """
+        if self.frames_principal:
+            return np.diagonal(self.J0_inv, axis1=1, axis2=2) * Lambda
+        return np.einsum("nij,nj->ni", self.J0_inv, Lambda)
 
     @classmethod
     def from_bodies(cls, names, masses, inertias, shapes=(), static=None):

@@ -46,9 +46,10 @@ class System:
 
     def force_torque(self, state):
         """f = Σ f_effect, τ = Σ τ_effect over the declared effects only. (N, 3) each."""
-        f = np.zeros((self.model.n, 3))
-        tau = np.zeros((self.model.n, 3))
-        for effect in self.effects:
+        if not self.effects:
+            return np.zeros((self.model.n, 3)), np.zeros((self.model.n, 3))
+        f, tau = self.effects[0].force_torque(self.model, state)
+        for effect in self.effects[1:]:
             fe, te = effect.force_torque(self.model, state)
             f = f + fe
             tau = tau + te

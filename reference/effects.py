@@ -28,13 +28,15 @@ class Gravity:
     g: np.ndarray
     name: str = "gravity"
 
+    def __post_init__(self):
+        object.__setattr__(self, "g", np.asarray(self.g, dtype=float))
+
     @property
     def explain(self):
         return f"gravity: f = m g with g = {np.asarray(self.g).tolist()} m/s² at each COM (no torque)"
 
     def force_torque(self, model, state):
-        m = np.where(model.dynamic, model.m, 0.0)
-        f = m[:, None] * np.asarray(self.g, dtype=float)[None, :]  # f = m g
+        f = np.where(model.dynamic, model.m, 0.0)[:, None] * self.g  # f = m g
         return f, np.zeros_like(f)
 
     def kick(self, model, state, h):

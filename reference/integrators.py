@@ -20,7 +20,7 @@ from typing import Callable
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .algebra import dexpinv_so3, exp_so3, matrix_to_quat_wxyz, quat_wxyz_to_matrix
+from .algebra import dexpinv_so3, exp_so3, mat_T_vec, mat_vec, matrix_to_quat_wxyz, quat_wxyz_to_matrix
 from .dynamics import derivative
 from .state import State
 
@@ -122,12 +122,13 @@ def symplectic_euler_step(system, state, h):
     For the translation this is the symplectic Euler method; the rotation is the Lie–Euler step, so R stays
     on SO(3) to round-off, but the rotational energy is not conserved (first order drift).
     """
+    model = system.model
     f, tau = system.force_torque(state)
     p = state.p + h * f  # p ← p + h f
     L = state.L + h * tau  # L ← L + h τ
-    kicked = state.replace(p=p, L=L)
-    x = state.x + h * kicked.v(system.model)  # x ← x + h p/m
-    R = exp_so3(h * kicked.omega(system.model)) @ state.R  # R ← exp(h[ω]×) R
+    x = state.x + h * model.inv_m[:, None] * p  # x ← x + h p/m
+    omega_b = model.body_rate(mat_T_vec(state.R, L))  # ω in the body frame: J0⁻¹ Rᵀ L
+    R = state.R @ exp_so3(h * omega_b)  # R ← exp(h[ω]×) R = R exp(h[ω_b]×), since [Ra]× = R[a]×Rᵀ
     return State(x=x, R=R, p=p, L=L)
 
 
@@ -213,7 +214,7 @@ def rk4_body_step(system, state, h):
         R = quat_wxyz_to_matrix(q)  # normalises q
         stage = State(x=x, R=R, p=p, L=np.einsum("nij,nj->ni", R, lam))
         f, tau = system.force_torque(stage)
-        omega_b = np.einsum("nij,nj->ni", model.J0_inv, lam)
+        omega_b = model.body_rate(lam)
         q_hat = q / np.linalg.norm(q, axis=1, keepdims=True)
         return (stage.v(model), 0.5 * quaternion_product(q_hat, np.concatenate([zero, omega_b], axis=1)), f,
                 np.cross(lam, omega_b) + np.einsum("nji,nj->ni", R, tau))
@@ -240,10 +241,9 @@ def _lie_stage(state, theta, ch, slopes):
 
 
 def _principal_axes(model):
-    """Principal frames V (N, 3, 3) with det V = +1 and inverse moments 1/Iₖ (N, 3) (0 for static bodies)."""
-    inv_I, V = np.linalg.eigh(model.J0_inv)  # J0⁻¹ = V diag(1/I) Vᵀ
-    V = V * np.sign(np.linalg.det(V))[:, None, None]
-    return V, inv_I
+    """Principal frames V (N, 3, 3) with det V = +1 and inverse moments 1/Iₖ (N, 3) (0 for static bodies),
+    computed once per model (``Model.principal_axes``)."""
+    return model.principal_axes
 
 
 def free_rotation_splitting(model, R, L, h):
@@ -259,22 +259,25 @@ def free_rotation_splitting(model, R, L, h):
     SO(3) and L exactly, and the energy error stays bounded over long times (no drift).
     """
     V, inv_I = _principal_axes(model)
-    Q = R @ V  # principal frame → world
+    # principal frame → world: its columns are the principal axes (Q = R when every body frame is principal)
+    Q = np.array(R) if model.frames_principal else R @ V
     for k, frac in ((0, 0.5), (1, 0.5), (2, 1.0), (1, 0.5), (0, 0.5)):
-        Lbar_k = np.sum(Q[:, :, k] * L, axis=-1)  # L̄ₖ = (Q eₖ)·L
-        Q = Q @ _planar_rotation(k, frac * h * Lbar_k * inv_I[:, k])  # turn about the body's own axis k
-    return Q @ np.swapaxes(V, -1, -2)
+        Lbar_k = np.einsum("ni,ni->n", Q[:, :, k], L)  # L̄ₖ = (Q eₖ)·L
+        _turn_about_axis(Q, k, frac * h * Lbar_k * inv_I[:, k])  # turn about the body's own axis k
+    return Q if model.frames_principal else Q @ np.swapaxes(V, -1, -2)
 
 
-def _planar_rotation(k, angle):
-    """Rotations about coordinate axis k by ``angle`` (N,), rad: (N, 3, 3)."""
+def _turn_about_axis(Q, k, angle):
+    """Q ← Q G: turn frames Q (N, 3, 3) about their own axis k by ``angle`` (N,), rad, in place.
+
+    G is the planar rotation about eₖ, so axis k stays and the other two (i, j) mix:
+    qᵢ ← cos·qᵢ + sin·qⱼ,  qⱼ ← −sin·qᵢ + cos·qⱼ.
+    """
     i, j = (k + 1) % 3, (k + 2) % 3
-    c, s = np.cos(angle), np.sin(angle)
-    G = np.zeros(angle.shape + (3, 3))
-    G[..., k, k] = 1.0
-    G[..., i, i], G[..., i, j] = c, -s
-    G[..., j, i], G[..., j, j] = s, c
-    return G
+    c, s = np.cos(angle)[:, None], np.sin(angle)[:, None]
+    qi, qj = Q[:, :, i].copy(), Q[:, :, j].copy()
+    Q[:, :, i] = c * qi + s * qj
+    Q[:, :, j] = c * qj - s * qi
 
 
 def splitting_step(system, state, h):

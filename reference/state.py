@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .algebra import mat_T_vec, mat_vec
+
 __all__ = ["State", "inertia_world", "inverse_inertia_world", "kinetic_energy"]
 
 
@@ -72,8 +74,12 @@ class State:
         return inertia_world(self.R, model.J0)
 
     def omega(self, model):
-        """ω = J⁻¹ L: angular velocity, world frame, rad/s. (N, 3)"""
-        return (self.J_inv(model) @ self.L[:, :, None])[:, :, 0]
+        """ω = J⁻¹ L = R (J0⁻¹ (Rᵀ L)): angular velocity, world frame, rad/s. (N, 3)
+
+        Read right to left: L in the body frame, the body's inverse inertia, back to the world — three
+        matrix–vector products, cheaper than forming J⁻¹ (two matrix products) and the same number.
+        """
+        return mat_vec(self.R, model.body_rate(mat_T_vec(self.R, self.L)))
 
     def energy(self, model):
         """Kinetic energy per body, J. (N,)"""
