@@ -26,6 +26,7 @@ of positive terms and hands m1, not m, to the Jacobi functions (``_jacobi``).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -62,6 +63,7 @@ M1_LANDEN = 0.1
 # 16-node rule on panels of width 0.5 converges like 6.4^−32 ≈ 1e-26: round-off.
 GL_NODES = 16
 PANEL_WIDTH = 0.5
+MIN_GL_NODES = 4  # never fewer, however narrow the interval (``_gauss_nodes``)
 
 # On the separatrix (m = 1) the integrand tends to its limit like sech²τ ≈ 4 e^−2|τ|; beyond |τ| = 40 the
 # remainder (< 1e-34) is dropped and φ grows linearly.
@@ -312,23 +314,43 @@ def body_angular_velocity(I, w0, t):
 # --- orientation --------------------------------------------------------------------------------------
 
 
+def _gauss_nodes(width):
+    """Nodes for a Gauss–Legendre rule on an interval of ``width`` as accurate as GL_NODES on PANEL_WIDTH.
+
+    For an integrand analytic in the strip |Im s| < d, an n-node rule on an interval of width w converges
+    like ρ^(−2n), ρ = 2d/w + √((2d/w)² + 1) (the Bernstein ellipse through the strip's edge); with d = π/4,
+    GL_NODES on PANEL_WIDTH gives 6.4^(−32). A narrower interval reaches the same with fewer nodes.
+    """
+    def rho(w):
+        r = 0.5 * np.pi / w
+        return r + np.hypot(r, 1.0)
+
+    n = int(np.ceil(GL_NODES * np.log(rho(PANEL_WIDTH)) / np.log(rho(max(width, 1e-300)))))
+    return min(GL_NODES, max(MIN_GL_NODES, n))
+
+
+@functools.lru_cache(maxsize=None)
+def _gauss_legendre(n):
+    """Nodes and weights of the n-point Gauss–Legendre rule on [−1, 1] (numpy's, computed once per n)."""
+    return np.polynomial.legendre.leggauss(n)
+
+
 def _integral_from_zero(g, x, X):
-    """∫₀ˣ g(s) ds for every x in [0, X]: composite Gauss–Legendre on equal panels of width ≤ PANEL_WIDTH.
+    """∫₀ˣ g(s) ds for every x in [0, X], by Gauss–Legendre between consecutive breakpoints, summed.
 
     g : vectorised integrand; x : (T,) upper limits in [0, X]  ->  (T,)
-    Whole panels below x are summed once; the part panel [e_j, x] gets its own mapped rule.
+    The breakpoints are the edges of equal panels of width ≤ PANEL_WIDTH and the x themselves; every
+    interval between them gets the same rule, with as many nodes as the widest needs (``_gauss_nodes``):
+    outputs denser than the panels make narrow intervals and a short rule.
     """
-    nodes, weights = np.polynomial.legendre.leggauss(GL_NODES)  # on [−1, 1]
-    n_panels = max(1, int(np.ceil(X / PANEL_WIDTH)))
-    h = X / n_panels
-    edges = h * np.arange(n_panels + 1)
-    s = edges[:-1, None] + 0.5 * h * (1.0 + nodes)
-    whole = 0.5 * h * (g(s) @ weights)
-    below = np.concatenate([[0.0], np.cumsum(whole)])
-    j = np.clip(np.floor(x / h).astype(int), 0, n_panels - 1)
-    half = 0.5 * (x - edges[j])
-    s = edges[j, None] + half[:, None] * (1.0 + nodes)
-    return below[j] + half * (g(s) @ weights)
+    edges = np.linspace(0.0, X, max(1, int(np.ceil(X / PANEL_WIDTH))) + 1)
+    breaks, where = np.unique(np.concatenate([edges, x]), return_inverse=True)
+    a, width = breaks[:-1], np.diff(breaks)
+    nodes, weights = _gauss_legendre(_gauss_nodes(np.max(width)))
+    half = 0.5 * width
+    pieces = half * (g(a[:, None] + half[:, None] * (1.0 + nodes)) @ weights)
+    total = np.cumsum(pieces, dtype=np.longdouble)  # extended precision where available: the sum runs long
+    return np.concatenate([[0.0], total.astype(float)])[where[len(edges):]]
 
 
 def _precession_phase(f, tau, K, f_inf):
@@ -376,10 +398,22 @@ def _principal_to_L_frame(pol, tau):
     phi = Phi[:-1] - Phi[-1]
 
     l = pol.omega(tau) * I
-    theta = np.arctan2(np.hypot(l[:, q], l[:, r]), l[:, p])
-    psi = np.arctan2(l[:, q], l[:, r])
+    l_qr = np.hypot(l[:, q], l[:, r])
     P_pole = np.eye(3)[[q, r, p]]
-    return Rotation.from_euler("ZXZ", np.column_stack([phi, theta, psi])).as_matrix() @ P_pole
+    # cos θ = l_p/M, sin θ = |l_qr|/M;  cos ψ = l_r/|l_qr|, sin ψ = l_q/|l_qr| (|l_qr| > 0: θ ∈ [π/4, 3π/4])
+    Rx_theta = _turn(0, l[:, p] / M, l_qr / M)
+    Rz_psi = _turn(2, l[:, r] / l_qr, l[:, q] / l_qr)
+    return _turn(2, np.cos(phi), np.sin(phi)) @ Rx_theta @ Rz_psi @ P_pole
+
+
+def _turn(k, c, s):
+    """Rotations about coordinate axis k by the angles with cosines c and sines s, (T,) each: (T, 3, 3)."""
+    i, j = (k + 1) % 3, (k + 2) % 3
+    G = np.zeros(np.shape(c) + (3, 3))
+    G[..., k, k] = 1.0
+    G[..., i, i], G[..., i, j] = c, -s
+    G[..., j, i], G[..., j, j] = s, c
+    return G
 
 
 def torque_free_rotation(J0, R0, L, t):

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Callable, NamedTuple
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -38,7 +38,24 @@ __all__ = [
     "pack",
     "unpack",
     "output_steps",
+    "StateSeries",
 ]
+
+
+class StateSeries(NamedTuple):
+    """States at T output times, stacked: x (T, N, 3), R (T, N, 3, 3), p (T, N, 3), L (T, N, 3)."""
+
+    x: np.ndarray
+    R: np.ndarray
+    p: np.ndarray
+    L: np.ndarray
+
+    @classmethod
+    def of(cls, states):
+        return cls(*(np.stack([getattr(s, k) for s in states]) for k in cls._fields))
+
+    def states(self):
+        return [State(x=self.x[j], R=self.R[j], p=self.p[j], L=self.L[j]) for j in range(len(self.x))]
 
 
 class IntegratorError(ValueError):
@@ -58,6 +75,7 @@ class Integrator:
     solve: Callable | None = None  # whole-trajectory methods
     options: tuple = field(default=())  # keyword options it accepts
     refuses: Callable | None = None  # refuses(system) -> reason (str) it cannot run it, or None
+    solve_stacked: Callable | None = None  # like solve, but the samples stacked: a StateSeries
 
     def check(self, system, options):
         """IntegratorError if this method cannot run ``system`` or does not take one of ``options``."""
@@ -350,7 +368,7 @@ def _adaptive_solve(system, state0, t_out, dt, rtol=ADAPTIVE_RTOL, atol=ADAPTIVE
     return [unpack(sol.y[:, j], n) for j in range(len(t_out))]
 
 
-def _exact_solve(system, state0, t_out, dt):
+def _exact_stacked(system, state0, t_out, dt):
     """The exact free flight: ballistic centre of mass and the torque-free rotation.
 
     ::
@@ -375,7 +393,12 @@ def _exact_solve(system, state0, t_out, dt):
     R = np.repeat(state0.R[None], len(t), axis=0)
     for i in np.flatnonzero(dyn):
         R[:, i] = torque_free_rotation(model.J0[i], state0.R[i], state0.L[i], t)
-    return [State(x=x[j], R=R[j], p=p[j], L=state0.L) for j in range(len(t))]
+    return StateSeries(x=x, R=R, p=p, L=np.broadcast_to(state0.L, x.shape))
+
+
+def _exact_solve(system, state0, t_out, dt):
+    """``_exact_stacked``, one State per output time."""
+    return _exact_stacked(system, state0, t_out, dt).states()
 
 
 def _exact_refuses(system):
@@ -438,6 +461,7 @@ INTEGRATORS = {
             "everything, to round-off",
             "refuses any effect other than gravity",
             solve=_exact_solve,
+            solve_stacked=_exact_stacked,
             refuses=_exact_refuses,
         ),
     ]
@@ -466,19 +490,24 @@ def get(name):
         raise IntegratorError(f"unknown integrator {name!r}; known: {', '.join(INTEGRATORS)}") from None
 
 
-def integrate(integrator, system, state0, t_out, dt, progress=None, **options):
+def integrate(integrator, system, state0, t_out, dt, progress=None, stacked=False, **options):
     """Advance ``state0`` (at t_out[0]) through the output times t_out with ``integrator``.
 
     Fixed-step methods take ``output_steps(t_out, dt)`` equal steps between outputs. ``progress`` is an
-    optional callable(steps_done) for long runs. Returns a list of States, one per output time.
+    optional callable(steps_done) for long runs. Returns a list of States, one per output time, or with
+    ``stacked`` a StateSeries (what ``simulate`` records; ``exact`` makes it without a State per sample).
     """
     if isinstance(integrator, str):
         integrator = get(integrator)
     integrator.check(system, options)
     if not (math.isfinite(dt) and dt > 0):
         raise IntegratorError(f"dt must be a finite number > 0 s, got {dt!r}")
+    t_out = np.asarray(t_out, dtype=float)
     if not integrator.fixed_step:
-        return integrator.solve(system, state0, np.asarray(t_out, dtype=float), dt, **options)
+        if stacked and integrator.solve_stacked is not None:
+            return integrator.solve_stacked(system, state0, t_out, dt, **options)
+        states = integrator.solve(system, state0, t_out, dt, **options)
+        return StateSeries.of(states) if stacked else states
     states = [state0]
     state = state0
     for gap, k in zip(np.diff(t_out), output_steps(t_out, dt)):
@@ -488,4 +517,4 @@ def integrate(integrator, system, state0, t_out, dt, progress=None, **options):
         if progress is not None:
             progress(k)
         states.append(state)
-    return states
+    return StateSeries.of(states) if stacked else states

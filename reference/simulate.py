@@ -235,17 +235,17 @@ def simulate(scene, integrator=None, dt=None, duration=None, progress=None, **op
     try:
         with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported by _check_finite below
             if pipeline.contact is None:
-                states = _integrators.integrate(
+                series = _integrators.integrate(
                     pipeline.integrator, pipeline.system, scene.initial_state(), grid.t, grid.dt,
-                    progress=progress, **options,
+                    progress=progress, stacked=True, **options,
                 )
             else:
                 states, loop = _integrate_with_contact(pipeline, scene, grid, progress, options)
+                series = _integrators.StateSeries.of(states)
     except _integrators.IntegratorError as err:
         raise SimulationError(str(err)) from None
     except CollisionError as err:  # too many impacts in a step, exact with a torque, …: one line for the user
         raise SimulationError(str(err)) from None
-    _check_finite(states, grid.t)
     meta = {
         "scene": scene.name,
         "source": scene.source,
@@ -270,8 +270,11 @@ def simulate(scene, integrator=None, dt=None, duration=None, progress=None, **op
                            "max_residual": loop.max_residual, "narrow_phase_calls": loop.narrow_calls,
                            "position_corrections": loop.lifts}
         events = tuple(loop.events)
-    return Trajectory.from_states(grid.t, states, pipeline.system.model.names, model=pipeline.system.model,
-                                  events=events, meta=meta)
+    model = pipeline.system.model
+    traj = Trajectory(t=grid.t, x=series.x, R=series.R, p=series.p, L=np.array(series.L), names=tuple(model.names),
+                      events=events, meta=meta, m=np.asarray(model.m), J0=np.asarray(model.J0))
+    _check_finite(traj)
+    return traj
 
 
 def _integrate_with_contact(pipeline, scene, grid, progress, options):
@@ -310,13 +313,16 @@ def _integrate_with_contact(pipeline, scene, grid, progress, options):
     return states, loop
 
 
-def _check_finite(states, t):
+def _check_finite(traj):
     """SimulationError at the first sample where the motion left double precision (NaN or inf)."""
-    for ti, s in zip(t, states):
-        if not all(np.all(np.isfinite(a)) for a in (s.x, s.R, s.p, s.L)):
-            raise SimulationError(
-                f"the state is no longer finite at t = {ti:g} s (overflow: the step is too large for this "
-                "integrator, or the scene's values are too extreme)")
+    finite = np.ones(len(traj.t), dtype=bool)
+    for a in (traj.x, traj.R, traj.p, traj.L):
+        finite &= np.isfinite(a.reshape(len(traj.t), -1)).all(axis=1)
+    if not finite.all():
+        ti = traj.t[np.argmin(finite)]
+        raise SimulationError(
+            f"the state is no longer finite at t = {ti:g} s (overflow: the step is too large for this "
+            "integrator, or the scene's values are too extreme)")
 
 
 def package_versions():
