@@ -20,7 +20,7 @@ from typing import Callable, NamedTuple
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .algebra import dexpinv_so3, exp_so3, mat_T_vec, mat_vec, matrix_to_quat_wxyz, quat_wxyz_to_matrix
+from .algebra import cross, dexpinv_so3, exp_so3, mat_T_vec, mat_vec, matrix_to_quat_wxyz, quat_wxyz_to_matrix
 from .dynamics import derivative
 from .state import State
 
@@ -204,7 +204,7 @@ def quaternion_product(a, b):
     """Hamilton product a ⊗ b of quaternions (w, v), (N, 4) each:  (w₁w₂ − v₁·v₂,  w₁v₂ + w₂v₁ + v₁ × v₂)."""
     w1, v1, w2, v2 = a[:, :1], a[:, 1:], b[:, :1], b[:, 1:]
     return np.concatenate([w1 * w2 - np.sum(v1 * v2, axis=1, keepdims=True),
-                           w1 * v2 + w2 * v1 + np.cross(v1, v2)], axis=1)
+                           w1 * v2 + w2 * v1 + cross(v1, v2)], axis=1)
 
 
 def rk4_body_step(system, state, h):
@@ -235,7 +235,7 @@ def rk4_body_step(system, state, h):
         omega_b = model.body_rate(lam)
         q_hat = q / np.linalg.norm(q, axis=1, keepdims=True)
         return (stage.v(model), 0.5 * quaternion_product(q_hat, np.concatenate([zero, omega_b], axis=1)), f,
-                np.cross(lam, omega_b) + np.einsum("nji,nj->ni", R, tau))
+                cross(lam, omega_b) + mat_T_vec(R, tau))
 
     k1 = slopes(*y0)
     k2 = slopes(*(a + h / 2 * d for a, d in zip(y0, k1)))

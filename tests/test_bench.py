@@ -25,13 +25,15 @@ def test_bench_bodies_are_valid_tumbling_bodies():
 
 
 def test_bench_cli_json_and_bad_steps(capsys):
-    assert main(["bench", "--steps", "2", "--json"]) == 0
+    assert main(["bench", "--only", "steps", "contact", "--steps", "2", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert {r["integrator"] for r in doc["bench"]} == {n for n, it in INTEGRATORS.items() if it.fixed_step}
     assert "numpy" in doc["versions"]
     assert {r["integrator"] for r in doc["contact"]} == set(bench.CONTACT_INTEGRATORS)
     assert main(["bench", "--steps", "0"]) == EXIT_BAD_INPUT
     assert "steps" in capsys.readouterr().err
+    assert main(["bench", "--counts", "0"]) == EXIT_BAD_INPUT
+    assert "counts" in capsys.readouterr().err
 
 
 def test_contact_overhead_runs_only_the_broad_phase_for_bodies_apart():
@@ -46,3 +48,55 @@ def test_apart_scene_is_the_same_scene_with_and_without_contact():
     a, b = bench.apart_scene(4, False), bench.apart_scene(4, True)
     assert "contact" in b.effects and "contact" not in a.effects
     np.testing.assert_array_equal(a.initial_state().x, b.initial_state().x)
+
+
+def test_growth_times_every_method_on_the_same_bodies_beside_mujoco():
+    result = bench.free_growth(counts=(1, 3), repeats=1)
+    labels = [label for label, _, _ in bench.FREE_METHODS]
+    assert list(result["us_per_step"]) == labels
+    assert result["ratio"]["mujoco euler"] == [1.0, 1.0]
+    for label in labels:
+        assert all(v > 0 for v in result["us_per_step"][label])
+        a, b = result["us_per_step"][label], result["us_per_step"]["mujoco euler"]
+        assert result["ratio"][label] == pytest.approx([x / y for x, y in zip(a, b)])
+    assert np.isnan(result["exponent"]["euler"])  # no counts >= 100: no fit
+
+
+def test_fitted_exponent_recovers_a_power_law():
+    counts = [100, 1000, 10000]
+    assert bench.fitted_exponent(counts, [3e-4 * n**1.3 for n in counts]) == pytest.approx(1.3)
+    assert bench.fitted_exponent([1, 10, 100, 1000], [5.0, 5.0, 7.0, 70.0]) == pytest.approx(1.0)  # from 100 up
+
+
+def test_bench_scenes_are_what_they_say():
+    boxes = bench.boxes_scene(5)
+    assert boxes.effects == ("gravity",) and len(boxes.bodies) == 5
+    resting = bench.resting_scene(4)
+    s0, model = resting.initial_state(), resting.model()
+    assert "contact" in resting.effects
+    dynamic = np.flatnonzero(model.dynamic)
+    np.testing.assert_allclose(s0.x[dynamic, 2], 0.1)  # every sphere touches the plane z = 0 (radius 0.1)
+    gaps = np.linalg.norm(s0.x[dynamic, None, :2] - s0.x[None, dynamic, :2], axis=-1)[np.triu_indices(4, 1)]
+    assert gaps.min() > 0.2  # and no sphere touches another
+
+
+def test_mujoco_runner_steps_the_compiled_scene():
+    scene = bench.boxes_scene(2)
+    run = bench._mujoco_runner(scene, "euler", 7)
+    run()
+    assert run.session.d.time == pytest.approx(7 * scene.dt)
+
+
+def test_race_entries_reach_the_target_and_exact_matches_the_independent_referee():
+    from validation import builtin, race
+
+    row = race.race_scene(builtin.resolve("spinning-projectile"), repeats=1)
+    exact = row["points"][0]
+    assert exact["method"] == "exact" and exact["error_against"] == "referee"
+    assert exact["orientation_error"] < 1e-9  # the closed form against DOP853 on Euler's equations (2 s)
+    for side in ("ours", "mujoco"):
+        assert row[side]["orientation_error"] <= race.RACE_TARGET
+    assert row["ratio"] == pytest.approx(row["ours"]["seconds"] / row["mujoco"]["seconds"])
+    # MuJoCo's rollout is read back correctly: its finest RK4 run is close to the exact motion
+    rk4 = [p for p in row["points"] if p["method"] == "mujoco rk4"]
+    assert rk4[-1]["orientation_error"] < 1e-6

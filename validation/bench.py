@@ -1,12 +1,21 @@
-"""``rigid bench``: what a step costs, per integrator, for one body and for many at once.
+"""``rigid bench``: what a step costs, per integrator, for one body and for many at once, beside MuJoCo.
 
 The reference integrators are vectorised over bodies: a step of N bodies is one set of numpy calls on
 (N, 3) and (N, 3, 3) arrays. For small N the cost is numpy's per-call overhead, so the time per body falls
 as N grows; the benchmark prints both and their ratio. Wall-clock figures belong here, never in tests.
+
+* ``bench``: µs per step of every fixed-step integrator, 1 and 64 tumbling bodies (no forces).
+* ``free_growth``: µs per step for N = 1 … 10000 free boxes under gravity, every fixed-step integrator and
+  MuJoCo's ``mj_step`` on the same bodies in the same run (rounds interleaved, so a slow spell of the
+  machine hits both), the ratio to ``mj_step`` and the fitted exponent of cost in N.
+* ``resting_growth``: the same for N spheres resting on a plane (contact declared), per body-step.
+* ``contact_overhead``: what declaring "contact" costs while every body is apart.
+* the accuracy race is ``validation.race``.
 """
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -17,6 +26,11 @@ from reference.integrators import INTEGRATORS, integrate
 from reference.state import State
 
 BODY_COUNTS = (1, 64)
+GROWTH_COUNTS = (1, 10, 100, 1000, 10000)
+RESTING_COUNTS = (10, 100, 1000)
+GROWTH_REPEATS = 3  # interleaved rounds; each point is its minimum (timing noise only ever adds)
+STEP_BUDGET = 2e5  # body-steps per timed run: steps = STEP_BUDGET / N, within [MIN_STEPS, MAX_STEPS]
+MIN_STEPS, MAX_STEPS = 10, 1000
 
 
 def tumbling_bodies(n, seed=0):
@@ -125,4 +139,162 @@ def format_contact_table(rows):
                      f"{r['ratio']:>7.2f}×{r['narrow_phase_calls']:>14}")
     lines.append("(the same falling bodies with and without \"contact\" declared, all apart: the broad phase alone "
                  "runs, looking up to 64 steps ahead)")
+    return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------------------------------
+# Growth in N, beside MuJoCo's mj_step on the same bodies
+# --------------------------------------------------------------------------------------------------
+
+
+def boxes_scene(n, dt=1e-3, seed=0):
+    """n boxes of random edges (0.1–0.8 m), orientations and spins (|ω| ≈ 5 rad/s) 3 m apart, under gravity,
+    no contact."""
+    from scipy.spatial.transform import Rotation
+
+    from reference.scene import scene_from_dict
+
+    gen = np.random.default_rng(seed)
+    quats = Rotation.random(n, random_state=seed).as_quat(canonical=True)  # (x, y, z, w)
+    side = int(np.ceil(np.sqrt(n)))
+    bodies = [{"name": f"b{k}", "shape": "box", "size": gen.uniform(0.1, 0.8, 3).tolist(), "mass": 1.0,
+               "position": [3.0 * (k % side), 3.0 * (k // side), 100.0],
+               "orientation": [quats[k, 3], *quats[k, :3]],
+               "angular_velocity": (gen.normal(size=3) * 3.0).tolist()} for k in range(n)]
+    return scene_from_dict({"name": f"boxes-{n}", "duration": 1.0, "dt": dt, "effects": ["gravity"],
+                            "bodies": bodies})
+
+
+def resting_scene(n, dt=1e-3):
+    """n spheres (r = 0.1 m) resting on a ground plane 0.5 m apart, under gravity, contact declared (ε = 0.5,
+    no friction): every sphere touches the plane, none touches another."""
+    from reference.scene import scene_from_dict
+
+    side = int(np.ceil(np.sqrt(n)))
+    bodies = [{"name": f"s{k}", "shape": "sphere", "radius": 0.1, "mass": 1.0,
+               "position": [0.5 * (k % side), 0.5 * (k // side), 0.1]} for k in range(n)]
+    bodies.append({"name": "ground", "shape": "plane", "position": [0.0, 0.0, 0.0], "normal": [0.0, 0.0, 1.0]})
+    return scene_from_dict({"name": f"resting-{n}", "duration": 1.0, "dt": dt, "effects": ["gravity", "contact"],
+                            "contact": {"restitution": 0.5}, "bodies": bodies})
+
+
+def _reference_runner(scene, integrator, steps):
+    """A callable that takes ``steps`` steps of ``integrator`` on ``scene`` (through the collision loop when
+    the scene declares contact), as ``simulate`` does."""
+    import reference as rb
+    from reference.integrators import get
+
+    if "contact" in scene.effects:
+        return lambda: rb.simulate(scene, integrator=integrator, duration=steps * scene.dt)
+    from reference.simulate import build_pipeline
+
+    method, system, s0 = get(integrator), build_pipeline(scene, integrator).system, scene.initial_state()
+
+    def run():
+        state = s0
+        for _ in range(steps):
+            state = method.step(system, state, scene.dt)
+        return state
+    return run
+
+
+class _MujocoSteps:
+    """A callable that takes ``steps`` mj_steps (in C, one call) on the compiled scene (``session``)."""
+
+    def __init__(self, scene, integrator, steps):
+        import mujoco
+
+        from .engines import mujoco_adapter
+
+        self._mj_step = mujoco.mj_step
+        self.session = mujoco_adapter.Session(scene, scene.model(), scene.initial_state(), dt=scene.dt,
+                                              integrator=integrator)
+        self.steps = steps
+
+    def __call__(self):
+        self._mj_step(self.session.m, self.session.d, nstep=self.steps)
+
+
+_mujoco_runner = _MujocoSteps
+
+
+def fitted_exponent(counts, seconds, low=100):
+    """Slope of log cost against log N over the counts ≥ ``low`` (NaN with fewer than two)."""
+    pts = [(n, s) for n, s in zip(counts, seconds) if n >= low]
+    if len(pts) < 2:
+        return float("nan")
+    n, s = np.log(np.array(pts)).T
+    return float(np.polyfit(n, s, 1)[0])
+
+
+def growth(make_scene, methods, counts, repeats=GROWTH_REPEATS, progress=None):
+    """µs per step of each (label, "reference" | "mujoco", integrator) in ``methods`` at each N in ``counts``.
+
+    Per N, every method is built once and warmed up, then timed in ``repeats`` interleaved rounds; its figure
+    is the minimum. Returns {"counts", "us_per_step": {label: [...]}, "steps": [...]}.
+    """
+    table = {label: [] for label, _, _ in methods}
+    steps_used = []
+    for n in counts:
+        scene = make_scene(n)
+        steps = min(MAX_STEPS, max(MIN_STEPS, int(STEP_BUDGET / n)))
+        steps_used.append(steps)
+        runners = {}
+        for label, side, integrator in methods:
+            if progress:
+                progress(f"{label}, {n} bodies: warm-up")
+            make = _mujoco_runner if side == "mujoco" else _reference_runner
+            runners[label] = make(scene, integrator, steps)
+            runners[label]()
+        best = dict.fromkeys(runners, math.inf)
+        for round_ in range(repeats):
+            for label, run in runners.items():
+                if progress:
+                    progress(f"{label}, {n} bodies, round {round_ + 1}/{repeats}")
+                t0 = time.perf_counter()
+                run()
+                best[label] = min(best[label], time.perf_counter() - t0)
+        for label in runners:
+            table[label].append(best[label] / steps * 1e6)
+    return {"counts": list(counts), "steps": steps_used, "us_per_step": table}
+
+
+FREE_METHODS = [(name, "reference", name) for name, it in INTEGRATORS.items() if it.fixed_step]
+FREE_METHODS += [("mujoco euler", "mujoco", "euler"), ("mujoco rk4", "mujoco", "rk4")]
+RESTING_METHODS = [("symplectic_euler", "reference", "symplectic_euler"), ("mujoco euler", "mujoco", "euler")]
+
+
+def free_growth(counts=GROWTH_COUNTS, repeats=GROWTH_REPEATS, progress=None):
+    """``growth`` of N free boxes under gravity (``boxes_scene``), with ratios to mj_step and exponents."""
+    result = growth(boxes_scene, FREE_METHODS, counts, repeats, progress)
+    return _with_ratios(result, "mujoco euler")
+
+
+def resting_growth(counts=RESTING_COUNTS, repeats=GROWTH_REPEATS, progress=None):
+    """``growth`` of N spheres resting on a plane (``resting_scene``), per body-step, against MuJoCo."""
+    result = growth(resting_scene, RESTING_METHODS, counts, repeats, progress)
+    return _with_ratios(result, "mujoco euler")
+
+
+def _with_ratios(result, baseline):
+    base = result["us_per_step"][baseline]
+    result["baseline"] = baseline
+    result["ratio"] = {label: [a / b for a, b in zip(v, base)] for label, v in result["us_per_step"].items()}
+    result["exponent"] = {label: fitted_exponent(result["counts"], v) for label, v in result["us_per_step"].items()}
+    return result
+
+
+def format_growth(result, title, per_body=False):
+    counts = result["counts"]
+    unit = "µs per body-step" if per_body else "µs per step"
+    lines = [f"{title} — {unit}, and in brackets the ratio to {result['baseline']} (same bodies, same run)",
+             f"{'method':<18}" + "".join(f"{f'N={n}':>20}" for n in counts) + f"{'exponent':>10}"]
+    for label, values in result["us_per_step"].items():
+        cells = []
+        for n, v, r in zip(counts, values, result["ratio"][label]):
+            v = v / n if per_body else v
+            cells.append(f"{v:>10.{2 if per_body else 1}f} ({r:>5.2f}×)")
+        lines.append(f"{label:<18}" + "".join(f"{c:>20}" for c in cells) + f"{result['exponent'][label]:>10.2f}")
+    lines.append(f"(exponent: slope of log cost over log N from N = 100 up; steps per run: "
+                 f"{', '.join(map(str, result['steps']))})")
     return "\n".join(lines)

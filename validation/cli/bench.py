@@ -1,4 +1,12 @@
-"""``rigid bench``: what a step costs per integrator, for 1 and for 64 bodies."""
+"""``rigid bench``: what a step costs, beside MuJoCo on the same bodies, and the accuracy race.
+
+    rigid bench [--only steps|growth|resting|contact|race …] [--counts N …] [--steps N] [--repeats N] [--json]
+
+Sections (default: all): ``steps`` µs per step of every integrator for 1 and 64 bodies; ``growth`` N free
+boxes under gravity against ``mj_step`` with the fitted exponent; ``resting`` N spheres resting on a plane
+against MuJoCo; ``contact`` what declaring contact costs for bodies apart; ``race`` who reaches 1e-6 rad
+first on the torque-free scenes. Figures are printed, never asserted.
+"""
 
 from __future__ import annotations
 
@@ -7,28 +15,57 @@ import sys
 
 from ..errors import UserError
 
+SECTIONS = ("steps", "growth", "resting", "contact", "race")
+
 
 def register(sub):
-    be = sub.add_parser("bench", help="what a step costs per integrator, for 1 and for 64 bodies, and what declaring contact costs")
-    be.add_argument("--steps", type=int, default=2000, help="steps per measurement (default 2000)")
+    be = sub.add_parser("bench", help="µs per step per integrator and beside MuJoCo's mj_step for N = 1 … 10000 bodies, "
+                                      "resting contact, and the accuracy race")
+    be.add_argument("--only", nargs="+", choices=SECTIONS, default=None, help="run only these sections")
+    be.add_argument("--counts", nargs="+", type=int, default=None,
+                    help="body counts for growth and resting (default 1 10 100 1000 10000, and 10 100 1000)")
+    be.add_argument("--steps", type=int, default=2000, help="steps per measurement of 'steps' and 'contact' (default 2000)")
+    be.add_argument("--repeats", type=int, default=3, help="interleaved timed rounds per point (default 3)")
     be.add_argument("--json", action="store_true")
     be.set_defaults(func=cmd_bench)
 
 
 def cmd_bench(args):
-    from .. import bench
+    from .. import bench, race
 
-    if args.steps < 1:
-        raise UserError(f"--steps must be a whole number >= 1, got {args.steps}")
-    progress = None if args.json else (lambda what: print(f"  timing {what}", file=sys.stderr))
-    rows = bench.bench(steps=args.steps, progress=progress)
-    contact = bench.contact_overhead(steps=args.steps, progress=progress)
+    for name in ("steps", "repeats"):
+        if getattr(args, name) < 1:
+            raise UserError(f"--{name} must be a whole number >= 1, got {getattr(args, name)}")
+    if args.counts is not None and min(args.counts) < 1:
+        raise UserError(f"--counts must be whole numbers >= 1, got {args.counts}")
+    sections = args.only or SECTIONS
+    progress = lambda what: print(f"  timing {what}", file=sys.stderr, flush=True)  # noqa: E731
+    doc, text = {}, []
+    if "steps" in sections:
+        doc["bench"] = bench.bench(steps=args.steps, progress=progress)
+        text.append(bench.format_table(doc["bench"]))
+    if "growth" in sections:
+        doc["growth"] = bench.free_growth(counts=args.counts or bench.GROWTH_COUNTS, repeats=args.repeats,
+                                          progress=progress)
+        text.append(bench.format_growth(doc["growth"], "N free boxes under gravity, dt = 1e-3"))
+    if "resting" in sections:
+        doc["resting"] = bench.resting_growth(counts=args.counts or bench.RESTING_COUNTS, repeats=args.repeats,
+                                              progress=progress)
+        text.append(bench.format_growth(doc["resting"], "N spheres resting on a plane (contact)", per_body=True))
+    if "contact" in sections:
+        doc["contact"] = bench.contact_overhead(steps=args.steps, progress=progress)
+        text.append(bench.format_contact_table(doc["contact"]))
+    if "race" in sections:
+        doc["race"] = race.race(repeats=args.repeats, progress=progress)
+        text.append(race.format_race(doc["race"]))
     if args.json:
         from reference.simulate import package_versions
 
-        print(json.dumps({"bench": rows, "contact": contact, "versions": package_versions()}, indent=2))
+        from ..compare import clean
+        from ..engines import mujoco_adapter
+
+        doc["versions"] = {**package_versions(), "mujoco": mujoco_adapter.version()}
+        print(json.dumps(clean(doc), indent=2, allow_nan=False))
     else:
-        print(bench.format_table(rows))
-        print()
-        print(bench.format_contact_table(contact))
+        print("\n\n".join(text))
     return 0

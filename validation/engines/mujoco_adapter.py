@@ -85,6 +85,9 @@ SETTINGS = (
 )
 
 
+LARGE_SCENE_BODIES = 2000  # above it, the MJCF sets the arena size (see ``mjcf``)
+
+
 def version():
     import mujoco
 
@@ -237,10 +240,12 @@ def mjcf(scene, model=None, state0=None, dt=None, integrator=DEFAULT_INTEGRATOR,
     else:
         option += '>\n    <flag contact="disable"/>\n  </option>\n'
     asset = ("  <asset>\n" + "\n".join(assets) + "\n  </asset>\n") if assets else ""
+    # MuJoCo's default arena runs out near 10⁴ bodies ("Could not allocate memory"): give large scenes 8 kB each
+    size = f'  <size memory="{math.ceil(8e-3 * len(bodies))}M"/>\n' if len(bodies) > LARGE_SCENE_BODIES else ""
     return (
         f'<mujoco model={quoteattr(scene.name)}>\n'
         f'  <compiler angle="radian" inertiafromgeom="false"/>\n'
-        + option + asset +
+        + size + option + asset +
         "  <worldbody>\n" + "\n".join(statics + bodies) + "\n  </worldbody>\n</mujoco>\n"
     )
 

@@ -1,0 +1,185 @@
+"""The accuracy race: on a torque-free body, who reaches a given orientation error first, in wall time.
+
+    rows = race()                       # the built-in torque-free scenes of 10–20 s
+    print(format_race(rows))            # per scene: our fastest, MuJoCo's fastest, and their ratio
+
+For every candidate (a method at a step, or ``adaptive`` at a tolerance) the run's largest orientation
+error over all output samples is measured against ``exact``; the wall time is the minimum over
+``repeats`` timed runs after an untimed warm-up. A method's ladder goes from the output interval down by
+halves and stops at the first step that reaches the target (a finer step only costs more) or when a step
+already takes longer than the fastest candidate found so far (it cannot win). The fastest candidate of
+each side that reaches the target is its entry; the ratio is ours over MuJoCo's.
+
+Each side is given its best: ours is the whole ``reference.simulate`` call (scene to Trajectory); MuJoCo is
+its C rollout (``mujoco.rollout``) from a compiled model, the compilation and the conversion of the
+recorded states left out of its time. ``exact``'s own error, which cannot be measured against itself, is
+measured against ``referee.torque_free_referee``, an independent solve of Euler's equations.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from reference.algebra import quat_wxyz_to_matrix, rotation_angle_between
+
+__all__ = ["race", "format_race", "RACE_SCENES", "RACE_TARGET"]
+
+# The built-in scenes of a single torque-free body (gravity acts at the COM) over 10–20 s.
+RACE_SCENES = ("tumbling-projectile", "tennis-racket", "symmetric-top", "major-axis-spin")
+RACE_TARGET = 1e-6  # rad: the largest orientation error a candidate may have over the run
+LADDER = 8  # steps per method: output_dt, output_dt/2, … output_dt/2^7
+OUR_METHODS = ("rk4_body", "rkmk4", "rk4", "splitting", "symplectic_euler")
+ADAPTIVE_RTOLS = (1e-6, 1e-8, 1e-10)
+MUJOCO_INTEGRATORS = ("rk4", "implicitfast", "euler")
+
+
+def _timed(run, repeats):
+    result = run()
+    best = math.inf
+    for _ in range(repeats):
+        start = time.perf_counter()
+        result = run()
+        best = min(best, time.perf_counter() - start)
+    return result, best
+
+
+def _angle(R, R_exact, ids):
+    return float(np.max(rotation_angle_between(R[:, ids], R_exact[:, ids])))
+
+
+class _MujocoRollout:
+    """One compiled MuJoCo model of ``scene`` at step dt, rolled out in C; R at the output times."""
+
+    def __init__(self, scene, integrator, dt):
+        import mujoco
+        from mujoco import rollout
+
+        from .engines import mujoco_adapter
+
+        self._rollout = rollout.rollout
+        model, state0 = scene.model(), scene.initial_state()
+        self.session = mujoco_adapter.Session(scene, model, state0, dt=dt, integrator=integrator)
+        m, d = self.session.m, self.session.d
+        spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        self.initial = np.empty(mujoco.mj_stateSize(m, spec))
+        mujoco.mj_getState(m, d, self.initial, spec)
+        self.every = int(round(scene.output_dt / dt))
+        self.nstep = self.every * int(round(scene.duration / scene.output_dt))
+        self.out = np.empty((1, self.nstep, self.initial.size))
+        self.state0 = state0
+
+    def run(self):
+        self._rollout(self.session.m, self.session.d, self.initial[None], nstep=self.nstep, state=self.out)
+        return self.out
+
+    def rotations(self, out):
+        """R (T, N, 3, 3) at the output times, in our body frames (R = Q Vᵀ), the first sample the initial one."""
+        s = self.session
+        samples = out[0, self.every - 1 :: self.every]
+        R = np.repeat(self.state0.R[None], len(samples) + 1, axis=0)
+        for i, qa in zip(s.ids, s.qadr):
+            q = samples[:, 1 + qa + 3 : 1 + qa + 7]  # the state starts with the time, then qpos
+            R[1:, i] = quat_wxyz_to_matrix(q / np.linalg.norm(q, axis=1, keepdims=True)) @ s.V[i].T
+        return R
+
+
+def _referee_error(scene, exact, ids):
+    """``exact``'s largest orientation error against the independent referee, over its dynamic bodies."""
+    from .referee import torque_free_referee
+
+    model, s0 = scene.model(), scene.initial_state()
+    return max(float(np.max(rotation_angle_between(
+        exact.R[:, i], torque_free_referee(model.J0[i], s0.R[i], s0.L[i], exact.t - exact.t[0])))) for i in ids)
+
+
+def _ladder(scene, candidate, best_time, repeats):
+    """Halve the step from the output interval until ``candidate(dt)`` -> (seconds, error) reaches the
+    target or costs more than ``best_time``; the points tried."""
+    points = []
+    for k in range(LADDER):
+        dt = scene.output_dt / 2**k
+        seconds, error = candidate(dt)
+        points.append({"dt": dt, "seconds": seconds, "orientation_error": error})
+        if error <= RACE_TARGET or seconds > best_time:
+            break
+    return points
+
+
+def _fastest(points):
+    ok = [p for p in points if p["orientation_error"] <= RACE_TARGET]
+    return min(ok, key=lambda p: p["seconds"]) if ok else None
+
+
+def race_scene(scene, repeats=3, progress=None):
+    """Both sides' candidates on one scene; {"scene", "ours", "mujoco", "ratio", "points"}."""
+    import reference as rb
+
+    say = progress or (lambda message: None)
+    say(f"race {scene.name}: exact")
+    exact, t_exact = _timed(lambda: rb.simulate(scene, integrator="exact"), repeats)
+    ids = np.flatnonzero(np.isfinite(exact.m))
+    points = [{"side": "reference", "method": "exact", "seconds": t_exact,
+               "orientation_error": _referee_error(scene, exact, ids), "error_against": "referee"}]
+    best = {"reference": t_exact, "mujoco": math.inf}
+
+    for rtol in ADAPTIVE_RTOLS:
+        say(f"race {scene.name}: adaptive rtol={rtol:g}")
+        traj, seconds = _timed(lambda: rb.simulate(scene, integrator="adaptive", rtol=rtol, atol=rtol), repeats)
+        points.append({"side": "reference", "method": "adaptive", "rtol": rtol, "seconds": seconds,
+                       "orientation_error": _angle(traj.R, exact.R, ids)})
+        if points[-1]["orientation_error"] <= RACE_TARGET:
+            best["reference"] = min(best["reference"], seconds)
+            break
+
+    for name in OUR_METHODS:
+        def ours(dt, name=name):
+            say(f"race {scene.name}: {name} dt={dt:g}")
+            traj, seconds = _timed(lambda: rb.simulate(scene, integrator=name, dt=dt), repeats)
+            return seconds, _angle(traj.R, exact.R, ids)
+        for p in _ladder(scene, ours, best["reference"], repeats):
+            points.append({"side": "reference", "method": name, **p})
+            if p["orientation_error"] <= RACE_TARGET:
+                best["reference"] = min(best["reference"], p["seconds"])
+
+    for integrator in MUJOCO_INTEGRATORS:
+        def theirs(dt, integrator=integrator):
+            say(f"race {scene.name}: mujoco {integrator} dt={dt:g}")
+            roll = _MujocoRollout(scene, integrator, dt)
+            out, seconds = _timed(roll.run, repeats)
+            return seconds, _angle(roll.rotations(out), exact.R, ids)
+        for p in _ladder(scene, theirs, best["mujoco"], repeats):
+            points.append({"side": "mujoco", "method": f"mujoco {integrator}", **p})
+            if p["orientation_error"] <= RACE_TARGET:
+                best["mujoco"] = min(best["mujoco"], p["seconds"])
+
+    ours = _fastest([p for p in points if p["side"] == "reference"])
+    theirs = _fastest([p for p in points if p["side"] == "mujoco"])
+    ratio = ours["seconds"] / theirs["seconds"] if ours and theirs else float("nan")
+    return {"scene": scene.name, "duration": scene.duration, "target": RACE_TARGET, "ours": ours,
+            "mujoco": theirs, "ratio": ratio, "points": points}
+
+
+def race(names=RACE_SCENES, repeats=3, progress=None):
+    """``race_scene`` for each built-in scene in ``names``."""
+    from . import builtin
+
+    return [race_scene(builtin.resolve(name), repeats, progress) for name in names]
+
+
+def _entry(p):
+    if p is None:
+        return "none reaches it"
+    where = f"dt={p['dt']:g}" if "dt" in p else f"rtol={p['rtol']:g}" if "rtol" in p else "closed form"
+    return f"{p['method']} {where}: {p['seconds'] * 1e3:.2f} ms, {p['orientation_error']:.1e} rad"
+
+
+def format_race(rows):
+    lines = [f"accuracy race: the fastest run with max orientation error <= {RACE_TARGET:g} rad "
+             "(ours: the whole simulate call; MuJoCo: its C rollout, compilation excluded)",
+             f"{'scene':<22}{'ours':<50}{'MuJoCo':<50}{'ratio':>7}"]
+    for r in rows:
+        lines.append(f"{r['scene']:<22}{_entry(r['ours']):<50}{_entry(r['mujoco']):<50}{r['ratio']:>6.2f}×")
+    return "\n".join(lines)
