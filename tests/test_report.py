@@ -109,7 +109,7 @@ def test_every_section_is_a_module_with_its_key():
         module = importlib.import_module(fn.__module__)
         assert module.KEY == key and module.section is fn
     assert list(report.SECTIONS) == ["free-flight", "engines", "derivations", "collisions", "friction",
-                                     "engine-contact"]
+                                     "engine-contact", "work-precision"]
 
 
 # --- collisions: the closed forms the section compares with --------------------------------------------------
@@ -273,3 +273,32 @@ def test_engine_contact_section_renders_its_tables_findings_and_figures(tmp_path
     (mapping,) = data["restitution_mapping"]
     assert abs(mapping["mujoco rk4"] - 0.8) < TOL_MUJOCO_EPS
     assert abs(mapping["pybullet exact-eps"] - 0.8) < TOL_PYBULLET_EXACT_EPS
+
+
+@pytest.mark.slow
+def test_work_precision_section_renders_diagrams_tables_and_commands(tmp_path, monkeypatch):
+    pytest.importorskip("mujoco")
+    from validation import bench, race
+    from validation.report import work_precision as wp
+
+    monkeypatch.setattr(wp, "SWEEP_SCENES", ("spinning-projectile", "ball-drop"))
+    monkeypatch.setattr(wp, "GROWTH_COUNTS", (1, 2))
+    monkeypatch.setattr(wp, "RESTING_COUNTS", (1,))
+    monkeypatch.setattr(wp, "EFFECT_BODIES", 2)
+    monkeypatch.setattr(wp, "RACE_SCENES", ("spinning-projectile",))
+    monkeypatch.setattr(bench, "STEP_BUDGET", 20)
+    monkeypatch.setattr(bench, "MAX_STEPS", 20)
+    report.write_report(tmp_path, only="work-precision", progress=lambda what: None)
+    text = (tmp_path / "section-work-precision.md").read_text()
+    for name in wp.SWEEP_SCENES:
+        assert f"### {name}" in text and f"rigid sweep {name} --out DIR" in text
+        assert (tmp_path / "figures" / f"work-precision-{name}.png").stat().st_size > 0
+    for command in ("rigid bench --only race", "rigid bench --only growth", "rigid bench --only resting",
+                    "rigid bench --only effects"):
+        assert command in text
+    assert "{figure:" not in text and "nan" not in text.lower()
+    data = json.loads((tmp_path / "results-work-precision.json").read_text())["sections"]["work-precision"]
+    assert set(data["sweeps"]) == set(wp.SWEEP_SCENES)
+    assert data["race"][0]["scene"] == "spinning-projectile" and data["race"][0]["ratio"] > 0
+    assert data["growth"]["counts"] == [1, 2] and "mujoco euler" in data["growth"]["us_per_step"]
+    assert [r["effects"] for r in data["effects"]][0] == "free flight"

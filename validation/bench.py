@@ -31,6 +31,7 @@ RESTING_COUNTS = (10, 100, 1000)
 GROWTH_REPEATS = 3  # interleaved rounds; each point is its minimum (timing noise only ever adds)
 STEP_BUDGET = 2e5  # body-steps per timed run: steps = STEP_BUDGET / N, within [MIN_STEPS, MAX_STEPS]
 MIN_STEPS, MAX_STEPS = 10, 1000
+RESTING_BUDGET = 2e3  # body-steps per timed run with resting contact (ours is ~1 ms per body-step there)
 
 
 def tumbling_bodies(n, seed=0):
@@ -227,7 +228,7 @@ def fitted_exponent(counts, seconds, low=100):
     return float(np.polyfit(n, s, 1)[0])
 
 
-def growth(make_scene, methods, counts, repeats=GROWTH_REPEATS, progress=None):
+def growth(make_scene, methods, counts, repeats=GROWTH_REPEATS, progress=None, budget=STEP_BUDGET):
     """µs per step of each (label, "reference" | "mujoco", integrator) in ``methods`` at each N in ``counts``.
 
     Per N, every method is built once and warmed up, then timed in ``repeats`` interleaved rounds; its figure
@@ -237,7 +238,7 @@ def growth(make_scene, methods, counts, repeats=GROWTH_REPEATS, progress=None):
     steps_used = []
     for n in counts:
         scene = make_scene(n)
-        steps = min(MAX_STEPS, max(MIN_STEPS, int(STEP_BUDGET / n)))
+        steps = min(MAX_STEPS, max(MIN_STEPS, int(budget / n)))
         steps_used.append(steps)
         runners = {}
         for label, side, integrator in methods:
@@ -272,7 +273,7 @@ def free_growth(counts=GROWTH_COUNTS, repeats=GROWTH_REPEATS, progress=None):
 
 def resting_growth(counts=RESTING_COUNTS, repeats=GROWTH_REPEATS, progress=None):
     """``growth`` of N spheres resting on a plane (``resting_scene``), per body-step, against MuJoCo."""
-    result = growth(resting_scene, RESTING_METHODS, counts, repeats, progress)
+    result = growth(resting_scene, RESTING_METHODS, counts, repeats, progress, budget=RESTING_BUDGET)
     return _with_ratios(result, "mujoco euler")
 
 
@@ -297,4 +298,82 @@ def format_growth(result, title, per_body=False):
         lines.append(f"{label:<18}" + "".join(f"{c:>20}" for c in cells) + f"{result['exponent'][label]:>10.2f}")
     lines.append(f"(exponent: slope of log cost over log N from N = 100 up; steps per run: "
                  f"{', '.join(map(str, result['steps']))})")
+    return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------------------------------
+# What each effect costs
+# --------------------------------------------------------------------------------------------------
+
+EFFECT_BODIES = 10  # few: resting contact with friction is not vectorised yet (100 spheres: ~1 s per step)
+EFFECT_INTEGRATOR = "symplectic_euler"
+
+
+def _spheres(n, z, spin=True):
+    side = int(np.ceil(np.sqrt(n)))
+    return [{"name": f"s{k}", "shape": "sphere", "radius": 0.1, "mass": 1.0,
+             "position": [0.5 * (k % side), 0.5 * (k // side), z],
+             "angular_velocity": [0.3, 1.0, 2.0] if spin else [0.0, 0.0, 0.0]} for k in range(n)]
+
+
+def effect_scenes(n=EFFECT_BODIES, dt=1e-3):
+    """The same n spheres under each combination of effects: (label, scene) in order of what is added.
+
+    free flight; the same with [contact] and [damping] tables given but not declared (they must cost
+    nothing); gravity; damping; contact with the bodies apart (falling from 1000 m); contact in contact
+    (resting on the plane); contact with friction (resting, μ = 0.5).
+    """
+    from reference.scene import scene_from_dict
+
+    ground = {"name": "ground", "shape": "plane", "position": [0.0, 0.0, 0.0], "normal": [0.0, 0.0, 1.0]}
+
+    def scene(label, effects, z, extra=None, static=True, spin=True):
+        data = {"name": label, "duration": 1.0, "dt": dt, "effects": effects,
+                "bodies": _spheres(n, z, spin) + ([ground] if static else [])}
+        data.update(extra or {})
+        return label, scene_from_dict(data)
+
+    tables = {"contact": {"restitution": 0.5}, "damping": {"linear": 0.1, "angular": 0.1}}
+    return [
+        scene("free flight", [], 1000.0),
+        scene("free flight, [contact] and [damping] given, not declared", [], 1000.0, tables),
+        scene("gravity", ["gravity"], 1000.0),
+        scene("gravity + damping", ["gravity", "damping"], 1000.0, {"damping": tables["damping"]}),
+        scene("gravity + contact, bodies apart", ["gravity", "contact"], 1000.0, {"contact": tables["contact"]}),
+        scene("gravity + contact, resting", ["gravity", "contact"], 0.1, {"contact": tables["contact"]}, spin=False),
+        scene("gravity + contact + friction, resting", ["gravity", "contact", "friction"], 0.1,
+              {"contact": {"restitution": 0.5, "friction": 0.5}}, spin=False),
+    ]
+
+
+def effect_costs(n=EFFECT_BODIES, steps=100, repeats=GROWTH_REPEATS, progress=None):
+    """µs per step of ``EFFECT_INTEGRATOR`` on each of ``effect_scenes``, through ``simulate`` (rounds
+    interleaved, minimum kept), and each over free flight."""
+    import reference as rb
+
+    scenes = effect_scenes(n)
+    runs = {label: (lambda s=s: rb.simulate(s, integrator=EFFECT_INTEGRATOR, duration=steps * s.dt))
+            for label, s in scenes}
+    for label, run in runs.items():
+        if progress:
+            progress(f"effect cost: {label}: warm-up")
+        run()
+    best = dict.fromkeys(runs, math.inf)
+    for round_ in range(repeats):
+        for label, run in runs.items():
+            if progress:
+                progress(f"effect cost: {label}, round {round_ + 1}/{repeats}")
+            t0 = time.perf_counter()
+            run()
+            best[label] = min(best[label], time.perf_counter() - t0)
+    free = best["free flight"]
+    return [{"effects": label, "bodies": n, "integrator": EFFECT_INTEGRATOR, "us_per_step": best[label] / steps * 1e6,
+             "over_free_flight": best[label] / free} for label, _ in scenes]
+
+
+def format_effect_costs(rows):
+    lines = [f"what each effect costs: {rows[0]['bodies']} spheres, {rows[0]['integrator']}, through simulate",
+             f"{'effects':<58}{'µs/step':>10}{'× free flight':>15}"]
+    for r in rows:
+        lines.append(f"{r['effects']:<58}{r['us_per_step']:>10.1f}{r['over_free_flight']:>14.2f}×")
     return "\n".join(lines)

@@ -5,7 +5,8 @@
 
 A point is one run of one method at one step (``adaptive``: one rtol). Its **wall time** is the minimum over
 ``repeats`` timed runs after one untimed warm-up (the minimum is the run least disturbed by the machine, as
-DifferentialEquations.jl's work-precision diagrams take it); its **errors** are against the exact motion
+DifferentialEquations.jl's work-precision diagrams take it), or the warm-up itself when it took longer than
+``LONG_RUN``; its **errors** are against the exact motion
 (``reference`` ``exact``): the largest orientation angle over all output samples, and the largest relative
 energy error |E(t)/E(0) − 1| (T + V). The **measured order** of a fixed-step method is the least-squares slope
 of log error against log dt over its points above ``NOISE_FLOOR``, printed beside the declared one.
@@ -30,6 +31,7 @@ __all__ = ["sweep", "format_table", "fitted_order", "STEP_FACTORS", "RTOLS", "NO
 
 STEP_FACTORS = (4.0, 2.0, 1.0)  # dt = factor × the scene's dt: up to the scene's own step, never finer (cost)
 RTOLS = (1e-4, 1e-6, 1e-8, 1e-10)  # adaptive's points (atol = rtol/100)
+LONG_RUN = 0.5  # s: a run this long is timed once (see ``_timed_min``)
 NOISE_FLOOR = 1e-12  # rad: errors below it are round-off amplified by the motion, not the method's error
 
 
@@ -44,8 +46,16 @@ def _errors(scene, traj, exact):
 
 
 def _timed_min(run, repeats):
-    """(result, minimum wall time over ``repeats`` timed runs after one untimed warm-up)."""
+    """(result, minimum wall time over ``repeats`` timed runs after one untimed warm-up).
+
+    A warm-up longer than LONG_RUN is itself the measurement (and the only run): the first-call costs a
+    warm-up is for (imports, caches, compiling a model) are then far below the run-to-run noise.
+    """
+    start = time.perf_counter()
     result = run()
+    first = time.perf_counter() - start
+    if first > LONG_RUN:
+        return result, first
     best = math.inf
     for _ in range(repeats):
         start = time.perf_counter()
@@ -73,7 +83,7 @@ def engine_configurations(scene, engines):
             if c.engine in engines and c.applies(scene)]
 
 
-def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repeats=2, progress=None):
+def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repeats=2, progress=None, methods=None):
     """Every reference integrator (fixed-step ones at dt = factor × scene.dt, ``adaptive`` at each rtol in free
     flight) and every engine configuration of ``engines`` at the same steps, against the exact answer.
 
@@ -83,8 +93,9 @@ def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repea
     point of its own.
 
     Returns {"scene", "dts", "points": [{method, engine, dt | rtol, seconds, errors…}], "orders": {method:
-    {"declared", "measured"}}} (contact: also "quantity", "closed_form"). Raises ValueError (one line) for a
-    scene without an exact answer (damping, or contact without a closed form).
+    {"declared", "measured"}}} (contact: also "quantity", "closed_form"). ``methods``: the fixed-step reference
+    integrators to sweep (default all). Raises ValueError (one line) for a scene without an exact answer
+    (damping, or contact without a closed form).
     """
     import reference as rb
     from reference.simulate import SimulationError
@@ -123,12 +134,19 @@ def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repea
     points, orders = [], {}
 
     def point(method, engine, run, **where):
-        traj, seconds = _timed_min(run, repeats)
+        try:
+            traj, seconds = _timed_min(run, repeats)
+        except SimulationError as err:  # the motion left double precision (the lecture's Euler at a large step)
+            say(f"{scene.name}: {method} {where}: diverged ({err})")
+            points.append({"method": method, "engine": engine, **where, "seconds": float("nan"),
+                           main_error: float("nan"), "diverged": str(err)})
+            return float("nan")
         points.append({"method": method, "engine": engine, **where, "seconds": seconds, **errors(traj)})
         return points[-1][main_error]
 
     dts = [f * scene.dt for f in factors]
-    runs = [(name, "reference", {"integrator": name}, it.order) for name, it in INTEGRATORS.items() if it.fixed_step]
+    runs = [(name, "reference", {"integrator": name}, it.order) for name, it in INTEGRATORS.items()
+            if it.fixed_step and (methods is None or name in methods)]
     runs += [(c.label, c.engine, c.options, order) for c, order in engine_configurations(scene, engines)]
     if "contact" in scene.effects:
         say(f"{scene.name}: exact")
@@ -159,6 +177,9 @@ def format_table(result):
                  f"{'method':<22} {'dt':>10} {'wall [s]':>10} {'error':>14}"]
         for p in result["points"]:
             err = p["quantity_error"]
+            if p.get("diverged"):
+                lines.append(f"{p['method']:<22} {p.get('dt') or float('nan'):>10g} {'—':>10} {'diverged':>14}")
+                continue
             lines.append(f"{p['method']:<22} {p.get('dt') or float('nan'):>10g} {p['seconds']:>10.4f} "
                          + (f"{err:>14.3e}" if err is not None and err == err else f"{'not seen':>14}"))
         lines.append("orders (slope of log error over log dt, where the error is not round-off):")
@@ -172,6 +193,9 @@ def format_table(result):
              f"{'method':<22} {'dt / rtol':>10} {'wall [s]':>10} {'orientation [rad]':>18} {'energy (rel.)':>14}"]
     for p in result["points"]:
         step = f"{p['dt']:g}" if "dt" in p else f"rtol {p['rtol']:g}"
+        if p.get("diverged"):
+            lines.append(f"{p['method']:<22} {step:>10} {'—':>10} {'diverged (state no longer finite)':>33}")
+            continue
         lines.append(f"{p['method']:<22} {step:>10} {p['seconds']:>10.4f} {p['orientation_error']:>18.3e} "
                      f"{p['energy_error']:>14.3e}")
     lines.append("orders (slope of log error over log dt, points above the noise floor "

@@ -1,11 +1,11 @@
 """``rigid bench``: what a step costs, beside MuJoCo on the same bodies, and the accuracy race.
 
-    rigid bench [--only steps|growth|resting|contact|race …] [--counts N …] [--steps N] [--repeats N] [--json]
+    rigid bench [--only steps|growth|resting|contact|effects|race …] [--counts N …] [--steps N] [--repeats N] [--json]
 
 Sections (default: all): ``steps`` µs per step of every integrator for 1 and 64 bodies; ``growth`` N free
 boxes under gravity against ``mj_step`` with the fitted exponent; ``resting`` N spheres resting on a plane
-against MuJoCo; ``contact`` what declaring contact costs for bodies apart; ``race`` who reaches 1e-6 rad
-first on the torque-free scenes. Figures are printed, never asserted.
+against MuJoCo; ``contact`` what declaring contact costs for bodies apart; ``effects`` the same bodies with
+and without each effect; ``race`` who reaches 1e-6 rad first on the torque-free scenes. Figures are printed, never asserted.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import sys
 
 from ..errors import UserError
 
-SECTIONS = ("steps", "growth", "resting", "contact", "race")
+SECTIONS = ("steps", "growth", "resting", "contact", "effects", "race")
 
 
 def register(sub):
@@ -55,6 +55,9 @@ def cmd_bench(args):
     if "contact" in sections:
         doc["contact"] = bench.contact_overhead(steps=args.steps, progress=progress)
         text.append(bench.format_contact_table(doc["contact"]))
+    if "effects" in sections:
+        doc["effects"] = bench.effect_costs(repeats=args.repeats, progress=progress)
+        text.append(bench.format_effect_costs(doc["effects"]))
     if "race" in sections:
         doc["race"] = race.race(repeats=args.repeats, progress=progress)
         text.append(race.format_race(doc["race"]))

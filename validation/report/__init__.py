@@ -14,6 +14,7 @@ report is never half written.
     collisions.py     bounces, resting, impacts and the conserved quantities against closed forms
     friction.py       Coulomb friction: inclines, isotropy, rolling, stopping, backspin, stacking, tipping
     engine_contact.py the contact scenes in MuJoCo and pybullet against closed forms, what each gets wrong
+    work_precision.py what accuracy costs in time: sweeps, the accuracy race, cost beside mj_step, each effect
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from reference.trajectory import jsonable  # noqa: E402
 
 from ..errors import UserError  # noqa: E402
-from . import collisions, derivations, engine_contact, engines, free_flight, friction  # noqa: E402
+from . import collisions, derivations, engine_contact, engines, free_flight, friction, work_precision  # noqa: E402
 
 __all__ = ["Figure", "Section", "SECTIONS", "write_report", "versions"]
 
@@ -44,6 +45,7 @@ SECTIONS = {
     collisions.KEY: collisions.section,
     friction.KEY: friction.section,
     engine_contact.KEY: engine_contact.section,
+    work_precision.KEY: work_precision.section,
 }
 
 

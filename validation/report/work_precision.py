@@ -1,0 +1,178 @@
+"""Report section "work-precision": what accuracy costs in time, every method of ours beside the engines.
+
+    sweeps     ``validation.sweep`` on the tennis racket, the stable spin, the spinning projectile, the bouncing
+               ball and the incline: one log–log diagram per scene (error against wall time), its measured
+               orders, and a paragraph saying what it shows
+    race       ``validation.race``: who reaches 1e-6 rad first on the torque-free scenes (MuJoCo in its C rollout)
+    growth     ``validation.bench.free_growth``: µs per step for N free boxes beside ``mj_step``, the exponent
+    resting    ``validation.bench.resting_growth``: N spheres resting on a plane beside MuJoCo
+    effects    ``validation.bench.effect_costs``: the same bodies with and without each effect
+
+Timings are wall-clock on the machine that made the report (``results.json`` records its versions); the
+ratios, measured side by side in one run, are what carries over to another machine.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .. import bench, builtin, race, sweep
+from .common import Figure, Section, md_table
+
+KEY = "work-precision"
+
+SWEEP_SCENES = ("tennis-racket", "major-axis-spin", "spinning-projectile", "bouncing-ball-05", "incline-slide")
+SWEEP_REPEATS = 1  # timed runs per point after the warm-up (``rigid sweep`` takes 2 by default)
+# On contact scenes the error is that of an event (an apex, an acceleration), the same for every 4th-order
+# method: the report sweeps one of each kind there (``rigid sweep`` takes them all).
+CONTACT_METHODS = ("euler", "symplectic_euler", "rk4", "splitting")
+TARGET = race.RACE_TARGET
+RACE_SCENES = race.RACE_SCENES
+GROWTH_COUNTS = (1, 100, 1000, 10000)
+GROWTH_REPEATS = 2
+RESTING_COUNTS = (10, 100)  # our resting contact is not vectorised yet: 1000 spheres take ~1 s per step
+EFFECT_BODIES = 10
+
+
+def _error_key(result):
+    return "quantity_error" if "quantity" in result else "orientation_error"
+
+
+def _fastest(points, key, target, engine=None):
+    ok = [p for p in points if p.get(key) is not None and not p.get("diverged") and p[key] <= target
+          and (engine is None or (p["engine"] == "reference") == (engine == "reference"))]
+    return min(ok, key=lambda p: p["seconds"]) if ok else None
+
+
+def _where(p):
+    return f"dt = {p['dt']:g}" if p.get("dt") else f"rtol = {p['rtol']:g}" if p.get("rtol") else "closed form"
+
+
+def _paragraph(result):
+    """What the diagram shows, from its own numbers."""
+    key = _error_key(result)
+    pts = result["points"]
+    if "quantity" in result:
+        what = f"the error of {result['quantity'].replace('_', ' ')} against its closed form {result['closed_form']:.9g}"
+        target = 1e-6 * max(abs(result["closed_form"]), 1.0)
+    else:
+        what = "the largest orientation error against the exact motion"
+        target = TARGET
+    ours, theirs = _fastest(pts, key, target, "reference"), _fastest(pts, key, target, "engine")
+    text = [f"Each point is one method at one step: its wall time (x) and {what} (y)."]
+    if ours:
+        text.append(f"The fastest of ours within {target:.0e} is {ours['method']} ({_where(ours)}, "
+                    f"{ours['seconds']:.3g} s)")
+        text.append(f"and of the engines {theirs['method']} ({_where(theirs)}, {theirs['seconds']:.3g} s)." if theirs
+                    else "and no engine configuration reaches it at the steps swept.")
+    diverged = sorted({p["method"] for p in pts if p.get("diverged")})
+    if diverged:
+        text.append(f"{', '.join(diverged)} diverged at the coarsest step (state no longer finite): left out.")
+    orders = [f"{m} {o['measured']:.2f} (declared {o['declared']})" for m, o in result["orders"].items()
+              if o["measured"] is not None and o["measured"] == o["measured"]]
+    if orders:
+        text.append("Measured orders: " + "; ".join(orders) + ".")
+    if "quantity" in result:
+        text.append("A contact scene's error is that of one event-driven quantity, so orders are those of the "
+                    "event location, not of free flight; engines' errors include their contact models' own. The "
+                    f"report sweeps {', '.join(CONTACT_METHODS)} here (`rigid sweep` all of them).")
+    return " ".join(text)
+
+
+def _growth_table(result, per_body=False):
+    counts = result["counts"]
+    head = ["method"] + [f"N = {n}" for n in counts] + ["exponent (N ≥ 100)"]
+    rows = []
+    for label, values in result["us_per_step"].items():
+        cells = [f"{(v / n if per_body else v):.{2 if per_body else 1}f} ({r:.2f}×)"
+                 for n, v, r in zip(counts, values, result["ratio"][label])]
+        e = result["exponent"][label]
+        rows.append([label] + cells + ["—" if e != e else f"{e:.2f}"])
+    return "\n".join(md_table(head, rows))
+
+
+def section(progress):
+    md = [
+        "What accuracy costs in time. Every reference integrator runs at 4, 2 and 1 × the scene's step (`adaptive` "
+        "over rtol, `exact` once), every MuJoCo and pybullet configuration of `rigid compare` at the same steps; "
+        "each point's wall time is the minimum of "
+        f"{SWEEP_REPEATS} timed run(s) after an untimed warm-up, its error is measured against the exact motion "
+        "or the scene's closed form. Engines here run through `validation.engines.run`, a Python loop that "
+        "samples every output; the race below gives MuJoCo its C rollout instead. Diagrams go down and to the "
+        "left: more accuracy for less time.",
+        "",
+    ]
+    figures, data = [], {"sweeps": {}}
+    for name in SWEEP_SCENES:
+        scene = builtin.resolve(name)
+        methods = CONTACT_METHODS if "contact" in scene.effects else None
+        result = sweep.sweep(scene, repeats=SWEEP_REPEATS, methods=methods,
+                             progress=lambda m: progress(f"work-precision: {m}"))
+        data["sweeps"][name] = result
+        figures.append(Figure(f"work-precision-{name}", sweep.figure(result),
+                              f"{name}: error against wall time. Remake: `rigid sweep {name} --out DIR`."))
+        md += [f"### {name}", "", f"{{figure:work-precision-{name}}}", "", _paragraph(result), "",
+               f"Remake: `rigid sweep {name} --out DIR` (JSON, CSV and this diagram).", ""]
+
+    progress("work-precision: the accuracy race")
+    rows = race.race(names=RACE_SCENES, progress=lambda m: progress(f"work-precision: {m}"))
+    data["race"] = rows
+    md += ["### The accuracy race", "",
+           f"On each torque-free built-in scene, the fastest run of each side whose largest orientation error "
+           f"stays within {TARGET:g} rad. Ours is the whole `reference.simulate` call; MuJoCo's is its C rollout "
+           "(`mujoco.rollout`) from a compiled model, compilation excluded. Each method's step is halved from the "
+           "output interval until it reaches the target or costs more than the best so far. `exact`'s own error "
+           "is measured against an independent solve of Euler's equations (`validation.referee`).", ""]
+    md += (md_table(["scene", "ours", "MuJoCo", "ours / MuJoCo"],
+                       [[r["scene"], race._entry(r["ours"]), race._entry(r["mujoco"]),
+                         "—" if r["ratio"] != r["ratio"] else f"{r['ratio']:.2f}×"] for r in rows]))
+    md += ["", "Remake: `rigid bench --only race`.", ""]
+
+    progress("work-precision: free bodies beside mj_step")
+    growth = bench.free_growth(counts=GROWTH_COUNTS, repeats=GROWTH_REPEATS,
+                               progress=lambda m: progress(f"work-precision: {m}"))
+    data["growth"] = growth
+    md += ["### What a step costs, beside MuJoCo", "",
+           "µs per step for N free boxes under gravity (dt = 1e-3, no contact), and in brackets the ratio to "
+           "MuJoCo's `mj_step` (Euler) on the same bodies, timed in interleaved rounds of the same run. For few "
+           "bodies numpy's per-call overhead dominates ours; from a thousand bodies on the vectorised steps meet "
+           "MuJoCo's. The exponent is the slope of log cost over log N from N = 100.", "",
+           _growth_table(growth), "", "Remake: `rigid bench --only growth`.", ""]
+
+    progress("work-precision: resting spheres beside MuJoCo")
+    resting = bench.resting_growth(counts=RESTING_COUNTS, progress=lambda m: progress(f"work-precision: {m}"))
+    data["resting"] = resting
+    md += ["### Resting contact, beside MuJoCo", "",
+           "µs per body-step for N spheres resting on a plane (contact declared, every sphere touching it). Our "
+           "contact stages still loop over contacts in Python, and the resting solve is one dense problem over "
+           "all contacts, so the cost per body grows with N: this is where the reference is slow.", "",
+           _growth_table(resting, per_body=True), "",
+           "Remake: `rigid bench --only resting` (N = 10, 100, 1000 there).", ""]
+
+    progress("work-precision: what each effect costs")
+    effects = bench.effect_costs(n=EFFECT_BODIES, progress=lambda m: progress(f"work-precision: {m}"))
+    data["effects"] = effects
+    md += ["### What each effect costs", "",
+           f"The same {EFFECT_BODIES} spheres with one effect added at a time, `{bench.EFFECT_INTEGRATOR}` through "
+           "`simulate`. A table given in the scene but not declared in `effects` is never read by the pipeline: "
+           "its row costs what free flight costs.", "",
+           "\n".join(md_table(["effects", "µs per step", "× free flight"],
+                               [[r["effects"], f"{r['us_per_step']:.1f}", f"{r['over_free_flight']:.2f}×"]
+                                for r in effects])),
+           "", "Remake: `rigid bench --only effects`.", ""]
+    return Section(KEY, "What accuracy costs in time", "\n".join(md), figures, _finite(data))
+
+
+def _finite(value):
+    """``value`` with inf replaced by None (results.json is strict JSON)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite(v) for v in value]
+    if isinstance(value, np.floating):
+        return _finite(float(value))
+    return value
