@@ -390,6 +390,13 @@ def against(traj, best):
 # --- one scene ----------------------------------------------------------------------------------------------
 
 
+def compare_task(task):
+    """``compare(scene, engines, overrides=overrides)`` for task = (scene, engines, overrides): one task of
+    ``parallel.run_tasks`` (module-level, so it can be sent to a worker)."""
+    scene, engines, overrides = task
+    return compare(scene, engines=engines, overrides=overrides)
+
+
 def compare(scene, engines=("mujoco", "pybullet"), progress=None, configurations=CONFIGURATIONS, overrides=None):
     """Run ``scene`` in the reference (its best method, and the method the scene names if it names another) and
     every configuration of ``engines``.

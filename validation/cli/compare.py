@@ -1,6 +1,7 @@
 """``rigid compare``: one scene (or all) in the reference and every engine configuration, side by side.
 
     rigid compare SCENE|--all [--engines mujoco pybullet] [--set ENGINE:KEY=VALUE ...] [--out DIR] [--json]
+                  [--jobs N] [--scheduler ADDRESS]
                   [--save-baseline | --check-baseline] [--baselines DIR]
 """
 
@@ -32,7 +33,21 @@ def register(sub):
     group.add_argument("--check-baseline", action="store_true",
                        help="list every metric that moved beyond its tolerance; exit 1 if any did")
     co.add_argument("--baselines", default=BASELINES, help=f"the baseline directory (default {BASELINES})")
+    add_parallel_arguments(co)
     co.set_defaults(func=cmd_compare)
+
+
+def add_parallel_arguments(parser):
+    """--jobs N and --scheduler ADDRESS, shared by the commands that run independent tasks."""
+    parser.add_argument("--jobs", type=int, default=None,
+                        help="worker processes for independent runs (default: the number of cores; 1: here)")
+    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                        help="send the runs to a Dask cluster at ADDRESS instead (needs the extra 'cluster')")
+
+
+def check_parallel_arguments(args):
+    if args.jobs is not None and args.jobs < 1:
+        raise UserError(f"--jobs must be a whole number >= 1, got {args.jobs}")
 
 
 def cmd_compare(args):
@@ -44,14 +59,26 @@ def cmd_compare(args):
     scenes = [builtin.resolve(name) for name in names]  # every scene checked before anything runs
     overrides = parse_overrides(args.settings, args.engines)
 
-    def progress(message):
-        print(f"  {message}", file=sys.stderr, flush=True)
+    check_parallel_arguments(args)
+    from ..parallel import default_jobs, run_tasks
 
-    results = []
-    for k, scene in enumerate(scenes, 1):
-        print(f"[{k}/{len(scenes)}] {scene.name}", file=sys.stderr, flush=True)
-        result = compare.compare(scene, engines=tuple(args.engines), progress=progress, overrides=overrides)
-        results.append(result)
+    jobs = args.jobs if args.jobs is not None else default_jobs()
+    if jobs == 1 and args.scheduler is None:
+        def progress(message):
+            print(f"  {message}", file=sys.stderr, flush=True)
+
+        results = []
+        for k, scene in enumerate(scenes, 1):
+            print(f"[{k}/{len(scenes)}] {scene.name}", file=sys.stderr, flush=True)
+            results.append(compare.compare(scene, engines=tuple(args.engines), progress=progress, overrides=overrides))
+    else:
+        where = f"the Dask cluster at {args.scheduler}" if args.scheduler else f"{min(jobs, len(scenes))} processes"
+        print(f"comparing {len(scenes)} scene(s) on {where} (wall times share the machine)", file=sys.stderr)
+        results = run_tasks(compare.compare_task, [(scene, tuple(args.engines), overrides) for scene in scenes],
+                            jobs=jobs, scheduler=args.scheduler,
+                            progress=lambda done, total, task: print(f"[{done}/{total}] {task[0].name} done",
+                                                                     file=sys.stderr, flush=True))
+    for scene, result in zip(scenes, results):
         if args.out:
             write_scene(result, scene, args.out)
         if not args.json:

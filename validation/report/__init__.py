@@ -19,6 +19,7 @@ report is never half written.
 
 from __future__ import annotations
 
+import inspect
 import json
 import os
 import shutil
@@ -26,7 +27,7 @@ import sys
 import tempfile
 import time
 
-from .common import PLOT_FLOOR, Figure, Section  # noqa: F401  (common first: it selects the Agg backend)
+from .common import PLOT_FLOOR, Figure, Runner, Section  # noqa: F401  (common first: it selects the Agg backend)
 
 import matplotlib.pyplot as plt  # noqa: E402
 
@@ -64,12 +65,13 @@ def versions():
     return out
 
 
-def write_report(out="docs/report", only=None, progress=None):
+def write_report(out="docs/report", only=None, progress=None, jobs=None, scheduler=None):
     """Run the sections and write ``out/index.md``, ``out/results.json`` and ``out/figures/*.png``
     (with ``only``: ``out/section-SECTION.md`` and ``out/results-SECTION.json`` instead of the first two).
 
     Everything is made in a temporary folder first and moved into ``out`` only when complete; other files
-    in ``out`` are never touched.
+    in ``out`` are never touched. ``jobs`` / ``scheduler``: where a section's independent runs go
+    (``parallel.run_tasks``; default all cores); sections that time things run their timings alone.
     """
     keys = list(SECTIONS) if only is None else [only]
     unknown = [k for k in keys if k not in SECTIONS]
@@ -85,7 +87,11 @@ def write_report(out="docs/report", only=None, progress=None):
         sections = []
         for k in keys:
             t0 = time.perf_counter()
-            section = SECTIONS[k](progress)
+            fn = SECTIONS[k]
+            if "runner" in inspect.signature(fn).parameters:  # a section with independent runs to share out
+                section = fn(progress, runner=Runner(jobs, scheduler))
+            else:
+                section = fn(progress)
             section.data["seconds"] = time.perf_counter() - t0
             sections.append(section)
         # The whole report is index.md + results.json; one section alone (--only) goes to section-SECTION.md +

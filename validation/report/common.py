@@ -15,7 +15,7 @@ matplotlib.use("Agg")  # files only, no display; set before any section imports 
 
 from reference.integrators import INTEGRATORS  # noqa: E402
 
-__all__ = ["Figure", "Section", "PLOT_FLOOR", "COLORS", "FIXED_STEP", "remake", "timed"]
+__all__ = ["Figure", "Section", "Runner", "PLOT_FLOOR", "COLORS", "FIXED_STEP", "remake", "timed"]
 
 # Energy and momentum errors below this are round-off; the log plots clip there so a zero stays visible.
 from ..plots import PLOT_FLOOR  # noqa: E402  (one floor for every figure of the project)
@@ -43,6 +43,25 @@ class Section:
     figures: list = field(default_factory=list)
     data: dict = field(default_factory=dict)  # numbers for results.json
     files: dict = field(default_factory=dict)  # extra pages written beside index.md: name -> text
+
+
+@dataclass
+class Runner:
+    """Where a section's independent runs go: ``map(fn, items)`` is ``parallel.run_tasks`` with these settings."""
+
+    jobs: int | None = None
+    scheduler: str | None = None
+
+    def map(self, fn, items, progress=None):
+        from ..parallel import run_tasks
+
+        return run_tasks(fn, items, jobs=self.jobs, scheduler=self.scheduler, progress=progress)
+
+    @property
+    def parallel(self):
+        from ..parallel import default_jobs
+
+        return self.scheduler is not None or (self.jobs or default_jobs()) > 1
 
 
 def remake(key):

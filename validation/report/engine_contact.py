@@ -15,7 +15,7 @@ import math
 from .. import builtin, compare
 from ..closed_forms import drop_geometry
 from ..plots import comparison_figure
-from .common import Figure, Section, md_table, remake, sci
+from .common import Figure, Runner, Section, md_table, remake, sci
 
 KEY = "engine-contact"
 SCENES = None  # the built-in scenes to run (None: every one with contact); the tests run a few
@@ -140,12 +140,15 @@ def restitution_mapping(progress):
     return rows
 
 
-def section(progress):
+def section(progress, runner=None):
     names = SCENES or [n for n, _ in builtin.describe() if "contact" in builtin.resolve(n).effects]
-    results, figures = {}, []
+    runner = runner or Runner(jobs=1)
+    scenes = {name: builtin.resolve(name) for name in names}
+    done = runner.map(compare.compare_task, [(scenes[name], ("mujoco", "pybullet"), None) for name in names],
+                      progress=lambda k, n, task: progress(f"engine-contact: {task[0].name} ({k}/{n})"))
+    results, figures = dict(zip(names, done)), []
     for name in names:
-        scene = builtin.resolve(name)
-        results[name] = compare.compare(scene, progress=progress)
+        scene = scenes[name]
         figures.append(Figure(f"engine-contact-{name}", comparison_figure(results[name], scene),
                               f"{name}: every configuration over time. Remake: `rigid compare {name} --out DIR`."))
     md = [
@@ -157,7 +160,9 @@ def section(progress):
         "wall time. **≈** marks a configuration that only approximates the scene's contact law (every engine "
         "does: MuJoCo's contact is soft, pybullet's restitution depends on its thresholds); the reasons are in "
         "the trajectory's `meta[\"approximate\"]`. `rigid compare SCENE` prints the same table, "
-        "`rigid compare --all --check-baseline` holds it against `validation/baselines/`.",
+        "`rigid compare --all --check-baseline` holds it against `validation/baselines/`."
+        + (" The scenes ran side by side on several processes: their wall times share the machine."
+           if runner.parallel else ""),
         "",
         "### What each engine gets wrong, and why",
         "",
