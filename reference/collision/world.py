@@ -438,6 +438,8 @@ class ContactLoop:
         """
         best = None
         for i, j in pairs:
+            if "sphere" in (self.shapes[i].kind, self.shapes[j].kind):
+                continue  # a sphere touches anything convex at one point: no other point can come to penetrate
             held_here = [c for c in resting if {c.a, c.b} == {i, j}]
             if not held_here:
                 continue
