@@ -26,6 +26,8 @@ def test_fitted_order_is_the_slope_and_ignores_the_noise_floor():
     floor = [3.0 * d**4 for d in dts[:2]] + [1e-15, 1e-16]  # the last two at round-off
     assert sweep.fitted_order(dts, floor) == pytest.approx(4.0, abs=1e-12)
     assert math.isnan(sweep.fitted_order(dts, [1e-15] * 4))
+    # an error that does not fall with every smaller step is not in the asymptotic range: no order
+    assert math.isnan(sweep.fitted_order(dts[:3], [3.0e-8, 2.4e-8, 4.1e-8]))  # rk4_body on the racket: round-off
 
 
 def test_sweep_points_and_orders_of_the_spinning_projectile():

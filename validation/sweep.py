@@ -65,9 +65,11 @@ def _timed_min(run, repeats):
 
 
 def fitted_order(dts, errors, floor=NOISE_FLOOR):
-    """Least-squares slope of log error against log dt over the points above ``floor`` (NaN if fewer than 2)."""
-    keep = [(d, e) for d, e in zip(dts, errors) if e > floor and math.isfinite(e)]
-    if len(keep) < 2:
+    """Least-squares slope of log error against log dt over the points above ``floor``; NaN if fewer than 2,
+    or if the error does not fall with every smaller step (not in the asymptotic range: a round-off floor
+    amplified by the motion, or an error that an event sets rather than the step)."""
+    keep = sorted((d, e) for d, e in zip(dts, errors) if e > floor and math.isfinite(e))
+    if len(keep) < 2 or any(e1 >= e2 for (_, e1), (_, e2) in zip(keep, keep[1:])):
         return float("nan")
     d, e = np.log(np.array(keep)).T
     return float(np.polyfit(d, e, 1)[0])

@@ -27,10 +27,13 @@ SWEEP_SCENES = ("tennis-racket", "major-axis-spin", "spinning-projectile", "boun
 SWEEP_REPEATS = 1  # timed runs per point after the warm-up (``rigid sweep`` takes 2 by default)
 # On contact scenes the error is that of an event (an apex, an acceleration), the same for every 4th-order
 # method: the report sweeps one of each kind there (``rigid sweep`` takes them all).
-CONTACT_METHODS = ("euler", "symplectic_euler", "rk4", "splitting")
+CONTACT_METHODS = ("symplectic_euler", "rk4")
+# The racket's 20 s at N = 1 are numpy's per-call overhead many times over: the report sweeps the lecture's rk4
+# beside rk4_body, the Euler methods and splitting there (rkmk4 is swept on the other two free scenes).
+METHODS = {"tennis-racket": ("euler", "symplectic_euler", "rk4", "rk4_body", "splitting")}
 TARGET = race.RACE_TARGET
 RACE_SCENES = race.RACE_SCENES
-GROWTH_COUNTS = (1, 100, 1000, 10000)
+GROWTH_COUNTS = (100, 1000, 10000)  # one body and ten: rigid bench --only growth
 GROWTH_REPEATS = 2
 RESTING_COUNTS = (10, 100)  # our resting contact is not vectorised yet: 1000 spheres take ~1 s per step
 EFFECT_BODIES = 10
@@ -72,12 +75,16 @@ def _paragraph(result):
         text.append(f"{', '.join(diverged)} diverged at the coarsest step (state no longer finite): left out.")
     orders = [f"{m} {o['measured']:.2f} (declared {o['declared']})" for m, o in result["orders"].items()
               if o["measured"] is not None and o["measured"] == o["measured"]]
+    flat = [m for m, o in result["orders"].items() if o["measured"] is None or o["measured"] != o["measured"]]
     if orders:
         text.append("Measured orders: " + "; ".join(orders) + ".")
+    if flat:
+        text.append(f"No order for {', '.join(flat)}: the error does not fall with every smaller step there "
+                    "(a round-off floor, or an error set by an event rather than the step).")
     if "quantity" in result:
         text.append("A contact scene's error is that of one event-driven quantity, so orders are those of the "
                     "event location, not of free flight; engines' errors include their contact models' own. The "
-                    f"report sweeps {', '.join(CONTACT_METHODS)} here (`rigid sweep` all of them).")
+                    f"report sweeps {' and '.join(CONTACT_METHODS)} here (`rigid sweep` all of them).")
     return " ".join(text)
 
 
@@ -107,7 +114,7 @@ def section(progress):
     figures, data = [], {"sweeps": {}}
     for name in SWEEP_SCENES:
         scene = builtin.resolve(name)
-        methods = CONTACT_METHODS if "contact" in scene.effects else None
+        methods = CONTACT_METHODS if "contact" in scene.effects else METHODS.get(name)
         result = sweep.sweep(scene, repeats=SWEEP_REPEATS, methods=methods,
                              progress=lambda m: progress(f"work-precision: {m}"))
         data["sweeps"][name] = result
