@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
 
 import reference as rb
 from reference.algebra import orthonormality_error, quat_wxyz_to_matrix, rotation_angle_between
@@ -362,10 +363,11 @@ def test_splitting_is_exact_for_the_ballistic_parabola():
 # Splitting against the exact rotation for random bodies
 # --------------------------------------------------------------------------------------------------
 
-# A body whose principal frame from numpy's eigh (on J0⁻¹, as _principal_axes calls it) has det V = −1: the
-# racket box with its long edge along x. eigh sorts 1/I ascending, i.e. the axes in the order z, y, x — an
-# odd permutation.
-J_EIGH_REFLECTION = box_inertia(1.0, (0.8, 0.4, 0.1))
+# A body whose principal frame from numpy's eigh (on J0⁻¹, as Model.principal_axes calls it) has det V = −1:
+# the racket box with its long edge along x, turned by 0.3 rad about z so that J0 is not diagonal (a diagonal
+# J0 keeps V = I and never reaches eigh). eigh sorts 1/I ascending: an odd permutation of the axes.
+J_EIGH_REFLECTION = (lambda R: R @ box_inertia(1.0, (0.8, 0.4, 0.1)) @ R.T)(
+    Rotation.from_rotvec([0.0, 0.0, 0.3]).as_matrix())
 # Strang splitting is second order: each step errs by O(h³Ω³), where Ω = |L|/I_min bounds every rate
 # L̄ₖ/Iₖ of the sub-flows, so after time T the angle error is ≤ C (hΩ)² ΩT. C = 1 is a generous constant
 # for the double commutators of the BCH remainder (over 300 random bodies the measured C is below 0.1).
@@ -397,6 +399,22 @@ def test_the_example_body_has_a_reflected_eigh_frame():
     # Keeps the @example above meaningful: if numpy's eigh ever returns det +1 here, pick another body.
     model = Model.from_bodies(["b"], [1.0], [J_EIGH_REFLECTION])
     assert np.linalg.det(np.linalg.eigh(model.J0_inv)[1])[0] < 0
+    assert not model.frames_principal  # so the splitting goes through eigh's frame, turned to det V = +1
+    V, inv_I = model.principal_axes
+    assert np.linalg.det(V[0]) > 0
+    np.testing.assert_allclose(V[0] @ np.diag(inv_I[0]) @ V[0].T, model.J0_inv[0], atol=1e-12)
+
+
+def test_principal_axes_of_a_body_given_in_its_principal_frame_are_its_own():
+    model = Model.from_bodies(["box", "wall"], [1.0, 1.0], [box_inertia(1.0, (0.8, 0.4, 0.1)), np.eye(3)],
+                              static=[False, True])
+    V, inv_I = model.principal_axes
+    assert model.frames_principal
+    np.testing.assert_array_equal(V, np.tile(np.eye(3), (2, 1, 1)))
+    np.testing.assert_array_equal(inv_I[0], np.diagonal(model.J0_inv[0]))
+    np.testing.assert_array_equal(inv_I[1], 0.0)  # static: no inverse inertia
+    lam = np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]])
+    np.testing.assert_allclose(model.body_rate(lam), np.einsum("nij,nj->ni", model.J0_inv, lam), rtol=1e-15)
 
 
 # --------------------------------------------------------------------------------------------------
