@@ -20,7 +20,7 @@ from typing import Callable, NamedTuple
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .algebra import cross, dexpinv_so3, exp_so3, mat_T_vec, mat_vec, matrix_to_quat_wxyz, quat_wxyz_to_matrix
+from .algebra import cross, dexpinv_so3, exp_so3, mat_T_vec, matrix_to_quat_wxyz, quat_wxyz_to_matrix
 from .dynamics import derivative
 from .state import State
 

@@ -278,7 +278,7 @@ def test_engine_contact_section_renders_its_tables_findings_and_figures(tmp_path
 @pytest.mark.slow
 def test_work_precision_section_renders_diagrams_tables_and_commands(tmp_path, monkeypatch):
     pytest.importorskip("mujoco")
-    from validation import bench, race
+    from validation import bench
     from validation.report import work_precision as wp
 
     monkeypatch.setattr(wp, "SWEEP_SCENES", ("spinning-projectile", "ball-drop"))

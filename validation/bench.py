@@ -15,7 +15,6 @@ as N grows; the benchmark prints both and their ratio. Wall-clock figures belong
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
@@ -24,6 +23,8 @@ from reference.bodies import Model, box_inertia
 from reference.dynamics import System
 from reference.integrators import INTEGRATORS, integrate
 from reference.state import State
+
+from .timing import interleaved_min
 
 BODY_COUNTS = (1, 64)
 GROWTH_COUNTS = (1, 10, 100, 1000, 10000)
@@ -240,21 +241,9 @@ def growth(make_scene, methods, counts, repeats=GROWTH_REPEATS, progress=None, b
         scene = make_scene(n)
         steps = min(MAX_STEPS, max(MIN_STEPS, int(budget / n)))
         steps_used.append(steps)
-        runners = {}
-        for label, side, integrator in methods:
-            if progress:
-                progress(f"{label}, {n} bodies: warm-up")
-            make = _mujoco_runner if side == "mujoco" else _reference_runner
-            runners[label] = make(scene, integrator, steps)
-            runners[label]()
-        best = dict.fromkeys(runners, math.inf)
-        for round_ in range(repeats):
-            for label, run in runners.items():
-                if progress:
-                    progress(f"{label}, {n} bodies, round {round_ + 1}/{repeats}")
-                t0 = time.perf_counter()
-                run()
-                best[label] = min(best[label], time.perf_counter() - t0)
+        runners = {label: (_mujoco_runner if side == "mujoco" else _reference_runner)(scene, integrator, steps)
+                   for label, side, integrator in methods}
+        best = interleaved_min(runners, repeats, progress and (lambda what: progress(f"{n} bodies: {what}")))
         for label in runners:
             table[label].append(best[label] / steps * 1e6)
     return {"counts": list(counts), "steps": steps_used, "us_per_step": table}
@@ -354,18 +343,7 @@ def effect_costs(n=EFFECT_BODIES, steps=100, repeats=GROWTH_REPEATS, progress=No
     scenes = effect_scenes(n)
     runs = {label: (lambda s=s: rb.simulate(s, integrator=EFFECT_INTEGRATOR, duration=steps * s.dt))
             for label, s in scenes}
-    for label, run in runs.items():
-        if progress:
-            progress(f"effect cost: {label}: warm-up")
-        run()
-    best = dict.fromkeys(runs, math.inf)
-    for round_ in range(repeats):
-        for label, run in runs.items():
-            if progress:
-                progress(f"effect cost: {label}, round {round_ + 1}/{repeats}")
-            t0 = time.perf_counter()
-            run()
-            best[label] = min(best[label], time.perf_counter() - t0)
+    best = interleaved_min(runs, repeats, progress and (lambda what: progress(f"effect cost: {what}")))
     free = best["free flight"]
     return [{"effects": label, "bodies": n, "integrator": EFFECT_INTEGRATOR, "us_per_step": best[label] / steps * 1e6,
              "over_free_flight": best[label] / free} for label, _ in scenes]

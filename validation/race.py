@@ -19,11 +19,12 @@ measured against ``referee.torque_free_referee``, an independent solve of Euler'
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 
 from reference.algebra import quat_wxyz_to_matrix, rotation_angle_between
+
+from .timing import timed_min
 
 __all__ = ["race", "format_race", "RACE_SCENES", "RACE_TARGET"]
 
@@ -34,16 +35,6 @@ LADDER = 8  # steps per method: output_dt, output_dt/2, … output_dt/2^7
 OUR_METHODS = ("rk4_body", "rkmk4", "rk4", "splitting", "symplectic_euler")
 ADAPTIVE_RTOLS = (1e-6, 1e-8, 1e-10)
 MUJOCO_INTEGRATORS = ("rk4", "implicitfast", "euler")
-
-
-def _timed(run, repeats):
-    result = run()
-    best = math.inf
-    for _ in range(repeats):
-        start = time.perf_counter()
-        result = run()
-        best = min(best, time.perf_counter() - start)
-    return result, best
 
 
 def _angle(R, R_exact, ids):
@@ -119,7 +110,7 @@ def race_scene(scene, repeats=3, progress=None):
 
     say = progress or (lambda message: None)
     say(f"race {scene.name}: exact")
-    exact, t_exact = _timed(lambda: rb.simulate(scene, integrator="exact"), repeats)
+    exact, t_exact = timed_min(lambda: rb.simulate(scene, integrator="exact"), repeats)
     ids = np.flatnonzero(np.isfinite(exact.m))
     points = [{"side": "reference", "method": "exact", "seconds": t_exact,
                "orientation_error": _referee_error(scene, exact, ids), "error_against": "referee"}]
@@ -127,7 +118,7 @@ def race_scene(scene, repeats=3, progress=None):
 
     for rtol in ADAPTIVE_RTOLS:
         say(f"race {scene.name}: adaptive rtol={rtol:g}")
-        traj, seconds = _timed(lambda: rb.simulate(scene, integrator="adaptive", rtol=rtol, atol=rtol), repeats)
+        traj, seconds = timed_min(lambda: rb.simulate(scene, integrator="adaptive", rtol=rtol, atol=rtol), repeats)
         points.append({"side": "reference", "method": "adaptive", "rtol": rtol, "seconds": seconds,
                        "orientation_error": _angle(traj.R, exact.R, ids)})
         if points[-1]["orientation_error"] <= RACE_TARGET:
@@ -137,7 +128,7 @@ def race_scene(scene, repeats=3, progress=None):
     for name in OUR_METHODS:
         def ours(dt, name=name):
             say(f"race {scene.name}: {name} dt={dt:g}")
-            traj, seconds = _timed(lambda: rb.simulate(scene, integrator=name, dt=dt), repeats)
+            traj, seconds = timed_min(lambda: rb.simulate(scene, integrator=name, dt=dt), repeats)
             return seconds, _angle(traj.R, exact.R, ids)
         for p in _ladder(scene, ours, best["reference"], repeats):
             points.append({"side": "reference", "method": name, **p})
@@ -148,7 +139,7 @@ def race_scene(scene, repeats=3, progress=None):
         def theirs(dt, integrator=integrator):
             say(f"race {scene.name}: mujoco {integrator} dt={dt:g}")
             roll = _MujocoRollout(scene, integrator, dt)
-            out, seconds = _timed(roll.run, repeats)
+            out, seconds = timed_min(roll.run, repeats)
             return seconds, _angle(roll.rotations(out), exact.R, ids)
         for p in _ladder(scene, theirs, best["mujoco"], repeats):
             points.append({"side": "mujoco", "method": f"mujoco {integrator}", **p})

@@ -6,7 +6,7 @@
 A point is one run of one method at one step (``adaptive``: one rtol). Its **wall time** is the minimum over
 ``repeats`` timed runs after one untimed warm-up (the minimum is the run least disturbed by the machine, as
 DifferentialEquations.jl's work-precision diagrams take it), or the warm-up itself when it took longer than
-``LONG_RUN``; its **errors** are against the exact motion
+``timing.LONG_RUN``; its **errors** are against the exact motion
 (``reference`` ``exact``): the largest orientation angle over all output samples, and the largest relative
 energy error |E(t)/E(0) − 1| (T + V). The **measured order** of a fixed-step method is the least-squares slope
 of log error against log dt over its points above ``NOISE_FLOOR``, printed beside the declared one.
@@ -20,18 +20,18 @@ cost of each effect follows in a later step of the work-precision issue.
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 
 from reference.algebra import rotation_angle_between
 from reference.integrators import INTEGRATORS
 
+from .timing import timed_min
+
 __all__ = ["sweep", "format_table", "fitted_order", "STEP_FACTORS", "RTOLS", "NOISE_FLOOR"]
 
 STEP_FACTORS = (4.0, 2.0, 1.0)  # dt = factor × the scene's dt: up to the scene's own step, never finer (cost)
 RTOLS = (1e-4, 1e-6, 1e-8, 1e-10)  # adaptive's points (atol = rtol/100)
-LONG_RUN = 0.5  # s: a run this long is timed once (see ``_timed_min``)
 NOISE_FLOOR = 1e-12  # rad: errors below it are round-off amplified by the motion, not the method's error
 
 
@@ -43,25 +43,6 @@ def _errors(scene, traj, exact):
     E = mechanical_energy(scene, traj)
     energy = float(np.max(np.abs(E / E[0] - 1.0))) if E[0] else float(np.max(np.abs(E - E[0])))
     return angle, energy
-
-
-def _timed_min(run, repeats):
-    """(result, minimum wall time over ``repeats`` timed runs after one untimed warm-up).
-
-    A warm-up longer than LONG_RUN is itself the measurement (and the only run): the first-call costs a
-    warm-up is for (imports, caches, compiling a model) are then far below the run-to-run noise.
-    """
-    start = time.perf_counter()
-    result = run()
-    first = time.perf_counter() - start
-    if first > LONG_RUN:
-        return result, first
-    best = math.inf
-    for _ in range(repeats):
-        start = time.perf_counter()
-        result = run()
-        best = min(best, time.perf_counter() - start)
-    return result, best
 
 
 def fitted_order(dts, errors, floor=NOISE_FLOOR):
@@ -137,7 +118,7 @@ def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repea
 
     def point(method, engine, run, **where):
         try:
-            traj, seconds = _timed_min(run, repeats)
+            traj, seconds = timed_min(run, repeats)
         except SimulationError as err:  # the motion left double precision (the lecture's Euler at a large step)
             say(f"{scene.name}: {method} {where}: diverged ({err})")
             points.append({"method": method, "engine": engine, **where, "seconds": float("nan"),

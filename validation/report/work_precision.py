@@ -31,9 +31,12 @@ CONTACT_METHODS = ("symplectic_euler", "rk4")
 # The racket's 20 s at N = 1 are numpy's per-call overhead many times over: the report sweeps the lecture's rk4
 # beside rk4_body, the Euler methods and splitting there (rkmk4 is swept on the other two free scenes).
 METHODS = {"tennis-racket": ("euler", "symplectic_euler", "rk4", "rk4_body", "splitting")}
+# In free flight pybullet's step is MuJoCo's semi-implicit Euler to the digit (the sweeps show it, and the
+# engines section): the report sweeps pybullet where the two differ, on the contact scenes.
+FREE_FLIGHT_ENGINES = ("mujoco",)
 TARGET = race.RACE_TARGET
 RACE_SCENES = race.RACE_SCENES
-GROWTH_COUNTS = (100, 1000, 10000)  # one body and ten: rigid bench --only growth
+GROWTH_COUNTS = (100, 1000)  # 1 … 10000 and the exponent over 100 … 10000: rigid bench --only growth
 GROWTH_REPEATS = 2
 RESTING_COUNTS = (10, 100)  # our resting contact is not vectorised yet: 1000 spheres take ~1 s per step
 EFFECT_BODIES = 10
@@ -106,7 +109,9 @@ def section(progress):
         "over rtol, `exact` once), every MuJoCo and pybullet configuration of `rigid compare` at the same steps; "
         "each point's wall time is the minimum of "
         f"{SWEEP_REPEATS} timed run(s) after an untimed warm-up, its error is measured against the exact motion "
-        "or the scene's closed form. Engines here run through `validation.engines.run`, a Python loop that "
+        "or the scene's closed form. In free flight pybullet's step is MuJoCo's Euler to the digit, so pybullet "
+        "is swept on the contact scenes only (`rigid sweep` runs it everywhere). Engines here run through "
+        "`validation.engines.run`, a Python loop that "
         "samples every output; the race below gives MuJoCo its C rollout instead. Diagrams go down and to the "
         "left: more accuracy for less time.",
         "",
@@ -115,7 +120,8 @@ def section(progress):
     for name in SWEEP_SCENES:
         scene = builtin.resolve(name)
         methods = CONTACT_METHODS if "contact" in scene.effects else METHODS.get(name)
-        result = sweep.sweep(scene, repeats=SWEEP_REPEATS, methods=methods,
+        engines = ("mujoco", "pybullet") if "contact" in scene.effects else FREE_FLIGHT_ENGINES
+        result = sweep.sweep(scene, engines=engines, repeats=SWEEP_REPEATS, methods=methods,
                              progress=lambda m: progress(f"work-precision: {m}"))
         data["sweeps"][name] = result
         figures.append(Figure(f"work-precision-{name}", sweep.figure(result),
@@ -145,7 +151,8 @@ def section(progress):
            "µs per step for N free boxes under gravity (dt = 1e-3, no contact), and in brackets the ratio to "
            "MuJoCo's `mj_step` (Euler) on the same bodies, timed in interleaved rounds of the same run. For few "
            "bodies numpy's per-call overhead dominates ours; from a thousand bodies on the vectorised steps meet "
-           "MuJoCo's. The exponent is the slope of log cost over log N from N = 100.", "",
+           "MuJoCo's. The exponent is the slope of log cost over log N from N = 100 (`rigid bench --only growth` runs "
+           "N = 1 … 10000 and fits it over 100 … 10000).", "",
            _growth_table(growth), "", "Remake: `rigid bench --only growth`.", ""]
 
     progress("work-precision: resting spheres beside MuJoCo")
