@@ -401,19 +401,26 @@ def _principal_to_L_frame(pol, tau):
     l_qr = np.hypot(l[:, q], l[:, r])
     P_pole = np.eye(3)[[q, r, p]]
     # cos θ = l_p/M, sin θ = |l_qr|/M;  cos ψ = l_r/|l_qr|, sin ψ = l_q/|l_qr| (|l_qr| > 0: θ ∈ [π/4, 3π/4])
-    Rx_theta = _turn(0, l[:, p] / M, l_qr / M)
-    Rz_psi = _turn(2, l[:, r] / l_qr, l[:, q] / l_qr)
-    return _turn(2, np.cos(phi), np.sin(phi)) @ Rx_theta @ Rz_psi @ P_pole
+    euler = _euler_zxz(np.cos(phi), np.sin(phi), l[:, p] / M, l_qr / M, l[:, r] / l_qr, l[:, q] / l_qr)
+    return _stack_product(np.eye(3), euler, P_pole)
 
 
-def _turn(k, c, s):
-    """Rotations about coordinate axis k by the angles with cosines c and sines s, (T,) each: (T, 3, 3)."""
-    i, j = (k + 1) % 3, (k + 2) % 3
-    G = np.zeros(np.shape(c) + (3, 3))
-    G[..., k, k] = 1.0
-    G[..., i, i], G[..., i, j] = c, -s
-    G[..., j, i], G[..., j, j] = s, c
-    return G
+def _euler_zxz(c1, s1, c2, s2, c3, s3):
+    """Rz(φ) Rx(θ) Rz(ψ) from the cosines and sines of φ, θ, ψ, (T,) each: (T, 3, 3), entry by entry (the
+    direction cosines of Landau & Lifshitz §35)."""
+    E = np.empty(np.shape(c1) + (3, 3))
+    E[..., 0, 0], E[..., 0, 1], E[..., 0, 2] = c1 * c3 - s1 * c2 * s3, -c1 * s3 - s1 * c2 * c3, s1 * s2
+    E[..., 1, 0], E[..., 1, 1], E[..., 1, 2] = s1 * c3 + c1 * c2 * s3, -s1 * s3 + c1 * c2 * c3, -c1 * s2
+    E[..., 2, 0], E[..., 2, 1], E[..., 2, 2] = s2 * s3, s2 * c3, c2
+    return E
+
+
+def _stack_product(A, G, B):
+    """A G B for a stack G (T, 3, 3) and fixed 3×3 A, B, as two matrix products over the whole stack (one
+    BLAS call each) instead of one 3×3 product per element."""
+    T = len(G)
+    GB = (G.reshape(3 * T, 3) @ B).reshape(T, 3, 3)  # G B, row by row
+    return (A @ GB.transpose(1, 0, 2).reshape(3, 3 * T)).reshape(3, T, 3).transpose(1, 0, 2)  # A (G B)
 
 
 def torque_free_rotation(J0, R0, L, t):
@@ -460,4 +467,4 @@ def torque_free_rotation(J0, R0, L, t):
     pol = _polhode(I, w0 / Omega)  # the motion of Ω ŵ0 at t is that of ŵ0 at Ω t
     G = _principal_to_L_frame(pol, np.append(pol.lam * Omega * t, 0.0) + pol.tau0)
     Q0 = R0 @ V @ G[-1].T
-    return Q0 @ G[:-1] @ V.T
+    return _stack_product(Q0, G[:-1], V.T)
