@@ -97,6 +97,9 @@ def test_race_entries_reach_the_target_and_exact_matches_the_independent_referee
     for side in ("ours", "mujoco"):
         assert row[side]["orientation_error"] <= race.RACE_TARGET
     assert row["ratio"] == pytest.approx(row["ours"]["seconds"] / row["mujoco"]["seconds"])
+    for side, name in (("ours", "reference"), ("mujoco", "mujoco")):  # each entry is its side's fastest in reach
+        reached = [p["seconds"] for p in row["points"] if p["side"] == name and p["orientation_error"] <= race.RACE_TARGET]
+        assert row[side]["seconds"] == min(reached)
     # MuJoCo's rollout is read back correctly: its finest RK4 run is close to the exact motion
     rk4 = [p for p in row["points"] if p["method"] == "mujoco rk4"]
     assert rk4[-1]["orientation_error"] < 1e-6
