@@ -214,7 +214,7 @@ class Model:
         order; the others take eigh's. Computed once: the model is constant."""
         inv_I, V = np.linalg.eigh(self.J0_inv)
         V = V * np.sign(np.linalg.det(V))[:, None, None]
-        diagonal = np.all((self.J0_inv == 0.0) | np.eye(3, dtype=bool), axis=(1, 2))
+        diagonal = self._diagonal_inertia
         V = np.where(diagonal[:, None, None], np.eye(3), V)
         inv_I = np.where(diagonal[:, None], np.diagonal(self.J0_inv, axis1=1, axis2=2), inv_I)
         for arr in (V, inv_I):
@@ -222,9 +222,14 @@ class Model:
         return V, inv_I
 
     @functools.cached_property
+    def _diagonal_inertia(self):
+        """(N,) bool: J0⁻¹ (hence J0) is diagonal: the body frame is principal."""
+        return np.all((self.J0_inv == 0.0) | np.eye(3, dtype=bool), axis=(1, 2))
+
+    @functools.cached_property
     def frames_principal(self):
         """True if every body frame is principal: J0 (and J0⁻¹) diagonal for all bodies, so V = I."""
-        return bool(np.all((self.J0_inv == 0.0) | np.eye(3, dtype=bool)))
+        return bool(np.all(self._diagonal_inertia))
 
     def body_rate(self, Lambda):
         """ω_b = J0⁻¹ Λ: body-frame angular velocities from body-frame angular momenta Λ = Rᵀ L, (N, 3).

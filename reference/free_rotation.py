@@ -402,7 +402,7 @@ def _principal_to_L_frame(pol, tau):
     P_pole = np.eye(3)[[q, r, p]]
     # cos θ = l_p/M, sin θ = |l_qr|/M;  cos ψ = l_r/|l_qr|, sin ψ = l_q/|l_qr| (|l_qr| > 0: θ ∈ [π/4, 3π/4])
     euler = _euler_zxz(np.cos(phi), np.sin(phi), l[:, p] / M, l_qr / M, l[:, r] / l_qr, l[:, q] / l_qr)
-    return _stack_product(np.eye(3), euler, P_pole)
+    return (euler.reshape(-1, 3) @ P_pole).reshape(euler.shape)  # E P_pole, row by row
 
 
 def _euler_zxz(c1, s1, c2, s2, c3, s3):

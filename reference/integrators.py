@@ -258,12 +258,6 @@ def _lie_stage(state, theta, ch, slopes):
     return State(x=state.x + ch * xdot, R=exp_so3(theta) @ state.R, p=state.p + ch * pdot, L=state.L + ch * Ldot)
 
 
-def _principal_axes(model):
-    """Principal frames V (N, 3, 3) with det V = +1 and inverse moments 1/Iₖ (N, 3) (0 for static bodies),
-    computed once per model (``Model.principal_axes``)."""
-    return model.principal_axes
-
-
 def free_rotation_splitting(model, R, L, h):
     """Advance R by h under the torque-free motion, with L (world) fixed, by exact planar rotations.
 
@@ -276,7 +270,7 @@ def free_rotation_splitting(model, R, L, h):
     is symplectic, time-reversible and of order 2 (Dullweber, Leimkuhler & McLachlan 1997). It keeps R on
     SO(3) and L exactly, and the energy error stays bounded over long times (no drift).
     """
-    V, inv_I = _principal_axes(model)
+    V, inv_I = model.principal_axes  # computed once per model
     # principal frame → world: its columns are the principal axes (Q = R when every body frame is principal)
     Q = np.array(R) if model.frames_principal else R @ V
     for k, frac in ((0, 0.5), (1, 0.5), (2, 1.0), (1, 0.5), (0, 0.5)):
