@@ -32,7 +32,7 @@ RESTING_COUNTS = (10, 100, 1000)
 GROWTH_REPEATS = 3  # interleaved rounds; each point is its minimum (timing noise only ever adds)
 STEP_BUDGET = 2e5  # body-steps per timed run: steps = STEP_BUDGET / N, within [MIN_STEPS, MAX_STEPS]
 MIN_STEPS, MAX_STEPS = 10, 1000
-RESTING_BUDGET = 2e3  # body-steps per timed run with resting contact (ours is ~1 ms per body-step there)
+RESTING_BUDGET = 2e4  # body-steps per timed run with resting contact
 
 
 def tumbling_bodies(n, seed=0):
@@ -182,21 +182,34 @@ def resting_scene(n, dt=1e-3):
 
 def _reference_runner(scene, integrator, steps):
     """A callable that takes ``steps`` steps of ``integrator`` on ``scene`` (through the collision loop when
-    the scene declares contact), as ``simulate`` does."""
-    import reference as rb
+    the scene declares contact, as ``simulate`` does), each call going on from where the last one stopped,
+    as ``mj_step`` does: what is timed is the stepping, not building the model (MuJoCo's compile is not timed
+    either)."""
     from reference.integrators import get
-
-    if "contact" in scene.effects:
-        return lambda: rb.simulate(scene, integrator=integrator, duration=steps * scene.dt)
     from reference.simulate import build_pipeline
 
-    method, system, s0 = get(integrator), build_pipeline(scene, integrator).system, scene.initial_state()
+    method = get(integrator)
+    pipeline = build_pipeline(scene, integrator)
+    system, state, dt = pipeline.system, [scene.initial_state()], scene.dt
+    if pipeline.contact is not None:
+        from reference.collision.world import ContactLoop
+
+        loop = ContactLoop(system, lambda sys_, s, h: method.step(sys_, s, h), pipeline.contact)
+        clock = [0.0]
+
+        def run():
+            s, t = state[0], clock[0]
+            for _ in range(steps):
+                s = loop.advance(s, t, dt)
+                t += dt
+            state[0], clock[0] = s, t
+        return run
 
     def run():
-        state = s0
+        s = state[0]
         for _ in range(steps):
-            state = method.step(system, state, scene.dt)
-        return state
+            s = method.step(system, s, dt)
+        state[0] = s
     return run
 
 

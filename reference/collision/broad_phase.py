@@ -32,7 +32,12 @@ def swept_boxes(x0, x1, radius, margin):
 
 
 def sweep_and_prune(lo, hi):
-    """All pairs (i, j), i < j, whose boxes [lo, hi] overlap on every axis, sorted. lo, hi : (N, 3).
+    """All pairs (i, j), i < j, whose boxes [lo, hi] overlap on every axis, sorted. lo, hi : (N, 3)."""
+    return [tuple(p) for p in _sweep_and_prune(lo, hi).tolist()]
+
+
+def _sweep_and_prune(lo, hi):
+    """``sweep_and_prune`` as a (P, 2) int array, rows sorted.
 
     Sorted by the lower x bound, box k overlaps in x exactly the boxes after it in that order whose lower
     bound is ≤ its upper bound: one binary search each (``searchsorted``) counts them, so boxes that overlap
@@ -44,14 +49,19 @@ def sweep_and_prune(lo, hi):
     last = np.searchsorted(lo_sorted, hi[order, 0], side="right")  # boxes order[k+1 : last[k]] overlap k in x
     count = np.maximum(last - np.arange(n) - 1, 0)
     if not count.any():
-        return []
+        return np.zeros((0, 2), dtype=int)
     first = np.repeat(np.arange(n), count)
     start = np.repeat(np.cumsum(count) - count, count)
     second = first + 1 + (np.arange(len(first)) - start)  # k+1, k+2, … for each k
     i, j = order[first], order[second]
     overlap = np.all(lo[i, 1:] <= hi[j, 1:], axis=1) & np.all(lo[j, 1:] <= hi[i, 1:], axis=1)
-    a, b = np.minimum(i, j)[overlap], np.maximum(i, j)[overlap]
-    return sorted(zip(a.tolist(), b.tolist()))
+    return _sorted_rows(np.minimum(i, j)[overlap], np.maximum(i, j)[overlap])
+
+
+def _sorted_rows(a, b):
+    """The pairs (a_k, b_k) as a (P, 2) int array in lexicographic order."""
+    pairs = np.stack([np.asarray(a, dtype=int), np.asarray(b, dtype=int)], axis=1).reshape(-1, 2)
+    return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
 
 
 class BroadPhase:
@@ -75,19 +85,26 @@ class BroadPhase:
         x0, x1 : (N, 3) positions at the start and end of the step (for a plane: a point on it);
         margin : (N,) or scalar growth, m.
         """
+        return [tuple(p) for p in self.pair_array(x0, x1, margin).tolist()]
+
+    def pair_array(self, x0, x1, margin):
+        """``pairs`` as a (P, 2) int array, rows (i, j) with i < j in lexicographic order."""
         finite = self.finite
-        pairs = []
         if len(finite) == 0:
-            return pairs
+            return np.zeros((0, 2), dtype=int)
         margin = np.broadcast_to(np.asarray(margin, dtype=float), (len(self.dynamic),))
         radius = self.radius + margin[finite]
+        found = []
         if len(finite) > 1:
             lo, hi = swept_boxes(x0[finite], x1[finite], radius, 0.0)
-            pairs += [(int(finite[i]), int(finite[j])) for i, j in sweep_and_prune(lo, hi)]
+            found.append(finite[_sweep_and_prune(lo, hi)])
         for p, normal in zip(self.planes, self.normals):
             lowest = np.minimum((x0[finite] - x0[p]) @ normal, (x1[finite] - x0[p]) @ normal) - radius
-            pairs += [(int(min(k, p)), int(max(k, p))) for k in finite[lowest <= 0.0]]
-        return sorted((i, j) for i, j in pairs if self.dynamic[i] or self.dynamic[j])
+            k = finite[lowest <= 0.0]
+            found.append(np.stack([np.minimum(k, p), np.maximum(k, p)], axis=1))
+        pairs = np.concatenate(found).reshape(-1, 2)
+        pairs = pairs[self.dynamic[pairs[:, 0]] | self.dynamic[pairs[:, 1]]]
+        return _sorted_rows(pairs[:, 0], pairs[:, 1])
 
 
 def candidate_pairs(shapes, dynamic, x0, x1, margin):

@@ -23,6 +23,7 @@ and its kind, named "feature of A-feature of B" so that swapping A and B swaps t
 (a polyhedron on the ground plane is "vertex-face": the plane is the face).
 
     contacts(shape_a, x_a, R_a, shape_b, x_b, R_b, margin=0.0) -> [Contact, ...]
+    sphere_plane_arrays(x, radius, p, normal, margin)  # many sphere–plane pairs at once (the common case)
     distance(shape_a, x_a, R_a, shape_b, x_b, R_b) -> float    # cheap lower bound, for the time of impact
 
 Poses: x (3,) is the centre of mass in the world (for a plane, a point on it), R (3, 3) body → world, so a
@@ -71,7 +72,7 @@ import numpy as np
 from ..algebra import cross
 from .shapes import Plane, Polytope, Sphere
 
-__all__ = ["Contact", "contacts", "distance", "KINDS", "swap_kind",
+__all__ = ["Contact", "contacts", "sphere_plane_arrays", "distance", "KINDS", "swap_kind",
            "TOL_PARALLEL", "TOL_FACE_BIAS", "TOL_ON_PLANE"]
 
 # Edge pairs with |ea × eb| < TOL_PARALLEL (unit edges: the sine of their angle) are skipped. Normalising
@@ -247,6 +248,18 @@ def _sphere_plane(a, x_a, R_a, plane, p, R_p, margin):
     if h - a.radius > margin:
         return []
     return [_contact(x_a - a.radius * n, x_a - h * n, n, h - a.radius, "sphere-plane")]
+
+
+def sphere_plane_arrays(x, radius, p, normal, margin):
+    """``_sphere_plane`` for M sphere–plane pairs at once (the sphere is A): h = n·(x − p), d = h − r.
+
+    x : (M, 3) centres;  radius : (M,);  p : (M, 3) points on the planes;  normal : (M, 3) their outward
+    normals;  margin : (M,) or scalar. -> (touching (M,) bool: d ≤ margin, point on the sphere x − r n,
+    foot on the plane x − h n, d), all (M, ...) and for every pair, touching or not.
+    """
+    h = np.einsum("ki,ki->k", normal, x - p)
+    d = h - radius
+    return d <= margin, x - radius[:, None] * normal, x - h[:, None] * normal, d
 
 
 def _sphere_plane_distance(a, x_a, R_a, plane, p, R_p):

@@ -66,13 +66,16 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import lsq_linear
 
-from ..algebra import cross
+from ..algebra import cross, mat_vec
+from ..state import inverse_inertia_world
 from .impulse import COLLIDING, RESTING, SEPARATING
 
 from . import CollisionError
 
 __all__ = [
     "ContactPoint",
+    "ContactSet",
+    "islands",
     "body_velocities",
     "contact_jacobian",
     "relative_velocities",
@@ -113,6 +116,56 @@ class ContactPoint:
     kind: str = ""
 
 
+@dataclass(frozen=True, eq=False)
+class ContactSet:
+    """K contacts as arrays, the form the response computes with; also a sequence of ContactPoint.
+
+    a, b : (K,) body indices;  point : (K, 3) world points, m;  normal : (K, 3) unit normals from b to a;
+    distance : (K,) signed gaps, m;  kind : (K,) object array of kind names.
+
+    ``contacts[k]`` is the k-th ContactPoint; an index array, a mask or a slice gives a ContactSet of those.
+    """
+
+    a: np.ndarray
+    b: np.ndarray
+    point: np.ndarray
+    normal: np.ndarray
+    distance: np.ndarray
+    kind: np.ndarray
+
+    @classmethod
+    def of(cls, contacts):
+        """A ContactSet of a ContactSet (itself) or of any sequence of ContactPoint."""
+        if isinstance(contacts, cls):
+            return contacts
+        contacts = list(contacts)
+        return cls(np.array([c.a for c in contacts], dtype=int), np.array([c.b for c in contacts], dtype=int),
+                   np.array([c.point for c in contacts], dtype=float).reshape(-1, 3),
+                   np.array([c.normal for c in contacts], dtype=float).reshape(-1, 3),
+                   np.array([c.distance for c in contacts], dtype=float),
+                   np.array([c.kind for c in contacts], dtype=object))
+
+    @classmethod
+    def concatenate(cls, sets):
+        sets = [cls.of(s) for s in sets]
+        if not sets:
+            return cls.of([])
+        return cls(*(np.concatenate([getattr(s, f) for s in sets]) for f in
+                     ("a", "b", "point", "normal", "distance", "kind")))
+
+    def __len__(self):
+        return len(self.a)
+
+    def __getitem__(self, k):
+        if isinstance(k, (int, np.integer)):
+            return ContactPoint(int(self.a[k]), int(self.b[k]), self.point[k], self.normal[k],
+                                float(self.distance[k]), str(self.kind[k]))
+        return ContactSet(self.a[k], self.b[k], self.point[k], self.normal[k], self.distance[k], self.kind[k])
+
+    def __iter__(self):
+        return (self[k] for k in range(len(self)))
+
+
 def body_velocities(model, state):
     """u = (v, ω) per body, (N, 6): v = p/m, ω = J⁻¹L (0 for static bodies)."""
     return np.concatenate([state.v(model), state.omega(model)], axis=1)
@@ -120,83 +173,161 @@ def body_velocities(model, state):
 
 def _arrays(contacts):
     """The contacts as arrays: a (K,), b (K,) body indices, c (K, 3) points, n (K, 3) normals."""
-    a = np.array([c.a for c in contacts], dtype=int)
-    b = np.array([c.b for c in contacts], dtype=int)
-    points = np.array([c.point for c in contacts], dtype=float).reshape(-1, 3)
-    normals = np.array([c.normal for c in contacts], dtype=float).reshape(-1, 3)
-    return a, b, points, normals
+    s = ContactSet.of(contacts)
+    return s.a, s.b, s.point, s.normal
+
+
+def _jacobian(state, contacts, bodies):
+    """G (K, B, 6) over the listed bodies (B,): G_k = [n, r_a × n] at a and −[n, r_b × n] at b, zero for a
+    body not listed (a static one)."""
+    a, b, points, n = _arrays(contacts)
+    column = np.full(len(state.x), -1)
+    column[bodies] = np.arange(len(bodies))
+    k = np.arange(len(a))
+    G = np.zeros((len(a), len(bodies) + 1, 6))  # the last column collects the unlisted bodies, then goes
+    G[k, column[a], :3] = n
+    G[k, column[a], 3:] = cross(points - state.x[a], n)  # r_a × n
+    G[k, column[b], :3] = -n
+    G[k, column[b], 3:] = -cross(points - state.x[b], n)  # −(r_b × n)
+    return G[:, :-1]
 
 
 def contact_jacobian(state, contacts, n_bodies):
     """G (K, N, 6): v_rel,k = Σ_bodies G[k, i] · u_i, with G_k = [n, r_a × n] at a and −[n, r_b × n] at b."""
+    return _jacobian(state, contacts, np.arange(n_bodies))
+
+
+def _normal_speeds(state, contacts, u):
+    """G u without forming G: v_rel,k = n·(v_a + ω_a × r_a − v_b − ω_b × r_b) for body velocities u (N, 6)."""
     a, b, points, n = _arrays(contacts)
-    k = np.arange(len(contacts))
-    G = np.zeros((len(contacts), n_bodies, 6))
-    G[k, a, :3] = n
-    G[k, a, 3:] = cross(points - state.x[a], n)  # r_a × n
-    G[k, b, :3] = -n
-    G[k, b, 3:] = -cross(points - state.x[b], n)  # −(r_b × n)
-    return G
+    va = u[a, :3] + cross(u[a, 3:], points - state.x[a])
+    vb = u[b, :3] + cross(u[b, 3:], points - state.x[b])
+    return np.einsum("ki,ki->k", n, va - vb)
 
 
 def relative_velocities(model, state, contacts):
     """v_rel (K,) = n·(ẋa − ẋb) at each contact, m/s; negative when approaching."""
-    if not contacts:
+    if not len(contacts):
         return np.zeros(0)
-    G = contact_jacobian(state, contacts, model.n)
-    return np.einsum("kij,ij->k", G, body_velocities(model, state))
+    return _normal_speeds(state, contacts, body_velocities(model, state))
 
 
 def _mass_roots(model, state, bodies):
-    """M^(½) and M^(−½) blocks (B, 6, 6) for the listed (moving) bodies: diag(√m I, J^(½)), J^(½) = R J0^(½) Rᵀ."""
-    B = len(bodies)
-    root = np.zeros((B, 6, 6))
-    inv_root = np.zeros((B, 6, 6))
-    for k, i in enumerate(bodies):
-        m = model.m[i]
-        root[k, :3, :3] = np.sqrt(m) * np.eye(3)
-        inv_root[k, :3, :3] = np.eye(3) / np.sqrt(m)
-        I, V = np.linalg.eigh(model.J0[i])
-        Q = state.R[i] @ V  # principal axes in the world
-        root[k, 3:, 3:] = Q @ np.diag(np.sqrt(I)) @ Q.T
-        inv_root[k, 3:, 3:] = Q @ np.diag(1.0 / np.sqrt(I)) @ Q.T
+    """M^(½) and M^(−½) blocks (B, 6, 6) for the listed (moving) bodies: diag(√m I, J^(½)), J^(½) = R J0^(½) Rᵀ
+    = Q diag(√I) Qᵀ with Q = R V the principal axes in the world (``Model.principal_axes``)."""
+    V, inv_I = model.principal_axes
+    Q = state.R[bodies] @ V[bodies]
+    sqrt_m = np.sqrt(model.m[bodies])[:, None, None]
+    root = np.zeros((len(bodies), 6, 6))
+    inv_root = np.zeros((len(bodies), 6, 6))
+    root[:, :3, :3] = sqrt_m * np.eye(3)
+    inv_root[:, :3, :3] = np.eye(3) / sqrt_m
+    root[:, 3:, 3:] = np.einsum("bij,bj,bkj->bik", Q, 1.0 / np.sqrt(inv_I[bodies]), Q)
+    inv_root[:, 3:, 3:] = np.einsum("bij,bj,bkj->bik", Q, np.sqrt(inv_I[bodies]), Q)
     return root, inv_root
+
+
+def islands(model, contacts):
+    """(K,) the island of each contact: contacts joined through moving bodies share one (a static body joins
+    nothing, so boxes on one ground are separate islands); −1 for a contact between two static bodies.
+
+    The contact problem splits over islands (W = G M⁻¹ Gᵀ is block diagonal in them), so each is solved
+    on its own: the same λ and u⁺ as one solve over all, at the cost of the islands, not of their product.
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    a, b, _, _ = _arrays(contacts)
+    dyn = model.dynamic
+    both = dyn[a] & dyn[b]
+    graph = coo_matrix((np.ones(int(both.sum())), (a[both], b[both])), shape=(model.n, model.n))
+    _, label = connected_components(graph, directed=False)
+    return np.where(dyn[a], label[a], np.where(dyn[b], label[b], -1))
 
 
 def solve_normal_lcp(model, state, contacts, u_minus, restitution, target=None):
     """λ (K,) ≥ 0 and u⁺ (N, 6) of the LCP  G u⁺ + ε G u⁻ ≥ t,  λ ⊥ (G u⁺ + ε G u⁻ − t),  u⁺ = u⁻ + M⁻¹Gᵀλ.
 
     u_minus : (N, 6) body velocities before;  restitution : ε;  target : (K,) t ≥ 0 or None (0).
-    Solved as min |Aλ − b| over λ ≥ 0 (BVLS) with A = M^(−½)Gᵀ, b = −M^(½)((1 + ε) u⁻ − u_t), where u_t = M⁻¹Gᵀ W⁺ t is the
-    least-kinetic-energy velocity change with G u_t = t (exact when t is a rigid motion's, as penetration
-    depths of one body are). Returns (λ, u⁺, residual), the residual being the complementarity error
-    max_k |min(λ_k W_kk, w_k)| of the solution in m/s (λ_k W_kk: the speed contact k's impulse alone gives
-    it), w = G u⁺ + ε G u⁻ − t.
+    Solved island by island (``islands``): an island of one contact in closed form,
+
+        λ = max(0, (t − (1 + ε) v_rel⁻) / W),   W = wa + wb   (the slide's impulse, with the target),
+
+    a larger one as min |Aλ − b| over λ ≥ 0 (BVLS) with A = M^(−½)Gᵀ, b = −M^(½)((1 + ε) u⁻ − u_t), where
+    u_t = M⁻¹Gᵀ W⁺ t is the least-kinetic-energy velocity change with G u_t = t (exact when t is a rigid
+    motion's, as penetration depths of one body are). Returns (λ, u⁺, residual), the residual being the
+    complementarity error max_k |min(λ_k W_kk, w_k)| of the solution in m/s (λ_k W_kk: the speed contact k's
+    impulse alone gives it), w = G u⁺ + ε G u⁻ − t.
     """
+    contacts = ContactSet.of(contacts)
     K = len(contacts)
-    n = model.n
-    moving = [i for i in range(n) if model.dynamic[i] and any(i in (c.a, c.b) for c in contacts)]
-    G = contact_jacobian(state, contacts, n)
     u_minus = np.asarray(u_minus, dtype=float)
-    if not moving or K == 0:
-        return np.zeros(K), u_minus.copy(), 0.0
+    u_plus = u_minus.copy()
+    lam = np.zeros(K)
+    if K == 0:
+        return lam, u_plus, 0.0
+    target = np.zeros(K) if target is None else np.asarray(target, dtype=float)
+    island = islands(model, contacts)
+    taken = island >= 0
+    size = np.bincount(island[taken])
+    single = taken & (size[np.where(taken, island, 0)] == 1)
+    residual = 0.0
+    if np.any(single):
+        k = np.flatnonzero(single)
+        lam[k], res = _solve_one_each(model, state, contacts[k], u_minus, u_plus, restitution, target[k])
+        residual = max(residual, res)
+    shared = np.flatnonzero(taken & ~single)
+    order = shared[np.argsort(island[shared], kind="stable")]
+    for k in np.split(order, np.flatnonzero(np.diff(island[order])) + 1) if len(order) else ():
+        lam[k], res = _solve_island(model, state, contacts[k], u_minus, u_plus, restitution, target[k])
+        residual = max(residual, res)
+    return lam, u_plus, residual
+
+
+def _solve_one_each(model, state, contacts, u_minus, u_plus, restitution, target):
+    """Islands of one contact each, all at once: λ = max(0, (t − (1 + ε) v_rel⁻)/W) with
+    W = Σ_moving ends (1/m + (r × n)·J⁻¹(r × n)); u⁺ of their bodies updated in place. Returns (λ, residual)."""
+    a, b, points, n = _arrays(contacts)
+    lam = np.zeros(len(a))
+    W = np.zeros(len(a))
+    pushes = []
+    for body, sign in ((a, 1.0), (b, -1.0)):
+        moving = model.dynamic[body]
+        i = body[moving]
+        rn = cross(points[moving] - state.x[i], n[moving])  # r × n
+        Jinv_rn = mat_vec(inverse_inertia_world(state.R[i], model.J0_inv[i]), rn)
+        W[moving] += model.inv_m[i] + np.einsum("ki,ki->k", rn, Jinv_rn)
+        pushes.append((moving, i, sign * n[moving] * model.inv_m[i][:, None], sign * Jinv_rn))
+    v_minus = _normal_speeds(state, contacts, u_minus)
+    lam = np.maximum(0.0, (target - (1.0 + restitution) * v_minus) / W)
+    for moving, i, dv, dw in pushes:  # each moving body is in one contact here: no two writes meet
+        u_plus[i, :3] += lam[moving, None] * dv
+        u_plus[i, 3:] += lam[moving, None] * dw
+    w = _normal_speeds(state, contacts, u_plus) + restitution * v_minus - target
+    return lam, float(np.max(np.abs(np.minimum(lam * W, w))))
+
+
+def _solve_island(model, state, contacts, u_minus, u_plus, restitution, target):
+    """One island of several contacts by BVLS (``solve_normal_lcp``); u⁺ of its bodies updated in place."""
+    K = len(contacts)
+    bodies = np.unique(np.concatenate([contacts.a, contacts.b]))
+    moving = bodies[model.dynamic[bodies]]
+    B = len(moving)
+    Gm = _jacobian(state, contacts, moving)  # (K, B, 6)
     root, inv_root = _mass_roots(model, state, moving)
-    Gm = G[:, moving, :]  # (K, B, 6)
-    A = np.einsum("bij,kbj->bik", inv_root, Gm).reshape(6 * len(moving), K)  # M^(−½) Gᵀ
+    A = np.einsum("bij,kbj->bik", inv_root, Gm).reshape(6 * B, K)  # M^(−½) Gᵀ
     u_m = u_minus[moving]  # (B, 6)
     shift = np.zeros_like(u_m)
-    if target is not None and np.any(target):
+    if np.any(target):
         W = A.T @ A
-        mu = np.linalg.pinv(W) @ np.asarray(target, dtype=float)
-        shift = np.einsum("bij,bj->bi", inv_root, (A @ mu).reshape(len(moving), 6))  # u_t = M⁻¹Gᵀ W⁺ t
+        mu = np.linalg.pinv(W) @ target
+        shift = np.einsum("bij,bj->bi", inv_root, (A @ mu).reshape(B, 6))  # u_t = M⁻¹Gᵀ W⁺ t
     b = -np.einsum("bij,bj->bi", root, (1.0 + restitution) * u_m - shift).ravel()
     lam = _nonnegative_least_squares(A, b)
-    du = np.einsum("bij,bj->bi", inv_root, (A @ lam).reshape(len(moving), 6))  # M⁻¹Gᵀλ = M^(−½) A λ
-    u_plus = u_minus.copy()
-    u_plus[moving] = u_m + du
-    w = np.einsum("kij,ij->k", G, u_plus + restitution * u_minus) - (0.0 if target is None else target)
-    residual = float(np.max(np.abs(np.minimum(lam * np.diag(A.T @ A), w)))) if K else 0.0  # λ_k W_kk: m/s
-    return lam, u_plus, residual
+    u_plus[moving] = u_m + np.einsum("bij,bj->bi", inv_root, (A @ lam).reshape(B, 6))  # M⁻¹Gᵀλ = M^(−½) A λ
+    w = np.einsum("kbj,bj->k", Gm, u_plus[moving] + restitution * u_m) - target
+    residual = float(np.max(np.abs(np.minimum(lam * np.einsum("ik,ik->k", A, A), w))))  # λ_k W_kk: m/s
+    return lam, residual
 
 
 def _nonnegative_least_squares(A, b):
@@ -265,6 +396,7 @@ def impact_rounds(model, state, contacts, restitution, v_rest, friction=0.0):
     """
     if friction > 0.0:
         return _frictional_rounds(model, state, contacts, restitution, v_rest, friction)
+    contacts = ContactSet.of(contacts)
     K = len(contacts)
     u0 = body_velocities(model, state)
     v_before = relative_velocities(model, state, contacts)
@@ -274,19 +406,17 @@ def impact_rounds(model, state, contacts, restitution, v_rest, friction=0.0):
     u = u0
     rounds = 0
     residual = 0.0
-    G = contact_jacobian(state, contacts, model.n)
     # below round-off of this impact's own speeds a contact does not approach (each round leaves ~1e-16 of
     # them): without this floor an elastic impact would trade ever smaller round-off impulses
     threshold = max(v_rest, TOL_ROUND_SPEED * float(np.max(np.abs(v_before), initial=0.0)))
     for _ in range(MAX_ROUNDS_PER_CONTACT * max(K, 1)):
-        v = np.einsum("kij,ij->k", G, u)
+        v = _normal_speeds(state, contacts, u)
         approaching = v < -threshold
         if not np.any(approaching):  # no touching contact approaches: the impact is over
             break
         taken |= approaching
         idx = np.flatnonzero(taken)
-        sub = [contacts[k] for k in idx]
-        lam, u, res = solve_normal_lcp(model, state, sub, u, restitution)
+        lam, u, res = solve_normal_lcp(model, state, contacts[idx], u, restitution)
         total[idx] += lam
         residual = max(residual, res)
         rounds += 1
@@ -302,6 +432,7 @@ def _frictional_rounds(model, state, contacts, restitution, v_rest, mu):
     """impact_rounds with Coulomb friction: each round is ``friction.impact_impulse`` over the contacts taken so far."""
     from .friction import impact_impulse
 
+    contacts = ContactSet.of(contacts)
     K = len(contacts)
     v_before = relative_velocities(model, state, contacts)
     classes = tuple(COLLIDING if v < -v_rest else (SEPARATING if v > v_rest else RESTING) for v in v_before)
@@ -315,7 +446,7 @@ def _frictional_rounds(model, state, contacts, restitution, v_rest, mu):
             break
         taken |= approaching
         idx = np.flatnonzero(taken)
-        sub = [contacts[k] for k in idx]
+        sub = contacts[idx]
         lam, vectors, res = impact_impulse(model, new, sub, mu, restitution)
         P, H = vector_wrench(new, sub, vectors, model.n)
         new = new.replace(p=new.p + P, L=new.L + H)  # a static body's p and L take up the reaction
@@ -343,6 +474,7 @@ def separating_displacement(model, state, contacts):
     target G Δq ≥ −d (Cline & Pai 2003). It moves positions only: velocities, hence momenta, are untouched,
     so a correction never feeds a body the speed a velocity target would (which sets a resting box rocking).
     """
-    depth = np.array([max(0.0, -c.distance) for c in contacts])
+    contacts = ContactSet.of(contacts)
+    depth = np.maximum(0.0, -contacts.distance)
     _, dq, _ = solve_normal_lcp(model, state, contacts, np.zeros((model.n, 6)), 0.0, target=depth)
     return dq

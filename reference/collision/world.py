@@ -171,15 +171,18 @@ def hold_band(size, settings, h):
     with friction at least v_rest·h, the distance the velocity hysteresis of ``ContactLoop._respond`` lets a
     held contact drift in a step of h (a pivot's point leaves its circle by |ω|² r h² < |g| h² = v_rest h
     while gravity holds it down)."""
-    band = TOL_HOLD * size
+    band = TOL_HOLD * np.asarray(size, dtype=float)
     if settings.friction > 0.0:
-        band = max(band, settings.resting_speed * h)
-    return band
+        band = np.maximum(band, settings.resting_speed * h)
+    return band if band.ndim else float(band)
 
 
 def _pair(c):
     """The sorted body pair (i, j) of a ContactPoint."""
     return (c.a, c.b) if c.a < c.b else (c.b, c.a)
+
+
+_NO_KEYS = np.zeros(0, dtype=int)
 
 
 def _subset_model(model, idx):
@@ -227,7 +230,11 @@ class ContactLoop:
         self._broad = broad_phase.BroadPhase(self.shapes, self.system.model.dynamic)
         self._touch_margin = TOL_TOUCH * 2.0 * self.radius + 1e-300
         self._apart_until = -np.inf  # time up to which the broad phase has cleared every pair
-        self._held_pairs = set()  # pairs held by resting forces in the previous stage
+        self._held = _NO_KEYS  # pairs held by resting forces in the previous stage, as sorted pair keys
+        self._is_sphere = np.array([s.kind == "sphere" for s in self.shapes], dtype=bool)
+        self._is_plane = np.array([s.kind == "plane" for s in self.shapes], dtype=bool)
+        self._plane_normal = np.array([s.normal if s.kind == "plane" else np.zeros(3) for s in self.shapes],
+                                      dtype=float).reshape(-1, 3)
         self._horizon = 0.0
         self._stopping = []  # contacts whose slip stops at the end of the current sub-step
         self._sliding_pairs = set()  # pairs with a sliding contact in the last friction solve
@@ -238,7 +245,7 @@ class ContactLoop:
     def _pairs(self, s0, s1, h):
         """Broad phase over the sub-step from s0 to s1 (positions), grown by the path's sag and contact distance."""
         sag = self._accel * h * h / 8.0  # a parabola leaves its chord by at most a h²/8
-        return self._broad.pairs(s0.x, s1.x, sag + self._touch_margin)
+        return self._broad.pair_array(s0.x, s1.x, sag + self._touch_margin)
 
     def _predicted_pairs(self, state, h):
         """Broad phase over a sub-step before it is taken: each COM's box from x to the ballistic
@@ -247,7 +254,7 @@ class ContactLoop:
         v = state.v(self.system.model)
         a = self._accel + (self._damping * np.linalg.norm(v, axis=1) if self._damping else 0.0)
         x1 = state.x + h * v + 0.5 * h * h * self._g
-        return self._broad.pairs(state.x, x1, 1.125 * a * h * h + self._touch_margin)
+        return self._broad.pair_array(state.x, x1, 1.125 * a * h * h + self._touch_margin)
 
     def _clear_ahead(self, state, t, h):
         """Look further ahead while everything is apart: if the predicted boxes over a horizon H of many steps
@@ -255,7 +262,7 @@ class ContactLoop:
         while it stays clear, and starts again at 2h after any step that was not. The prediction's margins
         (sag and the integrator's O(a H²) deviation from the ballistic path) hold over H as over one step."""
         H = min(max(2.0 * self._horizon, 2.0 * h), APART_HORIZON_STEPS * h)
-        if not self._predicted_pairs(state, H):
+        if not len(self._predicted_pairs(state, H)):
             self._apart_until, self._horizon = t + H, H
         else:
             self._horizon = h
@@ -266,18 +273,48 @@ class ContactLoop:
     def _hold(self, i, j):
         return hold_band(self.radius[i] + self.radius[j], self.settings, self._step)
 
+    def _keys(self, a, b):
+        """One integer per unordered body pair (arrays a, b): min·N + max."""
+        return np.minimum(a, b) * self.system.model.n + np.maximum(a, b)
+
+    def _held_mask(self, a, b):
+        """(K,) bool: was the pair (a_k, b_k) held by resting forces in the previous stage?"""
+        return np.isin(self._keys(a, b), self._held)
+
     def _contacts_now(self, state, pairs):
-        """Steps 2 and 3: all contact points of the touching pairs, as response.ContactPoint."""
-        out = []
-        for i, j in pairs:
-            self.narrow_calls += 1
-            margin = self._hold(i, j) if (i, j) in self._held_pairs else self._touch(i, j)
-            found = narrow_phase.contacts(self.shapes[i], state.x[i], state.R[i], self.shapes[j], state.x[j],
-                                          state.R[j], margin=margin)
-            for c in found:
-                out.append(response.ContactPoint(i, j, 0.5 * (c.point_a + c.point_b), np.asarray(c.normal),
-                                                 float(c.distance), c.kind))
-        return out
+        """Steps 2 and 3: all contact points of the touching pairs ((P, 2), rows i < j), as a
+        response.ContactSet in the order of the pairs. A held pair keeps its contacts within the hold band,
+        another within the touching distance. The sphere–plane pairs (many bodies on the ground) are found
+        in one vectorised call, the others pair by pair."""
+        pairs = np.asarray(pairs, dtype=int).reshape(-1, 2)
+        i, j = pairs[:, 0], pairs[:, 1]
+        self.narrow_calls += len(pairs)
+        margin = np.where(self._held_mask(i, j), self._hold(i, j), self._touch(i, j))
+        sphere_first = self._is_sphere[i] & self._is_plane[j]
+        plane_first = self._is_plane[i] & self._is_sphere[j]
+        parts, rank = [], []
+        k = np.flatnonzero(sphere_first | plane_first)
+        if len(k):
+            flip = plane_first[k]  # A is the plane: the normal points from the sphere (B) to it
+            sphere, plane = np.where(flip, j[k], i[k]), np.where(flip, i[k], j[k])
+            n = self._plane_normal[plane]
+            hit, on_sphere, on_plane, d = narrow_phase.sphere_plane_arrays(
+                state.x[sphere], self.radius[sphere], state.x[plane], n, margin[k])
+            kind = np.where(flip, "plane-sphere", "sphere-plane").astype(object)
+            parts.append(response.ContactSet(i[k][hit], j[k][hit], (0.5 * (on_sphere + on_plane))[hit],
+                                             np.where(flip[:, None], -n, n)[hit], d[hit], kind[hit]))
+            rank.append(k[hit])
+        for k in np.flatnonzero(~(sphere_first | plane_first)):
+            a, b = int(i[k]), int(j[k])
+            found = narrow_phase.contacts(self.shapes[a], state.x[a], state.R[a], self.shapes[b], state.x[b],
+                                          state.R[b], margin=margin[k])
+            parts.append([response.ContactPoint(a, b, 0.5 * (c.point_a + c.point_b), np.asarray(c.normal),
+                                                float(c.distance), c.kind) for c in found])
+            rank.append(np.full(len(found), k))
+        if not parts:
+            return response.ContactSet.of([])
+        out = response.ContactSet.concatenate(parts)
+        return out[np.argsort(np.concatenate(rank), kind="stable")]
 
     def _record(self, t, contacts, classes, v_before, v_after, impulse, only=None):
         names = self.system.model.names
@@ -340,7 +377,8 @@ class ContactLoop:
         # (its pair was not held). A contact that stuck in the last solve starts the next with a slip of
         # O(|ω|² r h) — the constant-force step leaves a pivot's material point off its circle — which the
         # next solve removes: that is no stop (and would cut every step of a pivot into ever shorter ones).
-        slid = np.array([_pair(c) in self._sliding_pairs or _pair(c) not in self._held_pairs for c in resting])
+        slid = (np.array([_pair(c) in self._sliding_pairs for c in resting], dtype=bool).reshape(-1)
+                | ~self._held_mask(resting.a, resting.b))
         stopped = np.array([m == friction.STICK for m in sol.modes]) & (speed0 > v_slip) & slid
         span = h
         self._stopping = []
@@ -407,11 +445,13 @@ class ContactLoop:
         return 1.1 * bound  # 10 % above the bound: the integrator's motion is not exactly the true one
 
     def _first_impact(self, system, state, end, h, pairs, held, leaving):
-        """The earliest time of impact over the pairs not held, along the motion, or None."""
+        """The earliest time of impact over the pairs ((P, 2)) not held, along the motion, or None.
+        held, leaving : pair keys (``_keys``) of the pairs held and of those touching but moving apart."""
         best = None
-        for i, j in pairs:
-            if (i, j) in held:
-                continue
+        keys = self._keys(pairs[:, 0], pairs[:, 1])
+        free = ~np.isin(keys, held)
+        leaving = set(leaving.tolist())
+        for (i, j), key in zip(pairs[free].tolist(), keys[free].tolist()):
             idx = [i, j]
             sub = _subset_system(system, idx)
             sub0 = _subset_state(state, idx)
@@ -423,7 +463,7 @@ class ContactLoop:
 
             horizon = h if best is None else best[0]
             found = first_contact(d, 0.0, horizon, self._speed_bound(state, end, i, j), self._touch(i, j),
-                                  method=self.settings.toi, leaving=(i, j) in leaving)
+                                  method=self.settings.toi, leaving=key in leaving)
             if found is not None and (best is None or found[0] < best[0]):
                 best = (found[0], (i, j))
         return best
@@ -437,10 +477,11 @@ class ContactLoop:
         A contact point is one of the held ones if it sits at the same place in either body's frame.
         """
         best = None
-        for i, j in pairs:
-            if "sphere" in (self.shapes[i].kind, self.shapes[j].kind):
-                continue  # a sphere touches anything convex at one point: no other point can come to penetrate
-            held_here = [c for c in resting if {c.a, c.b} == {i, j}]
+        # a sphere touches anything convex at one point: no other point can come to penetrate
+        pairs = pairs[~(self._is_sphere[pairs[:, 0]] | self._is_sphere[pairs[:, 1]])]
+        resting_keys = self._keys(resting.a, resting.b)
+        for i, j in pairs.tolist():
+            held_here = list(resting[resting_keys == self._keys(i, j)])
             if not held_here:
                 continue
             idx = [i, j]
@@ -491,33 +532,35 @@ class ContactLoop:
             if rest <= 0.0:
                 return state
             pairs = self._predicted_pairs(state, rest)
-            if not pairs:  # the cheap path: all bodies apart, only the broad phase ran
-                self._held_pairs = set()
+            if not len(pairs):  # the cheap path: all bodies apart, only the broad phase ran
+                self._held = _NO_KEYS
                 if done == 0.0:
                     self._clear_ahead(state, t, h)
                 return self.motion(system, state, rest)
             touching = self._contacts_now(state, pairs)
-            if any(c.distance < -self._touch(c.a, c.b) for c in touching):  # penetrating: lift out, then again
+            if np.any(touching.distance < -self._touch(touching.a, touching.b)):  # penetrating: lift out, again
                 state = self._lift_out(state, touching)
                 touching = self._contacts_now(state, pairs)
-            held, leaving, resting = set(), set(), []
+            held, leaving, resting = _NO_KEYS, _NO_KEYS, touching[:0]
             step_system = system
             span = rest  # the sub-step: the rest of the step, or up to where a sliding contact stops
             self._stopping = []
-            if touching:
+            if len(touching):
                 state, resting = self._respond(state, t + done, touching)
                 wrench, span = self._resting_wrench(state, resting, rest)
                 if wrench is not None:
                     step_system = System(system.model, system.effects + (wrench,))
-                held = {_pair(c) for c in resting}
-                leaving = {_pair(c) for c in touching} - held
-            self._held_pairs = held
+                held = np.unique(self._keys(resting.a, resting.b))
+                leaving = np.setdiff1d(self._keys(touching.a, touching.b), held)
+            self._held = held
             end = self.motion(step_system, state, span)
-            pairs = sorted(set(pairs) | set(self._pairs(state, end, span)))  # along the motion as taken
+            n = system.model.n
+            keys = np.unique(np.concatenate([self._keys(*pairs.T), self._keys(*self._pairs(state, end, span).T)]))
+            pairs = np.stack([keys // n, keys % n], axis=1)  # and the pairs along the motion as taken
             hit = self._first_impact(step_system, state, end, span, pairs, held, leaving)
-            if held:
+            if len(held):
                 rocking = self._new_contact_in_held(step_system, state, span if hit is None else hit[0],
-                                                    sorted(held & set(pairs)), resting)
+                                                    pairs[np.isin(keys, held)], resting)
                 if rocking is not None:
                     hit = (rocking, None)
             if hit is None and span < rest:  # a sliding contact stopped: it sticks from here
@@ -577,7 +620,7 @@ class ContactLoop:
         v_rest = max(self.settings.resting_speed, self.speed_floor)
         v_leave = max(TOL_LEAVE * v_rest, self.speed_floor)
         v = response.relative_velocities(model, state, touching)
-        was_held = np.array([_pair(c) in self._held_pairs for c in touching])
+        was_held = self._held_mask(touching.a, touching.b)
         if np.any(v < -v_rest):
             result = response.impact_rounds(model, state, touching, self.settings.restitution, v_rest,
                                             self.settings.friction)
@@ -592,8 +635,7 @@ class ContactLoop:
             self._record(t, touching, tuple(RESTING for _ in touching), result.v_before, result.v_after,
                          result.impulse, only=landed)
             state, v = result.state, result.v_after
-        touch = np.array([self._touch(c.a, c.b) for c in touching])
-        penetrating = np.array([c.distance for c in touching]) < -touch
+        penetrating = touching.distance < -self._touch(touching.a, touching.b)
         # held: not moving apart, or still penetrating. A contact of a pair held in the last stage stays held
         # while it drifts apart slower than v_rest: a pivot's material point leaves its circle by O(|ω|² r h)
         # over a constant-force step, so its contact "separates" at ~|ω|² r h < |g| h = v_rest each step (below
@@ -604,5 +646,4 @@ class ContactLoop:
         # frictionless, a held gap would drift, so there the edge flies and lands, as docs/contact.md says.)
         hysteresis = was_held & (self.settings.friction > 0.0)
         keep = (v <= np.where(hysteresis, max(v_rest, v_leave), v_leave)) | penetrating
-        held = [c for c, k in zip(touching, keep) if k]
-        return state, held
+        return state, touching[keep]
