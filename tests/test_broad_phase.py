@@ -52,3 +52,40 @@ def test_planes_pair_with_the_bodies_that_reach_them_and_statics_never_pair():
     # (ρ = 0.173) at 0.18 does not; the static sphere touches the static plane but is never paired
     assert pairs == [(0, 2)]
     assert bp.pairs(x0, x0, 0.0) == []  # before falling: sphere 0 is 0.4 m above
+
+
+@given(st.integers(0, 2**32 - 1), st.integers(2, 50), st.sampled_from(["random", "rows", "one-giant"]))
+@settings(max_examples=80)
+def test_both_candidate_kinds_hold_every_overlapping_pair_once(seed, n, layout):
+    """The sweep's and the grid's candidates each contain every overlapping pair, none twice, so the exact
+    test after either finds the same pairs (the broad phase picks whichever has fewer)."""
+    from reference.collision.broad_phase import _expand, _grid_ranges, _sweep_ranges
+
+    gen = np.random.default_rng(seed)
+    centres = gen.uniform(0.0, 10.0, (n, 3))
+    half = gen.uniform(0.05, 1.0, (n, 1))
+    if layout == "rows":  # bodies on a plane in rows: equal x and z bounds, the sweep's worst case
+        centres = np.round(centres)
+        centres[:, 2] = 0.0
+    if layout == "one-giant":  # one body much larger than the rest: the grid's worst case
+        half[0] = 50.0
+    lo, hi = centres - half, centres + half
+    expected = set(brute_force(lo, hi))
+    for ranges in (_sweep_ranges(lo, hi), _grid_ranges(lo, hi)):
+        i, j = _expand(*ranges)
+        candidates = [(min(a, b), max(a, b)) for a, b in zip(i.tolist(), j.tolist())]
+        assert len(candidates) == len(set(candidates))  # no pair twice
+        assert expected <= set(candidates)
+
+
+def test_grid_is_chosen_for_bodies_spread_over_a_plane_and_finds_no_pair_among_apart_ones():
+    """1024 spheres 0.5 m apart on a 32 × 32 grid: the sweep has 15 872 candidates (whole rows overlap
+    in x), the grid none; there are no overlapping pairs."""
+    from reference.collision.broad_phase import _grid_ranges, _sweep_ranges
+
+    k = np.arange(1024)
+    centres = np.stack([0.5 * (k % 32), 0.5 * (k // 32), np.full(1024, 0.1)], axis=1)
+    lo, hi = centres - 0.1, centres + 0.1
+    assert _sweep_ranges(lo, hi)[3].sum() == 32 * (31 * 32 // 2)
+    assert _grid_ranges(lo, hi)[3].sum() == 0
+    assert sweep_and_prune(lo, hi) == []

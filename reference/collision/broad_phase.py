@@ -5,9 +5,16 @@ sphere (centre of mass, radius ρ = max |r̄| over the solid) at the start and a
 by ``margin``. A body's COM moves along a smooth path between the two ends; under constant forces the path
 is a parabola whose sag over a step of h is at most ½|a|h², which the caller includes in ``margin``.
 
-Sweep and prune: sort the boxes' lower x bounds, walk them once keeping the boxes whose x interval is still
-open, and test y and z overlap only for those. The cost is the O(N log N) sort plus the number of
-x-overlapping pairs, not N².
+The boxes that overlap are found among candidates of one of two kinds, whichever are fewer (both counts
+cost an O(N log N) sort and binary searches; then only the chosen candidates are tested on all three axes):
+
+* sweep and prune: sort the boxes' lower x bounds; a box's candidates are the boxes after it whose x
+  interval has begun before its own ends. The cost is the sort plus the number of x-overlapping pairs, not
+  N², but bodies spread over a plane overlap in x along whole rows (~N^1.5/2: 15 872 candidates for 1024
+  spheres on a 32 × 32 grid);
+* a uniform grid of cells as wide as the widest box: a box's candidates are the boxes in its cell and the
+  neighbouring ones, O(N) for bodies of similar size however they are spread, and poor when one body is much
+  larger than the rest (every body then shares a few cells), which the sweep handles well.
 
 Planes are infinite: they are not boxes. Every finite body is paired with every plane whose half-space its
 swept bounding sphere reaches (n·x − ρ ≤ margin at either end): O(N·P), and scenes have few planes.
@@ -37,25 +44,71 @@ def sweep_and_prune(lo, hi):
 
 
 def _sweep_and_prune(lo, hi):
-    """``sweep_and_prune`` as a (P, 2) int array, rows sorted.
+    """``sweep_and_prune`` as a (P, 2) int array, rows sorted: the exact overlap test on the candidates of
+    the sweep along x or of the uniform grid, whichever has fewer (module docstring)."""
+    if len(lo) < 2:
+        return np.zeros((0, 2), dtype=int)
+    ranges = [_sweep_ranges(lo, hi)]
+    grid = _grid_ranges(lo, hi)
+    if grid is not None and grid[3].sum() < ranges[0][3].sum():
+        ranges = [grid]
+    i, j = _expand(*ranges[0])
+    overlap = np.all(lo[i] <= hi[j], axis=1) & np.all(lo[j] <= hi[i], axis=1)
+    return _sorted_rows(np.minimum(i, j)[overlap], np.maximum(i, j)[overlap])
 
-    Sorted by the lower x bound, box k overlaps in x exactly the boxes after it in that order whose lower
-    bound is ≤ its upper bound: one binary search each (``searchsorted``) counts them, so boxes that overlap
-    nothing in x cost no work beyond the sort. Only the x-overlapping pairs are tested in y and z.
-    """
+
+def _expand(order, rows, lower, count):
+    """The candidate pairs (order[r_k], order[lower_k + m]) for m < count_k, over all k: (i, j) arrays."""
+    first = np.repeat(rows, count)
+    start = np.repeat(np.cumsum(count) - count, count)
+    second = np.repeat(lower, count) + (np.arange(len(first)) - start)
+    return order[first], order[second]
+
+
+def _sweep_ranges(lo, hi):
+    """Sweep along x: sorted by the lower x bound, box k overlaps in x exactly the boxes after it in that
+    order whose lower bound is ≤ its upper bound, counted by one binary search each (``searchsorted``).
+    -> (order, rows, lower, count) for ``_expand``."""
     n = len(lo)
     order = np.argsort(lo[:, 0], kind="stable")
-    lo_sorted = lo[order, 0]
-    last = np.searchsorted(lo_sorted, hi[order, 0], side="right")  # boxes order[k+1 : last[k]] overlap k in x
-    count = np.maximum(last - np.arange(n) - 1, 0)
-    if not count.any():
-        return np.zeros((0, 2), dtype=int)
-    first = np.repeat(np.arange(n), count)
-    start = np.repeat(np.cumsum(count) - count, count)
-    second = first + 1 + (np.arange(len(first)) - start)  # k+1, k+2, … for each k
-    i, j = order[first], order[second]
-    overlap = np.all(lo[i, 1:] <= hi[j, 1:], axis=1) & np.all(lo[j, 1:] <= hi[i, 1:], axis=1)
-    return _sorted_rows(np.minimum(i, j)[overlap], np.maximum(i, j)[overlap])
+    last = np.searchsorted(lo[order, 0], hi[order, 0], side="right")  # order[k+1 : last[k]] overlap k in x
+    rows = np.arange(n)
+    return order, rows, rows + 1, np.maximum(last - rows - 1, 0)
+
+
+# The grid's cell is this much wider than the widest box, so that a box never reaches past the next cell
+# even with the round-off of (lo − origin)/cell (relative 1e-16 of up to GRID_MAX_CELLS cells).
+GRID_GROWTH = 1.01
+GRID_MAX_CELLS = 2.0 ** 60  # cells of the grid's bounding box, so that a cell's index fits an int64
+_FORWARD = np.array([o for o in np.ndindex(3, 3, 3) if tuple(np.subtract(o, 1)) > (0, 0, 0)]) - 1  # 13 offsets
+
+
+def _grid_ranges(lo, hi):
+    """Uniform grid: cells of the widest box's size (times GRID_GROWTH), each box in the cell of its lower
+    corner. A box spans at most its own cell and the next along each axis, so overlapping boxes sit in the
+    same or in neighbouring cells; each pair is found once, from the box whose cell comes first (the same
+    cell, or one of the 13 neighbours that follow it in index order). -> ``_expand``'s arrays, or None where
+    the grid would have more cells than an int64 indexes (bodies very far apart: the sweep does there)."""
+    cell = float(np.max(hi - lo)) * GRID_GROWTH
+    origin = lo.min(axis=0)
+    span = (lo.max(axis=0) - origin) / cell
+    if not (cell > 0.0 and np.all(np.isfinite(span)) and np.prod(span + 3.0) < GRID_MAX_CELLS):
+        return None
+    q = np.floor((lo - origin) / cell).astype(np.int64) + 1  # 1 … ; the neighbours q ± 1 stay ≥ 0
+    dims = q.max(axis=0) + 2
+    key = (q[:, 0] * dims[1] + q[:, 1]) * dims[2] + q[:, 2]
+    order = np.argsort(key, kind="stable")
+    key = key[order]
+    n = len(key)
+    run_end = np.searchsorted(key, key, "right")  # the boxes of a cell: sorted positions k … run_end[k] − 1
+    step = (_FORWARD[:, 0] * dims[1] + _FORWARD[:, 1]) * dims[2] + _FORWARD[:, 2]  # (13,) key offsets
+    wanted = (key[:, None] + step).ravel()
+    first = np.minimum(np.searchsorted(key, wanted), n - 1)  # the first box of each neighbouring cell, if any
+    found = key[first] == wanted
+    lower = np.concatenate([np.arange(1, n + 1), first])
+    count = np.concatenate([run_end - np.arange(1, n + 1), np.where(found, run_end[first] - first, 0)])
+    rows = np.concatenate([np.arange(n), np.repeat(np.arange(n), len(step))])
+    return order, rows, lower, count
 
 
 def _sorted_rows(a, b):

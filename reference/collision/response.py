@@ -66,8 +66,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import lsq_linear
 
-from ..algebra import cross, mat_vec
-from ..state import inverse_inertia_world
+from ..algebra import cross, mat_T_vec, mat_vec
 from .impulse import COLLIDING, RESTING, SEPARATING
 
 from . import CollisionError
@@ -240,6 +239,8 @@ def islands(model, contacts):
     a, b, _, _ = _arrays(contacts)
     dyn = model.dynamic
     both = dyn[a] & dyn[b]
+    if not np.any(both):  # every contact joins one moving body to a static one: that body is its island
+        return np.where(dyn[a], a, np.where(dyn[b], b, -1))
     graph = coo_matrix((np.ones(int(both.sum())), (a[both], b[both])), shape=(model.n, model.n))
     _, label = connected_components(graph, directed=False)
     return np.where(dyn[a], label[a], np.where(dyn[b], label[b], -1))
@@ -295,7 +296,7 @@ def _solve_one_each(model, state, contacts, u_minus, u_plus, restitution, target
         moving = model.dynamic[body]
         i = body[moving]
         rn = cross(points[moving] - state.x[i], n[moving])  # r × n
-        Jinv_rn = mat_vec(inverse_inertia_world(state.R[i], model.J0_inv[i]), rn)
+        Jinv_rn = mat_vec(state.R[i], mat_vec(model.J0_inv[i], mat_T_vec(state.R[i], rn)))  # R J0⁻¹ Rᵀ (r × n)
         W[moving] += model.inv_m[i] + np.einsum("ki,ki->k", rn, Jinv_rn)
         pushes.append((moving, i, sign * n[moving] * model.inv_m[i][:, None], sign * Jinv_rn))
     v_minus = _normal_speeds(state, contacts, u_minus)
@@ -303,7 +304,7 @@ def _solve_one_each(model, state, contacts, u_minus, u_plus, restitution, target
     for moving, i, dv, dw in pushes:  # each moving body is in one contact here: no two writes meet
         u_plus[i, :3] += lam[moving, None] * dv
         u_plus[i, 3:] += lam[moving, None] * dw
-    w = _normal_speeds(state, contacts, u_plus) + restitution * v_minus - target
+    w = (1.0 + restitution) * v_minus + W * lam - target  # G u⁺ + ε G u⁻ − t, as G u⁺ = v_rel⁻ + W λ
     return lam, float(np.max(np.abs(np.minimum(lam * W, w))))
 
 
@@ -363,13 +364,15 @@ def vector_wrench(state, contacts, impulse, n_bodies):
     Σ ±Λ_k per body and Σ ±r × Λ_k about its COM."""
     a, b, points, _ = _arrays(contacts)
     impulse = np.asarray(impulse, dtype=float).reshape(-1, 3)
-    P = np.zeros((n_bodies, 3))
-    H = np.zeros((n_bodies, 3))
-    np.add.at(P, a, impulse)
-    np.add.at(P, b, -impulse)
-    np.add.at(H, a, cross(points - state.x[a], impulse))
-    np.add.at(H, b, -cross(points - state.x[b], impulse))
+    P = _sum_per_body(a, impulse, n_bodies) - _sum_per_body(b, impulse, n_bodies)
+    H = (_sum_per_body(a, cross(points - state.x[a], impulse), n_bodies)
+         - _sum_per_body(b, cross(points - state.x[b], impulse), n_bodies))
     return P, H
+
+
+def _sum_per_body(body, vectors, n_bodies):
+    """Σ_k vectors[k] over the k with body[k] = i, for each body i: (N, 3)."""
+    return np.stack([np.bincount(body, weights=vectors[:, c], minlength=n_bodies) for c in range(3)], axis=1)
 
 
 @dataclass(frozen=True)

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..algebra import mat_T_vec, mat_vec
 from ..bodies import Model
 from ..dynamics import System
 from ..effects import Gravity
@@ -183,6 +184,18 @@ def _pair(c):
 
 
 _NO_KEYS = np.zeros(0, dtype=int)
+_SPHERE_PLANE_KINDS = np.array(["sphere-plane", "plane-sphere"], dtype=object)
+
+
+def _member(keys, table):
+    """(K,) bool: keys[k] in the sorted array ``table``."""
+    at = np.minimum(np.searchsorted(table, keys), max(len(table) - 1, 0))
+    return table[at] == keys if len(table) else np.zeros(len(keys), dtype=bool)
+
+
+def _distinct(sorted_keys):
+    """The distinct values of a sorted key array."""
+    return sorted_keys[np.concatenate([[True], sorted_keys[1:] != sorted_keys[:-1]])] if len(sorted_keys) else sorted_keys
 
 
 def _subset_model(model, idx):
@@ -247,14 +260,30 @@ class ContactLoop:
         sag = self._accel * h * h / 8.0  # a parabola leaves its chord by at most a h²/8
         return self._broad.pair_array(s0.x, s1.x, sag + self._touch_margin)
 
-    def _predicted_pairs(self, state, h):
-        """Broad phase over a sub-step before it is taken: each COM's box from x to the ballistic
+    def _prediction(self, state, h):
+        """Where the broad phase looks before a sub-step is taken: each COM from x to the ballistic
         x + h v + ½ h² g, grown by the path's sag a h²/8 and by a h² for the integrator's deviation from it
-        (first-order methods are off by O(a h²)), a = |g| + (damping rate)·|v| per body."""
+        (first-order methods are off by O(a h²)), a = |g| + (damping rate)·|v| per body. -> (x1, margin)."""
         v = state.v(self.system.model)
         a = self._accel + (self._damping * np.linalg.norm(v, axis=1) if self._damping else 0.0)
-        x1 = state.x + h * v + 0.5 * h * h * self._g
-        return self._broad.pair_array(state.x, x1, 1.125 * a * h * h + self._touch_margin)
+        return state.x + h * v + 0.5 * h * h * self._g, 1.125 * a * h * h + self._touch_margin
+
+    def _predicted_pairs(self, state, h):
+        """Broad phase over a sub-step before it is taken (``_prediction``)."""
+        return self._broad.pair_array(state.x, *self._prediction(state, h))
+
+    def _covered(self, predicted, s0, s1, h):
+        """Did the prediction's swept spheres contain those of the motion as taken from s0 to s1 over h
+        (``_pairs``), so that the broad phase along the motion can find no pair it did not?
+
+        predicted = (x0, x1, margin). The segments x0 → x1 and s0.x → s1.x are, at each fraction of the way,
+        at most δ = max(|Δx0|, |Δx1|) apart; so the taken capsule (radius ρ + m) lies in the predicted one
+        (radius ρ + margin) if δ + m ≤ margin, and then so do their boxes and their reach towards a plane.
+        """
+        x0, x1, margin = predicted
+        m = self._accel * h * h / 8.0 + self._touch_margin
+        delta = np.maximum(np.linalg.norm(s0.x - x0, axis=1), np.linalg.norm(s1.x - x1, axis=1))
+        return bool(np.all(delta + m <= margin))
 
     def _clear_ahead(self, state, t, h):
         """Look further ahead while everything is apart: if the predicted boxes over a horizon H of many steps
@@ -279,7 +308,7 @@ class ContactLoop:
 
     def _held_mask(self, a, b):
         """(K,) bool: was the pair (a_k, b_k) held by resting forces in the previous stage?"""
-        return np.isin(self._keys(a, b), self._held)
+        return _member(self._keys(a, b), self._held)
 
     def _contacts_now(self, state, pairs):
         """Steps 2 and 3: all contact points of the touching pairs ((P, 2), rows i < j), as a
@@ -300,7 +329,7 @@ class ContactLoop:
             n = self._plane_normal[plane]
             hit, on_sphere, on_plane, d = narrow_phase.sphere_plane_arrays(
                 state.x[sphere], self.radius[sphere], state.x[plane], n, margin[k])
-            kind = np.where(flip, "plane-sphere", "sphere-plane").astype(object)
+            kind = _SPHERE_PLANE_KINDS[flip.astype(int)]
             parts.append(response.ContactSet(i[k][hit], j[k][hit], (0.5 * (on_sphere + on_plane))[hit],
                                              np.where(flip[:, None], -n, n)[hit], d[hit], kind[hit]))
             rank.append(k[hit])
@@ -313,6 +342,8 @@ class ContactLoop:
             rank.append(np.full(len(found), k))
         if not parts:
             return response.ContactSet.of([])
+        if len(parts) == 1:
+            return response.ContactSet.of(parts[0])
         out = response.ContactSet.concatenate(parts)
         return out[np.argsort(np.concatenate(rank), kind="stable")]
 
@@ -334,7 +365,8 @@ class ContactLoop:
         if not resting:
             return None, h
         f, tau = self.system.force_torque(state)
-        F = np.concatenate([model.inv_m[:, None] * f, (state.J_inv(model) @ tau[:, :, None])[:, :, 0]], axis=1)
+        J_inv_tau = mat_vec(state.R, model.body_rate(mat_T_vec(state.R, tau)))  # J⁻¹τ = R J0⁻¹ Rᵀ τ
+        F = np.concatenate([model.inv_m[:, None] * f, J_inv_tau], axis=1)
         u = response.body_velocities(model, state)
         if self.settings.friction > 0.0:
             return self._friction_wrench(state, resting, u, F, h)
@@ -449,7 +481,7 @@ class ContactLoop:
         held, leaving : pair keys (``_keys``) of the pairs held and of those touching but moving apart."""
         best = None
         keys = self._keys(pairs[:, 0], pairs[:, 1])
-        free = ~np.isin(keys, held)
+        free = ~_member(keys, held)
         leaving = set(leaving.tolist())
         for (i, j), key in zip(pairs[free].tolist(), keys[free].tolist()):
             idx = [i, j]
@@ -531,7 +563,8 @@ class ContactLoop:
             rest = h - done
             if rest <= 0.0:
                 return state
-            pairs = self._predicted_pairs(state, rest)
+            predicted = (state.x,) + self._prediction(state, rest)
+            pairs = self._broad.pair_array(*predicted)
             if not len(pairs):  # the cheap path: all bodies apart, only the broad phase ran
                 self._held = _NO_KEYS
                 if done == 0.0:
@@ -550,17 +583,19 @@ class ContactLoop:
                 wrench, span = self._resting_wrench(state, resting, rest)
                 if wrench is not None:
                     step_system = System(system.model, system.effects + (wrench,))
-                held = np.unique(self._keys(resting.a, resting.b))
-                leaving = np.setdiff1d(self._keys(touching.a, touching.b), held)
+                held = _distinct(self._keys(resting.a, resting.b))  # contacts come in the order of their pairs
+                if len(resting) < len(touching):
+                    leaving = np.setdiff1d(self._keys(touching.a, touching.b), held)
             self._held = held
             end = self.motion(step_system, state, span)
-            n = system.model.n
-            keys = np.unique(np.concatenate([self._keys(*pairs.T), self._keys(*self._pairs(state, end, span).T)]))
-            pairs = np.stack([keys // n, keys % n], axis=1)  # and the pairs along the motion as taken
+            keys = self._keys(pairs[:, 0], pairs[:, 1])
+            if not self._covered(predicted, state, end, span):  # and the pairs along the motion as taken
+                keys = np.unique(np.concatenate([keys, self._keys(*self._pairs(state, end, span).T)]))
+                pairs = np.stack([keys // system.model.n, keys % system.model.n], axis=1)
             hit = self._first_impact(step_system, state, end, span, pairs, held, leaving)
             if len(held):
                 rocking = self._new_contact_in_held(step_system, state, span if hit is None else hit[0],
-                                                    pairs[np.isin(keys, held)], resting)
+                                                    pairs[_member(keys, held)], resting)
                 if rocking is not None:
                     hit = (rocking, None)
             if hit is None and span < rest:  # a sliding contact stopped: it sticks from here
