@@ -34,7 +34,7 @@ def cross(a, b):
     b = np.asarray(b, dtype=float)
     a1, a2, a3 = a[..., 0], a[..., 1], a[..., 2]
     b1, b2, b3 = b[..., 0], b[..., 1], b[..., 2]
-    c = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    c = np.empty(a.shape if a.shape == b.shape else np.broadcast_shapes(a.shape, b.shape))
     c[..., 0] = a2 * b3 - a3 * b2
     c[..., 1] = a3 * b1 - a1 * b3
     c[..., 2] = a1 * b2 - a2 * b1

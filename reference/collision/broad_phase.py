@@ -49,7 +49,7 @@ def _sweep_and_prune(lo, hi):
     if len(lo) < 2:
         return np.zeros((0, 2), dtype=int)
     ranges = [_sweep_ranges(lo, hi)]
-    grid = _grid_ranges(lo, hi)
+    grid = _grid_ranges(lo, hi) if ranges[0][3].sum() > GRID_WORTH * len(lo) else None
     if grid is not None and grid[3].sum() < ranges[0][3].sum():
         ranges = [grid]
     i, j = _expand(*ranges[0])
@@ -76,6 +76,9 @@ def _sweep_ranges(lo, hi):
     return order, rows, rows + 1, np.maximum(last - rows - 1, 0)
 
 
+# The grid is tried only when the sweep has more than this many candidates per box: below, its own count
+# (fourteen binary searches per box) would cost more than it could save.
+GRID_WORTH = 4
 # The grid's cell is this much wider than the widest box, so that a box never reaches past the next cell
 # even with the round-off of (lo − origin)/cell (relative 1e-16 of up to GRID_MAX_CELLS cells).
 GRID_GROWTH = 1.01

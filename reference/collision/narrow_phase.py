@@ -24,6 +24,7 @@ and its kind, named "feature of A-feature of B" so that swapping A and B swaps t
 
     contacts(shape_a, x_a, R_a, shape_b, x_b, R_b, margin=0.0) -> [Contact, ...]
     sphere_plane_arrays(x, radius, p, normal, margin)  # many sphere–plane pairs at once (the common case)
+    polytope_plane_arrays(vertices, valid, p, normal, margin)  # and many polyhedron–plane pairs
     distance(shape_a, x_a, R_a, shape_b, x_b, R_b) -> float    # cheap lower bound, for the time of impact
 
 Poses: x (3,) is the centre of mass in the world (for a plane, a point on it), R (3, 3) body → world, so a
@@ -72,7 +73,7 @@ import numpy as np
 from ..algebra import cross
 from .shapes import Plane, Polytope, Sphere
 
-__all__ = ["Contact", "contacts", "sphere_plane_arrays", "distance", "KINDS", "swap_kind",
+__all__ = ["Contact", "contacts", "sphere_plane_arrays", "polytope_plane_arrays", "distance", "KINDS", "swap_kind",
            "TOL_PARALLEL", "TOL_FACE_BIAS", "TOL_ON_PLANE"]
 
 # Edge pairs with |ea × eb| < TOL_PARALLEL (unit edges: the sine of their angle) are skipped. Normalising
@@ -273,6 +274,19 @@ def _polytope_plane(poly, x_a, R_a, plane, p, R_p, margin):
     v = x_a + poly.vertices @ R_a.T  # (V, 3) world
     h = (v - p) @ n  # (V,) heights over the plane
     return [_contact(v[i], v[i] - h[i] * n, n, h[i], "vertex-face") for i in np.flatnonzero(h <= margin)]
+
+
+def polytope_plane_arrays(vertices, valid, p, normal, margin):
+    """``_polytope_plane`` for M polyhedron–plane pairs at once (the polyhedron is A).
+
+    vertices : (M, V, 3) world vertices (padded);  valid : (M, V) which are real;  p, normal : (M, 3) a
+    point on each plane and its outward normal;  margin : (M,). -> (pair (C,), vertex (C,), point on A (the
+    vertex), foot on the plane, d), one row per vertex within the margin, in the order of pairs, then vertices.
+    """
+    h = np.einsum("mvi,mi->mv", vertices - p[:, None, :], normal)
+    pair, vertex = np.nonzero(valid & (h <= margin[:, None]))
+    v, d = vertices[pair, vertex], h[pair, vertex]
+    return pair, vertex, v, v - d[:, None] * normal[pair], d
 
 
 def _polytope_plane_distance(poly, x_a, R_a, plane, p, R_p):

@@ -279,8 +279,15 @@ def solve_normal_lcp(model, state, contacts, u_minus, restitution, target=None):
         residual = max(residual, res)
     shared = np.flatnonzero(taken & ~single)
     order = shared[np.argsort(island[shared], kind="stable")]
+    groups = {}  # islands of the same shape (contacts, moving bodies) are solved as one stack
     for k in np.split(order, np.flatnonzero(np.diff(island[order])) + 1) if len(order) else ():
-        lam[k], res = _solve_island(model, state, contacts[k], u_minus, u_plus, restitution, target[k])
+        bodies = np.unique(np.concatenate([contacts.a[k], contacts.b[k]]))
+        moving = bodies[model.dynamic[bodies]]
+        groups.setdefault((len(k), len(moving)), []).append((k, moving))
+    for members in groups.values():
+        k = np.array([m[0] for m in members])
+        moving = np.array([m[1] for m in members])
+        lam[k], res = _solve_islands(model, state, contacts, k, moving, u_minus, u_plus, restitution, target[k])
         residual = max(residual, res)
     return lam, u_plus, residual
 
@@ -308,41 +315,54 @@ def _solve_one_each(model, state, contacts, u_minus, u_plus, restitution, target
     return lam, float(np.max(np.abs(np.minimum(lam * W, w))))
 
 
-def _solve_island(model, state, contacts, u_minus, u_plus, restitution, target):
-    """One island of several contacts by BVLS (``solve_normal_lcp``); u⁺ of its bodies updated in place."""
-    K = len(contacts)
-    bodies = np.unique(np.concatenate([contacts.a, contacts.b]))
-    moving = bodies[model.dynamic[bodies]]
-    B = len(moving)
-    Gm = _jacobian(state, contacts, moving)  # (K, B, 6)
-    root, inv_root = _mass_roots(model, state, moving)
-    A = np.einsum("bij,kbj->bik", inv_root, Gm).reshape(6 * B, K)  # M^(−½) Gᵀ
-    u_m = u_minus[moving]  # (B, 6)
+def _solve_islands(model, state, contacts, k, moving, u_minus, u_plus, restitution, target):
+    """I islands of K contacts and B moving bodies each, as one stack: contacts[k[g]] and bodies moving[g]
+    (sorted) for island g; λ (I, K) by ``_nonnegative_least_squares`` of each (``solve_normal_lcp``), u⁺ of
+    their bodies updated in place. Returns (λ, residual)."""
+    I, K = k.shape
+    B = moving.shape[1]
+    a, b, points, n = (arr[k] for arr in _arrays(contacts))  # (I, K), (I, K, 3)
+    G = np.zeros((I, K, B + 1, 6))  # the last column collects the static bodies, then goes
+    g, c = np.indices((I, K))
+    for body, sign in ((a, 1.0), (b, -1.0)):
+        at = moving[:, None, :] == body[:, :, None]  # (I, K, B): the body's column in its island
+        column = np.where(at.any(axis=2), np.argmax(at, axis=2), B)
+        G[g, c, column, :3] = sign * n
+        G[g, c, column, 3:] = sign * cross(points - state.x[body], n)  # ±(r × n)
+    G = G[:, :, :B]
+    root, inv_root = (m.reshape(I, B, 6, 6) for m in _mass_roots(model, state, moving.ravel()))
+    A = np.einsum("gbij,gkbj->gbik", inv_root, G).reshape(I, 6 * B, K)  # M^(−½) Gᵀ
+    u_m = u_minus[moving]  # (I, B, 6)
     shift = np.zeros_like(u_m)
     if np.any(target):
-        W = A.T @ A
-        mu = np.linalg.pinv(W) @ target
-        shift = np.einsum("bij,bj->bi", inv_root, (A @ mu).reshape(B, 6))  # u_t = M⁻¹Gᵀ W⁺ t
-    b = -np.einsum("bij,bj->bi", root, (1.0 + restitution) * u_m - shift).ravel()
-    lam = _nonnegative_least_squares(A, b)
-    u_plus[moving] = u_m + np.einsum("bij,bj->bi", inv_root, (A @ lam).reshape(B, 6))  # M⁻¹Gᵀλ = M^(−½) A λ
-    w = np.einsum("kbj,bj->k", Gm, u_plus[moving] + restitution * u_m) - target
-    residual = float(np.max(np.abs(np.minimum(lam * np.einsum("ik,ik->k", A, A), w))))  # λ_k W_kk: m/s
+        W = np.swapaxes(A, 1, 2) @ A
+        mu = mat_vec(np.linalg.pinv(W, rcond=_LSTSQ_RCOND * K), target)
+        shift = np.einsum("gbij,gbj->gbi", inv_root, mat_vec(A, mu).reshape(I, B, 6))  # u_t = M⁻¹Gᵀ W⁺ t
+    rhs = -np.einsum("gbij,gbj->gbi", root, (1.0 + restitution) * u_m - shift).reshape(I, 6 * B)
+    lam = _nonnegative_least_squares(A, rhs)
+    u_plus[moving] = u_m + np.einsum("gbij,gbj->gbi", inv_root, mat_vec(A, lam).reshape(I, B, 6))  # M⁻¹Gᵀλ
+    w = np.einsum("gkbj,gbj->gk", G, u_plus[moving] + restitution * u_m) - target
+    residual = float(np.max(np.abs(np.minimum(lam * np.einsum("gik,gik->gk", A, A), w))))  # λ_k W_kk: m/s
     return lam, residual
 
 
-def _nonnegative_least_squares(A, b):
-    """argmin |Aλ − b| over λ ≥ 0.
+# The minimum-norm least squares cuts singular values below this times max(rows, columns) times the largest,
+# as numpy.linalg.lstsq does by default (four coplanar corners make A rank-deficient).
+_LSTSQ_RCOND = np.finfo(float).eps
 
-    First the unconstrained least squares (``numpy.linalg.lstsq``, minimum norm): if its λ is ≥ 0 it is
-    the answer (every contact pushes; the gradient Aᵀ(b − Aλ) is 0). Otherwise BVLS, the bounded active-set
-    method of ``scipy.optimize.lsq_linear``. The first covers resting contact (a body on its supports),
-    which runs every step, at a tenth of BVLS's cost.
+
+def _nonnegative_least_squares(A, b):
+    """argmin |Aλ − b| over λ ≥ 0, for a stack of problems A (I, M, K), b (I, M): λ (I, K).
+
+    First the unconstrained least squares of all at once (minimum norm, by the pseudo-inverse): where its λ
+    is ≥ 0 it is the answer (every contact pushes; the gradient Aᵀ(b − Aλ) is 0). Elsewhere BVLS, the
+    bounded active-set method of ``scipy.optimize.lsq_linear``. The first covers resting contact (a body on
+    its supports), which runs every step, at a tenth of BVLS's cost.
     """
-    lam, *_ = np.linalg.lstsq(A, b, rcond=None)
-    if np.all(lam >= 0.0):
-        return lam
-    return np.maximum(lsq_linear(A, b, bounds=(0.0, np.inf), method="bvls", tol=TOL_BVLS).x, 0.0)  # −1e-18 → 0
+    lam = mat_vec(np.linalg.pinv(A, rcond=_LSTSQ_RCOND * max(A.shape[1:])), b)
+    for g in np.flatnonzero(np.any(lam < 0.0, axis=1)):
+        lam[g] = np.maximum(lsq_linear(A[g], b[g], bounds=(0.0, np.inf), method="bvls", tol=TOL_BVLS).x, 0.0)
+    return lam  # (−1e-18 → 0 above: BVLS may return round-off below the bound)
 
 
 def _momenta(model, state, u):

@@ -185,6 +185,7 @@ def _pair(c):
 
 _NO_KEYS = np.zeros(0, dtype=int)
 _SPHERE_PLANE_KINDS = np.array(["sphere-plane", "plane-sphere"], dtype=object)
+_POLYTOPE_PLANE_KINDS = np.array(["vertex-face", "face-vertex"], dtype=object)
 
 
 def _member(keys, table):
@@ -248,6 +249,14 @@ class ContactLoop:
         self._is_plane = np.array([s.kind == "plane" for s in self.shapes], dtype=bool)
         self._plane_normal = np.array([s.normal if s.kind == "plane" else np.zeros(3) for s in self.shapes],
                                       dtype=float).reshape(-1, 3)
+        self._is_polytope = ~(self._is_sphere | self._is_plane)
+        most = max([len(s.vertices) for s in self.shapes if s.kind not in ("sphere", "plane")], default=0)
+        self._vertices = np.zeros((len(self.shapes), most, 3))  # body-frame vertices, padded to the most
+        self._vertex_valid = np.zeros((len(self.shapes), most), dtype=bool)
+        for k in np.flatnonzero(self._is_polytope):
+            count = len(self.shapes[k].vertices)
+            self._vertices[k, :count] = self.shapes[k].vertices
+            self._vertex_valid[k, :count] = True
         self._horizon = 0.0
         self._stopping = []  # contacts whose slip stops at the end of the current sub-step
         self._sliding_pairs = set()  # pairs with a sliding contact in the last friction solve
@@ -310,30 +319,29 @@ class ContactLoop:
         """(K,) bool: was the pair (a_k, b_k) held by resting forces in the previous stage?"""
         return _member(self._keys(a, b), self._held)
 
-    def _contacts_now(self, state, pairs):
+    def _contacts_now(self, state, pairs, margin=None):
         """Steps 2 and 3: all contact points of the touching pairs ((P, 2), rows i < j), as a
         response.ContactSet in the order of the pairs. A held pair keeps its contacts within the hold band,
-        another within the touching distance. The sphere–plane pairs (many bodies on the ground) are found
-        in one vectorised call, the others pair by pair."""
+        another within the touching distance. Sphere–plane and polyhedron–plane pairs (many bodies on the
+        ground) are found in one vectorised call each, the others pair by pair. ``margin``: (P,) instead of
+        those distances."""
         pairs = np.asarray(pairs, dtype=int).reshape(-1, 2)
         i, j = pairs[:, 0], pairs[:, 1]
         self.narrow_calls += len(pairs)
-        margin = np.where(self._held_mask(i, j), self._hold(i, j), self._touch(i, j))
-        sphere_first = self._is_sphere[i] & self._is_plane[j]
-        plane_first = self._is_plane[i] & self._is_sphere[j]
+        if margin is None:
+            margin = np.where(self._held_mask(i, j), self._hold(i, j), self._touch(i, j))
         parts, rank = [], []
-        k = np.flatnonzero(sphere_first | plane_first)
-        if len(k):
-            flip = plane_first[k]  # A is the plane: the normal points from the sphere (B) to it
-            sphere, plane = np.where(flip, j[k], i[k]), np.where(flip, i[k], j[k])
-            n = self._plane_normal[plane]
-            hit, on_sphere, on_plane, d = narrow_phase.sphere_plane_arrays(
-                state.x[sphere], self.radius[sphere], state.x[plane], n, margin[k])
-            kind = _SPHERE_PLANE_KINDS[flip.astype(int)]
-            parts.append(response.ContactSet(i[k][hit], j[k][hit], (0.5 * (on_sphere + on_plane))[hit],
-                                             np.where(flip[:, None], -n, n)[hit], d[hit], kind[hit]))
-            rank.append(k[hit])
-        for k in np.flatnonzero(~(sphere_first | plane_first)):
+        batched = np.zeros(len(pairs), dtype=bool)
+        for shaped, contacts_of in ((self._is_sphere, self._sphere_plane), (self._is_polytope, self._polytope_plane)):
+            shape_first, plane_first = shaped[i] & self._is_plane[j], self._is_plane[i] & shaped[j]
+            k = np.flatnonzero(shape_first | plane_first)
+            batched[k] = True
+            if len(k):
+                flip = plane_first[k]  # A is the plane: the normal points from the other body (B) to it
+                part, row = contacts_of(state, i[k], j[k], flip, margin[k])
+                parts.append(part)
+                rank.append(k[row])
+        for k in np.flatnonzero(~batched):
             a, b = int(i[k]), int(j[k])
             found = narrow_phase.contacts(self.shapes[a], state.x[a], state.R[a], self.shapes[b], state.x[b],
                                           state.R[b], margin=margin[k])
@@ -500,9 +508,11 @@ class ContactLoop:
                 best = (found[0], (i, j))
         return best
 
-    def _new_contact_in_held(self, system, state, h, pairs, resting):
+    def _new_contact_in_held(self, system, state, h, pairs, resting, end=None):
         """For the pairs held by resting forces: the first τ at which a contact point other than the held ones
         penetrates deeper than the contact distance (a box rocking onto its next corner), or None.
+        ``end``: the whole system's motion over h if already taken (then the test at h reads it, and only a
+        pair with a new point there is searched, by its own motion).
 
         A held pair's distance stays ~0, so its new contacts cannot be found by the root of the distance;
         they are found by bisection on "does a new point penetrate?", as the slide's Intervallhalbierung.
@@ -512,6 +522,8 @@ class ContactLoop:
         # a sphere touches anything convex at one point: no other point can come to penetrate
         pairs = pairs[~(self._is_sphere[pairs[:, 0]] | self._is_sphere[pairs[:, 1]])]
         resting_keys = self._keys(resting.a, resting.b)
+        if end is not None and len(pairs):  # the test at h for all pairs at once: search only those with a new point
+            pairs = pairs[self._new_point_at(state, end, pairs, resting, resting_keys)]
         for i, j in pairs.tolist():
             held_here = list(resting[resting_keys == self._keys(i, j)])
             if not held_here:
@@ -525,8 +537,8 @@ class ContactLoop:
             a_shape, b_shape = self.shapes[i], self.shapes[j]
 
             def new_point_penetrates(tau, sub=sub, sub0=sub0, known=known, touch=touch, same=same_place,
-                                     a_shape=a_shape, b_shape=b_shape):
-                s = self.motion(sub, sub0, tau)
+                                     a_shape=a_shape, b_shape=b_shape, idx=idx):
+                s = _subset_state(end, idx) if end is not None and tau == h else self.motion(sub, sub0, tau)
                 self.narrow_calls += 1
                 for c in narrow_phase.contacts(a_shape, s.x[0], s.R[0], b_shape, s.x[1], s.R[1], margin=-touch):
                     p = 0.5 * (c.point_a + c.point_b)
@@ -548,6 +560,54 @@ class ContactLoop:
                     lo = mid
             best = lo
         return best
+
+    def _sphere_plane(self, state, i, j, flip, margin):
+        """Contacts of the pairs (i_k, j_k) of a sphere and a plane (the plane is i_k where ``flip``), all at
+        once: (ContactSet, the row of each contact's pair)."""
+        sphere, plane = np.where(flip, j, i), np.where(flip, i, j)
+        n = self._plane_normal[plane]
+        hit, on_sphere, on_plane, d = narrow_phase.sphere_plane_arrays(
+            state.x[sphere], self.radius[sphere], state.x[plane], n, margin)
+        kind = _SPHERE_PLANE_KINDS[flip.astype(int)]
+        return response.ContactSet(i[hit], j[hit], (0.5 * (on_sphere + on_plane))[hit],
+                                   np.where(flip[:, None], -n, n)[hit], d[hit], kind[hit]), np.flatnonzero(hit)
+
+    def _polytope_plane(self, state, i, j, flip, margin):
+        """The same for pairs of a polyhedron and a plane: a vertex–face contact at each vertex within the margin."""
+        body, plane = np.where(flip, j, i), np.where(flip, i, j)
+        n = self._plane_normal[plane]
+        vertices = state.x[body][:, None, :] + np.einsum("mij,mvj->mvi", state.R[body], self._vertices[body])
+        row, _, on_body, on_plane, d = narrow_phase.polytope_plane_arrays(
+            vertices, self._vertex_valid[body], state.x[plane], n, margin)
+        flip = flip[row]
+        return response.ContactSet(i[row], j[row], 0.5 * (on_body + on_plane), np.where(flip[:, None], -n[row], n[row]),
+                                   d, _POLYTOPE_PLANE_KINDS[flip.astype(int)]), row
+
+    def _new_point_at(self, state, end, pairs, resting, resting_keys):
+        """(P,) bool: does a contact point other than the pair's held ones (``resting``, at ``state``)
+        penetrate deeper than the contact distance at ``end``? ``new_point_penetrates`` of
+        ``_new_contact_in_held`` at h for all pairs at once (resting_keys: sorted, as resting is)."""
+        i, j = pairs[:, 0], pairs[:, 1]
+        found = self._contacts_now(end, pairs, margin=-self._touch(i, j))
+        new = np.zeros(len(pairs), dtype=bool)
+        if not len(found):
+            return new
+        a, b = found.a, found.b
+        local_a = mat_T_vec(end.R[a], found.point - end.x[a])  # where the found points sit in A's and B's frames
+        local_b = mat_T_vec(end.R[b], found.point - end.x[b])
+        keys = self._keys(a, b)
+        first, stop = np.searchsorted(resting_keys, keys, "left"), np.searchsorted(resting_keys, keys, "right")
+        known = np.zeros(len(found), dtype=bool)
+        same = TOL_SAME_FEATURE * (self.radius[a] + self.radius[b])
+        for m in range(int(np.max(stop - first, initial=0))):  # the held points of each found one's pair
+            k = np.minimum(first + m, len(resting) - 1)
+            valid = first + m < stop
+            held_a = mat_T_vec(state.R[a], resting.point[k] - state.x[a])
+            held_b = mat_T_vec(state.R[b], resting.point[k] - state.x[b])
+            known |= valid & ((np.linalg.norm(local_a - held_a, axis=1) <= same)
+                              | (np.linalg.norm(local_b - held_b, axis=1) <= same))
+        new_keys = np.unique(keys[~known])
+        return _member(self._keys(i, j), new_keys)
 
     # --- one step -------------------------------------------------------------------------------
     def advance(self, state, t, h):
@@ -595,7 +655,7 @@ class ContactLoop:
             hit = self._first_impact(step_system, state, end, span, pairs, held, leaving)
             if len(held):
                 rocking = self._new_contact_in_held(step_system, state, span if hit is None else hit[0],
-                                                    pairs[_member(keys, held)], resting)
+                                                    pairs[_member(keys, held)], resting, end if hit is None else None)
                 if rocking is not None:
                     hit = (rocking, None)
             if hit is None and span < rest:  # a sliding contact stopped: it sticks from here
