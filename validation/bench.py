@@ -167,13 +167,17 @@ def boxes_scene(n, dt=1e-3, seed=0):
                             "bodies": bodies})
 
 
-def resting_scene(n, dt=1e-3):
-    """n spheres (r = 0.1 m) resting on a ground plane 0.5 m apart, under gravity, contact declared (ε = 0.5,
-    no friction): every sphere touches the plane, none touches another."""
+RESTING_SHAPES = {"sphere": {"shape": "sphere", "radius": 0.1}, "box": {"shape": "box", "size": [0.2, 0.2, 0.2]}}
+
+
+def resting_scene(n, dt=1e-3, shape="sphere"):
+    """n spheres (r = 0.1 m), or cubes of 0.2 m flat on a face, resting on a ground plane 0.5 m apart,
+    under gravity, contact declared (ε = 0.5, no friction): every body touches the plane (a cube by its four
+    bottom corners), none touches another."""
     from reference.scene import scene_from_dict
 
     side = int(np.ceil(np.sqrt(n)))
-    bodies = [{"name": f"s{k}", "shape": "sphere", "radius": 0.1, "mass": 1.0,
+    bodies = [{"name": f"s{k}", **RESTING_SHAPES[shape], "mass": 1.0,
                "position": [0.5 * (k % side), 0.5 * (k // side), 0.1]} for k in range(n)]
     bodies.append({"name": "ground", "shape": "plane", "position": [0.0, 0.0, 0.0], "normal": [0.0, 0.0, 1.0]})
     return scene_from_dict({"name": f"resting-{n}", "duration": 1.0, "dt": dt, "effects": ["gravity", "contact"],
@@ -273,9 +277,11 @@ def free_growth(counts=GROWTH_COUNTS, repeats=GROWTH_REPEATS, progress=None):
     return _with_ratios(result, "mujoco euler")
 
 
-def resting_growth(counts=RESTING_COUNTS, repeats=GROWTH_REPEATS, progress=None):
-    """``growth`` of N spheres resting on a plane (``resting_scene``), per body-step, against MuJoCo."""
-    result = growth(resting_scene, RESTING_METHODS, counts, repeats, progress, budget=RESTING_BUDGET)
+def resting_growth(counts=RESTING_COUNTS, repeats=GROWTH_REPEATS, progress=None, shape="sphere"):
+    """``growth`` of N spheres (or cubes: ``shape="box"``) resting on a plane (``resting_scene``), per
+    body-step, against MuJoCo."""
+    result = growth(lambda n: resting_scene(n, shape=shape), RESTING_METHODS, counts, repeats, progress,
+                    budget=RESTING_BUDGET)
     return _with_ratios(result, "mujoco euler")
 
 
@@ -307,7 +313,7 @@ def format_growth(result, title, per_body=False):
 # What each effect costs
 # --------------------------------------------------------------------------------------------------
 
-EFFECT_BODIES = 10  # few: resting contact with friction is not vectorised yet (100 spheres: ~1 s per step)
+EFFECT_BODIES = 10  # few: the Coulomb problem is one dense solve over all contacts (100 spheres: ~55 ms per step)
 EFFECT_INTEGRATOR = "symplectic_euler"
 
 

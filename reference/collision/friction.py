@@ -194,7 +194,8 @@ def delassus(model, state, G):
     Minv[:, 3:, 3:] = state.J_inv(model)
     Minv[~model.dynamic] = 0.0
     Gf = G.reshape(3 * K, N, 6)
-    return np.einsum("aij,ijk,bik->ab", Gf, Minv, Gf)
+    GM = np.einsum("aij,ijk->aik", Gf, Minv)  # G M⁻¹, body by body
+    return GM.reshape(3 * K, 6 * N) @ Gf.reshape(3 * K, 6 * N).T  # one matrix product (BLAS)
 
 
 def project_cone(lam, mu):

@@ -3,7 +3,7 @@
     rigid bench [--only steps|growth|resting|contact|effects|race …] [--counts N …] [--steps N] [--repeats N] [--json]
 
 Sections (default: all): ``steps`` µs per step of every integrator for 1 and 64 bodies; ``growth`` N free
-boxes under gravity against ``mj_step`` with the fitted exponent; ``resting`` N spheres resting on a plane
+boxes under gravity against ``mj_step`` with the fitted exponent; ``resting`` N spheres, and N cubes, resting on a plane
 against MuJoCo; ``contact`` what declaring contact costs for bodies apart; ``effects`` the same bodies with
 and without each effect; ``race`` who reaches 1e-6 rad first on the torque-free scenes. Figures are printed, never asserted.
 """
@@ -52,6 +52,10 @@ def cmd_bench(args):
         doc["resting"] = bench.resting_growth(counts=args.counts or bench.RESTING_COUNTS, repeats=args.repeats,
                                               progress=progress)
         text.append(bench.format_growth(doc["resting"], "N spheres resting on a plane (contact)", per_body=True))
+        doc["resting_boxes"] = bench.resting_growth(counts=args.counts or bench.RESTING_COUNTS, repeats=args.repeats,
+                                                    progress=progress, shape="box")
+        text.append(bench.format_growth(doc["resting_boxes"], "N cubes resting flat on a plane, four corners each "
+                                        "(contact)", per_body=True))
     if "contact" in sections:
         doc["contact"] = bench.contact_overhead(steps=args.steps, progress=progress)
         text.append(bench.format_contact_table(doc["contact"]))

@@ -38,7 +38,7 @@ TARGET = race.RACE_TARGET
 RACE_SCENES = race.RACE_SCENES
 GROWTH_COUNTS = (100, 1000)  # 1 … 10000 and the exponent over 100 … 10000: rigid bench --only growth
 GROWTH_REPEATS = 2
-RESTING_COUNTS = (10, 100)  # our resting contact is not vectorised yet: 1000 spheres take ~1 s per step
+RESTING_COUNTS = (10, 100, 1000)
 EFFECT_BODIES = 10
 
 
@@ -155,15 +155,23 @@ def section(progress):
            "N = 1 … 10000 and fits it over 100 … 10000).", "",
            _growth_table(growth), "", "Remake: `rigid bench --only growth`.", ""]
 
-    progress("work-precision: resting spheres beside MuJoCo")
+    progress("work-precision: resting spheres and cubes beside MuJoCo")
     resting = bench.resting_growth(counts=RESTING_COUNTS, progress=lambda m: progress(f"work-precision: {m}"))
-    data["resting"] = resting
+    cubes = bench.resting_growth(counts=RESTING_COUNTS, progress=lambda m: progress(f"work-precision: cubes, {m}"),
+                                 shape="box")
+    data["resting"], data["resting_boxes"] = resting, cubes
     md += ["### Resting contact, beside MuJoCo", "",
-           "µs per body-step for N spheres resting on a plane (contact declared, every sphere touching it). Our "
-           "contact stages still loop over contacts in Python, and the resting solve is one dense problem over "
-           "all contacts, so the cost per body grows with N: this is where the reference is slow.", "",
-           _growth_table(resting, per_body=True), "",
-           "Remake: `rigid bench --only resting` (N = 10, 100, 1000 there).", ""]
+           "µs per body-step for N spheres resting on a plane (contact declared, every sphere touching it), and "
+           "for N cubes resting flat on it (four corners each), symplectic Euler beside MuJoCo's Euler on the "
+           "same bodies. The contact stages work on all contacts at once: the broad phase picks a uniform grid "
+           "or the sweep, whichever has fewer candidates; sphere–plane and polyhedron–plane contacts are found "
+           "in one call each; the resting problem splits into islands (bodies joined through moving bodies), "
+           "one-contact islands in closed form and islands of one shape as one stack. What is left is numpy's "
+           "per-call cost (it dominates for few bodies) and, for cubes, the least-squares solve of each "
+           "four-corner island (see docs/performance.md).", "",
+           "Spheres:", "", _growth_table(resting, per_body=True), "",
+           "Cubes:", "", _growth_table(cubes, per_body=True), "",
+           "Remake: `rigid bench --only resting`.", ""]
 
     progress("work-precision: what each effect costs")
     effects = bench.effect_costs(n=EFFECT_BODIES, progress=lambda m: progress(f"work-precision: {m}"))
