@@ -20,7 +20,7 @@ from typing import Callable, NamedTuple
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .algebra import cross, dexpinv_so3, exp_so3, mat_T_vec, matrix_to_quat_wxyz, quat_wxyz_to_matrix
+from .algebra import cross, dexpinv_so3, exp_so3, mat_T_vec, matrix_to_quat_wxyz, orthonormalize, quat_wxyz_to_matrix
 from .dynamics import derivative
 from .state import State
 
@@ -76,6 +76,7 @@ class Integrator:
     options: tuple = field(default=())  # keyword options it accepts
     refuses: Callable | None = None  # refuses(system) -> reason (str) it cannot run it, or None
     solve_stacked: Callable | None = None  # like solve, but the samples stacked: a StateSeries
+    keeps_so3: bool = False  # its update is a rotation in exact arithmetic (see ``keep_on_so3``)
 
     def check(self, system, options):
         """IntegratorError if this method cannot run ``system`` or does not take one of ``options``."""
@@ -90,6 +91,19 @@ class Integrator:
     @property
     def fixed_step(self):
         return self.step is not None
+
+    def keep_on_so3(self, state, steps_taken):
+        """Every SO3_PROJECTION_STEPS steps of a method that keeps R on SO(3): R ← its polar factor.
+
+        Each step's rotation is orthogonal to round-off, but a steady spin repeats the same rounding every
+        step, so ‖RᵀR − I‖ grows linearly (2e-11 after 10⁶ steps of symplectic Euler, measured) instead of
+        as a random walk. The projection moves R by that much, far below any method's error, and costs one
+        SVD per body every SO3_PROJECTION_STEPS steps. Methods that do not keep R on SO(3) (the lecture's
+        Euler, rk4) are left as they are: their drift is what they show.
+        """
+        if self.keeps_so3 and steps_taken % SO3_PROJECTION_STEPS == 0:
+            return state.replace(R=orthonormalize(state.R))
+        return state
 
 
 # --------------------------------------------------------------------------------------------------
@@ -416,7 +430,7 @@ INTEGRATORS = {
             "symplectic_euler", 1, "kick p, L; then x ← x + h p/m, R ← exp(h[ω]×)R",
             "R on SO(3); symplectic for the translation (bounded energy error under gravity)",
             "first order; rotational energy drifts",
-            step=symplectic_euler_step,
+            step=symplectic_euler_step, keeps_so3=True,
         ),
         Integrator(
             "rk4", 4, "classical Runge–Kutta 4 on (x, R, p, L), R as 9 numbers",
@@ -429,19 +443,19 @@ INTEGRATORS = {
             "R on SO(3) to round-off (q normalised at every stage and step)",
             "energy and world L drift at O(h⁴) (Λ = RᵀL is the state, not L); near the separatrix its orientation "
             "error is over 100× below rk4's",
-            step=rk4_body_step,
+            step=rk4_body_step, keeps_so3=True,
         ),
         Integrator(
             "rkmk4", 4, "Runge–Kutta–Munthe-Kaas 4: RK4 on so(3) with dexp⁻¹, R ← exp(θ)R",
             "R on SO(3) to round-off",
             "energy and |L| drift like RK4 (not symplectic)",
-            step=rkmk4_step,
+            step=rkmk4_step, keeps_so3=True,
         ),
         Integrator(
             "splitting", 2, "Strang: half kick, drift with exact planar rotations T1 T2 T3 T2 T1, half kick",
             "R on SO(3), world L exactly (torque-free); time-reversible, symplectic under gravity",
             "second order only: the phase error grows linearly in time, energy error bounded",
-            step=splitting_step,
+            step=splitting_step, keeps_so3=True,
         ),
         Integrator(
             "adaptive", None, "scipy solve_ivp (DOP853, order 8) with error control atol + rtol|y|",
@@ -484,6 +498,9 @@ def get(name):
         raise IntegratorError(f"unknown integrator {name!r}; known: {', '.join(INTEGRATORS)}") from None
 
 
+SO3_PROJECTION_STEPS = 1024
+
+
 def integrate(integrator, system, state0, t_out, dt, progress=None, stacked=False, **options):
     """Advance ``state0`` (at t_out[0]) through the output times t_out with ``integrator``.
 
@@ -504,10 +521,13 @@ def integrate(integrator, system, state0, t_out, dt, progress=None, stacked=Fals
         return StateSeries.of(states) if stacked else states
     states = [state0]
     state = state0
+    taken = 0
     for gap, k in zip(np.diff(t_out), output_steps(t_out, dt)):
         h = gap / k
         for _ in range(k):
             state = integrator.step(system, state, h)
+            taken += 1
+            state = integrator.keep_on_so3(state, taken)
         if progress is not None:
             progress(k)
         states.append(state)

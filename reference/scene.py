@@ -57,6 +57,12 @@ DEFAULT_GRAVITY = (0.0, 0.0, -9.81)  # m/s², used only with the "gravity" effec
 # A quaternion typed to 7 significant digits has |q| within about 1e-7 of 1; 1e-6 accepts that and
 # rejects a quaternion someone forgot to normalise (|q| = 1.0001 is not a typo of a unit quaternion).
 TOL_QUAT_NORM = 1e-6
+# Physical inputs are bounded so that what is derived from them stays finite and normal in double precision:
+# a mass or length within [PHYSICAL_MIN, PHYSICAL_MAX] and speeds, positions and accelerations at most
+# PHYSICAL_MAX in size keep 1/m, m r² (inertia), m v, J ω and ½ m v² within about 1e±200, far from overflow
+# (1.8e308) and from subnormal numbers (below 2.2e-308), which lose digits and overflow when inverted.
+PHYSICAL_MIN, PHYSICAL_MAX = 1e-50, 1e50
+PHYSICAL_WHY = "so that 1/m, the inertia m r², the momenta and the energy stay finite in double precision"
 
 # A convex body's vertices whose solid has its centre of mass within this fraction of the solid's extent
 # of the origin are taken as already about the COM and not shifted again. Computing the COM of a hull is
@@ -514,6 +520,8 @@ def _parse_body(w_scene, i, table, first_index):
         size = _vector(w, "size", dim, 3, "full edge lengths, m, each > 0")
         if np.any(size <= 0.0):
             w.fail("size", f"must be 3 edge lengths > 0 m, got {_show(dim)}")
+        if np.any(size < PHYSICAL_MIN):
+            w.fail("size", f"must have every edge at least {PHYSICAL_MIN:g} m, {PHYSICAL_WHY}; got {_show(dim)}")
         size = _frozen(size)
     elif shape == "sphere":
         radius = _positive(w, "radius", dim, "m")
@@ -600,6 +608,9 @@ def _convex_vertices(w, value):
     from .collision.shapes import ShapeError, polytope_from_points  # only a convex body needs the hull
 
     points = np.array([[_as_float(v) for v in p] for p in value], dtype=float).reshape(-1, 3)
+    if np.any(np.isfinite(points) & (np.abs(points) > PHYSICAL_MAX)):  # (NaN and inf: the hull says so below)
+        w.fail("vertices", f"must have every coordinate at most {PHYSICAL_MAX:g} m in size, "
+                           f"{PHYSICAL_WHY}; got {_show(value)}")
     with np.errstate(all="ignore"):  # huge points overflow to inf; the checks below say so
         try:
             hull = polytope_from_points(points)
@@ -611,6 +622,8 @@ def _convex_vertices(w, value):
         if not (math.isfinite(extent) and 0.0 < solid.volume < math.inf and np.all(np.isfinite(solid.com))):
             w.fail("vertices", f"the solid's volume {solid.volume:g} m³ is beyond the range of floating point; "
                                "give vertices of a physically sensible scale")
+        if extent < PHYSICAL_MIN:
+            w.fail("vertices", f"must span at least {PHYSICAL_MIN:g} m, {PHYSICAL_WHY}; got {_show(value)}")
         if np.max(np.abs(solid.com)) > TOL_COM_AT_ORIGIN * extent:
             vertices = vertices - solid.com
     return _frozen(vertices)
@@ -663,10 +676,13 @@ def _number(w, field, value, allowed):
 
 
 def _positive(w, field, value, unit):
+    """A number > 0 within [PHYSICAL_MIN, PHYSICAL_MAX] (in ``unit``)."""
     allowed = f"a finite number > 0 {unit}"
     x = _number(w, field, value, allowed)
     if not x > 0.0:
         w.fail(field, f"must be {allowed}, got {_show(value)}")
+    if not PHYSICAL_MIN <= x <= PHYSICAL_MAX:
+        w.fail(field, f"must be between {PHYSICAL_MIN:g} and {PHYSICAL_MAX:g} {unit}, {PHYSICAL_WHY}; got {_show(value)}")
     return x
 
 
@@ -681,11 +697,14 @@ def _is_sequence(v):
 
 
 def _vector(w, field, value, n, meaning):
-    """A list of n finite numbers, as a float array (n,)."""
+    """A list of n finite numbers, each at most PHYSICAL_MAX in size, as a float array (n,)."""
     ok = _is_sequence(value) and len(value) == n and all(_is_number(v) for v in value)
     arr = np.array([_as_float(v) for v in value]) if ok else None
     if not ok or not np.all(np.isfinite(arr)):
         w.fail(field, f"must be a list of {n} finite numbers ({meaning}), got {_show(value)}")
+    if np.any(np.abs(arr) > PHYSICAL_MAX):
+        w.fail(field, f"must have every component at most {PHYSICAL_MAX:g} in size ({meaning}), {PHYSICAL_WHY}; "
+                      f"got {_show(value)}")
     return arr
 
 
@@ -715,8 +734,17 @@ def _inertia(w, value):
         J = None
     if J is None or not np.all(np.isfinite(J)):
         w.fail("inertia", f"must be {allowed}, got {_show(value)}")
+    if np.any(np.abs(J) > PHYSICAL_MAX ** 3):
+        w.fail("inertia", f"must have every entry at most {PHYSICAL_MAX ** 3:g} kg m² in size, {PHYSICAL_WHY}; "
+                          f"got {_show(value)}")
     try:
-        return bodies.check_inertia(bodies.inertia_from_moments_or_matrix(J))
+        J0 = bodies.check_inertia(bodies.inertia_from_moments_or_matrix(J))
+        moments = np.linalg.eigvalsh(J0)
+        low, high = PHYSICAL_MIN ** 3, PHYSICAL_MAX ** 3  # m r² of masses and lengths within the bounds
+        if not (low <= moments[0] and moments[-1] <= high):
+            w.fail("inertia", f"must have its principal moments between {low:g} and {high:g} kg m², {PHYSICAL_WHY}; "
+                              f"got {_show(value)}")
+        return J0
     except bodies.InertiaError as err:
         w.fail(
             "inertia",

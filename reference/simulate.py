@@ -114,18 +114,29 @@ def build_pipeline(scene, integrator=None, *, dt=None, **options):
     return Pipeline(system, method, tuple(stages), tuple(skipped), contact)
 
 
-# The closed form resolves bounces down to this time scale: the resting speed of ``exact`` is |g| times it.
-# Not less: a bounce at v rises v²/(2|g|), and at v = |g|·1e-8 s ≈ 1e-7 m/s that is 5e-16 m, only some 30
-# units in the last place of a position of order 1 m — slower bounces drown in round-off. Rest then begins
-# at most 2ε v_rest/(|g|(1 − ε)) = 8e-8 s before t∞ for ε = 0.8.
-EXACT_TIME_RESOLUTION = 1e-8
+# ``exact`` resolves bounces whose height v²/(2|g|) is at least EXACT_BOUNCE_HEIGHT of the scene's length scale
+# X (the largest |x| + ρ of its bodies at the start): about two units in the last place of a position of size
+# X; a lower bounce drowns in round-off (and the impacts never end). So its resting speed is
+# √(2|g|·EXACT_BOUNCE_HEIGHT·X): 9.9e-8 m/s for a scene of 1 m, and at any scale the same fraction of the
+# impact speeds (a drop from h hits at √(2|g|h)): the bounces counted do not depend on the units.
+EXACT_BOUNCE_HEIGHT = 5e-16
+
+
+def length_scale(scene):
+    """X = max over bodies of |x| + ρ at the start (ρ the bounding radius; a plane: |a point on it|), m."""
+    from .collision.shapes import from_spec
+
+    model, state = scene.model(), scene.initial_state()
+    radius = [0.0 if s["shape"] == "plane" else from_spec(s).bounding_radius for s in model.shapes]
+    return float(np.max(np.linalg.norm(state.x, axis=1) + np.array(radius)))
 
 
 def contact_settings(scene, method, dt=None):
     """ε, the time-of-impact method and the resting speed for ``scene`` run with ``method``.
 
     The resting speed is the scene's ``[contact] resting_speed`` if given, else |g|·dt for stepping methods
-    (``collision.world.default_resting_speed``) and |g|·EXACT_TIME_RESOLUTION for ``exact``; 0 without gravity.
+    (``collision.world.default_resting_speed``) and √(2|g|·EXACT_BOUNCE_HEIGHT·X) for ``exact`` (X the
+    scene's ``length_scale``); 0 without gravity.
     """
     from .collision.world import ContactSettings, default_resting_speed
 
@@ -134,7 +145,7 @@ def contact_settings(scene, method, dt=None):
     if given is not None:
         v_rest = float(given)
     elif method.name == "exact":
-        v_rest = default_resting_speed(g, EXACT_TIME_RESOLUTION)
+        v_rest = float(np.sqrt(2.0 * np.linalg.norm(g) * EXACT_BOUNCE_HEIGHT * length_scale(scene)))
     else:
         v_rest = default_resting_speed(g, scene.dt if dt is None else dt)
     toi = getattr(scene.contact, "toi", None) or "root"
@@ -300,6 +311,7 @@ def _integrate_with_contact(pipeline, scene, grid, progress, options):
     loop = ContactLoop(pipeline.system, motion, pipeline.contact)
     state = scene.initial_state()
     states = [state]
+    taken = 0
     for t0, gap, k in zip(grid.t[:-1], np.diff(grid.t), steps):
         h = gap / k
         for j in range(k):
@@ -307,6 +319,8 @@ def _integrate_with_contact(pipeline, scene, grid, progress, options):
                 state = loop.advance(state, t0 + j * h, h)
             except CollisionError as err:  # say when: "exact refuses" at 0.9 s is not the same as at 0 s
                 raise type(err)(f"{err} (in the step from t = {t0 + j * h:.6g} s)") from None
+            taken += 1
+            state = method.keep_on_so3(state, taken)
         if progress is not None:
             progress(int(k))
         states.append(state)
@@ -314,15 +328,19 @@ def _integrate_with_contact(pipeline, scene, grid, progress, options):
 
 
 def _check_finite(traj):
-    """SimulationError at the first sample where the motion left double precision (NaN or inf)."""
-    finite = np.ones(len(traj.t), dtype=bool)
+    """SimulationError at the first sample where the motion left double precision (NaN or inf), naming
+    the bodies whose state did."""
+    T, N = len(traj.t), len(traj.names)
+    finite = np.ones((T, N), dtype=bool)
     for a in (traj.x, traj.R, traj.p, traj.L):
-        finite &= np.isfinite(a.reshape(len(traj.t), -1)).all(axis=1)
+        finite &= np.isfinite(a.reshape(T, N, -1)).all(axis=2)
     if not finite.all():
-        ti = traj.t[np.argmin(finite)]
+        k = int(np.argmin(finite.all(axis=1)))
+        names = [traj.names[i] for i in np.flatnonzero(~finite[k])]
+        which = f"body {names[0]!r}" if len(names) == 1 else "bodies " + ", ".join(map(repr, names))
         raise SimulationError(
-            f"the state is no longer finite at t = {ti:g} s (overflow: the step is too large for this "
-            "integrator, or the scene's values are too extreme)")
+            f"the state of {which} is no longer finite at t = {traj.t[k]:g} s (overflow: the step is too large "
+            "for this integrator, or the scene's values are too extreme)")
 
 
 def package_versions():

@@ -189,7 +189,7 @@ def ball_closed_form(k):
 
 
 def test_contact_summary_counts_the_bounces_above_the_resting_speed(capsys):
-    from reference.simulate import EXACT_TIME_RESOLUTION
+    from reference.simulate import EXACT_BOUNCE_HEIGHT
 
     code, out, _ = run(capsys, *BALL_RUN)
     assert code == 0
@@ -199,8 +199,9 @@ def test_contact_summary_counts_the_bounces_above_the_resting_speed(capsys):
     total, colliding, resting, separating = (int(match.group(k)) for k in range(1, 5))
     first, last, residual, v_rest = (float(match.group(k)) for k in range(5, 9))
     h0, g, eps = BALL["h0"], BALL["g"], BALL["eps"]
-    # exact rests below |g| times its time resolution (documented in reference.simulate)
-    assert v_rest == pytest.approx(g * EXACT_TIME_RESOLUTION, rel=1e-3)  # printed to 3 digits
+    # exact rests below √(2|g|·EXACT_BOUNCE_HEIGHT·X), X the scene's largest |x| + ρ (reference.simulate)
+    X = 1.0 + 0.1  # the largest |x| + ρ: the ball's centre at 1 m, radius 0.1 m
+    assert v_rest == pytest.approx((2 * g * EXACT_BOUNCE_HEIGHT * X) ** 0.5, rel=1e-3)  # printed to 3 digits
     # every impact faster than v_rest bounces: ε^(k−1) v1 > v_rest, then one landing ends in resting contact
     bounces = sum(1 for k in range(1, 200) if ball_closed_form(k)[1] > v_rest)
     assert (colliding, resting, separating, total) == (bounces, 1, 0, bounces + 1)

@@ -439,3 +439,33 @@ def test_loose_adaptive_tolerance_gives_a_much_larger_error(loose):
         errors[label] = np.max(rotation_angle_between(traj.R[:, 0], exact.R[:, 0]))
     assert errors["tight"] < TOL_ADAPTIVE_TIGHT
     assert errors["loose"] > ADAPTIVE_LOOSE_FACTOR * errors["tight"], errors
+
+
+@given(spd_inertias(), rotations(), st.floats(0.5, 3.0), st.floats(0.1, 2.0), st.floats(1e-3, 5e-2),
+       st.integers(0, 2**32 - 1))
+@settings(max_examples=40, deadline=None)
+def test_symplectic_euler_step_is_its_update_written_out(J0, R0, m, c_ang, h, seed):
+    """One step of symplectic Euler under a torque (angular damping τ = −c L) against the update written out
+    here with scipy's matrix exponential: p₁ = p₀ + h f, L₁ = L₀ + h τ, x₁ = x₀ + h p₁/m,
+    R₁ = expm(h [ω]×) R₀ with ω = R₀ J0⁻¹ R₀ᵀ L₁ — the kicked L, not L₀. Under a torque the two differ at
+    O(h² c |ω|) per step, the size of the method's own error, so an order test cannot tell them apart."""
+    from scipy.linalg import expm
+
+    from reference.algebra import skew
+    from reference.effects import Damping
+
+    gen = np.random.default_rng(seed)
+    model = Model.from_bodies(["b"], [m], [J0])
+    system = System(model, (Gravity(np.array([0.0, 0.0, -9.81])), Damping(0.3, c_ang)))
+    s0 = State(x=gen.normal(size=(1, 3)), R=R0[None], p=gen.normal(size=(1, 3)), L=gen.normal(size=(1, 3)) * 2.0)
+    s1 = INTEGRATORS["symplectic_euler"].step(system, s0, h)
+
+    f = m * np.array([0.0, 0.0, -9.81]) - 0.3 * s0.p[0]
+    tau = -c_ang * s0.L[0]
+    p1 = s0.p[0] + h * f
+    L1 = s0.L[0] + h * tau
+    omega = R0 @ np.linalg.solve(J0, R0.T @ L1)
+    np.testing.assert_allclose(s1.p[0], p1, rtol=1e-14, atol=1e-14)
+    np.testing.assert_allclose(s1.L[0], L1, rtol=1e-14, atol=1e-14)
+    np.testing.assert_allclose(s1.x[0], s0.x[0] + h * p1 / m, rtol=1e-14, atol=1e-14)
+    np.testing.assert_allclose(s1.R[0], expm(h * skew(omega)) @ R0, rtol=0, atol=1e-13)

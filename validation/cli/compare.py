@@ -12,6 +12,7 @@ import os
 import sys
 
 from ..errors import EXIT_CHECK_FAILED, UserError
+from .common import add_parallel_arguments, check_parallel_arguments
 
 BASELINES = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "baselines")
 
@@ -35,19 +36,6 @@ def register(sub):
     co.add_argument("--baselines", default=BASELINES, help=f"the baseline directory (default {BASELINES})")
     add_parallel_arguments(co)
     co.set_defaults(func=cmd_compare)
-
-
-def add_parallel_arguments(parser):
-    """--jobs N and --scheduler ADDRESS, shared by the commands that run independent tasks."""
-    parser.add_argument("--jobs", type=int, default=None,
-                        help="worker processes for independent runs (default: the number of cores; 1: here)")
-    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                        help="send the runs to a Dask cluster at ADDRESS instead (needs the extra 'cluster')")
-
-
-def check_parallel_arguments(args):
-    if args.jobs is not None and args.jobs < 1:
-        raise UserError(f"--jobs must be a whole number >= 1, got {args.jobs}")
 
 
 def cmd_compare(args):

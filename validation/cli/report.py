@@ -9,7 +9,7 @@ def register(sub):
     rep = sub.add_parser("report", help="the main job: the report with figures")
     rep.add_argument("--out", default="docs/report", help="folder (default: docs/report)")
     rep.add_argument("--only", default=None, help="make only this section (see the report's index)")
-    from .compare import add_parallel_arguments
+    from .common import add_parallel_arguments
 
     add_parallel_arguments(rep)
     rep.set_defaults(func=cmd_report)
@@ -17,7 +17,7 @@ def register(sub):
 
 def cmd_report(args):
     from .. import report
-    from .compare import check_parallel_arguments
+    from .common import check_parallel_arguments
 
     check_parallel_arguments(args)
     path = report.write_report(args.out, only=args.only, jobs=args.jobs, scheduler=args.scheduler)

@@ -98,6 +98,7 @@ def run(scene, engine="reference", dt=None, duration=None, **options):
             states.append(session.state())
         settings = dict(session.settings)
         penetration = session.max_penetration
+        unstable_at = getattr(session, "unstable_at", None)
     finally:
         session.close()
 
@@ -119,6 +120,8 @@ def run(scene, engine="reference", dt=None, duration=None, **options):
         "effects": list(scene.effects),
         "versions": versions,
     }
+    if unstable_at is not None:
+        meta["engine_unstable_at"] = unstable_at  # the engine reset a state that blew up (MuJoCo), by then
     if "contact" in scene.effects:
         meta["engine_contact"] = {"max_penetration": penetration, "restitution": scene.contact.restitution,
                                   "friction": scene.contact.friction if "friction" in scene.effects else 0.0}

@@ -290,6 +290,7 @@ class Session:
         }
         self.approximate = []
         self.max_penetration = 0.0
+        self.unstable_at = None  # s: when MuJoCo found the state blowing up and reset it (mjWARN_BADQACC)
         if "contact" in scene.effects:
             c = contact_parameters(scene, dt, values)
             self.settings.update({
@@ -304,10 +305,15 @@ class Session:
 
     def advance(self, h, k):
         self.m.opt.timestep = h
+        t = self.d.time
         for _ in range(k):
             self._mujoco.mj_step(self.m, self.d)
             if self.d.ncon:  # the deepest penetration over all steps (contacts of the step just taken)
                 self.max_penetration = max(self.max_penetration, self.penetration())
+        # MuJoCo answers NaN or huge accelerations by resetting the state to the model's initial one, with a
+        # warning on stderr only: record it, so that a reset run is not mistaken for a good one
+        if self.unstable_at is None and self.d.warning[self._mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
+            self.unstable_at = t + k * h
 
     def state(self):
         n = self.model.n

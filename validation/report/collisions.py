@@ -626,7 +626,7 @@ def section(progress):
         f"`ball-drop`: the bounces accumulate at t∞ = t1(1 + 2ε/(1 − ε)) = {rest['t_inf']:.9f} s. A contact slower "
         "than the resting speed v_rest rests instead of bouncing, so the first resting event may come early by "
         "the flights left out, at most 2ε v_rest/(g(1 − ε)) (v_rest from the run's `meta[\"contact\"]`: |g|·dt "
-        f"for stepping methods, |g|·1e-8 s for exact). dt = {rest['dt']:g} s. \"meets\": t∞ − bound − "
+        f"for stepping methods, √(2|g|·5e-16·X) for exact, X the scene's length scale). dt = {rest['dt']:g} s. \"meets\": t∞ − bound − "
         f"{BOUND_REST_EXACT:g} s ≤ τ_rest ≤ t∞ + {BOUND_REST_EXACT:g} s, and for exact |τ_rest − t∞| ≤ "
         f"{BOUND_REST_EXACT:g} s (the bound assumes flights integrated exactly, so the first-order methods are "
         "not held to it). Drift: the largest displacement of the ball after the first resting event.",

@@ -1,0 +1,649 @@
+"""``rigid stability``: the hard cases that break simulators, each with a pass criterion, our figure and the
+engines' figures on the same scene.
+
+A case is a small declarative record (``Case``): a scene (a function that builds it), how the reference runs
+it (``reference.simulate`` options), a metric of the trajectory and the bound it must stay within; or, for a
+case that is not one simulation (the loader under fuzzing, a run that must stop with a clear error), a probe
+that returns the figure. The engines that can represent the scene run it too, at the same step, and their
+figure stands beside ours — including where they fail, which is the point. ``contrast`` runs show the same
+scene with a method that is known to fail it (the lecture's explicit Euler), beside, not judged.
+
+    CASES                      the suite, in the order of the report
+    run_case(case) -> dict     {"name", "criterion", "figure", "bound", "passed", "engines", "contrast", "seconds"}
+    run_cases(cases, ...)      all of them (in a process pool with ``jobs``), in order
+
+Every bound below is named and justified where it is defined.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["Case", "CASES", "FAST", "run_case", "run_cases", "case_names", "get_case"]
+
+
+@dataclass(frozen=True)
+class Case:
+    """One hard case.
+
+    name      : short id (``rigid stability --only NAME``)
+    criterion : what must hold, in words, with the bound
+    bound     : the case passes when its figure is ≤ bound
+    unit      : the figure's unit ("" for ratios and counts)
+    scene     : () -> reference.scene.Scene, or None with a probe
+    options   : reference.simulate options (integrator, dt, duration, ...)
+    metric    : (scene, trajectory) -> figure
+    probe     : () -> figure, instead of scene + metric
+    engines   : (label, engine, options) of the engine runs on the same scene (options for validation.engines.run)
+    contrast  : (label, reference.simulate options) of runs by methods known to fail the case, shown beside
+    fast      : part of the default test suite
+    """
+
+    name: str
+    criterion: str
+    bound: float
+    unit: str = ""
+    scene: object = None
+    options: dict = field(default_factory=dict)
+    metric: object = None
+    probe: object = None
+    engines: tuple = ()
+    contrast: tuple = ()
+    fast: bool = False
+
+    def figure(self):
+        if self.probe is not None:
+            return float(self.probe())
+        import reference as rb
+
+        scene = self.scene()
+        return float(self.metric(scene, rb.simulate(scene, **self.options)))
+
+
+def _engine_figure(case, engine, options):
+    """The case's metric on an engine's run at the reference's step and duration; (figure, note)."""
+    from .engines import run
+
+    scene = case.scene()
+    keep = {k: case.options[k] for k in ("dt", "duration") if k in case.options}
+    try:
+        with np.errstate(all="ignore"):
+            traj = run(scene, engine, **keep, **options)
+            value = float(case.metric(scene, traj))
+    except Exception as err:  # noqa: BLE001 — an engine that fails the case is a result, not a crash
+        return math.nan, f"{type(err).__name__}: {str(err).splitlines()[0][:160]}"
+    if "engine_unstable_at" in traj.meta:
+        return math.nan, (f"blew up by t = {traj.meta['engine_unstable_at']:.4g} s and reset its state "
+                          "(its figure from the reset run would be meaningless)")
+    return value, "" if math.isfinite(value) else "not finite (the run blew up)"
+
+
+def _contrast_figure(case, options):
+    import reference as rb
+
+    scene = case.scene()
+    try:
+        with np.errstate(all="ignore"):
+            return float(case.metric(scene, rb.simulate(scene, **{**case.options, **options}))), ""
+    except Exception as err:  # noqa: BLE001
+        return math.nan, f"{type(err).__name__}: {str(err).splitlines()[0][:160]}"
+
+
+def run_case(case, engines=True):
+    """Run one case (and its engine and contrast runs): a JSON-ready dict."""
+    t0 = time.perf_counter()
+    figure = case.figure()
+    out = {"name": case.name, "criterion": case.criterion, "figure": figure, "bound": case.bound,
+           "unit": case.unit, "passed": bool(figure <= case.bound), "engines": {}, "engine_notes": {},
+           "contrast": {}, "contrast_notes": {}}
+    if engines:
+        for label, engine, options in case.engines:
+            out["engines"][label], note = _engine_figure(case, engine, options)
+            if note:
+                out["engine_notes"][label] = note
+    for label, options in case.contrast:
+        out["contrast"][label], note = _contrast_figure(case, options)
+        if note:
+            out["contrast_notes"][label] = note
+    out["seconds"] = time.perf_counter() - t0
+    return out
+
+
+def _run_named(task):
+    name, engines = task
+    return run_case(get_case(name), engines)
+
+
+def run_cases(cases=None, engines=True, jobs=1, scheduler=None, progress=None):
+    """Every case (or those given), in order; with jobs > 1 in a process pool, or on a Dask cluster
+    (``scheduler``): the figures are the same however they were run."""
+    from .parallel import run_tasks
+
+    cases = CASES if cases is None else cases
+    tasks = [(c.name, engines) for c in cases]
+    return run_tasks(_run_named, tasks, jobs=jobs, scheduler=scheduler,
+                     progress=progress and (lambda k, n, task: progress(f"stability: {task[0]} ({k}/{n})")))
+
+
+def case_names():
+    return [c.name for c in CASES]
+
+
+def get_case(name):
+    for c in CASES:
+        if c.name == name:
+            return c
+    raise KeyError(name)
+
+
+# --------------------------------------------------------------------------------------------------
+# scenes and metrics
+# --------------------------------------------------------------------------------------------------
+
+def _scene(name, bodies, duration, dt, effects=(), output_dt=None, **tables):
+    from reference.scene import scene_from_dict
+
+    data = {"name": name, "duration": duration, "dt": dt, "effects": list(effects), "bodies": bodies, **tables}
+    if output_dt is not None:
+        data["output_dt"] = output_dt
+    return scene_from_dict(data, source=f"<stability:{name}>")
+
+
+def _ground(normal=(0.0, 0.0, 1.0)):
+    return {"name": "ground", "shape": "plane", "position": [0.0, 0.0, 0.0], "normal": list(normal)}
+
+
+def _energy(scene, traj):
+    from .compare import mechanical_energy
+
+    return mechanical_energy(scene, traj)
+
+
+def energy_drift_ratio(scene, traj):
+    """max |E − E0| over the run / max |E − E0| over its first tenth: ≤ 2 for an error that stays bounded
+    (it reaches its size within the first tenth and does not grow), ~10 for one that grows linearly.
+    A run whose energy is not finite gives inf."""
+    E = _energy(scene, traj)
+    if not np.all(np.isfinite(E)):
+        return math.inf
+    err = np.abs(E - E[0])
+    first = err[: max(2, len(err) // 10)].max()
+    return float(err.max() / first) if first > 0.0 else (0.0 if err.max() == 0.0 else math.inf)
+
+
+def orthonormality(scene, traj):
+    """max over samples and bodies of ‖RᵀR − I‖ (moving bodies)."""
+    from reference.algebra import orthonormality_error
+
+    moving = np.isfinite(traj.m)
+    R = traj.R[:, moving]
+    return float(np.max(orthonormality_error(R))) if np.all(np.isfinite(R)) else math.inf
+
+
+def tumble_fraction(scene, traj):
+    """How far the spin drifts toward tumbling: max |T − T0| / (L²/(2 I2) − T0) for body 0 spinning near its
+    major axis (moments I1 < I2 < I3 of its J0). T = L²/(2 I2) is the separatrix: at 1 the body tumbles. An
+    update that keeps |L| but loses rotational energy drifts there; one that keeps both stays near 0."""
+    I = np.linalg.eigvalsh(traj.J0[0])
+    T = traj.kinetic_energy()[:, 0] - 0.5 * np.sum(traj.p[:, 0] ** 2, axis=1) / traj.m[0]
+    L2 = np.sum(traj.L[:, 0] ** 2, axis=1)
+    if not (np.all(np.isfinite(T)) and np.all(np.isfinite(L2))):
+        return math.inf
+    return float(np.max(np.abs(T - T[0])) / (L2[0] / (2.0 * I[1]) - T[0]))
+
+
+# ---- free flight: long and fast spins -------------------------------------------------------------
+
+RACKET_SPIN = [0.5, 5.0, 0.5]  # rad/s about the intermediate axis of the 0.1 × 0.4 × 0.8 box, well off it
+RACKET_PERIODS = 10_000
+RACKET_STEPS_PER_PERIOD = 40
+
+
+def _box_moments(size, mass=1.0):
+    a, b, c = size
+    return np.array([b * b + c * c, a * a + c * c, a * a + b * b]) * mass / 12.0
+
+
+def torque_free_period(I, w):
+    """The period of ω(t) in the body frame (Landau & Lifshitz §37): T = 4 K(m) / λ with moments sorted
+    I1 < I2 < I3 on the side of the separatrix the spin is on (M² > 2E I2, else I1 ↔ I3),
+
+        λ² = (I3 − I2)(M² − 2E I1) / (I1 I2 I3),   m = (I2 − I1)(2E I3 − M²) / ((I3 − I2)(M² − 2E I1)).
+    """
+    from scipy.special import ellipk
+
+    order = np.argsort(I)
+    I, w = np.asarray(I, dtype=float)[order], np.asarray(w, dtype=float)[order]
+    M2, E2 = float(np.sum((I * w) ** 2)), float(np.sum(I * w * w))
+    if M2 < E2 * I[1]:
+        I = I[::-1]
+    lam = math.sqrt((I[2] - I[1]) * (M2 - E2 * I[0]) / (I[0] * I[1] * I[2]))
+    m = (I[1] - I[0]) * (E2 * I[2] - M2) / ((I[2] - I[1]) * (M2 - E2 * I[0]))
+    return 4.0 * float(ellipk(m)) / lam
+
+
+def _racket_period():
+    return torque_free_period(_box_moments([0.1, 0.4, 0.8]), RACKET_SPIN)
+
+
+def _racket(periods):
+    T = _racket_period()
+    dt = T / RACKET_STEPS_PER_PERIOD
+    body = {"name": "racket", "shape": "box", "size": [0.1, 0.4, 0.8], "mass": 1.0, "angular_velocity": RACKET_SPIN}
+    return _scene("intermediate-axis-long", [body], duration=periods * T, dt=dt, output_dt=T / 4)
+
+
+FAST_SPIN_SIZE = [0.2, 0.3, 0.6]  # a box whose major axis is its shortest edge, z after sorting (Izz largest)
+
+
+def _fast_spin(rate, dt, duration, moments=None, tilt=0.01):
+    """A body spinning at ``rate`` rad/s about its major axis (body z), tilted by ``tilt`` rad toward x."""
+    body = {"name": "spinner", "shape": "box", "size": [0.6, 0.3, 0.2], "mass": 1.0,
+            "angular_velocity": [rate * math.sin(tilt), 0.0, rate * math.cos(tilt)]}
+    if moments is not None:
+        body["inertia"] = list(moments)
+    return _scene("fast-spin", [body], duration=duration, dt=dt, output_dt=max(dt, duration / 2000))
+
+
+# ---- torque-free degenerate bodies, against an independent solve -----------------------------------
+
+def _degenerate_bodies():
+    """A thin rod (I_min/I_max = 1e-6), a flat plate on the triangle inequality's edge (I1 + I2 = I3), a
+    symmetric top and a sphere, each tumbling, far apart (no forces)."""
+    bodies = []
+    for k, (name, moments, w) in enumerate([
+            ("rod", [1e-6, 1.0, 1.0], [3.0, 0.4, 0.2]),
+            ("plate", [1.0, 2.0, 3.0], [0.3, 2.0, 0.5]),
+            ("top", [1.0, 1.0, 1.8], [0.7, 0.0, 3.0]),
+            ("sphere", [0.4, 0.4, 0.4], [1.0, -2.0, 0.5])]):
+        bodies.append({"name": name, "shape": "sphere", "radius": 0.1, "mass": 1.0, "inertia": moments,
+                       "position": [3.0 * k, 0.0, 0.0], "angular_velocity": w})
+    return _scene("degenerate-bodies", bodies, duration=10.0, dt=1e-3, output_dt=0.01)
+
+
+def _separatrix_bodies():
+    """Spins on the separatrix of the racket (M² = 2E I2 exactly: ω1 and ω3 with I1(I1 − I2) ω1² =
+    I3(I2 − I3) ω3²) and within 1e-12 of it on either side, for 5 s. Near the separatrix a perturbation δ
+    grows like δ e^(λt) (λ ≈ 1.45/s here): over 5 s round-off grows to ~1e-13 rad, over 20 s to 1e-4 rad,
+    which no method and no referee in double precision can beat; 5 s keeps the comparison meaningful."""
+    I = _box_moments([0.1, 0.4, 0.8])  # Ixx > Iyy > Izz
+    bodies = []
+    for k, offset in enumerate([0.0, 1e-12, -1e-12]):
+        wz = 0.3
+        wx = math.sqrt(I[2] * (I[1] - I[2]) / (I[0] * (I[0] - I[1]))) * wz * (1.0 + offset)
+        bodies.append({"name": f"separatrix{k}", "shape": "box", "size": [0.1, 0.4, 0.8], "mass": 1.0,
+                       "position": [3.0 * k, 0.0, 0.0], "angular_velocity": [wx, 2.0, wz]})
+    return _scene("separatrix", bodies, duration=5.0, dt=1e-3, output_dt=0.01)
+
+
+def referee_error(scene, traj):
+    """max orientation error (rad) of every body against ``validation.referee`` (Euler's equations and the
+    quaternion by DOP853 at 1e-13, sharing no code with the reference); inf if anything is not finite."""
+    from reference.algebra import rotation_angle_between
+
+    from .referee import torque_free_referee
+
+    if not np.all(np.isfinite(traj.R)):
+        return math.inf
+    worst = 0.0
+    for i in range(len(traj.names)):
+        R_ref = torque_free_referee(traj.J0[i], traj.R[0, i], traj.L[0, i], traj.t)
+        worst = max(worst, float(np.max(rotation_angle_between(traj.R[:, i], R_ref))))
+    return worst
+
+
+# ---- contact ------------------------------------------------------------------------------------------
+
+def _two_spheres(m_light, m_heavy, eps=0.5):
+    """A light sphere flying at 1 m/s into a heavy one at rest, head on, no gravity."""
+    bodies = [{"name": "light", "shape": "sphere", "radius": 0.05, "mass": m_light, "position": [-0.5, 0.0, 0.0],
+               "velocity": [1.0, 0.0, 0.0]},
+              {"name": "heavy", "shape": "sphere", "radius": 0.05, "mass": m_heavy, "position": [0.0, 0.0, 0.0]}]
+    return _scene("mass-ratio", bodies, duration=1.0, dt=1e-3, output_dt=0.01, effects=["contact"],
+                  contact={"restitution": eps})
+
+
+def impact_law_error(scene, traj):
+    """After the impact: |v_rel⁺ + ε v_rel⁻| / |v_rel⁻| and the largest relative change of total momentum
+    over the run, the larger of the two; v_rel from the first and the last sample (the spheres fly apart
+    after one impact), so any engine's trajectory is measured the same way."""
+    moving = np.flatnonzero(np.isfinite(traj.m))
+    v = traj.p[:, moving] / traj.m[moving][None, :, None]
+    if not np.all(np.isfinite(v)):
+        return math.inf
+    before, after = v[0, 0, 0] - v[0, 1, 0], v[-1, 0, 0] - v[-1, 1, 0]
+    law = abs(after + scene.contact.restitution * before) / abs(before)
+    P = traj.p[:, moving].sum(axis=1)
+    return max(law, float(np.max(np.linalg.norm(P - P[0], axis=1)) / np.linalg.norm(P[0])))
+
+
+GRAZING_SPEED = 1e-7  # m/s toward the plane, beside 1 m/s along it: v_rel⁻ → 0⁻
+
+
+def _grazing():
+    ball = {"name": "ball", "shape": "sphere", "radius": 0.1, "mass": 1.0, "position": [0.0, 0.0, 0.1 + 1e-9],
+            "velocity": [1.0, 0.0, -GRAZING_SPEED]}
+    return _scene("grazing", [ball, _ground()], duration=0.1, dt=1e-3, output_dt=1e-3, effects=["contact"],
+                  contact={"restitution": 0.5})
+
+
+def grazing_error(scene, traj):
+    """A grazing impact must still obey v⁺ = −ε v⁻ and leave the ball above the plane: the relative error
+    of the rebound speed at the end, or 1 if the ball ends below the plane by more than 1e-12 m."""
+    z = traj.x[:, 0, 2] - 0.1
+    if not np.all(np.isfinite(z)) or z.min() < -1e-12:
+        return 1.0
+    vz = traj.p[-1, 0, 2] / traj.m[0]
+    return abs(vz - scene.contact.restitution * GRAZING_SPEED) / (scene.contact.restitution * GRAZING_SPEED)
+
+
+def _builtin(name, **changes):
+    def make():
+        from . import builtin
+        from reference.scene import scene_from_dict
+
+        data = builtin.load(name).to_dict()
+        data.update(changes)
+        return scene_from_dict(data, source=f"<stability:{name}>")
+    return make
+
+
+def spin_after_landing(scene, traj):
+    """max |ω| (rad/s) of the box over the run: a box landing flat on four corners at once must not spin."""
+    from reference.trajectory import Trajectory  # noqa: F401 — the method below is Trajectory's
+
+    w = traj.omega()[:, 0]
+    return float(np.max(np.linalg.norm(w, axis=1))) if np.all(np.isfinite(w)) else math.inf
+
+
+def energy_gain(scene, traj):
+    """max over the run of (E(t) − E(0)) / E(0): contact may only take energy away (E is measured from the
+    ground plane, so E(0) > 0)."""
+    E = _energy(scene, traj)
+    if not np.all(np.isfinite(E)):
+        return math.inf
+    return float(np.max(E - E[0]) / abs(E[0]))
+
+
+def _edge_landing():
+    """A box landing on an edge: rotated 30° about x, dropped from rest 0.3 m above the ground."""
+    from scipy.spatial.transform import Rotation
+
+    q = Rotation.from_euler("x", 30.0, degrees=True).as_quat()
+    box = {"name": "box", "shape": "box", "size": [0.4, 0.3, 0.2], "mass": 2.0, "position": [0.0, 0.0, 0.5],
+           "orientation": [q[3], q[0], q[1], q[2]]}
+    return _scene("edge-landing", [box, _ground()], duration=1.5, dt=1e-3, output_dt=1e-3,
+                  effects=["gravity", "contact"], contact={"restitution": 0.5})
+
+
+def _corner_balance():
+    """A cube balanced on one corner: its body diagonal vertical, at rest, under gravity (an equilibrium,
+    unstable: tilt grows like e^(t √(3g/(2√3 a)))... from round-off only)."""
+    from scipy.spatial.transform import Rotation
+
+    a = 0.2
+    diagonal = np.array([1.0, 1.0, 1.0]) / math.sqrt(3.0)
+    turn = Rotation.align_vectors([[0.0, 0.0, 1.0]], [diagonal])[0]
+    q = turn.as_quat()
+    cube = {"name": "cube", "shape": "box", "size": [a, a, a], "mass": 1.0,
+            "position": [0.0, 0.0, a * math.sqrt(3.0) / 2.0], "orientation": [q[3], q[0], q[1], q[2]]}
+    return _scene("corner-balance", [cube, _ground()], duration=1.0, dt=1e-3, output_dt=1e-2,
+                  effects=["gravity", "contact"], contact={"restitution": 0.5})
+
+
+def corner_tilt(scene, traj):
+    """The angle (rad) between the cube's body diagonal and the vertical at the end of the run."""
+    R = traj.R[-1, 0]
+    if not np.all(np.isfinite(R)):
+        return math.inf
+    d = R @ (np.array([1.0, 1.0, 1.0]) / math.sqrt(3.0))
+    return float(np.arccos(np.clip(d[2], -1.0, 1.0)))
+
+
+ELASTIC_DROP = 0.5  # m: the bottom's drop height
+ELASTIC_BOUNCES = 200
+
+
+def _elastic_ball():
+    g = 9.81
+    t1 = math.sqrt(2.0 * ELASTIC_DROP / g)
+    duration = t1 * (2 * ELASTIC_BOUNCES + 1) + 0.5 * t1  # 200 bounces and half a flight after the last
+    ball = {"name": "ball", "shape": "sphere", "radius": 0.1, "mass": 1.0, "position": [0.0, 0.0, 0.1 + ELASTIC_DROP]}
+    return _scene("elastic-200", [ball, _ground()], duration=duration, dt=1e-3, output_dt=1e-2,
+                  effects=["gravity", "contact"], contact={"restitution": 1.0})
+
+
+def apex_error(scene, traj):
+    """max over the run of |z + v_z²/(2g) − h0| (m): the apex of the parabola through every sample,
+    exact in flight whatever the sampling; with ε = 1 it is the drop height for ever. Samples within
+    1e-9 m of the plane (at an impact) are left out."""
+    g = 9.81
+    bottom = traj.x[:, 0, 2] - 0.1
+    vz = traj.p[:, 0, 2] / traj.m[0]
+    if not (np.all(np.isfinite(bottom)) and np.all(np.isfinite(vz))):
+        return math.inf
+    flying = bottom > 1e-9
+    return float(np.max(np.abs(bottom[flying] + vz[flying] ** 2 / (2.0 * g) - ELASTIC_DROP)))
+
+
+def bounces_counted(scene, traj):
+    return sum(1 for e in traj.events if e.classification == "colliding")
+
+
+# The time of impact leaves a touching pair within TOL_TOUCH (1e-9) of its size (0.26 m here) of each other.
+TOL_WALL = 1e-9
+
+
+def tunnelled(scene, traj):
+    """How far (m) the bullet's surface was found beyond the wall's near face over the samples (≤ TOL_WALL:
+    never inside or beyond it; a bullet that tunnels ends 0.5 m beyond)."""
+    x = traj.x[:, 0, 0]
+    if not np.all(np.isfinite(x)):
+        return math.inf
+    return float(x.max() - (0.0 - 0.005))
+
+
+def stack_drift(scene, traj):
+    """The top box's largest displacement (m) over the run, or inf if energy rose by more than round-off
+    (1e-9 of the stack's potential energy)."""
+    top = traj.names.index("top")
+    E = _energy(scene, traj)
+    if not np.all(np.isfinite(E)) or np.max(E - E[0]) > 1e-9 * abs(E[0]):
+        return math.inf
+    return float(np.max(np.linalg.norm(traj.x[:, top] - traj.x[0, top], axis=1)))
+
+
+# ---- scale: the same dimensionless result at 1 mm and 1 km, 1 g and 1 t --------------------------------
+
+SCALES = [(1e-3, 1e-3), (1e-3, 1e3), (1.0, 1.0), (1e3, 1e-3), (1e3, 1e3)]  # (length m, mass kg)
+
+
+def _scaled_drop(length, mass):
+    """A ball of radius 0.1 L dropped from 0.5 L (bottom), ε = 0.5, for three bounces."""
+    g = 9.81
+    t1 = math.sqrt(2.0 * 0.5 * length / g)
+    ball = {"name": "ball", "shape": "sphere", "radius": 0.1 * length, "mass": mass,
+            "position": [0.0, 0.0, 0.6 * length]}
+    return _scene("scaled-drop", [ball, _ground()], duration=3.0 * t1, dt=t1 / 300, output_dt=t1 / 300,
+                  effects=["gravity", "contact"], contact={"restitution": 0.5})
+
+
+def scale_spread():
+    """The dimensionless impact times t_k √(g/h0) of the first three impacts at each scale, against the
+    closed form √2 (1, 1 + 2ε, 1 + 2ε + 2ε²): the largest relative deviation over all scales."""
+    import reference as rb
+
+    g, eps = 9.81, 0.5
+    expected = math.sqrt(2.0) * np.array([1.0, 1.0 + 2 * eps, 1.0 + 2 * eps + 2 * eps ** 2])
+    worst = 0.0
+    for length, mass in SCALES:
+        traj = rb.simulate(_scaled_drop(length, mass), integrator="exact")
+        times = np.array([e.time for e in traj.events if e.classification == "colliding"][:3])
+        if len(times) < 3:
+            return math.inf
+        worst = max(worst, float(np.max(np.abs(times * math.sqrt(g / (0.5 * length)) / expected - 1.0))))
+    return worst
+
+
+# ---- clear errors ------------------------------------------------------------------------------------
+
+def overflow_message():
+    """The lecture's Euler at a huge step on a fast spin leaves double precision: the simulator must stop
+    with one SimulationError naming the body and the time. 0 if it does, 1 if not (no error, another
+    exception, or a message without the body's name or a time)."""
+    import reference as rb
+    from reference.simulate import SimulationError
+
+    body = {"name": "spinner", "shape": "box", "size": [0.1, 0.4, 0.8], "mass": 1.0,
+            "angular_velocity": [3.0, 50.0, 1.0]}
+    scene = _scene("overflow", [body], duration=200.0, dt=1.0)
+    try:
+        with np.errstate(all="ignore"):
+            rb.simulate(scene, integrator="euler")
+    except SimulationError as err:
+        text = str(err)
+        return 0.0 if ("'spinner'" in text and "t = " in text and "\n" not in text) else 1.0
+    except Exception:  # noqa: BLE001
+        return 1.0
+    return 1.0
+
+
+FUZZ_SCENES = 10_000
+
+
+def loader_failures(count=FUZZ_SCENES):
+    """Tracebacks plus rejections that name no field, over ``count`` mutated built-in scenes (``fuzz``)."""
+    from .fuzz import fuzz
+
+    return fuzz(count, seed=0).failures
+
+
+# --------------------------------------------------------------------------------------------------
+# the suite
+# --------------------------------------------------------------------------------------------------
+
+# Round-off of one body's orthonormality after many steps of an SO(3)-preserving update: each step
+# multiplies by an orthogonal matrix rounded to ~1e-16, and the error walks like a random walk: √(10⁶)·1e-16
+# = 1e-13; 1e-12 leaves a factor 10.
+TOL_SO3 = 1e-12
+# The closed form against the DOP853 referee (rtol 1e-13): the referee's own error over 10–20 s is ~1e-9 rad
+# near the separatrix (validation.referee), 1e-11 elsewhere.
+TOL_EXACT = 1e-8
+# The simultaneous Newton law holds to round-off of the speeds: ~1e-16 relative, times the mass ratio's
+# conditioning (1e6): 1e-9.
+TOL_IMPACT_LAW = 1e-9
+# A cube on a corner is held by a force through its COM: tilt grows only from round-off (~1e-16 rad) at
+# e^(λt), λ = √(g/ℓ)·… ≈ 9/s for a 0.2 m cube over 1 s: ~1e-12; 1e-6 still tells balance from falling (0.6 rad).
+TOL_CORNER_TILT = 1e-6
+TOL_APEX = 1e-6  # m, the issue's figure: the apex of an elastic ball after 200 bounces
+TOL_STACK_DRIFT = 1e-6  # m over 10⁵ steps, the box-stack scene's own criterion
+# Impact times at every scale against the closed form: an impact is placed within the contact distance
+# TOL_TOUCH·(ρa + ρb) = 1e-9 · 0.1 L of its root (when the conservative advancement reaches it before a probe
+# brackets it), an error of up to 1e-10 of t1 at any scale; three impacts accumulate it: 1e-9.
+TOL_SCALE = 1e-9
+
+MUJOCO_RK4 = ("mujoco rk4", "mujoco", {"integrator": "rk4"})
+MUJOCO_EULER = ("mujoco euler", "mujoco", {"integrator": "euler"})
+PYBULLET = ("pybullet", "pybullet", {})
+PYBULLET_MAXIMAL = ("pybullet maximal", "pybullet", {"bodies": "maximal"})
+EULER = (("lecture's euler", {"integrator": "euler"}),)
+
+CASES = (
+    Case("intermediate-axis-long",
+         f"a spin about the intermediate axis for {RACKET_PERIODS} periods of ω(t) with `splitting` at "
+         f"{RACKET_STEPS_PER_PERIOD} steps per period: the energy error stays bounded "
+         "(max over the run ≤ 2 × max over its first tenth)",
+         2.0, "×", scene=lambda: _racket(RACKET_PERIODS), options={"integrator": "splitting"},
+         metric=energy_drift_ratio, engines=(MUJOCO_RK4,),
+         contrast=(("lecture's euler (100 periods)", {"integrator": "euler", "duration": 100 * _racket_period()}),)),
+    Case("fast-spin-energy",
+         "a box spinning at 200 rad/s 0.01 rad off its major axis, `splitting` at dt = 1e-3 for 10 s "
+         "(|ω|dt = 0.2): the energy error stays bounded (max over the run ≤ 2 × max over its first tenth)",
+         2.0, "×", scene=lambda: _fast_spin(200.0, 1e-3, 10.0), options={"integrator": "splitting"},
+         metric=energy_drift_ratio, engines=(MUJOCO_RK4, MUJOCO_EULER, PYBULLET), contrast=EULER, fast=True),
+    Case("fast-spin-orthonormal",
+         "the same box: R stays a rotation, max ‖RᵀR − I‖ ≤ 1e-10 over the 10⁴ steps",
+         1e-10, "", scene=lambda: _fast_spin(200.0, 1e-3, 10.0), options={"integrator": "splitting"},
+         metric=orthonormality, engines=(MUJOCO_RK4,), contrast=(("rk4 (R as 9 numbers)", {"integrator": "rk4"}),),
+         fast=True),
+    Case("fast-spin-1-100",
+         "inertia ratio 1:100 (moments 1, 99.5, 100 kg m²), |ω|dt = 0.5, 0.01 rad off the major axis, "
+         "`rk4_body`, 10⁴ steps: no drift into tumbling (the rotational energy stays within a tenth of the way "
+         "to the separatrix energy L²/(2 I2)); `splitting` and `rkmk4` keep |L| and a bounded energy error, "
+         "yet cross it (the axes' turns of 0.5 rad do not commute)",
+         0.1, "", scene=lambda: _fast_spin(500.0, 1e-3, 10.0, moments=[1.0, 99.5, 100.0]),
+         options={"integrator": "rk4_body"}, metric=tumble_fraction, engines=(MUJOCO_RK4, PYBULLET),
+         contrast=(("splitting", {"integrator": "splitting"}), ("rkmk4", {"integrator": "rkmk4"}), *EULER),
+         fast=True),
+    *(Case(f"so3-1e6-{method}",
+           f"`{method}` keeps R on SO(3) over 10⁶ steps of a tumbling box (dt = 1e-3, |ω| = 5 rad/s): "
+           f"max ‖RᵀR − I‖ ≤ {TOL_SO3:g}",
+           TOL_SO3, "", scene=lambda: _fast_spin(5.0, 1e-3, 1000.0, tilt=0.7), options={"integrator": method},
+           metric=orthonormality) for method in ("symplectic_euler", "splitting", "rk4_body")),
+    Case("degenerate-bodies-exact",
+         "`exact` on a thin rod (I_min/I_max = 1e-6), a plate with I1 + I2 = I3, a symmetric top and a sphere, "
+         f"10 s: max orientation error against an independent DOP853 solve ≤ {TOL_EXACT:g} rad, nothing NaN",
+         TOL_EXACT, "rad", scene=_degenerate_bodies, options={"integrator": "exact"}, metric=referee_error,
+         engines=(MUJOCO_RK4,), fast=True),
+    Case("separatrix-exact",
+         "`exact` on spins on the separatrix (M² = 2E·I2) and within 1e-12 of it on either side, 5 s: max "
+         f"orientation error against the independent solve ≤ {TOL_EXACT:g} rad, nothing NaN",
+         TOL_EXACT, "rad", scene=_separatrix_bodies, options={"integrator": "exact"}, metric=referee_error,
+         engines=(MUJOCO_RK4,), fast=True),
+    Case("mass-ratio-1e6",
+         "a 1 g sphere hits a 1 t sphere at 1 m/s (ε = 0.5): v_rel⁺ = −ε v_rel⁻ and total momentum, each to "
+         f"{TOL_IMPACT_LAW:g} relative",
+         TOL_IMPACT_LAW, "", scene=lambda: _two_spheres(1e-3, 1e3), options={"integrator": "exact"},
+         metric=impact_law_error, engines=(MUJOCO_RK4, PYBULLET_MAXIMAL), fast=True),
+    Case("grazing-impact",
+         f"a ball meeting the plane at {GRAZING_SPEED:g} m/s while sliding at 1 m/s (ε = 0.5, no gravity): it "
+         "rebounds at ε times that (relative error ≤ 1e-6) and never ends below the plane",
+         1e-6, "", scene=_grazing, options={"integrator": "rk4"}, metric=grazing_error, fast=True),
+    Case("box-flat-landing",
+         "a box landing exactly flat on its four corners at once (simultaneous contacts): max |ω| ≤ 1e-9 rad/s",
+         1e-9, "rad/s", scene=_builtin("box-flat-drop"), options={"integrator": "rk4"}, metric=spin_after_landing,
+         engines=(MUJOCO_RK4, PYBULLET, PYBULLET_MAXIMAL), fast=True),
+    Case("box-edge-landing",
+         "a box landing on an edge (tilted 30°): the mechanical energy never rises (max (E − E0)/E0 ≤ 1e-9)",
+         1e-9, "", scene=_edge_landing, options={"integrator": "rk4"}, metric=energy_gain,
+         engines=(MUJOCO_RK4, PYBULLET), fast=True),
+    Case("box-corner-balance",
+         f"a cube balanced on one corner at rest stays balanced for 1 s: tilt of its diagonal ≤ {TOL_CORNER_TILT:g} rad",
+         TOL_CORNER_TILT, "rad", scene=_corner_balance, options={"integrator": "rk4"}, metric=corner_tilt,
+         engines=(MUJOCO_RK4, PYBULLET), fast=True),
+    Case("elastic-ball-200",
+         f"a perfectly elastic ball (ε = 1) dropped from {ELASTIC_DROP} m, {ELASTIC_BOUNCES} bounces: every apex "
+         f"within {TOL_APEX:g} m of the drop height",
+         TOL_APEX, "m", scene=_elastic_ball, options={"integrator": "exact"}, metric=apex_error,
+         engines=(MUJOCO_RK4, PYBULLET, PYBULLET_MAXIMAL),
+         contrast=(("symplectic_euler", {"integrator": "symplectic_euler"}),)),
+    Case("bullet-thin-wall",
+         "a 1 cm sphere at 100 m/s against a 1 cm wall at dt = 1e-2 (1 m per step): it is never found beyond "
+         f"the wall's near face (its surface's largest x over the samples minus the face ≤ {TOL_WALL:g} m; "
+         "a tunnelling one ends 0.5 m beyond)",
+         TOL_WALL, "m", scene=_builtin("bullet-wall"), options={"integrator": "rk4"}, metric=tunnelled,
+         engines=(MUJOCO_RK4, PYBULLET, PYBULLET_MAXIMAL), fast=True),
+    Case("box-stack-1e5",
+         f"three boxes stacked on the ground with friction, 10⁵ steps of dt = 1e-2: the top box moves ≤ "
+         f"{TOL_STACK_DRIFT:g} m and the energy never rises",
+         TOL_STACK_DRIFT, "m", scene=_builtin("box-stack", duration=1000.0, output_dt=1.0),
+         options={"integrator": "symplectic_euler"}, metric=stack_drift, engines=(MUJOCO_RK4,)),
+    Case("scale-invariance",
+         "a bouncing ball (ε = 0.5) at 1 mm, 1 m and 1 km and at 1 g, 1 kg and 1 t: the dimensionless impact "
+         f"times t_k √(g/h0) against the closed form, largest relative deviation ≤ {TOL_SCALE:g}",
+         TOL_SCALE, "", probe=scale_spread, fast=True),
+    Case("overflow-stops-clearly",
+         "the lecture's Euler at dt = 1 s on a fast spin leaves double precision: one error naming the body "
+         "and the time (0 = it does)",
+         0.0, "", probe=overflow_message, fast=True),
+    Case("loader-fuzz",
+         f"{FUZZ_SCENES} built-in scenes mutated at random (wrong types, extreme and subnormal numbers, missing "
+         "and extra keys, duplicated bodies): tracebacks plus rejections that name no field = 0",
+         0.0, "", probe=loader_failures),
+)
+
+FAST = tuple(c for c in CASES if c.fast)
