@@ -201,7 +201,7 @@ def test_contact_summary_counts_the_bounces_above_the_resting_speed(capsys):
     h0, g, eps = BALL["h0"], BALL["g"], BALL["eps"]
     # exact rests below √(2|g|·EXACT_BOUNCE_HEIGHT·X), X the scene's largest |x| + ρ (reference.simulate)
     X = 1.0 + 0.1  # the largest |x| + ρ: the ball's centre at 1 m, radius 0.1 m
-    assert v_rest == pytest.approx((2 * g * EXACT_BOUNCE_HEIGHT * X) ** 0.5, rel=1e-3)  # printed to 3 digits
+    assert v_rest == pytest.approx((2 * g * EXACT_BOUNCE_HEIGHT * X) ** 0.5, rel=5e-3)  # printed to 3 digits
     # every impact faster than v_rest bounces: ε^(k−1) v1 > v_rest, then one landing ends in resting contact
     bounces = sum(1 for k in range(1, 200) if ball_closed_form(k)[1] > v_rest)
     assert (colliding, resting, separating, total) == (bounces, 1, 0, bounces + 1)

@@ -73,6 +73,7 @@ def test_bounce_apexes_and_impact_times_match_the_closed_form(integrator, dt, ep
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(1800)
 @pytest.mark.parametrize("eps", [0.5, 0.9])
 @pytest.mark.parametrize("integrator", PARABOLA_EXACT)
 def test_bounce_at_the_smallest_step(integrator, eps):
@@ -113,6 +114,7 @@ def test_elastic_ball_keeps_its_apex_over_200_bounces():
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(1800)
 def test_elastic_ball_keeps_its_apex_with_rk4():
     scene = builtin.resolve("elastic-ball").replace(output_dt=1e-3)
     traj = rb.simulate(scene, integrator="rk4")

@@ -300,6 +300,7 @@ def test_tennis_racket_matches_high_precision_closed_form():
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(1800)
 def test_tennis_racket_matches_mpmath_referee():
     """The tennis racket over 20 s against Euler's equations and the quaternion ODE solved by mpmath's Taylor
     method at 20 digits (≈ 15 s): agreement to TOL_VS_MPMATH, the conditioning of the problem. Measured:

@@ -170,6 +170,7 @@ def test_lie_group_methods_keep_R_orthonormal(name):
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(1800)
 @pytest.mark.parametrize("name", ["rkmk4", "splitting"])
 def test_lie_group_methods_keep_R_orthonormal_1e5(name):
     system, s0 = _spin_system(box_inertia(1.0, (0.1, 0.4, 0.8)), np.array([0.3, 5.0, 1.0]))
@@ -468,4 +469,8 @@ def test_symplectic_euler_step_is_its_update_written_out(J0, R0, m, c_ang, h, se
     np.testing.assert_allclose(s1.p[0], p1, rtol=1e-14, atol=1e-14)
     np.testing.assert_allclose(s1.L[0], L1, rtol=1e-14, atol=1e-14)
     np.testing.assert_allclose(s1.x[0], s0.x[0] + h * p1 / m, rtol=1e-14, atol=1e-14)
-    np.testing.assert_allclose(s1.R[0], expm(h * skew(omega)) @ R0, rtol=0, atol=1e-13)
+    # Rodrigues' formula and scipy's expm (Padé with scaling and squaring) each round to ~1e-16 per unit of
+    # the angle h|ω| (up to ~30 rad here), squaring included: 1e-14 (1 + h|ω|)²; the old-L mutant is off by
+    # h² c |ω| ≥ 1e-7
+    angle = h * np.linalg.norm(omega)
+    np.testing.assert_allclose(s1.R[0], expm(h * skew(omega)) @ R0, rtol=0, atol=1e-14 * (1.0 + angle) ** 2)

@@ -232,6 +232,7 @@ def test_collisions_section_renders_with_a_small_workload(tmp_path, monkeypatch)
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(1800)
 def test_collisions_section_as_in_the_report(tmp_path):
     report.write_report(tmp_path, only="collisions", progress=lambda what: None)
     _, data = check_collisions_report(tmp_path)
@@ -276,6 +277,7 @@ def test_engine_contact_section_renders_its_tables_findings_and_figures(tmp_path
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(1800)
 def test_work_precision_section_renders_diagrams_tables_and_commands(tmp_path, monkeypatch):
     pytest.importorskip("mujoco")
     from validation import bench

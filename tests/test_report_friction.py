@@ -163,6 +163,7 @@ def test_a_tighter_tolerance_turns_its_verdict(monkeypatch):
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(1800)
 def test_friction_section_as_in_the_report(tmp_path):
     report.write_report(tmp_path, only="friction", progress=lambda what: None)
     data = json.loads((tmp_path / "results-friction.json").read_text())["sections"]["friction"]

@@ -41,6 +41,8 @@ class Case:
     engines   : (label, engine, options) of the engine runs on the same scene (options for validation.engines.run)
     contrast  : (label, reference.simulate options) of runs by methods known to fail the case, shown beside
     fast      : part of the default test suite
+    short     : (options, what they shorten) for a long case: how the report runs it within its time
+                (``rigid stability`` always runs the case in full)
     """
 
     name: str
@@ -54,6 +56,16 @@ class Case:
     engines: tuple = ()
     contrast: tuple = ()
     fast: bool = False
+    short: tuple = ()
+
+    def shortened(self):
+        """The case as the report runs it: its ``short`` options, and the criterion saying so."""
+        if not self.short:
+            return self
+        from dataclasses import replace
+
+        options, what = self.short
+        return replace(self, options={**self.options, **options}, criterion=f"{self.criterion} [in the report: {what}]")
 
     def figure(self):
         if self.probe is not None:
@@ -114,17 +126,19 @@ def run_case(case, engines=True):
 
 
 def _run_named(task):
-    name, engines = task
-    return run_case(get_case(name), engines)
+    name, engines, short = task
+    case = get_case(name)
+    return run_case(case.shortened() if short else case, engines)
 
 
-def run_cases(cases=None, engines=True, jobs=1, scheduler=None, progress=None):
+def run_cases(cases=None, engines=True, jobs=1, scheduler=None, progress=None, short=False):
     """Every case (or those given), in order; with jobs > 1 in a process pool, or on a Dask cluster
-    (``scheduler``): the figures are the same however they were run."""
+    (``scheduler``): the figures are the same however they were run. ``short``: the long cases as the
+    report runs them (``Case.short``)."""
     from .parallel import run_tasks
 
     cases = CASES if cases is None else cases
-    tasks = [(c.name, engines) for c in cases]
+    tasks = [(c.name, engines, short) for c in cases]
     return run_tasks(_run_named, tasks, jobs=jobs, scheduler=scheduler,
                      progress=progress and (lambda k, n, task: progress(f"stability: {task[0]} ({k}/{n})")))
 
@@ -559,7 +573,8 @@ CASES = (
          "(max over the run ≤ 2 × max over its first tenth)",
          2.0, "×", scene=lambda: _racket(RACKET_PERIODS), options={"integrator": "splitting"},
          metric=energy_drift_ratio, engines=(MUJOCO_RK4,),
-         contrast=(("lecture's euler (100 periods)", {"integrator": "euler", "duration": 100 * _racket_period()}),)),
+         contrast=(("lecture's euler (100 periods)", {"integrator": "euler", "duration": 100 * _racket_period()}),),
+         short=({"duration": 1000 * _racket_period()}, "1000 periods")),
     Case("fast-spin-energy",
          "a box spinning at 200 rad/s 0.01 rad off its major axis, `splitting` at dt = 1e-3 for 10 s "
          "(|ω|dt = 0.2): the energy error stays bounded (max over the run ≤ 2 × max over its first tenth)",
@@ -583,7 +598,8 @@ CASES = (
            f"`{method}` keeps R on SO(3) over 10⁶ steps of a tumbling box (dt = 1e-3, |ω| = 5 rad/s): "
            f"max ‖RᵀR − I‖ ≤ {TOL_SO3:g}",
            TOL_SO3, "", scene=lambda: _fast_spin(5.0, 1e-3, 1000.0, tilt=0.7), options={"integrator": method},
-           metric=orthonormality) for method in ("symplectic_euler", "splitting", "rk4_body")),
+           metric=orthonormality, short=({"duration": 50.0}, "5·10⁴ steps"))
+      for method in ("symplectic_euler", "splitting", "rk4_body", "rkmk4")),
     Case("degenerate-bodies-exact",
          "`exact` on a thin rod (I_min/I_max = 1e-6), a plate with I1 + I2 = I3, a symmetric top and a sphere, "
          f"10 s: max orientation error against an independent DOP853 solve ≤ {TOL_EXACT:g} rad, nothing NaN",
@@ -631,7 +647,8 @@ CASES = (
          f"three boxes stacked on the ground with friction, 10⁵ steps of dt = 1e-2: the top box moves ≤ "
          f"{TOL_STACK_DRIFT:g} m and the energy never rises",
          TOL_STACK_DRIFT, "m", scene=_builtin("box-stack", duration=1000.0, output_dt=1.0),
-         options={"integrator": "symplectic_euler"}, metric=stack_drift, engines=(MUJOCO_RK4,)),
+         options={"integrator": "symplectic_euler"}, metric=stack_drift, engines=(MUJOCO_RK4,),
+         short=({"duration": 10.0}, "10³ steps: a step of this stack costs ~13 ms")),
     Case("scale-invariance",
          "a bouncing ball (ε = 0.5) at 1 mm, 1 m and 1 km and at 1 g, 1 kg and 1 t: the dimensionless impact "
          f"times t_k √(g/h0) against the closed form, largest relative deviation ≤ {TOL_SCALE:g}",

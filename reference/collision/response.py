@@ -92,6 +92,11 @@ __all__ = [
 # BVLS stops when the optimality (KKT) conditions hold to this relative tolerance: round-off, so that
 # v_rel⁺ = −ε v_rel⁻ holds to ~1e-15 of the speeds.
 TOL_BVLS = 1e-15
+# A minimum-norm λ below zero by less than this fraction of its largest entry is round-off of a zero (the
+# pseudo-inverse's error is ~1e-16 of the largest times the conditioning): it is clipped, not sent to BVLS,
+# which would pick a vertex of a degenerate problem (three coincident contacts: one takes all) instead of
+# the symmetric minimum-norm share.
+TOL_MIN_NORM_ZERO = 1e-12
 # A contact approaching slower than this fraction of the impact's largest |v_rel⁻| is at round-off.
 TOL_ROUND_SPEED = 1e-12
 # Rounds of one impact: each round adds at least one contact, or ends; a contact may come back after it
@@ -360,9 +365,10 @@ def _nonnegative_least_squares(A, b):
     its supports), which runs every step, at a tenth of BVLS's cost.
     """
     lam = mat_vec(np.linalg.pinv(A, rcond=_LSTSQ_RCOND * max(A.shape[1:])), b)
-    for g in np.flatnonzero(np.any(lam < 0.0, axis=1)):
-        lam[g] = np.maximum(lsq_linear(A[g], b[g], bounds=(0.0, np.inf), method="bvls", tol=TOL_BVLS).x, 0.0)
-    return lam  # (−1e-18 → 0 above: BVLS may return round-off below the bound)
+    floor = -TOL_MIN_NORM_ZERO * np.max(np.abs(lam), axis=1, initial=0.0)[:, None]
+    for g in np.flatnonzero(np.any(lam < floor, axis=1)):
+        lam[g] = lsq_linear(A[g], b[g], bounds=(0.0, np.inf), method="bvls", tol=TOL_BVLS).x
+    return np.maximum(lam, 0.0)  # a −1e-18 of either solver is a zero
 
 
 def _momenta(model, state, u):

@@ -15,6 +15,7 @@ report is never half written.
     friction.py       Coulomb friction: inclines, isotropy, rolling, stopping, backspin, stacking, tipping
     engine_contact.py the contact scenes in MuJoCo and pybullet against closed forms, what each gets wrong
     work_precision.py what accuracy costs in time: sweeps, the accuracy race, cost beside mj_step, each effect
+    stability.py      the hard cases: criterion, our figure, the engines' beside, methods known to fail
 """
 
 from __future__ import annotations
@@ -34,7 +35,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 from reference.trajectory import jsonable  # noqa: E402
 
 from ..errors import UserError  # noqa: E402
-from . import collisions, derivations, engine_contact, engines, free_flight, friction, work_precision  # noqa: E402
+from . import (collisions, derivations, engine_contact, engines, free_flight, friction, stability,  # noqa: E402
+               work_precision)
 
 __all__ = ["Figure", "Section", "SECTIONS", "write_report", "versions"]
 
@@ -47,6 +49,7 @@ SECTIONS = {
     friction.KEY: friction.section,
     engine_contact.KEY: engine_contact.section,
     work_precision.KEY: work_precision.section,
+    stability.KEY: stability.section,
 }
 
 
