@@ -35,6 +35,7 @@ Translation (see also ``validation.engines`` and docs/engines.md):
 
 from __future__ import annotations
 
+import logging
 import math
 from xml.sax.saxutils import quoteattr
 
@@ -85,6 +86,8 @@ SETTINGS = (
 )
 
 
+LOG = logging.getLogger(__name__)
+
 LARGE_SCENE_BODIES = 2000  # above it, the MJCF sets the arena size (see ``mjcf``)
 
 
@@ -92,6 +95,12 @@ def version():
     import mujoco
 
     return mujoco.__version__
+
+
+def route_warnings(mujoco):
+    """Send MuJoCo's warnings to Python's logging (stderr by default) instead of its own handler, which also
+    appends them to a MUJOCO_LOG.TXT in whatever directory the user happens to be in."""
+    mujoco.set_mju_user_warning(lambda message: LOG.warning("MuJoCo: %s", message.strip()))
 
 
 def _integrator_name(integrator):
@@ -256,6 +265,7 @@ class Session:
     def __init__(self, scene, model, state0, dt=None, integrator=DEFAULT_INTEGRATOR, settings=None, **options):
         mujoco = open_engine("mujoco", options, OPTIONS)
         self._mujoco = mujoco
+        route_warnings(mujoco)
         self.model, self.state0 = model, state0
         self.I, self.V, Q, v, omega = engine_initial_frames(model, state0)
         name = _integrator_name(integrator)
