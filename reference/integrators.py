@@ -484,10 +484,15 @@ INTEGRATORS = {
 def output_steps(t_out, dt):
     """Number of equal steps per output interval: the smallest k with (t_{j+1} − t_j)/k ≤ dt.
 
-    When an interval is a whole multiple of dt (the usual case) the step is exactly dt.
+    When an interval is a whole multiple of dt (the usual case) the step is dt. The output times carry a
+    rounding error of about an ulp of t itself, not of the gap, so late in a long run a gap of exactly 10 dt
+    comes out 10 dt (1 + 4e-12) at t = 10⁴ periods: without the slack below one interval in eight took 11
+    steps there, and the changing step size showed up as a jump in a symplectic method's energy error.
     """
-    gaps = np.diff(np.asarray(t_out, dtype=float))
-    return np.maximum(1, np.ceil(gaps / dt * (1.0 - 1e-12))).astype(int)
+    t_out = np.asarray(t_out, dtype=float)
+    gaps = np.diff(t_out)
+    rounding = 4.0 * np.finfo(float).eps * np.abs(t_out[1:])  # s: a few ulps of the time itself
+    return np.maximum(1, np.ceil((gaps - rounding) / dt * (1.0 - 1e-12))).astype(int)
 
 
 def get(name):

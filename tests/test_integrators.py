@@ -245,6 +245,16 @@ def test_output_steps_never_exceed_dt():
     assert list(output_steps(np.array([0.0, 0.01, 0.02]), 1e-3)) == [10, 10]
 
 
+def test_output_steps_stay_equal_late_in_a_long_run():
+    """Output times 10⁴ periods out carry an ulp of t: each interval of exactly 10 dt still takes 10 steps
+    (before the fix one in eight took 11, and a symplectic method's energy error jumped with the step)."""
+    from reference.simulate import output_times
+
+    T = 1.7320508075688772  # s: any period that is not a round binary number
+    k = output_steps(output_times(1e4 * T, T / 4), T / 40)
+    assert k.min() == k.max() == 10
+
+
 def test_exact_refuses_damping():
     scene = thrown_scene(duration=1.0, effects=("damping",))
     with pytest.raises(rb.SimulationError, match="exact"):
