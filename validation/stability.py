@@ -573,7 +573,9 @@ CASES = (
          "(max over the run ≤ 2 × max over its first tenth)",
          2.0, "×", scene=lambda: _racket(RACKET_PERIODS), options={"integrator": "splitting"},
          metric=energy_drift_ratio, engines=(MUJOCO_RK4,),
-         contrast=(("lecture's euler (100 periods)", {"integrator": "euler", "duration": 100 * _racket_period()}),),
+         contrast=(("lecture's euler (100× smaller step, 5 periods)",
+                    {"integrator": "euler", "dt": _racket_period() / (100 * RACKET_STEPS_PER_PERIOD),
+                     "duration": 5 * _racket_period()}),),
          short=({"duration": 1000 * _racket_period()}, "1000 periods")),
     Case("fast-spin-energy",
          "a box spinning at 200 rad/s 0.01 rad off its major axis, `splitting` at dt = 1e-3 for 10 s "
