@@ -20,7 +20,10 @@ from typing import Callable, NamedTuple
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .algebra import cross, dexpinv_so3, exp_so3, mat_T_vec, matrix_to_quat_wxyz, orthonormalize, quat_wxyz_to_matrix
+from .algebra import (
+    cross, dexpinv_so3, exp_so3, mat_T_vec, matrix_to_quat_wxyz, orthonormality_error, orthonormalize,
+    quat_wxyz_to_matrix,
+)
 from .dynamics import derivative
 from .state import State
 
@@ -355,6 +358,14 @@ def unpack(y, n):
 # the test suite, loose enough to stay above round-off (relative 1e-13 is where DOP853 stops improving).
 ADAPTIVE_RTOL = 1e-12
 ADAPTIVE_ATOL = 1e-12
+# Bounds on one adaptive solve, so that it fails instead of running on without end. In exact arithmetic
+# Ṙ = [ω]× R keeps RᵀR = I, so R leaves SO(3) only by the tolerance (4e-11 over the 20 s tennis racket at
+# the defaults, 3e-2 at rtol = atol = 1e-3): ‖RᵀR − I‖ = 0.1 means the derivative itself is wrong (a skew
+# matrix with one wrong sign makes R grow toward a blow-up in finite time, and DOP853 shrinks its step
+# without end, 3·10⁵ evaluations for the last 3 % of a second). A million evaluations of ṡ is 30 s for one
+# body and far more than any run needs (the 20 s tennis racket at the default tolerance takes 8·10³).
+ADAPTIVE_SO3_LIMIT = 0.1
+ADAPTIVE_MAX_EVALUATIONS = 10**6
 
 
 def _adaptive_solve(system, state0, t_out, dt, rtol=ADAPTIVE_RTOL, atol=ADAPTIVE_ATOL, method="DOP853"):
@@ -364,13 +375,35 @@ def _adaptive_solve(system, state0, t_out, dt, rtol=ADAPTIVE_RTOL, atol=ADAPTIVE
             math.isfinite(value) and value > 0
         ):
             raise IntegratorError(f"adaptive: {name} must be a finite number > 0, got {value!r}")
-    n = system.model.n
+    model = system.model
+    n = model.n
+    evaluations = 0
 
-    def rhs(_t, y):
+    def rhs(t, y):
+        nonlocal evaluations
+        evaluations += 1
+        if evaluations > ADAPTIVE_MAX_EVALUATIONS:
+            raise IntegratorError(
+                f"adaptive: gave up at t = {t:.6g} s after {ADAPTIVE_MAX_EVALUATIONS:.0e} evaluations of ṡ "
+                f"(rtol = {rtol:g}): the motion is too fast or too stiff for {method} at this tolerance"
+            )
         ds = system.derivative(unpack(y, n))
         return np.concatenate([ds.xdot.ravel(), ds.Rdot.ravel(), ds.pdot.ravel(), ds.Ldot.ravel()])
 
-    sol = solve_ivp(rhs, (t_out[0], t_out[-1]), pack(state0), method=method, t_eval=t_out, rtol=rtol, atol=atol)
+    def off_so3(_t, y):  # crosses zero where the worst R leaves SO(3) by ADAPTIVE_SO3_LIMIT
+        return ADAPTIVE_SO3_LIMIT - float(np.max(orthonormality_error(unpack(y, n).R)))
+
+    off_so3.terminal = True
+    sol = solve_ivp(rhs, (t_out[0], t_out[-1]), pack(state0), method=method, t_eval=t_out, rtol=rtol, atol=atol,
+                    events=off_so3)
+    if sol.status == 1:
+        t_off = float(sol.t_events[0][0])
+        worst = int(np.argmax(orthonormality_error(unpack(sol.y_events[0][0], n).R)))
+        raise IntegratorError(
+            f"adaptive: R of body {model.names[worst]!r} left SO(3) (‖RᵀR − I‖ = {ADAPTIVE_SO3_LIMIT:g}) at "
+            f"t = {t_off:.6g} s: Ṙ = [ω]× R keeps R a rotation, so either the tolerance (rtol = {rtol:g}) is far "
+            "too loose or the derivative is wrong"
+        )
     if not sol.success:
         raise IntegratorError(f"adaptive: solve_ivp failed: {sol.message}")
     return [unpack(sol.y[:, j], n) for j in range(len(t_out))]

@@ -1,5 +1,7 @@
 """Integrators: declared orders, what each preserves, and agreement with an independent solve."""
 
+import re
+
 import numpy as np
 import pytest
 from hypothesis import example, given, settings
@@ -450,6 +452,32 @@ def test_loose_adaptive_tolerance_gives_a_much_larger_error(loose):
         errors[label] = np.max(rotation_angle_between(traj.R[:, 0], exact.R[:, 0]))
     assert errors["tight"] < TOL_ADAPTIVE_TIGHT
     assert errors["loose"] > ADAPTIVE_LOOSE_FACTOR * errors["tight"], errors
+
+
+def test_adaptive_stops_when_the_derivative_takes_R_off_SO3(monkeypatch):
+    """A skew matrix with one wrong sign makes Ṙ = [ω]× R grow R toward a blow-up in finite time; DOP853
+    then shrinks its step without end (the whole suite once ran past 4 minutes on it). The solve stops at
+    ‖RᵀR − I‖ = ADAPTIVE_SO3_LIMIT with an error naming the body, well within a second of simulated time."""
+    import reference.dynamics as dynamics
+    from reference.algebra import skew
+
+    def wrong_skew(a):
+        A = skew(a)
+        A[..., 2, 0] = -A[..., 2, 0]  # one sign wrong: [a]× no longer antisymmetric
+        return A
+
+    monkeypatch.setattr(dynamics, "skew", wrong_skew)
+    with pytest.raises(rb.SimulationError, match=r"body 'b' left SO\(3\).*derivative is wrong") as info:
+        rb.simulate(thrown_scene(duration=2.0), integrator="adaptive")
+    assert float(re.search(r"at t = ([0-9.e-]+) s", str(info.value)).group(1)) < 1.0
+
+
+def test_adaptive_gives_up_after_its_evaluation_budget(monkeypatch):
+    import reference.integrators as integrators
+
+    monkeypatch.setattr(integrators, "ADAPTIVE_MAX_EVALUATIONS", 50)
+    with pytest.raises(rb.SimulationError, match="gave up at t = .* after 5e\\+01 evaluations"):
+        rb.simulate(thrown_scene(duration=2.0), integrator="adaptive")
 
 
 @given(spd_inertias(), rotations(), st.floats(0.5, 3.0), st.floats(0.1, 2.0), st.floats(1e-3, 5e-2),
