@@ -600,7 +600,7 @@ CASES = (
            f"`{method}` keeps R on SO(3) over 10⁶ steps of a tumbling box (dt = 1e-3, |ω| = 5 rad/s): "
            f"max ‖RᵀR − I‖ ≤ {TOL_SO3:g}",
            TOL_SO3, "", scene=lambda: _fast_spin(5.0, 1e-3, 1000.0, tilt=0.7), options={"integrator": method},
-           metric=orthonormality, short=({"duration": 50.0}, "5·10⁴ steps"))
+           metric=orthonormality, engines=(MUJOCO_RK4, PYBULLET), short=({"duration": 50.0}, "5·10⁴ steps"))
       for method in ("symplectic_euler", "splitting", "rk4_body", "rkmk4")),
     Case("degenerate-bodies-exact",
          "`exact` on a thin rod (I_min/I_max = 1e-6), a plate with I1 + I2 = I3, a symmetric top and a sphere, "
@@ -620,7 +620,8 @@ CASES = (
     Case("grazing-impact",
          f"a ball meeting the plane at {GRAZING_SPEED:g} m/s while sliding at 1 m/s (ε = 0.5, no gravity): it "
          "rebounds at ε times that (relative error ≤ 1e-6) and never ends below the plane",
-         1e-6, "", scene=_grazing, options={"integrator": "rk4"}, metric=grazing_error, fast=True),
+         1e-6, "", scene=_grazing, options={"integrator": "rk4"}, metric=grazing_error,
+         engines=(MUJOCO_RK4, PYBULLET), fast=True),
     Case("box-flat-landing",
          "a box landing exactly flat on its four corners at once (simultaneous contacts): max |ω| ≤ 1e-9 rad/s",
          1e-9, "rad/s", scene=_builtin("box-flat-drop"), options={"integrator": "rk4"}, metric=spin_after_landing,
