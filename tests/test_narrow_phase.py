@@ -644,3 +644,26 @@ def test_distance_is_zero_at_first_touch(a, b, poses):
     Va = world_vertices(a, x_a, R_a)
     assert hulls_overlap(Va, world_vertices(b, x_a + (s0 - 1e-5) * u, R_b))
     assert not hulls_overlap(Va, world_vertices(b, x_a + (s0 + 1e-5) * u, R_b))
+
+
+# --- the slide's two contact normals, as functions ----------------------------------------------------------
+
+@given(polytopes())
+def test_face_normal_of_each_face_is_the_polytopes_outward_normal(poly):
+    """Newell's normal of each face polygon (vertices counter-clockwise from outside) is the normal the hull
+    stored for it (from Qhull's plane equations, an independent route)."""
+    from reference.collision.narrow_phase import face_normal
+
+    for face, n in zip(poly.faces, poly.face_normals):
+        np.testing.assert_allclose(face_normal(poly.vertices[list(face)]), n, atol=1e-9)
+
+
+def test_edge_edge_normal_is_unit_perpendicular_and_on_the_side_asked():
+    from reference.collision.narrow_phase import edge_edge_normal
+
+    ea, eb = np.array([2.0, 0.0, 0.0]), np.array([0.0, 3.0, 0.5])  # not unit: n must still be
+    n = edge_edge_normal(ea, eb, toward=[0.0, 0.0, -1.0])
+    assert n @ ea == 0.0 and abs(n @ eb) < 1e-15 and abs(np.linalg.norm(n) - 1.0) < 1e-15 and n[2] < 0.0
+    np.testing.assert_array_equal(edge_edge_normal(ea, eb, toward=[0.0, 0.0, 1.0]), -n)
+    stacked = edge_edge_normal(np.stack([ea, eb]), np.stack([eb, ea]), toward=np.stack([[0, 0, -1.0]] * 2))
+    np.testing.assert_array_equal(stacked, [n, n])

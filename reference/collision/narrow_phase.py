@@ -73,8 +73,8 @@ import numpy as np
 from ..algebra import cross
 from .shapes import Plane, Polytope, Sphere
 
-__all__ = ["Contact", "contacts", "sphere_plane_arrays", "polytope_plane_arrays", "distance", "KINDS", "swap_kind",
-           "TOL_PARALLEL", "TOL_FACE_BIAS", "TOL_ON_PLANE"]
+__all__ = ["Contact", "contacts", "face_normal", "edge_edge_normal", "sphere_plane_arrays", "polytope_plane_arrays",
+           "distance", "KINDS", "swap_kind", "TOL_PARALLEL", "TOL_FACE_BIAS", "TOL_ON_PLANE"]
 
 # Edge pairs with |ea × eb| < TOL_PARALLEL (unit edges: the sine of their angle) are skipped. Normalising
 # ea × eb divides its round-off (~1e-16) by |ea × eb|, so at 1e-6 the axis is still good to ~1e-10; and
@@ -123,6 +123,37 @@ class Contact:
     def swapped(self):
         """The same contact with A and B exchanged: points swap, the normal flips, the kind swaps."""
         return Contact(self.point_b, self.point_a, _frozen(-self.normal), self.distance, swap_kind(self.kind))
+
+
+def face_normal(polygon):
+    """Vertex–face: n = the unit outward normal of the face, from its vertices in counter-clockwise order
+    seen from outside (the right-hand rule), as the sum of the cross products of consecutive vertices
+
+    ::
+
+        n = Σₖ pₖ × pₖ₊₁ / |Σₖ pₖ × pₖ₊₁|        (Newell's method; = (p1 − p0) × (p2 − p0) for a triangle)
+
+    which is twice the area vector of the polygon, so every vertex counts and a nearly degenerate corner
+    does not spoil the direction. polygon : (k, 3), k ≥ 3, m  ->  (3,)
+    """
+    p = np.asarray(polygon, dtype=float)
+    area2 = np.sum(cross(p, np.roll(p, -1, axis=0)), axis=0)
+    return area2 / np.linalg.norm(area2)
+
+
+def edge_edge_normal(ea, eb, toward):
+    """Edge–edge: n = ±(ea × eb)/|ea × eb|, the sign chosen so that n·toward ≥ 0.
+
+    The slide writes n = ea × eb; the impulse needs it of unit length and pointing from B to A (the
+    erratum ``derivations.edge_edge_normal``): pass as ``toward`` any vector from B toward A (the line
+    between the centres will do for two convex bodies). The separating-axis test asks for the opposite
+    side, out of A, and passes an outward normal of A there. ea, eb, toward : (..., 3), the edges not
+    parallel  ->  (..., 3)
+    """
+    c = cross(np.asarray(ea, dtype=float), np.asarray(eb, dtype=float))  # ea × eb
+    n = c / np.linalg.norm(c, axis=-1, keepdims=True)
+    flip = np.einsum("...i,...i->...", n, np.asarray(toward, dtype=float)) < 0.0
+    return np.where(flip[..., None], -n, n)
 
 
 def _frozen(a):
@@ -479,12 +510,11 @@ def _separating_axes(a, b, R, t):
     p1, p2, u = top_a.arc_start, top_a.arc_end, top_a.arc_normal
     q1, q2, w = -top_b.arc_start @ R.T, -top_b.arc_end @ R.T, top_b.arc_normal @ R.T
     i, j = np.nonzero(_arcs_cross(p1, p2, u, q1, q2, w))  # (Ea, Eb) -> the pairs that form faces of M
-    c = cross(top_a.edge_dir[i], top_b.edge_dir[j] @ R.T)  # ea × eb
-    length = np.linalg.norm(c, axis=1)
-    parallel = length <= TOL_PARALLEL
-    i, j, c, length = i[~parallel], j[~parallel], c[~parallel], length[~parallel]
-    n = c / length[:, None]
-    n *= np.sign(np.einsum("ij,ij->i", n, p1[i] + p2[i]))[:, None]  # on A's arc: out of A, toward B
+    ea, eb = top_a.edge_dir[i], top_b.edge_dir[j] @ R.T
+    length = np.linalg.norm(cross(ea, eb), axis=1)  # |ea × eb|
+    keep = length > TOL_PARALLEL
+    i, j, length = i[keep], j[keep], length[keep]
+    n = edge_edge_normal(ea[keep], eb[keep], toward=p1[i] + p2[i])  # on A's arc: out of A, toward B
     a0 = a.vertices[a.edges[i, 0]]
     b0 = vb[b.edges[j, 0]]
     gap_edge = np.einsum("ij,ij->i", n, b0 - a0)  # n ⊥ both edges: any point of each edge will do
