@@ -1,0 +1,418 @@
+"""How an exercise is checked: properties over an implementation, run with hypothesis, reported per property.
+
+A ``Property`` is a claim about a lecture step that holds for any correct implementation ("[a]× b = a × b
+for all a, b"). It is written once, as a function of the implementation under test: the test suite hands it
+the reference, ``rigid exercise check`` a student's function. An ``Exercise`` is a lecture step (named after
+the reference function), its slide, how to read what the function returns, its properties and the mistakes
+it knows (a known-wrong variant and the hint that goes with it).
+
+``check_property`` runs one property: the lecture's worked examples first, then hypothesis's inputs with a
+fixed seed (derandomized, no example database, no deadline: the same verdict on every run). On a failure
+hypothesis shrinks the input, and the result holds the smallest failing input as a call to paste, what was
+expected and received, the tolerance, the largest error seen over every input tried and a hint — the one of
+a known mistake when the received value is that mistake's, else the property's own.
+
+Every call hands the function copies of its inputs, reports an input changed in place, and reads the output
+as float arrays of the expected shapes (a wrong shape or type is its own message). What the function raises
+is reported with the frames of the file it came from only (``student_frames``).
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import math
+import traceback
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+__all__ = ["Property", "Mistake", "Exercise", "Verdict", "Wrong", "BadOutput", "Crash", "NotStarted", "Context",
+           "check_property", "check_exercise", "recognise", "as_array", "parts", "literal", "call_text",
+           "student_frames", "STATUSES", "PASSED", "WRONG", "CRASHED", "NOT_STARTED", "BAD_OUTPUT", "TIMED_OUT",
+           "OUT_OF_MEMORY", "NOT_RUN", "MAX_EXAMPLES"]
+
+PASSED, WRONG, CRASHED, NOT_STARTED, BAD_OUTPUT = "passed", "wrong", "crashed", "not started", "bad output"
+TIMED_OUT, OUT_OF_MEMORY, NOT_RUN = "timed out", "out of memory", "not run"
+STATUSES = (PASSED, WRONG, CRASHED, NOT_STARTED, BAD_OUTPUT, TIMED_OUT, OUT_OF_MEMORY, NOT_RUN)
+
+# Inputs hypothesis tries per property after the worked examples. The lecture's steps are a few lines of
+# arithmetic: a wrong sign, a missing term or a wrong factor shows on almost every input, so 60 finds each
+# known mistake at once (tests/test_exercises.py) and a property costs well under a second.
+MAX_EXAMPLES = 60
+
+
+class Wrong(AssertionError):
+    """A property does not hold on one input: what, expected and received, the tolerance and the error."""
+
+    def __init__(self, what, expected, received, tolerance=None, error=None):
+        super().__init__(what)
+        self.what, self.expected, self.received = what, expected, received
+        self.tolerance, self.error = tolerance, error
+
+
+class BadOutput(TypeError):
+    """The function returned something of the wrong type or shape."""
+
+
+class Crash(Exception):
+    """The function raised: the exception's type and message and the student's own frames."""
+
+    def __init__(self, error, frames):
+        super().__init__(f"{type(error).__name__}: {error}")
+        self.error, self.frames = error, frames
+
+
+class NotStarted(Exception):
+    """The function raises NotImplementedError: the stub has not been filled in."""
+
+
+@dataclass(frozen=True)
+class Mistake:
+    """A known-wrong variant of a step: the function, and the hint a student who made it gets."""
+
+    name: str
+    function: Callable
+    hint: str
+
+
+@dataclass(frozen=True)
+class Property:
+    """A claim about the step, checked on many inputs.
+
+    name     : short id, e.g. "cross-product"
+    says     : the claim in the lecture's terms
+    inputs   : () -> hypothesis strategy of argument tuples for the function
+    check    : check(ctx, *args): ctx.run(*args) calls the implementation, ctx.close(...) compares; raises Wrong
+    examples : argument tuples tried first, in order (the lecture's worked examples, the simplest cases)
+    hint     : what to look at when it fails and no known mistake matches
+    """
+
+    name: str
+    says: str
+    inputs: Callable
+    check: Callable
+    examples: tuple = ()
+    hint: str = ""
+
+
+@dataclass(frozen=True)
+class Exercise:
+    """A lecture step to implement: the reference function it is named after, its slide, its properties.
+
+    read : read(output) -> the output as float arrays of the expected shapes (raises BadOutput)
+    task : what to write, beyond the reference's docstring (the inputs' attributes, what to return)
+    """
+
+    name: str
+    reference: str  # "module:function"
+    slide: str  # the slide's title, German, as in the lecture
+    gloss: str  # its English gloss
+    task: str
+    read: Callable
+    properties: tuple
+    mistakes: tuple = ()
+    solution: str = ""  # where the worked solution is: the reference's source, as a link for docs/exercises.md
+
+    def reference_function(self):
+        import importlib
+
+        module, name = self.reference.split(":")
+        return getattr(importlib.import_module(module), name)
+
+    @property
+    def parameters(self):
+        import inspect
+
+        return tuple(inspect.signature(self.reference_function()).parameters)
+
+
+# --- reading what the function returned ----------------------------------------------------------------
+
+def as_array(value, shape, what="the result"):
+    """``value`` as a float array of ``shape`` (None entries: any length), or BadOutput saying what came."""
+    if isinstance(value, (str, bytes, dict, set)) or value is None:
+        raise BadOutput(f"{what} should be a float array of shape {_shape_text(shape)}, got {type(value).__name__}")
+    try:
+        array = np.array(value, dtype=float)
+    except (TypeError, ValueError) as err:
+        raise BadOutput(f"{what} should be a float array of shape {_shape_text(shape)}, got {type(value).__name__} "
+                        f"({str(err).splitlines()[0]})") from None
+    if array.ndim != len(shape) or any(s is not None and s != k for s, k in zip(shape, array.shape)):
+        raise BadOutput(f"{what} should have shape {_shape_text(shape)}, got shape {array.shape}")
+    return array
+
+
+def _shape_text(shape):
+    return "(" + ", ".join("n" if s is None else str(s) for s in shape) + ("," if len(shape) == 1 else "") + ")"
+
+
+def parts(value, names, what="the result"):
+    """A result of several parts (a tuple, a NamedTuple or an object with those attributes) as a tuple."""
+    if all(hasattr(value, n) for n in names):
+        return tuple(getattr(value, n) for n in names)
+    if isinstance(value, (tuple, list)) and len(value) == len(names):
+        return tuple(value)
+    raise BadOutput(f"{what} should be ({', '.join(names)}): {len(names)} parts, got {type(value).__name__}"
+                    + (f" of length {len(value)}" if isinstance(value, (tuple, list)) else ""))
+
+
+# --- inputs as Python a student can paste ------------------------------------------------------------
+
+def literal(value):
+    """Python source that rebuilds ``value``: np.array([...]) for arrays, Class(field=…) for dataclasses."""
+    if isinstance(value, np.ndarray):
+        return f"np.array({value.tolist()!r})"
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    if isinstance(value, (bool, int, np.integer, str)) or value is None:
+        return repr(value)
+    if isinstance(value, tuple):
+        inner = ", ".join(literal(v) for v in value)
+        return f"({inner},)" if len(value) == 1 else f"({inner})"
+    if isinstance(value, list):
+        return "[" + ", ".join(literal(v) for v in value) + "]"
+    if dataclasses.is_dataclass(value):
+        fields = ", ".join(f"{f.name}={literal(getattr(value, f.name))}" for f in dataclasses.fields(value))
+        return f"{type(value).__name__}({fields})"
+    return repr(value)
+
+
+def call_text(name, parameters, args):
+    """The call ``name(args)`` as lines to paste: imports, then a line per argument, then the call."""
+    classes = sorted({type(a) for a in args if dataclasses.is_dataclass(a)}, key=lambda c: c.__name__)
+    lines = ["import numpy as np"] + [f"from {c.__module__} import {c.__name__}" for c in classes]
+    lines += [f"{p} = {literal(a)}" for p, a in zip(parameters, args)]
+    lines.append(f"{name}({', '.join(parameters[: len(args)])})")
+    return "\n".join(lines)
+
+
+# --- calling the function ------------------------------------------------------------------------------
+
+def student_frames(error, path=None):
+    """The traceback of ``error`` with only the frames from the file ``path`` (the student's): formatted."""
+    frames = traceback.extract_tb(error.__traceback__)
+    if path is not None:
+        frames = [f for f in frames if f.filename == path]
+    return "".join(traceback.format_list(frames))
+
+
+def _same(a, b):
+    """Inputs equal after the call (arrays bit for bit, dataclasses field by field)."""
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return np.array_equal(np.asarray(a), np.asarray(b), equal_nan=True)
+    if dataclasses.is_dataclass(a) and not isinstance(a, type):
+        return all(_same(getattr(a, f.name), getattr(b, f.name)) for f in dataclasses.fields(a))
+    if isinstance(a, (tuple, list)):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    return a == b
+
+
+class Context:
+    """What a property's check works with: ``run`` calls the implementation, ``close`` compares."""
+
+    def __init__(self, exercise, impl, path=None):
+        self.exercise, self.impl, self.path = exercise, impl, path
+        self.largest = 0.0  # the largest error seen over every comparison, relative to its tolerance's scale
+
+    def call(self, function, *args):
+        """function(*copies of args), read by the exercise; the inputs checked for changes afterwards."""
+        copies = copy.deepcopy(args)
+        try:
+            out = function(*copies)
+        except NotImplementedError:
+            raise NotStarted() from None
+        except (Wrong, BadOutput):
+            raise
+        except BaseException as err:  # noqa: BLE001 — SystemExit, MemoryError, …: the student's, reported
+            if isinstance(err, KeyboardInterrupt):
+                raise
+            raise Crash(err, student_frames(err, self.path)) from None
+        for name, before, after in zip(self.exercise.parameters, args, copies):
+            if not _same(before, after):
+                raise Wrong(f"the function changed its input `{name}` in place", literal(before), literal(after))
+        return self.exercise.read(out)
+
+    def run(self, *args):
+        return self.call(self.impl, *args)
+
+    def close(self, what, received, expected, atol=0.0, rtol=0.0):
+        """received ≈ expected to |r − e| ≤ atol + rtol |e| elementwise; else Wrong with the worst error."""
+        received, expected = np.asarray(received, dtype=float), np.asarray(expected, dtype=float)
+        if received.shape != expected.shape:
+            raise Wrong(f"{what}: shape {received.shape}, expected {expected.shape}", literal(expected),
+                        literal(received))
+        bound = atol + rtol * np.abs(expected)
+        error = np.abs(received - expected)
+        finite = np.isfinite(received)
+        ratio = np.where(finite, error / np.where(bound > 0, bound, 1.0), np.inf)
+        worst = float(np.max(ratio)) if ratio.size else 0.0
+        scale = float(np.max(bound)) if bound.size else 0.0
+        if np.all(finite):
+            self.largest = max(self.largest, float(np.max(error)) if error.size else 0.0)
+        else:
+            self.largest = math.inf
+        if not (np.all(finite) and np.all(error <= bound)):
+            raise Wrong(what, _show(expected), _show(received), tolerance=scale,
+                        error=float(np.max(error)) if np.all(finite) else math.inf)
+        return worst
+
+    def that(self, what, condition, expected="", received=""):
+        """A yes/no claim: Wrong(what) unless ``condition``."""
+        if not condition:
+            raise Wrong(what, expected, received)
+
+
+def _show(a):
+    a = np.asarray(a, dtype=float)
+    return repr(float(a)) if a.ndim == 0 else np.array2string(a, precision=17, separator=", ", max_line_width=100)
+
+
+# --- running a property ------------------------------------------------------------------------------------
+
+def check_property(exercise, prop, impl, path=None, max_examples=MAX_EXAMPLES):
+    """Run ``prop`` of ``exercise`` on ``impl``: a JSON-ready dict (status, call, expected, received, …)."""
+    from hypothesis import HealthCheck, Phase, example, given, settings
+
+    ctx = Context(exercise, impl, path)
+    last = {}  # the last failing input and its failure: after shrinking, the smallest
+    failing = []  # the first few failing inputs, before shrinking made them special, to recognise a mistake by
+
+    def body(args):
+        try:
+            prop.check(ctx, *args)
+        except (Wrong, BadOutput, Crash, NotStarted) as fail:
+            last.update(args=args, fail=fail)
+            if len(failing) < RECOGNITION_INPUTS:
+                failing.append(args)
+            raise
+
+    test = given(prop.inputs())(body)
+    for args in reversed(prop.examples):
+        test = example(args)(test)
+    test = settings(derandomize=True, database=None, deadline=None, max_examples=max_examples,
+                    suppress_health_check=list(HealthCheck), report_multiple_bugs=False, print_blob=False,
+                    phases=(Phase.explicit, Phase.generate, Phase.shrink))(test)
+    result = {"property": prop.name, "says": prop.says, "status": PASSED, "call": "", "expected": "",
+              "received": "", "tolerance": None, "error": None, "largest_error": 0.0, "hint": "", "mistake": None,
+              "detail": ""}
+    try:
+        test()
+    except Exception:  # noqa: BLE001 — the failure itself is in ``last``
+        if not last:  # not the implementation's failure: the checker's own, which must never pass silently
+            raise
+    result["largest_error"] = ctx.largest
+    if not last:
+        return result
+    fail, args = last["fail"], last["args"]
+    result["call"] = call_text(exercise.name, exercise.parameters, args)
+    if isinstance(fail, NotStarted):
+        result.update(status=NOT_STARTED, call="", hint="the function still raises NotImplementedError: write its body")
+    elif isinstance(fail, Crash):
+        result.update(status=CRASHED, detail=f"{fail}\n{fail.frames}".rstrip(), hint=prop.hint)
+    elif isinstance(fail, BadOutput):
+        result.update(status=BAD_OUTPUT, detail=str(fail), hint=prop.hint)
+    else:
+        result.update(status=WRONG, detail=fail.what, expected=fail.expected, received=fail.received,
+                      tolerance=fail.tolerance, error=fail.error, hint=prop.hint)
+    if status_of(fail) in (WRONG, CRASHED):
+        mistake = recognise(exercise, impl, [args, *failing, *drawn(prop, RECOGNITION_INPUTS)], path)
+        if mistake is not None:
+            result.update(mistake=mistake.name, hint=mistake.hint)
+    return result
+
+
+def status_of(fail):
+    return {NotStarted: NOT_STARTED, Crash: CRASHED, BadOutput: BAD_OUTPUT}.get(type(fail), WRONG)
+
+
+# A mistake is recognised when it does what the implementation does on the smallest failing input, on the
+# first few failing inputs and on a few more drawn at random (with a fixed seed): the smallest and the
+# lecture's examples are special (ε = 1, a diagonal J0 at R = I), and there two mistakes can agree (L/I and
+# J0⁻¹L are the same for a diagonal J0 at R = I; stopping the bodies and a missing 1 are the same at ε = 1).
+RECOGNITION_INPUTS = 8
+
+
+def drawn(prop, count):
+    """``count`` inputs of ``prop`` drawn by hypothesis with a fixed seed (the same ones on every run)."""
+    from hypothesis import HealthCheck, Phase, given, settings
+
+    got = []
+
+    @settings(derandomize=True, database=None, deadline=None, max_examples=count, phases=(Phase.generate,),
+              suppress_health_check=list(HealthCheck))
+    @given(prop.inputs())
+    def collect(args):
+        got.append(args)
+
+    collect()
+    return got[:count]
+
+
+def recognise(exercise, impl, inputs, path=None):
+    """The known mistake that does what the implementation does on every input of ``inputs`` (the same
+    output to 1e-9 relative, or the same exception), or None."""
+    ctx = Context(exercise, impl, path)
+    n = len(exercise.parameters)  # a property's extra inputs are not the function's
+
+    def outcome(function, args):
+        try:
+            return ctx.call(function, *args[:n])
+        except Crash as crash:
+            return type(crash.error)
+        except Exception as err:  # noqa: BLE001 — a wrong shape, a changed input, not started
+            return type(err)
+
+    mine = [outcome(impl, args) for args in inputs]
+    for mistake in exercise.mistakes:
+        if all(_same_outcome(a, outcome(mistake.function, args)) for a, args in zip(mine, inputs)):
+            return mistake
+    return None
+
+
+def _same_outcome(a, b):
+    if isinstance(a, type) or isinstance(b, type):
+        return a is b
+    return _all_close(a, b)
+
+
+def _all_close(a, b, rtol=1e-9):
+    if isinstance(a, tuple) or isinstance(b, tuple):
+        return isinstance(a, tuple) and isinstance(b, tuple) and len(a) == len(b) and all(
+            _all_close(x, y, rtol) for x, y in zip(a, b))
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return a.shape == b.shape and bool(np.allclose(a, b, rtol=rtol, atol=rtol * (1.0 + float(np.max(np.abs(b)))
+                                                                                  if b.size else 0.0)))
+
+
+def check_exercise(exercise, impl, path=None, max_examples=MAX_EXAMPLES, only=None):
+    """Every property of ``exercise`` on ``impl`` (or those named in ``only``), in order: a list of dicts.
+    A stub stops at the first property ("not started" for all)."""
+    results = []
+    for prop in exercise.properties:
+        if only is not None and prop.name not in only:
+            continue
+        result = check_property(exercise, prop, impl, path, max_examples)
+        results.append(result)
+    return results
+
+
+@dataclass
+class Verdict:
+    """The properties' results of one exercise on one implementation, and whether all passed."""
+
+    exercise: str
+    results: list = field(default_factory=list)
+
+    @property
+    def passed(self):
+        return bool(self.results) and all(r["status"] == PASSED for r in self.results)
+
+    @property
+    def status(self):
+        """passed, not started (every property), or the first failing status."""
+        statuses = [r["status"] for r in self.results]
+        if statuses and all(s == NOT_STARTED for s in statuses):
+            return NOT_STARTED
+        return next((s for s in statuses if s != PASSED), PASSED)
