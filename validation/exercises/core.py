@@ -310,7 +310,7 @@ def check_property(exercise, prop, impl, path=None, max_examples=MAX_EXAMPLES):
     if isinstance(fail, NotStarted):
         result.update(status=NOT_STARTED, call="", hint="the function still raises NotImplementedError: write its body")
     elif isinstance(fail, Crash):
-        result.update(status=CRASHED, detail=f"{fail}\n{fail.frames}".rstrip(), hint=prop.hint)
+        result.update(status=status_of(fail), detail=f"{fail}\n{fail.frames}".rstrip(), hint=_crash_hint(fail, prop))
     elif isinstance(fail, BadOutput):
         result.update(status=BAD_OUTPUT, detail=str(fail), hint=prop.hint)
     else:
@@ -323,7 +323,17 @@ def check_property(exercise, prop, impl, path=None, max_examples=MAX_EXAMPLES):
     return result
 
 
+def _crash_hint(fail, prop):
+    if isinstance(fail.error, SystemExit):
+        return "the function called sys.exit (or exit): return the result instead"
+    if isinstance(fail.error, MemoryError):
+        return "the function allocated more memory than the checker allows: look for a list or array that grows without end"
+    return prop.hint
+
+
 def status_of(fail):
+    if isinstance(fail, Crash) and isinstance(fail.error, MemoryError):
+        return OUT_OF_MEMORY
     return {NotStarted: NOT_STARTED, Crash: CRASHED, BadOutput: BAD_OUTPUT}.get(type(fail), WRONG)
 
 

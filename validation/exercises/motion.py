@@ -193,7 +193,7 @@ EULER_STEP = Exercise(
     slide="Algorithmus für eine explizite Euler-Integration",
     gloss="one explicit Euler step of the equations of motion",
     task="The inputs of derivative, and the step h (s). Return the new state (x, R, p, L) — a tuple of four "
-         "arrays, or reference.state.State — after x ← x + h m⁻¹p, p ← p + h f, R ← R + h (J⁻¹l)× R, l ← l + h τ, "
+         "arrays, or reference.state.State — after x ← x + h m⁻¹p, p ← p + h f, R ← R + h (J⁻¹L)× R, L ← L + h τ, "
          "every right-hand side at the start of the step.",
     read=_read_state,
     properties=(
