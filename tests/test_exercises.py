@@ -97,3 +97,15 @@ def test_the_verdict_is_the_same_on_every_run():
     wrong = exercise.mistakes[1].function
     first, second = check_exercise(exercise, wrong), check_exercise(exercise, wrong)
     assert first == second
+
+
+def test_the_submission_passes_every_property(submission):
+    """Only with --impl NAME=FILE.py[:FUNCTION] (tests/conftest.py): the submission, checked in a child process
+    with the checker's limits; on a failure the message is the checklist a student would see."""
+    from validation.cli.exercise import format_checklist
+    from validation.exercises.sandbox import check_file, parse_target
+
+    name, target = submission
+    path, function = parse_target(target)
+    verdict = check_file(name, path, function)
+    assert verdict["passed"], "\n" + format_checklist(verdict)

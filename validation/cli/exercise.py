@@ -163,7 +163,8 @@ COLUMNS = ("file", "exercise", "function", "status", "passed", "properties_passe
 
 
 def exercises_defined(path):
-    """The exercises whose function the file defines at its top level (read with ast: nothing runs)."""
+    """The exercises whose function the file defines (or imports) at its top level (read with ast: nothing
+    runs); None if the file does not parse."""
     from .. import exercises
 
     try:
@@ -171,6 +172,7 @@ def exercises_defined(path):
     except (SyntaxError, UnicodeDecodeError, ValueError):
         return None
     names = {node.name for node in tree.body if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))}
+    names |= {a.asname or a.name for node in tree.body if isinstance(node, ast.ImportFrom) for a in node.names}
     return [n for n in exercises.exercises() if n in names]
 
 

@@ -16,7 +16,7 @@ def stub(name):
     signature = inspect.signature(function)
     doc = inspect.getdoc(function) or ""
     doc = doc.replace('"""', "'''")
-    body = textwrap.indent(f'"""{doc}\n"""', "    ")
+    body = textwrap.indent(f'"""{doc}"""' if "\n" not in doc else f'"""{doc}\n"""', "    ")
     task = textwrap.fill(exercise.task, width=100, subsequent_indent="")
     return f'''"""Exercise {name}: {exercise.gloss}.
 

@@ -1,0 +1,1 @@
+from reference.integrators import euler_step  # noqa: F401

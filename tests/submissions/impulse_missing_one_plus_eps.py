@@ -1,0 +1,2 @@
+def impulse_magnitude(v_rel, restitution, wa, wb):
+    return -v_rel / (wa + wb)

@@ -1,0 +1,145 @@
+"""rigid exercise: submissions checked in a child process — the known-wrong variants of tests/submissions get
+their hints, stubs are "not started", and a function that loops, allocates without bound, raises, exits or
+returns the wrong shape is reported as such within the limit, without the checker crashing."""
+
+import csv
+import io
+import json
+import os
+import textwrap
+
+import pytest
+
+from validation.cli import main
+from validation.exercises import exercises
+from validation.exercises.core import check_exercise
+from validation.exercises.sandbox import check_file
+from validation.exercises.stubs import stub
+
+SUBMISSIONS = os.path.join(os.path.dirname(__file__), "submissions")
+
+# file -> (exercise, status, the mistake recognised): one verdict per file
+EXPECTED = {
+    "derivative_omega_L_over_I.py": ("derivative", "wrong", "omega-L-over-I"),
+    "edge_normal_unnormalised.py": ("edge_edge_normal", "wrong", "unnormalised"),
+    "euler_step_new_L.py": ("euler_step", "wrong", "R-with-new-L"),
+    "euler_step_reference.py": ("euler_step", "passed", ""),
+    "impulse_missing_one_plus_eps.py": ("impulse_magnitude", "wrong", "stop-only"),
+    "impulse_reference.py": ("impulse_magnitude", "passed", ""),
+    "impulse_slide_sign.py": ("impulse_magnitude", "crashed", "slide-sign"),  # 1/(wb − wa) on a head-on impact
+    "inertia_world_no_transpose.py": ("inertia_world", "wrong", "no-transpose"),
+    "notes.py": ("", "no exercise", ""),
+    "relative_velocity_without_b.py": ("relative_velocity", "wrong", "without-B"),
+    "skew_correct.py": ("skew", "passed", ""),
+}
+
+# Short limits for the misbehaving functions: each is caught at its first call, far below these.
+TIME_LIMIT = 3.0  # s per property
+MEMORY_LIMIT = 256 * 2**20
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_check_all_grades_the_known_wrong_variants_and_the_reference(capsys, tmp_path):
+    out_csv = tmp_path / "grades.csv"
+    code, _, err = run(capsys, "exercise", "check-all", SUBMISSIONS, "--out", str(out_csv), "--time-limit", "20")
+    assert code == 0 and "12 rows" not in err
+    rows = list(csv.DictReader(io.StringIO(out_csv.read_text())))
+    got = {r["file"]: (r["exercise"], r["status"], r["mistake"]) for r in rows}
+    assert got == EXPECTED
+    hints = {m.name: m.hint for e in exercises().values() for m in e.mistakes}
+    for r in rows:
+        if r["mistake"]:
+            assert r["hint"] == hints[r["mistake"]]
+
+
+def _write(tmp_path, name, body):
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(body))
+    return str(path)
+
+
+MISBEHAVING = {
+    "loops": ("def skew(a):\n    while True:\n        pass\n", ["timed out", "not run"], "did not return within"),
+    "allocates": ("def skew(a):\n    x = []\n    while True:\n        x.append(bytearray(10**7))\n",
+                  ["out of memory"] * 2, "MemoryError"),
+    "raises": ("def skew(a):\n    return a[5]\n", ["crashed"] * 2, "IndexError"),
+    "exits": ("import sys\ndef skew(a):\n    sys.exit(3)\n", ["crashed"] * 2, "SystemExit: 3"),
+    "kills": ("import os\ndef skew(a):\n    os._exit(7)\n", ["crashed"] * 2, "exit code 7"),
+    "shape": ("def skew(a):\n    return [1.0, 2.0]\n", ["bad output"] * 2, "shape (3, 3), got shape (2,)"),
+    "syntax": ("def skew(a)\n    return a\n", ["crashed"] * 2, "does not parse"),
+    "loops-on-load": ("while True:\n    pass\n", ["timed out"] * 2, "loading the file did not finish"),
+    "missing": ("def skw(a):\n    return a\n", ["crashed"] * 2, "has no function 'skew'"),
+}
+
+
+@pytest.mark.parametrize("case", list(MISBEHAVING))
+def test_a_misbehaving_function_is_reported_and_the_checker_goes_on(case, tmp_path):
+    body, statuses, detail = MISBEHAVING[case]
+    verdict = check_file("skew", _write(tmp_path, f"{case}.py", body), time_limit=TIME_LIMIT,
+                         memory_limit=MEMORY_LIMIT)
+    assert [r["status"] for r in verdict["properties"]] == statuses
+    assert detail in verdict["properties"][0]["detail"] and not verdict["passed"]
+
+
+def test_tracebacks_show_only_the_students_frames(tmp_path):
+    path = _write(tmp_path, "deep.py", "def helper(a):\n    return a[5]\n\ndef skew(a):\n    return helper(a)\n")
+    detail = check_file("skew", path, time_limit=20)["properties"][0]["detail"]
+    assert detail.count('File "') == 2 and "deep.py" in detail and "validation" not in detail
+
+
+def test_prints_do_not_garble_the_answer(tmp_path):
+    path = _write(tmp_path, "chatty.py", """\
+        import numpy as np
+        print("loading")
+        def skew(a):
+            print("called with", a)
+            a1, a2, a3 = a
+            return np.array([[0.0, -a3, a2], [a3, 0.0, -a1], [-a2, a1, 0.0]])
+        """)
+    assert check_file("skew", path, time_limit=20)["passed"]
+
+
+@pytest.mark.parametrize("name", list(exercises()))
+def test_a_fresh_stub_is_not_started_and_has_the_references_signature(name):
+    import inspect
+
+    namespace = {}
+    exec(compile(stub(name), f"<stub {name}>", "exec"), namespace)  # noqa: S102 — our generated text
+    function, exercise = namespace[name], exercises()[name]
+    assert inspect.signature(function) == inspect.signature(exercise.reference_function())
+    assert inspect.getdoc(function) == inspect.getdoc(exercise.reference_function())
+    results = check_exercise(exercise, function)
+    assert {r["status"] for r in results} == {"not started"}
+
+
+def test_stub_then_check_from_the_command_line(capsys, tmp_path):
+    path = str(tmp_path / "mine.py")
+    code, _, err = run(capsys, "exercise", "stub", "skew", "--out", path)
+    assert code == 0 and "rigid exercise check skew" in err
+    code, _, err = run(capsys, "exercise", "stub", "skew", "--out", path)
+    assert code == 2 and "exists" in err  # a student's work is never overwritten
+    code, out, _ = run(capsys, "exercise", "check", "skew", path)
+    assert code == 1 and "not started" in out
+    code, out, _ = run(capsys, "exercise", "check", "skew", os.path.join(SUBMISSIONS, "skew_correct.py"), "--json")
+    doc = json.loads(out)
+    assert code == 0 and doc["passed"] and [r["status"] for r in doc["properties"]] == ["passed", "passed"]
+
+
+def test_a_function_of_another_name_is_named_after_the_colon(capsys, tmp_path):
+    path = _write(tmp_path, "mine.py", "from reference.algebra import skew as my_skew\n")
+    code, out, _ = run(capsys, "exercise", "check", "skew", f"{path}:my_skew")
+    assert code == 0 and "2 of 2 properties pass" in out
+
+
+def test_bad_requests_are_one_line(capsys, tmp_path):
+    for argv, message in ((("check", "nope", __file__), "unknown exercise 'nope'"),
+                          (("check", "skew", str(tmp_path / "absent.py")), "no such file"),
+                          (("check", "skew", __file__, "--time-limit", "0"), "--time-limit must be > 0"),
+                          (("check-all", str(tmp_path / "absent")), "not a folder")):
+        code, _, err = run(capsys, "exercise", *argv)
+        assert code == 2 and message in err and len(err.strip().splitlines()) == 1
