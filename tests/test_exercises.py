@@ -109,3 +109,14 @@ def test_the_submission_passes_every_property(submission):
     path, function = parse_target(target)
     verdict = check_file(name, path, function)
     assert verdict["passed"], "\n" + format_checklist(verdict)
+
+
+def test_docs_exercises_md_is_what_the_catalog_says():
+    """docs/exercises.md is generated (python -m validation.exercises.docs docs/exercises.md): remake it when
+    an exercise changes, so the page never describes checks that are not made."""
+    import pathlib
+
+    from validation.exercises.docs import markdown
+
+    page = pathlib.Path(__file__).resolve().parent.parent / "docs" / "exercises.md"
+    assert page.read_text(encoding="utf-8") == markdown()
