@@ -16,25 +16,35 @@ from hypothesis import strategies as st
 
 from .core import Exercise, Mistake, Property, as_array, parts
 from .inertia import TOL_ROUNDOFF
-from .inputs import finite, rotations, spd_inertias, vectors
+from .inputs import finite
 
 
 @st.composite
 def bodies(draw, max_bodies=3):
-    """(model, state, force, torque) for 1 … max_bodies moving bodies with real inertias and rotations."""
+    """(model, state, force, torque) for 1 … max_bodies moving bodies with real inertias and rotations.
+
+    The numbers come from a numpy generator seeded by hypothesis (three draws per input, not a hundred: the
+    strategy is ten times cheaper), so shrinking makes the input smaller by the body count and the seed;
+    the lecture's worked examples give the simple inputs.
+    """
+    from scipy.spatial.transform import Rotation
+
     from reference.bodies import Model
     from reference.state import State
 
     n = draw(st.integers(1, max_bodies))
-    m = np.array(draw(st.lists(st.floats(0.1, 10.0, **finite), min_size=n, max_size=n)))
-    J0 = np.array([draw(spd_inertias()) for _ in range(n)])
+    gen = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    m = gen.uniform(0.1, 10.0, n)
+    edges = gen.uniform(0.05, 2.0, (n, 3))  # moments of boxes: real bodies, the triangle inequality holds
+    a, b, c = edges.T
+    moments = m[:, None] / 12.0 * np.stack([b * b + c * c, a * a + c * c, a * a + b * b], axis=1)
+    V = Rotation.random(n, random_state=gen).as_matrix()  # a principal frame that is not the body frame
+    J0 = V @ (moments[:, :, None] * np.eye(3)) @ np.swapaxes(V, 1, 2)
+    J0 = 0.5 * (J0 + np.swapaxes(J0, 1, 2))
     model = Model(names=tuple(f"b{i}" for i in range(n)), m=m, inv_m=1.0 / m, J0=J0, J0_inv=np.linalg.inv(J0))
-    R = np.array([draw(rotations()) for _ in range(n)])
-    state = State(x=np.array([draw(vectors(5.0)) for _ in range(n)]), R=R,
-                  p=np.array([draw(vectors(5.0)) for _ in range(n)]), L=np.array([draw(vectors(2.0)) for _ in range(n)]))
-    force = np.array([draw(vectors(10.0)) for _ in range(n)])
-    torque = np.array([draw(vectors(2.0)) for _ in range(n)])
-    return model, state, force, torque
+    state = State(x=gen.uniform(-5, 5, (n, 3)), R=Rotation.random(n, random_state=gen).as_matrix(),
+                  p=gen.uniform(-5, 5, (n, 3)), L=gen.uniform(-2, 2, (n, 3)))
+    return model, state, gen.uniform(-10, 10, (n, 3)), gen.uniform(-2, 2, (n, 3))
 
 
 def _omega(model, state):

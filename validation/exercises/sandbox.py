@@ -37,7 +37,7 @@ TIME_LIMIT = 20.0
 # swaps.
 MEMORY_LIMIT = 512 * 2**20
 LOADING = "<loading the file>"  # what the child is doing between its "loading" and its first "start"
-# Startup of a child (Python, numpy, hypothesis, the reference), seconds, on top of the first property's limit.
+# Startup of a child (Python, numpy, hypothesis, the reference) until it says it is loading the file, seconds.
 STARTUP = 30.0
 
 
@@ -77,7 +77,7 @@ def check_file(name, path, function=None, time_limit=TIME_LIMIT, memory_limit=ME
             break
         current = outcome["current"]
         if current == LOADING and outcome["ended"] in ("timeout", "died"):  # the file's own top level
-            how = (f"did not finish within {STARTUP + time_limit:g} s" if outcome["ended"] == "timeout"
+            how = (f"did not finish within {time_limit:g} s" if outcome["ended"] == "timeout"
                    else f"ended the process ({outcome['how']})")
             for prop in remaining:
                 results[prop] = _result(prop, says[prop], TIMED_OUT if outcome["ended"] == "timeout" else CRASHED,
@@ -145,8 +145,9 @@ def _run_child(request, time_limit):
             *lines, buffer = buffer.split(b"\n")
             for line in lines:
                 message = json.loads(line)
-                if message["event"] == "loading":
+                if message["event"] == "loading":  # the checker is up: the file's own code gets the time limit
                     outcome["current"] = LOADING
+                    deadline = time.monotonic() + time_limit
                 elif message["event"] == "start":
                     outcome["current"] = message["property"]
                     deadline = time.monotonic() + time_limit
