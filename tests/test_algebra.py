@@ -26,12 +26,12 @@ TOL_FINITE_DIFFERENCE = 1e-8
 TOL_ROUNDOFF = 1e-12
 
 
+# skew itself ([a]× b = a × b, antisymmetry) is checked by the exercise's properties, which the suite hands the
+# reference (tests/test_exercises.py): written once, in validation/exercises/inertia.py.
 @given(vectors(), vectors())
 @example(np.zeros(3), np.ones(3))
-def test_skew_matrix_is_the_cross_product(a, b):
-    np.testing.assert_allclose(skew(a) @ b, np.cross(a, b), atol=TOL_ROUNDOFF)
+def test_cross_and_unskew_agree_with_numpy_and_skew(a, b):
     np.testing.assert_allclose(cross(a, b), np.cross(a, b), atol=TOL_ROUNDOFF)
-    np.testing.assert_array_equal(skew(a).T, -skew(a))
     np.testing.assert_allclose(unskew(skew(a)), a)
 
 

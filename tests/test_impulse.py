@@ -95,10 +95,8 @@ def test_classify_arrays():
 # --------------------------------------------------------------------------------------------------
 
 
-def test_effective_inverse_mass_of_a_centred_contact_is_one_over_m():
-    J_inv = np.linalg.inv(box_inertia(2.0, [1.0, 2.0, 3.0]))
-    n = np.array([0.0, 0.0, 1.0])
-    assert im.effective_inverse_mass(0.5, J_inv, [0.0, 0.0, -1.5], n) == pytest.approx(0.5)  # r ∥ n
+# w's definition and the centred contact (w = 1/m) are the exercise's properties (validation/exercises/contact.py),
+# which tests/test_exercises.py runs on the reference.
 
 
 def test_effective_inverse_mass_of_a_lever():
