@@ -15,7 +15,7 @@ import numpy as np
 from hypothesis import strategies as st
 
 from .core import Exercise, Mistake, Property, as_array, parts
-from .inertia import TOL_ROUNDOFF
+from .inertia import RACKET, RZ90, TOL_ROUNDOFF  # the tennis racket's J0, a quarter turn about z
 from .inputs import finite
 
 
@@ -110,10 +110,9 @@ def _one_body_at_rest():
     from reference.bodies import Model
     from reference.state import State
 
-    J0 = np.diag([0.8 ** 2 + 0.4 ** 2, 0.1 ** 2 + 0.8 ** 2, 0.1 ** 2 + 0.4 ** 2])[None] / 12.0  # the racket
+    J0 = RACKET[None]
     model = Model(names=("racket",), m=np.array([1.0]), inv_m=np.array([1.0]), J0=J0, J0_inv=np.linalg.inv(J0))
-    quarter = np.array([[[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]])  # a quarter turn about z
-    state = State(x=np.zeros((1, 3)), R=quarter, p=np.array([[1.0, 0.0, 0.0]]), L=np.array([[0.1, 0.2, 0.0]]))
+    state = State(x=np.zeros((1, 3)), R=RZ90[None], p=np.array([[1.0, 0.0, 0.0]]), L=np.array([[0.1, 0.2, 0.0]]))
     return model, state, np.array([[0.0, 0.0, -9.81]]), np.zeros((1, 3))
 
 
