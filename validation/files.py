@@ -25,10 +25,12 @@ def write_whole(path, text):
 
 
 def save_figure(fig, path, dpi=110):
-    """Save a matplotlib figure to ``path`` (PNG) whole or not at all, and close it."""
+    """Save a matplotlib figure to ``path`` whole or not at all, and close it; the format from the extension
+    (.png, .svg, .pdf: matplotlib's own)."""
     import matplotlib.pyplot as plt
 
-    tmp = path + ".tmp.png"
+    path = os.fspath(path)
+    tmp = path + ".tmp" + (os.path.splitext(path)[1] or ".png")
     try:
         fig.savefig(tmp, dpi=dpi)
         os.replace(tmp, path)
