@@ -1,4 +1,4 @@
-"""The command line ``rigid``: simulate and scenes, plot, derive, bench, compare, sweep, stability, exercise, report.
+"""The command line ``rigid``: simulate and scenes, plot, animate and snapshot, derive, bench, compare, sweep, stability, exercise, report.
 
 One module per command group, each with ``register(subparsers)`` that adds its commands; none imports
 another's internals. Errors shared with the report live in ``validation.errors``.
@@ -13,11 +13,11 @@ import argparse
 import sys
 
 from ..errors import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, CLIError, UserError
-from . import bench, compare, derive, exercise, plot, report, simulate, stability, sweep
+from . import animate, bench, compare, derive, exercise, plot, report, simulate, stability, sweep
 
 __all__ = ["main", "build_parser", "CLIError", "UserError", "EXIT_BAD_INPUT", "EXIT_CHECK_FAILED"]
 
-COMMAND_GROUPS = (simulate, plot, derive, bench, compare, sweep, stability, exercise, report)  # in the order `rigid --help` lists them
+COMMAND_GROUPS = (simulate, plot, animate, derive, bench, compare, sweep, stability, exercise, report)  # in the order `rigid --help` lists them
 
 
 class _OneLineParser(argparse.ArgumentParser):

@@ -1,0 +1,113 @@
+"""rigid animate and rigid snapshot: files of the requested size and frame count, poses as the trajectory
+says, bad requests in one line."""
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import reference as rb
+from validation.animation import _Drawing, frame_times, pose_at, shapes_of, world_faces
+from validation.builtin import resolve, scene_names
+from validation.cli import main
+from validation.plots import plt
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.fixture(scope="module")
+def racket():
+    scene = resolve("tennis-racket")
+    return scene, rb.simulate(scene.replace(duration=3.0), integrator="exact")
+
+
+def test_the_drawn_box_is_at_the_trajectorys_pose(racket):
+    """At a sample time the drawn faces are x + R r̄ of the box's corners r̄ = (±a, ±b, ±c)/2, face by face."""
+    scene, traj = racket
+    shapes = shapes_of(traj, scene)
+    fig = plt.figure()
+    drawing = _Drawing(fig.add_subplot(projection="3d"), traj, shapes, "exact")
+    k = 150  # t = 1.5 s, during the flip
+    drawing.draw(traj.t[k])
+    corners = np.unique(np.concatenate(drawing.drawn[0]).round(12), axis=0)
+    a, b, c = np.asarray(shapes[0]["size"]) / 2
+    expected = traj.x[k, 0] + np.array([[i * a, j * b, m * c] for i in (-1, 1) for j in (-1, 1)
+                                         for m in (-1, 1)]) @ traj.R[k, 0].T
+    np.testing.assert_allclose(np.sort(corners, axis=0), np.sort(expected.round(12), axis=0), atol=1e-12)
+    assert len(drawing.drawn[0]) == 6 and all(len(f) == 4 for f in drawing.drawn[0])
+    plt.close(fig)
+
+
+def test_between_samples_the_pose_is_interpolated(racket):
+    _, traj = racket
+    x, R = pose_at(traj, 0, 0.5 * (traj.t[10] + traj.t[11]))
+    np.testing.assert_allclose(x, 0.5 * (traj.x[10, 0] + traj.x[11, 0]))
+    assert np.allclose(R.T @ R, np.eye(3), atol=1e-12)
+    from reference.algebra import rotation_angle_between
+
+    half = rotation_angle_between(R, traj.R[10, 0])
+    assert half == pytest.approx(0.5 * rotation_angle_between(traj.R[11, 0], traj.R[10, 0]), rel=1e-6)
+
+
+def test_frames_every_speed_over_fps_seconds():
+    t = np.linspace(0.0, 20.0, 2001)
+    np.testing.assert_allclose(frame_times(t, fps=10, speed=2.0), np.arange(101) * 0.2, atol=1e-12)
+
+
+def test_animate_writes_the_frames_asked_for(capsys, tmp_path):
+    out = tmp_path / "racket.gif"
+    code, _, err = run(capsys, "animate", "tennis-racket", "--out", str(out), "--fps", "5", "--speed", "4")
+    assert code == 0 and "26 frames" in err  # 20 s every 0.8 s: 25 intervals
+    gif = Image.open(out)
+    assert gif.format == "GIF" and gif.n_frames == 26 and gif.size == (336, 336)
+
+
+def test_compare_puts_runs_side_by_side(capsys, tmp_path):
+    out = tmp_path / "two.gif"
+    code, _, _ = run(capsys, "animate", "spinning-projectile", "--integrator", "exact", "euler", "--out", str(out),
+                     "--fps", "2", "--speed", "1")
+    gif = Image.open(out)
+    assert code == 0 and gif.size == (672, 336) and gif.n_frames == 5
+
+
+def test_snapshot_is_a_strip_of_the_times_asked_for(capsys, tmp_path):
+    out = tmp_path / "strip.png"
+    code, _, _ = run(capsys, "snapshot", "tennis-racket", "--at", "0", "1.5", "2", "2.5", "--out", str(out))
+    image = Image.open(out)
+    assert code == 0 and image.format == "PNG" and image.size == (int(2.8 * 4 * 120), int(3.4 * 120))
+
+
+@pytest.mark.parametrize("argv, message", [
+    (("animate", "tennis-racket", "--out", "r.avi"), "one of .gif, .mp4"),
+    (("snapshot", "tennis-racket", "--at", "99", "--out", "s.png"), "outside the run"),
+    (("animate", "absent.npz"), "no such trajectory file"),
+    (("animate", "tennis-racket", "--fps", "0"), "must be > 0"),
+])
+def test_a_bad_request_is_one_line(capsys, tmp_path, monkeypatch, argv, message):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run(capsys, *argv)
+    assert code == 2 and message in err.splitlines()[-1]
+    assert not [p for p in tmp_path.iterdir() if p.suffix in (".gif", ".png", ".avi")]
+
+
+def test_mp4_without_ffmpeg_says_so(capsys, tmp_path, monkeypatch):
+    from matplotlib import animation
+
+    monkeypatch.setattr(animation.FFMpegWriter, "isAvailable", classmethod(lambda cls: False))
+    code, _, err = run(capsys, "animate", "tennis-racket", "--out", str(tmp_path / "r.mp4"))
+    assert code == 2 and "needs ffmpeg" in err
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(1800)
+@pytest.mark.parametrize("name", scene_names())
+def test_every_builtin_scene_animates_and_snapshots(capsys, tmp_path, name):
+    gif, png = tmp_path / f"{name}.gif", tmp_path / f"{name}.png"
+    duration = resolve(name).duration
+    code, _, err = run(capsys, "animate", name, "--out", str(gif), "--fps", "2", "--speed", str(duration / 2))
+    assert code == 0 and Image.open(gif).n_frames == 3
+    code, _, _ = run(capsys, "snapshot", name, "--at", "0", str(duration), "--out", str(png))
+    assert code == 0 and Image.open(png).size == (int(2.8 * 2 * 120), int(3.4 * 120))
