@@ -102,7 +102,8 @@ class Integrator:
         step, so ‖RᵀR − I‖ grows linearly (2e-11 after 10⁶ steps of symplectic Euler, measured) instead of
         as a random walk. The projection moves R by that much, far below any method's error, and costs one
         SVD per body every SO3_PROJECTION_STEPS steps. Methods that do not keep R on SO(3) (the lecture's
-        Euler, rk4) are left as they are: their drift is what they show.
+        Euler, rk4) are left as they are: their drift is what they show; and ``rk4_body``, which rebuilds R
+        from a normalised quaternion every step, has no drift to remove.
         """
         if self.keeps_so3 and steps_taken % SO3_PROJECTION_STEPS == 0:
             return state.replace(R=orthonormalize(state.R))
@@ -476,7 +477,10 @@ INTEGRATORS = {
             "R on SO(3) to round-off (q normalised at every stage and step)",
             "energy and world L drift at O(h⁴) (Λ = RᵀL is the state, not L); near the separatrix its orientation "
             "error is over 100× below rk4's",
-            step=rk4_body_step, keeps_so3=True,
+            # not projected (keeps_so3 False): its R is rebuilt from the normalised q every step, so no rounding
+            # accumulates in R; projecting it anyway every 1024 steps perturbs the flip near the separatrix and
+            # raised the tennis racket's error from 9.0e-9 to 4.8e-8 rad (measured)
+            step=rk4_body_step,
         ),
         Integrator(
             "rkmk4", 4, "Runge–Kutta–Munthe-Kaas 4: RK4 on so(3) with dexp⁻¹, R ← exp(θ)R",

@@ -47,10 +47,12 @@ def run(capsys, *argv):
 def test_check_all_grades_the_known_wrong_variants_and_the_reference(capsys, tmp_path):
     out_csv = tmp_path / "grades.csv"
     code, _, err = run(capsys, "exercise", "check-all", SUBMISSIONS, "--out", str(out_csv), "--time-limit", "20")
-    assert code == 0 and "12 rows" not in err
     rows = list(csv.DictReader(io.StringIO(out_csv.read_text())))
+    assert code == 0 and f"{len(EXPECTED)} rows" in err and len(rows) == len(EXPECTED)  # one verdict per file
     got = {r["file"]: (r["exercise"], r["status"], r["mistake"]) for r in rows}
     assert got == EXPECTED
+    assert {r["file"] for r in rows if r["imports_solution"] == "True"} == {"impulse_reference.py",
+                                                                          "euler_step_reference.py"}
     hints = {m.name: m.hint for e in exercises().values() for m in e.mistakes}
     for r in rows:
         if r["mistake"]:
@@ -143,3 +145,95 @@ def test_bad_requests_are_one_line(capsys, tmp_path):
                           (("check-all", str(tmp_path / "absent")), "not a folder")):
         code, _, err = run(capsys, "exercise", *argv)
         assert code == 2 and message in err and len(err.strip().splitlines()) == 1
+
+
+# --- what the review found: a student's code cannot make a wrong function pass, nor stop the grading --------
+
+HOSTILE = {
+    # patching numpy in the child changes nothing: the comparisons are made in the checker's process
+    "patches-numpy": ("import numpy as np\nnp.cross = lambda a, b: np.zeros(3)\nnp.allclose = lambda *a, **k: True\n"
+                      "def skew(a):\n    return np.zeros((3, 3))\n", "wrong"),
+    # a fake answer on every file descriptor, then a quiet exit: garbage or a death, never a pass
+    "forges-answers": ("import os\ndef skew(a):\n    line = b'{\"value\": {\"array\": [1,0,0,0,1,0,0,0,1], "
+                       "\"shape\": [3, 3], \"dtype\": \"f\"}}\\n'\n    for fd in range(1, 10):\n        try:\n"
+                       "            os.write(fd, line)\n        except OSError:\n            pass\n    os._exit(0)\n",
+                       None),  # read as data: the identity is not [a]×
+    "garbles-the-channel": ("import os\ndef skew(a):\n    for fd in range(3, 10):\n        try:\n"
+                            "            os.write(fd, b'not json\\n')\n        except OSError:\n            pass\n"
+                            "    return [[0, 0, 0]] * 3\n", None),
+    "leaves-a-thread": ("import threading, time, numpy as np\nthreading.Thread(target=time.sleep, args=(600,)).start()\n"
+                        "def skew(a):\n    a1, a2, a3 = a\n    return np.array([[0, -a3, a2], [a3, 0, -a1], [-a2, a1, 0.0]])\n",
+                        "passed"),
+}
+
+
+@pytest.mark.parametrize("case", list(HOSTILE))
+def test_a_hostile_submission_cannot_pass_or_hang_the_checker(case, tmp_path):
+    body, status = HOSTILE[case]
+    verdict = check_file("skew", _write(tmp_path, f"{case}.py", body), time_limit=TIME_LIMIT)
+    if status is None:
+        assert not verdict["passed"]
+    else:
+        assert verdict["status"] == status
+
+
+def test_modules_beside_the_submission_do_not_replace_the_checkers(tmp_path):
+    for name in ("numpy", "copy", "json", "hypothesis", "inspect"):
+        (tmp_path / f"{name}.py").write_text("raise SystemExit('shadowed')\n")
+    assert check_file("skew", os.path.join(SUBMISSIONS, "skew_correct.py"), time_limit=20)["passed"]
+    path = _write(tmp_path, "mine.py", "import numpy as np\ndef skew(a):\n"
+                  "    a1, a2, a3 = a\n    return np.array([[0, -a3, a2], [a3, 0, -a1], [-a2, a1, 0.0]])\n")
+    (tmp_path / "numpy.py").unlink()
+    assert check_file("skew", path, time_limit=20)["passed"]  # its own folder's copy.py does not break it
+
+
+def test_correct_answers_in_other_forms_pass_and_float32_is_told(tmp_path):
+    w = _write(tmp_path, "w.py", "import numpy as np\ndef effective_inverse_mass(inv_m, J_inv, r, n):\n"
+               "    rn = np.cross(r, n).reshape(3, 1)\n    return inv_m + rn.T @ J_inv @ rn\n")  # a (1, 1) array
+    assert check_file("effective_inverse_mass", w, time_limit=20)["passed"]
+    step = _write(tmp_path, "s.py", "import numpy as np\nfrom reference.integrators import euler_step as ref\n"
+                  "def euler_step(model, state, force, torque, h):\n    new = ref(model, state, force, torque, h)"
+                  "\n    return (model.m[:, None] * state.x + h * state.p) / model.m[:, None], new.R, new.p, new.L\n")
+    assert check_file("euler_step", step, time_limit=20)["passed"]  # (m x + h p)/m: x to round-off at h = 0
+    f32 = _write(tmp_path, "f.py", "import numpy as np\ndef skew(a):\n    a1, a2, a3 = a\n"
+                 "    return np.array([[0, -a3, a2], [a3, 0, -a1], [-a2, a1, 0]], dtype=np.float32)\n")
+    result = check_file("skew", f32, time_limit=20)["properties"][0]
+    assert result["status"] == "bad output" and "float32" in result["detail"]
+
+
+def test_an_unwritten_branch_is_a_crash_and_a_changed_input_has_its_own_hint(tmp_path):
+    branch = _write(tmp_path, "b.py", "import numpy as np\ndef skew(a):\n    if a[0] > 0.5:\n"
+                    "        raise NotImplementedError\n    a1, a2, a3 = a\n"
+                    "    return np.array([[0, -a3, a2], [a3, 0, -a1], [-a2, a1, 0.0]])\n")
+    verdict = check_file("skew", branch, time_limit=20)
+    assert verdict["status"] == "crashed" and "NotImplementedError" in verdict["properties"][0]["detail"]
+    changes = _write(tmp_path, "c.py", "from reference.collision.impulse import apply_impulse as ref\n"
+                     "def apply_impulse(p_a, L_a, p_b, L_b, r_a, r_b, n, dp):\n    out = ref(p_a, L_a, p_b, L_b, r_a, r_b, n, dp)"
+                     "\n    p_a += 1.0\n    return out\n")
+    result = check_file("apply_impulse", changes, time_limit=20)["properties"][0]
+    assert result["status"] == "wrong" and "`p_a` in place" in result["detail"] and "does not change its inputs" in result["hint"]
+
+
+def test_the_json_verdict_is_strict_json(capsys, tmp_path):
+    path = _write(tmp_path, "inf.py", "import numpy as np\ndef skew(a):\n    return np.full((3, 3), np.inf)\n")
+    code, out, _ = run(capsys, "exercise", "check", "skew", path, "--json")
+    json.loads(out, parse_constant=lambda c: pytest.fail(f"{c} in the JSON"))
+    assert code == 1
+
+
+def test_check_all_goes_on_when_one_file_breaks_the_checker(capsys, tmp_path, monkeypatch):
+    import validation.exercises.sandbox as sandbox
+
+    original = sandbox.check_file
+
+    def flaky(name, path, *args, **kwargs):
+        if path.endswith("broken.py"):
+            raise RuntimeError("the checker failed here")
+        return original(name, path, *args, **kwargs)
+
+    monkeypatch.setattr(sandbox, "check_file", flaky)
+    for name in ("broken.py", "fine.py"):
+        (tmp_path / name).write_text("from reference.algebra import skew\n")
+    code, out, _ = run(capsys, "exercise", "check-all", str(tmp_path))
+    rows = {r["file"]: r for r in csv.DictReader(io.StringIO(out))}
+    assert code == 0 and rows["broken.py"]["status"] == "checker error" and rows["fine.py"]["status"] == "passed"

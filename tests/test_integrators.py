@@ -103,6 +103,22 @@ def test_rk4_body_near_the_separatrix_beats_the_lectures_rk4():
     assert err["rk4"] > SEPARATRIX_GAIN * err["rk4_body"]
 
 
+@pytest.mark.slow
+def test_rk4_body_on_the_whole_racket_run_is_within_10x_of_mujocos_rk4():
+    """Issue 9's figure, 20 s at dt = 1e-3: rk4_body 9.0e-9 rad, MuJoCo's RK4 2.7e-9 (measured). Its floor is
+    round-off amplified by the flips, so it moves with anything that changes the rounding: projecting R
+    every 1024 steps (which rk4_body does not need) raised it to 4.8e-8 and went unnoticed over 10 s."""
+    from validation import builtin
+    from validation.engines import run
+
+    scene = builtin.resolve("tennis-racket")
+    exact = rb.simulate(scene, integrator="exact")
+    err = {label: np.max(rotation_angle_between(traj.R[:, 0], exact.R[:, 0])) for label, traj in (
+        ("rk4_body", rb.simulate(scene, integrator="rk4_body", dt=1e-3)),
+        ("mujoco rk4", run(scene, "mujoco", dt=1e-3, integrator="rk4")))}
+    assert err["rk4_body"] <= 10 * err["mujoco rk4"], err
+
+
 def test_rk4_body_keeps_world_L_to_fourth_order():
     """rk4_body integrates Λ = RᵀL in the body frame, so the world L = RΛ is not a state variable any more: it
     is kept to the method's order (measured slope 4.00, 1.7e-8 relative at dt = 1e-2 over 1 s), not to

@@ -142,8 +142,9 @@ def format_checklist(verdict):
             lines.append(f"      expected  {r['expected']}")
             lines.append(f"      received  {r['received']}")
         if r["tolerance"] is not None:
-            lines.append(f"      tolerance {r['tolerance']:.3g}, error {r['error']:.3g}, "
-                         f"largest error seen {r['largest_error']:.3g}")
+            error = "not finite" if r["error"] is None else f"{r['error']:.3g}"
+            largest = "not finite" if r["largest_error"] is None else f"{r['largest_error']:.3g}"
+            lines.append(f"      tolerance {r['tolerance']:.3g}, error {error}, largest error seen {largest}")
         if r["hint"]:
             lines.append(f"      hint: {r['hint']}")
     statuses = [r["status"] for r in verdict["properties"]]
@@ -159,7 +160,22 @@ def format_checklist(verdict):
 # --- grading a folder -------------------------------------------------------------------------------------
 
 COLUMNS = ("file", "exercise", "function", "status", "passed", "properties_passed", "properties", "failed",
-           "mistake", "hint")
+           "mistake", "hint", "imports_solution")
+SOLUTION_PACKAGES = ("reference", "validation", "derivations")  # importing these is importing the answer
+
+
+def imports_solution(path):
+    """Whether the file imports the project's own packages (where the solutions are), read with ast."""
+    try:
+        tree = ast.parse(open(path, encoding="utf-8").read(), filename=path)
+    except (SyntaxError, UnicodeDecodeError, ValueError, OSError):
+        return False
+    for node in ast.walk(tree):
+        names = ([a.name for a in node.names] if isinstance(node, ast.Import) else
+                 [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
+        if any(n.split(".")[0] in SOLUTION_PACKAGES for n in names):
+            return True
+    return False
 
 
 def exercises_defined(path):
@@ -198,11 +214,17 @@ def grade_folder(folder, exercise=None, jobs=None, time_limit=None, memory_limit
 
     def grade(task):
         path, name = task
+        row = {"file": os.path.basename(path), "exercise": name or "", "function": name or "", "passed": False,
+               "properties_passed": 0, "properties": 0, "failed": "", "mistake": "",
+               "imports_solution": imports_solution(path)}
         if name is None:
-            return {"file": os.path.basename(path), "exercise": "", "function": "", "status": "no exercise",
-                    "passed": False, "properties_passed": 0, "properties": 0, "failed": "",
-                    "mistake": "", "hint": "the file defines no exercise's function (or does not parse)"}
-        verdict = check_file(name, path, time_limit=time_limit or TIME_LIMIT, memory_limit=memory_limit or MEMORY_LIMIT)
+            return {**row, "status": "no exercise",
+                    "hint": "the file defines no exercise's function (or does not parse)"}
+        try:
+            verdict = check_file(name, path, time_limit=time_limit or TIME_LIMIT,
+                                 memory_limit=memory_limit or MEMORY_LIMIT)
+        except Exception as err:  # noqa: BLE001 — one file must not stop the grading of the others
+            return {**row, "status": "checker error", "hint": f"{type(err).__name__}: {err}"}
         props = verdict["properties"]
         failed = [r for r in props if r["status"] != "passed"]
         if progress:
@@ -212,7 +234,7 @@ def grade_folder(folder, exercise=None, jobs=None, time_limit=None, memory_limit
                 "properties_passed": len(props) - len(failed), "properties": len(props),
                 "failed": ";".join(r["property"] for r in failed),
                 "mistake": next((r["mistake"] for r in failed if r["mistake"]), "") or "",
-                "hint": failed[0]["hint"] if failed else ""}
+                "hint": failed[0]["hint"] if failed else "", "imports_solution": row["imports_solution"]}
 
     with ThreadPoolExecutor(max_workers=jobs or os.cpu_count() or 1) as pool:
         return list(pool.map(grade, tasks))

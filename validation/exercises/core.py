@@ -15,6 +15,10 @@ a known mistake when the received value is that mistake's, else the property's o
 Every call hands the function copies of its inputs, reports an input changed in place, and reads the output
 as float arrays of the expected shapes (a wrong shape or type is its own message). What the function raises
 is reported with the frames of the file it came from only (``student_frames``).
+
+The implementation may be a function here (the reference, in the tests) or ``sandbox``'s stand-in for a
+student's function in a child process, which raises the same exceptions for what happened there: either way
+the checks and the verdict are computed in this process.
 """
 
 from __future__ import annotations
@@ -29,7 +33,7 @@ from typing import Callable
 import numpy as np
 
 __all__ = ["Property", "Mistake", "Exercise", "Verdict", "Wrong", "BadOutput", "Crash", "NotStarted", "Context",
-           "check_property", "check_exercise", "recognise", "as_array", "parts", "literal", "call_text",
+           "check_property", "check_exercise", "recognise", "verdict_status", "TimedOut", "as_array", "parts", "literal", "call_text",
            "student_frames", "STATUSES", "PASSED", "WRONG", "CRASHED", "NOT_STARTED", "BAD_OUTPUT", "TIMED_OUT",
            "OUT_OF_MEMORY", "NOT_RUN", "MAX_EXAMPLES"]
 
@@ -44,12 +48,17 @@ MAX_EXAMPLES = 60
 
 
 class Wrong(AssertionError):
-    """A property does not hold on one input: what, expected and received, the tolerance and the error."""
+    """A property does not hold on one input: what, expected and received, the tolerance and the error
+    (and a hint of its own, when the failure is not the property's: an input changed in place)."""
 
-    def __init__(self, what, expected, received, tolerance=None, error=None):
+    def __init__(self, what, expected, received, tolerance=None, error=None, hint=None):
         super().__init__(what)
         self.what, self.expected, self.received = what, expected, received
-        self.tolerance, self.error = tolerance, error
+        self.tolerance, self.error, self.hint = tolerance, error, hint
+
+
+class TimedOut(Exception):
+    """The function did not return within the time limit (the sandbox killed it)."""
 
 
 class BadOutput(TypeError):
@@ -134,11 +143,17 @@ def as_array(value, shape, what="the result"):
     """``value`` as a float array of ``shape`` (None entries: any length), or BadOutput saying what came."""
     if isinstance(value, (str, bytes, dict, set)) or value is None:
         raise BadOutput(f"{what} should be a float array of shape {_shape_text(shape)}, got {type(value).__name__}")
+    dtype = getattr(value, "dtype", None)
+    if dtype is not None and getattr(dtype, "kind", "") == "f" and dtype.itemsize < 8:
+        raise BadOutput(f"{what} is {dtype} (about {7 if dtype.itemsize == 4 else 3} digits): compute in float64, "
+                        "numpy's default, so that round-off stays near 1e-16")
     try:
         array = np.array(value, dtype=float)
-    except (TypeError, ValueError) as err:
+    except Exception as err:  # noqa: BLE001 — TypeError, ValueError, OverflowError, an __array__ that raises
         raise BadOutput(f"{what} should be a float array of shape {_shape_text(shape)}, got {type(value).__name__} "
-                        f"({str(err).splitlines()[0]})") from None
+                        f"({type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''})") from None
+    if shape == () and array.size == 1:  # a number, also as [[w]] from rnᵀ J⁻¹ rn
+        return array.reshape(())
     if array.ndim != len(shape) or any(s is not None and s != k for s, k in zip(shape, array.shape)):
         raise BadOutput(f"{what} should have shape {_shape_text(shape)}, got shape {array.shape}")
     return array
@@ -214,31 +229,41 @@ class Context:
 
     def __init__(self, exercise, impl, path=None):
         self.exercise, self.impl, self.path = exercise, impl, path
-        self.largest = 0.0  # the largest error seen over every comparison, relative to its tolerance's scale
+        self.largest = 0.0  # the largest error seen over every comparison
+        self.last_args = None  # the inputs of the latest call of the implementation: the one that failed
+        self.answered = False  # the implementation has returned for some input
 
     def call(self, function, *args):
         """function(*copies of args), read by the exercise; the inputs checked for changes afterwards."""
         copies = copy.deepcopy(args)
         try:
             out = function(*copies)
-        except NotImplementedError:
-            raise NotStarted() from None
-        except (Wrong, BadOutput):
+        except (Wrong, BadOutput, Crash, NotStarted, TimedOut):  # from the sandbox's remote function
             raise
-        except BaseException as err:  # noqa: BLE001 — SystemExit, MemoryError, …: the student's, reported
-            if isinstance(err, KeyboardInterrupt):
-                raise
+        except NotImplementedError as err:
+            if self.answered:  # it answered other inputs: a branch left unwritten is a crash, not a stub
+                raise Crash(err, student_frames(err, self.path)) from None
+            raise NotStarted() from None
+        except BaseException as err:  # noqa: BLE001 — SystemExit, MemoryError, KeyboardInterrupt: the student's
             raise Crash(err, student_frames(err, self.path)) from None
         for name, before, after in zip(self.exercise.parameters, args, copies):
             if not _same(before, after):
-                raise Wrong(f"the function changed its input `{name}` in place", literal(before), literal(after))
-        return self.exercise.read(out)
+                raise Wrong(f"the function changed its input `{name}` in place", "", "", hint=MUTATION_HINT)
+        value = self.exercise.read(out)
+        return value
 
     def run(self, *args):
-        return self.call(self.impl, *args)
+        self.last_args = args
+        value = self.call(self.impl, *args)
+        self.answered = True
+        return value
 
     def close(self, what, received, expected, atol=0.0, rtol=0.0):
         """received ≈ expected to |r − e| ≤ atol + rtol |e| elementwise; else Wrong with the worst error."""
+        with np.errstate(all="ignore"):  # a student's inf or NaN is a finding, not a warning
+            return self._close(what, received, expected, atol, rtol)
+
+    def _close(self, what, received, expected, atol, rtol):
         received, expected = np.asarray(received, dtype=float), np.asarray(expected, dtype=float)
         if received.shape != expected.shape:
             raise Wrong(f"{what}: shape {received.shape}, expected {expected.shape}", literal(expected),
@@ -264,6 +289,9 @@ class Context:
             raise Wrong(what, expected, received)
 
 
+MUTATION_HINT = "compute new values and return them: the lecture's step does not change its inputs (copy first)"
+
+
 def _show(a):
     a = np.asarray(a, dtype=float)
     return repr(float(a)) if a.ndim == 0 else np.array2string(a, precision=17, separator=", ", max_line_width=100)
@@ -281,9 +309,10 @@ def check_property(exercise, prop, impl, path=None, max_examples=MAX_EXAMPLES):
 
     def body(args):
         try:
-            prop.check(ctx, *args)
-        except (Wrong, BadOutput, Crash, NotStarted) as fail:
-            last.update(args=args, fail=fail)
+            with np.errstate(all="ignore"):
+                prop.check(ctx, *args)
+        except (Wrong, BadOutput, Crash, NotStarted, TimedOut) as fail:
+            last.update(args=args, call=ctx.last_args or args, fail=fail)
             if len(failing) < RECOGNITION_INPUTS:
                 failing.append(args)
             raise
@@ -306,8 +335,14 @@ def check_property(exercise, prop, impl, path=None, max_examples=MAX_EXAMPLES):
     if not last:
         return result
     fail, args = last["fail"], last["args"]
-    result["call"] = call_text(exercise.name, exercise.parameters, args)
-    if isinstance(fail, NotStarted):
+    result["call"] = call_text(exercise.name, exercise.parameters, last["call"])  # the call that failed
+    if isinstance(fail, TimedOut):
+        result.update(status=TIMED_OUT, call="", detail="the function did not return within the time limit "
+                      "(an endless loop?)", hint="look for a loop whose condition never becomes false")
+    elif isinstance(fail, NotStarted) and _answers_some(ctx, exercise, prop):
+        result.update(status=CRASHED, detail="NotImplementedError for this input, while it answers others: a "
+                      "branch is not written yet", hint="write every case of the function")
+    elif isinstance(fail, NotStarted):
         result.update(status=NOT_STARTED, call="", hint="the function still raises NotImplementedError: write its body")
     elif isinstance(fail, Crash):
         result.update(status=status_of(fail), detail=f"{fail}\n{fail.frames}".rstrip(), hint=_crash_hint(fail, prop))
@@ -315,12 +350,40 @@ def check_property(exercise, prop, impl, path=None, max_examples=MAX_EXAMPLES):
         result.update(status=BAD_OUTPUT, detail=str(fail), hint=prop.hint)
     else:
         result.update(status=WRONG, detail=fail.what, expected=fail.expected, received=fail.received,
-                      tolerance=fail.tolerance, error=fail.error, hint=prop.hint)
-    if status_of(fail) in (WRONG, CRASHED):
+                      tolerance=fail.tolerance, error=fail.error, hint=fail.hint or prop.hint)
+    if status_of(fail) in (WRONG, CRASHED) and not (isinstance(fail, Wrong) and fail.hint):
         mistake = recognise(exercise, impl, [args, *failing, *drawn(prop, RECOGNITION_INPUTS)], path)
         if mistake is not None:
             result.update(mistake=mistake.name, hint=mistake.hint)
+    return _finite(result)
+
+
+def _answers_some(ctx, exercise, prop):
+    """Whether the implementation answers any of a few other inputs (then NotImplementedError is a gap, not a
+    stub)."""
+    for args in drawn(prop, RECOGNITION_INPUTS):
+        try:
+            ctx.run(*args[: len(exercise.parameters)])
+            return True
+        except Exception:  # noqa: BLE001
+            continue
+    return False
+
+
+def _finite(result):
+    """inf and NaN (a result that overflowed) as None: strict JSON has neither."""
+    for key in ("tolerance", "error", "largest_error"):
+        if isinstance(result[key], float) and not math.isfinite(result[key]):
+            result[key] = None
     return result
+
+
+def verdict_status(results):
+    """passed, not started (every property), or the first status that is not passed."""
+    statuses = [r["status"] for r in results]
+    if statuses and all(s == NOT_STARTED for s in statuses):
+        return NOT_STARTED
+    return next((s for s in statuses if s != PASSED), PASSED)
 
 
 def _crash_hint(fail, prop):
@@ -332,6 +395,8 @@ def _crash_hint(fail, prop):
 
 
 def status_of(fail):
+    if isinstance(fail, TimedOut):
+        return TIMED_OUT
     if isinstance(fail, Crash) and isinstance(fail.error, MemoryError):
         return OUT_OF_MEMORY
     return {NotStarted: NOT_STARTED, Crash: CRASHED, BadOutput: BAD_OUTPUT}.get(type(fail), WRONG)
@@ -422,7 +487,4 @@ class Verdict:
     @property
     def status(self):
         """passed, not started (every property), or the first failing status."""
-        statuses = [r["status"] for r in self.results]
-        if statuses and all(s == NOT_STARTED for s in statuses):
-            return NOT_STARTED
-        return next((s for s in statuses if s != PASSED), PASSED)
+        return verdict_status(self.results)

@@ -178,8 +178,8 @@ def _euler_one_step(ctx, model, state, force, torque, h):
 
 def _euler_zero_step(ctx, model, state, force, torque, h):
     out = ctx.run(model, state, force, torque, 0.0)
-    for name, got, was in zip("xRpL", out, (state.x, state.R, state.p, state.L)):
-        ctx.close(f"a step of h = 0 should leave {name} as it was", got, was, atol=0.0)
+    for name, got, was in zip("xRpL", out, (state.x, state.R, state.p, state.L)):  # (m x + 0 p)/m is x to round-off
+        ctx.close(f"a step of h = 0 should leave {name} as it was", got, was, atol=TOL_ROUNDOFF * _size(was))
 
 
 def _euler_new_L(model, state, force, torque, h):

@@ -1,17 +1,21 @@
-"""The checker's child process: loads a student's file and checks one exercise's properties on its function.
+"""The checker's child process: loads a student's file and calls its function on the inputs it is sent.
 
-Run by ``sandbox.check_file`` as ``python -m validation.exercises.worker`` with a JSON request on stdin
-({"exercise", "file", "function", "properties", "memory_limit", "max_examples"}); it answers with JSON
-lines on the stdout it was started with — {"event": "loading"}, then {"event": "start", "property"} and
-{"event": "result", "result"} per property, or {"event": "load-error", "status", "detail"} — and the student's own prints go to stderr, so they cannot
-garble the answer. The memory limit (RLIMIT_AS) is set after the checker's imports and before the student's
-file is loaded; the parent enforces the time limit by killing this process.
+Started by ``sandbox`` as ``python -I -m validation.exercises.worker`` (isolated: neither the working
+directory nor PYTHONPATH is on the import path, so a student's ``numpy.py`` or ``copy.py`` cannot replace
+the checker's modules). It reads JSON lines on stdin — first {"exercise", "file", "function",
+"memory_limit"}, then {"args": [...]} per call and {"quit": true} — and answers on a private copy of the
+stdout it was started with: {"event": "loading"}, {"event": "ready"} or {"event": "load-error", "status",
+"detail"}, then per call one of {"value"}, {"not_started"}, {"error": {"type", "message", "frames"}},
+{"mutated": [names]}, {"bad_output": message}. The student's prints go to stderr.
+
+Only outputs cross: the properties, the comparisons and the verdict are computed by the parent, so nothing
+the function does in here (patching numpy, writing on the answer channel) can turn a wrong answer into a
+passed property — at most into a crash or garbage, which the parent reports as such.
 """
 
 from __future__ import annotations
 
 import importlib.util
-import json
 import os
 import sys
 
@@ -48,32 +52,65 @@ def _load(path, function):
         return None, (CRASHED, f"loading the file raised {type(err).__name__}: {err}\n{student_frames(err, path)}".rstrip())
     impl = getattr(module, function, None)
     if not callable(impl):
-        return None, ("not found", f"{os.path.basename(path)} has no function {function!r}")
+        return None, (CRASHED, f"{os.path.basename(path)} has no function {function!r}")
     return impl, None
+
+
+def _call(exercise, impl, args, path):
+    """One call of the student's function: its output, read as the exercise reads it, or what went wrong."""
+    from .core import BadOutput, student_frames
+    from .wire import encode
+
+    before = [encode(a) for a in args]
+    try:
+        out = impl(*args)
+    except NotImplementedError:
+        return {"not_started": True}
+    except BaseException as err:  # noqa: BLE001 — SystemExit, KeyboardInterrupt, MemoryError: the student's
+        return {"error": {"type": type(err).__name__, "message": str(err)[:2000],
+                          "frames": student_frames(err, path)[-4000:]}}
+    try:
+        changed = [name for name, b, a in zip(exercise.parameters, before, (encode(x) for x in args)) if a != b]
+    except Exception:  # noqa: BLE001 — an input turned into something that is not data
+        changed = ["(an input)"]
+    if changed:
+        return {"mutated": changed}
+    try:
+        return {"value": encode(exercise.read(out))}
+    except BadOutput as err:
+        return {"bad_output": str(err)}
+    except BaseException as err:  # noqa: BLE001 — an __array__ that raises, 10**400, …
+        return {"bad_output": f"reading the result raised {type(err).__name__}: {str(err)[:500]}"}
 
 
 def main():
     out = _protocol()
-    request = json.loads(sys.stdin.read())
     from . import get
-    from .core import check_property
+    from .wire import decode, dumps, loads
 
+    request = loads(sys.stdin.readline())
     exercise = get(request["exercise"])
     path = os.path.abspath(request["file"])
-    wanted = request.get("properties") or [p.name for p in exercise.properties]
     if request.get("memory_limit"):
         _limit_memory(request["memory_limit"])
-    out.write(json.dumps({"event": "loading"}) + "\n")
+    sys.path.append(os.path.dirname(path))  # the student's own helper modules, after everything of ours
+    out.write(dumps({"event": "loading"}))
     impl, failure = _load(path, request.get("function") or exercise.name)
     if failure is not None:
-        out.write(json.dumps({"event": "load-error", "status": failure[0], "detail": failure[1]}) + "\n")
+        out.write(dumps({"event": "load-error", "status": failure[0], "detail": failure[1]}))
         return 0
-    for prop in exercise.properties:
-        if prop.name not in wanted:
-            continue
-        out.write(json.dumps({"event": "start", "property": prop.name}) + "\n")
-        result = check_property(exercise, prop, impl, path=path, max_examples=request.get("max_examples", 60))
-        out.write(json.dumps({"event": "result", "result": result}, default=float) + "\n")
+    out.write(dumps({"event": "ready"}))
+    for line in sys.stdin:
+        command = loads(line)
+        if command.get("quit"):
+            break
+        args = decode(command["args"])
+        try:
+            reply = _call(exercise, impl, tuple(args), path)
+            text = dumps(reply)
+        except Exception as err:  # noqa: BLE001 — a value that does not encode
+            text = dumps({"bad_output": f"the result cannot be read as numbers ({type(err).__name__}: {err})"})
+        out.write(text)
     return 0
 
 
