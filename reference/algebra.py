@@ -99,16 +99,40 @@ def exp_so3(theta):
     theta : (..., 3) rotation vector, rad  ->  (..., 3, 3)
     """
     theta = np.asarray(theta, dtype=float)
-    a2 = theta[..., 0] ** 2 + theta[..., 1] ** 2 + theta[..., 2] ** 2
-    a = np.maximum(np.sqrt(a2), 1e-300)
-    k = np.sin(0.5 * a) / a
-    sinc = 2.0 * k * np.cos(0.5 * a)  # sin|θ| / |θ|
-    cosc = 2.0 * k * k  # (1 − cos|θ|) / |θ|²
+    a2, sinc, cosc = _rodrigues(theta)
     E = np.einsum("...i,...j->...ij", cosc[..., None] * theta, theta) + skew(sinc[..., None] * theta)  # cθθᵀ + s[θ]×
     diagonal = 1.0 - cosc * a2  # + (1 − c |θ|²) I
     for i in range(3):
         E[..., i, i] += diagonal
     return E
+
+
+def _rodrigues(theta):
+    """|θ|², sin|θ|/|θ| and (1 − cos|θ|)/|θ|², from the half angle (see ``exp_so3``)."""
+    a2 = theta[..., 0] ** 2 + theta[..., 1] ** 2 + theta[..., 2] ** 2
+    a = np.maximum(np.sqrt(a2), 1e-300)
+    k = np.sin(0.5 * a) / a
+    return a2, 2.0 * k * np.cos(0.5 * a), 2.0 * k * k
+
+
+def times_exp_so3(R, theta):
+    """R exp([θ]×) without forming exp([θ]×) or a 3×3 matrix product, by Rodrigues' formula:
+
+    ::
+
+        R exp([θ]×) = R + (sin|θ|/|θ|) R[θ]× + ((1 − cos|θ|)/|θ|²) R[θ]×²
+
+    Row i of R[θ]× is rᵢ × θ, since rᵢᵀ[θ]× b = rᵢ·(θ × b) = (rᵢ × θ)·b (the triple product), so row i of
+    R[θ]×² is (rᵢ × θ) × θ: two cross products of the rows, which for many bodies costs half of ``exp_so3``
+    and a batched matrix product (numpy's ``matmul`` loops per 3×3).
+
+    R : (..., 3, 3), theta : (..., 3) rad  ->  (..., 3, 3)
+    """
+    R, theta = np.asarray(R, dtype=float), np.asarray(theta, dtype=float)
+    _, sinc, cosc = _rodrigues(theta)
+    t = theta[..., None, :]  # the same θ for the three rows
+    u = cross(R, t)  # rows rᵢ × θ: R[θ]×
+    return R + sinc[..., None, None] * u + cosc[..., None, None] * cross(u, t)
 
 
 def dexpinv_so3(theta, u):

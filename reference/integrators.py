@@ -22,7 +22,7 @@ from scipy.integrate import solve_ivp
 
 from .algebra import (
     cross, dexpinv_so3, exp_so3, mat_T_vec, matrix_to_quat_wxyz, orthonormality_error, orthonormalize,
-    quat_wxyz_to_matrix,
+    quat_wxyz_to_matrix, times_exp_so3,
 )
 from .dynamics import derivative
 from .state import State
@@ -164,7 +164,7 @@ def symplectic_euler_step(system, state, h):
     L = state.L + h * tau  # L ← L + h τ
     x = state.x + h * model.inv_m[:, None] * p  # x ← x + h p/m
     omega_b = model.body_rate(mat_T_vec(state.R, L))  # ω in the body frame: J0⁻¹ Rᵀ L
-    R = state.R @ exp_so3(h * omega_b)  # R ← exp(h[ω]×) R = R exp(h[ω_b]×), since [Ra]× = R[a]×Rᵀ
+    R = times_exp_so3(state.R, h * omega_b)  # R ← exp(h[ω]×) R = R exp(h[ω_b]×), since [Ra]× = R[a]×Rᵀ
     return State(x=x, R=R, p=p, L=L)
 
 

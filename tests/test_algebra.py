@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 from hypothesis import example, given
+from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from reference.algebra import (
@@ -170,3 +171,17 @@ def test_dexpinv_is_continuous_across_the_small_angle_branch():
     expected = dexpinv_high_precision(above, U) - dexpinv_high_precision(below, U)
     assert np.linalg.norm(jump) <= np.linalg.norm(above - below) * np.linalg.norm(U)
     np.testing.assert_allclose(jump, expected, rtol=0, atol=3 * TOL_ENTRY * np.linalg.norm(U))
+
+
+@given(st.lists(st.floats(-1, 1, allow_nan=False), min_size=9, max_size=9), vectors(scale=3.0))
+@example([1, 0, 0, 0, 1, 0, 0, 0, 1], np.zeros(3))
+@example([1, 0, 0, 0, 1, 0, 0, 0, 1], np.array([1e-9, 0.0, 0.0]))
+def test_times_exp_so3_is_R_times_the_exponential(entries, theta):
+    """R exp([θ]×) by the rows' cross products equals the product with exp_so3 (itself checked against scipy
+    and a high-precision Rodrigues above), to round-off, for any 3×3 R (a rotation or not)."""
+    from reference.algebra import times_exp_so3
+
+    R = np.array(entries, dtype=float).reshape(3, 3)
+    np.testing.assert_allclose(times_exp_so3(R, theta), R @ exp_so3(theta), rtol=0, atol=TOL_ROUNDOFF)
+    stacked = times_exp_so3(np.stack([R, R.T]), np.stack([theta, -theta]))
+    np.testing.assert_allclose(stacked[1], R.T @ exp_so3(-theta), rtol=0, atol=TOL_ROUNDOFF)
