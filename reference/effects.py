@@ -11,11 +11,17 @@ Contact and friction are not forces here: they act through impulses in the colli
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
 
 __all__ = ["Gravity", "Damping", "FORCE_EFFECTS"]
+
+
+# model -> {g: (m g, 0)}: the weights of a model's bodies, kept while the model lives (a tenth of a free step
+# of 1000 boxes was spent making the same m g again)
+_WEIGHTS = weakref.WeakKeyDictionary()
 
 
 @dataclass(frozen=True)
@@ -36,8 +42,16 @@ class Gravity:
         return f"gravity: f = m g with g = {np.asarray(self.g).tolist()} m/s² at each COM (no torque)"
 
     def force_torque(self, model, state):
-        f = np.where(model.dynamic, model.m, 0.0)[:, None] * self.g  # f = m g
-        return f, np.zeros_like(f)
+        """f = m g, τ = 0: the same every step, so made once per model (read-only arrays)."""
+        per_model = _WEIGHTS.setdefault(model, {})
+        key = tuple(self.g.tolist())
+        if key not in per_model:
+            f = np.where(model.dynamic, model.m, 0.0)[:, None] * self.g  # f = m g
+            tau = np.zeros_like(f)
+            f.setflags(write=False)
+            tau.setflags(write=False)
+            per_model[key] = (f, tau)
+        return per_model[key]
 
     def kick(self, model, state, h):
         """p ← p + h m g (exact: the force is constant)."""
