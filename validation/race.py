@@ -35,6 +35,10 @@ LADDER = 8  # steps per method: output_dt, output_dt/2, … output_dt/2^7
 OUR_METHODS = ("rk4_body", "rkmk4", "rk4", "splitting", "symplectic_euler")
 ADAPTIVE_RTOLS = (1e-6, 1e-8, 1e-10)
 MUJOCO_INTEGRATORS = ("rk4", "implicitfast", "euler")
+# Timed runs per candidate, the minimum kept (noise only ever adds): the winners take 1–25 ms, where a spell
+# of the machine's jitter is a tenth of the figure; with 3 runs one ratio moved from 0.38 to 0.51 between two
+# otherwise identical report runs, with 7 the minimum is reached far more often (the race takes ~50 s).
+RACE_REPEATS = 7
 
 
 def _angle(R, R_exact, ids):
@@ -104,7 +108,7 @@ def _fastest(points):
     return min(ok, key=lambda p: p["seconds"]) if ok else None
 
 
-def race_scene(scene, repeats=3, progress=None):
+def race_scene(scene, repeats=RACE_REPEATS, progress=None):
     """Both sides' candidates on one scene; {"scene", "ours", "mujoco", "ratio", "points"}."""
     import reference as rb
 
@@ -153,7 +157,7 @@ def race_scene(scene, repeats=3, progress=None):
             "mujoco": theirs, "ratio": ratio, "points": points}
 
 
-def race(names=RACE_SCENES, repeats=3, progress=None):
+def race(names=RACE_SCENES, repeats=RACE_REPEATS, progress=None):
     """``race_scene`` for each built-in scene in ``names``."""
     from . import builtin
 
