@@ -107,7 +107,7 @@ def test_mp4_without_ffmpeg_says_so(capsys, tmp_path, monkeypatch):
 def test_every_builtin_scene_animates_and_snapshots(capsys, tmp_path, name):
     gif, png = tmp_path / f"{name}.gif", tmp_path / f"{name}.png"
     duration = resolve(name).duration
-    code, _, err = run(capsys, "animate", name, "--out", str(gif), "--fps", "2", "--speed", str(duration / 2))
+    code, _, err = run(capsys, "animate", name, "--out", str(gif), "--fps", "2", "--speed", str(duration))  # 0, T/2, T
     assert code == 0 and Image.open(gif).n_frames == 3
     code, _, _ = run(capsys, "snapshot", name, "--at", "0", str(duration), "--out", str(png))
     assert code == 0 and Image.open(png).size == (int(2.8 * 2 * 120), int(3.4 * 120))
