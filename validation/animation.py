@@ -75,16 +75,14 @@ def pose_at(traj, i, time):
 
 def shapes_of(traj, scene=None):
     """The shapes of a trajectory's bodies: from the scene, or from the scene its meta names."""
-    from .builtin import resolve
+    from .builtin import scene_of
 
     if scene is None:
-        source = str(traj.meta.get("source", ""))
-        name = source[len("<builtin:"):-1] if source.startswith("<builtin:") else source
         try:
-            scene = resolve(name)
+            scene = scene_of(traj)
         except Exception:  # noqa: BLE001
-            raise AnimationError(f"the trajectory's scene ({source or 'not recorded'}) cannot be found, so its "
-                                 "bodies' shapes are unknown: draw the scene itself") from None
+            raise AnimationError(f"the trajectory's scene ({traj.meta.get('source') or 'not recorded'}) cannot be "
+                                 "found, so its bodies' shapes are unknown: draw the scene itself") from None
     return list(scene.model().shapes)
 
 

@@ -14,7 +14,7 @@ import pathlib
 
 from reference.scene import Scene, SceneError, load_scene
 
-__all__ = ["SCENES_DIR", "scene_names", "scene_path", "load", "describe", "resolve"]
+__all__ = ["SCENES_DIR", "scene_names", "scene_path", "load", "describe", "resolve", "scene_of"]
 
 SCENES_DIR = pathlib.Path(__file__).resolve().parent / "scenes"
 
@@ -63,3 +63,11 @@ def resolve(scene_or_path):
         str(scene_or_path),
         f"no such file, and not a built-in scene; built-in scenes: {', '.join(scene_names())}",
     )
+
+
+def scene_of(traj):
+    """The Scene a trajectory was made from, by its meta's ``source`` (a built-in name or a file that is still
+    there); SceneError when it cannot be found."""
+    source = str(traj.meta.get("source", ""))
+    name = source[len("<builtin:"):-1] if source.startswith("<builtin:") else source
+    return resolve(name)

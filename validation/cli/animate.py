@@ -74,11 +74,11 @@ def _runs(items, args):
 
 
 def _writable(out, formats):
-    from .plot import _check_writable
+    from .common import check_writable
 
     if os.path.splitext(out)[1].lower() not in formats:
         raise UserError(f"--out {out}: the format is the extension, one of {', '.join(formats)}")
-    _check_writable(out)
+    check_writable(out)
 
 
 def cmd_animate(args):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ..errors import UserError
 
-__all__ = ["add_parallel_arguments", "check_parallel_arguments"]
+__all__ = ["add_parallel_arguments", "check_parallel_arguments", "check_writable"]
 
 
 def add_parallel_arguments(parser):
@@ -18,3 +18,19 @@ def add_parallel_arguments(parser):
 def check_parallel_arguments(args):
     if args.jobs is not None and args.jobs < 1:
         raise UserError(f"--jobs must be a whole number >= 1, got {args.jobs}")
+
+
+def check_writable(out):
+    """UserError unless a file can be created beside ``out`` (checked before the work, not after it)."""
+    import os
+    import tempfile
+
+    folder = os.path.dirname(os.path.abspath(out))
+    if not os.path.isdir(folder):
+        raise UserError(f"--out {out}: cannot write there, no such folder {folder}")
+    try:
+        fd, probe = tempfile.mkstemp(dir=folder, suffix=".probe")
+    except OSError as err:
+        raise UserError(f"--out {out}: cannot write in {folder} ({err.strerror})") from None
+    os.close(fd)
+    os.unlink(probe)

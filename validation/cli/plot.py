@@ -16,6 +16,7 @@ import os
 import sys
 
 from ..errors import UserError
+from .common import check_writable
 
 FORMATS = (".png", ".svg", ".pdf")
 
@@ -69,31 +70,14 @@ def _runs(args):
 def _gravity_from_meta(traj, path):
     """The scene's gravity for a trajectory file: from the scene it names (built-in or a file that is still
     there), or None when the scene had no gravity; an error when it had gravity that cannot be found."""
-    from ..builtin import resolve
+    from ..builtin import scene_of
 
-    effects = traj.meta.get("effects", [])
-    if "gravity" not in effects:
+    if "gravity" not in traj.meta.get("effects", []):
         return None
-    source = str(traj.meta.get("source", ""))
-    name = source[len("<builtin:"):-1] if source.startswith("<builtin:") else source
     try:
-        return _gravity_of(resolve(name))
+        return _gravity_of(scene_of(traj))
     except Exception:  # noqa: BLE001 — any failure to find it is the one error below
         return "unknown"
-
-
-def _check_writable(out):
-    import tempfile
-
-    folder = os.path.dirname(os.path.abspath(out))
-    if not os.path.isdir(folder):
-        raise UserError(f"--out {out}: cannot write there, no such folder {folder}")
-    try:
-        fd, probe = tempfile.mkstemp(dir=folder, suffix=".probe")
-    except OSError as err:
-        raise UserError(f"--out {out}: cannot write in {folder} ({err.strerror})") from None
-    os.close(fd)
-    os.unlink(probe)
 
 
 def cmd_plot(args):
@@ -106,7 +90,7 @@ def cmd_plot(args):
     out = args.out or f"{os.path.splitext(os.path.basename(args.inputs[0]))[0]}-{'-'.join(args.show)}.png"
     if os.path.splitext(out)[1].lower() not in FORMATS:
         raise UserError(f"--out {out}: the format is the extension, one of {', '.join(FORMATS)}")
-    _check_writable(out)  # before minutes of simulation, not after
+    check_writable(out)  # before minutes of simulation, not after
     runs = _runs(args)
     if any(g == "unknown" for _, g in runs) and any(q in ("energy", "energy-error") for q in args.show):
         raise UserError("a trajectory file's scene had gravity, and its scene file is gone: its potential energy "

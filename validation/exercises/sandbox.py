@@ -28,7 +28,9 @@ import sys
 import time
 
 from . import ExerciseError, get
-from .core import CRASHED, NOT_RUN, NOT_STARTED, PASSED, TIMED_OUT, BadOutput, Crash, NotStarted, TimedOut, Wrong
+from .core import (
+    CRASHED, MUTATION_HINT, NOT_RUN, NOT_STARTED, PASSED, TIMED_OUT, BadOutput, Crash, NotStarted, TimedOut, Wrong,
+)
 from .wire import MAX_LINE, decode, dumps, encode, loads
 
 __all__ = ["check_file", "TIME_LIMIT", "MEMORY_LIMIT", "parse_target"]
@@ -209,8 +211,6 @@ class _Remote:
             raise BadOutput(str(reply["bad_output"]))
         raise Crash(RuntimeError("the checking process gave an answer the checker does not know"), "")
 
-
-MUTATION_HINT = "compute new values and return them: the lecture's step does not change its inputs (copy first)"
 
 
 def check_file(name, path, function=None, time_limit=TIME_LIMIT, memory_limit=MEMORY_LIMIT, max_examples=None):
