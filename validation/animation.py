@@ -3,7 +3,9 @@
     world_faces(shape, x, R)            the faces of a body at pose (x, R), world frame: [(k, 3) polygon, …]
     frame_times(t, fps, speed)          the times of the frames: every speed/fps seconds of simulated time
     pose_at(traj, i, time)              x and R of body i at ``time`` (x linear, R by slerp between samples)
-    snapshot(runs, times, path)         a strip of poses over time (a row per run), PNG/SVG/PDF
+    run_of(traj, scene=None)            the (trajectory, shapes, label) a picture draws
+    snapshot_figure(runs, times)        a strip of poses over time (a row per run): a matplotlib Figure
+    snapshot(runs, times, path)         the same, written to PNG/SVG/PDF
     animate(runs, path, fps, speed, …)  a GIF (Pillow) or an MP4 (ffmpeg), runs side by side
 
 A run is (trajectory, shapes, label): shapes as ``Model.shapes`` (dicts with "shape" and its size). Boxes and
@@ -18,8 +20,13 @@ import numpy as np
 
 from .plots import plt
 
-__all__ = ["world_faces", "frame_times", "pose_at", "snapshot", "animate", "default_speed", "AnimationError",
-           "shapes_of"]
+__all__ = ["world_faces", "frame_times", "pose_at", "snapshot", "snapshot_figure", "animate", "default_speed",
+           "AnimationError", "shapes_of", "run_of"]
+
+
+# A body whose rim moves slower than this (|ω| times its reach) is at rest: its ω and L arrows, whose directions
+# are then round-off (1e-15 rad/s in a resting stack), are not drawn.
+ARROW_REST_SPEED = 1e-9  # m/s
 
 
 class AnimationError(ValueError):
@@ -86,6 +93,14 @@ def shapes_of(traj, scene=None):
     return list(scene.model().shapes)
 
 
+def run_of(traj, scene=None, label=None):
+    """(trajectory, shapes, label): one run as ``snapshot`` and ``animate`` take it; the shapes from ``scene``
+    (default: the scene the trajectory's meta names), the label from its meta (engine, integrator, dt)."""
+    from .pictures import legend_label
+
+    return traj, shapes_of(traj, scene), label if label is not None else legend_label(traj)
+
+
 class _Drawing:
     """One 3-D axes showing the bodies of one run; ``draw(time)`` puts them at their poses then."""
 
@@ -129,6 +144,8 @@ class _Drawing:
             if self.arrows and self.omega is not None:  # unit arrows out of the body: ω red, L blue
                 k = int(np.clip(np.searchsorted(self.traj.t, time), 0, len(self.traj.t) - 1))
                 length = 1.6 * _reach(shape)
+                if np.linalg.norm(self.omega[k, i]) * _reach(shape) < ARROW_REST_SPEED:
+                    continue  # at rest: the directions of ω and L are round-off
                 for vector, colour in ((self.omega[k, i], "r"), (self.traj.L[k, i], "b")):
                     size = np.linalg.norm(vector)
                     if size > 0:
@@ -160,19 +177,26 @@ def _reach(shape):
     return 0.0
 
 
-def snapshot(runs, times, path, arrows=True):
-    """A strip of poses: one panel per time, a row per run; written whole to ``path``."""
-    from .files import save_figure
-
+def snapshot_figure(runs, times, arrows=True):
+    """A strip of poses: one panel per time, a row per run (a matplotlib Figure)."""
     times = list(times)
+    for traj, _, _ in runs:
+        for time in times:
+            if not traj.t[0] <= time <= traj.t[-1]:
+                raise AnimationError(f"--at {time:g} s is outside the run ({traj.t[0]:g} … {traj.t[-1]:g} s)")
     fig = plt.figure(figsize=(2.8 * len(times), 3.0 * len(runs) + 0.4), constrained_layout=True)
     for r, (traj, shapes, label) in enumerate(runs):
         for c, time in enumerate(times):
-            if not traj.t[0] <= time <= traj.t[-1]:
-                raise AnimationError(f"--at {time:g} s is outside the run ({traj.t[0]:g} … {traj.t[-1]:g} s)")
             ax = fig.add_subplot(len(runs), len(times), r * len(times) + c + 1, projection="3d")
             _Drawing(ax, traj, shapes, label, arrows=arrows, trail=False).draw(time)
-    save_figure(fig, str(path), dpi=120)
+    return fig
+
+
+def snapshot(runs, times, path, arrows=True):
+    """``snapshot_figure`` written whole to ``path`` (the format from its extension)."""
+    from .files import save_figure
+
+    save_figure(snapshot_figure(runs, times, arrows=arrows), str(path), dpi=120)
 
 
 def animate(runs, path, fps=20, speed=1.0, arrows=True, trail=True, progress=None, dpi=80):

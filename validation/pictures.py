@@ -2,6 +2,7 @@
 
     QUANTITIES                 name -> Quantity (label, unit, how to compute it, log axis?)
     plot_trajectories(runs, show, body=None)   -> a matplotlib Figure, a panel per quantity, one line per run
+    plot(traj, …, show=[…], scene=None)         the same for trajectories, gravity found from their scene
     legend_label(traj)         "mujoco rk4, dt = 1e-3 s" from the trajectory's own meta
 
 A run is (trajectory, gravity): gravity (3,) m/s² or None, for the potential energy. Every panel has its
@@ -18,7 +19,7 @@ import numpy as np
 
 from .plots import PLOT_FLOOR, plt
 
-__all__ = ["QUANTITIES", "Quantity", "plot_trajectories", "legend_label", "PlotError"]
+__all__ = ["QUANTITIES", "Quantity", "plot_trajectories", "plot", "gravity_of", "legend_label", "PlotError"]
 
 
 class PlotError(ValueError):
@@ -153,6 +154,28 @@ def plot_trajectories(runs, show, body=None, title=None):
     scene = title or runs[0][0].meta.get("scene", "")
     fig.suptitle(f"{scene}: {body or _first_moving(runs[0][0])}" + (" (| contact events)" if marks else ""))
     return fig
+
+
+def gravity_of(scene):
+    """The scene's gravity (3,) m/s² when it has the effect, else None: what a run needs for the potential energy."""
+    return np.asarray(scene.gravity, dtype=float) if "gravity" in scene.effects else None
+
+
+def plot(*trajectories, show=("energy-error",), scene=None, body=None, title=None):
+    """A figure of ``show`` for one or several trajectories of the same scene, overlaid.
+
+    ``scene``: the Scene they were made from (for gravity, hence the potential energy); by default the scene
+    each trajectory's meta names (a built-in name or a file that is still there).
+
+        traj = rb.simulate(builtin.load("tennis-racket"))
+        fig = pictures.plot(traj, show=["omega", "L"])
+    """
+    from .builtin import scene_of
+
+    if not trajectories:
+        raise PlotError("no trajectory to plot")
+    runs = [(traj, gravity_of(scene if scene is not None else scene_of(traj))) for traj in trajectories]
+    return plot_trajectories(runs, list(show), body=body, title=title)
 
 
 def _first_moving(traj):

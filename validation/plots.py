@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+import sys
+
 import matplotlib
 
-matplotlib.use("Agg")
+# Files only (the command line, the report, the tests): no window, no display needed. Inside IPython or Jupyter
+# the session's own backend stays, so that a figure from validation.pictures shows inline in a notebook.
+if "IPython" not in sys.modules:
+    matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 

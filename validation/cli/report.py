@@ -7,8 +7,9 @@ import sys
 
 def register(sub):
     rep = sub.add_parser("report", help="the main job: the report with figures")
-    rep.add_argument("--out", default="docs/report", help="folder (default: docs/report)")
-    rep.add_argument("--only", default=None, help="make only this section (see the report's index)")
+    rep.add_argument("--out", default=None, help="folder (default: docs/report; docs for --only gallery)")
+    rep.add_argument("--only", default=None,
+                     help="make only this section (see the report's index), or the gallery page (gallery)")
     from .common import add_parallel_arguments
 
     add_parallel_arguments(rep)
@@ -20,6 +21,7 @@ def cmd_report(args):
     from .common import check_parallel_arguments
 
     check_parallel_arguments(args)
-    path = report.write_report(args.out, only=args.only, jobs=args.jobs, scheduler=args.scheduler)
+    out = args.out if args.out is not None else report.default_folder(args.only)
+    path = report.write_report(out, only=args.only, jobs=args.jobs, scheduler=args.scheduler)
     print(f"wrote {path}", file=sys.stderr)
     return 0

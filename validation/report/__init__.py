@@ -7,6 +7,7 @@ report is never half written.
 
     rigid report --out docs/report            # everything: index.md, results.json, figures/
     rigid report --only collisions            # one section: section-collisions.md, its figures
+    rigid report --only gallery --out docs    # a page of its own: docs/gallery.md, gallery.json, its figures
 
     free_flight.py    integrators against the exact free motion
     engines.py        the same scenes in MuJoCo and pybullet
@@ -16,6 +17,7 @@ report is never half written.
     engine_contact.py the contact scenes in MuJoCo and pybullet against closed forms, what each gets wrong
     work_precision.py what accuracy costs in time: sweeps, the accuracy race, cost beside mj_step, each effect
     stability.py      the hard cases: criterion, our figure, the engines' beside, methods known to fail
+    gallery.py        (a page of its own, made only with --only) every built-in scene: a picture, an animation
 """
 
 from __future__ import annotations
@@ -28,17 +30,17 @@ import sys
 import tempfile
 import time
 
-from .common import PLOT_FLOOR, Figure, Runner, Section  # noqa: F401  (common first: it selects the Agg backend)
+from .common import PLOT_FLOOR, Figure, Runner, Section, heading_anchor  # noqa: F401  (common first: it selects the Agg backend)
 
 import matplotlib.pyplot as plt  # noqa: E402
 
 from reference.trajectory import jsonable  # noqa: E402
 
 from ..errors import UserError  # noqa: E402
-from . import (collisions, derivations, engine_contact, engines, free_flight, friction, stability,  # noqa: E402
-               work_precision)
+from . import (collisions, derivations, engine_contact, engines, free_flight, friction, gallery,  # noqa: E402
+               stability, work_precision)
 
-__all__ = ["Figure", "Section", "SECTIONS", "write_report", "versions"]
+__all__ = ["Figure", "Section", "SECTIONS", "PAGES", "write_report", "versions", "default_folder"]
 
 # key -> section(progress) -> Section, in the order of the report
 SECTIONS = {
@@ -51,6 +53,17 @@ SECTIONS = {
     work_precision.KEY: work_precision.section,
     stability.KEY: stability.section,
 }
+
+# key -> section(progress) -> Section with a page of its own: made only when asked for (--only), never as part
+# of the whole report (the gallery's 26 animations would take the main job past its time budget).
+PAGES = {
+    gallery.KEY: gallery.section,
+}
+
+
+def default_folder(only=None):
+    """Where a report goes by default: docs/report, or docs for a page of its own (docs/gallery.md)."""
+    return "docs" if only in PAGES else "docs/report"
 
 
 def versions():
@@ -76,10 +89,11 @@ def write_report(out="docs/report", only=None, progress=None, jobs=None, schedul
     in ``out`` are never touched. ``jobs`` / ``scheduler``: where a section's independent runs go
     (``parallel.run_tasks``; default all cores); sections that time things run their timings alone.
     """
+    makers = {**SECTIONS, **PAGES}
     keys = list(SECTIONS) if only is None else [only]
-    unknown = [k for k in keys if k not in SECTIONS]
+    unknown = [k for k in keys if k not in makers]
     if unknown:
-        raise UserError(f"unknown section {unknown[0]!r}; sections: {', '.join(SECTIONS)}")
+        raise UserError(f"unknown section {unknown[0]!r}; sections: {', '.join(makers)}")
     if progress is None:
         progress = _stderr_progress()
     out = os.path.abspath(out)
@@ -90,7 +104,7 @@ def write_report(out="docs/report", only=None, progress=None, jobs=None, schedul
         sections = []
         for k in keys:
             t0 = time.perf_counter()
-            fn = SECTIONS[k]
+            fn = makers[k]
             if "runner" in inspect.signature(fn).parameters:  # a section with independent runs to share out
                 section = fn(progress, runner=Runner(jobs, scheduler))
             else:
@@ -100,7 +114,12 @@ def write_report(out="docs/report", only=None, progress=None, jobs=None, schedul
         # The whole report is index.md + results.json; one section alone (--only) goes to section-SECTION.md +
         # results-SECTION.json, so that remaking one figure never truncates the full report.
         page, data_file = ("index.md", "results.json") if only is None else (f"section-{only}.md", f"results-{only}.json")
-        text = _render(sections, work)
+        if sections[0].page:  # a page of its own: OUT/PAGE and OUT/PAGE-STEM.json
+            page = sections[0].page
+            data_file = os.path.splitext(page)[0] + ".json"
+            text = _render_page(sections[0], work)
+        else:
+            text = _render(sections, work)
         with open(os.path.join(work, page), "w", encoding="utf-8") as fh:
             fh.write(text)
         extra = []
@@ -130,10 +149,11 @@ def _render(sections, folder):
         "",
         "Versions: " + ", ".join(f"{k} {val}" for k, val in v.items()) + ".",
         "",
-        "Contents: " + ", ".join(f"[{s.title}](#{s.key})" for s in sections),
+        "Contents: " + ", ".join(f"[{s.title}](#{heading_anchor(s.title)})" for s in sections),
         "",
     ]
     for s in sections:
+        _write_assets(s, folder)
         lines += [f'<a id="{s.key}"></a>', "", f"## {s.title}", ""]
         body = s.markdown
         for f in s.figures:
@@ -145,6 +165,28 @@ def _render(sections, folder):
             body = body.replace(token, block) if token in body else body + "\n\n" + block
         lines += [body, ""]
     return "\n".join(lines)
+
+
+def _write_assets(section, folder):
+    """A section's files made already (animations) into the figures folder."""
+    for name, data in section.assets.items():
+        with open(os.path.join(folder, "figures", name), "wb") as fh:
+            fh.write(data)
+
+
+def _render_page(section, folder):
+    """A section that is a page of its own: its title, the versions, its text with figures and assets."""
+    _write_assets(section, folder)
+    v = versions()
+    lines = [f"# {section.title}", "", "Versions: " + ", ".join(f"{k} {val}" for k, val in v.items()) + ".", ""]
+    body = section.markdown
+    for f in section.figures:
+        f.fig.savefig(os.path.join(folder, "figures", f"{f.name}.png"), dpi=110, metadata={"Software": None})
+        plt.close(f.fig)
+        block = f"![{f.name}](figures/{f.name}.png)\n\n*{f.caption}*"
+        token = "{figure:" + f.name + "}"
+        body = body.replace(token, block) if token in body else body + "\n\n" + block
+    return "\n".join(lines + [body, ""])
 
 
 def _swap_into_place(work, out, files):

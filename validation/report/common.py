@@ -15,7 +15,7 @@ matplotlib.use("Agg")  # files only, no display; set before any section imports 
 
 from reference.integrators import INTEGRATORS  # noqa: E402
 
-__all__ = ["Figure", "Section", "Runner", "PLOT_FLOOR", "COLORS", "FIXED_STEP", "remake", "timed"]
+__all__ = ["Figure", "Section", "Runner", "PLOT_FLOOR", "COLORS", "FIXED_STEP", "remake", "timed", "heading_anchor"]
 
 # Energy and momentum errors below this are round-off; the log plots clip there so a zero stays visible.
 from ..plots import PLOT_FLOOR  # noqa: E402  (one floor for every figure of the project)
@@ -43,6 +43,8 @@ class Section:
     figures: list = field(default_factory=list)
     data: dict = field(default_factory=dict)  # numbers for results.json
     files: dict = field(default_factory=dict)  # extra pages written beside index.md: name -> text
+    assets: dict = field(default_factory=dict)  # files made already (animations): figures/NAME -> bytes
+    page: str = ""  # a page of its own (the gallery): made only with --only, as OUT/PAGE with its own title
 
 
 @dataclass
@@ -89,6 +91,13 @@ def sci(value, digits=1):
 def verdict(ok):
     """A table's verdict cell: yes, **no**, or — (no tolerance)."""
     return "—" if ok is None else ("yes" if ok else "**no**")
+
+
+def heading_anchor(title):
+    """The anchor GitHub and myst-parser give a Markdown heading: lower case, punctuation dropped, spaces as -."""
+    import re
+
+    return re.sub(r"[^\w\- ]", "", title.strip().lower()).replace(" ", "-")
 
 
 def md_table(headers, rows):

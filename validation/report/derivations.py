@@ -35,4 +35,5 @@ def section(progress):
         md += [f"- **{r.name}**: {r.erratum}" for r in errata]
     data = derivations.to_json(results)
     return Section(KEY, "Derivations and errata", "\n".join(md), [], data,
-                   files={"derivations.md": derivations.markdown(results)})
+                   # the page as docs/derivations.md has it, its link to docs/errata.md one folder up from here
+                   files={"derivations.md": derivations.markdown(results).replace("](errata.md)", "](../errata.md)")})
