@@ -1,7 +1,8 @@
 """The documentation site: Sphinx builds it with warnings as errors, and its gallery shows every scene.
 
 Slow (about 3 min: sphinx-gallery runs every example) and needs the ``docs`` extra; the build runs on a copy
-of docs/ so that nothing it generates (auto_examples/, api/) lands in the working tree.
+of docs/ (beside links to the rest of the repository) so that nothing it generates (auto_examples/, api/) lands
+in the working tree, and so that it starts as on a fresh clone, with no example run before.
 """
 
 import html
@@ -29,6 +30,9 @@ def site(tmp_path_factory):
     root = tmp_path_factory.mktemp("site")
     source = root / "docs"
     shutil.copytree(DOCS, source, ignore=shutil.ignore_patterns(*GENERATED))
+    for item in DOCS.parent.iterdir():  # the pages link to ../reference/*.py and the like: the rest as it is
+        if item.name not in ("docs", ".git"):
+            (root / item.name).symlink_to(item)
     out = root / "html"
     done = subprocess.run([sys.executable, "-m", "sphinx", "-W", "-q", str(source), str(out)],
                           capture_output=True, text=True)

@@ -97,3 +97,17 @@ def test_a_bad_request_is_one_line(capsys, tmp_path, monkeypatch, argv, message)
     code, _, err = run(capsys, "plot", *argv)
     assert code == 2 and message in err and len(err.strip().splitlines()) <= 2  # (a progress line, then the error)
     assert not list(tmp_path.glob("*.png"))
+
+
+@pytest.mark.parametrize("quantity", [q for q, spec in QUANTITIES.items() if spec.needs == "inertia"])
+def test_a_trajectory_without_the_quantity_is_one_line(capsys, tmp_path, quantity):
+    """A contract .npz need only hold t, x, R, p, L, names and meta (DESIGN.md): without m and J0 there is no ω,
+    energy or speed, and the plot says so instead of drawing something else."""
+    full, bare, png = tmp_path / "ball.npz", tmp_path / "bare.npz", tmp_path / "bare.png"
+    assert run(capsys, "simulate", "bouncing-ball-05", "--integrator", "exact", "--out", str(full))[0] == 0
+    with np.load(full) as data:
+        np.savez(bare, **{k: data[k] for k in ("t", "x", "R", "p", "L", "names", "meta")})
+    code, _, err = run(capsys, "plot", str(bare), "--show", "height", quantity, "--out", str(png))
+    assert code == 2 and f"{quantity} needs the masses and inertias" in err and len(err.strip().splitlines()) == 1
+    assert not png.exists()
+    assert run(capsys, "plot", str(bare), "--show", "height", "--out", str(png))[0] == 0  # what it does hold
