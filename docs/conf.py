@@ -49,7 +49,7 @@ myst_heading_anchors = 3
 autosummary_generate = True
 # members defined in each module only (not what a package re-exports in __all__: reference.simulate the function
 # and reference.simulate the module would be one name twice)
-autodoc_default_options = {"members": True, "ignore-module-all": True, "show-inheritance": False}
+autodoc_default_options = {"members": True, "ignore-module-all": True}
 autodoc_member_order = "bysource"
 numpydoc_show_class_members = False
 numpydoc_class_members_toctree = False
@@ -66,7 +66,32 @@ sphinx_gallery_conf = {
     "reset_modules": ("matplotlib",),
 }
 
+# The text as written: "--scheduler" stays two hyphens, "(..., 3)" three dots, quotes straight.
+smartquotes = False
+# `x` in a docstring is code, as in Markdown (not a title in italics)
+default_role = "literal"
+
 html_theme = "pydata_sphinx_theme"
 html_title = "rigid-body reference"
 html_theme_options = {"navigation_depth": 2, "show_toc_level": 2}
 html_static_path = []
+
+
+# reference.simulate is a module and the function the package re-exports under the same name; autosummary
+# takes the name for the function and writes its page with autofunction only. The module's page is written
+# again here, after autosummary's (priority 500), with the module, the loop's docstring and every member.
+SHADOWED_MODULES = ("reference.simulate",)
+
+
+def _module_pages(app):
+    for name in SHADOWED_MODULES:
+        path = os.path.join(app.srcdir, "api", f"{name}.rst")
+        text = f"{name}\n{'=' * len(name)}\n\n.. automodule:: {name}\n   :members:\n"
+        old = open(path, encoding="utf-8").read() if os.path.exists(path) else None
+        if old != text:  # unchanged: leave the file (and Sphinx's cache of it) alone
+            with open(path, "w", encoding="utf-8") as fh:
+                fh.write(text)
+
+
+def setup(app):
+    app.connect("builder-inited", _module_pages, priority=900)

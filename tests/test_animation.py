@@ -111,3 +111,25 @@ def test_every_builtin_scene_animates_and_snapshots(capsys, tmp_path, name):
     assert code == 0 and Image.open(gif).n_frames == 3
     code, _, _ = run(capsys, "snapshot", name, "--at", "0", str(duration), "--out", str(png))
     assert code == 0 and Image.open(png).size == (int(2.8 * 2 * 120), int(3.4 * 120))
+
+
+def test_arrows_for_a_spinning_body_and_none_for_bodies_at_rest():
+    """ω and L as unit arrows show where they mean something: a resting stack's ω is round-off (1e-15 rad/s),
+    whose direction is noise, so its boxes get no arrows (ARROW_REST_SPEED)."""
+    from mpl_toolkits.mplot3d.art3d import Line3DCollection
+
+    from validation.animation import ARROW_REST_SPEED, _Drawing, shapes_of
+
+    counts = {}
+    for name in ("tennis-racket", "box-stack"):
+        scene = resolve(name)
+        traj = rb.simulate(scene, duration=0.1)
+        fig = plt.figure()
+        ax = fig.add_subplot(projection="3d")
+        _Drawing(ax, traj, shapes_of(traj, scene), name).draw(0.1)
+        counts[name] = sum(isinstance(c, Line3DCollection) for c in ax.collections)
+        plt.close(fig)
+        if name == "box-stack":  # round-off, not an exact zero: the threshold is what hides the arrows
+            rim = np.linalg.norm(traj.omega()[-1, :3], axis=-1) * 0.3
+            assert np.all(rim > 0) and np.all(rim < ARROW_REST_SPEED)
+    assert counts == {"tennis-racket": 2, "box-stack": 0}

@@ -74,6 +74,47 @@ def test_the_markdown_gallery_page_and_the_reading_guide_are_in_the_site(site):
     assert (site / "index.html").is_file() and (site / "report" / "index.html").is_file()
 
 
-def test_the_api_reference_has_a_page_per_module(site):
-    for module in ("reference.state", "reference.collision.impulse", "validation.gallery", "validation.pictures"):
-        assert (site / "api" / f"{module}.html").is_file(), module
+def _text(path):
+    page = re.sub(r"<script.*?</script>|<style.*?</style>", "", path.read_text(encoding="utf-8"), flags=re.S)
+    return html.unescape(re.sub(r"<[^>]+>", " ", page))
+
+
+def _squeezed(text):
+    """Text without white space and the marks RST escapes or renders away (`` \\ * |), to compare."""
+    return re.sub(r"\s+", "", re.sub(r"[`\\*|]", "", text))
+
+
+def _modules():
+    import importlib
+    import pkgutil
+
+    names = []
+    for package in ("reference", "validation"):
+        root = importlib.import_module(package)
+        names += [package] + [m.name for m in pkgutil.walk_packages(root.__path__, package + ".")
+                              if not m.name.endswith("__main__")]
+    return names
+
+
+@pytest.mark.parametrize("module", _modules())
+def test_every_module_has_a_page_with_its_docstring(site, module):
+    import importlib
+    import inspect
+
+    doc = inspect.getdoc(importlib.import_module(module)) or ""
+    page = site / "api" / f"{module}.html"
+    assert page.is_file()
+    assert _squeezed(doc.splitlines()[0] if doc else "") in _squeezed(_text(page))
+
+
+def test_plain_docstrings_render_as_written(site):
+    """What the reader of the code sees, on the site: the formula block, the rows a line each, the heading."""
+    algebra = (site / "api" / "reference.algebra.html").read_text(encoding="utf-8")
+    assert re.search(r"<pre>[^<]*exp\(\[θ\]×\) = I \+", html.unescape(algebra))
+    bodies = (site / "api" / "reference.bodies.html").read_text(encoding="utf-8")
+    assert '<div class="line">names   : N body names</div>' in bodies
+    narrow = _text(site / "api" / "reference.collision.narrow_phase.html")
+    assert "Polyhedra: the separating-axis test" in narrow and "----" not in narrow
+    simulate = _text(site / "api" / "reference.simulate.html")  # the module, not only the function of its name
+    assert "build_pipeline" in simulate and "SimulationError" in simulate
+    assert "--scheduler" in _text(site / "api" / "validation.cli.common.html")  # no smart dashes

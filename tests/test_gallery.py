@@ -51,6 +51,25 @@ def test_check_finds_a_changed_example_and_writes_nothing(tmp_path):
     assert gallery.main([str(tmp_path)]) == 0 and gallery.write_examples(tmp_path, check=True) == []
 
 
+def test_every_example_compiles_without_a_warning():
+    """An invalid escape in a docstring is a SyntaxWarning today and an error tomorrow: the docstrings are raw."""
+    import warnings
+
+    for path in sorted(EXAMPLES.glob("plot_*.py")):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            compile(path.read_text(encoding="utf-8"), str(path), "exec")
+
+
+def _frame_durations(source):
+    with Image.open(source) as gif:
+        out = []
+        for k in range(gif.n_frames):
+            gif.seek(k)
+            out.append(gif.info["duration"])
+        return out
+
+
 @pytest.mark.parametrize("name", QUICK)
 def test_an_example_script_runs_and_leaves_its_two_figures(name):
     """What sphinx-gallery does with it: run the file, then collect the open figures."""
@@ -71,7 +90,7 @@ def _png(data):
     return image.size
 
 
-@pytest.mark.parametrize("name", QUICK)
+@pytest.mark.parametrize("name", QUICK[:1])  # every scene: the slow test below
 def test_render_makes_a_picture_and_an_animation_of_the_promised_size(name):
     r = gallery.render(gallery.entry(name))
     width, height = _png(r["png"])
@@ -80,6 +99,7 @@ def test_render_makes_a_picture_and_an_animation_of_the_promised_size(name):
     gif = Image.open(io.BytesIO(r["gif"]))
     frames = round(gallery.CLIP_SECONDS * gallery.FPS) + 1  # both ends of the run
     assert gif.format == "GIF" and gif.n_frames == frames == r["frames"]
+    assert set(_frame_durations(io.BytesIO(r["gif"]))) == {1000 / gallery.FPS}  # it plays at FPS, as the page says
     assert gif.size == (round(4.2 * gallery.GIF_DPI),) * 2
     assert r["speed"] == pytest.approx(load(name).duration / gallery.CLIP_SECONDS)
     if name == QUICK[0]:  # same input, same bytes (no dates, no random state): the committed files only move
@@ -92,20 +112,26 @@ def _page_files(page):
 
 
 def test_the_page_has_every_scene_with_its_two_pictures(tmp_path, monkeypatch):
-    """write_report(only="gallery") on two quick entries: the page, its JSON and its files, nothing else."""
+    """write_report(only="gallery") on the quickest entry: the page, its JSON and its files, nothing else."""
     from validation import report
 
-    monkeypatch.setattr(gallery, "ENTRIES", tuple(gallery.entry(n) for n in QUICK))
+    monkeypatch.setattr(gallery, "ENTRIES", tuple(gallery.entry(n) for n in QUICK[:1]))
     (tmp_path / "hand-written.md").write_text("keep me")
     path = report.write_report(tmp_path, only="gallery", progress=lambda what: None, jobs=1)
     page = pathlib.Path(path).read_text()
     assert pathlib.Path(path) == tmp_path / "gallery.md"
-    for name in QUICK:
-        assert f"\n## {name}\n" in page and f"figures/gallery-{name}.gif" in page
+    name = QUICK[0]
+    assert f"\n## {name}\n" in page and f"figures/gallery-{name}.gif" in page
     files = _page_files(page)
-    assert len(files) == 2 * len(QUICK) and all((tmp_path / f).is_file() for f in files)
+    assert len(files) == 2 and all((tmp_path / f).is_file() for f in files)
     data = json.loads((tmp_path / "gallery.json").read_text())
-    assert set(data["sections"]["gallery"]["scenes"]) == set(QUICK) and data["versions"]["numpy"]
+    assert set(data["sections"]["gallery"]["scenes"]) == {name} and data["versions"]["numpy"]
+    facts = data["sections"]["gallery"]["scenes"][name]  # the caption tells what the run and the files hold
+    caption = page[page.index(f"## {name}"):]
+    assert f"{facts['moving_bodies']} moving body," in caption and f"{facts['events']} contact event" in caption
+    assert facts["moving_bodies"] == 1 and facts["events"] == len(gallery.simulate(gallery.entry(name)).events)
+    assert f"{facts['frames']} frames at {gallery.FPS} fps" in caption
+    assert f"--fps {gallery.FPS} --speed {facts['speed']:.3g}" in caption
     assert (tmp_path / "hand-written.md").read_text() == "keep me"
     assert not list(tmp_path.glob(".report-partial-*")) and not (tmp_path / "index.md").exists()
 
@@ -126,6 +152,7 @@ def test_docs_gallery_holds_every_builtin_scene_and_its_files_are_there():
     for name in scene_names():  # what the page says about the animation is what the file holds
         gif = Image.open(DOCS / "figures" / f"gallery-{name}.gif")
         assert gif.n_frames == round(gallery.CLIP_SECONDS * gallery.FPS) + 1
+        assert set(_frame_durations(DOCS / "figures" / f"gallery-{name}.gif")) == {1000 / gallery.FPS}
 
 
 @pytest.mark.slow

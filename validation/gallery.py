@@ -27,8 +27,8 @@ import numpy as np
 __all__ = ["Entry", "ENTRIES", "CLIP_SECONDS", "FPS", "render", "simulate", "pose_times", "example_script",
            "example_name", "write_examples", "asset_names"]
 
-# The animations: CLIP_SECONDS of video at FPS frames per second, whatever the scene's length (slow motion for
-# the 0.05 s bullet, fast for the 171 s elastic ball), small enough that 26 of them stay a few MB in git.
+# The animations: CLIP_SECONDS of video at FPS frames per second, whatever the run's length (slow motion for
+# the 0.05 s bullet, 5 s of motion per second for the 20 s racket), small enough that 26 stay a few MB in git.
 CLIP_SECONDS = 4.0
 FPS = 10
 GIF_DPI = 60  # 4.2 in × 60 dpi = 252 px square per run
@@ -66,7 +66,7 @@ ENTRIES = (
     Entry("cradle-touching", ("speed",)),
     Entry("damped-spin", ("speed", "omega")),
     Entry("elastic-ball", ("height", "energy-error"), duration=10.0,
-          why_short="the first 10 s hold 11 of the 200 bounces; rigid stability runs all of them"),
+          why_short="its first bounces show what all 200 do; rigid stability runs every one of them"),
     Entry("incline-slide", ("position", "speed")),
     Entry("incline-stick", ("position", "speed"), duration=0.5,
           why_short="a box that sticks looks the same at 0.5 s as at 2 s"),
@@ -135,6 +135,7 @@ def render(entry):
             png_bytes = fh.read()
         with open(gif, "rb") as fh:
             gif_bytes = fh.read()
+    moving = int(np.sum(np.isfinite(traj.m))) if traj.m is not None else len(traj.names)
     return {
         "scene": entry.scene,
         "summary": scene.description.strip().splitlines()[0] if scene.description else "",
@@ -142,6 +143,7 @@ def render(entry):
         "duration": duration,
         "scene_duration": float(scene.duration),
         "bodies": len(traj.names),
+        "moving_bodies": moving,
         "events": len(traj.events),
         "frames": frames,
         "speed": speed,
@@ -158,8 +160,12 @@ def example_name(entry):
 
 
 def _rst_safe(text):
-    """A scene description as reStructuredText paragraphs: literal asterisks and backquotes escaped."""
-    return text.replace("\\", "\\\\").replace("*", "\\*").replace("`", "\\`").replace("|", "\\|")
+    """A scene description as reStructuredText paragraphs: backslashes, asterisks, backquotes, bars and the _
+    that ends a word (a link in RST) escaped."""
+    import re
+
+    text = text.replace("\\", "\\\\").replace("*", "\\*").replace("`", "\\`").replace("|", "\\|")
+    return re.sub(r"(\w)_(?=\W|$)", r"\1\\_", text)
 
 
 def example_script(entry):
@@ -179,7 +185,7 @@ def example_script(entry):
     show = ", ".join(json.dumps(q) for q in entry.show)
     times = ", ".join(repr(t) for t in pose_times(entry, duration))
     png, gif = asset_names(entry)
-    return f'''"""
+    return f'''r"""
 {title}
 {"=" * len(title)}
 

@@ -1,4 +1,4 @@
-"""
+r"""
 elastic-ball
 ============
 
@@ -14,7 +14,7 @@ import reference as rb
 from validation import animation, builtin, pictures
 
 scene = builtin.load("elastic-ball")
-# The first 10 s of the scene's 171.5 s: the first 10 s hold 11 of the 200 bounces; rigid stability runs all of them.
+# The first 10 s of the scene's 171.5 s: its first bounces show what all 200 do; rigid stability runs every one of them.
 traj = rb.simulate(scene, duration=10.0)
 
 # %%

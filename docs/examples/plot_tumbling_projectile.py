@@ -1,4 +1,4 @@
-"""
+r"""
 tumbling-projectile
 ===================
 

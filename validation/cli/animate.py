@@ -50,10 +50,9 @@ def _runs(items, args):
     """(trajectory, shapes, label) for each item: scenes simulated (per --integrator), files loaded."""
     import reference as rb
 
-    from ..animation import shapes_of
+    from ..animation import run_of
     from ..builtin import resolve
     from ..engines import run
-    from ..pictures import legend_label
 
     runs = []
     for item in items:
@@ -61,7 +60,7 @@ def _runs(items, args):
             if not os.path.isfile(item):
                 raise UserError(f"{item}: no such trajectory file")
             traj = rb.Trajectory.load(item)
-            runs.append((traj, shapes_of(traj), legend_label(traj)))
+            runs.append(run_of(traj))
             continue
         scene = resolve(item)
         for integrator in args.integrator or [None]:
@@ -69,7 +68,7 @@ def _runs(items, args):
             print(f"  simulating {scene.name} ({args.engine}{' ' + integrator if integrator else ''})",
                   file=sys.stderr, flush=True)
             traj = run(scene, args.engine, dt=args.dt, **options)
-            runs.append((traj, shapes_of(traj, scene), legend_label(traj)))
+            runs.append(run_of(traj, scene))
     return runs
 
 

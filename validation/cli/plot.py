@@ -38,16 +38,13 @@ def register(sub):
     p.set_defaults(func=cmd_plot)
 
 
-def _gravity_of(scene):
-    return list(scene.gravity) if "gravity" in scene.effects else None
-
-
 def _runs(args):
     """(trajectory, gravity) for every input: scenes simulated per engine, files loaded."""
     import reference as rb
 
     from ..builtin import resolve
     from ..engines import run
+    from ..pictures import gravity_of
 
     runs = []
     for item in args.inputs:
@@ -63,7 +60,7 @@ def _runs(args):
             if engine == "reference" and args.integrator:
                 options["integrator"] = args.integrator
             print(f"  simulating {scene.name} in {engine}", file=sys.stderr, flush=True)
-            runs.append((run(scene, engine, dt=args.dt, **options), _gravity_of(scene)))
+            runs.append((run(scene, engine, dt=args.dt, **options), gravity_of(scene)))
     return runs
 
 
@@ -71,11 +68,12 @@ def _gravity_from_meta(traj, path):
     """The scene's gravity for a trajectory file: from the scene it names (built-in or a file that is still
     there), or None when the scene had no gravity; an error when it had gravity that cannot be found."""
     from ..builtin import scene_of
+    from ..pictures import gravity_of
 
     if "gravity" not in traj.meta.get("effects", []):
         return None
     try:
-        return _gravity_of(scene_of(traj))
+        return gravity_of(scene_of(traj))
     except Exception:  # noqa: BLE001 — any failure to find it is the one error below
         return "unknown"
 
@@ -92,10 +90,10 @@ def cmd_plot(args):
         raise UserError(f"--out {out}: the format is the extension, one of {', '.join(FORMATS)}")
     check_writable(out)  # before minutes of simulation, not after
     runs = _runs(args)
-    if any(g == "unknown" for _, g in runs) and any(q in ("energy", "energy-error") for q in args.show):
+    if any(isinstance(g, str) for _, g in runs) and any(q in ("energy", "energy-error") for q in args.show):
         raise UserError("a trajectory file's scene had gravity, and its scene file is gone: its potential energy "
                         "cannot be computed (plot the scene itself, or leave out energy)")
-    runs = [(t, None if g == "unknown" else g) for t, g in runs]
+    runs = [(t, None if isinstance(g, str) else g) for t, g in runs]  # "unknown": no potential energy
     try:
         fig = plot_trajectories(runs, args.show, body=args.body)
     except PlotError as err:

@@ -81,9 +81,11 @@ def versions():
     return out
 
 
-def write_report(out="docs/report", only=None, progress=None, jobs=None, scheduler=None):
+def write_report(out=None, only=None, progress=None, jobs=None, scheduler=None):
     """Run the sections and write ``out/index.md``, ``out/results.json`` and ``out/figures/*.png``
-    (with ``only``: ``out/section-SECTION.md`` and ``out/results-SECTION.json`` instead of the first two).
+    (with ``only``: ``out/section-SECTION.md`` and ``out/results-SECTION.json`` instead of the first two; for a
+    page of its own, ``out/PAGE`` and its JSON, e.g. gallery.md and gallery.json). ``out`` defaults to
+    ``default_folder(only)``: docs/report, or docs for the gallery.
 
     Everything is made in a temporary folder first and moved into ``out`` only when complete; other files
     in ``out`` are never touched. ``jobs`` / ``scheduler``: where a section's independent runs go
@@ -96,7 +98,7 @@ def write_report(out="docs/report", only=None, progress=None, jobs=None, schedul
         raise UserError(f"unknown section {unknown[0]!r}; sections: {', '.join(makers)}")
     if progress is None:
         progress = _stderr_progress()
-    out = os.path.abspath(out)
+    out = os.path.abspath(default_folder(only) if out is None else out)
     os.makedirs(out, exist_ok=True)
     work = tempfile.mkdtemp(prefix=".report-partial-", dir=out)  # same file system: renames are atomic
     try:
@@ -155,16 +157,21 @@ def _render(sections, folder):
     for s in sections:
         _write_assets(s, folder)
         lines += [f'<a id="{s.key}"></a>', "", f"## {s.title}", ""]
-        body = s.markdown
-        for f in s.figures:
-            path = os.path.join(folder, "figures", f"{f.name}.png")
-            f.fig.savefig(path, dpi=110, metadata={"Software": None})
-            plt.close(f.fig)
-            block = f"![{f.name}](figures/{f.name}.png)\n\n*{f.caption}*"
-            token = "{figure:" + f.name + "}"
-            body = body.replace(token, block) if token in body else body + "\n\n" + block
-        lines += [body, ""]
+        lines += [_with_figures(s, folder), ""]
     return "\n".join(lines)
+
+
+def _with_figures(section, folder):
+    """The section's text with its figures rendered to folder/figures/NAME.png, each at its {figure:NAME} token
+    (or appended), with its caption."""
+    body = section.markdown
+    for f in section.figures:
+        f.fig.savefig(os.path.join(folder, "figures", f"{f.name}.png"), dpi=110, metadata={"Software": None})
+        plt.close(f.fig)
+        block = f"![{f.name}](figures/{f.name}.png)\n\n*{f.caption}*"
+        token = "{figure:" + f.name + "}"
+        body = body.replace(token, block) if token in body else body + "\n\n" + block
+    return body
 
 
 def _write_assets(section, folder):
@@ -179,14 +186,7 @@ def _render_page(section, folder):
     _write_assets(section, folder)
     v = versions()
     lines = [f"# {section.title}", "", "Versions: " + ", ".join(f"{k} {val}" for k, val in v.items()) + ".", ""]
-    body = section.markdown
-    for f in section.figures:
-        f.fig.savefig(os.path.join(folder, "figures", f"{f.name}.png"), dpi=110, metadata={"Software": None})
-        plt.close(f.fig)
-        block = f"![{f.name}](figures/{f.name}.png)\n\n*{f.caption}*"
-        token = "{figure:" + f.name + "}"
-        body = body.replace(token, block) if token in body else body + "\n\n" + block
-    return "\n".join(lines + [body, ""])
+    return "\n".join(lines + [_with_figures(section, folder), ""])
 
 
 def _swap_into_place(work, out, files):

@@ -8,10 +8,14 @@ in ``validation.gallery.ENTRIES``, which also writes the Sphinx gallery's exampl
 from __future__ import annotations
 
 from .. import gallery
-from .common import Runner, heading_anchor, md_table
+from .common import Runner, Section, heading_anchor, md_table
 
 KEY = "gallery"
 PAGE = "gallery.md"
+
+
+def _count(n, one, many=None):
+    return f"{n} {one if n == 1 else (many or one + 's')}"
 
 
 def _contents_row(r):
@@ -29,9 +33,11 @@ def section(progress, runner=None):
         png, gif = gallery.asset_names(e)
         assets[png], assets[gif] = r.pop("png"), r.pop("gif")
         data[e.scene] = dict(r, show=list(e.show), png=f"figures/{png}", gif=f"figures/{gif}")
-        run = (f"{r['duration']:g} s, the scene's whole run" if e.duration is None else
+        whole = e.duration is None
+        run = (f"{r['duration']:g} s, the scene's whole run" if whole else
                f"the first {r['duration']:g} s of the scene's {r['scene_duration']:g} s ({e.why_short})")
         example = gallery.example_name(e)
+        events = _count(r["events"], "contact event")
         parts += [
             f"## {e.scene}",
             "",
@@ -40,11 +46,12 @@ def section(progress, runner=None):
             f"![{e.scene}: {', '.join(e.show)}](figures/{png})",
             f"![{e.scene}, animated](figures/{gif})",
             "",
-            f"*{r['legend']}; {run}; {r['bodies']} bodies, {r['events']} contact events. The animation: "
-            f"{r['frames']} frames at {gallery.FPS} fps, {r['speed']:.3g} s of motion per second of video; ω red, "
-            f"L blue (unit arrows), the centre of mass's trail.* Yourself: `rigid plot {e.scene} --show "
-            f"{' '.join(e.show)}`, `rigid animate {e.scene}`; the example script "
-            f"[examples/{example}](examples/{example}) (load, simulate, plot, the poses).",
+            f"*{r['legend']}; {run}; {_count(r['moving_bodies'], 'moving body', 'moving bodies')}, {events}. "
+            f"The animation: {r['frames']} frames at {gallery.FPS} fps, {r['speed']:.3g} s of motion per second of "
+            "video; ω red, L blue (unit arrows), the centre of mass's trail.* Yourself"
+            + ("" if whole else f" (the scene's whole {r['scene_duration']:g} s)") + f": `rigid plot {e.scene} --show "
+            f"{' '.join(e.show)}`, `rigid animate {e.scene} --fps {gallery.FPS} --speed {r['speed']:.3g}`; the "
+            f"example script [examples/{example}](examples/{example}) (load, simulate, plot, the poses).",
             "",
         ]
     intro = [
@@ -58,7 +65,5 @@ def section(progress, runner=None):
         *md_table(["scene", "what happens"], [_contents_row(dict(r, scene=s)) for s, r in data.items()]),
         "",
     ]
-    from .common import Section
-
     return Section(KEY, "Gallery: every built-in scene", "\n".join(intro + parts), data={"scenes": data},
                    assets=assets, page=PAGE)
