@@ -110,7 +110,8 @@ def test_every_module_has_a_page_with_its_docstring(site, module):
 def test_plain_docstrings_render_as_written(site):
     """What the reader of the code sees, on the site: the formula block, the rows a line each, the heading."""
     algebra = (site / "api" / "reference.algebra.html").read_text(encoding="utf-8")
-    assert re.search(r"<pre>[^<]*exp\(\[θ\]×\) = I \+", html.unescape(algebra))
+    blocks = [html.unescape(re.sub(r"<[^>]+>", "", b)) for b in re.findall(r"<pre.*?</pre>", algebra, flags=re.S)]
+    assert any("exp([θ]×) = I + (sin|θ| / |θ|) [θ]×" in b for b in blocks)  # a literal block, not run into prose
     bodies = (site / "api" / "reference.bodies.html").read_text(encoding="utf-8")
     assert '<div class="line">names   : N body names</div>' in bodies
     narrow = _text(site / "api" / "reference.collision.narrow_phase.html")

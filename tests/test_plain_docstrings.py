@@ -8,8 +8,8 @@ import re
 import sys
 
 import pytest
+from docutils.core import publish_parts  # the test extra has docutils
 
-docutils = pytest.importorskip("docutils.core", reason="docutils comes with the docs extra (Sphinx)")
 pytestmark = pytest.mark.filterwarnings("ignore::PendingDeprecationWarning")  # docutils 0.22 on writer_name
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "docs" / "_ext"))
 from plain_docstrings import plain_to_rst  # noqa: E402
@@ -17,8 +17,8 @@ from plain_docstrings import plain_to_rst  # noqa: E402
 
 def rendered(text):
     err = io.StringIO()
-    body = docutils.publish_parts("\n".join(plain_to_rst(text.splitlines())), writer_name="html5",
-                                  settings_overrides={"warning_stream": err, "report_level": 2})["body"]
+    body = publish_parts("\n".join(plain_to_rst(text.splitlines())), writer_name="html5",
+                         settings_overrides={"warning_stream": err, "report_level": 2})["body"]
     assert err.getvalue() == "", err.getvalue()
     return body
 
