@@ -302,21 +302,24 @@ def _redistribute(W, B, lam, modes, mu, w, tol):
     BN = (B @ N).reshape(K, 3, -1) * w[:, None, None]  # d(impulse in m/s)/dz, (K, 3, n_null)
     base = (B @ x0).reshape(K, 3) * w[:, None]
 
-    def cone(z, k):  # μ² λ_n² − |λ_t|² ≥ 0
-        lk = base[k] + BN[k] @ z
-        return mu * mu * lk[0] ** 2 - lk[1:] @ lk[1:]
+    # The constraints, all contacts at once: μ² λ_n² − |λ_t|² ≥ 0 where a contact sticks (inside its cone),
+    # λ_n ≥ 0 where it sticks or slides; in the order contact by contact, cone before normal.
+    stick = np.array([k for k, m in enumerate(modes) if m == STICK], dtype=int)
+    pushes = np.array([k for k, m in enumerate(modes) if m in (STICK, SLIDE)], dtype=int)
+    order = np.argsort([2 * k for k in stick] + [2 * k + 1 for k in pushes], kind="stable")
 
-    def cone_grad(z, k):
-        lk = base[k] + BN[k] @ z
-        return 2.0 * mu * mu * lk[0] * BN[k, 0] - 2.0 * lk[1:] @ BN[k, 1:]
+    def constraints(z):
+        lam_z = base + BN @ z  # (K, 3)
+        cone = mu * mu * lam_z[stick, 0] ** 2 - np.sum(lam_z[stick, 1:] ** 2, axis=1)
+        return np.concatenate([cone, lam_z[pushes, 0]])[order]
 
-    cons = []
-    for k, m in enumerate(modes):
-        if m == STICK:
-            cons.append({"type": "ineq", "fun": cone, "jac": cone_grad, "args": (k,)})
-        if m in (STICK, SLIDE):
-            cons.append({"type": "ineq", "fun": lambda z, k: base[k, 0] + BN[k, 0] @ z,
-                         "jac": lambda z, k: BN[k, 0], "args": (k,)})
+    def constraints_jac(z):
+        lam_z = base + BN @ z
+        cone = (2.0 * mu * mu * lam_z[stick, 0, None] * BN[stick, 0]
+                - 2.0 * np.einsum("kd,kdn->kn", lam_z[stick, 1:], BN[stick, 1:]))
+        return np.vstack([cone, BN[pushes, 0]])[order]
+
+    cons = [{"type": "ineq", "fun": constraints, "jac": constraints_jac}] if len(order) else []
     res = minimize(lambda z: 0.5 * np.sum((x0 + N @ z) ** 2), np.zeros(N.shape[1]),
                    jac=lambda z: N.T @ (x0 + N @ z), constraints=cons, method="SLSQP",
                    options={"ftol": 1e-16, "maxiter": 100})
