@@ -137,8 +137,12 @@ def _rest(traj):
     return landing[0].time
 
 
-@pytest.mark.parametrize("integrator,dt", [("exact", None), ("rk4", 1e-3), ("rk4", 1e-2), ("splitting", 1e-3),
-                                           ("symplectic_euler", 1e-3)])
+SLOW = pytest.mark.slow  # 10-17 s each: the default run keeps the exact and the coarse-step case
+
+
+@pytest.mark.parametrize("integrator,dt", [("exact", None), pytest.param("rk4", 1e-3, marks=SLOW), ("rk4", 1e-2),
+                                           pytest.param("splitting", 1e-3, marks=SLOW),
+                                           pytest.param("symplectic_euler", 1e-3, marks=SLOW)])
 def test_bounces_end_in_resting_contact_at_t_infinity(integrator, dt):
     scene = builtin.resolve("ball-drop").replace(duration=T_INF + 10.5)
     traj = rb.simulate(scene, integrator=integrator, dt=dt)
@@ -159,8 +163,9 @@ def test_bounces_end_in_resting_contact_at_t_infinity(integrator, dt):
     assert traj.t[after][-1] - traj.t[after][0] >= 10.0
 
 
-def test_a_box_resting_on_the_plane_stays_put():
-    traj = rb.simulate(builtin.resolve("box-resting"), integrator="rk4")
+@pytest.mark.parametrize("duration", [2.0, pytest.param(None, marks=pytest.mark.slow)])  # None: the scene's 10 s
+def test_a_box_resting_on_the_plane_stays_put(duration):
+    traj = rb.simulate(builtin.resolve("box-resting"), integrator="rk4", duration=duration)
     assert np.abs(traj.x[:, 0] - traj.x[0, 0]).max() < TOL_REST_DRIFT
     E = traj.kinetic_energy()[:, 0] + traj.m[0] * G * traj.x[:, 0, 2]
     assert E.max() <= E[0] * (1 + 1e-12)  # no energy gained

@@ -53,6 +53,7 @@ def test_impact_metrics_of_the_reference_match_their_closed_forms(name, integrat
 TOL_PIVOT = 2e-3
 
 
+@pytest.mark.slow  # 16-21 s (box-tipping in full); the friction report section measures the same pivot
 def test_pivot_rate_of_the_reference_is_the_closed_form_to_first_order():
     scene = builtin.resolve("box-tipping")
     measured = compare.measure_pivot(scene, rb.simulate(scene, integrator="rk4"))

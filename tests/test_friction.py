@@ -99,7 +99,8 @@ def test_incline_slides_above_tan_theta_and_sticks_below(tilt, yaw, spin, mu, ep
         assert np.max(np.linalg.norm(held - held[0], axis=1)) <= TOL_STICK
 
 
-@pytest.mark.parametrize("name", ["incline-slide", "incline-stick", "incline-yawed"])
+# incline-stick (11-16 s) in the slow run; the default run has sticking in test_incline_slides_above_tan_theta_and_sticks_below
+@pytest.mark.parametrize("name", ["incline-slide", pytest.param("incline-stick", marks=pytest.mark.slow), "incline-yawed"])
 def test_builtin_inclines_match_their_closed_forms(name):
     scene = builtin.resolve(name)
     ground = scene.bodies[1]

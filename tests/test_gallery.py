@@ -102,9 +102,6 @@ def test_render_makes_a_picture_and_an_animation_of_the_promised_size(name):
     assert set(_frame_durations(io.BytesIO(r["gif"]))) == {1000 / gallery.FPS}  # it plays at FPS, as the page says
     assert gif.size == (round(4.2 * gallery.GIF_DPI),) * 2
     assert r["speed"] == pytest.approx(load(name).duration / gallery.CLIP_SECONDS)
-    if name == QUICK[0]:  # same input, same bytes (no dates, no random state): the committed files only move
-        again = gallery.render(gallery.entry(name))  # when the motion or the drawing does
-        assert (again["png"], again["gif"]) == (r["png"], r["gif"])
 
 
 def _page_files(page):
@@ -159,10 +156,16 @@ def test_docs_gallery_holds_every_builtin_scene_and_its_files_are_there():
 @pytest.mark.timeout(1800)
 def test_the_whole_gallery_renders_every_scene():
     """Every entry, as ``rigid report --only gallery`` runs them (one process here)."""
+    first = None
     for entry in gallery.ENTRIES:
         r = gallery.render(entry)
+        first = first or r
         assert _png(r["png"])[0] == 9 * gallery.PNG_DPI
         assert Image.open(io.BytesIO(r["gif"])).n_frames == r["frames"] == round(gallery.CLIP_SECONDS * gallery.FPS) + 1
+    # same input, same bytes (no dates, no random state): the committed files move only when the motion or the
+    # drawing does
+    again = gallery.render(gallery.ENTRIES[0])
+    assert (again["png"], again["gif"]) == (first["png"], first["gif"])
 
 
 def test_a_shortened_entry_says_so_in_its_example():
