@@ -109,7 +109,8 @@ class _Drawing:
         self.arrows, self.trail = arrows, trail
         moving = [i for i, s in enumerate(shapes) if s["shape"] != "plane"]
         points = traj.x[:, moving].reshape(-1, 3)
-        reach = max((_reach(shapes[i]) for i in moving), default=1.0)
+        self.reach = [_reach(s) for s in shapes]  # bounding radius, m (a polytope is built to find it)
+        reach = max((self.reach[i] for i in moving), default=1.0)
         lo, hi = points.min(axis=0) - reach, points.max(axis=0) + reach
         centre, half = 0.5 * (lo + hi), 0.5 * float(np.max(hi - lo))
         self.limits = [(c - half, c + half) for c in centre]
@@ -143,8 +144,8 @@ class _Drawing:
                 ax.plot(*self.traj.x[seen, i].T, color=f"C{i % 10}", lw=0.8, alpha=0.7)
             if self.arrows and self.omega is not None:  # unit arrows out of the body: ω red, L blue
                 k = int(np.clip(np.searchsorted(self.traj.t, time), 0, len(self.traj.t) - 1))
-                length = 1.6 * _reach(shape)
-                if np.linalg.norm(self.omega[k, i]) * _reach(shape) < ARROW_REST_SPEED:
+                length = 1.6 * self.reach[i]
+                if np.linalg.norm(self.omega[k, i]) * self.reach[i] < ARROW_REST_SPEED:
                     continue  # at rest: the directions of ω and L are round-off
                 for vector, colour in ((self.omega[k, i], "r"), (self.traj.L[k, i], "b")):
                     size = np.linalg.norm(vector)

@@ -24,6 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .files import write_whole
+
 __all__ = ["Entry", "ENTRIES", "CLIP_SECONDS", "FPS", "render", "simulate", "pose_times", "example_script",
            "example_name", "write_examples", "asset_names"]
 
@@ -231,10 +233,7 @@ def write_examples(folder, check=False):
         if old != text:
             differ.append(example_name(e))
             if not check:
-                tmp = path + ".tmp"
-                with open(tmp, "w", encoding="utf-8") as fh:
-                    fh.write(text)
-                os.replace(tmp, path)
+                write_whole(path, text)
     return differ
 
 

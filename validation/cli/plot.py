@@ -19,6 +19,7 @@ from ..errors import UserError
 from .common import check_writable
 
 FORMATS = (".png", ".svg", ".pdf")
+GRAVITY_UNKNOWN = object()  # a trajectory file's scene had gravity, and the scene cannot be found
 
 
 def register(sub):
@@ -66,7 +67,7 @@ def _runs(args):
 
 def _gravity_from_meta(traj, path):
     """The scene's gravity for a trajectory file: from the scene it names (built-in or a file that is still
-    there), or None when the scene had no gravity; an error when it had gravity that cannot be found."""
+    there), or None when the scene had no gravity; GRAVITY_UNKNOWN when it had gravity that cannot be found."""
     from ..builtin import scene_of
     from ..pictures import gravity_of
 
@@ -75,7 +76,7 @@ def _gravity_from_meta(traj, path):
     try:
         return gravity_of(scene_of(traj))
     except Exception:  # noqa: BLE001 — any failure to find it is the one error below
-        return "unknown"
+        return GRAVITY_UNKNOWN
 
 
 def cmd_plot(args):
@@ -90,10 +91,10 @@ def cmd_plot(args):
         raise UserError(f"--out {out}: the format is the extension, one of {', '.join(FORMATS)}")
     check_writable(out)  # before minutes of simulation, not after
     runs = _runs(args)
-    if any(isinstance(g, str) for _, g in runs) and any(q in ("energy", "energy-error") for q in args.show):
+    if any(g is GRAVITY_UNKNOWN for _, g in runs) and any(q in ("energy", "energy-error") for q in args.show):
         raise UserError("a trajectory file's scene had gravity, and its scene file is gone: its potential energy "
                         "cannot be computed (plot the scene itself, or leave out energy)")
-    runs = [(t, None if isinstance(g, str) else g) for t, g in runs]  # "unknown": no potential energy
+    runs = [(t, None if g is GRAVITY_UNKNOWN else g) for t, g in runs]  # no potential energy then
     try:
         fig = plot_trajectories(runs, args.show, body=args.body)
     except PlotError as err:

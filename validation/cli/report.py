@@ -21,7 +21,6 @@ def cmd_report(args):
     from .common import check_parallel_arguments
 
     check_parallel_arguments(args)
-    out = args.out if args.out is not None else report.default_folder(args.only)
-    path = report.write_report(out, only=args.only, jobs=args.jobs, scheduler=args.scheduler)
+    path = report.write_report(args.out, only=args.only, jobs=args.jobs, scheduler=args.scheduler)
     print(f"wrote {path}", file=sys.stderr)
     return 0

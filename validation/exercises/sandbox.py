@@ -212,7 +212,6 @@ class _Remote:
         raise Crash(RuntimeError("the checking process gave an answer the checker does not know"), "")
 
 
-
 def check_file(name, path, function=None, time_limit=TIME_LIMIT, memory_limit=MEMORY_LIMIT, max_examples=None):
     """The verdict on ``function`` (default: the exercise's name) in the student's file ``path``:
     {"exercise", "file", "function", "status", "passed", "properties": [result, …]} (see core.check_property)."""

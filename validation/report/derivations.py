@@ -35,5 +35,4 @@ def section(progress):
         md += [f"- **{r.name}**: {r.erratum}" for r in errata]
     data = derivations.to_json(results)
     return Section(KEY, "Derivations and errata", "\n".join(md), [], data,
-                   # the page as docs/derivations.md has it, its link to docs/errata.md one folder up from here
-                   files={"derivations.md": derivations.markdown(results).replace("](errata.md)", "](../errata.md)")})
+                   files={"derivations.md": derivations.markdown(results, errata="../errata.md")})

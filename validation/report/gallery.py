@@ -62,7 +62,7 @@ def section(progress, runner=None):
         "scene are in `validation/gallery.py`, which also writes the Sphinx gallery's example scripts "
         "(docs/examples/).",
         "",
-        *md_table(["scene", "what happens"], [_contents_row(dict(r, scene=s)) for s, r in data.items()]),
+        *md_table(["scene", "what happens"], [_contents_row(r) for r in data.values()]),
         "",
     ]
     return Section(KEY, "Gallery: every built-in scene", "\n".join(intro + parts), data={"scenes": data},
