@@ -240,6 +240,17 @@ class Model:
             return np.diagonal(self.J0_inv, axis1=1, axis2=2) * Lambda
         return np.einsum("nij,nj->ni", self.J0_inv, Lambda)
 
+    def subset(self, idx):
+        """The model of the bodies idx (M,) (indices, in that order; or an (N,) bool mask): every per-body
+        field's rows idx, read-only as in ``from_bodies``. Body i of the subset is body idx[i] here."""
+        idx = np.asarray(idx)
+        idx = np.flatnonzero(idx) if idx.dtype == bool else idx.astype(int, copy=False).reshape(-1)
+        arrays = [a[idx] for a in (self.m, self.inv_m, self.J0, self.J0_inv)]
+        for arr in arrays:
+            arr.setflags(write=False)
+        shapes = tuple(self.shapes[i] for i in idx) if self.shapes else ()
+        return Model(tuple(self.names[i] for i in idx), *arrays, shapes)
+
     @classmethod
     def from_bodies(cls, names, masses, inertias, shapes=(), static=None):
         """Build a model; a body with ``static[i]`` true gets inverse mass and inverse inertia 0."""

@@ -55,6 +55,14 @@ class System:
             tau = tau + te
         return f, tau
 
+    def subset(self, idx):
+        """The system of the bodies idx (M,) alone (indices, in that order, or an (N,) bool mask):
+        ``Model.subset(idx)``, and each effect's ``subset(idx)`` where it has one (an effect that holds
+        per-body arrays, such as a contact wrench); an effect without one (gravity, damping: the same law for
+        every body) is kept as it is."""
+        effects = tuple(e.subset(idx) if hasattr(e, "subset") else e for e in self.effects)
+        return System(self.model.subset(idx), effects)
+
     def derivative(self, state):
         """ṡ at ``state`` with the forces of the declared effects."""
         return derivative(self.model, state, *self.force_torque(state))

@@ -54,6 +54,11 @@ class State:
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
 
+    def subset(self, idx):
+        """The state of the bodies idx (M,) (indices, in that order, or an (N,) bool mask): rows idx of x, R,
+        p, L; with ``Model.subset(idx)`` the same bodies as a system of their own."""
+        return State(x=self.x[idx], R=self.R[idx], p=self.p[idx], L=self.L[idx])
+
     def replace(self, **changes):
         """A new state with some of x, R, p, L replaced."""
         fields = {"x": self.x, "R": self.R, "p": self.p, "L": self.L}

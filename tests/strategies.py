@@ -71,7 +71,7 @@ def pair_poses(draw, reach=1.2, closest=0.0):
 
 
 # --------------------------------------------------------------------------------------------------
-# simultaneous contacts (reference/collision/response.py)
+# simultaneous contacts (reference/collision/contact_space.py, response.py)
 # --------------------------------------------------------------------------------------------------
 
 
@@ -92,7 +92,7 @@ def contact_problems(draw):
     """Three moving bodies with random anisotropic inertias and velocities, and 1–5 contacts among them
     (random points and normals), plus optionally a static body; and ε. -> (model, state, contacts, ε)"""
     from reference.bodies import Model
-    from reference.collision.response import ContactPoint
+    from reference.collision.contact_space import ContactPoint
 
     n = 3
     masses = draw(st.lists(st.floats(0.2, 5.0), min_size=n, max_size=n))

@@ -70,6 +70,26 @@ def test_static_body_has_zero_inverse_mass_and_inertia():
     np.testing.assert_array_equal(s.omega(model)[0], 0.0)
 
 
+def test_model_subset_is_those_rows_in_that_order():
+    # bodies b2, b0 of a model of four (one static, each with its own mass, inertia and shape): the subset's
+    # per-body arrays are exactly those rows, in the order asked for, as constant as the model's
+    J0 = [np.diag([1.0, 2.0, 3.0]), None, box_inertia(3.0, [1.0, 2.0, 3.0]), sphere_inertia(4.0, 0.5)]
+    shapes = tuple({"shape": "box", "size": [k + 1.0, 1.0, 1.0]} for k in range(4))
+    model = Model.from_bodies(["b0", "ground", "b2", "b3"], [1.0, 1.0, 3.0, 4.0], J0, shapes,
+                              static=[False, True, False, False])
+    idx = [2, 0, 1]
+    sub = model.subset(idx)
+    assert sub.names == ("b2", "b0", "ground") and sub.n == 3
+    assert sub.shapes == (shapes[2], shapes[0], shapes[1])
+    for field in ("m", "inv_m", "J0", "J0_inv"):
+        np.testing.assert_array_equal(getattr(sub, field), getattr(model, field)[idx])
+        assert not getattr(sub, field).flags.writeable
+    np.testing.assert_array_equal(sub.dynamic, [True, True, False])
+    np.testing.assert_array_equal(sub.principal_axes[1], model.principal_axes[1][idx])
+    assert model.subset(np.array([False, True, False, True])).names == ("ground", "b3")  # a mask keeps the order
+    assert Model.from_bodies(["a", "b"], [1.0, 2.0], [np.eye(3)] * 2).subset([1]).shapes == ()
+
+
 def test_state_is_immutable():
     s = State(x=np.zeros((1, 3)), R=np.eye(3)[None], p=np.zeros((1, 3)), L=np.zeros((1, 3)))
     with pytest.raises(ValueError):

@@ -16,22 +16,19 @@ from hypothesis import strategies as st
 from scipy.optimize import brentq, minimize
 
 from reference.bodies import Model, box_inertia, sphere_inertia
-from reference.collision import friction
 from reference.collision.friction import (
     APART,
     SLIDE,
     STICK,
     ContactProblem,
     coulomb_residual,
-    delassus,
-    frame_jacobian,
     impact_impulse,
     project_cone,
     solve_coulomb,
-    tangent_basis,
 )
 from reference.collision import response
-from reference.collision.response import ContactPoint, impact_rounds, solve_normal_lcp
+from reference.collision.contact_space import ContactPoint, contact_frames, delassus, frame_jacobian, tangent_basis
+from reference.collision.response import impact_rounds, solve_normal_lcp
 from reference.state import State
 
 from .strategies import contact_problems, finite, rotations, spd_inertias, unit_vectors, vectors
@@ -801,7 +798,7 @@ def test_frictional_impact_rounds_never_gain_energy_and_keep_momentum(problem, m
     result = impact_rounds(model, s, contacts[:3], eps, 0.0, friction=mu)
     _assert_conserved_and_dissipated(model, s, result.state)
     # it ends when no touching contact approaches
-    v_after = _contact_velocities(model, result.state, contacts[:3], friction._frames(contacts[:3]))
+    v_after = _contact_velocities(model, result.state, contacts[:3], contact_frames(contacts[:3]))
     assert np.all(v_after[:, 0] >= -TOL_ROUNDS_END * (1.0 + np.abs(_velocities(model, s)).max()))
 
 
@@ -937,11 +934,11 @@ def test_frictionless_contacts_are_solved_exactly(problem):
 
 @given(contact_problems())
 def test_frictional_rounds_with_mu_zero_are_the_frictionless_rounds(problem):
-    # impact_rounds(friction=0) takes the normal-only path (BVLS); the frictional path at μ = 0 (reached
-    # through its function: impact_rounds sends μ = 0 to the other path) must give the same impact
+    # impact_rounds(friction=0) takes Newton's normal-only law (BVLS); Poisson's and Coulomb's law at μ = 0
+    # (reached through the rounds with that law: impact_rounds sends μ = 0 to the other) must give the same impact
     model, s, contacts, eps = problem
     plain = impact_rounds(model, s, contacts, eps, 0.0)
-    frictional = response._frictional_rounds(model, s, contacts, eps, 0.0, 0.0)
+    frictional = response.rounds(model, s, contacts, response.PoissonCoulombLaw(eps, 0.0), 0.0)
     scale = 1.0 + np.abs(s.p).max() + np.abs(s.L).max() + np.abs(plain.impulse).max()
     np.testing.assert_allclose(frictional.state.p, plain.state.p, atol=TOL_EXACT * scale)
     np.testing.assert_allclose(frictional.state.L, plain.state.L, atol=TOL_EXACT * scale)
@@ -1051,6 +1048,70 @@ def test_box_on_an_incline_sticks_below_tan_theta_and_slides_above(size, m, yaw,
     lever = 0.5 * float(np.linalg.norm(size))
     gyration2 = float(np.linalg.eigvalsh(box_inertia(m, size))[0]) / m
     np.testing.assert_allclose(after[3:], 0.0, atol=TOL_BOX * G * h * lever / gyration2)
+
+
+def _box_flat_on_incline(size, m, yaw, theta, v):
+    """A box flat on a static plane tilted by θ about y, turned by ψ about the plane's normal, moving at v (no
+    spin); its four bottom corners the contacts. -> (model, state, contacts, n, downhill)"""
+    a, b, c = size
+    Ry = np.array([[np.cos(theta), 0.0, np.sin(theta)], [0.0, 1.0, 0.0], [-np.sin(theta), 0.0, np.cos(theta)]])
+    Rz = np.array([[np.cos(yaw), -np.sin(yaw), 0.0], [np.sin(yaw), np.cos(yaw), 0.0], [0.0, 0.0, 1.0]])
+    R, n, downhill = Ry @ Rz, Ry[:, 2], Ry[:, 0]
+    x = R @ np.array([0.0, 0.0, c / 2])
+    model = Model.from_bodies(["box", "incline"], [m, 1.0], [box_inertia(m, size), None], static=[False, True])
+    s = _state(model, [x, np.zeros(3)], [R, np.eye(3)], [v, np.zeros(3)], np.zeros((2, 3)))
+    contacts = [ContactPoint(0, 1, x + R @ np.array([sx * a / 2, sy * b / 2, -c / 2]), n)
+                for sx in (-1, 1) for sy in (-1, 1)]
+    return model, s, contacts, n, downhill
+
+
+@pytest.mark.parametrize("yaw", [0.0, 0.7, 2.0])
+# tan θ / μ. Nearer the limit (1.2 and below) the sticking share's normal impulses, unequal under the friction's
+# moment, leave some corners inside their cones: those stick a round longer, and for a yawed box the modes of
+# the partly sliding box can cycle into the fallback (measured at 1.05 and 1.2 with ψ = 0.7) — not asserted here
+@pytest.mark.parametrize("ratio", [1.5, 4.0])
+def test_a_box_at_rest_that_starts_to_slide_is_solved_by_the_active_set_with_the_slip_downhill(yaw, ratio):
+    # The box rests on the incline (at rest: every corner's mode is guessed sticking, as at the start of a
+    # step), and over the step h gravity would give it v_free = −g h e_z. With tan θ > μ no sticking impulse
+    # lies in the cones: each corner must start to slide, downhill (d), the way v_t⁺ goes, with friction
+    # −μ λ_n d against it, and the box leaves at g h (sin θ − μ cos θ) d without turning. The active set finds
+    # this in two rounds (the guess, one correction stick → slide); a slip direction taken the wrong way
+    # (along the sticking friction instead of against it) would make the modes cycle slide ↔ stick into the
+    # Gauss–Seidel fallback, which may still find the impulse, so the method is asserted, not only the answer.
+    size, m, h, mu = (0.4, 0.3, 0.1), 2.0, 1e-2, 0.5
+    theta = np.arctan(ratio * mu)
+    model, s, contacts, n, downhill = _box_flat_on_incline(size, m, yaw, theta, [0.0, 0.0, -G * h])  # s: v_free
+    u_free = _velocities(model, s)
+    prob = ContactProblem.of(model, s, contacts, mu)
+    sol = prob.solve(u_free, u_before=np.zeros_like(u_free))  # at rest before the step
+    assert sol.method == "active set" and sol.rounds == 2
+    assert sol.modes == (SLIDE,) * 4
+    impulses = prob.impulses(sol.impulse)  # world vectors at each corner
+    normal = impulses @ n
+    tangential = impulses - normal[:, None] * n
+    assert np.all(normal > 0.0)
+    np.testing.assert_allclose(tangential, -mu * normal[:, None] * downhill, atol=TOL_BOX * m * G * h)
+    assert normal.sum() == pytest.approx(m * G * h * np.cos(theta), rel=TOL_BOX)
+    after = _velocities(model, _apply(model, s, contacts, impulses))[0]
+    np.testing.assert_allclose(after[:3], G * h * (np.sin(theta) - mu * np.cos(theta)) * downhill, atol=TOL_BOX * G * h)
+    np.testing.assert_allclose(after[3:], 0.0, atol=TOL_BOX * G * h / min(size))
+
+
+@pytest.mark.parametrize("ratio", [1.05, 2.0])
+def test_a_point_at_rest_that_starts_to_slide_gets_the_closed_form_from_the_active_set(ratio):
+    # One contact at the centre of mass of a body of mass m (W = I/m in the contact frame), at rest, pulled
+    # over the step by g h (−cos θ, sin θ cos φ, sin θ sin φ): with tan θ > μ it slides along the pull's
+    # tangential direction ŝ = (cos φ, sin φ), λ = m g h cos θ (1, −μ ŝ), v⁺ = (0, g h (sin θ − μ cos θ) ŝ).
+    m, h, mu, phi = 2.0, 1e-2, 0.5, 0.9
+    theta = np.arctan(ratio * mu)
+    s_hat = np.array([np.cos(phi), np.sin(phi)])
+    v_free = G * h * np.array([-np.cos(theta), *(np.sin(theta) * s_hat)])
+    sol = solve_coulomb(np.eye(3) / m, v_free, mu, slip_before=np.zeros((1, 2)))
+    assert sol.method == "active set" and sol.rounds == 2 and sol.modes == (SLIDE,)
+    lam_n = m * G * h * np.cos(theta)
+    np.testing.assert_allclose(sol.impulse[0], lam_n * np.array([1.0, *(-mu * s_hat)]), atol=TOL_CLOSED_FORM * lam_n)
+    np.testing.assert_allclose(sol.velocity[0], [0.0, *(G * h * (np.sin(theta) - mu * np.cos(theta)) * s_hat)],
+                               atol=TOL_CLOSED_FORM * G * h)
 
 
 @given(st.lists(st.floats(0.1, 1.0, **finite), min_size=3, max_size=3), st.floats(0.1, 5.0, **finite),

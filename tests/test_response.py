@@ -10,15 +10,14 @@ from hypothesis import strategies as st
 
 from reference.bodies import Model, box_inertia, sphere_inertia
 from reference.collision import impulse
-from reference.collision.response import (
-    body_velocities,
+from reference.collision.contact_space import (
     ContactPoint,
+    body_velocities,
     contact_jacobian,
-    impact_rounds,
     relative_velocities,
-    solve_normal_lcp,
     wrench_of,
 )
+from reference.collision.response import impact_rounds, solve_normal_lcp
 from reference.state import State, kinetic_energy
 
 from .strategies import contact_problems, rotations, spd_inertias, unit_vectors, vectors

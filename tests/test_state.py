@@ -52,3 +52,19 @@ def test_energy_of_pure_translation_and_pure_rotation(moving):
     w = W if moving == "rotation" else np.zeros(3)
     state = State(x=np.zeros((1, 3)), R=R[None], p=(M_BOX * v)[None], L=(R @ J_FULL @ R.T @ w)[None])
     assert state.energy(model)[0] == pytest.approx(hand_kinetic_energy(M_BOX, J_FULL, R, v, w), rel=TOL_ROUNDOFF)
+
+
+def test_state_subset_is_those_rows_in_that_order():
+    # three bodies with different x, R, p, L: the subset's arrays are rows idx of each, in that order, and
+    # read-only like any state's; with the model's subset it gives the same derived quantities
+    rng = np.random.default_rng(7)
+    R = np.array([independent.quaternion_matrix(q / np.linalg.norm(q)) for q in rng.normal(size=(3, 4))])
+    s = State(x=rng.normal(size=(3, 3)), R=R, p=rng.normal(size=(3, 3)), L=rng.normal(size=(3, 3)))
+    idx = [2, 1]
+    sub = s.subset(idx)
+    for field in ("x", "R", "p", "L"):
+        np.testing.assert_array_equal(getattr(sub, field), getattr(s, field)[idx])
+        assert not getattr(sub, field).flags.writeable
+    model = Model.from_bodies(["a", "b", "c"], [1.0, M_BOX, 3.0], [np.eye(3), J_FULL, 2.0 * np.eye(3)])
+    np.testing.assert_array_equal(sub.omega(model.subset(idx)), s.omega(model)[idx])
+    np.testing.assert_array_equal(s.subset(np.array([False, True, True])).x, s.x[1:])

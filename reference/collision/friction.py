@@ -4,17 +4,17 @@ The slides name friction only in their example of resting contact ("ein Würfel,
 Ebene rutscht": a cube sliding down an incline). This file adds the tangential half of the contact.
 
 Contact frame. Contact k has its unit normal n (from B to A) and two tangents t1, t2 with (n, t1, t2)
-orthonormal (``tangent_basis``; nothing depends on which pair, by isotropy). The relative velocity of the
-two body points at the contact, ẋa − ẋb, has the components
+orthonormal (``contact_space.tangent_basis``; nothing depends on which pair, by isotropy). The relative
+velocity of the two body points at the contact, ẋa − ẋb, has the components
 
     v_k = (v_n, v_t) = (n, t1, t2)ᵀ (ẋa − ẋb)                         (v_n is the slide's v_rel)
 
 and A receives the impulse λ_n n + λ_t1 t1 + λ_t2 t2 (B the opposite). Stacked over K contacts,
 v = G u with the frame Jacobian G (3K × 6N, rows [d, r_a × d] at a and −[d, r_b × d] at b for d = n, t1,
-t2), Δu = M⁻¹Gᵀλ, and so
+t2; ``contact_space.frame_jacobian``), Δu = M⁻¹Gᵀλ, and so
 
-    v⁺ = v_free + W λ,     W = G M⁻¹ Gᵀ  (3K × 3K, the Delassus matrix; for one contact its nn entry is
-                                           the slide's wa + wb)
+    v⁺ = v_free + W λ,     W = G M⁻¹ Gᵀ  (3K × 3K, the Delassus matrix, ``contact_space.delassus``; for one
+                                           contact its nn entry is the slide's wa + wb)
 
 Coulomb's law, isotropic: the impulse lies in the circular cone K_μ = {(λ_n, λ_t) : |λ_t| ≤ μ λ_n} and
 
@@ -80,8 +80,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..algebra import cross
-from .response import body_velocities, vector_wrench
+from .contact_space import body_velocities, contact_frames, delassus, frame_jacobian
 
 from . import CollisionError
 
@@ -92,9 +91,6 @@ __all__ = [
     "CoulombSolution",
     "ContactProblem",
     "FrictionError",
-    "tangent_basis",
-    "frame_jacobian",
-    "delassus",
     "project_cone",
     "coulomb_residual",
     "solve_coulomb",
@@ -141,7 +137,10 @@ class CoulombSolution:
     velocity : (K, 3) v⁺ = v_free + W λ, m/s
     modes    : (K,) "apart" | "stick" | "slide"
     residual : De Saxcé misfit max_k |λ̄_k − P_K(λ̄_k − ũ_k)|, m/s (λ̄ = W_nn λ): 0 when the law holds
-    method   : "active set" | "projected Gauss-Seidel"
+    method   : "active set" (the active set from the guessed modes settled) | "projected Gauss-Seidel" (its
+               modes cycled: Gauss–Seidel found them, and the active set finished from those)
+    rounds   : mode rounds of the active set that gave the answer (1: the guessed modes held; each further
+               one corrected modes); 0 when Gauss–Seidel's own answer is returned
     """
 
     impulse: np.ndarray
@@ -149,53 +148,7 @@ class CoulombSolution:
     modes: tuple
     residual: float
     method: str
-
-
-def tangent_basis(n):
-    """t1, t2 (K, 3) each: unit tangents with (n, t1, t2) a right-handed orthonormal frame.
-
-    t1 = (n × e)/|n × e| for the coordinate axis e least aligned with n, t2 = n × t1.
-    """
-    n = np.atleast_2d(np.asarray(n, dtype=float))
-    e = np.zeros_like(n)
-    e[np.arange(len(n)), np.argmin(np.abs(n), axis=1)] = 1.0
-    t1 = cross(n, e)
-    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
-    return t1, cross(n, t1)
-
-
-def _frames(contacts):
-    """(K, 3, 3) rows n, t1, t2 of each contact."""
-    n = np.array([c.normal for c in contacts], dtype=float).reshape(-1, 3)
-    t1, t2 = tangent_basis(n)
-    return np.stack([n, t1, t2], axis=1)
-
-
-def frame_jacobian(state, contacts, n_bodies, frames=None):
-    """G (K, 3, N, 6): v_k,d = Σ_i G[k, d, i] · u_i for d = n, t1, t2; rows [d, r_a × d] at a, −[d, r_b × d] at b."""
-    frames = _frames(contacts) if frames is None else frames
-    K = len(contacts)
-    G = np.zeros((K, 3, n_bodies, 6))
-    for k, c in enumerate(contacts):
-        ra = c.point - state.x[c.a]
-        rb = c.point - state.x[c.b]
-        G[k, :, c.a, :3] += frames[k]
-        G[k, :, c.a, 3:] += cross(ra[None, :], frames[k])
-        G[k, :, c.b, :3] -= frames[k]
-        G[k, :, c.b, 3:] -= cross(rb[None, :], frames[k])
-    return G
-
-
-def delassus(model, state, G):
-    """W = G M⁻¹ Gᵀ (3K, 3K) from G (K, 3, N, 6): M⁻¹ = diag(1/m I, J⁻¹) per body, 0 for static bodies."""
-    K, _, N, _ = G.shape
-    Minv = np.zeros((N, 6, 6))
-    Minv[:, :3, :3] = model.inv_m[:, None, None] * np.eye(3)
-    Minv[:, 3:, 3:] = state.J_inv(model)
-    Minv[~model.dynamic] = 0.0
-    Gf = G.reshape(3 * K, N, 6)
-    GM = np.einsum("aij,ijk->aik", Gf, Minv)  # G M⁻¹, body by body
-    return GM.reshape(3 * K, 6 * N) @ Gf.reshape(3 * K, 6 * N).T  # one matrix product (BLAS)
+    rounds: int = 0
 
 
 def project_cone(lam, mu):
@@ -335,7 +288,8 @@ def _unit(t, fallback):
 
 
 def _active_set(W, v_free, mu, modes, slip, tol, fixed=None):
-    """Iterate modes until Coulomb's law holds (to tol, m/s); returns (λ, v, modes) or None if it does not settle.
+    """Iterate modes until Coulomb's law holds (to tol, m/s); returns (λ, v, modes, rounds) or None if it does
+    not settle within MAX_MODE_ROUNDS.
 
     fixed : (K,) bool or None: contacts that slide in their given direction whatever v⁺ (kinetic friction
     held on, used to find when a slip stops within a step).
@@ -344,7 +298,7 @@ def _active_set(W, v_free, mu, modes, slip, tol, fixed=None):
     fixed = np.zeros(len(modes), bool) if fixed is None else np.asarray(fixed, bool)
     slip = np.array(slip, dtype=float)
     w = np.maximum(np.diag(W)[0::3], 1e-300)
-    for _ in range(MAX_MODE_ROUNDS):
+    for rounds in range(1, MAX_MODE_ROUNDS + 1):
         for _ in range(MAX_SLIP_ITERATIONS):  # ŝ ← (ŝ + v_t⁺/|v_t⁺|)/|…| for the sliding contacts
             lam, v, B = _solve_modes(W, v_free, mu, modes, slip)
             change = 0.0
@@ -379,7 +333,7 @@ def _active_set(W, v_free, mu, modes, slip, tol, fixed=None):
             elif m == APART and vn < -tol:  # would penetrate: it is in contact
                 modes[k], changed = (SLIDE if mu == 0.0 else STICK), True
         if not changed:
-            return lam, v, tuple(modes)
+            return lam, v, tuple(modes), rounds
     return None
 
 
@@ -433,7 +387,7 @@ def solve_coulomb(W, v_free, mu, slip_before=None, keep_sliding=None):
     v_free = np.asarray(v_free, dtype=float).reshape(-1)
     K = len(v_free) // 3
     if K == 0:
-        return CoulombSolution(np.zeros((0, 3)), np.zeros((0, 3)), (), 0.0, "active set")
+        return CoulombSolution(np.zeros((0, 3)), np.zeros((0, 3)), (), 0.0, "active set", 0)
     scale = max(float(np.max(np.abs(v_free))), 1e-300)
     tol = TOL_MODE * scale
     guess = np.zeros((K, 2)) if slip_before is None else np.asarray(slip_before, dtype=float).reshape(K, 2)
@@ -459,17 +413,17 @@ def solve_coulomb(W, v_free, mu, slip_before=None, keep_sliding=None):
         modes, slip = _modes_of(lam0, v0, mu, 1e3 * tol, w)
         found = _active_set(W, v_free, mu, modes, slip, tol)
         if found is None:
-            found = (lam0, v0, tuple(_modes_of(lam0, v0, mu, tol, w)[0]))
+            found = (lam0, v0, tuple(_modes_of(lam0, v0, mu, tol, w)[0]), 0)
         method = "projected Gauss-Seidel"
     if found is None:
         raise FrictionError(f"Coulomb's law at {K} contacts: no consistent modes with kinetic friction held on")
-    lam, v, modes = found
-    return CoulombSolution(lam, v, modes, coulomb_residual(W, lam, v, mu), method)
+    lam, v, modes, rounds = found
+    return CoulombSolution(lam, v, modes, coulomb_residual(W, lam, v, mu), method, rounds)
 
 
 def world_impulses(contacts, lam, frames=None):
     """The impulse vectors A receives at each contact, (K, 3) world: λ_n n + λ_t1 t1 + λ_t2 t2."""
-    frames = _frames(contacts) if frames is None else frames
+    frames = contact_frames(contacts) if frames is None else frames
     return np.einsum("kd,kdi->ki", np.asarray(lam, dtype=float).reshape(-1, 3), frames)
 
 
@@ -485,7 +439,7 @@ class ContactProblem:
 
     @classmethod
     def of(cls, model, state, contacts, mu):
-        frames = _frames(contacts)
+        frames = contact_frames(contacts)
         G = frame_jacobian(state, contacts, model.n, frames)
         return cls(tuple(contacts), frames, G, delassus(model, state, G), float(mu))
 
@@ -510,7 +464,7 @@ class ContactProblem:
         target[:, 0] = closing
         shift = (self.W @ np.linalg.lstsq(self.W, target.reshape(-1), rcond=None)[0]).reshape(-1, 3)
         sol = solve_coulomb(self.W, v_free + shift, self.mu, before[:, 1:], keep_sliding)
-        return CoulombSolution(sol.impulse, sol.velocity - shift, sol.modes, sol.residual, sol.method)
+        return CoulombSolution(sol.impulse, sol.velocity - shift, sol.modes, sol.residual, sol.method, sol.rounds)
 
     def impulses(self, lam):
         """World impulse vectors (K, 3) of contact-frame impulses λ (K, 3)."""

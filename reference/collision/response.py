@@ -4,10 +4,10 @@
 touches two others, the contacts must be resolved together: one after another, the result depends on their
 order (a box landing flat is spun by the first corner treated).
 
-Notation for K contacts among N bodies. Body velocities u = (v, ω) per body, stacked (6N,); the generalised
-mass M = diag(m I, J) per body, J = R J0 Rᵀ; contact k joins body a_k and b_k at the point c_k with normal
-n_k (from b_k to a_k), r = c − x of each body. Its normal relative velocity is a row of the contact
-Jacobian G (K × 6N):
+Notation for K contacts among N bodies (``contact_space.py``, which holds the contact set, the Jacobian,
+the mass matrices, wrenches and islands that this file and ``friction.py`` share): body velocities
+u = (v, ω) per body, the generalised mass M = diag(m I, J); the normal relative velocity of contact k is a
+row of the contact Jacobian G (K × 6N):
 
     v_rel,k = n·(v_a + ω_a × r_a − v_b − ω_b × r_b) = (G u)_k,
     G_k = [ nᵀ, (r_a × n)ᵀ ]  at body a,   [ −nᵀ, −(r_b × n)ᵀ ]  at body b
@@ -43,7 +43,9 @@ rounds: the first takes the approaching contacts (v_rel < −v_rest); each later
 that the previous rounds left approaching and solves again over all contacts taken so far; it stops when no
 touching contact approaches. Each round is the LCP above, so each keeps momentum, dissipates (or, for
 ε = 1, conserves) energy, and is symmetric. This is the limit of pairwise impacts with vanishing gaps, in
-the order in which contacts start to approach.
+the order in which contacts start to approach. One loop (``rounds``) runs them for either law, chosen once
+per impact: Newton's above (``NewtonLaw``), or with friction Poisson's and Coulomb's
+(``PoissonCoulombLaw``, ``friction.impact_impulse``).
 
 Resting contact (frictionless, velocity level in the manner of Stewart–Trinkle and Anitescu–Potra): over a
 step of h with smooth forces F, the contacts that rest get the impulses λ ≥ 0 of the same LCP with ε = 0
@@ -67,6 +69,20 @@ import numpy as np
 from scipy.optimize import lsq_linear
 
 from ..algebra import cross, mat_T_vec, mat_vec
+from .contact_space import (
+    ContactPoint,
+    ContactSet,
+    body_velocities,
+    contact_jacobian,
+    islands,
+    jacobian,
+    mass_roots,
+    normal_speeds,
+    relative_velocities,
+    vector_wrench,
+    wrench_of,
+)
+from .friction import impact_impulse
 from .impulse import COLLIDING, RESTING, SEPARATING
 
 from . import CollisionError
@@ -80,6 +96,9 @@ __all__ = [
     "relative_velocities",
     "solve_normal_lcp",
     "impact_rounds",
+    "rounds",
+    "NewtonLaw",
+    "PoissonCoulombLaw",
     "resting_impulses",
     "separating_displacement",
     "wrench_of",
@@ -106,149 +125,6 @@ MAX_ROUNDS_PER_CONTACT = 20
 
 class ResponseError(CollisionError):
     """An impact that did not settle within the allowed number of rounds."""
-
-
-@dataclass(frozen=True)
-class ContactPoint:
-    """One contact of the response: bodies a and b (indices), world point c, unit normal n from b to a."""
-
-    a: int
-    b: int
-    point: np.ndarray
-    normal: np.ndarray
-    distance: float = 0.0
-    kind: str = ""
-
-
-@dataclass(frozen=True, eq=False)
-class ContactSet:
-    """K contacts as arrays, the form the response computes with; also a sequence of ContactPoint.
-
-    a, b : (K,) body indices;  point : (K, 3) world points, m;  normal : (K, 3) unit normals from b to a;
-    distance : (K,) signed gaps, m;  kind : (K,) object array of kind names.
-
-    ``contacts[k]`` is the k-th ContactPoint; an index array, a mask or a slice gives a ContactSet of those.
-    """
-
-    a: np.ndarray
-    b: np.ndarray
-    point: np.ndarray
-    normal: np.ndarray
-    distance: np.ndarray
-    kind: np.ndarray
-
-    @classmethod
-    def of(cls, contacts):
-        """A ContactSet of a ContactSet (itself) or of any sequence of ContactPoint."""
-        if isinstance(contacts, cls):
-            return contacts
-        contacts = list(contacts)
-        return cls(np.array([c.a for c in contacts], dtype=int), np.array([c.b for c in contacts], dtype=int),
-                   np.array([c.point for c in contacts], dtype=float).reshape(-1, 3),
-                   np.array([c.normal for c in contacts], dtype=float).reshape(-1, 3),
-                   np.array([c.distance for c in contacts], dtype=float),
-                   np.array([c.kind for c in contacts], dtype=object))
-
-    @classmethod
-    def concatenate(cls, sets):
-        sets = [cls.of(s) for s in sets]
-        if not sets:
-            return cls.of([])
-        return cls(*(np.concatenate([getattr(s, f) for s in sets]) for f in
-                     ("a", "b", "point", "normal", "distance", "kind")))
-
-    def __len__(self):
-        return len(self.a)
-
-    def __getitem__(self, k):
-        if isinstance(k, (int, np.integer)):
-            return ContactPoint(int(self.a[k]), int(self.b[k]), self.point[k], self.normal[k],
-                                float(self.distance[k]), str(self.kind[k]))
-        return ContactSet(self.a[k], self.b[k], self.point[k], self.normal[k], self.distance[k], self.kind[k])
-
-    def __iter__(self):
-        return (self[k] for k in range(len(self)))
-
-
-def body_velocities(model, state):
-    """u = (v, ω) per body, (N, 6): v = p/m, ω = J⁻¹L (0 for static bodies)."""
-    return np.concatenate([state.v(model), state.omega(model)], axis=1)
-
-
-def _arrays(contacts):
-    """The contacts as arrays: a (K,), b (K,) body indices, c (K, 3) points, n (K, 3) normals."""
-    s = ContactSet.of(contacts)
-    return s.a, s.b, s.point, s.normal
-
-
-def _jacobian(state, contacts, bodies):
-    """G (K, B, 6) over the listed bodies (B,): G_k = [n, r_a × n] at a and −[n, r_b × n] at b, zero for a
-    body not listed (a static one)."""
-    a, b, points, n = _arrays(contacts)
-    column = np.full(len(state.x), -1)
-    column[bodies] = np.arange(len(bodies))
-    k = np.arange(len(a))
-    G = np.zeros((len(a), len(bodies) + 1, 6))  # the last column collects the unlisted bodies, then goes
-    G[k, column[a], :3] = n
-    G[k, column[a], 3:] = cross(points - state.x[a], n)  # r_a × n
-    G[k, column[b], :3] = -n
-    G[k, column[b], 3:] = -cross(points - state.x[b], n)  # −(r_b × n)
-    return G[:, :-1]
-
-
-def contact_jacobian(state, contacts, n_bodies):
-    """G (K, N, 6): v_rel,k = Σ_bodies G[k, i] · u_i, with G_k = [n, r_a × n] at a and −[n, r_b × n] at b."""
-    return _jacobian(state, contacts, np.arange(n_bodies))
-
-
-def _normal_speeds(state, contacts, u):
-    """G u without forming G: v_rel,k = n·(v_a + ω_a × r_a − v_b − ω_b × r_b) for body velocities u (N, 6)."""
-    a, b, points, n = _arrays(contacts)
-    va = u[a, :3] + cross(u[a, 3:], points - state.x[a])
-    vb = u[b, :3] + cross(u[b, 3:], points - state.x[b])
-    return np.einsum("ki,ki->k", n, va - vb)
-
-
-def relative_velocities(model, state, contacts):
-    """v_rel (K,) = n·(ẋa − ẋb) at each contact, m/s; negative when approaching."""
-    if not len(contacts):
-        return np.zeros(0)
-    return _normal_speeds(state, contacts, body_velocities(model, state))
-
-
-def _mass_roots(model, state, bodies):
-    """M^(½) and M^(−½) blocks (B, 6, 6) for the listed (moving) bodies: diag(√m I, J^(½)), J^(½) = R J0^(½) Rᵀ
-    = Q diag(√I) Qᵀ with Q = R V the principal axes in the world (``Model.principal_axes``)."""
-    V, inv_I = model.principal_axes
-    Q = state.R[bodies] @ V[bodies]
-    sqrt_m = np.sqrt(model.m[bodies])[:, None, None]
-    root = np.zeros((len(bodies), 6, 6))
-    inv_root = np.zeros((len(bodies), 6, 6))
-    root[:, :3, :3] = sqrt_m * np.eye(3)
-    inv_root[:, :3, :3] = np.eye(3) / sqrt_m
-    root[:, 3:, 3:] = np.einsum("bij,bj,bkj->bik", Q, 1.0 / np.sqrt(inv_I[bodies]), Q)
-    inv_root[:, 3:, 3:] = np.einsum("bij,bj,bkj->bik", Q, np.sqrt(inv_I[bodies]), Q)
-    return root, inv_root
-
-
-def islands(model, contacts):
-    """(K,) the island of each contact: contacts joined through moving bodies share one (a static body joins
-    nothing, so boxes on one ground are separate islands); −1 for a contact between two static bodies.
-
-    The contact problem splits over islands (W = G M⁻¹ Gᵀ is block diagonal in them), so each is solved
-    on its own: the same λ and u⁺ as one solve over all, at the cost of the islands, not of their product.
-    """
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-
-    a, b, _, _ = _arrays(contacts)
-    dyn = model.dynamic
-    both = dyn[a] & dyn[b]
-    if not np.any(both):  # every contact joins one moving body to a static one: that body is its island
-        return np.where(dyn[a], a, np.where(dyn[b], b, -1))
-    graph = coo_matrix((np.ones(int(both.sum())), (a[both], b[both])), shape=(model.n, model.n))
-    _, label = connected_components(graph, directed=False)
-    return np.where(dyn[a], label[a], np.where(dyn[b], label[b], -1))
 
 
 def solve_normal_lcp(model, state, contacts, u_minus, restitution, target=None):
@@ -300,7 +176,7 @@ def solve_normal_lcp(model, state, contacts, u_minus, restitution, target=None):
 def _solve_one_each(model, state, contacts, u_minus, u_plus, restitution, target):
     """Islands of one contact each, all at once: λ = max(0, (t − (1 + ε) v_rel⁻)/W) with
     W = Σ_moving ends (1/m + (r × n)·J⁻¹(r × n)); u⁺ of their bodies updated in place. Returns (λ, residual)."""
-    a, b, points, n = _arrays(contacts)
+    a, b, points, n = contacts.a, contacts.b, contacts.point, contacts.normal
     lam = np.zeros(len(a))
     W = np.zeros(len(a))
     pushes = []
@@ -311,7 +187,7 @@ def _solve_one_each(model, state, contacts, u_minus, u_plus, restitution, target
         Jinv_rn = mat_vec(state.R[i], mat_vec(model.J0_inv[i], mat_T_vec(state.R[i], rn)))  # R J0⁻¹ Rᵀ (r × n)
         W[moving] += model.inv_m[i] + np.einsum("ki,ki->k", rn, Jinv_rn)
         pushes.append((moving, i, sign * n[moving] * model.inv_m[i][:, None], sign * Jinv_rn))
-    v_minus = _normal_speeds(state, contacts, u_minus)
+    v_minus = normal_speeds(state, contacts, u_minus)
     lam = np.maximum(0.0, (target - (1.0 + restitution) * v_minus) / W)
     for moving, i, dv, dw in pushes:  # each moving body is in one contact here: no two writes meet
         u_plus[i, :3] += lam[moving, None] * dv
@@ -326,16 +202,13 @@ def _solve_islands(model, state, contacts, k, moving, u_minus, u_plus, restituti
     their bodies updated in place. Returns (λ, residual)."""
     I, K = k.shape
     B = moving.shape[1]
-    a, b, points, n = (arr[k] for arr in _arrays(contacts))  # (I, K), (I, K, 3)
-    G = np.zeros((I, K, B + 1, 6))  # the last column collects the static bodies, then goes
-    g, c = np.indices((I, K))
-    for body, sign in ((a, 1.0), (b, -1.0)):
-        at = moving[:, None, :] == body[:, :, None]  # (I, K, B): the body's column in its island
-        column = np.where(at.any(axis=2), np.argmax(at, axis=2), B)
-        G[g, c, column, :3] = sign * n
-        G[g, c, column, 3:] = sign * cross(points - state.x[body], n)  # ±(r × n)
-    G = G[:, :, :B]
-    root, inv_root = (m.reshape(I, B, 6, 6) for m in _mass_roots(model, state, moving.ravel()))
+    columns = []
+    for body in (contacts.a[k], contacts.b[k]):  # (I, K) each
+        at = moving[:, None, :] == body[:, :, None]  # (I, K, B): the body's column in its island (B: static)
+        columns.append(np.where(at.any(axis=2), np.argmax(at, axis=2), B).ravel())
+    sub = contacts[k.ravel()]  # island after island
+    G = jacobian(state, sub, sub.normal[:, None, :], *columns, B)[:, 0].reshape(I, K, B, 6)  # normal rows
+    root, inv_root = (m.reshape(I, B, 6, 6) for m in mass_roots(model, state, moving.ravel()))
     A = np.einsum("gbij,gkbj->gbik", inv_root, G).reshape(I, 6 * B, K)  # M^(−½) Gᵀ
     u_m = u_minus[moving]  # (I, B, 6)
     shift = np.zeros_like(u_m)
@@ -379,28 +252,6 @@ def _momenta(model, state, u):
     return p, L
 
 
-def wrench_of(state, contacts, lam, n_bodies):
-    """The total impulse and its moment about each COM, (N, 3) and (N, 3): Σ ±λ n, Σ ±r × λ n."""
-    _, _, _, n = _arrays(contacts)
-    return vector_wrench(state, contacts, np.asarray(lam, dtype=float)[:, None] * n, n_bodies)
-
-
-def vector_wrench(state, contacts, impulse, n_bodies):
-    """The same for impulse vectors (K, 3) that A receives (B the opposite), normal and tangential alike:
-    Σ ±Λ_k per body and Σ ±r × Λ_k about its COM."""
-    a, b, points, _ = _arrays(contacts)
-    impulse = np.asarray(impulse, dtype=float).reshape(-1, 3)
-    P = _sum_per_body(a, impulse, n_bodies) - _sum_per_body(b, impulse, n_bodies)
-    H = (_sum_per_body(a, cross(points - state.x[a], impulse), n_bodies)
-         - _sum_per_body(b, cross(points - state.x[b], impulse), n_bodies))
-    return P, H
-
-
-def _sum_per_body(body, vectors, n_bodies):
-    """Σ_k vectors[k] over the k with body[k] = i, for each body i: (N, 3)."""
-    return np.stack([np.bincount(body, weights=vectors[:, c], minlength=n_bodies) for c in range(3)], axis=1)
-
-
 @dataclass(frozen=True)
 class ImpactResult:
     """What one impact did: the new state, per contact its class before, v_rel⁻, v_rel⁺ and total impulse."""
@@ -417,75 +268,94 @@ class ImpactResult:
 def impact_rounds(model, state, contacts, restitution, v_rest, friction=0.0):
     """Resolve an impact at one instant in rounds (module docstring). contacts: the touching ContactPoints.
 
-    The momenta change by impulses along the normals only: p ← p + Σ ±λ n, L ← L + Σ ±r × λ n (exactly the
+    The law is chosen once, then ``rounds`` runs it. Without friction it is Newton's (``NewtonLaw``): the
+    momenta change by impulses along the normals only, p ← p + Σ ±λ n, L ← L + Σ ±r × λ n (exactly the
     slide's step 6 for every contact; a static body's p and L take up the reaction). With friction μ > 0
-    each round is the impact law of ``friction.impact_impulse`` instead (Coulomb's law in compression, then
-    restitution of ε times its normal impulse with Coulomb's friction again), and the impulses have tangential
-    parts (``ImpactResult.impulse`` keeps the normal ones, as for an Event).
+    each round is Poisson's law with Coulomb's (``PoissonCoulombLaw``, ``friction.impact_impulse``: Coulomb's
+    law in compression, then restitution of ε times its normal impulse with Coulomb's friction again), and
+    the impulses have tangential parts (``ImpactResult.impulse`` keeps the normal ones, as for an Event).
     """
-    if friction > 0.0:
-        return _frictional_rounds(model, state, contacts, restitution, v_rest, friction)
+    law = PoissonCoulombLaw(restitution, friction) if friction > 0.0 else NewtonLaw(restitution)
+    return rounds(model, state, contacts, law, v_rest)
+
+
+@dataclass(frozen=True)
+class NewtonLaw:
+    """Newton's law ε, normal impulses only: a round is ``solve_normal_lcp`` for the body velocities u (N, 6)
+    it carries (the state stays); at the end the momenta change once, by the summed normal impulses."""
+
+    restitution: float
+    name = "impact"
+
+    def start(self, model, state):
+        return body_velocities(model, state)  # u⁻
+
+    def speeds(self, model, state, contacts, u):
+        return normal_speeds(state, contacts, u)  # v_rel = G u
+
+    def round(self, model, state, taken, u):
+        lam, u, residual = solve_normal_lcp(model, state, taken, u, self.restitution)
+        return u, lam, residual
+
+    def end(self, model, state, contacts, u, total):
+        P, H = wrench_of(state, contacts, total, model.n)
+        return state.replace(p=state.p + P, L=state.L + H)  # p ← p + Σ ±λ n,  L ← L + Σ ±r × λ n
+
+
+@dataclass(frozen=True)
+class PoissonCoulombLaw:
+    """Poisson's restitution ε with Coulomb's friction μ (``friction.impact_impulse``): a round carries the
+    state, and its impulse vectors (normal and tangential) change the momenta at once."""
+
+    restitution: float
+    friction: float
+    name = "impact with friction"
+
+    def start(self, model, state):
+        return state
+
+    def speeds(self, model, state, contacts, new):
+        return relative_velocities(model, new, contacts)
+
+    def round(self, model, state, taken, new):
+        lam, vectors, residual = impact_impulse(model, new, taken, self.friction, self.restitution)
+        P, H = vector_wrench(new, taken, vectors, model.n)
+        return new.replace(p=new.p + P, L=new.L + H), lam[:, 0], residual  # a static body takes up the reaction
+
+    def end(self, model, state, contacts, new, total):
+        return new
+
+
+def rounds(model, state, contacts, law, v_rest):
+    """The rounds of one impact under ``law`` (``NewtonLaw`` or ``PoissonCoulombLaw``; module docstring): the
+    first round takes the contacts approaching faster than v_rest, each later one adds those the rounds so
+    far left approaching, until none approaches. -> ImpactResult (impulse: the normal ones, summed)."""
     contacts = ContactSet.of(contacts)
     K = len(contacts)
-    u0 = body_velocities(model, state)
     v_before = relative_velocities(model, state, contacts)
     classes = tuple(COLLIDING if v < -v_rest else (SEPARATING if v > v_rest else RESTING) for v in v_before)
     total = np.zeros(K)
     taken = np.zeros(K, bool)
-    u = u0
-    rounds = 0
-    residual = 0.0
+    carry = law.start(model, state)
+    count, residual = 0, 0.0
     # below round-off of this impact's own speeds a contact does not approach (each round leaves ~1e-16 of
     # them): without this floor an elastic impact would trade ever smaller round-off impulses
     threshold = max(v_rest, TOL_ROUND_SPEED * float(np.max(np.abs(v_before), initial=0.0)))
     for _ in range(MAX_ROUNDS_PER_CONTACT * max(K, 1)):
-        v = _normal_speeds(state, contacts, u)
-        approaching = v < -threshold
+        approaching = law.speeds(model, state, contacts, carry) < -threshold
         if not np.any(approaching):  # no touching contact approaches: the impact is over
             break
         taken |= approaching
         idx = np.flatnonzero(taken)
-        lam, u, res = solve_normal_lcp(model, state, contacts[idx], u, restitution)
+        carry, lam, res = law.round(model, state, contacts[idx], carry)
         total[idx] += lam
         residual = max(residual, res)
-        rounds += 1
+        count += 1
     else:
-        raise ResponseError(f"impact did not settle in {rounds} rounds ({K} contacts)")
-    P, H = wrench_of(state, contacts, total, model.n)
-    new = state.replace(p=state.p + P, L=state.L + H)
+        raise ResponseError(f"{law.name} did not settle in {count} rounds ({K} contacts)")
+    new = law.end(model, state, contacts, carry, total)
     v_after = relative_velocities(model, new, contacts)
-    return ImpactResult(new, classes, v_before, v_after, total, rounds, residual)
-
-
-def _frictional_rounds(model, state, contacts, restitution, v_rest, mu):
-    """impact_rounds with Coulomb friction: each round is ``friction.impact_impulse`` over the contacts taken so far."""
-    from .friction import impact_impulse
-
-    contacts = ContactSet.of(contacts)
-    K = len(contacts)
-    v_before = relative_velocities(model, state, contacts)
-    classes = tuple(COLLIDING if v < -v_rest else (SEPARATING if v > v_rest else RESTING) for v in v_before)
-    total = np.zeros(K)
-    taken = np.zeros(K, bool)
-    threshold = max(v_rest, TOL_ROUND_SPEED * float(np.max(np.abs(v_before), initial=0.0)))
-    rounds, residual, new = 0, 0.0, state
-    for _ in range(MAX_ROUNDS_PER_CONTACT * max(K, 1)):
-        approaching = relative_velocities(model, new, contacts) < -threshold
-        if not np.any(approaching):
-            break
-        taken |= approaching
-        idx = np.flatnonzero(taken)
-        sub = contacts[idx]
-        lam, vectors, res = impact_impulse(model, new, sub, mu, restitution)
-        P, H = vector_wrench(new, sub, vectors, model.n)
-        new = new.replace(p=new.p + P, L=new.L + H)  # a static body's p and L take up the reaction
-        total[idx] += lam[:, 0]
-        residual = max(residual, res)
-        rounds += 1
-    else:
-        raise ResponseError(f"impact with friction did not settle in {rounds} rounds ({K} contacts)")
-    v_after = relative_velocities(model, new, contacts)
-    return ImpactResult(new, classes, v_before, v_after, total, rounds, residual)
+    return ImpactResult(new, classes, v_before, v_after, total, count, residual)
 
 
 def resting_impulses(model, state, contacts, u_star):

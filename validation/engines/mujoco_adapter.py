@@ -43,14 +43,8 @@ import numpy as np
 
 from reference.algebra import matrix_to_quat_wxyz, quat_wxyz_to_matrix
 
-from . import (
-    EngineError,
-    body_lines,
-    effect_lines,
-    engine_initial_frames,
-    open_engine,
-    state_from_engine,
-)
+from ..errors import EngineError
+from .translation import body_lines, effect_lines, engine_initial_frames, open_engine, state_from_engine
 from .settings import Setting, describe, resolve
 
 __all__ = ["Session", "mjcf", "explain", "version", "INTEGRATORS", "DEFAULT_INTEGRATOR", "SETTINGS",

@@ -33,14 +33,8 @@ import numpy as np
 
 from reference.algebra import matrix_to_quat_wxyz, quat_wxyz_to_matrix
 
-from . import (
-    EngineError,
-    body_lines,
-    effect_lines,
-    engine_initial_frames,
-    open_engine,
-    state_from_engine,
-)
+from ..errors import EngineError
+from .translation import body_lines, effect_lines, engine_initial_frames, open_engine, state_from_engine
 from .settings import Setting, describe, resolve
 
 __all__ = ["Session", "explain", "version", "MAX_VELOCITY"]

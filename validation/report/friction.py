@@ -26,7 +26,7 @@ from scipy.spatial.transform import Rotation
 
 import reference as rb
 from reference.algebra import matrix_to_quat_wxyz
-from reference.collision.friction import tangent_basis
+from reference.collision.contact_space import tangent_basis
 from reference.collision.world import hold_band
 from reference.scene import scene_from_dict
 
