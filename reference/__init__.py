@@ -7,7 +7,7 @@
 
 from .bodies import Model
 from .integrators import INTEGRATORS
-from .scene import Scene, SceneError, load_scene
+from .scene import RestingSpeedWarning, Scene, SceneError, load_scene
 from .simulate import SimulationError, build_pipeline, simulate
 from .state import State
 from .trajectory import Event, Trajectory
@@ -18,6 +18,7 @@ __all__ = [
     "Event",
     "INTEGRATORS",
     "Model",
+    "RestingSpeedWarning",
     "Scene",
     "SceneError",
     "SimulationError",

@@ -38,6 +38,7 @@ from .state import State
 
 __all__ = [
     "SceneError",
+    "RestingSpeedWarning",
     "BodySpec",
     "ContactSpec",
     "DampingSpec",
@@ -69,6 +70,16 @@ PHYSICAL_WHY = "so that 1/m, the inertia m r², the momenta and the energy stay 
 # exact up to a few ulps per face (about 1e-16 relative each), so vertices written by ``Scene.to_dict``
 # (shifted to the COM once) reload bit for bit, while a COM that is off by any measurable amount is moved.
 TOL_COM_AT_ORIGIN = 1e-13
+
+# With "contact", two bodies (not both static) that overlap at t = 0 by more than this fraction of the pair's
+# size ρa + ρb (bounding radii; a plane counts 0) are refused: the contact step would push them apart at once,
+# creating energy (cubes stacked inside each other swap places). Bodies meant to touch but placed by rounding
+# stay within it: a position or a unit quaternion typed to 7 significant digits (as TOL_QUAT_NORM allows) is
+# off by about 1e-7 of the size (a box tilted by 1e-7 rad dips its corners 1e-7 ρ into the plane); 1e-6 is
+# also the fraction of the size within which the contact step holds a pair as touching (world.TOL_HOLD). The
+# narrow phase's depth carries round-off of ~1e-16 of the size, ten orders below; a real mistake (the cube
+# sunk 0.05 m into another: 0.14 of ρa + ρb) is five orders above.
+TOL_START_OVERLAP = 1e-6
 
 # The keys allowed at each level, in the order the format documents them.
 SCENE_KEYS = (
@@ -124,6 +135,13 @@ class SceneError(ValueError):
 
     def __reduce__(self):  # picklable across processes despite the custom signature
         return (SceneError, (self.file, self.reason, self.body, self.field))
+
+
+class RestingSpeedWarning(UserWarning):
+    """The default resting speed |g|·dt is above every speed at which the scene's bodies can meet
+    (``Scene.meeting_speed``), so every impact would be treated as resting contact. One line: what, and what
+    to do (a smaller dt, or ``[contact] resting_speed``). Emitted by ``reference.simulate.contact_settings``;
+    ``rigid`` prints it as ``rigid COMMAND: warning: MESSAGE``."""
 
 
 # --- the parsed scene -------------------------------------------------------------------------------
@@ -255,6 +273,48 @@ class Scene:
                 p[i] = b.mass * b.velocity  # p = m v
                 L[i] = R[i] @ b.J0 @ R[i].T @ b.angular_velocity  # L = J ω,  J = R J0 Rᵀ
         return State(x=x, R=R, p=p, L=L)
+
+    def meeting_speed(self):
+        """An estimate of the fastest relative speed at which two bodies can meet, m/s, from the initial state:
+
+            v_meet = u₁ + u₂ + √(2 max D)
+
+        u₁ ≥ u₂ are the two largest point speeds at t = 0, u = |v| + |ω| ρ (no point of a body moves faster;
+        ρ its bounding radius), so u₁ + u₂ bounds the initial relative speed of any two points of two bodies.
+        D is what gravity adds. Uniform gravity accelerates every moving body alike, so it changes relative
+        velocities only against what does not fall: static bodies and planes (and what rests on them, which
+        lies above them). A moving body whose highest point is n·(x − p) + ρ above a plane (outward normal n)
+        can fall at most that far towards it, pulled by −g·n: D = (−g·n)(n·(x − p) + ρ); onto a static finite
+        body, from its top to the other's bottom along ĝ = g/|g|: D = |g| (ĝ·(x_k − x) + ρ + ρ_k). Only
+        positive D count; without "gravity" D = 0. A single body meets nothing: 0.
+
+        An estimate, not a bound: impacts can pass energy on (a light ball falling on top of a heavy one
+        rebounds faster than either fell), and a body sliding down an endless incline speeds up without
+        limit; but it is the scale of the impacts the initial state sets up, at a cost of O(N·S) for N
+        bodies, S of them static.
+        """
+        from .collision.shapes import from_spec
+
+        if len(self.bodies) < 2:
+            return 0.0
+        shapes = [from_spec(b.shape_dict()) for b in self.bodies]
+        rho = np.array([0.0 if s.kind == "plane" else s.bounding_radius for s in shapes])
+        x = np.array([b.position for b in self.bodies])
+        moving = np.array([not b.static for b in self.bodies])
+        u = np.where(moving, [np.linalg.norm(b.velocity) + np.linalg.norm(b.angular_velocity) * r
+                              for b, r in zip(self.bodies, rho)], 0.0)
+        v0 = float(np.sum(np.sort(u)[-2:]))  # u₁ + u₂ (u₁ alone for a single body)
+        g = np.asarray(self.gravity, dtype=float) if "gravity" in self.effects else np.zeros(3)
+        D = [0.0]
+        if np.any(g) and moving.any():
+            for k in np.flatnonzero(~moving):
+                if shapes[k].kind == "plane":  # D = (−g·n)(n·(x − p) + ρ), for a plane gravity pulls towards
+                    n = shapes[k].normal
+                    if -g @ n > 0.0:
+                        D.append((-g @ n) * np.max((x[moving] - x[k]) @ n + rho[moving]))
+                else:  # D = |g| (ĝ·(x_k − x) + ρ + ρ_k) = g·(x_k − x) + |g| (ρ + ρ_k)
+                    D.append(np.max((x[k] - x[moving]) @ g + np.linalg.norm(g) * (rho[moving] + rho[k])))
+        return v0 + math.sqrt(2.0 * max(D))
 
     def replace(self, **changes):
         """A copy with some fields changed (``dataclasses.replace``; the new values are not re-checked)."""
@@ -404,6 +464,8 @@ def _parse_scene(data, w):
         spec = _parse_body(w, i, table, first_index)
         first_index[spec.name] = i
         specs.append(spec)
+    if "contact" in effects and len(specs) > 1:
+        _check_start_overlap(w, specs)
 
     return Scene(
         name=name,
@@ -418,6 +480,47 @@ def _parse_scene(data, w):
         damping=damping,
         bodies=tuple(specs),
         source=w.file,
+    )
+
+
+def _check_start_overlap(w, specs):
+    """SceneError if two bodies interpenetrate at t = 0 by more than TOL_START_OVERLAP × (ρa + ρb).
+
+    Called only with the "contact" effect: without it bodies pass through each other by design, so an
+    overlap is legal. Two static bodies never move, so theirs is legal too. The pairs that can touch at all
+    come from the broad phase (bounding spheres, a plane by its half-space), so N bodies pay an O(N log N)
+    sort and one narrow-phase call per pair whose bounding spheres meet, never N²; a pair's depth is −d, with
+    d the narrow phase's signed distance (minus the penetration depth where they overlap). The body named is
+    the moving one of a moving–static pair, else the later one in the scene (the one placed on the other);
+    the pair reported is the first in that order.
+    """
+    from .collision import narrow_phase
+    from .collision.broad_phase import BroadPhase
+    from .collision.shapes import from_spec
+
+    shapes = [from_spec(b.shape_dict()) for b in specs]
+    x = np.array([b.position for b in specs])
+    R = quat_wxyz_to_matrix(np.array([b.orientation for b in specs]))
+    moving = np.array([not b.static for b in specs])
+    rho = np.array([0.0 if s.kind == "plane" else s.bounding_radius for s in shapes])
+
+    def named_first(i, j):  # (the body to name, the other)
+        later = moving[i] == moving[j] and i > j
+        return (i, j) if (moving[i] and not moving[j]) or later else (j, i)
+
+    with np.errstate(all="ignore"):  # extreme values the loader accepts: a depth that is not finite is no overlap
+        pairs = sorted(named_first(i, j) for i, j in BroadPhase(shapes, moving).pair_array(x, x, 0.0).tolist())
+        for i, j in pairs:
+            depth = -narrow_phase.distance(shapes[i], x[i], R[i], shapes[j], x[j], R[j])
+            if math.isfinite(depth) and depth > TOL_START_OVERLAP * (rho[i] + rho[j]):
+                break
+        else:
+            return
+    w.inside(specs[i].name).fail(
+        "position",
+        f"overlaps body {specs[j].name!r} by {depth:.3g} m at t = 0; bodies may touch (and overlap by at most "
+        f"{TOL_START_OVERLAP:g} of their size ρa + ρb = {rho[i] + rho[j]:.3g} m, as rounding): place them apart "
+        "or touching",
     )
 
 

@@ -82,3 +82,31 @@ def test_the_example_errors_are_what_the_loader_says(tmp_path, body_line, contac
     with pytest.raises(SceneError) as info:
         load_scene(path, name_for_errors="racket.toml")
     assert str(info.value) in TEXT.splitlines()
+
+
+def test_the_start_overlap_example_is_what_the_loader_says(tmp_path):
+    """The example under "Bodies may touch at t = 0, not overlap": three 0.2 m cubes, the top one at z = 0.15."""
+    cubes = "".join(f'[[bodies]]\nname = "b{k}"\nshape = "box"\nsize = [0.2, 0.2, 0.2]\nmass = 1.0\n'
+                    f"position = [0.0, 0.0, {z}]\n" for k, z in ((1, 0.1), (2, 0.3), (3, 0.15)))
+    path = tmp_path / "stack.toml"
+    path.write_text('name = "stack"\nduration = 1.0\ndt = 1e-3\neffects = ["gravity", "contact"]\n'
+                    "[contact]\nrestitution = 0.5\n"
+                    '[[bodies]]\nname = "ground"\nshape = "plane"\nnormal = [0.0, 0.0, 1.0]\n' + cubes, encoding="utf-8")
+    with pytest.raises(SceneError) as info:
+        load_scene(path, name_for_errors="stack.toml")
+    assert str(info.value) in TEXT.splitlines()
+
+
+def test_the_resting_speed_warning_example_is_what_a_run_says(tmp_path):
+    """The example under `[contact]`: a ball dropped from 1 m at dt = 0.5 s."""
+    from reference.scene import RestingSpeedWarning
+    from reference.simulate import build_pipeline
+
+    path = tmp_path / "ball.toml"
+    path.write_text('name = "ball"\nduration = 3.0\ndt = 0.5\neffects = ["gravity", "contact"]\n'
+                    "[contact]\nrestitution = 0.8\n"
+                    '[[bodies]]\nname = "ball"\nshape = "sphere"\nradius = 0.1\nmass = 1.0\nposition = [0.0, 0.0, 1.0]\n'
+                    '[[bodies]]\nname = "ground"\nshape = "plane"\nnormal = [0.0, 0.0, 1.0]\n', encoding="utf-8")
+    with pytest.warns(RestingSpeedWarning) as record:
+        build_pipeline(load_scene(path, name_for_errors="ball.toml"))
+    assert str(record[0].message) in TEXT.splitlines()

@@ -464,9 +464,9 @@ def test_asymmetric_hull_rests_on_its_flat_face(engine):
         "name": "wedge", "duration": 0.5, "dt": 1e-3, "output_dt": 1e-2,
         "effects": ["gravity", "contact", "friction"], "gravity": [0.0, 0.0, -9.81],
         "contact": {"restitution": 0.2, "friction": 0.8},
-        "bodies": [{"name": "wedge", "shape": "convex", "vertices": WEDGE, "mass": 1.0, "position": [0, 0, 0]},
+        "bodies": [{"name": "wedge", "shape": "convex", "vertices": WEDGE, "mass": 1.0, "position": [0, 0, 1]},
                    {"name": "ground", "shape": "plane", "position": [0.0, 0.0, 0.0], "normal": [0.0, 0.0, 1.0]}]})
-    verts = np.asarray(scene.bodies[0].vertices)  # about the COM now
+    verts = np.asarray(scene.bodies[0].vertices)  # about the COM now (loaded 1 m up: bodies may not overlap)
     lift = -verts[:, 2].min()  # put the bottom face on the plane
     scene = scene.replace(bodies=(scene.bodies[0].__class__(**{**scene.bodies[0].__dict__,
                                                                "position": np.array([0.0, 0.0, lift])}),

@@ -18,6 +18,7 @@ from reference.scene import (
     SHAPES,
     TOI_METHODS,
     TOL_QUAT_NORM,
+    TOL_START_OVERLAP,
     SceneError,
     load_scene,
     scene_from_dict,
@@ -613,3 +614,197 @@ def test_convex_round_trips_bit_for_bit(tmp_path):
         np.testing.assert_array_equal(a.vertices, b.vertices)
     np.testing.assert_array_equal(back.initial_state().L, scene.initial_state().L)
     assert scene_from_dict(back.to_dict()).to_dict() == data
+
+
+# --- bodies that overlap at t = 0 --------------------------------------------------------------------
+
+def contact_scene(bodies, effects=("gravity", "contact"), dt=1e-3, duration=3.0, **extra):
+    return {"name": "s", "duration": duration, "dt": dt, "effects": list(effects), "contact": {"restitution": 0.5},
+            "bodies": bodies, **extra}
+
+
+GROUND = {"name": "ground", "shape": "plane", "normal": [0.0, 0.0, 1.0]}
+CUBE = {"shape": "box", "size": [0.2, 0.2, 0.2], "mass": 1.0}
+BALL = {"shape": "sphere", "radius": 0.1, "mass": 1.0}
+TET = {"shape": "convex", "vertices": TET_POINTS, "mass": 1.0}
+# (id, the lower body b, the upper body a as a shape, the height of a's centre at which the two touch; the
+# corner tetrahedron's COM is c/4 = 0.275 m above its lowest face)
+PAIRS = [
+    ("box-box", {"name": "b", **CUBE, "position": [0.0, 0.0, 0.1]}, CUBE, 0.3),
+    ("sphere-sphere", {"name": "b", **BALL, "position": [0.0, 0.0, 0.1]}, BALL, 0.3),
+    ("sphere-box", {"name": "b", **CUBE, "position": [0.0, 0.0, 0.1]}, BALL, 0.3),
+    ("box-plane", GROUND | {"name": "b"}, CUBE, 0.1),
+    ("sphere-plane", GROUND | {"name": "b"}, BALL, 0.1),
+    ("convex-plane", GROUND | {"name": "b"}, TET, 0.275),
+]
+OVERLAP = 0.05  # m, a quarter of the bodies' size
+
+
+def upper(shape, z):
+    return {"name": "a", **shape, "position": [0.0, 0.0, z]}
+
+
+@pytest.mark.parametrize("lower, shape, touch", [p[1:] for p in PAIRS], ids=[p[0] for p in PAIRS])
+def test_bodies_that_overlap_at_the_start_are_refused_naming_both_and_the_depth(tmp_path, lower, shape, touch):
+    """The upper body sunk OVERLAP into the lower: one line naming the file, both bodies and the depth."""
+    path = write(tmp_path, "", name="stack.toml")
+    with pytest.raises(SceneError) as info:
+        scene_from_dict(contact_scene([lower, upper(shape, touch - OVERLAP)]), source=path)
+    err = info.value
+    assert (err.body, err.field) == ("a", "position")
+    assert str(err).startswith(f"{path}: body 'a': field 'position': overlaps body 'b' by 0.05 m at t = 0; ")
+    assert "place them apart or touching" in str(err) and "\n" not in str(err)
+
+
+@pytest.mark.parametrize("lower, shape, touch", [p[1:] for p in PAIRS], ids=[p[0] for p in PAIRS])
+@pytest.mark.parametrize("gap", [0.0, 1e-7, OVERLAP])
+def test_bodies_touching_or_apart_at_the_start_load(lower, shape, touch, gap):
+    """Touching (to the round-off of touch ± a height), a hair apart, or well apart: all load."""
+    scene = scene_from_dict(contact_scene([lower, upper(shape, touch + gap)]))
+    assert [b.name for b in scene.bodies] == ["b", "a"]
+
+
+@pytest.mark.parametrize("scale", [1e-3, 1.0, 1e3])
+def test_the_start_overlap_tolerance_is_relative_to_the_pair_s_size(scale):
+    """Two balls of radius 0.1·scale: an overlap of half TOL_START_OVERLAP × (ρa + ρb) is rounding and loads,
+    twice that is refused, at every scale."""
+    size = 0.2 * scale
+    for factor, loads in ((0.5, True), (2.0, False)):
+        depth = factor * TOL_START_OVERLAP * size
+        bodies = [{"name": "b", **BALL, "radius": 0.1 * scale},
+                  {"name": "a", **BALL, "radius": 0.1 * scale, "position": [size - depth, 0.0, 0.0]}]
+        data = contact_scene(bodies, effects=("contact",))
+        if loads:
+            scene_from_dict(data)
+        else:
+            with pytest.raises(SceneError, match=f"overlaps body 'b' by {depth:.3g} m at t = 0"):
+                scene_from_dict(data)
+
+
+def test_the_moving_body_is_named_and_the_first_overlap_in_scene_order():
+    """Three 0.2 m cubes 'stacked' with the top one at z = 0.15 (inside both below): the one placed last is
+    named, with the first body it overlaps; a body sunk into the ground is named, not the ground, whichever
+    comes first in the file."""
+    cubes = [{"name": f"b{k}", **CUBE, "position": [0.0, 0.0, z]} for k, z in ((1, 0.1), (2, 0.3), (3, 0.15))]
+    with pytest.raises(SceneError, match=r"body 'b3': field 'position': overlaps body 'b1' by 0\.15 m at t = 0"):
+        scene_from_dict(contact_scene([GROUND] + cubes))
+    for bodies in ([GROUND, upper(CUBE, 0.05)], [upper(CUBE, 0.05), GROUND]):
+        with pytest.raises(SceneError, match=r"body 'a': field 'position': overlaps body 'ground' by 0\.05 m"):
+            scene_from_dict(contact_scene(bodies))
+
+
+def test_overlap_is_legal_without_contact_and_between_static_bodies():
+    """Without "contact" bodies pass through each other by design; static bodies never move."""
+    sunk = [GROUND, upper(CUBE, 0.0)]
+    scene_from_dict(contact_scene(sunk, effects=("gravity",)))  # the [contact] table is there, unused
+    table = {"name": "table", "shape": "box", "size": [0.2, 0.2, 0.2], "static": True, "position": [0.0, 0.0, 0.05]}
+    wall = {"name": "wall", "shape": "plane", "normal": [1.0, 0.0, 0.0], "position": [-0.05, 0.0, 0.0]}
+    box = {"name": "a", **CUBE, "position": [1.0, 0.0, 0.1]}
+    scene_from_dict(contact_scene([GROUND, table, wall, box]))  # ground, table and wall overlap each other
+
+
+def test_the_start_overlap_check_pays_only_for_pairs_the_broad_phase_finds(monkeypatch):
+    """1000 spheres on a 10 × 10 × 10 lattice 0.5 m apart, the bottom layer resting on the ground: one
+    narrow-phase call for each of the 100 that touch the plane, none for the 499 500 pairs of spheres."""
+    from reference.collision import narrow_phase
+
+    calls = []
+    distance = narrow_phase.distance
+    monkeypatch.setattr(narrow_phase, "distance", lambda *a: calls.append(1) or distance(*a))
+    balls = [{"name": f"s{i}-{j}-{k}", **BALL, "position": [0.5 * i, 0.5 * j, 0.1 + 0.5 * k]}
+             for i in range(10) for j in range(10) for k in range(10)]
+    scene_from_dict(contact_scene(balls + [GROUND]))
+    assert len(calls) == 100
+
+
+# --- time steps that cannot work ------------------------------------------------------------------
+
+def test_a_dt_larger_than_the_duration_is_refused_saying_what_to_do():
+    """dt = 10 s for a 3 s scene would be one step (2 samples): refused by the time grid, for an override
+    and for the scene's own dt; dt = duration is one step, and allowed."""
+    import reference as rb
+
+    scene = scene_from_dict(contact_scene([GROUND, upper(BALL, 1.0)]))
+    message = ("dt = 10 s is larger than the duration 3 s: the run would be one step of 3 s (2 samples); "
+               "use dt <= duration (e.g. 0.03 s for 100 steps), or a longer duration")
+    with pytest.raises(rb.SimulationError) as info:
+        rb.simulate(scene, dt=10.0)
+    assert str(info.value) == message
+    with pytest.raises(rb.SimulationError, match="dt = 10 s is larger than the duration 3 s"):
+        rb.simulate(scene.replace(dt=10.0))
+    rb.simulate(scene.replace(duration=0.002), dt=0.002)  # dt = duration: one step, allowed
+
+
+def test_the_cli_refuses_dt_above_the_duration_in_one_line(capsys):
+    from validation.cli import main
+
+    assert main(["simulate", "ball-drop", "--dt", "10"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("rigid simulate: error: dt = 10 s is larger than the duration ") and err.count("\n") == 1
+
+
+def ball_drop(dt):
+    return scene_from_dict(contact_scene([upper(BALL, 1.0), GROUND], dt=dt, duration=20.0))
+
+
+def box_on_ground(dt):
+    return scene_from_dict(contact_scene([upper(CUBE, 0.1), GROUND], dt=dt, duration=20.0))
+
+
+@pytest.mark.parametrize("make", [ball_drop, box_on_ground])
+@pytest.mark.parametrize("dt", [10.0, 0.5])
+def test_a_resting_speed_above_every_meeting_speed_warns_saying_what_to_do(make, dt):
+    """|g|·dt = 98.1 or 4.9 m/s against a ball dropped from 1 m (hits at 4.2 m/s) or a box on the ground:
+    every impact would be resting. One line, with a dt at which it no longer warns."""
+    import re
+    import warnings
+
+    from reference.scene import RestingSpeedWarning
+    from reference.simulate import build_pipeline
+
+    scene = make(dt)
+    with pytest.warns(RestingSpeedWarning) as record:
+        build_pipeline(scene)
+    (w,) = record
+    message = str(w.message)
+    assert "\n" not in message and f"the default resting speed |g|·dt = {9.81 * dt:.3g} m/s" in message
+    assert "every impact would be treated as resting contact" in message
+    assert "or set [contact] resting_speed below" in message
+    good = float(re.search(r"use dt <= ([0-9.e-]+) s", message).group(1))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RestingSpeedWarning)
+        build_pipeline(make(good))  # the dt it names works
+        build_pipeline(scene, integrator="exact")  # exact's resting speed is not |g|·dt
+        given = scene.replace(contact=scene.contact.__class__(restitution=0.5, friction=None, resting_speed=1e-3))
+        build_pipeline(given)  # a resting speed the scene gives is the author's choice
+
+
+def test_the_meeting_speed_is_the_initial_speeds_plus_the_drop_onto_what_does_not_fall():
+    """A ball dropped from rest, centre 1 m over the ground: √(2|g|(1 m + r)), its top falling to the plane;
+    two balls approaching at 1 m/s in free fall, with nothing static: gravity adds nothing."""
+    assert ball_drop(1e-3).meeting_speed() == pytest.approx(math.sqrt(2 * 9.81 * 1.1), rel=TOL_ROUNDOFF)
+    pair = [{"name": "l", **BALL, "velocity": [0.5, 0.0, 0.0]},
+            {"name": "r", **BALL, "position": [1.0, 0.0, 0.0], "velocity": [-0.5, 0.0, 0.0]}]
+    assert scene_from_dict(contact_scene(pair)).meeting_speed() == pytest.approx(1.0, rel=TOL_ROUNDOFF)
+
+
+def test_no_builtin_scene_warns_at_its_own_dt():
+    import warnings
+
+    from reference.scene import RestingSpeedWarning
+    from reference.simulate import build_pipeline
+    from validation import builtin
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RestingSpeedWarning)
+        for name in builtin.scene_names():
+            build_pipeline(builtin.resolve(name))
+
+
+def test_the_cli_prints_the_resting_speed_warning_as_one_line(capsys):
+    from validation.cli import main
+
+    assert main(["simulate", "box-resting", "--dt", "0.5", "--explain"]) == 0
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("rigid simulate: warning: <builtin:box-resting>: the default "
+                                                   "resting speed |g|·dt = 4.91 m/s (dt = 0.5 s) is above ")

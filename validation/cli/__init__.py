@@ -3,7 +3,8 @@
 One module per command group, each with ``register(subparsers)`` that adds its commands; none imports
 another's internals. Errors shared with the report live in ``validation.errors``.
 
-A bad input exits with status 2 and one line on stderr (no traceback); ``--json`` prints one JSON document
+A bad input exits with status 2 and one line on stderr (no traceback); a warning of the simulator to the
+user (``reference.scene.RestingSpeedWarning``) is one line on stderr too; ``--json`` prints one JSON document
 on stdout; long work shows progress on stderr.
 """
 
@@ -11,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 
 from ..errors import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, CLIError, UserError
 from . import animate, bench, compare, derive, exercise, plot, report, simulate, stability, sweep
@@ -43,11 +45,31 @@ def main(argv=None):
 
     parser = build_parser()
     args = parser.parse_args(argv)
-    try:
-        return args.func(args)
-    except (SceneError, SimulationError, EngineError, UserError, OSError) as err:
-        print(f"rigid {args.command}: error: {err}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        print(f"rigid {args.command}: interrupted", file=sys.stderr)
-        return 130
+    with warnings.catch_warnings():  # restores the warning machinery when the command ends
+        warnings.showwarning = _one_line_warnings(args.command, warnings.showwarning)
+        try:
+            return args.func(args)
+        except (SceneError, SimulationError, EngineError, UserError, OSError) as err:
+            print(f"rigid {args.command}: error: {err}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        except KeyboardInterrupt:
+            print(f"rigid {args.command}: interrupted", file=sys.stderr)
+            return 130
+
+
+def _one_line_warnings(command, show):
+    """A ``warnings.showwarning`` that prints the simulator's warnings to the user (``RestingSpeedWarning``)
+    as one line on stderr, ``rigid COMMAND: warning: MESSAGE``, each message once, and passes every other
+    warning on to ``show`` (Python's own display, for programmers)."""
+    from reference.scene import RestingSpeedWarning
+
+    shown = set()
+
+    def showwarning(message, category, filename, lineno, file=None, line=None):
+        if not issubclass(category, RestingSpeedWarning):
+            return show(message, category, filename, lineno, file, line)
+        if str(message) not in shown:
+            shown.add(str(message))
+            print(f"rigid {command}: warning: {message}", file=sys.stderr)
+
+    return showwarning
