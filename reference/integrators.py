@@ -28,6 +28,7 @@ from .dynamics import derivative
 from .state import State
 
 __all__ = [
+    "march",
     "Integrator",
     "INTEGRATORS",
     "IntegratorError",
@@ -543,12 +544,39 @@ def get(name):
 SO3_PROJECTION_STEPS = 1024
 
 
-def integrate(integrator, system, state0, t_out, dt, progress=None, stacked=False, **options):
+def march(advance, state0, t_out, steps, carry=None, taken=0, keep_on_so3=None, progress=None):
+    """The fixed-step loop, the one every stepping run goes through (free flight and contact alike).
+
+    Between consecutive output times t_k and t_{k+1}, steps[k] equal steps of h = (t_{k+1} − t_k)/steps[k],
+    the j-th from t = t_k + j h:
+
+        state, carry ← advance(state, carry, t, h);   taken ← taken + 1;   state ← keep_on_so3(state, taken)
+
+    ``carry`` is whatever the step hands the next (the contact memory; None in free flight), ``taken`` the
+    steps already taken before state0 (a resumed run continues the count). -> (states at t_out, carry, taken)
+    """
+    states = [state0]
+    state = state0
+    for t0, gap, k in zip(t_out[:-1], np.diff(t_out), steps):
+        h = gap / k
+        for j in range(k):
+            state, carry = advance(state, carry, t0 + j * h, h)
+            taken += 1
+            if keep_on_so3 is not None:
+                state = keep_on_so3(state, taken)
+        if progress is not None:
+            progress(int(k))
+        states.append(state)
+    return states, carry, taken
+
+
+def integrate(integrator, system, state0, t_out, dt, progress=None, stacked=False, taken=0, **options):
     """Advance ``state0`` (at t_out[0]) through the output times t_out with ``integrator``.
 
-    Fixed-step methods take ``output_steps(t_out, dt)`` equal steps between outputs. ``progress`` is an
-    optional callable(steps_done) for long runs. Returns a list of States, one per output time, or with
-    ``stacked`` a StateSeries (what ``simulate`` records; ``exact`` makes it without a State per sample).
+    Fixed-step methods take ``output_steps(t_out, dt)`` equal steps between outputs (``march``; ``taken``:
+    the steps taken before state0). ``progress`` is an optional callable(steps_done) for long runs. Returns
+    a list of States, one per output time, or with ``stacked`` a StateSeries (what ``simulate`` records;
+    ``exact`` makes it without a State per sample).
     """
     if isinstance(integrator, str):
         integrator = get(integrator)
@@ -561,16 +589,11 @@ def integrate(integrator, system, state0, t_out, dt, progress=None, stacked=Fals
             return integrator.solve_stacked(system, state0, t_out, dt, **options)
         states = integrator.solve(system, state0, t_out, dt, **options)
         return StateSeries.of(states) if stacked else states
-    states = [state0]
-    state = state0
-    taken = 0
-    for gap, k in zip(np.diff(t_out), output_steps(t_out, dt)):
-        h = gap / k
-        for _ in range(k):
-            state = integrator.step(system, state, h)
-            taken += 1
-            state = integrator.keep_on_so3(state, taken)
-        if progress is not None:
-            progress(k)
-        states.append(state)
+    step = integrator.step
+
+    def advance(state, carry, t, h):
+        return step(system, state, h), carry
+
+    states, _, _ = march(advance, state0, t_out, output_steps(t_out, dt), taken=taken,
+                         keep_on_so3=integrator.keep_on_so3 if integrator.keeps_so3 else None, progress=progress)
     return StateSeries.of(states) if stacked else states

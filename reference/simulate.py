@@ -5,7 +5,7 @@
         accumulate forces f, τ of the declared effects
         integrate ṡ over one step (the chosen integrator)
         [contact] broad phase → contacts → classify by v_rel → impulses → resting forces → time of impact
-                  (``collision.world.ContactLoop``: the step is cut at every impact)
+                  (``collision.world.advance``: the step is cut at every impact)
         record the state at output times
 
 ``build_pipeline(scene, integrator)`` lists the stages with the reason each one is there, and the
@@ -26,7 +26,7 @@ from .dynamics import System
 from .effects import FORCE_EFFECTS, Damping, Gravity
 from .trajectory import Trajectory
 
-__all__ = ["SimulationError", "Pipeline", "build_pipeline", "simulate", "DEFAULT_INTEGRATOR"]
+__all__ = ["SimulationError", "Pipeline", "build_pipeline", "simulate", "check_resume", "DEFAULT_INTEGRATOR"]
 
 DEFAULT_INTEGRATOR = "rk4"
 __version__ = "0.1.0"
@@ -137,8 +137,15 @@ def contact_settings(scene, method, dt=None):
     The resting speed is the scene's ``[contact] resting_speed`` if given, else |g|·dt for stepping methods
     (``collision.world.default_resting_speed``) and √(2|g|·EXACT_BOUNCE_HEIGHT·X) for ``exact`` (X the
     scene's ``length_scale``); 0 without gravity.
+
+    A default |g|·dt above every speed at which the bodies can meet (``Scene.meeting_speed``: the initial
+    point speeds plus what gravity adds falling onto the static bodies) would class every impact as resting
+    contact: that is a ``RestingSpeedWarning`` (one line, saying which dt or resting_speed would work).
     """
+    import warnings
+
     from .collision.world import ContactSettings, default_resting_speed
+    from .scene import RestingSpeedWarning
 
     g = np.asarray(scene.gravity, dtype=float) if "gravity" in scene.effects else np.zeros(3)
     given = getattr(scene.contact, "resting_speed", None)
@@ -147,7 +154,17 @@ def contact_settings(scene, method, dt=None):
     elif method.name == "exact":
         v_rest = float(np.sqrt(2.0 * np.linalg.norm(g) * EXACT_BOUNCE_HEIGHT * length_scale(scene)))
     else:
-        v_rest = default_resting_speed(g, scene.dt if dt is None else dt)
+        step = scene.dt if dt is None else dt
+        v_rest = default_resting_speed(g, step)
+        v_meet = scene.meeting_speed() if v_rest > 0.0 else 0.0
+        if 0.0 < v_meet < v_rest:  # (v_meet = 0: nothing can ever meet, so nothing is misclassed)
+            dt_max = v_meet / float(np.linalg.norm(g))
+            scale = 10.0 ** (math.floor(math.log10(dt_max)) - 2)
+            warnings.warn(RestingSpeedWarning(
+                f"{scene.source}: the default resting speed |g|·dt = {v_rest:.3g} m/s (dt = {step:g} s) is above "
+                f"{v_meet:.3g} m/s, the fastest the bodies can meet (initial speeds and drop heights), so every "
+                f"impact would be treated as resting contact; use dt <= {math.floor(dt_max / scale) * scale:.3g} s, "
+                f"or set [contact] resting_speed below {v_meet:.3g} m/s"), stacklevel=2)
     toi = getattr(scene.contact, "toi", None) or "root"
     mu = float(scene.contact.friction) if "friction" in scene.effects else 0.0
     return ContactSettings(restitution=scene.contact.restitution, toi=toi, resting_speed=v_rest, friction=mu)
@@ -204,12 +221,17 @@ class Sampling:
 
 
 def sampling(scene, dt=None, duration=None):
-    """The checked time grid for ``scene`` with optional dt and duration overrides (SimulationError if bad).
+    """The checked time grid for ``scene`` with optional dt and duration overrides (SimulationError if bad:
+    dt or duration not > 0, dt > duration, too many samples or steps).
 
     Output is sampled every ``scene.output_dt``, or every step if dt is larger.
     """
     dt = _positive(scene.dt if dt is None else dt, "dt")
     duration = _positive(scene.duration if duration is None else duration, "duration")
+    if dt > duration:
+        raise SimulationError(
+            f"dt = {dt:g} s is larger than the duration {duration:g} s: the run would be one step of {duration:g} s "
+            f"(2 samples); use dt <= duration (e.g. {duration / 100:.3g} s for 100 steps), or a longer duration")
     output_dt = max(scene.output_dt, dt)
     if not duration / output_dt <= MAX_SAMPLES:
         raise SimulationError(
@@ -229,29 +251,35 @@ def _positive(value, what):
     return float(value)
 
 
-def simulate(scene, integrator=None, dt=None, duration=None, progress=None, **options):
+def simulate(scene, integrator=None, dt=None, duration=None, progress=None, resume=None, **options):
     """Simulate ``scene`` and return its Trajectory.
 
     integrator : a name from ``reference.integrators.INTEGRATORS``; default the scene's, else "rk4"
     dt         : step of fixed-step integrators, s (default: the scene's); never exceeded
     duration   : s (default: the scene's)
     progress   : optional callable(steps_done) for progress display
+    resume     : a Trajectory of an earlier run of this scene (same integrator, dt and options, from
+                 ``Trajectory.load``) to continue from its last sample up to ``duration``: the result, its
+                 samples and events followed by the new ones, is bit for bit the one straight run
     options    : integrator options (``adaptive``: rtol, atol, method)
 
     Output is sampled every ``scene.output_dt`` (or every step if dt is larger).
     """
     grid = sampling(scene, dt, duration)
     pipeline = build_pipeline(scene, integrator, dt=grid.dt, **options)
-    loop = None
+    start = _resume_point(resume, scene, pipeline, grid, options) if resume is not None else _Start.fresh(scene)
+    t_run = grid.t[start.k:]
+    memory = None
     try:
         with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported by _check_finite below
             if pipeline.contact is None:
                 series = _integrators.integrate(
-                    pipeline.integrator, pipeline.system, scene.initial_state(), grid.t, grid.dt,
-                    progress=progress, stacked=True, **options,
+                    pipeline.integrator, pipeline.system, start.state, t_run, grid.dt,
+                    progress=progress, stacked=True, taken=start.taken, **options,
                 )
             else:
-                states, loop = _integrate_with_contact(pipeline, scene, grid, progress, options)
+                states, memory, found = _integrate_with_contact(pipeline, start, t_run, grid.steps[start.k:],
+                                                                progress, options)
                 series = _integrators.StateSeries.of(states)
     except _integrators.IntegratorError as err:
         raise SimulationError(str(err)) from None
@@ -272,59 +300,139 @@ def simulate(scene, integrator=None, dt=None, duration=None, progress=None, **op
         "versions": package_versions(),
     }
     events = ()
-    if loop is not None:
-        c = pipeline.contact
+    if memory is not None:
+        c, tally = pipeline.contact, memory.tally
         meta["contact"] = {"restitution": c.restitution, "toi": c.toi, "resting_speed": c.resting_speed,
                            "friction": c.friction,
-                           "impacts": len(loop.events) - loop.stick_events, "stick_events": loop.stick_events,
-                           "substeps": loop.substeps,
-                           "max_residual": loop.max_residual, "narrow_phase_calls": loop.narrow_calls,
-                           "position_corrections": loop.lifts}
-        events = tuple(loop.events)
+                           "impacts": tally.impacts, "stick_events": tally.stick_events,
+                           "substeps": tally.substeps,
+                           "max_residual": tally.max_residual, "narrow_phase_calls": tally.narrow_calls,
+                           "position_corrections": tally.lifts}
+        events = start.events + tuple(found)
+    carried = None
+    if pipeline.integrator.fixed_step or memory is not None:  # what a resumed run needs to go on bit for bit
+        stepped = grid.steps[start.k:] if pipeline.integrator.fixed_step else np.ones(len(t_run) - 1, dtype=int)
+        carried = {"steps_taken": np.array(start.taken + int(stepped.sum()), dtype=np.int64)}
+        if memory is not None:
+            carried.update({"memory_" + k: v for k, v in memory.to_arrays().items()})
+    if start.k:
+        meta["resumed_at"] = float(grid.t[start.k])
+        series = _integrators.StateSeries(*(np.concatenate([np.asarray(getattr(start.before, f))[:start.k], a])
+                                            for f, a in zip(_integrators.StateSeries._fields, series)))
     model = pipeline.system.model
     traj = Trajectory(t=grid.t, x=series.x, R=series.R, p=series.p, L=np.array(series.L), names=tuple(model.names),
-                      events=events, meta=meta, m=np.asarray(model.m), J0=np.asarray(model.J0))
+                      events=events, meta=meta, m=np.asarray(model.m), J0=np.asarray(model.J0), carried=carried)
     _check_finite(traj)
     return traj
 
 
-def _integrate_with_contact(pipeline, scene, grid, progress, options):
-    """The loop with collisions: each step through ``collision.world.ContactLoop``.
+def _integrate_with_contact(pipeline, start, t_out, steps, progress, options):
+    """The loop with collisions (``integrators.march``), each step ``collision.world.advance`` with the
+    contact memory carried from step to step beside the state. -> (states at t_out, the last memory, events)
 
     Fixed-step methods take their steps of ≤ dt; ``exact`` and ``adaptive`` take one step per output
     interval (the closed form, or one solve_ivp), each cut at every impact.
     """
-    from .collision.world import ContactLoop, exact_motion
+    from .collision.world import ContactWorld, advance, exact_motion
 
     method = pipeline.integrator
     if method.fixed_step:
         def motion(system, state, h):
             return method.step(system, state, h)
-        steps = grid.steps
     elif method.name == "exact":
         motion = exact_motion
-        steps = np.ones(len(grid.t) - 1, dtype=int)
+        steps = np.ones(len(t_out) - 1, dtype=int)
     else:
         def motion(system, state, h):
             return method.solve(system, state, np.array([0.0, h]), h, **options)[-1]
-        steps = np.ones(len(grid.t) - 1, dtype=int)
-    loop = ContactLoop(pipeline.system, motion, pipeline.contact)
-    state = scene.initial_state()
-    states = [state]
-    taken = 0
-    for t0, gap, k in zip(grid.t[:-1], np.diff(grid.t), steps):
-        h = gap / k
-        for j in range(k):
-            try:
-                state = loop.advance(state, t0 + j * h, h)
-            except CollisionError as err:  # say when: "exact refuses" at 0.9 s is not the same as at 0 s
-                raise type(err)(f"{err} (in the step from t = {t0 + j * h:.6g} s)") from None
-            taken += 1
-            state = method.keep_on_so3(state, taken)
-        if progress is not None:
-            progress(int(k))
-        states.append(state)
-    return states, loop
+        steps = np.ones(len(t_out) - 1, dtype=int)
+    world = ContactWorld.of(pipeline.system, motion, pipeline.contact)
+    events = []
+
+    def step(state, memory, t, h):
+        try:
+            state, memory, found = advance(world, state, memory, t, h)
+        except CollisionError as err:  # say when: "exact refuses" at 0.9 s is not the same as at 0 s
+            raise type(err)(f"{err} (in the step from t = {t:.6g} s)") from None
+        events.extend(found)
+        return state, memory
+
+    states, memory, _ = _integrators.march(step, start.state, t_out, steps, carry=start.memory, taken=start.taken,
+                                           keep_on_so3=method.keep_on_so3 if method.keeps_so3 else None,
+                                           progress=progress)
+    return states, memory, events
+
+
+@dataclass(frozen=True, eq=False)
+class _Start:
+    """Where a run starts: the index k of its first sample in the grid, the state there, the steps taken
+    before it, the contact memory, and (resumed) the earlier run's samples and events."""
+
+    k: int
+    state: object
+    taken: int = 0
+    memory: object = None
+    events: tuple = ()
+    before: object = None  # the earlier Trajectory (resumed)
+
+    @classmethod
+    def fresh(cls, scene):
+        if "contact" not in scene.effects:  # free flight never enters collision code
+            return cls(0, scene.initial_state())
+        from .collision.world import ContactMemory
+
+        return cls(0, scene.initial_state(), memory=ContactMemory())
+
+
+def check_resume(traj, scene, integrator=None, dt=None, duration=None, **options):
+    """SimulationError if ``simulate(scene, integrator, dt, duration, resume=traj, **options)`` would refuse to
+    continue ``traj`` (so a caller can say so before any progress is shown); else the sample it starts from."""
+    grid = sampling(scene, dt, duration)
+    pipeline = build_pipeline(scene, integrator, dt=grid.dt, **options)
+    return _resume_point(traj, scene, pipeline, grid, options).k
+
+
+def _resume_point(traj, scene, pipeline, grid, options):
+    """The _Start of a run that continues ``traj`` (SimulationError if it cannot be continued bit for bit)."""
+    from .collision.world import ContactMemory
+    from .state import State
+
+    meta = traj.meta or {}
+
+    def refuse(why):
+        raise SimulationError(f"cannot resume from the file of {meta.get('scene', '?')!r}: {why}")
+
+    if meta.get("engine") != "reference":
+        refuse(f"it was made by {meta.get('engine', 'an unknown engine')!r}; only reference runs can be resumed")
+    if meta.get("scene") != scene.name:
+        refuse(f"it is a run of {meta.get('scene')!r}, not of {scene.name!r}")
+    method = pipeline.integrator
+    if not method.fixed_step and pipeline.contact is None:
+        refuse(f"{method.name} solves a free flight as a whole trajectory, which a continuation would not "
+               "reproduce bit for bit; run it again with --duration")
+    if traj.carried is None:
+        refuse("it holds no continuation (written by an earlier version, or by a whole-trajectory method)")
+    mismatched = [f"{key} {meta.get(key)!r} (now {now!r})" for key, now in (
+        ("integrator", method.name), ("dt", grid.dt), ("output_dt", grid.output_dt), ("options", dict(options)))
+        if meta.get(key) != now]
+    if mismatched:
+        refuse("it was run with " + ", ".join(mismatched) + "; resume with the same settings")
+    t = np.asarray(traj.t, dtype=float)
+    k = len(t) - 1
+    if len(grid.t) <= k + 1 or not np.array_equal(grid.t[:k + 1], t):
+        if len(grid.t) <= k + 1 and np.array_equal(grid.t, t[:len(grid.t)]):
+            refuse(f"it already reaches t = {t[-1]:g} s; ask for a longer --duration")
+        refuse(f"its samples (to t = {t[-1]:g} s) are not the start of this run's output times (every "
+               f"{grid.output_dt:g} s to {grid.duration:g} s): it ended between two outputs")
+    state = State(x=traj.x[k], R=traj.R[k], p=traj.p[k], L=traj.L[k])
+    carried = traj.carried
+    memory = None
+    if pipeline.contact is not None:
+        arrays = {key[len("memory_"):]: v for key, v in carried.items() if key.startswith("memory_")}
+        if not arrays:
+            refuse("it holds no contact memory")
+        memory = ContactMemory.from_arrays(arrays)
+    return _Start(k, state, int(carried["steps_taken"]), memory, tuple(traj.events), traj)
 
 
 def _check_finite(traj):

@@ -50,6 +50,10 @@ class Event:
     v_rel_after: float = float("nan")
 
 
+# The arrays of ``Trajectory.carried`` are stored in the .npz under this prefix, beside t, x, R, p, L.
+CARRIED_PREFIX = "carried_"
+
+
 @dataclass(frozen=True, eq=False)
 class Trajectory:
     t: np.ndarray
@@ -62,6 +66,10 @@ class Trajectory:
     meta: dict = field(default_factory=dict)
     m: np.ndarray | None = None  # (N,) kg, inf for static bodies
     J0: np.ndarray | None = None  # (N, 3, 3) body inertia, kg m²
+    # What the run's last step carried to the next, as named arrays (a reference run: the steps taken and,
+    # with contact, ``collision.world.ContactMemory.to_arrays``), so that ``simulate(..., resume=traj)``
+    # continues it bit for bit; None for engines and for files written before it existed.
+    carried: dict | None = None
 
     @classmethod
     def from_states(cls, t, states, names, model=None, events=(), meta=None):
@@ -120,6 +128,8 @@ class Trajectory:
             arrays["m"] = self.m
         if self.J0 is not None:
             arrays["J0"] = self.J0
+        for key, value in (self.carried or {}).items():
+            arrays[CARRIED_PREFIX + key] = np.asarray(value)
         _write_atomic(path, "wb", lambda fh: np.savez(fh, **arrays))
 
     @classmethod
@@ -131,6 +141,7 @@ class Trajectory:
                 t=data["t"], x=data["x"], R=data["R"], p=data["p"], L=data["L"],
                 names=tuple(str(n) for n in data["names"]), events=events, meta=meta,
                 m=data["m"] if "m" in data else None, J0=data["J0"] if "J0" in data else None,
+                carried={k[len(CARRIED_PREFIX):]: data[k] for k in data.files if k.startswith(CARRIED_PREFIX)} or None,
             )
 
 

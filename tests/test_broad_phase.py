@@ -4,6 +4,7 @@ with what reaches them, and two static bodies never pair."""
 import itertools
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -89,3 +90,20 @@ def test_grid_is_chosen_for_bodies_spread_over_a_plane_and_finds_no_pair_among_a
     assert _sweep_ranges(lo, hi)[3].sum() == 32 * (31 * 32 // 2)
     assert _grid_ranges(lo, hi)[3].sum() == 0
     assert sweep_and_prune(lo, hi) == []
+
+
+def test_one_body_alone_has_no_pairs_and_its_scene_runs():
+    """A single sphere with contact declared and nothing to meet: no pair (it used to fail on an empty list
+    of candidate arrays), and the run is the free fall."""
+    import reference as rb
+    from reference.collision.broad_phase import BroadPhase
+    from reference.collision.shapes import from_spec
+    from reference.scene import scene_from_dict
+
+    phase = BroadPhase([from_spec({"shape": "sphere", "radius": 0.1})], np.array([True]))
+    assert phase.pair_array(np.zeros((1, 3)), np.ones((1, 3)), 0.0).shape == (0, 2)
+    scene = scene_from_dict({"name": "alone", "duration": 0.1, "dt": 1e-2, "effects": ["gravity", "contact"],
+                             "contact": {"restitution": 0.5},
+                             "bodies": [{"name": "ball", "shape": "sphere", "radius": 0.1, "mass": 1.0}]})
+    traj = rb.simulate(scene, integrator="rk4")
+    assert traj.x[-1, 0, 2] == pytest.approx(-0.5 * 9.81 * 0.1**2, rel=1e-12)  # rk4 is exact on a parabola

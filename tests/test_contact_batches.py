@@ -1,6 +1,6 @@
 """What the contact loop does for many contacts at once gives what it does one at a time.
 
-* the batched narrow phase of ``ContactLoop._contacts_now`` (sphere–plane and polyhedron–plane pairs in one
+* the batched narrow phase of ``world._contacts_now`` (sphere–plane and polyhedron–plane pairs in one
   call each) reports the contacts ``narrow_phase.contacts`` reports pair by pair, in the same order;
 * the contact problem solved island by island (one-contact islands in closed form, islands of one shape as
   a stack) gives the u⁺ of one BVLS over all contacts at once, written out here with ``lsq_linear``;
@@ -16,7 +16,8 @@ from scipy.spatial.transform import Rotation
 
 import reference as rb
 from reference.collision import narrow_phase
-from reference.collision.response import ContactSet, body_velocities, contact_jacobian, islands, solve_normal_lcp
+from reference.collision.contact_space import ContactPoint, ContactSet, body_velocities, contact_jacobian, islands
+from reference.collision.response import solve_normal_lcp
 from reference.scene import scene_from_dict
 
 from .strategies import contact_problems
@@ -42,26 +43,28 @@ def _mixed_scene(seed, plane_first):
     ground = {"name": "ground", "shape": "plane", "position": [0.0, 0.0, 0.0],
               "normal": gen.normal(size=3).tolist() if seed % 2 else [0.0, 0.0, 1.0]}
     bodies = [ground] + bodies if plane_first else bodies + [ground]
-    return scene_from_dict({"name": "mixed", "duration": 0.01, "dt": 1e-3, "effects": ["gravity", "contact"],
-                            "contact": {"restitution": 0.5}, "bodies": bodies})
+    scene = scene_from_dict({"name": "mixed", "duration": 0.01, "dt": 1e-3, "effects": ["gravity"],
+                             "contact": {"restitution": 0.5}, "bodies": bodies})
+    return scene.replace(effects=("gravity", "contact"))  # the loader refuses bodies that overlap at t = 0
 
 
 @pytest.mark.parametrize("seed", range(6))
 @pytest.mark.parametrize("plane_first", [False, True])
 def test_batched_narrow_phase_reports_what_each_pair_reports(seed, plane_first):
-    from reference.collision.world import ContactLoop
+    from reference.collision import world as contact_world
 
     scene = _mixed_scene(seed, plane_first)
     pipeline = rb.build_pipeline(scene, "rk4")
-    loop = ContactLoop(pipeline.system, None, pipeline.contact)
+    world = contact_world.ContactWorld.of(pipeline.system, None, pipeline.contact)
+    step = contact_world._Step(world, contact_world.ContactMemory(), scene.dt)
     state = scene.initial_state()
     n = pipeline.system.model.n
     pairs = np.array([(i, j) for i in range(n) for j in range(i + 1, n)])
     margin = np.full(len(pairs), 0.05)
-    batched = loop._contacts_now(state, pairs, margin=margin)
+    batched = contact_world._contacts_now(step, state, pairs, margin=margin)
     expected = []
     for i, j in pairs.tolist():
-        for c in narrow_phase.contacts(loop.shapes[i], state.x[i], state.R[i], loop.shapes[j], state.x[j],
+        for c in narrow_phase.contacts(world.shapes[i], state.x[i], state.R[i], world.shapes[j], state.x[j],
                                        state.R[j], margin=0.05):
             expected.append((i, j, 0.5 * (c.point_a + c.point_b), c.normal, c.distance, c.kind))
     assert len(batched) >= 4  # the scene has contacts to compare
@@ -111,7 +114,7 @@ def test_islands_split_at_static_bodies_and_join_through_moving_ones():
                               static=[False, False, False, False, True])
     z = np.zeros(3)
     pairs = [(0, 4), (1, 4), (1, 2), (3, 4), (2, 4)]  # a | b–c | d, all on the ground
-    contacts = ContactSet.of([rb.collision.response.ContactPoint(a, b, z, np.array([0.0, 0, 1])) for a, b in pairs])
+    contacts = ContactSet.of([ContactPoint(a, b, z, np.array([0.0, 0, 1])) for a, b in pairs])
     label = islands(model, contacts)
     assert label[1] == label[2] == label[4]
     assert len({label[0], label[1], label[3]}) == 3
@@ -121,7 +124,6 @@ def test_stacked_islands_match_each_island_solved_alone():
     """Ten boxes each on the ground by four corners (islands of one shape, solved as one stack) with
     different velocities: each box's u⁺ is that of its island solved on its own."""
     from reference.bodies import Model, box_inertia
-    from reference.collision.response import ContactPoint
     from reference.state import State
 
     gen = np.random.default_rng(3)

@@ -196,17 +196,17 @@ def _reference_runner(scene, integrator, steps):
     pipeline = build_pipeline(scene, integrator)
     system, state, dt = pipeline.system, [scene.initial_state()], scene.dt
     if pipeline.contact is not None:
-        from reference.collision.world import ContactLoop
+        from reference.collision.world import ContactMemory, ContactWorld, advance
 
-        loop = ContactLoop(system, lambda sys_, s, h: method.step(sys_, s, h), pipeline.contact)
-        clock = [0.0]
+        world = ContactWorld.of(system, lambda sys_, s, h: method.step(sys_, s, h), pipeline.contact)
+        carried = [0.0, ContactMemory()]  # the clock and the contact memory, from one timed run to the next
 
         def run():
-            s, t = state[0], clock[0]
+            s, (t, memory) = state[0], carried
             for _ in range(steps):
-                s = loop.advance(s, t, dt)
+                s, memory, _ = advance(world, s, memory, t, dt)
                 t += dt
-            state[0], clock[0] = s, t
+            state[0], carried[:] = s, [t, memory]
         return run
 
     def run():

@@ -158,7 +158,7 @@ class BroadPhase:
             lowest = np.minimum((x0[finite] - x0[p]) @ normal, (x1[finite] - x0[p]) @ normal) - radius
             k = finite[lowest <= 0.0]
             found.append(np.stack([np.minimum(k, p), np.maximum(k, p)], axis=1))
-        pairs = np.concatenate(found).reshape(-1, 2)
+        pairs = np.concatenate(found).reshape(-1, 2) if found else np.zeros((0, 2), dtype=int)  # one body, no plane
         pairs = pairs[self.dynamic[pairs[:, 0]] | self.dynamic[pairs[:, 1]]]
         return _sorted_rows(pairs[:, 0], pairs[:, 1])
 

@@ -35,6 +35,10 @@ def register(sub):
     sim.add_argument("--rtol", type=float, default=None, help="adaptive only")
     sim.add_argument("--atol", type=float, default=None, help="adaptive only")
     sim.add_argument("--out", default=None, help="write the trajectory to FILE.npz")
+    sim.add_argument("--resume", default=None, metavar="FILE.npz",
+                     help="continue the reference run saved in FILE.npz (by --out) from its last sample up to "
+                          "--duration: the result is bit for bit one straight run (integrator, dt and options "
+                          "default to the file's)")
     sim.add_argument("--explain", action="store_true", help="print the pipeline's stages and why, then stop")
     sim.add_argument("--events", action="store_true",
                      help="after the summary, print every contact event (time, bodies, kind, classification, "
@@ -55,7 +59,7 @@ def cmd_simulate(args):
     from reference.integrators import INTEGRATORS
 
     import reference as rb
-    from reference.simulate import sampling, total_steps
+    from reference.simulate import check_resume, sampling, total_steps
 
     from .. import builtin, engines
 
@@ -77,7 +81,15 @@ def cmd_simulate(args):
             raise UserError("--rtol and --atol apply to --engine reference only "
                             f"(see `rigid simulate {args.scene} --engine {args.engine} --explain`)")
         engine_options = engines.cli_options(args.engine, args.integrator, args.bodies, args.settings)
-    sampling(scene, args.dt, args.duration)  # checks dt and duration before anything runs
+    resume = None
+    if args.resume is not None:
+        if args.engine != "reference":
+            raise UserError("--resume continues a reference run only (engines keep no memory to continue from)")
+        resume = _load_resume(args.resume)
+        args.integrator = args.integrator or resume.meta.get("integrator")
+        args.dt = args.dt if args.dt is not None else resume.meta.get("dt")
+        options = options or dict(resume.meta.get("options") or {})
+    grid = sampling(scene, args.dt, args.duration)  # checks dt and duration before anything runs
     if args.explain:
         if args.engine != "reference":
             print(engines.explain(scene, args.engine, dt=args.dt, **engine_options))
@@ -93,11 +105,14 @@ def cmd_simulate(args):
     if args.engine == "reference":
         pipeline = rb.build_pipeline(scene, args.integrator, dt=args.dt, **options)  # all checks before the progress bar
         bar = None
+        done = 0 if resume is None else int(grid.steps[:check_resume(resume, scene, args.integrator, args.dt,
+                                                                     args.duration, **options)].sum())
         if pipeline.integrator.fixed_step:
-            bar = _progress_bar(total_steps(scene, args.dt, args.duration), f"{scene.name} ({pipeline.integrator.name})")
+            bar = _progress_bar(total_steps(scene, args.dt, args.duration) - done,
+                                f"{scene.name} ({pipeline.integrator.name})")
         try:
             traj = rb.simulate(scene, integrator=args.integrator, dt=args.dt, duration=args.duration,
-                               progress=None if bar is None else bar.update, **options)
+                               progress=None if bar is None else bar.update, resume=resume, **options)
         finally:
             if bar is not None:
                 bar.close()
@@ -112,6 +127,18 @@ def cmd_simulate(args):
     if args.events:
         print(events_table(traj.events))
     return 0
+
+
+def _load_resume(path):
+    """The Trajectory saved in ``path``, or one UserError line saying why it cannot be read."""
+    import reference as rb
+
+    try:
+        return rb.Trajectory.load(path)
+    except FileNotFoundError:
+        raise UserError(f"--resume {path}: no such file") from None
+    except (OSError, ValueError, KeyError) as err:
+        raise UserError(f"--resume {path}: not a trajectory file written by `rigid simulate --out` ({err})") from None
 
 
 def _print_summary(traj, scene):
