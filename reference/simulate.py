@@ -38,8 +38,20 @@ class SimulationError(ValueError):
 
 @dataclass(frozen=True)
 class Stage:
+    """One stage of the pipeline: its name, why it runs (or not), and the function that runs it (for the
+    stages of the contact step: the very object ``collision.world.advance`` calls, ``world.COLUMN``)."""
+
     name: str
     why: str
+    run: object = None
+
+    @property
+    def where(self):
+        """The dotted name of the function that runs the stage ("" if it has none)."""
+        if self.run is None:
+            return ""
+        module = getattr(self.run, "__module__", "") or ""
+        return f"{module.removeprefix('reference.')}.{getattr(self.run, '__qualname__', repr(self.run))}"
 
 
 @dataclass(frozen=True, eq=False)
@@ -55,7 +67,7 @@ class Pipeline:
     def explain(self):
         lines = [f"integrator: {self.integrator.name} — {self.integrator.summary}"]
         lines += ["stages per step:"]
-        lines += [f"  {k}. {s.name}: {s.why}" for k, s in enumerate(self.stages, 1)]
+        lines += [f"  {k}. {s.name}{f' [{s.where}]' if s.where else ''}: {s.why}" for k, s in enumerate(self.stages, 1)]
         if self.skipped:
             lines += ["not run:"]
             lines += [f"  - {s.name}: {s.why}" for s in self.skipped]
@@ -97,12 +109,11 @@ def build_pipeline(scene, integrator=None, *, dt=None, **options):
     how = "whole trajectory at once" if not method.fixed_step else "fixed step"
     contact = contact_settings(scene, method, dt) if "contact" in scene.effects else None
     if contact is None:
-        stages.append(Stage("integrate", f"{method.name} ({how}): {method.summary}"))
+        stages.append(Stage("integrate", f"{method.name} ({how}): {method.summary}", method.step or method.solve))
     else:
         how = "fixed step, cut at every impact" if method.fixed_step else "closed form between impacts" if (
             method.name == "exact") else "one solve per output interval, cut at every impact"
-        stages.append(Stage("integrate", f"{method.name} ({how}): {method.summary}"))
-        stages += _contact_stages(contact)
+        stages += _contact_stages(contact, method, how)
     stages.append(Stage("record", "state at each output time"))
     for effect in FORCE_EFFECTS:
         if effect not in scene.effects:
@@ -170,28 +181,16 @@ def contact_settings(scene, method, dt=None):
     return ContactSettings(restitution=scene.contact.restitution, toi=toi, resting_speed=v_rest, friction=mu)
 
 
-def _contact_stages(contact):
-    toi = ("root: Brent's method on the signed distance along the motion, to round-off" if contact.toi == "root"
-           else "bisection: halving the step on 'do the shapes overlap' to 1e-12 s")
-    return [
-        Stage("broad phase", "sweep and prune over axis-aligned boxes swept over the step; planes by half-space "
-                             "test (only this runs while all bodies are apart)"),
-        Stage("contacts (steps 2, 3)", "narrow phase of the candidate pairs: vertex-face and edge-edge by the "
-                                       "separating-axis test, sphere kinds in closed form; normal from B to A"),
-        Stage("classify (step 4)", f"v_rel = n·(ẋa − ẋb): colliding below −{contact.resting_speed:.3g} m/s, "
-                                   "resting within it, separating above"),
-        Stage("impulses (steps 5, 6)", f"simultaneous Newton law with ε = {contact.restitution:g} in rounds "
-                                       "(a non-negative least-squares solve per round): no contact left approaching, order-independent"
-              if not contact.friction else
-              f"in rounds, each Poisson's two phases with Coulomb's law (μ = {contact.friction:g}, circular cone) in "
-              f"both, restitution ε = {contact.restitution:g} of the normal impulse: energy never rises"),
-        Stage("resting contact", "velocity-level complementarity (ε = 0) over the step: forces λ/h ≥ 0 that "
-                                 "hold, zero where the contact opens" if not contact.friction else
-                                 f"velocity-level Coulomb complementarity (μ = {contact.friction:g}, circular cone, "
-                                 "active set) over the step: normal and friction forces λ/h; a slide that stops "
-                                 "within the step ends the sub-step there, and the contact sticks"),
-        Stage("time of impact (step 1)", "conservative advancement (nothing tunnels), then " + toi),
-    ]
+def _contact_stages(contact, method, how):
+    """The stages of ``collision.world.advance``, from its own table (``world.COLUMN``) in the order it runs
+    them; where the column moves the bodies, the motion ``_integrate_with_contact`` gives it (the
+    integrator's step or solve, or the closed form for ``exact``)."""
+    from .collision.world import COLUMN, exact_motion
+
+    motion = exact_motion if method.name == "exact" else method.step or method.solve
+    integrate = Stage("integrate", f"{method.name} ({how}): {method.summary}", motion)
+    return [integrate if stage.run is None else Stage(stage.name, stage.explain(contact), stage.run)
+            for stage in COLUMN]
 
 
 def output_times(duration, output_dt):

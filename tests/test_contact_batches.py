@@ -1,6 +1,6 @@
 """What the contact loop does for many contacts at once gives what it does one at a time.
 
-* the batched narrow phase of ``world._contacts_now`` (sphere–plane and polyhedron–plane pairs in one
+* the batched narrow phase of ``narrow_phase.pair_contacts`` (sphere–plane and polyhedron–plane pairs in one
   call each) reports the contacts ``narrow_phase.contacts`` reports pair by pair, in the same order;
 * the contact problem solved island by island (one-contact islands in closed form, islands of one shape as
   a stack) gives the u⁺ of one BVLS over all contacts at once, written out here with ``lsq_linear``;
@@ -56,12 +56,11 @@ def test_batched_narrow_phase_reports_what_each_pair_reports(seed, plane_first):
     scene = _mixed_scene(seed, plane_first)
     pipeline = rb.build_pipeline(scene, "rk4")
     world = contact_world.ContactWorld.of(pipeline.system, None, pipeline.contact)
-    step = contact_world._Step(world, contact_world.ContactMemory(), scene.dt)
     state = scene.initial_state()
     n = pipeline.system.model.n
     pairs = np.array([(i, j) for i in range(n) for j in range(i + 1, n)])
     margin = np.full(len(pairs), 0.05)
-    batched = contact_world._contacts_now(step, state, pairs, margin=margin)
+    batched = narrow_phase.pair_contacts(world, state, pairs, margin)
     expected = []
     for i, j in pairs.tolist():
         for c in narrow_phase.contacts(world.shapes[i], state.x[i], state.R[i], world.shapes[j], state.x[j],

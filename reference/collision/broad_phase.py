@@ -25,7 +25,12 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["swept_boxes", "sweep_and_prune", "BroadPhase", "candidate_pairs"]
+__all__ = ["swept_boxes", "sweep_and_prune", "BroadPhase", "candidate_pairs", "candidates", "prediction",
+           "pairs_along", "covered", "clear_ahead", "APART_HORIZON_STEPS"]
+
+# While every body is apart, the broad phase looks up to this many steps ahead at once, so that a scene with
+# contact declared and nothing touching pays for its broad phase about once per this many steps.
+APART_HORIZON_STEPS = 64
 
 
 def swept_boxes(x0, x1, radius, margin):
@@ -166,3 +171,56 @@ class BroadPhase:
 def candidate_pairs(shapes, dynamic, x0, x1, margin):
     """``BroadPhase(shapes, dynamic).pairs(x0, x1, margin)`` in one call (see there)."""
     return BroadPhase(shapes, dynamic).pairs(x0, x1, margin)
+
+
+# --- the contact step's stage "candidates" ---------------------------------------------------------------
+# world: the contact step's constants (``world.ContactWorld``: system, broad (a BroadPhase), g and accel
+# (gravity per body and |g|), damping, touch_margin); state: the bodies' State.
+
+def candidates(world, state, h):
+    """The pairs (P, 2) that can meet over the sub-step h from ``state``, and the prediction they came from
+    (x0, x1, margin), against which the motion as taken is checked (``covered``)."""
+    predicted = (state.x,) + prediction(world, state, h)
+    return predicted, world.broad.pair_array(*predicted)
+
+
+def prediction(world, state, h):
+    """Where the broad phase looks before a sub-step is taken: each COM from x to the ballistic
+    x + h v + ½ h² g, grown by the path's sag a h²/8 and by a h² for the integrator's deviation from it
+    (first-order methods are off by O(a h²)), a = |g| + (damping rate)·|v| per body. -> (x1, margin)."""
+    v = state.v(world.system.model)
+    a = world.accel + (world.damping * np.linalg.norm(v, axis=1) if world.damping else 0.0)
+    return state.x + h * v + 0.5 * h * h * world.g, 1.125 * a * h * h + world.touch_margin
+
+
+def pairs_along(world, s0, s1, h):
+    """The pairs over the sub-step as taken from s0 to s1 (positions), grown by the path's sag and the
+    contact distance."""
+    sag = world.accel * h * h / 8.0  # a parabola leaves its chord by at most a h²/8
+    return world.broad.pair_array(s0.x, s1.x, sag + world.touch_margin)
+
+
+def covered(world, predicted, s0, s1, h):
+    """Did the prediction's swept spheres contain those of the motion as taken from s0 to s1 over h
+    (``pairs_along``), so that the broad phase along the motion can find no pair it did not?
+
+    predicted = (x0, x1, margin). The segments x0 → x1 and s0.x → s1.x are, at each fraction of the way,
+    at most δ = max(|Δx0|, |Δx1|) apart; so the taken capsule (radius ρ + m) lies in the predicted one
+    (radius ρ + margin) if δ + m ≤ margin, and then so do their boxes and their reach towards a plane.
+    """
+    x0, x1, margin = predicted
+    m = world.accel * h * h / 8.0 + world.touch_margin
+    delta = np.maximum(np.linalg.norm(s0.x - x0, axis=1), np.linalg.norm(s1.x - x1, axis=1))
+    return bool(np.all(delta + m <= margin))
+
+
+def clear_ahead(world, state, t, h, horizon):
+    """Look further ahead while everything is apart: if the predicted boxes over a horizon H of many steps
+    meet no pair, no broad phase is needed until t + H. H doubles from 2h up to APART_HORIZON_STEPS steps
+    while it stays clear, and starts again at 2h after any step that was not. The prediction's margins
+    (sag and the integrator's O(a H²) deviation from the ballistic path) hold over H as over one step.
+    horizon: the last H. -> (t + H, H) if clear, else (None, h)."""
+    H = min(max(2.0 * horizon, 2.0 * h), APART_HORIZON_STEPS * h)
+    if not len(world.broad.pair_array(state.x, *prediction(world, state, H))):
+        return t + H, H
+    return None, h

@@ -51,7 +51,15 @@ __all__ = [
     "islands",
     "wrench_of",
     "vector_wrench",
+    "pair_keys",
+    "member",
+    "distinct",
+    "TOL_SAME_FEATURE",
 ]
+
+# A contact point of a held pair is one of the held ones if it lies within this fraction of the pair's size
+# of one in either body's frame (a corner is a corner of the box wherever the box is).
+TOL_SAME_FEATURE = 1e-6
 
 
 @dataclass(frozen=True)
@@ -262,3 +270,21 @@ def vector_wrench(state, contacts, impulse, n_bodies):
 def _sum_per_body(body, vectors, n_bodies):
     """Σ_k vectors[k] over the k with body[k] = i, for each body i: (N, 3)."""
     return np.stack([np.bincount(body, weights=vectors[:, c], minlength=n_bodies) for c in range(3)], axis=1)
+
+
+# --- the identity of pairs across steps -----------------------------------------------------------------
+
+def pair_keys(a, b, n_bodies):
+    """One integer per unordered body pair (arrays a, b): min·N + max."""
+    return np.minimum(a, b) * n_bodies + np.maximum(a, b)
+
+
+def member(keys, table):
+    """(K,) bool: keys[k] in the sorted array ``table``."""
+    at = np.minimum(np.searchsorted(table, keys), max(len(table) - 1, 0))
+    return table[at] == keys if len(table) else np.zeros(len(keys), dtype=bool)
+
+
+def distinct(sorted_keys):
+    """The distinct values of a sorted key array."""
+    return sorted_keys[np.concatenate([[True], sorted_keys[1:] != sorted_keys[:-1]])] if len(sorted_keys) else sorted_keys

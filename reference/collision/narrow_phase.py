@@ -71,10 +71,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..algebra import cross
+from .contact_space import ContactPoint, ContactSet
 from .shapes import Plane, Polytope, Sphere
 
 __all__ = ["Contact", "contacts", "face_normal", "edge_edge_normal", "sphere_plane_arrays", "polytope_plane_arrays",
-           "distance", "KINDS", "swap_kind", "TOL_PARALLEL", "TOL_FACE_BIAS", "TOL_ON_PLANE"]
+           "distance", "KINDS", "swap_kind", "TOL_PARALLEL", "TOL_FACE_BIAS", "TOL_ON_PLANE", "padded_vertices",
+           "pair_contacts"]
 
 # Edge pairs with |ea × eb| < TOL_PARALLEL (unit edges: the sine of their angle) are skipped. Normalising
 # ea × eb divides its round-off (~1e-16) by |ea × eb|, so at 1e-6 the axis is still good to ~1e-10; and
@@ -704,3 +706,83 @@ _DISTANCE = {
     _sphere_polytope: _sphere_polytope_distance,
     _polytope_polytope: _polytope_polytope_distance,
 }
+
+
+# --------------------------------------------------------------------------------------------------
+# many pairs at once: the contact step's stage "contacts of the pairs"
+# --------------------------------------------------------------------------------------------------
+
+_SPHERE_PLANE_KINDS = np.array(["sphere-plane", "plane-sphere"], dtype=object)
+_POLYTOPE_PLANE_KINDS = np.array(["vertex-face", "face-vertex"], dtype=object)
+
+
+def padded_vertices(shapes, is_polytope):
+    """The body-frame vertices of every polyhedron in one table, for the batched polyhedron–plane contacts:
+    (N, V, 3) padded to the most vertices of any, and (N, V) bool, which of them are real."""
+    most = max([len(shapes[k].vertices) for k in np.flatnonzero(is_polytope)], default=0)
+    vertices = np.zeros((len(shapes), most, 3))
+    valid = np.zeros((len(shapes), most), dtype=bool)
+    for k in np.flatnonzero(is_polytope):
+        count = len(shapes[k].vertices)
+        vertices[k, :count] = shapes[k].vertices
+        valid[k, :count] = True
+    return vertices, valid
+
+
+def pair_contacts(world, state, pairs, margin):
+    """Steps 2 and 3 for many pairs ((P, 2), rows i < j): every contact point within margin (P,) of each,
+    as a ``contact_space.ContactSet`` in the order of the pairs (and within a pair, as ``contacts`` gives
+    them). Sphere–plane and polyhedron–plane pairs (many bodies on the ground) are found in one vectorised
+    call each, the others pair by pair with ``contacts``.
+
+    world : the contact step's constants (``world.ContactWorld``: shapes, radius, is_sphere, is_plane,
+    is_polytope, plane_normal, vertices, vertex_valid);  state : the bodies' State.
+    """
+    pairs = np.asarray(pairs, dtype=int).reshape(-1, 2)
+    i, j = pairs[:, 0], pairs[:, 1]
+    parts, rank = [], []
+    batched = np.zeros(len(pairs), dtype=bool)
+    for shaped, contacts_of in ((world.is_sphere, _spheres_on_planes), (world.is_polytope, _polytopes_on_planes)):
+        shape_first, plane_first = shaped[i] & world.is_plane[j], world.is_plane[i] & shaped[j]
+        k = np.flatnonzero(shape_first | plane_first)
+        batched[k] = True
+        if len(k):
+            flip = plane_first[k]  # A is the plane: the normal points from the other body (B) to it
+            part, row = contacts_of(world, state, i[k], j[k], flip, margin[k])
+            parts.append(part)
+            rank.append(k[row])
+    for k in np.flatnonzero(~batched):
+        a, b = int(i[k]), int(j[k])
+        found = contacts(world.shapes[a], state.x[a], state.R[a], world.shapes[b], state.x[b], state.R[b],
+                         margin=margin[k])
+        parts.append([ContactPoint(a, b, 0.5 * (c.point_a + c.point_b), np.asarray(c.normal), float(c.distance),
+                                   c.kind) for c in found])
+        rank.append(np.full(len(found), k))
+    if not parts:
+        return ContactSet.of([])
+    if len(parts) == 1:
+        return ContactSet.of(parts[0])
+    out = ContactSet.concatenate(parts)
+    return out[np.argsort(np.concatenate(rank), kind="stable")]
+
+
+def _spheres_on_planes(world, state, i, j, flip, margin):
+    """Contacts of the pairs (i_k, j_k) of a sphere and a plane (the plane is i_k where ``flip``), all at
+    once: (ContactSet, the row of each contact's pair)."""
+    sphere, plane = np.where(flip, j, i), np.where(flip, i, j)
+    n = world.plane_normal[plane]
+    hit, on_sphere, on_plane, d = sphere_plane_arrays(state.x[sphere], world.radius[sphere], state.x[plane], n, margin)
+    kind = _SPHERE_PLANE_KINDS[flip.astype(int)]
+    return ContactSet(i[hit], j[hit], (0.5 * (on_sphere + on_plane))[hit], np.where(flip[:, None], -n, n)[hit],
+                      d[hit], kind[hit]), np.flatnonzero(hit)
+
+
+def _polytopes_on_planes(world, state, i, j, flip, margin):
+    """The same for pairs of a polyhedron and a plane: a vertex–face contact at each vertex within the margin."""
+    body, plane = np.where(flip, j, i), np.where(flip, i, j)
+    n = world.plane_normal[plane]
+    vertices = state.x[body][:, None, :] + np.einsum("mij,mvj->mvi", state.R[body], world.vertices[body])
+    row, _, on_body, on_plane, d = polytope_plane_arrays(vertices, world.vertex_valid[body], state.x[plane], n, margin)
+    flip = flip[row]
+    return ContactSet(i[row], j[row], 0.5 * (on_body + on_plane), np.where(flip[:, None], -n[row], n[row]), d,
+                      _POLYTOPE_PLANE_KINDS[flip.astype(int)]), row

@@ -36,11 +36,17 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from scipy.optimize import brentq
+
+from ..algebra import mat_T_vec
+from . import narrow_phase
+from .contact_space import TOL_SAME_FEATURE, member
 
 from . import CollisionError
 
-__all__ = ["first_contact", "TOL_ROOT_TIME", "TOL_BISECTION_TIME", "MAX_ADVANCES", "TOIError"]
+__all__ = ["first_contact", "bisect", "speed_bound", "first_impact", "new_contact_in_held", "new_point_at",
+           "TOL_ROOT_TIME", "TOL_BISECTION_TIME", "MAX_ADVANCES", "TOIError"]
 
 # Brent's xtol, s: the impact time is wanted to round-off; 1e-15 s is below the resolution of a double
 # at t ≈ 10 s (1.8e-15 s), so brentq stops on its relative tolerance (4 eps) first.
@@ -149,10 +155,146 @@ def _refine(d, a, b, method):
     if method == "root":
         tau = brentq(d, a, b, xtol=TOL_ROOT_TIME, rtol=4 * 2.220446049250313e-16, maxiter=200)
         return tau, d(tau)  # |d| at round-off level, of either sign
-    while b - a > TOL_BISECTION_TIME:  # Intervallhalbierung on "do they overlap?"
-        mid = 0.5 * (a + b)
-        if d(mid) <= 0.0:
-            b = mid
-        else:
-            a = mid
+    a = bisect(lambda tau: d(tau) <= 0.0, a, b)  # Intervallhalbierung on "do they overlap?"
     return a, d(a)
+
+
+def bisect(overlaps, lo, hi):
+    """The slide's Intervallhalbierung: halve [lo, hi] (``overlaps(lo)`` false, ``overlaps(hi)`` true) on the
+    question until it is shorter than TOL_BISECTION_TIME; the lower end, where there is no overlap yet."""
+    while hi - lo > TOL_BISECTION_TIME:
+        mid = 0.5 * (lo + hi)
+        if overlaps(mid):
+            hi = mid
+        else:
+            lo = mid
+    return lo
+
+
+# --- the contact step's stage "first event in the step" -------------------------------------------------
+# world: the contact step's constants (``world.ContactWorld``: system, motion, shapes, radius, settings, and
+# ``keys``/``touch`` per pair); system: the system whose motion is taken (with the resting contact forces);
+# state and end: the bodies at the start and end of the sub-step of h.
+
+def speed_bound(world, s0, s1, i, j):
+    """V ≥ |ḋ| of the pair over the sub-step: relative COM speed + |ω| ρ of each, at both ends (|Δv| is
+    convex in time under constant forces; |ω| ≤ √(2 T_rot / I_min), and T_rot is constant in torque-free
+    rotation)."""
+    model = world.system.model
+    bound = 0.0
+    for s in (s0, s1):
+        v = s.v(model)
+        rel = np.linalg.norm(v[i] - v[j])
+        spin = 0.0
+        for k in (i, j):
+            if model.dynamic[k] and world.radius[k] > 0.0:
+                # |ω| ≤ √(2 T_rot / I_min): ω·Jω = 2 T_rot ≥ I_min |ω|² (tighter than |L|/I_min by √(I_max/I_min))
+                L = s.L[k]
+                T_rot = 0.5 * L @ (s.J_inv(model)[k] @ L)
+                I_min = 1.0 / np.max(np.linalg.eigvalsh(model.J0_inv[k]))
+                spin += np.sqrt(2.0 * T_rot / I_min) * world.radius[k]
+        bound = max(bound, rel + spin)
+    return 1.1 * bound  # 10 % above the bound: the integrator's motion is not exactly the true one
+
+
+def first_impact(world, system, state, end, h, pairs, held, leaving):
+    """Step 1 for the pairs ((P, 2)) not held: the earliest time of impact along the motion, or None
+    (``first_contact`` on each pair's distance along its own motion, the horizon shrinking to the best).
+    held, leaving : pair keys (``world.keys``) of the pairs held and of those touching but moving apart."""
+    best = None
+    keys = world.keys(pairs[:, 0], pairs[:, 1])
+    free = ~member(keys, held)
+    leaving = set(leaving.tolist())
+    for (i, j), key in zip(pairs[free].tolist(), keys[free].tolist()):
+        idx = [i, j]
+        sub = system.subset(idx)
+        sub0 = state.subset(idx)
+        a, b = world.shapes[i], world.shapes[j]
+
+        def d(tau, sub=sub, sub0=sub0, a=a, b=b):
+            s = world.motion(sub, sub0, tau) if tau > 0.0 else sub0
+            return narrow_phase.distance(a, s.x[0], s.R[0], b, s.x[1], s.R[1])
+
+        horizon = h if best is None else best
+        found = first_contact(d, 0.0, horizon, speed_bound(world, state, end, i, j), world.touch(i, j),
+                              method=world.settings.toi, leaving=key in leaving)
+        if found is not None and (best is None or found[0] < best):
+            best = found[0]
+    return best
+
+
+def new_contact_in_held(world, system, state, h, pairs, resting, end=None):
+    """For the pairs held by resting forces: the first τ at which a contact point other than the held ones
+    penetrates deeper than the contact distance (a box rocking onto its next corner), or None; and the
+    narrow-phase calls it took. ``end``: the whole system's motion over h if already taken (then the test at
+    h reads it, and only a pair with a new point there is searched, by its own motion).
+
+    A held pair's distance stays ~0, so its new contacts cannot be found by the root of the distance;
+    they are found by bisection on "does a new point penetrate?", as the slide's Intervallhalbierung.
+    A contact point is one of the held ones if it sits at the same place in either body's frame.
+    -> (τ or None, calls)
+    """
+    best, calls = None, 0
+    # a sphere touches anything convex at one point: no other point can come to penetrate
+    pairs = pairs[~(world.is_sphere[pairs[:, 0]] | world.is_sphere[pairs[:, 1]])]
+    resting_keys = world.keys(resting.a, resting.b)
+    if end is not None and len(pairs):  # the test at h for all pairs at once: search only those with a new point
+        calls += len(pairs)
+        pairs = pairs[new_point_at(world, state, end, pairs, resting, resting_keys)]
+    for i, j in pairs.tolist():
+        held_here = list(resting[resting_keys == world.keys(i, j)])
+        if not held_here:
+            continue
+        idx = [i, j]
+        sub = system.subset(idx)
+        sub0 = state.subset(idx)
+        known = [(sub0.R[0].T @ (c.point - sub0.x[0]), sub0.R[1].T @ (c.point - sub0.x[1])) for c in held_here]
+        touch = world.touch(i, j)
+        same_place = TOL_SAME_FEATURE * (world.radius[i] + world.radius[j])
+        a_shape, b_shape = world.shapes[i], world.shapes[j]
+
+        def new_point_penetrates(tau, sub=sub, sub0=sub0, known=known, touch=touch, same=same_place,
+                                 a_shape=a_shape, b_shape=b_shape, idx=idx):
+            nonlocal calls
+            s = end.subset(idx) if end is not None and tau == h else world.motion(sub, sub0, tau)
+            calls += 1
+            for c in narrow_phase.contacts(a_shape, s.x[0], s.R[0], b_shape, s.x[1], s.R[1], margin=-touch):
+                p = 0.5 * (c.point_a + c.point_b)
+                ra, rb = s.R[0].T @ (p - s.x[0]), s.R[1].T @ (p - s.x[1])
+                if not any(np.linalg.norm(ra - ka) <= same or np.linalg.norm(rb - kb) <= same
+                           for ka, kb in known):
+                    return True
+            return False
+
+        horizon = h if best is None else best
+        if not new_point_penetrates(horizon):
+            continue
+        best = bisect(new_point_penetrates, 0.0, horizon)
+    return best, calls
+
+
+def new_point_at(world, state, end, pairs, resting, resting_keys):
+    """(P,) bool: does a contact point other than the pair's held ones (``resting``, at ``state``)
+    penetrate deeper than the contact distance at ``end``? ``new_point_penetrates`` of
+    ``new_contact_in_held`` at h for all pairs at once (resting_keys: sorted, as resting is)."""
+    i, j = pairs[:, 0], pairs[:, 1]
+    found = narrow_phase.pair_contacts(world, end, pairs, -world.touch(i, j))
+    new = np.zeros(len(pairs), dtype=bool)
+    if not len(found):
+        return new
+    a, b = found.a, found.b
+    local_a = mat_T_vec(end.R[a], found.point - end.x[a])  # where the found points sit in A's and B's frames
+    local_b = mat_T_vec(end.R[b], found.point - end.x[b])
+    keys = world.keys(a, b)
+    first, stop = np.searchsorted(resting_keys, keys, "left"), np.searchsorted(resting_keys, keys, "right")
+    known = np.zeros(len(found), dtype=bool)
+    same = TOL_SAME_FEATURE * (world.radius[a] + world.radius[b])
+    for m in range(int(np.max(stop - first, initial=0))):  # the held points of each found one's pair
+        k = np.minimum(first + m, len(resting) - 1)
+        valid = first + m < stop
+        held_a = mat_T_vec(state.R[a], resting.point[k] - state.x[a])
+        held_b = mat_T_vec(state.R[b], resting.point[k] - state.x[b])
+        known |= valid & ((np.linalg.norm(local_a - held_a, axis=1) <= same)
+                          | (np.linalg.norm(local_b - held_b, axis=1) <= same))
+    new_keys = np.unique(keys[~known])
+    return member(world.keys(i, j), new_keys)

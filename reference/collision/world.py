@@ -5,14 +5,16 @@ model (``ContactWorld``: shapes, sizes, the integrator's motion, the settings), 
 last step carried to this one (``ContactMemory``) in; s(t + h), what this step carries to the next, and the
 events of the step out. Nothing else is read or kept (MuJoCo's ``mj_step(m, d)``; Box2D-Lite's arbiters).
 
-Each sub-step is a column of stages, the lecture's collision steps in the order they run:
+Each sub-step is a column of stages, the lecture's collision steps in the order they run (``COLUMN``, which
+``--explain`` prints, lists them; a test reads ``advance`` and checks that it calls them in this order):
 
-    broad phase: which pairs can meet in what is left of the step      _broad_phase
-    contacts of those pairs: points, normals, distances (steps 2, 3)    _touching (lifted out if deep)
-    classify by v_rel (4); impulses for the colliding ones (5, 6)        _respond
-    resting contacts: forces that hold over the sub-step, λ/h           _resting_forces
+    broad phase: which pairs can meet in what is left of the step      broad_phase.candidates
+    contacts of those pairs: points, normals, distances (steps 2, 3)    _touching (narrow_phase.pair_contacts;
+                                                                          lifted out if deep)
+    classify by v_rel (4); impulses for the colliding ones (5, 6)        _respond (response.impact_rounds)
+    resting contacts: forces that hold over the sub-step, λ/h           _resting_forces (response, friction)
     motion with those forces                                            world.motion
-    the first event in the sub-step: an impact (step 1), a new corner   _first_event
+    the first event in the sub-step: an impact (step 1), a new corner   _first_event (time_of_impact)
         that comes down, or a slide that stops
     … and again from that event, until the step is done
 
@@ -38,15 +40,16 @@ from ..dynamics import System
 from ..effects import Gravity
 from ..state import State
 from ..trajectory import Event
-from . import broad_phase, friction, narrow_phase, response
-from .impulse import COLLIDING, RESTING, SEPARATING
+from . import broad_phase, friction, narrow_phase, response, time_of_impact
+from .contact_space import TOL_SAME_FEATURE, distinct, member, pair_keys
+from .impulse import RESTING
 from .shapes import from_spec
-from .time_of_impact import TOL_BISECTION_TIME, first_contact
 
 from . import CollisionError
 
-__all__ = ["ContactWrench", "ContactWorld", "ContactMemory", "ContactTally", "advance", "ContactSettings", "exact_motion", "TOL_TOUCH", "MAX_SUBSTEPS",
-           "default_resting_speed", "ContactError", "STICK", "hold_band"]
+__all__ = ["ContactWrench", "ContactWorld", "ContactMemory", "ContactTally", "advance", "ColumnStage", "COLUMN",
+           "ContactSettings", "exact_motion", "TOL_TOUCH", "MAX_SUBSTEPS", "default_resting_speed", "ContactError",
+           "STICK", "hold_band"]
 
 STICK = friction.STICK  # the classification of a stop event: a sliding contact came to rest within the step
 
@@ -70,12 +73,6 @@ TOL_SPEED_ROUNDOFF = 1e-12
 # scene's speed scale: a slip that runs straight to zero leaves round-off (1e-16); one whose direction turns
 # on the way, or whose neighbours change mode, leaves far more, and then the contact stops at the step's end.
 TOL_STOP_RESIDUAL = 1e-9
-# A contact point of a held pair is one of the held ones if it lies within this fraction of the pair's size
-# of one in either body's frame (a corner is a corner of the box wherever the box is).
-TOL_SAME_FEATURE = 1e-6
-# While every body is apart, the broad phase looks up to this many steps ahead at once, so that a scene with
-# contact declared and nothing touching pays for its broad phase about once per this many steps.
-APART_HORIZON_STEPS = 64
 # Impacts within one step: more means bounces that accumulate faster than the step can resolve
 # (raise the resting speed, or lower dt).
 MAX_SUBSTEPS = 1000
@@ -190,19 +187,6 @@ def _pair(c):
 
 
 _NO_KEYS = np.zeros(0, dtype=int)
-_SPHERE_PLANE_KINDS = np.array(["sphere-plane", "plane-sphere"], dtype=object)
-_POLYTOPE_PLANE_KINDS = np.array(["vertex-face", "face-vertex"], dtype=object)
-
-
-def _member(keys, table):
-    """(K,) bool: keys[k] in the sorted array ``table``."""
-    at = np.minimum(np.searchsorted(table, keys), max(len(table) - 1, 0))
-    return table[at] == keys if len(table) else np.zeros(len(keys), dtype=bool)
-
-
-def _distinct(sorted_keys):
-    """The distinct values of a sorted key array."""
-    return sorted_keys[np.concatenate([[True], sorted_keys[1:] != sorted_keys[:-1]])] if len(sorted_keys) else sorted_keys
 
 
 # --- the constant model and the memory ------------------------------------------------------------------
@@ -244,13 +228,7 @@ class ContactWorld:
         is_sphere = np.array([s.kind == "sphere" for s in shapes], dtype=bool)
         is_plane = np.array([s.kind == "plane" for s in shapes], dtype=bool)
         is_polytope = ~(is_sphere | is_plane)
-        most = max([len(s.vertices) for s in shapes if s.kind not in ("sphere", "plane")], default=0)
-        vertices = np.zeros((len(shapes), most, 3))
-        vertex_valid = np.zeros((len(shapes), most), dtype=bool)
-        for k in np.flatnonzero(is_polytope):
-            count = len(shapes[k].vertices)
-            vertices[k, :count] = shapes[k].vertices
-            vertex_valid[k, :count] = True
+        vertices, vertex_valid = narrow_phase.padded_vertices(shapes, is_polytope)
         return cls(
             system=system, motion=motion, settings=settings, shapes=shapes, radius=radius,
             g=np.where(model.dynamic[:, None], sum(g, np.zeros(3))[None, :], 0.0),
@@ -266,6 +244,14 @@ class ContactWorld:
     def with_motion(self, motion):
         """The same world stepped by another motion (the bench times the integrator's bare step)."""
         return replace(self, motion=motion)
+
+    def keys(self, a, b):
+        """One integer per unordered body pair (arrays or ints a, b): min·N + max."""
+        return pair_keys(a, b, self.system.model.n)
+
+    def touch(self, i, j):
+        """The contact distance of the pairs (i, j), m: TOL_TOUCH × (ρi + ρj)."""
+        return TOL_TOUCH * (self.radius[i] + self.radius[j])
 
 
 @dataclass(frozen=True)
@@ -382,11 +368,12 @@ def advance(world, state, memory, t, h):
         if rest <= 0.0:
             return state, step.memory(), tuple(step.events)
         # broad phase: the pairs that can meet over what is left of the step
-        predicted, pairs = _broad_phase(world, state, rest)
+        predicted, pairs = broad_phase.candidates(world, state, rest)
         if not len(pairs):  # the cheap path: all bodies apart, only the broad phase ran
             step.held = _NO_KEYS
-            if done == 0.0:
-                _clear_ahead(step, state, t, h)
+            if done == 0.0:  # and maybe for many steps: look ahead
+                until, step.horizon = broad_phase.clear_ahead(world, state, t, h, step.horizon)
+                step.apart_until = step.apart_until if until is None else until
             return world.motion(world.system, state, rest), step.memory(), tuple(step.events)
         # contacts of those pairs (steps 2, 3); a penetration is lifted out, positions only
         state, touching = _touching(step, state, pairs)
@@ -414,19 +401,12 @@ def advance(world, state, memory, t, h):
 
 # --- the stages -----------------------------------------------------------------------------------------
 
-def _broad_phase(world, state, h):
-    """The pairs (P, 2) that can meet over the sub-step h from ``state``, and the prediction they came from
-    (x0, x1, margin), which ``_first_event`` checks the motion as taken against."""
-    predicted = (state.x,) + _prediction(world, state, h)
-    return predicted, world.broad.pair_array(*predicted)
-
-
 def _touching(step, state, pairs):
     """Steps 2 and 3 for the candidate pairs: their contacts now; if one penetrates deeper than the contact
     distance, the bodies are lifted out (``_lift_out``) and the contacts found again. -> (state, contacts)"""
     world = step.world
     touching = _contacts_now(step, state, pairs)
-    if np.any(touching.distance < -_touch(world, touching.a, touching.b)):  # penetrating: lift out, again
+    if np.any(touching.distance < -world.touch(touching.a, touching.b)):  # penetrating: lift out, again
         state = _lift_out(step, state, touching)
         touching = _contacts_now(step, state, pairs)
     return state, touching
@@ -437,148 +417,44 @@ def _first_event(step, system, state, end, span, rest, predicted, pairs, resting
     a pair not held, or of a new contact point of a held pair (a box rocking onto its next corner), or None;
     and whether the sub-step ends at a stop instead (span < rest and nothing earlier). -> (τ or None, stops)"""
     world = step.world
-    keys = _keys(world, pairs[:, 0], pairs[:, 1])
-    if not _covered(world, predicted, state, end, span):  # and the pairs along the motion as taken
-        keys = np.unique(np.concatenate([keys, _keys(world, *_pairs(world, state, end, span).T)]))
+    keys = world.keys(pairs[:, 0], pairs[:, 1])
+    if not broad_phase.covered(world, predicted, state, end, span):  # and the pairs along the motion as taken
+        keys = np.unique(np.concatenate([keys, world.keys(*broad_phase.pairs_along(world, state, end, span).T)]))
         pairs = np.stack([keys // world.system.model.n, keys % world.system.model.n], axis=1)
     held = step.held
-    hit = _first_impact(step, system, state, end, span, pairs, held, leaving)
+    hit = time_of_impact.first_impact(world, system, state, end, span, pairs, held, leaving)
     if len(held):
-        rocking = _new_contact_in_held(step, system, state, span if hit is None else hit, pairs[_member(keys, held)],
-                                       resting, end if hit is None else None)
+        rocking, calls = time_of_impact.new_contact_in_held(world, system, state, span if hit is None else hit,
+                                                            pairs[member(keys, held)], resting,
+                                                            end if hit is None else None)
+        step.narrow_calls += calls
         if rocking is not None:
             hit = rocking
     return hit, hit is None and span < rest
-
-
-# --- broad phase ----------------------------------------------------------------------------------------
-
-def _pairs(world, s0, s1, h):
-    """Broad phase over the sub-step from s0 to s1 (positions), grown by the path's sag and contact distance."""
-    sag = world.accel * h * h / 8.0  # a parabola leaves its chord by at most a h²/8
-    return world.broad.pair_array(s0.x, s1.x, sag + world.touch_margin)
-
-
-def _prediction(world, state, h):
-    """Where the broad phase looks before a sub-step is taken: each COM from x to the ballistic
-    x + h v + ½ h² g, grown by the path's sag a h²/8 and by a h² for the integrator's deviation from it
-    (first-order methods are off by O(a h²)), a = |g| + (damping rate)·|v| per body. -> (x1, margin)."""
-    v = state.v(world.system.model)
-    a = world.accel + (world.damping * np.linalg.norm(v, axis=1) if world.damping else 0.0)
-    return state.x + h * v + 0.5 * h * h * world.g, 1.125 * a * h * h + world.touch_margin
-
-
-def _predicted_pairs(world, state, h):
-    """Broad phase over a sub-step before it is taken (``_prediction``)."""
-    return world.broad.pair_array(state.x, *_prediction(world, state, h))
-
-
-def _covered(world, predicted, s0, s1, h):
-    """Did the prediction's swept spheres contain those of the motion as taken from s0 to s1 over h
-    (``_pairs``), so that the broad phase along the motion can find no pair it did not?
-
-    predicted = (x0, x1, margin). The segments x0 → x1 and s0.x → s1.x are, at each fraction of the way,
-    at most δ = max(|Δx0|, |Δx1|) apart; so the taken capsule (radius ρ + m) lies in the predicted one
-    (radius ρ + margin) if δ + m ≤ margin, and then so do their boxes and their reach towards a plane.
-    """
-    x0, x1, margin = predicted
-    m = world.accel * h * h / 8.0 + world.touch_margin
-    delta = np.maximum(np.linalg.norm(s0.x - x0, axis=1), np.linalg.norm(s1.x - x1, axis=1))
-    return bool(np.all(delta + m <= margin))
-
-
-def _clear_ahead(step, state, t, h):
-    """Look further ahead while everything is apart: if the predicted boxes over a horizon H of many steps
-    meet no pair, no broad phase is needed until t + H. H doubles from 2h up to APART_HORIZON_STEPS steps
-    while it stays clear, and starts again at 2h after any step that was not. The prediction's margins
-    (sag and the integrator's O(a H²) deviation from the ballistic path) hold over H as over one step."""
-    H = min(max(2.0 * step.horizon, 2.0 * h), APART_HORIZON_STEPS * h)
-    if not len(_predicted_pairs(step.world, state, H)):
-        step.apart_until, step.horizon = t + H, H
-    else:
-        step.horizon = h
-
-
-def _touch(world, i, j):
-    return TOL_TOUCH * (world.radius[i] + world.radius[j])
 
 
 def _hold(step, i, j):
     return hold_band(step.world.radius[i] + step.world.radius[j], step.world.settings, step.h)
 
 
-def _keys(world, a, b):
-    """One integer per unordered body pair (arrays a, b): min·N + max."""
-    return np.minimum(a, b) * world.system.model.n + np.maximum(a, b)
-
-
 def _held_mask(step, a, b):
     """(K,) bool: was the pair (a_k, b_k) held by resting forces in the previous stage?"""
-    return _member(_keys(step.world, a, b), step.held)
+    return member(step.world.keys(a, b), step.held)
 
 
 # --- contacts (steps 2, 3) ------------------------------------------------------------------------------
 
 def _contacts_now(step, state, pairs, margin=None):
-    """Steps 2 and 3: all contact points of the touching pairs ((P, 2), rows i < j), as a
-    response.ContactSet in the order of the pairs. A held pair keeps its contacts within the hold band,
-    another within the touching distance. Sphere–plane and polyhedron–plane pairs (many bodies on the
-    ground) are found in one vectorised call each, the others pair by pair. ``margin``: (P,) instead of
-    those distances."""
+    """Steps 2 and 3: all contact points of the pairs ((P, 2), rows i < j) as a ContactSet in the order of
+    the pairs (``narrow_phase.pair_contacts``). A held pair keeps its contacts within the hold band, another
+    within the touching distance; ``margin``: (P,) instead of those distances."""
     world = step.world
     pairs = np.asarray(pairs, dtype=int).reshape(-1, 2)
     i, j = pairs[:, 0], pairs[:, 1]
     step.narrow_calls += len(pairs)
     if margin is None:
-        margin = np.where(_held_mask(step, i, j), _hold(step, i, j), _touch(world, i, j))
-    parts, rank = [], []
-    batched = np.zeros(len(pairs), dtype=bool)
-    for shaped, contacts_of in ((world.is_sphere, _sphere_plane), (world.is_polytope, _polytope_plane)):
-        shape_first, plane_first = shaped[i] & world.is_plane[j], world.is_plane[i] & shaped[j]
-        k = np.flatnonzero(shape_first | plane_first)
-        batched[k] = True
-        if len(k):
-            flip = plane_first[k]  # A is the plane: the normal points from the other body (B) to it
-            part, row = contacts_of(world, state, i[k], j[k], flip, margin[k])
-            parts.append(part)
-            rank.append(k[row])
-    for k in np.flatnonzero(~batched):
-        a, b = int(i[k]), int(j[k])
-        found = narrow_phase.contacts(world.shapes[a], state.x[a], state.R[a], world.shapes[b], state.x[b],
-                                      state.R[b], margin=margin[k])
-        parts.append([response.ContactPoint(a, b, 0.5 * (c.point_a + c.point_b), np.asarray(c.normal),
-                                            float(c.distance), c.kind) for c in found])
-        rank.append(np.full(len(found), k))
-    if not parts:
-        return response.ContactSet.of([])
-    if len(parts) == 1:
-        return response.ContactSet.of(parts[0])
-    out = response.ContactSet.concatenate(parts)
-    return out[np.argsort(np.concatenate(rank), kind="stable")]
-
-
-def _sphere_plane(world, state, i, j, flip, margin):
-    """Contacts of the pairs (i_k, j_k) of a sphere and a plane (the plane is i_k where ``flip``), all at
-    once: (ContactSet, the row of each contact's pair)."""
-    sphere, plane = np.where(flip, j, i), np.where(flip, i, j)
-    n = world.plane_normal[plane]
-    hit, on_sphere, on_plane, d = narrow_phase.sphere_plane_arrays(
-        state.x[sphere], world.radius[sphere], state.x[plane], n, margin)
-    kind = _SPHERE_PLANE_KINDS[flip.astype(int)]
-    return response.ContactSet(i[hit], j[hit], (0.5 * (on_sphere + on_plane))[hit],
-                               np.where(flip[:, None], -n, n)[hit], d[hit], kind[hit]), np.flatnonzero(hit)
-
-
-def _polytope_plane(world, state, i, j, flip, margin):
-    """The same for pairs of a polyhedron and a plane: a vertex–face contact at each vertex within the margin."""
-    body, plane = np.where(flip, j, i), np.where(flip, i, j)
-    n = world.plane_normal[plane]
-    vertices = state.x[body][:, None, :] + np.einsum("mij,mvj->mvi", state.R[body], world.vertices[body])
-    row, _, on_body, on_plane, d = narrow_phase.polytope_plane_arrays(
-        vertices, world.vertex_valid[body], state.x[plane], n, margin)
-    flip = flip[row]
-    return response.ContactSet(i[row], j[row], 0.5 * (on_body + on_plane), np.where(flip[:, None], -n[row], n[row]),
-                               d, _POLYTOPE_PLANE_KINDS[flip.astype(int)]), row
+        margin = np.where(_held_mask(step, i, j), _hold(step, i, j), world.touch(i, j))
+    return narrow_phase.pair_contacts(world, state, pairs, margin)
 
 
 def _lift_out(step, state, touching):
@@ -626,7 +502,7 @@ def _respond(step, state, t, touching):
         _record(step, t, touching, tuple(RESTING for _ in touching), result.v_before, result.v_after,
                 result.impulse, only=landed)
         state, v = result.state, result.v_after
-    penetrating = touching.distance < -_touch(world, touching.a, touching.b)
+    penetrating = touching.distance < -world.touch(touching.a, touching.b)
     # held: not moving apart, or still penetrating. A contact of a pair held in the last stage stays held
     # while it drifts apart slower than v_rest: a pivot's material point leaves its circle by O(|ω|² r h)
     # over a constant-force step, so its contact "separates" at ~|ω|² r h < |g| h = v_rest each step (below
@@ -638,8 +514,8 @@ def _respond(step, state, t, touching):
     hysteresis = was_held & (settings.friction > 0.0)
     keep = (v <= np.where(hysteresis, max(v_rest, v_leave), v_leave)) | penetrating
     resting = touching[keep]
-    held = _distinct(_keys(world, resting.a, resting.b))  # contacts come in the order of their pairs
-    leaving = np.setdiff1d(_keys(world, touching.a, touching.b), held) if len(resting) < len(touching) else _NO_KEYS
+    held = distinct(world.keys(resting.a, resting.b))  # contacts come in the order of their pairs
+    leaving = np.setdiff1d(world.keys(touching.a, touching.b), held) if len(resting) < len(touching) else _NO_KEYS
     step.held = held
     return state, resting, leaving
 
@@ -718,7 +594,7 @@ def _friction_forces(step, state, resting, u, F, h):
     # only contacts that carried load in the last solve (the same point of A) close their gaps: a landing
     # corner is not pulled down, and round-off gaps at four corners (not those of any rigid motion that
     # keeps them sticking) never make the law unsolvable
-    gaps = np.array([c.distance if c.distance > _touch(world, c.a, c.b) and _was_loaded(step, state, c) else 0.0
+    gaps = np.array([c.distance if c.distance > world.touch(c.a, c.b) and _was_loaded(step, state, c) else 0.0
                      for c in resting])
     sol = problem.solve(u + h * F, u, closing=gaps / h)
     step.residual(sol.residual)
@@ -732,7 +608,7 @@ def _friction_forces(step, state, resting, u, F, h):
     # (The pairs held are those of the previous stage: ``_respond`` set step.held to this stage's, which
     # are exactly the pairs of ``resting``; so "not held" is read from the memory the stage started with.)
     slid = (np.array([_pair(c) in step.sliding for c in resting], dtype=bool).reshape(-1)
-            | ~_member(_keys(world, resting.a, resting.b), step.held_before))
+            | ~member(world.keys(resting.a, resting.b), step.held_before))
     stopped = np.array([m == friction.STICK for m in sol.modes]) & (speed0 > v_slip) & slid
     span = h
     if np.any(stopped):
@@ -787,133 +663,57 @@ def _record_stops(step, t, state):
     step.stopping = []
 
 
-# --- the first event (step 1) ---------------------------------------------------------------------------
+# --- the column as a table (what ``--explain`` prints) ---------------------------------------------------
 
-def _speed_bound(world, s0, s1, i, j):
-    """V ≥ |ḋ| of the pair over the sub-step: relative COM speed + |ω| ρ of each, at both ends (|Δv| is
-    convex in time under constant forces; |ω| ≤ √(2 T_rot / I_min), and T_rot is constant in torque-free
-    rotation)."""
-    model = world.system.model
-    bound = 0.0
-    for s in (s0, s1):
-        v = s.v(model)
-        rel = np.linalg.norm(v[i] - v[j])
-        spin = 0.0
-        for k in (i, j):
-            if model.dynamic[k] and world.radius[k] > 0.0:
-                # |ω| ≤ √(2 T_rot / I_min): ω·Jω = 2 T_rot ≥ I_min |ω|² (tighter than |L|/I_min by √(I_max/I_min))
-                L = s.L[k]
-                T_rot = 0.5 * L @ (s.J_inv(model)[k] @ L)
-                I_min = 1.0 / np.max(np.linalg.eigvalsh(model.J0_inv[k]))
-                spin += np.sqrt(2.0 * T_rot / I_min) * world.radius[k]
-        bound = max(bound, rel + spin)
-    return 1.1 * bound  # 10 % above the bound: the integrator's motion is not exactly the true one
+@dataclass(frozen=True)
+class ColumnStage:
+    """One stage of ``advance``'s column: its name, the call that runs it as written in advance's body, the
+    function itself (None for ``world.motion``: the integrator's own step, which the pipeline names), and
+    explain(settings) -> the line ``--explain`` prints for it."""
+
+    name: str
+    call: str
+    run: object
+    explain: object
 
 
-def _first_impact(step, system, state, end, h, pairs, held, leaving):
-    """The earliest time of impact over the pairs ((P, 2)) not held, along the motion, or None.
-    held, leaving : pair keys (``_keys``) of the pairs held and of those touching but moving apart."""
-    world = step.world
-    best = None
-    keys = _keys(world, pairs[:, 0], pairs[:, 1])
-    free = ~_member(keys, held)
-    leaving = set(leaving.tolist())
-    for (i, j), key in zip(pairs[free].tolist(), keys[free].tolist()):
-        idx = [i, j]
-        sub = system.subset(idx)
-        sub0 = state.subset(idx)
-        a, b = world.shapes[i], world.shapes[j]
-
-        def d(tau, sub=sub, sub0=sub0, a=a, b=b):
-            s = world.motion(sub, sub0, tau) if tau > 0.0 else sub0
-            return narrow_phase.distance(a, s.x[0], s.R[0], b, s.x[1], s.R[1])
-
-        horizon = h if best is None else best
-        found = first_contact(d, 0.0, horizon, _speed_bound(world, state, end, i, j), _touch(world, i, j),
-                              method=world.settings.toi, leaving=key in leaving)
-        if found is not None and (best is None or found[0] < best):
-            best = found[0]
-    return best
+def _toi_line(settings):
+    how = ("root: Brent's method on the signed distance along the motion, to round-off" if settings.toi == "root"
+           else "bisection: halving the step on 'do the shapes overlap' to 1e-12 s")
+    return ("the first event in the step: an impact by conservative advancement (nothing tunnels), then " + how
+            + "; a new corner of a held pair coming down (bisection); a slide that stops. The step is cut "
+            "there and the column runs again from it")
 
 
-def _new_contact_in_held(step, system, state, h, pairs, resting, end=None):
-    """For the pairs held by resting forces: the first τ at which a contact point other than the held ones
-    penetrates deeper than the contact distance (a box rocking onto its next corner), or None.
-    ``end``: the whole system's motion over h if already taken (then the test at h reads it, and only a
-    pair with a new point there is searched, by its own motion).
-
-    A held pair's distance stays ~0, so its new contacts cannot be found by the root of the distance;
-    they are found by bisection on "does a new point penetrate?", as the slide's Intervallhalbierung.
-    A contact point is one of the held ones if it sits at the same place in either body's frame.
-    """
-    world = step.world
-    best = None
-    # a sphere touches anything convex at one point: no other point can come to penetrate
-    pairs = pairs[~(world.is_sphere[pairs[:, 0]] | world.is_sphere[pairs[:, 1]])]
-    resting_keys = _keys(world, resting.a, resting.b)
-    if end is not None and len(pairs):  # the test at h for all pairs at once: search only those with a new point
-        pairs = pairs[_new_point_at(step, state, end, pairs, resting, resting_keys)]
-    for i, j in pairs.tolist():
-        held_here = list(resting[resting_keys == _keys(world, i, j)])
-        if not held_here:
-            continue
-        idx = [i, j]
-        sub = system.subset(idx)
-        sub0 = state.subset(idx)
-        known = [(sub0.R[0].T @ (c.point - sub0.x[0]), sub0.R[1].T @ (c.point - sub0.x[1])) for c in held_here]
-        touch = _touch(world, i, j)
-        same_place = TOL_SAME_FEATURE * (world.radius[i] + world.radius[j])
-        a_shape, b_shape = world.shapes[i], world.shapes[j]
-
-        def new_point_penetrates(tau, sub=sub, sub0=sub0, known=known, touch=touch, same=same_place,
-                                 a_shape=a_shape, b_shape=b_shape, idx=idx):
-            s = end.subset(idx) if end is not None and tau == h else world.motion(sub, sub0, tau)
-            step.narrow_calls += 1
-            for c in narrow_phase.contacts(a_shape, s.x[0], s.R[0], b_shape, s.x[1], s.R[1], margin=-touch):
-                p = 0.5 * (c.point_a + c.point_b)
-                ra, rb = s.R[0].T @ (p - s.x[0]), s.R[1].T @ (p - s.x[1])
-                if not any(np.linalg.norm(ra - ka) <= same or np.linalg.norm(rb - kb) <= same
-                           for ka, kb in known):
-                    return True
-            return False
-
-        horizon = h if best is None else best
-        if not new_point_penetrates(horizon):
-            continue
-        lo, hi = 0.0, horizon
-        while hi - lo > TOL_BISECTION_TIME:
-            mid = 0.5 * (lo + hi)
-            if new_point_penetrates(mid):
-                hi = mid
-            else:
-                lo = mid
-        best = lo
-    return best
+def _impulse_line(settings):
+    if not settings.friction:
+        return (f"v_rel = n·(ẋa − ẋb): colliding below −{settings.resting_speed:.3g} m/s, resting within it, "
+                f"separating above; simultaneous Newton law with ε = {settings.restitution:g} in rounds (a "
+                "non-negative least-squares solve per round): no contact left approaching, order-independent")
+    return (f"v_rel = n·(ẋa − ẋb): colliding below −{settings.resting_speed:.3g} m/s, resting within it, "
+            f"separating above; in rounds, each Poisson's two phases with Coulomb's law (μ = {settings.friction:g}, "
+            f"circular cone) in both, restitution ε = {settings.restitution:g} of the normal impulse: energy never rises")
 
 
-def _new_point_at(step, state, end, pairs, resting, resting_keys):
-    """(P,) bool: does a contact point other than the pair's held ones (``resting``, at ``state``)
-    penetrate deeper than the contact distance at ``end``? ``new_point_penetrates`` of
-    ``_new_contact_in_held`` at h for all pairs at once (resting_keys: sorted, as resting is)."""
-    world = step.world
-    i, j = pairs[:, 0], pairs[:, 1]
-    found = _contacts_now(step, end, pairs, margin=-_touch(world, i, j))
-    new = np.zeros(len(pairs), dtype=bool)
-    if not len(found):
-        return new
-    a, b = found.a, found.b
-    local_a = mat_T_vec(end.R[a], found.point - end.x[a])  # where the found points sit in A's and B's frames
-    local_b = mat_T_vec(end.R[b], found.point - end.x[b])
-    keys = _keys(world, a, b)
-    first, stop = np.searchsorted(resting_keys, keys, "left"), np.searchsorted(resting_keys, keys, "right")
-    known = np.zeros(len(found), dtype=bool)
-    same = TOL_SAME_FEATURE * (world.radius[a] + world.radius[b])
-    for m in range(int(np.max(stop - first, initial=0))):  # the held points of each found one's pair
-        k = np.minimum(first + m, len(resting) - 1)
-        valid = first + m < stop
-        held_a = mat_T_vec(state.R[a], resting.point[k] - state.x[a])
-        held_b = mat_T_vec(state.R[b], resting.point[k] - state.x[b])
-        known |= valid & ((np.linalg.norm(local_a - held_a, axis=1) <= same)
-                          | (np.linalg.norm(local_b - held_b, axis=1) <= same))
-    new_keys = np.unique(keys[~known])
-    return _member(_keys(world, i, j), new_keys)
+def _resting_line(settings):
+    if not settings.friction:
+        return "velocity-level complementarity (ε = 0) over the step: forces λ/h ≥ 0 that hold, zero where the contact opens"
+    return (f"velocity-level Coulomb complementarity (μ = {settings.friction:g}, circular cone, active set) over the "
+            "step: normal and friction forces λ/h; a slide that stops within the step ends the sub-step there, "
+            "and the contact sticks")
+
+
+# The stages in the order ``advance`` calls them (tests/test_collision.py reads advance's body and checks it).
+COLUMN = (
+    ColumnStage("broad phase", "broad_phase.candidates", broad_phase.candidates,
+                lambda settings: "sweep and prune over axis-aligned boxes swept over the step; planes by half-space "
+                                 "test (only this runs while all bodies are apart)"),
+    ColumnStage("contacts (steps 2, 3)", "_touching", _touching,
+                lambda settings: "narrow phase of the candidate pairs: vertex-face and edge-edge by the "
+                                 "separating-axis test, sphere kinds in closed form; normal from B to A; a "
+                                 "penetration is lifted out (positions only)"),
+    ColumnStage("classify (step 4) and impulses (steps 5, 6)", "_respond", _respond, _impulse_line),
+    ColumnStage("resting contact", "_resting_forces", _resting_forces, _resting_line),
+    ColumnStage("integrate", "world.motion", None, None),
+    ColumnStage("time of impact (step 1)", "_first_event", _first_event, _toi_line),
+)
