@@ -31,6 +31,10 @@ EXPECTED = {
     "notes.py": ("", "no exercise", ""),
     "relative_velocity_without_b.py": ("relative_velocity", "wrong", "without-B"),
     "skew_correct.py": ("skew", "passed", ""),
+    "time_of_impact_upper_end.py": ("time_of_impact", "wrong", "upper-end"),  # d(τ) is a record that crosses
+    "time_of_impact_correct.py": ("time_of_impact", "passed", ""),  # a bisection of the student's own
+    "classify_no_tolerance.py": ("classify", "wrong", "no-tolerance"),  # a str answer crosses back
+    "friction_square_cone.py": ("friction_impulse", "wrong", "square-cone"),
 }
 
 # Short limits for the misbehaving functions: each is caught at its first call, far below these.
@@ -107,16 +111,41 @@ def test_prints_do_not_garble_the_answer(tmp_path):
 
 
 @pytest.mark.parametrize("name", list(exercises()))
-def test_a_fresh_stub_is_not_started_and_has_the_references_signature(name):
+@pytest.mark.parametrize("with_solution", [False, True], ids=["task", "with-solution"])
+def test_a_fresh_stub_is_not_started_and_has_the_references_signature(name, with_solution):
+    """Both stubs have the reference's signature and are "not started"; only the instructor's has the
+    reference's docstring (with its formula): the student's states the task instead."""
     import inspect
 
     namespace = {}
-    exec(compile(stub(name), f"<stub {name}>", "exec"), namespace)  # noqa: S102 — our generated text
+    exec(compile(stub(name, with_solution=with_solution), f"<stub {name}>", "exec"), namespace)  # noqa: S102
     function, exercise = namespace[name], exercises()[name]
     assert inspect.signature(function) == inspect.signature(exercise.reference_function())
-    assert inspect.getdoc(function) == inspect.getdoc(exercise.reference_function())
+    same_doc = inspect.getdoc(function) == inspect.getdoc(exercise.reference_function())
+    assert same_doc == with_solution
     results = check_exercise(exercise, function)
     assert {r["status"] for r in results} == {"not started"}
+
+
+def test_stub_with_solution_and_did_you_mean_from_the_command_line(capsys):
+    code, task, _ = run(capsys, "exercise", "stub", "impulse_magnitude")
+    assert code == 0 and "(1 + ε)" not in task and "Parameters" in task and "5. Schritt: bestimme Δp" in task
+    code, sheet, _ = run(capsys, "exercise", "stub", "impulse_magnitude", "--with-solution")
+    assert code == 0 and "Δp = −(1 + ε) v_rel⁻ / (wa + wb)" in sheet
+    code, out, err = run(capsys, "exercise", "stub", "impulse")
+    assert code == 2 and not out and len(err.strip().splitlines()) == 1
+    assert "unknown exercise 'impulse' (did you mean 'impulse_magnitude'?)" in err
+
+
+def test_a_failed_check_from_the_command_line_labels_its_figures(capsys):
+    """The issue's example: `expected v_rel⁺ …` and `your Δp gives …`, not `received`."""
+    code, out, _ = run(capsys, "exercise", "check", "impulse_magnitude",
+                       os.path.join(SUBMISSIONS, "impulse_missing_one_plus_eps.py"))
+    lines = out.splitlines()
+    expected = next(k for k, line in enumerate(lines) if line.strip().startswith("expected v_rel⁺"))
+    assert code == 1 and lines[expected + 1].strip().startswith("your Δp gives") and "received" not in out
+    # v_rel⁻ = −2, ε = 1, wa = wb = 1: v_rel⁺ should be 2; the Δp that only stops the bodies gives 0
+    assert float(lines[expected].split()[-1]) == 2.0 and float(lines[expected + 1].split()[-1]) == 0.0
 
 
 def test_stub_then_check_from_the_command_line(capsys, tmp_path):

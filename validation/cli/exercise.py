@@ -1,14 +1,18 @@
 """``rigid exercise``: a student's implementation of a lecture step, checked by the properties of the reference.
 
     rigid exercise list [--json]
-    rigid exercise stub NAME [--out FILE]
+    rigid exercise stub NAME [--out FILE] [--with-solution]
     rigid exercise check NAME FILE.py[:FUNCTION] [--json] [--time-limit S] [--memory-limit MB]
     rigid exercise check-all DIR [--exercise NAME] [--out FILE.csv] [--jobs N]
 
+``stub`` writes the task for a student (inputs, outputs, units, the slide, what is checked; no formula);
+``--with-solution`` the instructor's version with the reference's docstring and its formula.
+
 ``check`` runs the function in a child process with a time and a memory limit and prints a checklist, one
 line per property (passed / wrong / crashed / not started / bad output / timed out / out of memory / not
-run); for a failing one the smallest failing input as a call to paste, expected and received values with
-the tolerance, the largest error seen and a hint in the lecture's terms. Exit status 0 if every property
+run); for a failing one the smallest failing input as a call to paste, the expected figure and the one the
+function's answer gives, each labelled for what it is (``expected v_rel⁺`` / ``your Δp gives``), with the
+tolerance, the largest error seen and a hint in the lecture's terms. Exit status 0 if every property
 passes, 1 if not, 2 for a bad request (an unknown exercise, a missing file). ``check-all`` grades every .py
 file of a folder (the exercise found from the function names the file defines) into one CSV.
 """
@@ -36,10 +40,12 @@ def register(sub):
     ls.add_argument("--json", action="store_true")
     ls.set_defaults(func=cmd_list)
 
-    st = commands.add_parser("stub", help="a file to start from: the signature, the reference's docstring and "
-                                          "raise NotImplementedError")
+    st = commands.add_parser("stub", help="a file to start from: the task (inputs, outputs, units, the slide, what "
+                                          "is checked), the signature and raise NotImplementedError")
     st.add_argument("name")
     st.add_argument("--out", metavar="FILE", default=None, help="write it here (default: print it)")
+    st.add_argument("--with-solution", action="store_true",
+                    help="the instructor's stub: the reference's docstring, with the formula")
     st.set_defaults(func=cmd_stub)
 
     ch = commands.add_parser("check", help="check a student's function against every property of the exercise")
@@ -94,7 +100,7 @@ def cmd_stub(args):
     from ..exercises.stubs import stub
     from ..files import write_whole
 
-    text = stub(args.name)
+    text = stub(args.name, with_solution=args.with_solution)
     if args.out:
         if os.path.exists(args.out):
             raise UserError(f"{args.out} exists: not overwriting a file that may hold a student's work")
@@ -139,8 +145,7 @@ def format_checklist(verdict):
             lines.append("      smallest failing input:")
             lines += [f"          {line}" for line in r["call"].splitlines()]
         if r["expected"] or r["received"]:
-            lines.append(f"      expected  {r['expected']}")
-            lines.append(f"      received  {r['received']}")
+            lines += _figures(r)
         if r["tolerance"] is not None:
             error = "not finite" if r["error"] is None else f"{r['error']:.3g}"
             largest = "not finite" if r["largest_error"] is None else f"{r['largest_error']:.3g}"
@@ -155,6 +160,25 @@ def format_checklist(verdict):
         lines.append(f"{passed} of {len(statuses)} properties pass" + ("" if verdict["passed"] else
                                                                         f" ({verdict['status']})"))
     return "\n".join(lines)
+
+
+def _figures(result):
+    """The expected figure and the function's, each labelled for what it is:
+
+        expected v_rel⁺  2.0
+        your Δp gives    -2.0
+    """
+    quantity = result.get("quantity") or ""
+    left = f"expected {quantity}".rstrip()
+    right = result.get("received_as") or (f"your {quantity}" if quantity else "yours")
+    width = max(len(left), len(right))
+    return [f"      {left:<{width}}  {_hang(result['expected'], width)}",
+            f"      {right:<{width}}  {_hang(result['received'], width)}"]
+
+
+def _hang(text, width):
+    """A figure of several lines (a matrix) with its continuation lines under its first."""
+    return str(text).replace("\n", "\n" + " " * (6 + width + 2))
 
 
 # --- grading a folder -------------------------------------------------------------------------------------

@@ -49,12 +49,20 @@ MAX_EXAMPLES = 60
 
 class Wrong(AssertionError):
     """A property does not hold on one input: what, expected and received, the tolerance and the error
-    (and a hint of its own, when the failure is not the property's: an input changed in place)."""
+    (and a hint of its own, when the failure is not the property's: an input changed in place).
 
-    def __init__(self, what, expected, received, tolerance=None, error=None, hint=None):
+    The figures are labelled for what they are: ``quantity`` names what was compared ("v_rel⁺"), and
+    ``received_as`` says where the received figure comes from ("your Δp gives": computed here from the
+    function's answer; "your n": the answer itself), so a checklist reads ``expected v_rel⁺ 2.0`` /
+    ``your Δp gives -2.0`` rather than a bare "received".
+    """
+
+    def __init__(self, what, expected, received, tolerance=None, error=None, hint=None, quantity="",
+                 received_as=""):
         super().__init__(what)
         self.what, self.expected, self.received = what, expected, received
         self.tolerance, self.error, self.hint = tolerance, error, hint
+        self.quantity, self.received_as = quantity, received_as
 
 
 class TimedOut(Exception):
@@ -91,11 +99,13 @@ class Property:
     """A claim about the step, checked on many inputs.
 
     name     : short id, e.g. "cross-product"
-    says     : the claim in the lecture's terms
+    says     : the claim in the lecture's terms (the checklist's line; it may hold the formula)
     inputs   : () -> hypothesis strategy of argument tuples for the function
     check    : check(ctx, *args): ctx.run(*args) calls the implementation, ctx.close(...) compares; raises Wrong
     examples : argument tuples tried first, in order (the lecture's worked examples, the simplest cases)
     hint     : what to look at when it fails and no known mistake matches
+    checks   : what is checked, told without the answer, for the stub handed to a student and
+               docs/exercises.md (default: ``says``, when that gives nothing away)
     """
 
     name: str
@@ -104,25 +114,40 @@ class Property:
     check: Callable
     examples: tuple = ()
     hint: str = ""
+    checks: str = ""
+
+    @property
+    def brief(self):
+        """What is checked, without the answer: ``checks``, or ``says`` where that gives nothing away."""
+        return self.checks or self.says
 
 
 @dataclass(frozen=True)
 class Exercise:
     """A lecture step to implement: the reference function it is named after, its slide, its properties.
 
-    read : read(output) -> the output as float arrays of the expected shapes (raises BadOutput)
-    task : what to write, beyond the reference's docstring (the inputs' attributes, what to return)
+    read    : read(output) -> the output as float arrays of the expected shapes (raises BadOutput)
+    task    : what to write, beyond the reference's docstring (the inputs' attributes, what to return); it may
+              hold the formula: it goes into the instructor's stub (``--with-solution``) only
+    inputs  : ((parameter, type, meaning with shape, frame and unit), …), one per parameter of the reference
+              function, in order: the task as a student's stub states it, without the answer
+    returns : ((name, type, meaning with shape, frame and unit), …): what the function returns, likewise
+    note    : what else a student's stub says (how a result of several parts may be returned; the law to use
+              where the slides give none), without the answer
     """
 
     name: str
     reference: str  # "module:function"
     slide: str  # the slide's title, German, as in the lecture
-    gloss: str  # its English gloss
+    gloss: str  # its English gloss (no formula: it heads the student's stub)
     task: str
     read: Callable
     properties: tuple
     mistakes: tuple = ()
     solution: str = ""  # where the worked solution is: the reference's source, as a link for docs/exercises.md
+    inputs: tuple = ()
+    returns: tuple = ()
+    note: str = ""
 
     def reference_function(self):
         import importlib
@@ -258,16 +283,22 @@ class Context:
         self.answered = True
         return value
 
-    def close(self, what, received, expected, atol=0.0, rtol=0.0):
-        """received ≈ expected to |r − e| ≤ atol + rtol |e| elementwise; else Wrong with the worst error."""
-        with np.errstate(all="ignore"):  # a student's inf or NaN is a finding, not a warning
-            return self._close(what, received, expected, atol, rtol)
+    def close(self, what, received, expected, atol=0.0, rtol=0.0, *, quantity, received_as=None):
+        """received ≈ expected to |r − e| ≤ atol + rtol |e| elementwise; else Wrong with the worst error.
 
-    def _close(self, what, received, expected, atol, rtol):
+        quantity    : what the figures are, e.g. "v_rel⁺" (the checklist prints "expected v_rel⁺ …")
+        received_as : where the received figure comes from, e.g. "your Δp gives" when it is computed from the
+                      answer (default "your QUANTITY": the answer itself)
+        """
+        labels = dict(quantity=quantity, received_as=received_as or f"your {quantity}")
+        with np.errstate(all="ignore"):  # a student's inf or NaN is a finding, not a warning
+            return self._close(what, received, expected, atol, rtol, labels)
+
+    def _close(self, what, received, expected, atol, rtol, labels):
         received, expected = np.asarray(received, dtype=float), np.asarray(expected, dtype=float)
         if received.shape != expected.shape:
             raise Wrong(f"{what}: shape {received.shape}, expected {expected.shape}", literal(expected),
-                        literal(received))
+                        literal(received), **labels)
         bound = atol + rtol * np.abs(expected)
         error = np.abs(received - expected)
         finite = np.isfinite(received)
@@ -280,13 +311,21 @@ class Context:
             self.largest = math.inf
         if not (np.all(finite) and np.all(error <= bound)):
             raise Wrong(what, _show(expected), _show(received), tolerance=scale,
-                        error=float(np.max(error)) if np.all(finite) else math.inf)
+                        error=float(np.max(error)) if np.all(finite) else math.inf, **labels)
         return worst
 
-    def that(self, what, condition, expected="", received=""):
-        """A yes/no claim: Wrong(what) unless ``condition``."""
+    def that(self, what, condition, expected="", received="", *, quantity="", received_as=None):
+        """A yes/no claim: Wrong(what) unless ``condition``; ``expected`` is the condition on ``quantity``
+        ("≥ 0"), ``received`` the figure that breaks it (labelled as for ``close``)."""
         if not condition:
-            raise Wrong(what, expected, received)
+            raise Wrong(what, expected, received, quantity=quantity,
+                        received_as=received_as or (f"your {quantity}" if quantity else ""))
+
+    def equal(self, what, received, expected, *, quantity, received_as=None):
+        """received == expected, for answers that are not numbers (a class: "colliding"); else Wrong."""
+        if received != expected:
+            raise Wrong(what, repr(expected), repr(received), quantity=quantity,
+                        received_as=received_as or f"your {quantity}")
 
 
 MUTATION_HINT = "compute new values and return them: the lecture's step does not change its inputs (copy first)"
@@ -324,8 +363,8 @@ def check_property(exercise, prop, impl, path=None, max_examples=MAX_EXAMPLES):
                     suppress_health_check=list(HealthCheck), report_multiple_bugs=False, print_blob=False,
                     phases=(Phase.explicit, Phase.generate, Phase.shrink))(test)
     result = {"property": prop.name, "says": prop.says, "status": PASSED, "call": "", "expected": "",
-              "received": "", "tolerance": None, "error": None, "largest_error": 0.0, "hint": "", "mistake": None,
-              "detail": ""}
+              "received": "", "quantity": "", "received_as": "", "tolerance": None, "error": None,
+              "largest_error": 0.0, "hint": "", "mistake": None, "detail": ""}
     try:
         test()
     except Exception:  # noqa: BLE001 — the failure itself is in ``last``
@@ -350,7 +389,8 @@ def check_property(exercise, prop, impl, path=None, max_examples=MAX_EXAMPLES):
         result.update(status=BAD_OUTPUT, detail=str(fail), hint=prop.hint)
     else:
         result.update(status=WRONG, detail=fail.what, expected=fail.expected, received=fail.received,
-                      tolerance=fail.tolerance, error=fail.error, hint=fail.hint or prop.hint)
+                      quantity=fail.quantity, received_as=fail.received_as, tolerance=fail.tolerance,
+                      error=fail.error, hint=fail.hint or prop.hint)
     if status_of(fail) in (WRONG, CRASHED) and not (isinstance(fail, Wrong) and fail.hint):
         mistake = recognise(exercise, impl, [args, *failing, *drawn(prop, RECOGNITION_INPUTS)], path)
         if mistake is not None:
@@ -433,7 +473,8 @@ def recognise(exercise, impl, inputs, path=None):
 
     def outcome(function, args):
         try:
-            return ctx.call(function, *args[:n])
+            with np.errstate(all="ignore"):  # a mistake's 0/0 is its answer (NaN), as the student's is
+                return ctx.call(function, *args[:n])
         except Crash as crash:
             return type(crash.error)
         except Exception as err:  # noqa: BLE001 — a wrong shape, a changed input, not started
@@ -456,9 +497,12 @@ def _all_close(a, b, rtol=1e-9):
     if isinstance(a, tuple) or isinstance(b, tuple):
         return isinstance(a, tuple) and isinstance(b, tuple) and len(a) == len(b) and all(
             _all_close(x, y, rtol) for x, y in zip(a, b))
+    if isinstance(a, str) or isinstance(b, str):  # a class ("colliding"), not a number
+        return a == b
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    return a.shape == b.shape and bool(np.allclose(a, b, rtol=rtol, atol=rtol * (1.0 + float(np.max(np.abs(b)))
-                                                                                  if b.size else 0.0)))
+    finite = np.abs(b[np.isfinite(b)])
+    return a.shape == b.shape and bool(np.allclose(a, b, rtol=rtol, equal_nan=True,
+                                                   atol=rtol * (1.0 + float(np.max(finite)) if finite.size else 0.0)))
 
 
 def check_exercise(exercise, impl, path=None, max_examples=MAX_EXAMPLES, only=None):

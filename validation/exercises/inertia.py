@@ -34,13 +34,13 @@ def _size(*arrays):
 def _skew_cross(ctx, a, b):
     A = ctx.run(a)
     ctx.close(f"skew(a) @ b should be a × b (here b = {b.tolist()})", A @ b, np.cross(a, b),
-              atol=TOL_ROUNDOFF * _size(a) * _size(b))
+              atol=TOL_ROUNDOFF * _size(a) * _size(b), quantity="a × b", received_as="your skew(a) @ b gives")
 
 
 def _skew_antisymmetric(ctx, a):
     A = ctx.run(a)
     ctx.close("skew(a) should be antisymmetric: skew(a)ᵀ = −skew(a), zero diagonal", A.T, -A,
-              atol=TOL_ROUNDOFF * _size(a))
+              atol=TOL_ROUNDOFF * _size(a), quantity="−skew(a)", received_as="the transpose of your skew(a)")
 
 
 def _skew_right(a):
@@ -63,6 +63,8 @@ SKEW = Exercise(
     slide="Das Kreuzprodukt",
     gloss="the cross product as a skew-symmetric matrix",
     task="Return the 3×3 matrix [a]× of one vector a (shape (3,)), so that [a]× @ b equals a × b.",
+    inputs=(("a", "ndarray (3,)", "a vector, in any unit"),),
+    returns=(("A", "ndarray (3, 3)", "the matrix [a]× of the slide: A @ b is a × b for every b, in the unit of a"),),
     read=lambda out: as_array(out, (3, 3), "skew(a)"),
     properties=(
         Property("cross-product", "[a]× b = a × b for every a and b", check=_skew_cross,
@@ -103,9 +105,11 @@ def _read_particle_body(out):
 def _particles_mass_centre(ctx, masses, points):
     m, x, _ = ctx.run(masses, points)
     scale = _size(masses) * _size(points)
-    ctx.close("m should be the sum of the particle masses", m, masses.sum(), atol=TOL_ROUNDOFF * scale)
+    ctx.close("m should be the sum of the particle masses", m, masses.sum(), atol=TOL_ROUNDOFF * scale,
+              quantity="m")
     ctx.close("x should be the centre of mass: Σ mᵢ (xᵢ − x) = 0", (masses[:, None] * (points - x)).sum(axis=0),
-              np.zeros(3), atol=TOL_ROUNDOFF * scale * len(masses))
+              np.zeros(3), atol=TOL_ROUNDOFF * scale * len(masses), quantity="Σ mᵢ (xᵢ − x)",
+              received_as="your x gives")
 
 
 def _particles_axis_moments(ctx, masses, points, u):
@@ -117,8 +121,10 @@ def _particles_axis_moments(ctx, masses, points, u):
     for axis in (E[0], E[1], E[2], u):
         distance2 = np.sum(np.cross(r, axis) ** 2, axis=1)  # |r̄ᵢ × u|² = squared distance from the axis
         ctx.close(f"uᵀ J0 u should be Σ mᵢ · (distance from the axis)² for u = {axis.tolist()}", axis @ J0 @ axis,
-                  masses @ distance2, atol=TOL_ROUNDOFF * scale)
-    ctx.close("J0 should be symmetric", J0.T, J0, atol=TOL_ROUNDOFF * scale)
+                  masses @ distance2, atol=TOL_ROUNDOFF * scale, quantity="the moment about u",
+                  received_as="your J0 gives")
+    ctx.close("J0 should be symmetric", J0.T, J0, atol=TOL_ROUNDOFF * scale, quantity="J0",
+              received_as="the transpose of your J0")
 
 
 def _particles_about_the_centre(ctx, masses, points, t):
@@ -127,9 +133,9 @@ def _particles_about_the_centre(ctx, masses, points, t):
     m1, x1, J1 = ctx.run(masses, points + t)
     scale = _size(masses) * _size(points, t) ** 2 * len(masses)
     ctx.close(f"x should move with the particles (all moved by t = {t.tolist()})", x1 - x0, t,
-              atol=TOL_ROUNDOFF * _size(points, t))
+              atol=TOL_ROUNDOFF * _size(points, t), quantity="the shift of x", received_as="your x moved by")
     ctx.close(f"J0 is about the centre of mass: moving all particles by t = {t.tolist()} must not change it", J1, J0,
-              atol=TOL_ROUNDOFF * scale)
+              atol=TOL_ROUNDOFF * scale, quantity="J0 (your J0 before the move)", received_as="your J0 after it")
 
 
 def _particles_about_origin(masses, points):
@@ -163,6 +169,11 @@ PARTICLE_BODY = Exercise(
     gloss="the inertia tensor of rigidly connected particles",
     task="masses is (n,), points is (n, 3). Return (m, x, J0): the total mass, the centre of mass (3,) and the "
          "inertia tensor (3, 3) about the centre of mass.",
+    inputs=(("masses", "ndarray (n,)", "the particle masses mᵢ > 0, kg"),
+            ("points", "ndarray (n, 3)", "the particle positions xᵢ, in a frame fixed to the body, m")),
+    returns=(("m", "float", "the total mass, kg"),
+             ("x", "ndarray (3,)", "the centre of mass, in the frame of points, m"),
+             ("J0", "ndarray (3, 3)", "the inertia tensor about the centre of mass, in that frame, kg m²")),
     read=_read_particle_body,
     properties=(
         Property("mass-and-centre", "m = Σ mᵢ and the centre of mass x has Σ mᵢ (xᵢ − x) = 0",
@@ -209,19 +220,21 @@ def _box_gauss(ctx, mass, size):
     corners = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)], dtype=float) * g
     expected = mass / 8.0 * sum(r @ r * np.eye(3) - np.outer(r, r) for r in corners)
     ctx.close("J should be the inertia of the uniform box: that of 8 particles m/8 at (±a, ±b, ±c)/(2√3)", J,
-              expected, atol=TOL_ROUNDOFF * mass * _size(size) ** 2)
+              expected, atol=TOL_ROUNDOFF * mass * _size(size) ** 2, quantity="J")
 
 
 def _box_scaling(ctx, mass, size):
     J = ctx.run(mass, size)
     ctx.close("J should grow with the square of the size: J(2·size) = 4 J(size)", ctx.run(mass, 2.0 * size), 4.0 * J,
-              atol=TOL_ROUNDOFF * mass * _size(size) ** 2)
+              atol=TOL_ROUNDOFF * mass * _size(size) ** 2, quantity="4 J(size) (from your J)",
+              received_as="your J(2·size)")
     ctx.close("J should be proportional to the mass: J(3m) = 3 J(m)", ctx.run(3.0 * mass, size), 3.0 * J,
-              atol=TOL_ROUNDOFF * mass * _size(size) ** 2)
+              atol=TOL_ROUNDOFF * mass * _size(size) ** 2, quantity="3 J(m) (from your J)", received_as="your J(3m)")
     moments = np.diag(J)
     ctx.that("the moments of a real body obey the triangle inequality I1 + I2 ≥ I3",
              all(moments[i] + moments[(i + 1) % 3] >= moments[(i + 2) % 3] * (1 - 1e-12) for i in range(3)),
-             received=np.array2string(moments))
+             expected="I1 + I2 ≥ I3 for every order", received=np.array2string(moments),
+             quantity="moments (the diagonal of J)", received_as="your moments")
 
 
 def _box_half_lengths(mass, size):
@@ -248,10 +261,15 @@ BOX_INERTIA = Exercise(
     gloss="the inertia tensor of a uniform box",
     task="mass is a number (kg), size the full edge lengths (a, b, c) along the body's x, y, z (m). Return the "
          "3×3 inertia tensor about the centre, in the box's own frame.",
+    inputs=(("mass", "float", "the box's mass, uniform, kg"),
+            ("size", "ndarray (3,)", "the full edge lengths (a, b, c) along the body's x, y, z, m")),
+    returns=(("J0", "ndarray (3, 3)", "the inertia tensor about the centre, in the box's own frame, kg m²"),),
     read=_read_inertia,
     properties=(
         Property("uniform-box", "J is the inertia of the uniform box, equal to that of 8 particles m/8 at "
-                 "(±a, ±b, ±c)/(2√3)", check=_box_gauss, inputs=_boxes,
+                 "(±a, ±b, ±c)/(2√3)",
+                 checks="J is the inertia tensor of the uniform box, computed here another way",
+                 check=_box_gauss, inputs=_boxes,
                  examples=(UNIT_CUBE, (1.0, np.array([0.1, 0.4, 0.8]))),
                  hint="J = (m/12) diag(b² + c², a² + c², a² + b²): each moment comes from the extent across its axis"),
         Property("scaling", "J ∝ m and ∝ size², and its moments obey the triangle inequality", check=_box_scaling,
@@ -276,15 +294,17 @@ def _inertia_axis_moment(ctx, R, J0, u):
     J = ctx.run(R, J0)
     ub = R.T @ u
     ctx.close(f"uᵀ J u should be (Rᵀu)ᵀ J0 (Rᵀu) for the world axis u = {u.tolist()}", u @ J @ u, ub @ J0 @ ub,
-              atol=TOL_ROUNDOFF * _size(J0))
-    ctx.close("J should be symmetric", J.T, J, atol=TOL_ROUNDOFF * _size(J0))
+              atol=TOL_ROUNDOFF * _size(J0), quantity="the moment about u", received_as="your J gives")
+    ctx.close("J should be symmetric", J.T, J, atol=TOL_ROUNDOFF * _size(J0), quantity="J",
+              received_as="the transpose of your J")
 
 
 def _inertia_momentum(ctx, R, J0, w_body):
     """A body turning at ω (body coordinates ω_b) has L = R J0 ω_b in the world: J (R ω_b) = R (J0 ω_b)."""
     J = ctx.run(R, J0)
     ctx.close(f"J ω should be the world angular momentum R J0 ω_b (ω_b = {w_body.tolist()})", J @ (R @ w_body),
-              R @ (J0 @ w_body), atol=TOL_ROUNDOFF * _size(J0) * _size(w_body))
+              R @ (J0 @ w_body), atol=TOL_ROUNDOFF * _size(J0) * _size(w_body), quantity="L = J ω",
+              received_as="your J gives")
 
 
 RZ90 = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # a quarter turn about z
@@ -294,15 +314,20 @@ INERTIA_WORLD = Exercise(
     name="inertia_world",
     reference="reference.state:inertia_world",
     slide="Die effiziente Berechnung des Trägheitstensors J(t)",
-    gloss="the inertia tensor in world coordinates, J = R J0 Rᵀ",
+    gloss="the inertia tensor in world coordinates, J(t), from the body's J0",
     task="R is a rotation (3, 3), body → world; J0 the body-frame inertia (3, 3). Return J in world coordinates.",
+    inputs=(("R", "ndarray (3, 3)", "the orientation, a rotation: body frame → world frame, no unit"),
+            ("J0", "ndarray (3, 3)", "the inertia tensor in the body frame, about the centre of mass, kg m²")),
+    returns=(("J", "ndarray (3, 3)", "the same body's inertia tensor in world coordinates, kg m²"),),
     read=_read_inertia,
     properties=(
         Property("axis-moment", "the moment about a world axis u is the body's about Rᵀu: uᵀ J u = (Rᵀu)ᵀ J0 (Rᵀu)",
+                 checks="the moment of inertia about any world axis is that of the body about the same axis",
                  check=_inertia_axis_moment, inputs=lambda: st.tuples(rotations(), spd_inertias(), unit_vectors()),
                  examples=((RZ90, RACKET, E[0]), (RZ90, RACKET, np.array([0.6, 0.8, 0.0]))),
                  hint="the tensor turns on both sides: J = R J0 Rᵀ"),
         Property("angular-momentum", "L = J ω = R J0 ω_b for a body turning at ω = R ω_b",
+                 checks="J ω is the world angular momentum of the body turning at ω",
                  check=_inertia_momentum, inputs=lambda: st.tuples(rotations(), spd_inertias(), vectors(5.0)),
                  examples=((RZ90, RACKET, E[1]),),
                  hint="J ω = R J0 Rᵀ ω: turn ω into the body frame (Rᵀ), apply J0, turn the result back (R)"),

@@ -73,9 +73,10 @@ def _read_derivative(out):
 def _derivative_translation(ctx, model, state, force, torque):
     xdot, _, pdot, Ldot = ctx.run(model, state, force, torque)
     s = _scale(model, state)
-    ctx.close("ẋ should be m⁻¹ p for each body", xdot, state.p / model.m[:, None], atol=TOL_ROUNDOFF * s)
-    ctx.close("ṗ should be the force f", pdot, force, atol=TOL_ROUNDOFF * _size(force))
-    ctx.close("L̇ should be the torque τ", Ldot, torque, atol=TOL_ROUNDOFF * _size(torque))
+    ctx.close("ẋ should be m⁻¹ p for each body", xdot, state.p / model.m[:, None], atol=TOL_ROUNDOFF * s,
+              quantity="ẋ")
+    ctx.close("ṗ should be the force f", pdot, force, atol=TOL_ROUNDOFF * _size(force), quantity="ṗ")
+    ctx.close("L̇ should be the torque τ", Ldot, torque, atol=TOL_ROUNDOFF * _size(torque), quantity="L̇")
 
 
 def _derivative_rotation(ctx, model, state, force, torque):
@@ -84,7 +85,7 @@ def _derivative_rotation(ctx, model, state, force, torque):
     w = _omega(model, state)
     expected = np.cross(w[:, :, None], state.R, axis=1)  # ω × each column of R
     ctx.close("Ṙ should be [ω]× R with ω = J⁻¹ L (J = R J0 Rᵀ): every body axis turns as ω × axis", Rdot, expected,
-              atol=TOL_ROUNDOFF * _scale(model, state) * len(model.names))
+              atol=TOL_ROUNDOFF * _scale(model, state) * len(model.names), quantity="Ṙ")
 
 
 def _wrong_derivative(omega_of, order="left"):
@@ -124,12 +125,25 @@ DERIVATIVE = Exercise(
     task="model has per body m, inv_m (1/m), J0 and J0_inv; state has x, R, p, L (world frame, one row per body); "
          "force and torque are (N, 3). Return (xdot, Rdot, pdot, Ldot) — a tuple of four arrays, or "
          "reference.dynamics.StateDerivative.",
+    inputs=(("model", "reference.bodies.Model", "per body: m (N,) kg, inv_m = 1/m (N,) 1/kg, J0 and J0_inv = J0⁻¹ "
+             "(N, 3, 3) in the body frame, kg m² and 1/(kg m²)"),
+            ("state", "reference.state.State", "per body, world frame: x (N, 3) m, R (N, 3, 3) body → world (no "
+             "unit), p (N, 3) kg m/s, L (N, 3) kg m²/s about the centre of mass"),
+            ("force", "ndarray (N, 3)", "the total force on each body, world frame, N"),
+            ("torque", "ndarray (N, 3)", "the total torque on each body about its centre of mass, world frame, N m")),
+    returns=(("xdot", "ndarray (N, 3)", "ẋ, m/s"), ("Rdot", "ndarray (N, 3, 3)", "Ṙ, 1/s"),
+             ("pdot", "ndarray (N, 3)", "ṗ, N"), ("Ldot", "ndarray (N, 3)", "L̇, N m")),
+    note="Return the four as a tuple, or as reference.dynamics.StateDerivative. One row per body: the inputs "
+         "hold N = 1, 2 or 3 bodies.",
     read=_read_derivative,
     properties=(
-        Property("translation-and-forces", "ẋ = m⁻¹ p, ṗ = f, L̇ = τ", check=_derivative_translation,
+        Property("translation-and-forces", "ẋ = m⁻¹ p, ṗ = f, L̇ = τ",
+                 checks="ẋ, ṗ and L̇ are those of the slide's equations of motion", check=_derivative_translation,
                  inputs=lambda: bodies(), examples=(_one_body_at_rest(),),
                  hint="the velocity is the momentum over the mass; the momenta change by the force and the torque"),
-        Property("rotation", "Ṙ = [ω]× R with ω = J⁻¹ L, J = R J0 Rᵀ", check=_derivative_rotation,
+        Property("rotation", "Ṙ = [ω]× R with ω = J⁻¹ L, J = R J0 Rᵀ",
+                 checks="Ṙ turns every body axis with the angular velocity that L gives in the world frame",
+                 check=_derivative_rotation,
                  inputs=lambda: bodies(), examples=(_one_body_at_rest(),),
                  hint="ω = J⁻¹ L = R J0⁻¹ Rᵀ L (world frame), and Ṙ = [ω]× R with the skew matrix on the left"),
     ),
@@ -169,17 +183,19 @@ def _euler_one_step(ctx, model, state, force, torque, h):
     x, R, p, L = ctx.run(model, state, force, torque, h)
     ex, eR, ep, eL = _euler_expected(model, state, force, torque, h)
     s = _scale(model, state)
-    ctx.close("x should become x + h m⁻¹ p (the old p)", x, ex, atol=TOL_ROUNDOFF * _size(state.x) * s)
-    ctx.close("p should become p + h f", p, ep, atol=TOL_ROUNDOFF * _size(state.p, force))
-    ctx.close("L should become L + h τ", L, eL, atol=TOL_ROUNDOFF * _size(state.L, torque))
+    ctx.close("x should become x + h m⁻¹ p (the old p)", x, ex, atol=TOL_ROUNDOFF * _size(state.x) * s,
+              quantity="new x")
+    ctx.close("p should become p + h f", p, ep, atol=TOL_ROUNDOFF * _size(state.p, force), quantity="new p")
+    ctx.close("L should become L + h τ", L, eL, atol=TOL_ROUNDOFF * _size(state.L, torque), quantity="new L")
     ctx.close("R should become R + h (J⁻¹L)× R, with the L and R at the start of the step", R, eR,
-              atol=TOL_ROUNDOFF * s * len(model.names))
+              atol=TOL_ROUNDOFF * s * len(model.names), quantity="new R")
 
 
 def _euler_zero_step(ctx, model, state, force, torque, h):
     out = ctx.run(model, state, force, torque, 0.0)
     for name, got, was in zip("xRpL", out, (state.x, state.R, state.p, state.L)):  # (m x + 0 p)/m is x to round-off
-        ctx.close(f"a step of h = 0 should leave {name} as it was", got, was, atol=TOL_ROUNDOFF * _size(was))
+        ctx.close(f"a step of h = 0 should leave {name} as it was", got, was, atol=TOL_ROUNDOFF * _size(was),
+                  quantity=f"{name} (as it was)", received_as=f"your {name} after h = 0")
 
 
 def _euler_new_L(model, state, force, torque, h):
@@ -204,9 +220,20 @@ EULER_STEP = Exercise(
     task="The inputs of derivative, and the step h (s). Return the new state (x, R, p, L) — a tuple of four "
          "arrays, or reference.state.State — after x ← x + h m⁻¹p, p ← p + h f, R ← R + h (J⁻¹L)× R, L ← L + h τ, "
          "every right-hand side at the start of the step.",
+    inputs=(("model", "reference.bodies.Model", "as for derivative: m, inv_m, J0, J0_inv per body (kg, 1/kg, "
+             "kg m², 1/(kg m²))"),
+            ("state", "reference.state.State", "as for derivative: x (m), R (no unit), p (kg m/s), L (kg m²/s), world "
+             "frame"),
+            ("force", "ndarray (N, 3)", "the total force on each body during the step, world frame, N"),
+            ("torque", "ndarray (N, 3)", "the total torque on each body during the step, world frame, N m"),
+            ("h", "float", "the time step, s")),
+    returns=(("x, R, p, L", "tuple of four arrays", "the state after one step of the slide's explicit Euler, in "
+              "the units of state"),),
+    note="Return the four as a tuple, or as reference.state.State.",
     read=_read_state,
     properties=(
-        Property("one-step", "s ← s + h ṡ(s): every right-hand side at the start of the step", check=_euler_one_step,
+        Property("one-step", "s ← s + h ṡ(s): every right-hand side at the start of the step",
+                 checks="one step of the slide's explicit Euler, against one computed here", check=_euler_one_step,
                  inputs=_steps, examples=(_spinning_under_torque(),),
                  hint="take ṡ at the start of the step for all four lines: the old p for x, the old L and R for ω"),
         Property("zero-step", "a step of h = 0 leaves the state as it was", check=_euler_zero_step, inputs=_steps,

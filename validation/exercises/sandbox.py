@@ -261,4 +261,5 @@ def check_file(name, path, function=None, time_limit=TIME_LIMIT, memory_limit=ME
 
 def _result(prop, status, detail, hint=""):
     return {"property": prop.name, "says": prop.says, "status": status, "call": "", "expected": "", "received": "",
-            "tolerance": None, "error": None, "largest_error": None, "hint": hint, "mistake": None, "detail": detail}
+            "quantity": "", "received_as": "", "tolerance": None, "error": None, "largest_error": None, "hint": hint,
+            "mistake": None, "detail": detail}

@@ -1,7 +1,8 @@
 """The checker and its child process talk in JSON lines: arguments one way, results the other.
 
-Only data crosses: numbers, strings, lists, tuples, float arrays and the two input records the exercises use
-(``reference.bodies.Model`` and ``reference.state.State``, rebuilt from their fields). Nothing is unpickled,
+Only data crosses: numbers, strings, lists, tuples, float arrays and the input records the exercises use
+(``reference.bodies.Model`` and ``reference.state.State``, and the signed distances ``Fall`` and ``Tip`` of
+``impact``, which a student's function calls; rebuilt from their fields). Nothing is unpickled,
 so what a child sends can at worst be wrong data, which the checker then reads like any other result.
 """
 
@@ -16,7 +17,8 @@ import numpy as np
 
 __all__ = ["encode", "decode", "dumps", "loads", "MAX_LINE"]
 
-RECORDS = {"reference.bodies:Model", "reference.state:State"}  # the only classes a message may rebuild
+RECORDS = {"reference.bodies:Model", "reference.state:State",  # the only classes a message may rebuild
+           "validation.exercises.impact:Fall", "validation.exercises.impact:Tip"}
 MAX_LINE = 64 * 2**20  # bytes: a result larger than this is not an answer to these exercises
 
 
