@@ -65,6 +65,20 @@ def test_animate_writes_the_frames_asked_for(capsys, tmp_path):
     assert gif.format == "GIF" and gif.n_frames == 26 and gif.size == (336, 336)
 
 
+def test_animate_takes_the_panel_size_in_pixels_or_a_dpi(capsys, tmp_path):
+    """--size is the side of each run's square panel in pixels (two runs side by side: twice as wide, even
+    where size / dpi is not exact in binary, as 113 px at 100 dpi); --dpi scales the default 4.2 in panel."""
+    cases = [(("--size", "200"), (200, 200)), (("--size", "113", "--dpi", "100"), (113, 113)),
+             (("--dpi", "40"), (int(4.2 * 40), int(4.2 * 40))),
+             (("--size", "150", "--integrator", "exact", "euler"), (300, 150))]
+    for k, (options, size) in enumerate(cases):
+        out = tmp_path / f"clip{k}.gif"
+        code, _, err = run(capsys, "animate", "spinning-projectile", "--out", str(out), "--fps", "1", "--speed", "2",
+                           *options)
+        assert code == 0, err
+        assert Image.open(out).size == size, options
+
+
 def test_compare_puts_runs_side_by_side(capsys, tmp_path):
     out = tmp_path / "two.gif"
     code, _, _ = run(capsys, "animate", "spinning-projectile", "--integrator", "exact", "euler", "--out", str(out),
@@ -85,6 +99,8 @@ def test_snapshot_is_a_strip_of_the_times_asked_for(capsys, tmp_path):
     (("snapshot", "tennis-racket", "--at", "99", "--out", "s.png"), "outside the run"),
     (("animate", "absent.npz"), "no such trajectory file"),
     (("animate", "tennis-racket", "--fps", "0"), "must be > 0"),
+    (("animate", "tennis-racket", "--size", "10"), "--size 10: a panel is"),
+    (("animate", "tennis-racket", "--dpi", "0"), "--dpi must be a number > 0"),
 ])
 def test_a_bad_request_is_one_line(capsys, tmp_path, monkeypatch, argv, message):
     monkeypatch.chdir(tmp_path)
@@ -133,3 +149,43 @@ def test_arrows_for_a_spinning_body_and_none_for_bodies_at_rest():
             rim = np.linalg.norm(traj.omega()[-1, :3], axis=-1) * 0.3
             assert np.all(rim > 0) and np.all(rim < ARROW_REST_SPEED)
     assert counts == {"tennis-racket": 2, "box-stack": 0}
+
+
+def _label_overflow(fig):
+    """The largest distance, px, by which an axis label (x, y or z) of a 3-D panel reaches outside that panel
+    (under its neighbour, or off the figure), as drawn."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    worst = 0.0
+    for ax in fig.axes:
+        box = ax.bbox
+        for label in (ax.xaxis.label, ax.yaxis.label, ax.zaxis.label):
+            e = label.get_window_extent(renderer)
+            worst = max(worst, box.x0 - e.x0, e.x1 - box.x1, box.y0 - e.y0, e.y1 - box.y1)
+    return worst
+
+
+def test_snapshot_and_animation_labels_are_inside_their_panels(racket):
+    """Every axis label lies inside its own panel (constrained layout keeps the panels apart and inside the
+    figure, but not the labels that matplotlib puts outside a 3-D box), and the saved strip has nothing on its
+    outermost pixels: no label is cut at the edge. Checked on one panel, a strip of four, and an animation's
+    frame (matplotlib's default 3-D box puts the rightmost z label 20 px past its panel)."""
+    import io
+
+    from validation.animation import PANEL_INCHES, SNAPSHOT_DPI, run_of, snapshot_figure
+
+    scene, traj = racket
+    for times in ([0.0], [0.0, 1.5, 2.0, 2.5]):
+        fig = snapshot_figure([run_of(traj, scene)], times)
+        assert _label_overflow(fig) <= 0.0, times
+        buffer = io.BytesIO()
+        fig.savefig(buffer, format="png", dpi=SNAPSHOT_DPI)
+        plt.close(fig)
+        pixels = np.asarray(Image.open(buffer).convert("L"))
+        border = np.concatenate([pixels[:2].ravel(), pixels[-2:].ravel(), pixels[:, :2].ravel(),
+                                 pixels[:, -2:].ravel()])
+        assert border.min() == 255, times  # white: nothing drawn reaches the picture's edge
+    fig = plt.figure(figsize=(PANEL_INCHES, PANEL_INCHES))
+    _Drawing(fig.add_subplot(projection="3d"), traj, shapes_of(traj, scene), "exact").draw(1.5)
+    assert _label_overflow(fig) <= 0.0
+    plt.close(fig)

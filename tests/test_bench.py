@@ -36,6 +36,42 @@ def test_bench_cli_json_and_bad_steps(capsys):
     assert "counts" in capsys.readouterr().err
 
 
+def test_bench_says_when_its_figures_are_noise_and_prints_versions(capsys):
+    """Ten steps timed once are noise (the issue's example): the text says so under the section's table and
+    ends with the versions; --json carries the same sentence under "noise"."""
+    import numpy
+    import scipy
+
+    assert main(["bench", "--only", "steps", "--steps", "10", "--repeats", "1"]) == 0
+    out = capsys.readouterr().out
+    table, _, rest = out.partition("NOISE: the steps figures are noise")
+    assert "µs/step" in table and rest  # under the table
+    assert "--repeats 1" in rest.splitlines()[0] and "more --steps" in rest.splitlines()[0]
+    versions = next(line for line in out.splitlines() if line.startswith("versions: "))
+    assert f"numpy {numpy.__version__}" in versions and f"scipy {scipy.__version__}" in versions
+    assert main(["bench", "--only", "steps", "--steps", "10", "--repeats", "1", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert set(doc["noise"]) == {"bench"} and doc["versions"]["numpy"] == numpy.__version__
+
+
+def test_noise_is_a_short_run_or_one_repeat_of_a_run_too_short_to_stand_alone():
+    from validation.timing import LONG_RUN
+
+    long_enough = 10 * bench.NOISE_RUN  # well above the short-run floor, well below LONG_RUN
+    assert long_enough < LONG_RUN
+    assert bench.noise_note("steps", 0.5 * bench.NOISE_RUN, repeats=3) is not None  # short, even as a minimum
+    assert bench.noise_note("steps", long_enough, repeats=1) is not None  # one run: no minimum over repeats
+    assert bench.noise_note("steps", long_enough, repeats=3) is None
+    assert bench.noise_note("steps", 2 * LONG_RUN, repeats=1) is None  # a long single run is a measurement
+
+
+def test_shortest_run_is_steps_times_the_time_per_step():
+    rows = [{"steps": 100, "us_per_step_1": 20.0, "us_per_step_64": 50.0, "us_per_body_step_ratio": 1e6}]
+    assert bench.shortest_runs("steps", rows) == pytest.approx(100 * 20e-6)  # not the ratio column
+    growth = {"counts": [1, 10], "steps": [1000, 100], "us_per_step": {"a": [5.0, 30.0], "b": [4.0, 60.0]}}
+    assert bench.shortest_runs("growth", growth) == pytest.approx(min(1000 * 4e-6, 100 * 30e-6))
+
+
 def test_contact_overhead_runs_only_the_broad_phase_for_bodies_apart():
     rows = bench.contact_overhead(steps=5, counts=(1, 3))
     assert [(r["integrator"], r["bodies"]) for r in rows] == [(i, n) for i in bench.CONTACT_INTEGRATORS for n in (1, 3)]

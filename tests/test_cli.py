@@ -107,17 +107,24 @@ def test_installed_console_script_reports_errors_without_traceback(tmp_path):
     assert len(proc.stderr.strip().splitlines()) == 1 and "Traceback" not in proc.stderr
 
 
-# The summary line "mechanical energy (T + V): E(end)/E(0) − 1 = …", printed with 4 significant digits.
-ENERGY_LINE = re.compile(r"mechanical energy \(T \+ V\): E\(end\)/E\(0\) − 1 = (\S+)")
+# The summary line "mechanical energy (T + V): ΔE = E(end) − E(0) = … J = … E_scale, E_scale = … J (…)": ΔE
+# to 6 significant digits, ΔE / E_scale to 4.
+ENERGY_LINE = re.compile(r"mechanical energy \(T \+ V\): ΔE = E\(end\) − E\(0\) = (\S+) J = (\S+) E_scale, "
+                         r"E_scale = (\S+) J")
 # exact keeps x, p, L and R to round-off; E ≈ 47 J is a sum of a few terms of that size: ~1e-15 relative.
 TOL_ENERGY_ROUNDOFF = 1e-13
 TOL_PRINTED = 1e-3  # relative: the change is printed as .3e
 
 
-def printed_energy_change(out):
+def printed_energy(out):
+    """(ΔE in J, ΔE / E_scale, E_scale in J) as the summary prints them."""
     match = ENERGY_LINE.search(out)
     assert match, out
-    return float(match.group(1))
+    return tuple(float(match.group(k)) for k in (1, 2, 3))
+
+
+def printed_energy_change(out):
+    return printed_energy(out)[1]
 
 
 @pytest.mark.parametrize("mass", [None, "2.5"])
@@ -162,7 +169,65 @@ def test_summary_prints_the_mechanical_energy_change_of_euler_at_a_large_step(ca
         omega = R[k] @ np.linalg.inv(J0) @ R[k].T @ L[k]
         return 0.5 * p[k] @ p[k] / m + 0.5 * L[k] @ omega - m * g @ x[k]
 
-    assert change == pytest.approx(energy(-1) / energy(0) - 1, rel=TOL_PRINTED)
+    # the scale: the larger of the largest T of the run and m|g|ρ, ρ the box's half diagonal (its reach)
+    def kinetic(k):
+        return energy(k) + m * g @ x[k]
+
+    size = np.asarray(resolve("spinning-projectile").bodies[0].size, dtype=float)
+    scale = max(max(kinetic(k) for k in range(len(traj.t))), m * np.linalg.norm(g) * 0.5 * np.linalg.norm(size))
+    delta, relative, printed_scale = printed_energy(out)
+    assert delta == pytest.approx(energy(-1) - energy(0), rel=1e-5)  # printed to 6 significant digits
+    assert printed_scale == pytest.approx(scale, rel=1e-5)
+    assert change == pytest.approx((energy(-1) - energy(0)) / scale, rel=TOL_PRINTED)
+
+
+# incline-slide: a 2 kg box from rest down a 30° plane, μ = 0.3, g = 9.81 m/s². It slides at a = g(sin θ − μ
+# cos θ) and friction μ m g cos θ takes ΔE = −μ m g cos θ · ½ a t² out of T + V, wherever z = 0 is.
+INCLINE = dict(m=2.0, g=9.81, theta=np.pi / 6, mu=0.3, t=0.5, size=(0.4, 0.3, 0.2))
+# rk4 with resting contact follows the closed-form slide to ~1e-4 relative (the scene's own bound on a);
+# ΔE is proportional to a: 1e-3 leaves room for that and the printed 6 digits.
+TOL_INCLINE_ENERGY = 1e-3
+LIFT = 100.0  # m: the incline and the box moved up together: the same motion with V(0) 1962 J larger
+
+
+def _lifted_incline(tmp_path, dz):
+    from validation.builtin import scene_path
+
+    text = scene_path("incline-slide").read_text()
+    for old in ("position = [0.05, 0.0, 0.08660254037844387]", "position = [0.0, 0.0, 0.0]"):
+        assert text.count(old) == 1
+        x, y, z = (float(c) for c in old.split("[")[1].rstrip("]").split(","))
+        text = text.replace(old, f"position = [{x!r}, {y!r}, {z + dz!r}]")
+    path = tmp_path / f"incline-{dz:g}.toml"
+    path.write_text(text)
+    return str(path)
+
+
+def test_summary_energy_change_is_in_joules_and_does_not_depend_on_where_z_is_zero(capsys, tmp_path):
+    c = INCLINE
+    a = c["g"] * (np.sin(c["theta"]) - c["mu"] * np.cos(c["theta"]))
+    closed = -c["mu"] * c["m"] * c["g"] * np.cos(c["theta"]) * 0.5 * a * c["t"] ** 2
+    printed = []
+    for dz in (0.0, LIFT):
+        code, out, _ = run(capsys, "simulate", _lifted_incline(tmp_path, dz), "--duration", str(c["t"]))
+        assert code == 0
+        printed.append(printed_energy(out))
+    (delta, relative, scale), lifted = printed
+    assert delta == pytest.approx(closed, rel=TOL_INCLINE_ENERGY)
+    # E_scale: at rest and slow, m|g|ρ (ρ = the box's half diagonal) outweighs the largest T = ½ m (a t)²
+    reach = 0.5 * np.linalg.norm(c["size"])
+    assert scale == pytest.approx(c["m"] * c["g"] * reach, rel=1e-5) and 0.5 * c["m"] * (a * c["t"]) ** 2 < scale
+    assert relative == pytest.approx(closed / scale, rel=TOL_INCLINE_ENERGY)
+    assert lifted == pytest.approx((delta, relative, scale), rel=1e-5)  # the same, to the printed digits
+
+
+def test_summary_shows_no_momentum_for_a_static_body(capsys):
+    code, out, _ = run(capsys, "simulate", "ball-drop", "--duration", "1.0", "--integrator", "exact")
+    assert code == 0
+    ball = next(line for line in out.splitlines() if line.strip().startswith("ball:"))
+    ground = next(line for line in out.splitlines() if line.strip().startswith("ground:"))
+    assert "L(T) =" in ball
+    assert "L(T)" not in ground and "kg m²/s" not in ground and "static" in ground
 
 
 # --- contact runs: the summary line and the events table --------------------------------------------------
@@ -216,16 +281,16 @@ def test_events_prints_every_event_against_the_closed_form(capsys):
     code, out, _ = run(capsys, *BALL_RUN, "--events")
     assert code == 0
     total = int(SUMMARY.search(out).group(1))
-    lines = out[out.index("events: "):].splitlines()
-    assert lines[0] == f"events: {total}"
-    header = lines[1]
-    for column in ("time", "bodies", "kind", "class", "point", "normal", "v_rel⁻", "v_rel⁺", "Δp"):
+    header, rows = _events_rows(out)
+    assert out[out.index("events: "):].startswith(f"events: {total} in {total} impacts")  # one ball: one each
+    for column in ("impact", "round", "time", "bodies", "kind", "class", "point", "normal", "v_rel⁻", "v_rel⁺",
+                   "Δp"):
         assert column in header
-    rows = [re.split(r"\s{2,}", line.strip()) for line in lines[2:]]
     assert len(rows) == total and [int(r[0]) for r in rows] == list(range(1, total + 1))
     eps, m = BALL["eps"], BALL["m"]
     for k, row in enumerate(rows[:5], 1):
-        number, time, bodies, kind, cls, point, normal, v_before, v_after, impulse = row
+        number, impact, round_, time, bodies, kind, cls, point, normal, v_before, v_after, impulse = row
+        assert (int(impact), round_) == (k, "1")  # each bounce is an impact of its own, its contact in round 1
         t_k, v_k = ball_closed_form(k)
         assert (bodies, kind, cls) == ("ball, ground", "sphere-plane", "colliding")
         assert float(time) == pytest.approx(t_k, abs=TOL_PRINTED_TIME)
@@ -234,7 +299,51 @@ def test_events_prints_every_event_against_the_closed_form(capsys):
         assert float(v_before) == pytest.approx(-v_k, rel=TOL_PRINTED_REL)
         assert float(v_after) == pytest.approx(eps * v_k, rel=TOL_PRINTED_REL)  # v_rel⁺ = −ε v_rel⁻
         assert float(impulse) == pytest.approx(m * (1 + eps) * v_k, rel=TOL_PRINTED_REL)  # Δp = m(1 + ε)|v_rel⁻|
-    assert rows[-1][4] == "resting"
+    assert rows[-1][6] == "resting" and rows[-1][2] == "landing"  # the last, slow landing: plastic
+
+
+def _events_rows(out):
+    """(the column header, the rows split into cells) of the events table in ``out``."""
+    lines = out[out.index("events: "):].splitlines()
+    k = next(i for i, line in enumerate(lines) if line.lstrip().startswith("#  impact"))
+    return lines[k], [re.split(r"\s{2,}", line.strip()) for line in lines[k + 1:]]
+
+
+def test_events_table_says_which_impact_and_round_each_row_belongs_to(capsys):
+    """Newton's cradle with the balls touching: at t = 0 only ball1 approaches ball2; the other three contacts
+    are at rest (v_rel⁻ = 0, class resting) and get Δp only because the first impulse pushes ball2 into ball3,
+    and so on down the row: one simultaneous impact, its first contact in round 1, the others in later rounds.
+    The header says what a round is."""
+    code, out, _ = run(capsys, "simulate", "cradle-touching", "--events")
+    assert code == 0
+    text = out[out.index("events: "):]
+    assert text.startswith("events: 4 in 1 impact\n") and "round 1 takes the contacts approaching" in text
+    _, rows = _events_rows(out)
+    assert [(r[1], r[2], r[4], r[6]) for r in rows] == [
+        ("1", "1", "ball1, ball2", "colliding"), ("1", "later", "ball2, ball3", "resting"),
+        ("1", "later", "ball3, ball4", "resting"), ("1", "later", "ball4, ball5", "resting")]
+    for r in rows[1:]:
+        assert float(r[9]) >= 0.0 and float(r[11]) > 0.0  # did not approach, yet got an impulse
+
+
+def _event(time, cls, v_before, v_after, impulse, point=(0.0, 0.0, 0.0)):
+    from reference.trajectory import Event
+
+    return Event(time=time, bodies=("box", "ground"), kind="vertex-face", impulse=impulse, classification=cls,
+                 point=point, normal=(0.0, 0.0, 1.0), v_rel_before=v_before, v_rel_after=v_after)
+
+
+def test_a_contact_still_approaching_after_its_bounce_lands_in_the_same_impact():
+    """As the collision step records them (validation.events): at t = 1 corner P bounces but is left
+    approaching (v_rel⁺ < 0) while corner Q, at rest, is pushed into a later round; the plastic landing of P
+    follows at the same instant. At t = 2 a slow landing alone; a stick event (friction) is no impact."""
+    from validation.events import impact_rounds
+
+    P, Q = (0.1, 0.0, 0.0), (-0.1, 0.0, 0.0)
+    events = [_event(1.0, "colliding", -1.0, -1e-3, 0.5, P), _event(1.0, "resting", 0.0, 0.2, 0.1, Q),
+              _event(1.0, "resting", -1e-3, 0.0, 1e-3, P), _event(2.0, "resting", -1e-3, 0.0, 1e-3, P),
+              _event(2.5, "stick", 0.0, 0.0, 0.0, P)]
+    assert impact_rounds(events) == [(1, "1"), (1, "later"), (1, "landing"), (2, "landing"), (None, None)]
 
 
 def test_events_of_a_scene_without_contact(tmp_path, capsys):

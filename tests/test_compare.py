@@ -260,3 +260,119 @@ def test_save_baseline_keeps_other_scenes_and_check_reports_a_vanished_metric(tm
     gone = {"scene": "one", "rows": [dict(row, metrics={"a": 1.0})]}
     changes, notes = compare.check_baseline([gone], str(tmp_path))
     assert [(c[2], c[4], c[5], c[6]) for c in changes] == [("one", "b", 2.0, None)] and notes == []
+
+
+# --- a comparison a script can trust (issue 23, item 4) ----------------------------------------------------
+
+
+def _short_scene(tmp_path, name="box-resting", duration=0.3):
+    """A copy of built-in ``name`` that runs ``duration`` s (a TOML file: the command line takes it)."""
+    from validation.builtin import scene_path
+
+    text = scene_path(name).read_text()
+    old = next(line for line in text.splitlines() if line.startswith("duration = "))
+    path = tmp_path / f"{name}-short.toml"
+    path.write_text(text.replace(old, f"duration = {duration}"))
+    return str(path)
+
+
+def _rows(out, scene):
+    """The text table of ``scene`` in ``out``: {configuration label: its line}."""
+    block = out[out.index(f"{scene} — "):].split("\n\n")[0].splitlines()
+    return {line.split("  ")[0].rstrip(" ≈"): line for line in block[2:] if not line.startswith(("≈", "baseline:"))}
+
+
+def test_compare_out_makes_a_folder_that_is_not_there(tmp_path, capsys):
+    _needs("mujoco")
+    out = tmp_path / "a" / "new" / "dir"
+    assert main(["compare", _short_scene(tmp_path), "--engines", "mujoco", "--jobs", "1", "--out", str(out)]) == 0
+    assert (out / "box-resting.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert json.loads((out / "box-resting.json").read_text())["scene"] == "box-resting"
+    assert not list(out.glob("*.tmp*"))
+
+
+@pytest.mark.parametrize("where", ["file", "under-a-file"])
+def test_compare_out_that_cannot_be_a_folder_is_refused_before_any_run(tmp_path, capsys, monkeypatch, where):
+    def must_not_run(*args, **kwargs):
+        raise AssertionError("a run started before --out was checked")
+
+    monkeypatch.setattr(compare, "compare", must_not_run)
+    blocker = tmp_path / "taken"
+    blocker.write_text("a file")
+    out = blocker if where == "file" else blocker / "sub"
+    assert main(["compare", "ball-drop", "--engines", "mujoco", "--jobs", "1", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("rigid compare: error: --out ") and str(out) in err and "\n" not in err
+
+
+def test_compare_table_names_every_rows_version_and_says_no_baseline_was_checked(tmp_path, capsys):
+    _needs("mujoco")
+    from reference.simulate import package_versions
+    from validation.engines import mujoco_adapter
+
+    assert main(["compare", _short_scene(tmp_path), "--engines", "mujoco", "--jobs", "1"]) == 0
+    out = capsys.readouterr().out
+    rows = _rows(out, "box-resting")
+    assert "mujoco rk4" in rows and any(label.startswith("reference") for label in rows)
+    for label, line in rows.items():
+        version = f"reference {package_versions()['reference']}" if label.startswith("reference") else \
+            f"mujoco {mujoco_adapter.version()}"
+        assert version in line, line
+    footer = out[out.index("box-resting — "):].split("\n\n")[0].splitlines()[-1]
+    assert footer.startswith("baseline: not checked")
+
+
+# A doctored baseline metric is moved by this many tolerances (BASELINE_RTOL |old| + BASELINE_ATOL): well
+# outside, so only the doctoring can fail the check.
+DOCTORED = 100.0
+
+
+def test_check_baseline_gives_each_row_a_verdict_and_fails_on_a_doctored_metric(tmp_path, capsys):
+    _needs("mujoco")
+    scene = _short_scene(tmp_path)
+    base = tmp_path / "baselines"
+    argv = ["compare", scene, "--engines", "mujoco", "--jobs", "1", "--baselines", str(base)]
+    assert main(argv + ["--save-baseline"]) == 0
+    capsys.readouterr()
+    assert main(argv + ["--check-baseline"]) == 0  # engines are deterministic: the same run passes
+    out = capsys.readouterr().out
+    verdicts = {label: line.split()[-1] for label, line in _rows(out, "box-resting").items()}
+    assert all(v == "pass" for label, v in verdicts.items() if label.startswith("mujoco")), verdicts
+    assert all(v == "—" for label, v in verdicts.items() if label.startswith("reference")), verdicts
+
+    (path,) = base.glob("mujoco-*.json")
+    doc = json.loads(path.read_text())
+    metrics = doc["scenes"]["box-resting"]["mujoco euler"]
+    old = metrics["energy change [J]"]
+    metrics["energy change [J]"] = old + DOCTORED * (compare.BASELINE_RTOL * abs(old) + compare.BASELINE_ATOL)
+    path.write_text(json.dumps(doc))
+    assert main(argv + ["--check-baseline"]) == 1
+    out = capsys.readouterr().out
+    rows = _rows(out, "box-resting")
+    assert rows["mujoco euler"].endswith("moved: 1 metric") and rows["mujoco rk4"].endswith("pass")
+    assert "box-resting, mujoco euler (mujoco" in out and "energy change [J]" in out
+    assert main(argv + ["--check-baseline", "--json"]) == 1
+    result = json.loads(capsys.readouterr().out)["results"][0]
+    assert {r["label"]: r["baseline"] for r in result["rows"]}["mujoco euler"] == "moved: 1 metric"
+
+
+def test_check_baseline_without_a_stored_baseline_fails_and_says_so(tmp_path, capsys):
+    _needs("mujoco")
+    assert main(["compare", _short_scene(tmp_path), "--engines", "mujoco", "--jobs", "1", "--check-baseline",
+                 "--baselines", str(tmp_path / "none")]) == 1
+    out = capsys.readouterr().out
+    rows = _rows(out, "box-resting")
+    assert rows["mujoco rk4"].endswith("no baseline")
+    assert "0 of 3 engine rows pass, 3 do not" in out
+
+
+def test_the_best_run_held_against_itself_is_zero_and_another_method_is_not():
+    """The reference's best row is the run every other row is measured from: its distances are exactly 0 (not
+    the 1e-16 rad round-off of R Rᵀ); the scene's own rk4 run is a real, small distance from it."""
+    scene = builtin.resolve("tennis-racket").replace(duration=1.0)
+    result = compare.compare(scene, engines=())
+    best, = [r for r in result["rows"] if r["label"] == result["best"]]
+    assert best["metrics"]["COM vs best [m]"] == 0.0 and best["metrics"]["orientation vs best [rad]"] == 0.0
+    other = [r for r in result["rows"] if r["label"] != result["best"]]
+    assert other and all(r["metrics"]["orientation vs best [rad]"] > 0.0 for r in other)
+    assert "0.000e+00" in compare.format_table(result).splitlines()[2]

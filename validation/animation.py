@@ -27,6 +27,14 @@ __all__ = ["world_faces", "frame_times", "pose_at", "snapshot", "snapshot_figure
 # A body whose rim moves slower than this (|ω| times its reach) is at rest: its ω and L arrows, whose directions
 # are then round-off (1e-15 rad/s in a resting stack), are not drawn.
 ARROW_REST_SPEED = 1e-9  # m/s
+# The 3-D box fills this fraction of its panel (matplotlib's own: 0.9 is not stored, 1 fills it): matplotlib
+# sets the axis labels outside the box, and at 0.8 the z label of a square panel already reaches 4 px past the
+# panel's edge, under the next panel or off the figure (measured on the tennis racket, 1 and 4 panels and the
+# animation's frame); at 0.75 every label is inside its own panel (tests/test_animation.py checks it).
+ZOOM = 0.75
+PANEL_INCHES = 4.2  # the side of one panel of an animation at the default size
+DEFAULT_DPI = 80  # pixels per inch of an animation: a panel of 336 px
+SNAPSHOT_DPI = 120  # pixels per inch of a snapshot strip (a panel is 2.8 × 3.0 in)
 
 
 class AnimationError(ValueError):
@@ -153,7 +161,7 @@ class _Drawing:
                         ax.quiver(*x, *(length * vector / size), color=colour, lw=2.0, arrow_length_ratio=0.15)
         for setter, (a, b) in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), self.limits):
             setter(a, b)
-        ax.set_box_aspect((1, 1, 1))
+        ax.set_box_aspect((1, 1, 1), zoom=ZOOM)
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
         ax.set_zlabel("z [m]")
@@ -197,12 +205,27 @@ def snapshot(runs, times, path, arrows=True):
     """``snapshot_figure`` written whole to ``path`` (the format from its extension)."""
     from .files import save_figure
 
-    save_figure(snapshot_figure(runs, times, arrows=arrows), str(path), dpi=120)
+    save_figure(snapshot_figure(runs, times, arrows=arrows), str(path), dpi=SNAPSHOT_DPI)
 
 
-def animate(runs, path, fps=20, speed=1.0, arrows=True, trail=True, progress=None, dpi=80):
+def inches_for(pixels, dpi):
+    """The length in inches that is ``pixels`` at ``dpi``: the smallest that makes the canvas exactly that
+    many pixels (matplotlib truncates inches × dpi to whole pixels, so pixels / dpi can come out one short)."""
+    inches = pixels / dpi
+    while int(inches * dpi) < pixels:
+        inches = float(np.nextafter(inches, np.inf))
+    return inches
+
+
+def animate(runs, path, fps=20, speed=1.0, arrows=True, trail=True, progress=None, dpi=DEFAULT_DPI, size=None):
     """Render the runs side by side at ``fps`` frames per second of video, ``speed`` seconds of simulated
-    time per second of video; GIF through Pillow, MP4 through ffmpeg. Returns the number of frames."""
+    time per second of video; GIF through Pillow, MP4 through ffmpeg. Returns the number of frames.
+
+    dpi  : pixels per inch; with the default size a panel is PANEL_INCHES × dpi pixels square, and a larger
+           dpi scales the whole picture (text and lines with it)
+    size : the side of each panel in pixels (None: PANEL_INCHES × dpi); the text keeps its size in pixels
+           at a given dpi, so a larger panel has more room around the same labels
+    """
     import os
     import tempfile
 
@@ -220,7 +243,10 @@ def animate(runs, path, fps=20, speed=1.0, arrows=True, trail=True, progress=Non
     else:
         raise AnimationError(f"{path}: the format is the extension, .gif or .mp4")
     times = frame_times(runs[0][0].t, fps, speed)
-    fig = plt.figure(figsize=(4.2 * len(runs), 4.2))
+    if size is None:
+        fig = plt.figure(figsize=(PANEL_INCHES * len(runs), PANEL_INCHES))
+    else:  # runs side by side, each panel size × size pixels
+        fig = plt.figure(figsize=(inches_for(size * len(runs), dpi), inches_for(size, dpi)))
     drawings = [_Drawing(fig.add_subplot(1, len(runs), k + 1, projection="3d"), traj, shapes, label, arrows, trail)
                 for k, (traj, shapes, label) in enumerate(runs)]
     folder = os.path.dirname(os.path.abspath(path))

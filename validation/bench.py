@@ -15,6 +15,7 @@ as N grows; the benchmark prints both and their ratio. Wall-clock figures belong
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -24,7 +25,7 @@ from reference.dynamics import System
 from reference.integrators import INTEGRATORS, integrate
 from reference.state import State
 
-from .timing import interleaved_min
+from .timing import LONG_RUN, interleaved_min, timed_min
 
 BODY_COUNTS = (1, 64)
 GROWTH_COUNTS = (1, 10, 100, 1000, 10000)
@@ -48,21 +49,21 @@ def tumbling_bodies(n, seed=0):
     return System(model), State(x=np.zeros((n, 3)), R=R, p=np.zeros((n, 3)), L=L)
 
 
-def bench(steps=2000, dt=1e-3, counts=BODY_COUNTS, progress=None):
-    """Seconds per step for every fixed-step integrator at each body count; rows of dicts."""
+def bench(steps=2000, dt=1e-3, counts=BODY_COUNTS, progress=None, repeats=GROWTH_REPEATS):
+    """µs per step for every fixed-step integrator at each body count (``timing.timed_min``: the minimum of
+    ``repeats`` runs after a warm-up); rows of dicts."""
     rows = []
     for name, method in INTEGRATORS.items():
         if not method.fixed_step:
             continue
-        row = {"integrator": name, "order": method.order, "steps": steps}
+        row = {"integrator": name, "order": method.order, "steps": steps, "repeats": repeats}
         for n in counts:
             if progress:
                 progress(f"{name}, {n} bodies")
             system, s0 = tumbling_bodies(n)
             t_out = np.array([0.0, steps * dt])
-            t0 = time.perf_counter()
-            integrate(method, system, s0, t_out, dt)
-            row[f"us_per_step_{n}"] = (time.perf_counter() - t0) / steps * 1e6
+            _, seconds = timed_min(lambda: integrate(method, system, s0, t_out, dt), repeats)
+            row[f"us_per_step_{n}"] = seconds / steps * 1e6
         row["us_per_body_step_ratio"] = (row[f"us_per_step_{counts[0]}"] / counts[0]) / (
             row[f"us_per_step_{counts[-1]}"] / counts[-1])
         rows.append(row)
@@ -364,8 +365,8 @@ def effect_costs(n=EFFECT_BODIES, steps=100, repeats=GROWTH_REPEATS, progress=No
             for label, s in scenes}
     best = interleaved_min(runs, repeats, progress and (lambda what: progress(f"effect cost: {what}")))
     free = best["free flight"]
-    return [{"effects": label, "bodies": n, "integrator": EFFECT_INTEGRATOR, "us_per_step": best[label] / steps * 1e6,
-             "over_free_flight": best[label] / free} for label, _ in scenes]
+    return [{"effects": label, "bodies": n, "integrator": EFFECT_INTEGRATOR, "steps": steps,
+             "us_per_step": best[label] / steps * 1e6, "over_free_flight": best[label] / free} for label, _ in scenes]
 
 
 def format_effect_costs(rows):
@@ -374,3 +375,49 @@ def format_effect_costs(rows):
     for r in rows:
         lines.append(f"{r['effects']:<58}{r['us_per_step']:>10.1f}{r['over_free_flight']:>14.2f}×")
     return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------------------------------
+# When the figures are noise
+# --------------------------------------------------------------------------------------------------
+
+# A timed run shorter than this is of the order of what surrounds it (the Python call, the first touch of its
+# arrays, a cache-cold start: tens of µs each) and far inside one of the scheduler's time slices (Linux: 3–24
+# ms), so one interruption can multiply it; even runs of 1–25 ms, as minima of 3, jittered by a third in the
+# accuracy race (docs/performance.md). Below it a figure says more about the machine than about the step.
+NOISE_RUN = 1e-3  # s
+
+
+def shortest_runs(section, data):
+    """The shortest timed run of a ``rigid bench`` section's result, s: each figure is one run's wall time over
+    its steps, so the shortest run is the least trustworthy figure."""
+    if section == "steps":
+        return min(r[k] * 1e-6 * r["steps"] for r in data for k in r if k.startswith("us_per_step_"))
+    if section in ("growth", "resting"):
+        return min(us * 1e-6 * steps for values in data["us_per_step"].values()
+                   for us, steps in zip(values, data["steps"]))
+    if section == "contact":
+        return min(r[k] * 1e-6 * r["steps"] for r in data for k in ("us_per_step", "us_per_step_contact"))
+    if section == "effects":
+        return min(r["us_per_step"] * 1e-6 * r["steps"] for r in data)
+    if section == "race":  # its figures are each scene's two entries (the fastest run of each side in reach)
+        return min((row[side]["seconds"] for row in data for side in ("ours", "mujoco") if row[side]), default=math.inf)
+    raise ValueError(section)
+
+
+def noise_note(section, shortest, repeats):
+    """A sentence if ``section``'s figures are noise, else None: a timed run shorter than NOISE_RUN, or one
+    repeat of a run shorter than timing.LONG_RUN (no minimum over repeats to drop a disturbed run; a single
+    run longer than that is itself a measurement, as ``timing.timed_min`` takes it)."""
+    reasons, remedies = [], []
+    if shortest < NOISE_RUN:
+        reasons.append(f"the shortest timed run took {shortest * 1e3:.3g} ms (< {NOISE_RUN * 1e3:g} ms: of the order "
+                       "of the call around it, and one interruption multiplies it)")
+        remedies.append("more --steps" if section in ("steps", "contact") else "the default --counts")
+    if repeats == 1 and shortest < LONG_RUN:
+        reasons.append("each figure is one run (--repeats 1): no minimum over repeats drops a disturbed one")
+        remedies.append("--repeats 3 or more")
+    if not reasons:
+        return None
+    return f"NOISE: the {section} figures are noise, not costs: " + "; ".join(reasons) + \
+        " — rerun with " + " and ".join(remedies)

@@ -37,7 +37,7 @@ from . import closed_forms as cf
 from .files import write_whole
 
 __all__ = ["Configuration", "CONFIGURATIONS", "CLOSED_FORMS", "compare", "best_method", "format_table",
-           "save_baseline", "check_baseline", "BASELINE_RTOL", "BASELINE_ATOL"]
+           "save_baseline", "check_baseline", "baseline_verdicts", "BASELINE_RTOL", "BASELINE_ATOL"]
 
 
 @dataclass(frozen=True)
@@ -380,10 +380,16 @@ def mechanical_energy(scene, traj):
 
 
 def against(traj, best):
-    """The largest COM distance (m) and orientation angle (rad) of ``traj`` from ``best`` over all samples."""
+    """The largest COM distance (m) and orientation angle (rad) of ``traj`` from ``best`` over all samples.
+
+    A sample whose orientations are bit for bit those of ``best`` (the best run held against itself) is 0 rad:
+    the angle of Ra Rbᵀ would be the round-off of that product (~1e-16 rad), not a distance between the two.
+    """
     ids = np.flatnonzero(np.isfinite(traj.m))
     x = float(np.max(np.linalg.norm(traj.x[:, ids] - best.x[:, ids], axis=-1)))
-    R = float(np.max(rotation_angle_between(traj.R[:, ids], best.R[:, ids])))
+    Ra, Rb = traj.R[:, ids], best.R[:, ids]
+    same = np.all(Ra == Rb, axis=(-2, -1))
+    R = float(np.max(np.where(same, 0.0, rotation_angle_between(Ra, Rb))))
     return x, R
 
 
@@ -498,28 +504,42 @@ def display_label(row):
     return row["label"] + ("".join(f" {k}={v}" for k, v in extra.items()) if extra else "")
 
 
-def table_rows(result):
+def table_rows(result, versions=False, verdicts=None):
     """(headers, rows) of ``result``: per configuration the closed-form errors (or the metric where the
     expected value is 0), the errors against the reference's best, energy change, penetration, seconds; an
-    approximating configuration is marked with "≈"."""
+    approximating configuration is marked with "≈".
+
+    versions : a column with each row's engine version (the reference's package version for its rows)
+    verdicts : {configuration label: verdict} (``baseline_verdicts``): a last column with each row's verdict
+    """
     closed = list(result["expected"])
-    headers = ["configuration"] + [f"{k} error" if result["expected"][k] else k for k in closed] + \
+    headers = ["configuration"] + (["version"] if versions else []) + \
+        [f"{k} error" if result["expected"][k] else k for k in closed] + \
         ["COM vs best [m]", "orientation vs best [rad]", "energy change [J]", "penetration [m]", "wall [s]"]
+    if verdicts is not None:
+        headers.append("baseline")
     rows = []
     for row in result["rows"]:
         m, e = row["metrics"], row["errors"]
         cells = [display_label(row) + (" ≈" if row["approximate"] else "")]
+        if versions:
+            cells.append(f"{row['engine']} {row['version']}")
         cells += [_yes_no(m.get(k)) if k in YES_NO else _cell(e.get(k)) if result["expected"][k] else _cell(m.get(k))
                   for k in closed]
         cells += [_cell(m["COM vs best [m]"]), _cell(m["orientation vs best [rad]"]), _cell(m["energy change [J]"]),
                   _cell(m.get("penetration [m]")), f"{row['seconds']:.2f}"]
+        if verdicts is not None:
+            cells.append(verdicts.get(row["label"], "—"))
         rows.append(cells)
     return headers, rows
 
 
-def format_table(result):
-    """Plain text: the scene, what it is held against, one line per configuration, the approximations."""
-    headers, rows = table_rows(result)
+def format_table(result, verdicts=None):
+    """Plain text: the scene, what it is held against, one line per configuration with its engine's version,
+    the approximations, and a footer on the baseline: with ``verdicts`` ({label: verdict}, from
+    ``baseline_verdicts``) each row's is in the last column and the footer sums them up; without, the footer
+    says that no baseline was checked (so a zero exit status says only that every run finished)."""
+    headers, rows = table_rows(result, versions=True, verdicts=verdicts)
     widths = [max(len(h), *(len(r[c]) for r in rows)) for c, h in enumerate(headers)]
     if result["expected"]:
         against_what = "closed form: " + ", ".join(f"{k} = {_cell(v)}" for k, v in result["expected"].items())
@@ -531,7 +551,23 @@ def format_table(result):
              "  ".join(h.ljust(w) for h, w in zip(headers, widths)).rstrip()]
     lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
     lines += approximation_notes(result)
+    lines.append(baseline_footer(verdicts))
     return "\n".join(lines)
+
+
+def baseline_footer(verdicts):
+    """The table's last line: what the baseline check said of its rows, or that there was none."""
+    if verdicts is None:
+        return ("baseline: not checked (--check-baseline holds every engine row against the stored baseline of "
+                "its version and exits 1 if a metric moved)")
+    said = [v for v in verdicts.values() if v != REFERENCE_VERDICT]
+    failed = [v for v in said if not v.startswith(PASS)]
+    if not said:
+        return "baseline: no engine rows to check (the reference is held to its closed forms by the tests)"
+    return (f"baseline: {len(said) - len(failed)} of {len(said)} engine rows pass"
+            + (f", {len(failed)} do not" if failed else "")
+            + f" (within {BASELINE_RTOL:g} relative + {BASELINE_ATOL:g} absolute; the reference rows are not "
+              "baselined)")
 
 
 def approximation_notes(result):
@@ -608,6 +644,36 @@ def moved(old, new, rtol=BASELINE_RTOL, atol=BASELINE_ATOL):
     if math.isnan(old) or math.isnan(new):
         return math.isnan(old) != math.isnan(new)
     return abs(new - old) > rtol * abs(old) + atol
+
+
+PASS = "pass"
+REFERENCE_VERDICT = "—"  # the reference's rows are not baselined (its tests hold it to the closed forms)
+
+
+def baseline_verdicts(results, changes, directory):
+    """{scene: {configuration label: verdict}} for ``check_baseline``'s ``changes``: "pass", "pass vs V" (the
+    nearest stored version V stood in for the engine's own), "moved: N metrics" (or "not in the baseline"),
+    "no baseline" (none stored for the engine: the check fails), or "—" for the reference's rows."""
+    out = {}
+    for result in results:
+        verdicts = out.setdefault(result["scene"], {})
+        for row in result["rows"]:
+            if row["engine"] == "reference":
+                verdicts[row["label"]] = REFERENCE_VERDICT
+                continue
+            path, stored, exact = nearest_baseline(directory, row["engine"], row["version"])
+            if path is None:
+                verdicts[row["label"]] = "no baseline"
+                continue
+            mine = [c for c in changes if c[:4] == (row["engine"], row["version"], result["scene"], row["label"])]
+            vs = "" if exact else f" vs {stored}"
+            if not mine:
+                verdicts[row["label"]] = PASS + vs
+            elif mine[0][4] == "(not in the baseline)":
+                verdicts[row["label"]] = "not in the baseline" + vs
+            else:
+                verdicts[row["label"]] = f"moved: {len(mine)} metric{'s' if len(mine) > 1 else ''}" + vs
+    return out
 
 
 def check_baseline(results, directory):

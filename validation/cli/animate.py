@@ -1,13 +1,15 @@
 """``rigid animate`` and ``rigid snapshot``: the bodies in 3-D with their true shapes, moving or as a strip.
 
     rigid animate SCENE|FILE.npz [--compare SCENE|FILE.npz …] [--integrator NAME …] [--engine NAME]
-                  [--out FILE.gif|.mp4] [--fps N] [--speed X] [--no-arrows] [--no-trail]
+                  [--out FILE.gif|.mp4] [--fps N] [--speed X] [--size PIXELS] [--dpi N] [--no-arrows] [--no-trail]
     rigid snapshot SCENE|FILE.npz --at T … [--integrator NAME …] --out FILE.png|.svg|.pdf
 
 A scene is simulated first (with its own settings, or once per ``--integrator`` given, side by side: the
 exact racket beside the lecture's Euler is ``--integrator exact euler``); a FILE.npz is drawn with the shapes of
 the scene its meta names. ω (red) and L (blue) arrows and a trail of the centre of mass are drawn by default;
 the time is on screen. Frames are sampled every X/N s of simulated time (default: a clip of about 10 s).
+Each run is a square panel of 336 px (4.2 in at 80 dpi): ``--size`` sets its side in pixels (the text keeps
+its size, so a larger panel has more room), ``--dpi`` scales the whole picture, text included.
 """
 
 from __future__ import annotations
@@ -16,6 +18,12 @@ import os
 import sys
 
 from ..errors import UserError
+
+
+# The side of a panel, px: below 64 the labels cover the bodies; above 4096 one frame of one panel is 67 MB of
+# RGBA, and a GIF holds all its frames in memory until it is written. (An MP4's odd side is made even by
+# matplotlib's writer, as H.264 needs.)
+MIN_PANEL, MAX_PANEL = 64, 4096
 
 
 def register(sub):
@@ -27,6 +35,10 @@ def register(sub):
     a.add_argument("--fps", type=float, default=15.0, help="frames per second of video (default 15)")
     a.add_argument("--speed", type=float, default=None,
                    help="simulated seconds per second of video (default: a clip of about 10 s, at least 1)")
+    a.add_argument("--size", type=int, default=None, metavar="PIXELS",
+                   help="the side of each run's square panel in pixels (default: 4.2 in at --dpi, 336 px)")
+    a.add_argument("--dpi", type=float, default=None,
+                   help="pixels per inch: scales the picture, text and lines included (default 80)")
     a.add_argument("--no-trail", action="store_true", help="without the trail of the centre of mass")
     a.set_defaults(func=cmd_animate)
 
@@ -83,7 +95,7 @@ def _writable(out, formats):
 def cmd_animate(args):
     from tqdm import tqdm
 
-    from ..animation import AnimationError, animate, default_speed
+    from ..animation import DEFAULT_DPI, PANEL_INCHES, AnimationError, animate, default_speed
 
     out = args.out or f"{os.path.splitext(os.path.basename(args.input))[0]}.gif"
     _writable(out, (".gif", ".mp4"))
@@ -94,6 +106,13 @@ def cmd_animate(args):
             raise UserError("MP4 needs ffmpeg, which is not installed here: write a .gif instead (or install ffmpeg)")
     if not args.fps > 0 or (args.speed is not None and not args.speed > 0):
         raise UserError("--fps and --speed must be > 0")
+    dpi = DEFAULT_DPI if args.dpi is None else args.dpi
+    if not 0 < dpi < float("inf"):
+        raise UserError(f"--dpi must be a number > 0, got {args.dpi}")
+    panel = args.size if args.size is not None else int(PANEL_INCHES * dpi)
+    if not MIN_PANEL <= panel <= MAX_PANEL:
+        given = f"--size {args.size}" if args.size is not None else f"--dpi {args.dpi:g} (a panel of {panel} px)"
+        raise UserError(f"{given}: a panel is {MIN_PANEL} to {MAX_PANEL} pixels wide")
     runs = _runs([args.input, *args.compare], args)
     speed = args.speed or default_speed(runs[0][0].t[-1] - runs[0][0].t[0])
     bar = tqdm(total=None, desc="rendering", unit="frame", file=sys.stderr, leave=False)
@@ -104,7 +123,7 @@ def cmd_animate(args):
 
     try:
         frames = animate(runs, out, fps=args.fps, speed=speed, arrows=not args.no_arrows, trail=not args.no_trail,
-                         progress=progress)
+                         progress=progress, dpi=dpi, size=args.size)
     except AnimationError as err:
         raise UserError(str(err)) from None
     finally:

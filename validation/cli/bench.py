@@ -6,6 +6,9 @@ Sections (default: all): ``steps`` µs per step of every integrator for 1 and 64
 boxes under gravity against ``mj_step`` with the fitted exponent; ``resting`` N spheres, and N cubes, resting on a plane
 against MuJoCo; ``contact`` what declaring contact costs for bodies apart; ``effects`` the same bodies with
 and without each effect; ``race`` who reaches 1e-6 rad first on the torque-free scenes. Figures are printed, never asserted.
+The text ends with the versions they belong to; a section whose timed runs are too short to measure a cost
+(``bench.noise_note``: a timed run under 1 ms, or one repeat of a run under 0.5 s) says so under its table, and in
+``--json`` under "noise".
 """
 
 from __future__ import annotations
@@ -25,7 +28,8 @@ def register(sub):
     be.add_argument("--counts", nargs="+", type=int, default=None,
                     help="body counts for growth and resting (default 1 10 100 1000 10000, and 10 100 1000)")
     be.add_argument("--steps", type=int, default=2000, help="steps per measurement of 'steps' and 'contact' (default 2000)")
-    be.add_argument("--repeats", type=int, default=3, help="interleaved timed rounds per point (default 3)")
+    be.add_argument("--repeats", type=int, default=3,
+                    help="timed runs per point, after a warm-up; the minimum is kept (default 3)")
     be.add_argument("--json", action="store_true")
     be.set_defaults(func=cmd_bench)
 
@@ -40,39 +44,69 @@ def cmd_bench(args):
         raise UserError(f"--counts must be whole numbers >= 1, got {args.counts}")
     sections = args.only or SECTIONS
     progress = lambda what: print(f"  timing {what}", file=sys.stderr, flush=True)  # noqa: E731
-    doc, text = {}, []
+    doc, text, noise = {}, [], {}
+
+    def judged(section, key, repeats):  # the section's figures, and a line under them if they are noise
+        note = bench.noise_note(section, bench.shortest_runs(section, doc[key]), repeats)
+        if note:
+            noise[key] = note
+            text[-1] += "\n" + note
+
     if "steps" in sections:
-        doc["bench"] = bench.bench(steps=args.steps, progress=progress)
+        doc["bench"] = bench.bench(steps=args.steps, progress=progress, repeats=args.repeats)
         text.append(bench.format_table(doc["bench"]))
+        judged("steps", "bench", args.repeats)
     if "growth" in sections:
         doc["growth"] = bench.free_growth(counts=args.counts or bench.GROWTH_COUNTS, repeats=args.repeats,
                                           progress=progress)
         text.append(bench.format_growth(doc["growth"], "N free boxes under gravity, dt = 1e-3"))
+        judged("growth", "growth", args.repeats)
     if "resting" in sections:
         doc["resting"] = bench.resting_growth(counts=args.counts or bench.RESTING_COUNTS, repeats=args.repeats,
                                               progress=progress)
         text.append(bench.format_growth(doc["resting"], "N spheres resting on a plane (contact)", per_body=True))
+        judged("resting", "resting", args.repeats)
         doc["resting_boxes"] = bench.resting_growth(counts=args.counts or bench.RESTING_COUNTS, repeats=args.repeats,
                                                     progress=progress, shape="box")
         text.append(bench.format_growth(doc["resting_boxes"], "N cubes resting flat on a plane, four corners each "
                                         "(contact)", per_body=True))
+        judged("resting", "resting_boxes", args.repeats)
     if "contact" in sections:
         doc["contact"] = bench.contact_overhead(steps=args.steps, progress=progress)
         text.append(bench.format_contact_table(doc["contact"]))
+        judged("contact", "contact", bench.CONTACT_REPEATS)
     if "effects" in sections:
         doc["effects"] = bench.effect_costs(repeats=args.repeats, progress=progress)
         text.append(bench.format_effect_costs(doc["effects"]))
+        judged("effects", "effects", args.repeats)
     if "race" in sections:
         doc["race"] = race.race(repeats=args.repeats, progress=progress)
         text.append(race.format_race(doc["race"]))
+        judged("race", "race", args.repeats)
+    doc["versions"] = versions()
+    doc["noise"] = noise
     if args.json:
-        from reference.simulate import package_versions
-
         from ..compare import clean
-        from ..engines import mujoco_adapter
 
-        doc["versions"] = {**package_versions(), "mujoco": mujoco_adapter.version()}
         print(json.dumps(clean(doc), indent=2, allow_nan=False))
     else:
         print("\n\n".join(text))
+        print("\nversions: " + ", ".join(f"{name} {v}" for name, v in doc["versions"].items()))
+        if noise:
+            print(f"{len(noise)} section(s) measured too briefly to be costs (NOISE above): "
+                  "compare figures only from runs without that line")
     return 0
+
+
+def versions():
+    """The versions the figures belong to: Python, numpy, scipy, the reference, and MuJoCo if installed."""
+    from reference.simulate import package_versions
+
+    out = dict(package_versions())
+    try:
+        from ..engines import mujoco_adapter
+
+        out["mujoco"] = mujoco_adapter.version()
+    except ImportError:
+        out["mujoco"] = "not installed"
+    return out

@@ -26,13 +26,15 @@ def register(sub):
     co.add_argument("--set", dest="settings", action="append", default=[], metavar="ENGINE:KEY=VALUE",
                     help="an engine setting for every configuration of that engine (repeatable), e.g. "
                          "mujoco:impratio=10 or pybullet:numSolverIterations=10")
-    co.add_argument("--out", default=None, help="write per scene a plot (PNG) and the table (JSON) into DIR")
+    co.add_argument("--out", default=None, metavar="DIR",
+                    help="write per scene a plot (PNG) and the table (JSON) into DIR (made if it is not there)")
     co.add_argument("--json", action="store_true", help="print one JSON document on stdout")
     group = co.add_mutually_exclusive_group()
     group.add_argument("--save-baseline", action="store_true",
                        help="write every engine's metrics to BASELINES/<engine>-<version>.json")
     group.add_argument("--check-baseline", action="store_true",
-                       help="list every metric that moved beyond its tolerance; exit 1 if any did")
+                       help="a verdict per engine row, and every metric that moved beyond its tolerance; "
+                            "exit 1 if any did (or an engine has no baseline)")
     co.add_argument("--baselines", default=BASELINES, help=f"the baseline directory (default {BASELINES})")
     add_parallel_arguments(co)
     co.set_defaults(func=cmd_compare)
@@ -46,8 +48,9 @@ def cmd_compare(args):
     names = [name for name, _ in builtin.describe()] if args.all else [args.scene]
     scenes = [builtin.resolve(name) for name in names]  # every scene checked before anything runs
     overrides = parse_overrides(args.settings, args.engines)
-
     check_parallel_arguments(args)
+    if args.out:
+        make_folder(args.out)  # before the runs, not after them
     from ..parallel import default_jobs, run_tasks
 
     jobs = args.jobs if args.jobs is not None else default_jobs()
@@ -66,29 +69,35 @@ def cmd_compare(args):
                             jobs=jobs, scheduler=args.scheduler,
                             progress=lambda done, total, task: print(f"[{done}/{total}] {task[0].name} done",
                                                                      file=sys.stderr, flush=True))
+    status = 0
+    document = {"results": [compare.serialisable(r) for r in results]}
+    verdicts = {}
+    if args.check_baseline:
+        changes, notes = compare.check_baseline(results, args.baselines)
+        verdicts = compare.baseline_verdicts(results, changes, args.baselines)
+        document["baseline"] = {"notes": notes, "changes": [
+            dict(zip(("engine", "version", "scene", "configuration", "metric", "old", "new"), c)) for c in changes]}
+        for doc, result in zip(document["results"], results):
+            for row in doc["rows"]:
+                row["baseline"] = verdicts[result["scene"]][row["label"]]
+        if changes or any("no baseline stored" in n for n in notes):
+            status = EXIT_CHECK_FAILED
     for scene, result in zip(scenes, results):
         if args.out:
             write_scene(result, scene, args.out)
         if not args.json:
-            print(compare.format_table(result))
+            print(compare.format_table(result, verdicts.get(result["scene"]) if args.check_baseline else None))
             print()
-    status = 0
-    document = {"results": [compare.serialisable(r) for r in results]}
     if args.save_baseline:
         paths = compare.save_baseline(results, args.baselines)
         document["baselines_written"] = paths
         for path in paths:
             print(f"wrote {path}", file=sys.stderr)
     if args.check_baseline:
-        changes, notes = compare.check_baseline(results, args.baselines)
-        document["baseline"] = {"notes": notes, "changes": [
-            dict(zip(("engine", "version", "scene", "configuration", "metric", "old", "new"), c)) for c in changes]}
         for note in notes:
             print(note, file=sys.stderr)
         if not args.json:
             print(format_changes(changes))
-        if changes or any("no baseline stored" in n for n in notes):
-            status = EXIT_CHECK_FAILED
     if args.json:
         print(json.dumps(compare.clean(document), indent=1, allow_nan=False))
     return status
@@ -117,6 +126,22 @@ def format_changes(changes):
     for engine, version, scene, label, metric, old, new in changes:
         lines.append(f"  {scene}, {label} ({engine} {version}), {metric}: {old!r} -> {new!r}")
     return "\n".join(lines)
+
+
+def make_folder(out):
+    """Create the folder ``out`` (and its parents) unless it is there, and check that a file can be written in
+    it: one UserError line if not, before any run."""
+    import tempfile
+
+    if os.path.exists(out) and not os.path.isdir(out):
+        raise UserError(f"--out {out}: is a file, not a folder")
+    try:
+        os.makedirs(out, exist_ok=True)
+        fd, probe = tempfile.mkstemp(dir=out, suffix=".probe")
+    except OSError as err:
+        raise UserError(f"--out {out}: cannot write there ({err.strerror})") from None
+    os.close(fd)
+    os.unlink(probe)
 
 
 def write_scene(result, scene, out):

@@ -142,20 +142,63 @@ def _load_resume(path):
 
 
 def _print_summary(traj, scene):
-    E = None
-    if traj.J0 is not None:
-        E = traj.mechanical_energy(scene.gravity if "gravity" in scene.effects else None)  # T + V
     print(f"{traj.meta.get('scene')}: {len(traj.t)} samples, t = {traj.t[0]:g} … {traj.t[-1]:g} s, "
           f"engine {traj.meta.get('engine')}, integrator {traj.meta.get('integrator')}")
+    static = _static(traj, scene)
     for i, name in enumerate(traj.names):
+        if static[i]:  # its p and L only hold the reactions it absorbed: a student would read them as motion
+            print(f"  {name:>16}: x = {np.array2string(traj.x[-1, i], precision=6)} m, static (never moves; "
+                  "the contact reactions it takes up are not shown as momentum)")
+            continue
         print(f"  {name:>16}: x(T) = {np.array2string(traj.x[-1, i], precision=6)} m, "
               f"L(T) = {np.array2string(traj.L[-1, i], precision=6)} kg m²/s")
-    if E is not None and E[0] != 0:
-        kind = "mechanical energy (T + V)" if "gravity" in scene.effects else "kinetic energy"
-        print(f"  {kind}: E(end)/E(0) − 1 = {E[-1] / E[0] - 1:.3e} (E(end) − E(0) = {E[-1] - E[0]:.6g} J, "
-              f"E(0) = {E[0]:.6g} J)")
+    line = energy_line(traj, scene)
+    if line:
+        print("  " + line)
     if "contact" in traj.meta:
         print("  " + contact_summary(traj.events, traj.meta["contact"]))
+
+
+def _static(traj, scene):
+    """Per body: static (infinite mass, a plane, or ``static = true``)?"""
+    if traj.m is not None:
+        return [not np.isfinite(m) for m in traj.m]
+    return [b.static or b.shape == "plane" for b in scene.bodies]
+
+
+def energy_scale(traj, scene):
+    """(E_scale in J, what it is): a size of the run's energy that does not depend on where z = 0 is, as E(0)
+    does through V = −m g·x: the larger of the run's largest kinetic energy T_max and, under gravity,
+    Σ m|g|ρ over the moving bodies (ρ: a body's reach from its centre of mass, so m|g|ρ lifts it by its own
+    size), which a body at rest still has."""
+    from reference.collision.shapes import from_spec
+
+    T_max = float(np.max(traj.kinetic_energy().sum(axis=1)))
+    lift = 0.0
+    if "gravity" in scene.effects:
+        g = float(np.linalg.norm(scene.gravity))
+        shapes = scene.model().shapes
+        lift = sum(float(m) * g * from_spec(shapes[i]).bounding_radius
+                   for i, m in enumerate(traj.m) if np.isfinite(m))
+    if T_max >= lift:
+        return T_max, "the largest kinetic energy of the run"
+    return lift, "Σ m|g|ρ over the moving bodies, ρ the reach from the centre of mass"
+
+
+def energy_line(traj, scene):
+    """The summary's energy line: ΔE = E(end) − E(0) in J (independent of where V = 0 is), and ΔE over
+    ``energy_scale`` (E(0) itself is not a scale: moving z = 0 changes it at will). None without J0."""
+    if traj.J0 is None:
+        return None
+    gravity = "gravity" in scene.effects
+    E = traj.mechanical_energy(scene.gravity if gravity else None)  # T + V
+    kind = "mechanical energy (T + V)" if gravity else "kinetic energy"
+    change = float(E[-1] - E[0])
+    scale, what = energy_scale(traj, scene)
+    if not scale > 0.0:
+        return f"{kind}: ΔE = E(end) − E(0) = {change:.6g} J (nothing moves)"
+    return (f"{kind}: ΔE = E(end) − E(0) = {change:.6g} J = {change / scale:.3e} E_scale, "
+            f"E_scale = {scale:.6g} J ({what})")
 
 
 def contact_summary(events, contact):
@@ -186,6 +229,8 @@ def _vec(v):
 
 EVENT_COLUMNS = (
     ("#", 5, None),
+    ("impact", 6, None),  # which simultaneous impact and round (validation.events)
+    ("round", 7, None),
     ("time [s]", 14, lambda e: f"{e.time:.9f}"),
     ("bodies (A, B)", 24, lambda e: f"{e.bodies[0]}, {e.bodies[1]}"),
     ("kind", 14, lambda e: e.kind),
@@ -199,13 +244,24 @@ EVENT_COLUMNS = (
 
 
 def events_table(events):
-    """Every event, one line each, under a header (plain text, fixed-width columns)."""
+    """Every event, one line each, under a header that says what an impact and its rounds are (plain text,
+    fixed-width columns; ``validation.events`` labels the rows)."""
+    import textwrap
+
+    from ..events import ROUNDS_EXPLAINED, impact_rounds
+
     if not events:
         return "events: none recorded"
-    header = "  ".join(f"{h:>{w}}" if h == "#" else f"{h:<{w}}" for h, w, _ in EVENT_COLUMNS)
-    lines = [f"events: {len(events)}", header.rstrip()]
-    for k, e in enumerate(events, 1):
-        cells = [f"{k:>{EVENT_COLUMNS[0][1]}}"] + [f"{fmt(e):<{w}}" for _, w, fmt in EVENT_COLUMNS[1:]]
+    labels = impact_rounds(events)
+    impacts = len({n for n, _ in labels if n is not None})
+    header = "  ".join(f"{h:>{w}}" if h in ("#", "impact") else f"{h:<{w}}" for h, w, _ in EVENT_COLUMNS)
+    lines = [f"events: {len(events)} in {impacts} impact{'s' if impacts != 1 else ''}",
+             *textwrap.wrap(ROUNDS_EXPLAINED, width=110, initial_indent="  ", subsequent_indent="  "),
+             header.rstrip()]
+    for k, (e, (impact, round_)) in enumerate(zip(events, labels), 1):
+        cells = [f"{k:>{EVENT_COLUMNS[0][1]}}", f"{impact if impact is not None else '—':>{EVENT_COLUMNS[1][1]}}",
+                 f"{round_ or '—':<{EVENT_COLUMNS[2][1]}}"]
+        cells += [f"{fmt(e):<{w}}" for _, w, fmt in EVENT_COLUMNS[3:]]
         lines.append("  ".join(cells).rstrip())
     return "\n".join(lines)
 
