@@ -86,7 +86,22 @@ SCENE_KEYS = (
     "name", "description", "duration", "dt", "output_dt", "integrator", "effects", "gravity",
     "contact", "damping", "bodies",
 )  # fmt: skip
-CONTACT_KEYS = ("restitution", "friction", "toi", "resting_speed")
+# The mechanisms of the contact step beyond the slides, each behind a switch of [contact] (true by default:
+# today's behaviour; all false: the lecture's algorithm as written). docs/contact.md, "Beyond the slide",
+# says why each exists and what it costs; the names and one-line meanings live here, where the loader checks them.
+CONTACT_SWITCHES = {
+    "speed_floor": "v_rel below 1e-12 of the scene's speed scale is round-off: it neither approaches nor separates",
+    "look_ahead": "while every body is apart, the broad phase clears up to 64 steps at once",
+    "hold_band": "a pair held in the last stage keeps its contacts while its gap is within the hold band",
+    "hysteresis": "a held contact drifting apart slower than the resting speed stays held (with friction)",
+    "close_gaps": "a held point that carried load closes its gap over the step (with friction)",
+    "stop_in_step": "a slide that stops within the step ends the sub-step there (with friction)",
+    "rocking": "a new contact point of a held pair coming down is an event, found by bisection",
+    "lift_out": "a contact deeper than the touching distance is lifted out, positions only (post-stabilisation)",
+    "redistribute": "impulses that move the bodies alike are shared out least-norm inside the cones (SLSQP)",
+    "gauss_seidel": "when the active set's modes cycle, projected Gauss-Seidel finds them (friction)",
+}
+CONTACT_KEYS = ("restitution", "friction", "toi", "resting_speed", *CONTACT_SWITCHES)
 DAMPING_KEYS = ("linear", "angular")
 BODY_KEYS = (
     "name", "shape", "static", "size", "radius", "normal", "vertices", "mass", "inertia",
@@ -207,12 +222,14 @@ class ContactSpec:
                     signed distance over the step) or "bisection" (the slide's Intervallhalbierung)
     resting_speed : m/s, |v_rel| at or below it is resting contact; None: the documented default from the
                     scene's g and dt (|g|·dt for fixed-step integrators, see docs/contact.md)
+    off           : the switches of CONTACT_SWITCHES turned off (a frozenset of names; empty by default)
     """
 
     restitution: float
     friction: float | None
     toi: str = "root"
     resting_speed: float | None = None
+    off: frozenset = frozenset()
 
 
 @dataclass(frozen=True, eq=False)
@@ -344,6 +361,9 @@ class Scene:
                 data["contact"]["friction"] = self.contact.friction
             if self.contact.resting_speed is not None:
                 data["contact"]["resting_speed"] = self.contact.resting_speed
+            for name in CONTACT_SWITCHES:
+                if name in self.contact.off:
+                    data["contact"][name] = False
         if self.damping is not None:
             data["damping"] = {"linear": self.damping.linear, "angular": self.damping.angular}
         data["bodies"] = [_body_to_dict(b) for b in self.bodies]
@@ -569,7 +589,14 @@ def _contact(w, table):
         resting_speed = _number(w, "contact.resting_speed", table["resting_speed"], allowed_v)
         if not resting_speed > 0.0:
             w.fail("contact.resting_speed", f"must be {allowed_v}, got {_show(table['resting_speed'])}")
-    return ContactSpec(restitution=e, friction=mu, toi=toi, resting_speed=resting_speed)
+    off = set()
+    for name, meaning in CONTACT_SWITCHES.items():
+        if name in table:
+            if not isinstance(table[name], bool):
+                w.fail(f"contact.{name}", f"must be true or false (a switch: {meaning}), got {_show(table[name])}")
+            if not table[name]:
+                off.add(name)
+    return ContactSpec(restitution=e, friction=mu, toi=toi, resting_speed=resting_speed, off=frozenset(off))
 
 
 def _damping(w, table):

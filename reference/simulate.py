@@ -68,6 +68,12 @@ class Pipeline:
         lines = [f"integrator: {self.integrator.name} — {self.integrator.summary}"]
         lines += ["stages per step:"]
         lines += [f"  {k}. {s.name}{f' [{s.where}]' if s.where else ''}: {s.why}" for k, s in enumerate(self.stages, 1)]
+        if self.contact is not None:
+            from .scene import CONTACT_SWITCHES
+
+            lines += ["beyond the slide (switches in [contact]; docs/contact.md, \"Beyond the slide\"):"]
+            lines += [f"  - {name} = {'false' if name in self.contact.off else 'true'}: {meaning}"
+                      for name, meaning in CONTACT_SWITCHES.items()]
         if self.skipped:
             lines += ["not run:"]
             lines += [f"  - {s.name}: {s.why}" for s in self.skipped]
@@ -178,7 +184,8 @@ def contact_settings(scene, method, dt=None):
                 f"or set [contact] resting_speed below {v_meet:.3g} m/s"), stacklevel=2)
     toi = getattr(scene.contact, "toi", None) or "root"
     mu = float(scene.contact.friction) if "friction" in scene.effects else 0.0
-    return ContactSettings(restitution=scene.contact.restitution, toi=toi, resting_speed=v_rest, friction=mu)
+    return ContactSettings(restitution=scene.contact.restitution, toi=toi, resting_speed=v_rest, friction=mu,
+                           off=frozenset(getattr(scene.contact, "off", frozenset())))
 
 
 def _contact_stages(contact, method, how):
@@ -307,6 +314,8 @@ def simulate(scene, integrator=None, dt=None, duration=None, progress=None, resu
                            "substeps": tally.substeps,
                            "max_residual": tally.max_residual, "narrow_phase_calls": tally.narrow_calls,
                            "position_corrections": tally.lifts}
+        if c.off:  # the mechanisms beyond the slide that were switched off
+            meta["contact"]["off"] = sorted(c.off)
         events = start.events + tuple(found)
     carried = None
     if pipeline.integrator.fixed_step or memory is not None:  # what a resumed run needs to go on bit for bit

@@ -18,21 +18,7 @@ import reference as rb
 from reference.scene import scene_from_dict
 from reference.simulate import SimulationError
 from validation import builtin
-
-
-def _pivoting_box():
-    """A tall box set tipping about its bottom edge on rough ground (μ = 1, ε = 0): at 0.05 s it pivots on
-    the edge, held by friction, with the edge's contacts held from step to step."""
-    return scene_from_dict({
-        "name": "pivoting-box", "duration": 0.1, "dt": 1e-3, "output_dt": 1e-2,
-        "effects": ["gravity", "contact", "friction"], "gravity": [0.0, 0.0, -9.81],
-        "contact": {"restitution": 0.0, "friction": 1.0},
-        "bodies": [
-            {"name": "box", "shape": "box", "size": [0.1, 0.1, 0.4], "mass": 1.0, "position": [0.0, 0.0, 0.2],
-             # tipping about the edge x = 0.05, z = 0: ω about y, v = ω × (x − edge)
-             "angular_velocity": [0.0, 1.5, 0.0], "velocity": [0.3, 0.0, 0.075]},
-            {"name": "ground", "shape": "plane", "position": [0.0, 0.0, 0.0], "normal": [0.0, 0.0, 1.0]},
-        ]})
+from validation.beyond import pivoting_box as _pivoting_box
 
 
 def _yaw(degrees):

@@ -400,6 +400,8 @@ def shortest_runs(section, data):
         return min(r[k] * 1e-6 * r["steps"] for r in data for k in ("us_per_step", "us_per_step_contact"))
     if section == "effects":
         return min(r["us_per_step"] * 1e-6 * r["steps"] for r in data)
+    if section == "switches":
+        return min(min(r["seconds_on"], r["seconds_off"]) for r in data)
     if section == "race":  # its figures are each scene's two entries (the fastest run of each side in reach)
         return min((row[side]["seconds"] for row in data for side in ("ours", "mujoco") if row[side]), default=math.inf)
     raise ValueError(section)

@@ -287,12 +287,14 @@ def _unit(t, fallback):
     return t / s if s > 0.0 else fallback
 
 
-def _active_set(W, v_free, mu, modes, slip, tol, fixed=None):
+def _active_set(W, v_free, mu, modes, slip, tol, fixed=None, redistribute=True):
     """Iterate modes until Coulomb's law holds (to tol, m/s); returns (λ, v, modes, rounds) or None if it does
     not settle within MAX_MODE_ROUNDS.
 
     fixed : (K,) bool or None: contacts that slide in their given direction whatever v⁺ (kinetic friction
     held on, used to find when a slip stops within a step).
+    redistribute : where the impulses leave a cone, first look for an indeterminate share that fits
+    (``_redistribute``; the switch ``[contact] redistribute``).
     """
     modes = list(modes)
     fixed = np.zeros(len(modes), bool) if fixed is None else np.asarray(fixed, bool)
@@ -312,7 +314,7 @@ def _active_set(W, v_free, mu, modes, slip, tol, fixed=None):
                         slip[k] = _unit(slip[k] + new, new)
             if change <= TOL_SLIP_DIRECTION:
                 break
-        if _cone_violations(lam, modes, mu, w, tol):  # an indeterminate share may fit the cones: try first
+        if redistribute and _cone_violations(lam, modes, mu, w, tol):  # an indeterminate share may fit the cones
             shared = _redistribute(W, B, lam, modes, mu, w, tol)
             if shared is not None:
                 lam = shared
@@ -374,13 +376,15 @@ def _modes_of(lam, v, mu, tol, w):
     return modes, slip
 
 
-def solve_coulomb(W, v_free, mu, slip_before=None, keep_sliding=None):
+def solve_coulomb(W, v_free, mu, slip_before=None, keep_sliding=None, redistribute=True, gauss_seidel=True):
     """A solution of Coulomb's law v⁺ = v_free + W λ at K contacts (module docstring).
 
     W : (3K, 3K) Delassus matrix;  v_free : (3K,) or (K, 3) contact velocities without contact impulses, m/s;
     mu : friction coefficient ≥ 0;  slip_before : (K, 2) tangential velocities before the step (m/s), to
     guess the modes (sliding where they are not ~0), or None (guess: sticking);  keep_sliding : (K,) bool or
     None: contacts that slide in the direction of slip_before throughout (kinetic friction held on).
+    redistribute, gauss_seidel : the switches of the same names in [contact] (``_active_set``; the fallback
+    to projected Gauss–Seidel when the modes cycle: off, that is a FrictionError).
     -> CoulombSolution
     """
     W = np.asarray(W, dtype=float)
@@ -405,13 +409,16 @@ def solve_coulomb(W, v_free, mu, slip_before=None, keep_sliding=None):
         keep_sliding = np.asarray(keep_sliding, bool)
         for k in np.flatnonzero(keep_sliding):
             modes[k], slip[k] = SLIDE, _unit(guess[k], np.array([1.0, 0.0]))
-    found = _active_set(W, v_free, mu, modes, slip, tol, keep_sliding)
+    found = _active_set(W, v_free, mu, modes, slip, tol, keep_sliding, redistribute)
     method = "active set"
+    if found is None and keep_sliding is None and not gauss_seidel:
+        raise FrictionError(f"Coulomb's law at {K} contacts: the active set's modes cycle, and the fallback that "
+                            "would find them ([contact] gauss_seidel) is off")
     if found is None and keep_sliding is None:  # modes cycled: let projected Gauss–Seidel find them, then finish exactly from those
         lam0, v0 = _projected_gauss_seidel(W, v_free, mu, np.zeros((K, 3)), TOL_PGS * scale)
         w = np.maximum(np.diag(W)[0::3], 1e-300)
         modes, slip = _modes_of(lam0, v0, mu, 1e3 * tol, w)
-        found = _active_set(W, v_free, mu, modes, slip, tol)
+        found = _active_set(W, v_free, mu, modes, slip, tol, redistribute=redistribute)
         if found is None:
             found = (lam0, v0, tuple(_modes_of(lam0, v0, mu, tol, w)[0]), 0)
         method = "projected Gauss-Seidel"
@@ -436,12 +443,14 @@ class ContactProblem:
     G: np.ndarray
     W: np.ndarray
     mu: float
+    redistribute: bool = True  # the switches of [contact] (``solve_coulomb``)
+    gauss_seidel: bool = True
 
     @classmethod
-    def of(cls, model, state, contacts, mu):
+    def of(cls, model, state, contacts, mu, redistribute=True, gauss_seidel=True):
         frames = contact_frames(contacts)
         G = frame_jacobian(state, contacts, model.n, frames)
-        return cls(tuple(contacts), frames, G, delassus(model, state, G), float(mu))
+        return cls(tuple(contacts), frames, G, delassus(model, state, G), float(mu), redistribute, gauss_seidel)
 
     def velocities(self, u):
         """Contact-frame velocities (K, 3) of body velocities u (N, 6)."""
@@ -456,14 +465,16 @@ class ContactProblem:
         v_free = self.velocities(u_free)
         before = v_free if u_before is None else self.velocities(u_before)
         if closing is None:
-            return solve_coulomb(self.W, v_free, self.mu, before[:, 1:], keep_sliding)
+            return solve_coulomb(self.W, v_free, self.mu, before[:, 1:], keep_sliding, self.redistribute,
+                                 self.gauss_seidel)
         # v⁺ + c with c the nearest to (closing, 0, 0) of the contact velocities a motion of the bodies can
         # have (c = W W⁺ t): closing that no rigid motion gives while the other contacts hold would make the
         # law unsolvable
         target = np.zeros_like(v_free)
         target[:, 0] = closing
         shift = (self.W @ np.linalg.lstsq(self.W, target.reshape(-1), rcond=None)[0]).reshape(-1, 3)
-        sol = solve_coulomb(self.W, v_free + shift, self.mu, before[:, 1:], keep_sliding)
+        sol = solve_coulomb(self.W, v_free + shift, self.mu, before[:, 1:], keep_sliding, self.redistribute,
+                            self.gauss_seidel)
         return CoulombSolution(sol.impulse, sol.velocity - shift, sol.modes, sol.residual, sol.method, sol.rounds)
 
     def impulses(self, lam):

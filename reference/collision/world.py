@@ -124,12 +124,18 @@ class ContactWrench:
 @dataclass(frozen=True)
 class ContactSettings:
     """restitution ε; toi "root" | "bisection"; resting_speed v_rest (m/s): impacts with |v_rel| ≤ v_rest rest;
-    friction: Coulomb μ (0: frictionless, the normal-only solves of ``response``)."""
+    friction: Coulomb μ (0: frictionless, the normal-only solves of ``response``); off: the mechanisms beyond
+    the slide that are switched off (names of ``scene.CONTACT_SWITCHES``; docs/contact.md, "Beyond the slide")."""
 
     restitution: float
     toi: str = "root"
     resting_speed: float = 0.0
     friction: float = 0.0
+    off: frozenset = frozenset()
+
+    def on(self, switch):
+        """Is the mechanism ``switch`` (a name of ``scene.CONTACT_SWITCHES``) in use?"""
+        return switch not in self.off
 
 
 def exact_motion(system, state, h):
@@ -174,7 +180,10 @@ def hold_band(size, settings, h):
     """The gap (m) up to which a pair held in the last stage stays in contact: TOL_HOLD of its size ρa + ρb;
     with friction at least v_rest·h, the distance the velocity hysteresis of ``_respond`` lets a
     held contact drift in a step of h (a pivot's point leaves its circle by |ω|² r h² < |g| h² = v_rest h
-    while gravity holds it down)."""
+    while gravity holds it down). With the switch ``hold_band`` off: the touching distance, as for any pair."""
+    if not settings.on("hold_band"):
+        band = TOL_TOUCH * np.asarray(size, dtype=float)
+        return band if band.ndim else float(band)
     band = TOL_HOLD * np.asarray(size, dtype=float)
     if settings.friction > 0.0:
         band = np.maximum(band, settings.resting_speed * h)
@@ -371,7 +380,7 @@ def advance(world, state, memory, t, h):
         predicted, pairs = broad_phase.candidates(world, state, rest)
         if not len(pairs):  # the cheap path: all bodies apart, only the broad phase ran
             step.held = _NO_KEYS
-            if done == 0.0:  # and maybe for many steps: look ahead
+            if done == 0.0 and world.settings.on("look_ahead"):  # and maybe for many steps: look ahead
                 until, step.horizon = broad_phase.clear_ahead(world, state, t, h, step.horizon)
                 step.apart_until = step.apart_until if until is None else until
             return world.motion(world.system, state, rest), step.memory(), tuple(step.events)
@@ -406,7 +415,8 @@ def _touching(step, state, pairs):
     distance, the bodies are lifted out (``_lift_out``) and the contacts found again. -> (state, contacts)"""
     world = step.world
     touching = _contacts_now(step, state, pairs)
-    if np.any(touching.distance < -world.touch(touching.a, touching.b)):  # penetrating: lift out, again
+    deep = touching.distance < -world.touch(touching.a, touching.b)
+    if np.any(deep) and world.settings.on("lift_out"):  # penetrating: lift out, and find the contacts again
         state = _lift_out(step, state, touching)
         touching = _contacts_now(step, state, pairs)
     return state, touching
@@ -423,7 +433,7 @@ def _first_event(step, system, state, end, span, rest, predicted, pairs, resting
         pairs = np.stack([keys // world.system.model.n, keys % world.system.model.n], axis=1)
     held = step.held
     hit = time_of_impact.first_impact(world, system, state, end, span, pairs, held, leaving)
-    if len(held):
+    if len(held) and world.settings.on("rocking"):
         rocking, calls = time_of_impact.new_contact_in_held(world, system, state, span if hit is None else hit,
                                                             pairs[member(keys, held)], resting,
                                                             end if hit is None else None)
@@ -485,8 +495,9 @@ def _respond(step, state, t, touching):
         step.held = _NO_KEYS
         return state, touching[:0], _NO_KEYS
     model, settings = world.system.model, world.settings
-    v_rest = max(settings.resting_speed, step.speed_floor)
-    v_leave = max(TOL_LEAVE * v_rest, step.speed_floor)
+    floor = step.speed_floor if settings.on("speed_floor") else 0.0
+    v_rest = max(settings.resting_speed, floor)
+    v_leave = max(TOL_LEAVE * v_rest, floor)
     v = response.relative_velocities(model, state, touching)
     was_held = _held_mask(step, touching.a, touching.b)
     if np.any(v < -v_rest):
@@ -511,7 +522,7 @@ def _respond(step, state, t, touching):
     # gets λ = 0 from the complementarity and leaves the contacts when its gap exceeds TOL_HOLD.
     # (Only with friction, where the closing speed of _friction_forces keeps such a gap from adding up;
     # frictionless, a held gap would drift, so there the edge flies and lands, as docs/contact.md says.)
-    hysteresis = was_held & (settings.friction > 0.0)
+    hysteresis = was_held & (settings.friction > 0.0) & settings.on("hysteresis")
     keep = (v <= np.where(hysteresis, max(v_rest, v_leave), v_leave)) | penetrating
     resting = touching[keep]
     held = distinct(world.keys(resting.a, resting.b))  # contacts come in the order of their pairs
@@ -590,17 +601,19 @@ def _friction_forces(step, state, resting, u, F, h):
     """
     world = step.world
     model, settings = world.system.model, world.settings
-    problem = friction.ContactProblem.of(model, state, resting, settings.friction)
+    problem = friction.ContactProblem.of(model, state, resting, settings.friction, settings.on("redistribute"),
+                                         settings.on("gauss_seidel"))
     # only contacts that carried load in the last solve (the same point of A) close their gaps: a landing
     # corner is not pulled down, and round-off gaps at four corners (not those of any rigid motion that
     # keeps them sticking) never make the law unsolvable
     gaps = np.array([c.distance if c.distance > world.touch(c.a, c.b) and _was_loaded(step, state, c) else 0.0
-                     for c in resting])
+                     for c in resting]) if settings.on("close_gaps") else np.zeros(len(resting))
     sol = problem.solve(u + h * F, u, closing=gaps / h)
     step.residual(sol.residual)
     slip0 = problem.velocities(u)[:, 1:]
     speed0 = np.linalg.norm(slip0, axis=1)
-    v_slip = max(TOL_LEAVE * max(settings.resting_speed, step.speed_floor), step.speed_floor)
+    floor = step.speed_floor if settings.on("speed_floor") else 0.0
+    v_slip = max(TOL_LEAVE * max(settings.resting_speed, floor), floor)
     # a contact stops if it slid: in the last solve (its pair had a sliding contact), or since it landed
     # (its pair was not held). A contact that stuck in the last solve starts the next with a slip of
     # O(|ω|² r h) — the constant-force step leaves a pivot's material point off its circle — which the
@@ -611,7 +624,7 @@ def _friction_forces(step, state, resting, u, F, h):
             | ~member(world.keys(resting.a, resting.b), step.held_before))
     stopped = np.array([m == friction.STICK for m in sol.modes]) & (speed0 > v_slip) & slid
     span = h
-    if np.any(stopped):
+    if np.any(stopped) and settings.on("stop_in_step"):
         try:
             kinetic = problem.solve(u + h * F, u, keep_sliding=stopped, closing=gaps / h)
             s_end = np.einsum("ki,ki->k", kinetic.velocity[:, 1:], slip0) / np.where(speed0 > 0, speed0, 1.0)

@@ -1,11 +1,13 @@
 """``rigid bench``: what a step costs, beside MuJoCo on the same bodies, and the accuracy race.
 
-    rigid bench [--only steps|growth|resting|contact|effects|race …] [--counts N …] [--steps N] [--repeats N] [--json]
+    rigid bench [--only steps|growth|resting|contact|effects|race|switches …] [--counts N …] [--steps N] [--repeats N] [--json]
 
 Sections (default: all): ``steps`` µs per step of every integrator for 1 and 64 bodies; ``growth`` N free
 boxes under gravity against ``mj_step`` with the fitted exponent; ``resting`` N spheres, and N cubes, resting on a plane
 against MuJoCo; ``contact`` what declaring contact costs for bodies apart; ``effects`` the same bodies with
-and without each effect; ``race`` who reaches 1e-6 rad first on the torque-free scenes. Figures are printed, never asserted.
+and without each effect; ``race`` who reaches 1e-6 rad first on the torque-free scenes; ``switches`` each mechanism
+of the contact step beyond the slide on a scene where it acts, on against off (``validation.beyond``). Figures are
+printed, never asserted.
 The text ends with the versions they belong to; a section whose timed runs are too short to measure a cost
 (``bench.noise_note``: a timed run under 1 ms, or one repeat of a run under 0.5 s) says so under its table, and in
 ``--json`` under "noise".
@@ -18,7 +20,7 @@ import sys
 
 from ..errors import UserError
 
-SECTIONS = ("steps", "growth", "resting", "contact", "effects", "race")
+SECTIONS = ("steps", "growth", "resting", "contact", "effects", "race", "switches")
 
 
 def register(sub):
@@ -83,6 +85,12 @@ def cmd_bench(args):
         doc["race"] = race.race(repeats=args.repeats, progress=progress)
         text.append(race.format_race(doc["race"]))
         judged("race", "race", args.repeats)
+    if "switches" in sections:
+        from .. import beyond
+
+        doc["switches"] = beyond.measure(repeats=args.repeats, progress=progress)
+        text.append(beyond.format_switches(doc["switches"]))
+        judged("switches", "switches", args.repeats)
     doc["versions"] = versions()
     doc["noise"] = noise
     if args.json:
