@@ -423,6 +423,12 @@ def _resume_point(traj, scene, pipeline, grid, options):
     mismatched = [f"{key} {meta.get(key)!r} (now {now!r})" for key, now in (
         ("integrator", method.name), ("dt", grid.dt), ("output_dt", grid.output_dt), ("options", dict(options)))
         if meta.get(key) != now]
+    if pipeline.contact is not None:  # the [contact] table as the run used it: ε, μ, toi, v_rest, switches off
+        c, was = pipeline.contact, meta.get("contact") or {}
+        mismatched += [f"[contact] {key} {was.get(key, default)!r} (now {now!r})" for key, now, default in (
+            ("restitution", c.restitution, None), ("friction", c.friction, None), ("toi", c.toi, None),
+            ("resting_speed", c.resting_speed, None), ("off", sorted(c.off), []))
+            if was.get(key, default) != now]
     if mismatched:
         refuse("it was run with " + ", ".join(mismatched) + "; resume with the same settings")
     t = np.asarray(traj.t, dtype=float)

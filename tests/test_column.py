@@ -99,3 +99,28 @@ def test_changing_a_stage_changes_the_explanation(monkeypatch):
 def test_free_flight_explains_no_collision_stage(name):
     text = rb.build_pipeline(builtin.resolve(name), "rk4").explain()
     assert not any(stage.name in text for stage in world.COLUMN if stage.run is not None)
+
+
+def test_each_stage_names_the_function_it_runs():
+    # ColumnStage.call, as written in advance's body, resolves in world.py's namespace to ColumnStage.run, so
+    # a label cannot name one function while --explain prints another's place
+    for stage in world.COLUMN:
+        if stage.run is None:
+            assert stage.call == "world.motion"  # the integrator's step, given to advance in the ContactWorld
+            continue
+        target = world
+        for part in stage.call.split("."):
+            target = getattr(target, part)
+        assert target is stage.run, stage.name
+
+
+def test_the_straight_line_of_the_step_calls_nothing_but_its_stages():
+    # the column is the stages and nothing else: besides them, the loop's straight line builds only the
+    # system with the contact forces (``System``)
+    tree = ast.parse(textwrap.dedent(inspect.getsource(world.advance)))
+    (loop,) = [n for n in ast.walk(tree) if isinstance(n, ast.For)]
+    calls = []
+    for statement in loop.body:
+        if not isinstance(statement, (ast.If, ast.For, ast.While, ast.Try)):
+            calls += [_dotted(n.func) for n in ast.walk(statement) if isinstance(n, ast.Call)]
+    assert set(calls) - {stage.call for stage in world.COLUMN} == {"System"}

@@ -11,6 +11,8 @@ continuation of the same run.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -19,6 +21,7 @@ from reference.scene import scene_from_dict
 from reference.simulate import SimulationError
 from validation import builtin
 from validation.beyond import pivoting_box as _pivoting_box
+from validation.beyond import short_slide, switched_off
 
 
 def _yaw(degrees):
@@ -63,6 +66,8 @@ CASES = [  # scene, integrator, split, end; the memory the split falls in
     pytest.param(lambda: builtin.load("box-stack"), "rk4", 0.5, 1.0, id="resting three-box stack"),  # pairs held
     pytest.param(lambda: builtin.load("incline-slide"), "symplectic_euler", 0.2, 0.4,
                  id="box sliding down the incline"),  # a pair sliding
+    # the step before the slide stops (at 25.484 ms): the pair's sliding memory decides that it is a stop
+    pytest.param(short_slide, "symplectic_euler", 0.025, 0.04, id="box about to stop sliding"),
     # 74 impacts, 8 stops and 57 closed gaps in 0.16 s: every kind of memory, ~4 min
     pytest.param(_falling_pile, "symplectic_euler", 0.08, 0.16, id="falling pile of boxes", marks=pytest.mark.slow),
 ]
@@ -127,6 +132,17 @@ def test_a_continuation_that_would_not_be_the_same_run_is_refused(change, messag
     args = {"integrator": "symplectic_euler", "duration": 0.1, **change}
     with pytest.raises(SimulationError, match=message):
         rb.simulate(scene, resume=first, **args)
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda scene: switched_off(scene, "hysteresis"), r"\[contact\] off \[\] \(now \['hysteresis'\]\)"),
+    (lambda scene: scene.replace(contact=dataclasses.replace(scene.contact, friction=0.5)), r"\[contact\] friction 1.0"),
+])
+def test_a_continuation_with_other_contact_settings_is_refused(change, message):
+    # the same scene name with another [contact] table would continue one run as another: refused
+    first = rb.simulate(_pivoting_box(), integrator="symplectic_euler", duration=0.05)
+    with pytest.raises(SimulationError, match=message):
+        rb.simulate(change(_pivoting_box()), integrator="symplectic_euler", duration=0.1, resume=first)
 
 
 def test_a_run_of_another_scene_is_refused():

@@ -9,8 +9,6 @@ the same run at a higher cost.
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import pytest
 
@@ -70,11 +68,18 @@ def test_switches_survive_to_dict_and_show_in_explain_and_meta():
 
 
 def test_all_switches_named_on_is_the_default_run_bit_for_bit():
+    # the same scene written out with every switch named true, loaded back: the run is the default's
     plain = builtin.load("box-stack")
-    named = plain.replace(contact=dataclasses.replace(plain.contact, off=frozenset()))
+    data = plain.to_dict()
+    data["contact"].update({name: True for name in CONTACT_SWITCHES})
+    named = scene_from_dict(data)
+    assert named.contact.off == frozenset() and set(data["contact"]) >= set(CONTACT_SWITCHES)
     a, b = rb.simulate(plain, "symplectic_euler", duration=0.3), rb.simulate(named, "symplectic_euler", duration=0.3)
     for key in "xRpL":
         assert np.array_equal(getattr(a, key), getattr(b, key))
+    # and one named false is another run (the switch is read from the file, not only from ContactSpec)
+    data["contact"]["hysteresis"] = False
+    assert scene_from_dict(data).contact.off == {"hysteresis"}
 
 
 # --- what each buys ------------------------------------------------------------------------------------
@@ -230,3 +235,35 @@ def test_with_every_switch_off_the_lectures_algorithm_bounces_a_ball_as_the_clos
     # the roots of the exact motion's distance, to Brent's tolerance, accumulated over n impacts
     np.testing.assert_allclose(times[:n], expected[:n], rtol=0, atol=1e-12)
     assert _contact(traj)["off"] == sorted(CONTACT_SWITCHES)
+
+
+def _pushed_box():
+    """The pushed box of the redistribution test, as contacts of an impact: its four corners on the floor,
+    approaching at g h (plus the push along the floor), from ``_box_on_floor`` of test_friction_law."""
+    from .test_friction_law import _box_on_floor
+
+    size, m, yaw, mu, h, G = (0.85, 0.35, 0.3), 3.0, 5.06, 0.74, 2.4e-3, 9.81
+    push = 0.96 * mu * G * h * np.array([np.cos(3 * yaw), np.sin(3 * yaw), 0.0])
+    model, s, contacts = _box_on_floor(list(size), m, yaw, push - np.array([0.0, 0.0, G * h]))
+    return model, s, contacts, mu
+
+
+def test_the_impact_with_friction_reads_the_solver_switches_too():
+    # the same four corners met as an impact (v_rel = −g h at each): the compression is the same Coulomb
+    # problem, so with redistribution it settles, without it and without the fallback it is an error; the
+    # switches reach the impact through response.impact_rounds(..., off=...), as world._respond passes them
+    from reference.collision.response import impact_rounds
+
+    model, s, contacts, mu = _pushed_box()
+    settled = impact_rounds(model, s, contacts, 0.0, 0.0, mu, off=frozenset({"gauss_seidel"}))
+    assert settled.rounds >= 1 and np.all(settled.v_after >= -1e-12)
+    with pytest.raises(friction.FrictionError, match="gauss_seidel"):
+        impact_rounds(model, s, contacts, 0.0, 0.0, mu, off=frozenset({"redistribute", "gauss_seidel"}))
+
+
+def test_the_step_passes_the_solver_switches_to_the_resting_solve():
+    # box-tipping lands on its face at ~0.24 s, where the resting solve's modes cycle (measured): without the
+    # fallback the run stops there with the solver's error, naming the switch
+    scene = builtin.load("box-tipping")
+    with pytest.raises(rb.SimulationError, match=r"gauss_seidel\) is off"):
+        rb.simulate(_off(scene, "gauss_seidel"), "symplectic_euler")

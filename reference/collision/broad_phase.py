@@ -217,7 +217,8 @@ def covered(world, predicted, s0, s1, h):
 def clear_ahead(world, state, t, h, horizon):
     """Look further ahead while everything is apart: if the predicted boxes over a horizon H of many steps
     meet no pair, no broad phase is needed until t + H. H doubles from 2h up to APART_HORIZON_STEPS steps
-    while it stays clear, and starts again at 2h after any step that was not. The prediction's margins
+    while it stays clear, and starts again from h when a look-ahead is not clear (a step in contact leaves
+    it as it was: the next spell apart starts from the last H, checked afresh). The prediction's margins
     (sag and the integrator's O(a H²) deviation from the ballistic path) hold over H as over one step.
     horizon: the last H. -> (t + H, H) if clear, else (None, h)."""
     H = min(max(2.0 * horizon, 2.0 * h), APART_HORIZON_STEPS * h)

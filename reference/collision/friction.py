@@ -482,13 +482,14 @@ class ContactProblem:
         return world_impulses(self.contacts, lam, self.frames)
 
 
-def contact_impulses(model, state, contacts, u_free, mu, u_before=None):
+def contact_impulses(model, state, contacts, u_free, mu, u_before=None, redistribute=True, gauss_seidel=True):
     """Coulomb's law at the contacts for body velocities u_free (N, 6) without contact impulses.
 
     u_before : (N, 6) the velocities at the start of the step, whose slip guesses the modes (default u_free).
+    redistribute, gauss_seidel : the switches of [contact] (``solve_coulomb``).
     -> (CoulombSolution, world impulse vectors (K, 3))
     """
-    problem = ContactProblem.of(model, state, contacts, mu)
+    problem = ContactProblem.of(model, state, contacts, mu, redistribute, gauss_seidel)
     sol = problem.solve(u_free, u_before)
     return sol, problem.impulses(sol.impulse)
 
@@ -541,13 +542,14 @@ def restitution_friction(W, v1, lam_n, mu, start=None):
     return lam[:, 1:]
 
 
-def impact_impulse(model, state, contacts, mu, restitution):
+def impact_impulse(model, state, contacts, mu, restitution, redistribute=True, gauss_seidel=True):
     """The impact law with friction (module docstring): compression λ_c by Coulomb's law for v_free = G u⁻,
     then restitution with the normal impulses ε λ_n,c and Coulomb's friction (``restitution_friction``).
 
+    redistribute, gauss_seidel : the switches of [contact] (``solve_coulomb``), for the compression.
     -> (λ (K, 3) in the contact frames, world impulse vectors (K, 3), residual of the compression, m/s)
     """
-    problem = ContactProblem.of(model, state, contacts, mu)
+    problem = ContactProblem.of(model, state, contacts, mu, redistribute, gauss_seidel)
     sol = problem.solve(body_velocities(model, state))
     lam = sol.impulse.copy()
     if restitution > 0.0:

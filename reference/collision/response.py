@@ -83,7 +83,7 @@ from .contact_space import (
     wrench_of,
 )
 from .friction import impact_impulse
-from .impulse import COLLIDING, RESTING, SEPARATING
+from .impulse import COLLIDING, classify
 
 from . import CollisionError
 
@@ -265,8 +265,10 @@ class ImpactResult:
     residual: float  # largest complementarity error of the rounds, m/s
 
 
-def impact_rounds(model, state, contacts, restitution, v_rest, friction=0.0):
-    """Resolve an impact at one instant in rounds (module docstring). contacts: the touching ContactPoints.
+def impact_rounds(model, state, contacts, restitution, v_rest, friction=0.0, off=frozenset()):
+    """Resolve an impact at one instant in rounds (module docstring). contacts: the touching ContactPoints;
+    off: the switches of [contact] turned off (``scene.CONTACT_SWITCHES``) that the impact reads:
+    ``speed_floor`` (the round-off floor of ``rounds``), ``redistribute`` and ``gauss_seidel`` (the friction solve).
 
     The law is chosen once, then ``rounds`` runs it. Without friction it is Newton's (``NewtonLaw``): the
     momenta change by impulses along the normals only, p ← p + Σ ±λ n, L ← L + Σ ±r × λ n (exactly the
@@ -275,8 +277,8 @@ def impact_rounds(model, state, contacts, restitution, v_rest, friction=0.0):
     law in compression, then restitution of ε times its normal impulse with Coulomb's friction again), and
     the impulses have tangential parts (``ImpactResult.impulse`` keeps the normal ones, as for an Event).
     """
-    law = PoissonCoulombLaw(restitution, friction) if friction > 0.0 else NewtonLaw(restitution)
-    return rounds(model, state, contacts, law, v_rest)
+    law = PoissonCoulombLaw(restitution, friction, frozenset(off)) if friction > 0.0 else NewtonLaw(restitution)
+    return rounds(model, state, contacts, law, v_rest, round_off_floor="speed_floor" not in off)
 
 
 @dataclass(frozen=True)
@@ -309,6 +311,7 @@ class PoissonCoulombLaw:
 
     restitution: float
     friction: float
+    off: frozenset = frozenset()  # switches of [contact] turned off: redistribute, gauss_seidel reach the solve
     name = "impact with friction"
 
     def start(self, model, state):
@@ -318,7 +321,8 @@ class PoissonCoulombLaw:
         return relative_velocities(model, new, contacts)
 
     def round(self, model, state, taken, new):
-        lam, vectors, residual = impact_impulse(model, new, taken, self.friction, self.restitution)
+        lam, vectors, residual = impact_impulse(model, new, taken, self.friction, self.restitution,
+                                                "redistribute" not in self.off, "gauss_seidel" not in self.off)
         P, H = vector_wrench(new, taken, vectors, model.n)
         return new.replace(p=new.p + P, L=new.L + H), lam[:, 0], residual  # a static body takes up the reaction
 
@@ -326,23 +330,25 @@ class PoissonCoulombLaw:
         return new
 
 
-def rounds(model, state, contacts, law, v_rest):
+def rounds(model, state, contacts, law, v_rest, round_off_floor=True):
     """The rounds of one impact under ``law`` (``NewtonLaw`` or ``PoissonCoulombLaw``; module docstring): the
     first round takes the contacts approaching faster than v_rest, each later one adds those the rounds so
-    far left approaching, until none approaches. -> ImpactResult (impulse: the normal ones, summed)."""
+    far left approaching, until none approaches. round_off_floor: the floor below (the switch ``speed_floor``).
+    -> ImpactResult (impulse: the normal ones, summed)."""
     contacts = ContactSet.of(contacts)
     K = len(contacts)
     v_before = relative_velocities(model, state, contacts)
-    classes = tuple(COLLIDING if v < -v_rest else (SEPARATING if v > v_rest else RESTING) for v in v_before)
+    classes = tuple(str(c) for c in classify(v_before, v_rest))  # the slide's step 4, for every contact
     total = np.zeros(K)
     taken = np.zeros(K, bool)
     carry = law.start(model, state)
     count, residual = 0, 0.0
     # below round-off of this impact's own speeds a contact does not approach (each round leaves ~1e-16 of
     # them): without this floor an elastic impact would trade ever smaller round-off impulses
-    threshold = max(v_rest, TOL_ROUND_SPEED * float(np.max(np.abs(v_before), initial=0.0)))
+    floor = TOL_ROUND_SPEED * float(np.max(np.abs(v_before), initial=0.0)) if round_off_floor else 0.0
+    threshold = max(v_rest, floor)
     for _ in range(MAX_ROUNDS_PER_CONTACT * max(K, 1)):
-        approaching = law.speeds(model, state, contacts, carry) < -threshold
+        approaching = classify(law.speeds(model, state, contacts, carry), threshold) == COLLIDING
         if not np.any(approaching):  # no touching contact approaches: the impact is over
             break
         taken |= approaching

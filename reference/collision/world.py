@@ -42,7 +42,7 @@ from ..state import State
 from ..trajectory import Event
 from . import broad_phase, friction, narrow_phase, response, time_of_impact
 from .contact_space import TOL_SAME_FEATURE, distinct, member, pair_keys
-from .impulse import RESTING
+from .impulse import COLLIDING, RESTING, SEPARATING, classify
 from .shapes import from_spec
 
 from . import CollisionError
@@ -500,14 +500,16 @@ def _respond(step, state, t, touching):
     v_leave = max(TOL_LEAVE * v_rest, floor)
     v = response.relative_velocities(model, state, touching)
     was_held = _held_mask(step, touching.a, touching.b)
-    if np.any(v < -v_rest):
-        result = response.impact_rounds(model, state, touching, settings.restitution, v_rest, settings.friction)
+    colliding = classify(v, v_rest) == COLLIDING  # step 4: the slide's three kinds, by v_rel against v_rest
+    if np.any(colliding):
+        result = response.impact_rounds(model, state, touching, settings.restitution, v_rest, settings.friction,
+                                        settings.off)
         step.residual(result.residual)
-        hit = (result.impulse > 0.0) | (v < -v_rest)
+        hit = (result.impulse > 0.0) | colliding
         _record(step, t, touching, result.classes, result.v_before, result.v_after, result.impulse, only=hit)
         state, v = result.state, result.v_after
-    if np.any(v < -v_leave):  # landings too slow to bounce: plastic
-        result = response.impact_rounds(model, state, touching, 0.0, v_leave, settings.friction)
+    if np.any(classify(v, v_leave) == COLLIDING):  # landings too slow to bounce: plastic
+        result = response.impact_rounds(model, state, touching, 0.0, v_leave, settings.friction, settings.off)
         step.residual(result.residual)
         landed = (result.impulse > 0.0) & (result.v_before < -v_leave) & ~was_held  # a new landing
         _record(step, t, touching, tuple(RESTING for _ in touching), result.v_before, result.v_after,
@@ -523,7 +525,7 @@ def _respond(step, state, t, touching):
     # (Only with friction, where the closing speed of _friction_forces keeps such a gap from adding up;
     # frictionless, a held gap would drift, so there the edge flies and lands, as docs/contact.md says.)
     hysteresis = was_held & (settings.friction > 0.0) & settings.on("hysteresis")
-    keep = (v <= np.where(hysteresis, max(v_rest, v_leave), v_leave)) | penetrating
+    keep = (classify(v, np.where(hysteresis, max(v_rest, v_leave), v_leave)) != SEPARATING) | penetrating
     resting = touching[keep]
     held = distinct(world.keys(resting.a, resting.b))  # contacts come in the order of their pairs
     leaving = np.setdiff1d(world.keys(touching.a, touching.b), held) if len(resting) < len(touching) else _NO_KEYS
@@ -716,7 +718,7 @@ def _resting_line(settings):
             "and the contact sticks")
 
 
-# The stages in the order ``advance`` calls them (tests/test_collision.py reads advance's body and checks it).
+# The stages in the order ``advance`` calls them (tests/test_column.py reads advance's body and checks it).
 COLUMN = (
     ColumnStage("broad phase", "broad_phase.candidates", broad_phase.candidates,
                 lambda settings: "sweep and prune over axis-aligned boxes swept over the step; planes by half-space "
