@@ -250,7 +250,7 @@ class Scene:
     output_dt         : sampling of the recorded trajectory, s (≥ dt; the scene's dt if not given)
     integrator        : default integrator name (one of reference.integrators.INTEGRATORS), or None
     effects           : the effects to simulate, each once, from EFFECTS
-    gravity           : (3,) m/s², used only with "gravity"
+    gravity           : (3,) m/s², used only with "gravity" (``acting_gravity``: what acts, zeros without it)
     contact, damping  : the [contact] and [damping] tables, or None
     bodies            : the bodies, in scene order (the order of the trajectory's arrays)
     source            : where it came from: a file path, "<builtin:NAME>" or "<dict>"
@@ -268,6 +268,14 @@ class Scene:
     damping: DampingSpec | None
     bodies: tuple[BodySpec, ...]
     source: str
+
+    @property
+    def acting_gravity(self):
+        """g: (3,) m/s², the gravity that acts — ``gravity`` with the effect "gravity", zeros without it.
+
+        The one place that reads the effect for the acceleration (forces, potential energy, g-scaled speeds).
+        """
+        return np.asarray(self.gravity, dtype=float) if "gravity" in self.effects else np.zeros(3)
 
     def model(self):
         """The constant model of the bodies: names, masses, body inertias and shapes (``bodies.Model``)."""
@@ -321,7 +329,7 @@ class Scene:
         u = np.where(moving, [np.linalg.norm(b.velocity) + np.linalg.norm(b.angular_velocity) * r
                               for b, r in zip(self.bodies, rho)], 0.0)
         v0 = float(np.sum(np.sort(u)[-2:]))  # u₁ + u₂ (u₁ alone for a single body)
-        g = np.asarray(self.gravity, dtype=float) if "gravity" in self.effects else np.zeros(3)
+        g = self.acting_gravity
         D = [0.0]
         if np.any(g) and moving.any():
             for k in np.flatnonzero(~moving):

@@ -213,6 +213,10 @@ def check_collisions_report(folder):
     for name in FIGURES:
         assert f"![{name}](figures/{name}.png)" in text and (folder / "figures" / f"{name}.png").stat().st_size > 0
     assert "{figure:" not in text and "rigid report --only collisions" in text
+    from .test_report_prose import anchors, docs_links
+
+    links = docs_links(text)  # how contact is simulated: linked from docs/contact.md, each link on a heading
+    assert links and all(anchor in anchors(page) for page, anchor in links), links
     data = json.loads((folder / "results-collisions.json").read_text())["sections"]["collisions"]
     failed = [path for path, ok in verdicts(data) if not ok]
     assert verdicts(data) and not failed, failed

@@ -121,6 +121,15 @@ def test_friction_section_renders_with_its_figures(small_report):
     assert data["seconds"] > 0
 
 
+def test_the_text_links_the_friction_law_instead_of_writing_it_out(small_report):
+    from .test_report_prose import FRICTION_EXPLANATION, anchors, docs_links
+
+    _, text, _ = small_report
+    assert not [line for line in FRICTION_EXPLANATION if line in text]
+    links = docs_links(text)
+    assert ("friction.md", None) in links and all(a is None or a in anchors(p) for p, a in links), links
+
+
 def test_every_held_check_passes_and_the_residual_is_reported(small_report):
     _, text, data = small_report
     failed = [name for name, ok in verdicts(data) if not ok]

@@ -808,3 +808,12 @@ def test_the_cli_prints_the_resting_speed_warning_as_one_line(capsys):
     lines = capsys.readouterr().err.splitlines()
     assert len(lines) == 1 and lines[0].startswith("rigid simulate: warning: <builtin:box-resting>: the default "
                                                    "resting speed |g|·dt = 4.91 m/s (dt = 0.5 s) is above ")
+
+
+def test_acting_gravity_is_the_scene_gravity_only_with_the_effect():
+    falling = scene_from_dict({"name": "s", "duration": 1.0, "dt": 0.1, "effects": ["gravity"],
+                               "gravity": [0.0, -1.0, -9.0], "bodies": [
+                                   {"name": "b", "shape": "sphere", "radius": 0.1, "mass": 1.0}]})
+    assert falling.acting_gravity.tolist() == [0.0, -1.0, -9.0]
+    floating = falling.replace(effects=())
+    assert floating.acting_gravity.tolist() == [0.0, 0.0, 0.0] and floating.gravity.tolist() == [0.0, -1.0, -9.0]

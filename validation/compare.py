@@ -124,7 +124,7 @@ def _run_reference(scene, integrator, options):
 
 
 def _g(scene):
-    return float(np.linalg.norm(scene.gravity)) if "gravity" in scene.effects else 0.0
+    return float(np.linalg.norm(scene.acting_gravity))
 
 
 def _moving(scene):
@@ -375,8 +375,9 @@ def expected(scene, kind):
 
 
 def mechanical_energy(scene, traj):
-    """T + V per sample, J (V only with the scene's gravity)."""
-    return traj.mechanical_energy(scene.gravity if "gravity" in scene.effects else None)
+    """T + V per sample, J (V only with the scene's gravity): the one function for a run of a scene, used by the
+    report, the sweeps, the plots and the hard cases (``Trajectory.mechanical_energy`` is the formula)."""
+    return traj.mechanical_energy(scene.acting_gravity)
 
 
 def against(traj, best):

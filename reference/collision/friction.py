@@ -22,12 +22,10 @@ Coulomb's law, isotropic: the impulse lies in the circular cone K_μ = {(λ_n, �
     |λ_t| < μ λ_n   ⇒  v_t⁺ = 0                  sticking
     v_t⁺ ≠ 0        ⇒  λ_t = −μ λ_n v_t⁺/|v_t⁺|  sliding: full strength, against the slip
 
-(one μ for static and kinetic friction, as scene format v1 has it). This is the velocity-level problem of
-Stewart and Trinkle (1996) and Anitescu and Potra (1997) with the exact circular cone instead of their
-polyhedral one (a pyramid makes friction depend on the direction of sliding), and without the convex
-relaxation of Anitescu (2006), which replaces v_n⁺ ≥ 0 by v_n⁺ ≥ μ|v_t⁺| and so lifts a sliding body off
-its support at μ|v_t| — here a sliding box stays on the plane. De Saxcé's bipotential writes the law as
-one cone complementarity: with the modified velocity ũ = v⁺ + μ|v_t⁺| e_n,
+(one μ for static and kinetic friction, as scene format v1 has it): the velocity-level problem with the
+exact circular cone. Where it comes from, what it avoids (a polyhedral cone, the convex relaxation that
+lifts a sliding body off its support) and what it does not do are in docs/friction.md, once. De Saxcé's
+bipotential writes the law as one cone complementarity: with the modified velocity ũ = v⁺ + μ|v_t⁺| e_n,
 
     λ ∈ K_μ,  ũ ∈ K_μ* = K_{1/μ},  λ·ũ = 0    ⇔    λ = P_K(λ − ũ)      (P_K: projection onto K_μ)
 
@@ -43,11 +41,6 @@ unique motion — then correct the modes that break the law and solve again. The
 slip before the step, so a contact that went on sliding or sticking is solved in one round. Should the
 modes cycle, projected Gauss–Seidel on the cone (the method of most engines) finds the modes, and the
 active set finishes from them. The answer is verified: ``residual`` is computed from λ and v⁺ alone.
-
-What it does not do: Painlevé's paradox (a rod sliding with large μ for which the rigid problem has no
-solution or several) is not resolved — the active set then gives one of the solutions or none, and the
-residual says so; friction is one coefficient (no separate static μ, no rolling resistance, no torsional
-friction about the normal: a spinning top on its point never stops spinning).
 
 Impacts (``impact_impulse``). Newton's restitution law with friction gains energy if done naively: solving
 for v_n⁺ = −ε v_n⁻ and a sticking v_t⁺ = 0 can add energy when W couples the normal and the tangents (an

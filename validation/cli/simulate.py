@@ -175,8 +175,8 @@ def energy_scale(traj, scene):
 
     T_max = float(np.max(traj.kinetic_energy().sum(axis=1)))
     lift = 0.0
-    if "gravity" in scene.effects:
-        g = float(np.linalg.norm(scene.gravity))
+    g = float(np.linalg.norm(scene.acting_gravity))
+    if g > 0.0:
         shapes = scene.model().shapes
         lift = sum(float(m) * g * from_spec(shapes[i]).bounding_radius
                    for i, m in enumerate(traj.m) if np.isfinite(m))
@@ -188,11 +188,12 @@ def energy_scale(traj, scene):
 def energy_line(traj, scene):
     """The summary's energy line: ΔE = E(end) − E(0) in J (independent of where V = 0 is), and ΔE over
     ``energy_scale`` (E(0) itself is not a scale: moving z = 0 changes it at will). None without J0."""
+    from ..compare import mechanical_energy
+
     if traj.J0 is None:
         return None
-    gravity = "gravity" in scene.effects
-    E = traj.mechanical_energy(scene.gravity if gravity else None)  # T + V
-    kind = "mechanical energy (T + V)" if gravity else "kinetic energy"
+    E = mechanical_energy(scene, traj)  # T + V
+    kind = "mechanical energy (T + V)" if "gravity" in scene.effects else "kinetic energy"
     change = float(E[-1] - E[0])
     scale, what = energy_scale(traj, scene)
     if not scale > 0.0:

@@ -208,7 +208,7 @@ def mjcf(scene, model=None, state0=None, dt=None, integrator=DEFAULT_INTEGRATOR,
     dt = scene.dt if dt is None else dt
     values, _ = resolve("mujoco", SETTINGS, settings)
     I, V, Q, _, _ = engine_initial_frames(model, state0)
-    g = scene.gravity if "gravity" in scene.effects else np.zeros(3)
+    g = scene.acting_gravity
     quat = matrix_to_quat_wxyz(Q)
     geom_quat = matrix_to_quat_wxyz(np.swapaxes(V, -1, -2))  # our body axes in the principal frame: Vᵀ
     contact = "contact" in scene.effects

@@ -111,7 +111,7 @@ def engine_parameters(scene, dt, values):
 
         rest = scene.contact.resting_speed if scene.contact is not None else None
         params["restitutionVelocityThreshold"] = rest if rest is not None else default_resting_speed(
-            scene.gravity if "gravity" in scene.effects else np.zeros(3), dt)
+            scene.acting_gravity, dt)
     eps = scene.contact.restitution if scene.contact else 0.0
     mu = scene.contact.friction if scene.contact and "friction" in scene.effects else 0.0
     material = {"restitution": math.sqrt(eps), "lateralFriction": math.sqrt(mu), "rollingFriction": 0.0,
@@ -140,7 +140,7 @@ class Session:
         self._h = None
         self.max_penetration = 0.0
         try:
-            g = scene.gravity if "gravity" in scene.effects else np.zeros(3)
+            g = scene.acting_gravity
             p.setGravity(*map(float, g), physicsClientId=self.client)
             p.setPhysicsEngineParameter(fixedTimeStep=float(dt), numSubSteps=0, physicsClientId=self.client)
             p.setPhysicsEngineParameter(**params, physicsClientId=self.client)  # every run: some are global

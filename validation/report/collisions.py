@@ -4,14 +4,18 @@ Every expected value here is a closed form computed from the scene's own paramet
 sizes, ε, g); the measured value comes from the trajectory and its events. Subsections:
 
     bounces          apex of flight k against h0 ε^(2k) and impact times against t_k, every integrator and dt
-    time of rest     ε = 0.8: the first resting event against t∞, within the bound of the resting speed
-    elastic ball     ε = 1: the apex over 200 bounces
-    corner drop      the first impact's impulse and energy loss; the mechanical energy over time
-    Newton's cradle  the final velocities of the five balls, with gaps and touching
-    two boxes        edge on edge in free space: p, L about the origin, and the energy loss
-    flat landing     four corners at once: no spin, v⁺ = −ε v⁻
+    rest             ε = 0.8: the first resting event against t∞, within the bound of the resting speed
+    elastic          ε = 1: the apex over 200 bounces
+    corner           the box dropped corner first: the first impact's impulse and energy loss, E(t)
+    cradles          Newton's cradle: the final velocities of the five balls, with gaps and touching
+    two_boxes        edge on edge in free space: p, L about the origin, and the energy loss
+    flat             the flat landing, four corners at once: no spin, v⁺ = −ε v⁻
     bullet           nothing tunnels through a thin wall at a large step
-    events table     the first events of one scene
+    events           the first events of one scene
+
+``section`` is the column of the subsections, each a function of that name that runs its measurement
+(``_bounces`` …) and returns its text and figures as a ``Section``, then ``join``; how contact is simulated is in
+docs/contact.md, which the text links to.
 
 Remake: ``rigid report --only collisions`` (about a minute on two cores; ``WORKLOAD`` sets what runs).
 """
@@ -30,7 +34,8 @@ from reference.free_rotation import torque_free_rotation
 
 from .. import builtin
 from ..closed_forms import apex_heights, drop_geometry, impact_times, time_of_rest  # noqa: F401
-from .common import COLORS, PLOT_FLOOR, Figure, Section, md_table, remake, sci, timed, verdict
+from ..compare import mechanical_energy
+from .common import COLORS, PLOT_FLOOR, Figure, Section, docs_link, join, md_table, remake, sci, timed, verdict
 
 KEY = "collisions"
 
@@ -151,11 +156,6 @@ def _padded(values, n):
     out = np.full(n, np.nan)
     out[: min(n, len(values))] = values[:n]
     return out
-
-
-def mechanical_energy(traj, gravity):
-    """E = T + V per sample, J (``Trajectory.mechanical_energy``)."""
-    return traj.mechanical_energy(gravity)
 
 
 def state_at(traj, i, t, gravity):
@@ -354,7 +354,7 @@ def _corner(progress, w):
     name = w.corner_integrator
     progress(f"collisions: box-corner-drop {name} dt={w.corner_dt:g}")
     traj, seconds = timed(rb.simulate, scene, integrator=name, dt=w.corner_dt, duration=w.corner_duration)
-    E = mechanical_energy(traj, g)
+    E = mechanical_energy(scene, traj)
     first = next(e for e in traj.events if e.classification == "colliding")
     before, after = bracket(traj, first.time)
     others = [e for e in traj.events if first.time < e.time <= traj.t[after]]
@@ -565,37 +565,14 @@ def _events_table(progress, w):
             "shown": [dict(e.__dict__) for e in traj.events[: w.events_rows]]}, rows
 
 
-# --- the section ----------------------------------------------------------------------------------
+# --- the subsections: each runs its measurement, then writes its text -----------------------------
 
 
-def section(progress):
-    w = WORKLOAD
-    bounces, fig_apex, fig_times = _bounces(progress, w)
-    rest, fig_rest = _rest(progress, w)
-    elastic, fig_elastic = _elastic(progress, w)
-    corner, fig_corner = _corner(progress, w)
-    cradles = _cradles(progress, w)
-    boxes = _two_boxes(progress, w)
-    flat = _flat(progress, w)
-    bullet = _bullet(progress, w)
-    events, event_rows = _events_table(progress, w)
+def bounces(progress, w):
+    res_by_eps, fig_apex, fig_times = _bounces(progress, w)
     K = w.bounces
-    rk = remake(KEY)
-
+    first = next(iter(res_by_eps.values()))
     md = [
-        "The scenes with `contact` (the lecture's second half: time of impact, contacts, classification by "
-        "v_rel, impulses, resting contact), each against the closed form in its description, computed here from "
-        "the scene's own parameters. `exact` advances the closed-form free flight from impact to impact and is "
-        "the referee; the fixed-step integrators cut their step at every impact (the time of impact is a root "
-        "of the signed distance along the integrator's own motion). The bounds quoted are those of issue 6; "
-        "\"meets\" says whether a run is within them (— where a method is not held to them: euler and "
-        "symplectic_euler are first order, and a parabola is not exact for them). Remake: " + rk + ".",
-        "",
-        "### Bouncing ball: apex heights and impact times",
-        "",
-    ]
-    first = next(iter(bounces.values()))
-    md += [
         f"A sphere dropped from rest, its bottom h0 = {first['h0']:g} m above the plane, g = {first['g']:g} m/s². "
         f"Flight k (after impact k) has the apex h0 ε^(2k); impact k is at t_k = t1(1 + 2ε(1 − ε^(k−1))/(1 − ε)), "
         f"t1 = √(2h0/g) = {first['t1']:.6f} s. The apex of flight k is measured as the bottom height plus "
@@ -608,7 +585,7 @@ def section(progress):
         f"{', '.join(PARABOLA_EXACT)} {BOUND_APEX:g} (apex) and {BOUND_IMPACT_TIME:g} s (times).",
         "",
     ]
-    for eps, res in bounces.items():
+    for eps, res in res_by_eps.items():
         md += [f"**ε = {eps:g}** (`{res['scene']}`; apexes "
                + ", ".join(f"{h:.6g}" for h in res["apexes"]) + " m; impacts at "
                + ", ".join(f"{t:.6f}" for t in res["impact_times"]) + " s)", ""]
@@ -620,20 +597,30 @@ def section(progress):
         md += _table(["integrator", "dt [s]"] + [f"k = {k}" for k in range(1, K + 1)]
                      + ["max \\|τ_k − t_k\\| [s]", "wall [s]", "meets"], table) + [""]
     md += ["{figure:bounce-apex}", "", "{figure:bounce-impact-times}", ""]
+    rk = remake(KEY)
+    figures = [
+        Figure("bounce-apex", fig_apex, "Relative apex error |apex/(h0 ε^(2k)) − 1| of bounce k, every integrator "
+               f"and dt (round-off zeros clipped at {PLOT_FLOOR:g}). Remake: {rk}."),
+        Figure("bounce-impact-times", fig_times, f"Impact time error |τ_k − t_k|, k = 1..{K + 1}. Remake: {rk}."),
+    ]
+    return Section("bounces", "Bouncing ball: apex heights and impact times", "\n".join(md), figures,
+                   {"bounces": {str(k): v for k, v in res_by_eps.items()}})
 
-    md += ["### Coming to rest: ε = 0.8", ""]
-    md += [
-        f"`ball-drop`: the bounces accumulate at t∞ = t1(1 + 2ε/(1 − ε)) = {rest['t_inf']:.9f} s. A contact slower "
+
+def rest(progress, w):
+    res, fig = _rest(progress, w)
+    md = [
+        f"`ball-drop`: the bounces accumulate at t∞ = t1(1 + 2ε/(1 − ε)) = {res['t_inf']:.9f} s. A contact slower "
         "than the resting speed v_rest rests instead of bouncing, so the first resting event may come early by "
-        "the flights left out, at most 2ε v_rest/(g(1 − ε)) (v_rest from the run's `meta[\"contact\"]`: |g|·dt "
-        f"for stepping methods, √(2|g|·5e-16·X) for exact, X the scene's length scale). dt = {rest['dt']:g} s. \"meets\": t∞ − bound − "
-        f"{BOUND_REST_EXACT:g} s ≤ τ_rest ≤ t∞ + {BOUND_REST_EXACT:g} s, and for exact |τ_rest − t∞| ≤ "
+        "the flights left out, at most 2ε v_rest/(g(1 − ε)) (v_rest from the run's `meta[\"contact\"]`; how it "
+        "is chosen: " + docs_link("contact.md", CONTACT_RESTING_SPEED) + f"). dt = {res['dt']:g} s. \"meets\": "
+        f"t∞ − bound − {BOUND_REST_EXACT:g} s ≤ τ_rest ≤ t∞ + {BOUND_REST_EXACT:g} s, and for exact |τ_rest − t∞| ≤ "
         f"{BOUND_REST_EXACT:g} s (the bound assumes flights integrated exactly, so the first-order methods are "
         "not held to it). Drift: the largest displacement of the ball after the first resting event.",
         "",
     ]
     table = []
-    for row in rest["runs"]:
+    for row in res["runs"]:
         if row["t_rest"] is None:
             table.append([row["integrator"], _e(row["resting_speed"], 2), _e(row["bound"], 2), "never", "—", "—",
                           row["events"], f"{row['seconds']:.2f}", _verdict(row["within"])])
@@ -643,28 +630,34 @@ def section(progress):
                           row["events"], f"{row['seconds']:.2f}", _verdict(row["within"])])
     md += _table(["integrator", "v_rest [m/s]", "bound [s]", "τ_rest [s]", "t∞ − τ_rest [s]",
                   "drift after rest [m]", "events", "wall [s]", "meets"], table) + [""]
-    never = [r for r in rest["runs"] if r["t_rest"] is None]
-    for row in never:
+    for row in [r for r in res["runs"] if r["t_rest"] is None]:
         md += [f"`{row['integrator']}` never rests: its last impacts come at {row['last_impact_speed']:.4f} m/s, "
                f"well above v_rest. The explicit Euler parabola returns each flight g·dt faster than it left "
                f"(x ← x + h v with the old v), so the bounces settle where ε(v + g·dt) = v, at an impact speed of "
                f"about g·dt/(1 − ε) = {row['euler_equilibrium']:.4f} m/s (the root-found impact inside a step "
                "shifts it a little).", ""]
     md += ["{figure:rest}", ""]
+    figure = Figure("rest", fig, f"Bottom height of the ball in ball-drop near t∞ (dotted). Remake: {remake(KEY)}.")
+    return Section("rest", "Coming to rest: ε = 0.8", "\n".join(md), [figure], {"rest": res})
 
-    md += ["### A perfectly elastic ball: 200 bounces", ""]
-    md += [f"`elastic-ball` (ε = 1): every apex is h0 = {elastic['h0']:g} m and impact k is at t1(2k − 1). "
-           f"Bound: {BOUND_ELASTIC_APEX:g} relative.", ""]
+
+def elastic(progress, w):
+    res, fig = _elastic(progress, w)
+    md = [f"`elastic-ball` (ε = 1): every apex is h0 = {res['h0']:g} m and impact k is at t1(2k − 1). "
+          f"Bound: {BOUND_ELASTIC_APEX:g} relative.", ""]
     md += _table(["integrator", "dt [s]", "bounces", "max \\|apex/h0 − 1\\|", "max \\|τ_k − t1(2k − 1)\\| [s]",
                   "wall [s]", "meets"],
                  [[r["integrator"], "—" if r["integrator"] == "exact" else f"{r['dt']:g}", r["bounces"],
                    _e(r["max_apex_deviation"]), _e(r["max_impact_time_error"]), f"{r['seconds']:.2f}",
-                   _verdict(r["meets_bound"])] for r in elastic["runs"]]) + ["", "{figure:elastic}", ""]
+                   _verdict(r["meets_bound"])] for r in res["runs"]]) + ["", "{figure:elastic}", ""]
+    figure = Figure("elastic", fig, f"Apex deviation after each of the elastic ball's bounces. Remake: {remake(KEY)}.")
+    return Section("elastic", "A perfectly elastic ball: 200 bounces", "\n".join(md), [figure], {"elastic": res})
 
-    c = corner
+
+def corner(progress, w):
+    c, fig = _corner(progress, w)
     desc = c["description"]
-    md += ["### The box dropped corner first", ""]
-    md += [
+    md = [
         f"`box-corner-drop`, {c['integrator']} at dt = {c['dt']:g} s (exact refuses this scene: once the box "
         "rests on an edge the contact force exerts a torque, which has no closed form here). The closed form of "
         "the first impact is computed from the state just before it (the last sample before the impact, carried "
@@ -696,27 +689,36 @@ def section(progress):
         "{figure:corner-energy}",
         "",
     ]
+    figure = Figure("corner-energy", fig, "Mechanical energy of the corner-first drop, and its change between "
+                    f"samples (a rise is red). Remake: {remake(KEY)}.")
+    return Section("corner", "The box dropped corner first", "\n".join(md), [figure], {"corner": c})
 
-    md += ["### Newton's cradle", ""]
-    md += ["Five equal balls, the first at v0 = 1 m/s, ε = 1, no gravity. Closed form: balls 1–4 at rest and "
-           "ball 5 at v0 (with gaps: four exchanges of velocity at t = cumulative gap / v0; touching: what the "
-           "impact law in rounds promises, `reference/collision/response.py`). Errors: largest "
-           f"|v_i − v_i,closed|, and the relative change of total p_x and kinetic energy over the run. Bound: {BOUND_CRADLE:g} m/s.", ""]
+
+def cradles(progress, w):
+    res_by_scene = _cradles(progress, w)
+    md = ["Five equal balls, the first at v0 = 1 m/s, ε = 1, no gravity. Closed form: balls 1–4 at rest and "
+          "ball 5 at v0 (with gaps: four exchanges of velocity at t = cumulative gap / v0; touching: what the "
+          "impact law in rounds promises, " + docs_link("contact.md", CONTACT_IMPACTS) + "). Errors: largest "
+          f"|v_i − v_i,closed|, and the relative change of total p_x and kinetic energy over the run. Bound: "
+          f"{BOUND_CRADLE:g} m/s.", ""]
     table = []
-    for scene_name, res in cradles.items():
+    for scene_name, res in res_by_scene.items():
         for r in res["runs"]:
             table.append([scene_name, r["integrator"], ", ".join(f"{v:+.3g}" for v in r["velocities"]),
                           _e(r["max_velocity_error"]), _e(r["momentum_error"]), _e(r["energy_error"]),
                           _e(r["impact_time_error"]), r["events"], _verdict(r["meets_bound"])])
     md += _table(["scene", "integrator", "final v_x of balls 1–5 [m/s]", "max velocity error [m/s]",
                   "\\|Δp_x\\|/p_x", "\\|ΔT\\|/T", "impact time error [s]", "events", "meets"], table) + [""]
-    gaps = cradles.get("cradle-gaps")
+    gaps = res_by_scene.get("cradle-gaps")
     if gaps:
         md += ["Closed-form impact times with gaps: " + ", ".join(f"{t * 1e3:.6f}" for t in gaps["impact_times_closed"])
                + " ms.", ""]
+    return Section("cradles", "Newton's cradle", "\n".join(md), [], {"cradles": res_by_scene})
 
-    md += ["### Two boxes edge on edge in free space", ""]
-    md += [
+
+def two_boxes(progress, w):
+    boxes = _two_boxes(progress, w)
+    md = [
         f"`boxes-edge-on-edge` (ε = {boxes['eps']:g}, no gravity): the edges meet at t = gap/closing speed = "
         f"{boxes['time_closed']:.9f} s with v_rel⁻ = {boxes['v_closing']:g} m/s. wa and wb are computed here from "
         "the state just before the impact and the event's point and normal; the energy loss is compared with "
@@ -741,46 +743,80 @@ def section(progress):
                    _e(r["angular_momentum_relative_change"]),
                    f"{r['energy_change']:.10f} ({r['energy_change_closed']:.10f})", _e(r["energy_relative_error"]),
                    _verdict(r["meets_bound"])] for r in boxes["runs"]]) + [""]
+    return Section("two_boxes", "Two boxes edge on edge in free space", "\n".join(md), [], {"two_boxes": boxes})
 
-    md += ["### The box landing flat", ""]
-    md += [f"`box-flat-drop`: it lands on four corners at once at t1 = {flat['t1_closed']:.9f} s with "
-           f"v⁻ = {flat['v_minus_closed']:.6f} m/s. v⁻ and v⁺ of the centre of mass are the samples around the "
-           "impact carried to it along the parabola; |ω| is the largest over the whole run (it should stay "
-           f"at round-off). Bounds: |ω| ≤ {BOUND_FLAT_SPIN:g} rad/s, |v⁺/v⁻ + ε| ≤ {BOUND_FLAT_RATIO:g}.", ""]
+
+def flat(progress, w):
+    res = _flat(progress, w)
+    md = [f"`box-flat-drop`: it lands on four corners at once at t1 = {res['t1_closed']:.9f} s with "
+          f"v⁻ = {res['v_minus_closed']:.6f} m/s. v⁻ and v⁺ of the centre of mass are the samples around the "
+          "impact carried to it along the parabola; |ω| is the largest over the whole run (it should stay "
+          f"at round-off). Bounds: |ω| ≤ {BOUND_FLAT_SPIN:g} rad/s, |v⁺/v⁻ + ε| ≤ {BOUND_FLAT_RATIO:g}.", ""]
     md += _table(["integrator", "τ1 − t1 [s]", "contacts at τ1", "impulse spread (rel.)", "v⁺/v⁻",
                   "v⁺/v⁻ + ε", "\\|ω\\| after τ1 [rad/s]", "max \\|ω\\| [rad/s]", "meets"],
                  [[r["integrator"], f"{r['t1'] - r['t1_closed']:+.1e}", r["contacts"], _e(r["impulses_spread"]),
-                   f"{r['ratio']:.12f}", _e(r["ratio"] + flat["eps"]), _e(r["omega_after_first"]),
-                   _e(r["omega_max"]), _verdict(r["meets_bound"])] for r in flat["runs"]]) + [""]
+                   f"{r['ratio']:.12f}", _e(r["ratio"] + res["eps"]), _e(r["omega_after_first"]),
+                   _e(r["omega_max"]), _verdict(r["meets_bound"])] for r in res["runs"]]) + [""]
+    return Section("flat", "The box landing flat", "\n".join(md), [], {"flat": res})
 
-    md += ["### The bullet and the thin wall", ""]
-    md += [f"`bullet-wall`: a 1 cm sphere at {bullet['v0']:g} m/s, a wall 1 cm thick with its near face at "
-           f"x = {bullet['near_face']:g} m, dt = 1e-2 s (1 m per step). Closed form: the impact at "
-           f"{bullet['time_closed']:g} s, then −ε v0 = {-bullet['eps'] * bullet['v0']:g} m/s. \"front\" is the "
-           "sphere's leading point x + r at the samples (every step); the contact point is the event's.", ""]
+
+def bullet(progress, w):
+    res = _bullet(progress, w)
+    md = [f"`bullet-wall`: a 1 cm sphere at {res['v0']:g} m/s, a wall 1 cm thick with its near face at "
+          f"x = {res['near_face']:g} m, dt = 1e-2 s (1 m per step). Closed form: the impact at "
+          f"{res['time_closed']:g} s, then −ε v0 = {-res['eps'] * res['v0']:g} m/s. \"front\" is the "
+          "sphere's leading point x + r at the samples (every step); the contact point is the event's.", ""]
     md += _table(["integrator", "impacts", "τ [s]", "\\|τ − t\\| [s]", "contact point x [m]", "max front x [m]",
                   "v_x after [m/s]", "stays in front"],
                  [[r["integrator"], r["impacts"], "—" if r["time"] is None else f"{r['time']:.9f}",
                    _e(r["time_error"]), _e(r["contact_point_x"]), f"{r['max_front_x']:.6f}", f"{r['v_after']:g}",
-                   _verdict(r["stays_in_front"])] for r in bullet["runs"]]) + [""]
+                   _verdict(r["stays_in_front"])] for r in res["runs"]]) + [""]
+    return Section("bullet", "The bullet and the thin wall", "\n".join(md), [], {"bullet": res})
 
-    md += [f"### Events of `{events['scene']}` ({events['integrator']})", ""]
-    md += [f"The first {len(event_rows)} of its {events['events']} events, as `rigid simulate {events['scene']} "
-           f"--integrator {events['integrator']} --events` prints them all: four corners at each landing, "
-           "resolved together.", ""]
+
+def events(progress, w):
+    res, rows = _events_table(progress, w)
+    md = [f"The first {len(rows)} of its {res['events']} events, as `rigid simulate {res['scene']} "
+          f"--integrator {res['integrator']} --events` prints them all: four corners at each landing, "
+          "resolved together.", ""]
     md += _table(["#", "time [s]", "bodies (A, B)", "kind", "class", "point [m]", "normal (B→A)", "v_rel⁻ [m/s]",
-                  "v_rel⁺ [m/s]", "Δp [N s]"], event_rows) + [""]
+                  "v_rel⁺ [m/s]", "Δp [N s]"], rows) + [""]
+    return Section("events", f"Events of `{res['scene']}` ({res['integrator']})", "\n".join(md), [], {"events": res})
 
-    figures = [
-        Figure("bounce-apex", fig_apex, "Relative apex error |apex/(h0 ε^(2k)) − 1| of bounce k, every integrator "
-               f"and dt (round-off zeros clipped at {PLOT_FLOOR:g}). Remake: {rk}."),
-        Figure("bounce-impact-times", fig_times, f"Impact time error |τ_k − t_k|, k = 1..{K + 1}. Remake: {rk}."),
-        Figure("rest", fig_rest, f"Bottom height of the ball in ball-drop near t∞ (dotted). Remake: {rk}."),
-        Figure("elastic", fig_elastic, f"Apex deviation after each of the elastic ball's bounces. Remake: {rk}."),
-        Figure("corner-energy", fig_corner, "Mechanical energy of the corner-first drop, and its change between "
-               f"samples (a rise is red). Remake: {rk}."),
+
+# The headings of docs/contact.md this section links to (tests/test_report.py checks they exist).
+CONTACT_TIME_OF_IMPACT = "Time of impact (step 1)"
+CONTACT_RESTING_SPEED = "Classification and the resting speed"
+CONTACT_IMPACTS = "Impacts: the simultaneous Newton law, in rounds (steps 4–6)"
+
+
+def intro():
+    return [
+        "The scenes with `contact` (the lecture's second half: time of impact, contacts, classification by "
+        "v_rel, impulses, resting contact), each against the closed form in its description, computed here from "
+        "the scene's own parameters. `exact` (the closed-form free flight from impact to impact) is the referee; "
+        "the fixed-step integrators cut their step at every impact, found along their own motion ("
+        + docs_link("contact.md", CONTACT_TIME_OF_IMPACT) + "). The bounds quoted are those of issue 6; "
+        "\"meets\" says whether a run is within them (— where a method is not held to them: euler and "
+        "symplectic_euler are first order, and a parabola is not exact for them). Remake: " + remake(KEY) + ".",
+        "",
     ]
-    data = {"bounces": {str(k): v for k, v in bounces.items()}, "rest": rest, "elastic": elastic, "corner": corner,
-            "cradles": cradles, "two_boxes": boxes, "flat": flat, "bullet": bullet, "events": events}
-    return Section(KEY, "Collisions: bounces, resting contact and impacts against closed forms", "\n".join(md),
-                   figures, data)
+
+
+# --- the section ----------------------------------------------------------------------------------
+
+
+def section(progress):
+    w = WORKLOAD
+    parts = [
+        bounces(progress, w),
+        rest(progress, w),
+        elastic(progress, w),
+        corner(progress, w),
+        cradles(progress, w),
+        two_boxes(progress, w),
+        flat(progress, w),
+        bullet(progress, w),
+        events(progress, w),
+    ]
+    return join(KEY, "Collisions: bounces, resting contact and impacts against closed forms", intro(), parts)

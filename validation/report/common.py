@@ -15,7 +15,8 @@ matplotlib.use("Agg")  # files only, no display; set before any section imports 
 
 from reference.integrators import INTEGRATORS  # noqa: E402
 
-__all__ = ["Figure", "Section", "Runner", "PLOT_FLOOR", "COLORS", "FIXED_STEP", "remake", "timed", "heading_anchor"]
+__all__ = ["Figure", "Section", "Runner", "PLOT_FLOOR", "COLORS", "FIXED_STEP", "remake", "timed", "heading_anchor",
+           "join", "docs_link"]
 
 # Energy and momentum errors below this are round-off; the log plots clip there so a zero stays visible.
 from ..plots import PLOT_FLOOR  # noqa: E402  (one floor for every figure of the project)
@@ -37,6 +38,8 @@ class Figure:
 
 @dataclass
 class Section:
+    """What a section returns, and what each of its subsections returns to be joined into it (``join``)."""
+
     key: str
     title: str
     markdown: str  # may contain "{figure:NAME}" where a figure goes; the rest are appended
@@ -45,6 +48,31 @@ class Section:
     files: dict = field(default_factory=dict)  # extra pages written beside index.md: name -> text
     assets: dict = field(default_factory=dict)  # files made already (animations): figures/NAME -> bytes
     page: str = ""  # a page of its own (the gallery): made only with --only, as OUT/PAGE with its own title
+    checks: list = field(default_factory=list)  # verdict rows (dicts) the section is held to, in order
+
+
+def join(key, title, intro, parts):
+    """One section from its subsections, in order: the intro, then each part under ``### part.title``.
+
+    intro: Markdown lines before the first subsection. Each part is a ``Section`` whose markdown is its body
+    (without the heading); figures and checks are concatenated, data merged key by key — where two parts give
+    a dict under the same key (the friction section's residuals per run), the dicts are merged.
+    """
+    lines = list(intro)
+    figures, checks, data = [], [], {}
+    for part in parts:
+        lines += [f"### {part.title}", "", part.markdown]
+        figures += part.figures
+        checks += part.checks
+        for k, value in part.data.items():
+            both = isinstance(value, dict) and isinstance(data.get(k), dict)
+            data[k] = {**data[k], **value} if both else value
+    return Section(key, title, "\n".join(lines), figures, data, checks=checks)
+
+
+def docs_link(page, heading=None):
+    """A link from the report (docs/report/) to a hand-written page of docs/, at one of its headings."""
+    return f"[{page}](../{page}" + ("" if heading is None else f"#{heading_anchor(heading)}") + ")"
 
 
 @dataclass

@@ -1,7 +1,10 @@
 """Report section "free-flight": what each integrator makes of a body in free flight, against the exact motion.
 
 The tennis-racket flip, energy and body-frame |L| error of every integrator, ‖RᵀR − I‖ with the lecture's
-Euler against its closed form, measured convergence orders and a work-precision diagram.
+Euler against its closed form, measured convergence orders and a work-precision diagram. ``section`` runs the
+racket once with every integrator, then the column of the subsections (``flip``, ``conservation``,
+``orthonormality``, ``convergence``), each returning its text and figures as a ``Section``, then ``join``; what
+each integrator keeps is explained once in docs/index.md, the Euler step leaving SO(3) in docs/errata.md.
 Remake: ``rigid report --only free-flight``.
 """
 
@@ -17,7 +20,7 @@ from reference.algebra import orthonormality_error, quat_wxyz_to_matrix, rotatio
 from reference.integrators import INTEGRATORS
 
 from .. import builtin
-from .common import COLORS, FIXED_STEP, PLOT_FLOOR, Figure, Section, remake, timed
+from .common import COLORS, FIXED_STEP, PLOT_FLOOR, Figure, Section, docs_link, join, remake, timed
 
 KEY = "free-flight"
 ORDER_DTS = (1e-2, 5e-3, 2.5e-3, 1.25e-3)
@@ -46,26 +49,29 @@ def _fit_order(dts, errors):
     return float(np.polyfit(np.log(dts), np.log(errors), 1)[0])
 
 
-def section(progress):
-    key = KEY
-    racket = builtin.resolve("tennis-racket")
-    data = {}
-
-    # 1. The flip, exact and with rk4 at the scene's dt.
+def _racket_runs(progress, racket):
+    """The tennis racket with every integrator at the scene's dt -> ({name: trajectory}, {name: wall time, s})."""
     progress("tennis racket: exact")
     exact = rb.simulate(racket, integrator="exact")
-    runs = {}
+    runs, seconds = {}, {}
     for name in INTEGRATORS:
         if name == "exact":
             continue
         progress(f"tennis racket: {name}")
-        runs[name], seconds = timed(rb.simulate, racket, integrator=name)
-        data.setdefault("tennis_racket_seconds", {})[name] = seconds
+        runs[name], seconds[name] = timed(rb.simulate, racket, integrator=name)
     runs["exact"] = exact
+    return runs, seconds
 
+
+# --- the subsections ------------------------------------------------------------------------------
+
+
+def flip(racket, runs, seconds):
+    """The flip, exact and with rk4 at the scene's dt."""
+    exact = runs["exact"]
     w_exact = exact.body_omega()[:, 0]
     w_rk4 = runs["rk4"].body_omega()[:, 0]
-    fig1, ax = plt.subplots(figsize=(8, 4.0))
+    fig, ax = plt.subplots(figsize=(8, 4.0))
     for k, c in zip(range(3), ("tab:blue", "tab:orange", "tab:green")):
         ax.plot(exact.t, w_exact[:, k], color=c, lw=1.6, label=f"ω{k + 1} exact")
         ax.plot(runs["rk4"].t, w_rk4[:, k], color="k", lw=0.7, ls="--", label="rk4, dt = 1 ms" if k == 0 else None)
@@ -73,30 +79,66 @@ def section(progress):
     ax.set_ylabel("body-frame ω [rad/s]")
     ax.set_title("Tennis racket 0.1×0.4×0.8 m spun about its intermediate axis")
     ax.legend(ncol=4, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.18))
-    fig1.tight_layout()
+    fig.tight_layout()
     flips = int(np.sum(np.diff(np.sign(w_exact[:, 1])) != 0))
-    data["tennis_racket_flips_exact"] = flips
+    md = [
+        f"Spun about its intermediate axis, the box turns over again and again: the exact solution changes the "
+        f"sign of ω₂ {flips} times in {racket.duration:g} s. rk4 at the scene's step (dashed) lies on it.",
+        "",
+        "{figure:tennis-racket-flip}",
+        "",
+    ]
+    figure = Figure("tennis-racket-flip", fig, f"Body-frame angular velocity of the tennis racket. Remake: {remake(KEY)}.")
+    return Section("flip", "The tennis racket (Dzhanibekov) flip", "\n".join(md), [figure],
+                   {"tennis_racket_seconds": seconds, "tennis_racket_flips_exact": flips})
 
-    # 2. Energy and |L| error of every integrator.
-    fig2, (axE, axL) = plt.subplots(1, 2, figsize=(10, 3.8), sharex=True)
+
+def conservation(racket, runs, seconds):
+    """Energy and |L| error of every integrator."""
+    fig, (axE, axL) = plt.subplots(1, 2, figsize=(10, 3.8), sharex=True)
     table_drift = []
     for name, traj in runs.items():
         dE, dL = _energy_and_L_errors(traj)
         axE.semilogy(traj.t, np.maximum(dE, PLOT_FLOOR), color=COLORS[name], label=name, lw=1)
         axL.semilogy(traj.t, np.maximum(dL, PLOT_FLOOR), color=COLORS[name], label=name, lw=1)
         table_drift.append((name, dE[-1], dL[-1], float(np.max(orthonormality_error(traj.R))),
-                            _max_orientation_error(traj, exact)))
+                            _max_orientation_error(traj, runs["exact"])))
     axE.set_title("|E(t)/E(0) − 1|")
     axL.set_title("| |RᵀL| / |L| − 1 |  (body-frame angular momentum)")
     for a in (axE, axL):
         a.set_xlabel("t [s]")
         a.set_ylim(PLOT_FLOOR / 2, None)
     axE.legend(fontsize=7, ncol=2)
-    fig2.tight_layout()
-    data["tennis_racket_final_errors"] = {n: {"energy": e, "body_L": l, "orthonormality_max": o, "orientation_max": a}
-                                          for n, e, l, o, a in table_drift}
+    fig.tight_layout()
+    errors = {n: {"energy": e, "body_L": l, "orthonormality_max": o, "orientation_max": a}
+              for n, e, l, o, a in table_drift}
+    md = [
+        "Torque-free, both E and the world-frame L are constants. Why every integrator that steps L keeps the "
+        "world L exactly, so that what differs is the body's view of it, |RᵀL|, and what each integrator keeps "
+        "and how it fails: " + docs_link("index.md", INTEGRATORS_AT_A_GLANCE) + ". Near the separatrix the "
+        "formulation matters more than the order: the lecture's `rk4` (R as 9 numbers, ω = R J0⁻¹ Rᵀ L) ends "
+        f"{errors['rk4']['orientation_max']:.1e} rad from the exact motion, `rk4_body` "
+        "(the same RK4 tableau on a unit quaternion and the body-frame angular momentum RᵀL) "
+        f"{errors['rk4_body']['orientation_max']:.1e} rad.",
+        "",
+        "{figure:conservation}",
+        "",
+        "| integrator | \\|E(T)/E(0) − 1\\| | \\|RᵀL\\|/\\|L\\| − 1 at T | max ‖RᵀR − I‖ | max orientation error [rad] "
+        "| wall time [s] |",
+        "|---|---|---|---|---|---|",
+    ]
+    for name, e, l, o, a in table_drift:
+        secs = seconds.get(name)
+        md.append(f"| {name} | {e:.2e} | {l:.2e} | {o:.2e} | {a:.2e} | {'' if secs is None else f'{secs:.2f}'} |")
+    md += [""]
+    figure = Figure("conservation", fig, f"Energy and angular-momentum error over time, every integrator, tennis "
+                    f"racket, dt = {racket.dt:g} s. Remake: {remake(KEY)}.")
+    return Section("conservation", "Conservation: energy and angular momentum", "\n".join(md), [figure],
+                   {"tennis_racket_final_errors": errors})
 
-    # 3. ‖RᵀR − I‖: every integrator on the racket; and the lecture's Euler against its closed form.
+
+def orthonormality(progress, runs):
+    """‖RᵀR − I‖: every integrator on the racket; and the lecture's Euler against its closed form."""
     spin = _pure_spin_scene()
     h = spin.dt
     progress("pure spin: euler")
@@ -105,10 +147,9 @@ def section(progress):
     n_steps = np.round(euler_spin.t / h)
     closed = np.sqrt(2.0) * ((1.0 + h * h * w * w) ** n_steps - 1.0)
     measured = orthonormality_error(euler_spin.R[:, 0])
-    data["euler_pure_spin"] = {"omega": w, "dt": h, "final_measured": float(measured[-1]),
-                               "final_closed_form": float(closed[-1]),
-                               "max_relative_difference": float(np.max(np.abs(measured[1:] / closed[1:] - 1)))}
-    fig3, (axR, axS) = plt.subplots(1, 2, figsize=(10, 3.8))
+    res = {"omega": w, "dt": h, "final_measured": float(measured[-1]), "final_closed_form": float(closed[-1]),
+           "max_relative_difference": float(np.max(np.abs(measured[1:] / closed[1:] - 1)))}
+    fig, (axR, axS) = plt.subplots(1, 2, figsize=(10, 3.8))
     for name, traj in runs.items():
         axR.semilogy(traj.t, np.maximum(orthonormality_error(traj.R[:, 0]), PLOT_FLOOR), color=COLORS[name],
                      label=name, lw=1)
@@ -120,9 +161,24 @@ def section(progress):
     axS.set_title(f"lecture's Euler, pure spin |ω| = {w:g} rad/s, h = {h:g} s")
     axS.set_xlabel("t [s]")
     axS.legend(fontsize=8)
-    fig3.tight_layout()
+    fig.tight_layout()
+    md = [
+        "The slide's update R ← R + h (J⁻¹L)× R stretches R off SO(3) at every step (why, and the proof: "
+        + docs_link("errata.md", ERRATUM_EULER) + "): for a pure spin about a principal axis, after n steps "
+        "‖RᵀR − I‖ = √2((1 + h²|ω|²)ⁿ − 1) exactly. Measured and closed "
+        f"form differ by at most {res['max_relative_difference']:.1e} (relative) here. "
+        "`rkmk4`, `splitting` and `exact` stay on SO(3) to round-off.",
+        "",
+        "{figure:orthonormality}",
+        "",
+    ]
+    figure = Figure("orthonormality", fig, f"Left: ‖RᵀR − I‖ for every integrator. Right: the lecture's Euler "
+                    f"against its closed form. Remake: {remake(KEY)}.")
+    return Section("orthonormality", "Leaving SO(3): ‖RᵀR − I‖", "\n".join(md), [figure], {"euler_pure_spin": res})
 
-    # 4. Convergence order and cost on the spinning projectile (full inertia, gravity).
+
+def convergence(progress):
+    """Convergence order and cost on the spinning projectile (full inertia, gravity)."""
     proj = builtin.resolve("spinning-projectile")
     progress("projectile: exact")
     proj_exact = rb.simulate(proj, integrator="exact")
@@ -143,11 +199,11 @@ def section(progress):
         errs.append(_max_orientation_error(traj, proj_exact))
         secs.append(s)
     cost["adaptive"] = (secs, errs)
-    data["orders"] = {n: {"declared": d, "measured": m, "finest_error": e, "finest_seconds": s}
-                      for n, d, m, e, s in order_rows}
-    data["work_precision"] = {n: {"seconds": s, "error": e} for n, (s, e) in cost.items()}
+    data = {"orders": {n: {"declared": d, "measured": m, "finest_error": e, "finest_seconds": s}
+                       for n, d, m, e, s in order_rows},
+            "work_precision": {n: {"seconds": s, "error": e} for n, (s, e) in cost.items()}}
 
-    fig4, (axO, axW) = plt.subplots(1, 2, figsize=(10, 3.8))
+    fig, (axO, axW) = plt.subplots(1, 2, figsize=(10, 3.8))
     for name in FIXED_STEP:
         axO.loglog(ORDER_DTS, cost[name][1], "o-", color=COLORS[name], label=name)
     axO.set_xlabel("dt [s]")
@@ -158,58 +214,8 @@ def section(progress):
         axW.loglog(s, e, "o-", color=COLORS[name], label=name)
     axW.set_xlabel("wall time [s]")
     axW.set_title("what accuracy costs in time")
-    fig4.tight_layout()
-
+    fig.tight_layout()
     md = [
-        "The lecture's algorithm for a body in free flight, and what each integrator makes of it. The exact "
-        "motion (`exact`: ballistic centre of mass, torque-free rotation from Jacobi elliptic functions) is the "
-        "referee; `tests/test_free_rotation.py` checks it against an independent DOP853 solve of Euler's "
-        "equations and the quaternion ODE.",
-        "",
-        "### The tennis racket (Dzhanibekov) flip",
-        "",
-        f"Spun about its intermediate axis, the box turns over again and again: the exact solution changes the "
-        f"sign of ω₂ {flips} times in {racket.duration:g} s. rk4 at the scene's step (dashed) lies on it.",
-        "",
-        "{figure:tennis-racket-flip}",
-        "",
-        "### Conservation: energy and angular momentum",
-        "",
-        "Torque-free, both E and the world-frame L are constants. L is a state variable with L̇ = τ = 0, so every "
-        "integrator that steps L keeps the world L exactly (`rk4_body` steps RᵀL instead and keeps L to O(h⁴)); "
-        "what differs is the body's view of it, |RᵀL|, which equals |L| "
-        "only while R is a rotation. The lecture's Euler gains energy every step; `symplectic_euler` (a Lie–Euler "
-        "rotation) is first order too; `splitting` keeps R on SO(3) and its energy error oscillates without "
-        "drift; `rk4` and `rkmk4` are accurate to O(h⁴). Near the separatrix the formulation matters more than "
-        "the order: the lecture's `rk4` (R as 9 numbers, ω = R J0⁻¹ Rᵀ L) ends "
-        f"{data['tennis_racket_final_errors']['rk4']['orientation_max']:.1e} rad from the exact motion, `rk4_body` "
-        "(the same RK4 tableau on a unit quaternion and the body-frame angular momentum RᵀL, i.e. Euler's "
-        f"equations on their own, as MuJoCo integrates a free body) "
-        f"{data['tennis_racket_final_errors']['rk4_body']['orientation_max']:.1e} rad.",
-        "",
-        "{figure:conservation}",
-        "",
-        "| integrator | \\|E(T)/E(0) − 1\\| | \\|RᵀL\\|/\\|L\\| − 1 at T | max ‖RᵀR − I‖ | max orientation error [rad] "
-        "| wall time [s] |",
-        "|---|---|---|---|---|---|",
-    ]
-    for name, e, l, o, a in table_drift:
-        secs = data.get("tennis_racket_seconds", {}).get(name)
-        md.append(f"| {name} | {e:.2e} | {l:.2e} | {o:.2e} | {a:.2e} | {'' if secs is None else f'{secs:.2f}'} |")
-    md += [
-        "",
-        "### Leaving SO(3): ‖RᵀR − I‖",
-        "",
-        "The slide's update R ← R + h (J⁻¹L)× R equals (I + h[ω]×) R, and I + h[ω]× has singular values "
-        "1, √(1 + h²|ω|²), √(1 + h²|ω|²) (derivation `euler_rotation_drift`). For a pure spin about a principal "
-        f"axis ω stays constant, so after n steps ‖RᵀR − I‖ = √2((1 + h²|ω|²)ⁿ − 1) exactly: measured and closed "
-        f"form differ by at most {data['euler_pure_spin']['max_relative_difference']:.1e} (relative) here. "
-        "`rkmk4`, `splitting` and `exact` stay on SO(3) to round-off.",
-        "",
-        "{figure:orthonormality}",
-        "",
-        "### Convergence order and cost",
-        "",
         f"Scene `spinning-projectile` (full non-diagonal inertia, tilted, off-axis spin, under gravity), "
         f"{proj.duration:g} s; error = largest orientation error against `exact` over all output samples; "
         f"order = least-squares slope over dt = {', '.join(f'{d:g}' for d in ORDER_DTS)} s. "
@@ -223,17 +229,36 @@ def section(progress):
     for name, d, m, e, s in order_rows:
         md.append(f"| {name} | {d} | {m:.2f} | {e:.2e} | {s:.2f} | {INTEGRATORS[name].preserves} |")
     md += ["", "{figure:convergence}", ""]
+    figure = Figure("convergence", fig, f"Left: measured convergence. Right: work-precision. Remake: {remake(KEY)}.")
+    return Section("convergence", "Convergence order and cost", "\n".join(md), [figure], data)
 
-    rk = remake(key)
-    figures = [
-        Figure("tennis-racket-flip", fig1, f"Body-frame angular velocity of the tennis racket. Remake: {rk}."),
-        Figure("conservation", fig2, f"Energy and angular-momentum error over time, every integrator, tennis racket, "
-                                     f"dt = {racket.dt:g} s. Remake: {rk}."),
-        Figure("orthonormality", fig3, f"Left: ‖RᵀR − I‖ for every integrator. Right: the lecture's Euler against "
-                                       f"its closed form. Remake: {rk}."),
-        Figure("convergence", fig4, f"Left: measured convergence. Right: work-precision. Remake: {rk}."),
+
+# The headings of the docs pages this section links to (tests/test_report.py checks they exist).
+INTEGRATORS_AT_A_GLANCE = "Integrators at a glance"  # docs/index.md
+ERRATUM_EULER = "3. The explicit Euler step for R leaves SO(3) (omission; misleading)"  # docs/errata.md
+
+INTRO = [
+    "The lecture's algorithm for a body in free flight, and what each integrator makes of it. The exact "
+    "motion (`exact`: ballistic centre of mass, torque-free rotation from Jacobi elliptic functions) is the "
+    "referee; `tests/test_free_rotation.py` checks it against an independent DOP853 solve of Euler's "
+    "equations and the quaternion ODE.",
+    "",
+]
+
+
+# --- the section ----------------------------------------------------------------------------------
+
+
+def section(progress):
+    racket = builtin.resolve("tennis-racket")
+    runs, seconds = _racket_runs(progress, racket)
+    parts = [
+        flip(racket, runs, seconds),
+        conservation(racket, runs, seconds),
+        orthonormality(progress, runs),
+        convergence(progress),
     ]
-    return Section(key, "Free flight: integrators against the exact motion", "\n".join(md), figures, data)
+    return join(KEY, "Free flight: integrators against the exact motion", INTRO, parts)
 
 
 def _pure_spin_scene():

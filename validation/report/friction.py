@@ -1,16 +1,19 @@
 """Report section "friction": Coulomb friction against closed forms.
 
 Every expected value here is a closed form computed from the scene's own parameters (tilt, μ, ε, sizes,
-masses, g); the measured value comes from the trajectory and its events. Subsections:
+masses, g); the measured value comes from the trajectory and its events. ``section`` is the column of the
+subsections, each a function of that name that runs its measurement (``_incline`` …) and returns its text,
+figures and checks as a ``Section``, then ``join``; how friction is simulated is explained once, in
+docs/friction.md, which the text links to. Subsections:
 
     incline          a(θ) over the tilt θ against g(sin θ − μ cos θ) above tan θ = μ and 0 below
     isotropy         the 30° incline turned about the vertical: the same a to round-off (and what a pyramid gives)
     rolling          the sphere's slip-to-roll transition: v(t), ω r(t), the stick time, 5v₀/7, m v₀²/7
     stop             the box sliding to a stop: v₀²/(2μg), v₀/(μg), and no motion after it
     backspin         the bounce with gross slip: v⁺, ω⁺, the impulse and the energy lost
-    at rest          the stack of three boxes for 10 s, the box held on the 30° incline for 2 s
+    at_rest          the stack of three boxes for 10 s, the box held on the 30° incline for 2 s
     tipping          θ̇(θ) of the box pivoting over the table's edge against its energy curve, and the order in dt
-    checks           every check with its closed form, measured value, tolerance and verdict
+    every_check      every check with its closed form, measured value, tolerance and verdict
 
 Remake: ``rigid report --only friction`` (about 20 s on two cores; ``WORKLOAD`` sets what runs).
 """
@@ -31,10 +34,10 @@ from reference.collision.world import hold_band
 from reference.scene import scene_from_dict
 
 from .. import builtin
-from .collisions import mechanical_energy
 from ..closed_forms import (backspin_closed, incline_acceleration, incline_frame, pivot_closed,  # noqa: F401
                             sphere_roll_closed)
-from .common import COLORS, PLOT_FLOOR, Figure, Section, md_table, remake, sci, timed, verdict
+from ..compare import mechanical_energy
+from .common import COLORS, PLOT_FLOOR, Figure, Section, docs_link, join, md_table, remake, sci, timed, verdict
 
 KEY = "friction"
 
@@ -467,7 +470,7 @@ def _backspin(progress, w, checks):
         tau = traj.t[after] - first.time
         v_after = traj.p[after, 0] / m - gvec * tau  # back along the parabola to the impact
         w_after = traj.omega()[after, 0]
-        E = mechanical_energy(traj, gvec)
+        E = mechanical_energy(scene, traj)
         dE = float(E[after] - E[after - 1])
         second = hits[1].time if len(hits) > 1 else float("nan")
         row = {"integrator": name, "t1": first.time, "impulse": first.impulse, "v_after": v_after.tolist(),
@@ -501,7 +504,6 @@ def _at_rest(progress, w, checks):
             ("box-stack", w.stack_integrators, w.stack_duration, TOL_STACK, "stack"),
             ("incline-stick", w.stick_integrators, w.stick_duration, TOL_STICK, "stick")):
         scene = builtin.resolve(scene_name)
-        gvec = np.asarray(scene.gravity, dtype=float)
         dynamic = [i for i, b in enumerate(scene.bodies) if not (b.shape == "plane" or b.static)]
         rows, curves = [], {}
         for name in integrators:
@@ -509,7 +511,7 @@ def _at_rest(progress, w, checks):
             traj, seconds = timed(rb.simulate, scene, integrator=name, duration=duration)
             checks.residual(f"{scene_name} {name}", traj)
             disp = {traj.names[i]: float(np.max(np.linalg.norm(traj.x[:, i] - traj.x[0, i], axis=1))) for i in dynamic}
-            E = mechanical_energy(traj, gvec)
+            E = mechanical_energy(scene, traj)
             rows.append({"integrator": name, "duration": float(traj.t[-1]), "dt": traj.meta["dt"],
                          "displacement": disp, "max_displacement": max(disp.values()),
                          "energy_rise": float(np.max(E - E[0])), "energy_drop": float(np.max(E[0] - E)),
@@ -563,7 +565,7 @@ def _tipping(progress, w, checks):
         late = traj.t > PIVOT_SETTLE
         x = traj.x[:, 0]
         circle = np.abs(np.hypot(x[:, 0] - edge_x, x[:, 2] - top_z) - rho)
-        E = mechanical_energy(traj, np.asarray(scene.gravity, dtype=float))
+        E = mechanical_energy(scene, traj)
         rows.append({"dt": dt, "theta_end": float(theta[-1]), "rate_end": float(thdot[-1]),
                      "rate_closed_end": float(closed[-1]),
                      "rate_error_end": float(abs(thdot[-1] / closed[-1] - 1.0)),
@@ -636,69 +638,19 @@ def _tipping(progress, w, checks):
     return res, fig
 
 
-# --- the section ----------------------------------------------------------------------------------
+# --- the subsections: each runs its measurement, then writes its text -----------------------------
 
 
-def section(progress):
-    w = WORKLOAD
+def _part(key, title, md, figures, res, checks):
+    """One subsection: its text (lines), figures, numbers under ``key`` and its checks (with the residual of
+    each run, merged over the subsections by ``join``)."""
+    return Section(key, title, "\n".join(md), figures, {key: res, "residuals": checks.residuals}, checks=checks.rows)
+
+
+def incline(progress, w, g):
     checks = Checks()
-    g = 9.81  # the friction scenes' gravity; the incline scenes are built with it
-    incline, fig_incline = _incline(progress, w, checks, g)
-    isotropy, fig_iso = _isotropy(progress, w, checks, g)
-    rolling, fig_roll = _rolling(progress, w, checks)
-    stop, fig_stop = _stop(progress, w, checks)
-    backspin = _backspin(progress, w, checks)
-    rest, fig_rest = _at_rest(progress, w, checks)
-    tipping, fig_tip = _tipping(progress, w, checks)
-    worst_label, worst = max(checks.residuals.items(), key=lambda kv: kv[1])
-    residual_ok = checks.add("residual", f"largest De Saxcé residual of all {len(checks.residuals)} runs "
-                             f"({worst_label})", "0 m/s", 0.0, worst, worst, TOL_RESIDUAL, "m/s")
-    rk = remake(KEY)
-
+    inc, fig = _incline(progress, w, checks, g)
     md = [
-        "The scenes with `friction` against the closed forms in their descriptions, computed here from the "
-        "scene's own parameters. Remake: " + rk + ".",
-        "",
-        "**The law.** Every contact obeys Coulomb's law with one μ for sticking and sliding and the exact "
-        "circular cone |λ_t| ≤ μ λ_n (`reference/collision/friction.py`). It is posed at the velocity level: "
-        "the contact velocities after the step are v⁺ = v_free + W λ, W = G M⁻¹ Gᵀ the Delassus matrix of the "
-        "contacts' frames (n, t1, t2), and the impulses λ must satisfy λ_n ≥ 0, v_n⁺ ≥ 0, λ_n v_n⁺ = 0 "
-        "(no pull, no penetration), v_t⁺ = 0 where |λ_t| < μ λ_n (sticking), and λ_t = −μ λ_n v_t⁺/|v_t⁺| where "
-        "it slides. Resting contact applies λ/h as constant forces over the step. This is Stewart and Trinkle's "
-        "problem with the round cone instead of a pyramid and without Anitescu's convex relaxation (which "
-        "would lift a sliding box off its plane at μ|v_t|).",
-        "",
-        "**The solve.** The law is not the optimality condition of a convex problem, so it is solved by an "
-        "active set: guess each contact's mode (apart, sticking, or sliding along ŝ) from the slip before the "
-        "step, solve the linear equations of those modes by minimum-norm least squares (four coplanar corners "
-        "share a load symmetrically), correct the modes that break the law and repeat; projected Gauss–Seidel "
-        "on the cone only supplies modes if the active set cycles. Every solution is verified by De Saxcé's "
-        "residual |λ̄ − P_K(λ̄ − ũ)| with ũ = v⁺ + μ|v_t⁺| e_n and λ̄ = W_nn λ (in m/s), which is zero exactly "
-        "when Coulomb's law holds; the largest over all runs of this section is "
-        f"{worst:.1e} m/s ({worst_label}; verdict at {TOL_RESIDUAL:g} m/s: {_verdict(residual_ok)}).",
-        "",
-        "**Impacts.** A colliding contact gets Poisson's two phases with Coulomb's law in each: the compression "
-        "impulse λ_c solves the law with v_free = v⁻ (a perfectly plastic impact with friction), the restitution "
-        "adds ε λ_n,c along the normals and the friction of maximal dissipation from the velocity after "
-        "compression. It stays in the cone and conserves momentum, and since ε λ_c,t is one of the frictions the "
-        "restitution minimises over, its energy change is at most that of (1 + ε) λ_c, "
-        "ΔT = −(1 + ε) D − ½(1 − ε²) λ_cᵀ W λ_c (D ≥ 0 the slip work of the compression), never positive "
-        "for 0 ≤ ε ≤ 1 — Newton's law with a sticking tangent can add energy at an off-centre contact, this "
-        "cannot. A contact that slides throughout (the backspin bounce below) gets Newton's law with full "
-        "Coulomb friction; a slip that stops during the impact stays stopped.",
-        "",
-        "**Stop events.** A contact that slides at the start of a step and sticks at its end stopped inside "
-        "it. Under constant kinetic friction its slip along the start direction is linear in time, so it stops "
-        "at τ* = h s(0)/(s(0) − s_kin(h)), s_kin the slip kinetic friction held on would reach at h; the step "
-        "is cut there, a \"stick\" event recorded, and the contact sticks from then on. That is why the stop "
-        "time and the start of rolling below are found to round-off, not to a step.",
-        "",
-    ]
-
-    # incline
-    inc = incline
-    md += ["### The incline: acceleration over the tilt", ""]
-    md += [
         f"The box of `incline-slide` ({BOX[0]:g} × {BOX[1]:g} × {BOX[2]:g} m, {BOX_MASS:g} kg) at rest on a plane "
         f"tilted by θ, μ = {inc['mu']:g}, built with `scene_from_dict` as `tests/test_friction.py` does, "
         f"{len(inc['runs'])} tilts from {min(w.tilts_deg):g}° to {max(w.tilts_deg):g}°, rk4 at dt = "
@@ -724,10 +676,16 @@ def section(progress):
         ["max \\|ω\\| [rad/s]", _e(inc["max_omega"]), "—", "—"],
         ["colliding events (restitution never acts)", inc["colliding_events"], "0", _verdict(inc["colliding_events"] == 0)],
     ]) + ["", "{figure:friction-incline}", ""]
+    figure = Figure("friction-incline", fig, f"Acceleration down the incline over the tilt θ (μ = {inc['mu']:g}), "
+                    "measured (points) against g(sin θ − μ cos θ) above tan θ = μ (dotted) and 0 below; right: its "
+                    f"error. Remake: {remake(KEY)}.")
+    return _part("incline", "The incline: acceleration over the tilt", md, [figure], inc, checks)
 
-    iso = isotropy
-    md += ["### Isotropy: the incline turned about the vertical", ""]
-    md += [
+
+def isotropy(progress, w, g):
+    checks = Checks()
+    iso, fig = _isotropy(progress, w, checks, g)
+    md = [
         f"The {iso['tilt_deg']:g}° incline (μ = {iso['mu']:g}) turned by the yaw ψ about the vertical, the box "
         f"turned with it, {len(iso['runs'])} yaws from 0° to {max(w.yaws_deg):g}°, as above. The circular cone "
         "has no preferred direction, so a(ψ) must equal a(0): the largest |a(ψ)/a(0) − 1| is "
@@ -758,10 +716,16 @@ def section(progress):
         "{figure:friction-isotropy}",
         "",
     ]
+    figure = Figure("friction-isotropy", fig, "Left: |a(ψ)/a(0) − 1| of the 30° incline turned by ψ about the "
+                    f"vertical (round-off zeros clipped at {PLOT_FLOOR:g}). Right: a(ψ)/a(0) measured against the "
+                    f"closed form for two friction pyramids on the solver's contact frame. Remake: {remake(KEY)}.")
+    return _part("isotropy", "Isotropy: the incline turned about the vertical", md, [figure], iso, checks)
 
-    rol = rolling
-    md += ["### The sphere: from sliding to rolling", ""]
-    md += [
+
+def rolling(progress, w):
+    checks = Checks()
+    rol, fig = _rolling(progress, w, checks)
+    md = [
         f"`sphere-roll`: a solid ball (r = {rol['radius']:g} m, {rol['mass']:g} kg) launched at v₀ = {rol['v0']:g} "
         f"m/s without spin, μ = {rol['mu']:g}. While it slides v = v₀ − μgt and ω r = (5/2)μgt; the slip "
         f"vanishes at t* = 2v₀/(7μg) = {rol['t_star']:.9f} s (after {rol['x_star']:.6f} m) and from then on it "
@@ -777,10 +741,15 @@ def section(progress):
                    _e(r["roll_spin_error"]), _e(r["slide_speed_error"]), _e(r["slide_spin_error"]),
                    f"{r['energy_lost']:.9f}", _e(r["energy_relative_error"]), f"{r['seconds']:.2f}"]
                   for r in rol["runs"]]) + ["", "{figure:friction-rolling}", ""]
+    figure = Figure("friction-rolling", fig, "sphere-roll: v and ω r against v₀ − μgt, (5/2)μgt and 5v₀/7 after "
+                    f"t* = 2v₀/(7μg) (dotted); right: the errors. Remake: {remake(KEY)}.")
+    return _part("rolling", "The sphere: from sliding to rolling", md, [figure], rol, checks)
 
-    st = stop
-    md += ["### The box sliding to a stop", ""]
-    md += [
+
+def stop(progress, w):
+    checks = Checks()
+    st, fig = _stop(progress, w, checks)
+    md = [
         f"`box-slide-stop`: launched at v₀ = {st['v0']:g} m/s on flat ground, μ = {st['mu']:g}. It decelerates at "
         f"μg and stops at v₀/(μg) = {st['t_stop']:.9f} s after v₀²/(2μg) = {st['distance']:.9f} m, then stays. "
         "The stop time is the first stick event (four corners at once); \"after\" is the largest displacement "
@@ -794,10 +763,14 @@ def section(progress):
                    _e(r["distance_relative_error"]), _e(r["drift_after_stop"]), _e(r["speed_after_stop"]),
                    _e(r["off_course"]), _e(r["omega_max"]), r["events"], f"{r['seconds']:.2f}"]
                   for r in st["runs"]]) + ["", "{figure:friction-stop}", ""]
+    figure = Figure("friction-stop", fig, f"box-slide-stop: |v(t)| against max(v₀ − μgt, 0). Remake: {remake(KEY)}.")
+    return _part("stop", "The box sliding to a stop", md, [figure], st, checks)
 
-    b = backspin
-    md += ["### The ball with backspin bouncing back", ""]
-    md += [
+
+def backspin(progress, w):
+    checks = Checks()
+    b = _backspin(progress, w, checks)
+    md = [
         f"`backspin-bounce`: it lands at t₁ = V/g = {b['t1']:.9f} s with V = {b['V']:.9f} m/s; its contact point "
         f"slips forward at s⁻ = v_x − ω_y r = {b['slip_before']:g} m/s, more than (7/2)μ(1 + ε)V = "
         f"{3.5 * b['mu'] * (1 + b['eps']) * b['V']:.4g} m/s, so it slips through the whole impact "
@@ -817,9 +790,13 @@ def section(progress):
                    "(" + ", ".join(f"{v:+.6f}" for v in r["omega_after"]) + ")", f"{r['energy_change']:.9f}",
                    _e(max(r["v_x_error"], r["v_z_error"], r["omega_error"], r["impulse_error"], r["energy_error"])),
                    _g(r["t2"]), f"{r['seconds']:.2f}"] for r in b["runs"]]) + [""]
+    return _part("backspin", "The ball with backspin bouncing back", md, [], b, checks)
 
-    md += ["### At rest: the stack and the box held on the incline", ""]
-    md += [
+
+def at_rest(progress, w):
+    checks = Checks()
+    rest, fig = _at_rest(progress, w, checks)
+    md = [
         "`box-stack`: three boxes stacked on the ground, resting on four corners per pair, friction 0.5, for "
         "10 s; `incline-stick`: the box on the 30° incline with μ = 0.7 > tan 30°, for 2 s. Closed form: "
         "nothing moves, the energy does not change, and no contact events happen. Displacement: the largest "
@@ -836,16 +813,21 @@ def section(progress):
                           f"{r['seconds']:.2f}"])
     md += _table(["scene", "integrator", "dt [s]", "duration [s]", "max displacement [m]", "energy rise [J]",
                   "energy drop [J]", "residual [m/s]", "events", "wall [s]"], table) + ["", "{figure:friction-rest}", ""]
+    figure = Figure("friction-rest", fig, "Displacement of each box of box-stack (10 s) and of the box held on "
+                    f"the incline (incline-stick, 2 s). Remake: {remake(KEY)}.")
+    return _part("at_rest", "At rest: the stack and the box held on the incline", md, [figure], rest, checks)
 
-    tp = tipping
-    md += ["### The box tipping over the table's edge", ""]
-    md += [
+
+def tipping(progress, w):
+    checks = Checks()
+    tp, fig = _tipping(progress, w, checks)
+    md = [
         f"`box-tipping`: while friction (μ = {tp['mu']:g}) holds the edge, the box turns about it, its centre on "
         f"the circle of radius ρ = {tp['rho']:.6f} m, with ½ I_e θ̇² = m g ρ (cos φ₀ − cos(φ₀ + θ)), "
         f"φ₀ = {tp['phi0']:.6f} rad, I_e = {tp['I_e']:.7f} kg m². θ from R (atan2(R_xz, R_zz)), θ̇ = ω_y. "
         f"rk4 for the first {tp['duration']:g} s of the pivot at {len(tp['runs'])} steps. The velocity-level "
-        "contact is first order at a pivot: each constant-force step leaves the pivot's material point off its "
-        "circle by O(|ω|²ρh²), so the rate's error falls like h, whatever the integrator's order. Fitted order "
+        "contact is first order at a pivot, whatever the integrator's order (why: "
+        + docs_link("friction.md", FRICTION_LIMITS) + "). Fitted order "
         f"of the rate error at t = {tp['duration']:g} s: {tp['order']:.3f}; at t = {tp['t_clean']:g} s, the last "
         f"sample before any run's first contact event: {tp['order_clean']:.3f}. (The tolerances hold dt = 1e-3 "
         "s, as the test does.)",
@@ -877,9 +859,20 @@ def section(progress):
                    _e(r["rate_error_clean"], 2), _e(r["circle_error_max"]), _e(r["energy_rise_max"]),
                    f"{r['events']}" + ("" if r["first_event"] is None else f" ({r['first_event']:.4f})"),
                    f"{r['seconds']:.2f}"] for r in tp["runs"]]) + ["", "{figure:friction-tipping}", ""]
+    figure = Figure("friction-tipping", fig, "box-tipping: θ̇(θ) during the pivot against the energy curve, at "
+                    f"three steps; right: the relative rate error at the end against dt. Remake: {remake(KEY)}.")
+    return _part("tipping", "The box tipping over the table's edge", md, [figure], tp, checks)
 
-    md += ["### Every check", ""]
-    md += [
+
+def every_check(parts):
+    """The residual of all runs held to its tolerance, then every check of the section in one table."""
+    residuals = {label: r for part in parts for label, r in part.data["residuals"].items()}
+    worst_label, worst = max(residuals.items(), key=lambda kv: kv[1])
+    checks = Checks()
+    checks.add("residual", f"largest De Saxcé residual of all {len(residuals)} runs ({worst_label})", "0 m/s", 0.0,
+               worst, worst, TOL_RESIDUAL, "m/s")
+    rows = [c for part in parts for c in part.checks] + checks.rows
+    md = [
         "Each check with its closed form, the expected and measured value, the error compared with the "
         "tolerance, and the verdict. The tolerances are the Done-when figures of the friction issue "
         f"(acceleration {TOL_ACCELERATION:g} relative, on the plane {TOL_ON_PLANE:g} m, stick {TOL_STICK:g} m in "
@@ -891,34 +884,57 @@ def section(progress):
         f"energy rise {TOL_ENERGY_ROUNDOFF:g} relative); — : shown, held to nothing.",
         "",
     ]
-    rows_md = []
-    for c in checks.rows:
+    table = []
+    for c in rows:
         unit = f" {c['unit']}" if c["unit"] and c["unit"] != "relative" else ""
-        rows_md.append([c["group"], c["check"], c["closed_form"], _g(c["expected"]), _g(c["measured"]),
-                        _e(c["error"]) + (" (rel.)" if c["unit"] == "relative" else unit),
-                        "—" if c["tolerance"] is None else f"{c['tolerance']:g}", _verdict(c["meets_bound"])])
-    md += _table(["group", "check", "closed form", "expected", "measured", "error", "tolerance", "meets"], rows_md)
-    failed = [c["check"] for c in checks.rows if c["meets_bound"] is False]
-    held = [c for c in checks.rows if c["meets_bound"] is not None]
+        table.append([c["group"], c["check"], c["closed_form"], _g(c["expected"]), _g(c["measured"]),
+                      _e(c["error"]) + (" (rel.)" if c["unit"] == "relative" else unit),
+                      "—" if c["tolerance"] is None else f"{c['tolerance']:g}", _verdict(c["meets_bound"])])
+    md += _table(["group", "check", "closed form", "expected", "measured", "error", "tolerance", "meets"], table)
+    failed = [c["check"] for c in rows if c["meets_bound"] is False]
+    held = [c for c in rows if c["meets_bound"] is not None]
     md += ["", f"{len(held) - len(failed)} of {len(held)} checks meet their tolerance"
            + ("." if not failed else "; not met: " + "; ".join(failed) + "."), ""]
+    data = {"checks": rows, "residuals": residuals, "max_residual": worst}
+    return Section("checks", "Every check", "\n".join(md), [], data, checks=checks.rows)
 
-    figures = [
-        Figure("friction-incline", fig_incline, f"Acceleration down the incline over the tilt θ (μ = {inc['mu']:g}), "
-               "measured (points) against g(sin θ − μ cos θ) above tan θ = μ (dotted) and 0 below; right: its "
-               f"error. Remake: {rk}."),
-        Figure("friction-isotropy", fig_iso, "Left: |a(ψ)/a(0) − 1| of the 30° incline turned by ψ about the "
-               f"vertical (round-off zeros clipped at {PLOT_FLOOR:g}). Right: a(ψ)/a(0) measured against the "
-               f"closed form for two friction pyramids on the solver's contact frame. Remake: {rk}."),
-        Figure("friction-rolling", fig_roll, "sphere-roll: v and ω r against v₀ − μgt, (5/2)μgt and 5v₀/7 after "
-               f"t* = 2v₀/(7μg) (dotted); right: the errors. Remake: {rk}."),
-        Figure("friction-stop", fig_stop, f"box-slide-stop: |v(t)| against max(v₀ − μgt, 0). Remake: {rk}."),
-        Figure("friction-rest", fig_rest, "Displacement of each box of box-stack (10 s) and of the box held on "
-               f"the incline (incline-stick, 2 s). Remake: {rk}."),
-        Figure("friction-tipping", fig_tip, "box-tipping: θ̇(θ) during the pivot against the energy curve, at three "
-               f"steps; right: the relative rate error at the end against dt. Remake: {rk}."),
+
+def intro(checks):
+    """What the section is, where the friction law is explained (once, in docs/friction.md), and the residual."""
+    (residual,) = checks.checks
+    label, worst = max(checks.data["residuals"].items(), key=lambda kv: kv[1])
+    return [
+        "The scenes with `friction` against the closed forms in their descriptions, computed here from the "
+        "scene's own parameters. Remake: " + remake(KEY) + ".",
+        "",
+        "How a contact with friction is simulated — Coulomb's law with the circular cone at the velocity level, "
+        "its active-set solve, Poisson's impacts with friction, the stop inside a step — is explained once, in "
+        + docs_link("friction.md") + ". Every solution is verified by De Saxcé's residual, zero exactly when "
+        "Coulomb's law holds (" + docs_link("friction.md", FRICTION_SOLVE) + "); the largest over all runs of "
+        f"this section is {worst:.1e} m/s ({label}; verdict at "
+        f"{TOL_RESIDUAL:g} m/s: {_verdict(residual['meets_bound'])}).",
+        "",
     ]
-    data = {"incline": incline, "isotropy": isotropy, "rolling": rolling, "stop": stop, "backspin": backspin,
-            "at_rest": rest, "tipping": tipping, "checks": checks.rows, "residuals": checks.residuals,
-            "max_residual": worst}
-    return Section(KEY, "Friction: Coulomb's law against closed forms", "\n".join(md), figures, data)
+
+
+# The headings of docs/friction.md this section links to (tests/test_report_friction.py checks they exist).
+FRICTION_SOLVE = "Resting contact: a velocity-level complementarity problem per step"
+FRICTION_LIMITS = "What it does not do"
+
+
+# --- the section ----------------------------------------------------------------------------------
+
+
+def section(progress):
+    w, g = WORKLOAD, 9.81  # the friction scenes' gravity; the incline scenes are built with it
+    parts = [
+        incline(progress, w, g),
+        isotropy(progress, w, g),
+        rolling(progress, w),
+        stop(progress, w),
+        backspin(progress, w),
+        at_rest(progress, w),
+        tipping(progress, w),
+    ]
+    checks = every_check(parts)
+    return join(KEY, "Friction: Coulomb's law against closed forms", intro(checks), parts + [checks])
