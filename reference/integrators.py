@@ -58,6 +58,15 @@ class StateSeries(NamedTuple):
     def of(cls, states):
         return cls(*(np.stack([getattr(s, k) for s in states]) for k in cls._fields))
 
+    @classmethod
+    def empty(cls, T, n):
+        """Room for T samples of n bodies, filled one sample at a time by ``put``."""
+        return cls(np.empty((T, n, 3)), np.empty((T, n, 3, 3)), np.empty((T, n, 3)), np.empty((T, n, 3)))
+
+    def put(self, j, state):
+        """Sample j ← ``state`` (copied in: the series keeps no State)."""
+        self.x[j], self.R[j], self.p[j], self.L[j] = state.x, state.R, state.p, state.L
+
     def states(self):
         return [State(x=self.x[j], R=self.R[j], p=self.p[j], L=self.L[j]) for j in range(len(self.x))]
 
@@ -544,7 +553,7 @@ def get(name):
 SO3_PROJECTION_STEPS = 1024
 
 
-def march(advance, state0, t_out, steps, carry=None, taken=0, keep_on_so3=None, progress=None):
+def march(advance, state0, t_out, steps, carry=None, taken=0, keep_on_so3=None, progress=None, stacked=False):
     """The fixed-step loop, the one every stepping run goes through (free flight and contact alike).
 
     Between consecutive output times t_k and t_{k+1}, steps[k] equal steps of h = (t_{k+1} − t_k)/steps[k],
@@ -553,11 +562,15 @@ def march(advance, state0, t_out, steps, carry=None, taken=0, keep_on_so3=None, 
         state, carry ← advance(state, carry, t, h);   taken ← taken + 1;   state ← keep_on_so3(state, taken)
 
     ``carry`` is whatever the step hands the next (the contact memory; None in free flight), ``taken`` the
-    steps already taken before state0 (a resumed run continues the count). -> (states at t_out, carry, taken)
+    steps already taken before state0 (a resumed run continues the count). -> (states at t_out, carry, taken):
+    a list of States, or with ``stacked`` a StateSeries written sample by sample as the run goes (no State
+    is kept, so each step reuses the memory the one before it freed, as a bare loop of steps does).
     """
-    states = [state0]
+    samples = StateSeries.empty(len(t_out), len(state0.x)) if stacked else [None] * len(t_out)
+    record = samples.put if stacked else samples.__setitem__
+    record(0, state0)
     state = state0
-    for t0, gap, k in zip(t_out[:-1], np.diff(t_out), steps):
+    for sample, (t0, gap, k) in enumerate(zip(t_out[:-1], np.diff(t_out), steps), start=1):
         h = gap / k
         for j in range(k):
             state, carry = advance(state, carry, t0 + j * h, h)
@@ -566,8 +579,8 @@ def march(advance, state0, t_out, steps, carry=None, taken=0, keep_on_so3=None, 
                 state = keep_on_so3(state, taken)
         if progress is not None:
             progress(int(k))
-        states.append(state)
-    return states, carry, taken
+        record(sample, state)
+    return samples, carry, taken
 
 
 def integrate(integrator, system, state0, t_out, dt, progress=None, stacked=False, taken=0, **options):
@@ -594,6 +607,7 @@ def integrate(integrator, system, state0, t_out, dt, progress=None, stacked=Fals
     def advance(state, carry, t, h):
         return step(system, state, h), carry
 
-    states, _, _ = march(advance, state0, t_out, output_steps(t_out, dt), taken=taken,
-                         keep_on_so3=integrator.keep_on_so3 if integrator.keeps_so3 else None, progress=progress)
-    return StateSeries.of(states) if stacked else states
+    samples, _, _ = march(advance, state0, t_out, output_steps(t_out, dt), taken=taken,
+                          keep_on_so3=integrator.keep_on_so3 if integrator.keeps_so3 else None, progress=progress,
+                          stacked=stacked)
+    return samples

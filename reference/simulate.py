@@ -328,7 +328,9 @@ def simulate(scene, integrator=None, dt=None, duration=None, progress=None, resu
         series = _integrators.StateSeries(*(np.concatenate([np.asarray(getattr(start.before, f))[:start.k], a])
                                             for f, a in zip(_integrators.StateSeries._fields, series)))
     model = pipeline.system.model
-    traj = Trajectory(t=grid.t, x=series.x, R=series.R, p=series.p, L=np.array(series.L), names=tuple(model.names),
+    # exact's L is one read-only row seen at every time (its conserved L₀): the trajectory gets its own array
+    L = series.L if series.L.flags.owndata else np.array(series.L)
+    traj = Trajectory(t=grid.t, x=series.x, R=series.R, p=series.p, L=L, names=tuple(model.names),
                       events=events, meta=meta, m=np.asarray(model.m), J0=np.asarray(model.J0), carried=carried)
     _check_finite(traj)
     return traj
@@ -452,9 +454,13 @@ def _resume_point(traj, scene, pipeline, grid, options):
 def _check_finite(traj):
     """SimulationError at the first sample where the motion left double precision (NaN or inf), naming
     the bodies whose state did."""
+    arrays = (traj.x, traj.R, traj.p, traj.L)
+    with np.errstate(over="ignore", invalid="ignore"):  # one pass each: a NaN or an inf makes its sum non-finite,
+        if all(math.isfinite(np.sum(a)) for a in arrays):  # and a sum that overflows falls through to the search
+            return
     T, N = len(traj.t), len(traj.names)
     finite = np.ones((T, N), dtype=bool)
-    for a in (traj.x, traj.R, traj.p, traj.L):
+    for a in arrays:
         finite &= np.isfinite(a.reshape(T, N, -1)).all(axis=2)
     if not finite.all():
         k = int(np.argmin(finite.all(axis=1)))

@@ -139,3 +139,37 @@ def test_race_entries_reach_the_target_and_exact_matches_the_independent_referee
     # MuJoCo's rollout is read back correctly: its finest RK4 run is close to the exact motion
     rk4 = [p for p in row["points"] if p["method"] == "mujoco rk4"]
     assert rk4[-1]["orientation_error"] < 1e-6
+
+
+def test_simulate_path_splits_the_call_into_set_up_and_loop_beside_the_bare_step():
+    """Two calls of simulate that differ by steps − 1 steps: loop and set-up add up to the whole call, and each
+    ratio is its two figures (timings themselves are never asserted)."""
+    rows = bench.simulate_path(n=3, steps=6, integrators=("symplectic_euler", "rk4"), every=(1, 2), repeats=1)
+    assert [(r["integrator"], r["sample_every"]) for r in rows] == [
+        ("symplectic_euler", 1), ("rk4", 1), ("symplectic_euler", 2), ("rk4", 2)]
+    for r in rows:
+        assert r["bodies"] == 3 and r["steps"] == 6 and r["us_per_step_bare"] > 0 and r["us_per_step_mujoco"] > 0
+        whole = r["us_per_step_simulate"] * r["steps"]
+        assert r["setup_ms"] * 1e3 + r["steps"] * r["us_per_step_loop"] == pytest.approx(whole)
+        assert r["loop_over_bare"] == pytest.approx(r["us_per_step_loop"] / r["us_per_step_bare"])
+        assert r["simulate_over_bare"] == pytest.approx(r["us_per_step_simulate"] / r["us_per_step_bare"])
+        assert r["simulate_over_mujoco"] == pytest.approx(r["us_per_step_simulate"] / r["us_per_step_mujoco"])
+        assert r["bare_over_mujoco"] == pytest.approx(r["us_per_step_bare"] / r["us_per_step_mujoco"])
+    text = bench.format_simulate_path(rows)
+    assert "the user's path" in text and "loop/bare" in text and "every 2" in text
+    with pytest.raises(ValueError, match="steps"):
+        bench.simulate_path(n=3, steps=1, repeats=1)
+
+
+def test_bench_growth_reports_the_users_path_in_text_and_json(monkeypatch, capsys):
+    import functools
+
+    small = functools.partial(bench.simulate_path, n=2, steps=4, integrators=("symplectic_euler",), every=(1,))
+    monkeypatch.setattr(bench, "simulate_path", small)
+    assert main(["bench", "--only", "growth", "--counts", "1", "2", "--repeats", "1", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    (row,) = doc["simulate_path"]
+    assert row["integrator"] == "symplectic_euler" and row["loop_over_bare"] > 0 and "growth" in doc
+    assert main(["bench", "--only", "growth", "--counts", "1", "2", "--repeats", "1"]) == 0
+    out = capsys.readouterr().out
+    assert out.index("N free boxes under gravity") < out.index("the user's path: simulate on 2 free boxes")

@@ -528,3 +528,25 @@ def test_symplectic_euler_step_is_its_update_written_out(J0, R0, m, c_ang, h, se
     # h² c |ω| ≥ 1e-7
     angle = h * np.linalg.norm(omega)
     np.testing.assert_allclose(s1.R[0], expm(h * skew(omega)) @ R0, rtol=0, atol=1e-14 * (1.0 + angle) ** 2)
+
+
+@pytest.mark.parametrize("name", [n for n, it in INTEGRATORS.items() if it.fixed_step])
+def test_march_records_the_same_samples_stacked_as_state_by_state(name):
+    """``integrate(..., stacked=True)`` writes each sample into a StateSeries as the run goes (no State kept);
+    its samples are bit for bit the States of the unstacked run, over uneven output intervals and past the
+    SO(3) projection of step SO3_PROJECTION_STEPS."""
+    from reference.integrators import SO3_PROJECTION_STEPS, StateSeries
+
+    model = Model.from_bodies(["a", "b"], [1.0, 2.0], [J_FULL, box_inertia(2.0, [0.1, 0.4, 0.8])])
+    R = Rotation.random(2, random_state=3).as_matrix()
+    s0 = State(x=np.zeros((2, 3)), R=R, p=np.array([[1.0, 0.0, 8.0], [0.0, 2.0, 0.0]]),
+               L=np.array([[0.1, -0.2, 0.3], [0.5, 0.4, -0.2]]))
+    system = System(model, (Gravity(G),))
+    dt = 1e-3
+    t_out = np.concatenate([[0.0, 0.0105, 0.5], np.linspace(0.6, (SO3_PROJECTION_STEPS + 40) * dt, 7)])
+    listed = integrate(name, system, s0, t_out, dt)
+    stacked = integrate(name, system, s0, t_out, dt, stacked=True)
+    assert isinstance(stacked, StateSeries) and stacked.x.shape == (len(t_out), 2, 3)
+    for field, a in zip(StateSeries._fields, stacked):
+        assert np.array_equal(a, StateSeries.of(listed)[StateSeries._fields.index(field)]), field
+        assert not np.shares_memory(a, getattr(s0, field))  # copied in: the series owns its samples

@@ -169,3 +169,27 @@ def test_a_step_larger_than_output_dt_samples_every_step():
     h, g = 0.05, -9.81
     z = 1.0 + 2.0 * traj.t + 0.5 * g * traj.t * (traj.t - h)
     np.testing.assert_allclose(traj.x[:, 0, 2], z, rtol=0, atol=TOL_EULER_Z)
+
+
+def test_the_first_sample_that_is_not_finite_is_named_and_a_sum_that_overflows_is_not_one():
+    """``_check_finite`` first sums each recorded array (one pass: a NaN or an infinity makes the sum non-finite)
+    and searches sample by sample only when a sum is not finite; a sum can overflow with every value finite,
+    and that search then finds nothing to report."""
+    from reference.simulate import SimulationError, _check_finite
+    from reference.trajectory import Trajectory
+
+    T, N = 5, 3
+    arrays = {"x": np.zeros((T, N, 3)), "R": np.tile(np.eye(3), (T, N, 1, 1)), "p": np.zeros((T, N, 3)),
+              "L": np.zeros((T, N, 3))}
+
+    def traj(**changed):
+        return Trajectory(t=0.1 * np.arange(T), names=("a", "b", "c"), **{**arrays, **changed})
+
+    huge = np.zeros((T, N, 3))
+    huge[:, :, 0] = 1e308  # finite, but their sum is inf
+    _check_finite(traj(x=huge))  # no error
+    R = arrays["R"].copy()
+    R[3, 1, 2, 0] = np.nan
+    R[4, 2, 0, 0] = np.inf  # later: not the first
+    with pytest.raises(SimulationError, match=r"body 'b' is no longer finite at t = 0\.3 s"):
+        _check_finite(traj(R=R))

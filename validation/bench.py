@@ -8,6 +8,8 @@ as N grows; the benchmark prints both and their ratio. Wall-clock figures belong
 * ``free_growth``: µs per step for N = 1 … 10000 free boxes under gravity, every fixed-step integrator and
   MuJoCo's ``mj_step`` on the same bodies in the same run (rounds interleaved, so a slow spell of the
   machine hits both), the ratio to ``mj_step`` and the fitted exponent of cost in N.
+* ``simulate_path``: the user's path beside that bare step: ``simulate`` on 1000 free boxes (500 steps), split
+  into its set-up and its loop (``integrators.march``, the recorded samples, the checks), and over ``mj_step``.
 * ``resting_growth``: the same for N spheres resting on a plane (contact declared), per body-step.
 * ``contact_overhead``: what declaring "contact" costs while every body is apart.
 * the accuracy race is ``validation.race``.
@@ -150,9 +152,9 @@ def format_contact_table(rows):
 # --------------------------------------------------------------------------------------------------
 
 
-def boxes_scene(n, dt=1e-3, seed=0):
+def boxes_scene(n, dt=1e-3, seed=0, output_dt=None):
     """n boxes of random edges (0.1–0.8 m), orientations and spins (|ω| ≈ 5 rad/s) 3 m apart, under gravity,
-    no contact."""
+    no contact; sampled every step unless ``output_dt`` is given."""
     from scipy.spatial.transform import Rotation
 
     from reference.scene import scene_from_dict
@@ -164,7 +166,8 @@ def boxes_scene(n, dt=1e-3, seed=0):
                "position": [3.0 * (k % side), 3.0 * (k // side), 100.0],
                "orientation": [quats[k, 3], *quats[k, :3]],
                "angular_velocity": (gen.normal(size=3) * 3.0).tolist()} for k in range(n)]
-    return scene_from_dict({"name": f"boxes-{n}", "duration": 1.0, "dt": dt, "effects": ["gravity"],
+    sampled = {} if output_dt is None else {"output_dt": output_dt}
+    return scene_from_dict({"name": f"boxes-{n}", "duration": 1.0, "dt": dt, **sampled, "effects": ["gravity"],
                             "bodies": bodies})
 
 
@@ -311,6 +314,81 @@ def format_growth(result, title, per_body=False):
 
 
 # --------------------------------------------------------------------------------------------------
+# The user's path: the same steps through ``simulate``
+# --------------------------------------------------------------------------------------------------
+
+PATH_BODIES = 1000
+PATH_STEPS = 500
+PATH_INTEGRATORS = ("symplectic_euler", "splitting")
+PATH_SAMPLING = (1, 10)  # steps per recorded sample: every step (``boxes_scene``'s default), and as the built-ins
+
+
+def simulate_path(n=PATH_BODIES, steps=PATH_STEPS, integrators=PATH_INTEGRATORS, every=PATH_SAMPLING,
+                  repeats=GROWTH_REPEATS, progress=None, mujoco=True):
+    """What a user's call costs beside the bare step that ``growth`` times, on n free boxes (``boxes_scene``).
+
+    Per integrator and sampling (a sample every ``every`` steps), timed in the same interleaved rounds
+    (``timing.interleaved_min``): the bare step (``_reference_runner``: ``step(system, state, h)`` in a loop),
+    ``simulate(scene, integrator, duration=steps·dt)`` (set-up, ``integrators.march``, the recorded Trajectory
+    and its checks), the same call for one step, and MuJoCo's ``mj_step`` on the same bodies. Two calls of
+    ``simulate`` that differ by steps − 1 steps split its time as set-up + steps × loop:
+
+        loop = (t_run − t_one) / (steps − 1),   set-up = t_one − loop
+
+    Rows of dicts: µs per step of each, set-up in ms, and the ratios loop/bare, whole call/bare and whole call
+    per step over mj_step.
+    """
+    import reference as rb
+
+    if steps < 2:
+        raise ValueError(f"simulate_path needs steps >= 2 (two calls that differ by steps - 1), got {steps}")
+    rows = []
+    for k in every:
+        dt = 1e-3
+        scene = boxes_scene(n, dt, output_dt=None if k == 1 else k * dt)
+        runs, labels = {}, []
+        for name in integrators:
+            runs[f"{name} bare"] = _reference_runner(scene, name, steps)
+            runs[f"{name} simulate"] = lambda name=name: rb.simulate(scene, integrator=name, duration=steps * scene.dt)
+            runs[f"{name} one step"] = lambda name=name: rb.simulate(scene, integrator=name, duration=scene.dt)
+            labels.append(name)
+        if mujoco:
+            runs["mujoco"] = _mujoco_runner(scene, "euler", steps)
+        best = interleaved_min(runs, repeats, progress and (lambda what: progress(f"simulate path, sample every {k}: "
+                                                                                  f"{what}")))
+        for name in labels:
+            bare, run, one = best[f"{name} bare"], best[f"{name} simulate"], best[f"{name} one step"]
+            loop = (run - one) / (steps - 1)
+            row = {"integrator": name, "bodies": n, "steps": steps, "sample_every": k,
+                   "us_per_step_bare": bare / steps * 1e6, "us_per_step_simulate": run / steps * 1e6,
+                   "us_per_step_loop": loop * 1e6, "setup_ms": (one - loop) * 1e3,
+                   "loop_over_bare": loop * steps / bare, "simulate_over_bare": run / bare,
+                   "us_per_step_mujoco": best["mujoco"] / steps * 1e6 if mujoco else None}
+            row["simulate_over_mujoco"] = run / best["mujoco"] if mujoco else None
+            row["bare_over_mujoco"] = bare / best["mujoco"] if mujoco else None
+            rows.append(row)
+    return rows
+
+
+def format_simulate_path(rows):
+    r0 = rows[0]
+    lines = [f"the user's path: simulate on {r0['bodies']} free boxes, {r0['steps']} steps, beside the bare step "
+             "(µs per step)",
+             f"{'integrator':<18}{'sample':>8}{'bare':>9}{'loop':>9}{'loop/bare':>11}{'set-up':>10}"
+             f"{'simulate':>10}{'/bare':>8}{'mj_step':>9}{'bare/mj':>9}{'sim/mj':>8}"]
+    for r in rows:
+        mj = (f"{r['us_per_step_mujoco']:>9.1f}{r['bare_over_mujoco']:>8.2f}×{r['simulate_over_mujoco']:>7.2f}×"
+              if r["us_per_step_mujoco"] is not None else f"{'—':>9}{'—':>9}{'—':>8}")
+        lines.append(f"{r['integrator']:<18}{'every ' + str(r['sample_every']):>8}{r['us_per_step_bare']:>9.1f}"
+                     f"{r['us_per_step_loop']:>9.1f}{r['loop_over_bare']:>10.3f}×{r['setup_ms']:>7.1f} ms"
+                     f"{r['us_per_step_simulate']:>10.1f}{r['simulate_over_bare']:>7.3f}×{mj}")
+    lines.append("(bare: step(system, state, h) in a loop, as the growth table times it; loop: simulate's cost per step "
+                 "without its set-up (integrators.march, recording, checks); set-up: scene.model(), the initial state; "
+                 "simulate: the whole call over its steps; mj_step: MuJoCo's Euler on the same bodies, same rounds)")
+    return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------------------------------
 # What each effect costs
 # --------------------------------------------------------------------------------------------------
 
@@ -400,6 +478,9 @@ def shortest_runs(section, data):
         return min(r[k] * 1e-6 * r["steps"] for r in data for k in ("us_per_step", "us_per_step_contact"))
     if section == "effects":
         return min(r["us_per_step"] * 1e-6 * r["steps"] for r in data)
+    if section == "simulate_path":  # its least trustworthy figure: the one-step call, set-up and one step
+        return min(min(r["us_per_step_bare"] * r["steps"], r["setup_ms"] * 1e3 + r["us_per_step_loop"]) * 1e-6
+                   for r in data)
     if section == "switches":
         return min(min(r["seconds_on"], r["seconds_off"]) for r in data)
     if section == "race":  # its figures are each scene's two entries (the fastest run of each side in reach)

@@ -3,7 +3,8 @@
     rigid bench [--only steps|growth|resting|contact|effects|race|switches …] [--counts N …] [--steps N] [--repeats N] [--json]
 
 Sections (default: all): ``steps`` µs per step of every integrator for 1 and 64 bodies; ``growth`` N free
-boxes under gravity against ``mj_step`` with the fitted exponent; ``resting`` N spheres, and N cubes, resting on a plane
+boxes under gravity against ``mj_step`` with the fitted exponent, then the user's path (``simulate`` on 1000 of
+them: its loop and set-up beside the bare step, and over ``mj_step``); ``resting`` N spheres, and N cubes, resting on a plane
 against MuJoCo; ``contact`` what declaring contact costs for bodies apart; ``effects`` the same bodies with
 and without each effect; ``race`` who reaches 1e-6 rad first on the torque-free scenes; ``switches`` each mechanism
 of the contact step beyond the slide on a scene where it acts, on against off (``validation.beyond``). Figures are
@@ -63,6 +64,9 @@ def cmd_bench(args):
                                           progress=progress)
         text.append(bench.format_growth(doc["growth"], "N free boxes under gravity, dt = 1e-3"))
         judged("growth", "growth", args.repeats)
+        doc["simulate_path"] = bench.simulate_path(repeats=args.repeats, progress=progress)
+        text.append(bench.format_simulate_path(doc["simulate_path"]))
+        judged("simulate_path", "simulate_path", args.repeats)
     if "resting" in sections:
         doc["resting"] = bench.resting_growth(counts=args.counts or bench.RESTING_COUNTS, repeats=args.repeats,
                                               progress=progress)
