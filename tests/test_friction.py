@@ -239,3 +239,32 @@ def test_box_pivots_over_the_table_edge_on_its_energy_curve():
     assert np.max(np.abs(np.hypot(x[:, 0] - 0.5, x[:, 2] - 0.8) - rho)) <= 2e-5
     assert not [e for e in traj.events if e.classification == "colliding"]
     assert np.all(np.abs(x[:, 1]) <= TOL_ROUNDOFF)  # symmetric: no sideways motion
+
+
+def test_the_lectures_euler_brings_a_box_thrown_down_a_slope_to_rest_on_it():
+    # Issue 23's case, as reconstructed: a 0.4 × 0.3 × 0.2 m box on a 20° incline (μ = 0.5 > tan 20°, ε = 0.2)
+    # thrown at 2 m/s downhill decelerates at g (μ cos θ − sin θ) and stops at v0 / that = 1.5946 s; with the
+    # lecture's explicit Euler it must stop there (a stick event, within a step: the stop is found inside the
+    # step from the slip's linear fall), stay at rest (|v| at round-off) and on the plane (no hovering, no
+    # sinking), at the cost of a flat-ground run (its narrow-phase calls: two per pair and step, the contacts
+    # and the rocking test at the step's end; a step cut again and again, as reported, makes thousands)
+    theta, mu, v0, g, dt = np.radians(20.0), 0.5, 2.0, 9.81, 1e-3
+    n = np.array([np.sin(theta), 0.0, np.cos(theta)])
+    downhill = np.array([np.cos(theta), 0.0, -np.sin(theta)])
+    scene = scene_from_dict({
+        "name": "incline-throw", "duration": 1.8, "dt": dt, "effects": ["gravity", "contact", "friction"],
+        "gravity": [0.0, 0.0, -g], "contact": {"restitution": 0.2, "friction": mu},
+        "bodies": [{"name": "box", "shape": "box", "size": [0.4, 0.3, 0.2], "mass": 1.0, "position": (0.1 * n).tolist(),
+                    "orientation": [float(np.cos(theta / 2)), 0.0, float(np.sin(theta / 2)), 0.0],
+                    "velocity": (v0 * downhill).tolist()},
+                   {"name": "incline", "shape": "plane", "position": [0.0, 0.0, 0.0], "normal": n.tolist()}]})
+    traj = rb.simulate(scene, "euler")
+    t_stop = v0 / (g * (mu * np.cos(theta) - np.sin(theta)))
+    stops = [e.time for e in traj.events if e.classification == "stick"]
+    assert stops and abs(stops[0] - t_stop) <= dt
+    assert np.linalg.norm(traj.p[-1, 0]) <= 1e-9 and np.linalg.norm(traj.L[-1, 0]) <= 1e-9
+    half = np.array([0.2, 0.15, 0.1])
+    corners = np.array([[a, b, c] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)]) * half
+    heights = (traj.x[-1, 0] + corners @ traj.R[-1, 0].T) @ n
+    assert abs(heights.min()) <= 1e-9  # resting on the plane, not 2.7 µm above it
+    assert traj.meta["contact"]["narrow_phase_calls"] <= 2.01 * round(1.8 / dt)  # no cut steps piling up
