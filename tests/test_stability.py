@@ -41,6 +41,7 @@ def _trajectory_with_energy(E):
 class _NoGravity:
     effects = ()
     gravity = (0.0, 0.0, 0.0)
+    acting_gravity = np.zeros(3)  # Scene.acting_gravity: no "gravity" in effects
 
 
 def test_energy_drift_ratio_tells_bounded_from_growing():
