@@ -68,8 +68,10 @@ CASES = [  # scene, integrator, split, end; the memory the split falls in
                  id="box sliding down the incline"),  # a pair sliding
     # the step before the slide stops (at 25.484 ms): the pair's sliding memory decides that it is a stop
     pytest.param(short_slide, "symplectic_euler", 0.025, 0.04, id="box about to stop sliding"),
-    # 74 impacts, 8 stops and 57 closed gaps in 0.16 s: every kind of memory, ~4 min
-    pytest.param(_falling_pile, "symplectic_euler", 0.08, 0.16, id="falling pile of boxes", marks=pytest.mark.slow),
+    # 74 impacts, 8 stops and 57 closed gaps in 0.16 s: every kind of memory; the straight run alone takes
+    # ~4 min on 2 loaded cores and the test runs it twice over, so its guard is longer than the default 300 s
+    pytest.param(_falling_pile, "symplectic_euler", 0.08, 0.16, id="falling pile of boxes",
+                 marks=[pytest.mark.slow, pytest.mark.timeout(1800)]),
 ]
 
 
