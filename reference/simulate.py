@@ -447,7 +447,10 @@ def _resume_point(traj, scene, pipeline, grid, options):
         arrays = {key[len("memory_"):]: v for key, v in carried.items() if key.startswith("memory_")}
         if not arrays:
             refuse("it holds no contact memory")
-        memory = ContactMemory.from_arrays(arrays)
+        try:
+            memory = ContactMemory.from_arrays(arrays)
+        except ValueError as err:
+            refuse(str(err))
     return _Start(k, state, int(carried["steps_taken"]), memory, tuple(traj.events), traj)
 
 

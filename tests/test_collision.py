@@ -173,6 +173,27 @@ def test_a_box_resting_on_the_plane_stays_put(duration):
     assert traj.meta["contact"]["max_residual"] < 1e-12
 
 
+@pytest.mark.parametrize("restitution", [0.0, 0.5])
+def test_a_box_lifting_off_too_slowly_to_get_apart_rests(restitution):
+    # A box lying flat 0.1 nm into the ground (within the touching distance: no lift-out) and moving up at
+    # 1e-7 m/s: it separates (v_rel > v_leave = 1e-6 v_rest), but gravity turns it round after
+    # v/g = 1e-8 s, having risen v²/2g = 5e-16 m, so it never gets apart. Once this was found "touching
+    # again at once" at every probe and released again, 1000 times, and the run was refused ("more than
+    # 1000 impacts within one step"; box-corner-drop met it at t = 0.98 s under a change of round-off).
+    # It rests: no event, a sub-step or so, and the box stays where it lies.
+    scene = scene_from_dict({
+        "name": "never-leaves", "duration": 0.05, "dt": 1e-3, "effects": ["gravity", "contact"],
+        "contact": {"restitution": restitution}, "bodies": [
+            {"name": "box", "shape": "box", "size": [0.4, 0.3, 0.2], "mass": 2.0,
+             "position": [0, 0, 0.1 - 1e-10], "velocity": [0, 0, 1e-7]},
+            {"name": "ground", "shape": "plane", "position": [0, 0, 0], "normal": [0, 0, 1]}]})
+    traj = rb.simulate(scene)
+    assert traj.events == ()
+    assert traj.meta["contact"]["substeps"] <= 2  # held at the first step, not released again
+    assert np.abs(traj.x[:, 0, 2] - 0.1).max() <= 1e-10  # never deeper than it started, never lifted off
+    assert np.abs(traj.p[-1, 0] / traj.m[0]).max() <= 1e-12  # at rest
+
+
 # --------------------------------------------------------------------------------------------------
 # Impacts between bodies
 # --------------------------------------------------------------------------------------------------

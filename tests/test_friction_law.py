@@ -1124,3 +1124,39 @@ def test_box_pushed_straight_down_gets_equal_normal_impulses_at_its_corners(size
     np.testing.assert_allclose(sol.impulse[:, 0], m * G * h / 4, rtol=TOL_BOX)
     np.testing.assert_allclose(sol.impulse[:, 1:], 0.0, atol=TOL_BOX * m * G * h)
     np.testing.assert_allclose(sol.velocity, 0.0, atol=TOL_BOX * G * h)
+
+
+def test_boxes_on_one_floor_are_solved_island_by_island_as_each_alone(monkeypatch):
+    # Two boxes on a static floor share no moving body, so W is block diagonal and the law splits: each
+    # box's impulses, velocities and modes are those of the box alone (one at 0.96 of what friction stops in
+    # a step: all four corners stick; one at 1.5 of it: all four slide), and the solve says so per island.
+    from reference.collision.friction import ContactProblem
+
+    size, m, mu, h = (0.85, 0.35, 0.3), 3.0, 0.74, 2.4e-3
+    yaws, factors, places = (5.06, 0.4), (0.96, 1.5), ([0.3, -0.2, 0.15], [3.0, 1.0, 0.15])
+    model = Model.from_bodies(["a", "b", "floor"], [m, m, 1.0], [box_inertia(m, size), box_inertia(m, size), None],
+                              static=[False, False, True])
+    Rz = [np.array([[np.cos(y), -np.sin(y), 0.0], [np.sin(y), np.cos(y), 0.0], [0.0, 0.0, 1.0]]) for y in yaws]
+    v = [f * mu * G * h * np.array([np.cos(3 * y), np.sin(3 * y), 0.0]) - [0.0, 0.0, G * h]
+         for f, y in zip(factors, yaws)]
+    s = _state(model, [*places, np.zeros(3)], [*Rz, np.eye(3)], [*v, np.zeros(3)], np.zeros((3, 3)))
+    a, b, c = size
+    corners = [ContactPoint(i, 2, np.array(places[i]) + Rz[i] @ np.array([sx * a / 2, sy * b / 2, -c / 2]),
+                            np.array([0.0, 0.0, 1.0])) for i in (0, 1) for sx in (-1, 1) for sy in (-1, 1)]
+    both = ContactProblem.of(model, s, corners, mu)
+    assert sorted(set(both.island.tolist())) == [0, 1]
+    from reference.collision import friction
+
+    sizes, solve = [], friction.solve_coulomb
+    monkeypatch.setattr(friction, "solve_coulomb", lambda W, *args, **kw: sizes.append(len(W)) or solve(W, *args, **kw))
+    together = both.solve(_velocities(model, s))
+    assert sizes == [12, 12]  # two problems of four contacts, not one of eight
+    monkeypatch.undo()
+    for i, mode in ((0, STICK), (1, SLIDE)):
+        k = slice(4 * i, 4 * i + 4)
+        sub = model.subset([i, 2])
+        alone = ContactProblem.of(sub, s.subset([i, 2]), [ContactPoint(0, 1, q.point, q.normal) for q in corners[k]],
+                                  mu).solve(_velocities(sub, s.subset([i, 2])))
+        np.testing.assert_allclose(together.impulse[k], alone.impulse, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(together.velocity[k], alone.velocity, rtol=0, atol=1e-14)
+        assert together.modes[k] == alone.modes == (mode,) * 4

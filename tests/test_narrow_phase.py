@@ -526,12 +526,15 @@ MARGIN = 0.05
 
 @settings(max_examples=60)
 @given(any_pair(closest=0.5))
-def test_swapping_a_and_b_swaps_points_flips_normals_and_swaps_kinds(pair):
+def test_swapping_a_and_b_swaps_points_flips_normals_and_swaps_kinds_and_features(pair):
     a, x_a, R_a, b, x_b, R_b = pair
     assume(shallow(*pair))
     forward = contacts(a, x_a, R_a, b, x_b, R_b, margin=MARGIN)
     backward = contacts(b, x_b, R_b, a, x_a, R_a, margin=MARGIN)
     assert_contacts_match(backward, [c.swapped() for c in forward], TOL_FRAME)
+    # and the features with them: A's vertex on B's face becomes B's vertex on A's face
+    assert sorted((c.kind, c.features) for c in backward) == sorted((c.kind, c.features) for c in
+                                                                   (c.swapped() for c in forward))
     assert distance(b, x_b, R_b, a, x_a, R_a) == pytest.approx(distance(a, x_a, R_a, b, x_b, R_b), abs=TOL_FRAME)
 
 
@@ -667,3 +670,121 @@ def test_edge_edge_normal_is_unit_perpendicular_and_on_the_side_asked():
     np.testing.assert_array_equal(edge_edge_normal(ea, eb, toward=[0.0, 0.0, 1.0]), -n)
     stacked = edge_edge_normal(np.stack([ea, eb]), np.stack([eb, ea]), toward=np.stack([[0, 0, -1.0]] * 2))
     np.testing.assert_array_equal(stacked, [n, n])
+
+
+# --------------------------------------------------------------------------------------------------
+# features: what each contact touches, so that the same contact is known at the next step
+# --------------------------------------------------------------------------------------------------
+
+from reference.collision.narrow_phase import KIND_CODE, feature_number  # noqa: E402
+from reference.collision.shapes import Polytope  # noqa: E402
+
+# A contact point lies on its feature to round-off of the geometry (clipping, projections): TOL_FRAME.
+
+
+def feature_of(shape, f):
+    """("vertex" | "edge" | "face", index) of feature number f of a polyhedron (``feature_number``'s inverse)."""
+    V, E = len(shape.vertices), len(shape.edges)
+    return ("vertex", f) if f < V else ("edge", f - V) if f < V + E else ("face", f - V - E)
+
+
+def off_feature(shape, x, R, f, p):
+    """How far the world point p is from feature f of the shape at pose (x, R), m (0 for a sphere's or a
+    plane's one feature, which every contact touches)."""
+    if not isinstance(shape, Polytope):
+        assert f == 0
+        return 0.0
+    q = R.T @ (np.asarray(p) - x)  # body frame
+    what, k = feature_of(shape, f)
+    if what == "vertex":
+        return float(np.linalg.norm(q - shape.vertices[k]))
+    if what == "edge":
+        v0, v1 = shape.vertices[shape.edges[k]]
+        t = np.clip((q - v0) @ (v1 - v0) / ((v1 - v0) @ (v1 - v0)), 0.0, 1.0)
+        return float(np.linalg.norm(q - (v0 + t * (v1 - v0))))
+    return float(abs(shape.face_normals[k] @ q - shape.face_offsets[k]))  # on the face's plane
+
+
+@settings(max_examples=80)
+@given(any_pair(closest=0.5))
+def test_every_contact_lies_on_its_features(pair):
+    a, x_a, R_a, b, x_b, R_b = pair
+    assume(shallow(*pair))
+    for c in contacts(a, x_a, R_a, b, x_b, R_b, margin=MARGIN):
+        fa, fb = c.features
+        assert off_feature(a, x_a, R_a, fa, c.point_a) <= TOL_FRAME
+        assert off_feature(b, x_b, R_b, fb, c.point_b) <= TOL_FRAME
+
+
+def test_a_box_on_a_bigger_box_touches_with_its_corners_on_the_top_face():
+    big = box([3.0, 3.0, 1.0])
+    cs = contacts(UNIT_CUBE, np.array([0.2, 0.1, 1.0]), I, big, np.zeros(3), I, margin=TOUCH)
+    top = feature_number(big, "face", int(np.argmax(big.face_normals @ Z)))
+    assert len(cs) == 4
+    assert {c.features[1] for c in cs} == {top}
+    corners = {c.features[0] for c in cs}  # four distinct vertices of the cube, its bottom ones
+    assert len(corners) == 4 and all(UNIT_CUBE.vertices[v][2] == -0.5 for v in corners)
+    assert all(c.kind == "vertex-face" for c in cs)
+
+
+def test_a_box_sliding_over_an_edge_keeps_its_features_while_its_points_move():
+    """The unit cube over the edge x = 1.5 of a bigger box's top face: the clipped polygon has two of the
+    cube's corners and two points where the cube's bottom edges cross the table's edge. Slid by 1 cm (as in
+    box-tipping slipping off the table), the crossing points move with the edge's place on the cube, and
+    every contact keeps its features: the same contacts, by key, though not by place."""
+    big = box([3.0, 3.0, 1.0])
+    before = contacts(UNIT_CUBE, np.array([1.3, 0.0, 1.0]), I, big, np.zeros(3), I, margin=TOUCH)
+    after = contacts(UNIT_CUBE, np.array([1.31, 0.0, 1.0]), I, big, np.zeros(3), I, margin=TOUCH)
+    assert len(before) == 4
+    assert sorted(c.features for c in before) == sorted(c.features for c in after)
+    crossings = [c for c in before if feature_of(big, c.features[1])[0] == "edge"]
+    assert len(crossings) == 2  # on the table's edge, and on an edge of the cube (its bottom edges along x)
+    for c in crossings:
+        assert c.point_b[0] == pytest.approx(1.5)
+        assert feature_of(UNIT_CUBE, c.features[0])[0] == "edge"
+    moved = {c.features: c.point_a for c in after}
+    for c in crossings:  # in the cube's frame the crossing moved 1 cm back along the cube's edge
+        np.testing.assert_allclose((moved[c.features] - [1.31, 0.0, 1.0]) - (c.point_a - [1.3, 0.0, 1.0]),
+                                   [-0.01, 0.0, 0.0], atol=1e-12)
+    corner = [c for c in before if c not in crossings]
+    assert all(feature_of(UNIT_CUBE, c.features[0])[0] == "vertex" for c in corner)
+
+
+def test_crossed_edges_name_their_two_edges():
+    """The crossed cubes of the edge–edge test: A's lowest edge along e_x, B's top edge along e_y."""
+    h = np.sqrt(0.5)
+    R_a, R_b = rot([1, 0, 0], 45.0), rot([0, 1, 0], 45.0)
+    (c,) = contacts(UNIT_CUBE, np.array([0.0, 0.0, h]), R_a, UNIT_CUBE, np.array([0.0, 0.0, -h]), R_b, margin=TOUCH)
+    (what_a, ea), (what_b, eb) = feature_of(UNIT_CUBE, c.features[0]), feature_of(UNIT_CUBE, c.features[1])
+    assert c.kind == "edge-edge" and what_a == what_b == "edge"
+    for R, e, axis in ((R_a, ea, [1, 0, 0]), (R_b, eb, [0, 1, 0])):
+        v0, v1 = UNIT_CUBE.vertices[UNIT_CUBE.edges[e]]
+        np.testing.assert_allclose(np.abs(R @ (v1 - v0)), axis, atol=1e-12)  # the edge named runs along the axis
+
+
+def test_a_sphere_names_the_face_edge_or_vertex_it_touches():
+    ball = Sphere(0.25)
+    for centre, what in (([0.1, 0.2, 1.0], "face"), ([1.0, 0.2, 1.0], "edge"), ([1.0, 1.5, -1.0], "vertex")):
+        (c,) = contacts(ball, np.array(centre), I, UNIT_CUBE, np.zeros(3), I, margin=2.0)
+        assert c.features[0] == 0 and feature_of(UNIT_CUBE, c.features[1])[0] == what
+
+
+def test_kind_codes_number_every_kind_once():
+    assert sorted(KIND_CODE.values()) == list(range(len(KINDS))) and set(KIND_CODE) == set(KINDS)
+
+
+@pytest.mark.parametrize("turn", [0.0, 30.0])
+@pytest.mark.parametrize("sx, sy", [(1, 1), (-1, 1), (1, -1), (-1, -1)])
+@pytest.mark.parametrize("on_top", [1, -1])
+def test_two_faces_overlapping_at_a_corner_give_a_vertex_of_each_and_two_crossings(turn, sx, sy, on_top):
+    """A unit cube on (or under) a unit cube, shifted by (±½, ±½) and turned about z: the faces overlap in a
+    quadrilateral with a corner of each cube and two points where their edges cross. Clipping makes the
+    crossings one after another, so each clipped point must carry the lines it lies on through every later
+    clip (in every quadrant, which changes the order in which the polygon meets the side planes)."""
+    x_a = np.array([0.5 * sx, 0.5 * sy, on_top])
+    cs = contacts(UNIT_CUBE, x_a, rot(Z, turn), UNIT_CUBE, np.zeros(3), I, margin=TOUCH)
+    kinds = sorted((feature_of(UNIT_CUBE, c.features[0])[0], feature_of(UNIT_CUBE, c.features[1])[0]) for c in cs)
+    assert kinds == [("edge", "edge"), ("edge", "edge"), ("face", "vertex"), ("vertex", "face")]
+    for c in cs:
+        assert off_feature(UNIT_CUBE, x_a, rot(Z, turn), c.features[0], c.point_a) <= TOL_FRAME
+        assert off_feature(UNIT_CUBE, np.zeros(3), I, c.features[1], c.point_b) <= TOL_FRAME

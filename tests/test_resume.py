@@ -123,6 +123,20 @@ def test_memory_survives_the_file(tmp_path):
         assert np.array_equal(value, back["memory_" + key]), key
 
 
+def test_the_memory_keeps_the_loaded_contacts_by_feature_and_an_older_file_is_refused(tmp_path):
+    """The loaded contacts are carried as (a, b, kind, feature of a, feature of b) rows, not as places; a
+    file written before (its memory had "loaded_points") is refused with one line, not resumed wrongly."""
+    scene = _pivoting_box()
+    _, saved, _ = _continued(scene, "symplectic_euler", 0.05, 0.1, tmp_path)
+    loaded = saved.carried["memory_loaded"]
+    assert loaded.shape[1] == 5 and len(loaded) and np.all(loaded[:, 2:] >= 0)  # the pivot's loaded corners
+    older = {k: v for k, v in saved.carried.items() if k != "memory_loaded"}
+    older.update(memory_loaded_pairs=loaded[:, :2], memory_loaded_points=np.zeros((len(loaded), 3)))
+    with pytest.raises(SimulationError, match="written by an older version"):
+        rb.simulate(scene, integrator="symplectic_euler", duration=0.1,
+                    resume=rb.Trajectory(**{**saved.__dict__, "carried": older}))
+
+
 @pytest.mark.parametrize("change, message", [
     ({"integrator": "rk4"}, "it was run with integrator 'symplectic_euler'"),
     ({"dt": 5e-4}, "it was run with dt 0.001"),

@@ -193,11 +193,12 @@ def test_without_the_speed_floor_round_off_becomes_impacts():
     # two boxes stacked in free space, turning together about their common vertical axis and drifting: a
     # rigid motion of the pair, so v_rel = 0 at the interface in exact arithmetic and ~1e-17 m/s in floating
     # point; without gravity the resting speed is 0, and without the floor those round-off speeds are
-    # "impacts" that trade ever smaller impulses until the step gives up
+    # "impacts" that trade ever smaller impulses until the step gives up: either an impact's rounds do not
+    # settle (round-off speeds keep reappearing among the four corners) or the impacts in one step pile up
     scene = spinning_stack()
     quiet = rb.simulate(scene, "symplectic_euler")
     assert _contact(quiet)["impacts"] == 0 and not quiet.events
-    with pytest.raises(rb.SimulationError, match="more than 1000 impacts within one step"):
+    with pytest.raises(rb.SimulationError, match="impact did not settle in|more than 1000 impacts within one step"):
         rb.simulate(_off(scene, "speed_floor"), "symplectic_euler")
 
 
@@ -262,8 +263,20 @@ def test_the_impact_with_friction_reads_the_solver_switches_too():
 
 
 def test_the_step_passes_the_solver_switches_to_the_resting_solve():
-    # box-tipping lands on its face at ~0.24 s, where the resting solve's modes cycle (measured): without the
-    # fallback the run stops there with the solver's error, naming the switch
-    scene = builtin.load("box-tipping")
+    # the pushed box of the redistribution test as a scene: lying flat on the floor and moving along it at
+    # 0.96 of what friction stops in one step, so its first resting solve is that Coulomb problem; through
+    # world.advance, without redistribution and without the fallback the run stops with the solver's error
+    # naming the switch; either one alone lets the box stop (it is at rest after the step)
+    size, m, yaw, mu, h, G = (0.85, 0.35, 0.3), 3.0, 5.06, 0.74, 2.4e-3, 9.81
+    push = 0.96 * mu * G * h * np.array([np.cos(3 * yaw), np.sin(3 * yaw), 0.0])
+    scene = scene_from_dict({
+        "name": "pushed-box", "duration": 5 * h, "dt": h, "effects": ["gravity", "contact", "friction"],
+        "gravity": [0.0, 0.0, -G], "contact": {"restitution": 0.0, "friction": mu}, "bodies": [
+            {"name": "box", "shape": "box", "size": list(size), "mass": m, "position": [0.3, -0.2, size[2] / 2],
+             "orientation": [np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)], "velocity": push.tolist()},
+            {"name": "floor", "shape": "plane", "position": [0.0, 0.0, 0.0], "normal": [0.0, 0.0, 1.0]}]})
+    for one in ("redistribute", "gauss_seidel"):
+        stopped = rb.simulate(_off(scene, one), "symplectic_euler")
+        assert np.abs(stopped.p[-1, 0] / m).max() < 1e-12  # friction stopped it within the first step
     with pytest.raises(rb.SimulationError, match=r"gauss_seidel\) is off"):
-        rb.simulate(_off(scene, "gauss_seidel"), "symplectic_euler")
+        rb.simulate(_off(scene, "redistribute", "gauss_seidel"), "symplectic_euler")

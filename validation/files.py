@@ -5,17 +5,22 @@ from __future__ import annotations
 import os
 import tempfile
 
-__all__ = ["write_whole", "save_figure"]
+__all__ = ["write_whole", "write_whole_bytes", "save_figure"]
 
 
 def write_whole(path, text):
     """Write ``text`` to ``path`` whole or not at all (readable by everyone, as a result file should be)."""
+    write_whole_bytes(path, text.encode("utf-8"))
+
+
+def write_whole_bytes(path, data):
+    """Write the bytes ``data`` to ``path`` whole or not at all."""
     directory = os.path.dirname(os.path.abspath(path))
     os.makedirs(directory, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=directory, suffix=".tmp")
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
         os.chmod(tmp, 0o644)  # mkstemp makes it private
         os.replace(tmp, path)
     except BaseException:

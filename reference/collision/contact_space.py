@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..algebra import cross
+from .impulse import relative_velocity
 
 __all__ = [
     "ContactPoint",
@@ -54,17 +55,19 @@ __all__ = [
     "pair_keys",
     "member",
     "distinct",
-    "TOL_SAME_FEATURE",
+    "NO_FEATURE",
+    "among",
 ]
 
-# A contact point of a held pair is one of the held ones if it lies within this fraction of the pair's size
-# of one in either body's frame (a corner is a corner of the box wherever the box is).
-TOL_SAME_FEATURE = 1e-6
+# ``feature`` of a contact whose features are not known (a ContactPoint made by hand)
+NO_FEATURE = (-1, -1, -1)
 
 
 @dataclass(frozen=True)
 class ContactPoint:
-    """One contact of the response: bodies a and b (indices), world point c, unit normal n from b to a."""
+    """One contact of the response: bodies a and b (indices), world point c, unit normal n from b to a;
+    feature = (kind, feature of a, feature of b) as numbers (``narrow_phase.KINDS``, ``feature_number``):
+    the same contact at another instant has the same pair and feature."""
 
     a: int
     b: int
@@ -72,6 +75,7 @@ class ContactPoint:
     normal: np.ndarray
     distance: float = 0.0
     kind: str = ""
+    feature: tuple = NO_FEATURE
 
 
 @dataclass(frozen=True, eq=False)
@@ -79,7 +83,8 @@ class ContactSet:
     """K contacts as arrays, the form the response computes with; also a sequence of ContactPoint.
 
     a, b : (K,) body indices;  point : (K, 3) world points, m;  normal : (K, 3) unit normals from b to a;
-    distance : (K,) signed gaps, m;  kind : (K,) object array of kind names.
+    distance : (K,) signed gaps, m;  kind : (K,) object array of kind names;  feature : (K, 3) int, the
+    (kind, feature of a, feature of b) of each (``ContactPoint.feature``).
 
     ``contacts[k]`` is the k-th ContactPoint; an index array, a mask or a slice gives a ContactSet of those.
     """
@@ -90,6 +95,11 @@ class ContactSet:
     normal: np.ndarray
     distance: np.ndarray
     kind: np.ndarray
+    feature: np.ndarray = None
+
+    def __post_init__(self):
+        if self.feature is None:
+            object.__setattr__(self, "feature", np.full((len(self.a), 3), -1, dtype=np.int64))
 
     @classmethod
     def of(cls, contacts):
@@ -101,7 +111,8 @@ class ContactSet:
                    np.array([c.point for c in contacts], dtype=float).reshape(-1, 3),
                    np.array([c.normal for c in contacts], dtype=float).reshape(-1, 3),
                    np.array([c.distance for c in contacts], dtype=float),
-                   np.array([c.kind for c in contacts], dtype=object))
+                   np.array([c.kind for c in contacts], dtype=object),
+                   np.array([c.feature for c in contacts], dtype=np.int64).reshape(-1, 3))
 
     @classmethod
     def concatenate(cls, sets):
@@ -109,7 +120,7 @@ class ContactSet:
         if not sets:
             return cls.of([])
         return cls(*(np.concatenate([getattr(s, f) for s in sets]) for f in
-                     ("a", "b", "point", "normal", "distance", "kind")))
+                     ("a", "b", "point", "normal", "distance", "kind", "feature")))
 
     def __len__(self):
         return len(self.a)
@@ -117,8 +128,13 @@ class ContactSet:
     def __getitem__(self, k):
         if isinstance(k, (int, np.integer)):
             return ContactPoint(int(self.a[k]), int(self.b[k]), self.point[k], self.normal[k],
-                                float(self.distance[k]), str(self.kind[k]))
-        return ContactSet(self.a[k], self.b[k], self.point[k], self.normal[k], self.distance[k], self.kind[k])
+                                float(self.distance[k]), str(self.kind[k]), tuple(self.feature[k].tolist()))
+        return ContactSet(self.a[k], self.b[k], self.point[k], self.normal[k], self.distance[k], self.kind[k],
+                          self.feature[k])
+
+    def rows(self):
+        """(K, 5) int: (a, b, kind, feature of a, feature of b) of each contact, what identifies it over time."""
+        return np.column_stack([self.a, self.b, self.feature]).astype(np.int64).reshape(-1, 5)
 
     def __iter__(self):
         return (self[k] for k in range(len(self)))
@@ -133,9 +149,8 @@ def normal_speeds(state, contacts, u):
     """G u without forming G: v_rel,k = n·(v_a + ω_a × r_a − v_b − ω_b × r_b) for body velocities u (N, 6).
     (K,) m/s."""
     s = ContactSet.of(contacts)
-    va = u[s.a, :3] + cross(u[s.a, 3:], s.point - state.x[s.a])
-    vb = u[s.b, :3] + cross(u[s.b, 3:], s.point - state.x[s.b])
-    return np.einsum("ki,ki->k", s.normal, va - vb)
+    return relative_velocity(s.normal, u[s.a, :3], u[s.a, 3:], s.point - state.x[s.a],
+                             u[s.b, :3], u[s.b, 3:], s.point - state.x[s.b])
 
 
 def relative_velocities(model, state, contacts):
@@ -273,6 +288,16 @@ def _sum_per_body(body, vectors, n_bodies):
 
 
 # --- the identity of pairs across steps -----------------------------------------------------------------
+
+def among(rows, table):
+    """(K,) bool: is rows[k] ((K, 5) of ``ContactSet.rows``) one of the rows of ``table`` ((L, 5))? The same
+    contact as one of table's: the same bodies, kind and features."""
+    rows, table = np.asarray(rows, dtype=np.int64).reshape(-1, 5), np.asarray(table, dtype=np.int64).reshape(-1, 5)
+    if not len(rows) or not len(table):
+        return np.zeros(len(rows), dtype=bool)
+    span = np.maximum(rows.max(axis=0), table.max(axis=0)) + 2  # each column in 0 … span − 1 after + 1
+    return np.isin(np.ravel_multi_index((rows + 1).T, span), np.ravel_multi_index((table + 1).T, span))
+
 
 def pair_keys(a, b, n_bodies):
     """One integer per unordered body pair (arrays a, b): min·N + max."""

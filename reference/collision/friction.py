@@ -73,7 +73,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .contact_space import body_velocities, contact_frames, delassus, frame_jacobian
+from .contact_space import body_velocities, contact_frames, delassus, frame_jacobian, islands
 
 from . import CollisionError
 
@@ -369,7 +369,8 @@ def _modes_of(lam, v, mu, tol, w):
     return modes, slip
 
 
-def solve_coulomb(W, v_free, mu, slip_before=None, keep_sliding=None, redistribute=True, gauss_seidel=True):
+def solve_coulomb(W, v_free, mu, slip_before=None, keep_sliding=None, redistribute=True, gauss_seidel=True,
+                  scale=None):
     """A solution of Coulomb's law v⁺ = v_free + W λ at K contacts (module docstring).
 
     W : (3K, 3K) Delassus matrix;  v_free : (3K,) or (K, 3) contact velocities without contact impulses, m/s;
@@ -377,7 +378,8 @@ def solve_coulomb(W, v_free, mu, slip_before=None, keep_sliding=None, redistribu
     guess the modes (sliding where they are not ~0), or None (guess: sticking);  keep_sliding : (K,) bool or
     None: contacts that slide in the direction of slip_before throughout (kinetic friction held on).
     redistribute, gauss_seidel : the switches of the same names in [contact] (``_active_set``; the fallback
-    to projected Gauss–Seidel when the modes cycle: off, that is a FrictionError).
+    to projected Gauss–Seidel when the modes cycle: off, that is a FrictionError).  scale : m/s, the speed
+    the mode tolerances are relative to (default max |v_free|; an island solved alone passes its problem's).
     -> CoulombSolution
     """
     W = np.asarray(W, dtype=float)
@@ -385,7 +387,7 @@ def solve_coulomb(W, v_free, mu, slip_before=None, keep_sliding=None, redistribu
     K = len(v_free) // 3
     if K == 0:
         return CoulombSolution(np.zeros((0, 3)), np.zeros((0, 3)), (), 0.0, "active set", 0)
-    scale = max(float(np.max(np.abs(v_free))), 1e-300)
+    scale = max(float(np.max(np.abs(v_free))), 1e-300) if scale is None else scale
     tol = TOL_MODE * scale
     guess = np.zeros((K, 2)) if slip_before is None else np.asarray(slip_before, dtype=float).reshape(K, 2)
     modes, slip = [], np.zeros((K, 2))
@@ -429,7 +431,9 @@ def world_impulses(contacts, lam, frames=None):
 
 @dataclass(frozen=True)
 class ContactProblem:
-    """Coulomb's law at K contacts of a state, set up: frames (K, 3, 3), G (K, 3, N, 6), W (3K, 3K)."""
+    """Coulomb's law at K contacts of a state, set up: frames (K, 3, 3), G (K, 3, N, 6), W (3K, 3K), and the
+    island of each contact (K,) (``contact_space.islands``: W is block diagonal in them, so each is solved
+    on its own, at the cost of the islands rather than of their product)."""
 
     contacts: tuple
     frames: np.ndarray
@@ -438,12 +442,15 @@ class ContactProblem:
     mu: float
     redistribute: bool = True  # the switches of [contact] (``solve_coulomb``)
     gauss_seidel: bool = True
+    island: np.ndarray = None
 
     @classmethod
     def of(cls, model, state, contacts, mu, redistribute=True, gauss_seidel=True):
         frames = contact_frames(contacts)
         G = frame_jacobian(state, contacts, model.n, frames)
-        return cls(tuple(contacts), frames, G, delassus(model, state, G), float(mu), redistribute, gauss_seidel)
+        island = islands(model, contacts) if len(contacts) else np.zeros(0, dtype=int)
+        return cls(tuple(contacts), frames, G, delassus(model, state, G), float(mu), redistribute, gauss_seidel,
+                   island)
 
     def velocities(self, u):
         """Contact-frame velocities (K, 3) of body velocities u (N, 6)."""
@@ -457,17 +464,38 @@ class ContactProblem:
         -> CoulombSolution, its velocity the true v⁺"""
         v_free = self.velocities(u_free)
         before = v_free if u_before is None else self.velocities(u_before)
+        groups = [np.flatnonzero(self.island == g) for g in np.unique(self.island)]
+        if len(groups) <= 1:  # one island: the whole problem
+            return self._solve_island(self.W, v_free, before, keep_sliding, closing, None)
+        scale = max(float(np.max(np.abs(v_free))), 1e-300)  # the tolerances of the whole problem, for each part
+        K = len(v_free)
+        lam, velocity, modes = np.zeros((K, 3)), np.zeros((K, 3)), [None] * K
+        residual, methods, rounds = 0.0, set(), 0
+        for k in groups:
+            rows = (3 * k[:, None] + np.arange(3)).reshape(-1)
+            part = self._solve_island(self.W[np.ix_(rows, rows)], v_free[k], before[k],
+                                      None if keep_sliding is None else np.asarray(keep_sliding, bool)[k],
+                                      None if closing is None else np.asarray(closing, dtype=float)[k], scale)
+            lam[k], velocity[k] = part.impulse, part.velocity
+            for j, m in zip(k, part.modes):
+                modes[j] = m
+            residual, rounds = max(residual, part.residual), max(rounds, part.rounds)
+            methods.add(part.method)
+        method = "projected Gauss-Seidel" if "projected Gauss-Seidel" in methods else "active set"
+        return CoulombSolution(lam, velocity, tuple(modes), residual, method, rounds)
+
+    def _solve_island(self, W, v_free, before, keep_sliding, closing, scale):
         if closing is None:
-            return solve_coulomb(self.W, v_free, self.mu, before[:, 1:], keep_sliding, self.redistribute,
-                                 self.gauss_seidel)
+            return solve_coulomb(W, v_free, self.mu, before[:, 1:], keep_sliding, self.redistribute,
+                                 self.gauss_seidel, scale)
         # v⁺ + c with c the nearest to (closing, 0, 0) of the contact velocities a motion of the bodies can
         # have (c = W W⁺ t): closing that no rigid motion gives while the other contacts hold would make the
         # law unsolvable
         target = np.zeros_like(v_free)
         target[:, 0] = closing
-        shift = (self.W @ np.linalg.lstsq(self.W, target.reshape(-1), rcond=None)[0]).reshape(-1, 3)
-        sol = solve_coulomb(self.W, v_free + shift, self.mu, before[:, 1:], keep_sliding, self.redistribute,
-                            self.gauss_seidel)
+        shift = (W @ np.linalg.lstsq(W, target.reshape(-1), rcond=None)[0]).reshape(-1, 3)
+        sol = solve_coulomb(W, v_free + shift, self.mu, before[:, 1:], keep_sliding, self.redistribute,
+                            self.gauss_seidel, scale)
         return CoulombSolution(sol.impulse, sol.velocity - shift, sol.modes, sol.residual, sol.method, sol.rounds)
 
     def impulses(self, lam):

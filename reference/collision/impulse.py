@@ -23,6 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..algebra import cross
+
 __all__ = [
     "point_velocity",
     "relative_velocity",
@@ -47,7 +49,7 @@ def point_velocity(v, omega, r):
     v : (..., 3) COM velocity, m/s;  omega : (..., 3) angular velocity, rad/s;  r : (..., 3) offset, m
     -> (..., 3) m/s
     """
-    return np.asarray(v, dtype=float) + np.cross(omega, r)
+    return np.asarray(v, dtype=float) + cross(omega, r)
 
 
 def relative_velocity(n, va, wa_omega, ra, vb, wb_omega, rb):
@@ -82,7 +84,7 @@ def effective_inverse_mass(inv_m, J_inv, r, n):
     inv_m : (...) 1/kg (0: static);  J_inv : (..., 3, 3) world inverse inertia, 1/(kg m²) (0: static);
     r : (..., 3) contact point relative to the COM, m;  n : (..., 3) unit normal.  -> (...) 1/kg
     """
-    rn = np.cross(r, n)  # r × n
+    rn = cross(r, n)  # r × n
     return np.asarray(inv_m, dtype=float) + np.einsum("...i,...ij,...j->...", rn, J_inv, rn)
 
 
@@ -118,9 +120,9 @@ def apply_impulse(p_a, L_a, p_b, L_b, r_a, r_b, n, dp):
     impulse = np.asarray(dp, dtype=float)[..., None] * np.asarray(n, dtype=float)  # Δp n
     return (
         np.asarray(p_a, dtype=float) + impulse,
-        np.asarray(L_a, dtype=float) + np.cross(r_a, impulse),
+        np.asarray(L_a, dtype=float) + cross(r_a, impulse),
         np.asarray(p_b, dtype=float) - impulse,
-        np.asarray(L_b, dtype=float) - np.cross(r_b, impulse),
+        np.asarray(L_b, dtype=float) - cross(r_b, impulse),
     )
 
 

@@ -75,7 +75,7 @@ from .contact_space import ContactPoint, ContactSet
 from .shapes import Plane, Polytope, Sphere
 
 __all__ = ["Contact", "contacts", "face_normal", "edge_edge_normal", "sphere_plane_arrays", "polytope_plane_arrays",
-           "distance", "KINDS", "swap_kind", "TOL_PARALLEL", "TOL_FACE_BIAS", "TOL_ON_PLANE", "padded_vertices",
+           "distance", "KINDS", "KIND_CODE", "feature_number", "swap_kind", "TOL_PARALLEL", "TOL_FACE_BIAS", "TOL_ON_PLANE", "padded_vertices",
            "pair_contacts"]
 
 # Edge pairs with |ea × eb| < TOL_PARALLEL (unit edges: the sine of their angle) are skipped. Normalising
@@ -98,6 +98,17 @@ TOL_ON_PLANE = 1e-12
 
 KINDS = ("vertex-face", "face-vertex", "edge-edge", "sphere-sphere", "sphere-plane", "plane-sphere",
          "sphere-face", "face-sphere", "sphere-edge", "edge-sphere", "sphere-vertex", "vertex-sphere")
+KIND_CODE = {kind: code for code, kind in enumerate(KINDS)}  # the first number of a contact's feature
+
+
+def feature_number(poly, what, index):
+    """The number of a polyhedron's feature: vertex v → v, edge e → V + e, face f → V + E + f (V vertices,
+    E edges). A sphere's or a plane's one feature (its surface) is 0."""
+    if what == "vertex":
+        return int(index)
+    if what == "edge":
+        return len(poly.vertices) + int(index)
+    return len(poly.vertices) + len(poly.edges) + int(index)
 
 
 def swap_kind(kind):
@@ -114,6 +125,8 @@ class Contact:
     normal   : (3,) unit normal pointing from B to A
     distance : signed n·(point_a − point_b) (to round-off); > 0 apart, < 0 penetrating, m
     kind     : "feature of A-feature of B", one of KINDS
+    features : (feature of A, feature of B), each a number of ``feature_number`` (the same contact at the
+               next step has the same kind and features: Box2D-Lite's FeaturePair)
     """
 
     point_a: np.ndarray
@@ -121,10 +134,12 @@ class Contact:
     normal: np.ndarray
     distance: float
     kind: str
+    features: tuple = (0, 0)
 
     def swapped(self):
-        """The same contact with A and B exchanged: points swap, the normal flips, the kind swaps."""
-        return Contact(self.point_b, self.point_a, _frozen(-self.normal), self.distance, swap_kind(self.kind))
+        """The same contact with A and B exchanged: points swap, the normal flips, the kind and features swap."""
+        return Contact(self.point_b, self.point_a, _frozen(-self.normal), self.distance, swap_kind(self.kind),
+                       self.features[::-1])
 
 
 def face_normal(polygon):
@@ -164,10 +179,11 @@ def _frozen(a):
     return a
 
 
-def _contact(point_a, point_b, normal, distance, kind):
+def _contact(point_a, point_b, normal, distance, kind, features=(0, 0)):
     """A Contact; ``distance`` is the very number the margin was tested on (= n·(point_a − point_b) up to
     round-off), so that a contact is reported exactly when its distance is ≤ margin."""
-    return Contact(_frozen(point_a), _frozen(point_b), _frozen(normal), float(distance), kind)
+    return Contact(_frozen(point_a), _frozen(point_b), _frozen(normal), float(distance), kind,
+                   (int(features[0]), int(features[1])))
 
 
 # --------------------------------------------------------------------------------------------------
@@ -306,7 +322,7 @@ def _polytope_plane(poly, x_a, R_a, plane, p, R_p, margin):
     n = plane.normal
     v = x_a + poly.vertices @ R_a.T  # (V, 3) world
     h = (v - p) @ n  # (V,) heights over the plane
-    return [_contact(v[i], v[i] - h[i] * n, n, h[i], "vertex-face") for i in np.flatnonzero(h <= margin)]
+    return [_contact(v[i], v[i] - h[i] * n, n, h[i], "vertex-face", (i, 0)) for i in np.flatnonzero(h <= margin)]
 
 
 def polytope_plane_arrays(vertices, valid, p, normal, margin):
@@ -340,11 +356,12 @@ def _sphere_polytope(sphere, x_a, R_a, poly, x_b, R_b, margin):
     points c − r n on the sphere and q on the polyhedron; the kind names q's feature ("sphere-face", …).
     """
     c = R_b.T @ (x_a - x_b)
-    q, n, gap, feature = _closest_on_polytope(poly, c)
+    q, n, gap, (feature, index) = _closest_on_polytope(poly, c)
     if gap - sphere.radius > margin:
         return []
     n_world = R_b @ n
-    return [_contact(x_a - sphere.radius * n_world, x_b + R_b @ q, n_world, gap - sphere.radius, f"sphere-{feature}")]
+    return [_contact(x_a - sphere.radius * n_world, x_b + R_b @ q, n_world, gap - sphere.radius, f"sphere-{feature}",
+                     (0, feature_number(poly, feature, index)))]
 
 
 def _sphere_polytope_distance(sphere, x_a, R_a, poly, x_b, R_b):
@@ -355,7 +372,7 @@ def _closest_on_polytope(poly, c):
     """The point q of the polyhedron's surface nearest to c, all in its body frame.
 
     -> (q (3,), n (3,) unit outward normal at q toward c, signed distance of c from the surface (< 0
-    inside), feature "face" | "edge" | "vertex").
+    inside), (feature "face" | "edge" | "vertex", its index)).
 
     Outside, q is the nearest of: the foot of c on each face plane it is above, if that foot is inside the
     face polygon (all its side planes), and the nearest point of each edge segment (a vertex where the
@@ -366,7 +383,7 @@ def _closest_on_polytope(poly, c):
     if np.max(s) <= 0.0:  # inside (or on the surface): leave through the nearest face
         k = int(np.argmax(s))
         n = poly.face_normals[k]
-        return c - s[k] * n, n, float(s[k]), "face"
+        return c - s[k] * n, n, float(s[k]), ("face", k)
     # feet on the faces: q_k = c − s_k n_k, valid where s_k > 0 and q_k is inside face k
     feet = c - s[:, None] * poly.face_normals  # (F, 3)
     side = np.einsum("ij,ij->i", top.side_normal, feet[top.side_face]) - top.side_offset  # (S,)
@@ -381,9 +398,9 @@ def _closest_on_polytope(poly, c):
     k = int(np.argmin(face_gap))
     j = int(np.argmin(edge_gap))
     if face_gap[k] <= edge_gap[j]:
-        return feet[k], poly.face_normals[k], float(s[k]), "face"
+        return feet[k], poly.face_normals[k], float(s[k]), ("face", k)
     q = on_edge[j]
-    feature = "edge" if 0.0 < t[j] < 1.0 else "vertex"
+    feature = ("edge", j) if 0.0 < t[j] < 1.0 else ("vertex", poly.edges[j, 0 if t[j] == 0.0 else 1])
     return q, _unit_or_z(c - q), float(edge_gap[j]), feature
 
 
@@ -406,6 +423,8 @@ class _Topology:
     side_start   : (F + 1,) face k's sides are side_start[k]:side_start[k + 1]
     side_normal  : (S, 3) outward normal of the side plane (in the face's plane, pointing off the face)
     side_offset  : (S,) m; a point q of the face's plane is inside the face iff side_normal·q ≤ side_offset
+    side_edge    : (S,) the edge (index into shapes.Polytope.edges) of each side: side k of face f runs from
+                   its vertex k to vertex k + 1
     """
 
     size: float
@@ -419,6 +438,7 @@ class _Topology:
     side_start: np.ndarray
     side_normal: np.ndarray
     side_offset: np.ndarray
+    side_edge: np.ndarray
 
 
 _TOPOLOGY = weakref.WeakKeyDictionary()  # Polytope -> _Topology (shapes are constant; built on first use)
@@ -434,7 +454,7 @@ def _build_topology(poly):
     edge_index = {tuple(e): i for i, e in enumerate(poly.edges.tolist())}
     edge_faces = [[] for _ in poly.edges]
     vertex_faces = [[] for _ in poly.vertices]
-    side_face, side_normal, side_offset, side_start, area = [], [], [], [], []
+    side_face, side_normal, side_offset, side_start, side_edge, area = [], [], [], [], [], []
     for f, (face, n) in enumerate(zip(poly.faces, poly.face_normals)):
         side_start.append(len(side_face))
         p = poly.vertices[list(face)]
@@ -442,6 +462,7 @@ def _build_topology(poly):
         area.append(0.5 * np.sum(cross(p, q) @ n))
         for k, (i, j) in enumerate(zip(face, face[1:] + face[:1])):
             edge_faces[edge_index[tuple(sorted((i, j)))]].append(f)
+            side_edge.append(edge_index[tuple(sorted((i, j)))])
             vertex_faces[i].append(f)
             m = cross(q[k] - p[k], n)  # counter-clockwise about n: (edge) × n points off the face
             m = m / np.linalg.norm(m)
@@ -462,6 +483,7 @@ def _build_topology(poly):
         side_start=np.array(side_start + [len(side_face)], dtype=int),
         side_normal=np.array(side_normal),
         side_offset=np.array(side_offset),
+        side_edge=np.array(side_edge, dtype=int),
     )
 
 
@@ -574,7 +596,8 @@ def _polytope_polytope(a, x_a, R_a, b, x_b, R_b, margin):
     else:
         found = _face_contacts(a, b, axes, "b", kb, margin)
     # back to the world: r̄ ↦ x_a + R_a r̄
-    return [_contact(x_a + R_a @ pa, x_a + R_a @ pb, R_a @ n, d, kind) for pa, pb, n, d, kind in found]
+    return [_contact(x_a + R_a @ pa, x_a + R_a @ pb, R_a @ n, d, kind, features)
+            for pa, pb, n, d, kind, features in found]
 
 
 def _reference_is_a(a, x_a, R_a, ka, gap_a, b, x_b, R_b, kb, gap_b, bias):
@@ -593,18 +616,26 @@ def _reference_is_a(a, x_a, R_a, ka, gap_a, b, x_b, R_b, kb, gap_b, bias):
 
 
 def _face_contacts(a, b, axes, reference, k, margin):
-    """Vertex–face contacts on the reference face k (of "a" or "b"), in A's frame: [(pa, pb, n, d, kind)].
+    """Vertex–face contacts on the reference face k (of "a" or "b"), in A's frame: [(pa, pb, n, d, kind,
+    (feature of A, feature of B))].
 
     The incident face is the face through the other body's deepest vertex along −n (n the reference
     face's outward normal) whose normal is most anti-parallel to n; its polygon, clipped against the
     reference face's side planes, gives points p at height s = n·p − o over the reference plane; those
     with s ≤ margin are contacts, with p on the incident face and p − s n on the reference face.
+
+    Features: each point of the clipped polygon is where two of its edges meet, and each edge lies on an
+    incident edge or a side of the reference face (``_clip`` carries that along): two incident edges meet
+    at an incident vertex (on the reference face), an incident edge and a side at the two edges, two
+    sides at a reference vertex (on the incident face).
     """
     if reference == "a":
+        ref = a
         n, offset = a.face_normals[k], a.face_offsets[k]
         side_normal, side_offset = _sides(a, k, np.eye(3), np.zeros(3))
         inc_vertices, inc_normals, inc = axes.b_vertices, axes.b_normals, b
     else:
+        ref = b
         n, offset = axes.b_normals[k], axes.b_offsets[k]
         side_normal, side_offset = _sides(b, k, axes.R, axes.t)
         inc_vertices, inc_normals, inc = a.vertices, a.face_normals, a
@@ -612,16 +643,39 @@ def _face_contacts(a, b, axes, reference, k, margin):
     through = _topology(inc).vertex_faces[deepest]
     f = int(through[np.argmin(inc_normals[through] @ n)])
     polygon = inc_vertices[list(inc.faces[f])]
+    inc_top, ref_top = _topology(inc), _topology(ref)
+    along = inc_top.side_edge[inc_top.side_start[f]:inc_top.side_start[f + 1]]  # side i: edge (v_i, v_i+1)
     tol = TOL_ON_PLANE * (_topology(a).size + _topology(b).size)
-    for m, o in zip(side_normal, side_offset):
-        polygon = _clip(polygon, m, o, tol)
-    polygon = _without_repeats(polygon, tol)
+    ref_sides = ref_top.side_edge[ref_top.side_start[k]:ref_top.side_start[k + 1]]
+    for m, o, edge in zip(side_normal, side_offset, ref_sides):
+        polygon, along = _clip(polygon, m, o, tol, along, -1 - edge)  # a side of the reference face: < 0
+    polygon, along = _without_repeats(polygon, tol, along)
+    lines = np.stack([np.roll(along, 1), along], axis=1)  # point i: where its edges in and out meet
     s = polygon @ n - offset  # height over the reference face
     keep = s <= margin
     on_incident, on_reference = polygon[keep], polygon[keep] - s[keep, None] * n
+    features = [_point_features(inc, f, ref, k, pair) for pair in lines[keep].tolist()]
     if reference == "b":  # A's vertices on B's face; B's outward normal points from B to A
-        return [(p, q, n, d, "vertex-face") for p, q, d in zip(on_incident, on_reference, s[keep])]
-    return [(q, p, -n, d, "face-vertex") for p, q, d in zip(on_incident, on_reference, s[keep])]
+        return [(p, q, n, d, "vertex-face", fs) for p, q, d, fs in zip(on_incident, on_reference, s[keep], features)]
+    return [(q, p, -n, d, "face-vertex", fs[::-1]) for p, q, d, fs in zip(on_incident, on_reference, s[keep], features)]
+
+
+def _point_features(inc, f, ref, k, lines):
+    """(feature of the incident body, feature of the reference body) of a clipped point on the two lines
+    ``lines``: an incident edge e (≥ 0) or a side −1 − e of the reference face (edge e of the reference)."""
+    inc_edges = [e for e in lines if e >= 0]
+    ref_edges = [-1 - e for e in lines if e < 0]
+    if len(inc_edges) == 2:  # an incident vertex on the reference face
+        return _meeting(inc, *inc_edges), feature_number(ref, "face", k)
+    if len(ref_edges) == 2:  # a reference vertex on the incident face
+        return feature_number(inc, "face", f), _meeting(ref, *ref_edges)
+    return feature_number(inc, "edge", inc_edges[0]), feature_number(ref, "edge", ref_edges[0])
+
+
+def _meeting(poly, e1, e2):
+    """The feature where edges e1 and e2 of a face meet: their common vertex (the edge itself if e1 = e2)."""
+    common = set(poly.edges[e1].tolist()) & set(poly.edges[e2].tolist())
+    return feature_number(poly, "vertex", common.pop()) if e1 != e2 and common else feature_number(poly, "edge", e1)
 
 
 def _sides(poly, k, R, t):
@@ -632,12 +686,14 @@ def _sides(poly, k, R, t):
     return normals, top.side_offset[rows] + normals @ t
 
 
-def _clip(polygon, m, o, tol):
-    """Sutherland–Hodgman: the part of the convex polygon (P, 3) with m·p ≤ o, in order.
+def _clip(polygon, m, o, tol, along, line):
+    """Sutherland–Hodgman: the part of the convex polygon (P, 3) with m·p ≤ o, in order, and what each of
+    its edges lies on (``along`` (P,): edge i runs from point i to point i + 1; ``line``: the clipping plane's).
 
     Going round the polygon, each vertex inside (m·p − o ≤ tol) is kept, and where an edge goes from
     strictly inside to strictly outside (or back) the crossing point p_i + (d_i/(d_i − d_i+1))(p_i+1 − p_i)
-    is added.
+    is added. An edge from a kept point lies on the old edge, except from a crossing on the way out, or from
+    a vertex on the plane whose next is outside: that edge runs along the clipping plane.
     """
     d = polygon @ m - o
     d_next, p_next = _next(d), _next(polygon)
@@ -645,8 +701,10 @@ def _clip(polygon, m, o, tol):
     crosses = ((d < -tol) & (d_next > tol)) | ((d > tol) & (d_next < -tol))
     frac = np.where(crosses, d / np.where(crosses, d - d_next, 1.0), 0.0)
     crossing = polygon + frac[:, None] * (p_next - polygon)
+    from_vertex = np.where(_next(inside) | crosses, along, line)
+    from_crossing = np.where(inside, line, along)  # leaving (then i is inside) or coming back
     keep = np.stack([inside, crosses], axis=1)  # (P, 2): vertex i, then the crossing on edge (i, i+1)
-    return np.stack([polygon, crossing], axis=1)[keep]
+    return np.stack([polygon, crossing], axis=1)[keep], np.stack([from_vertex, from_crossing], axis=1)[keep]
 
 
 def _next(a):
@@ -654,11 +712,13 @@ def _next(a):
     return np.concatenate((a[1:], a[:1]))
 
 
-def _without_repeats(polygon, tol):
+def _without_repeats(polygon, tol, along):
     """The polygon without vertices that repeat the next one (cyclically), which clipping leaves where the
-    faces meet only along a line (two boxes side by side, touching along an edge)."""
+    faces meet only along a line (two boxes side by side, touching along an edge); and what its edges lie
+    on (a point left out takes its edge of no length with it)."""
     step = np.linalg.norm(_next(polygon) - polygon, axis=1)  # to the next vertex, cyclically
-    return polygon[step > tol] if np.any(step > tol) else polygon[:1]
+    keep = step > tol if np.any(step > tol) else np.arange(len(polygon)) == 0
+    return polygon[keep], along[keep]
 
 
 def _edge_edge(a, b, axes, p):
@@ -668,7 +728,8 @@ def _edge_edge(a, b, axes, p):
     a0, a1 = a.vertices[a.edges[i]]
     b0, b1 = axes.b_vertices[b.edges[j]]
     pa, pb = _closest_points_of_segments(a0, a1, b0, b1)
-    return pa, pb, -axes.edge_normals[p], axes.gap_edge[p], "edge-edge"
+    return pa, pb, -axes.edge_normals[p], axes.gap_edge[p], "edge-edge", (feature_number(a, "edge", i),
+                                                                          feature_number(b, "edge", j))
 
 
 def _closest_points_of_segments(a0, a1, b0, b1):
@@ -756,7 +817,7 @@ def pair_contacts(world, state, pairs, margin):
         found = contacts(world.shapes[a], state.x[a], state.R[a], world.shapes[b], state.x[b], state.R[b],
                          margin=margin[k])
         parts.append([ContactPoint(a, b, 0.5 * (c.point_a + c.point_b), np.asarray(c.normal), float(c.distance),
-                                   c.kind) for c in found])
+                                   c.kind, (KIND_CODE[c.kind], *c.features)) for c in found])
         rank.append(np.full(len(found), k))
     if not parts:
         return ContactSet.of([])
@@ -773,8 +834,10 @@ def _spheres_on_planes(world, state, i, j, flip, margin):
     n = world.plane_normal[plane]
     hit, on_sphere, on_plane, d = sphere_plane_arrays(state.x[sphere], world.radius[sphere], state.x[plane], n, margin)
     kind = _SPHERE_PLANE_KINDS[flip.astype(int)]
+    feature = np.zeros((len(i), 3), dtype=np.int64)
+    feature[:, 0] = np.where(flip, KIND_CODE["plane-sphere"], KIND_CODE["sphere-plane"])
     return ContactSet(i[hit], j[hit], (0.5 * (on_sphere + on_plane))[hit], np.where(flip[:, None], -n, n)[hit],
-                      d[hit], kind[hit]), np.flatnonzero(hit)
+                      d[hit], kind[hit], feature[hit]), np.flatnonzero(hit)
 
 
 def _polytopes_on_planes(world, state, i, j, flip, margin):
@@ -782,7 +845,10 @@ def _polytopes_on_planes(world, state, i, j, flip, margin):
     body, plane = np.where(flip, j, i), np.where(flip, i, j)
     n = world.plane_normal[plane]
     vertices = state.x[body][:, None, :] + np.einsum("mij,mvj->mvi", state.R[body], world.vertices[body])
-    row, _, on_body, on_plane, d = polytope_plane_arrays(vertices, world.vertex_valid[body], state.x[plane], n, margin)
+    row, vertex, on_body, on_plane, d = polytope_plane_arrays(vertices, world.vertex_valid[body], state.x[plane], n,
+                                                              margin)
     flip = flip[row]
+    feature = np.column_stack([np.where(flip, KIND_CODE["face-vertex"], KIND_CODE["vertex-face"]),
+                               np.where(flip, 0, vertex), np.where(flip, vertex, 0)]).astype(np.int64)
     return ContactSet(i[row], j[row], 0.5 * (on_body + on_plane), np.where(flip[:, None], -n[row], n[row]), d,
-                      _POLYTOPE_PLANE_KINDS[flip.astype(int)]), row
+                      _POLYTOPE_PLANE_KINDS[flip.astype(int)], feature), row

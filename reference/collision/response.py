@@ -68,7 +68,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import lsq_linear
 
-from ..algebra import cross, mat_T_vec, mat_vec
+from ..algebra import mat_vec
+from ..state import inverse_inertia_world
 from .contact_space import (
     ContactPoint,
     ContactSet,
@@ -83,7 +84,7 @@ from .contact_space import (
     wrench_of,
 )
 from .friction import impact_impulse
-from .impulse import COLLIDING, classify
+from .impulse import COLLIDING, apply_impulse, classify, effective_inverse_mass, impulse_magnitude
 
 from . import CollisionError
 
@@ -131,7 +132,8 @@ def solve_normal_lcp(model, state, contacts, u_minus, restitution, target=None):
     """λ (K,) ≥ 0 and u⁺ (N, 6) of the LCP  G u⁺ + ε G u⁻ ≥ t,  λ ⊥ (G u⁺ + ε G u⁻ − t),  u⁺ = u⁻ + M⁻¹Gᵀλ.
 
     u_minus : (N, 6) body velocities before;  restitution : ε;  target : (K,) t ≥ 0 or None (0).
-    Solved island by island (``islands``): an island of one contact in closed form,
+    Solved island by island (``islands``): an island of one contact by the slide's own functions
+    (``impulse.effective_inverse_mass``, ``impulse_magnitude``, ``apply_impulse``, broadcast over them),
 
         λ = max(0, (t − (1 + ε) v_rel⁻) / W),   W = wa + wb   (the slide's impulse, with the target),
 
@@ -174,24 +176,29 @@ def solve_normal_lcp(model, state, contacts, u_minus, restitution, target=None):
 
 
 def _solve_one_each(model, state, contacts, u_minus, u_plus, restitution, target):
-    """Islands of one contact each, all at once: λ = max(0, (t − (1 + ε) v_rel⁻)/W) with
-    W = Σ_moving ends (1/m + (r × n)·J⁻¹(r × n)); u⁺ of their bodies updated in place. Returns (λ, residual)."""
-    a, b, points, n = contacts.a, contacts.b, contacts.point, contacts.normal
-    lam = np.zeros(len(a))
-    W = np.zeros(len(a))
-    pushes = []
-    for body, sign in ((a, 1.0), (b, -1.0)):
-        moving = model.dynamic[body]
+    """Islands of one contact each, all at once: the slide's steps 5 and 6 (``impulse.py``) broadcast over
+    the contacts, with the target t beyond the slide (a gap to close, 0 on the slide):
+
+        w = 1/m + (r × n)ᵀ J⁻¹ (r × n) per end,   Δp = max(0, −(1 + ε) v_rel⁻/(wa + wb) + t/(wa + wb)),
+        A gets +Δp n at r_a and B −Δp n at r_b:  v⁺ = v⁻ ± Δp n/m,  ω⁺ = ω⁻ ± J⁻¹ (r × Δp n)
+
+    u⁺ of their bodies updated in place. Returns (λ = Δp, residual)."""
+    a, b, n = contacts.a, contacts.b, contacts.normal
+    r_a, r_b = contacts.point - state.x[a], contacts.point - state.x[b]
+    J_inv_a = inverse_inertia_world(state.R[a], model.J0_inv[a])  # world J⁻¹ = R J0⁻¹ Rᵀ (0: static)
+    J_inv_b = inverse_inertia_world(state.R[b], model.J0_inv[b])
+    wa = effective_inverse_mass(model.inv_m[a], J_inv_a, r_a, n)  # step 5: each body's share of W
+    wb = effective_inverse_mass(model.inv_m[b], J_inv_b, r_b, n)
+    W = wa + wb  # > 0: an island has a moving body
+    v_minus = normal_speeds(state, contacts, u_minus)  # v_rel⁻
+    lam = np.maximum(0.0, impulse_magnitude(v_minus, restitution, wa, wb) + target / W)
+    zero = np.zeros_like(n)
+    dp_a, dL_a, dp_b, dL_b = apply_impulse(zero, zero, zero, zero, r_a, r_b, n, lam)  # step 6: ±Δp n at r
+    for body, dp, dL, J_inv in ((a, dp_a, dL_a, J_inv_a), (b, dp_b, dL_b, J_inv_b)):
+        moving = model.dynamic[body]  # each moving body is in one contact here: no two writes meet
         i = body[moving]
-        rn = cross(points[moving] - state.x[i], n[moving])  # r × n
-        Jinv_rn = mat_vec(state.R[i], mat_vec(model.J0_inv[i], mat_T_vec(state.R[i], rn)))  # R J0⁻¹ Rᵀ (r × n)
-        W[moving] += model.inv_m[i] + np.einsum("ki,ki->k", rn, Jinv_rn)
-        pushes.append((moving, i, sign * n[moving] * model.inv_m[i][:, None], sign * Jinv_rn))
-    v_minus = normal_speeds(state, contacts, u_minus)
-    lam = np.maximum(0.0, (target - (1.0 + restitution) * v_minus) / W)
-    for moving, i, dv, dw in pushes:  # each moving body is in one contact here: no two writes meet
-        u_plus[i, :3] += lam[moving, None] * dv
-        u_plus[i, 3:] += lam[moving, None] * dw
+        u_plus[i, :3] += model.inv_m[i, None] * dp[moving]  # Δv = Δp/m
+        u_plus[i, 3:] += mat_vec(J_inv[moving], dL[moving])  # Δω = J⁻¹ ΔL
     w = (1.0 + restitution) * v_minus + W * lam - target  # G u⁺ + ε G u⁻ − t, as G u⁺ = v_rel⁻ + W λ
     return lam, float(np.max(np.abs(np.minimum(lam * W, w))))
 

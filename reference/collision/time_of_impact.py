@@ -39,13 +39,12 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
-from ..algebra import mat_T_vec
 from . import narrow_phase
-from .contact_space import TOL_SAME_FEATURE, member
+from .contact_space import among, member
 
 from . import CollisionError
 
-__all__ = ["first_contact", "bisect", "speed_bound", "first_impact", "new_contact_in_held", "new_point_at",
+__all__ = ["first_contact", "bisect", "speed_bound", "first_impact", "new_contact_in_held", "new_point_at", "is_new",
            "TOL_ROOT_TIME", "TOL_BISECTION_TIME", "MAX_ADVANCES", "TOIError"]
 
 # Brent's xtol, s: the impact time is wanted to round-off; 1e-15 s is below the resolution of a double
@@ -96,8 +95,8 @@ def first_contact(d, t0, t1, speed_bound, touch, method="root", leaving=False):
         if start[0] == "bracket":
             return _refine(d, start[1], start[2], method)
         tau, d_tau = start[1], start[2]
-        if d_tau <= 0.0:  # it never left: touching again at once
-            return tau, d_tau
+        if d_tau <= 0.0:  # it never left: touching again at once, at t0 (the caller holds it: first_impact)
+            return t0, d_tau
     else:
         tau, d_tau = t0, d(t0)
         if d_tau <= 0.0:
@@ -133,7 +132,7 @@ def _leave(d, t0, t1):
     Probes t0 + (t1 − t0)·LEAVE_FRACTION; if the pair is apart there, the search goes on from it
     ("start", τ, d(τ)). If it is touching again, halves towards t0 until it is apart and returns the bracket
     ("bracket", a, b) of the return. If it is apart at no probe, it never left: ("start", τ, d(τ)) at the
-    smallest probe, with d ≤ 0, which the caller takes as the contact.
+    smallest probe, with d ≤ 0: ``first_contact`` returns t0, the contact is there at once.
     """
     b = t0 + (t1 - t0) * LEAVE_FRACTION
     d_b = d(b)
@@ -199,9 +198,12 @@ def speed_bound(world, s0, s1, i, j):
 
 def first_impact(world, system, state, end, h, pairs, held, leaving):
     """Step 1 for the pairs ((P, 2)) not held: the earliest time of impact along the motion, or None
-    (``first_contact`` on each pair's distance along its own motion, the horizon shrinking to the best).
-    held, leaving : pair keys (``world.keys``) of the pairs held and of those touching but moving apart."""
-    best = None
+    (``first_contact`` on each pair's distance along its own motion, the horizon shrinking to the best);
+    and the keys of the pairs that were moving apart but never got apart (touching again at τ = 0: they
+    separate slower than the distance resolves, so they rest — the caller holds them).
+    held, leaving : pair keys (``world.keys``) of the pairs held and of those touching but moving apart.
+    -> (τ or None, keys)"""
+    best, never_left = None, []
     keys = world.keys(pairs[:, 0], pairs[:, 1])
     free = ~member(keys, held)
     leaving = set(leaving.tolist())
@@ -218,53 +220,49 @@ def first_impact(world, system, state, end, h, pairs, held, leaving):
         horizon = h if best is None else best
         found = first_contact(d, 0.0, horizon, speed_bound(world, state, end, i, j), world.touch(i, j),
                               method=world.settings.toi, leaving=key in leaving)
+        if found is not None and found[0] == 0.0 and key in leaving:
+            never_left.append(key)
         if found is not None and (best is None or found[0] < best):
             best = found[0]
-    return best
+    return best, np.array(sorted(never_left), dtype=int)
 
 
 def new_contact_in_held(world, system, state, h, pairs, resting, end=None):
-    """For the pairs held by resting forces: the first τ at which a contact point other than the held ones
+    """For the pairs held by resting forces: the first τ at which a contact other than the held ones
     penetrates deeper than the contact distance (a box rocking onto its next corner), or None; and the
     narrow-phase calls it took. ``end``: the whole system's motion over h if already taken (then the test at
-    h reads it, and only a pair with a new point there is searched, by its own motion).
+    h reads it, and only a pair with a new contact there is searched, by its own motion).
 
     A held pair's distance stays ~0, so its new contacts cannot be found by the root of the distance;
-    they are found by bisection on "does a new point penetrate?", as the slide's Intervallhalbierung.
-    A contact point is one of the held ones if it sits at the same place in either body's frame.
+    they are found by bisection on "does a new contact penetrate?", as the slide's Intervallhalbierung.
+    A contact is one of the held ones if it has the same features (``ContactSet.rows``, ``is_new``).
     -> (τ or None, calls)
     """
     best, calls = None, 0
     # a sphere touches anything convex at one point: no other point can come to penetrate
     pairs = pairs[~(world.is_sphere[pairs[:, 0]] | world.is_sphere[pairs[:, 1]])]
-    resting_keys = world.keys(resting.a, resting.b)
+    held = resting.rows()
     if end is not None and len(pairs):  # the test at h for all pairs at once: search only those with a new point
         calls += len(pairs)
-        pairs = pairs[new_point_at(world, state, end, pairs, resting, resting_keys)]
+        pairs = pairs[new_point_at(world, end, pairs, held)]
+    resting_keys = world.keys(resting.a, resting.b)
     for i, j in pairs.tolist():
-        held_here = list(resting[resting_keys == world.keys(i, j)])
-        if not held_here:
+        if not np.any(resting_keys == world.keys(i, j)):
             continue
         idx = [i, j]
         sub = system.subset(idx)
         sub0 = state.subset(idx)
-        known = [(sub0.R[0].T @ (c.point - sub0.x[0]), sub0.R[1].T @ (c.point - sub0.x[1])) for c in held_here]
         touch = world.touch(i, j)
-        same_place = TOL_SAME_FEATURE * (world.radius[i] + world.radius[j])
         a_shape, b_shape = world.shapes[i], world.shapes[j]
 
-        def new_point_penetrates(tau, sub=sub, sub0=sub0, known=known, touch=touch, same=same_place,
-                                 a_shape=a_shape, b_shape=b_shape, idx=idx):
+        def new_point_penetrates(tau, sub=sub, sub0=sub0, touch=touch, a_shape=a_shape, b_shape=b_shape, idx=idx,
+                                 i=i, j=j):
             nonlocal calls
             s = end.subset(idx) if end is not None and tau == h else world.motion(sub, sub0, tau)
             calls += 1
-            for c in narrow_phase.contacts(a_shape, s.x[0], s.R[0], b_shape, s.x[1], s.R[1], margin=-touch):
-                p = 0.5 * (c.point_a + c.point_b)
-                ra, rb = s.R[0].T @ (p - s.x[0]), s.R[1].T @ (p - s.x[1])
-                if not any(np.linalg.norm(ra - ka) <= same or np.linalg.norm(rb - kb) <= same
-                           for ka, kb in known):
-                    return True
-            return False
+            found = narrow_phase.contacts(a_shape, s.x[0], s.R[0], b_shape, s.x[1], s.R[1], margin=-touch)
+            rows = [(i, j, narrow_phase.KIND_CODE[c.kind], *c.features) for c in found]
+            return bool(np.any(is_new(rows, held)))
 
         horizon = h if best is None else best
         if not new_point_penetrates(horizon):
@@ -273,28 +271,17 @@ def new_contact_in_held(world, system, state, h, pairs, resting, end=None):
     return best, calls
 
 
-def new_point_at(world, state, end, pairs, resting, resting_keys):
-    """(P,) bool: does a contact point other than the pair's held ones (``resting``, at ``state``)
-    penetrate deeper than the contact distance at ``end``? ``new_point_penetrates`` of
-    ``new_contact_in_held`` at h for all pairs at once (resting_keys: sorted, as resting is)."""
+def new_point_at(world, end, pairs, held):
+    """(P,) bool: does a contact other than the held ones (``held``: their ``ContactSet.rows``) penetrate
+    deeper than the contact distance at ``end``? The predicate of ``new_contact_in_held`` at h for all pairs
+    at once."""
     i, j = pairs[:, 0], pairs[:, 1]
     found = narrow_phase.pair_contacts(world, end, pairs, -world.touch(i, j))
-    new = np.zeros(len(pairs), dtype=bool)
-    if not len(found):
-        return new
-    a, b = found.a, found.b
-    local_a = mat_T_vec(end.R[a], found.point - end.x[a])  # where the found points sit in A's and B's frames
-    local_b = mat_T_vec(end.R[b], found.point - end.x[b])
-    keys = world.keys(a, b)
-    first, stop = np.searchsorted(resting_keys, keys, "left"), np.searchsorted(resting_keys, keys, "right")
-    known = np.zeros(len(found), dtype=bool)
-    same = TOL_SAME_FEATURE * (world.radius[a] + world.radius[b])
-    for m in range(int(np.max(stop - first, initial=0))):  # the held points of each found one's pair
-        k = np.minimum(first + m, len(resting) - 1)
-        valid = first + m < stop
-        held_a = mat_T_vec(state.R[a], resting.point[k] - state.x[a])
-        held_b = mat_T_vec(state.R[b], resting.point[k] - state.x[b])
-        known |= valid & ((np.linalg.norm(local_a - held_a, axis=1) <= same)
-                          | (np.linalg.norm(local_b - held_b, axis=1) <= same))
-    new_keys = np.unique(keys[~known])
-    return member(world.keys(i, j), new_keys)
+    new = is_new(found.rows(), held)
+    return member(world.keys(i, j), np.unique(world.keys(found.a[new], found.b[new])))
+
+
+def is_new(rows, held):
+    """(K,) bool: which of the contacts ``rows`` ((K, 5), ``ContactSet.rows``) are none of the held ones
+    (the same bodies, kind and features: the same vertex on the same face, the same two edges)."""
+    return ~among(rows, held)

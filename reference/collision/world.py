@@ -41,7 +41,7 @@ from ..effects import Gravity
 from ..state import State
 from ..trajectory import Event
 from . import broad_phase, friction, narrow_phase, response, time_of_impact
-from .contact_space import TOL_SAME_FEATURE, distinct, member, pair_keys
+from .contact_space import among, distinct, member, pair_keys
 from .impulse import COLLIDING, RESTING, SEPARATING, classify
 from .shapes import from_spec
 
@@ -196,6 +196,7 @@ def _pair(c):
 
 
 _NO_KEYS = np.zeros(0, dtype=int)
+_NO_ROWS = np.zeros((0, 5), dtype=np.int64)
 
 
 # --- the constant model and the memory ------------------------------------------------------------------
@@ -280,8 +281,8 @@ class ContactMemory:
     """Everything one step carries to the next (frozen; a new one is returned by each ``advance``).
 
     held         : (H,) sorted pair keys (min·N + max) of the pairs held by resting forces at the step's end
-    loaded       : {pair (i, j): ((3,) points of A in its body frame, …)} that carried load in the last
-                   friction solve: they close their gaps (``_friction_forces``)
+    loaded       : (L, 5) the contacts (``ContactSet.rows``: bodies, kind, features) that carried load in the
+                   last friction solve: they close their gaps (``_friction_forces``)
     sliding      : frozenset of pairs with a sliding contact in the last friction solve
     apart_until  : s, time up to which the broad phase has cleared every pair (−inf: none)
     horizon      : s, how far the broad phase looked ahead last while everything was apart
@@ -290,7 +291,7 @@ class ContactMemory:
     """
 
     held: np.ndarray = field(default_factory=lambda: _NO_KEYS)
-    loaded: dict = field(default_factory=dict)
+    loaded: np.ndarray = field(default_factory=lambda: _NO_ROWS)
     sliding: frozenset = frozenset()
     apart_until: float = -np.inf
     horizon: float = 0.0
@@ -299,12 +300,10 @@ class ContactMemory:
 
     def to_arrays(self):
         """The memory as named numpy arrays (for a trajectory file): exact, so a resumed run is bit-identical."""
-        loaded = [(i, j, p) for (i, j), points in sorted(self.loaded.items()) for p in points]
         t = self.tally
         return {
             "held": np.asarray(self.held, dtype=np.int64),
-            "loaded_pairs": np.array([(i, j) for i, j, _ in loaded], dtype=np.int64).reshape(-1, 2),
-            "loaded_points": np.array([p for _, _, p in loaded], dtype=float).reshape(-1, 3),
+            "loaded": np.asarray(self.loaded, dtype=np.int64).reshape(-1, 5),
             "sliding": np.array(sorted(self.sliding), dtype=np.int64).reshape(-1, 2),
             "clock": np.array([self.apart_until, self.horizon,
                                np.nan if self.speed_floor is None else self.speed_floor, t.max_residual]),
@@ -313,10 +312,12 @@ class ContactMemory:
 
     @classmethod
     def from_arrays(cls, a):
-        """The inverse of ``to_arrays``."""
-        loaded = {}
-        for (i, j), p in zip(np.asarray(a["loaded_pairs"]).tolist(), np.asarray(a["loaded_points"], dtype=float)):
-            loaded.setdefault((i, j), []).append(p)
+        """The inverse of ``to_arrays``. ValueError for the memory of a file written before contacts carried
+        their features (it kept the loaded points by position)."""
+        if "loaded" not in a:
+            raise ValueError("its contact memory was written by an older version (loaded points by position, "
+                             "not by feature): it cannot be continued; run it again")
+        loaded = np.asarray(a["loaded"], dtype=np.int64).reshape(-1, 5)
         apart_until, horizon, floor, residual = (float(v) for v in a["clock"])
         substeps, narrow, lifts, sticks, impacts = (int(v) for v in a["counts"])
         return cls(held=np.asarray(a["held"], dtype=int), loaded=loaded,
@@ -345,6 +346,7 @@ class _Step:
         self.stick_events, self.impacts, self.max_residual = t.stick_events, t.impacts, t.max_residual
         self.events = []
         self.stopping = []  # contacts whose slip stops at the end of the current sub-step
+        self.never_left = _NO_KEYS  # pairs found moving apart that never got apart: held from here
 
     def memory(self):
         return ContactMemory(
@@ -432,7 +434,7 @@ def _first_event(step, system, state, end, span, rest, predicted, pairs, resting
         keys = np.unique(np.concatenate([keys, world.keys(*broad_phase.pairs_along(world, state, end, span).T)]))
         pairs = np.stack([keys // world.system.model.n, keys % world.system.model.n], axis=1)
     held = step.held
-    hit = time_of_impact.first_impact(world, system, state, end, span, pairs, held, leaving)
+    hit, step.never_left = time_of_impact.first_impact(world, system, state, end, span, pairs, held, leaving)
     if len(held) and world.settings.on("rocking"):
         rocking, calls = time_of_impact.new_contact_in_held(world, system, state, span if hit is None else hit,
                                                             pairs[member(keys, held)], resting,
@@ -525,7 +527,13 @@ def _respond(step, state, t, touching):
     # (Only with friction, where the closing speed of _friction_forces keeps such a gap from adding up;
     # frictionless, a held gap would drift, so there the edge flies and lands, as docs/contact.md says.)
     hysteresis = was_held & (settings.friction > 0.0) & settings.on("hysteresis")
+    # and a pair that moved apart in the last stage but never got apart (``first_impact``: touching again at
+    # once, as its separation is below what its distance resolves) rests; released, it would be found
+    # touching again at once, for ever
+    never_left = member(world.keys(touching.a, touching.b), step.never_left)
+    step.never_left = _NO_KEYS
     keep = (classify(v, np.where(hysteresis, max(v_rest, v_leave), v_leave)) != SEPARATING) | penetrating
+    keep |= never_left
     resting = touching[keep]
     held = distinct(world.keys(resting.a, resting.b))  # contacts come in the order of their pairs
     leaving = np.setdiff1d(world.keys(touching.a, touching.b), held) if len(resting) < len(touching) else _NO_KEYS
@@ -577,15 +585,6 @@ def _resting_forces(step, state, resting, h):
     return ContactWrench(P / h, H / h, world.radius), h
 
 
-def _was_loaded(step, state, c):
-    """Did this contact (the same point of body A, to within the hold band: a pivot's point drifts by up
-    to that in a step) carry load in the last friction solve?"""
-    world = step.world
-    local = state.R[c.a].T @ (c.point - state.x[c.a])
-    same = max(TOL_SAME_FEATURE * (world.radius[c.a] + world.radius[c.b]), _hold(step, c.a, c.b))
-    return any(np.linalg.norm(local - k) <= same for k in step.loaded.get(_pair(c), ()))
-
-
 def _friction_forces(step, state, resting, u, F, h):
     """Resting contact with Coulomb friction over h: λ of ``friction.ContactProblem`` for u* = u + h M⁻¹F.
 
@@ -605,11 +604,11 @@ def _friction_forces(step, state, resting, u, F, h):
     model, settings = world.system.model, world.settings
     problem = friction.ContactProblem.of(model, state, resting, settings.friction, settings.on("redistribute"),
                                          settings.on("gauss_seidel"))
-    # only contacts that carried load in the last solve (the same point of A) close their gaps: a landing
-    # corner is not pulled down, and round-off gaps at four corners (not those of any rigid motion that
-    # keeps them sticking) never make the law unsolvable
-    gaps = np.array([c.distance if c.distance > world.touch(c.a, c.b) and _was_loaded(step, state, c) else 0.0
-                     for c in resting]) if settings.on("close_gaps") else np.zeros(len(resting))
+    # only contacts that carried load in the last solve (the same contact: pair, kind and features) close
+    # their gaps: a landing corner is not pulled down, and round-off gaps at four corners (not those of any
+    # rigid motion that keeps them sticking) never make the law unsolvable
+    gaps = (np.where((resting.distance > world.touch(resting.a, resting.b)) & among(resting.rows(), step.loaded),
+                     resting.distance, 0.0) if settings.on("close_gaps") else np.zeros(len(resting)))
     sol = problem.solve(u + h * F, u, closing=gaps / h)
     step.residual(sol.residual)
     slip0 = problem.velocities(u)[:, 1:]
@@ -647,11 +646,7 @@ def _friction_forces(step, state, resting, u, F, h):
         except friction.FrictionError:
             pass  # no consistent modes with the slip held on (the contact does not simply stop): the step's end
     step.sliding = frozenset(_pair(c) for c, m in zip(resting, sol.modes) if m == friction.SLIDE)
-    loaded = {}
-    for c, lam_n in zip(resting, sol.impulse[:, 0]):
-        if lam_n > 0.0:
-            loaded.setdefault(_pair(c), []).append(state.R[c.a].T @ (c.point - state.x[c.a]))
-    step.loaded = loaded
+    step.loaded = resting[sol.impulse[:, 0] > 0.0].rows()
     impulses = problem.impulses(sol.impulse)
     if not np.any(sol.impulse[:, 0] > 0.0):
         return None, span
