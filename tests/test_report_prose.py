@@ -65,6 +65,7 @@ def test_join_puts_each_part_under_its_heading_in_order_and_merges_its_numbers()
     ("contact.md", collisions.CONTACT_TIME_OF_IMPACT),
     ("contact.md", collisions.CONTACT_RESTING_SPEED),
     ("contact.md", collisions.CONTACT_IMPACTS),
+    ("index.md", collisions.READING_GUIDE),
     ("index.md", free_flight.INTEGRATORS_AT_A_GLANCE),
     ("errata.md", free_flight.ERRATUM_EULER),
 ])

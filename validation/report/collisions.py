@@ -3,6 +3,9 @@
 Every expected value here is a closed form computed from the scene's own parameters (heights, masses,
 sizes, ε, g); the measured value comes from the trajectory and its events. Subsections:
 
+    steps            the lecture's 1.–6. Schritt on one bouncing ball: z(t) against the closed-form apexes, a
+                     vertex–face and an edge–edge contact from the narrow phase with their normals, and the
+                     Kollisionsart (colliding, resting, separating) of every contact event
     bounces          apex of flight k against h0 ε^(2k) and impact times against t_k, every integrator and dt
     rest             ε = 0.8: the first resting event against t∞, within the bound of the resting speed
     elastic          ε = 1: the apex over 200 bounces
@@ -76,16 +79,20 @@ class Workload:
 WORKLOAD = Workload()
 
 # --- bounds ---------------------------------------------------------------------------------------
-# The acceptance bounds of issue 6 ("Done when"); each table says whether a run meets them. The first-order
-# euler and symplectic_euler are shown with their error and not held to them.
+# Each table says whether a run meets its bound; the reasons. `exact` advances closed forms from impact to
+# impact: round-off only (1e-12). The integrators exact on a parabola err only where an impact is placed inside
+# a step, to the contact distance TOL_TOUCH·(ρa + ρb) = 1e-9 of the pair's size (~1e-10 s at these speeds):
+# 1e-9 s for times; 1e-6 relative for apexes still catches a Stoßzahl ε off by 1e-6 (apex k moves by
+# 2k·δε/ε). The first-order euler and symplectic_euler are shown with their error and not held to a bound.
 BOUND_APEX = 1e-6  # relative, apex k = 1..4, integrators exact on a parabola
 BOUND_IMPACT_TIME = 1e-9  # s, impact times, integrators exact on a parabola
 BOUND_EXACT = 1e-12  # exact: apex (relative) and impact times (s)
-BOUND_ELASTIC_APEX = 1e-6  # relative, ε = 1, over 200 bounces
+BOUND_ELASTIC_APEX = 1e-6  # relative, ε = 1, over 200 bounces: 200 impacts' round-off and placement, with room
 BOUND_REST_EXACT = 1e-6  # s: exact comes to rest at t∞ to this
-BOUND_CRADLE = 1e-9  # m/s: the cradle's final velocities
+BOUND_CRADLE = 1e-9  # m/s: the cradle's final velocities (round-off of the impulse solves, with room)
 BOUND_CONSERVED = 1e-12  # relative: p and L of the two boxes, and their energy loss against the closed form
-BOUND_FLAT_SPIN = 1e-9  # rad/s: |ω| after the flat landing
+# (an impulse pair changes neither p nor L in exact arithmetic: round-off only)
+BOUND_FLAT_SPIN = 1e-9  # rad/s: |ω| after the flat landing (four equal impulses: their torques cancel exactly)
 BOUND_FLAT_RATIO = 1e-9  # v⁺/v⁻ of the flat landing against −ε
 # The corner drop's description prints its closed form to 6 significant digits: agreement to half a unit
 # in the last digit is all a comparison with the printed value can show.
@@ -565,6 +572,240 @@ def _events_table(progress, w):
             "shown": [dict(e.__dict__) for e in traj.events[: w.events_rows]]}, rows
 
 
+# --- the lecture's steps on small examples --------------------------------------------------------
+
+STEPS_SCENE = "bouncing-ball-05"
+STEPS_INTEGRATOR = "rk4"  # exact on a parabola; at dt = 1 ms its resting speed |g|·dt shows all three classes
+STEPS_DURATION = 1.5  # s: past t∞ = 1.285 s, where the ball comes to rest
+STEPS_OUTPUT_DT = 1e-3  # s: the last flights last a few ms
+
+
+def _box_edges(shape, x, R):
+    """The 12 edges of a box at pose (x, R) as (2, 3) world segments."""
+    verts = x + shape.vertices @ R.T
+    return [verts[list(e)] for e in shape.edges]
+
+
+def _nearest_edge(shape, x, R, point):
+    """The edge of ``shape`` at (x, R) nearest to ``point``, as a (2, 3) world segment."""
+    def dist(seg):
+        a, b = seg
+        s = np.clip((point - a) @ (b - a) / ((b - a) @ (b - a)), 0.0, 1.0)
+        return np.linalg.norm(a + s * (b - a) - point)
+    return min(_box_edges(shape, x, R), key=dist)
+
+
+def contact_examples():
+    """Two small configurations through the narrow phase (``narrow_phase.contacts``), one of each kind of the
+    slide's 2. Schritt: a box standing on one corner on a slab (vertex–face) and the two boxes of
+    boxes-edge-on-edge moved until their edges touch (edge–edge). -> [{"title", "bodies": [(shape, x, R)],
+    "contacts": [Contact], "edges": [(2, 3), (2, 3)] or []}], body A first (the normal points from B to A)."""
+    from reference.collision import narrow_phase
+    from reference.collision.shapes import box
+
+    out = []
+    # vertex–face: the corner-drop box (its body diagonal tilted) with its lowest corner on the slab's top face
+    corner = builtin.resolve("box-corner-drop").bodies[0]
+    a, Ra = box(corner.size), quat_wxyz_to_matrix(corner.orientation)
+    xa = np.array([0.0, 0.0, -float(np.min(a.vertices @ Ra.T[:, 2]))])  # lowest corner at z = 0
+    b, xb, Rb = box((0.8, 0.6, 0.1)), np.array([0.0, 0.0, -0.05]), np.eye(3)
+    found = narrow_phase.contacts(a, xa, Ra, b, xb, Rb, margin=1e-9)
+    out.append({"title": "vertex–face: n = the face's normal", "bodies": [(a, xa, Ra), (b, xb, Rb)],
+                "contacts": found, "edges": []})
+    # edge–edge: boxes-edge-on-edge, the upper box lowered until its lowest edge touches the lower's top edge
+    up, lo = builtin.resolve("boxes-edge-on-edge").bodies
+    a, Ra = box(up.size), quat_wxyz_to_matrix(up.orientation)
+    b, Rb = box(lo.size), quat_wxyz_to_matrix(lo.orientation)
+    xb = np.asarray(lo.position, dtype=float)
+    top_b = float(np.max(b.vertices @ Rb.T[:, 2]))
+    low_a = float(np.min(a.vertices @ Ra.T[:, 2]))
+    xa = np.array([up.position[0], up.position[1], xb[2] + top_b - low_a])
+    found = narrow_phase.contacts(a, xa, Ra, b, xb, Rb, margin=1e-9)
+    edges = [_nearest_edge(a, xa, Ra, found[0].point_a), _nearest_edge(b, xb, Rb, found[0].point_b)] if found else []
+    out.append({"title": "edge–edge: n = e_a × e_b / |e_a × e_b|", "bodies": [(a, xa, Ra), (b, xb, Rb)],
+                "contacts": found, "edges": edges})
+    return out
+
+
+def _contact_figure(examples):
+    """Each example in 3D: the bodies' edges (A blue, B grey), the contact points and the normal n (B → A)."""
+    fig = plt.figure(figsize=(10, 4.4))
+    for k, ex in enumerate(examples):
+        ax = fig.add_subplot(1, len(examples), k + 1, projection="3d")
+        for (shape, x, R), color in zip(ex["bodies"], ("tab:blue", "0.55")):
+            for seg in _box_edges(shape, x, R):
+                ax.plot(*seg.T, color=color, lw=1)
+        for seg, name in zip(ex["edges"], ("e_a", "e_b")):
+            ax.plot(*seg.T, color="tab:orange", lw=3)
+            ax.text(*(seg[1] + 0.02), name, color="tab:orange", fontsize=9)
+        for c in ex["contacts"]:
+            p, n = np.asarray(c.point_b), np.asarray(c.normal)
+            ax.scatter(*p, color="tab:red", s=25, depthshade=False)
+            ax.quiver(*p, *(0.25 * n), color="tab:red", lw=2, arrow_length_ratio=0.25)
+        if ex["contacts"]:
+            c = ex["contacts"][0]
+            tip = np.asarray(c.point_b) + 0.27 * np.asarray(c.normal)
+            ax.text(*tip, f"n = ({', '.join(f'{round(v, 2) + 0.0:.2f}' for v in c.normal)})", color="tab:red", fontsize=8)
+        pts = np.vstack([x + shape.vertices @ R.T for shape, x, R in ex["bodies"]])
+        centre, half = pts.mean(axis=0), 0.5 * float(np.max(np.ptp(pts, axis=0)))
+        for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre):
+            setter(c - half, c + half)
+        ax.set_box_aspect((1, 1, 1))
+        ax.view_init(elev=18, azim=-60 + 35 * k)
+        kinds = sorted({c.kind for c in ex["contacts"]})
+        ax.set_title(f"{ex['title']}\n(narrow phase: {len(ex['contacts'])} contact, kind {', '.join(kinds)})",
+                     fontsize=9)
+        ax.set_xlabel("x [m]", fontsize=7)
+        ax.set_ylabel("y [m]", fontsize=7)
+        ax.set_zlabel("z [m]", fontsize=7)
+        ax.tick_params(labelsize=6)
+    fig.tight_layout()
+    return fig
+
+
+def _steps_run(progress, w):
+    """The bouncing ball once, with rk4 at the scene's dt: its height, events and closed forms."""
+    scene = builtin.resolve(STEPS_SCENE).replace(output_dt=STEPS_OUTPUT_DT)
+    ball, h0, g, eps, radius, plane_z = drop_geometry(scene)
+    progress(f"collisions: {STEPS_SCENE} {STEPS_INTEGRATOR} (the lecture's steps)")
+    traj, seconds = timed(rb.simulate, scene, integrator=STEPS_INTEGRATOR, duration=STEPS_DURATION)
+    n = sum(1 for e in traj.events if e.classification == "colliding")
+    t_k = impact_times(h0, g, eps, n + 1)
+    h_k = apex_heights(h0, eps, n)
+    v_rest = traj.meta["contact"]["resting_speed"]
+    return {"scene": STEPS_SCENE, "integrator": STEPS_INTEGRATOR, "dt": traj.meta["dt"], "h0": h0, "g": g,
+            "eps": eps, "t_inf": time_of_rest(h0, g, eps), "resting_speed": v_rest, "seconds": seconds,
+            "impact_times_closed": t_k.tolist(), "apexes_closed": h_k.tolist(),
+            "events": [{"time": e.time, "class": e.classification, "v_rel_before": e.v_rel_before,
+                        "v_rel_after": e.v_rel_after, "impulse": e.impulse} for e in traj.events]}, \
+        (traj.t, traj.x[:, ball, 2] - radius - plane_z)
+
+
+def _bounce_figure(res, curve):
+    """z(t) of the ball's bottom over the whole run, the closed-form apexes h0 ε^(2k) and impact times t_k."""
+    t, z = curve
+    eps, t_k, h_k = res["eps"], np.array(res["impact_times_closed"]), np.array(res["apexes_closed"])
+    t1 = t_k[0]
+    fig, ax = plt.subplots(figsize=(9, 3.4))
+    ax.plot(t, z, color=COLORS[res["integrator"]], lw=1.2, label=f"{res['integrator']}, dt = {res['dt']:g} s")
+    apex_t = t_k[: len(h_k)] + eps ** np.arange(1, len(h_k) + 1) * t1  # half a flight of 2ε^k t1 after impact k
+    ax.plot([0.0], [res["h0"]], "k_", ms=14, mew=1.5)
+    ax.plot(apex_t, h_k, "k_", ms=14, mew=1.5, label="closed form: apex h0 ε^(2k) at t_k + ε^k t1")
+    ax.plot(t_k, np.zeros_like(t_k), "k|", ms=10, mew=1.2, label="closed form: impact t_k")
+    for k in range(min(3, len(h_k))):
+        ax.annotate(f"h{k + 1} = {h_k[k]:.4g} m", (apex_t[k], h_k[k]), xytext=(6, 4), textcoords="offset points",
+                    fontsize=7)
+    ax.axvline(res["t_inf"], color="k", ls=":", lw=0.8)
+    ax.text(res["t_inf"], 0.3 * res["h0"], " t∞", fontsize=8)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("bottom height z [m]")
+    ax.set_title(f"{res['scene']} (ε = {eps:g}): the whole run against the closed form", fontsize=9)
+    ax.legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    return fig
+
+
+def _kinds_figure(res):
+    """The slide's 4. Schritt on the bouncing ball's events: v_rel⁻ against the resting speed, and v_rel⁺."""
+    v_rest = res["resting_speed"]
+    fig, ax = plt.subplots(figsize=(9, 3.6))
+    ax.axhspan(-v_rest, v_rest, color="tab:blue", alpha=0.15, lw=0)
+    ax.axhline(0.0, color="0.6", lw=0.6)
+    colors = {"colliding": "tab:red", "resting": "tab:blue", "separating": "tab:green"}
+    seen = set()
+    for e in res["events"]:
+        c = e["class"]
+        ax.plot(e["time"], e["v_rel_before"], "o", color=colors[c], ms=5,
+                label=None if c in seen else f"v_rel⁻: {c}")
+        seen.add(c)
+        if c == "colliding":
+            ax.plot(e["time"], e["v_rel_after"], "^", color=colors["separating"], ms=5,
+                    label=None if "after" in seen else "v_rel⁺ = −ε v_rel⁻ after the impulse\n(> 0: the contact comes apart)")
+            ax.plot([e["time"]] * 2, [e["v_rel_before"], e["v_rel_after"]], color="0.7", lw=0.6, zorder=0)
+            seen.add("after")
+    ax.set_yscale("symlog", linthresh=v_rest)
+    decades = 10.0 ** np.arange(math.ceil(math.log10(v_rest)), 2)
+    ax.set_yticks(np.concatenate([-decades[::-1], [0.0], decades]))
+    ax.text(res["events"][0]["time"], 0.5 * v_rest, f"  resting band: |v_rel| ≤ v_rest = {v_rest:.3g} m/s",
+            va="center", fontsize=7, color="tab:blue")
+    ax.set_xlabel("t [s] of the event")
+    ax.set_ylabel("v_rel = n·(ẋa − ẋb) [m/s]")
+    ax.set_title(f"Kollisionsart of every contact of {res['scene']} ({res['integrator']}, dt = {res['dt']:g} s):\n"
+                 "v_rel < −v_rest colliding, |v_rel| ≤ v_rest resting, v_rel > v_rest separating", fontsize=8.5)
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    fig.tight_layout()
+    return fig
+
+
+def steps(progress, w):
+    """The lecture's six steps (1.–6. Schritt) on small examples: z(t) of one bounce, both contact kinds with
+    their normals, and the three Kollisionsarten."""
+    res, curve = _steps_run(progress, w)
+    examples, contact_seconds = timed(contact_examples)
+    colliding = [e for e in res["events"] if e["class"] == "colliding"]
+    resting = [e for e in res["events"] if e["class"] == "resting"]
+    md = [
+        "The slide's collision handling in six steps, each a stage of the simulator's contact step "
+        "(the reading guide " + docs_link("index.md", READING_GUIDE) + " names the file of each):",
+        "",
+        "1. Schritt — exakten Kollisionszeitpunkt t0 berechnen: the time of impact, a root of the signed "
+        "distance along the integrator's own motion (or the slide's Intervallhalbierung, `toi = \"bisection\"`).",
+        "2. Schritt — alle Kontakte berechnen: the narrow phase finds every vertex–face and edge–edge contact.",
+        "3. Schritt — Kontaktnormale n berechnen: the face's normal, or e_a × e_b normalised, pointing from B "
+        "to A.",
+        "4. Schritt — Kollisionsart bestimmen: v_rel = n·(ẋa − ẋb) < 0 colliding, ≈ 0 resting, > 0 the contact "
+        "comes apart (separating). \"≈ 0\" is |v_rel| ≤ v_rest, the resting speed.",
+        "5. Schritt — Δp bestimmen, so dass v_rel⁺ = −ε v_rel⁻, with the Stoßzahl (coefficient of restitution) "
+        "ε: ε = 1 fully elastic, ε = 0 fully inelastic.",
+        "6. Schritt — neue Geschwindigkeiten berechnen: v_A⁺ = v_A⁻ + Δp n/m_A and L_A⁺ = L_A⁻ + r_A × Δp n "
+        "(body B with the opposite sign).",
+        "",
+        f"One run shows them all: `{res['scene']}` (Stoßzahl ε = {res['eps']:g}) with {res['integrator']} at dt = "
+        f"{res['dt']:g} s for {STEPS_DURATION:g} s ({res['seconds']:.2f} s of wall time). Look at how each "
+        "flight's apex meets the closed form h0 ε^(2k) and each landing the closed-form t_k, until the flights "
+        f"shrink to nothing at t∞ = {res['t_inf']:.6f} s:",
+        "",
+        "{figure:bounce-z}",
+        "",
+        "The two kinds of contact of the 2. Schritt, drawn from what the narrow phase returns for two small "
+        "configurations (the box of `box-corner-drop` on one corner, and the two boxes of `boxes-edge-on-edge` "
+        f"moved until their edges touch; {contact_seconds * 1e3:.0f} ms): the contact point and its normal n, "
+        "from B to A (3. Schritt).",
+        "",
+        "{figure:contact-kinds}",
+        "",
+        f"The 4. Schritt on the same bouncing ball: its {len(colliding)} impacts arrive with v_rel⁻ below −v_rest "
+        f"(colliding), the impulse of the 5. Schritt turns each into v_rel⁺ = −ε v_rel⁻ > 0 (the contact comes "
+        f"apart: separating), and {'the last contact' if resting else 'none'}"
+        + (f", at v_rel⁻ = {resting[0]['v_rel_before']:.2e} m/s inside the band, is resting: the ball stays on "
+           "the plane from then on." if resting else " is resting.")
+        + f" v_rest = |g|·dt = {res['resting_speed']:.3g} m/s here (why: "
+        + docs_link("contact.md", CONTACT_RESTING_SPEED) + ").",
+        "",
+        "{figure:kollisionsart}",
+        "",
+    ]
+    rk = remake(KEY)
+    figures = [
+        Figure("bounce-z", _bounce_figure(res, curve), "The ball's bottom height z(t) over the whole run (line) with "
+               "the closed-form apexes h0 ε^(2k) (bars) and impact times t_k (ticks on the floor): look for the line "
+               f"touching every bar and tick; dotted, t∞ where the bounces accumulate. Remake: {rk}."),
+        Figure("contact-kinds", _contact_figure(examples), "Vertex–face (left) and edge–edge (right) contacts as "
+               "the narrow phase finds them: body A blue, B grey, the contact point and its unit normal n (red, "
+               "from B to A); right, the two edges e_a, e_b whose cross product is n. Look for n along the face's "
+               f"normal on the left and across both edges on the right. Remake: {rk}."),
+        Figure("kollisionsart", _kinds_figure(res), "v_rel of every contact event of the bouncing ball against the "
+               "resting band ±v_rest (blue): look for the red impacts below the band, each lifted by its impulse to "
+               "a green v_rel⁺ = −ε v_rel⁻ above it, and the last one, inside the band, resting (symmetric log "
+               f"scale). Remake: {rk}."),
+    ]
+    data = {"steps": {**res, "contact_examples": [
+        {"title": ex["title"], "contacts": [{"kind": c.kind, "point": c.point_b.tolist(), "normal": c.normal.tolist(),
+                                             "distance": c.distance} for c in ex["contacts"]]}
+        for ex in examples], "contact_examples_seconds": contact_seconds}}
+    return Section("steps", "The lecture's six steps on one bounce", "\n".join(md), figures, data)
+
+
 # --- the subsections: each runs its measurement, then writes its text -----------------------------
 
 
@@ -784,21 +1025,29 @@ def events(progress, w):
     return Section("events", f"Events of `{res['scene']}` ({res['integrator']})", "\n".join(md), [], {"events": res})
 
 
-# The headings of docs/contact.md this section links to (tests/test_report.py checks they exist).
+# The headings of docs/contact.md and docs/index.md this section links to (tests/test_report_prose.py checks they
+# exist).
 CONTACT_TIME_OF_IMPACT = "Time of impact (step 1)"
 CONTACT_RESTING_SPEED = "Classification and the resting speed"
 CONTACT_IMPACTS = "Impacts: the simultaneous Newton law, in rounds (steps 4–6)"
+READING_GUIDE = "Reading guide: from the slides to the code"  # docs/index.md: which file holds each step
 
 
 def intro():
     return [
-        "The scenes with `contact` (the lecture's second half: time of impact, contacts, classification by "
-        "v_rel, impulses, resting contact), each against the closed form in its description, computed here from "
-        "the scene's own parameters. `exact` (the closed-form free flight from impact to impact) is the referee; "
-        "the fixed-step integrators cut their step at every impact, found along their own motion ("
-        + docs_link("contact.md", CONTACT_TIME_OF_IMPACT) + "). The bounds quoted are those of issue 6; "
-        "\"meets\" says whether a run is within them (— where a method is not held to them: euler and "
-        "symplectic_euler are first order, and a parabola is not exact for them). Remake: " + remake(KEY) + ".",
+        "The scenes with `contact` — the lecture's second half, its 1.–6. Schritt: time of impact, contacts, "
+        "contact normal, Kollisionsart by v_rel (colliding, resting, separating), the impulse with the Stoßzahl "
+        "ε, new velocities — each against the closed form in its description, computed here from the scene's "
+        "own parameters. The first subsection walks through the six steps on one bouncing ball; where each "
+        "step is in the code: the reading guide " + docs_link("index.md", READING_GUIDE) + ". `exact` (the "
+        "closed-form free flight from impact to impact) is the referee; the fixed-step integrators cut their "
+        "step at every impact, found along their own motion (" + docs_link("contact.md", CONTACT_TIME_OF_IMPACT) + "). "
+        "\"meets\" says whether a run is within its bound, and each bound has its reason: `exact` is held to "
+        f"round-off ({BOUND_EXACT:g}); the integrators exact on a parabola ({', '.join(PARABOLA_EXACT)}) err only "
+        "where an impact is placed inside a step, to 1e-9 of the pair's size, and are held to "
+        f"{BOUND_IMPACT_TIME:g} s in time and {BOUND_APEX:g} in apex (which still catches a Stoßzahl off by "
+        "1e-6: apex k moves by 2k δε/ε); — where a method is not held to a bound: euler and symplectic_euler are first order, and a "
+        "parabola is not exact for them. Remake: " + remake(KEY) + ".",
         "",
     ]
 
@@ -809,6 +1058,7 @@ def intro():
 def section(progress):
     w = WORKLOAD
     parts = [
+        steps(progress, w),
         bounces(progress, w),
         rest(progress, w),
         elastic(progress, w),

@@ -1,10 +1,11 @@
 """Report section "free-flight": what each integrator makes of a body in free flight, against the exact motion.
 
-The tennis-racket flip, energy and body-frame |L| error of every integrator, ‖RᵀR − I‖ with the lecture's
-Euler against its closed form, measured convergence orders and a work-precision diagram. ``section`` runs the
+The tennis-racket flip, energy and body-frame |L| error of every integrator (and why symplectic_euler gains
+more energy there than the lecture's Euler), ‖RᵀR − I‖ and the energy under gravity of the lecture's Euler
+against their closed forms, measured convergence orders and a work-precision diagram. ``section`` runs the
 racket once with every integrator, then the column of the subsections (``flip``, ``conservation``,
-``orthonormality``, ``convergence``), each returning its text and figures as a ``Section``, then ``join``; what
-each integrator keeps is explained once in docs/index.md, the Euler step leaving SO(3) in docs/errata.md.
+``orthonormality``, ``euler_energy``, ``convergence``), each returning its text and figures as a ``Section``,
+then ``join``; what each integrator keeps is explained once in docs/index.md, the Euler step leaving SO(3) in docs/errata.md.
 Remake: ``rigid report --only free-flight``.
 """
 
@@ -130,11 +131,49 @@ def conservation(racket, runs, seconds):
     for name, e, l, o, a in table_drift:
         secs = seconds.get(name)
         md.append(f"| {name} | {e:.2e} | {l:.2e} | {o:.2e} | {a:.2e} | {'' if secs is None else f'{secs:.2f}'} |")
-    md += [""]
-    figure = Figure("conservation", fig, f"Energy and angular-momentum error over time, every integrator, tennis "
-                    f"racket, dt = {racket.dt:g} s. Remake: {remake(KEY)}.")
+    md += [
+        "",
+        "Reading the table. L is the world-frame angular momentum about the centre of mass — the state "
+        "variable, constant here; RᵀL is the same vector in body coordinates, whose length changes only when "
+        "R stops being a rotation (the lecture's Euler) or the integrator steps RᵀL itself (`rk4_body`). The "
+        "orientation error is the angle of the rotation that takes the run's R to the exact one: it can never "
+        "exceed π (two orientations are at most half a turn apart), so 3.14 rad means the run has lost the "
+        "orientation entirely — its flips come at other times — not that it is a little worse than 1 rad.",
+        "",
+    ]
+    md += _why_symplectic_gains_more(racket, runs, errors)
+    figure = Figure("conservation", fig, "Energy and angular-momentum error over time, every integrator, tennis "
+                    f"racket, dt = {racket.dt:g} s: look for the flat lines of the methods that keep a quantity "
+                    "and the steps up at each flip of those that do not. Remake: " + remake(KEY) + ".")
     return Section("conservation", "Conservation: energy and angular momentum", "\n".join(md), [figure],
                    {"tennis_racket_final_errors": errors})
+
+
+def _why_symplectic_gains_more(racket, runs, errors):
+    """Why symplectic_euler ends with a larger energy error than the lecture's Euler on the racket: measured."""
+    e, s = errors["euler"]["energy"], errors["symplectic_euler"]["energy"]
+    h = racket.dt
+    gain = one_step_energy_gain(runs["exact"], racket.bodies[0].J0, h)
+    one = racket.replace(output_dt=h)
+    first = {}
+    for n in ("euler", "symplectic_euler"):  # one step of each from the scene's start
+        T = rb.simulate(one, integrator=n, duration=h).kinetic_energy()[:, 0]
+        first[n] = float(T[1] - T[0])
+    word = "larger" if s > e else "smaller"
+    return [
+        f"Why `symplectic_euler` ends with a {word} energy error than the lecture's Euler here ({s:.2e} against "
+        f"{e:.2e}): \"symplectic\" is a property of its translation. For the rotation both are first-order "
+        "steps that gain energy, and from the same state they gain the same: one step adds ½h²uᵀJ0⁻¹u, "
+        "u = ω_b × RᵀL (J0 the body's inertia tensor, the lecture's J in body coordinates; exact for the "
+        "lecture's Euler, to O(h³) for the Lie–Euler rotation). The first step here: euler "
+        f"+{first['euler']:.4e} J, symplectic_euler +{first['symplectic_euler']:.4e} J, ½h²uᵀJ0⁻¹u = "
+        f"{gain:.4e} J. The gain is largest where RᵀL turns fastest, in each "
+        "flip, and the two runs pass the flips at different moments (the lecture's Euler inflates the body, "
+        "symplectic_euler does not), so what they have gathered after 20 s differs by a factor of about "
+        f"{max(e, s) / min(e, s):.1f}. Neither ranks above the other for the energy; what symplectic_euler keeps "
+        "is R on SO(3) and |RᵀL| (its column is 0).",
+        "",
+    ]
 
 
 def orthonormality(progress, runs):
@@ -175,6 +214,80 @@ def orthonormality(progress, runs):
     figure = Figure("orthonormality", fig, f"Left: ‖RᵀR − I‖ for every integrator. Right: the lecture's Euler "
                     f"against its closed form. Remake: {remake(KEY)}.")
     return Section("orthonormality", "Leaving SO(3): ‖RᵀR − I‖", "\n".join(md), [figure], {"euler_pure_spin": res})
+
+
+ENERGY_SCENE = "spinning-projectile"  # under gravity: the translation's energy error has a closed form
+ENERGY_DTS = (1e-2, 1e-3)
+
+
+def _translational_energy(traj, g, body=0):
+    """E_t = |p|²/(2m) − m g·x of one body, J (its translation only; the rotation is not in it)."""
+    m = traj.m[body]
+    return np.sum(traj.p[:, body] ** 2, axis=1) / (2.0 * m) - m * traj.x[:, body] @ g
+
+
+def euler_energy_closed(m, g, h, t):
+    """E_t(t) − E_t(0) of the lecture's Euler under constant gravity g, after n = t/h steps: + ½ m |g|² h t.
+
+    x ← x + h v (the old v), v ← v + h g: vₙ = v₀ + n h g and xₙ = x₀ + n h v₀ + h² g n(n − 1)/2, so
+    ½ m |vₙ|² − m g·xₙ − E₀ = ½ m |g|² h² (n² − n(n − 1)) = ½ m |g|² h² n. For symplectic Euler (x moves with
+    the new v) n(n − 1) becomes n(n + 1): − ½ m |g|² h t, the same size, the other sign.
+    """
+    return 0.5 * m * float(np.dot(g, g)) * h * np.asarray(t)
+
+
+def one_step_energy_gain(traj0, J0, h):
+    """½ h² uᵀ J0⁻¹ u, u = ω_b × L̄ (L̄ = RᵀL, ω_b = J0⁻¹ L̄): the rotational energy both first-order steps
+    add in one step from a rotation R (the lecture's Euler exactly: Rᵀ⁺L = L̄ − h u, so T⁺ − T = −h ω_b·u +
+    ½ h² uᵀJ0⁻¹u, and ω_b·u = 0; the Lie–Euler step of symplectic_euler to O(h³))."""
+    Lb = traj0.R[0, 0].T @ traj0.L[0, 0]
+    u = np.cross(np.linalg.solve(J0, Lb), Lb)
+    return 0.5 * h * h * float(u @ np.linalg.solve(J0, u))
+
+
+def euler_energy(progress):
+    """The lecture's Euler's energy under gravity against its closed form, and symplectic Euler's beside."""
+    scene = builtin.resolve(ENERGY_SCENE)
+    g = np.asarray(scene.gravity, dtype=float)
+    fig, ax = plt.subplots(figsize=(8, 3.6))
+    rows, seconds = [], 0.0
+    for dt, ls in zip(ENERGY_DTS, ("-", "--")):
+        for name, sign in (("euler", 1.0), ("symplectic_euler", -1.0)):
+            progress(f"{ENERGY_SCENE}: {name} dt={dt:g}")
+            traj, s = timed(rb.simulate, scene, integrator=name, dt=dt)
+            seconds += s
+            dE = _translational_energy(traj, g) - _translational_energy(traj, g)[0]
+            closed = sign * euler_energy_closed(traj.m[0], g, dt, traj.t)
+            rows.append({"integrator": name, "dt": dt, "final": float(dE[-1]), "closed_final": float(closed[-1]),
+                         "max_difference": float(np.max(np.abs(dE - closed)))})
+            ax.plot(traj.t, dE, ls, color=COLORS[name], lw=2.2, alpha=0.6, label=f"{name}, dt = {dt:g} s")
+            ax.plot(traj.t, closed, ":", color="k", lw=1)
+    ax.plot([], [], ":", color="k", label="closed form ±½ m|g|² h t")
+    ax.axhline(0.0, color="0.7", lw=0.6)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("E_t(t) − E_t(0) [J]")
+    ax.set_title(f"{ENERGY_SCENE}: energy of the translation, |p|²/(2m) − m g·x", fontsize=9)
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    fig.tight_layout()
+    worst = max(r["max_difference"] for r in rows)
+    md = [
+        "Under gravity the lecture's Euler gains energy in the translation too, and there it has a closed form: "
+        "x ← x + h v moves with the old velocity, so every step adds ½ m|g|² h² — after a time t, "
+        "ΔE = +½ m|g|² h t, growing for ever however small h is. `symplectic_euler` moves with the new velocity "
+        "and loses exactly as much (−½ m|g|² h t): on a fall neither stays bounded (the bounded energy error of a "
+        f"symplectic method is a statement about bounded motions). Measured on `{ENERGY_SCENE}` (its translation; the rotation is "
+        f"left out of E_t), at dt = {', '.join(f'{d:g}' for d in ENERGY_DTS)} s: the runs lie on the closed forms "
+        f"to {worst:.1e} J.",
+        "",
+        "{figure:euler-energy}",
+        "",
+    ]
+    figure = Figure("euler-energy", fig, "Energy of the translation of the spinning projectile, E_t(t) − E_t(0), "
+                    "with the lecture's Euler (gains) and symplectic Euler (loses), at two steps, against the closed "
+                    "form ±½ m|g|² h t (dotted): look for each thick line on its dotted one, and for the slope "
+                    f"falling tenfold with the step. Remake: {remake(KEY)}.")
+    return Section("euler_energy", "The lecture's Euler under gravity: its energy in closed form", "\n".join(md),
+                   [figure], {"euler_energy": {"scene": ENERGY_SCENE, "runs": rows, "seconds": seconds}})
 
 
 def convergence(progress):
@@ -256,6 +369,7 @@ def section(progress):
         flip(racket, runs, seconds),
         conservation(racket, runs, seconds),
         orthonormality(progress, runs),
+        euler_energy(progress),
         convergence(progress),
     ]
     return join(KEY, "Free flight: integrators against the exact motion", INTRO, parts)

@@ -7,13 +7,16 @@ figures and checks as a ``Section``, then ``join``; how friction is simulated is
 docs/friction.md, which the text links to. Subsections:
 
     incline          a(θ) over the tilt θ against g(sin θ − μ cos θ) above tan θ = μ and 0 below
-    isotropy         the 30° incline turned about the vertical: the same a to round-off (and what a pyramid gives)
+    isotropy         the 30° incline turned about the vertical: the same a to round-off (and what a pyramid gives),
+                     with the cone against MuJoCo's pyramid drawn from their formulas
     rolling          the sphere's slip-to-roll transition: v(t), ω r(t), the stick time, 5v₀/7, m v₀²/7
     stop             the box sliding to a stop: v₀²/(2μg), v₀/(μg), and no motion after it
     backspin         the bounce with gross slip: v⁺, ω⁺, the impulse and the energy lost
     at_rest          the stack of three boxes for 10 s, the box held on the 30° incline for 2 s
-    tipping          θ̇(θ) of the box pivoting over the table's edge against its energy curve, and the order in dt
+    tipping          θ̇(θ) of the box pivoting over the table's edge against its energy curve, and the order in dt;
+                     the whole fall with its geometry, and where the edge lets go (``pivot_forces``)
     every_check      every check with its closed form, measured value, tolerance and verdict
+    method           after the results: how friction is simulated (linked) and the largest residual
 
 Remake: ``rigid report --only friction`` (about 20 s on two cores; ``WORKLOAD`` sets what runs).
 """
@@ -71,7 +74,8 @@ class Workload:
 WORKLOAD = Workload()
 
 # --- tolerances -----------------------------------------------------------------------------------
-# The Done-when figures of the friction issue (the same as tests/test_friction.py).
+# Acceptance targets (the same as tests/test_friction.py): what a course or an engine check must tell apart —
+# far above what the method reaches (round-off, ~1e-14), so that a miss means a wrong law, not a small error.
 TOL_ACCELERATION = 1e-4  # relative: the sliding acceleration against g (sin θ − μ cos θ)
 TOL_ON_PLANE = 1e-6  # m: the sliding box stays on the plane (and goes straight down the slope)
 TOL_STICK = 1e-6  # m: a box held by friction moves less than this in 2 s
@@ -81,7 +85,8 @@ TOL_ROLL_TIME = 1e-4  # relative: the sphere starts rolling at 2 v₀/(7 μ g)
 TOL_ROLL_SPEED = 1e-6  # relative: at 5 v₀/7
 TOL_STACK = 1e-6  # m: every box of the stack in 10 s
 TOL_ISOTROPY = 1e-9  # relative: the same acceleration on the incline turned by any yaw
-# Not among the Done-when figures: the tolerances tests/test_friction.py holds these to.
+# Round-off tolerances, where the closed form is met exactly (a few hundred operations of ~1e-16 each, with
+# room), and the pivot's first-order error (the tolerances tests/test_friction.py holds these to).
 TOL_STOP_TIME = 1e-9  # relative: the stop is found inside its step, at v₀/(μg)
 TOL_ROLL_ENERGY = 1e-9  # relative: the slip work m v₀²/7
 TOL_BOUNCE = 1e-12  # relative: the impulse, v⁺ and ω⁺ of the backspin bounce
@@ -123,6 +128,67 @@ def pyramid_ratio(theta, mu, phi, kind):
     (sin θ − μ cos θ) — the downhill acceleration at an instant the slip points straight down (except on a
     facet or a diagonal the maximally dissipating force has a part across the slip, and the path veers)."""
     return (np.sin(theta) - mu * pyramid_support(phi, kind) * np.cos(theta)) / (np.sin(theta) - mu * np.cos(theta))
+
+
+CONE_SLIP_DEG = 45.0  # the slip direction drawn in the cone figure: the diagonal, where the pyramids differ most
+
+
+def _cone_figure(mu):
+    """The circular friction cone |f_t| ≤ μ f_n against MuJoCo's pyramid (edges n ± μ dᵢ), drawn from the
+    formulas (``pyramid_support``): in 3D, and cut at f_n = 1 with the friction each opposes a diagonal slip with."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    fig = plt.figure(figsize=(10, 4.4))
+    ax = fig.add_subplot(1, 2, 1, projection="3d")
+    a, r = np.meshgrid(np.linspace(0.0, 2.0 * math.pi, 61), np.linspace(0.0, 1.0, 2))
+    ax.plot_surface(mu * r * np.cos(a), mu * r * np.sin(a), r, color="tab:blue", alpha=0.25, lw=0)
+    ax.plot(mu * np.cos(a[0]), mu * np.sin(a[0]), np.ones_like(a[0]), color="tab:blue", lw=1.2,
+            label="circular cone |f_t| ≤ μ f_n (ours)")
+    tips = np.array([[mu, 0, 1], [0, mu, 1], [-mu, 0, 1], [0, -mu, 1]], dtype=float)  # n + μ dᵢ
+    ax.add_collection3d(Poly3DCollection([[np.zeros(3), tips[k], tips[(k + 1) % 4]] for k in range(4)],
+                                         facecolor="tab:red", alpha=0.18, edgecolor="tab:red"))
+    for tip in tips:
+        ax.plot(*np.stack([np.zeros(3), tip]).T, color="tab:red", lw=1.5)
+    ax.plot([], [], color="tab:red", lw=1.5, label="MuJoCo's pyramid: edges n ± μ dᵢ")
+    ax.quiver(0, 0, 0, 0, 0, 1.25, color="k", lw=1, arrow_length_ratio=0.08)
+    ax.text(0, 0, 1.3, "n (f_n)", fontsize=8)
+    ax.set_xlabel("f_t1 / f_n", fontsize=7)
+    ax.set_ylabel("f_t2 / f_n", fontsize=7)
+    ax.set_zlabel("f_n", fontsize=7)
+    ax.tick_params(labelsize=6)
+    ax.view_init(elev=22, azim=-55)
+    ax.set_title(f"the contact forces admitted, μ = {mu:g}", fontsize=9)
+    ax.legend(fontsize=7, loc="lower left", bbox_to_anchor=(0.0, -0.12))
+
+    ax2 = fig.add_subplot(1, 2, 2)
+    t = np.linspace(0.0, 2.0 * math.pi, 361)
+    ax2.plot(mu * np.cos(t), mu * np.sin(t), color="tab:blue", lw=1.5, label="circular cone (ours)")
+    ax2.fill(tips[:, 0], tips[:, 1], facecolor="tab:red", alpha=0.12, lw=0)
+    ax2.plot(*np.vstack([tips, tips[:1]])[:, :2].T, color="tab:red", lw=1.5,
+             label="pyramid with its edges on the cone (MuJoCo):\n|f₁| + |f₂| ≤ μ f_n")
+    square = mu * np.array([[1, 1], [-1, 1], [-1, -1], [1, -1], [1, 1]])
+    ax2.plot(square[:, 0], square[:, 1], color="tab:orange", ls="--", lw=1.2,
+             label="pyramid clamping each tangent: |fᵢ| ≤ μ f_n")
+    phi = math.radians(CONE_SLIP_DEG)
+    u = np.array([math.cos(phi), math.sin(phi)])  # the direction the friction opposes the slip in (−ŝ)
+    ax2.plot([-1.4 * mu * u[0], 1.4 * mu * u[0]], [-1.4 * mu * u[1], 1.4 * mu * u[1]], color="0.6", lw=0.6, ls=":")
+    for kind, color, lw in (("circumscribed", "tab:orange", 4.0), ("cone", "tab:blue", 2.5),
+                            ("inscribed", "tab:red", 1.5)):
+        h = 1.0 if kind == "cone" else float(pyramid_support(phi, kind))  # the friction along −ŝ, in μ f_n
+        ax2.annotate("", mu * h * u, (0.0, 0.0), arrowprops=dict(arrowstyle="-|>", color=color, lw=lw))
+        ax2.annotate(f"{h:.3f} μ f_n", mu * h * u, xytext=(6, -10), textcoords="offset points", fontsize=7,
+                     color=color)
+    ax2.text(-1.5 * mu, 1.45 * mu, f"slip at {CONE_SLIP_DEG:g}° to t1: the friction opposing it (arrows)",
+             fontsize=7, color="0.3", va="top")
+    ax2.set_aspect("equal")
+    ax2.set_xlim(-1.6 * mu, 1.9 * mu)
+    ax2.set_ylim(-1.6 * mu, 1.6 * mu)
+    ax2.set_xlabel("f_t1 / f_n (along the contact frame's t1)")
+    ax2.set_ylabel("f_t2 / f_n")
+    ax2.set_title("cut at f_n = 1: the tangential forces each admits", fontsize=9)
+    ax2.legend(fontsize=6.5, loc="lower left")
+    fig.tight_layout()
+    return fig
 
 
 BOX = (0.4, 0.3, 0.2)  # m, the incline box of incline-slide
@@ -490,7 +556,7 @@ def _backspin(progress, w, checks):
                    "relative")
         checks.add("backspin", f"ω_y⁺, {name}", "ω_y + r μ(1 + ε) m V / I", closed["omega_y"], w_after[1],
                    row["omega_error"], TOL_BOUNCE, "relative")
-        checks.add("backspin", f"ΔE of the bounce, {name}", "−(1 − ε²)mV²/2 − J_t(s⁻ + s⁺)/2",
+        checks.add("backspin", f"ΔE of the bounce, {name}", "−(1 − ε²)mV²/2 − Δp_t(s⁻ + s⁺)/2",
                    closed["energy_change"], dE, row["energy_error"], TOL_BOUNCE, "relative")
         checks.add("backspin", f"second landing, {name}", "t₁ + 2εV/g", closed["t2"], second,
                    abs(second - closed["t2"]), None, "s")
@@ -542,7 +608,8 @@ def _at_rest(progress, w, checks):
 
 
 def _tipping(progress, w, checks):
-    """box-tipping: θ̇(θ) during the pivot against ½ I_e θ̇² = m g ρ (cos φ₀ − cos(φ₀ + θ)), at three dt."""
+    """box-tipping: θ̇(θ) during the pivot against ½ J_e θ̇² = m g ρ (cos φ₀ − cos(φ₀ + θ)), at three dt
+    (J_e: the moment of inertia about the edge, ``pivot_closed``'s I_e)."""
     scene = builtin.resolve("box-tipping")
     box, table = scene.bodies[0], scene.bodies[1]
     g, m = _g_of(scene), float(box.mass)
@@ -619,7 +686,7 @@ def _tipping(progress, w, checks):
 
     fig, (ax, axc) = plt.subplots(1, 2, figsize=(10, 3.6))
     th = np.linspace(0.0, max(float(np.max(c[1])) for c in curves.values()) * 1.05, 400)
-    ax.plot(th, rate(th), color="k", lw=1, label="½ I_e θ̇² = m g ρ (cos φ₀ − cos(φ₀ + θ))")
+    ax.plot(th, rate(th), color="k", lw=1, label="½ J_e θ̇² = m g ρ (cos φ₀ − cos(φ₀ + θ))")
     for (dt, (_, theta, thdot, _)), marker in zip(curves.items(), "osx^"):
         ax.plot(theta, thdot, marker, ms=3, mfc="none", label=f"rk4, dt = {dt:g} s")
     ax.set_xlabel("θ [rad]")
@@ -636,6 +703,157 @@ def _tipping(progress, w, checks):
     axc.legend(fontsize=7)
     fig.tight_layout()
     return res, fig
+
+
+FALL_DT = 2e-3  # s: the whole fall (0.8 s); at 1e-3 the slide off the edge costs ~10 s of wall time
+FALL_SNAPSHOTS = 9  # outlines of the box drawn over the fall
+
+
+def pivot_forces(size, mass, overhang, g, theta):
+    """The edge's force on the box while it pivots, from the closed form θ̇(θ) of ``pivot_closed``: (f_n, f_t),
+    N, along the box's bottom-face normal and along the face.
+
+    The centre moves on the circle of radius ρ about the edge at the angle ψ = φ₀ + θ from the vertical, so
+    its acceleration is a = −ρ θ̇² e_r + ρ θ̈ e_ψ (e_r = (sin ψ, cos ψ), e_ψ = (cos ψ, −sin ψ) in x–z), with
+    θ̈ = m g ρ sin ψ / J_e (the torque of gravity about the edge; J_e the moment about the edge), and the edge supplies F = m a + m g ẑ.
+    The face the edge touches turns with the box: its normal is (sin θ, cos θ), its tangent (cos θ, −sin θ).
+    The edge holds while |f_t| ≤ μ f_n and f_n > 0.
+    """
+    rho, phi0, I_e, rate = pivot_closed(size, mass, overhang, g)
+    theta = np.asarray(theta, dtype=float)
+    psi = phi0 + theta
+    w2, acc = rate(theta) ** 2, mass * g * rho * np.sin(psi) / I_e
+    Fx = mass * rho * (-w2 * np.sin(psi) + acc * np.cos(psi))
+    Fz = mass * g - mass * rho * (w2 * np.cos(psi) + acc * np.sin(psi))
+    return Fx * np.sin(theta) + Fz * np.cos(theta), Fx * np.cos(theta) - Fz * np.sin(theta)
+
+
+def let_go_angle(size, mass, overhang, g, mu):
+    """The first θ at which the edge can no longer hold the pivoting box: |f_t| = μ f_n (it slides off) or
+    f_n = 0 (it lifts off), by bisection on ``pivot_forces``; and which of the two."""
+    def slack(theta):
+        f_n, f_t = pivot_forces(size, mass, overhang, g, theta)
+        return min(mu * f_n - abs(f_t), f_n)
+
+    grid = np.linspace(0.0, math.pi / 2, 2001)
+    k = next(i for i, th in enumerate(grid) if slack(th) <= 0.0)
+    lo, hi = grid[k - 1], grid[k]
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if slack(mid) > 0.0 else (lo, mid)
+    f_n, f_t = pivot_forces(size, mass, overhang, g, hi)
+    return float(hi), ("slides (|f_t| = μ f_n)" if f_n > 1e-9 else "lifts off (f_n = 0)")
+
+
+def _fall(progress):
+    """box-tipping over its whole run: the pivot, the slide off the edge, the fall, the landing on the floor."""
+    from scipy.integrate import quad
+
+    scene = builtin.resolve("box-tipping")
+    box, table = scene.bodies[0], scene.bodies[1]
+    g, m, mu = _g_of(scene), float(box.mass), float(scene.contact.friction)
+    edge_x = float(table.position[0] + 0.5 * table.size[0])
+    top_z = float(table.position[2] + 0.5 * table.size[2])
+    overhang = float(box.position[0] - edge_x)
+    rho, phi0, I_e, rate = pivot_closed(box.size, m, overhang, g)
+    theta_go, how = let_go_angle(box.size, m, overhang, g, mu)
+    t_go = quad(lambda th: 1.0 / rate(th), 0.0, theta_go)[0]  # t(θ) = ∫ dθ/θ̇ along the closed form
+    progress(f"friction: box-tipping rk4 dt={FALL_DT:g}, the whole fall")
+    sc = scene.replace(output_dt=FALL_DT)
+    traj, seconds = timed(rb.simulate, sc, integrator="rk4", dt=FALL_DT)
+    R = traj.R[:, 0]
+    theta = np.unwrap(np.arctan2(R[:, 0, 2], R[:, 2, 2]))
+    x = traj.x[:, 0]
+    off = np.abs(np.hypot(x[:, 0] - edge_x, x[:, 2] - top_z) - rho)
+    leaves = int(np.argmax(off > TOL_FALL_CIRCLE)) if np.any(off > TOL_FALL_CIRCLE) else None
+    floor = [e.time for e in traj.events if "floor" in e.bodies]
+    res = {"dt": FALL_DT, "duration": float(traj.t[-1]), "seconds": seconds, "rho": rho, "phi0": phi0,
+           "lever_arm_start": rho * math.sin(phi0), "theta_let_go": theta_go, "how": how, "t_let_go": t_go,
+           "t_leaves_circle": None if leaves is None else float(traj.t[leaves]),
+           "theta_leaves_circle": None if leaves is None else float(theta[leaves]),
+           "t_floor": floor[0] if floor else None, "theta_end": float(theta[-1]),
+           "events": len(traj.events)}
+    return res, (traj, theta, x, edge_x, top_z, rate)
+
+
+TOL_FALL_CIRCLE = 1e-4  # m: the centre counts as off its circle about the edge (the pivot is over) beyond this
+
+
+def _fall_figure(res, run, scene_box, table_size):
+    """Left: the geometry (pivot, ρ, lever arm, φ₀) and the box's outline over the fall. Right: θ(t) against
+    the closed-form pivot, with the moment the edge lets go."""
+    from scipy.integrate import quad
+
+    traj, theta, x, edge_x, top_z, rate = run
+    fig, (ax, axf, axt) = plt.subplots(1, 3, figsize=(15, 4.6), gridspec_kw={"width_ratios": [1.1, 0.9, 1.2]})
+    hx, hz = 0.5 * scene_box.size[0], 0.5 * scene_box.size[2]
+    corners = np.array([[-hx, -hz], [hx, -hz], [hx, hz], [-hx, hz], [-hx, -hz]])
+
+    def outline(k):
+        c, s = math.cos(theta[k]), math.sin(theta[k])  # R_y(θ) in the x–z plane: x' = c x + s z, z' = −s x + c z
+        return np.column_stack([x[k, 0] + c * corners[:, 0] + s * corners[:, 1],
+                                x[k, 2] - s * corners[:, 0] + c * corners[:, 1]])
+
+    go = int(np.searchsorted(traj.t, res["t_let_go"]))
+    for a in (ax, axf):
+        a.fill([edge_x - table_size[0], edge_x, edge_x, edge_x - table_size[0]], [0.0, 0.0, top_z, top_z],
+               color="0.85", lw=0)
+        a.axhline(0.0, color="0.4", lw=1)
+        a.set_aspect("equal")
+        a.set_xlabel("x [m]")
+    # left: the geometry at t = 0 — pivot, ρ, φ₀, gravity and its lever arm about the pivot
+    ax.plot(*outline(0).T, color="k", lw=1.5, label="t = 0")
+    ax.plot(*outline(go).T, color="tab:orange", lw=1.3, label=f"t = {traj.t[go]:.3f} s: the edge lets go")
+    ax.plot(edge_x, top_z, "o", color="tab:red", ms=6, zorder=5)
+    ax.annotate("pivot: the table's edge", (edge_x, top_z), xytext=(-125, 28), textcoords="offset points",
+                fontsize=7.5, color="tab:red", arrowprops=dict(arrowstyle="->", color="tab:red", lw=0.8))
+    ax.plot([edge_x, x[0, 0]], [top_z, x[0, 2]], color="tab:red", lw=1.4)
+    ax.plot(x[0, 0], x[0, 2], "k+", ms=8)
+    ax.text(x[0, 0] + 0.01, x[0, 2] + 0.012, f"centre; ρ = {res['rho']:.4f} m from the pivot", fontsize=7,
+            color="tab:red")
+    ax.plot([edge_x, edge_x], [top_z, top_z + 0.26], color="tab:red", lw=0.6, ls="--")
+    ax.text(edge_x + 0.005, top_z + 0.245, f"φ₀ = {res['phi0']:.3f} rad: ρ from the vertical", fontsize=7,
+            color="tab:red")
+    ax.annotate("", (x[0, 0], x[0, 2] - 0.15), (x[0, 0], x[0, 2]), arrowprops=dict(arrowstyle="-|>", color="k"))
+    ax.text(x[0, 0] + 0.008, x[0, 2] - 0.07, "m g", fontsize=8)
+    ax.annotate("", (edge_x, top_z - 0.035), (x[0, 0], top_z - 0.035),
+                arrowprops=dict(arrowstyle="<->", color="tab:purple", lw=1, shrinkA=0, shrinkB=0))
+    ax.text(x[0, 0] + 0.06, top_z - 0.07, f"lever arm of m g: ρ sin(φ₀ + θ)\n= {res['lever_arm_start']:.3f} m "
+            "at θ = 0", fontsize=7, color="tab:purple")
+    ax.set_xlim(edge_x - 0.3, edge_x + 0.35)
+    ax.set_ylim(top_z - 0.15, top_z + 0.3)
+    ax.set_ylabel("z [m]")
+    ax.set_title("the pivot: torque m g ρ sin(φ₀ + θ) about the edge", fontsize=9)
+    ax.legend(fontsize=7, loc="lower left")
+    # middle: the whole fall
+    for k in np.unique(np.linspace(0, len(traj.t) - 1, FALL_SNAPSHOTS).astype(int)):
+        axf.plot(*outline(k).T, color="0.55", lw=0.7)
+    axf.plot(*outline(go).T, color="tab:orange", lw=1.3)
+    axf.plot(x[:, 0], x[:, 2], color=COLORS["rk4"], lw=0.9, ls=":", label="path of the centre")
+    axf.text(edge_x - 0.02, 0.4 * top_z, "table", ha="right", fontsize=8, color="0.3")
+    axf.text(edge_x + 0.35, 0.015, "floor", fontsize=8, color="0.3")
+    axf.set_xlim(edge_x - 0.25, edge_x + 0.6)
+    axf.set_ylim(-0.05, x[0, 2] + 0.15)
+    axf.set_title(f"the whole fall: the box every {traj.t[-1] / (FALL_SNAPSHOTS - 1):.2f} s (orange: it lets go)",
+                  fontsize=9)
+    axf.legend(fontsize=7, loc="upper right")
+
+    axt.plot(traj.t, theta, color=COLORS["rk4"], lw=1.2, label=f"θ(t), rk4, dt = {res['dt']:g} s")
+    th = np.linspace(1e-6, res["theta_let_go"], 200)
+    t_closed = np.array([quad(lambda s: 1.0 / rate(s), 0.0, v)[0] for v in th])
+    axt.plot(t_closed, th, "k--", lw=1.2, label="closed form while the edge holds: t(θ) = ∫ dθ/θ̇")
+    axt.axvline(res["t_let_go"], color="tab:orange", lw=1)
+    axt.text(res["t_let_go"], 0.2, f" edge lets go: θ = {res['theta_let_go']:.3f} rad,\n {res['how']}",
+             fontsize=7, color="tab:orange")
+    if res["t_floor"] is not None:
+        axt.axvline(res["t_floor"], color="0.5", lw=0.8, ls=":")
+        axt.text(res["t_floor"], 0.5, " lands on\n the floor", fontsize=7, color="0.35")
+    axt.set_xlabel("t [s]")
+    axt.set_ylabel("θ: the box's turn about y [rad]")
+    axt.set_title("the whole run: pivot, slide off the edge, fall, landing", fontsize=9)
+    axt.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    return fig
 
 
 # --- the subsections: each runs its measurement, then writes its text -----------------------------
@@ -711,15 +929,26 @@ def isotropy(progress, w, g):
         "The ratio is the downhill acceleration at an instant the box slides straight down; off the facets and "
         "diagonals the maximally dissipating force also pushes across the slip and the path veers. The "
         "incline-yawed description quotes +31 % for MuJoCo's default pyramidal cone at ψ = 45°, in line with the "
-        "inscribed pyramid's diagonal value (engine runs with friction are not part of this report).",
+        "inscribed pyramid's diagonal value.",
+        "",
+        "{figure:friction-cone}",
         "",
         "{figure:friction-isotropy}",
         "",
     ]
+    cone, cone_seconds = timed(_cone_figure, iso["mu"])
+    iso["cone_figure_seconds"] = cone_seconds
     figure = Figure("friction-isotropy", fig, "Left: |a(ψ)/a(0) − 1| of the 30° incline turned by ψ about the "
                     f"vertical (round-off zeros clipped at {PLOT_FLOOR:g}). Right: a(ψ)/a(0) measured against the "
                     f"closed form for two friction pyramids on the solver's contact frame. Remake: {remake(KEY)}.")
-    return _part("isotropy", "Isotropy: the incline turned about the vertical", md, [figure], iso, checks)
+    cone_figure = Figure("friction-cone", cone, "The circular cone we solve with against MuJoCo's pyramid, drawn "
+                         f"from their formulas (μ = {iso['mu']:g}, no engine run). Left: the forces each admits. "
+                         "Right: cut at f_n = 1, with the friction each opposes a slip on the diagonal with: look "
+                         "for the red arrow stopping short of the circle (1/√2 of the cone's friction: MuJoCo's "
+                         "default slides faster there) and the dashed square's reaching past it (√2). Remake: "
+                         f"{remake(KEY)}.")
+    return _part("isotropy", "Isotropy: the incline turned about the vertical", md, [cone_figure, figure], iso,
+                 checks)
 
 
 def rolling(progress, w):
@@ -775,9 +1004,10 @@ def backspin(progress, w):
         f"slips forward at s⁻ = v_x − ω_y r = {b['slip_before']:g} m/s, more than (7/2)μ(1 + ε)V = "
         f"{3.5 * b['mu'] * (1 + b['eps']) * b['V']:.4g} m/s, so it slips through the whole impact "
         f"(gross slip: {_verdict(b['gross_slip'])}): the normal impulse is (1 + ε)mV = {b['impulse']:.9f} N s and "
-        f"friction μ(1 + ε)mV = {b['J_t']:.9f} N s backwards, so it leaves at v = ({b['v_x']:.6g}, 0, "
+        f"the friction impulse Δp_t = μ(1 + ε)mV = {b['J_t']:.9f} N s backwards, so it leaves at "
+        f"v = ({b['v_x']:.6g}, 0, "
         f"{b['v_z']:.6g}) m/s with ω_y = {b['omega_y']:.6g} rad/s (the slip falls to s⁺ = {b['slip_after']:.6g} "
-        f"m/s) and lands again at t₁ + 2εV/g = {b['t2']:.9f} s. Energy: ΔE = −(1 − ε²)mV²/2 − J_t(s⁻ + s⁺)/2 = "
+        f"m/s) and lands again at t₁ + 2εV/g = {b['t2']:.9f} s. Energy: ΔE = −(1 − ε²)mV²/2 − Δp_t(s⁻ + s⁺)/2 = "
         f"{b['energy_change']:.9f} J (the slip is linear in the impulse). v⁺ is the sample after the impact "
         f"carried back to it along the parabola; ΔE is the change of T + V between the samples around it; "
         f"the run is extended to {w.bounce_duration:g} s to see the second landing.",
@@ -823,8 +1053,9 @@ def tipping(progress, w):
     tp, fig = _tipping(progress, w, checks)
     md = [
         f"`box-tipping`: while friction (μ = {tp['mu']:g}) holds the edge, the box turns about it, its centre on "
-        f"the circle of radius ρ = {tp['rho']:.6f} m, with ½ I_e θ̇² = m g ρ (cos φ₀ − cos(φ₀ + θ)), "
-        f"φ₀ = {tp['phi0']:.6f} rad, I_e = {tp['I_e']:.7f} kg m². θ from R (atan2(R_xz, R_zz)), θ̇ = ω_y. "
+        f"the circle of radius ρ = {tp['rho']:.6f} m, with ½ J_e θ̇² = m g ρ (cos φ₀ − cos(φ₀ + θ)), "
+        f"φ₀ = {tp['phi0']:.6f} rad, J_e = {tp['I_e']:.7f} kg m² (the moment of inertia about the edge: J, as "
+        "in the lecture, is the inertia tensor; the scene's description writes I_e). θ from R (atan2(R_xz, R_zz)), θ̇ = ω_y. "
         f"rk4 for the first {tp['duration']:g} s of the pivot at {len(tp['runs'])} steps. The velocity-level "
         "contact is first order at a pivot, whatever the integrator's order (why: "
         + docs_link("friction.md", FRICTION_LIMITS) + "). Fitted order "
@@ -861,7 +1092,36 @@ def tipping(progress, w):
                    f"{r['seconds']:.2f}"] for r in tp["runs"]]) + ["", "{figure:friction-tipping}", ""]
     figure = Figure("friction-tipping", fig, "box-tipping: θ̇(θ) during the pivot against the energy curve, at "
                     f"three steps; right: the relative rate error at the end against dt. Remake: {remake(KEY)}.")
-    return _part("tipping", "The box tipping over the table's edge", md, [figure], tp, checks)
+    fall, run = _fall(progress)
+    tp["fall"] = fall
+    scene = builtin.resolve("box-tipping")
+    fall_figure = Figure("friction-tipping-fall", _fall_figure(fall, run, scene.bodies[0], scene.bodies[1].size),
+                         "box-tipping over its whole run. Left: the geometry — the pivot at the table's edge, the "
+                         "centre ρ from it at φ₀ from the vertical, and the lever arm ρ sin(φ₀ + θ) of gravity about "
+                         "the pivot. Middle: the box at equal times over the run; orange where the edge lets go. Right: "
+                         "θ(t) against the closed-form pivot; look for the line leaving the dashed curve at the "
+                         f"orange line, where friction can no longer hold the edge. Remake: {remake(KEY)}.")
+    leaves = ("" if fall["t_leaves_circle"] is None else
+              f" In the run the centre leaves its circle about the edge (by more than {TOL_FALL_CIRCLE:g} m) at "
+              f"t = {fall['t_leaves_circle']:.3f} s, θ = {fall['theta_leaves_circle']:.3f} rad: the slide takes a "
+              "few steps to carry it off the circle.")
+    md += [
+        f"The whole run, at dt = {fall['dt']:g} s ({fall['seconds']:.1f} s of wall time; the finer steps above stop "
+        "at 0.16 s, before the slide off the edge, the costly part): the box pivots about the edge, driven by the torque "
+        "m g ρ sin(φ₀ + θ) of gravity about it (lever arm ρ sin(φ₀ + θ), "
+        f"{fall['lever_arm_start']:.3f} m at the start). The edge lets go where the force it must supply leaves the "
+        "cone: with the closed form θ̇(θ) above, the centre's acceleration −ρθ̇² e_r + ρθ̈ e_ψ gives the edge's "
+        "force m a + m g ẑ, and its parts along the box's bottom face and across it give f_t and f_n "
+        f"(`pivot_forces`). |f_t| = μ f_n first at θ = {fall['theta_let_go']:.4f} rad, reached along the closed "
+        f"form at t = ∫ dθ/θ̇ = {fall['t_let_go']:.4f} s: the box {fall['how'].split(' (')[0]} off the edge there, "
+        "before f_n would vanish." + leaves
+        + (f" It lands on the floor at t = {fall['t_floor']:.3f} s" if fall["t_floor"] is not None else "")
+        + f" and ends upside down (θ = {fall['theta_end']:.4f} rad).",
+        "",
+        "{figure:friction-tipping-fall}",
+        "",
+    ]
+    return _part("tipping", "The box tipping over the table's edge", md, [figure, fall_figure], tp, checks)
 
 
 def every_check(parts):
@@ -874,14 +1134,19 @@ def every_check(parts):
     rows = [c for part in parts for c in part.checks] + checks.rows
     md = [
         "Each check with its closed form, the expected and measured value, the error compared with the "
-        "tolerance, and the verdict. The tolerances are the Done-when figures of the friction issue "
-        f"(acceleration {TOL_ACCELERATION:g} relative, on the plane {TOL_ON_PLANE:g} m, stick {TOL_STICK:g} m in "
-        f"2 s, stop distance {TOL_STOP_DISTANCE:g}, after the stop {TOL_AFTER_STOP:g} m, roll time "
-        f"{TOL_ROLL_TIME:g}, roll speed {TOL_ROLL_SPEED:g}, stack {TOL_STACK:g} m in 10 s, isotropy "
-        f"{TOL_ISOTROPY:g}); the others are those `tests/test_friction.py` holds the same quantity to (stop time "
-        f"{TOL_STOP_TIME:g}, slip work {TOL_ROLL_ENERGY:g}, the bounce {TOL_BOUNCE:g}, the pivot rate "
-        f"{TOL_PIVOT_RATE:g} and circle {TOL_PIVOT_CIRCLE:g} m at dt = 1e-3 s, residual {TOL_RESIDUAL:g} m/s, "
-        f"energy rise {TOL_ENERGY_ROUNDOFF:g} relative); — : shown, held to nothing.",
+        "tolerance, and the verdict. The tolerances are of three kinds, each for its reason. Acceptance "
+        "targets — what a course or an engine check must tell apart: acceleration "
+        f"{TOL_ACCELERATION:g} relative, on the plane {TOL_ON_PLANE:g} m, stick {TOL_STICK:g} m in 2 s, stop "
+        f"distance {TOL_STOP_DISTANCE:g}, roll time {TOL_ROLL_TIME:g}, roll speed {TOL_ROLL_SPEED:g}, stack "
+        f"{TOL_STACK:g} m in 10 s. They lie far above what the method reaches (round-off, about 1e-14 in the "
+        "table), so a miss means a wrong law, not a small inaccuracy — a pyramid instead of the cone misses by "
+        "tens of percent. Round-off tolerances — where the closed form must be met exactly, a few hundred "
+        f"floating-point operations of ~1e-16 each with room to spare: isotropy {TOL_ISOTROPY:g}, after the stop "
+        f"{TOL_AFTER_STOP:g} m, stop time {TOL_STOP_TIME:g}, slip work {TOL_ROLL_ENERGY:g}, the bounce "
+        f"{TOL_BOUNCE:g}, residual {TOL_RESIDUAL:g} m/s, energy rise {TOL_ENERGY_ROUNDOFF:g} relative. And the "
+        f"pivot's first-order error: its rate {TOL_PIVOT_RATE:g} and circle {TOL_PIVOT_CIRCLE:g} m at dt = 1e-3 s, "
+        "about twice the error the velocity-level contact makes at a pivot at that step (it halves with dt, "
+        "see the tipping table). — : shown, held to nothing.",
         "",
     ]
     table = []
@@ -899,22 +1164,32 @@ def every_check(parts):
     return Section("checks", "Every check", "\n".join(md), [], data, checks=checks.rows)
 
 
-def intro(checks):
-    """What the section is, where the friction law is explained (once, in docs/friction.md), and the residual."""
+def intro():
+    """What the section is: friction is beyond the slides; the results come first, the method after them."""
+    return [
+        "Friction is beyond the lecture's slides: they treat frictionless contact only, with the impulse Δp "
+        "along the normal n (5. Schritt). This section adds Coulomb friction and holds it to closed forms "
+        "computed from each scene's own parameters: the results first, each with its closed form and verdict, "
+        "then every check in one table, then how a contact with friction is simulated. Remake: " + remake(KEY)
+        + ".",
+        "",
+    ]
+
+
+def method(checks):
+    """After the results: where the friction law is explained (once, in docs/friction.md), and the residual."""
     (residual,) = checks.checks
     label, worst = max(checks.data["residuals"].items(), key=lambda kv: kv[1])
-    return [
-        "The scenes with `friction` against the closed forms in their descriptions, computed here from the "
-        "scene's own parameters. Remake: " + remake(KEY) + ".",
-        "",
+    md = [
         "How a contact with friction is simulated — Coulomb's law with the circular cone at the velocity level, "
         "its active-set solve, Poisson's impacts with friction, the stop inside a step — is explained once, in "
         + docs_link("friction.md") + ". Every solution is verified by De Saxcé's residual, zero exactly when "
         "Coulomb's law holds (" + docs_link("friction.md", FRICTION_SOLVE) + "); the largest over all runs of "
-        f"this section is {worst:.1e} m/s ({label}; verdict at "
-        f"{TOL_RESIDUAL:g} m/s: {_verdict(residual['meets_bound'])}).",
+        f"this section is {worst:.1e} m/s ({label}; verdict at {TOL_RESIDUAL:g} m/s, a few hundred "
+        f"round-offs of the speeds: {_verdict(residual['meets_bound'])}).",
         "",
     ]
+    return Section("method", "How friction is simulated here", "\n".join(md))
 
 
 # The headings of docs/friction.md this section links to (tests/test_report_friction.py checks they exist).
@@ -937,4 +1212,4 @@ def section(progress):
         tipping(progress, w),
     ]
     checks = every_check(parts)
-    return join(KEY, "Friction: Coulomb's law against closed forms", intro(checks), parts + [checks])
+    return join(KEY, "Friction: Coulomb's law against closed forms", intro(), parts + [checks, method(checks)])
