@@ -276,10 +276,18 @@ def _short_scene(tmp_path, name="box-resting", duration=0.3):
     return str(path)
 
 
+def _table_lines(out, scene):
+    """The row lines of ``scene``'s text table in ``out``: from below the header (the line that starts with
+    "configuration") to the settings block."""
+    block = out[out.index(f"{scene} — "):].split("\n\n")[0].splitlines()
+    first = next(k for k, line in enumerate(block) if line.startswith("configuration")) + 1
+    last = next(k for k, line in enumerate(block) if line.startswith("settings ("))
+    return block[first:last]
+
+
 def _rows(out, scene):
     """The text table of ``scene`` in ``out``: {configuration label: its line}."""
-    block = out[out.index(f"{scene} — "):].split("\n\n")[0].splitlines()
-    return {line.split("  ")[0].rstrip(" ≈"): line for line in block[2:] if not line.startswith(("≈", "baseline:"))}
+    return {line.split("  ")[0].rstrip(" ≈"): line for line in _table_lines(out, scene)}
 
 
 def test_compare_out_makes_a_folder_that_is_not_there(tmp_path, capsys):
@@ -363,7 +371,7 @@ def test_check_baseline_without_a_stored_baseline_fails_and_says_so(tmp_path, ca
     out = capsys.readouterr().out
     rows = _rows(out, "box-resting")
     assert rows["mujoco rk4"].endswith("no baseline")
-    assert "0 of 3 engine rows pass, 3 do not" in out
+    assert "0 of 4 engine rows pass, 4 do not" in out  # mujoco defaults, rk4, euler, implicitfast
 
 
 def test_the_best_run_held_against_itself_is_zero_and_another_method_is_not():
@@ -375,4 +383,4 @@ def test_the_best_run_held_against_itself_is_zero_and_another_method_is_not():
     assert best["metrics"]["COM vs best [m]"] == 0.0 and best["metrics"]["orientation vs best [rad]"] == 0.0
     other = [r for r in result["rows"] if r["label"] != result["best"]]
     assert other and all(r["metrics"]["orientation vs best [rad]"] > 0.0 for r in other)
-    assert "0.000e+00" in compare.format_table(result).splitlines()[2]
+    assert "0.000e+00" in _table_lines(compare.format_table(result), scene.name)[0]

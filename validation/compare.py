@@ -18,6 +18,14 @@ A scene's metrics are of two kinds:
 Every configuration also reports its energy change (T + V at the end minus at the start, J), the deepest penetration an engine
 let happen, and its wall time. What an engine only approximates (``meta["approximate"]``) is carried into
 every row and marked in every table.
+
+Every metric carries its **reference kind** (``metric_kinds``): ``CLOSED`` ("closed form": unique physics, so a
+difference is an error and an engine may be called off), ``LAW`` ("our law (one of several)": the reference's
+answer where the mechanics leaves a choice, such as a simultaneous impact, so a difference is a difference) or
+``CHAOTIC`` ("chaotic — statistics only": a trajectory distance means nothing, only conserved quantities and
+statistics compare). Every row carries the dt, duration and settings its run actually used (from the
+trajectory's meta, ``run_settings``), and so does every baseline; ``check_baseline`` reports a changed setting as a
+changed setting, not as a metric regression.
 """
 
 from __future__ import annotations
@@ -26,6 +34,7 @@ import json
 import math
 import os
 import time
+from collections import namedtuple
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -34,10 +43,13 @@ from reference.algebra import rotation_angle_between
 from reference.collision.shapes import box
 
 from . import closed_forms as cf
+from .engines.mujoco_adapter import MUJOCO_DEFAULT_INTEGRATOR, MUJOCO_DEFAULTS
+from .engines.pybullet_adapter import PYBULLET_DEFAULTS
 from .files import write_whole
 
-__all__ = ["Configuration", "CONFIGURATIONS", "CLOSED_FORMS", "compare", "best_method", "format_table",
-           "save_baseline", "check_baseline", "baseline_verdicts", "BASELINE_RTOL", "BASELINE_ATOL"]
+__all__ = ["Configuration", "CONFIGURATIONS", "OUT_OF_THE_BOX", "COMPARED", "CLOSED_FORMS", "compare", "best_method",
+           "format_table", "save_baseline", "check_baseline", "baseline_verdicts", "BASELINE_RTOL", "BASELINE_ATOL",
+           "CLOSED", "LAW", "CHAOTIC", "metric_kinds", "run_settings", "format_settings", "Change"]
 
 
 @dataclass(frozen=True)
@@ -46,6 +58,8 @@ class Configuration:
 
     contact_only : run it only on scenes with contact (a contact setting means nothing in free flight)
     friction_only: run it only on scenes with friction
+    tuning       : "out of the box" (every setting at the engine's own default) or "tuned" (settings chosen
+                   here to represent the scene better; which ones is in each row's settings)
     """
 
     label: str
@@ -53,6 +67,7 @@ class Configuration:
     options: dict = field(default_factory=dict)
     contact_only: bool = False
     friction_only: bool = False
+    tuning: str = "tuned"
 
     def applies(self, scene):
         return (not self.contact_only or "contact" in scene.effects) and \
@@ -74,6 +89,21 @@ CONFIGURATIONS = (
         "contactBreakingThreshold": 1e-4, "contactERP": 0.0, "erp": 0.0}}, contact_only=True),
 )
 
+# The engines as a user gets them: every setting at the engine's own default (MuJoCo: its default integrator
+# Euler, solref (0.02, 1), solimp (0.9, 0.95, …), the pyramidal cone, tolerance 1e-8; pybullet: restitution
+# threshold 0.2 m/s, damping 0.04, the 100 m/s velocity clamp, sleeping allowed). Only the scene is translated
+# (shapes, masses, gravity, dt, μ; pybullet's √ε and √μ per body). Not part of CONFIGURATIONS, which the
+# work-precision sweep also runs: these rows show what the tuning of CONFIGURATIONS buys.
+OUT_OF_THE_BOX = (
+    Configuration("mujoco defaults", "mujoco", {"integrator": MUJOCO_DEFAULT_INTEGRATOR,
+                                                "settings": dict(MUJOCO_DEFAULTS)}, tuning="out of the box"),
+    Configuration("pybullet defaults", "pybullet", {"bodies": "multibody", "settings": dict(PYBULLET_DEFAULTS)},
+                  tuning="out of the box"),
+)
+# What ``compare`` runs by default: each engine's out-of-the-box row first, then its tuned ones.
+COMPARED = tuple(c for engine in ("mujoco", "pybullet") for c in (*OUT_OF_THE_BOX, *CONFIGURATIONS)
+                 if c.engine == engine)
+
 # Built-in scenes with a closed form, and which one (see ``expected``).
 CLOSED_FORMS = {
     "ball-drop": "drop", "bouncing-ball-05": "drop", "bouncing-ball-09": "drop", "elastic-ball": "drop",
@@ -85,6 +115,70 @@ CLOSED_FORMS = {
     "box-corner-drop": "corner", "backspin-bounce": "backspin", "billiard-break": "momentum",
     "boxes-edge-on-edge": "momentum", "box-tipping": "pivot",
 }
+
+# --- what each metric is held against ----------------------------------------------------------------------------
+
+CLOSED = "closed form"  # unique physics: a difference is an error ("off")
+LAW = "our law (one of several)"  # the reference's choice where the mechanics leaves one: a difference, not an error
+CHAOTIC = "chaotic — statistics only"  # a trajectory distance means nothing; conserved quantities still compare
+KIND_TAGS = {CLOSED: "closed form", LAW: "our law", CHAOTIC: "chaotic"}  # short, for table headers
+
+# Scenes whose closed-form quantities are the reference's law rather than unique physics: the touching cradle's
+# final velocities are those of impacts in rounds (one simultaneous-impact law of several).
+LAW_SCENES = ("cradle-touching",)
+# Scenes whose motion is chaotic: a distance from the reference's run is no error (the break's balls scatter
+# differently for any difference at all); momentum is still conserved by every law.
+CHAOTIC_SCENES = ("billiard-break",)
+# Contact scenes whose best reference run is itself the closed-form motion (one frictionless impact at a time,
+# a flat landing, a body at rest or sliding straight): there the distance from the best is an error too. In
+# every other contact scene the best run follows our contact law, one of several.
+BEST_IS_CLOSED_FORM = ("ball-drop", "bouncing-ball-05", "bouncing-ball-09", "elastic-ball", "box-flat-drop",
+                       "box-resting", "box-stack", "incline-stick", "incline-slide", "incline-yawed",
+                       "box-slide-stop", "cradle-gaps", "bullet-wall")
+CONTACT_METRICS = ("COM vs best [m]", "orientation vs best [rad]", "energy change [J]", "penetration [m]")
+
+
+# What a metric measures where its name alone would mislead (printed under every table that has it).
+METRIC_NOTES = {
+    "impact 1 [s]": "impact 1 [s] is the free fall from the release to the first contact: it tests the integrator, "
+                    "not the contact (which shows in the apexes, the rebound and the penetration)",
+}
+
+
+def conserves_energy(scene):
+    """Does T + V stay constant in ``scene`` (no contact, or ε = 1 without friction or damping, or at rest)?"""
+    if "damping" in scene.effects:
+        return False
+    if "contact" not in scene.effects or CLOSED_FORMS.get(scene.name) == "rest":
+        return True
+    return scene.contact.restitution == 1.0 and "friction" not in scene.effects
+
+
+def metric_kinds(scene, metrics, best):
+    """{metric: reference kind} for every metric of a ``scene``'s rows (``metrics``: their names), ``best`` the
+    reference's best method. Closed-form quantities are CLOSED (LAW in LAW_SCENES); the distances from the
+    best are CLOSED where the best is the unique motion (free flight: the exact flow, or with damping the
+    adaptive solution at rtol 1e-12; contact scenes in BEST_IS_CLOSED_FORM), CHAOTIC in CHAOTIC_SCENES, else
+    LAW; the energy change is CLOSED (nothing adds energy: ≤ 0, or = 0 where ``conserves_energy``), and so is
+    the penetration (rigid bodies: 0)."""
+    exact_best = "contact" not in scene.effects or (best == "reference exact" and scene.name in BEST_IS_CLOSED_FORM)
+    vs_best = CHAOTIC if scene.name in CHAOTIC_SCENES else CLOSED if exact_best else LAW
+    out = {}
+    for m in metrics:
+        if m in ("COM vs best [m]", "orientation vs best [rad]"):
+            out[m] = vs_best
+        elif m in ("energy change [J]", "penetration [m]"):
+            out[m] = CLOSED
+        else:
+            out[m] = LAW if scene.name in LAW_SCENES else CLOSED
+    return out
+
+
+def energy_expectation(scene):
+    """What the closed form says of the energy change: "= 0" or "≤ 0" (J)."""
+    return "= 0" if conserves_energy(scene) else "≤ 0"
+
+
 PIVOT_ANGLE = 0.2  # rad: where box-tipping's pivot rate is compared (reached at about 0.45 s, before it slides off)
 BOUNCES = 3  # apex heights and impact times compared per drop
 FLIGHT_GAP = 2e-3  # m: a flight counts when the bottom rises this far above the plane (clear of any engine's
@@ -394,6 +488,63 @@ def against(traj, best):
     return x, R
 
 
+# --- the settings a run actually used -------------------------------------------------------------------------
+
+# The settings of a run shown beside its metrics and stored in baselines, from meta["engine_settings"] (in this
+# order; a key missing from the meta, e.g. a contact setting in free flight, is left out).
+SHOWN_SETTINGS = {
+    "mujoco": ("contact", "cone", "solref", "solimp", "contact_time", "impratio", "solver", "iterations", "tolerance",
+               "noslip_iterations", "condim"),
+    "pybullet": ("bodies", "restitutionVelocityThreshold", "contactBreakingThreshold", "contactERP", "erp",
+                 "frictionERP", "enableConeFriction", "numSolverIterations", "solverResidualThreshold",
+                 "useSplitImpulse", "splitImpulsePenetrationThreshold", "collisionMargin", "material (every body)",
+                 "linearDamping", "angularDamping", "maxJointVelocity", "sleeping", "collisions"),
+}
+
+
+def run_settings(traj):
+    """{name: value} of what made ``traj``: its integrator and, for an engine, the settings of SHOWN_SETTINGS
+    from ``meta["engine_settings"]`` (the values the adapter used, defaults and derived ones included); for the
+    reference its options and contact switches. Plain JSON values (tuples as lists)."""
+    meta = traj.meta
+    out = {"integrator": meta.get("integrator")}
+    engine = meta.get("engine")
+    if engine in SHOWN_SETTINGS:
+        given = meta.get("engine_settings", {})
+        for key in SHOWN_SETTINGS[engine]:
+            if key == "material (every body)" and key in given:  # the two that the scene sets, per body
+                out["restitution (each body)"] = given[key]["restitution"]
+                out["lateralFriction (each body)"] = given[key]["lateralFriction"]
+            elif key in given:
+                value = given[key]
+                out[key] = list(value) if isinstance(value, tuple) else value
+        if engine == "mujoco" and any(given.get("dof_damping") or ()):
+            out["dof_damping"] = list(given["dof_damping"])
+    else:
+        out.update(meta.get("options") or {})
+        contact = meta.get("contact")
+        if contact:
+            out.update({k: contact[k] for k in ("toi", "resting_speed") if k in contact})
+    return clean(out)
+
+
+def _short(value):
+    if isinstance(value, float):
+        return f"{value + 0.0:.4g}"  # + 0.0: no "-0"
+    if isinstance(value, (list, tuple)):
+        return "(" + ", ".join(_short(v) for v in value) + ")"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k} {_short(v)}" for k, v in value.items()) + "}"
+    return str(value)
+
+
+def format_settings(settings, keys=None):
+    """``settings`` (``run_settings``) as one compact line, "cone=elliptic, solref=(-9870, -44.4), …" (only
+    ``keys`` if given)."""
+    keys = [k for k in settings if (keys is None or k in keys) and settings[k] is not None]  # None: not used
+    return ", ".join(f"{k}={_short(settings[k])}" for k in keys) or "—"
+
+
 # --- one scene ----------------------------------------------------------------------------------------------
 
 
@@ -404,7 +555,7 @@ def compare_task(task):
     return compare(scene, engines=engines, overrides=overrides)
 
 
-def compare(scene, engines=("mujoco", "pybullet"), progress=None, configurations=CONFIGURATIONS, overrides=None):
+def compare(scene, engines=("mujoco", "pybullet"), progress=None, configurations=COMPARED, overrides=None):
     """Run ``scene`` in the reference (its best method, and the method the scene names if it names another) and
     every configuration of ``engines``.
 
@@ -412,10 +563,13 @@ def compare(scene, engines=("mujoco", "pybullet"), progress=None, configurations
                 label keeps the configuration's name, so a baseline check compares like with like and flags
                 what the setting changed.
 
-    Returns a dict: scene, closed_form (kind or None), expected (closed-form values), best (method), and rows —
-    one per run: label, engine, version, metrics {name: value}, errors {name: value − expected} (closed
-    form), "COM vs best [m]", "orientation vs best [rad]", "energy change", "penetration [m]", seconds,
-    approximate (list of sentences), and the trajectory itself under "traj" (not serialised).
+    Returns a dict: scene, closed_form (kind or None), expected (closed-form values), best (method), dt and
+    duration (the scene's), kinds {metric: reference kind} (``metric_kinds``), energy ("= 0" or "≤ 0"), and
+    rows — one per run: label, engine, version, tuning ("out of the box", "tuned", "reference"), dt, duration
+    and settings (``run_settings``: what the run used, from its meta), metrics {name: value}, errors {name:
+    value − expected} (closed form), "COM vs best [m]", "orientation vs best [rad]", "energy change",
+    "penetration [m]", seconds, approximate (list of sentences), and the trajectory itself under "traj" (not
+    serialised).
     """
     from . import engines as adapters
 
@@ -427,26 +581,27 @@ def compare(scene, engines=("mujoco", "pybullet"), progress=None, configurations
     say(f"{scene.name}: reference {method}")
     start = time.perf_counter()
     best, method = _run_reference(scene, method, options)
-    runs.append(("reference " + method, "reference", best, time.perf_counter() - start))
+    runs.append(("reference " + method, "reference", best, time.perf_counter() - start, "reference"))
     own = scene.integrator  # the method the scene names, if it names one
     if own and own != method:
         say(f"{scene.name}: reference {own}")
         start = time.perf_counter()
         runs.append((f"reference {own}", "reference", adapters.run(scene, "reference", integrator=own),
-                     time.perf_counter() - start))
+                     time.perf_counter() - start, "reference"))
     for config in configurations:
         if config.engine not in engines or not config.applies(scene):
             continue
         extra = (overrides or {}).get(config.engine)
         if extra:
             config = Configuration(config.label, config.engine, {**config.options, "settings": {
-                **config.options.get("settings", {}), **extra}}, config.contact_only, config.friction_only)
+                **config.options.get("settings", {}), **extra}}, config.contact_only, config.friction_only,
+                "tuned")  # a --set override is a tuning, whatever the configuration was
         say(f"{scene.name}: {config.label}")
         start = time.perf_counter()
         traj = adapters.run(scene, config.engine, **config.options)
-        runs.append((config.label, config.engine, traj, time.perf_counter() - start))
+        runs.append((config.label, config.engine, traj, time.perf_counter() - start, config.tuning))
     rows = []
-    for label, engine, traj, seconds in runs:
+    for label, engine, traj, seconds, tuning in runs:
         E = mechanical_energy(scene, traj)
         metrics = MEASURES[kind](scene, traj) if kind else {}
         x_err, R_err = against(traj, best)
@@ -458,12 +613,16 @@ def compare(scene, engines=("mujoco", "pybullet"), progress=None, configurations
         rows.append({
             "label": label, "engine": engine, "overrides": dict((overrides or {}).get(engine, {})),
             "version": traj.meta.get("engine_version") or traj.meta.get("versions", {}).get("reference"),
-            "metrics": metrics,
+            "tuning": tuning, "dt": traj.meta.get("dt"), "duration": traj.meta.get("duration"),
+            "settings": run_settings(traj), "metrics": metrics,
             "errors": {k: metrics[k] - v for k, v in exp.items() if k in metrics},
             "seconds": seconds, "approximate": list(traj.meta.get("approximate", [])), "traj": traj,
         })
+    names = list(dict.fromkeys(k for row in rows for k in row["metrics"]))
     return {"scene": scene.name, "closed_form": kind, "expected": exp, "best": f"reference {method}",
-            "contact": "contact" in scene.effects, "overrides": overrides or {}, "rows": rows}
+            "contact": "contact" in scene.effects, "overrides": overrides or {}, "dt": scene.dt,
+            "duration": scene.duration, "kinds": metric_kinds(scene, names, f"reference {method}"),
+            "energy": energy_expectation(scene), "rows": rows}
 
 
 def clean(value):
@@ -505,18 +664,36 @@ def display_label(row):
     return row["label"] + ("".join(f" {k}={v}" for k, v in extra.items()) if extra else "")
 
 
-def table_rows(result, versions=False, verdicts=None):
+def _kind(result, metric):
+    return result.get("kinds", {}).get(metric, CLOSED)
+
+
+def column_header(result, metric):
+    """The header of ``metric``'s column: "NAME error" for a closed-form quantity with a nonzero expected value,
+    else NAME (the value itself: an expected 0, or our law's answer, which is no error), tagged with its
+    reference kind, e.g. "bottom apex 1 [m] error [closed form]", "v ball5 [m/s] [our law]"."""
+    kind = _kind(result, metric)
+    shows_error = metric in result["expected"] and result["expected"][metric] and kind == CLOSED
+    return f"{metric}{' error' if shows_error else ''} [{KIND_TAGS[kind]}]"
+
+
+def table_rows(result, versions=False, verdicts=None, settings=None):
     """(headers, rows) of ``result``: per configuration the closed-form errors (or the metric where the
-    expected value is 0), the errors against the reference's best, energy change, penetration, seconds; an
-    approximating configuration is marked with "≈".
+    expected value is 0, or where the value is our law's rather than a closed form), the distances from the
+    reference's best, energy change, penetration, seconds, each header tagged with its reference kind
+    (``column_header``); an approximating configuration is marked with "≈".
 
     versions : a column with each row's engine version (the reference's package version for its rows)
     verdicts : {configuration label: verdict} (``baseline_verdicts``): a last column with each row's verdict
+    settings : a column with each row's settings (``format_settings``): None (no column), "all", or
+               {configuration label: the setting names to show}
     """
     closed = list(result["expected"])
+    extra = ["COM vs best [m]", "orientation vs best [rad]", "energy change [J]", "penetration [m]"]
     headers = ["configuration"] + (["version"] if versions else []) + \
-        [f"{k} error" if result["expected"][k] else k for k in closed] + \
-        ["COM vs best [m]", "orientation vs best [rad]", "energy change [J]", "penetration [m]", "wall [s]"]
+        [column_header(result, k) for k in closed + extra] + ["wall [s]"]
+    if settings is not None:
+        headers.append("settings")
     if verdicts is not None:
         headers.append("baseline")
     rows = []
@@ -525,32 +702,84 @@ def table_rows(result, versions=False, verdicts=None):
         cells = [display_label(row) + (" ≈" if row["approximate"] else "")]
         if versions:
             cells.append(f"{row['engine']} {row['version']}")
-        cells += [_yes_no(m.get(k)) if k in YES_NO else _cell(e.get(k)) if result["expected"][k] else _cell(m.get(k))
+        cells += [_yes_no(m.get(k)) if k in YES_NO else
+                  _cell(e.get(k)) if result["expected"][k] and _kind(result, k) == CLOSED else _cell(m.get(k))
                   for k in closed]
         cells += [_cell(m["COM vs best [m]"]), _cell(m["orientation vs best [rad]"]), _cell(m["energy change [J]"]),
                   _cell(m.get("penetration [m]")), f"{row['seconds']:.2f}"]
+        if settings is not None:
+            keys = None if settings == "all" else settings.get(row["label"], ())
+            cells.append(format_settings(row.get("settings") or {}, keys))
         if verdicts is not None:
             cells.append(verdicts.get(row["label"], "—"))
         rows.append(cells)
     return headers, rows
 
 
+def _seconds(value):
+    return "—" if value is None else (f"{value * 1e3:g} ms" if value < 1.0 else f"{value:g} s")
+
+
+def step_line(result):
+    """ "dt = 1 ms, duration = 4 s" of the comparison, and any row that ran with another dt or duration."""
+    rows = result["rows"]
+    dt, duration = result.get("dt"), result.get("duration")
+    other = [f"{display_label(r)}: dt = {_seconds(r.get('dt'))}, duration = {_seconds(r.get('duration'))}"
+             for r in rows if (r.get("dt"), r.get("duration")) != (dt, duration)]
+    return (f"dt = {_seconds(dt)}, duration = {_seconds(duration)} (every row"
+            + (f" but {'; '.join(other)})" if other else ")"))
+
+
+def reference_lines(result):
+    """What the table is held against, one line per reference kind: the closed-form values, our law's values
+    (one of several), and which columns are which kind (so "error" and "off" belong to closed forms only)."""
+    kinds = result.get("kinds", {})
+    exp = result["expected"]
+    lines = []
+    closed = [k for k in exp if kinds.get(k, CLOSED) == CLOSED]
+    law = [k for k in exp if kinds.get(k) == LAW]
+    if closed:
+        lines.append(f"{CLOSED}: " + ", ".join(f"{k} = {_cell(exp[k])}" for k in closed))
+    if law:
+        lines.append(f"{LAW}: " + ", ".join(f"{k} = {_cell(exp[k])}" for k in law)
+                     + " (the reference's answer where the mechanics leaves a choice: an engine's differs, it is "
+                       "not off)")
+    if not exp:
+        lines.append("no closed-form quantity: the columns are distances from " + result["best"])
+    by_kind = {}
+    for k in [*exp, *CONTACT_METRICS]:
+        if k in kinds:
+            by_kind.setdefault(kinds[k], []).append(k)
+    lines += [note for metric, note in METRIC_NOTES.items() if metric in exp]
+    energy = result.get("energy")
+    lines.append("reference kind of each column — " + "; ".join(
+        f"{kind}: " + ", ".join(k + (f" ({energy})" if k == "energy change [J]" and energy else "")
+                                 for k in names)
+        for kind, names in by_kind.items()) + f"; distances are from {result['best']}")
+    return lines
+
+
 def format_table(result, verdicts=None):
-    """Plain text: the scene, what it is held against, one line per configuration with its engine's version,
-    the approximations, and a footer on the baseline: with ``verdicts`` ({label: verdict}, from
+    """Plain text: the scene, dt and duration, what it is held against (each column's reference kind), one line
+    per configuration with its engine's version, each configuration's settings (from its run's meta), the
+    approximations, and a footer on the baseline: with ``verdicts`` ({label: verdict}, from
     ``baseline_verdicts``) each row's is in the last column and the footer sums them up; without, the footer
     says that no baseline was checked (so a zero exit status says only that every run finished)."""
     headers, rows = table_rows(result, versions=True, verdicts=verdicts)
     widths = [max(len(h), *(len(r[c]) for r in rows)) for c, h in enumerate(headers)]
     if result["expected"]:
-        against_what = "closed form: " + ", ".join(f"{k} = {_cell(v)}" for k, v in result["expected"].items())
+        against_what = "against closed forms" if all(
+            _kind(result, k) == CLOSED for k in result["expected"]) else "against our law (one of several)"
     elif result["best"] == "reference exact" and not result.get("contact"):
         against_what = "against the exact motion (the closed-form flow, reference exact)"
     else:
         against_what = "no closed form: against " + result["best"]
-    lines = [f"{result['scene']} — {against_what}",
+    lines = [f"{result['scene']} — {against_what}", step_line(result), *reference_lines(result),
              "  ".join(h.ljust(w) for h, w in zip(headers, widths)).rstrip()]
     lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
+    lines.append("settings (what each run used, from its meta):")
+    lines += [f"  {display_label(r)} ({r.get('tuning', 'tuned')}): {format_settings(r.get('settings') or {})}"
+              for r in result["rows"]]
     lines += approximation_notes(result)
     lines.append(baseline_footer(verdicts))
     return "\n".join(lines)
@@ -587,10 +816,15 @@ def _baseline_path(directory, engine, version):
     return os.path.join(directory, f"{engine}-{version}.json")
 
 
+BASELINE_FORMAT = 2  # 2: "runs" holds each row's dt, duration and settings beside "scenes" (its metrics); 1: metrics only
+
+
 def save_baseline(results, directory):
     """Write every engine row's metrics of ``results`` to ``directory/<engine>-<version>.json``; returns the paths.
 
-    The file maps scene → configuration label → metric → value, with the versions that made it.
+    The file maps scene → configuration label → metric → value ("scenes"), and scene → configuration label →
+    {dt, duration, settings} ("runs": what the run used, ``run_settings``), with the versions that made it.
+    Scenes this run did not touch are kept from the file already there.
     """
     from reference.simulate import package_versions
 
@@ -600,16 +834,20 @@ def save_baseline(results, directory):
             if row["engine"] == "reference":
                 continue
             key = (row["engine"], row["version"])
-            per_engine.setdefault(key, {}).setdefault(result["scene"], {})[row["label"]] = clean(row["metrics"])
+            metrics, runs = per_engine.setdefault(key, ({}, {}))
+            metrics.setdefault(result["scene"], {})[row["label"]] = clean(row["metrics"])
+            runs.setdefault(result["scene"], {})[row["label"]] = clean(
+                {"dt": row.get("dt"), "duration": row.get("duration"), "settings": row.get("settings") or {}})
     paths = []
-    for (engine, version), scenes in sorted(per_engine.items()):
+    for (engine, version), (scenes, runs) in sorted(per_engine.items()):
         path = _baseline_path(directory, engine, version)
-        doc = {"engine": engine, "version": version, "versions": package_versions(),
-               "tolerance": {"rtol": BASELINE_RTOL, "atol": BASELINE_ATOL}, "scenes": scenes}
+        doc = {"engine": engine, "version": version, "format": BASELINE_FORMAT, "versions": package_versions(),
+               "tolerance": {"rtol": BASELINE_RTOL, "atol": BASELINE_ATOL}, "scenes": scenes, "runs": runs}
         if os.path.exists(path):  # keep the scenes this run did not touch
             with open(path, encoding="utf-8") as f:
                 old = json.load(f)
             doc["scenes"] = {**old.get("scenes", {}), **scenes}
+            doc["runs"] = {**old.get("runs", {}), **runs}
         write_whole(path, json.dumps(doc, indent=1, sort_keys=True, allow_nan=False) + "\n")
         paths.append(path)
     return paths
@@ -649,68 +887,135 @@ def moved(old, new, rtol=BASELINE_RTOL, atol=BASELINE_ATOL):
 
 PASS = "pass"
 REFERENCE_VERDICT = "—"  # the reference's rows are not baselined (its tests hold it to the closed forms)
+NOT_RECORDED = "settings not recorded"  # a baseline older than BASELINE_FORMAT 2, or a row saved without them
+
+# One difference from the baseline. kind: "metric" (a metric moved beyond tolerance, appeared or disappeared),
+# "setting" (the run used another dt, duration or setting than the stored one: metric = its name), "missing"
+# (the configuration is not in the baseline).
+Change = namedtuple("Change", "engine version scene configuration metric old new kind", defaults=("metric",))
+
+
+def same_setting(old, new):
+    """Is a setting unchanged? Numbers within the baseline tolerance (a derived value such as solref may differ in
+    its last bit on another machine), lists and dicts item by item, anything else equal."""
+    if isinstance(old, bool) or isinstance(new, bool):
+        return old == new
+    if isinstance(old, (int, float)) and isinstance(new, (int, float)):
+        return not moved(float(old), float(new))
+    if isinstance(old, (list, tuple)) and isinstance(new, (list, tuple)):
+        return len(old) == len(new) and all(same_setting(a, b) for a, b in zip(old, new))
+    if isinstance(old, dict) and isinstance(new, dict):
+        return set(old) == set(new) and all(same_setting(old[k], new[k]) for k in old)
+    return old == new
+
+
+def setting_changes(stored, row):
+    """[(name, old, new)] of every dt, duration and setting of ``row`` that differs from ``stored`` (a baseline's
+    {dt, duration, settings})."""
+    old = {"dt": stored.get("dt"), "duration": stored.get("duration"), **(stored.get("settings") or {})}
+    new = clean({"dt": row.get("dt"), "duration": row.get("duration"), **(row.get("settings") or {})})
+    return [(k, old.get(k), new.get(k)) for k in dict.fromkeys([*old, *new]) if not same_setting(old.get(k), new.get(k))]
+
+
+def _load_baseline(cache, directory, engine, version):
+    """(doc, stored version, exact?) of the baseline for engine and version, or None; cached by (engine, version)."""
+    key = (engine, version)
+    if key not in cache:
+        path, stored, exact = nearest_baseline(directory, engine, version)
+        if path is None:
+            cache[key] = None
+        else:
+            with open(path, encoding="utf-8") as f:
+                cache[key] = (json.load(f), stored, exact)
+    return cache[key]
+
+
+def _stored_run(doc, scene, label):
+    """The stored {dt, duration, settings} of a configuration, or None (not recorded)."""
+    return doc.get("runs", {}).get(scene, {}).get(label)
 
 
 def baseline_verdicts(results, changes, directory):
     """{scene: {configuration label: verdict}} for ``check_baseline``'s ``changes``: "pass", "pass vs V" (the
-    nearest stored version V stood in for the engine's own), "moved: N metrics" (or "not in the baseline"),
-    "no baseline" (none stored for the engine: the check fails), or "—" for the reference's rows."""
-    out = {}
+    nearest stored version V stood in for the engine's own), "moved: N metrics", "settings changed: NAMES" (with
+    "; N metrics moved with them" — a changed setting, not a metric regression), "not in the baseline", "no
+    baseline" (none stored for the engine: the check fails), or "—" for the reference's rows; "(settings not
+    recorded)" is added where the baseline predates stored settings."""
+    out, cache = {}, {}
     for result in results:
         verdicts = out.setdefault(result["scene"], {})
         for row in result["rows"]:
             if row["engine"] == "reference":
                 verdicts[row["label"]] = REFERENCE_VERDICT
                 continue
-            path, stored, exact = nearest_baseline(directory, row["engine"], row["version"])
-            if path is None:
+            loaded = _load_baseline(cache, directory, row["engine"], row["version"])
+            if loaded is None:
                 verdicts[row["label"]] = "no baseline"
                 continue
-            mine = [c for c in changes if c[:4] == (row["engine"], row["version"], result["scene"], row["label"])]
+            doc, stored, exact = loaded
+            mine = [Change(*c) for c in changes
+                    if tuple(c[:4]) == (row["engine"], row["version"], result["scene"], row["label"])]
             vs = "" if exact else f" vs {stored}"
-            if not mine:
-                verdicts[row["label"]] = PASS + vs
-            elif mine[0][4] == "(not in the baseline)":
-                verdicts[row["label"]] = "not in the baseline" + vs
+            missing = [c for c in mine if c.kind == "missing"]
+            settings = [c.metric for c in mine if c.kind == "setting"]
+            metrics = [c for c in mine if c.kind == "metric"]
+            unrecorded = "" if missing or _stored_run(doc, result["scene"], row["label"]) else f" ({NOT_RECORDED})"
+            n = len(metrics)
+            if missing:
+                verdict = "not in the baseline"
+            elif settings:
+                verdict = f"settings changed: {', '.join(settings)}" + (
+                    f"; {n} metric{'s' if n > 1 else ''} moved with them" if n else "")
+            elif metrics:
+                verdict = f"moved: {n} metric{'s' if n > 1 else ''}"
             else:
-                verdicts[row["label"]] = f"moved: {len(mine)} metric{'s' if len(mine) > 1 else ''}" + vs
+                verdict = PASS
+            verdicts[row["label"]] = verdict + vs + unrecorded
     return out
 
 
 def check_baseline(results, directory):
-    """Every engine metric of ``results`` against the stored baselines.
+    """Every engine row of ``results`` against the stored baselines: its dt, duration and settings, then its metrics.
 
-    Returns (changes, notes): changes = [(engine, version, scene, configuration, metric, old, new)], one per
-    metric that moved beyond BASELINE_RTOL·|old| + BASELINE_ATOL, appeared or disappeared; notes = sentences
-    about which baseline each engine was compared with (the nearest stored version if its own is missing).
+    Returns (changes, notes): changes = [Change(engine, version, scene, configuration, metric, old, new, kind)]
+    — kind "setting" for each dt, duration or setting that differs from the stored one (reported as a changed
+    setting: the metrics it moved follow as kind "metric"), "metric" for each metric that moved beyond
+    BASELINE_RTOL·|old| + BASELINE_ATOL, appeared or disappeared, "missing" for a configuration the baseline
+    does not have; notes = sentences about which baseline each engine was compared with (the nearest stored
+    version if its own is missing) and which baselines do not record settings.
     """
-    changes, notes, cache = [], [], {}
+    changes, notes, cache, unrecorded = [], [], {}, set()
     for result in results:
         for row in result["rows"]:
             if row["engine"] == "reference":
                 continue
             key = (row["engine"], row["version"])
-            if key not in cache:
-                path, stored, exact = nearest_baseline(directory, *key)
-                if path is None:
-                    notes.append(f"{key[0]} {key[1]}: no baseline stored in {directory}")
-                    cache[key] = None
-                    continue
-                if not exact:
-                    notes.append(f"{key[0]} {key[1]}: no baseline for this version; compared with the nearest "
-                                 f"stored one, {key[0]} {stored}")
-                with open(path, encoding="utf-8") as f:
-                    cache[key] = (json.load(f), stored)
-            if cache[key] is None:
+            first = key not in cache
+            loaded = _load_baseline(cache, directory, *key)
+            if first and loaded is None:
+                notes.append(f"{key[0]} {key[1]}: no baseline stored in {directory}")
+            if loaded is None:
                 continue
-            doc, stored = cache[key]
+            doc, stored, exact = loaded
+            if first and not exact:
+                notes.append(f"{key[0]} {key[1]}: no baseline for this version; compared with the nearest "
+                             f"stored one, {key[0]} {stored}")
             old_metrics = doc["scenes"].get(result["scene"], {}).get(row["label"])
             if old_metrics is None:
-                changes.append((*key, result["scene"], row["label"], "(not in the baseline)", None, None))
+                changes.append(Change(*key, result["scene"], row["label"], "(not in the baseline)", None, None,
+                                      "missing"))
                 continue
+            run = _stored_run(doc, result["scene"], row["label"])
+            if run is None:
+                unrecorded.add((key[0], stored))
+            else:
+                changes += [Change(*key, result["scene"], row["label"], name, old, new, "setting")
+                            for name, old, new in setting_changes(run, row)]
             new_metrics = clean(row["metrics"])
             for metric in sorted(set(old_metrics) | set(new_metrics)):
                 old, new = old_metrics.get(metric), new_metrics.get(metric)
                 if moved(old, new):
-                    changes.append((*key, result["scene"], row["label"], metric, old, new))
+                    changes.append(Change(*key, result["scene"], row["label"], metric, old, new))
+    notes += [f"{engine} {version}: {NOT_RECORDED} in its baseline for some configurations (an older baseline "
+              "file): only their metrics were compared" for engine, version in sorted(unrecorded)]
     return changes, notes

@@ -31,10 +31,12 @@ def register(sub):
     co.add_argument("--json", action="store_true", help="print one JSON document on stdout")
     group = co.add_mutually_exclusive_group()
     group.add_argument("--save-baseline", action="store_true",
-                       help="write every engine's metrics to BASELINES/<engine>-<version>.json")
+                       help="write every engine's metrics, with each run's dt, duration and settings, to "
+                            "BASELINES/<engine>-<version>.json")
     group.add_argument("--check-baseline", action="store_true",
-                       help="a verdict per engine row, and every metric that moved beyond its tolerance; "
-                            "exit 1 if any did (or an engine has no baseline)")
+                       help="a verdict per engine row: every setting that changed (reported as such) and every "
+                            "metric that moved beyond its tolerance; exit 1 if any did (or an engine has no "
+                            "baseline)")
     co.add_argument("--baselines", default=BASELINES, help=f"the baseline directory (default {BASELINES})")
     add_parallel_arguments(co)
     co.set_defaults(func=cmd_compare)
@@ -75,8 +77,7 @@ def cmd_compare(args):
     if args.check_baseline:
         changes, notes = compare.check_baseline(results, args.baselines)
         verdicts = compare.baseline_verdicts(results, changes, args.baselines)
-        document["baseline"] = {"notes": notes, "changes": [
-            dict(zip(("engine", "version", "scene", "configuration", "metric", "old", "new"), c)) for c in changes]}
+        document["baseline"] = {"notes": notes, "changes": [c._asdict() for c in changes]}
         for doc, result in zip(document["results"], results):
             for row in doc["rows"]:
                 row["baseline"] = verdicts[result["scene"]][row["label"]]
@@ -120,11 +121,32 @@ def parse_overrides(assignments, engines):
 
 
 def format_changes(changes):
+    """What differs from the baseline: first each configuration that ran with another dt, duration or setting
+    (a changed setting, not a regression; the metrics it moved listed under it), then the metrics that moved
+    with everything else the same (regressions)."""
     if not changes:
-        return "baseline: every metric within its tolerance"
-    lines = [f"baseline: {len(changes)} metric(s) moved beyond tolerance (scene, configuration, metric: old -> new)"]
-    for engine, version, scene, label, metric, old, new in changes:
-        lines.append(f"  {scene}, {label} ({engine} {version}), {metric}: {old!r} -> {new!r}")
+        return "baseline: every setting as stored and every metric within its tolerance"
+    row_of = lambda c: (c.scene, c.configuration, c.engine, c.version)  # noqa: E731
+    changed = {}
+    for c in changes:
+        if c.kind == "setting":
+            changed.setdefault(row_of(c), []).append(c)
+    lines = []
+    if changed:
+        lines.append(f"baseline: {len(changed)} configuration(s) ran with changed settings — changed settings, not "
+                     "metric regressions (scene, configuration: setting old -> new; the metrics they moved below)")
+        for (scene, label, engine, version), settings in changed.items():
+            lines.append(f"  {scene}, {label} ({engine} {version}): settings changed: "
+                         + "; ".join(f"{c.metric}: {c.old!r} -> {c.new!r}" for c in settings))
+            for c in changes:
+                if c.kind == "metric" and row_of(c) == (scene, label, engine, version):
+                    lines.append(f"    moved with them: {c.metric}: {c.old!r} -> {c.new!r}")
+    regressions = [c for c in changes if c.kind != "setting" and row_of(c) not in changed]
+    if regressions:
+        lines.append(f"baseline: {len(regressions)} metric(s) moved beyond tolerance with the same settings "
+                     "(scene, configuration, metric: old -> new)")
+        for c in regressions:
+            lines.append(f"  {c.scene}, {c.configuration} ({c.engine} {c.version}), {c.metric}: {c.old!r} -> {c.new!r}")
     return "\n".join(lines)
 
 

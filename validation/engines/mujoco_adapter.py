@@ -24,7 +24,8 @@ Translation (see also ``validation.engines`` and docs/engines.md):
   r̈ + B ṙ + K r = (1 − d) a₀ while in contact (MuJoCo's "Solver parameters": a₁ + d (b v + k r) = (1 − d) a₀
   with b = B/dmax, k = K d/dmax²). The contact only pushes, so it lets go when B ṙ + K r reaches 0, before r
   returns to 0: the rebound is the unilateral Kelvin–Voigt one, ``unilateral_restitution(ζ)`` (closed form),
-  and ``damping_ratio`` inverts it. K = (π/τ)² with τ the contact time (``contact_time``, default 10 dt),
+  and ``damping_ratio`` inverts it. K = (π/τ)² with τ the contact time (``contact_time``, default 10 dt;
+  ``settings={"contact_time": S}`` holds it at S seconds whatever dt, so a sweep over dt keeps one stiffness),
   B = 2ζ√K. The bilateral formula ζ = −ln ε/√(π² + ln² ε) would overshoot ε (0.550 instead of 0.5). What MuJoCo
   then achieves also depends on the step (contacts are found at step starts): measured, and marked
   *approximate* in the result, never claimed exact.
@@ -48,7 +49,8 @@ from .translation import body_lines, effect_lines, engine_initial_frames, open_e
 from .settings import Setting, describe, resolve
 
 __all__ = ["Session", "mjcf", "explain", "version", "INTEGRATORS", "DEFAULT_INTEGRATOR", "SETTINGS",
-           "contact_parameters", "damping_ratio", "unilateral_restitution"]
+           "contact_parameters", "damping_ratio", "unilateral_restitution", "MUJOCO_DEFAULTS",
+           "MUJOCO_DEFAULT_INTEGRATOR", "CONTACT_STEPS"]
 
 # Our option value → MuJoCo's integrator attribute (the names MJCF uses).
 INTEGRATORS = {"rk4": "RK4", "euler": "Euler", "implicit": "implicit", "implicitfast": "implicitfast"}
@@ -79,6 +81,14 @@ SETTINGS = (
     Setting("solver", "choice", "newton", "constraint solver (MuJoCo's default newton)", choices=tuple(SOLVERS)),
 )
 
+# Every setting at MuJoCo's own value, as a user gets it without tuning anything ("mujoco defaults" in ``rigid
+# compare``, with MuJoCo's default integrator Euler): solref (timeconst 0.02 s, dampratio 1) and solimp
+# (0.9, 0.95, 0.001, 0.5, 2) instead of the restitution mapping (MuJoCo has no ε: its default contact is
+# critically damped whatever the scene's ε), the pyramidal cone, tolerance 1e-8. The scene's μ, gravity, dt and
+# shapes are still translated.
+MUJOCO_DEFAULTS = {"cone": "pyramidal", "impratio": 1.0, "solref": (0.02, 1.0), "solimp": (0.9, 0.95, 0.001, 0.5, 2.0),
+                   "noslip_iterations": 0, "iterations": 100, "tolerance": 1e-8, "solver": "newton"}
+MUJOCO_DEFAULT_INTEGRATOR = "euler"
 
 LOG = logging.getLogger(__name__)
 
@@ -151,10 +161,12 @@ def contact_parameters(scene, dt, values):
     eps = contact.restitution
     mu = contact.friction if "friction" in scene.effects else 0.0
     tau = values["contact_time"] if values["contact_time"] is not None else CONTACT_STEPS * dt
+    tau_from = f"{CONTACT_STEPS} dt" if values["contact_time"] is None else "given (s)"
     zeta = damping_ratio(eps)
     achieved = unilateral_restitution(zeta)
     if values["solref"] is not None:
         solref, mapping = tuple(values["solref"]), "solref given by --set (the restitution mapping is not used)"
+        tau, tau_from = None, "not used (solref given)"
     else:
         omega0 = math.pi / tau  # K = (π/τ)²: an undamped contact would last τ
         solref = (-omega0**2, -2.0 * zeta * omega0)  # direct form (−K, −B), mass-normalised
@@ -163,16 +175,21 @@ def contact_parameters(scene, dt, values):
                    f"w0 = pi/tau = {omega0:.6g} rad/s; solref = (-K, -B) = (-w0^2, -2 zeta w0) = "
                    f"({solref[0]:.6g}, {solref[1]:.6g})")
     solimp = tuple(values["solimp"]) if values["solimp"] is not None else (IMPEDANCE, IMPEDANCE, 0.001, 0.5, 2.0)
-    approximate = [f"restitution {eps:g}: MuJoCo's soft contact (a spring-damper of about {tau:g} s) mapped to "
-                   "solref; the contact penetrates and the rebound is approximate"
-                   + (f" (eps below e^-2 needs overdamping: critical damping gives {achieved:.3f})"
-                      if eps < achieved - 1e-12 else "")]
+    if tau is None:
+        approximate = [f"restitution {eps:g}: not represented (solref = {list(solref)} given, not mapped from eps); "
+                       "MuJoCo's soft contact penetrates"]
+    else:
+        approximate = [f"restitution {eps:g}: MuJoCo's soft contact (a spring-damper of about {tau:g} s) mapped to "
+                       "solref; the contact penetrates and the rebound is approximate"
+                       + (f" (eps below e^-2 needs overdamping: critical damping gives {achieved:.3f})"
+                          if eps < achieved - 1e-12 else "")]
     if mu > 0.0 and values["cone"] == "pyramidal":
         approximate.append(f"friction {mu:g}: pyramidal cone (the limit depends on the slip direction)")
     if mu > 0.0:
         approximate.append(f"friction {mu:g}: soft (regularised) friction, a sticking body creeps")
     return {"solref": solref, "solimp": solimp, "condim": 3 if mu > 0.0 else 1, "friction": (mu, 0.0, 0.0),
-            "mapping": mapping, "approximate": approximate, "contact_time": tau, "zeta": zeta,
+            "mapping": mapping, "approximate": approximate, "contact_time": tau, "contact_time_from": tau_from,
+            "zeta": zeta,
             "mapped_restitution": achieved}
 
 
@@ -301,6 +318,7 @@ class Session:
                 "contact": "on", "cone": values["cone"], "impratio": values["impratio"],
                 "solref": list(c["solref"]), "solimp": list(c["solimp"]), "condim": c["condim"],
                 "friction": list(c["friction"]), "restitution_mapping": c["mapping"],
+                "contact_time": c["contact_time"], "contact_time_from": c["contact_time_from"],
                 "noslip_iterations": values["noslip_iterations"], "iterations": values["iterations"],
                 "tolerance": values["tolerance"], "solver": values["solver"]})
             self.approximate = c["approximate"]

@@ -17,6 +17,9 @@ Translation (see also ``validation.engines`` and docs/engines.md), each item mea
 * velocity clamp: a multibody clamps its base velocities to 100 m/s and 100 rad/s unless told otherwise;
   ``maxJointVelocity`` is raised to ``MAX_VELOCITY``.
 * sleeping: disabled (``ACTIVATION_STATE_DISABLE_SLEEPING``) so that a slow body is never frozen.
+* every one of these choices is a setting (``SETTINGS``: linearDamping, angularDamping, maxJointVelocity,
+  sleeping, and the engine parameters below); ``PYBULLET_DEFAULTS`` sets each to pybullet's own value, the
+  "out of the box" configuration of ``rigid compare``.
 * time step: ``fixedTimeStep = dt`` with ``numSubSteps = 0``: every ``stepSimulation`` is one step of
   fixedTimeStep, no sub-stepping.
 * integrator: pybullet has one: semi-implicit (symplectic) Euler, v ← v + h a(x, v), then x ← x + h v.
@@ -37,7 +40,7 @@ from ..errors import EngineError
 from .translation import body_lines, effect_lines, engine_initial_frames, open_engine, state_from_engine
 from .settings import Setting, describe, resolve
 
-__all__ = ["Session", "explain", "version", "MAX_VELOCITY"]
+__all__ = ["Session", "explain", "version", "MAX_VELOCITY", "SETTINGS", "PYBULLET_DEFAULTS"]
 
 # Above any speed a scene can mean (m/s and rad/s), so that pybullet's clamp of base velocities never acts.
 MAX_VELOCITY = 1e10
@@ -89,7 +92,24 @@ SETTINGS = (
             "this, m (pybullet's default -0.04)"),
     Setting("collisionMargin", "float", None, "every shape's collision margin, m (pybullet's default 0.001: inside "
             "a box, outside a mesh)", low=0.0),
+    Setting("linearDamping", "float", 0.0, "pybullet's own linear damping of every body (its default 0.04 damps "
+            "every scene: set to 0 here; the scene's damping is applied as a force)", low=0.0),
+    Setting("angularDamping", "float", 0.0, "pybullet's own angular damping of every body (its default 0.04: set "
+            "to 0 here)", low=0.0),
+    Setting("maxJointVelocity", "float", MAX_VELOCITY, "clamp of a multibody's base velocities, m/s and rad/s "
+            "(pybullet's default 100: raised here so that it never acts)", positive=True),
+    Setting("sleeping", "int", 0, "1: pybullet may put a slow body to sleep (its default); 0: never (here)", low=0),
 )
+
+# Every setting at pybullet's own value, as a user gets it without tuning anything ("pybullet defaults" in
+# ``rigid compare``): restitutionVelocityThreshold 0.2 m/s, damping 0.04, the 100 m/s clamp, sleeping allowed.
+# Only the translation of the scene itself stays (√ε and √μ on every body, gravity, dt, shapes); collisionMargin
+# is left unset, which is pybullet's own default.
+PYBULLET_DEFAULTS = {"restitutionVelocityThreshold": 0.2, "contactBreakingThreshold": 0.02, "contactERP": 0.08,
+                     "erp": 0.2, "frictionERP": 0.2, "enableConeFriction": 1, "numSolverIterations": 50,
+                     "solverResidualThreshold": 1e-7, "useSplitImpulse": 1, "splitImpulsePenetrationThreshold": -0.04,
+                     "linearDamping": 0.04, "angularDamping": 0.04,
+                     "maxJointVelocity": 100.0, "sleeping": 1}
 ENGINE_PARAMETERS = ("restitutionVelocityThreshold", "contactBreakingThreshold", "contactERP", "erp",
                      "frictionERP", "enableConeFriction", "numSolverIterations", "solverResidualThreshold",
                      "useSplitImpulse", "splitImpulsePenetrationThreshold")
@@ -136,6 +156,10 @@ class Session:
         values, chosen = resolve("pybullet", SETTINGS, settings)
         params, self.material = engine_parameters(scene, dt, values)
         self.margin = values["collisionMargin"]
+        self.body_dynamics = {"linearDamping": float(values["linearDamping"]),
+                              "angularDamping": float(values["angularDamping"]),
+                              "maxJointVelocity": float(values["maxJointVelocity"])}
+        self.sleeping = bool(values["sleeping"])
         self.client = p.connect(p.DIRECT)
         self._h = None
         self.max_penetration = 0.0
@@ -159,12 +183,10 @@ class Session:
             "fixedTimeStep": "dt (the last output interval: equal steps <= dt)",
             "numSubSteps": 0,
             "gravity": [float(x) for x in g],
-            "linearDamping": 0.0,
-            "angularDamping": 0.0,
+            **self.body_dynamics,
             "scene damping": "external force -c p and torque -k L at the start of each step" if self.damping
             else "none",
-            "maxJointVelocity": MAX_VELOCITY,
-            "sleeping": "disabled",
+            "sleeping": "allowed (pybullet's default)" if self.sleeping else "disabled",
             "given": dict(chosen),
         }
         self.approximate = []
@@ -216,9 +238,9 @@ class Session:
                               useMaximalCoordinates=self.maximal, physicsClientId=c)
         if b < 0:
             raise EngineError(f"pybullet: createMultiBody failed for body {body.name!r}")
-        p.changeDynamics(b, -1, mass=float(m), localInertiaDiagonal=I.tolist(), linearDamping=0.0,
-                         angularDamping=0.0, maxJointVelocity=MAX_VELOCITY,
-                         activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING, physicsClientId=c)
+        sleep = {} if self.sleeping else {"activationState": p.ACTIVATION_STATE_DISABLE_SLEEPING}
+        p.changeDynamics(b, -1, mass=float(m), localInertiaDiagonal=I.tolist(), **self.body_dynamics, **sleep,
+                         physicsClientId=c)
         if self.contact:
             self._material(b)
         else:
@@ -333,15 +355,23 @@ def explain(scene, bodies="multibody", maximal_coordinates=None, settings=None, 
         "f = -c p, tau = -k L are applied as external force/torque at the COM at the start of each step "
         "(explicit, first order)",
     )
+    if "damping" not in scene.effects and (values["linearDamping"] or values["angularDamping"]):
+        lines = [line if not line.startswith("  damping: not declared") else
+                 "  damping: not declared, but pybullet's own damping is set (below): the bodies are damped"
+                 for line in lines]
     lines += [
-        "  engine damping: linearDamping = angularDamping = 0 (pybullet's default 0.04 would damp every scene)",
+        "  engine damping: " + (f"linearDamping = angularDamping = {values['linearDamping']:g}"
+                                if values["linearDamping"] == values["angularDamping"] else
+                                f"linearDamping = {values['linearDamping']:g}, angularDamping = "
+                                f"{values['angularDamping']:g}")
+        + " (pybullet's default 0.04 would damp every scene; 0 unless set)",
         "  time step: fixedTimeStep = dt, numSubSteps = 0 (one step per stepSimulation)",
         "  integrator: semi-implicit Euler (pybullet has no other); the scene's integrator name applies to the "
         "reference only",
         "  gyroscopic term omega x J omega: included — " + (
             "implicitly (energy decays slowly)" if maximal else "explicitly (energy grows slowly)"),
-        f"  base velocity clamp (100 m/s, 100 rad/s by default): raised to {MAX_VELOCITY:g} (maxJointVelocity)",
-        "  sleeping: disabled",
+        f"  base velocity clamp (100 m/s, 100 rad/s by default): maxJointVelocity = {values['maxJointVelocity']:g}",
+        "  sleeping: " + ("allowed (pybullet's default)" if values["sleeping"] else "disabled"),
     ]
     approximate = []
     if "contact" in scene.effects:

@@ -33,91 +33,291 @@ def _metric(results, scene, label, metric, error=False):
     return (row["errors"] if error else row["metrics"]).get(metric, float("nan"))
 
 
+def _kind(results, scene, metric):
+    return results[scene].get("kinds", {}).get(metric, compare.CLOSED)
+
+
 def findings(results):
-    """What each engine gets wrong and why: (engine, finding with its numbers) from this run's results."""
-    out = []
-    g = lambda *a, **k: _metric(results, *a, **k)  # noqa: E731
+    """What each engine gets wrong and why, from this run's results: [(engine, finding with its numbers, quotes)],
+    quotes = [(scene, configuration, metric, reference kind)] of every number the finding quotes — so that a
+    finding that calls an engine "off" can be checked to quote closed forms only."""
+    out, quoted = [], []
+
+    def g(scene, label, metric, error=False):
+        quoted.append((scene, label, metric, _kind(results, scene, metric)))
+        return _metric(results, scene, label, metric, error=error)
+
+    def add(engine, text):
+        out.append((engine, text, list(quoted)))
+        quoted.clear()
+
+    def never(scene, label, metric):
+        return math.isnan(g(scene, label, metric))
+
     if "ball-drop" in results:
         h0 = 0.9
         eps_mj = math.sqrt(g("ball-drop", "mujoco rk4", "bottom apex 1 [m]") / h0)
-        out.append(("MuJoCo", f"**No restitution coefficient.** Its contact is a spring–damper; ε = 0.8 mapped "
-                    f"to solref through the unilateral spring–damper's closed form rebounds with ε = {eps_mj:.4f} "
-                    f"(ball-drop, RK4, first apex), and the ball sinks "
-                    f"{g('ball-drop', 'mujoco rk4', 'penetration [m]') * 1e3:.1f} mm into the plane on impact "
-                    "(contact time 10 dt). The rest of the mapping error comes from finding contacts at step "
-                    "starts only (tests/test_engines_contact.py: 0.5 → 0.512 at dt 1e-4, 0.4997 at 2.5e-5)."))
+        add("MuJoCo", f"**No restitution coefficient.** Its contact is a spring–damper; ε = 0.8 mapped "
+            f"to solref through the unilateral spring–damper's closed form (the tuned rows: contact time 10 dt, "
+            f"solimp 0.99) rebounds with ε = {eps_mj:.4f} (ball-drop, RK4, first apex), and the ball sinks "
+            f"{g('ball-drop', 'mujoco rk4', 'penetration [m]') * 1e3:.1f} mm into the plane on impact. "
+            "The rest of the mapping error comes from finding contacts at step "
+            "starts only (tests/test_engines_contact.py: 0.5 → 0.512 at dt 1e-4, 0.4997 at 2.5e-5).")
+        if _row(results, "ball-drop", "mujoco defaults") is not None:
+            add("MuJoCo", "**Out of the box, nothing bounces.** With MuJoCo's own solref (0.02 s, damping ratio 1: "
+                "critically damped whatever the scene's ε), solimp (0.9, 0.95) and Euler (\"mujoco defaults\") the "
+                "ball of ball-drop "
+                + ("shows no free flight after its first impact (no bounce clear of the plane; its largest "
+                   f"distance from the exact motion is {g('ball-drop', 'mujoco defaults', 'COM vs best [m]'):.3f} m, "
+                   "the height of the first apex)" if never("ball-drop", "mujoco defaults", "bottom apex 1 [m]") else
+                   f"rebounds to {g('ball-drop', 'mujoco defaults', 'bottom apex 1 [m]'):.3f} m")
+                + f" and sinks {g('ball-drop', 'mujoco defaults', 'penetration [m]') * 1e3:.1f} mm: the restitution "
+                "mapping of the tuned rows is what makes MuJoCo bounce at all.")
     if "box-resting" in results:
-        out.append(("MuJoCo", f"**Soft contact at rest.** A box resting on the plane sinks "
-                    f"{g('box-resting', 'mujoco rk4', 'drift at rest [m]'):.2e} m (RK4) and "
-                    f"{g('box-resting', 'mujoco euler', 'drift at rest [m]'):.2e} m (Euler) over 10 s; the "
-                    "reference's resting contact holds it to round-off."))
+        add("MuJoCo", f"**Soft contact at rest.** A box resting on the plane sinks "
+            f"{g('box-resting', 'mujoco rk4', 'drift at rest [m]'):.2e} m (RK4) and "
+            f"{g('box-resting', 'mujoco euler', 'drift at rest [m]'):.2e} m (Euler) over 10 s with the tuned "
+            "solimp 0.99"
+            + (f", {g('box-resting', 'mujoco defaults', 'drift at rest [m]'):.2e} m with MuJoCo's defaults"
+               if _row(results, "box-resting", "mujoco defaults") else "")
+            + "; the reference's resting contact holds it to round-off.")
     if "box-slide-stop" in results:
-        out.append(("MuJoCo", f"**The pyramidal cone depends on direction.** A box launched along (2.4, 1, 0) "
-                    f"stops {g('box-slide-stop', 'mujoco rk4 pyramidal', 'stopping distance [m]', error=True):+.3f}"
-                    f" m from the closed form with MuJoCo's default pyramidal cone, "
-                    f"{g('box-slide-stop', 'mujoco rk4', 'stopping distance [m]', error=True):+.4f} m with the "
-                    "elliptic one (used here by default)."))
+        add("MuJoCo", f"**The pyramidal cone depends on direction.** A box launched along (2.4, 1, 0) "
+            f"stops {g('box-slide-stop', 'mujoco rk4 pyramidal', 'stopping distance [m]', error=True):+.3f}"
+            f" m off the closed form with MuJoCo's default pyramidal cone (RK4, the rest tuned), "
+            f"{g('box-slide-stop', 'mujoco rk4', 'stopping distance [m]', error=True):+.4f} m with the "
+            "elliptic one (the tuned rows' choice)"
+            + (f", {g('box-slide-stop', 'mujoco defaults', 'stopping distance [m]', error=True):+.3f} m with every "
+               "setting MuJoCo's own" if _row(results, "box-slide-stop", "mujoco defaults") else "") + ".")
     if "incline-yawed" in results and "incline-slide" in results:
-        out.append(("MuJoCo", "**The pyramid on a yawed incline.** The same box on the same incline, turned 45° about "
-                    "the normal, slides "
-                    f"{g('incline-yawed', 'mujoco rk4 pyramidal', 'acceleration [m/s²]', error=True):+.3f} m/s² off "
-                    "g(sin θ − μ cos θ) with the pyramidal cone (along its edges: "
-                    f"{g('incline-slide', 'mujoco rk4 pyramidal', 'acceleration [m/s²]', error=True):+.1e}), "
-                    f"{g('incline-yawed', 'mujoco rk4', 'acceleration [m/s²]', error=True):+.1e} with the elliptic one."))
-        out.append(("pybullet", "**Friction depends on direction, even with the cone.** With enableConeFriction = 1 "
-                    "the multibody box slides down the incline "
-                    f"{g('incline-slide', 'pybullet', 'acceleration [m/s²]', error=True):+.1e} m/s² off the closed "
-                    "form along its edges, but "
-                    f"{g('incline-yawed', 'pybullet', 'acceleration [m/s²]', error=True):+.3f} m/s² off turned 45°. "
-                    "Maximal-coordinates bodies ignore the setting (two friction directions per contact): "
-                    f"{g('incline-slide', 'pybullet maximal', 'acceleration [m/s²]', error=True):+.3f} m/s² both ways, "
-                    "and the box turns by "
-                    f"{g('incline-slide', 'pybullet maximal', 'orientation vs best [rad]'):.2f} rad while it slides."))
+        add("MuJoCo", "**The pyramid on a yawed incline.** The same box on the same incline, turned 45° about "
+            "the normal, slides "
+            f"{g('incline-yawed', 'mujoco rk4 pyramidal', 'acceleration [m/s²]', error=True):+.3f} m/s² off "
+            "g(sin θ − μ cos θ) with the pyramidal cone (along its edges: "
+            f"{g('incline-slide', 'mujoco rk4 pyramidal', 'acceleration [m/s²]', error=True):+.1e}), "
+            f"{g('incline-yawed', 'mujoco rk4', 'acceleration [m/s²]', error=True):+.1e} with the elliptic one.")
+        add("pybullet", "**Friction depends on direction, even with the cone.** With enableConeFriction = 1 "
+            "the multibody box slides down the incline "
+            f"{g('incline-slide', 'pybullet', 'acceleration [m/s²]', error=True):+.1e} m/s² off the closed "
+            "form along its edges, but "
+            f"{g('incline-yawed', 'pybullet', 'acceleration [m/s²]', error=True):+.3f} m/s² off turned 45°. "
+            "Maximal-coordinates bodies ignore the setting (two friction directions per contact): "
+            f"{g('incline-slide', 'pybullet maximal', 'acceleration [m/s²]', error=True):+.3f} m/s² both ways, "
+            "and the box turns by "
+            f"{g('incline-slide', 'pybullet maximal', 'orientation vs best [rad]'):.2f} rad while it slides "
+            "(straight down in the closed form).")
     if "incline-stick" in results:
-        out.append(("MuJoCo", f"**Soft friction creeps.** A box that static friction must hold on a 30° incline "
-                    f"(μ = 0.7) creeps {g('incline-stick', 'mujoco rk4', 'drift at rest [m]') * 1e3:.2f} mm in "
-                    "2 s (friction is regularised like the normal force)."))
+        add("MuJoCo", f"**Soft friction creeps.** A box that static friction must hold on a 30° incline "
+            f"(μ = 0.7) creeps {g('incline-stick', 'mujoco rk4', 'drift at rest [m]') * 1e3:.2f} mm in "
+            "2 s (friction is regularised like the normal force).")
     if "ball-drop" in results:
-        out.append(("pybullet", "**Defaults that change restitution.** With its defaults (contactERP 0.08, "
-                    "contactBreakingThreshold 0.02 m) the ball's second apex misses by "
-                    f"{g('ball-drop', 'pybullet', 'bottom apex 2 [m]', error=True):+.3f} m and the third bounce "
-                    + ("never happens" if math.isnan(g('ball-drop', 'pybullet', 'bottom apex 3 [m]')) else "is off")
-                    + "; with contactBreakingThreshold 1e-4, contactERP 0 and erp 0 (\"pybullet exact-eps\") "
-                    f"the apexes are within {max(abs(g('ball-drop', 'pybullet exact-eps', f'bottom apex {k} [m]', error=True)) for k in (1, 2, 3)):.1e} m. "
-                    "Its restitution is the product of the two bodies' (each body gets √ε) and applies only above "
-                    "restitutionVelocityThreshold (set to the reference's resting speed)."))
+        add("pybullet", "**What its contact defaults do to restitution.** With pybullet's own contactERP 0.08 and "
+            "contactBreakingThreshold 0.02 m (kept in the row \"pybullet\", which is tuned otherwise: "
+            "restitutionVelocityThreshold at the reference's resting speed, damping 0, no velocity clamp, no "
+            "sleeping) the ball's second apex misses by "
+            f"{g('ball-drop', 'pybullet', 'bottom apex 2 [m]', error=True):+.3f} m and the third bounce "
+            + ("never happens" if never('ball-drop', 'pybullet', 'bottom apex 3 [m]') else "is off")
+            + "; with contactBreakingThreshold 1e-4, contactERP 0 and erp 0 (\"pybullet exact-eps\") "
+            f"the apexes are within {max(abs(g('ball-drop', 'pybullet exact-eps', f'bottom apex {k} [m]', error=True)) for k in (1, 2, 3)):.1e} m. "
+            "Its restitution is the product of the two bodies' (each body gets √ε) and applies only above "
+            "restitutionVelocityThreshold."
+            + (" Out of the box (\"pybullet defaults\": threshold 0.2 m/s, damping 0.04, the 100 m/s clamp, "
+               "sleeping allowed) the ball "
+               + ("hardly bounces: its largest distance from the exact motion is "
+                  f"{g('ball-drop', 'pybullet defaults', 'COM vs best [m]'):.3f} m, about the first apex height, and "
+                  "with the damping no flight is ballistic, so its table shows no apex or impact time"
+                  if never('ball-drop', 'pybullet defaults', 'bottom apex 1 [m]')
+                  else f"misses the first apex by {g('ball-drop', 'pybullet defaults', 'bottom apex 1 [m]', error=True):+.3f} m")
+               + " (measured: without the default damping 0.04 it bounces)."
+               if _row(results, "ball-drop", "pybullet defaults") else ""))
+    if "box-stack" in results and "elastic-ball" in results and _row(results, "box-stack", "pybullet exact-eps"):
+        collapses = g("box-stack", "pybullet exact-eps", "drift at rest [m]") > STACK_COLLAPSE
+        add("pybullet", "**The exact-restitution settings break other scenes.** The same \"pybullet exact-eps\" "
+            "(no speculative margin, no push-out) " + ("lets box-stack collapse" if collapses else "holds box-stack")
+            + ": the boxes, which should stay at rest, "
+            f"drift {g('box-stack', 'pybullet exact-eps', 'drift at rest [m]'):.2f} m and the stack loses "
+            f"{-g('box-stack', 'pybullet exact-eps', 'energy change [J]'):.1f} J; on the elastic ball it gains "
+            f"{g('elastic-ball', 'pybullet exact-eps', 'energy change [J]'):+.1f} J over the run (energy must "
+            "stay constant). Its better restitution costs resting contact: no one configuration of pybullet "
+            "passes every scene (the table of worst failures below).")
     if "box-flat-drop" in results:
-        out.append(("pybullet", f"**Sequential impulses spin a flat landing.** A box landing flat on four corners "
-                    f"turns by {g('box-flat-drop', 'pybullet', 'orientation vs best [rad]'):.3f} rad (multibody) "
-                    "— contacts resolved one after another tip it, the failure the lecture's simultaneous impulse "
-                    "avoids; MuJoCo's joint solve keeps it flat "
-                    f"({sci(g('box-flat-drop', 'mujoco rk4', 'orientation vs best [rad]'))} rad)."))
+        add("pybullet", f"**Sequential impulses spin a flat landing.** A box landing flat on four corners "
+            f"turns by {g('box-flat-drop', 'pybullet', 'orientation vs best [rad]'):.3f} rad (multibody) "
+            "— contacts resolved one after another tip it, the failure the lecture's simultaneous impulse "
+            "avoids (by symmetry the closed form stays flat); MuJoCo's joint solve keeps it flat "
+            f"({sci(g('box-flat-drop', 'mujoco rk4', 'orientation vs best [rad]'))} rad).")
     if "bullet-wall" in results:
         tunnel = [label for label in ("mujoco rk4", "pybullet") if g("bullet-wall", label, "tunnelled") == 1.0]
-        out.append(("both", f"**Tunnelling.** A 1 cm ball at 100 m/s against a 1 cm wall at dt = 1e-2: "
-                    + (", ".join(tunnel) + " let it pass through" if tunnel else "neither lets it pass")
-                    + " (no continuous collision detection by default); the reference's time of impact finds "
-                    "the hit at 5 ms."))
+        add("both", f"**Tunnelling.** A 1 cm ball at 100 m/s against a 1 cm wall at dt = 1e-2: "
+            + (", ".join(tunnel) + " let it pass through" if tunnel else "neither lets it pass")
+            + " (no continuous collision detection by default); the reference's time of impact finds "
+            "the hit at 5 ms.")
     if "cradle-gaps" in results:
-        out.append(("both", "**Newton's cradle.** With 1 mm gaps and ε = 1 the last ball should leave at 1 m/s; "
-                    f"it leaves {g('cradle-gaps', 'mujoco rk4', 'v ball5 [m/s]', error=True):+.3f} m/s off in "
-                    f"MuJoCo (soft contacts overlap in time) and "
-                    f"{g('cradle-gaps', 'pybullet', 'v ball5 [m/s]', error=True):+.3f} m/s in pybullet."))
+        add("both", "**Newton's cradle.** With 1 mm gaps and ε = 1 the impacts come one pair at a time and the "
+            "last ball should leave at 1 m/s (closed form); "
+            f"it leaves {g('cradle-gaps', 'mujoco rk4', 'v ball5 [m/s]', error=True):+.3f} m/s off in "
+            f"MuJoCo (soft contacts overlap in time) and "
+            f"{g('cradle-gaps', 'pybullet', 'v ball5 [m/s]', error=True):+.3f} m/s in pybullet.")
+    if "cradle-touching" in results:
+        add("both", "**The touching cradle has no unique answer.** When the balls touch, the impact is "
+            "simultaneous and its outcome depends on the law: the reference's impacts in rounds send the last "
+            "ball away at 1 m/s, one law of several. Its table shows each engine's velocities beside that law's "
+            f"(MuJoCo RK4's last ball: {g('cradle-touching', 'mujoco rk4', 'v ball5 [m/s]'):.3f} m/s, pybullet's "
+            f"{g('cradle-touching', 'pybullet', 'v ball5 [m/s]'):.3f} m/s), differences, not errors.")
+    if "billiard-break" in results:
+        key = "horizontal momentum change [N s]"
+        change = {r["label"]: g("billiard-break", r["label"], key) for r in results["billiard-break"]["rows"]}
+        kept = [v for v in change.values() if v <= MOMENTUM_KEPT]
+        lost = {label: v for label, v in change.items() if v > MOMENTUM_KEPT}
+        add("both", "**The billiard break is chaotic.** Its distances from the reference's run (MuJoCo RK4 "
+            f"{g('billiard-break', 'mujoco rk4', 'COM vs best [m]'):.2f} m) say nothing about correctness; only "
+            "statistics and conserved quantities compare: "
+            + (f"{len(kept)} of {len(change)} configurations conserve the horizontal momentum to "
+               f"{sci(max(kept))} N s" if kept else "no configuration conserves the horizontal momentum")
+            + ("; " + ", ".join(f"{label} changes it by {v:.2g} N s" for label, v in lost.items())
+               + " (pybullet's default damping 0.04 takes momentum)" * any("pybullet defaults" == k for k in lost)
+               if lost else "") + ".")
     if "ball-drop" in results:
-        out.append(("both", "**First-order time stepping.** MuJoCo's Euler and pybullet's semi-implicit Euler "
-                    f"land {g('ball-drop', 'mujoco euler', 'impact 1 [s]', error=True) * 1e3:+.2f} ms off the "
-                    "closed-form first impact (the free fall alone errs by ½ g dt t); MuJoCo's RK4 lands "
-                    f"{sci(g('ball-drop', 'mujoco rk4', 'impact 1 [s]', error=True))} s off."))
+        add("both", "**First-order time stepping, before any contact.** The first impact time is the free fall "
+            "from the release: it tests the integrator, not the contact. MuJoCo's Euler and pybullet's "
+            f"semi-implicit Euler land {g('ball-drop', 'mujoco euler', 'impact 1 [s]', error=True) * 1e3:+.2f} ms "
+            "off its closed form (the free fall alone errs by ½ g dt t); MuJoCo's RK4 lands "
+            f"{sci(g('ball-drop', 'mujoco rk4', 'impact 1 [s]', error=True))} s off — and then sinks "
+            f"{g('ball-drop', 'mujoco rk4', 'penetration [m]') * 1e3:.1f} mm into the plane: what the contact "
+            "does shows in the apexes and the penetration.")
     return out
 
 
+MOMENTUM_KEPT = 1e-9  # N s: conserved (round-off over the break's impacts is ~1e-16 N s)
+STACK_COLLAPSE = 0.05  # m: a drift of a quarter of the stack's 0.2 m boxes is a collapse, not a creep
+
+
+def _size(scene):
+    """The smallest dimension of the scene's moving bodies, m (a box's shortest side, a sphere's diameter)."""
+    sizes = []
+    for b in scene.bodies:
+        if b.static:
+            continue
+        if b.shape == "box":
+            sizes.append(float(min(b.size)))
+        elif b.shape == "sphere":
+            sizes.append(2.0 * float(b.radius))
+        elif b.shape == "convex":
+            import numpy as np
+
+            v = np.asarray(b.vertices, dtype=float)
+            sizes.append(float(np.min(v.max(axis=0) - v.min(axis=0))))
+    return min(sizes) if sizes else 1.0
+
+
+def _scale(scene, metric, expected):
+    """What a closed-form quantity's miss is measured in: |expected| if it is not 0, else the scale of the
+    scene (the smallest body for a drift, the fastest initial speed for a velocity, Σ m|v₀| for a momentum)."""
+    import numpy as np
+
+    if expected:
+        return abs(expected)
+    moving = [b for b in scene.bodies if not b.static]
+    if metric.startswith("drift"):
+        return _size(scene)
+    if metric.startswith(("v ", "final speed")):
+        return max(float(np.linalg.norm(b.velocity)) for b in moving) or 1.0
+    if "angular momentum" in metric:
+        return sum(float(np.linalg.norm(np.cross(b.position, b.mass * np.asarray(b.velocity)))) for b in moving) \
+            + sum(float(np.linalg.norm(b.angular_velocity)) * float(np.max(np.linalg.eigvalsh(b.J0)))
+                  for b in moving) or 1.0
+    if "momentum" in metric:
+        return sum(b.mass * float(np.linalg.norm(b.velocity)) for b in moving) or 1.0
+    return 1.0
+
+
+WORST = 3  # misses listed per configuration, each in another scene (tunnelling alone would hide the rest)
+
+
+def worst_failures(results, scenes, count=WORST):
+    """Per engine configuration, over every scene it ran: its ``count`` worst misses of a closed-form quantity, each
+    in a different scene (relative to the expected value, or to the scene's scale where that is 0; a quantity
+    that never happened, such as a bounce that does not come, counts as a 100 % miss), and its largest energy
+    gain (nothing in these scenes adds energy). Returns [{label, engine, tuning, worst: [{scene, metric, value,
+    expected, miss}, …] worst first, gain: {scene, joules} | None}] in the order of compare.COMPARED."""
+    out = {c.label: None for c in compare.COMPARED}  # the order of the configurations
+    for name, result in results.items():
+        scene = scenes[name]
+        for row in result["rows"]:
+            if row["engine"] == "reference":
+                continue
+            if out.get(row["label"]) is None:
+                out[row["label"]] = {"label": row["label"], "engine": row["engine"],
+                                     "tuning": row.get("tuning", "tuned"), "per_scene": {}, "gain": None}
+            entry = out[row["label"]]
+            for metric, exp in result["expected"].items():
+                if result.get("kinds", {}).get(metric, compare.CLOSED) != compare.CLOSED:
+                    continue
+                value = row["metrics"].get(metric, float("nan"))
+                miss = 1.0 if value != value else abs(value - exp) / _scale(scene, metric, exp)
+                best = entry["per_scene"].get(name)
+                if best is None or miss > best["miss"]:
+                    entry["per_scene"][name] = {"scene": name, "metric": metric, "value": value, "expected": exp,
+                                                "miss": miss}
+            gain = row["metrics"].get("energy change [J]", 0.0)
+            if gain > ENERGY_GAIN_FLOOR and (entry["gain"] is None or gain > entry["gain"]["joules"]):
+                entry["gain"] = {"scene": name, "joules": gain}
+    done = []
+    for entry in out.values():
+        if entry is None:
+            continue
+        per_scene = entry.pop("per_scene")
+        entry["worst"] = sorted(per_scene.values(), key=lambda f: -f["miss"])[:count]
+        done.append(entry)
+    return done
+
+
+ENERGY_GAIN_FLOOR = 1e-6  # J: an energy change above it is a gain (round-off over a run stays below 1e-9 J)
+
+
+def _miss(f):
+    return (f"{f['scene']}: {f['metric']} " + ("not found (no free flight)"
+                                             if f["value"] != f["value"] else
+                                             f"{f['value']:.4g} (closed form {f['expected']:.4g})")
+            + f", {f['miss'] * 100:.0f} %")
+
+
+def _worst_table(worst):
+    rows = [[w["label"], w["tuning"], "; ".join(_miss(f) for f in w["worst"]) or "—",
+             "none" if w["gain"] is None else f"{w['gain']['joules']:+.3g} J ({w['gain']['scene']})"]
+            for w in worst]
+    return md_table(["configuration", "tuning", f"worst closed-form misses (the {WORST} worst scenes, worst first)",
+                     "largest energy gain"], rows)
+
+
+def settings_split(results):
+    """({label: (tuning, settings common to every scene it ran)}, {label: names of the settings that vary from
+    scene to scene}), from the rows' settings (the runs' meta)."""
+    per_label, tuning = {}, {}
+    for result in results.values():
+        for row in result["rows"]:
+            per_label.setdefault(row["label"], []).append(row.get("settings") or {})
+            tuning[row["label"]] = row.get("tuning", "tuned")
+    order = {c.label: k for k, c in enumerate(compare.COMPARED)}
+    common, varying = {}, {}
+    for label, all_settings in sorted(per_label.items(), key=lambda item: order.get(item[0], -1)):
+        names = list(dict.fromkeys(k for st in all_settings for k in st))
+        same = [k for k in names if all(k in st and compare.same_setting(st[k], all_settings[0].get(k))
+                                        for st in all_settings)]
+        common[label] = (tuning[label], {k: all_settings[0][k] for k in same})
+        varying[label] = [k for k in names if k not in same]
+    return common, varying
+
+
 RESTITUTIONS = (0.5, 0.8, 0.9, 1.0)
-MAPPING_LABELS = ("mujoco rk4", "mujoco euler", "pybullet", "pybullet exact-eps")  # of compare.CONFIGURATIONS
+MAPPING_LABELS = ("mujoco defaults", "mujoco rk4", "mujoco euler", "pybullet defaults", "pybullet",
+                  "pybullet exact-eps")  # of compare.COMPARED
 
 
 def restitution_mapping(progress):
     """The ε each engine achieves for the scene's ε: ball-drop with ε = 0.5 … 1, 1.5 s (first bounce),
-    measured as √(apex₁/h₀) — the rebound speed over the impact speed, from the ballistic apex."""
+    measured as √(apex₁/h₀) — the rebound speed over the impact speed, from the ballistic apex (NaN: no
+    rebound above the flight gap)."""
     from dataclasses import replace
 
     from .. import engines
@@ -128,16 +328,20 @@ def restitution_mapping(progress):
         scene = base.replace(contact=replace(base.contact, restitution=eps))
         _, h0, _, _, _, _ = drop_geometry(scene)
         row = {"restitution": eps}
-        for config in (c for c in compare.CONFIGURATIONS if c.label in MAPPING_LABELS):
-            label, engine = config.label, config.engine
+        for config in (c for c in compare.COMPARED if c.label in MAPPING_LABELS):
+            label = config.label
             progress(f"engine-contact: restitution {eps:g} {label}")
-            traj = engines.run(scene, engine, **config.options)
+            traj = engines.run(scene, config.engine, **config.options)
             apex = compare.measure_drop(scene, traj)["bottom apex 1 [m]"]
             row[label] = math.sqrt(apex / h0) if apex == apex else float("nan")
-            if engine == "mujoco" and "penetration" not in row:
+            if label == "mujoco rk4":
                 row["penetration"] = traj.meta["engine_contact"]["max_penetration"]
         rows.append(row)
     return rows
+
+
+def _eps(value):
+    return "no rebound" if value != value else f"{value:.4f}"
 
 
 def section(progress, runner=None):
@@ -151,41 +355,80 @@ def section(progress, runner=None):
         scene = scenes[name]
         figures.append(Figure(f"engine-contact-{name}", comparison_figure(results[name], scene),
                               f"{name}: every configuration over time. Remake: `rigid compare {name} --out DIR`."))
+    common, varying = settings_split(results)
+    found = findings(results)
+    worst = worst_failures(results, scenes)
     md = [
         "Every built-in scene with contact, in MuJoCo and pybullet through `validation.engines.run` with the "
         "translation of [engines.md](../engines.md), beside the reference's best (the exact flow where the scene "
-        "allows it). The columns are each configuration's error on the scene's closed-form quantity "
-        "(`validation.closed_forms`; an expected 0 shows the value itself), its largest COM distance and "
-        "orientation angle from the reference's best, the change of T + V, the deepest penetration and the "
-        "wall time. **≈** marks a configuration that only approximates the scene's contact law (every engine "
-        "does: MuJoCo's contact is soft, pybullet's restitution depends on its thresholds); the reasons are in "
-        "the trajectory's `meta[\"approximate\"]`. `rigid compare SCENE` prints the same table, "
-        "`rigid compare --all --check-baseline` holds it against `validation/baselines/`."
+        "allows it). Each engine runs **out of the box** (\"mujoco defaults\", \"pybullet defaults\": every "
+        "setting at the engine's own value, only the scene translated) beside the **tuned** configurations "
+        "(settings chosen here to represent the scene better), so that what the tuning buys is visible; the "
+        "settings each configuration actually ran with, from its trajectories' meta, are in the table below and, "
+        "where they depend on the scene, in each scene's table. The columns are each configuration's error on "
+        "the scene's closed-form quantity (`validation.closed_forms`; an expected 0 shows the value itself), its "
+        "largest COM distance and orientation angle from the reference's best, the change of T + V, the deepest "
+        "penetration and the wall time. **≈** marks a configuration that only approximates the scene's contact "
+        "law (every engine does: MuJoCo's contact is soft, pybullet's restitution depends on its thresholds); the "
+        "reasons are in the trajectory's `meta[\"approximate\"]`. `rigid compare SCENE` prints the same table, "
+        "`rigid compare --all --check-baseline` holds it against `validation/baselines/` (settings and dt "
+        "included)."
         + (" The scenes ran side by side on several processes: their wall times share the machine."
            if runner.parallel else ""),
+        "",
+        "Every column is tagged with what its reference is: **[closed form]** — unique physics (a difference is "
+        "an error, and only here is an engine called *off*); **[our law]** — our law (one of several): the "
+        "reference's answer where the mechanics leaves a choice (a simultaneous impact, how contacts share an "
+        "impulse), so a difference is a difference, not an error; **[chaotic]** — chaotic — statistics only: a "
+        "distance between two runs means nothing, only conserved quantities compare. Energy change is held "
+        "to the closed-form bound (nothing here adds energy: = 0 where ε = 1 without friction or at rest, "
+        "≤ 0 otherwise), penetration to 0 (rigid bodies).",
+        "",
+        "### The configurations and their settings",
+        "",
+        *md_table(["configuration", "tuning", "settings (the same in every scene)", "set per scene"],
+                  [[label, tuning, compare.format_settings(st), ", ".join(varying[label]) or "—"]
+                   for label, (tuning, st) in common.items()]),
         "",
         "### What each engine gets wrong, and why",
         "",
     ]
-    md += [f"- *{engine}*: {text}" for engine, text in findings(results)]
+    md += [f"- *{engine}*: {text}" for engine, text, _ in found]
+    md += ["", "### Each configuration's worst failure", "",
+           f"Over every scene above, each engine configuration's {WORST} worst misses of a closed-form quantity, "
+           "each in another scene (relative to the expected value, or where that is 0 to the scene's scale: a drift to the smallest body, a "
+           "velocity to the initial speed, a momentum to Σ m|v₀|; a quantity that never happened, such as a "
+           "bounce that does not come or a flight that is not ballistic, is a 100 % miss), and its largest energy "
+           "gain. A configuration that fixes "
+           "one scene can break another.", "",
+           *_worst_table(worst), ""]
     mapping = restitution_mapping(progress)
     labels = list(MAPPING_LABELS)
-    md += ["", "### How well each engine's restitution holds", "",
-           "ball-drop with the scene's ε set to each value, dt = 1 ms; the achieved ε is √(apex₁/h₀), the rebound "
-           "speed over the impact speed (from the ballistic apex, so the output sampling does not limit it). "
-           "MuJoCo's ε is the solref mapping of `mujoco_adapter.damping_ratio` (the unilateral spring–damper's "
-           "closed form, contact time 10 dt); pybullet's is √ε on each body with its default thresholds, and "
-           "with contactBreakingThreshold 1e-4, contactERP = erp = 0 (exact-eps).", "",
+    md += ["### How well each engine's restitution holds", "",
+           "ball-drop with the scene's ε set to each value, dt = 1 ms, 1.5 s; the achieved ε is √(apex₁/h₀), the "
+           "rebound speed over the impact speed (from the ballistic apex, so the output sampling does not limit "
+           "it). MuJoCo's tuned ε is the solref mapping of `mujoco_adapter.damping_ratio` (the unilateral "
+           "spring–damper's closed form, contact time 10 dt, solimp 0.99); out of the box its solref (0.02 s, "
+           "critically damped) ignores ε. pybullet's is √ε on each body: with its contact defaults (\"pybullet\": "
+           "contactERP 0.08, contactBreakingThreshold 0.02, the restitution threshold at the resting speed), with "
+           "contactBreakingThreshold 1e-4, contactERP = erp = 0 (exact-eps), and out of the box (restitution "
+           "threshold 0.2 m/s, damping 0.04). \"no rebound\": no free flight after the first impact.", "",
            *md_table(["scene ε"] + [f"{label} ε" for label in labels] + ["MuJoCo rk4 penetration [mm]"],
-                     [[f"{r['restitution']:g}"] + [f"{r[label]:.4f}" for label in labels]
+                     [[f"{r['restitution']:g}"] + [_eps(r[label]) for label in labels]
                       + [f"{r['penetration'] * 1e3:.1f}"] for r in mapping]), ""]
     for name in names:
         result = results[name]
-        headers, rows = compare.table_rows(result)
-        against = ("closed form: " + ", ".join(f"{k} = {v:.6g}" for k, v in result["expected"].items())
-                   if result["expected"] else f"no closed form: against {result['best']}")
-        md += [f"### {name}", "", against, "", *md_table(headers, rows), "", f"{{figure:engine-contact-{name}}}", ""]
+        headers, rows = compare.table_rows(result, settings=varying)
+        headers[-1] = "settings set for this scene"
+        md += [f"### {name}", "", compare.step_line(result) + ".", "",
+               *[line + "." if not line.endswith(".") else line for line in compare.reference_lines(result)], "",
+               *md_table(headers, rows), "", f"{{figure:engine-contact-{name}}}", ""]
     md.append(f"Remake: {remake(KEY)}.")
-    data = {"scenes": {n: compare.serialisable(r) for n, r in results.items()}, "restitution_mapping": mapping,
-            "findings": [{"engine": e, "text": t} for e, t in findings(results)]}
+    data = {"scenes": {n: compare.serialisable(r) for n, r in results.items()},
+            "restitution_mapping": compare.clean(mapping),
+            "findings": [{"engine": e, "text": t, "quotes": [dict(zip(("scene", "configuration", "metric", "kind"), q))
+                                                             for q in quotes]} for e, t, quotes in found],
+            "worst_failures": compare.clean(worst),
+            "configurations": {label: {"tuning": tuning, "settings": st, "set per scene": varying[label]}
+                               for label, (tuning, st) in common.items()}}
     return Section(KEY, "Contact scenes in MuJoCo and pybullet", "\n".join(md), figures, data)

@@ -11,38 +11,51 @@ import numpy as np
 import reference as rb
 from reference.algebra import rotation_angle_between
 
-from .. import builtin
-from .common import PLOT_FLOOR, Figure, Section, remake, timed
+from .. import builtin, compare
+from ..engines.mujoco_adapter import MUJOCO_DEFAULT_INTEGRATOR, MUJOCO_DEFAULTS
+from ..engines.pybullet_adapter import PYBULLET_DEFAULTS
+from .common import PLOT_FLOOR, Figure, Section, md_table, remake, timed
 
 KEY = "engines"
 
 ENGINE_SCENES = ("spinning-projectile", "tumbling-projectile", "symmetric-top", "major-axis-spin", "tennis-racket")
-ENGINE_RUNS = (("mujoco", {"integrator": "RK4"}), ("mujoco", {"integrator": "Euler"}), ("pybullet", {}),
-               ("reference", {"integrator": "rk4"}))
-# Extra runs at a finer step: (scene, engine, options, dt) — pybullet is first order, so its 10 s tumbling
-# projectile is shown at dt = 1e-4 too (the engines issue's bound: about 0.1 rad there).
-EXTRA_RUNS = (("tumbling-projectile", "pybullet", {}, 1e-4),)
+# (label, engine, options, tuning). "mujoco defaults" is MuJoCo as it comes (its default integrator Euler, every
+# setting at MuJoCo's value: in free flight nothing else of the adapter applies); "pybullet defaults" is pybullet
+# as it comes (damping 0.04, the 100 rad/s clamp, sleeping allowed), "pybullet" the adapter's tuning (all three off).
+ENGINE_RUNS = (("mujoco RK4", "mujoco", {"integrator": "RK4"}, "tuned"),
+               ("mujoco defaults", "mujoco", {"integrator": MUJOCO_DEFAULT_INTEGRATOR,
+                                              "settings": dict(MUJOCO_DEFAULTS)}, "out of the box"),
+               ("pybullet defaults", "pybullet", {"settings": dict(PYBULLET_DEFAULTS)}, "out of the box"),
+               ("pybullet", "pybullet", {}, "tuned"),
+               ("reference rk4", "reference", {"integrator": "rk4"}, "reference"))
+# Extra runs at a finer step: (scene, label, engine, options, tuning, dt) — pybullet is first order, so its 10 s
+# tumbling projectile is shown at dt = 1e-4 too (the engines issue's bound: about 0.1 rad there).
+EXTRA_RUNS = (("tumbling-projectile", "pybullet", "pybullet", {}, "tuned", 1e-4),)
+KIND = compare.CLOSED  # every metric here is held against the exact torque-free motion or conservation
 
 
 def section(progress):
     from .. import engines as adapters
 
-    rows, curves = [], {}
+    rows, curves, settings = [], {}, {}
     for name in ENGINE_SCENES:
         scene = builtin.resolve(name)
         progress(f"engines: {name} exact")
         exact = rb.simulate(scene, integrator="exact")
-        runs = [(engine, options, None) for engine, options in ENGINE_RUNS]
-        runs += [(engine, options, dt) for scene_name, engine, options, dt in EXTRA_RUNS if scene_name == name]
-        for engine, options, dt in runs:
-            label = engine + (f" {options['integrator']}" if options else "") + (f" dt={dt:g}" if dt else "")
-            progress(f"engines: {name} {label}")
+        runs = [(label, engine, options, tuning, None) for label, engine, options, tuning in ENGINE_RUNS]
+        runs += [(label, engine, options, tuning, dt) for scene_name, label, engine, options, tuning, dt in EXTRA_RUNS
+                 if scene_name == name]
+        for label, engine, options, tuning, dt in runs:
+            progress(f"engines: {name} {label}" + (f" dt={dt:g}" if dt else ""))
             traj, seconds = timed(adapters.run, scene, engine=engine, dt=dt, **options)
             err = rotation_angle_between(traj.R[:, 0], exact.R[:, 0])
             E = traj.kinetic_energy()[:, 0]
-            rows.append((name, label, float(err.max()), float(np.max(np.linalg.norm(traj.x[:, 0] - exact.x[:, 0],
-                                                                                     axis=-1))),
-                         float(E[-1] / E[0] - 1) if "gravity" not in scene.effects else None, seconds))
+            rows.append({"scene": name, "engine": label, "tuning": tuning, "dt": traj.meta["dt"],
+                         "duration": traj.meta["duration"], "orientation": float(err.max()),
+                         "x": float(np.max(np.linalg.norm(traj.x[:, 0] - exact.x[:, 0], axis=-1))),
+                         "energy_drift": float(E[-1] / E[0] - 1) if "gravity" not in scene.effects else None,
+                         "seconds": seconds, "settings": compare.run_settings(traj)})
+            settings.setdefault((label, tuning), []).append(rows[-1]["settings"])
             if name == "spinning-projectile":
                 curves[label] = (traj.t, err)
     fig, ax = plt.subplots(figsize=(8, 3.6))
@@ -59,15 +72,31 @@ def section(progress):
         "angular velocity in MuJoCo, pybullet's default damping switched off) is in "
         "[engines.md](../engines.md); `rigid simulate SCENE --engine E --explain` prints it for one scene. "
         "pybullet offers only semi-implicit Euler, so it converges at first order; its multibody step equals "
-        "MuJoCo's Euler in free flight. The tennis racket runs near the separatrix and amplifies every error.",
+        "MuJoCo's Euler (MuJoCo's default integrator) in free flight. The tennis racket runs near the separatrix "
+        "and amplifies every error. Each engine runs **out of the box** (every setting at its own default) and "
+        "tuned (the adapter's choices); the settings of each configuration, as the runs' meta records them, are "
+        "in the table below the results.",
         "",
-        "| scene | engine | max orientation error [rad] | max COM error [m] | kinetic energy drift | wall time [s] |",
-        "|---|---|---|---|---|---|",
+        f"Every metric here is held against a **{KIND}**: the exact torque-free motion (`reference exact`, which "
+        "integrates the closed-form flow) for the orientation and the COM, and conservation for the kinetic "
+        "energy (without gravity: in the gravity scenes it is not constant, marked \"(gravity)\").",
+        "",
+        *md_table(["scene", "configuration", "dt [s]", "duration [s]", f"max orientation error [rad] [{KIND}]",
+                   f"max COM error [m] [{KIND}]", f"kinetic energy drift [{KIND}]", "wall time [s]"],
+                  [[r["scene"], r["engine"], f"{r['dt']:g}", f"{r['duration']:g}", f"{r['orientation']:.2e}",
+                    f"{r['x']:.2e}", "(gravity)" if r["energy_drift"] is None else f"{r['energy_drift']:+.2e}",
+                    f"{r['seconds']:.2f}"] for r in rows]),
+        "",
+        "Settings of each configuration (from the trajectories' meta; the same in every scene above):",
+        "",
+        *md_table(["configuration", "tuning", "settings"],
+                  [[label, tuning, compare.format_settings(runs[0])
+                    + ("" if all(r == runs[0] for r in runs) else " (differs between scenes: see results.json)")]
+                   for (label, tuning), runs in settings.items()]),
+        "",
+        "{figure:engines}",
+        "",
     ]
-    for name, label, e, x, dE, sec in rows:
-        md.append(f"| {name} | {label} | {e:.2e} | {x:.2e} | {'(gravity)' if dE is None else f'{dE:+.2e}'} | "
-                  f"{sec:.2f} |")
-    md += ["", "{figure:engines}", ""]
-    data = {"rows": [dict(zip(("scene", "engine", "orientation", "x", "energy_drift", "seconds"), r)) for r in rows]}
+    data = {"rows": rows}
     figures = [Figure("engines", fig, f"Orientation error of each engine over time. Remake: {remake(KEY)}.")]
     return Section(KEY, "The same scenes in MuJoCo and pybullet", "\n".join(md), figures, data)
