@@ -6,6 +6,9 @@ neither, so there is no import circle.
 
 from __future__ import annotations
 
+import os
+import platform
+import subprocess
 import time
 from dataclasses import dataclass, field
 
@@ -16,7 +19,7 @@ matplotlib.use("Agg")  # files only, no display; set before any section imports 
 from reference.integrators import INTEGRATORS  # noqa: E402
 
 __all__ = ["Figure", "Section", "Runner", "PLOT_FLOOR", "COLORS", "FIXED_STEP", "remake", "timed", "heading_anchor",
-           "join", "docs_link"]
+           "join", "docs_link", "commit", "machine"]
 
 # Energy and momentum errors below this are round-off; the log plots clip there so a zero stays visible.
 from ..plots import PLOT_FLOOR  # noqa: E402  (one floor for every figure of the project)
@@ -133,3 +136,60 @@ def md_table(headers, rows):
     lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
     lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
     return lines
+
+
+# --- where a report was made: the commit and the machine, for its header and results.json ------------------
+
+REPOSITORY = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # validation/report/ → root
+
+
+def _git(*args):
+    """stdout of a read-only git command in the repository, or None (no git, not a checkout, an error)."""
+    env = {**os.environ, "GIT_OPTIONAL_LOCKS": "0"}  # `git status` must not refresh (write) the index
+    try:
+        done = subprocess.run(["git", "-C", REPOSITORY, *args], capture_output=True, text=True, timeout=10, env=env)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return done.stdout.strip() if done.returncode == 0 else None
+
+
+def commit():
+    """The commit the report was made from: ``git rev-parse --short HEAD``, with " (with uncommitted changes)"
+    when tracked files differ from it; "unknown" outside a git checkout."""
+    head = _git("rev-parse", "--short", "HEAD")
+    if not head:
+        return "unknown"
+    changes = _git("status", "--porcelain", "--untracked-files=no")
+    return head + (" (with uncommitted changes)" if changes else "")
+
+
+def _processor():
+    """The CPU's model name (/proc/cpuinfo on Linux, sysctl on macOS, else platform.processor()), or "unknown"."""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            for line in fh:
+                if line.lower().startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    if platform.system() == "Darwin":
+        try:
+            done = subprocess.run(["sysctl", "-n", "machdep.cpu.brand_string"], capture_output=True, text=True,
+                                  timeout=10)
+            if done.returncode == 0 and done.stdout.strip():
+                return done.stdout.strip()
+        except (OSError, subprocess.SubprocessError):
+            pass
+    return platform.processor() or "unknown"
+
+
+def machine():
+    """The machine a report ran on: operating system, architecture, CPU model and count (timings depend on it)."""
+    return {"system": f"{platform.system()} {platform.release()}", "architecture": platform.machine() or "unknown",
+            "processor": _processor(), "cpus": os.cpu_count() or 1}
+
+
+def machine_line(m=None):
+    """One line for a header: "Linux 6.1 x86_64, AMD EPYC, 2 CPUs"."""
+    m = machine() if m is None else m
+    return f"{m['system']} {m['architecture']}, {m['processor']}, {m['cpus']} CPU" + ("" if m["cpus"] == 1 else "s")
