@@ -362,10 +362,11 @@ def test_explain_lists_the_collision_stages(capsys):
     assert "collision code is never entered" not in out
 
 
-def test_console_script_points_at_main():
+def test_console_script_points_at_console_main():
+    # the installed `rigid` is console_main: BLAS pinned to one thread (validation.parallel), then main
     import importlib.metadata
 
     import validation.cli
 
     (script,) = [e for e in importlib.metadata.entry_points(group="console_scripts") if e.name == "rigid"]
-    assert script.value == "validation.cli:main" and script.load() is validation.cli.main
+    assert script.value == "validation.cli:console_main" and script.load() is validation.cli.console_main

@@ -12,13 +12,18 @@ as N grows; the benchmark prints both and their ratio. Wall-clock figures belong
   into its set-up and its loop (``integrators.march``, the recorded samples, the checks), and over ``mj_step``.
 * ``resting_growth``: the same for N spheres resting on a plane (contact declared), per body-step.
 * ``contact_overhead``: what declaring "contact" costs while every body is apart.
+* ``contact_scale``: piles of 4 … 72 boxes, a tower of 10 cubes, a row of 100 boxes and mixed spheres and
+  boxes (``validation.piles``), ours (each run bounded in wall time, in a child process) beside MuJoCo and
+  pybullet: wall per simulated second, the ratio, the growth in N, depth, energy rise, the slowest step.
 * the accuracy race is ``validation.race``.
 """
 
 from __future__ import annotations
 
 import math
+import os
 import time
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -27,6 +32,7 @@ from reference.dynamics import System
 from reference.integrators import INTEGRATORS, integrate
 from reference.state import State
 
+from . import piles
 from .timing import LONG_RUN, interleaved_min, timed_min
 
 BODY_COUNTS = (1, 64)
@@ -504,3 +510,312 @@ def noise_note(section, shortest, repeats):
         return None
     return f"NOISE: the {section} figures are noise, not costs: " + "; ".join(reasons) + \
         " — rerun with " + " and ".join(remedies)
+
+
+# --------------------------------------------------------------------------------------------------
+# Contact at scale: piles, a tower, a row and mixed bodies, ours bounded, beside MuJoCo and pybullet
+# --------------------------------------------------------------------------------------------------
+
+SCALE_KINDS = piles.KINDS  # the scenes of ``validation.piles.scenes``
+SCALE_PILES = piles.PILE_COUNTS  # boxes per pile
+SCALE_INTEGRATORS = piles.BENCH_INTEGRATORS  # ours
+SCALE_DURATION = piles.BENCH_DURATION  # s simulated per run
+SCALE_CAP = piles.BENCH_CAP  # s of wall time per run of ours, from its first step
+SCALE_ENGINES = ("mujoco", "pybullet")  # through the adapters, their default integrators (MuJoCo: rk4)
+SCALE_REPEATS = 2  # each engine runs this often, around ours (before, after); its faster run is kept
+START_UP_BOUND = 300.0  # s: a child that has not started stepping by then is reported, not waited for
+
+
+@dataclass
+class ScaleRun:
+    """One bounded run of one method on one scene, as the samples came in.
+
+    status : "done" (to the end) | "over the cap" | "refused" (the simulator said no; ``message`` says why) |
+             "failed" (any other error in the run's process: ``message``)
+    t      : s, the last output time reached;  steps : wall time of each step, s
+    depth  : m, the deepest penetration (ours: at the output times; an engine: over all its steps)
+    energies : J, the mechanical energy T + V at each output time reached
+    """
+
+    label: str
+    status: str = "running"
+    message: str = ""
+    t: float = 0.0
+    steps: list = field(default_factory=list)
+    depth: float = 0.0
+    energies: list = field(default_factory=list)
+
+    def sample(self, t, step_seconds, depth, energy):
+        self.t = float(t)
+        self.steps += list(step_seconds)
+        self.depth = max(self.depth, float(depth))
+        self.energies.append(float(energy))
+
+    def summary(self):
+        """The figures of the row: wall per simulated second, the slowest step over the median, the deepest
+        penetration, the largest rise of the mechanical energy over its start."""
+        steps = np.asarray(self.steps)
+        wall = float(steps.sum())
+        median = float(np.median(steps)) if len(steps) else math.nan
+        return {"status": self.status, "message": self.message, "t_reached": self.t, "steps": len(steps),
+                "wall": wall, "seconds_per_simulated_second": wall / self.t if self.t > 0 else math.nan,
+                "median_step": median, "slowest_step": float(steps.max()) if len(steps) else math.nan,
+                "slowest_over_median": float(steps.max()) / median if len(steps) and median > 0 else math.nan,
+                "max_penetration": self.depth,
+                "max_energy_rise": max(e - self.energies[0] for e in self.energies) if self.energies else math.nan}
+
+
+def _mechanical_energy(model, state, g):
+    """E = T + V, J: T = Σ ½ (p·v + L·ω), V = −Σ m g·x over the moving bodies."""
+    from reference.state import kinetic_energy
+
+    m = np.where(model.dynamic, model.m, 0.0)
+    return float(kinetic_energy(model, state).sum() - m @ (np.asarray(state.x) @ g))
+
+
+def ours_samples(scene, integrator, duration, report):
+    """Run ``integrator`` on ``scene`` for ``duration`` s through the loop ``simulate`` runs (``integrators.march``
+    over ``collision.world.advance``), each step timed alone; ``report`` gets ("ready", 0, [], depth, E) before the
+    first step, then ("sample", t, [step seconds since the last sample], depth, E) at every output time: depth
+    (``piles.min_separation``) and E are measured between the timed steps."""
+    from reference.collision.world import ContactMemory, ContactWorld, advance
+    from reference.integrators import march
+    from reference.simulate import build_pipeline, sampling
+
+    grid = sampling(scene, None, duration)
+    pipeline = build_pipeline(scene, integrator, dt=grid.dt)
+    method, model, g = pipeline.integrator, pipeline.system.model, scene.acting_gravity
+    world = ContactWorld.of(pipeline.system, lambda system, s, h: method.step(system, s, h), pipeline.contact)
+    seconds, latest, k = [], [scene.initial_state()], [0]
+
+    def measured(kind):
+        state = latest[0]
+        report((kind, float(grid.t[k[0]]), list(seconds), max(0.0, -piles.min_separation(scene, state)),
+                _mechanical_energy(model, state, g)))
+        seconds.clear()
+
+    def timed_step(state, memory, t, h):
+        start = time.perf_counter()
+        state, memory, _ = advance(world, state, memory, t, h)
+        seconds.append(time.perf_counter() - start)
+        latest[0] = state
+        return state, memory
+
+    def sampled(_steps):  # march's progress: after the steps to the next output time
+        k[0] += 1
+        measured("sample")
+
+    measured("ready")
+    march(timed_step, latest[0], grid.t, grid.steps, carry=ContactMemory(),
+          keep_on_so3=method.keep_on_so3 if method.keeps_so3 else None, progress=sampled)
+
+
+def _ours_in_child(conn, scene, integrator, duration, blas_threads):
+    """A spawned process's whole work: ``ours_samples`` sent down ``conn``, then ("done",), ("refused",
+    message) when the simulator refuses a step (too many impacts in one step, …), or ("failed", message) for
+    any other error (the bench reports it and goes on; the traceback goes to stderr)."""
+    try:
+        from reference.collision import CollisionError
+        from reference.simulate import SimulationError
+
+        if blas_threads is not None:  # as many BLAS threads as the parent runs (a child does not inherit them)
+            from .parallel import pin_blas_threads
+
+            pin_blas_threads(blas_threads)
+        try:
+            ours_samples(scene, integrator, duration, conn.send)
+        except (CollisionError, SimulationError) as err:
+            conn.send(("refused", f"{type(err).__name__}: {err}"))
+        else:
+            conn.send(("done",))
+    except Exception as err:  # noqa: BLE001  (a bug or a broken install: said in the table, not a crash)
+        import traceback
+
+        traceback.print_exc()
+        conn.send(("failed", f"{type(err).__name__}: {err}"))
+    finally:
+        conn.close()
+
+
+def run_ours(scene, integrator, duration=SCALE_DURATION, cap=SCALE_CAP, blas_threads=None):
+    """A ScaleRun of ours, bounded: in a spawned process, stopped when its wall time since the first step
+    passes ``cap`` s ("over the cap", with the last output time it reached); a refusal is its message. Never
+    raises for what the run does: the bench reports it and goes on."""
+    import multiprocessing
+
+    ctx = multiprocessing.get_context("spawn")
+    receive, send = ctx.Pipe(duplex=False)
+    child = ctx.Process(target=_ours_in_child, args=(send, scene, integrator, duration, blas_threads), daemon=True)
+    child.start()
+    send.close()
+    run, deadline = ScaleRun(f"ours {integrator}"), time.perf_counter() + START_UP_BOUND
+    try:
+        while run.status == "running":
+            if not receive.poll(max(0.0, deadline - time.perf_counter())):
+                run.status = "over the cap"
+                run.message = (f"over the cap at t = {run.t:.3g} s ({cap:g} s wall)" if run.energies else
+                               f"did not start stepping within {START_UP_BOUND:g} s")
+                break
+            try:
+                kind, *data = receive.recv()
+            except EOFError:
+                child.join()
+                run.status, run.message = "failed", f"the run's process ended without a result (exit {child.exitcode})"
+                break
+            if kind == "ready":
+                deadline = time.perf_counter() + cap
+            if kind in ("ready", "sample"):
+                run.sample(*data)
+            elif kind == "refused":
+                run.status, run.message = "refused", f"refused at t = {run.t:.3g} s: {data[0]}"
+            elif kind == "failed":
+                run.status, run.message = "failed", f"failed at t = {run.t:.3g} s: {data[0]}"
+            elif kind == "done":
+                run.status = "done"
+    finally:
+        if child.is_alive():
+            child.terminate()
+        child.join()
+        receive.close()
+    return run
+
+
+def run_engine(scene, engine, duration=SCALE_DURATION):
+    """A ScaleRun of ``engine`` (its adapter's Session, default integrator) in this process: each step timed
+    alone (``advance(h, 1)``, the adapter's own loop, so its penetration tracking counts as it does in ``run``)."""
+    from reference.simulate import sampling
+
+    from .engines import EngineError, check_supported, mujoco_adapter, pybullet_adapter
+
+    adapter = {"mujoco": mujoco_adapter, "pybullet": pybullet_adapter}[engine]
+    grid = sampling(scene, None, duration)
+    model, g = scene.model(), scene.acting_gravity
+    run = ScaleRun(f"mujoco {mujoco_adapter.DEFAULT_INTEGRATOR}" if engine == "mujoco" else engine)
+    try:
+        check_supported(scene, engine)
+        session = adapter.Session(scene, model, scene.initial_state(), dt=grid.dt)
+    except EngineError as err:
+        run.status, run.message = "refused", str(err)
+        return run
+    try:
+        run.sample(0.0, [], 0.0, _mechanical_energy(model, session.state(), g))
+        for t, gap, k in zip(grid.t[1:], np.diff(grid.t), grid.steps):
+            seconds = []
+            for _ in range(int(k)):
+                start = time.perf_counter()
+                session.advance(gap / k, 1)
+                seconds.append(time.perf_counter() - start)
+            run.sample(t, seconds, session.max_penetration, _mechanical_energy(model, session.state(), g))
+        run.status = "done"
+    finally:
+        session.close()
+    return run
+
+
+def contact_scale_row(kind, scene, integrators=SCALE_INTEGRATORS, duration=SCALE_DURATION, cap=SCALE_CAP,
+                      engines=SCALE_ENGINES, repeats=SCALE_REPEATS, blas_threads=None, progress=None):
+    """One scene of the section: every engine ``repeats`` times around ours (half before, half after; the
+    faster run kept, so a slow spell of the machine while ours runs does not make ours look better), ours
+    once per integrator (bounded, ``run_ours``); -> {"scene", "kind", "bodies", "dt", "duration", "methods":
+    {label: ScaleRun.summary() + "ratio_to_mujoco"}} in the order engines, then ours."""
+    say = progress or (lambda what: None)
+    engine_runs = {e: [] for e in engines}
+
+    def engines_round(which):
+        for engine in engines:
+            say(f"{scene.name}: {engine}, run {which}")
+            engine_runs[engine].append(run_engine(scene, engine, duration))
+
+    for which in range(1, (repeats + 1) // 2 + 1):
+        engines_round(which)
+    ours = []
+    for name in integrators:
+        say(f"{scene.name}: ours {name} (cap {cap:g} s)")
+        ours.append(run_ours(scene, name, duration, cap, blas_threads))
+    for which in range((repeats + 1) // 2 + 1, repeats + 1):
+        engines_round(which)
+    runs = [min(engine_runs[e], key=lambda r: r.summary()["wall"]) for e in engines] + ours
+    methods = {r.label: r.summary() for r in runs}
+    mujoco = next((s for label, s in methods.items() if label.startswith("mujoco") and s["status"] == "done"), None)
+    for s in methods.values():
+        s["ratio_to_mujoco"] = (s["seconds_per_simulated_second"] / mujoco["seconds_per_simulated_second"]
+                                if mujoco else math.nan)
+    return {"scene": scene.name, "kind": kind, "bodies": int(np.sum(scene.model().dynamic)), "dt": scene.dt,
+            "duration": duration, "methods": methods}
+
+
+def contact_scale(kinds=SCALE_KINDS, counts=SCALE_PILES, integrators=SCALE_INTEGRATORS, duration=SCALE_DURATION,
+                  cap=SCALE_CAP, repeats=SCALE_REPEATS, progress=None):
+    """The section: a ``contact_scale_row`` per scene of ``piles.scenes(kinds, counts)``, the growth exponent in N
+    of each method over the piles it ran to the end (slope of log wall-per-simulated-second over log N), and the BLAS
+    this ran on (threadpoolctl: threads and the kernel OpenBLAS chose, with OPENBLAS_CORETYPE and
+    OPENBLAS_L2_SIZE as they were set)."""
+    from .parallel import blas_info
+
+    blas = blas_info()
+    threads = min((lib["num_threads"] for lib in blas), default=None)
+    rows = [contact_scale_row(kind, scene, integrators, duration, cap, repeats=repeats, blas_threads=threads,
+                              progress=progress) for kind, scene in piles.scenes(kinds, counts)]
+    exponent = {}
+    for label in (rows[0]["methods"] if rows else ()):
+        done = [(r["bodies"], r["methods"][label]["seconds_per_simulated_second"]) for r in rows
+                if r["kind"] == "pile" and r["methods"].get(label, {}).get("status") == "done"]
+        exponent[label] = {"exponent": fitted_exponent(*zip(*done), low=0) if len(done) >= 2 else math.nan,
+                           "over": [n for n, _ in done]}
+    return {"duration": duration, "cap": cap, "repeats": repeats, "rows": rows, "exponent": exponent,
+            "blas": blas, "openblas_env": {k: os.environ.get(k) for k in OPENBLAS_ENV}}
+
+
+OPENBLAS_ENV = ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE")  # set on some machines for older OpenBLAS builds
+
+
+def format_contact_scale(result, title="contact at scale"):
+    lines = [f"{title} — {result['duration']:g} s simulated per run; ours in a child process, each run capped at "
+             f"{result['cap']:g} s wall; engines {result['repeats']}× around ours, the faster kept",
+             f"{'scene':<11}{'bodies':>7}  {'method':<34}{'s per sim s':>12}{'× MuJoCo':>10}{'deepest [m]':>13}"
+             f"{'E rise [J]':>12}{'slowest/median':>16}  status"]
+    for row in result["rows"]:
+        first = True
+        for label, s in row["methods"].items():
+            head = f"{row['scene']:<11}{row['bodies']:>7}" if first else " " * 18
+            first = False
+            status = "to the end" if s["status"] == "done" else s["message"]
+            lines.append(f"{head}  {label:<34}{_g(s['seconds_per_simulated_second'], 's'):>12}"
+                         f"{_g(s['ratio_to_mujoco'], '×'):>10}{_g(s['max_penetration']):>13}"
+                         f"{_g(s['max_energy_rise']):>12}{_g(s['slowest_over_median'], '×'):>16}  {status}")
+    growth = [f"{label} {_g(e['exponent'])} (N = {', '.join(map(str, e['over'])) or '—'})"
+              for label, e in result["exponent"].items()]
+    lines.append("growth exponent in N over the piles run to the end: " + "; ".join(growth))
+    kernels = ", ".join(f"{lib['file']}: {lib['num_threads']} thread(s), kernel {lib['architecture']}"
+                        for lib in result["blas"])
+    env = ", ".join(f"{k}={v}" if v is not None else f"{k} unset" for k, v in result["openblas_env"].items())
+    lines.append(f"BLAS: {kernels}; {env}")
+    lines.append("(s per sim s: wall time of the steps over the simulated time reached; deepest: ours at the output "
+                 "times, the engines over all steps; E rise: the largest T + V above its start; slowest/median: of "
+                 "single steps)")
+    return "\n".join(lines)
+
+
+def _g(value, unit=""):
+    if value is None or not math.isfinite(value):
+        return "—"
+    return f"{value:.3g}{unit if unit == '×' else (' ' + unit if unit else '')}"
+
+
+def contact_scale_without_openblas_env(options):
+    """``contact_scale(**options)`` again in a child process (``python -m validation.cli bench --only
+    contact-scale --json``) whose environment lacks OPENBLAS_ENV, this process's own left as it is: the
+    child's result, whose "blas" says which kernel OpenBLAS chose without them."""
+    import json
+    import subprocess
+    import sys
+
+    argv = [sys.executable, "-m", "validation.cli", "bench", "--only", "contact-scale", "--json",
+            "--scenes", *options["kinds"], "--counts", *map(str, options["counts"]),
+            "--integrators", *options["integrators"], "--duration", repr(options["duration"]),
+            "--cap", repr(options["cap"]), "--repeats", str(options["repeats"])]
+    env = {k: v for k, v in os.environ.items() if k not in OPENBLAS_ENV}
+    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # the checkout this code runs from
+    env["PYTHONPATH"] = os.pathsep.join([here] + [p for p in [env.get("PYTHONPATH")] if p])
+    done = subprocess.run(argv, env=env, stdout=subprocess.PIPE, check=True, text=True)
+    return json.loads(done.stdout)["contact_scale"]

@@ -17,7 +17,7 @@ import warnings
 from ..errors import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, CLIError, UserError
 from . import animate, bench, compare, derive, exercise, plot, report, simulate, stability, sweep
 
-__all__ = ["main", "build_parser", "CLIError", "UserError", "EXIT_BAD_INPUT", "EXIT_CHECK_FAILED"]
+__all__ = ["main", "console_main", "build_parser", "CLIError", "UserError", "EXIT_BAD_INPUT", "EXIT_CHECK_FAILED"]
 
 COMMAND_GROUPS = (simulate, plot, animate, derive, bench, compare, sweep, stability, exercise, report)  # in the order `rigid --help` lists them
 
@@ -35,6 +35,20 @@ def build_parser():
     for group in COMMAND_GROUPS:
         group.register(sub)
     return parser
+
+
+def console_main():
+    """The ``rigid`` command (and ``python -m validation.cli``): BLAS on one thread unless ``RIGID_BLAS_THREADS``
+    says otherwise (``validation.parallel.pin_blas_threads_for_cli``), then ``main``. ``main`` itself leaves the
+    BLAS threads alone, so a program or test that calls it keeps its own."""
+    from ..parallel import pin_blas_threads_for_cli
+
+    try:
+        pin_blas_threads_for_cli()
+    except ValueError as err:
+        print(f"rigid: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    return main()
 
 
 def main(argv=None):

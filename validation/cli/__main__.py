@@ -2,7 +2,7 @@
 
 import sys
 
-from . import main
+from . import console_main
 
 if __name__ == "__main__":  # not on import (the API reference imports every module)
-    sys.exit(main())
+    sys.exit(console_main())

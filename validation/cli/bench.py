@@ -1,17 +1,26 @@
 """``rigid bench``: what a step costs, beside MuJoCo on the same bodies, and the accuracy race.
 
-    rigid bench [--only steps|growth|resting|contact|effects|race|switches …] [--counts N …] [--steps N] [--repeats N] [--json]
+    rigid bench [--only steps|growth|resting|contact|effects|race|switches|contact-scale …] [--counts N …]
+                [--steps N] [--repeats N] [--json]
+    rigid bench --only contact-scale [--scenes pile tower row mixed] [--counts N …] [--integrators NAME …]
+                [--duration S] [--cap S] [--openblas-unset-too] [--json]
 
-Sections (default: all): ``steps`` µs per step of every integrator for 1 and 64 bodies; ``growth`` N free
-boxes under gravity against ``mj_step`` with the fitted exponent, then the user's path (``simulate`` on 1000 of
+Sections (default: all but ``contact-scale``): ``steps`` µs per step of every integrator for 1 and 64 bodies;
+``growth`` N free boxes under gravity against ``mj_step`` with the fitted exponent, then the user's path (``simulate`` on 1000 of
 them: its loop and set-up beside the bare step, and over ``mj_step``); ``resting`` N spheres, and N cubes, resting on a plane
 against MuJoCo; ``contact`` what declaring contact costs for bodies apart; ``effects`` the same bodies with
 and without each effect; ``race`` who reaches 1e-6 rad first on the torque-free scenes; ``switches`` each mechanism
-of the contact step beyond the slide on a scene where it acts, on against off (``validation.beyond``). Figures are
-printed, never asserted.
+of the contact step beyond the slide on a scene where it acts, on against off (``validation.beyond``);
+``contact-scale`` (not in the default run: it takes minutes, and up to --cap per run of ours) piles of 4 … 72
+boxes, a tower of 10 cubes, a row of 100 boxes and mixed spheres and boxes (``validation.piles``), ours beside
+MuJoCo and pybullet, each run of ours in a child process and bounded in wall time. Figures are printed, never
+asserted.
 The text ends with the versions they belong to; a section whose timed runs are too short to measure a cost
 (``bench.noise_note``: a timed run under 1 ms, or one repeat of a run under 0.5 s) says so under its table, and in
 ``--json`` under "noise".
+
+BLAS threads: ``python -m validation.cli`` runs BLAS on one thread unless RIGID_BLAS_THREADS is "all" or a
+number (``validation.parallel.pin_blas_threads_for_cli``); the JSON says under "blas" what this run had.
 """
 
 from __future__ import annotations
@@ -21,18 +30,44 @@ import sys
 
 from ..errors import UserError
 
-SECTIONS = ("steps", "growth", "resting", "contact", "effects", "race", "switches")
+BLAS_NOTE = ("BLAS threads: `python -m validation.cli` runs numpy's and scipy's OpenBLAS on one thread (runs that "
+             "share the cores would otherwise fight); set RIGID_BLAS_THREADS=all to leave BLAS as it starts (a thread "
+             "per core), or RIGID_BLAS_THREADS=N for N threads. --json reports what the run had under \"blas\".")
+
+SECTIONS = ("steps", "growth", "resting", "contact", "effects", "race", "switches", "contact-scale")
+DEFAULT_SECTIONS = SECTIONS[:-1]  # contact-scale only when asked for: minutes of runs (issue 22)
 
 
 def register(sub):
+    from .. import piles  # the section's defaults (numpy only: the simulator is imported when a bench runs)
+
     be = sub.add_parser("bench", help="µs per step per integrator and beside MuJoCo's mj_step for N = 1 … 10000 bodies, "
-                                      "resting contact, and the accuracy race")
-    be.add_argument("--only", nargs="+", choices=SECTIONS, default=None, help="run only these sections")
+                                      "resting contact, and the accuracy race",
+                        description="Cost per step and scaling, beside MuJoCo in the same run (ratios). Sections: "
+                                    "all but contact-scale by default; contact-scale only with --only contact-scale "
+                                    "(minutes: each run of ours is bounded by --cap).", epilog=BLAS_NOTE)
+    be.add_argument("--only", nargs="+", choices=SECTIONS, default=None,
+                    help="run only these sections (default: all but contact-scale, which runs only when named here)")
     be.add_argument("--counts", nargs="+", type=int, default=None,
-                    help="body counts for growth and resting (default 1 10 100 1000 10000, and 10 100 1000)")
+                    help="body counts for growth and resting (default 1 10 100 1000 10000, and 10 100 1000); "
+                         "boxes per pile for contact-scale (default 4 9 18 36 72)")
+    scale = be.add_argument_group("contact-scale", "piles, a tower, a row and mixed bodies; ours bounded per run")
+    scale.add_argument("--scenes", nargs="+", choices=piles.KINDS, default=None,
+                       help="which scenes (default: all: " + " ".join(piles.KINDS) + ")")
+    scale.add_argument("--integrators", nargs="+", default=None, metavar="NAME",
+                       help="our fixed-step integrators (default " + " ".join(piles.BENCH_INTEGRATORS) + ")")
+    scale.add_argument("--duration", type=float, default=piles.BENCH_DURATION, metavar="S",
+                       help=f"simulated seconds per run (default {piles.BENCH_DURATION:g}; the issue's figures: 1)")
+    scale.add_argument("--cap", type=float, default=piles.BENCH_CAP, metavar="S",
+                       help=f"wall seconds per run of ours from its first step (default {piles.BENCH_CAP:g}); a run "
+                            "over it is reported as 'over the cap at t = ... s'")
+    scale.add_argument("--openblas-unset-too", action="store_true",
+                       help="also re-run the section in a child process with OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE "
+                            "unset, and report both (the kernel each ran: threadpoolctl)")
     be.add_argument("--steps", type=int, default=2000, help="steps per measurement of 'steps' and 'contact' (default 2000)")
     be.add_argument("--repeats", type=int, default=3,
-                    help="timed runs per point, after a warm-up; the minimum is kept (default 3)")
+                    help="timed runs per point, after a warm-up; the minimum is kept (default 3); "
+                         "contact-scale: runs of each engine around ours, the fastest kept")
     be.add_argument("--json", action="store_true")
     be.set_defaults(func=cmd_bench)
 
@@ -45,7 +80,9 @@ def cmd_bench(args):
             raise UserError(f"--{name} must be a whole number >= 1, got {getattr(args, name)}")
     if args.counts is not None and min(args.counts) < 1:
         raise UserError(f"--counts must be whole numbers >= 1, got {args.counts}")
-    sections = args.only or SECTIONS
+    sections = args.only or DEFAULT_SECTIONS
+    if "contact-scale" in sections:
+        _check_contact_scale(args)
     progress = lambda what: print(f"  timing {what}", file=sys.stderr, flush=True)  # noqa: E731
     doc, text, noise = {}, [], {}
 
@@ -95,7 +132,10 @@ def cmd_bench(args):
         doc["switches"] = beyond.measure(repeats=args.repeats, progress=progress)
         text.append(beyond.format_switches(doc["switches"]))
         judged("switches", "switches", args.repeats)
+    if "contact-scale" in sections:
+        _contact_scale(args, doc, text, progress)
     doc["versions"] = versions()
+    doc["blas"] = blas_info()
     doc["noise"] = noise
     if args.json:
         from ..compare import clean
@@ -108,6 +148,55 @@ def cmd_bench(args):
             print(f"{len(noise)} section(s) measured too briefly to be costs (NOISE above): "
                   "compare figures only from runs without that line")
     return 0
+
+
+def _check_contact_scale(args):
+    from reference.integrators import INTEGRATORS
+
+    for name in args.integrators or ():
+        if name not in INTEGRATORS or not INTEGRATORS[name].fixed_step:
+            fixed = [n for n, it in INTEGRATORS.items() if it.fixed_step]
+            raise UserError(f"--integrators: {name!r} is not a fixed-step integrator; use one of {', '.join(fixed)}")
+    for name in ("duration", "cap"):
+        value = getattr(args, name)
+        if not value > 0 or value == float("inf"):
+            raise UserError(f"--{name} must be a number of seconds > 0, got {value}")
+
+
+def _contact_scale(args, doc, text, progress):
+    """The contact-scale section, and with --openblas-unset-too the same again in a child process with both
+    OPENBLAS variables unset (its JSON under "contact_scale_openblas_unset")."""
+    from .. import bench
+
+    options = {"kinds": args.scenes or bench.SCALE_KINDS, "counts": args.counts or bench.SCALE_PILES,
+               "integrators": args.integrators or bench.SCALE_INTEGRATORS, "duration": args.duration,
+               "cap": args.cap, "repeats": args.repeats}
+    doc["contact_scale"] = bench.contact_scale(**options, progress=progress)
+    text.append(bench.format_contact_scale(doc["contact_scale"]))
+    if not args.openblas_unset_too:
+        return
+    was = {k: v for k, v in doc["contact_scale"]["openblas_env"].items() if v is not None}
+    if not was:
+        text[-1] += ("\n--openblas-unset-too: neither " + " nor ".join(bench.OPENBLAS_ENV) + " is set here: the run "
+                     "above is already the one without them")
+        doc["contact_scale_openblas_unset"] = None
+        return
+    progress("contact-scale again, with " + " and ".join(was) + " unset (a child process)")
+    rerun = bench.contact_scale_without_openblas_env(options)
+    doc["contact_scale_openblas_unset"] = rerun
+    text.append(bench.format_contact_scale(rerun, title="contact at scale, OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE "
+                                                         "unset"))
+
+
+def blas_info():
+    """The BLAS libraries of this process, their threads and kernels (``validation.parallel.blas_info``), or a
+    sentence if threadpoolctl is missing."""
+    try:
+        from ..parallel import blas_info as info
+
+        return info()
+    except ImportError as err:
+        return f"unknown: {err}"
 
 
 def versions():
