@@ -1,4 +1,10 @@
-"""Figures shared by the command line and the report (matplotlib, one style for the project)."""
+"""Figures shared by the command line and the report (matplotlib, one style for the project).
+
+The rules every figure here keeps (tests/test_figure_hygiene.py checks them on the figures' data): one colour
+per method in every figure (``METHOD_COLORS``), every line in the legend and the legend beside the data, never
+on it (``outside_legend``), an impact drawn as the instant it is (``break_at``, ``impulse_breaks``), no empty
+panel, and the whole run on the time axis.
+"""
 
 from __future__ import annotations
 
@@ -15,9 +21,107 @@ import numpy as np  # noqa: E402
 
 from reference.algebra import rotation_angle_between  # noqa: E402
 
-__all__ = ["comparison_figure"]
+__all__ = ["comparison_figure", "METHOD_COLORS", "method_color", "method_style", "outside_legend", "break_at",
+           "isolated", "impulse_breaks"]
 
 PLOT_FLOOR = 1e-17  # below round-off: where a log axis shows an exact zero
+
+# One colour per method, the same in every figure: the reference's integrators (as report.common.COLORS has them)
+# and each engine configuration of ``compare.COMPARED`` (plus the engines section's labels, written the same way).
+# A label is looked up lower-case, without a leading "reference " and a trailing " ≈" (``method_color``).
+METHOD_COLORS = {
+    # the reference's integrators
+    "euler": "tab:red", "symplectic_euler": "tab:orange", "rk4": "tab:blue", "rk4_body": "tab:cyan",
+    "rkmk4": "tab:green", "splitting": "tab:purple", "adaptive": "tab:brown", "exact": "black",
+    # MuJoCo's configurations
+    "mujoco defaults": "slategray", "mujoco rk4": "deeppink", "mujoco euler": "navy",
+    "mujoco implicitfast": "teal", "mujoco rk4 pyramidal": "orchid",
+    # pybullet's configurations
+    "pybullet defaults": "darkkhaki", "pybullet": "goldenrod", "pybullet maximal": "maroon",
+    "pybullet exact-eps": "olive",
+}
+SPARE_COLORS = ("tab:gray", "tab:olive", "tab:pink", "darkcyan", "indigo")  # for a label not in the table
+REFERENCE_EVENTS_COLOR = "0.8"  # the reference's impacts, drawn as ticks behind the data
+
+
+def _key(label):
+    key = label.lower().removesuffix(" ≈").strip()
+    return key.removeprefix("reference ").strip()
+
+
+def method_color(label):
+    """The colour of a method or engine configuration in every figure (``METHOD_COLORS``); a label not in the
+    table gets a spare colour, the same one every time."""
+    key = _key(label)
+    if key in METHOD_COLORS:
+        return METHOD_COLORS[key]
+    return SPARE_COLORS[sum(map(ord, key)) % len(SPARE_COLORS)]
+
+
+def method_style(label, engine=None):
+    """Line style: solid for the reference, dashed for an engine configuration."""
+    key = _key(label)
+    engine = engine or ("mujoco" if key.startswith("mujoco") else "pybullet" if key.startswith("pybullet")
+                        else "reference")
+    return "-" if engine == "reference" else "--"
+
+
+def outside_legend(fig, axes, **kwargs):
+    """One legend for the figure, right of the panels (never on the data): an entry per distinct label of the
+    lines and collections in ``axes``, in the order drawn."""
+    handles = {}
+    for ax in np.atleast_1d(axes):
+        for h, label in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(label, h)
+    # "outside": the figure's constrained layout makes room for it beside the panels (the figure must be made
+    # with layout="constrained")
+    return fig.legend(list(handles.values()), list(handles), loc="outside right center",
+                      fontsize=kwargs.pop("fontsize", 7), frameon=False, **kwargs)
+
+
+def break_at(t, y, cuts):
+    """(t, y) with a NaN inserted after each sample index in ``cuts``: matplotlib does not draw across a NaN, so
+    a jump at an impact is drawn as an instant, not as a ramp between the two samples around it."""
+    t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
+    cuts = np.unique(np.asarray(cuts, dtype=int))
+    cuts = cuts[(cuts >= 0) & (cuts < len(t) - 1)]
+    if not len(cuts):
+        return t, y
+    return np.insert(t, cuts + 1, np.nan), np.insert(y, cuts + 1, np.nan)
+
+
+def isolated(y):
+    """Indices of the samples of ``y`` with a NaN (or the end) on both sides: a break leaves them as single points,
+    which a line alone does not draw, so they get a marker (``markevery``)."""
+    ok = np.isfinite(np.asarray(y, dtype=float))
+    before = np.concatenate([[False], ok[:-1]])
+    after = np.concatenate([ok[1:], [False]])
+    return np.flatnonzero(ok & ~before & ~after).tolist()
+
+
+IMPULSE_FACTOR = 10.0  # a momentum change above this many times m g Δt in one sample interval is an impulse
+
+
+def impulse_breaks(traj, scene, events=None):
+    """Sample intervals [i, i+1] with an impact in them: those holding one of ``events``' times (the reference's
+    exact impacts), and those over which some body's momentum changes by more than IMPULSE_FACTOR × m g Δt
+    (+ 1e-9 kg m/s: more than gravity or a resting or sliding contact gives it in that interval) and by more than
+    IMPULSE_FACTOR × the smaller change of the intervals either side (a jump, not a steady force such as a
+    damping: an engine's impact, found from its own samples)."""
+    t = np.asarray(traj.t)
+    cuts = [int(np.searchsorted(t, e.time) - 1) for e in (events or [])]
+    if len(t) > 2:
+        dt = np.diff(t)
+        g = float(np.linalg.norm(scene.gravity)) if "gravity" in scene.effects else 0.0
+        ids = np.flatnonzero(np.isfinite(traj.m))
+        dp = np.linalg.norm(np.diff(traj.p[:, ids], axis=0), axis=-1)  # (T-1, n)
+        allowed = IMPULSE_FACTOR * traj.m[ids][None] * max(g, 1.0) * dt[:, None] + 1e-9
+        end = np.full_like(dp[:1], np.inf)
+        pad = np.vstack([end, dp, end])
+        around = np.minimum(pad[:-2], pad[2:])  # the smaller change either side (∞ beyond the ends)
+        jump = (dp > allowed) & (dp > IMPULSE_FACTOR * around)
+        cuts += np.flatnonzero(np.any(jump, axis=1)).tolist()
+    return sorted(set(cuts))
 
 
 def _quantity(result, scene):
@@ -42,43 +146,72 @@ def _quantity(result, scene):
         rotation_angle_between(tr.R[:, i], best.R[:, i]), PLOT_FLOOR), True
 
 
+EMPTY_PANEL = 1e-12  # rad/s: a panel of |ω| whose every line stays below this shows nothing (dropped)
+
+
+def _dots(kw, y):
+    """``kw`` with a marker on each sample a break leaves alone (an impact within the first output interval)."""
+    alone = isolated(y)
+    return {**kw, "marker": "o", "ms": 3, "markevery": alone} if alone else kw
+
+
 def comparison_figure(result, scene):
-    """Three panels over time, one line per configuration: the scene's own quantity (with the reference's
-    contact events as grey ticks), E(t) − E(0), and for the first moving body the first body-frame component
-    of ω (free flight: Rᵀ J⁻¹ L, where a first-order engine's tumbling drifts first) or |ω| (with contact:
-    where a landing spins a body up)."""
+    """Up to three panels over the whole run, one line per configuration: the scene's own quantity (with the
+    reference's contact events as grey ticks), E(t) − E(0), and for the first moving body the first body-frame
+    component of ω (free flight: Rᵀ J⁻¹ L, where a first-order engine's tumbling drifts first) or |ω| (with
+    contact: where a landing spins a body up; dropped when no configuration spins it, below EMPTY_PANEL).
+
+    Colours are ``method_color``'s (the same method, the same colour in every figure), the reference solid,
+    engines dashed; one legend right of the panels, an entry per line. A velocity, the energy and |ω| are broken
+    at every impact (``impulse_breaks``), so an impact is drawn as the instant it is, not as a ramp."""
     from .compare import _moving, mechanical_energy
 
     label, f, log = _quantity(result, scene)
+    jumps = label.startswith("speed")  # a speed jumps at an impact; a height, a distance or a drift does not
     i = _moving(scene)[0]
     contact = "contact" in scene.effects
-    fig, (a, b, c) = plt.subplots(1, 3, figsize=(15, 3.8))
     best = result["rows"][0]["traj"]
+    events = getattr(best, "events", None) or []
+    spin = {}
+    for row in result["rows"]:
+        tr = row["traj"]
+        spin[row["label"]] = (np.linalg.norm(tr.omega()[:, i], axis=-1) if contact else tr.body_omega()[:, i, 0])
+    show_spin = not contact or max(float(np.nanmax(np.abs(w))) for w in spin.values()) > EMPTY_PANEL
+    fig, axes = plt.subplots(1, 3 if show_spin else 2, figsize=(16 if show_spin else 11.5, 3.8),
+                             layout="constrained")
+    a, b = axes[0], axes[1]
+    c = axes[2] if show_spin else None
     for row in result["rows"]:
         tr = row["traj"]
         name = row["label"] + (" ≈" if row["approximate"] else "")
         ref = row["engine"] == "reference"
-        style = ("k--" if row is result["rows"][0] else "k:") if ref else "-"
-        (a.semilogy if log else a.plot)(tr.t, f(tr), style, label=name, lw=1.2 if ref else 1.0)
+        kw = {"color": method_color(row["label"]), "ls": method_style(row["label"], row["engine"]),
+              "lw": 1.3 if ref else 1.0, "label": name}
+        cuts = impulse_breaks(tr, scene, events if row is result["rows"][0] else None) if contact else []
+        ta, ya = break_at(tr.t, f(tr), cuts) if jumps else (tr.t, f(tr))
+        (a.semilogy if log else a.plot)(ta, ya, **_dots(kw, ya))
         E = mechanical_energy(scene, tr)
-        b.plot(tr.t, E - E[0], style, lw=1.0)
-        if contact:
-            c.plot(tr.t, np.linalg.norm(tr.omega()[:, i], axis=-1), style, lw=0.9)
-        else:
-            c.plot(tr.t, tr.body_omega()[:, i, 0], style, lw=0.9)  # Rᵀ ω, first component
-    for e in getattr(best, "events", None) or []:  # the reference's impacts, as ticks on the time axis
-        a.axvline(e.time, color="0.85", lw=0.6, zorder=0)
-    a.set_xlabel("t [s]")
+        tb, yb = break_at(tr.t, E - E[0], cuts)
+        b.plot(tb, yb, **_dots(kw, yb))
+        if c is not None:
+            tc, yc = break_at(tr.t, spin[row["label"]], cuts)
+            c.plot(tc, yc, **_dots(kw, yc))
+    if events:  # the reference's impacts, as ticks on the time axis: one artist, one legend entry
+        a.vlines([e.time for e in events], 0, 1, transform=a.get_xaxis_transform(), color=REFERENCE_EVENTS_COLOR,
+                 lw=0.6, zorder=0, label="reference's contact events")
+    t_end = max(float(r["traj"].t[-1]) for r in result["rows"])
+    for ax in axes:
+        ax.set_xlabel("t [s]")
+        ax.set_xlim(0.0, t_end)
     a.set_ylabel(label)
-    b.set_xlabel("t [s]")
     b.set_ylabel("E(t) − E(0) [J]  (T + V)")
-    c.set_xlabel("t [s]")
-    c.set_ylabel(f"|ω| of {scene.bodies[i].name} [rad/s]" if contact else
-                 f"body-frame ω₁ of {scene.bodies[i].name} [rad/s]")
-    a.set_title(f"{scene.name}: {label.split(' [')[0]}" + (" (grey: reference events)" if best.events else ""),
+    a.set_title(f"{scene.name}: {label.split(' [')[0]}" + (" (grey: the reference's contact events)" if events else ""),
                 fontsize=9)
     b.set_title("energy", fontsize=9)
-    c.set_title("angular speed" if contact else "angular velocity in the body frame, first component", fontsize=9)
-    a.legend(fontsize=7, loc="best")
-    fig.tight_layout()
+    if c is not None:
+        c.set_ylabel(f"|ω| of {scene.bodies[i].name} [rad/s]" if contact else
+                     f"body-frame ω₁ of {scene.bodies[i].name} [rad/s]")
+        c.set_title("angular speed" if contact else "angular velocity in the body frame, first component",
+                    fontsize=9)
+    outside_legend(fig, axes)
     return fig

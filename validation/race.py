@@ -24,9 +24,9 @@ import numpy as np
 
 from reference.algebra import quat_wxyz_to_matrix, rotation_angle_between
 
-from .timing import timed_min
+from .timing import format_seconds, timed_runs
 
-__all__ = ["race", "format_race", "RACE_SCENES", "RACE_TARGET"]
+__all__ = ["race", "format_race", "framing", "RACE_SCENES", "RACE_TARGET"]
 
 # The built-in scenes of a single torque-free body (gravity acts at the COM) over 10–20 s.
 RACE_SCENES = ("tumbling-projectile", "tennis-racket", "symmetric-top", "major-axis-spin")
@@ -39,6 +39,9 @@ MUJOCO_INTEGRATORS = ("rk4", "implicitfast", "euler")
 # of the machine's jitter is a tenth of the figure; with 3 runs one ratio moved from 0.38 to 0.51 between two
 # otherwise identical report runs, with 7 the minimum is reached far more often (the race takes ~50 s).
 RACE_REPEATS = 7
+# s: no further timed run of a candidate once its runs would pass this (``timing.timed_runs``): a losing step that
+# takes seconds is timed once or twice, not seven times (the points say how many runs each had)
+RACE_BUDGET = 2.0
 
 
 def _angle(R, R_exact, ids):
@@ -91,16 +94,21 @@ def _referee_error(scene, exact, ids):
 
 
 def _ladder(scene, candidate, best_time, repeats):
-    """Halve the step from the output interval until ``candidate(dt)`` -> (seconds, error) reaches the
+    """Halve the step from the output interval until ``candidate(dt)`` -> (Timing, error) reaches the
     target or costs more than ``best_time``; the points tried."""
     points = []
     for k in range(LADDER):
         dt = scene.output_dt / 2**k
-        seconds, error = candidate(dt)
-        points.append({"dt": dt, "seconds": seconds, "orientation_error": error})
-        if error <= RACE_TARGET or seconds > best_time:
+        timing, error = candidate(dt)
+        points.append({"dt": dt, **_times(timing), "orientation_error": error})
+        if error <= RACE_TARGET or timing.min > best_time:
             break
     return points
+
+
+def _times(timing):
+    """A point's timing fields: the minimum (``seconds``, the figure), the slowest run and the number of runs."""
+    return {"seconds": timing.min, "seconds_max": timing.max, "runs": timing.runs}
 
 
 def _fastest(points):
@@ -114,26 +122,27 @@ def race_scene(scene, repeats=RACE_REPEATS, progress=None):
 
     say = progress or (lambda message: None)
     say(f"race {scene.name}: exact")
-    exact, t_exact = timed_min(lambda: rb.simulate(scene, integrator="exact"), repeats)
+    exact, t_exact = timed_runs(lambda: rb.simulate(scene, integrator="exact"), repeats, RACE_BUDGET)
     ids = np.flatnonzero(np.isfinite(exact.m))
-    points = [{"side": "reference", "method": "exact", "seconds": t_exact,
+    points = [{"side": "reference", "method": "exact", **_times(t_exact),
                "orientation_error": _referee_error(scene, exact, ids), "error_against": "referee"}]
-    best = {"reference": t_exact, "mujoco": math.inf}
+    best = {"reference": t_exact.min, "mujoco": math.inf}
 
     for rtol in ADAPTIVE_RTOLS:
         say(f"race {scene.name}: adaptive rtol={rtol:g}")
-        traj, seconds = timed_min(lambda: rb.simulate(scene, integrator="adaptive", rtol=rtol, atol=rtol), repeats)
-        points.append({"side": "reference", "method": "adaptive", "rtol": rtol, "seconds": seconds,
+        traj, timing = timed_runs(lambda: rb.simulate(scene, integrator="adaptive", rtol=rtol, atol=rtol), repeats,
+                                    RACE_BUDGET)
+        points.append({"side": "reference", "method": "adaptive", "rtol": rtol, **_times(timing),
                        "orientation_error": _angle(traj.R, exact.R, ids)})
         if points[-1]["orientation_error"] <= RACE_TARGET:
-            best["reference"] = min(best["reference"], seconds)
+            best["reference"] = min(best["reference"], timing.min)
             break
 
     for name in OUR_METHODS:
         def ours(dt, name=name):
             say(f"race {scene.name}: {name} dt={dt:g}")
-            traj, seconds = timed_min(lambda: rb.simulate(scene, integrator=name, dt=dt), repeats)
-            return seconds, _angle(traj.R, exact.R, ids)
+            traj, timing = timed_runs(lambda: rb.simulate(scene, integrator=name, dt=dt), repeats, RACE_BUDGET)
+            return timing, _angle(traj.R, exact.R, ids)
         for p in _ladder(scene, ours, best["reference"], repeats):
             points.append({"side": "reference", "method": name, **p})
             if p["orientation_error"] <= RACE_TARGET:
@@ -143,8 +152,8 @@ def race_scene(scene, repeats=RACE_REPEATS, progress=None):
         def theirs(dt, integrator=integrator):
             say(f"race {scene.name}: mujoco {integrator} dt={dt:g}")
             roll = _MujocoRollout(scene, integrator, dt)
-            out, seconds = timed_min(roll.run, repeats)
-            return seconds, _angle(roll.rotations(out), exact.R, ids)
+            out, timing = timed_runs(roll.run, repeats, RACE_BUDGET)
+            return timing, _angle(roll.rotations(out), exact.R, ids)
         for p in _ladder(scene, theirs, best["mujoco"], repeats):
             points.append({"side": "mujoco", "method": f"mujoco {integrator}", **p})
             if p["orientation_error"] <= RACE_TARGET:
@@ -164,17 +173,49 @@ def race(names=RACE_SCENES, repeats=RACE_REPEATS, progress=None):
     return [race_scene(builtin.resolve(name), repeats, progress) for name in names]
 
 
+def _where(p):
+    return f"dt={p['dt']:g}" if "dt" in p else f"rtol={p['rtol']:g}" if "rtol" in p else "closed form"
+
+
+def _timing(p):
+    from .timing import Timing
+
+    return Timing(p["seconds"], p.get("seconds_max", p["seconds"]), p.get("runs", 1))
+
+
 def _entry(p):
     if p is None:
         return "none reaches it"
-    where = f"dt={p['dt']:g}" if "dt" in p else f"rtol={p['rtol']:g}" if "rtol" in p else "closed form"
-    return f"{p['method']} {where}: {p['seconds'] * 1e3:.2f} ms, {p['orientation_error']:.1e} rad"
+    return f"{p['method']} {_where(p)}: {format_seconds(_timing(p))}; {p['orientation_error']:.1e} rad"
+
+
+def _name(p):
+    if p is None:
+        return "none"
+    if p["method"] == "exact":
+        return "the closed form (exact)"
+    return p["method"].removeprefix("mujoco ").replace("rk4", "RK4").replace("euler", "Euler") \
+        if p["side"] == "mujoco" else p["method"]
+
+
+def framing(rows):
+    """What the race is, from its rows: "the fastest configuration of each side that reaches 1e-6 rad — ours the
+    closed form (exact) in 4 of 4 scenes, MuJoCo's RK4 in 4 of 4"."""
+    def winners(side):
+        names = [_name(r[side]) for r in rows]
+        counts = {n: names.count(n) for n in dict.fromkeys(names)}
+        return ", ".join(f"{n} in {k} of {len(rows)} scene{'s' if len(rows) > 1 else ''}" for n, k in counts.items())
+
+    return (f"the fastest configuration of each side that reaches {RACE_TARGET:g} rad (the largest orientation error "
+            f"over the run): ours {winners('ours')}; MuJoCo's {winners('mujoco')}. It is not one method against "
+            "another at the same step: each side's winner is whatever of its methods and steps gets there first")
 
 
 def format_race(rows):
-    lines = [f"accuracy race: the fastest run with max orientation error <= {RACE_TARGET:g} rad "
-             "(ours: the whole simulate call; MuJoCo: its C rollout, compilation excluded)",
-             f"{'scene':<22}{'ours':<50}{'MuJoCo':<50}{'ratio':>7}"]
+    lines = [f"accuracy race: {framing(rows)} "
+             "(ours: the whole simulate call; MuJoCo: its C rollout, compilation excluded; times: the minimum of "
+             "the runs, with the spread)",
+             f"{'scene':<22}{'ours':<70}{'MuJoCo':<70}{'ratio':>7}"]
     for r in rows:
-        lines.append(f"{r['scene']:<22}{_entry(r['ours']):<50}{_entry(r['mujoco']):<50}{r['ratio']:>6.2f}×")
+        lines.append(f"{r['scene']:<22}{_entry(r['ours']):<70}{_entry(r['mujoco']):<70}{r['ratio']:>6.2f}×")
     return "\n".join(lines)

@@ -5,8 +5,14 @@
 
 A point is one run of one method at one step (``adaptive``: one rtol). Its **wall time** is the minimum over
 ``repeats`` timed runs after one untimed warm-up (the minimum is the run least disturbed by the machine, as
-DifferentialEquations.jl's work-precision diagrams take it), or the warm-up itself when it took longer than
-``timing.LONG_RUN``; its **errors** are against the exact motion
+DifferentialEquations.jl's work-precision diagrams take it; ``timing.timed_runs``, a warm-up longer than
+``timing.LONG_RUN`` counting as one of the runs), with the slowest run (``seconds_max``) and the number of runs
+(``runs``) beside it. MuJoCo is timed in C: the adapter's session (``validation.engines.run``) is a Python loop
+of ``mj_step`` that reads every output state, so the same compiled model is also run as
+``mujoco.mj_step(m, d, nstep)`` over the same steps without reading states (``MujocoCRun``); that time is
+the point's ``seconds`` (``timed = "C"``), the loop's is ``loop_seconds``. pybullet has no multi-step call: its
+points are one ``stepSimulation`` (C) per step from Python (``timed = "python loop"``). Its **errors** are
+against the exact motion
 (``reference`` ``exact``): the largest orientation angle over all output samples, and the largest relative
 energy error |E(t)/E(0) − 1| (T + V). The **measured order** of a fixed-step method is the least-squares slope
 of log error against log dt over its points above ``NOISE_FLOOR``, printed beside the declared one.
@@ -26,12 +32,13 @@ import numpy as np
 from reference.algebra import rotation_angle_between
 from reference.integrators import INTEGRATORS
 
-from .timing import timed_min
+from .timing import timed_runs
 
-__all__ = ["sweep", "format_table", "fitted_order", "STEP_FACTORS", "RTOLS", "NOISE_FLOOR"]
+__all__ = ["sweep", "format_table", "fitted_order", "MujocoCRun", "STEP_FACTORS", "RTOLS", "NOISE_FLOOR"]
 
 STEP_FACTORS = (4.0, 2.0, 1.0)  # dt = factor × the scene's dt: up to the scene's own step, never finer (cost)
 RTOLS = (1e-4, 1e-6, 1e-8, 1e-10)  # adaptive's points (atol = rtol/100)
+C_REPEATS = 5  # timed runs of a MuJoCo C run at least: each takes milliseconds, where the machine's jitter is large
 NOISE_FLOOR = 1e-12  # rad: errors below it are round-off amplified by the motion, not the method's error
 
 
@@ -56,6 +63,47 @@ def fitted_order(dts, errors, floor=NOISE_FLOOR):
     return float(np.polyfit(d, e, 1)[0])
 
 
+class MujocoCRun:
+    """The model ``validation.engines.run(scene, "mujoco", dt=dt, **options)`` compiles, stepped in C over the same
+    steps: ``run()`` restores the initial state and calls ``mujoco.mj_step(m, d, nstep)`` once per run of equal
+    steps (the output grid's intervals split into equal steps <= dt, as the adapter splits them), reading no
+    state in between; ``final_state()`` is the state it ends in (the same as the adapter's last sample)."""
+
+    def __init__(self, scene, dt, **options):
+        import mujoco
+        from reference.simulate import sampling
+
+        from .engines import mujoco_adapter
+
+        grid = sampling(scene, dt, None)
+        model, state0 = scene.model(), scene.initial_state()
+        self.session = mujoco_adapter.Session(scene, model, state0, dt=grid.dt, **options)
+        self._mj = mujoco
+        self._spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        m, d = self.session.m, self.session.d
+        self.initial = np.empty(mujoco.mj_stateSize(m, self._spec))
+        mujoco.mj_getState(m, d, self.initial, self._spec)
+        self.blocks = []  # [(h, nstep)]: consecutive equal steps, each one mj_step call
+        for gap, k in zip(np.diff(grid.t), grid.steps):
+            h = gap / k
+            if self.blocks and self.blocks[-1][0] == h:
+                self.blocks[-1][1] += int(k)
+            else:
+                self.blocks.append([h, int(k)])
+        self.nstep = sum(k for _, k in self.blocks)
+
+    def run(self):
+        mj, m, d = self._mj, self.session.m, self.session.d
+        mj.mj_setState(m, d, self.initial, self._spec)
+        for h, k in self.blocks:
+            m.opt.timestep = h
+            mj.mj_step(m, d, k)
+        return d
+
+    def final_state(self):
+        return self.session.state()
+
+
 def engine_configurations(scene, engines):
     """The engine configurations of ``rigid compare`` (``compare.CONFIGURATIONS``) that apply to ``scene``, each
     with the order of its method: 4 for RK4, 1 for every other engine integrator (semi-implicit Euler and
@@ -66,7 +114,8 @@ def engine_configurations(scene, engines):
             if c.engine in engines and c.applies(scene)]
 
 
-def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repeats=2, progress=None, methods=None):
+def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repeats=2, progress=None, methods=None,
+          budget=math.inf):
     """Every reference integrator (fixed-step ones at dt = factor × scene.dt, ``adaptive`` at each rtol in free
     flight) and every engine configuration of ``engines`` at the same steps, against the exact answer.
 
@@ -77,8 +126,9 @@ def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repea
 
     Returns {"scene", "dts", "points": [{method, engine, dt | rtol, seconds, errors…}], "orders": {method:
     {"declared", "measured"}}} (contact: also "quantity", "closed_form"). ``methods``: the fixed-step reference
-    integrators to sweep (default all). Raises ValueError (one line) for a scene without an exact answer
-    (damping, or contact without a closed form).
+    integrators to sweep (default all). ``budget``: seconds a point's timed runs may take (``timing.timed_runs``:
+    a run longer than that is timed fewer than ``repeats`` times, at least once). Raises ValueError (one line)
+    for a scene without an exact answer (damping, or contact without a closed form).
     """
     import reference as rb
     from reference.simulate import SimulationError
@@ -89,7 +139,8 @@ def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repea
     factors = STEP_FACTORS if factors is None else factors
     rtols = RTOLS if rtols is None else rtols
     say = progress or (lambda message: None)
-    result = {"scene": scene.name, "duration": scene.duration, "repeats": repeats}
+    result = {"scene": scene.name, "duration": scene.duration, "repeats": repeats,
+              "budget": budget if math.isfinite(budget) else None}  # s per point; None: none
     if "damping" in scene.effects:
         raise ValueError(f"sweep: scene {scene.name!r} declares damping, which has no exact motion to measure the "
                          "error against (free flight with or without gravity, or a built-in contact scene)")
@@ -116,15 +167,23 @@ def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repea
 
     points, orders = [], {}
 
-    def point(method, engine, run, **where):
-        try:
-            traj, seconds = timed_min(run, repeats)
+    def point(method, engine, run, c_run=None, **where):
+        try:  # MuJoCo's Python loop is context beside its C time: timed once (its warm-up is the measurement)
+            traj, timing = timed_runs(run, 1, long_run=0.0) if c_run else timed_runs(run, repeats, budget)
         except SimulationError as err:  # the motion left double precision (the lecture's Euler at a large step)
             say(f"{scene.name}: {method} {where}: diverged ({err})")
             points.append({"method": method, "engine": engine, **where, "seconds": float("nan"),
                            main_error: float("nan"), "diverged": str(err)})
             return float("nan")
-        points.append({"method": method, "engine": engine, **where, "seconds": seconds, **errors(traj)})
+        p = {"method": method, "engine": engine, **where, "seconds": timing.min, "seconds_max": timing.max,
+             "runs": timing.runs, "timed": "python loop" if engine == "pybullet" else "simulate", **errors(traj)}
+        if c_run is not None:  # MuJoCo: the C run of the same model is the point's time, the loop's beside it
+            runner = c_run()
+            _, c_timing = timed_runs(runner.run, max(repeats, C_REPEATS), budget)
+            p.update(loop_seconds=timing.min, loop_seconds_max=timing.max, loop_runs=timing.runs,
+                     seconds=c_timing.min, seconds_max=c_timing.max, runs=c_timing.runs, timed="C",
+                     nstep=runner.nstep)
+        points.append(p)
         return points[-1][main_error]
 
     dts = [f * scene.dt for f in factors]
@@ -146,25 +205,47 @@ def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repea
         errs = []
         for dt in dts:
             say(f"{scene.name}: {label} dt={dt:g}")
-            errs.append(point(label, engine, lambda: adapters.run(scene, engine, dt=dt, **options), dt=dt))
+            c_run = (lambda: MujocoCRun(scene, dt, **options)) if engine == "mujoco" else None
+            errs.append(point(label, engine, lambda: adapters.run(scene, engine, dt=dt, **options), c_run, dt=dt))
         orders[label] = {"declared": declared, "measured": fitted_order(dts, errs, floor=floor)}
     result.update(dts=dts, points=points, orders=orders)
     return result
+
+
+def timing_of(p, prefix=""):
+    """The ``timing.Timing`` of a point (``prefix="loop_"``: a MuJoCo point's Python loop)."""
+    from .timing import Timing
+
+    return Timing(p[f"{prefix}seconds"], p.get(f"{prefix}seconds_max", p[f"{prefix}seconds"]),
+                  p.get(f"{prefix}runs", 1))
+
+
+def spread(p):
+    """How a point was timed, for a table: "min 12.3 ms, spread 12.3–14.1 ms over 3 runs" and, for MuJoCo, "(C:
+    mj_step nstep; its Python loop: min …)"."""
+    from .timing import format_seconds
+
+    text = format_seconds(timing_of(p))
+    if p.get("timed") == "C":
+        text += f" (C: mj_step × {p['nstep']}; Python loop of the adapter: {format_seconds(timing_of(p, 'loop_'))})"
+    return text
 
 
 def format_table(result):
     """Plain text: one line per point, then the measured orders beside the declared ones."""
     if "quantity" in result:
         lines = [f"{result['scene']} ({result['duration']:g} s): error of {result['quantity']} against its closed "
-                 f"form {result['closed_form']:.9g}, wall time = min of {result['repeats']} runs after a warm-up",
-                 f"{'method':<22} {'dt':>10} {'wall [s]':>10} {'error':>14}"]
+                 f"form {result['closed_form']:.9g}, wall time = min of {result['repeats']} runs after a warm-up "
+                 "(spread: the slowest; MuJoCo in C, its Python loop beside)",
+                 f"{'method':<22} {'dt':>10} {'wall [s]':>10} {'error':>14}  spread"]
         for p in result["points"]:
             err = p["quantity_error"]
             if p.get("diverged"):
                 lines.append(f"{p['method']:<22} {p.get('dt') or float('nan'):>10g} {'—':>10} {'diverged':>14}")
                 continue
             lines.append(f"{p['method']:<22} {p.get('dt') or float('nan'):>10g} {p['seconds']:>10.4f} "
-                         + (f"{err:>14.3e}" if err is not None and err == err else f"{'not seen':>14}"))
+                         + (f"{err:>14.3e}" if err is not None and err == err else f"{'not seen':>14}")
+                         + f"  {spread(p)}")
         lines.append("orders (slope of log error over log dt, where the error is not round-off):")
         for name, o in result["orders"].items():
             m = o["measured"]
@@ -172,15 +253,16 @@ def format_table(result):
                          + (f"{m:.2f}" if m is not None and m == m else "—"))
         return "\n".join(lines)
     lines = [f"{result['scene']} ({result['duration']:g} s): error against the exact motion, wall time = min of "
-             f"{result['repeats']} runs after a warm-up",
-             f"{'method':<22} {'dt / rtol':>10} {'wall [s]':>10} {'orientation [rad]':>18} {'energy (rel.)':>14}"]
+             f"{result['repeats']} runs after a warm-up (spread: the slowest; MuJoCo in C, its Python loop beside)",
+             f"{'method':<22} {'dt / rtol':>10} {'wall [s]':>10} {'orientation [rad]':>18} {'energy (rel.)':>14}"
+             "  spread"]
     for p in result["points"]:
         step = f"{p['dt']:g}" if "dt" in p else f"rtol {p['rtol']:g}"
         if p.get("diverged"):
             lines.append(f"{p['method']:<22} {step:>10} {'—':>10} {'diverged (state no longer finite)':>33}")
             continue
         lines.append(f"{p['method']:<22} {step:>10} {p['seconds']:>10.4f} {p['orientation_error']:>18.3e} "
-                     f"{p['energy_error']:>14.3e}")
+                     f"{p['energy_error']:>14.3e}  {spread(p)}")
     lines.append("orders (slope of log error over log dt, points above the noise floor "
                  f"{NOISE_FLOOR:g} rad):")
     for name, o in result["orders"].items():
@@ -189,27 +271,56 @@ def format_table(result):
     return "\n".join(lines)
 
 
+SLOPE_ORDERS = (1, 2, 4)  # the guides drawn: an order-p method's error falls as (wall time)^-p
+SLOPE_STYLES = ((0, (1, 1.5)), "-.", (0, (5, 2)))  # dotted, dash-dot, dashed: told apart without colour
+
+
 def figure(result):
-    """The work-precision diagram: orientation error against wall time, log–log, one curve per method."""
-    import matplotlib
+    """The work-precision diagram: the error against wall time, log–log, one curve per method (its colour from
+    ``plots.method_color``, the reference solid with circles, engines dashed with squares; MuJoCo at its C
+    time; a thin grey bar from each point to its slowest run shows the spread), and guides of slope −1, −2, −4:
+    a method of order p at a step h costs ∝ 1/h and errs ∝ hᵖ, so its points fall along (wall time)^−p. One
+    legend right of the axes, an entry per line."""
+    from .plots import PLOT_FLOOR, method_color, method_style, outside_legend, plt
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(8, 5))
+    fig, ax = plt.subplots(figsize=(9, 5), layout="constrained")
     methods = list(dict.fromkeys(p["method"] for p in result["points"]))
-    colors = plt.cm.tab20(np.linspace(0.0, 1.0, 20))
-    for k, name in enumerate(methods):
-        pts = [p for p in result["points"] if p["method"] == name]
-        style = "o-" if pts[0]["engine"] == "reference" else "s--"
-        errs = [p.get("orientation_error", p.get("quantity_error")) for p in pts]
-        errs = [float("nan") if e is None else max(e, 1e-17) for e in errs]
-        ax.loglog([p["seconds"] for p in pts], errs, style, ms=4,
-                  color=colors[(2 * k) % 20 if k < 10 else (2 * k + 1) % 20], label=name)
-    ax.set_xlabel("wall time [s] (min of repeats)")
+    key = "quantity_error" if "quantity" in result else "orientation_error"
+    drawn, spans = [], []  # spans: (seconds, seconds_max, error, colour) of every point timed more than once
+    for name in methods:
+        pts = [p for p in result["points"] if p["method"] == name and not p.get("diverged")]
+        if not pts:
+            continue  # diverged at every step: nothing to draw, no legend entry
+        ref = pts[0]["engine"] == "reference"
+        errs = [p.get(key) for p in pts]
+        errs = [float("nan") if e is None else max(e, PLOT_FLOOR) for e in errs]
+        secs = [p["seconds"] for p in pts]
+        label = name + (" (C)" if pts[0].get("timed") == "C" else "")
+        ax.loglog(secs, errs, marker="o" if ref else "s", ms=4, color=method_color(name),
+                  ls=method_style(name, pts[0]["engine"]), label=label)
+        drawn += [(t, e) for t, e in zip(secs, errs) if t == t and e == e and e > PLOT_FLOOR]
+        spans += [(p["seconds"], p["seconds_max"], e) for p, e in zip(pts, errs)
+                  if p.get("runs", 1) > 1 and p.get("seconds_max", 0) > p["seconds"] and e == e]
+    if spans:  # one grey artist for all spreads (one legend entry): a bar from the fastest run to the slowest
+        from matplotlib.collections import LineCollection
+
+        ax.add_collection(LineCollection([[(a, e), (b, e)] for a, b, e in spans], colors="0.5", lw=0.9,
+                                         label="spread: fastest to slowest run"))
+    if drawn:  # the guides, in the bottom left (fast and accurate: where few points are), over one decade of wall
+        # time from the fastest point down to the smallest error, each labelled at its end
+        t, e = np.array(drawn).T
+        t0, top = float(t.min()), float(e.max())
+        start = min(float(e.min()) * 10.0 ** max(SLOPE_ORDERS), top)  # the steepest ends at the smallest error
+        span = np.array([t0, t0 * 10.0])
+        for order, ls in zip(SLOPE_ORDERS, SLOPE_STYLES):
+            guide = start * (span / t0) ** -order
+            ax.loglog(span, guide, color="0.45", ls=ls, lw=1.0, label=f"guide: slope −{order} (order {order})")
+            ax.annotate(f"−{order}", (span[1], guide[1]), xytext=(3, 0), textcoords="offset points", fontsize=7,
+                        color="0.35", va="center")
+        ax.set_ylim(max(min(float(e.min()), start / 10.0 ** max(SLOPE_ORDERS)) / 10.0, PLOT_FLOOR), top * 10.0)
+    ax.set_xlabel("wall time [s] (min of repeats; MuJoCo: mj_step in C)")
     ax.set_ylabel(f"error of {result['quantity']} against its closed form" if "quantity" in result
                   else "max orientation error against exact [rad]")
     ax.set_title(f"{result['scene']}: what accuracy costs in time")
-    ax.legend(fontsize=7, ncol=2)
-    fig.tight_layout()
+    outside_legend(fig, ax)
     return fig

@@ -1,17 +1,67 @@
-"""How every benchmark here takes its wall times: the minimum of repeats after a warm-up.
+"""How every benchmark here takes its wall times: the minimum of repeats after a warm-up, with the spread.
 
 The minimum is the run least disturbed by the machine (timing noise only ever adds), as
-DifferentialEquations.jl's work-precision diagrams take it. Figures are printed, never asserted by a test.
+DifferentialEquations.jl's work-precision diagrams take it; the spread (slowest run) and the number of runs
+travel with it, so a reader sees how much the machine moved the figure. Figures are printed, never asserted
+by a test. ``machine()`` says where they were taken.
 """
 
 from __future__ import annotations
 
 import math
+import os
+import platform
 import time
+from dataclasses import dataclass
 
-__all__ = ["timed_min", "interleaved_min", "LONG_RUN"]
+__all__ = ["timed_min", "timed_runs", "interleaved_min", "Timing", "format_seconds", "machine", "machine_line",
+           "LONG_RUN"]
 
 LONG_RUN = 0.5  # s: a warm-up this long is itself the measurement (see ``timed_min``)
+
+
+@dataclass(frozen=True)
+class Timing:
+    """Wall times of one measurement, s: the minimum (the figure), the slowest run, and how many were timed."""
+
+    min: float
+    max: float
+    runs: int
+
+    def __str__(self):
+        return format_seconds(self)
+
+
+def _ms(seconds):
+    return f"{seconds * 1e3:.3g} ms" if seconds < 1.0 else f"{seconds:.3g} s"
+
+
+def format_seconds(timing):
+    """"min 12.3 ms, spread 12.3–14.1 ms over 5 runs" (one run: "12.3 ms, 1 run")."""
+    if timing.runs <= 1:
+        return f"{_ms(timing.min)}, 1 run"
+    unit, scale = ("ms", 1e3) if timing.max < 1.0 else ("s", 1.0)
+    return (f"min {_ms(timing.min)}, spread {timing.min * scale:.3g}–{timing.max * scale:.3g} {unit} "
+            f"over {timing.runs} runs")
+
+
+def timed_runs(run, repeats, budget=math.inf, long_run=LONG_RUN):
+    """(result, ``Timing``) of up to ``repeats`` timed runs after one untimed warm-up.
+
+    A warm-up longer than ``long_run`` is itself a measurement (the first-call costs a warm-up is for, imports,
+    caches, compiling a model, are then far below the run-to-run noise). No further run starts once the runs
+    timed so far and one more of the fastest would pass ``budget`` seconds: a run of several seconds is timed
+    once or twice, where its noise is a small part of it, and ``Timing.runs`` says how many it had.
+    """
+    start = time.perf_counter()
+    result = run()
+    first = time.perf_counter() - start
+    times = [first] if first > long_run else []
+    while len(times) < repeats and (not times or sum(times) + min(times) <= budget):
+        start = time.perf_counter()
+        result = run()
+        times.append(time.perf_counter() - start)
+    return result, Timing(min(times), max(times), len(times))
 
 
 def timed_min(run, repeats):
@@ -49,3 +99,35 @@ def interleaved_min(runs, repeats, progress=None):
             run()
             best[label] = min(best[label], time.perf_counter() - start)
     return best
+
+
+def _cpu_model():
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            for line in f:
+                if line.lower().startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine() or "unknown"
+
+
+def machine():
+    """Where the timings were taken: {"cpus", "cpu", "system", "python", "load"} (load: the 1, 5 and 15 min
+    load averages when the timings began, None where the system has none)."""
+    try:
+        load = [round(x, 2) for x in os.getloadavg()]
+    except (OSError, AttributeError):
+        load = None
+    return {"cpus": os.cpu_count(), "cpu": _cpu_model(), "system": f"{platform.system()} {platform.release()}",
+            "python": platform.python_version(), "load": load}
+
+
+def machine_line(m=None):
+    """One sentence for a report: the CPU count and model, the system, and that the machine may have been
+    loaded (its load average when the timings began)."""
+    m = m or machine()
+    load = "" if m["load"] is None else f" (load average {m['load'][0]:g} over the last minute when they began)"
+    return (f"Timed on {m['cpus']} CPU(s), {m['cpu']}, {m['system']}, Python {m['python']}; the machine may have "
+            f"been running other work at the same time{load}, which only ever adds time: the minima are the "
+            "figures, the spreads show how much it moved them.")

@@ -20,6 +20,66 @@ from .common import Figure, Runner, Section, md_table, remake, sci
 KEY = "engine-contact"
 SCENES = None  # the built-in scenes to run (None: every one with contact); the tests run a few
 
+# What to look at in each scene's figure (its panels: the scene's own quantity, E(t) − E(0), |ω|), from the
+# "Look for:" line of the scene's description, said for the figure. A scene missing here gets its description's
+# "Look for:" line (``caption``).
+LOOK_FOR = {
+    "backspin-bounce": "the energy lost in the one bounce (slip work plus the (1 − ε²) of the normal part) and "
+                       "how |ω| changes in it: the reference's spin jumps at the impact instant, the engines' over "
+                       "their contact time",
+    "ball-drop": "the apex heights after each impact (the restitution each engine achieves), the energy falling in "
+                 "steps at the impacts only, and a clean rest on the plane once the bounces accumulate",
+    "billiard-break": "the energy each configuration loses over the break and the cue ball's height staying on "
+                      "the table, not the distance between the lines (the break is chaotic: runs part after the "
+                      "first contacts)",
+    "bouncing-ball-05": "the apexes falling by ε² = 0.25 per bounce, the energy falling in steps at the grey impact "
+                        "times only, and the ball at rest after t∞ = 1.285 s (no jitter, no sinking)",
+    "bouncing-ball-09": "the apexes falling by ε² = 0.81 per bounce over the run, and where the engines' bounces "
+                        "drift off the grey impact times of the reference",
+    "box-corner-drop": "the first corner impact, the energy never rising between impacts, and |ω| after each impact "
+                       "until the box rests on a face",
+    "box-flat-drop": "|ω|: zero in the reference after every impact (the simultaneous impulse on four corners), "
+                     "pybullet's sequential impulses spinning the box up",
+    "box-resting": "the drift from the start on a log axis: the reference at round-off, the engines' soft or "
+                   "iterative contact moving the box by micrometres or more; and E(t) − E(0), which should stay 0",
+    "box-slide-stop": "the speed falling linearly to zero at the stop time v₀/(μ g) and staying zero, and the "
+                      "energy lost to friction",
+    "box-stack": "the top box's drift (log axis): the reference at round-off, which engines creep and which collapse "
+                 "the stack (energy lost)",
+    "box-tipping": "the height of the box while it pivots over its edge and falls, and the energy never rising",
+    "boxes-edge-on-edge": "the upper box's height and |ω| across the edge–edge impact (|ω| jumps at the impact "
+                          "instant) and the energy lost in it (ε = 0.7: (1 − ε²) of the normal part)",
+    "bullet-wall": "the speed at the impact at 5 ms: a configuration whose speed never changes let the ball tunnel "
+                   "through the wall",
+    "cradle-gaps": "the speed of ball 1 (the struck one) falling to zero at its impact, as an instant in the "
+                   "reference, and the energy kept (ε = 1) while the impacts pass along the row",
+    "cradle-touching": "the speed of ball 1 after the simultaneous impact (the reference's impacts in rounds are one "
+                       "law of several: a difference is not an error) and the energy kept",
+    "elastic-ball": "the height of each apex staying at 1 m over the 200 bounces and the energy staying constant: "
+                    "a line that climbs gains energy at the impacts (MuJoCo's dips and lone points are samples "
+                    "inside its soft contact, whose spring energy T + V leaves out)",
+    "incline-slide": "the distance downhill growing as ½ a t² with a = g(sin θ − μ cos θ), the energy falling "
+                     "by the friction work μ m g cos θ times that distance, and |ω|, which should stay 0",
+    "incline-stick": "the drift from the start (log axis): static friction should hold the box, soft friction lets it "
+                     "creep",
+    "incline-yawed": "the distance downhill matching incline-slide's (the box turned 45° about the normal): a "
+                     "direction-dependent friction slides at another rate (MuJoCo's pyramidal cone ahead of the rest)",
+    "sphere-roll": "the speed falling while the sphere slips, then constant from the start of rolling, and the energy "
+                   "lost in the slip, m v₀²/7",
+}
+
+
+def caption(scene):
+    """The figure's caption: what to look at, the span it shows (the whole run), and how to remake it."""
+    look = LOOK_FOR.get(scene.name)
+    if look is None:
+        d = " ".join((scene.description or "").split())
+        look = d[d.find("Look for:") + len("Look for:"):].strip().rstrip(".") if "Look for:" in d else \
+            "each configuration against the reference"
+    return (f"{scene.name}: look at {look}. The whole run, t = 0 … {scene.duration:g} s; the reference solid, "
+            "engines dashed, each configuration in its colour of every figure; velocities, energy and |ω| break at "
+            f"each impact (an instant). Remake: `rigid compare {scene.name} --out DIR`.")
+
 
 def _row(results, scene, label):
     result = results[scene]
@@ -353,8 +413,7 @@ def section(progress, runner=None):
     results, figures = dict(zip(names, done)), []
     for name in names:
         scene = scenes[name]
-        figures.append(Figure(f"engine-contact-{name}", comparison_figure(results[name], scene),
-                              f"{name}: every configuration over time. Remake: `rigid compare {name} --out DIR`."))
+        figures.append(Figure(f"engine-contact-{name}", comparison_figure(results[name], scene), caption(scene)))
     common, varying = settings_split(results)
     found = findings(results)
     worst = worst_failures(results, scenes)

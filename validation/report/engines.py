@@ -11,10 +11,11 @@ import numpy as np
 import reference as rb
 from reference.algebra import rotation_angle_between
 
-from .. import builtin, compare
+from .. import builtin, compare, timing
+from ..plots import method_color, method_style, outside_legend
 from ..engines.mujoco_adapter import MUJOCO_DEFAULT_INTEGRATOR, MUJOCO_DEFAULTS
 from ..engines.pybullet_adapter import PYBULLET_DEFAULTS
-from .common import PLOT_FLOOR, Figure, Section, md_table, remake, timed
+from .common import PLOT_FLOOR, Figure, Section, md_table, remake
 
 KEY = "engines"
 
@@ -32,6 +33,10 @@ ENGINE_RUNS = (("mujoco RK4", "mujoco", {"integrator": "RK4"}, "tuned"),
 # tumbling projectile is shown at dt = 1e-4 too (the engines issue's bound: about 0.1 rad there).
 EXTRA_RUNS = (("tumbling-projectile", "pybullet", "pybullet", {}, "tuned", 1e-4),)
 KIND = compare.CLOSED  # every metric here is held against the exact torque-free motion or conservation
+# Each run's wall time is the minimum of up to TIMING_REPEATS runs after a warm-up, no further run once they would
+# pass TIMING_BUDGET s (``timing.timed_runs``): a 20 s racket in pybullet is timed once, a 2 s spin three times.
+TIMING_REPEATS = 3
+TIMING_BUDGET = 1.0
 
 
 def section(progress):
@@ -47,25 +52,27 @@ def section(progress):
                  if scene_name == name]
         for label, engine, options, tuning, dt in runs:
             progress(f"engines: {name} {label}" + (f" dt={dt:g}" if dt else ""))
-            traj, seconds = timed(adapters.run, scene, engine=engine, dt=dt, **options)
+            traj, took = timing.timed_runs(lambda: adapters.run(scene, engine=engine, dt=dt, **options),
+                                           TIMING_REPEATS, TIMING_BUDGET)
             err = rotation_angle_between(traj.R[:, 0], exact.R[:, 0])
             E = traj.kinetic_energy()[:, 0]
             rows.append({"scene": name, "engine": label, "tuning": tuning, "dt": traj.meta["dt"],
                          "duration": traj.meta["duration"], "orientation": float(err.max()),
                          "x": float(np.max(np.linalg.norm(traj.x[:, 0] - exact.x[:, 0], axis=-1))),
                          "energy_drift": float(E[-1] / E[0] - 1) if "gravity" not in scene.effects else None,
-                         "seconds": seconds, "settings": compare.run_settings(traj)})
+                         "seconds": took.min, "seconds_max": took.max, "runs": took.runs,
+                         "settings": compare.run_settings(traj)})
             settings.setdefault((label, tuning), []).append(rows[-1]["settings"])
             if name == "spinning-projectile":
                 curves[label] = (traj.t, err)
-    fig, ax = plt.subplots(figsize=(8, 3.6))
+    fig, ax = plt.subplots(figsize=(9, 3.6), layout="constrained")
     for label, (t, err) in curves.items():
-        ax.semilogy(t, np.maximum(err, PLOT_FLOOR), label=label)
+        ax.semilogy(t, np.maximum(err, PLOT_FLOOR), color=method_color(label), ls=method_style(label), label=label)
     ax.set_xlabel("t [s]")
+    ax.set_xlim(0.0, max(float(t[-1]) for t, _ in curves.values()))
     ax.set_ylabel("orientation error against exact [rad]")
-    ax.set_title("spinning-projectile, dt = 1 ms, every engine")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
+    ax.set_title("spinning-projectile, dt = 1 ms, every configuration")
+    outside_legend(fig, ax, fontsize=8)
     md = [
         "The same built-in scenes in MuJoCo and pybullet, through `validation.engines.run`, against the exact "
         "motion. How every scene parameter is translated for each engine (frames, quaternion order, body-frame "
@@ -82,10 +89,16 @@ def section(progress):
         "energy (without gravity: in the gravity scenes it is not constant, marked \"(gravity)\").",
         "",
         *md_table(["scene", "configuration", "dt [s]", "duration [s]", f"max orientation error [rad] [{KIND}]",
-                   f"max COM error [m] [{KIND}]", f"kinetic energy drift [{KIND}]", "wall time [s]"],
+                   f"max COM error [m] [{KIND}]", f"kinetic energy drift [{KIND}]", "wall time (min, spread)"],
                   [[r["scene"], r["engine"], f"{r['dt']:g}", f"{r['duration']:g}", f"{r['orientation']:.2e}",
                     f"{r['x']:.2e}", "(gravity)" if r["energy_drift"] is None else f"{r['energy_drift']:+.2e}",
-                    f"{r['seconds']:.2f}"] for r in rows]),
+                    timing.format_seconds(timing.Timing(r["seconds"], r["seconds_max"], r["runs"]))]
+                   for r in rows]),
+        "",
+        "Wall times: the whole `validation.engines.run` call (the engines' steps from a Python loop that reads "
+        f"every output state: the work-precision section times MuJoCo in C), the minimum of up to {TIMING_REPEATS} "
+        f"runs after a warm-up, fewer where they would pass {TIMING_BUDGET:g} s. "
+        + timing.machine_line(),
         "",
         "Settings of each configuration (from the trajectories' meta; the same in every scene above):",
         "",
@@ -98,5 +111,11 @@ def section(progress):
         "",
     ]
     data = {"rows": rows}
-    figures = [Figure("engines", fig, f"Orientation error of each engine over time. Remake: {remake(KEY)}.")]
+    figures = [Figure("engines", fig, "spinning-projectile: look at how far apart the orders are over the whole "
+                      f"run (t = 0 … {builtin.resolve('spinning-projectile').duration:g} s, log axis; exact zeros at "
+                      f"{PLOT_FLOOR:g}): the fourth-order ones (reference rk4, MuJoCo's RK4) stay many decades below "
+                      "the first-order ones; MuJoCo's default Euler and the tuned pybullet lie on one line (the same "
+                      "semi-implicit Euler step: the slate-grey line is under the gold one), and pybullet out of the "
+                      "box, with its damping 0.04, drifts furthest. Colours as in every figure. "
+                      f"Remake: {remake(KEY)}.")]
     return Section(KEY, "The same scenes in MuJoCo and pybullet", "\n".join(md), figures, data)

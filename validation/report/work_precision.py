@@ -8,8 +8,10 @@
     resting    ``validation.bench.resting_growth``: N spheres resting on a plane beside MuJoCo
     effects    ``validation.bench.effect_costs``: the same bodies with and without each effect
 
-Timings are wall-clock on the machine that made the report (``results.json`` records its versions); the
-ratios, measured side by side in one run, are what carries over to another machine.
+Timings are wall-clock on the machine that made the report (the section says which: ``timing.machine``, also in
+``results.json``); each is the minimum of several runs with its spread (``timing.timed_runs``), and MuJoCo is
+timed in C (``sweep.MujocoCRun``: ``mj_step(m, d, nstep)``; the race: ``mujoco.rollout``). The ratios,
+measured side by side in one run, are what carries over to another machine.
 """
 
 from __future__ import annotations
@@ -18,13 +20,17 @@ import math
 
 import numpy as np
 
-from .. import bench, builtin, race, sweep
+from .. import bench, builtin, race, sweep, timing
 from .common import Figure, Section, md_table
 
 KEY = "work-precision"
 
 SWEEP_SCENES = ("tennis-racket", "major-axis-spin", "spinning-projectile", "bouncing-ball-05", "incline-slide")
-SWEEP_REPEATS = 1  # timed runs per point after the warm-up (``rigid sweep`` takes 2 by default)
+SWEEP_REPEATS = 2  # timed runs per point after the warm-up, as ``rigid sweep`` takes them (MuJoCo's C runs: 5)
+# s: a point's timed runs stop once they would pass this (``timing.timed_runs``): the reference's contact runs at
+# dt = 1 ms take seconds each, where the noise is a small part of the figure, and a second run of each would add
+# about a minute to the section (the report's budget is 10 minutes); such a point says "1 run"
+SWEEP_BUDGET = 1.5
 # On contact scenes the error is that of an event (an apex, an acceleration), the same for every 4th-order
 # method: the report sweeps one of each kind there (``rigid sweep`` takes them all).
 CONTACT_METHODS = ("symplectic_euler", "rk4")
@@ -56,6 +62,28 @@ def _where(p):
     return f"dt = {p['dt']:g}" if p.get("dt") else f"rtol = {p['rtol']:g}" if p.get("rtol") else "closed form"
 
 
+def _time(p):
+    """A point's time for the prose: "min 12.3 ms, spread 12.3–14.1 ms over 3 runs", MuJoCo's marked as C."""
+    return timing.format_seconds(sweep.timing_of(p)) + (", in C" if p.get("timed") == "C" else "")
+
+
+def _timing_table(result):
+    """MuJoCo's points at the scene's own step: the C run (the diagram's time) beside the adapter's Python loop."""
+    pts = [p for p in result["points"] if p.get("timed") == "C" and p.get("dt") == min(result["dts"])]
+    if not pts:
+        return []
+    rows = [[p["method"], f"{p['dt']:g}", f"{p['nstep']}", timing.format_seconds(sweep.timing_of(p)),
+             timing.format_seconds(sweep.timing_of(p, "loop_")), f"{p['loop_seconds'] / p['seconds']:.0f}×"]
+            for p in pts]
+    return ["MuJoCo at the scene's step, the two ways it was timed: **C** is `mujoco.mj_step(m, d, nstep)` on the "
+            "compiled model over the same steps, no state read (the diagram's time); **Python loop** is the "
+            "adapter's session (`validation.engines.run`), one `mj_step` per step from Python and every output "
+            "state read and converted (what the errors were measured on; the C run ends in the same state, bit "
+            "for bit).", "",
+            *md_table(["configuration", "dt [s]", "steps", "C: mj_step × nstep", "Python loop of the adapter",
+                       "loop / C"], rows), ""]
+
+
 def _paragraph(result):
     """What the diagram shows, from its own numbers."""
     key = _error_key(result)
@@ -69,10 +97,13 @@ def _paragraph(result):
     ours, theirs = _fastest(pts, key, target, "reference"), _fastest(pts, key, target, "engine")
     text = [f"Each point is one method at one step: its wall time (x) and {what} (y)."]
     if ours:
-        text.append(f"The fastest of ours within {target:.0e} is {ours['method']} ({_where(ours)}, "
-                    f"{ours['seconds']:.3g} s)")
-        text.append(f"and of the engines {theirs['method']} ({_where(theirs)}, {theirs['seconds']:.3g} s)." if theirs
+        text.append(f"The fastest of ours within {target:.0e} is {ours['method']} ({_where(ours)}, {_time(ours)})")
+        text.append(f"and of the engines {theirs['method']} ({_where(theirs)}, {_time(theirs)})." if theirs
                     else "and no engine configuration reaches it at the steps swept.")
+    single = sum(1 for p in pts if p.get("runs") == 1 and not p.get("diverged"))
+    if single:
+        text.append(f"{single} point(s) took longer than the {SWEEP_BUDGET:g} s budget per point and were timed "
+                    "once (1 run).")
     diverged = sorted({p["method"] for p in pts if p.get("diverged")})
     if diverged:
         text.append(f"{', '.join(diverged)} diverged at the coarsest step (state no longer finite): left out.")
@@ -103,41 +134,71 @@ def _growth_table(result, per_body=False):
     return "\n".join(md_table(head, rows))
 
 
+CAPTION = {  # what to look at in each diagram
+    "tennis-racket": "which methods reach small errors at all near the separatrix (the racket amplifies every "
+                     "error: the Euler methods stay near the ceiling π), and how steeply the others fall against "
+                     "the slope guides",
+    "major-axis-spin": "the slope of each line against the guides: the fourth-order methods near −4, the Euler "
+                       "methods far shallower; and where MuJoCo's C step sits in time beside ours at equal error",
+    "spinning-projectile": "the same slopes as on the stable spin, and the gap in time between MuJoCo in C and "
+                           "our numpy steps at equal error",
+    "bouncing-ball-05": "how the error of the first apex is set by the method's kind, not the step: exact and rk4 "
+                        "at round-off (the apex is a root between parabolas), symplectic Euler falling at first "
+                        "order, the engines at their contact models' error, not falling with the step",
+    "incline-slide": "the error of the acceleration: every method of ours at round-off whatever the step, the "
+                     "engines 1e-5 to a few 1e-2 m/s² off, set by their contact models rather than the step",
+}
+
+
 def section(progress):
+    here = timing.machine()
     md = [
         "What accuracy costs in time. Every reference integrator runs at 4, 2 and 1 × the scene's step (`adaptive` "
         "over rtol, `exact` once), every MuJoCo and pybullet configuration of `rigid compare` at the same steps; "
-        "each point's wall time is the minimum of "
-        f"{SWEEP_REPEATS} timed run(s) after an untimed warm-up, its error is measured against the exact motion "
+        f"each point's wall time is the minimum of up to {SWEEP_REPEATS} timed runs after an untimed warm-up "
+        f"(a point whose runs would pass {SWEEP_BUDGET:g} s is timed fewer times, down to one), drawn with a thin bar "
+        "to its slowest run (the spread; `rigid sweep SCENE` and results.json give every point's runs and spread), "
+        "its error is measured against the exact motion "
         "or the scene's closed form. In free flight pybullet's step is MuJoCo's Euler to the digit, so pybullet "
-        "is swept on the contact scenes only (`rigid sweep` runs it everywhere). Engines here run through "
-        "`validation.engines.run`, a Python loop that "
-        "samples every output; the race below gives MuJoCo its C rollout instead. Diagrams go down and to the "
-        "left: more accuracy for less time.",
+        "is swept on the contact scenes only (`rigid sweep` runs it everywhere).",
+        "",
+        "**How each side is timed.** Ours: the whole `reference.simulate` call (scene to trajectory). MuJoCo: in C, "
+        f"`mujoco.mj_step(m, d, nstep)` on the compiled model over the same steps (at least {sweep.C_REPEATS} runs, "
+        "compilation excluded); its errors come from the adapter's session (`validation.engines.run`), a Python "
+        "loop of `mj_step` that reads every output state, timed too (once: it is context) and shown beside the C "
+        "time under each diagram. pybullet has no multi-step call: each step is one `stepSimulation` (C) from "
+        "Python, so its times include that loop. Diagrams go down and to the left: more accuracy for less time.",
+        "",
+        timing.machine_line(here),
         "",
     ]
-    figures, data = [], {"sweeps": {}}
+    figures, data = [], {"sweeps": {}, "machine": here}
     for name in SWEEP_SCENES:
         scene = builtin.resolve(name)
         methods = CONTACT_METHODS if "contact" in scene.effects else METHODS.get(name)
         engines = ("mujoco", "pybullet") if "contact" in scene.effects else FREE_FLIGHT_ENGINES
-        result = sweep.sweep(scene, engines=engines, repeats=SWEEP_REPEATS, methods=methods,
+        result = sweep.sweep(scene, engines=engines, repeats=SWEEP_REPEATS, methods=methods, budget=SWEEP_BUDGET,
                              progress=lambda m: progress(f"work-precision: {m}"))
         data["sweeps"][name] = result
+        look = CAPTION.get(name, "where each method's points fall against the slope guides")
         figures.append(Figure(f"work-precision-{name}", sweep.figure(result),
-                              f"{name}: error against wall time. Remake: `rigid sweep {name} --out DIR`."))
+                              f"{name} ({scene.duration:g} s, the whole run): look at {look}. Grey guides of slope "
+                              "−1, −2, −4: an order-p method's points fall along (wall time)^−p. MuJoCo at its "
+                              f"C time. Remake: `rigid sweep {name} --out DIR`."))
         md += [f"### {name}", "", f"{{figure:work-precision-{name}}}", "", _paragraph(result), "",
+               *_timing_table(result),
                f"Remake: `rigid sweep {name} --out DIR` (JSON, CSV and this diagram).", ""]
 
     progress("work-precision: the accuracy race")
     rows = race.race(names=RACE_SCENES, progress=lambda m: progress(f"work-precision: {m}"))
     data["race"] = rows
     md += ["### The accuracy race", "",
-           f"On each torque-free built-in scene, the fastest run of each side whose largest orientation error "
-           f"stays within {TARGET:g} rad. Ours is the whole `reference.simulate` call; MuJoCo's is its C rollout "
+           f"What it is: on each torque-free built-in scene, {race.framing(rows)}. "
+           "Ours is the whole `reference.simulate` call; MuJoCo's is its C rollout "
            "(`mujoco.rollout`) from a compiled model, compilation excluded. Each method's step is halved from the "
            "output interval until it reaches the target or costs more than the best so far. `exact`'s own error "
-           "is measured against an independent solve of Euler's equations (`validation.referee`).", ""]
+           "is measured against an independent solve of Euler's equations (`validation.referee`). Each time is the "
+           f"minimum of {race.RACE_REPEATS} runs after a warm-up, with the spread; the ratio is of the minima.", ""]
     md += (md_table(["scene", "ours", "MuJoCo", "ours / MuJoCo"],
                        [[r["scene"], race._entry(r["ours"]), race._entry(r["mujoco"]),
                          "—" if r["ratio"] != r["ratio"] else f"{r['ratio']:.2f}×"] for r in rows]))
@@ -152,7 +213,11 @@ def section(progress):
            "MuJoCo's `mj_step` (Euler) on the same bodies, timed in interleaved rounds of the same run. For few "
            "bodies numpy's per-call overhead dominates ours; from a thousand bodies on the vectorised steps meet "
            "MuJoCo's. The exponent is the slope of log cost over log N from N = 100 (`rigid bench --only growth` runs "
-           "N = 1 … 10000 and fits it over 100 … 10000).", "",
+           "N = 1 … 10000 and fits it over 100 … 10000). Each figure in this and the next two tables is the "
+           "minimum "
+           f"of interleaved rounds ({GROWTH_REPEATS} here, {bench.GROWTH_REPEATS} for resting contact and the effects) "
+           "(`timing.interleaved_min`: every run in turn, so a slow spell of the machine hits all alike); "
+           "`validation.bench` does not record the spread of those rounds.", "",
            _growth_table(growth), "", "Remake: `rigid bench --only growth`.", ""]
 
     progress("work-precision: resting spheres and cubes beside MuJoCo")
