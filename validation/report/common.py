@@ -22,12 +22,10 @@ __all__ = ["Figure", "Section", "Runner", "PLOT_FLOOR", "COLORS", "FIXED_STEP", 
            "join", "docs_link", "commit", "machine"]
 
 # Energy and momentum errors below this are round-off; the log plots clip there so a zero stays visible.
-from ..plots import PLOT_FLOOR  # noqa: E402  (one floor for every figure of the project)
+from ..plots import METHOD_COLORS, PLOT_FLOOR  # noqa: E402  (one floor and one colour table for every figure)
 
 # One colour per integrator, the same in every figure of the report.
-COLORS = {"euler": "tab:red", "symplectic_euler": "tab:orange", "rk4": "tab:blue", "rk4_body": "tab:cyan",
-          "rkmk4": "tab:green",
-          "splitting": "tab:purple", "adaptive": "tab:brown", "exact": "black"}
+COLORS = {name: color for name, color in METHOD_COLORS.items() if name in INTEGRATORS}  # the integrators' colours
 
 FIXED_STEP = [name for name, it in INTEGRATORS.items() if it.fixed_step]
 
