@@ -472,7 +472,7 @@ INTEGRATORS = {
         ),
         Integrator(
             "symplectic_euler", 1, "kick p, L; then x ← x + h p/m, R ← exp(h[ω]×)R",
-            "R on SO(3); symplectic for the translation (bounded energy error under gravity)",
+            "R on SO(3); symplectic for the translation (a modified energy is kept; on a fall E drifts by −½ m|g|² h t)",
             "first order; rotational energy drifts",
             step=symplectic_euler_step, keeps_so3=True,
         ),

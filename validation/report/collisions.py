@@ -737,6 +737,15 @@ def _kinds_figure(res):
     return fig
 
 
+def _slow_rebounds(colliding, v_rest):
+    """", the last k of them slower than v_rest (inside the resting band)" where some rebounds are, else ""."""
+    slow = [e for e in colliding if e["v_rel_after"] <= v_rest]
+    if not slow:
+        return ""
+    return f"; the last {len(slow)}, at v_rel⁺ ≤ v_rest, rebound inside the resting band" if len(slow) > 1 else (
+        f"; the last, at v_rel⁺ = {slow[0]['v_rel_after']:.2g} m/s ≤ v_rest, rebounds inside the resting band")
+
+
 def steps(progress, w):
     """The lecture's six steps (1.–6. Schritt) on small examples: z(t) of one bounce, both contact kinds with
     their normals, and the three Kollisionsarten."""
@@ -776,7 +785,7 @@ def steps(progress, w):
         "",
         f"The 4. Schritt on the same bouncing ball: its {len(colliding)} impacts arrive with v_rel⁻ below −v_rest "
         f"(colliding), the impulse of the 5. Schritt turns each into v_rel⁺ = −ε v_rel⁻ > 0 (the contact comes "
-        f"apart: separating), and {'the last contact' if resting else 'none'}"
+        f"apart{_slow_rebounds(colliding, res['resting_speed'])}), and {'the last contact' if resting else 'none'}"
         + (f", at v_rel⁻ = {resting[0]['v_rel_before']:.2e} m/s inside the band, is resting: the ball stays on "
            "the plane from then on." if resting else " is resting.")
         + f" v_rest = |g|·dt = {res['resting_speed']:.3g} m/s here (why: "
@@ -796,8 +805,9 @@ def steps(progress, w):
                f"normal on the left and across both edges on the right. Remake: {rk}."),
         Figure("kollisionsart", _kinds_figure(res), "v_rel of every contact event of the bouncing ball against the "
                "resting band ±v_rest (blue): look for the red impacts below the band, each lifted by its impulse to "
-               "a green v_rel⁺ = −ε v_rel⁻ above it, and the last one, inside the band, resting (symmetric log "
-               f"scale). Remake: {rk}."),
+               "a green v_rel⁺ = −ε v_rel⁻ > 0 (above the band while the bounces are fast; the last rebounds, "
+               "slower than v_rest, land inside it), and the last contact, inside the band, resting (symmetric "
+               f"log scale). Remake: {rk}."),
     ]
     data = {"steps": {**res, "contact_examples": [
         {"title": ex["title"], "contacts": [{"kind": c.kind, "point": c.point_b.tolist(), "normal": c.normal.tolist(),

@@ -232,7 +232,7 @@ def findings(results):
         add("both", "**The billiard break is chaotic.** Its distances from the reference's run (MuJoCo RK4 "
             f"{g('billiard-break', 'mujoco rk4', 'COM vs best [m]'):.2f} m) say nothing about correctness; only "
             "statistics and conserved quantities compare: "
-            + (f"{len(kept)} of {len(change)} configurations conserve the horizontal momentum to "
+            + (f"{len(kept)} of the {len(change)} rows (the reference's included) conserve the horizontal momentum to "
                f"{sci(max(kept))} N s" if kept else "no configuration conserves the horizontal momentum")
             + ("; " + ", ".join(f"{label} changes it by {v:.2g} N s" for label, v in lost.items())
                + " (pybullet's default damping 0.04 takes momentum)" * any("pybullet defaults" == k for k in lost)

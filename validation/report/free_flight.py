@@ -22,6 +22,7 @@ from reference.integrators import INTEGRATORS
 
 from .. import builtin
 from .common import COLORS, FIXED_STEP, PLOT_FLOOR, Figure, Section, docs_link, join, remake, timed
+from ..plots import outside_legend
 
 KEY = "free-flight"
 ORDER_DTS = (1e-2, 5e-3, 2.5e-3, 1.25e-3)
@@ -316,18 +317,30 @@ def convergence(progress):
                        for n, d, m, e, s in order_rows},
             "work_precision": {n: {"seconds": s, "error": e} for n, (s, e) in cost.items()}}
 
-    fig, (axO, axW) = plt.subplots(1, 2, figsize=(10, 3.8))
+    fig, (axO, axW) = plt.subplots(1, 2, figsize=(11.5, 3.8), layout="constrained")
     for name in FIXED_STEP:
         axO.loglog(ORDER_DTS, cost[name][1], "o-", color=COLORS[name], label=name)
+    # slope guides: error ∝ dt^p for p = 1, 2, 4, each 3× above the methods of declared order p at the finest
+    # step (so it runs beside them), labelled at its coarse end
+    dts = np.array(ORDER_DTS, dtype=float)
+    for order, ls in ((1, ":"), (2, "--"), (4, "-.")):
+        of_order = [cost[n][1][-1] for n in FIXED_STEP if INTEGRATORS[n].order == order]
+        if not of_order:
+            continue
+        guide = 3.0 * max(of_order) * (dts / dts[-1]) ** order
+        axO.loglog(dts, guide, color="0.45", ls=ls, lw=1.0, label=f"guide: slope {order} (order {order})")
+        axO.annotate(str(order), (dts[0], guide[0]), xytext=(3, 0), textcoords="offset points", fontsize=7,
+                     color="0.35", va="center")
+    axO.minorticks_off()
+    axO.set_xticks(dts, [f"{d:g}" for d in dts])
     axO.set_xlabel("dt [s]")
     axO.set_ylabel("max orientation error [rad]")
     axO.set_title("error against step")
-    axO.legend(fontsize=7)
     for name, (s, e) in cost.items():
         axW.loglog(s, e, "o-", color=COLORS[name], label=name)
     axW.set_xlabel("wall time [s]")
     axW.set_title("what accuracy costs in time")
-    fig.tight_layout()
+    outside_legend(fig, (axO, axW))
     md = [
         f"Scene `spinning-projectile` (full non-diagonal inertia, tilted, off-axis spin, under gravity), "
         f"{proj.duration:g} s; error = largest orientation error against `exact` over all output samples; "
@@ -342,7 +355,10 @@ def convergence(progress):
     for name, d, m, e, s in order_rows:
         md.append(f"| {name} | {d} | {m:.2f} | {e:.2e} | {s:.2f} | {INTEGRATORS[name].preserves} |")
     md += ["", "{figure:convergence}", ""]
-    figure = Figure("convergence", fig, f"Left: measured convergence. Right: work-precision. Remake: {remake(KEY)}.")
+    figure = Figure("convergence", fig, "Left: the error against the step, with guides of slope 1, 2 and 4: look "
+                    "for each method's line parallel to the guide of its order. Right: the same runs (and `adaptive` "
+                    "over rtol) as error against wall time: lower left is better; look for where the fourth-order "
+                    f"methods overtake the cheap first-order ones. Remake: {remake(KEY)}.")
     return Section("convergence", "Convergence order and cost", "\n".join(md), [figure], data)
 
 

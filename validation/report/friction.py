@@ -803,7 +803,7 @@ def _fall_figure(res, run, scene_box, table_size):
         a.set_xlabel("x [m]")
     # left: the geometry at t = 0 — pivot, ρ, φ₀, gravity and its lever arm about the pivot
     ax.plot(*outline(0).T, color="k", lw=1.5, label="t = 0")
-    ax.plot(*outline(go).T, color="tab:orange", lw=1.3, label=f"t = {traj.t[go]:.3f} s: the edge lets go")
+    ax.plot(*outline(go).T, color="tab:orange", lw=1.3, label=f"t = {traj.t[go]:.3f} s, the first sample after\nthe edge lets go (t = {res['t_let_go']:.4f} s)")
     ax.plot(edge_x, top_z, "o", color="tab:red", ms=6, zorder=5)
     ax.annotate("pivot: the table's edge", (edge_x, top_z), xytext=(-125, 28), textcoords="offset points",
                 fontsize=7.5, color="tab:red", arrowprops=dict(arrowstyle="->", color="tab:red", lw=0.8))

@@ -153,7 +153,7 @@ CAPTION = {  # what to look at in each diagram
 def section(progress):
     here = timing.machine()
     md = [
-        "What accuracy costs in time. Every reference integrator runs at 4, 2 and 1 × the scene's step (`adaptive` "
+        "Every reference integrator runs at 4, 2 and 1 × the scene's step (`adaptive` "
         "over rtol, `exact` once), every MuJoCo and pybullet configuration of `rigid compare` at the same steps; "
         f"each point's wall time is the minimum of up to {SWEEP_REPEATS} timed runs after an untimed warm-up "
         f"(a point whose runs would pass {SWEEP_BUDGET:g} s is timed fewer times, down to one), drawn with a thin bar "
