@@ -14,7 +14,7 @@ import platform
 import time
 from dataclasses import dataclass
 
-__all__ = ["timed_min", "timed_runs", "interleaved_min", "Timing", "format_seconds", "machine", "machine_line",
+__all__ = ["timed_min", "timed_runs", "interleaved_min", "Timing", "format_seconds", "machine", "machine_line", "cpu_model",
            "LONG_RUN"]
 
 LONG_RUN = 0.5  # s: a warm-up this long is itself the measurement (see ``timed_min``)
@@ -101,7 +101,8 @@ def interleaved_min(runs, repeats, progress=None):
     return best
 
 
-def _cpu_model():
+def cpu_model():
+    """The CPU's model name (/proc/cpuinfo on Linux, sysctl on macOS, else platform.processor()), or "unknown"."""
     try:
         with open("/proc/cpuinfo", encoding="utf-8") as f:
             for line in f:
@@ -109,6 +110,16 @@ def _cpu_model():
                     return line.split(":", 1)[1].strip()
     except OSError:
         pass
+    if platform.system() == "Darwin":
+        import subprocess
+
+        try:
+            done = subprocess.run(["sysctl", "-n", "machdep.cpu.brand_string"], capture_output=True, text=True,
+                                  timeout=10)
+            if done.returncode == 0 and done.stdout.strip():
+                return done.stdout.strip()
+        except (OSError, subprocess.SubprocessError):
+            pass
     return platform.processor() or platform.machine() or "unknown"
 
 
@@ -119,7 +130,7 @@ def machine():
         load = [round(x, 2) for x in os.getloadavg()]
     except (OSError, AttributeError):
         load = None
-    return {"cpus": os.cpu_count(), "cpu": _cpu_model(), "system": f"{platform.system()} {platform.release()}",
+    return {"cpus": os.cpu_count(), "cpu": cpu_model(), "system": f"{platform.system()} {platform.release()}",
             "python": platform.python_version(), "load": load}
 
 

@@ -22,6 +22,7 @@ __all__ = ["Figure", "Section", "Runner", "PLOT_FLOOR", "COLORS", "FIXED_STEP", 
            "join", "docs_link", "commit", "machine"]
 
 # Energy and momentum errors below this are round-off; the log plots clip there so a zero stays visible.
+from ..timing import cpu_model  # noqa: E402  (one reader of the CPU's model, for the header and the timings)
 from ..plots import METHOD_COLORS, PLOT_FLOOR  # noqa: E402  (one floor and one colour table for every figure)
 
 # One colour per integrator, the same in every figure of the report.
@@ -161,30 +162,10 @@ def commit():
     return head + (" (with uncommitted changes)" if changes else "")
 
 
-def _processor():
-    """The CPU's model name (/proc/cpuinfo on Linux, sysctl on macOS, else platform.processor()), or "unknown"."""
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as fh:
-            for line in fh:
-                if line.lower().startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    if platform.system() == "Darwin":
-        try:
-            done = subprocess.run(["sysctl", "-n", "machdep.cpu.brand_string"], capture_output=True, text=True,
-                                  timeout=10)
-            if done.returncode == 0 and done.stdout.strip():
-                return done.stdout.strip()
-        except (OSError, subprocess.SubprocessError):
-            pass
-    return platform.processor() or "unknown"
-
-
 def machine():
     """The machine a report ran on: operating system, architecture, CPU model and count (timings depend on it)."""
     return {"system": f"{platform.system()} {platform.release()}", "architecture": platform.machine() or "unknown",
-            "processor": _processor(), "cpus": os.cpu_count() or 1}
+            "processor": cpu_model(), "cpus": os.cpu_count() or 1}
 
 
 def machine_line(m=None):
