@@ -101,11 +101,20 @@ SLIDE = "slide"  # v_n⁺ = 0, λ_t = −μ λ_n ŝ with ŝ = v_t⁺/|v_t⁺|
 # the active set's linear solve leaves ~1e-15 of it, so 1e-10 decides modes with five orders to spare and
 # never calls a contact sliding because of round-off.
 TOL_MODE = 1e-10
-# The slip directions of sliding contacts are iterated (ŝ halfway towards v_t⁺/|v_t⁺|) until they change by
-# less than this (radians, roughly): round-off. The iteration contracts by about 2 per round where friction
-# turns the body (measured: 35 rounds from a guess 0.03 rad off), and takes one where the slip keeps its way.
+# The slip directions of sliding contacts are found by Newton's method (``_slip_directions``) until they change
+# by less than this (radians, roughly): round-off. Where the slip keeps its way that takes no step.
 TOL_SLIP_DIRECTION = 1e-14
-MAX_SLIP_ITERATIONS = 200
+MAX_NEWTON_STEPS = 30
+MAX_HALVINGS = 6  # of a Newton step that would not bring the directions closer to their slips
+# Clarabel's tolerances (duality gap, absolute and relative, and feasibility) for the share of an indeterminate
+# load (``_redistribute``): the share is relative to the largest impulse (scaled to 1), so 1e-12 puts it in the
+# cones to ~1e-12 of the load, two orders inside TOL_MODE.
+CLARABEL_TOL = 1e-12
+# An interior point ends near a cone's surface, not on it: where the least-norm share lies on the surface (the back
+# corners of a box held at the friction limit) it came out up to 6e-11 of the load outside, on one corner of a
+# symmetric pair. The cones of the cone program are narrowed by this fraction of μ, so that the share lies inside
+# the true cones (the share moves by ~1e-9 of the load; the motion, which no share changes, does not).
+CONE_MARGIN = 1e-9
 # Mode corrections of the active set before falling back to projected Gauss–Seidel.
 MAX_MODE_ROUNDS = 30
 # Block Gauss–Seidel for the restitution phase's friction (a convex problem: it converges; one contact takes
@@ -211,6 +220,92 @@ def _solve_modes(W, v_free, mu, modes, slip):
     return lam.reshape(K, 3), v.reshape(K, 3), B
 
 
+def _slip_directions(W, v_free, mu, modes, slip, fixed, tol, w):
+    """The sliding contacts' directions ŝ_k = v_t,k⁺/|v_t,k⁺| for the given modes, and the minimum-norm λ with them.
+
+    For fixed directions, ``_solve_modes`` gives λ and v⁺; the directions must be those of the slips they make,
+    a fixed point ŝ = v_t⁺(ŝ)/|v_t⁺(ŝ)|. It is found by Newton's method on the law's equations in λ,
+
+        stick k:  v_k⁺ = 0;     slide k:  v_n,k⁺ = 0,   w_k (λ_t,k + μ λ_n,k v_t,k⁺/|v_t,k⁺|) = 0
+
+    (v⁺ = v_free + W λ; the last has the derivative w_k (E_t,k + μ ŝ_k e_n,kᵀ + μ λ_n,k (I − ŝ_k ŝ_kᵀ) W_t,k/|v_t,k⁺|),
+    E picking λ's components and W_t,k the contact's tangential rows of W), each step a minimum-norm least
+    squares (the equations are singular where contacts share a load). After a step the directions of its
+    slips are taken and λ solved again with them by ``_solve_modes``, so that λ is always the minimum-norm one
+    of its directions; the step is halved while that does not bring the directions closer to their slips
+    (and the plain step halfway towards them is taken where no half helps). Where the slips keep their way
+    it ends at once, with no step; where friction turns the body it converges quadratically.
+
+    A contact whose slip would stop or reverse keeps its ŝ meanwhile: that is a mode change, for the rules of
+    ``_active_set``. (Where the slip is small against what the friction does to it, ŝ ↦ v_t⁺(ŝ)/|v_t⁺(ŝ)|
+    repels and neither this nor the plain iteration finds it; the modes then cycle, and Gauss–Seidel finds
+    them in ``solve_coulomb``.) Contacts in ``fixed`` keep ŝ.  -> (λ (K, 3), v⁺ (K, 3), B, ŝ (K, 2))
+    """
+    lam, v, B = _solve_modes(W, v_free, mu, modes, slip)
+    sliding = [k for k, m in enumerate(modes) if m == SLIDE and mu > 0.0 and not fixed[k]]
+    active = [k for k, m in enumerate(modes) if m != APART]
+    at = {k: 3 * i for i, k in enumerate(active)}  # where contact k's impulse sits among the unknowns
+    cols = (3 * np.array(active, dtype=int)[:, None] + np.arange(3)).reshape(-1)
+    for _ in range(MAX_NEWTON_STEPS):
+        turning = [k for k in sliding if _keeps_its_way(v[k, 1:], slip[k], tol)]
+        change = _misalignment(v, slip, turning)
+        if change <= TOL_SLIP_DIRECTION:
+            break
+        flat = lam.reshape(-1)
+        F, J = [], []
+        for k in active:
+            if modes[k] == STICK:
+                F.extend(v[k])
+                J.extend(W[3 * k:3 * k + 3, cols])
+                continue
+            F.append(v[k, 0])
+            J.append(W[3 * k, cols])
+            s, speed = slip[k], np.linalg.norm(v[k, 1:])
+            tangential = np.zeros((2, len(cols)))
+            tangential[:, at[k] + 1:at[k] + 3] = np.eye(2)
+            if k in turning and speed > 0.0:  # ŝ = v_t⁺/|v_t⁺| moves with λ
+                s = v[k, 1:] / speed
+                tangential += (mu * flat[3 * k] / speed) * (np.eye(2) - np.outer(s, s)) @ W[3 * k + 1:3 * k + 3, cols]
+            tangential[:, at[k]] += mu * s
+            F.extend(w[k] * (flat[3 * k + 1:3 * k + 3] + mu * flat[3 * k] * s))
+            J.extend(w[k] * tangential)
+        step = np.linalg.lstsq(np.array(J), -np.array(F), rcond=None)[0]
+        for alpha in 0.5 ** np.arange(MAX_HALVINGS + 1):  # the full step, else halves of it, while it helps
+            trial = flat.copy()
+            trial[cols] += alpha * step
+            v_trial = (v_free + W @ trial).reshape(-1, 3)
+            new_slip = slip.copy()
+            for k in turning:
+                new_slip[k] = _unit(v_trial[k, 1:], slip[k])
+            found = _solve_modes(W, v_free, mu, modes, new_slip)
+            if _misalignment(found[1], new_slip, turning) < change:
+                break
+        else:  # no part of Newton's step helps: the plain step halfway towards the slips (it contracts)
+            new_slip = slip.copy()
+            for k in turning:
+                new_slip[k] = _unit(slip[k] + _unit(v[k, 1:], slip[k]), slip[k])
+            found = _solve_modes(W, v_free, mu, modes, new_slip)
+        lam, v, B = found
+        slip = new_slip
+    return lam, v, B, slip
+
+
+def _keeps_its_way(vt, s, tol):
+    """A slip v_t⁺ that is not ~0 and keeps the sense of ŝ (one that stops or reverses is a mode change)."""
+    return np.linalg.norm(vt) > tol and vt @ s > 0.0
+
+
+def _misalignment(v, slip, contacts):
+    """max over ``contacts`` of |v_t⁺/|v_t⁺| − ŝ| (2 where a slip is 0 or reverses): how far the directions are
+    from their slips."""
+    out = 0.0
+    for k in contacts:
+        speed = np.linalg.norm(v[k, 1:])
+        out = max(out, 2.0 if speed == 0.0 or v[k, 1:] @ slip[k] <= 0.0 else
+                  float(np.linalg.norm(v[k, 1:] / speed - slip[k])))
+    return out
+
+
 def _cone_violations(lam, modes, mu, w, tol):
     """Contacts whose impulse breaks its mode's bounds: λ_n < 0, or a sticking one outside the cone."""
     out = []
@@ -228,10 +323,17 @@ def _redistribute(W, B, lam, modes, mu, w, tol):
     λ + B N z, with N spanning the null space of W B, change no body's motion (W B z = 0 ⇔ M^(−½) Gᵀ B z = 0):
     they are the forces that cancel inside the rigid bodies, as a table's four legs may share its weight in
     any way. The minimum-norm λ of the least squares need not lie in the cones even when one of these does;
-    this finds the one of least norm that does (a strictly convex problem over a convex set: unique, and as
-    symmetric as the contacts), by SLSQP on z.
+    this finds the one of least norm that does: with λ = B x and x = x₀ + N z (NᵀN = I),
+
+        min ½ zᵀz + (Nᵀx₀)ᵀz   over   (μ λ̄_n,k, λ̄_t,k) in the second-order cone where k sticks,
+                                      λ̄_n,k ≥ 0 where it slides            (λ̄ = W_nn λ, in m/s)
+
+    a second-order cone program (strictly convex over a convex set: unique, and as symmetric as the
+    contacts), solved by Clarabel's interior point (CLARABEL_TOL, in cones narrowed by CONE_MARGIN). None
+    where it has no solution (or the solution breaks a cone by more than tol).
     """
-    from scipy.optimize import minimize
+    import clarabel
+    from scipy import sparse
 
     WB = W @ B
     if WB.shape[1] == 0:
@@ -248,28 +350,30 @@ def _redistribute(W, B, lam, modes, mu, w, tol):
     BN = (B @ N).reshape(K, 3, -1) * w[:, None, None]  # d(impulse in m/s)/dz, (K, 3, n_null)
     base = (B @ x0).reshape(K, 3) * w[:, None]
 
-    # The constraints, all contacts at once: μ² λ_n² − |λ_t|² ≥ 0 where a contact sticks (inside its cone),
-    # λ_n ≥ 0 where it sticks or slides; in the order contact by contact, cone before normal.
-    stick = np.array([k for k, m in enumerate(modes) if m == STICK], dtype=int)
-    pushes = np.array([k for k, m in enumerate(modes) if m in (STICK, SLIDE)], dtype=int)
-    order = np.argsort([2 * k for k in stick] + [2 * k + 1 for k in pushes], kind="stable")
-
-    def constraints(z):
-        lam_z = base + BN @ z  # (K, 3)
-        cone = mu * mu * lam_z[stick, 0] ** 2 - np.sum(lam_z[stick, 1:] ** 2, axis=1)
-        return np.concatenate([cone, lam_z[pushes, 0]])[order]
-
-    def constraints_jac(z):
-        lam_z = base + BN @ z
-        cone = (2.0 * mu * mu * lam_z[stick, 0, None] * BN[stick, 0]
-                - 2.0 * np.einsum("kd,kdn->kn", lam_z[stick, 1:], BN[stick, 1:]))
-        return np.vstack([cone, BN[pushes, 0]])[order]
-
-    cons = [{"type": "ineq", "fun": constraints, "jac": constraints_jac}] if len(order) else []
-    res = minimize(lambda z: 0.5 * np.sum((x0 + N @ z) ** 2), np.zeros(N.shape[1]),
-                   jac=lambda z: N.T @ (x0 + N @ z), constraints=cons, method="SLSQP",
-                   options={"ftol": 1e-16, "maxiter": 100})
-    new = (B @ (x0 + N @ res.x)).reshape(K, 3) * scale
+    # Clarabel's form: A z + s = b with s in the cones; s = (μ λ̄_n, λ̄_t) of a sticking contact, λ̄_n of a sliding one
+    A, b, cones = [], [], []
+    for k, m in enumerate(modes):
+        if m == STICK and mu > 0.0:  # in the cone narrowed by CONE_MARGIN, so that the answer is in the true one
+            narrowed = np.array([mu * (1.0 - CONE_MARGIN), 1.0, 1.0])
+            A.append(-BN[k] * narrowed[:, None])
+            b.append(base[k] * narrowed)
+            cones.append(clarabel.SecondOrderConeT(3))
+        elif m in (STICK, SLIDE):
+            A.append(-BN[k, :1])
+            b.append(base[k, :1])
+            cones.append(clarabel.NonnegativeConeT(1))
+    if not cones:
+        return None
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    settings.presolve_enable = False
+    settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = CLARABEL_TOL
+    solver = clarabel.DefaultSolver(sparse.identity(N.shape[1], format="csc"), N.T @ x0,
+                                    sparse.csc_matrix(np.vstack(A)), np.concatenate(b), cones, settings)
+    found = solver.solve()
+    if str(found.status) not in ("Solved", "AlmostSolved"):
+        return None
+    new = (B @ (x0 + N @ np.asarray(found.x))).reshape(K, 3) * scale
     if _cone_violations(new, modes, mu, w, tol):
         return None
     return new
@@ -293,20 +397,13 @@ def _active_set(W, v_free, mu, modes, slip, tol, fixed=None, redistribute=True):
     fixed = np.zeros(len(modes), bool) if fixed is None else np.asarray(fixed, bool)
     slip = np.array(slip, dtype=float)
     w = np.maximum(np.diag(W)[0::3], 1e-300)
+    seen = set()
     for rounds in range(1, MAX_MODE_ROUNDS + 1):
-        for _ in range(MAX_SLIP_ITERATIONS):  # ŝ ← (ŝ + v_t⁺/|v_t⁺|)/|…| for the sliding contacts
-            lam, v, B = _solve_modes(W, v_free, mu, modes, slip)
-            change = 0.0
-            for k, m in enumerate(modes):
-                if m == SLIDE and mu > 0.0 and not fixed[k] and np.linalg.norm(v[k, 1:]) > tol:
-                    new = v[k, 1:] / np.linalg.norm(v[k, 1:])
-                    if new @ slip[k] > 0.0:  # the slip keeps its sense; a reversal is a mode change below
-                        change = max(change, float(np.linalg.norm(new - slip[k])))
-                        # halfway: the plain update ŝ ← v_t⁺/|v_t⁺| overshoots and oscillates where friction
-                        # turns the body (four corners of a box turned on an incline); the mean converges
-                        slip[k] = _unit(slip[k] + new, new)
-            if change <= TOL_SLIP_DIRECTION:
-                break
+        state = (tuple(modes), slip.tobytes())  # the round's input: modes and slip directions, to the bit
+        if state in seen:  # it came back: the rounds cycle (Gauss–Seidel finds the modes, in solve_coulomb)
+            return None
+        seen.add(state)
+        lam, v, B, slip = _slip_directions(W, v_free, mu, modes, slip, fixed, tol, w)
         if redistribute and _cone_violations(lam, modes, mu, w, tol):  # an indeterminate share may fit the cones
             shared = _redistribute(W, B, lam, modes, mu, w, tol)
             if shared is not None:

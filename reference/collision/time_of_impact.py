@@ -44,7 +44,7 @@ from .contact_space import among, member
 
 from . import CollisionError
 
-__all__ = ["first_contact", "bisect", "speed_bound", "first_impact", "new_contact_in_held", "new_point_at", "is_new",
+__all__ = ["first_contact", "bisect", "speed_bound", "speed_bounds", "first_impact", "new_contact_in_held", "new_point_at", "is_new",
            "TOL_ROOT_TIME", "TOL_BISECTION_TIME", "MAX_ADVANCES", "TOIError"]
 
 # Brent's xtol, s: the impact time is wanted to round-off; 1e-15 s is below the resolution of a double
@@ -106,6 +106,8 @@ def first_contact(d, t0, t1, speed_bound, touch, method="root", leaving=False):
         if tau >= t1:
             return None
         step = d_tau / speed_bound if speed_bound > 0.0 else math.inf
+        if tau + step >= t1:  # the distance cannot close before t1 at the bounded speed: apart throughout
+            return None
         if advance >= HOVER_ADVANCES:  # hovering just above contact: advance by a fixed fraction at least
             step = max(step, (t1 - t0) * HOVER_FRACTION)
         probe = tau + 2.0 * step
@@ -176,23 +178,27 @@ def bisect(overlaps, lo, hi):
 # state and end: the bodies at the start and end of the sub-step of h.
 
 def speed_bound(world, s0, s1, i, j):
-    """V ≥ |ḋ| of the pair over the sub-step: relative COM speed + |ω| ρ of each, at both ends (|Δv| is
-    convex in time under constant forces; |ω| ≤ √(2 T_rot / I_min), and T_rot is constant in torque-free
-    rotation)."""
+    """V ≥ |ḋ| of the pair (i, j) over the sub-step (``speed_bounds`` of one pair)."""
+    return float(speed_bounds(world, s0, s1, np.array([[i, j]]))[0])
+
+
+def speed_bounds(world, s0, s1, pairs):
+    """(P,) V ≥ |ḋ| of each pair ((P, 2)) over the sub-step: relative COM speed + |ω| ρ of each, at both ends
+    (|Δv| is convex in time under constant forces; |ω| ≤ √(2 T_rot / I_min), and T_rot is constant in
+    torque-free rotation), all pairs at once."""
     model = world.system.model
-    bound = 0.0
+    i, j = pairs[:, 0], pairs[:, 1]
+    spinning = model.dynamic & (world.radius > 0.0)
+    # I_min = 1 / (largest eigenvalue of J0⁻¹), per body
+    largest = np.max(np.linalg.eigvalsh(model.J0_inv), axis=1)
+    I_min = np.where(spinning, 1.0 / np.where(spinning, largest, 1.0), np.inf)
+    bound = np.zeros(len(pairs))
     for s in (s0, s1):
         v = s.v(model)
-        rel = np.linalg.norm(v[i] - v[j])
-        spin = 0.0
-        for k in (i, j):
-            if model.dynamic[k] and world.radius[k] > 0.0:
-                # |ω| ≤ √(2 T_rot / I_min): ω·Jω = 2 T_rot ≥ I_min |ω|² (tighter than |L|/I_min by √(I_max/I_min))
-                L = s.L[k]
-                T_rot = 0.5 * L @ (s.J_inv(model)[k] @ L)
-                I_min = 1.0 / np.max(np.linalg.eigvalsh(model.J0_inv[k]))
-                spin += np.sqrt(2.0 * T_rot / I_min) * world.radius[k]
-        bound = max(bound, rel + spin)
+        # |ω| ≤ √(2 T_rot / I_min): ω·Jω = 2 T_rot ≥ I_min |ω|² (tighter than |L|/I_min by √(I_max/I_min))
+        T_rot = 0.5 * np.einsum("ki,ki->k", s.L, np.einsum("kij,kj->ki", s.J_inv(model), s.L))
+        spin = np.where(spinning, np.sqrt(2.0 * np.maximum(T_rot, 0.0) / I_min) * world.radius, 0.0)
+        bound = np.maximum(bound, np.linalg.norm(v[i] - v[j], axis=1) + spin[i] + spin[j])
     return 1.1 * bound  # 10 % above the bound: the integrator's motion is not exactly the true one
 
 
@@ -207,7 +213,8 @@ def first_impact(world, system, state, end, h, pairs, held, leaving):
     keys = world.keys(pairs[:, 0], pairs[:, 1])
     free = ~member(keys, held)
     leaving = set(leaving.tolist())
-    for (i, j), key in zip(pairs[free].tolist(), keys[free].tolist()):
+    bounds = speed_bounds(world, state, end, pairs[free])
+    for (i, j), key, V in zip(pairs[free].tolist(), keys[free].tolist(), bounds.tolist()):
         idx = [i, j]
         sub = system.subset(idx)
         sub0 = state.subset(idx)
@@ -218,7 +225,7 @@ def first_impact(world, system, state, end, h, pairs, held, leaving):
             return narrow_phase.distance(a, s.x[0], s.R[0], b, s.x[1], s.R[1])
 
         horizon = h if best is None else best
-        found = first_contact(d, 0.0, horizon, speed_bound(world, state, end, i, j), world.touch(i, j),
+        found = first_contact(d, 0.0, horizon, V, world.touch(i, j),
                               method=world.settings.toi, leaving=key in leaving)
         if found is not None and found[0] == 0.0 and key in leaving:
             never_left.append(key)
