@@ -241,6 +241,35 @@ def test_box_pivots_over_the_table_edge_on_its_energy_curve():
     assert np.all(np.abs(x[:, 1]) <= TOL_ROUNDOFF)  # symmetric: no sideways motion
 
 
+def test_the_filers_box_dropped_onto_the_slope_with_the_lectures_euler_comes_to_rest_flat():
+    # Issue 23 item 3 with the filer's scene, as found by an audit (its energy line was the issue's -2.437 at
+    # 4c1012b): the box of the test below released 2 cm above the incline, whose normal is typed to four digits,
+    # (0.342, 0, 0.9397) - 0.0004 degrees off the box's 20 degrees, so it lands on its rear edge and the front edge
+    # comes down last. It used to hover for ever: the front corners, loaded across their 5.3 um gap, were given
+    # the speed d/h that closes it, and the next step's plastic landing took that speed away before explicit
+    # Euler (which moves with the velocity at the step's start) could use it - frozen 2.7 um up with |v| =
+    # 2.7e-3 m/s, no stop event. A held contact closing its own gap is not a landing (world._respond).
+    theta = np.radians(20.0)
+    n = np.array([np.sin(theta), 0.0, np.cos(theta)])
+    downhill = np.array([np.cos(theta), 0.0, -np.sin(theta)])
+    scene = scene_from_dict({
+        "name": "incline-drop", "duration": 2.0, "dt": 1e-3, "output_dt": 1e-2,
+        "effects": ["gravity", "contact", "friction"], "gravity": [0.0, 0.0, -9.81],
+        "contact": {"restitution": 0.2, "friction": 0.5},
+        "bodies": [{"name": "box", "shape": "box", "size": [0.4, 0.3, 0.2], "mass": 2.0, "position": (0.12 * n).tolist(),
+                    "orientation": [float(np.cos(theta / 2)), 0.0, float(np.sin(theta / 2)), 0.0],
+                    "velocity": (2.0 * downhill).tolist()},
+                   {"name": "incline", "shape": "plane", "position": [0.0, 0.0, 0.0], "normal": [0.342, 0.0, 0.9397]}]})
+    traj = rb.simulate(scene, "euler")
+    assert [e for e in traj.events if e.classification == "stick"]  # it stops, and says so
+    assert np.linalg.norm(traj.p[-1, 0]) <= 1e-9 and np.linalg.norm(traj.L[-1, 0]) <= 1e-9
+    plane = np.array([0.342, 0.0, 0.9397]) / np.linalg.norm([0.342, 0.0, 0.9397])
+    half = np.array([0.2, 0.15, 0.1])
+    bottom = np.array([[a, b, -1.0] for a in (-1, 1) for b in (-1, 1)]) * half
+    heights = (traj.x[-1, 0] + bottom @ traj.R[-1, 0].T) @ plane
+    assert np.max(np.abs(heights)) <= 1e-9  # all four bottom corners on the plane: flat, not on its rear edge
+
+
 def test_the_lectures_euler_brings_a_box_thrown_down_a_slope_to_rest_on_it():
     # Issue 23's case, as reconstructed: a 0.4 × 0.3 × 0.2 m box on a 20° incline (μ = 0.5 > tan 20°, ε = 0.2)
     # thrown at 2 m/s downhill decelerates at g (μ cos θ − sin θ) and stops at v0 / that = 1.5946 s; with the

@@ -69,6 +69,7 @@ Arrays: W (3K, 3K); v (3K,) or (K, 3) in the contact frame (n, t1, t2); λ likew
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -645,14 +646,19 @@ def restitution_friction(W, v1, lam_n, mu, start=None):
                 free = -np.linalg.solve(A, b)  # sticking: A x + b = 0
                 if np.linalg.norm(free) <= radius:
                     new = free
-                else:  # on the rim: (A + κ I) x = −b with |x| = radius, κ > 0
+                else:  # on the rim: (A + κ I) x = −b with |x| = radius, κ > 0; with A = Q diag(a) Qᵀ and
+                    # c = −Qᵀb, x(κ) = Q (c / (a + κ)), so |x(κ)| − radius is a sum of two terms (no solve)
+                    a, Q = np.linalg.eigh(A)
+                    c = -(Q.T @ b)
+                    (a0, a1), (c0, c1) = a.tolist(), c.tolist()
+
                     def rim(kappa):
-                        return np.linalg.norm(np.linalg.solve(A + kappa * np.eye(2), -b)) - radius
+                        return math.hypot(c0 / (a0 + kappa), c1 / (a1 + kappa)) - radius
                     hi = 1.0
                     while rim(hi) > 0.0:
                         hi *= 2.0
                     kappa = brentq(rim, 0.0, hi, xtol=1e-16 * hi, rtol=4 * np.finfo(float).eps)
-                    new = np.linalg.solve(A + kappa * np.eye(2), -b)
+                    new = Q @ (c / (a + kappa))
             biggest = max(biggest, float(np.max(np.abs(A @ (new - lam[k, 1:])))))
             lam[k, 1:] = new
         if biggest <= TOL_RESTITUTION * scale:  # the sweep changed no tangential velocity beyond round-off

@@ -65,6 +65,9 @@ TOL_HOLD = 1e-6
 # A held contact leaves the solve at v_rel ~ 1e-16 of the speeds involved, far below 1e-6 of v_rest; a slow
 # bounce (0 < v_rel ≤ v_rest) flies, and lands again within 2 v_rest/|g| = 2 dt, resting then.
 TOL_LEAVE = 1e-6
+# A held contact approaching no faster than its gap over the step (times 1 + this: round-off) is closing that gap,
+# not landing (``_respond``).
+TOL_CLOSING = 1e-9
 # Relative velocities carry round-off of about 1e-16 of the speeds in the scene; below TOL_SPEED_ROUNDOFF
 # times the scene's speed scale (its largest initial point speed, plus |g|·dt) a contact neither approaches
 # nor separates. Without it, two touching bodies at rest in free space would trade impacts of 1e-17 m/s.
@@ -510,7 +513,12 @@ def _respond(step, state, t, touching):
         hit = (result.impulse > 0.0) | colliding
         _record(step, t, touching, result.classes, result.v_before, result.v_after, result.impulse, only=hit)
         state, v = result.state, result.v_after
-    if np.any(classify(v, v_leave) == COLLIDING):  # landings too slow to bounce: plastic
+    # a held contact closing its own gap (``_friction_forces``: a loaded point d apart approaches at d/h, to
+    # arrive at the step's end) is not landing: stopped here, explicit Euler (which moves with the velocity at the
+    # step's start) would never close the gap, and the body would hover, frozen, with that velocity for ever
+    closing = (was_held & (touching.distance > world.touch(touching.a, touching.b))
+               & (-v <= touching.distance / step.h * (1.0 + TOL_CLOSING)))
+    if np.any((classify(v, v_leave) == COLLIDING) & ~closing):  # landings too slow to bounce: plastic
         result = response.impact_rounds(model, state, touching, 0.0, v_leave, settings.friction, settings.off)
         step.residual(result.residual)
         landed = (result.impulse > 0.0) & (result.v_before < -v_leave) & ~was_held  # a new landing

@@ -4,6 +4,7 @@
                 [--steps N] [--repeats N] [--json]
     rigid bench --only contact-scale [--scenes pile tower row mixed] [--counts N …] [--integrators NAME …]
                 [--duration S] [--cap S] [--openblas-unset-too] [--json]
+    rigid bench --only profile [--scenes pile …] [--counts N …] [--integrators NAME …] [--duration S]
 
 Sections (default: all but ``contact-scale``): ``steps`` µs per step of every integrator for 1 and 64 bodies;
 ``growth`` N free boxes under gravity against ``mj_step`` with the fitted exponent, then the user's path (``simulate`` on 1000 of
@@ -13,7 +14,9 @@ and without each effect; ``race`` who reaches 1e-6 rad first on the torque-free 
 of the contact step beyond the slide on a scene where it acts, on against off (``validation.beyond``);
 ``contact-scale`` (not in the default run: it takes minutes, and up to --cap per run of ours) piles of 4 … 72
 boxes, a tower of 10 cubes, a row of 100 boxes and mixed spheres and boxes (``validation.piles``), ours beside
-MuJoCo and pybullet, each run of ours in a child process and bounded in wall time. Figures are printed, never
+MuJoCo and pybullet, each run of ours in a child process and bounded in wall time; ``profile`` (also only when
+named) one run of ours per scene, count and integrator under Python's profiler: the time of each stage of the
+contact step's column and of the solvers inside them (``validation.profile``). Figures are printed, never
 asserted.
 The text ends with the versions they belong to; a section whose timed runs are too short to measure a cost
 (``bench.noise_note``: a timed run under 1 ms, or one repeat of a run under 0.5 s) says so under its table, and in
@@ -34,8 +37,8 @@ BLAS_NOTE = ("BLAS threads: `python -m validation.cli` runs numpy's and scipy's 
              "share the cores would otherwise fight); set RIGID_BLAS_THREADS=all to leave BLAS as it starts (a thread "
              "per core), or RIGID_BLAS_THREADS=N for N threads. --json reports what the run had under \"blas\".")
 
-SECTIONS = ("steps", "growth", "resting", "contact", "effects", "race", "switches", "contact-scale")
-DEFAULT_SECTIONS = SECTIONS[:-1]  # contact-scale only when asked for: minutes of runs (issue 22)
+SECTIONS = ("steps", "growth", "resting", "contact", "effects", "race", "switches", "contact-scale", "profile")
+DEFAULT_SECTIONS = SECTIONS[:-2]  # contact-scale and profile only when asked for: minutes of runs (issue 22)
 
 
 def register(sub):
@@ -81,7 +84,7 @@ def cmd_bench(args):
     if args.counts is not None and min(args.counts) < 1:
         raise UserError(f"--counts must be whole numbers >= 1, got {args.counts}")
     sections = args.only or DEFAULT_SECTIONS
-    if "contact-scale" in sections:
+    if "contact-scale" in sections or "profile" in sections:
         _check_contact_scale(args)
     progress = lambda what: print(f"  timing {what}", file=sys.stderr, flush=True)  # noqa: E731
     doc, text, noise = {}, [], {}
@@ -134,6 +137,8 @@ def cmd_bench(args):
         judged("switches", "switches", args.repeats)
     if "contact-scale" in sections:
         _contact_scale(args, doc, text, progress)
+    if "profile" in sections:
+        _profile(args, doc, text, progress)
     doc["versions"] = versions()
     doc["blas"] = blas_info()
     doc["noise"] = noise
@@ -186,6 +191,24 @@ def _contact_scale(args, doc, text, progress):
     doc["contact_scale_openblas_unset"] = rerun
     text.append(bench.format_contact_scale(rerun, title="contact at scale, OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE "
                                                          "unset"))
+
+
+def _profile(args, doc, text, progress):
+    """The profile section: for each scene kind of --scenes (default: pile), each of --counts (default 4) and each
+    of --integrators (default symplectic_euler), one run of --duration under the profiler (``validation.profile``)."""
+    from .. import piles, profile
+
+    doc["profile"] = []
+    for kind in args.scenes or ("pile",):
+        for n in (args.counts or (4,)) if kind in ("pile", "mixed") else (None,):
+            scene = getattr(piles, kind)(n, duration=args.duration) if n else getattr(piles, kind)(duration=args.duration)
+            for integrator in args.integrators or ("symplectic_euler",):
+                progress(f"profiling {scene.name}, {integrator}, {args.duration:g} s")
+                rows = profile.profile(scene, integrator)
+                doc["profile"].append({"scene": scene.name, "integrator": integrator, "duration": args.duration,
+                                       "rows": rows})
+                text.append(profile.format_profile(rows, f"where the time goes: {scene.name}, {integrator}, "
+                                                         f"{args.duration:g} s simulated (under cProfile)"))
 
 
 def blas_info():
