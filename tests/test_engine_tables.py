@@ -155,12 +155,20 @@ def test_every_engine_has_an_out_of_the_box_row_with_its_own_defaults(contact_se
         assert all(r["tuning"] in ("tuned", "reference") for label, r in rows.items() if "defaults" not in label)
 
 
-def test_out_of_the_box_rows_stay_out_of_the_work_precision_sweep():
-    """The sweep runs compare.CONFIGURATIONS; the out-of-the-box rows are only in compare.COMPARED."""
+def test_the_work_precision_sweep_has_the_out_of_the_box_rows_where_they_differ():
+    """The sweep runs the tuned configurations and each engine out of the box: MuJoCo's only with contact (in
+    free flight its settings act on no constraint: it is "mujoco euler"), pybullet's everywhere (its damping
+    acts in free flight too)."""
     from validation import sweep
 
-    labels = [c.label for c, _ in sweep.engine_configurations(builtin.resolve("ball-drop"), ("mujoco", "pybullet"))]
-    assert labels and not any("defaults" in label for label in labels)
+    def labels(name):
+        return [c.label for c, _, _ in sweep.engine_configurations(builtin.resolve(name), ("mujoco", "pybullet"))]
+
+    contact, free = labels("ball-drop"), labels("tennis-racket")
+    assert "mujoco defaults" in contact and "pybullet defaults" in contact
+    assert "mujoco defaults" not in free and "pybullet defaults" in free
+    drop = builtin.resolve("ball-drop")
+    assert {c.label for c in compare.CONFIGURATIONS if c.applies(drop)} <= set(contact)
     assert {c.label for c in compare.CONFIGURATIONS} < {c.label for c in compare.COMPARED}
 
 

@@ -78,8 +78,22 @@ def test_mujoco_blowing_up_is_reported_not_taken_as_a_result():
     """MuJoCo's Euler on the 200 rad/s spin overflows, and MuJoCo resets the state to the initial one: the
     reset run would look perfect (energy error 0), so the figure is withheld with the reason."""
     case = stability.get_case("fast-spin-energy")
-    figure, note = stability._engine_figure(case, "mujoco", {"integrator": "euler"})
-    assert math.isnan(figure) and "blew up" in note
+    figure, note, settings = stability._engine_figure(case, "mujoco", {"integrator": "euler"})
+    assert math.isnan(figure) and "blew up" in note and settings["integrator"] == "mujoco Euler"
+
+
+def test_every_case_says_its_step_and_each_engine_run_its_settings():
+    """A case with a scene runs ours and the engines at one dt and duration, which its result carries; a probe
+    says in words how it steps. Each engine run carries the settings its adapter used (from the run's meta):
+    MuJoCo's contact time follows the case's dt (10 dt)."""
+    for case in stability.CASES:
+        dt, duration = case.steps()
+        assert (dt is not None and dt > 0 and duration > 0) or case.step, case.name
+    result = stability.run_case(stability.get_case("grazing-impact"))
+    assert result["dt"] == 1e-3 and result["duration"] == 0.1
+    mj = result["engine_settings"]["mujoco rk4"]
+    assert mj["contact_time"] == pytest.approx(10 * result["dt"]) and mj["integrator"] == "mujoco RK4"
+    assert "restitutionVelocityThreshold" in result["engine_settings"]["pybullet"]
 
 
 def test_overflow_names_the_body_and_the_time():

@@ -30,6 +30,11 @@ def test_fitted_order_is_the_slope_and_ignores_the_noise_floor():
     assert math.isnan(sweep.fitted_order(dts[:3], [3.0e-8, 2.4e-8, 4.1e-8]))  # rk4_body on the racket: round-off
 
 
+# exact against the referee on the spinning projectile: measured 1.6e-12 rad over 2 s (DOP853 at rtol 1e-13 and
+# the closed form agree to that); 1e-9 is the race's bound for exact near the separatrix, far above it here.
+TOL_EXACT_VS_REFEREE = 1e-9
+
+
 def test_sweep_points_and_orders_of_the_spinning_projectile():
     pytest.importorskip("mujoco")
     scene = builtin.resolve("spinning-projectile").replace(duration=0.5)
@@ -39,7 +44,12 @@ def test_sweep_points_and_orders_of_the_spinning_projectile():
         by.setdefault(p["method"], []).append(p)
         assert p["seconds"] > 0 and p["orientation_error"] >= 0 and p["energy_error"] >= 0
     assert len(by["rk4"]) == len(sweep.STEP_FACTORS) and len(by["adaptive"]) == len(sweep.RTOLS)
-    assert "exact" not in by and {"mujoco rk4", "mujoco euler", "mujoco implicitfast"} <= set(by)
+    assert {"mujoco rk4", "mujoco euler", "mujoco implicitfast"} <= set(by)
+    # free flight: "mujoco defaults" is "mujoco euler" bit for bit (its settings act on contacts only): not swept
+    assert "mujoco defaults" not in by
+    # exact is a point, measured against the independent referee (not against itself, which would give 0)
+    (exact,) = by.pop("exact")
+    assert exact["error_against"] == "referee" and 0.0 < exact["orientation_error"] < TOL_EXACT_VS_REFEREE
     for name, o in result["orders"].items():
         assert abs(o["measured"] - o["declared"]) < TOL_ORDER, (name, o)
     # smaller steps, smaller errors, for every fixed-step method
@@ -89,3 +99,61 @@ def test_sweep_writes_json_csv_and_png_whole(tmp_path, monkeypatch):
     assert len(rows) == len(doc["points"]) and {"euler", "adaptive"} <= {r["method"] for r in rows}
     assert (tmp_path / "sweep-spinning-projectile.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert not list(tmp_path.glob("*.tmp*"))
+
+
+def test_sweep_holds_mujocos_contact_time_in_seconds_and_runs_the_engines_out_of_the_box():
+    """On a contact scene every tuned MuJoCo configuration runs with the contact time held at 10 × the scene's
+    own dt at every step of the sweep (the adapter's default, 10 dt, would change the contact's stiffness per
+    point), as the run's meta records; the out-of-the-box rows run beside, with MuJoCo's own solref."""
+    pytest.importorskip("mujoco")
+    from validation import engines
+    from validation.engines.mujoco_adapter import CONTACT_STEPS
+
+    scene = builtin.resolve("ball-drop").replace(duration=0.3)
+    configs = {c.label: (c, options) for c, options, _ in sweep.engine_configurations(scene, ("mujoco", "pybullet"))}
+    assert {"mujoco defaults", "pybullet defaults"} <= set(configs)
+    assert configs["mujoco defaults"][0].tuning == "out of the box"
+    held = CONTACT_STEPS * scene.dt
+    assert sweep.held_contact_time(scene) == held
+    for label in ("mujoco rk4", "mujoco euler", "mujoco implicitfast"):
+        config, options = configs[label]
+        assert options["settings"]["contact_time"] == held
+        traj = engines.run(scene, "mujoco", dt=4 * scene.dt, **options)  # the coarsest step: τ stays 10 ms
+        st = traj.meta["engine_settings"]
+        assert st["contact_time"] == pytest.approx(held, rel=1e-15) and st["contact_time_from"] == "given (s)"
+        assert "contact_time" not in config.options.get("settings", {})  # compare's configuration is untouched
+    assert "contact_time" not in configs["mujoco defaults"][1]["settings"]  # solref given: no mapping to hold
+    free = {c.label for c, _, _ in sweep.engine_configurations(builtin.resolve("spinning-projectile"),
+                                                                ("mujoco", "pybullet"))}
+    assert "mujoco defaults" not in free and "pybullet defaults" in free
+    result = sweep.sweep(scene, engines=("mujoco",), factors=(2.0, 1.0), repeats=1, methods=())
+    assert result["contact_time"] == held and result["tuning"]["mujoco defaults"] == "out of the box"
+    assert "held at 10 ms" in sweep.format_table(result)
+
+
+def _result(errs, declared, contact=False, exact=None, dts=(4e-3, 2e-3, 1e-3)):
+    key = "quantity_error" if contact else "orientation_error"
+    points = [{"method": "m", "engine": "reference", "dt": d, key: e} for d, e in zip(dts, errs)]
+    if exact is not None:
+        points.append({"method": "exact", "engine": "reference", "error_against": "referee", key: exact})
+    result = {"points": points, "dts": list(dts),
+              "orders": {"m": {"declared": declared, "measured": sweep.fitted_order(dts, errs)}}}
+    if contact:
+        result.update(quantity="bottom apex 1 [m]", closed_form=0.225)
+    return result
+
+
+def test_an_order_short_of_the_declared_one_says_why():
+    """Within ORDER_SLACK of the declared order: no comment. Short of it: on a contact scene the contact is the
+    reason; in free flight the slopes say whether the coarsest step is pre-asymptotic or the error flattens, and
+    a flattening error near exact's own is named as the floor of the measurement."""
+    assert sweep.order_note(_result([8e-3, 4.1e-3, 2.05e-3], 1), "m") == ""  # 0.96: first order as declared
+    contact = sweep.order_note(_result([0.2, 0.04, 0.039], 4, contact=True), "m")  # slope 1.2, declared 4
+    assert "contact" in contact
+    early = sweep.order_note(_result([1e-4, 2e-5, 1.25e-6], 4), "m")  # slopes 2.3 then 4
+    assert "not yet asymptotic" in early and "4.00" in early
+    flat = sweep.order_note(_result([1e-8, 6.25e-10, 3e-10], 4, exact=1e-10), "m")  # slopes 4 then 1.06
+    assert "flattens" in flat and "exact's own" in flat
+    assert "exact's own" not in sweep.order_note(_result([1e-8, 6.25e-10, 3e-10], 4, exact=1e-13), "m")
+    near = sweep.order_note(_result([1e-4, 2e-5, 1.25e-6], 4, exact=1e-6), "m")  # pre-asymptotic, and at the floor
+    assert "not yet asymptotic" in near and "exact's own" in near

@@ -92,8 +92,8 @@ CONFIGURATIONS = (
 # The engines as a user gets them: every setting at the engine's own default (MuJoCo: its default integrator
 # Euler, solref (0.02, 1), solimp (0.9, 0.95, …), the pyramidal cone, tolerance 1e-8; pybullet: restitution
 # threshold 0.2 m/s, damping 0.04, the 100 m/s velocity clamp, sleeping allowed). Only the scene is translated
-# (shapes, masses, gravity, dt, μ; pybullet's √ε and √μ per body). Not part of CONFIGURATIONS, which the
-# work-precision sweep also runs: these rows show what the tuning of CONFIGURATIONS buys.
+# (shapes, masses, gravity, dt, μ; pybullet's √ε and √μ per body). Not part of CONFIGURATIONS: these rows show
+# what the tuning of CONFIGURATIONS buys. The work-precision sweep runs both (``sweep.engine_configurations``).
 OUT_OF_THE_BOX = (
     Configuration("mujoco defaults", "mujoco", {"integrator": MUJOCO_DEFAULT_INTEGRATOR,
                                                 "settings": dict(MUJOCO_DEFAULTS)}, tuning="out of the box"),
@@ -759,6 +759,12 @@ def reference_lines(result):
     return lines
 
 
+# What the "wall [s]" column is: ``compare`` times each configuration once (a comparison is about the physics; the
+# work-precision sweep times engines properly, as minima of repeats with their spread).
+WALL_NOTE = ("wall [s]: one run of each configuration (scene translation and engine compilation included), not a "
+             "minimum of repeats: its order of magnitude, no more")
+
+
 def format_table(result, verdicts=None):
     """Plain text: the scene, dt and duration, what it is held against (each column's reference kind), one line
     per configuration with its engine's version, each configuration's settings (from its run's meta), the
@@ -780,6 +786,7 @@ def format_table(result, verdicts=None):
     lines.append("settings (what each run used, from its meta):")
     lines += [f"  {display_label(r)} ({r.get('tuning', 'tuned')}): {format_settings(r.get('settings') or {})}"
               for r in result["rows"]]
+    lines.append(WALL_NOTE)
     lines += approximation_notes(result)
     lines.append(baseline_footer(verdicts))
     return "\n".join(lines)

@@ -22,7 +22,7 @@ import numpy as np  # noqa: E402
 from reference.algebra import rotation_angle_between  # noqa: E402
 
 __all__ = ["comparison_figure", "METHOD_COLORS", "method_color", "method_style", "outside_legend", "break_at",
-           "isolated", "impulse_breaks"]
+           "isolated", "impulse_breaks", "window", "lone_samples"]
 
 PLOT_FLOOR = 1e-17  # below round-off: where a log axis shows an exact zero
 
@@ -155,6 +155,52 @@ def _dots(kw, y):
     return {**kw, "marker": "o", "ms": 3, "markevery": alone} if alone else kw
 
 
+# More flights than this between the reference's impacts, each wider than VISIBLE_FLIGHT of the run, fill a
+# whole-run panel solid (the elastic ball's 200 bounces): the first panel then shows a window. Impacts that
+# accumulate (a drop coming to rest, four corners at once) make no visible flights and do not count.
+DENSE_FLIGHTS = 60
+VISIBLE_FLIGHT = 1.0 / 500.0  # of the run's duration: about two pixels of a panel
+WINDOW_IMPACTS = 6  # the window: the last this many of the reference's impacts, to the end of the run
+
+
+def _events(result):
+    return getattr(result["rows"][0]["traj"], "events", None) or []
+
+
+def _cuts(result, scene, row):
+    """The sample intervals at which ``row``'s lines break (``impulse_breaks``; the reference with its events)."""
+    if "contact" not in scene.effects:
+        return []
+    return impulse_breaks(row["traj"], scene, _events(result) if row is result["rows"][0] else None)
+
+
+def window(result, scene):
+    """(t0, t1, shown, impacts): the span the first panel of ``comparison_figure`` shows when the reference's
+    colliding impacts leave more than DENSE_FLIGHTS visible flights (its last WINDOW_IMPACTS impacts, to the end:
+    where drift has built up most), else None (the whole run)."""
+    times = sorted(e.time for e in _events(result) if getattr(e, "classification", "colliding") == "colliding")
+    t_end = max(float(r["traj"].t[-1]) for r in result["rows"])
+    if len(times) <= WINDOW_IMPACTS or np.sum(np.diff(times) > VISIBLE_FLIGHT * t_end) <= DENSE_FLIGHTS:
+        return None
+    start = times[-WINDOW_IMPACTS]
+    t0 = max(0.0, start - 0.5 * (start - times[-WINDOW_IMPACTS - 1]))  # from mid-flight before the first shown
+    return t0, t_end, WINDOW_IMPACTS, len(times)
+
+
+def lone_samples(result, scene):
+    """{label: samples of E(t) − E(0) that ``comparison_figure`` draws as lone dots}: a sample with a break on both
+    sides (``isolated``), only for the configurations that have any."""
+    from .compare import mechanical_energy
+
+    out = {}
+    for row in result["rows"]:
+        E = mechanical_energy(scene, row["traj"])
+        _, y = break_at(row["traj"].t, E - E[0], _cuts(result, scene, row))
+        if isolated(y):
+            out[row["label"]] = len(isolated(y))
+    return out
+
+
 def comparison_figure(result, scene):
     """Up to three panels over the whole run, one line per configuration: the scene's own quantity (with the
     reference's contact events as grey ticks), E(t) − E(0), and for the first moving body the first body-frame
@@ -163,15 +209,17 @@ def comparison_figure(result, scene):
 
     Colours are ``method_color``'s (the same method, the same colour in every figure), the reference solid,
     engines dashed; one legend right of the panels, an entry per line. A velocity, the energy and |ω| are broken
-    at every impact (``impulse_breaks``), so an impact is drawn as the instant it is, not as a ramp."""
+    at every impact (``impulse_breaks``), so an impact is drawn as the instant it is, not as a ramp; a sample
+    with a break on both sides is a dot (``lone_samples`` lists them, for the caption). With more than
+    DENSE_FLIGHTS visible flights the first panel shows only ``window``'s span (the others the whole run)."""
     from .compare import _moving, mechanical_energy
 
     label, f, log = _quantity(result, scene)
     jumps = label.startswith("speed")  # a speed jumps at an impact; a height, a distance or a drift does not
     i = _moving(scene)[0]
     contact = "contact" in scene.effects
-    best = result["rows"][0]["traj"]
-    events = getattr(best, "events", None) or []
+    events = _events(result)
+    span = window(result, scene)
     spin = {}
     for row in result["rows"]:
         tr = row["traj"]
@@ -187,7 +235,7 @@ def comparison_figure(result, scene):
         ref = row["engine"] == "reference"
         kw = {"color": method_color(row["label"]), "ls": method_style(row["label"], row["engine"]),
               "lw": 1.3 if ref else 1.0, "label": name}
-        cuts = impulse_breaks(tr, scene, events if row is result["rows"][0] else None) if contact else []
+        cuts = _cuts(result, scene, row)
         ta, ya = break_at(tr.t, f(tr), cuts) if jumps else (tr.t, f(tr))
         (a.semilogy if log else a.plot)(ta, ya, **_dots(kw, ya))
         E = mechanical_energy(scene, tr)
@@ -203,10 +251,13 @@ def comparison_figure(result, scene):
     for ax in axes:
         ax.set_xlabel("t [s]")
         ax.set_xlim(0.0, t_end)
+    if span is not None:  # the first panel: a window at the end; the others keep the whole run
+        a.set_xlim(span[0], span[1])
     a.set_ylabel(label)
     b.set_ylabel("E(t) − E(0) [J]  (T + V)")
-    a.set_title(f"{scene.name}: {label.split(' [')[0]}" + (" (grey: the reference's contact events)" if events else ""),
-                fontsize=9)
+    a.set_title(f"{scene.name}: {label.split(' [')[0]}" + (" (grey: the reference's contact events)" if events else "")
+                + (f"\nt = {span[0]:.4g} … {span[1]:.4g} s only: the last {span[2]} of {span[3]} impacts"
+                   if span is not None else ""), fontsize=9)
     b.set_title("energy", fontsize=9)
     if c is not None:
         c.set_ylabel(f"|ω| of {scene.bodies[i].name} [rad/s]" if contact else

@@ -9,7 +9,8 @@ figure stands beside ours — including where they fail, which is the point. ``c
 scene with a method that is known to fail it (the lecture's explicit Euler), beside, not judged.
 
     CASES                      the suite, in the order of the report
-    run_case(case) -> dict     {"name", "criterion", "figure", "bound", "passed", "engines", "contrast", "seconds"}
+    run_case(case) -> dict     {"name", "criterion", "figure", "bound", "passed", "dt", "duration", "engines",
+                                "engine_settings", "contrast", "seconds"}
     run_cases(cases, ...)      all of them (in a process pool with ``jobs``), in order
 
 Every bound below is named and justified where it is defined.
@@ -43,6 +44,8 @@ class Case:
     fast      : part of the default test suite
     short     : (options, what they shorten) for a long case: how the report runs it within its time
                 (``rigid stability`` always runs the case in full)
+    step      : for a probe (no one scene), its step in words for the tables ("1 s"); a case with a scene
+                takes dt and duration from its options, else its scene (``steps``)
     """
 
     name: str
@@ -57,6 +60,15 @@ class Case:
     contrast: tuple = ()
     fast: bool = False
     short: tuple = ()
+    step: str = ""
+
+    def steps(self):
+        """(dt, duration) in s that the reference and every engine run this case at (its options', else its
+        scene's); (None, None) for a probe (``step`` says how it steps)."""
+        if self.scene is None:
+            return None, None
+        scene = self.scene()
+        return float(self.options.get("dt", scene.dt)), float(self.options.get("duration", scene.duration))
 
     def shortened(self):
         """The case as the report runs it: its ``short`` options, and the criterion saying so."""
@@ -77,7 +89,9 @@ class Case:
 
 
 def _engine_figure(case, engine, options):
-    """The case's metric on an engine's run at the reference's step and duration; (figure, note)."""
+    """The case's metric on an engine's run at the reference's step and duration; (figure, note, settings):
+    settings are those the adapter used (``compare.run_settings`` of the run's meta; {} if it raised)."""
+    from .compare import run_settings
     from .engines import run
 
     scene = case.scene()
@@ -87,11 +101,12 @@ def _engine_figure(case, engine, options):
             traj = run(scene, engine, **keep, **options)
             value = float(case.metric(scene, traj))
     except Exception as err:  # noqa: BLE001 — an engine that fails the case is a result, not a crash
-        return math.nan, f"{type(err).__name__}: {str(err).splitlines()[0][:160]}"
+        return math.nan, f"{type(err).__name__}: {str(err).splitlines()[0][:160]}", {}
+    settings = run_settings(traj)
     if "engine_unstable_at" in traj.meta:
         return math.nan, (f"blew up by t = {traj.meta['engine_unstable_at']:.4g} s and reset its state "
-                          "(its figure from the reset run would be meaningless)")
-    return value, "" if math.isfinite(value) else "not finite (the run blew up)"
+                          "(its figure from the reset run would be meaningless)"), settings
+    return value, "" if math.isfinite(value) else "not finite (the run blew up)", settings
 
 
 def _contrast_figure(case, options):
@@ -109,12 +124,14 @@ def run_case(case, engines=True):
     """Run one case (and its engine and contrast runs): a JSON-ready dict."""
     t0 = time.perf_counter()
     figure = case.figure()
+    dt, duration = case.steps()
     out = {"name": case.name, "criterion": case.criterion, "figure": figure, "bound": case.bound,
-           "unit": case.unit, "passed": bool(figure <= case.bound), "engines": {}, "engine_notes": {},
+           "unit": case.unit, "passed": bool(figure <= case.bound), "dt": dt, "duration": duration,
+           "step": case.step, "engines": {}, "engine_notes": {}, "engine_settings": {},
            "contrast": {}, "contrast_notes": {}}
     if engines:
         for label, engine, options in case.engines:
-            out["engines"][label], note = _engine_figure(case, engine, options)
+            out["engines"][label], note, out["engine_settings"][label] = _engine_figure(case, engine, options)
             if note:
                 out["engine_notes"][label] = note
     for label, options in case.contrast:
@@ -199,9 +216,10 @@ def orthonormality(scene, traj):
 
 
 def tumble_fraction(scene, traj):
-    """How far the spin drifts toward tumbling: max |T − T0| / (L²/(2 I2) − T0) for body 0 spinning near its
-    major axis (moments I1 < I2 < I3 of its J0). T = L²/(2 I2) is the separatrix: at 1 the body tumbles. An
-    update that keeps |L| but loses rotational energy drifts there; one that keeps both stays near 0."""
+    """How far the spin drifts toward tumbling: max |T − T0| / (L²/(2 J2) − T0) for body 0 spinning near its
+    major axis (principal moments J1 < J2 < J3 of its J0, the lecture's J). T = L²/(2 J2) is the separatrix: at
+    1 the body tumbles. An update that keeps |L| but loses rotational energy drifts there; one that keeps both
+    stays near 0."""
     I = np.linalg.eigvalsh(traj.J0[0])
     T = traj.kinetic_energy()[:, 0] - 0.5 * np.sum(traj.p[:, 0] ** 2, axis=1) / traj.m[0]
     L2 = np.sum(traj.L[:, 0] ** 2, axis=1)
@@ -224,9 +242,10 @@ def _box_moments(size, mass=1.0):
 
 def torque_free_period(I, w):
     """The period of ω(t) in the body frame (Landau & Lifshitz §37): T = 4 K(m) / λ with moments sorted
-    I1 < I2 < I3 on the side of the separatrix the spin is on (M² > 2E I2, else I1 ↔ I3),
+    J1 < J2 < J3 (principal moments; I in the code) on the side of the separatrix the spin is on (L² > 2E J2,
+    else J1 ↔ J3; L² is Landau's M²),
 
-        λ² = (I3 − I2)(M² − 2E I1) / (I1 I2 I3),   m = (I2 − I1)(2E I3 − M²) / ((I3 − I2)(M² − 2E I1)).
+        λ² = (J3 − J2)(L² − 2E J1) / (J1 J2 J3),   m = (J2 − J1)(2E J3 − L²) / ((J3 − J2)(L² − 2E J1)).
     """
     from scipy.special import ellipk
 
@@ -266,7 +285,7 @@ def _fast_spin(rate, dt, duration, moments=None, tilt=0.01):
 # ---- torque-free degenerate bodies, against an independent solve -----------------------------------
 
 def _degenerate_bodies():
-    """A thin rod (I_min/I_max = 1e-6), a flat plate on the triangle inequality's edge (I1 + I2 = I3), a
+    """A thin rod (J_min/J_max = 1e-6), a flat plate on the triangle inequality's edge (J1 + J2 = J3), a
     symmetric top and a sphere, each tumbling, far apart (no forces)."""
     bodies = []
     for k, (name, moments, w) in enumerate([
@@ -280,8 +299,8 @@ def _degenerate_bodies():
 
 
 def _separatrix_bodies():
-    """Spins on the separatrix of the racket (M² = 2E I2 exactly: ω1 and ω3 with I1(I1 − I2) ω1² =
-    I3(I2 − I3) ω3²) and within 1e-12 of it on either side, for 5 s. Near the separatrix a perturbation δ
+    """Spins on the separatrix of the racket (L² = 2E J2 exactly: ω1 and ω3 with J1(J1 − J2) ω1² =
+    J3(J2 − J3) ω3²) and within 1e-12 of it on either side, for 5 s. Near the separatrix a perturbation δ
     grows like δ e^(λt) (λ ≈ 1.45/s here): over 5 s round-off grows to ~1e-13 rad, over 20 s to 1e-4 rad,
     which no method and no referee in double precision can beat; 5 s keeps the comparison meaningful."""
     I = _box_moments([0.1, 0.4, 0.8])  # Ixx > Iyy > Izz
@@ -418,30 +437,22 @@ def corner_tilt(scene, traj):
     return float(np.arccos(np.clip(d[2], -1.0, 1.0)))
 
 
-ELASTIC_DROP = 0.5  # m: the bottom's drop height
-ELASTIC_BOUNCES = 200
-
-
-def _elastic_ball():
-    g = 9.81
-    t1 = math.sqrt(2.0 * ELASTIC_DROP / g)
-    duration = t1 * (2 * ELASTIC_BOUNCES + 1) + 0.5 * t1  # 200 bounces and half a flight after the last
-    ball = {"name": "ball", "shape": "sphere", "radius": 0.1, "mass": 1.0, "position": [0.0, 0.0, 0.1 + ELASTIC_DROP]}
-    return _scene("elastic-200", [ball, _ground()], duration=duration, dt=1e-3, output_dt=1e-2,
-                  effects=["gravity", "contact"], contact={"restitution": 1.0})
+ELASTIC_BOUNCES = 200  # the built-in elastic-ball's: its 171.5 s hold 200 impacts and half a flight after the last
 
 
 def apex_error(scene, traj):
-    """max over the run of |z + v_z²/(2g) − h0| (m): the apex of the parabola through every sample,
-    exact in flight whatever the sampling; with ε = 1 it is the drop height for ever. Samples within
-    1e-9 m of the plane (at an impact) are left out."""
-    g = 9.81
-    bottom = traj.x[:, 0, 2] - 0.1
+    """max over the run of |z + v_z²/(2g) − h0| (m) of the first body, a sphere: the apex of its bottom's parabola
+    through every sample, exact in flight whatever the sampling; with ε = 1 it is the drop height h0 (the bottom's
+    initial height, from the scene) for ever. Samples within 1e-9 m of the plane (at an impact) are left out."""
+    g = float(np.linalg.norm(scene.gravity))
+    radius = scene.bodies[0].radius
+    h0 = float(scene.initial_state().x[0, 2]) - radius
+    bottom = traj.x[:, 0, 2] - radius
     vz = traj.p[:, 0, 2] / traj.m[0]
     if not (np.all(np.isfinite(bottom)) and np.all(np.isfinite(vz))):
         return math.inf
     flying = bottom > 1e-9
-    return float(np.max(np.abs(bottom[flying] + vz[flying] ** 2 / (2.0 * g) - ELASTIC_DROP)))
+    return float(np.max(np.abs(bottom[flying] + vz[flying] ** 2 / (2.0 * g) - h0)))
 
 
 def bounces_counted(scene, traj):
@@ -590,7 +601,8 @@ CASES = (
     Case("fast-spin-1-100",
          "inertia ratio 1:100 (moments 1, 99.5, 100 kg m²), |ω|dt = 0.5, 0.01 rad off the major axis, "
          "`rk4_body`, 10⁴ steps: no drift into tumbling (the rotational energy stays within a tenth of the way "
-         "to the separatrix energy L²/(2 I2)); `splitting` and `rkmk4` keep |L| and a bounded energy error, "
+         "to the separatrix energy L²/(2 J2), J2 the middle principal moment); `splitting` and `rkmk4` keep |L| "
+         "and a bounded energy error, "
          "yet cross it (the axes' turns of 0.5 rad do not commute)",
          0.1, "", scene=lambda: _fast_spin(500.0, 1e-3, 10.0, moments=[1.0, 99.5, 100.0]),
          options={"integrator": "rk4_body"}, metric=tumble_fraction, engines=(MUJOCO_RK4, PYBULLET),
@@ -603,12 +615,13 @@ CASES = (
            metric=orthonormality, engines=(MUJOCO_RK4, PYBULLET), short=({"duration": 50.0}, "5·10⁴ steps"))
       for method in ("symplectic_euler", "splitting", "rk4_body", "rkmk4")),
     Case("degenerate-bodies-exact",
-         "`exact` on a thin rod (I_min/I_max = 1e-6), a plate with I1 + I2 = I3, a symmetric top and a sphere, "
+         "`exact` on a thin rod (principal moments J_min/J_max = 1e-6), a plate with J1 + J2 = J3, a symmetric "
+         "top and a sphere, "
          f"10 s: max orientation error against an independent DOP853 solve ≤ {TOL_EXACT:g} rad, nothing NaN",
          TOL_EXACT, "rad", scene=_degenerate_bodies, options={"integrator": "exact"}, metric=referee_error,
          engines=(MUJOCO_RK4,), fast=True),
     Case("separatrix-exact",
-         "`exact` on spins on the separatrix (M² = 2E·I2) and within 1e-12 of it on either side, 5 s: max "
+         "`exact` on spins on the separatrix (|L|² = 2E·J2) and within 1e-12 of it on either side, 5 s: max "
          f"orientation error against the independent solve ≤ {TOL_EXACT:g} rad, nothing NaN",
          TOL_EXACT, "rad", scene=_separatrix_bodies, options={"integrator": "exact"}, metric=referee_error,
          engines=(MUJOCO_RK4,), fast=True),
@@ -635,9 +648,9 @@ CASES = (
          TOL_CORNER_TILT, "rad", scene=_corner_balance, options={"integrator": "rk4"}, metric=corner_tilt,
          engines=(MUJOCO_RK4, PYBULLET), fast=True),
     Case("elastic-ball-200",
-         f"a perfectly elastic ball (ε = 1) dropped from {ELASTIC_DROP} m, {ELASTIC_BOUNCES} bounces: every apex "
+         f"the built-in `elastic-ball` (ε = 1, its bottom dropped from 0.9 m), {ELASTIC_BOUNCES} bounces: every apex "
          f"within {TOL_APEX:g} m of the drop height",
-         TOL_APEX, "m", scene=_elastic_ball, options={"integrator": "exact"}, metric=apex_error,
+         TOL_APEX, "m", scene=_builtin("elastic-ball"), options={"integrator": "exact"}, metric=apex_error,
          engines=(MUJOCO_RK4, PYBULLET, PYBULLET_MAXIMAL),
          contrast=(("symplectic_euler", {"integrator": "symplectic_euler"}),)),
     Case("bullet-thin-wall",
@@ -655,15 +668,16 @@ CASES = (
     Case("scale-invariance",
          "a bouncing ball (ε = 0.5) at 1 mm, 1 m and 1 km and at 1 g, 1 kg and 1 t: the dimensionless impact "
          f"times t_k √(g/h0) against the closed form, largest relative deviation ≤ {TOL_SCALE:g}",
-         TOL_SCALE, "", probe=scale_spread, fast=True),
+         TOL_SCALE, "", probe=scale_spread, fast=True,
+         step="dt = t₁/300 at each scale (t₁ the first impact; `exact`, event-driven), 3 t₁"),
     Case("overflow-stops-clearly",
          "the lecture's Euler at dt = 1 s on a fast spin leaves double precision: one error naming the body "
          "and the time (0 = it does)",
-         0.0, "", probe=overflow_message, fast=True),
+         0.0, "", probe=overflow_message, fast=True, step="dt = 1 s, 200 s (stops long before)"),
     Case("loader-fuzz",
          f"{FUZZ_SCENES} built-in scenes mutated at random (wrong types, extreme and subnormal numbers, missing "
          "and extra keys, duplicated bodies): tracebacks plus rejections that name no field = 0",
-         0.0, "", probe=loader_failures),
+         0.0, "", probe=loader_failures, step="— (loads scenes, simulates none)"),
 )
 
 FAST = tuple(c for c in CASES if c.fast)

@@ -19,8 +19,21 @@ of log error against log dt over its points above ``NOISE_FLOOR``, printed besid
 
 A built-in contact scene with a closed form (``compare.CLOSED_FORMS``) is swept the same way, its error the
 first closed-form quantity (a drop's first apex, an incline's acceleration, a resting box's drift), with
-``exact`` (event-driven) as one point of its own. Damped scenes have no exact motion and are refused; the
-cost of each effect follows in a later step of the work-precision issue.
+``exact`` (event-driven) as one point of its own. In free flight ``exact`` is a point too, its orientation error
+measured against an independent solve of Euler's equations (``referee``, as the race measures it), since the
+other points are measured against ``exact`` itself. Damped scenes have no exact motion and are refused.
+
+**MuJoCo's contact is held fixed in seconds.** Its restitution mapping makes the contact a spring–damper of
+duration τ (``mujoco_adapter``), by default τ = 10 dt: swept over dt, that would change the contact's stiffness at
+every point, so the error would mix the step's error with a different contact model per step. The sweep passes
+``settings={"contact_time": τ}`` with τ = ``CONTACT_STEPS`` × the scene's own dt (``held_contact_time``) to every
+tuned MuJoCo configuration on a contact scene: the point at the scene's own step is the ``rigid compare`` row,
+and the coarser steps resolve the same contact with fewer steps (4 ms steps: 2.5 per contact of 10 ms).
+
+**Out-of-the-box rows**: each engine as a user gets it (``compare.OUT_OF_THE_BOX``) beside the tuned
+configurations. "mujoco defaults" only on contact scenes: in free flight its settings (solref, solimp, cone,
+tolerance) act on no constraint, so it is "mujoco euler" bit for bit; "pybullet defaults" everywhere (its
+default damping 0.04 acts in free flight too).
 """
 
 from __future__ import annotations
@@ -34,22 +47,31 @@ from reference.integrators import INTEGRATORS
 
 from .timing import timed_runs
 
-__all__ = ["sweep", "format_table", "fitted_order", "MujocoCRun", "STEP_FACTORS", "RTOLS", "NOISE_FLOOR"]
+__all__ = ["sweep", "format_table", "fitted_order", "MujocoCRun", "STEP_FACTORS", "RTOLS", "NOISE_FLOOR",
+           "held_contact_time", "engine_configurations", "order_note", "undrawn"]
 
 STEP_FACTORS = (4.0, 2.0, 1.0)  # dt = factor × the scene's dt: up to the scene's own step, never finer (cost)
 RTOLS = (1e-4, 1e-6, 1e-8, 1e-10)  # adaptive's points (atol = rtol/100)
 C_REPEATS = 5  # timed runs of a MuJoCo C run at least: each takes milliseconds, where the machine's jitter is large
 NOISE_FLOOR = 1e-12  # rad: errors below it are round-off amplified by the motion, not the method's error
+# A measured order this far or more below the declared one gets a reason (``order_note``): over three steps a
+# factor 2 apart the first-order methods on the stable spin and the spinning projectile fit 0.80–0.95 (the
+# committed report's sweeps), first order as declared; 0.25 lets them pass without a comment.
+ORDER_SLACK = 0.25
+EXACT_FLOOR_FACTOR = 10.0  # an error within this factor of exact's own (against the referee) is at its floor
+
+
+def _energy_error(scene, traj):
+    """max |E(t)/E(0) − 1| over the samples (T + V; the absolute change where E(0) = 0)."""
+    from .compare import mechanical_energy
+
+    E = mechanical_energy(scene, traj)
+    return float(np.max(np.abs(E / E[0] - 1.0))) if E[0] else float(np.max(np.abs(E - E[0])))
 
 
 def _errors(scene, traj, exact):
-    from .compare import mechanical_energy
-
     ids = np.flatnonzero(np.isfinite(traj.m))
-    angle = float(np.max(rotation_angle_between(traj.R[:, ids], exact.R[:, ids])))
-    E = mechanical_energy(scene, traj)
-    energy = float(np.max(np.abs(E / E[0] - 1.0))) if E[0] else float(np.max(np.abs(E - E[0])))
-    return angle, energy
+    return float(np.max(rotation_angle_between(traj.R[:, ids], exact.R[:, ids]))), _energy_error(scene, traj)
 
 
 def fitted_order(dts, errors, floor=NOISE_FLOOR):
@@ -104,14 +126,37 @@ class MujocoCRun:
         return self.session.state()
 
 
-def engine_configurations(scene, engines):
-    """The engine configurations of ``rigid compare`` (``compare.CONFIGURATIONS``) that apply to ``scene``, each
-    with the order of its method: 4 for RK4, 1 for every other engine integrator (semi-implicit Euler and
-    MuJoCo's implicit variants)."""
-    from .compare import CONFIGURATIONS
+def held_contact_time(scene):
+    """τ, s: the MuJoCo contact time every point of a sweep of ``scene`` uses, ``CONTACT_STEPS`` × the scene's
+    own dt (the contact ``rigid compare`` gives MuJoCo at that step); None for a scene without contact."""
+    from .engines.mujoco_adapter import CONTACT_STEPS
 
-    return [(c, 4 if c.options.get("integrator") == "rk4" else 1) for c in CONFIGURATIONS
-            if c.engine in engines and c.applies(scene)]
+    return CONTACT_STEPS * scene.dt if "contact" in scene.effects else None
+
+
+def _held(scene, config):
+    """``config``'s options with MuJoCo's contact time held at ``held_contact_time`` (where the restitution
+    mapping is used: not where solref is given, as out of the box, nor where a contact time is given)."""
+    options = dict(config.options)
+    settings = dict(options.get("settings", {}))
+    if config.engine == "mujoco" and "contact" in scene.effects and "solref" not in settings \
+            and "contact_time" not in settings:
+        settings["contact_time"] = held_contact_time(scene)
+        options["settings"] = settings
+    return options
+
+
+def engine_configurations(scene, engines):
+    """The engine configurations of ``rigid compare`` that apply to ``scene``: each engine's out-of-the-box one
+    (``compare.OUT_OF_THE_BOX``; MuJoCo's only with contact, where it differs from "mujoco euler") and the tuned
+    ones (``compare.CONFIGURATIONS``), each as (configuration, options the sweep runs it with, order of its
+    method): 4 for RK4, 1 for every other engine integrator (semi-implicit Euler and MuJoCo's implicit variants).
+    The options hold MuJoCo's contact time fixed in seconds (``_held``)."""
+    from .compare import CONFIGURATIONS, OUT_OF_THE_BOX
+
+    out = [c for c in OUT_OF_THE_BOX if c.engine != "mujoco" or "contact" in scene.effects]
+    return [(c, _held(scene, c), 4 if c.options.get("integrator") == "rk4" else 1)
+            for c in (*out, *CONFIGURATIONS) if c.engine in engines and c.applies(scene)]
 
 
 def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repeats=2, progress=None, methods=None,
@@ -119,13 +164,15 @@ def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repea
     """Every reference integrator (fixed-step ones at dt = factor × scene.dt, ``adaptive`` at each rtol in free
     flight) and every engine configuration of ``engines`` at the same steps, against the exact answer.
 
-    Free flight: the errors are the orientation angle and relative energy against ``exact``. A built-in contact
+    Free flight: the errors are the orientation angle and relative energy against ``exact``, and ``exact`` is a
+    point of its own, its angle against the independent ``referee`` (and "error_against": "referee"). A built-in contact
     scene with a closed form (``compare.CLOSED_FORMS``): the error is that of its first closed-form quantity
     (a drop's first apex, an incline's acceleration, a resting box's drift), and ``exact`` (event-driven) is a
     point of its own.
 
     Returns {"scene", "dts", "points": [{method, engine, dt | rtol, seconds, errors…}], "orders": {method:
-    {"declared", "measured"}}} (contact: also "quantity", "closed_form"). ``methods``: the fixed-step reference
+    {"declared", "measured"}}, "tuning": {configuration: "tuned" | "out of the box"}} (contact: also "quantity",
+    "closed_form", and with MuJoCo "contact_time", s: the τ held at every step). ``methods``: the fixed-step reference
     integrators to sweep (default all). ``budget``: seconds a point's timed runs may take (``timing.timed_runs``:
     a run longer than that is timed fewer than ``repeats`` times, at least once). Raises ValueError (one line)
     for a scene without an exact answer (damping, or contact without a closed form).
@@ -189,14 +236,27 @@ def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repea
     dts = [f * scene.dt for f in factors]
     runs = [(name, "reference", {"integrator": name}, it.order) for name, it in INTEGRATORS.items()
             if it.fixed_step and (methods is None or name in methods)]
-    runs += [(c.label, c.engine, c.options, order) for c, order in engine_configurations(scene, engines)]
+    configurations = engine_configurations(scene, engines)
+    runs += [(c.label, c.engine, options, order) for c, options, order in configurations]
+    result["tuning"] = {c.label: c.tuning for c, _, _ in configurations}
+    if any(c.engine == "mujoco" for c, _, _ in configurations) and "contact" in scene.effects:
+        result["contact_time"] = held_contact_time(scene)  # s, every tuned MuJoCo point's (out of the box: solref)
     if "contact" in scene.effects:
         say(f"{scene.name}: exact")
         try:
             point("exact", "reference", lambda: rb.simulate(scene, integrator="exact"))
         except SimulationError as err:
             say(f"{scene.name}: exact refuses it ({err})")
-    else:
+    else:  # exact: timed as every point, its error against the independent referee (not against itself)
+        from .race import _referee_error
+
+        say(f"{scene.name}: exact (against the referee)")
+        _, t_exact = timed_runs(lambda: rb.simulate(scene, integrator="exact"), repeats, budget)
+        ids = np.flatnonzero(np.isfinite(exact.m))
+        points.append({"method": "exact", "engine": "reference", "seconds": t_exact.min, "seconds_max": t_exact.max,
+                       "runs": t_exact.runs, "timed": "simulate", "error_against": "referee",
+                       "orientation_error": _referee_error(scene, exact, ids),
+                       "energy_error": _energy_error(scene, exact)})
         for rtol in rtols:
             say(f"{scene.name}: adaptive rtol={rtol:g}")
             point("adaptive", "reference",
@@ -210,6 +270,46 @@ def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repea
         orders[label] = {"declared": declared, "measured": fitted_order(dts, errs, floor=floor)}
     result.update(dts=dts, points=points, orders=orders)
     return result
+
+
+def order_note(result, name):
+    """Why ``name``'s measured order falls short of its declared one, in one line from the sweep's own points
+    ("" where it does not fall short by ``ORDER_SLACK``, or has no measured order):
+
+    * contact scene: the error is the contact's (a soft contact, the contact found at a step's start: first
+      order in dt at best), not the integrator's;
+    * free flight: the slopes between successive steps; the finest one steeper than the coarsest: the coarsest
+      step is not yet in the asymptotic range; shallower: the error flattens at a floor that is not the
+      truncation error (round-off accumulated over the steps, or exact's own error);
+    * and where the smallest error is within ``EXACT_FLOOR_FACTOR`` of exact's own against the referee, that:
+      there a measurement against exact stops resolving the method's error.
+    """
+    o = result["orders"][name]
+    m, declared = o["measured"], o["declared"]
+    if m is None or m != m or m > declared - ORDER_SLACK:
+        return ""
+    key = "quantity_error" if "quantity" in result else "orientation_error"
+    pts = sorted((p for p in result["points"] if p["method"] == name and p.get("dt") and not p.get("diverged")),
+                 key=lambda p: -p["dt"])
+    dts, errs = [p["dt"] for p in pts], [p[key] for p in pts]
+    if "quantity" in result:
+        return ("the contact limits it: the error is that of the contact (a soft contact, or one found at a step's "
+                "start, first order in dt at best), not of the free-flight integrator")
+    exact = next((p for p in result["points"] if p["method"] == "exact" and p.get("error_against") == "referee"),
+                 None)
+    slopes = [math.log(e1 / e2) / math.log(d1 / d2) for d1, d2, e1, e2 in zip(dts, dts[1:], errs, errs[1:])
+              if e1 > 0 and e2 > 0]
+    parts = []
+    steepening = len(slopes) >= 2 and slopes[-1] > slopes[0]
+    if len(slopes) >= 2:
+        parts.append(f"slope {slopes[0]:.2f}, then {slopes[-1]:.2f} between the two finest steps: "
+                     + ("the coarsest step is not yet asymptotic" if steepening
+                        else "the error flattens at a floor there, not the truncation error"))
+    if exact is not None and min(errs) <= EXACT_FLOOR_FACTOR * exact[key]:
+        parts.append(f"{'and ' if parts else ''}its smallest error, {min(errs):.1e} rad, is within "
+                     f"{EXACT_FLOOR_FACTOR:g}× of exact's own ({exact[key]:.1e} rad against the referee), where a "
+                     "measurement against exact stops resolving it")
+    return "; ".join(parts)
 
 
 def timing_of(p, prefix=""):
@@ -231,6 +331,18 @@ def spread(p):
     return text
 
 
+def _held_lines(result):
+    """What the tuned and out-of-the-box rows are, and MuJoCo's contact time held fixed, for the tables."""
+    lines = []
+    if result.get("contact_time"):
+        lines.append(f"MuJoCo's contact time held at {result['contact_time'] * 1e3:g} ms at every dt (tuned rows; "
+                     "the out-of-the-box row uses MuJoCo's own solref 0.02 s)")
+    out = [label for label, tuning in result.get("tuning", {}).items() if tuning == "out of the box"]
+    if out:
+        lines.append(f"out of the box (every setting at the engine's default): {', '.join(out)}")
+    return lines
+
+
 def format_table(result):
     """Plain text: one line per point, then the measured orders beside the declared ones."""
     if "quantity" in result:
@@ -246,28 +358,33 @@ def format_table(result):
             lines.append(f"{p['method']:<22} {p.get('dt') or float('nan'):>10g} {p['seconds']:>10.4f} "
                          + (f"{err:>14.3e}" if err is not None and err == err else f"{'not seen':>14}")
                          + f"  {spread(p)}")
+        lines += _held_lines(result)
         lines.append("orders (slope of log error over log dt, where the error is not round-off):")
         for name, o in result["orders"].items():
-            m = o["measured"]
+            m, note = o["measured"], order_note(result, name)
             lines.append(f"  {name:<22} declared (free flight) {o['declared']}, measured "
-                         + (f"{m:.2f}" if m is not None and m == m else "—"))
+                         + (f"{m:.2f}" if m is not None and m == m else "—") + (f": {note}" if note else ""))
         return "\n".join(lines)
     lines = [f"{result['scene']} ({result['duration']:g} s): error against the exact motion, wall time = min of "
              f"{result['repeats']} runs after a warm-up (spread: the slowest; MuJoCo in C, its Python loop beside)",
              f"{'method':<22} {'dt / rtol':>10} {'wall [s]':>10} {'orientation [rad]':>18} {'energy (rel.)':>14}"
              "  spread"]
     for p in result["points"]:
-        step = f"{p['dt']:g}" if "dt" in p else f"rtol {p['rtol']:g}"
+        step = f"{p['dt']:g}" if "dt" in p else f"rtol {p['rtol']:g}" if "rtol" in p else "closed form"
         if p.get("diverged"):
             lines.append(f"{p['method']:<22} {step:>10} {'—':>10} {'diverged (state no longer finite)':>33}")
             continue
         lines.append(f"{p['method']:<22} {step:>10} {p['seconds']:>10.4f} {p['orientation_error']:>18.3e} "
                      f"{p['energy_error']:>14.3e}  {spread(p)}")
+    lines += _held_lines(result)
+    if any(p.get("error_against") == "referee" for p in result["points"]):
+        lines.append("exact: its orientation error against an independent solve of Euler's equations (referee)")
     lines.append("orders (slope of log error over log dt, points above the noise floor "
                  f"{NOISE_FLOOR:g} rad):")
     for name, o in result["orders"].items():
-        m = o["measured"]
-        lines.append(f"  {name:<22} declared {o['declared']}, measured " + (f"{m:.2f}" if m is not None and m == m else "—"))
+        m, note = o["measured"], order_note(result, name)
+        lines.append(f"  {name:<22} declared {o['declared']}, measured " + (f"{m:.2f}" if m is not None and m == m else "—")
+                     + (f": {note}" if note else ""))
     return "\n".join(lines)
 
 
@@ -275,12 +392,21 @@ SLOPE_ORDERS = (1, 2, 4)  # the guides drawn: an order-p method's error falls as
 SLOPE_STYLES = ((0, (1, 1.5)), "-.", (0, (5, 2)))  # dotted, dash-dot, dashed: told apart without colour
 
 
+def undrawn(result):
+    """The methods ``figure`` leaves out: no finite error at any step (diverged, or the quantity never seen)."""
+    key = "quantity_error" if "quantity" in result else "orientation_error"
+    methods = dict.fromkeys(p["method"] for p in result["points"])
+    return [m for m in methods if not any(p["method"] == m and p.get(key) is not None and p[key] == p[key]
+                                          for p in result["points"])]
+
+
 def figure(result):
     """The work-precision diagram: the error against wall time, log–log, one curve per method (its colour from
     ``plots.method_color``, the reference solid with circles, engines dashed with squares; MuJoCo at its C
     time; a thin grey bar from each point to its slowest run shows the spread), and guides of slope −1, −2, −4:
     a method of order p at a step h costs ∝ 1/h and errs ∝ hᵖ, so its points fall along (wall time)^−p. One
-    legend right of the axes, an entry per line."""
+    legend right of the axes, an entry per line. A method with no finite error at any step (diverged, or the
+    quantity never seen: ``undrawn``) is left out; the caption must say so."""
     from .plots import PLOT_FLOOR, method_color, method_style, outside_legend, plt
 
     fig, ax = plt.subplots(figsize=(9, 5), layout="constrained")
@@ -289,8 +415,8 @@ def figure(result):
     drawn, spans = [], []  # spans: (seconds, seconds_max, error, colour) of every point timed more than once
     for name in methods:
         pts = [p for p in result["points"] if p["method"] == name and not p.get("diverged")]
-        if not pts:
-            continue  # diverged at every step: nothing to draw, no legend entry
+        if not any(p.get(key) is not None and p[key] == p[key] for p in pts):
+            continue  # diverged, or never showed the quantity, at every step: nothing to draw, no legend entry
         ref = pts[0]["engine"] == "reference"
         errs = [p.get(key) for p in pts]
         errs = [float("nan") if e is None else max(e, PLOT_FLOOR) for e in errs]
@@ -320,7 +446,9 @@ def figure(result):
         ax.set_ylim(max(min(float(e.min()), start / 10.0 ** max(SLOPE_ORDERS)) / 10.0, PLOT_FLOOR), top * 10.0)
     ax.set_xlabel("wall time [s] (min of repeats; MuJoCo: mj_step in C)")
     ax.set_ylabel(f"error of {result['quantity']} against its closed form" if "quantity" in result
-                  else "max orientation error against exact [rad]")
+                  else "max orientation error against exact [rad]"
+                  + ("\n(exact's own: against the referee)" if any(p.get("error_against") == "referee"
+                                                                   for p in result["points"]) else ""))
     ax.set_title(f"{result['scene']}: what accuracy costs in time")
     outside_legend(fig, ax)
     return fig

@@ -38,6 +38,7 @@ from reference.free_rotation import torque_free_rotation
 from .. import builtin
 from ..closed_forms import apex_heights, drop_geometry, impact_times, time_of_rest  # noqa: F401
 from ..compare import mechanical_energy
+from ..plots import outside_legend
 from .common import COLORS, PLOT_FLOOR, Figure, Section, docs_link, join, md_table, remake, sci, timed, verdict
 
 KEY = "collisions"
@@ -246,8 +247,8 @@ def _bounces(progress, w):
     figs = {}
     for what, ylabel in (("apex_relative_error", "|apex / (h0 ε^(2k)) − 1|"),
                          ("impact_time_error", "|τ_k − t_k| [s]")):
-        fig, axes = plt.subplots(len(results), len(dts), figsize=(3.6 * len(dts), 3.2 * len(results)),
-                                 sharey=True, squeeze=False)
+        fig, axes = plt.subplots(len(results), len(dts), figsize=(3.6 * len(dts) + 1.6, 3.2 * len(results)),
+                                 sharey=True, squeeze=False, layout="constrained")
         for r, (eps, res) in enumerate(results.items()):
             for c, dt in enumerate(dts):
                 ax = axes[r, c]
@@ -256,17 +257,39 @@ def _bounces(progress, w):
                         continue
                     y = np.asarray(row[what])
                     k = np.arange(1, len(y) + 1)
-                    ax.semilogy(k, np.maximum(y, PLOT_FLOOR), "o-", color=COLORS[row["integrator"]], ms=4,
-                                lw=1, label=row["integrator"])
+                    ax.semilogy(k, np.maximum(y, PLOT_FLOOR), color=COLORS[row["integrator"]], lw=1,
+                                label=row["integrator"], **OVERLAP_STYLE.get(row["integrator"], {"marker": "o",
+                                                                                                 "ms": 4}))
                 ax.set_title(f"ε = {eps:g}, dt = {dt:g} s", fontsize=9)
                 ax.set_xlabel("bounce k" if what.startswith("apex") else "impact k")
                 ax.set_xticks(np.arange(1, (K if what.startswith("apex") else K + 1) + 1))
                 if c == 0:
                     ax.set_ylabel(ylabel)
-        axes[0, 0].legend(fontsize=7)
-        fig.tight_layout()
+        outside_legend(fig, axes.ravel())
         figs[what] = fig
     return results, figs["apex_relative_error"], figs["impact_time_error"]
+
+
+# symplectic_euler's errors on the bounces lie close to the lecture's euler's (both first order; measured: within
+# 1 % at dt = 1e-4 s, 6 % at 1e-3 s, 24 % at 1e-2 s), so on a log axis one line hides the other: symplectic_euler
+# is drawn dashed with open squares on top, and the caption says how close they are (``euler_overlap``).
+OVERLAP_STYLE = {"symplectic_euler": {"marker": "s", "ms": 7, "mfc": "none", "ls": "--", "zorder": 3}}
+
+
+def euler_overlap(res_by_eps, what):
+    """{dt: the largest relative difference between symplectic_euler's and euler's ``what`` (apex or impact-time
+    errors) over both ε and every bounce where both are finite}, for each dt where both were run."""
+    worst = {}
+    for res in res_by_eps.values():
+        rows = {(r["integrator"], r["dt"]): np.asarray(r[what], dtype=float) for r in res["runs"]}
+        for (name, dt), a in rows.items():
+            b = rows.get(("euler", dt))
+            if name != "symplectic_euler" or b is None:
+                continue
+            ok = np.isfinite(a) & np.isfinite(b) & (b != 0)
+            if ok.any():
+                worst[dt] = max(worst.get(dt, 0.0), float(np.max(np.abs(a[ok] / b[ok] - 1.0))))
+    return worst
 
 
 def _rest(progress, w):
@@ -849,10 +872,24 @@ def bounces(progress, w):
                      + ["max \\|τ_k − t_k\\| [s]", "wall [s]", "meets"], table) + [""]
     md += ["{figure:bounce-apex}", "", "{figure:bounce-impact-times}", ""]
     rk = remake(KEY)
+
+    def overlap(what):
+        worst = euler_overlap(res_by_eps, what)
+        if not worst:
+            return ""
+        return (" symplectic_euler (orange, dashed, open squares) differs from the lecture's euler (red) by at most "
+                + ", ".join(f"{100 * v:.1f} % at dt = {dt:g} s" for dt, v in sorted(worst.items()))
+                + ": where that is a few per cent their lines overlap (both are first order and err alike in the "
+                "flights), the squares show where symplectic_euler lies under euler.")
+
     figures = [
         Figure("bounce-apex", fig_apex, "Relative apex error |apex/(h0 ε^(2k)) − 1| of bounce k, every integrator "
-               f"and dt (round-off zeros clipped at {PLOT_FLOOR:g}). Remake: {rk}."),
-        Figure("bounce-impact-times", fig_times, f"Impact time error |τ_k − t_k|, k = 1..{K + 1}. Remake: {rk}."),
+               f"and dt (round-off zeros clipped at {PLOT_FLOOR:g}): look at the two first-order methods falling "
+               "tenfold with each tenfold smaller dt, the others at round-off." + overlap("apex_relative_error")
+               + (f" The panels at dt = {w.fine_dt:g} s show only {', '.join(w.fine_integrators)}."
+                  if w.fine_dt is not None else "") + f" Remake: {rk}."),
+        Figure("bounce-impact-times", fig_times, f"Impact time error |τ_k − t_k|, k = 1..{K + 1}."
+               + overlap("impact_time_error") + f" Remake: {rk}."),
     ]
     return Section("bounces", "Bouncing ball: apex heights and impact times", "\n".join(md), figures,
                    {"bounces": {str(k): v for k, v in res_by_eps.items()}})
@@ -1056,8 +1093,9 @@ def intro():
         f"round-off ({BOUND_EXACT:g}); the integrators exact on a parabola ({', '.join(PARABOLA_EXACT)}) err only "
         "where an impact is placed inside a step, to 1e-9 of the pair's size, and are held to "
         f"{BOUND_IMPACT_TIME:g} s in time and {BOUND_APEX:g} in apex (which still catches a Stoßzahl off by "
-        "1e-6: apex k moves by 2k δε/ε); — where a method is not held to a bound: euler and symplectic_euler are first order, and a "
-        "parabola is not exact for them. Remake: " + remake(KEY) + ".",
+        "1e-6: apex k moves by 2k δε/ε). A dash (—) under \"meets\" marks a method held to no bound: "
+        f"{' and '.join(sorted(FIRST_ORDER))} are first order, and a parabola is not exact for them. Remake: "
+        + remake(KEY) + ".",
         "",
     ]
 

@@ -12,8 +12,9 @@ from __future__ import annotations
 
 import math
 
-from .. import builtin, compare
+from .. import builtin, compare, plots
 from ..closed_forms import drop_geometry
+from ..engines.mujoco_adapter import CONTACT_STEPS
 from ..plots import comparison_figure
 from .common import Figure, Runner, Section, md_table, remake, sci
 
@@ -56,8 +57,8 @@ LOOK_FOR = {
     "cradle-touching": "the speed of ball 1 after the simultaneous impact (the reference's impacts in rounds are one "
                        "law of several: a difference is not an error) and the energy kept",
     "elastic-ball": "the height of each apex staying at 1 m over the 200 bounces and the energy staying constant: "
-                    "a line that climbs gains energy at the impacts (MuJoCo's dips and lone points are samples "
-                    "inside its soft contact, whose spring energy T + V leaves out)",
+                    "a line that climbs gains energy at the impacts (MuJoCo's dips are samples inside its soft "
+                    "contact, whose spring energy T + V leaves out)",
     "incline-slide": "the distance downhill growing as ½ a t² with a = g(sin θ − μ cos θ), the energy falling "
                      "by the friction work μ m g cos θ times that distance, and |ω|, which should stay 0",
     "incline-stick": "the drift from the start (log axis): static friction should hold the box, soft friction lets it "
@@ -69,16 +70,32 @@ LOOK_FOR = {
 }
 
 
-def caption(scene):
-    """The figure's caption: what to look at, the span it shows (the whole run), and how to remake it."""
+def caption(scene, result=None):
+    """The figure's caption: what to look at, the span it shows (the whole run, or the first panel's window:
+    ``plots.window``), the lone dots it draws (``plots.lone_samples``: what they are), and how to remake it."""
     look = LOOK_FOR.get(scene.name)
     if look is None:
         d = " ".join((scene.description or "").split())
         look = d[d.find("Look for:") + len("Look for:"):].strip().rstrip(".") if "Look for:" in d else \
             "each configuration against the reference"
-    return (f"{scene.name}: look at {look}. The whole run, t = 0 … {scene.duration:g} s; the reference solid, "
+    span = plots.window(result, scene) if result is not None else None
+    where = (f"The whole run, t = 0 … {scene.duration:g} s" if span is None else
+             f"The first panel shows t = {span[0]:.4g} … {span[1]:.4g} s only, the last {span[2]} of the reference's "
+             f"{span[3]} impacts (the whole run's bounces would fill it solid), the other panels the whole run, "
+             f"t = 0 … {scene.duration:g} s")
+    lone = plots.lone_samples(result, scene) if result is not None else {}
+    engines = [label for label in lone if not label.startswith("reference")]
+    dots = ""
+    if lone:
+        dots = " Dots on the energy lines are lone samples, with an impact on either side (a line needs two): " + "; ".join(
+            [f"{', '.join(engines)}: samples taken while the engine's soft contact lasts (it spans several steps; "
+             "on ball-drop every such sample has the ball's bottom below the plane, as tests/test_plots.py "
+             "checks), where T + V leaves out the energy the contact stores, so E dips"] * bool(engines)
+            + ["the reference: samples between impacts less than one output interval apart, where the bounces "
+               "accumulate"] * any(label.startswith("reference") for label in lone)) + "."
+    return (f"{scene.name}: look at {look}. {where}; the reference solid, "
             "engines dashed, each configuration in its colour of every figure; velocities, energy and |ω| break at "
-            f"each impact (an instant). Remake: `rigid compare {scene.name} --out DIR`.")
+            f"each impact (an instant).{dots} Remake: `rigid compare {scene.name} --out DIR`.")
 
 
 def _row(results, scene, label):
@@ -97,10 +114,11 @@ def _kind(results, scene, metric):
     return results[scene].get("kinds", {}).get(metric, compare.CLOSED)
 
 
-def findings(results):
+def findings(results, steps=None, damping=None):
     """What each engine gets wrong and why, from this run's results: [(engine, finding with its numbers, quotes)],
     quotes = [(scene, configuration, metric, reference kind)] of every number the finding quotes — so that a
-    finding that calls an engine "off" can be checked to quote closed forms only."""
+    finding that calls an engine "off" can be checked to quote closed forms only. ``steps``: ``step_limit``'s
+    rows (the mapping's error at a 2 ms contact, by dt); ``damping``: ``damping_check``'s apexes."""
     out, quoted = [], []
 
     def g(scene, label, metric, error=False):
@@ -118,11 +136,15 @@ def findings(results):
         h0 = 0.9
         eps_mj = math.sqrt(g("ball-drop", "mujoco rk4", "bottom apex 1 [m]") / h0)
         add("MuJoCo", f"**No restitution coefficient.** Its contact is a spring–damper; ε = 0.8 mapped "
-            f"to solref through the unilateral spring–damper's closed form (the tuned rows: contact time 10 dt, "
+            f"to solref through the unilateral spring–damper's closed form (the tuned rows: contact time "
+            f"{CONTACT_STEPS} dt = {CONTACT_STEPS * results['ball-drop']['dt'] * 1e3:g} ms here, "
             f"solimp 0.99) rebounds with ε = {eps_mj:.4f} (ball-drop, RK4, first apex), and the ball sinks "
             f"{g('ball-drop', 'mujoco rk4', 'penetration [m]') * 1e3:.1f} mm into the plane on impact. "
-            "The rest of the mapping error comes from finding contacts at step "
-            "starts only (tests/test_engines_contact.py: 0.5 → 0.512 at dt 1e-4, 0.4997 at 2.5e-5).")
+            "The rest of the mapping error comes from finding contacts at step starts only: with the contact "
+            f"time held at τ = {STEP_LIMIT_TAU * 1e3:g} ms, ε = {STEP_LIMIT_EPS:g} (RK4) gives "
+            + (", ".join(f"{r['restitution']:.4g} at dt = {r['dt']:g} s" for r in steps) + " (this run"
+               if steps else "0.512 at dt = 1e-4 s, 0.4997 at 2.5e-5 s (measured")
+            + "; tests/test_engines_contact.py holds the same).")
         if _row(results, "ball-drop", "mujoco defaults") is not None:
             add("MuJoCo", "**Out of the box, nothing bounces.** With MuJoCo's own solref (0.02 s, damping ratio 1: "
                 "critically damped whatever the scene's ε), solimp (0.9, 0.95) and Euler (\"mujoco defaults\") the "
@@ -188,7 +210,11 @@ def findings(results):
                   "with the damping no flight is ballistic, so its table shows no apex or impact time"
                   if never('ball-drop', 'pybullet defaults', 'bottom apex 1 [m]')
                   else f"misses the first apex by {g('ball-drop', 'pybullet defaults', 'bottom apex 1 [m]', error=True):+.3f} m")
-               + " (measured: without the default damping 0.04 it bounces)."
+               + (f". What kills the bounce is the default damping {damping['damping']:g}: with every other "
+                  "default kept, the ball's centre rises after the first impact to "
+                  f"{damping['with']:.3f} m with it and to {damping['without']:.3f} m with the damping alone set "
+                  f"to 0 (closed form: {damping['closed_form']:.3f} m; this run)." if damping else
+                  " (measured: without the default damping 0.04 it bounces).")
                if _row(results, "ball-drop", "pybullet defaults") else ""))
     if "box-stack" in results and "elastic-ball" in results and _row(results, "box-stack", "pybullet exact-eps"):
         collapses = g("box-stack", "pybullet exact-eps", "drift at rest [m]") > STACK_COLLAPSE
@@ -400,6 +426,72 @@ def restitution_mapping(progress):
     return rows
 
 
+# The mapping's remaining error is the step's: contacts are found at step starts. Shown on a contact short enough
+# for that to matter at the report's steps: τ = 2 ms (2 steps of 1 ms per contact), ε = 0.5, MuJoCo's RK4.
+STEP_LIMIT_EPS = 0.5
+STEP_LIMIT_TAU = 2e-3  # s
+STEP_LIMIT_DTS = (1e-3, 1e-4, 2.5e-5)
+
+
+def _first_rebound(traj, radius, g):
+    """Rebound speed over impact speed of the first contact, each the ballistic speed at touching height from the
+    samples either side of it (NaN if the run shows no complete first contact)."""
+    import numpy as np
+
+    z, vz = traj.x[:, 0, 2], traj.p[:, 0, 2] / traj.m[0]
+    inside = np.flatnonzero(z < radius)
+    if not len(inside):
+        return float("nan")
+    run = inside[: int(np.argmax(np.diff(np.append(inside, inside[-1] + 2)) != 1)) + 1]  # the first contact
+    before, after = run[0] - 1, run[-1] + 1
+    if before < 0 or after >= len(z) or not vz[before] < 0.0 < vz[after]:
+        return float("nan")
+    v_in = math.sqrt(vz[before] ** 2 + 2.0 * g * (z[before] - radius))
+    v_out = math.sqrt(vz[after] ** 2 + 2.0 * g * (z[after] - radius))
+    return v_out / v_in
+
+
+def step_limit(progress):
+    """[{"dt", "restitution"}]: the ε MuJoCo's RK4 achieves on ball-drop's first bounce for ε = STEP_LIMIT_EPS
+    with the contact time held at τ = STEP_LIMIT_TAU, at each of STEP_LIMIT_DTS (every step sampled)."""
+    from dataclasses import replace
+
+    from .. import engines
+
+    base = builtin.resolve("ball-drop")
+    _, _, g, _, radius, plane_z = drop_geometry(base)
+    rows = []
+    for dt in STEP_LIMIT_DTS:
+        progress(f"engine-contact: mapping at tau = {STEP_LIMIT_TAU:g} s, dt = {dt:g}")
+        scene = base.replace(duration=0.6, dt=dt, output_dt=dt,
+                             contact=replace(base.contact, restitution=STEP_LIMIT_EPS))
+        traj = engines.run(scene, "mujoco", integrator="rk4", settings={"contact_time": STEP_LIMIT_TAU})
+        rows.append({"dt": dt, "restitution": _first_rebound(traj, radius + plane_z, g)})
+    return rows
+
+
+def damping_check(progress):
+    """pybullet out of the box on ball-drop, with its default damping and with the damping alone set to 0: the
+    ball's largest centre height in the first flight after the first impact (m), each; and the closed form's."""
+    import numpy as np
+
+    from .. import engines
+    from ..engines.pybullet_adapter import PYBULLET_DEFAULTS
+
+    scene = builtin.resolve("ball-drop")
+    _, h0, g, eps, radius, plane_z = drop_geometry(scene)
+    out = {"closed_form": plane_z + radius + h0 * eps**2, "damping": PYBULLET_DEFAULTS["linearDamping"]}
+    for key, damping in (("with", PYBULLET_DEFAULTS["linearDamping"]), ("without", 0.0)):
+        progress(f"engine-contact: pybullet defaults, damping {damping:g}")
+        settings = {**PYBULLET_DEFAULTS, "linearDamping": damping, "angularDamping": damping}
+        traj = engines.run(scene, "pybullet", bodies="multibody", settings=settings)
+        z, vz, t = traj.x[:, 0, 2], traj.p[:, 0, 2], traj.t
+        hit = int(np.flatnonzero(vz > 0.0)[0])  # the first sample moving up: after the first impact
+        flight = t <= t[hit] + 2.0 * math.sqrt(2.0 * g * h0) / g  # at most a full rebound's flight
+        out[key] = float(np.max(z[hit:][flight[hit:]]))
+    return out
+
+
 def _eps(value):
     return "no rebound" if value != value else f"{value:.4f}"
 
@@ -413,9 +505,12 @@ def section(progress, runner=None):
     results, figures = dict(zip(names, done)), []
     for name in names:
         scene = scenes[name]
-        figures.append(Figure(f"engine-contact-{name}", comparison_figure(results[name], scene), caption(scene)))
+        figures.append(Figure(f"engine-contact-{name}", comparison_figure(results[name], scene),
+                              caption(scene, results[name])))
     common, varying = settings_split(results)
-    found = findings(results)
+    steps = step_limit(progress) if "ball-drop" in results else None
+    damping = damping_check(progress) if "ball-drop" in results else None
+    found = findings(results, steps, damping)
     worst = worst_failures(results, scenes)
     md = [
         "Every built-in scene with contact, in MuJoCo and pybullet through `validation.engines.run` with the "
@@ -427,7 +522,9 @@ def section(progress, runner=None):
         "where they depend on the scene, in each scene's table. The columns are each configuration's error on "
         "the scene's closed-form quantity (`validation.closed_forms`; an expected 0 shows the value itself), its "
         "largest COM distance and orientation angle from the reference's best, the change of T + V, the deepest "
-        "penetration and the wall time. **≈** marks a configuration that only approximates the scene's contact "
+        "penetration and the wall time (**one run** of each configuration, translation and compilation "
+        "included, not a minimum of repeats: an order of magnitude; \"What accuracy costs in time\" times "
+        "the engines as minima of repeats with their spread). **≈** marks a configuration that only approximates the scene's contact "
         "law (every engine does: MuJoCo's contact is soft, pybullet's restitution depends on its thresholds); the "
         "reasons are in the trajectory's `meta[\"approximate\"]`. `rigid compare SCENE` prints the same table, "
         "`rigid compare --all --check-baseline` holds it against `validation/baselines/` (settings and dt "
@@ -467,11 +564,12 @@ def section(progress, runner=None):
            "ball-drop with the scene's ε set to each value, dt = 1 ms, 1.5 s; the achieved ε is √(apex₁/h₀), the "
            "rebound speed over the impact speed (from the ballistic apex, so the output sampling does not limit "
            "it). MuJoCo's tuned ε is the solref mapping of `mujoco_adapter.damping_ratio` (the unilateral "
-           "spring–damper's closed form, contact time 10 dt, solimp 0.99); out of the box its solref (0.02 s, "
+           "spring–damper's closed form, contact time 10 dt = 10 ms here, solimp 0.99); out of the box its solref (0.02 s, "
            "critically damped) ignores ε. pybullet's is √ε on each body: with its contact defaults (\"pybullet\": "
            "contactERP 0.08, contactBreakingThreshold 0.02, the restitution threshold at the resting speed), with "
            "contactBreakingThreshold 1e-4, contactERP = erp = 0 (exact-eps), and out of the box (restitution "
-           "threshold 0.2 m/s, damping 0.04). \"no rebound\": no free flight after the first impact.", "",
+           "threshold 0.2 m/s, damping 0.04: the damping is what stops its bounce, as the pybullet finding above "
+           "measures). \"no rebound\": no free flight after the first impact.", "",
            *md_table(["scene ε"] + [f"{label} ε" for label in labels] + ["MuJoCo rk4 penetration [mm]"],
                      [[f"{r['restitution']:g}"] + [_eps(r[label]) for label in labels]
                       + [f"{r['penetration'] * 1e3:.1f}"] for r in mapping]), ""]
@@ -485,6 +583,9 @@ def section(progress, runner=None):
     md.append(f"Remake: {remake(KEY)}.")
     data = {"scenes": {n: compare.serialisable(r) for n, r in results.items()},
             "restitution_mapping": compare.clean(mapping),
+            "mapping_step_limit": {"tau": STEP_LIMIT_TAU, "restitution": STEP_LIMIT_EPS,
+                                   "rows": compare.clean(steps)} if steps else None,
+            "pybullet_damping": damping,
             "findings": [{"engine": e, "text": t, "quotes": [dict(zip(("scene", "configuration", "metric", "kind"), q))
                                                              for q in quotes]} for e, t, quotes in found],
             "worst_failures": compare.clean(worst),

@@ -138,18 +138,17 @@ def _cone_figure(mu):
     formulas (``pyramid_support``): in 3D, and cut at f_n = 1 with the friction each opposes a diagonal slip with."""
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    fig = plt.figure(figsize=(10, 4.4))
+    fig = plt.figure(figsize=(10, 5.2))  # one legend below both panels, never cut off (the 3D panel defeats
+    # constrained layout: the margins are set by hand)
     ax = fig.add_subplot(1, 2, 1, projection="3d")
     a, r = np.meshgrid(np.linspace(0.0, 2.0 * math.pi, 61), np.linspace(0.0, 1.0, 2))
     ax.plot_surface(mu * r * np.cos(a), mu * r * np.sin(a), r, color="tab:blue", alpha=0.25, lw=0)
-    ax.plot(mu * np.cos(a[0]), mu * np.sin(a[0]), np.ones_like(a[0]), color="tab:blue", lw=1.2,
-            label="circular cone |f_t| ≤ μ f_n (ours)")
+    ax.plot(mu * np.cos(a[0]), mu * np.sin(a[0]), np.ones_like(a[0]), color="tab:blue", lw=1.2)
     tips = np.array([[mu, 0, 1], [0, mu, 1], [-mu, 0, 1], [0, -mu, 1]], dtype=float)  # n + μ dᵢ
     ax.add_collection3d(Poly3DCollection([[np.zeros(3), tips[k], tips[(k + 1) % 4]] for k in range(4)],
                                          facecolor="tab:red", alpha=0.18, edgecolor="tab:red"))
     for tip in tips:
         ax.plot(*np.stack([np.zeros(3), tip]).T, color="tab:red", lw=1.5)
-    ax.plot([], [], color="tab:red", lw=1.5, label="MuJoCo's pyramid: edges n ± μ dᵢ")
     ax.quiver(0, 0, 0, 0, 0, 1.25, color="k", lw=1, arrow_length_ratio=0.08)
     ax.text(0, 0, 1.3, "n (f_n)", fontsize=8)
     ax.set_xlabel("f_t1 / f_n", fontsize=7)
@@ -158,14 +157,13 @@ def _cone_figure(mu):
     ax.tick_params(labelsize=6)
     ax.view_init(elev=22, azim=-55)
     ax.set_title(f"the contact forces admitted, μ = {mu:g}", fontsize=9)
-    ax.legend(fontsize=7, loc="lower left", bbox_to_anchor=(0.0, -0.12))
 
     ax2 = fig.add_subplot(1, 2, 2)
     t = np.linspace(0.0, 2.0 * math.pi, 361)
-    ax2.plot(mu * np.cos(t), mu * np.sin(t), color="tab:blue", lw=1.5, label="circular cone (ours)")
+    ax2.plot(mu * np.cos(t), mu * np.sin(t), color="tab:blue", lw=1.5, label="circular cone |f_t| ≤ μ f_n (ours)")
     ax2.fill(tips[:, 0], tips[:, 1], facecolor="tab:red", alpha=0.12, lw=0)
     ax2.plot(*np.vstack([tips, tips[:1]])[:, :2].T, color="tab:red", lw=1.5,
-             label="pyramid with its edges on the cone (MuJoCo):\n|f₁| + |f₂| ≤ μ f_n")
+             label="MuJoCo's pyramid, edges n ± μ dᵢ on the cone: |f₁| + |f₂| ≤ μ f_n")
     square = mu * np.array([[1, 1], [-1, 1], [-1, -1], [1, -1], [1, 1]])
     ax2.plot(square[:, 0], square[:, 1], color="tab:orange", ls="--", lw=1.2,
              label="pyramid clamping each tangent: |fᵢ| ≤ μ f_n")
@@ -186,8 +184,10 @@ def _cone_figure(mu):
     ax2.set_xlabel("f_t1 / f_n (along the contact frame's t1)")
     ax2.set_ylabel("f_t2 / f_n")
     ax2.set_title("cut at f_n = 1: the tangential forces each admits", fontsize=9)
-    ax2.legend(fontsize=6.5, loc="lower left")
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.0, right=0.97, bottom=0.2, top=0.93, wspace=0.3)
+    # one legend for both panels, below them in the figure's margin (kept on ax2, whose lines it lists)
+    ax2.legend(loc="lower center", bbox_to_anchor=(0.5, 0.0), bbox_transform=fig.transFigure, ncol=2,
+               fontsize=7.5, frameon=False)
     return fig
 
 
@@ -554,7 +554,7 @@ def _backspin(progress, w, checks):
                    TOL_BOUNCE, "relative")
         checks.add("backspin", f"v_z⁺, {name}", "εV", closed["v_z"], v_after[2], row["v_z_error"], TOL_BOUNCE,
                    "relative")
-        checks.add("backspin", f"ω_y⁺, {name}", "ω_y + r μ(1 + ε) m V / I", closed["omega_y"], w_after[1],
+        checks.add("backspin", f"ω_y⁺, {name}", "ω_y + r μ(1 + ε) m V / J, J = ⅖ m r²", closed["omega_y"], w_after[1],
                    row["omega_error"], TOL_BOUNCE, "relative")
         checks.add("backspin", f"ΔE of the bounce, {name}", "−(1 − ε²)mV²/2 − Δp_t(s⁻ + s⁺)/2",
                    closed["energy_change"], dE, row["energy_error"], TOL_BOUNCE, "relative")

@@ -24,7 +24,7 @@ TITLE = "Hard cases: what stays stable"
 METRICS = {
     "energy_drift_ratio": "energy-error growth: max |E − E0| over the run / over its first tenth",
     "orthonormality": "max ‖RᵀR − I‖ over the run",
-    "tumble_fraction": "drift toward tumbling: max |T − T0| / (L²/(2 I2) − T0)",
+    "tumble_fraction": "drift toward tumbling: max |T − T0| / (L²/(2 J2) − T0)",
     "referee_error": "max orientation error against an independent DOP853 solve",
     "impact_law_error": "relative error of v_rel⁺ = −ε v_rel⁻ and of total momentum",
     "grazing_error": "relative error of the rebound speed (1: ended below the plane)",
@@ -181,6 +181,36 @@ def _figure(results):
     return fig, data
 
 
+def step_cell(r):
+    """A case's "dt, duration" cell: "dt = 1e-3 s, 10 s" from its run, or a probe's own words."""
+    if r.get("dt") is None:
+        return r.get("step") or "—"
+    return f"dt = {r['dt']:.4g} s, {r['duration']:.4g} s"
+
+
+def settings_rows(results):
+    """[configuration, settings common to every case it ran in, the differing ones per case] from the engine
+    runs' settings (``run_case``'s "engine_settings"; a run that raised has none and is left out)."""
+    from .. import compare
+
+    per_label = {}  # each engine's runs with and without contact apart: a free flight has no contact settings
+    for r in results:
+        for label, st in r.get("engine_settings", {}).items():
+            if st:
+                free = st.get("contact") == "disabled" or "filtered" in str(st.get("collisions", ""))
+                where = " (free-flight cases)" if free else " (contact cases)"
+                per_label.setdefault(label + where, []).append((r["name"], st))
+    rows = []
+    for label, runs in per_label.items():
+        names = list(dict.fromkeys(k for _, st in runs for k in st))
+        same = [k for k in names if all(k in st and compare.same_setting(st[k], runs[0][1].get(k)) for _, st in runs)]
+        common = {k: runs[0][1][k] for k in same}
+        varying = "; ".join(f"`{case}`: " + compare.format_settings(st, [k for k in st if k not in same])
+                            for case, st in runs if any(k not in same for k in st)) or "—"
+        rows.append([label, compare.format_settings(common), varying])
+    return rows
+
+
 def section(progress, runner=None):
     runner = runner or Runner(jobs=1)
     results = stability.run_cases(jobs=runner.jobs, scheduler=runner.scheduler, progress=progress, short=True)
@@ -206,9 +236,21 @@ def section(progress, runner=None):
         engines = "; ".join(f"{k}: {_cell(v, r['unit'])}" + (f" ({r['engine_notes'][k]})" if k in r["engine_notes"] else "")
                             for k, v in r["engines"].items()) or "—"
         contrast = "; ".join(f"{k}: {_cell(v, r['unit'])}" for k, v in r["contrast"].items()) or "—"
-        rows.append([f"`{r['name']}`", r["criterion"], _cell(r["figure"], r["unit"]), f"{r['bound']:g}",
-                     "yes" if r["passed"] else "**no**", engines, contrast, f"{r['seconds']:.1f}"])
-    md += md_table(["case", "criterion", "ours", "bound", "passes", "engines", "known to fail", "wall [s]"], rows)
+        rows.append([f"`{r['name']}`", r["criterion"], step_cell(r), _cell(r["figure"], r["unit"]),
+                     f"{r['bound']:g}", "yes" if r["passed"] else "**no**", engines, contrast,
+                     f"{r['seconds']:.1f}"])
+    md += ["**Every case's step**: the dt and duration that ours and every engine ran at (the column *dt, "
+           "duration*, as run here, shortened cases included); a probe that is not one simulation says how it "
+           "steps. *wall [s]* is one run of the case with its engine and contrast runs, not a minimum of repeats: "
+           "an order of magnitude" + ("; the cases ran side by side on several processes, sharing the machine"
+                                      if runner.parallel else "") + ".", ""]
+    md += md_table(["case", "criterion", "dt, duration", "ours", "bound", "passes", "engines", "known to fail",
+                    "wall [s]"], rows)
+    md += ["", "**The engines' settings in these cases** (what the adapters used, from each run's meta: "
+           "`compare.run_settings`), in the names of `rigid compare`'s tuned configurations, whose settings the contact "
+           "section explains; MuJoCo's contact time is 10 dt, so it follows each case's dt. A setting that differs "
+           "between cases is listed per case.", ""]
+    md += md_table(["engine configuration", "settings in every case it ran", "per case"], settings_rows(results))
     md += ["", "{figure:stability-cases}", "",
            f"Remake: `rigid stability --out DIR` (JSON; `--only NAME` for one case, `--fast` for those the default "
            f"tests run), or {remake(KEY)}.", ""]

@@ -21,6 +21,7 @@ import math
 import numpy as np
 
 from .. import bench, builtin, race, sweep, timing
+from ..engines.mujoco_adapter import CONTACT_STEPS
 from .common import Figure, Section, md_table
 
 KEY = "work-precision"
@@ -107,14 +108,29 @@ def _paragraph(result):
     diverged = sorted({p["method"] for p in pts if p.get("diverged")})
     if diverged:
         text.append(f"{', '.join(diverged)} diverged at the coarsest step (state no longer finite): left out.")
-    orders = [f"{m} {o['measured']:.2f} (declared {o['declared']})" for m, o in result["orders"].items()
-              if o["measured"] is not None and o["measured"] == o["measured"]]
-    flat = [m for m, o in result["orders"].items() if o["measured"] is None or o["measured"] != o["measured"]]
+    orders = [f"{m} {o['measured']:.2f} (declared {o['declared']}"
+              + (f"; short of it: {sweep.order_note(result, m)})" if sweep.order_note(result, m) else ")")
+              for m, o in result["orders"].items() if o["measured"] is not None and o["measured"] == o["measured"]]
+    flat = [m for m, o in result["orders"].items() if (o["measured"] is None or o["measured"] != o["measured"])
+            and m not in sweep.undrawn(result)]
     if orders:
         text.append("Measured orders: " + "; ".join(orders) + ".")
     if flat:
         text.append(f"No order for {', '.join(flat)}: the error does not fall with every smaller step there "
                     "(a round-off floor, or an error set by an event rather than the step).")
+    left_out = [m for m in sweep.undrawn(result) if m not in diverged]
+    if left_out:
+        text.append(f"{', '.join(left_out)} never showed {result.get('quantity', 'the quantity').replace('_', ' ')} "
+                    "at any step (no bounce clear of the plane, or no such event): not drawn.")
+    if result.get("contact_time"):
+        text.append(f"MuJoCo's tuned rows hold their contact time at τ = {result['contact_time'] * 1e3:g} ms at "
+                    f"every step ({CONTACT_STEPS} × the scene's own dt, the contact of `rigid compare` at that "
+                    "step): with the "
+                    f"adapter's default τ = {CONTACT_STEPS} dt the contact's stiffness would change with every "
+                    "point.")
+    out = [m for m, tuning in result.get("tuning", {}).items() if tuning == "out of the box"]
+    if out:
+        text.append(f"{' and '.join(out)}: each engine out of the box (every setting at its own default).")
     if "quantity" in result:
         text.append("A contact scene's error is that of one event-driven quantity, so orders are those of the "
                     "event location, not of free flight; engines' errors include their contact models' own. The "
@@ -144,10 +160,28 @@ CAPTION = {  # what to look at in each diagram
                            "our numpy steps at equal error",
     "bouncing-ball-05": "how the error of the first apex is set by the method's kind, not the step: exact and rk4 "
                         "at round-off (the apex is a root between parabolas), symplectic Euler falling at first "
-                        "order, the engines at their contact models' error, not falling with the step",
+                        "order, the engines at their contact models' error: MuJoCo's tuned rows fall from the "
+                        "coarsest step (where the held contact gets the fewest steps) toward their model's own, "
+                        "pybullet's do not fall with the step",
     "incline-slide": "the error of the acceleration: every method of ours at round-off whatever the step, the "
-                     "engines 1e-5 to a few 1e-2 m/s² off, set by their contact models rather than the step",
+                     "engines' set by their contact models rather than the step",
 }
+
+
+def _why_undrawn(result, method):
+    """Why ``sweep.figure`` leaves ``method`` out: every point diverged, or the quantity never showed."""
+    pts = [p for p in result["points"] if p["method"] == method]
+    return "diverged" if all(p.get("diverged") for p in pts) else \
+        f"never showed {result.get('quantity', 'its error').split(' [')[0]}"
+
+
+def _engine_span(result):
+    """The engines' smallest and largest error at the scene's own step, for a contact caption ("" if none)."""
+    errs = [p["quantity_error"] for p in result["points"] if p["engine"] != "reference"
+            and p.get("dt") == min(result["dts"]) and p.get("quantity_error") == p.get("quantity_error")
+            and p.get("quantity_error") is not None]
+    unit = result["quantity"].split("[")[-1].rstrip("]") if "[" in result["quantity"] else ""
+    return f" (the engines at the scene's own step: {min(errs):.1e} to {max(errs):.1e} {unit} off)" if errs else ""
 
 
 def section(progress):
@@ -159,8 +193,14 @@ def section(progress):
         f"(a point whose runs would pass {SWEEP_BUDGET:g} s is timed fewer times, down to one), drawn with a thin bar "
         "to its slowest run (the spread; `rigid sweep SCENE` and results.json give every point's runs and spread), "
         "its error is measured against the exact motion "
-        "or the scene's closed form. In free flight pybullet's step is MuJoCo's Euler to the digit, so pybullet "
-        "is swept on the contact scenes only (`rigid sweep` runs it everywhere).",
+        "or the scene's closed form; in free flight `exact` is a point too, its error against an independent "
+        "solve of Euler's equations (`validation.referee`), as the race measures it. In free flight pybullet's "
+        "step is MuJoCo's Euler to the digit, so pybullet is swept on the contact scenes only (`rigid sweep` runs "
+        "it everywhere). Each engine's out-of-the-box row (\"mujoco defaults\", \"pybullet defaults\") runs beside "
+        "its tuned ones on the contact scenes; in free flight \"mujoco defaults\" is \"mujoco euler\" bit for bit "
+        "(its settings act on contacts only), so it is not repeated there. MuJoCo's tuned rows hold the contact "
+        f"time τ fixed in seconds over the sweep ({CONTACT_STEPS} × the scene's own dt), not at the adapter's "
+        f"default {CONTACT_STEPS} dt per point, so every point of a line is the same contact model.",
         "",
         "**How each side is timed.** Ours: the whole `reference.simulate` call (scene to trajectory). MuJoCo: in C, "
         f"`mujoco.mj_step(m, d, nstep)` on the compiled model over the same steps (at least {sweep.C_REPEATS} runs, "
@@ -180,11 +220,20 @@ def section(progress):
         result = sweep.sweep(scene, engines=engines, repeats=SWEEP_REPEATS, methods=methods, budget=SWEEP_BUDGET,
                              progress=lambda m: progress(f"work-precision: {m}"))
         data["sweeps"][name] = result
-        look = CAPTION.get(name, "where each method's points fall against the slope guides")
+        look = CAPTION.get(name, "where each method's points fall against the slope guides") \
+            + (_engine_span(result) if "quantity" in result else "")
+        left_out = sweep.undrawn(result)
         figures.append(Figure(f"work-precision-{name}", sweep.figure(result),
                               f"{name} ({scene.duration:g} s, the whole run): look at {look}. Grey guides of slope "
                               "−1, −2, −4: an order-p method's points fall along (wall time)^−p. MuJoCo at its "
-                              f"C time. Remake: `rigid sweep {name} --out DIR`."))
+                              "C time"
+                              + ("; exact's point is its error against the independent referee"
+                                 if any(p.get("error_against") == "referee" for p in result["points"]) else "")
+                              + (f", its tuned rows with the contact time held at {result['contact_time'] * 1e3:g} ms"
+                                 if result.get("contact_time") else "")
+                              + (". Not drawn, no finite error at any step: " + ", ".join(
+                                  f"{m} ({_why_undrawn(result, m)})" for m in left_out) if left_out else "")
+                              + f". Remake: `rigid sweep {name} --out DIR`."))
         md += [f"### {name}", "", f"{{figure:work-precision-{name}}}", "", _paragraph(result), "",
                *_timing_table(result),
                f"Remake: `rigid sweep {name} --out DIR` (JSON, CSV and this diagram).", ""]
