@@ -173,6 +173,19 @@ def project_cone(lam, mu):
     return out
 
 
+def _project_one(ln, l1, l2, mu):
+    """``project_cone`` of one impulse (λ_n, λ_t1, λ_t2) given as floats, with the same operations (Gauss–Seidel's
+    inner loop, where an array call per contact cost most of the sweep). -> (3,) list"""
+    s = math.sqrt(l1 * l1 + l2 * l2)
+    if mu * s <= -ln:  # in the polar cone
+        return [0.0, 0.0, 0.0]
+    if s > mu * ln:  # onto the surface
+        n_new = (ln + mu * s) / (1.0 + mu * mu)
+        scale = mu * n_new / s if s > 0.0 else 0.0
+        return [n_new, scale * l1, scale * l2]
+    return [ln, l1, l2]
+
+
 def coulomb_residual(W, lam, v, mu):
     """max_k |λ̄_k − P_K(λ̄_k − ũ_k)|, m/s: 0 exactly when (λ, v) satisfies Coulomb's law (De Saxcé).
 
@@ -440,9 +453,9 @@ def _projected_gauss_seidel(W, v_free, mu, lam, tol):
     for sweep in range(MAX_PGS_SWEEPS):
         for k in range(K):
             vk = v_free[3 * k:3 * k + 3] + W[3 * k:3 * k + 3] @ flat
-            u = vk.copy()
-            u[0] += mu * np.linalg.norm(vk[1:])
-            flat[3 * k:3 * k + 3] = project_cone(flat[3 * k:3 * k + 3] - rho[k] * u, mu)
+            u0 = float(vk[0] + mu * np.linalg.norm(vk[1:]))
+            r, (f0, f1, f2), (_, u1, u2) = rho[k], flat[3 * k:3 * k + 3].tolist(), vk.tolist()
+            flat[3 * k:3 * k + 3] = _project_one(f0 - r * u0, f1 - r * u1, f2 - r * u2, mu)
         if sweep % 10 == 9:
             v = (v_free + W @ flat).reshape(K, 3)
             if coulomb_residual(W, flat, v, mu) <= tol:
