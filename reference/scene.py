@@ -299,6 +299,36 @@ class Scene:
                 L[i] = R[i] @ b.J0 @ R[i].T @ b.angular_velocity  # L = J ω,  J = R J0 Rᵀ
         return State(x=x, R=R, p=p, L=L)
 
+    def first_landings(self):
+        """The speed at which each moving body first lands on each plane it falls towards, m/s, if it neither
+        spins nor meets anything on the way: [(body, plane, speed)] for the bodies apart from the plane at
+        t = 0 (gap d > 0 from the body's lowest point along the plane's normal n, over its vertices or its
+        radius) moving towards it or pulled towards it: the normal speed at the plane is
+        √((v·n)² + 2 (−g·n) d) (zero pull and v·n ≥ 0: it never lands, no entry). Exact for a body that does
+        not turn before it lands; the warning of ``reference.simulate.contact_settings`` compares the
+        slowest with the resting speed."""
+        from .collision.shapes import from_spec
+
+        g = self.acting_gravity
+        out = []
+        planes = [b for b in self.bodies if b.shape == "plane"]
+        for b in self.bodies:
+            if b.static or b.shape == "plane":
+                continue
+            shape = from_spec(b.shape_dict())
+            R = quat_wxyz_to_matrix(np.asarray(b.orientation, dtype=float))
+            for p in planes:
+                n = from_spec(p.shape_dict()).normal
+                reach = shape.radius if shape.kind == "sphere" else float(np.max(-(shape.vertices @ R.T) @ n))
+                gap = float((np.asarray(b.position) - np.asarray(p.position)) @ n) - reach
+                approach, pull = -float(np.asarray(b.velocity) @ n), -float(g @ n)
+                if gap <= 0.0 or (pull <= 0.0 and approach <= 0.0):
+                    continue
+                squared = approach * abs(approach) + 2.0 * pull * gap  # (v·n)² with the sign of the approach
+                if squared > 0.0:
+                    out.append((b.name, p.name, math.sqrt(squared)))
+        return out
+
     def meeting_speed(self):
         """An estimate of the fastest relative speed at which two bodies can meet, m/s, from the initial state:
 

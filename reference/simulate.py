@@ -157,7 +157,8 @@ def contact_settings(scene, method, dt=None):
 
     A default |g|·dt above every speed at which the bodies can meet (``Scene.meeting_speed``: the initial
     point speeds plus what gravity adds falling onto the static bodies) would class every impact as resting
-    contact: that is a ``RestingSpeedWarning`` (one line, saying which dt or resting_speed would work).
+    contact, and one above the speed at which a body first lands on a plane (``Scene.first_landings``) that
+    landing: either is a ``RestingSpeedWarning`` (one line, saying which dt or resting_speed would work).
     """
     import warnings
 
@@ -174,14 +175,24 @@ def contact_settings(scene, method, dt=None):
         step = scene.dt if dt is None else dt
         v_rest = default_resting_speed(g, step)
         v_meet = scene.meeting_speed() if v_rest > 0.0 else 0.0
-        if 0.0 < v_meet < v_rest:  # (v_meet = 0: nothing can ever meet, so nothing is misclassed)
-            dt_max = v_meet / float(np.linalg.norm(g))
+        landings = sorted(scene.first_landings(), key=lambda landing: landing[2]) if v_rest > 0.0 else []
+
+        def advice(speed):  # a dt whose |g|·dt is below the speed and the slowest landing, to 3 digits rounded down
+            speed = min([speed] + [landing[2] for landing in landings[:1]])
+            dt_max = speed / float(np.linalg.norm(g))
             scale = 10.0 ** (math.floor(math.log10(dt_max)) - 2)
+            return (f"use dt <= {math.floor(dt_max / scale) * scale:.3g} s, or set [contact] resting_speed below "
+                    f"{speed:.3g} m/s")
+        said = f"{scene.source}: the default resting speed |g|·dt = {v_rest:.3g} m/s (dt = {step:g} s) is above "
+        if 0.0 < v_meet < v_rest:  # (v_meet = 0: nothing can ever meet, so nothing is misclassed)
             warnings.warn(RestingSpeedWarning(
-                f"{scene.source}: the default resting speed |g|·dt = {v_rest:.3g} m/s (dt = {step:g} s) is above "
-                f"{v_meet:.3g} m/s, the fastest the bodies can meet (initial speeds and drop heights), so every "
-                f"impact would be treated as resting contact; use dt <= {math.floor(dt_max / scale) * scale:.3g} s, "
-                f"or set [contact] resting_speed below {v_meet:.3g} m/s"), stacklevel=2)
+                said + f"{v_meet:.3g} m/s, the fastest the bodies can meet (initial speeds and drop heights), so every "
+                f"impact would be treated as resting contact; {advice(v_meet)}"), stacklevel=2)
+        elif landings and landings[0][2] < v_rest:  # one landing at least would be a plastic one
+            body, plane, speed = landings[0]
+            warnings.warn(RestingSpeedWarning(
+                said + f"{speed:.3g} m/s, the speed at which {body!r} first lands on {plane!r} (Scene.first_landings), "
+                f"so that landing would be treated as resting contact, with no bounce; {advice(speed)}"), stacklevel=2)
     toi = getattr(scene.contact, "toi", None) or "root"
     mu = float(scene.contact.friction) if "friction" in scene.effects else 0.0
     return ContactSettings(restitution=scene.contact.restitution, toi=toi, resting_speed=v_rest, friction=mu,

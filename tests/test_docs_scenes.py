@@ -110,3 +110,18 @@ def test_the_resting_speed_warning_example_is_what_a_run_says(tmp_path):
     with pytest.warns(RestingSpeedWarning) as record:
         build_pipeline(load_scene(path, name_for_errors="ball.toml"))
     assert str(record[0].message) in TEXT.splitlines()
+
+
+def test_the_landing_warning_example_is_what_a_run_says(tmp_path):
+    """The second example under `[contact]`: the ball's bottom 1.1 m up at dt = 0.5 s lands at 4.65 m/s."""
+    from reference.scene import RestingSpeedWarning
+    from reference.simulate import build_pipeline
+
+    path = tmp_path / "ball-high.toml"
+    path.write_text('name = "ball"\nduration = 3.0\ndt = 0.5\neffects = ["gravity", "contact"]\n'
+                    "[contact]\nrestitution = 0.8\n"
+                    '[[bodies]]\nname = "ball"\nshape = "sphere"\nradius = 0.1\nmass = 1.0\nposition = [0.0, 0.0, 1.2]\n'
+                    '[[bodies]]\nname = "ground"\nshape = "plane"\nnormal = [0.0, 0.0, 1.0]\n', encoding="utf-8")
+    with pytest.warns(RestingSpeedWarning) as record:
+        build_pipeline(load_scene(path, name_for_errors="ball-high.toml"))
+    assert str(record[0].message) in TEXT.splitlines()

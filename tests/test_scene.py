@@ -788,6 +788,42 @@ def test_the_meeting_speed_is_the_initial_speeds_plus_the_drop_onto_what_does_no
     assert scene_from_dict(contact_scene(pair)).meeting_speed() == pytest.approx(1.0, rel=TOL_ROUNDOFF)
 
 
+def test_a_first_landing_below_the_resting_speed_warns_and_the_dt_it_names_does_not():
+    """A ball (r = 0.1 m) from z = 1.2 m lands at √(2|g|·1.1 m) = 4.65 m/s; |g|·dt = 4.91 m/s at dt = 0.5 s is
+    above it (though not above the highest-point estimate 5.05 m/s): that landing would be plastic. A box tilted
+    corner-down lands from its lowest corner; a body already touching the plane has no first landing."""
+    import re
+    import warnings
+
+    from scipy.spatial.transform import Rotation
+
+    from reference.scene import RestingSpeedWarning
+    from reference.simulate import build_pipeline
+
+    def ball(dt, z=1.2):
+        return scene_from_dict(contact_scene([{"name": "ball", **BALL, "position": [0.0, 0.0, z]}, GROUND], dt=dt))
+
+    ((body, plane, speed),) = ball(0.5).first_landings()
+    assert (body, plane) == ("ball", "ground") and speed == pytest.approx(math.sqrt(2 * 9.81 * 1.1), rel=TOL_ROUNDOFF)
+    assert ball(0.5).meeting_speed() > 9.81 * 0.5  # the other warning would not say it
+    with pytest.warns(RestingSpeedWarning) as record:
+        build_pipeline(ball(0.5))
+    (w,) = record
+    assert "the speed at which 'ball' first lands on 'ground'" in str(w.message) and "\n" not in str(w.message)
+    good = float(re.search(r"use dt <= ([0-9.e-]+) s", str(w.message)).group(1))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RestingSpeedWarning)
+        build_pipeline(ball(good))
+    assert ball(0.5, z=0.1).first_landings() == []  # resting on the ground: nothing lands
+    tilt = Rotation.from_rotvec([0.0, 0.3, 0.0])
+    corner = np.max(-(np.array([[a, b, c] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)]) * 0.05)
+                    @ tilt.as_matrix().T @ [0.0, 0.0, 1.0])
+    box = {"name": "box", "shape": "box", "size": [0.1, 0.1, 0.1], "mass": 1.0, "position": [0.0, 0.0, 0.5],
+           "orientation": np.roll(tilt.as_quat(), 1).tolist()}
+    ((_, _, speed),) = scene_from_dict(contact_scene([box, GROUND], dt=1e-3)).first_landings()
+    assert speed == pytest.approx(math.sqrt(2 * 9.81 * (0.5 - corner)), rel=TOL_ROUNDOFF)
+
+
 def test_no_builtin_scene_warns_at_its_own_dt():
     import warnings
 
