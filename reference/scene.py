@@ -303,7 +303,8 @@ class Scene:
         """The speed at which each moving body first lands on each plane it falls towards, m/s, if it neither
         spins nor meets anything on the way: [(body, plane, speed)] for the bodies apart from the plane at
         t = 0 (gap d > 0 from the body's lowest point along the plane's normal n, over its vertices or its
-        radius) moving towards it or pulled towards it: the normal speed at the plane is
+        radius; a gap within TOL_START_OVERLAP of its size is touching) moving towards it or pulled towards it:
+        the normal speed at the plane is
         √((v·n)² + 2 (−g·n) d) (zero pull and v·n ≥ 0: it never lands, no entry). Exact for a body that does
         not turn before it lands; the warning of ``reference.simulate.contact_settings`` compares the
         slowest with the resting speed."""
@@ -322,7 +323,8 @@ class Scene:
                 reach = shape.radius if shape.kind == "sphere" else float(np.max(-(shape.vertices @ R.T) @ n))
                 gap = float((np.asarray(b.position) - np.asarray(p.position)) @ n) - reach
                 approach, pull = -float(np.asarray(b.velocity) @ n), -float(g @ n)
-                if gap <= 0.0 or (pull <= 0.0 and approach <= 0.0):
+                # touching, to the tolerance of placing bodies in contact (a box on an incline is 1e-11 m off)
+                if gap <= TOL_START_OVERLAP * shape.bounding_radius or (pull <= 0.0 and approach <= 0.0):
                     continue
                 squared = approach * abs(approach) + 2.0 * pull * gap  # (v·n)² with the sign of the approach
                 if squared > 0.0:

@@ -124,7 +124,10 @@ def first_contact(d, t0, t1, speed_bound, touch, method="root", leaving=False):
         if safe >= probe:  # the probe reached the end of the interval and found no contact
             return None
         prev = (tau, d_tau)
-        tau, d_tau = safe, d(safe)
+        if (probe - tau) * speed_bound <= d_tau + d_probe:  # |ḋ| ≤ V: no contact within d/V of τ nor of the
+            tau, d_tau = probe, d_probe                       # probe, and the two reach each other: on to the probe
+        else:
+            tau, d_tau = safe, d(safe)
     raise TOIError(f"time of impact: no convergence after {MAX_ADVANCES} conservative advances")
 
 
@@ -202,31 +205,44 @@ def speed_bounds(world, s0, s1, pairs):
     return 1.1 * bound  # 10 % above the bound: the integrator's motion is not exactly the true one
 
 
-def first_impact(world, system, state, end, h, pairs, held, leaving):
+def first_impact(world, system, state, end, h, pairs, held, leaving, known=None, now=0.0):
     """Step 1 for the pairs ((P, 2)) not held: the earliest time of impact along the motion, or None
     (``first_contact`` on each pair's distance along its own motion, the horizon shrinking to the best);
     and the keys of the pairs that were moving apart but never got apart (touching again at τ = 0: they
     separate slower than the distance resolves, so they rest — the caller holds them).
     held, leaving : pair keys (``world.keys``) of the pairs held and of those touching but moving apart.
+    known, now : within one step, {pair key: (t, d, V)} of the distances measured at earlier sub-steps (at t
+    into the step, with the speed bound V of that sub-step) and how far into the step this one starts: since
+    |ḋ| ≤ V along the motion taken, d(now) ≥ d − V (now − t), and a pair whose bound exceeds this sub-step's
+    V·h cannot meet in it — the pair ``first_contact`` would rule out from d(now), without the narrow phase.
+    Filled in as distances are measured (the caller empties it when something else moves the bodies).
     -> (τ or None, keys)"""
     best, never_left = None, []
+    known = {} if known is None else known
     keys = world.keys(pairs[:, 0], pairs[:, 1])
     free = ~member(keys, held)
     leaving = set(leaving.tolist())
     bounds = speed_bounds(world, state, end, pairs[free])
     for (i, j), key, V in zip(pairs[free].tolist(), keys[free].tolist(), bounds.tolist()):
+        horizon = h if best is None else best
+        if key in known and key not in leaving:
+            t, d_then, V_then = known[key]
+            if d_then - V_then * (now - t) >= V * horizon:  # apart throughout, as d(0) would show
+                continue
         idx = [i, j]
         sub = system.subset(idx)
         sub0 = state.subset(idx)
         a, b = world.shapes[i], world.shapes[j]
 
-        def d(tau, sub=sub, sub0=sub0, a=a, b=b):
+        def d(tau, sub=sub, sub0=sub0, a=a, b=b, key=key, V=V):
             s = world.motion(sub, sub0, tau) if tau > 0.0 else sub0
-            return narrow_phase.distance(a, s.x[0], s.R[0], b, s.x[1], s.R[1])
+            out = narrow_phase.distance(a, s.x[0], s.R[0], b, s.x[1], s.R[1])
+            if tau == 0.0:
+                known[key] = (now, out, V)
+            return out
 
-        horizon = h if best is None else best
-        found = first_contact(d, 0.0, horizon, V, world.touch(i, j),
-                              method=world.settings.toi, leaving=key in leaving)
+        found = first_contact(d, 0.0, horizon, V, world.touch(i, j), method=world.settings.toi,
+                              leaving=key in leaving)
         if found is not None and found[0] == 0.0 and key in leaving:
             never_left.append(key)
         if found is not None and (best is None or found[0] < best):

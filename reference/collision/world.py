@@ -346,10 +346,15 @@ class _Step:
         self.speed_floor = memory.speed_floor
         t = memory.tally
         self.substeps, self.narrow_calls, self.lifts = t.substeps, t.narrow_calls, t.lifts
+        self.lifts_seen = t.lifts
         self.stick_events, self.impacts, self.max_residual = t.stick_events, t.impacts, t.max_residual
         self.events = []
         self.stopping = []  # contacts whose slip stops at the end of the current sub-step
         self.never_left = _NO_KEYS  # pairs found moving apart that never got apart: held from here
+        # within the step: per pair key, (time into the step, distance then, speed bound then), so that a
+        # later sub-step can rule a pair out without the narrow phase (``time_of_impact.first_impact``)
+        self.distances = {}
+        self.done = 0.0  # how far into the step the current sub-step starts, s
 
     def memory(self):
         return ContactMemory(
@@ -399,6 +404,7 @@ def advance(world, state, memory, t, h):
         moved = world.system if forces is None else System(world.system.model, world.system.effects + (forces,))
         end = world.motion(moved, state, span)
         # the first event in the sub-step: an impact (step 1), a new corner coming down, a slide that stops
+        step.done = done
         hit, stops = _first_event(step, moved, state, end, span, rest, predicted, pairs, resting, leaving)
         if stops:  # a sliding contact stopped: it sticks from here
             _record_stops(step, t + done + span, end)
@@ -437,7 +443,10 @@ def _first_event(step, system, state, end, span, rest, predicted, pairs, resting
         keys = np.unique(np.concatenate([keys, world.keys(*broad_phase.pairs_along(world, state, end, span).T)]))
         pairs = np.stack([keys // world.system.model.n, keys % world.system.model.n], axis=1)
     held = step.held
-    hit, step.never_left = time_of_impact.first_impact(world, system, state, end, span, pairs, held, leaving)
+    if step.lifts != step.lifts_seen:  # a lift-out moved bodies: the distances known in this step no longer bound
+        step.distances, step.lifts_seen = {}, step.lifts
+    hit, step.never_left = time_of_impact.first_impact(world, system, state, end, span, pairs, held, leaving,
+                                                       known=step.distances, now=step.done)
     if len(held) and world.settings.on("rocking"):
         rocking, calls = time_of_impact.new_contact_in_held(world, system, state, span if hit is None else hit,
                                                             pairs[member(keys, held)], resting,
