@@ -508,3 +508,28 @@ def test_events_survive_save_and_load(tmp_path):
     traj.save(path)
     back = rb.Trajectory.load(path)
     assert back.events == traj.events
+
+
+def test_a_body_sent_off_by_an_impact_is_caught_by_the_next_time_of_impact_in_the_step():
+    """Within one step of 0.02 s (no gravity, ε = 1): B hits A at 0.005 s and sends it at 10 m/s along the
+    diagonal towards C, at rest 0.1 m away (its distance measured at the step's start with speed bound 0), and an
+    unrelated pair D–E collides at 0.012 s. A reaches C at 0.005 + 0.1/10 = 0.015 s, and must not pass into it:
+    the distances kept from earlier sub-steps bound a pair only over the sub-step whose speed bound they carry
+    (a review found C ruled out by its stale bound, A ending 0.05 m inside C)."""
+    u, r = np.ones(3) / np.sqrt(3.0), 0.1
+    A, D = np.zeros(3), np.array([0.0, 5.0, 0.0])
+
+    def sphere(name, x, v=(0.0, 0.0, 0.0)):
+        return {"name": name, "shape": "sphere", "radius": r, "mass": 1.0, "position": [float(c) for c in x],
+                "velocity": [float(c) for c in v]}
+
+    scene = scene_from_dict({
+        "name": "stale", "duration": 0.04, "dt": 0.02, "output_dt": 0.02, "effects": ["contact"],
+        "contact": {"restitution": 1.0, "resting_speed": 1e-3},
+        "bodies": [sphere("D", D, (10.0, 0.0, 0.0)), sphere("E", D + [2 * r + 0.12, 0.0, 0.0]), sphere("A", A),
+                   sphere("B", A - (2 * r + 0.05) * u, 10 * u), sphere("C", A + (2 * r + 0.1) * u)]})
+    traj = rb.simulate(scene, "symplectic_euler")
+    hits = {e.bodies: e.time for e in traj.events}
+    assert hits[("A", "C")] == pytest.approx(0.015, abs=1e-12)  # in the same step as the other two impacts
+    gaps = np.linalg.norm(traj.x[:, 2] - traj.x[:, 4], axis=1) - 2 * r
+    assert np.all(gaps >= -1e-12)  # A never inside C

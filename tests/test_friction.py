@@ -128,7 +128,7 @@ def test_exact_gives_the_incline_as_rk4_does():
 
 
 @given(st.floats(-np.pi, np.pi), st.floats(-np.pi, np.pi))
-@example(1.0, 0.470703125)  # found by hypothesis: the slip-direction iteration oscillated (now halfway steps)
+@example(1.0, 0.470703125)  # found by hypothesis: the plain slip-direction iteration oscillated (now Newton's)
 @settings(max_examples=8, deadline=None)
 def test_incline_is_isotropic_in_yaw(yaw, spin):
     # The circular cone has no preferred direction: turning the incline (and the box on it) about the vertical

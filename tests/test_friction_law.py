@@ -48,8 +48,9 @@ TOL_VELOCITY = 1e-11
 # to 1.2e-14 of the impulse and velocity scales over 200 random spheres; a hundred times that.
 TOL_CLOSED_FORM = 1e-12
 # The box on four corners: W (12 × 12) has rank 6, the share of the impulses is found by least squares and
-# SLSQP, and sliding directions are iterated to 1e-14 rad. Its velocity change was measured to agree with the
-# closed form to 3.6e-12 of g h over 200 random boxes; thirty times that.
+# (then SLSQP, now Clarabel's cone program), and sliding directions to 1e-14 rad (then a halfway iteration, now
+# Newton's method). Its velocity change was measured to agree with the closed form to 3.6e-12 of g h over 200
+# random boxes with the former; thirty times that.
 TOL_BOX = 1e-10
 # impact_rounds stops when no touching contact approaches faster than 1e-12 of the impact's largest speed
 # (response.TOL_ROUND_SPEED); ten times that for velocities recomputed from the momenta.
@@ -644,6 +645,9 @@ sphere_cases = dict(m=st.floats(0.1, 5.0, **finite), r=st.floats(0.05, 1.0, **fi
 
 @given(**sphere_cases, fraction=st.sampled_from([0.0]) | st.floats(0.0, 0.99, **finite))
 @settings(max_examples=30)
+# a subnormal friction disc in the restitution phase: |c|/radius overflows, and the rim's bracket with it (review)
+@example(m=1.0, r=1.0, n=np.array([0.0, 0.0, 1.0]), point=np.zeros(3), approach=1.0, slip_speed=1.0, slip_angle=0.0,
+         omega=np.zeros(3), eps=1.0, fraction=2.225073858507e-311)
 def test_sliding_sphere_impact_is_newtons_impulse_with_full_coulomb_friction(m, r, n, point, approach, slip_speed,
                                                                            slip_angle, omega, eps, fraction):
     # The tangential effective mass of the contact is 1/(1/m + r²/I) = 2m/7 (I = 2/5 m r²), the normal one

@@ -649,7 +649,7 @@ def restitution_friction(W, v1, lam_n, mu, start=None):
     for _ in range(MAX_RESTITUTION_SWEEPS):
         biggest = 0.0
         for k in range(K):
-            radius = mu * lam_n[k]
+            radius = float(mu * lam_n[k])
             A = Wr[k, 1:, k, 1:]  # (2, 2) the block's tangential mobility
             # the tangential velocity without this block's friction
             b = v1[3 * k + 1:3 * k + 3] + W[3 * k + 1:3 * k + 3] @ lam.reshape(-1) - A @ lam[k, 1:]
@@ -667,11 +667,14 @@ def restitution_friction(W, v1, lam_n, mu, start=None):
 
                     def rim(kappa):
                         return math.hypot(c0 / (a0 + kappa), c1 / (a1 + kappa)) - radius
-                    hi = 1.0
-                    while rim(hi) > 0.0:
-                        hi *= 2.0
-                    kappa = brentq(rim, 0.0, hi, xtol=1e-16 * hi, rtol=4 * np.finfo(float).eps)
-                    new = Q @ (c / (a + kappa))
+                    if not math.isfinite(math.hypot(c0, c1) / radius):  # a disc of radius ~1e-308: no friction
+                        new = np.zeros(2)
+                    else:  # |x(κ)| < |c|/κ: the doubling ends by κ = 2|c|/radius
+                        hi = 1.0
+                        while rim(hi) > 0.0:
+                            hi *= 2.0
+                        kappa = brentq(rim, 0.0, hi, xtol=1e-16 * hi, rtol=4 * np.finfo(float).eps)
+                        new = Q @ (c / (a + kappa))
             biggest = max(biggest, float(np.max(np.abs(A @ (new - lam[k, 1:])))))
             lam[k, 1:] = new
         if biggest <= TOL_RESTITUTION * scale:  # the sweep changed no tangential velocity beyond round-off

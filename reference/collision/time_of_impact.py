@@ -124,8 +124,10 @@ def first_contact(d, t0, t1, speed_bound, touch, method="root", leaving=False):
         if safe >= probe:  # the probe reached the end of the interval and found no contact
             return None
         prev = (tau, d_tau)
-        if (probe - tau) * speed_bound <= d_tau + d_probe:  # |ḋ| ≤ V: no contact within d/V of τ nor of the
-            tau, d_tau = probe, d_probe                       # probe, and the two reach each other: on to the probe
+        # |ḋ| ≤ V: between τ and the probe the distance stays above (d(τ) + d(probe) − V (probe − τ))/2; where
+        # that clears the contact distance (no contact, and no grazing stop in between), on to the probe
+        if d_tau + d_probe - speed_bound * (probe - tau) > 2.0 * touch:
+            tau, d_tau = probe, d_probe
         else:
             tau, d_tau = safe, d(safe)
     raise TOIError(f"time of impact: no convergence after {MAX_ADVANCES} conservative advances")
@@ -211,11 +213,14 @@ def first_impact(world, system, state, end, h, pairs, held, leaving, known=None,
     and the keys of the pairs that were moving apart but never got apart (touching again at τ = 0: they
     separate slower than the distance resolves, so they rest — the caller holds them).
     held, leaving : pair keys (``world.keys``) of the pairs held and of those touching but moving apart.
-    known, now : within one step, {pair key: (t, d, V)} of the distances measured at earlier sub-steps (at t
-    into the step, with the speed bound V of that sub-step) and how far into the step this one starts: since
-    |ḋ| ≤ V along the motion taken, d(now) ≥ d − V (now − t), and a pair whose bound exceeds this sub-step's
-    V·h cannot meet in it — the pair ``first_contact`` would rule out from d(now), without the narrow phase.
-    Filled in as distances are measured (the caller empties it when something else moves the bodies).
+    known, now : within one step, {pair key: (t, d, V)}: a lower bound d of the pair's distance at t into the
+    step, and the speed bound V of the sub-step that started at t; and how far into the step this one starts.
+    Since |ḋ| ≤ V along that sub-step's motion, which the bodies followed up to now, d(now) ≥ d − V (now − t);
+    a pair whose bound reaches this sub-step's V·h cannot meet in it — the pair ``first_contact`` would rule
+    out from d(now) — and is skipped without the narrow phase, its bound carried to now with this sub-step's
+    V. Every pair this call measures or skips is entered; every other entry (a pair held, leaving, or not a
+    candidate now: not bounded over this sub-step) is dropped. The caller empties it when something else
+    moves the bodies (a lift-out).
     -> (τ or None, keys)"""
     best, never_left = None, []
     known = {} if known is None else known
@@ -223,11 +228,15 @@ def first_impact(world, system, state, end, h, pairs, held, leaving, known=None,
     free = ~member(keys, held)
     leaving = set(leaving.tolist())
     bounds = speed_bounds(world, state, end, pairs[free])
+    visited = set()
     for (i, j), key, V in zip(pairs[free].tolist(), keys[free].tolist(), bounds.tolist()):
         horizon = h if best is None else best
         if key in known and key not in leaving:
             t, d_then, V_then = known[key]
-            if d_then - V_then * (now - t) >= V * horizon:  # apart throughout, as d(0) would show
+            bound = d_then - V_then * (now - t)  # d(now) >= this, |ḋ| <= V_then since t
+            if bound >= V * horizon:  # apart throughout, as d(0) would show
+                known[key] = (now, bound, V)  # from here the bound moves at this sub-step's V
+                visited.add(key)
                 continue
         idx = [i, j]
         sub = system.subset(idx)
@@ -239,6 +248,7 @@ def first_impact(world, system, state, end, h, pairs, held, leaving, known=None,
             out = narrow_phase.distance(a, s.x[0], s.R[0], b, s.x[1], s.R[1])
             if tau == 0.0:
                 known[key] = (now, out, V)
+                visited.add(key)
             return out
 
         found = first_contact(d, 0.0, horizon, V, world.touch(i, j), method=world.settings.toi,
@@ -247,6 +257,8 @@ def first_impact(world, system, state, end, h, pairs, held, leaving, known=None,
             never_left.append(key)
         if found is not None and (best is None or found[0] < best):
             best = found[0]
+    for key in [k for k in known if k not in visited]:  # not bounded over this sub-step: forgotten
+        del known[key]
     return best, np.array(sorted(never_left), dtype=int)
 
 

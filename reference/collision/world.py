@@ -525,8 +525,10 @@ def _respond(step, state, t, touching):
     # a held contact closing its own gap (``_friction_forces``: a loaded point d apart approaches at d/h, to
     # arrive at the step's end) is not landing: stopped here, explicit Euler (which moves with the velocity at the
     # step's start) would never close the gap, and the body would hover, frozen, with that velocity for ever
+    # (only where gaps are closed: with friction and the switch close_gaps on, as in _friction_forces)
     closing = (was_held & (touching.distance > world.touch(touching.a, touching.b))
-               & (-v <= touching.distance / step.h * (1.0 + TOL_CLOSING)))
+               & (-v <= touching.distance / step.h * (1.0 + TOL_CLOSING))
+               & (settings.friction > 0.0) & settings.on("close_gaps"))
     if np.any((classify(v, v_leave) == COLLIDING) & ~closing):  # landings too slow to bounce: plastic
         result = response.impact_rounds(model, state, touching, 0.0, v_leave, settings.friction, settings.off)
         step.residual(result.residual)
