@@ -25,7 +25,7 @@ STAGES = (
     ("contacts now (steps 2, 3)", "world.py", "_touching"),
     ("impacts (steps 4-6, rounds)", "world.py", "_respond"),
     ("resting forces (friction, the normal LCP)", "world.py", "_resting_forces"),
-    ("motion under the resting forces", "simulate.py", "motion"),
+    ("motion (free, or under the resting forces)", "simulate.py", "motion"),
     ("first event (time of impact, rocking)", "world.py", "_first_event"),
     ("stops inside the step", "world.py", "_record_stops"),
 )
