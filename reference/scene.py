@@ -326,7 +326,7 @@ class Scene:
                 # touching, to the tolerance of placing bodies in contact (a box on an incline is 1e-11 m off)
                 if gap <= TOL_START_OVERLAP * shape.bounding_radius or (pull <= 0.0 and approach <= 0.0):
                     continue
-                squared = approach * abs(approach) + 2.0 * pull * gap  # (v·n)² with the sign of the approach
+                squared = approach * approach + 2.0 * pull * gap  # a body thrown up comes back at its speed
                 if squared > 0.0:
                     out.append((b.name, p.name, math.sqrt(squared)))
         return out

@@ -97,31 +97,27 @@ def test_the_start_overlap_example_is_what_the_loader_says(tmp_path):
     assert str(info.value) in TEXT.splitlines()
 
 
-def test_the_resting_speed_warning_example_is_what_a_run_says(tmp_path):
-    """The example under `[contact]`: a ball dropped from 1 m at dt = 0.5 s."""
+def _warning_of_a_dropped_ball(tmp_path, name, z):
+    """What a run of docs/scenes.md's ball (r = 0.1 m, centre at z, dt = 0.5 s) warns, one line."""
     from reference.scene import RestingSpeedWarning
     from reference.simulate import build_pipeline
 
-    path = tmp_path / "ball.toml"
+    path = tmp_path / name
     path.write_text('name = "ball"\nduration = 3.0\ndt = 0.5\neffects = ["gravity", "contact"]\n'
                     "[contact]\nrestitution = 0.8\n"
-                    '[[bodies]]\nname = "ball"\nshape = "sphere"\nradius = 0.1\nmass = 1.0\nposition = [0.0, 0.0, 1.0]\n'
+                    '[[bodies]]\nname = "ball"\nshape = "sphere"\nradius = 0.1\nmass = 1.0\n'
+                    f'position = [0.0, 0.0, {z!r}]\n'
                     '[[bodies]]\nname = "ground"\nshape = "plane"\nnormal = [0.0, 0.0, 1.0]\n', encoding="utf-8")
     with pytest.warns(RestingSpeedWarning) as record:
-        build_pipeline(load_scene(path, name_for_errors="ball.toml"))
-    assert str(record[0].message) in TEXT.splitlines()
+        build_pipeline(load_scene(path, name_for_errors=name))
+    return str(record[0].message)
+
+
+def test_the_resting_speed_warning_example_is_what_a_run_says(tmp_path):
+    """The example under `[contact]`: a ball dropped from 1 m at dt = 0.5 s."""
+    assert _warning_of_a_dropped_ball(tmp_path, "ball.toml", 1.0) in TEXT.splitlines()
 
 
 def test_the_landing_warning_example_is_what_a_run_says(tmp_path):
     """The second example under `[contact]`: the ball's bottom 1.1 m up at dt = 0.5 s lands at 4.65 m/s."""
-    from reference.scene import RestingSpeedWarning
-    from reference.simulate import build_pipeline
-
-    path = tmp_path / "ball-high.toml"
-    path.write_text('name = "ball"\nduration = 3.0\ndt = 0.5\neffects = ["gravity", "contact"]\n'
-                    "[contact]\nrestitution = 0.8\n"
-                    '[[bodies]]\nname = "ball"\nshape = "sphere"\nradius = 0.1\nmass = 1.0\nposition = [0.0, 0.0, 1.2]\n'
-                    '[[bodies]]\nname = "ground"\nshape = "plane"\nnormal = [0.0, 0.0, 1.0]\n', encoding="utf-8")
-    with pytest.warns(RestingSpeedWarning) as record:
-        build_pipeline(load_scene(path, name_for_errors="ball-high.toml"))
-    assert str(record[0].message) in TEXT.splitlines()
+    assert _warning_of_a_dropped_ball(tmp_path, "ball-high.toml", 1.2) in TEXT.splitlines()

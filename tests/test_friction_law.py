@@ -344,6 +344,14 @@ def _project_circular_cone(x, axis, half_angle):
     return (x @ d) * d
 
 
+@given(vectors(1e3), st.sampled_from([0.0, 0.3, 1.0, 2.5]) | st.floats(0.0, 5.0, **finite))
+def test_gauss_seidels_projection_of_one_impulse_is_project_cone_bit_for_bit(lam, mu):
+    # the float version Gauss-Seidel's inner loop uses must be the same operations as the array version
+    from reference.collision.friction import _project_one
+
+    np.testing.assert_array_equal(_project_one(*np.asarray(lam, dtype=float).tolist(), mu), project_cone(lam, mu))
+
+
 def test_project_cone_closed_forms():
     # inside: unchanged; in the polar cone: 0; on the side: the generator's multiple
     np.testing.assert_array_equal(project_cone([2.0, 0.3, -0.4], 0.5), [2.0, 0.3, -0.4])

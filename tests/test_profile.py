@@ -9,17 +9,16 @@ def test_the_profile_counts_each_stage_once_per_sub_step_of_the_column():
     rows = {r["label"]: r for r in profile.profile(piles.tower(3, duration=0.05), "symplectic_euler")}
     column = rows["the column (world.advance), profiled"]
     assert column["calls"] == 5
-    for label, _, _ in profile.STAGES:
-        expected = 0 if label == "stops inside the step" else 5
-        assert rows[label]["calls"] == expected, label
+    for label, _ in profile.stages():
+        assert rows[label]["calls"] == 5, label
         assert 0.0 <= rows[label]["seconds"] <= column["seconds"]
     # the stages are called from the column, so together they cannot take longer than it
-    assert sum(rows[label]["seconds"] for label, _, _ in profile.STAGES) <= column["seconds"]
+    assert sum(rows[label]["seconds"] for label, _ in profile.stages()) <= column["seconds"]
     # a tower resting without friction slip: Coulomb's law is solved (the resting forces), Gauss-Seidel never
     assert rows["Coulomb's law, active set (solve_coulomb)"]["calls"] >= 5
     assert rows["  projected Gauss-Seidel fallback"]["calls"] == 0
     text = profile.format_profile(list(rows.values()), "tower-3")
-    assert text.startswith("tower-3") and "first event (time of impact, rocking)" in text
+    assert text.startswith("tower-3") and "time of impact (step 1)" in text
 
 
 def test_a_stage_counts_only_its_calls_from_the_column_not_those_of_the_time_of_impact():
@@ -36,6 +35,6 @@ def test_a_stage_counts_only_its_calls_from_the_column_not_those_of_the_time_of_
     rows = {r["label"]: r for r in profile.profile(scene, "symplectic_euler")}
     column, broad = rows["the column (world.advance), profiled"]["calls"], rows["broad phase"]["calls"]
     probes = rows["narrow phase: distance"]["calls"] - rows["time of impact per pair (first_contact)"]["calls"]
-    motion = rows["motion (free, or under the resting forces)"]["calls"]
+    motion = rows["integrate"]["calls"]
     assert probes > column + broad - motion  # the probes alone would break the bound below if counted
     assert column <= motion <= column + broad

@@ -815,6 +815,10 @@ def test_a_first_landing_below_the_resting_speed_warns_and_the_dt_it_names_does_
         warnings.simplefilter("error", RestingSpeedWarning)
         build_pipeline(ball(good))
     assert ball(0.5, z=0.1).first_landings() == []  # resting on the ground: nothing lands
+    up = scene_from_dict(contact_scene([{"name": "ball", **BALL, "position": [0.0, 0.0, 1.2],
+                                         "velocity": [0.0, 0.0, 3.0]}, GROUND], dt=1e-3))
+    ((_, _, speed),) = up.first_landings()  # thrown up at 3 m/s, it comes back through 1.2 m at 3 m/s
+    assert speed == pytest.approx(math.sqrt(3.0**2 + 2 * 9.81 * 1.1), rel=TOL_ROUNDOFF)
     tilt = Rotation.from_rotvec([0.0, 0.3, 0.0])
     corner = np.max(-(np.array([[a, b, c] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)]) * 0.05)
                     @ tilt.as_matrix().T @ [0.0, 0.0, 1.0])

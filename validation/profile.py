@@ -17,41 +17,42 @@ import cProfile
 import pstats
 import time
 
-__all__ = ["STAGES", "INSIDE", "profile", "format_profile"]
-
-# (label, file, function) of the stages ``world.advance`` calls, in the column's order
-STAGES = (
-    ("broad phase", "broad_phase.py", "candidates"),
-    ("contacts now (steps 2, 3)", "world.py", "_touching"),
-    ("impacts (steps 4-6, rounds)", "world.py", "_respond"),
-    ("resting forces (friction, the normal LCP)", "world.py", "_resting_forces"),
-    ("motion (free, or under the resting forces)", "simulate.py", "motion"),
-    ("first event (time of impact, rocking)", "world.py", "_first_event"),
-    ("stops inside the step", "world.py", "_record_stops"),
-)
-# (label, file, function) of the work inside the stages, wherever it is called from
-INSIDE = (
-    ("Coulomb's law, active set (solve_coulomb)", "friction.py", "solve_coulomb"),
-    ("  slip directions (Newton)", "friction.py", "_slip_directions"),
-    ("  indeterminate share (Clarabel)", "friction.py", "_redistribute"),
-    ("  projected Gauss-Seidel fallback", "friction.py", "_projected_gauss_seidel"),
-    ("impact restitution phase friction", "friction.py", "restitution_friction"),
-    ("time of impact per pair (first_contact)", "time_of_impact.py", "first_contact"),
-    ("narrow phase: distance", "narrow_phase.py", "distance"),
-    ("narrow phase: contacts", "narrow_phase.py", "pair_contacts"),
-)
-COLUMN = ("world.py", "advance")
+__all__ = ["stages", "inside", "profile", "format_profile"]
 
 
-def _find(stats, filename, function):
-    """The profiler's keys (file, line, function) whose file ends with ``filename`` and whose name is ``function``."""
-    return [key for key in stats if key[0].endswith("/" + filename) and key[2] == function]
+def _key(function):
+    """The profiler's key of a Python function: (file, first line, name)."""
+    code = function.__code__
+    return code.co_filename, code.co_firstlineno, code.co_name
+
+
+def stages():
+    """(name, keys) of the column's stages, from its own table (``world.COLUMN``), in the order it runs them; the
+    stage the integrator runs (``world.motion``, no function of the column's) is the pipeline's ``motion``."""
+    from reference.collision.world import COLUMN
+
+    return [(s.name, [_key(s.run)] if s.run is not None else None) for s in COLUMN]
+
+
+def inside():
+    """(label, function) of the work inside the stages, wherever it is called from (nested labels indented)."""
+    from reference.collision import friction, narrow_phase, time_of_impact
+
+    return [("Coulomb's law, active set (solve_coulomb)", friction.solve_coulomb),
+            ("  slip directions (Newton)", friction._slip_directions),
+            ("  indeterminate share (Clarabel)", friction._redistribute),
+            ("  projected Gauss-Seidel fallback", friction._projected_gauss_seidel),
+            ("impact restitution phase friction", friction.restitution_friction),
+            ("time of impact per pair (first_contact)", time_of_impact.first_contact),
+            ("narrow phase: distance", narrow_phase.distance),
+            ("narrow phase: contacts", narrow_phase.pair_contacts)]
 
 
 def profile(scene, integrator, duration=None):
     """Run ``scene`` with ``integrator`` under cProfile: a list of rows {"label", "kind" ("stage" | "inside" |
     "total"), "seconds", "calls", "share"} (share of the column's time), the run's wall time included as the
     "total" row (profiled)."""
+    from reference.collision.world import advance
     from reference.simulate import simulate
 
     profiler = cProfile.Profile()
@@ -61,25 +62,23 @@ def profile(scene, integrator, duration=None):
     profiler.disable()
     wall = time.perf_counter() - start
     stats = pstats.Stats(profiler).stats  # key -> (primitive calls, calls, own time, cumulative, callers)
-    column = _find(stats, *COLUMN)
-    total = sum(stats[k][3] for k in column)
-    rows = [{"label": "the column (world.advance), profiled", "kind": "total", "seconds": total,
-             "calls": sum(stats[k][1] for k in column), "share": 1.0},
-            {"label": "the whole run (simulate), profiled", "kind": "total", "seconds": wall, "calls": 1,
-             "share": wall / total if total else float("nan")}]
-    for label, filename, function in STAGES:  # only what the column calls directly
-        seconds = calls = 0
-        for key in _find(stats, filename, function):
-            for caller, (_, n, _, cumulative) in stats[key][4].items():
-                if caller in column:
-                    seconds, calls = seconds + cumulative, calls + n
-        rows.append({"label": label, "kind": "stage", "seconds": seconds, "calls": calls,
-                     "share": seconds / total if total else float("nan")})
-    for label, filename, function in INSIDE:
-        keys = _find(stats, filename, function)
-        seconds, calls = sum(stats[k][3] for k in keys), sum(stats[k][1] for k in keys)
-        rows.append({"label": label, "kind": "inside", "seconds": seconds, "calls": calls,
-                     "share": seconds / total if total else float("nan")})
+    column = _key(advance)
+    total, column_calls = (stats[column][3], stats[column][1]) if column in stats else (0.0, 0)
+
+    def row(label, kind, seconds, calls):
+        return {"label": label, "kind": kind, "seconds": seconds, "calls": calls,
+                "share": seconds / total if total else float("nan")}
+
+    rows = [row("the column (world.advance), profiled", "total", total, column_calls),
+            row("the whole run (simulate), profiled", "total", wall, 1)]
+    for name, keys in stages():  # only what the column calls directly
+        if keys is None:  # the integrator's motion: the pipeline's function of that name
+            keys = [k for k in stats if k[0].endswith("/reference/simulate.py") and k[2] == "motion"]
+        called = [stats[k][4][column] for k in keys if k in stats and column in stats[k][4]]
+        rows.append(row(name, "stage", sum(c[3] for c in called), sum(c[1] for c in called)))
+    for label, function in inside():
+        found = stats.get(_key(function), (0, 0, 0.0, 0.0))
+        rows.append(row(label, "inside", found[3], found[1]))
     return rows
 
 

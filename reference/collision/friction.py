@@ -108,8 +108,8 @@ TOL_SLIP_DIRECTION = 1e-14
 MAX_NEWTON_STEPS = 30
 MAX_HALVINGS = 6  # of a Newton step that would not bring the directions closer to their slips
 # Clarabel's tolerances (duality gap, absolute and relative, and feasibility) for the share of an indeterminate
-# load (``_redistribute``): the share is relative to the largest impulse (scaled to 1), so 1e-12 puts it in the
-# cones to ~1e-12 of the load, two orders inside TOL_MODE.
+# load (``_redistribute``), relative to the largest impulse (scaled to 1); what they leave near a cone's surface
+# is taken up by CONE_MARGIN below.
 CLARABEL_TOL = 1e-12
 # An interior point ends near a cone's surface, not on it: where the least-norm share lies on the surface (the back
 # corners of a box held at the friction limit) it came out up to 6e-11 of the load outside, on one corner of a
@@ -364,28 +364,32 @@ def _redistribute(W, B, lam, modes, mu, w, tol):
     BN = (B @ N).reshape(K, 3, -1) * w[:, None, None]  # d(impulse in m/s)/dz, (K, 3, n_null)
     base = (B @ x0).reshape(K, 3) * w[:, None]
 
-    # Clarabel's form: A z + s = b with s in the cones; s = (μ λ̄_n, λ̄_t) of a sticking contact, λ̄_n of a sliding one
-    A, b, cones = [], [], []
-    for k, m in enumerate(modes):
-        if m == STICK and mu > 0.0:  # in the cone narrowed by CONE_MARGIN, so that the answer is in the true one
-            narrowed = np.array([mu * (1.0 - CONE_MARGIN), 1.0, 1.0])
-            A.append(-BN[k] * narrowed[:, None])
-            b.append(base[k] * narrowed)
-            cones.append(clarabel.SecondOrderConeT(3))
-        elif m in (STICK, SLIDE):
-            A.append(-BN[k, :1])
-            b.append(base[k, :1])
-            cones.append(clarabel.NonnegativeConeT(1))
-    if not cones:
-        return None
     settings = clarabel.DefaultSettings()
     settings.verbose = False
     settings.presolve_enable = False
     settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = CLARABEL_TOL
-    solver = clarabel.DefaultSolver(sparse.identity(N.shape[1], format="csc"), N.T @ x0,
-                                    sparse.csc_matrix(np.vstack(A)), np.concatenate(b), cones, settings)
-    found = solver.solve()
-    if str(found.status) not in ("Solved", "AlmostSolved"):
+    # the narrowed cones first; where only a share on a cone's surface fits (a load at the friction limit) they
+    # leave none, and the true cones are solved, _cone_violations then judging the interior point's answer
+    for margin in (CONE_MARGIN, 0.0):
+        # Clarabel's form: A z + s = b, s in the cones: s = (μ' λ̄_n, λ̄_t) of a sticking contact, λ̄_n of a sliding one
+        A, b, cones = [], [], []
+        for k, m in enumerate(modes):
+            if m == STICK and mu > 0.0:
+                narrowed = np.array([mu * (1.0 - margin), 1.0, 1.0])
+                A.append(-BN[k] * narrowed[:, None])
+                b.append(base[k] * narrowed)
+                cones.append(clarabel.SecondOrderConeT(3))
+            elif m in (STICK, SLIDE):
+                A.append(-BN[k, :1])
+                b.append(base[k, :1])
+                cones.append(clarabel.NonnegativeConeT(1))
+        if not cones:
+            return None
+        found = clarabel.DefaultSolver(sparse.identity(N.shape[1], format="csc"), N.T @ x0,
+                                       sparse.csc_matrix(np.vstack(A)), np.concatenate(b), cones, settings).solve()
+        if found.status in (clarabel.SolverStatus.Solved, clarabel.SolverStatus.AlmostSolved):
+            break
+    else:
         return None
     new = (B @ (x0 + N @ np.asarray(found.x))).reshape(K, 3) * scale
     if _cone_violations(new, modes, mu, w, tol):

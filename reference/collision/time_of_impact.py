@@ -44,7 +44,7 @@ from .contact_space import among, member
 
 from . import CollisionError
 
-__all__ = ["first_contact", "bisect", "speed_bound", "speed_bounds", "first_impact", "new_contact_in_held", "new_point_at", "is_new",
+__all__ = ["first_contact", "bisect", "speed_bounds", "first_impact", "new_contact_in_held", "new_point_at", "is_new",
            "TOL_ROOT_TIME", "TOL_BISECTION_TIME", "MAX_ADVANCES", "TOIError"]
 
 # Brent's xtol, s: the impact time is wanted to round-off; 1e-15 s is below the resolution of a double
@@ -182,21 +182,13 @@ def bisect(overlaps, lo, hi):
 # ``keys``/``touch`` per pair); system: the system whose motion is taken (with the resting contact forces);
 # state and end: the bodies at the start and end of the sub-step of h.
 
-def speed_bound(world, s0, s1, i, j):
-    """V ≥ |ḋ| of the pair (i, j) over the sub-step (``speed_bounds`` of one pair)."""
-    return float(speed_bounds(world, s0, s1, np.array([[i, j]]))[0])
-
-
 def speed_bounds(world, s0, s1, pairs):
     """(P,) V ≥ |ḋ| of each pair ((P, 2)) over the sub-step: relative COM speed + |ω| ρ of each, at both ends
     (|Δv| is convex in time under constant forces; |ω| ≤ √(2 T_rot / I_min), and T_rot is constant in
     torque-free rotation), all pairs at once."""
     model = world.system.model
     i, j = pairs[:, 0], pairs[:, 1]
-    spinning = model.dynamic & (world.radius > 0.0)
-    # I_min = 1 / (largest eigenvalue of J0⁻¹), per body
-    largest = np.max(np.linalg.eigvalsh(model.J0_inv), axis=1)
-    I_min = np.where(spinning, 1.0 / np.where(spinning, largest, 1.0), np.inf)
+    spinning, I_min = np.isfinite(world.spin_inertia), world.spin_inertia
     bound = np.zeros(len(pairs))
     for s in (s0, s1):
         v = s.v(model)

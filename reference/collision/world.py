@@ -231,6 +231,8 @@ class ContactWorld:
     plane_normal: np.ndarray  # (N, 3) outward normal of each plane (0 for other bodies)
     vertices: np.ndarray  # (N, V, 3) body-frame vertices, padded to the most
     vertex_valid: np.ndarray  # (N, V) bool: which of them are real
+    spin_inertia: np.ndarray  # (N,) I_min, kg m² (the least principal moment; inf where a body cannot spin
+    #                            a point off its centre: static, or no extent), for the time of impact's speed bound
 
     @classmethod
     def of(cls, system, motion, settings):
@@ -242,6 +244,8 @@ class ContactWorld:
         is_plane = np.array([s.kind == "plane" for s in shapes], dtype=bool)
         is_polytope = ~(is_sphere | is_plane)
         vertices, vertex_valid = narrow_phase.padded_vertices(shapes, is_polytope)
+        spinning = model.dynamic & (radius > 0.0)
+        largest = np.max(np.linalg.eigvalsh(model.J0_inv), axis=1)  # 1 / I_min
         return cls(
             system=system, motion=motion, settings=settings, shapes=shapes, radius=radius,
             g=np.where(model.dynamic[:, None], sum(g, np.zeros(3))[None, :], 0.0),
@@ -252,7 +256,8 @@ class ContactWorld:
             is_sphere=is_sphere, is_plane=is_plane, is_polytope=is_polytope,
             plane_normal=np.array([s.normal if s.kind == "plane" else np.zeros(3) for s in shapes],
                                   dtype=float).reshape(-1, 3),
-            vertices=vertices, vertex_valid=vertex_valid)
+            vertices=vertices, vertex_valid=vertex_valid,
+            spin_inertia=np.where(spinning, 1.0 / np.where(spinning, largest, 1.0), np.inf))
 
     def with_motion(self, motion):
         """The same world stepped by another motion (the bench times the integrator's bare step)."""
@@ -346,15 +351,14 @@ class _Step:
         self.speed_floor = memory.speed_floor
         t = memory.tally
         self.substeps, self.narrow_calls, self.lifts = t.substeps, t.narrow_calls, t.lifts
-        self.lifts_seen = t.lifts
         self.stick_events, self.impacts, self.max_residual = t.stick_events, t.impacts, t.max_residual
         self.events = []
         self.stopping = []  # contacts whose slip stops at the end of the current sub-step
         self.never_left = _NO_KEYS  # pairs found moving apart that never got apart: held from here
         # within the step: per pair key, (time into the step, distance then, speed bound then), so that a
-        # later sub-step can rule a pair out without the narrow phase (``time_of_impact.first_impact``)
+        # later sub-step can rule a pair out without the narrow phase (``time_of_impact.first_impact``;
+        # emptied by a lift-out)
         self.distances = {}
-        self.done = 0.0  # how far into the step the current sub-step starts, s
 
     def memory(self):
         return ContactMemory(
@@ -404,8 +408,7 @@ def advance(world, state, memory, t, h):
         moved = world.system if forces is None else System(world.system.model, world.system.effects + (forces,))
         end = world.motion(moved, state, span)
         # the first event in the sub-step: an impact (step 1), a new corner coming down, a slide that stops
-        step.done = done
-        hit, stops = _first_event(step, moved, state, end, span, rest, predicted, pairs, resting, leaving)
+        hit, stops = _first_event(step, moved, state, end, span, rest, predicted, pairs, resting, leaving, done)
         if stops:  # a sliding contact stopped: it sticks from here
             _record_stops(step, t + done + span, end)
             state, done = end, done + span
@@ -433,20 +436,19 @@ def _touching(step, state, pairs):
     return state, touching
 
 
-def _first_event(step, system, state, end, span, rest, predicted, pairs, resting, leaving):
-    """The first event over the sub-step from ``state`` to ``end`` (span): the time τ of the first impact of
-    a pair not held, or of a new contact point of a held pair (a box rocking onto its next corner), or None;
-    and whether the sub-step ends at a stop instead (span < rest and nothing earlier). -> (τ or None, stops)"""
+def _first_event(step, system, state, end, span, rest, predicted, pairs, resting, leaving, done):
+    """The first event over the sub-step from ``state`` to ``end`` (span), which starts ``done`` into the step:
+    the time τ of the first impact of a pair not held, or of a new contact point of a held pair (a box rocking
+    onto its next corner), or None; and whether the sub-step ends at a stop instead (span < rest and nothing
+    earlier). -> (τ or None, stops)"""
     world = step.world
     keys = world.keys(pairs[:, 0], pairs[:, 1])
     if not broad_phase.covered(world, predicted, state, end, span):  # and the pairs along the motion as taken
         keys = np.unique(np.concatenate([keys, world.keys(*broad_phase.pairs_along(world, state, end, span).T)]))
         pairs = np.stack([keys // world.system.model.n, keys % world.system.model.n], axis=1)
     held = step.held
-    if step.lifts != step.lifts_seen:  # a lift-out moved bodies: the distances known in this step no longer bound
-        step.distances, step.lifts_seen = {}, step.lifts
     hit, step.never_left = time_of_impact.first_impact(world, system, state, end, span, pairs, held, leaving,
-                                                       known=step.distances, now=step.done)
+                                                       known=step.distances, now=done)
     if len(held) and world.settings.on("rocking"):
         rocking, calls = time_of_impact.new_contact_in_held(world, system, state, span if hit is None else hit,
                                                             pairs[member(keys, held)], resting,
@@ -490,6 +492,7 @@ def _lift_out(step, state, touching):
 
     dq = response.separating_displacement(step.world.system.model, state, touching)
     step.lifts += 1
+    step.distances = {}  # the bodies moved otherwise than along a sub-step's motion: no kept distance bounds
     return state.replace(x=state.x + dq[:, :3], R=exp_so3(dq[:, 3:]) @ state.R)
 
 
