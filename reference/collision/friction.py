@@ -39,8 +39,11 @@ give (sticking: v⁺ = 0; sliding: v_n⁺ = 0 with λ_t = −μ λ_n ŝ; apart: 
 minimum norm — so four coplanar corners that carry a box between them get the symmetric share of the
 unique motion — then correct the modes that break the law and solve again. The guess comes from the
 slip before the step, so a contact that went on sliding or sticking is solved in one round. Should the
-modes cycle, projected Gauss–Seidel on the cone (the method of most engines) finds the modes, and the
-active set finishes from them. The answer is verified: ``residual`` is computed from λ and v⁺ alone.
+modes cycle, the fallback finds them (``_fallback``): a few sweeps of projected Gauss–Seidel on the cone (the
+method of most engines), then Newton's method on De Saxcé's equation λ = P_K(λ − ũ) from there, or from the
+fixed point on its slip term (each round a cone program); Gauss–Seidel's sweeps to their cap only where
+neither settles. The active set then finishes from the modes found. The answer is verified: ``residual`` is
+computed from λ and v⁺ alone.
 
 Impacts (``impact_impulse``). Newton's restitution law with friction gains energy if done naively: solving
 for v_n⁺ = −ε v_n⁻ and a sticking v_t⁺ = 0 can add energy when W couples the normal and the tangents (an
@@ -126,6 +129,14 @@ MAX_RESTITUTION_SWEEPS = 1000
 # Projected Gauss–Seidel sweeps (fallback only) and its stopping residual, relative to the speed scale.
 MAX_PGS_SWEEPS = 20000
 TOL_PGS = 1e-12
+# The fallback's stages (``_fallback``): Gauss–Seidel's first sweeps only bring λ near a solution (its rate is
+# linear, and slow where contacts share a load: a sphere wedged in a corner took all 20 000 sweeps); Newton's
+# method on De Saxcé's equation then finishes it quadratically where it can (2–8 steps from 200 sweeps on the
+# sphere column of ``validation.piles``). Where neither settles, the fixed point on the slip term starts Newton
+# again, and only then does Gauss–Seidel sweep on to MAX_PGS_SWEEPS.
+PGS_WARM_SWEEPS = 200
+MAX_NATURAL_NEWTON_STEPS = 20
+MAX_FIXED_POINT_ROUNDS = 40
 
 
 class FrictionError(CollisionError):
@@ -143,7 +154,10 @@ class CoulombSolution:
     method   : "active set" (the active set from the guessed modes settled) | "projected Gauss-Seidel" (its
                modes cycled: Gauss–Seidel found them, and the active set finished from those)
     rounds   : mode rounds of the active set that gave the answer (1: the guessed modes held; each further
-               one corrected modes); 0 when Gauss–Seidel's own answer is returned
+               one corrected modes); 0 when the fallback's own answer is returned
+    fallback : where the modes cycled, the fallback's stage that found them (``_fallback``): "Newton" (after
+               Gauss–Seidel's first sweeps), "fixed point" (on the slip term, then Newton), or "Gauss-Seidel"
+               (its sweeps to the cap); "" when the active set settled from the guessed modes
     """
 
     impulse: np.ndarray
@@ -152,6 +166,7 @@ class CoulombSolution:
     residual: float
     method: str
     rounds: int = 0
+    fallback: str = ""
 
 
 def project_cone(lam, mu):
@@ -447,14 +462,15 @@ def _active_set(W, v_free, mu, modes, slip, tol, fixed=None, redistribute=True):
     return None
 
 
-def _projected_gauss_seidel(W, v_free, mu, lam, tol):
-    """Block projected Gauss–Seidel on the cone: λ_k ← P_K(λ_k − ρ_k ũ_k), ρ_k = 1/λ_max(W_kk), sweep by sweep."""
+def _projected_gauss_seidel(W, v_free, mu, lam, tol, sweeps=MAX_PGS_SWEEPS):
+    """Block projected Gauss–Seidel on the cone: λ_k ← P_K(λ_k − ρ_k ũ_k), ρ_k = 1/λ_max(W_kk), sweep by sweep,
+    from λ, until ``coulomb_residual`` ≤ tol (checked every 10 sweeps) or for ``sweeps`` sweeps."""
     K = len(lam)
     lam = np.array(lam, dtype=float).reshape(K, 3)
     rho = np.array([1.0 / max(np.max(np.linalg.eigvalsh(W[3 * k:3 * k + 3, 3 * k:3 * k + 3])), 1e-300)
                     for k in range(K)])
     flat = lam.reshape(-1)
-    for sweep in range(MAX_PGS_SWEEPS):
+    for sweep in range(sweeps):
         for k in range(K):
             vk = v_free[3 * k:3 * k + 3] + W[3 * k:3 * k + 3] @ flat
             u0 = float(vk[0] + mu * np.linalg.norm(vk[1:]))
@@ -465,6 +481,138 @@ def _projected_gauss_seidel(W, v_free, mu, lam, tol):
             if coulomb_residual(W, flat, v, mu) <= tol:
                 break
     return flat.reshape(K, 3), (v_free + W @ flat).reshape(K, 3)
+
+
+def _fallback(W, v_free, mu, tol):
+    """λ (K, 3) and v⁺ (K, 3) where the active set's modes cycle, and the stage that found them.
+
+    Gauss–Seidel's first PGS_WARM_SWEEPS sweeps, then Newton's method on De Saxcé's equation
+    (``_natural_map_newton``); where that does not reach tol (m/s), the fixed point on the slip term
+    (``_slip_term_fixed_point``) and Newton from it; where neither does, Gauss–Seidel sweeps on from its own
+    answer to MAX_PGS_SWEEPS in all, and its answer is returned with its residual, as before these stages.
+    -> (λ, v⁺, "Newton" | "fixed point" | "Gauss-Seidel")"""
+    K = len(v_free) // 3
+    lam, v = _projected_gauss_seidel(W, v_free, mu, np.zeros((K, 3)), tol, PGS_WARM_SWEEPS)
+    if coulomb_residual(W, lam, v, mu) <= tol:
+        return lam, v, "Gauss-Seidel"
+    for stage, start in (("Newton", lambda: lam), ("fixed point", lambda: _slip_term_fixed_point(W, v_free, mu))):
+        found = _natural_map_newton(W, v_free, mu, start(), tol)
+        if found is not None:
+            return (*found, stage)
+    lam, v = _projected_gauss_seidel(W, v_free, mu, lam, tol, MAX_PGS_SWEEPS - PGS_WARM_SWEEPS)
+    return lam, v, "Gauss-Seidel"
+
+
+def _cone_projection(y, mu):
+    """P_K(y) (3,) and its derivative dP/dy (3, 3) at y = (y_n, y_t1, y_t2) (``project_cone``'s three cases;
+    on the surface, with ŷ = y_t/|y_t| and c = 1/(1 + μ²), P = a (1, μ ŷ), a = c (y_n + μ|y_t|))."""
+    yn, s = y[0], math.hypot(y[1], y[2])
+    if s <= mu * yn:  # inside
+        return y.copy(), np.eye(3)
+    if mu * s <= -yn:  # in the polar cone
+        return np.zeros(3), np.zeros((3, 3))
+    c, e = 1.0 / (1.0 + mu * mu), y[1:] / s
+    a = c * (yn + mu * s)
+    D = np.empty((3, 3))
+    D[0, 0], D[0, 1:], D[1:, 0] = c, mu * c * e, mu * c * e
+    D[1:, 1:] = mu * mu * c * np.outer(e, e) + (mu * a / s) * (np.eye(2) - np.outer(e, e))
+    return np.concatenate([[a], mu * a * e]), D
+
+
+def _natural_map(W, v_free, mu, lam, w, derivative, still=0.0):
+    """De Saxcé's equation in λ, F_k = λ_k − P_K(λ_k − ũ_k/w_k) with ũ = v⁺ + μ|v_t⁺| e_n (zero exactly where the
+    law holds; w_k |F_k| is ``coulomb_residual``'s misfit), weighted by w, and its derivative if asked (the |v_t|
+    term's taken as 0 where |v_t| ≤ still, m/s: the direction of a slip at round-off is noise, not a way).
+    -> (w F (3K,), d(w F)/dλ (3K, 3K) or None)"""
+    K = len(w)
+    v = v_free + W @ lam
+    F = np.empty(3 * K)
+    J = np.zeros((3 * K, 3 * K)) if derivative else None
+    for k in range(K):
+        rows = slice(3 * k, 3 * k + 3)
+        vk = v[rows]
+        slip = math.hypot(vk[1], vk[2])
+        u = vk.copy()
+        u[0] += mu * slip
+        p, D = _cone_projection(lam[rows] - u / w[k], mu)
+        F[rows] = w[k] * (lam[rows] - p)
+        if derivative:  # dũ/dλ = W_k + μ e_n (v_t/|v_t|)ᵀ W_t,k
+            dU = W[rows].copy()
+            if slip > still:
+                dU[0] += mu * (vk[1] * W[3 * k + 1] + vk[2] * W[3 * k + 2]) / slip
+            J[rows] = D @ dU  # d(w F_k)/dλ = w (E_k − D E_k) + D dũ_k/dλ
+            J[rows, rows] += w[k] * (np.eye(3) - D)
+    return F, J
+
+
+def _natural_map_newton(W, v_free, mu, lam, tol):
+    """Newton's method on De Saxcé's equation from λ (K, 3); (λ, v⁺) once ``coulomb_residual`` ≤ tol, None if
+    MAX_NATURAL_NEWTON_STEPS run out or no step lowers the misfit Σ w²|F|².
+
+    Each step is the minimum-norm least squares of the linearised equation (singular where contacts share a
+    load), taken whole or halved (MAX_HALVINGS) where that lowers the misfit by Armijo's rule; where no half
+    does (a step across one of the cone's kinks, where the piecewise derivative of ``_cone_projection`` holds
+    on one side only), Levenberg–Marquardt's shorter step (JᵀJ + νI) δ = −JᵀF, ν raised tenfold from the misfit
+    until it helps. A semismooth Newton method: quadratic near a solution off the kinks."""
+    K = len(lam)
+    w = np.maximum(np.diag(W)[0::3], 1e-300)
+    lam = np.array(lam, dtype=float).reshape(-1)
+    F, J = _natural_map(W, v_free, mu, lam, w, True, tol)
+    for _ in range(MAX_NATURAL_NEWTON_STEPS + 1):
+        if np.max(np.linalg.norm(F.reshape(K, 3), axis=1)) <= tol:
+            v = (v_free + W @ lam).reshape(K, 3)
+            if coulomb_residual(W, lam, v, mu) <= tol:
+                return lam.reshape(K, 3), v
+        merit = F @ F
+        newton = np.linalg.lstsq(J, -F, rcond=None)[0]
+        JtJ, JtF = J.T @ J, J.T @ F
+        tries = [(0.5 ** k, newton) for k in range(MAX_HALVINGS + 1)]
+        tries += [(1.0, lambda nu=nu: np.linalg.solve(JtJ + nu * np.eye(len(lam)), -JtF))
+                  for nu in math.sqrt(merit) * 10.0 ** np.arange(-2, 10)]
+        for alpha, step in tries:
+            trial = lam + alpha * (step() if callable(step) else step)
+            F_trial = _natural_map(W, v_free, mu, trial, w, False)[0]
+            if F_trial @ F_trial <= (1.0 - 1e-4 * alpha) * merit:
+                break
+        else:
+            return None
+        lam = trial
+        F, J = _natural_map(W, v_free, mu, lam, w, True, tol)
+    return None
+
+
+def _slip_term_fixed_point(W, v_free, mu):
+    """λ (K, 3) from the fixed point on De Saxcé's slip term (Cadoux's method): with s = μ|v_t⁺| e_n held from
+    the last λ, the law is the optimality condition of the convex cone program
+
+        min ½ λᵀWλ + λᵀ(v_free + s)   over λ_k in K_μ
+
+    (its multiplier is ũ = v⁺ + s in the dual cone, complementary to λ), solved by Clarabel; s is then updated,
+    MAX_FIXED_POINT_ROUNDS times or until λ stops changing. A start for Newton, not an answer: the interior
+    point leaves its own tolerance in λ."""
+    import clarabel
+    from scipy import sparse
+
+    K = len(v_free) // 3
+    scale = max(float(np.max(np.abs(v_free))), 1e-300)
+    P = sparse.triu(sparse.csc_matrix(W)).tocsc()
+    A = -sparse.block_diag([np.diag([mu, 1.0, 1.0])] * K, format="csc")  # (μ λ_n, λ_t) in the second-order cone
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = CLARABEL_TOL
+    lam = np.zeros(3 * K)
+    for _ in range(MAX_FIXED_POINT_ROUNDS):
+        v = (v_free + W @ lam).reshape(K, 3)
+        shift = np.zeros((K, 3))
+        shift[:, 0] = mu * np.hypot(v[:, 1], v[:, 2])
+        found = clarabel.DefaultSolver(P, (v_free + shift.reshape(-1)) / scale, A, np.zeros(3 * K),
+                                       [clarabel.SecondOrderConeT(3)] * K, settings).solve()
+        new = scale * np.asarray(found.x)
+        done = np.max(np.abs(new - lam)) <= 1e-10 * max(float(np.max(np.abs(new))), 1e-300)
+        lam = new
+        if done:
+            break
+    return lam.reshape(K, 3)
 
 
 def _modes_of(lam, v, mu, tol, w):
@@ -524,8 +672,9 @@ def solve_coulomb(W, v_free, mu, slip_before=None, keep_sliding=None, redistribu
     if found is None and keep_sliding is None and not gauss_seidel:
         raise FrictionError(f"Coulomb's law at {K} contacts: the active set's modes cycle, and the fallback that "
                             "would find them ([contact] gauss_seidel) is off")
-    if found is None and keep_sliding is None:  # modes cycled: let projected Gauss–Seidel find them, then finish exactly from those
-        lam0, v0 = _projected_gauss_seidel(W, v_free, mu, np.zeros((K, 3)), TOL_PGS * scale)
+    stage = ""
+    if found is None and keep_sliding is None:  # modes cycled: let the fallback find them, then finish exactly from those
+        lam0, v0, stage = _fallback(W, v_free, mu, TOL_PGS * scale)
         w = np.maximum(np.diag(W)[0::3], 1e-300)
         modes, slip = _modes_of(lam0, v0, mu, 1e3 * tol, w)
         found = _active_set(W, v_free, mu, modes, slip, tol, redistribute=redistribute)
@@ -535,7 +684,7 @@ def solve_coulomb(W, v_free, mu, slip_before=None, keep_sliding=None, redistribu
     if found is None:
         raise FrictionError(f"Coulomb's law at {K} contacts: no consistent modes with kinetic friction held on")
     lam, v, modes, rounds = found
-    return CoulombSolution(lam, v, modes, coulomb_residual(W, lam, v, mu), method, rounds)
+    return CoulombSolution(lam, v, modes, coulomb_residual(W, lam, v, mu), method, rounds, stage)
 
 
 def world_impulses(contacts, lam, frames=None):
