@@ -157,3 +157,21 @@ def test_an_order_short_of_the_declared_one_says_why():
     assert "exact's own" not in sweep.order_note(_result([1e-8, 6.25e-10, 3e-10], 4, exact=1e-13), "m")
     near = sweep.order_note(_result([1e-4, 2e-5, 1.25e-6], 4, exact=1e-6), "m")  # pre-asymptotic, and at the floor
     assert "not yet asymptotic" in near and "exact's own" in near
+
+
+def test_a_step_that_does_not_divide_the_output_interval_is_named_with_the_steps_it_took():
+    """dt = 4 ms does not divide the projectile's 10 ms output interval: the sweep (as the adapter) splits each
+    interval into the fewest equal steps no longer than dt, 3 of 3.33 ms, so its "dt = 0.004" point is 3 steps per
+    interval, and the report names it so. This is why the race (10 ms halved: 5 ms, 2.5 ms) and the sweep name
+    different MuJoCo steps on the same scene."""
+    pytest.importorskip("mujoco")
+    from validation.report import work_precision as wp
+
+    scene = builtin.resolve("spinning-projectile").replace(duration=0.1)
+    result = sweep.sweep(scene, engines=("mujoco",), factors=(4.0, 2.0), rtols=(), repeats=1, methods=())
+    intervals = round(scene.duration / scene.output_dt)
+    by_dt = {p["dt"]: p for p in result["points"] if p["method"] == "mujoco rk4"}
+    assert by_dt[4 * scene.dt]["nstep"] == 3 * intervals  # ceil(10 ms / 4 ms) = 3 equal steps per interval
+    assert by_dt[2 * scene.dt]["nstep"] == 5 * intervals  # 2 ms divides 10 ms: steps of dt itself
+    assert wp._where(by_dt[4 * scene.dt], scene.duration) == f"dt = 0.004: {3 * intervals} steps of 3.33 ms"
+    assert wp._where(by_dt[2 * scene.dt], scene.duration) == "dt = 0.002"

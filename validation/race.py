@@ -14,6 +14,14 @@ Each side is given its best: ours is the whole ``reference.simulate`` call (scen
 its C rollout (``mujoco.rollout``) from a compiled model, the compilation and the conversion of the
 recorded states left out of its time. ``exact``'s own error, which cannot be measured against itself, is
 measured against ``referee.torque_free_referee``, an independent solve of Euler's equations.
+
+Every MuJoCo point records its steps (``nstep``, each of ``dt``: the ladder's steps divide the output interval)
+and the settings its compiled model ran with (``settings``: the integrator, contact disabled). MuJoCo's entry is
+also timed as the work-precision sweep times MuJoCo, ``mj_step(m, d, nstep)`` on the same model
+(``sweep.MujocoCRun``, keys ``mj_step_seconds``…), in the same run, so that the two ways of timing MuJoCo in C
+can be compared per step (``per_step_us``): where the race and the sweep name different MuJoCo steps, it is the
+steps they try that differ (the race halves the output interval, the sweep takes 4, 2, 1 × the scene's dt and
+splits each output interval into equal steps no longer than that), not the clock.
 """
 
 from __future__ import annotations
@@ -26,7 +34,7 @@ from reference.algebra import quat_wxyz_to_matrix, rotation_angle_between
 
 from .timing import format_seconds, timed_runs
 
-__all__ = ["race", "format_race", "framing", "RACE_SCENES", "RACE_TARGET"]
+__all__ = ["race", "format_race", "framing", "per_step_us", "mujoco_settings", "RACE_SCENES", "RACE_TARGET"]
 
 # The built-in scenes of a single torque-free body (gravity acts at the COM) over 10–20 s.
 RACE_SCENES = ("tumbling-projectile", "tennis-racket", "symmetric-top", "major-axis-spin")
@@ -94,13 +102,13 @@ def _referee_error(scene, exact, ids):
 
 
 def _ladder(scene, candidate, best_time, repeats):
-    """Halve the step from the output interval until ``candidate(dt)`` -> (Timing, error) reaches the
-    target or costs more than ``best_time``; the points tried."""
+    """Halve the step from the output interval until ``candidate(dt)`` -> (Timing, error[, extra fields]) reaches
+    the target or costs more than ``best_time``; the points tried."""
     points = []
     for k in range(LADDER):
         dt = scene.output_dt / 2**k
-        timing, error = candidate(dt)
-        points.append({"dt": dt, **_times(timing), "orientation_error": error})
+        timing, error, *extra = candidate(dt)
+        points.append({"dt": dt, **_times(timing), "orientation_error": error, **(extra[0] if extra else {})})
         if error <= RACE_TARGET or timing.min > best_time:
             break
     return points
@@ -109,6 +117,18 @@ def _ladder(scene, candidate, best_time, repeats):
 def _times(timing):
     """A point's timing fields: the minimum (``seconds``, the figure), the slowest run and the number of runs."""
     return {"seconds": timing.min, "seconds_max": timing.max, "runs": timing.runs}
+
+
+def mujoco_settings(session):
+    """The settings a race's compiled MuJoCo model ran with, from its session: the integrator and the contact (the
+    race's scenes are torque-free, so contact is disabled and no contact setting acts)."""
+    return {k: session.settings[k] for k in ("integrator", "contact") if k in session.settings}
+
+
+def per_step_us(p, prefix=""):
+    """µs per step of a MuJoCo point (``prefix`` "mj_step_": its time as the sweep takes it), or None."""
+    seconds = p.get(f"{prefix}seconds")
+    return None if seconds is None or not p.get("nstep") else seconds / p["nstep"] * 1e6
 
 
 def _fastest(points):
@@ -153,7 +173,8 @@ def race_scene(scene, repeats=RACE_REPEATS, progress=None):
             say(f"race {scene.name}: mujoco {integrator} dt={dt:g}")
             roll = _MujocoRollout(scene, integrator, dt)
             out, timing = timed_runs(roll.run, repeats, RACE_BUDGET)
-            return timing, _angle(roll.rotations(out), exact.R, ids)
+            return timing, _angle(roll.rotations(out), exact.R, ids), {
+                "nstep": roll.nstep, "settings": mujoco_settings(roll.session), "timed": "mujoco.rollout (C)"}
         for p in _ladder(scene, theirs, best["mujoco"], repeats):
             points.append({"side": "mujoco", "method": f"mujoco {integrator}", **p})
             if p["orientation_error"] <= RACE_TARGET:
@@ -161,8 +182,17 @@ def race_scene(scene, repeats=RACE_REPEATS, progress=None):
 
     ours = _fastest([p for p in points if p["side"] == "reference"])
     theirs = _fastest([p for p in points if p["side"] == "mujoco"])
+    if theirs is not None:  # the winner timed the sweep's way too (mj_step × nstep), to compare the two C timings
+        from .sweep import MujocoCRun
+
+        say(f"race {scene.name}: {theirs['method']} dt={theirs['dt']:g} as mj_step × nstep")
+        c_run = MujocoCRun(scene, theirs["dt"], integrator=theirs["method"].removeprefix("mujoco "))
+        _, c_timing = timed_runs(c_run.run, repeats, RACE_BUDGET)
+        theirs.update(mj_step_seconds=c_timing.min, mj_step_seconds_max=c_timing.max, mj_step_runs=c_timing.runs,
+                      mj_step_nstep=c_run.nstep)
     ratio = ours["seconds"] / theirs["seconds"] if ours and theirs else float("nan")
-    return {"scene": scene.name, "duration": scene.duration, "target": RACE_TARGET, "ours": ours,
+    return {"scene": scene.name, "duration": scene.duration, "output_dt": scene.output_dt, "target": RACE_TARGET,
+            "ours": ours,
             "mujoco": theirs, "ratio": ratio, "points": points}
 
 
@@ -186,7 +216,8 @@ def _timing(p):
 def _entry(p):
     if p is None:
         return "none reaches it"
-    return f"{p['method']} {_where(p)}: {format_seconds(_timing(p))}; {p['orientation_error']:.1e} rad"
+    steps = f" ({p['nstep']} steps)" if p.get("nstep") else ""
+    return f"{p['method']} {_where(p)}{steps}: {format_seconds(_timing(p))}; {p['orientation_error']:.1e} rad"
 
 
 def _name(p):
@@ -213,9 +244,10 @@ def framing(rows):
 
 def format_race(rows):
     lines = [f"accuracy race: {framing(rows)} "
-             "(ours: the whole simulate call; MuJoCo: its C rollout, compilation excluded; times: the minimum of "
-             "the runs, with the spread)",
-             f"{'scene':<22}{'ours':<70}{'MuJoCo':<70}{'ratio':>7}"]
+             "(ours: the whole simulate call; MuJoCo: its C rollout, compilation excluded, contact disabled; times: "
+             "the minimum of the runs, with the spread)",
+             f"{'scene':<22}{'simulated':>10}  {'ours':<70}{'MuJoCo':<80}{'ratio':>7}"]
     for r in rows:
-        lines.append(f"{r['scene']:<22}{_entry(r['ours']):<70}{_entry(r['mujoco']):<70}{r['ratio']:>6.2f}×")
+        lines.append(f"{r['scene']:<22}{r['duration']:>8g} s  {_entry(r['ours']):<70}{_entry(r['mujoco']):<80}"
+                     f"{r['ratio']:>6.2f}×")
     return "\n".join(lines)

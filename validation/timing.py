@@ -14,7 +14,7 @@ import platform
 import time
 from dataclasses import dataclass
 
-__all__ = ["timed_min", "timed_runs", "interleaved_min", "Timing", "format_seconds", "machine", "machine_line", "cpu_model",
+__all__ = ["timed_min", "timed_runs", "interleaved_min", "interleaved_runs", "Timing", "format_seconds", "machine", "machine_line", "cpu_model",
            "LONG_RUN"]
 
 LONG_RUN = 0.5  # s: a warm-up this long is itself the measurement (see ``timed_min``)
@@ -83,22 +83,30 @@ def timed_min(run, repeats):
     return result, best
 
 
-def interleaved_min(runs, repeats, progress=None):
-    """{label: minimum wall time} of the callables in ``runs`` ({label: run}), each warmed up once, then timed
-    in ``repeats`` rounds that take every run in turn: a slow spell of the machine hits all of them alike."""
+def interleaved_runs(runs, repeats, progress=None):
+    """{label: ``Timing``} of the callables in ``runs`` ({label: run}), each warmed up once, then timed in
+    ``repeats`` rounds that take every run in turn: a slow spell of the machine hits all of them alike. Each
+    Timing is the minimum over the rounds (the figure), the slowest round (the spread) and the number of rounds."""
     for label, run in runs.items():
         if progress:
             progress(f"{label}: warm-up")
         run()
-    best = dict.fromkeys(runs, math.inf)
+    times = {label: [] for label in runs}
     for round_ in range(repeats):
         for label, run in runs.items():
             if progress:
                 progress(f"{label}, round {round_ + 1}/{repeats}")
             start = time.perf_counter()
             run()
-            best[label] = min(best[label], time.perf_counter() - start)
-    return best
+            times[label].append(time.perf_counter() - start)
+    return {label: Timing(min(t), max(t), len(t)) if t else Timing(math.inf, math.inf, 0)
+            for label, t in times.items()}
+
+
+def interleaved_min(runs, repeats, progress=None):
+    """{label: minimum wall time} of ``interleaved_runs`` (the figure alone, without its spread)."""
+    return {label: t.min for label, t in interleaved_runs(runs, repeats, progress).items()}
+
 
 
 def cpu_model():

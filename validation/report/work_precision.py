@@ -12,6 +12,14 @@ Timings are wall-clock on the machine that made the report (the section says whi
 ``results.json``); each is the minimum of several runs with its spread (``timing.timed_runs``), and MuJoCo is
 timed in C (``sweep.MujocoCRun``: ``mj_step(m, d, nstep)``; the race: ``mujoco.rollout``). The ratios,
 measured side by side in one run, are what carries over to another machine.
+
+Every timing table says what was simulated (duration, steps; a sweep point whose dt does not divide the output
+interval is named with the steps it took, ``_where``) and with which engine settings (``engine_settings``: read
+from the compiled model's session; the race's from its own sessions; the bench's from ``_bench_settings``).
+``race_and_sweep`` says, from their numbers, why the race and a sweep may name different MuJoCo steps on one
+scene: they try different steps, with the same error measure and the same C step (both timings per step given).
+The bench tables show their spread where ``validation.bench`` records it (``us_per_step_max``), else say it
+does not.
 """
 
 from __future__ import annotations
@@ -59,8 +67,68 @@ def _fastest(points, key, target, engine=None):
     return min(ok, key=lambda p: p["seconds"]) if ok else None
 
 
-def _where(p):
-    return f"dt = {p['dt']:g}" if p.get("dt") else f"rtol = {p['rtol']:g}" if p.get("rtol") else "closed form"
+def _where(p, duration=None):
+    """"dt = 0.002", or for a point whose steps are not of dt (the output interval split into equal steps <= dt),
+    "dt = 0.004: 6000 steps of 3.33 ms"; "rtol = 1e-08"; "closed form"."""
+    if not p.get("dt"):
+        return f"rtol = {p['rtol']:g}" if p.get("rtol") else "closed form"
+    where = f"dt = {p['dt']:g}"
+    if duration and p.get("nstep"):
+        h = duration / p["nstep"]
+        if not math.isclose(h, p["dt"], rel_tol=1e-9):
+            where += f": {p['nstep']} steps of {h * 1e3:.3g} ms"
+    return where
+
+
+# MuJoCo's settings that act in a sweep, in this order (the rest of the session's record: gravity, damping, the
+# mapping's own numbers, is the scene's)
+SETTING_KEYS = ("integrator", "contact", "cone", "condim", "solref", "solimp", "contact_time", "contact_time_from",
+                "impratio", "solver", "iterations", "tolerance", "noslip_iterations")
+
+
+def mujoco_settings(session):
+    """The settings of ``SETTING_KEYS`` a compiled MuJoCo model runs with, from its session's record."""
+    return {k: session.settings[k] for k in SETTING_KEYS if session.settings.get(k) is not None}
+
+
+def engine_settings(scene, engines):
+    """{configuration: {setting: value}}: what each MuJoCo configuration of the sweep of ``scene`` ran with, read
+    from the compiled model's session at the scene's step (``sweep.MujocoCRun``: the options the sweep passes,
+    the contact time held); pybullet's configurations by the options the sweep passes them."""
+    out = {}
+    for config, options, _ in sweep.engine_configurations(scene, engines):
+        if config.engine == "mujoco":
+            out[config.label] = mujoco_settings(sweep.MujocoCRun(scene, scene.dt, **options).session)
+        else:
+            out[config.label] = {"bodies": options.get("bodies", "multibody"), **options.get("settings", {})}
+    return out
+
+
+def _bench_settings(scene, integrator):
+    """What ``validation.bench`` runs MuJoCo with on ``scene``: the adapter's session at the scene's dt with
+    ``integrator`` and every other setting at the adapter's default (``bench._MujocoSteps``)."""
+    from ..engines import mujoco_adapter
+
+    session = mujoco_adapter.Session(scene, scene.model(), scene.initial_state(), dt=scene.dt, integrator=integrator)
+    return ", ".join(f"{k}={_value(v)}" for k, v in mujoco_settings(session).items())
+
+
+def _value(v):
+    if isinstance(v, (list, tuple)):
+        return "(" + ", ".join(_value(x) for x in v) + ")"
+    return f"{v:g}" if isinstance(v, float) else str(v)
+
+
+def _settings_table(settings):
+    """The engine configurations' settings, one row each."""
+    if not settings:
+        return []
+    rows = [[label, ", ".join(f"{k}={_value(v)}" for k, v in values.items()) or "the adapter's defaults"]
+            for label, values in settings.items()]
+    return ["Each engine configuration's settings at the scene's step (MuJoCo: as its compiled model ran them, from "
+            "the session the sweep times; pybullet: the options the sweep passes, every other setting as "
+            "`rigid compare` sets it, listed in the section \"Contact scenes in MuJoCo and pybullet\"):", "",
+            *md_table(["configuration", "settings"], rows), ""]
 
 
 def _time(p):
@@ -73,16 +141,18 @@ def _timing_table(result):
     pts = [p for p in result["points"] if p.get("timed") == "C" and p.get("dt") == min(result["dts"])]
     if not pts:
         return []
-    rows = [[p["method"], f"{p['dt']:g}", f"{p['nstep']}", timing.format_seconds(sweep.timing_of(p)),
-             timing.format_seconds(sweep.timing_of(p, "loop_")), f"{p['loop_seconds'] / p['seconds']:.0f}×"]
+    duration = result.get("duration")
+    rows = [[p["method"], f"{p['dt']:g}", f"{p['nstep']}", "—" if duration is None else f"{duration:g}",
+             timing.format_seconds(sweep.timing_of(p)), timing.format_seconds(sweep.timing_of(p, "loop_")),
+             f"{p['loop_seconds'] / p['seconds']:.0f}×"]
             for p in pts]
     return ["MuJoCo at the scene's step, the two ways it was timed: **C** is `mujoco.mj_step(m, d, nstep)` on the "
             "compiled model over the same steps, no state read (the diagram's time); **Python loop** is the "
             "adapter's session (`validation.engines.run`), one `mj_step` per step from Python and every output "
             "state read and converted (what the errors were measured on; the C run ends in the same state, bit "
             "for bit).", "",
-            *md_table(["configuration", "dt [s]", "steps", "C: mj_step × nstep", "Python loop of the adapter",
-                       "loop / C"], rows), ""]
+            *md_table(["configuration", "dt [s]", "steps", "simulated [s]", "C: mj_step × nstep",
+                       "Python loop of the adapter", "loop / C"], rows), ""]
 
 
 def _paragraph(result):
@@ -98,8 +168,10 @@ def _paragraph(result):
     ours, theirs = _fastest(pts, key, target, "reference"), _fastest(pts, key, target, "engine")
     text = [f"Each point is one method at one step: its wall time (x) and {what} (y)."]
     if ours:
-        text.append(f"The fastest of ours within {target:.0e} is {ours['method']} ({_where(ours)}, {_time(ours)})")
-        text.append(f"and of the engines {theirs['method']} ({_where(theirs)}, {_time(theirs)})." if theirs
+        duration = result.get("duration")
+        text.append(f"The fastest of ours within {target:.0e} is {ours['method']} ({_where(ours, duration)}, "
+                    f"{_time(ours)})")
+        text.append(f"and of the engines {theirs['method']} ({_where(theirs, duration)}, {_time(theirs)})." if theirs
                     else "and no engine configuration reaches it at the steps swept.")
     single = sum(1 for p in pts if p.get("runs") == 1 and not p.get("diverged"))
     if single:
@@ -138,16 +210,75 @@ def _paragraph(result):
     return " ".join(text)
 
 
-def _growth_table(result, per_body=False):
+def _growth_table(result, per_body=False, dt=None):
+    """µs per step (per body-step) of each method at each N, its ratio to MuJoCo, the slowest round beside the
+    minimum where ``validation.bench`` records it (``us_per_step_max``), and a last row of the steps each N ran
+    (and the time they simulate, ``dt`` given)."""
     counts = result["counts"]
     head = ["method"] + [f"N = {n}" for n in counts] + ["exponent (N ≥ 100)"]
+    digits = 2 if per_body else 1
+    slowest = result.get("us_per_step_max", {})
     rows = []
     for label, values in result["us_per_step"].items():
-        cells = [f"{(v / n if per_body else v):.{2 if per_body else 1}f} ({r:.2f}×)"
-                 for n, v, r in zip(counts, values, result["ratio"][label])]
+        top = slowest.get(label, [None] * len(values))
+        cells = [f"{(v / n if per_body else v):.{digits}f}"
+                 + ("" if m is None else f"–{(m / n if per_body else m):.{digits}f}") + f" ({r:.2f}×)"
+                 for n, v, m, r in zip(counts, values, top, result["ratio"][label])]
         e = result["exponent"][label]
         rows.append([label] + cells + ["—" if e != e else f"{e:.2f}"])
+    if result.get("steps"):
+        rows.append(["steps timed" + (" (simulated)" if dt else "")]
+                    + [f"{k}" + (f" ({k * dt:g} s)" if dt else "") for k in result["steps"]] + [""])
     return "\n".join(md_table(head, rows))
+
+
+def _spread_note(*results):
+    """What a bench table says of its spread: min–slowest round where ``validation.bench`` records it (a
+    ``us_per_step_max`` beside each ``us_per_step``), else that it does not."""
+    if results and all(r.get("us_per_step_max") for r in results):
+        return "each cell is the minimum–slowest of those rounds"
+    return ("`validation.bench` does not record the spread of those rounds: each cell is their minimum (the machine "
+            "and its load are named at the top of this section)")
+
+
+def race_and_sweep(sweeps, rows):
+    """Where the race's MuJoCo entry and the sweep's fastest MuJoCo point within the target name different steps,
+    why, from their own numbers: the steps each tries, the same error measure, and both C timings per step."""
+    text = []
+    for r in rows:
+        result, theirs = sweeps.get(r["scene"]), r.get("mujoco")
+        if result is None or theirs is None:
+            continue
+        best = _fastest(result["points"], "orientation_error", TARGET, "engine")
+        out_ms = r.get("output_dt", 0.0) * 1e3
+        rollout = race.per_step_us(theirs)
+        mj_step = race.per_step_us({"seconds": theirs.get("mj_step_seconds"), "nstep": theirs.get("mj_step_nstep")})
+        clocks = ""
+        if rollout is not None and mj_step is not None:
+            clocks = (f" Both time MuJoCo in C: on the race's model at its step, `mujoco.rollout` took {rollout:.2f} "
+                      f"µs per step and `mj_step(m, d, nstep)` (the sweep's call) {mj_step:.2f} µs, in the same run")
+            if best is not None and best.get("nstep"):
+                clocks += (f"; the sweep's point, timed earlier in the section: "
+                           f"{best['seconds'] / best['nstep'] * 1e6:.2f} µs per step")
+            clocks += "."
+        race_where = f"{theirs['method']} at dt = {theirs['dt']:g} ({theirs.get('nstep', '?')} steps)"
+        if best is None:
+            text.append(f"On {r['scene']} no engine point of the sweep reaches {TARGET:g} rad at the steps it tries; "
+                        f"the race's {race_where} does, at a step the sweep does not try.{clocks}")
+            continue
+        if best["method"] == theirs["method"] and best.get("nstep") == theirs.get("nstep"):
+            text.append(f"On {r['scene']} the sweep and the race agree: {race_where}.{clocks}")
+            continue
+        factors = ", ".join(f"{dt / min(result['dts']):g}" for dt in result["dts"])
+        text.append(
+            f"On {r['scene']} the sweep's fastest MuJoCo point within {TARGET:g} rad is {best['method']} "
+            f"({_where(best, result.get('duration'))}), the race's {race_where}: the race halves the {out_ms:g} ms "
+            f"output interval ({out_ms:g}, {out_ms / 2:g}, {out_ms / 4:g} ms, …), the sweep takes {factors} × the "
+            "scene's dt and splits each output interval into equal steps no longer than that, so neither tries the "
+            "other's winning step. The error is the same measure in both (the largest orientation angle against "
+            f"`exact` over the output samples).{clocks}")
+    return " ".join(text)
+
 
 
 CAPTION = {  # what to look at in each diagram
@@ -219,6 +350,7 @@ def section(progress):
         engines = ("mujoco", "pybullet") if "contact" in scene.effects else FREE_FLIGHT_ENGINES
         result = sweep.sweep(scene, engines=engines, repeats=SWEEP_REPEATS, methods=methods, budget=SWEEP_BUDGET,
                              progress=lambda m: progress(f"work-precision: {m}"))
+        result["settings"] = engine_settings(scene, engines) if "mujoco" in engines else {}
         data["sweeps"][name] = result
         look = CAPTION.get(name, "where each method's points fall against the slope guides") \
             + (_engine_span(result) if "quantity" in result else "")
@@ -235,7 +367,7 @@ def section(progress):
                                   f"{m} ({_why_undrawn(result, m)})" for m in left_out) if left_out else "")
                               + f". Remake: `rigid sweep {name} --out DIR`."))
         md += [f"### {name}", "", f"{{figure:work-precision-{name}}}", "", _paragraph(result), "",
-               *_timing_table(result),
+               *_timing_table(result), *_settings_table(result["settings"]),
                f"Remake: `rigid sweep {name} --out DIR` (JSON, CSV and this diagram).", ""]
 
     progress("work-precision: the accuracy race")
@@ -247,11 +379,14 @@ def section(progress):
            "(`mujoco.rollout`) from a compiled model, compilation excluded. Each method's step is halved from the "
            "output interval until it reaches the target or costs more than the best so far. `exact`'s own error "
            "is measured against an independent solve of Euler's equations (`validation.referee`). Each time is the "
-           f"minimum of {race.RACE_REPEATS} runs after a warm-up, with the spread; the ratio is of the minima.", ""]
-    md += (md_table(["scene", "ours", "MuJoCo", "ours / MuJoCo"],
-                       [[r["scene"], race._entry(r["ours"]), race._entry(r["mujoco"]),
+           f"minimum of {race.RACE_REPEATS} runs after a warm-up, with the spread; the ratio is of the minima. "
+           f"MuJoCo's settings: {_race_settings(rows)}.", ""]
+    md += (md_table(["scene", "simulated [s]", "ours", "MuJoCo", "ours / MuJoCo"],
+                       [[r["scene"], f"{r['duration']:g}", race._entry(r["ours"]), race._entry(r["mujoco"]),
                          "—" if r["ratio"] != r["ratio"] else f"{r['ratio']:.2f}×"] for r in rows]))
-    md += ["", "Remake: `rigid bench --only race`.", ""]
+    md += ["", "**The race and the sweep.** " + (race_and_sweep(data["sweeps"], rows) or
+                                                   "No scene is both raced and swept."), "",
+           "Remake: `rigid bench --only race`.", ""]
 
     progress("work-precision: free bodies beside mj_step")
     growth = bench.free_growth(counts=GROWTH_COUNTS, repeats=GROWTH_REPEATS,
@@ -265,9 +400,10 @@ def section(progress):
            "N = 1 … 10000 and fits it over 100 … 10000). Each figure in this and the next two tables is the "
            "minimum "
            f"of interleaved rounds ({GROWTH_REPEATS} here, {bench.GROWTH_REPEATS} for resting contact and the effects) "
-           "(`timing.interleaved_min`: every run in turn, so a slow spell of the machine hits all alike); "
-           "`validation.bench` does not record the spread of those rounds.", "",
-           _growth_table(growth), "", "Remake: `rigid bench --only growth`.", ""]
+           "(`timing.interleaved_runs`: every run in turn, so a slow spell of the machine hits all alike); "
+           f"{_spread_note(growth)}. MuJoCo here: {_bench_settings(bench.boxes_scene(1), 'euler')} (and RK4). The "
+           "last row gives the steps each N was timed over and the time they simulate.", "",
+           _growth_table(growth, dt=bench.boxes_scene(1).dt), "", "Remake: `rigid bench --only growth`.", ""]
 
     progress("work-precision: resting spheres and cubes beside MuJoCo")
     resting = bench.resting_growth(counts=RESTING_COUNTS, progress=lambda m: progress(f"work-precision: {m}"))
@@ -283,8 +419,9 @@ def section(progress):
            "one-contact islands in closed form and islands of one shape as one stack. What is left is numpy's "
            "per-call cost (it dominates for few bodies) and, for cubes, the least-squares solve of each "
            "four-corner island (see docs/performance.md).", "",
-           "Spheres:", "", _growth_table(resting, per_body=True), "",
-           "Cubes:", "", _growth_table(cubes, per_body=True), "",
+           f"MuJoCo here: {_bench_settings(bench.resting_scene(1), 'euler')}; {_spread_note(resting, cubes)}.", "",
+           "Spheres:", "", _growth_table(resting, per_body=True, dt=bench.resting_scene(1).dt), "",
+           "Cubes:", "", _growth_table(cubes, per_body=True, dt=bench.resting_scene(1, shape="box").dt), "",
            "Remake: `rigid bench --only resting`.", ""]
 
     progress("work-precision: what each effect costs")
@@ -293,12 +430,26 @@ def section(progress):
     md += ["### What each effect costs", "",
            f"The same {EFFECT_BODIES} spheres with one effect added at a time, `{bench.EFFECT_INTEGRATOR}` through "
            "`simulate`. A table given in the scene but not declared in `effects` is never read by the pipeline: "
-           "its row costs what free flight costs.", "",
+           f"its row costs what free flight costs. Each row is timed over {effects[0]['steps'] if effects else '—'} "
+           f"steps; {_spread_note(*effects)}.", "",
            "\n".join(md_table(["effects", "µs per step", "× free flight"],
-                               [[r["effects"], f"{r['us_per_step']:.1f}", f"{r['over_free_flight']:.2f}×"]
-                                for r in effects])),
+                               [[r["effects"], f"{r['us_per_step']:.1f}" + (f"–{r['us_per_step_max']:.1f}"
+                                                                              if r.get("us_per_step_max") else ""),
+                                 f"{r['over_free_flight']:.2f}×"] for r in effects])),
            "", "Remake: `rigid bench --only effects`.", ""]
     return Section(KEY, "What accuracy costs in time", "\n".join(md), figures, _finite(data))
+
+
+def _race_settings(rows):
+    """The settings MuJoCo's race entries ran with ("integrator=mujoco RK4, contact=disabled (every scene)"), or per
+    scene where they differ."""
+    texts = {r["scene"]: ", ".join(f"{k}={_value(v)}" for k, v in r["mujoco"].get("settings", {}).items())
+             for r in rows if r.get("mujoco")}
+    if not any(texts.values()):
+        return "not recorded"
+    if len(set(texts.values())) == 1:
+        return next(iter(texts.values())) + " (every scene)"
+    return "; ".join(f"{scene}: {t}" for scene, t in texts.items())
 
 
 def _finite(value):
