@@ -265,6 +265,36 @@ def test_metric_kinds_of_the_built_in_scenes(name, metric, kind):
     assert compare.metric_kinds(scene, [metric], f"reference {method}")[metric] == kind
 
 
+# Scenes whose whole motion is unique physics, so every metric of theirs is held against a closed form, whichever
+# method the reference's best run is (the exact flow, or rk4 where the exact flow refuses the scene):
+# sphere-roll — Coulomb friction on a sphere: it slips, then rolls at 5v₀/7 from t* = 2v₀/(7μg);
+# backspin-bounce — one bounce of a sphere in gross slip: the normal and tangential impulses do not couple on a
+#   sphere, and the friction is μ λ_n throughout, whatever the impact law;
+# boxes-edge-on-edge — one frictionless impact at one point (edge on edge), then free flight.
+UNIQUE_MOTION = ("sphere-roll", "backspin-bounce", "boxes-edge-on-edge")
+# Scenes where the reference's run is one contact law of several: a landing on several corners at once
+# (box-corner-drop, box-tipping's slide off the edge onto the floor), the touching cradle's simultaneous impact.
+LAW_MOTION = ("box-corner-drop", "box-tipping", "cradle-touching")
+
+
+@pytest.mark.parametrize("name, best", [("sphere-roll", "reference rk4"),  # its best: the exact flow refuses it
+                                        ("sphere-roll", "reference exact"), ("backspin-bounce", "reference exact"),
+                                        ("boxes-edge-on-edge", "reference exact")])
+def test_a_unique_motion_is_held_as_a_closed_form_in_every_metric(name, best):
+    assert name in UNIQUE_MOTION
+    scene = builtin.resolve(name)
+    metrics = [*compare.expected(scene, compare.CLOSED_FORMS[name]), *compare.CONTACT_METRICS]
+    kinds = compare.metric_kinds(scene, metrics, best)
+    assert set(kinds.values()) == {compare.CLOSED}, {m: k for m, k in kinds.items() if k != compare.CLOSED}
+
+
+@pytest.mark.parametrize("name", LAW_MOTION)
+def test_a_motion_of_our_law_is_not_called_closed_form_in_its_distances(name):
+    scene = builtin.resolve(name)
+    kinds = compare.metric_kinds(scene, ["COM vs best [m]", "orientation vs best [rad]"], "reference exact")
+    assert set(kinds.values()) == {compare.LAW}
+
+
 def test_text_table_of_rigid_compare_states_dt_kinds_and_settings():
     """``rigid compare``'s table (the reference rows only: no engine needed) has the same labels."""
     result = compare.compare(builtin.resolve("cradle-touching"), engines=())

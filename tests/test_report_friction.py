@@ -181,3 +181,84 @@ def test_friction_section_as_in_the_report(tmp_path):
     assert len(data["incline"]["runs"]) == len(friction.WORKLOAD.tilts_deg)
     assert {r["dt"] for r in data["tipping"]["runs"]} == set(friction.WORKLOAD.tipping_dts)
     assert data["tipping"]["order_clean"] == pytest.approx(1.0, abs=0.1)  # first order at a pivot
+
+
+# --- the figures: every line in its legend once, captions with the figure's own numbers (issue 24, items 7, 8) ---
+
+
+def _legend_of_each_panel(fig):
+    """[(panel title, labels of its lines, texts of its legend)] of every panel with a legend."""
+    out = []
+    for ax in fig.axes:
+        legend = ax.get_legend()
+        if legend is not None:
+            out.append((ax.get_title(), [ln.get_label() for ln in ax.get_lines()],
+                        [t.get_text() for t in legend.get_texts()]))
+    return out
+
+
+def _assert_every_line_once_in_its_legend(fig):
+    for title, lines, texts in _legend_of_each_panel(fig):
+        assert len(texts) == len(set(texts)), (title, texts)  # no label drawn twice
+        assert sorted(lines) == sorted(texts), (title, lines, texts)  # each line in the legend, each entry a line
+
+
+def test_the_tipping_figure_has_every_line_in_its_legend_once():
+    """Without a contact event in the pivot the error "before the first event" is the error at the end: one line,
+    one entry, labelled with the end's time (the figure drew it twice, the second labelled t_clean)."""
+    w = friction.Workload(tipping_dts=(2e-3, 1e-3), tipping_duration=0.04)
+    res, fig = friction._tipping(lambda what: None, w, friction.Checks())
+    assert not res["clean_differs"] and not any(r["events"] for r in res["runs"])
+    _assert_every_line_once_in_its_legend(fig)
+    _, right = fig.axes
+    labels = [ln.get_label() for ln in right.get_lines()]
+    assert [label for label in labels if f"t = {w.tipping_duration:g} s" in label] == [labels[0]]
+    assert not [label for label in labels if "before" in label]
+
+
+def test_with_a_contact_event_the_tipping_figure_adds_the_error_before_it_labelled_with_its_time():
+    """Made-up runs whose first contact event comes before the end: the second line is the error at the last sample
+    before it, and its label says that time, not the duration."""
+    dts = np.array([2e-3, 1e-3])
+    theta = np.linspace(0.0, 0.2, 20)
+    curves = {dt: (np.linspace(0.0, 0.1, 20), theta, np.sqrt(theta), np.sqrt(theta)) for dt in dts}
+    res = {"duration": 0.1, "t_clean": 0.07, "order": 1.3, "order_clean": 1.0, "clean_differs": True}
+    fig = friction._tipping_figure(curves, np.sqrt, dts, 4e-3 * dts / dts[0], 2e-3 * dts / dts[0], res)
+    _assert_every_line_once_in_its_legend(fig)
+    _, right = fig.axes
+    labels = [ln.get_label() for ln in right.get_lines()]
+    assert len(labels) == 3 and "t = 0.1 s" in labels[0] and "order 1.30" in labels[0]
+    assert "t = 0.07 s, before any contact event" in labels[1] and "order 1.00" in labels[1]
+
+
+def test_each_friction_figure_caption_says_what_to_look_at(small_report):
+    _, text, _ = small_report
+    for name in FIGURES:
+        caption = text[text.index(f"![{name}](figures/{name}.png)"):].split("\n\n")[1]
+        assert "look at" in caption, (name, caption)
+
+
+def test_the_captions_quote_the_figures_own_numbers():
+    """Made-up results: the incline's count of tilts under the tolerance, the tipping's rate errors and fitted order,
+    the resting displacement — each in its caption, as the results have them."""
+    tol = friction.TOL_ACCELERATION
+    inc = {"mu": 0.3, "boundary_deg": 16.7, "max_relative_error_slide": 3 * tol, "max_acceleration_stick": 2e-18,
+           "runs": [{"slides": True, "relative_error": 3 * tol, "absolute_error": 1.0},
+                    {"slides": True, "relative_error": 1e-15, "absolute_error": 1e-15},
+                    {"slides": False, "relative_error": None, "absolute_error": 2e-18},
+                    {"slides": False, "relative_error": None, "absolute_error": 0.0}]}
+    text = friction.incline_caption(inc)
+    assert "3 of the 4 tilts under the dashed tolerance" in text and "at most 3.0e-04 relative" in text
+
+    tp = {"duration": 0.16, "order": 0.987, "clean_differs": False, "t_clean": 0.16, "order_clean": 0.987,
+          "runs": [{"dt": 2e-3, "rate_error_end": 2.4e-3, "theta_end": 0.23},
+                   {"dt": 1e-3, "rate_error_end": 1.2e-3, "theta_end": 0.231}]}
+    text = friction.tipping_caption(tp)
+    assert "each of the 2 steps" in text and "θ = 0 … 0.231 rad" in text and "fitted 0.99" in text
+    assert "2.40e-03 at dt = 0.002 s, 1.20e-03 at dt = 0.001 s" in text and "before the first contact" not in text
+    tp.update(clean_differs=True, t_clean=0.12)
+    assert "at t = 0.12 s, before the first contact event" in friction.tipping_caption(tp)
+
+    rest = {"box-stack": {"runs": [{"integrator": "rk4", "duration": 10.0, "max_displacement": 3e-15},
+                                   {"integrator": "exact", "duration": 10.0, "max_displacement": 7e-15}]}}
+    assert "box-stack at most 7.0e-15 m in 10 s (exact" in friction.rest_caption(rest)

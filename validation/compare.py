@@ -130,11 +130,20 @@ LAW_SCENES = ("cradle-touching",)
 # differently for any difference at all); momentum is still conserved by every law.
 CHAOTIC_SCENES = ("billiard-break",)
 # Contact scenes whose best reference run is itself the closed-form motion (one frictionless impact at a time,
-# a flat landing, a body at rest or sliding straight): there the distance from the best is an error too. In
-# every other contact scene the best run follows our contact law, one of several.
+# a flat landing, a body at rest or sliding straight; the one edge–edge impact of boxes-edge-on-edge, a single
+# frictionless point; backspin-bounce's one bounce of a sphere in gross slip, where every Coulomb impact law gives
+# the same impulses: a sphere's normal and tangential parts do not couple, and the friction is μ λ_n throughout):
+# there the distance from the best is an error too. In every other contact scene the best run follows our
+# contact law, one of several (box-corner-drop's and box-tipping's later landings on several corners at once,
+# the touching cradle's simultaneous impact).
 BEST_IS_CLOSED_FORM = ("ball-drop", "bouncing-ball-05", "bouncing-ball-09", "elastic-ball", "box-flat-drop",
                        "box-resting", "box-stack", "incline-stick", "incline-slide", "incline-yawed",
-                       "box-slide-stop", "cradle-gaps", "bullet-wall")
+                       "box-slide-stop", "cradle-gaps", "bullet-wall", "boxes-edge-on-edge", "backspin-bounce")
+# Contact scenes whose best run is the scene's own integrator (the exact flow refuses them) and still the
+# closed-form motion: sphere-roll, the slip then rolling at 5v₀/7 of Coulomb friction on a sphere (unique), where
+# rk4 integrates the slip's constant forces exactly and cuts the stick inside its step (x to 1e-13 m, the turn
+# to 2e-8 rad of the closed form; the friction section measures v and ω r to 1e-13).
+OWN_BEST_IS_CLOSED_FORM = ("sphere-roll",)
 CONTACT_METRICS = ("COM vs best [m]", "orientation vs best [rad]", "energy change [J]", "penetration [m]")
 
 
@@ -158,10 +167,12 @@ def metric_kinds(scene, metrics, best):
     """{metric: reference kind} for every metric of a ``scene``'s rows (``metrics``: their names), ``best`` the
     reference's best method. Closed-form quantities are CLOSED (LAW in LAW_SCENES); the distances from the
     best are CLOSED where the best is the unique motion (free flight: the exact flow, or with damping the
-    adaptive solution at rtol 1e-12; contact scenes in BEST_IS_CLOSED_FORM), CHAOTIC in CHAOTIC_SCENES, else
+    adaptive solution at rtol 1e-12; contact scenes in BEST_IS_CLOSED_FORM with the exact flow as their best, and
+    those in OWN_BEST_IS_CLOSED_FORM whichever it is), CHAOTIC in CHAOTIC_SCENES, else
     LAW; the energy change is CLOSED (nothing adds energy: ≤ 0, or = 0 where ``conserves_energy``), and so is
     the penetration (rigid bodies: 0)."""
-    exact_best = "contact" not in scene.effects or (best == "reference exact" and scene.name in BEST_IS_CLOSED_FORM)
+    exact_best = ("contact" not in scene.effects or (best == "reference exact" and scene.name in BEST_IS_CLOSED_FORM)
+                  or scene.name in OWN_BEST_IS_CLOSED_FORM)
     vs_best = CHAOTIC if scene.name in CHAOTIC_SCENES else CLOSED if exact_best else LAW
     out = {}
     for m in metrics:

@@ -37,8 +37,9 @@ METHOD_COLORS = {
     "mujoco defaults": "slategray", "mujoco rk4": "deeppink", "mujoco euler": "navy",
     "mujoco implicitfast": "teal", "mujoco rk4 pyramidal": "orchid",
     # pybullet's configurations
-    "pybullet defaults": "darkkhaki", "pybullet": "goldenrod", "pybullet maximal": "maroon",
-    "pybullet exact-eps": "olive",
+    # (defaults, pybullet, exact-eps at least ΔE 38 apart in CIELAB from each other and every other colour here)
+    "pybullet defaults": "darkkhaki", "pybullet": "darkviolet", "pybullet maximal": "maroon",
+    "pybullet exact-eps": "lightsalmon",
 }
 SPARE_COLORS = ("tab:gray", "tab:olive", "tab:pink", "darkcyan", "indigo")  # for a label not in the table
 REFERENCE_EVENTS_COLOR = "0.8"  # the reference's impacts, drawn as ticks behind the data
@@ -140,7 +141,7 @@ def _quantity(result, scene):
     if kind in ("slide-stop", "roll", "cradle", "rebound"):
         return f"speed of {scene.bodies[i].name} [m/s]", lambda tr: np.linalg.norm(tr.p[:, i] / tr.m[i], axis=-1), False
     if "contact" in scene.effects:
-        return f"height of {scene.bodies[i].name} [m]", lambda tr: tr.x[:, i, 2], False
+        return f"height of {scene.bodies[i].name}'s centre [m]", lambda tr: tr.x[:, i, 2], False
     best = result["rows"][0]["traj"]
     return "orientation vs the reference's best [rad]", lambda tr: np.maximum(
         rotation_angle_between(tr.R[:, i], best.R[:, i]), PLOT_FLOOR), True
@@ -149,10 +150,23 @@ def _quantity(result, scene):
 EMPTY_PANEL = 1e-12  # rad/s: a panel of |ω| whose every line stays below this shows nothing (dropped)
 
 
+LONE_DOT = 3  # points: the marker of a sample alone between two breaks (the reference's)
+LONE_DOT_ENGINE = 1.5  # points, and light (ENGINE_DOT_ALPHA): an engine's lone samples are every sample inside its
+ENGINE_DOT_ALPHA = 0.35  # soft contact (hundreds on elastic-ball), which at full size would hide the lines
+
+
 def _dots(kw, y):
-    """``kw`` with a marker on each sample a break leaves alone (an impact within the first output interval)."""
+    """``kw`` with a marker on each sample a break leaves alone (an impact within the first output interval): the
+    reference's at LONE_DOT, an engine's (dashed) small and light."""
     alone = isolated(y)
-    return {**kw, "marker": "o", "ms": 3, "markevery": alone} if alone else kw
+    if not alone:
+        return kw
+    if kw.get("ls") == "--":
+        from matplotlib.colors import to_rgba
+
+        return {**kw, "marker": "o", "ms": LONE_DOT_ENGINE, "markevery": alone, "mec": "none",
+                "mfc": to_rgba(kw["color"], ENGINE_DOT_ALPHA)}
+    return {**kw, "marker": "o", "ms": LONE_DOT, "markevery": alone}
 
 
 # More flights than this between the reference's impacts, each wider than VISIBLE_FLIGHT of the run, fill a

@@ -33,9 +33,10 @@ LOOK_FOR = {
     "billiard-break": "the energy each configuration loses over the break and the cue ball's height staying on "
                       "the table, not the distance between the lines (the break is chaotic: runs part after the "
                       "first contacts)",
-    "bouncing-ball-05": "the apexes falling by ε² = 0.25 per bounce, the energy falling in steps at the grey impact "
-                        "times only, and the ball at rest after t∞ = 1.285 s (no jitter, no sinking)",
-    "bouncing-ball-09": "the apexes falling by ε² = 0.81 per bounce over the run, and where the engines' bounces "
+    "bouncing-ball-05": "the apexes falling by ε² = {eps2:.4g} per bounce, the energy falling in steps at the grey "
+                        "impact times only, and the ball at rest after t∞ = t₁(1 + ε)/(1 − ε) = {t_inf:.4g} s (no "
+                        "jitter, no sinking)",
+    "bouncing-ball-09": "the apexes falling by ε² = {eps2:.4g} per bounce over the run, and where the engines' bounces "
                         "drift off the grey impact times of the reference",
     "box-corner-drop": "the first corner impact, the energy never rising between impacts, and |ω| after each impact "
                        "until the box rests on a face",
@@ -49,16 +50,17 @@ LOOK_FOR = {
                  "the stack (energy lost)",
     "box-tipping": "the height of the box while it pivots over its edge and falls, and the energy never rising",
     "boxes-edge-on-edge": "the upper box's height and |ω| across the edge–edge impact (|ω| jumps at the impact "
-                          "instant) and the energy lost in it (ε = 0.7: (1 − ε²) of the normal part)",
-    "bullet-wall": "the speed at the impact at 5 ms: a configuration whose speed never changes let the ball tunnel "
-                   "through the wall",
+                          "instant) and the energy lost in it (ε = {eps:g}: (1 − ε²) of the normal part)",
+    "bullet-wall": "the speed at the impact (the grey tick): a configuration whose speed never changes let the ball "
+                   "tunnel through the wall",
     "cradle-gaps": "the speed of ball 1 (the struck one) falling to zero at its impact, as an instant in the "
                    "reference, and the energy kept (ε = 1) while the impacts pass along the row",
     "cradle-touching": "the speed of ball 1 after the simultaneous impact (the reference's impacts in rounds are one "
                        "law of several: a difference is not an error) and the energy kept",
-    "elastic-ball": "the height of each apex staying at 1 m over the 200 bounces and the energy staying constant: "
-                    "a line that climbs gains energy at the impacts (MuJoCo's dips are samples inside its soft "
-                    "contact, whose spring energy T + V leaves out)",
+    "elastic-ball": "the centre's height at each apex staying at {apex_centre:.4g} m (the bottom's {h0:.4g} m above "
+                    "the plane, the tables' \"bottom apex\", plus the radius {offset:g} m) and the energy staying "
+                    "constant: a line that climbs gains energy at the impacts (MuJoCo's dips are samples inside its "
+                    "soft contact, whose spring energy T + V leaves out)",
     "incline-slide": "the distance downhill growing as ½ a t² with a = g(sin θ − μ cos θ), the energy falling "
                      "by the friction work μ m g cos θ times that distance, and |ω|, which should stay 0",
     "incline-stick": "the drift from the start (log axis): static friction should hold the box, soft friction lets it "
@@ -70,14 +72,85 @@ LOOK_FOR = {
 }
 
 
+def scene_facts(scene):
+    """The scene's own numbers a LOOK_FOR entry quotes ({eps}, {eps2}; for a drop {h0}, {offset}, {apex_centre},
+    {t_inf}), computed from the scene, never typed in: ε, ε², the bottom's drop height h₀ and its depth below the
+    centre (m), the centre's apex at ε = 1 (plane + offset + h₀, m) and the time the bounces accumulate,
+    t∞ = t₁(1 + ε)/(1 − ε) with t₁ = √(2h₀/g) (s)."""
+    facts = {"eps": float(scene.contact.restitution), "eps2": float(scene.contact.restitution) ** 2}
+    if compare.CLOSED_FORMS.get(scene.name) == "drop":
+        _, h0, g, eps, offset, plane_z = drop_geometry(scene)
+        t1 = math.sqrt(2.0 * h0 / g)
+        facts.update(h0=h0, offset=offset, apex_centre=plane_z + offset + h0,
+                     t_inf=t1 * (1.0 + eps) / (1.0 - eps) if eps < 1.0 else float("inf"))
+    return facts
+
+
+def _value(v, digits=4):
+    return "never (no free flight)" if v != v else f"{v:.{digits}g}"
+
+
+def in_numbers(result, scene):
+    """What the figure's lines come to in this run, from its rows (the table's numbers): the closed-form (or our
+    law's) quantity the engines miss most, with the closest and the farthest configuration; E(t) − E(0) at the
+    end, the reference's and the engines' range; and for contact the largest |ω| of the first moving body, where
+    its panel is drawn. "" without engine rows."""
+    import numpy as np
+
+    from ..compare import _moving
+
+    engines = [r for r in result["rows"] if r["engine"] != "reference"]
+    if not engines:
+        return ""
+    ref = result["rows"][0]
+    kinds = result.get("kinds", {})
+    said = []
+
+    def value(row, metric):  # NaN (or None, once serialised): the quantity was not found
+        v = row["metrics"].get(metric)
+        return float("nan") if v is None else v
+
+    def miss(v, exp, scale):  # as the table of worst failures counts it: a quantity never found is 100 %
+        return 1.0 if v != v else abs(v - exp) / scale
+
+    misses = {metric: sorted((miss(value(r, metric), exp, _scale(scene, metric, exp)), value(r, metric), r["label"])
+                             for r in engines if metric in r["metrics"])
+              for metric, exp in result["expected"].items() if kinds.get(metric, compare.CLOSED) != compare.CHAOTIC}
+    misses = {metric: m for metric, m in misses.items() if m}
+    if misses:
+        metric = max(misses, key=lambda k: misses[k][-1][0])  # the quantity the engines miss most
+        kind = "closed form" if kinds.get(metric, compare.CLOSED) == compare.CLOSED else "our law"
+        (_, best, best_label), (_, worst, worst_label) = misses[metric][0], misses[metric][-1]
+        said.append(f"{metric.split(' [')[0]}: {kind} {_value(result['expected'][metric])}, the reference "
+                    f"{_value(value(ref, metric))}, closest {best_label} {_value(best)}, "
+                    f"farthest {worst_label} {_value(worst)}")
+    energy = sorted((r["metrics"]["energy change [J]"], r["label"]) for r in engines)
+    (low, low_label), (high, high_label) = energy[0], energy[-1]
+    said.append(f"E − E(0) at the end (closed form {result.get('energy', '≤ 0')} J): the reference "
+                f"{ref['metrics']['energy change [J]']:+.3g} J, "
+                + (f"every engine {low:+.3g} J" if f"{low:+.3g}" == f"{high:+.3g}" else
+                   f"the engines from {low:+.3g} J ({low_label}) to {high:+.3g} J ({high_label})"))
+    if "contact" in scene.effects and all("traj" in r for r in result["rows"]):
+        i = _moving(scene)[0]
+        spin = {r["label"]: float(np.nanmax(np.linalg.norm(r["traj"].omega()[:, i], axis=-1)))
+                for r in result["rows"]}
+        top = max((label for label in spin if label != ref["label"]), key=spin.get)
+        if max(spin.values()) > plots.EMPTY_PANEL:
+            said.append(f"the largest |ω|: the reference {spin[ref['label']]:.3g} rad/s, {top} {spin[top]:.3g} rad/s")
+    return "In this run — " + "; ".join(said) + "."
+
+
 def caption(scene, result=None):
-    """The figure's caption: what to look at, the span it shows (the whole run, or the first panel's window:
+    """The figure's caption: what to look at (LOOK_FOR, its numbers the scene's: ``scene_facts``), what the lines
+    come to in this run (``in_numbers``), the span it shows (the whole run, or the first panel's window:
     ``plots.window``), the lone dots it draws (``plots.lone_samples``: what they are), and how to remake it."""
     look = LOOK_FOR.get(scene.name)
     if look is None:
         d = " ".join((scene.description or "").split())
         look = d[d.find("Look for:") + len("Look for:"):].strip().rstrip(".") if "Look for:" in d else \
             "each configuration against the reference"
+    else:
+        look = look.format(**scene_facts(scene))
     span = plots.window(result, scene) if result is not None else None
     where = (f"The whole run, t = 0 … {scene.duration:g} s" if span is None else
              f"The first panel shows t = {span[0]:.4g} … {span[1]:.4g} s only, the last {span[2]} of the reference's "
@@ -93,7 +166,8 @@ def caption(scene, result=None):
              "checks), where T + V leaves out the energy the contact stores, so E dips"] * bool(engines)
             + ["the reference: samples between impacts less than one output interval apart, where the bounces "
                "accumulate"] * any(label.startswith("reference") for label in lone)) + "."
-    return (f"{scene.name}: look at {look}. {where}; the reference solid, "
+    numbers = in_numbers(result, scene) if result is not None else ""
+    return (f"{scene.name}: look at {look}. " + (numbers + " " if numbers else "") + f"{where}; the reference solid, "
             "engines dashed, each configuration in its colour of every figure; velocities, energy and |ω| break at "
             f"each impact (an instant).{dots} Remake: `rigid compare {scene.name} --out DIR`.")
 
@@ -233,11 +307,7 @@ def findings(results, steps=None, damping=None):
             "avoids (by symmetry the closed form stays flat); MuJoCo's joint solve keeps it flat "
             f"({sci(g('box-flat-drop', 'mujoco rk4', 'orientation vs best [rad]'))} rad).")
     if "bullet-wall" in results:
-        tunnel = [label for label in ("mujoco rk4", "pybullet") if g("bullet-wall", label, "tunnelled") == 1.0]
-        add("both", f"**Tunnelling.** A 1 cm ball at 100 m/s against a 1 cm wall at dt = 1e-2: "
-            + (", ".join(tunnel) + " let it pass through" if tunnel else "neither lets it pass")
-            + " (no continuous collision detection by default); the reference's time of impact finds "
-            "the hit at 5 ms.")
+        add("both", tunnelling_finding(results["bullet-wall"], g))
     if "cradle-gaps" in results:
         add("both", "**Newton's cradle.** With 1 mm gaps and ε = 1 the impacts come one pair at a time and the "
             "last ball should leave at 1 m/s (closed form); "
@@ -272,6 +342,38 @@ def findings(results, steps=None, damping=None):
             f"{g('ball-drop', 'mujoco rk4', 'penetration [m]') * 1e3:.1f} mm into the plane: what the contact "
             "does shows in the apexes and the penetration.")
     return out
+
+
+def tunnelling(result):
+    """(the engine configurations whose "tunnelled" is 1, those whose is 0) in bullet-wall's table ``result``, in
+    its row order: the rows the tunnelling finding names."""
+    engine_rows = [r for r in result["rows"] if r["engine"] != "reference"]
+    through = [r["label"] for r in engine_rows if r["metrics"].get("tunnelled") == 1.0]
+    held = [r["label"] for r in engine_rows if r["metrics"].get("tunnelled") == 0.0]
+    return through, held
+
+
+def tunnelling_finding(result, g=None):
+    """The tunnelling finding, from bullet-wall's own table: it names exactly the configurations that let the
+    ball pass (``tunnelling``), those that stop it, and when the reference finds the hit (its first contact
+    event, if the rows carry their trajectories). ``g``: ``findings``' quoting reader (each number quoted)."""
+    through, held = tunnelling(result)
+    if g is not None:  # the finding quotes every row's verdict
+        for label in through + held:
+            g("bullet-wall", label, "tunnelled")
+    n = len(through) + len(held)
+    dt = result.get("dt")
+    said = (f"every engine configuration, all {n} ({', '.join(through)}), lets it pass through" if through and not held
+            else f"{len(through)} of the {n} engine configurations ({', '.join(through)}) let it pass through, "
+                 f"{', '.join(held)} stop{'s' * (len(held) == 1)} it" if through
+            else f"none of the {n} engine configurations lets it pass")
+    ref = next((r for r in result["rows"] if r["engine"] == "reference"), None)
+    events = getattr(ref.get("traj"), "events", None) if ref is not None else None
+    hit = next((e.time for e in events or () if getattr(e, "classification", "colliding") == "colliding"), None)
+    return ("**Tunnelling.** A 1 cm ball at 100 m/s against a 1 cm wall"
+            + (f" at dt = {dt:g} s" if dt else "") + f": {said} (no continuous collision detection by default, "
+            "the step jumps the wall); the reference's time of impact finds the hit"
+            + (f" at {hit * 1e3:.3g} ms." if hit is not None else "."))
 
 
 MOMENTUM_KEPT = 1e-9  # N s: conserved (round-off over the break's impacts is ~1e-16 N s)

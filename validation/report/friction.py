@@ -452,11 +452,13 @@ def _rolling(progress, w, checks):
     ax.set_ylabel("[m/s]")
     ax.set_title(f"sphere-roll: v₀ = {v0:g} m/s, μ = {mu:g}", fontsize=9)
     ax.legend(fontsize=7, loc="center right")
-    for dt, (tt, v, wr) in curves.items():
+    for (dt, (tt, v, wr)), marker in zip(curves.items(), ".x+1"):  # every run rk4's: in its colour, a marker per dt
         vc = np.where(tt < closed["t_star"], v0 - mu * g * tt, closed["v_roll"])
         wc = np.where(tt < closed["t_star"], 2.5 * mu * g * tt, closed["v_roll"])
-        axe.semilogy(tt, np.maximum(np.abs(v - vc), PLOT_FLOOR), ".-", ms=3, lw=0.6, label=f"|v − closed|, dt = {dt:g} s")
-        axe.semilogy(tt, np.maximum(np.abs(wr - wc), PLOT_FLOOR), ".--", ms=3, lw=0.6, label=f"|ω r − closed|, dt = {dt:g} s")
+        axe.semilogy(tt, np.maximum(np.abs(v - vc), PLOT_FLOOR), "-", marker=marker, ms=3, lw=0.6,
+                     color=COLORS["rk4"], label=f"|v − closed|, dt = {dt:g} s")
+        axe.semilogy(tt, np.maximum(np.abs(wr - wc), PLOT_FLOOR), "--", marker=marker, ms=3, lw=0.6,
+                     color="0.45", label=f"|ω r − closed|, dt = {dt:g} s")
     axe.axvline(closed["t_star"], color="grey", ls=":", lw=1)
     axe.set_xlabel("t [s]")
     axe.set_ylabel("error [m/s]")
@@ -667,7 +669,8 @@ def _tipping(progress, w, checks):
     order, order_clean = fitted_order(errs), fitted_order(errs_clean)
     res = {"rho": rho, "phi0": phi0, "I_e": I_e, "mu": mu, "edge_x": edge_x, "top_z": top_z,
            "duration": w.tipping_duration, "runs": rows, "order": order, "t_clean": min(r["t_clean"] for r in rows),
-           "order_clean": order_clean}
+           "order_clean": order_clean,
+           "clean_differs": bool(firsts)}  # a contact event before the end: the error before it is another fit
     for row in rows:
         at_1ms = abs(row["dt"] - 1e-3) < 1e-12
         checks.add("tipping", f"θ̇ at t = {w.tipping_duration:g} s, dt = {row['dt']:g} s", "energy curve θ̇(θ)",
@@ -681,28 +684,38 @@ def _tipping(progress, w, checks):
                        row["circle_error_max"], TOL_PIVOT_CIRCLE, "m")
     checks.add("tipping", f"order of the rate error at t = {w.tipping_duration:g} s ({len(rows)} steps)",
                "1 (velocity-level contact at a pivot)", 1.0, order, abs(order - 1.0), None, "")
-    checks.add("tipping", f"order of the rate error at t = {res['t_clean']:g} s, before any contact event",
-               "1 (velocity-level contact at a pivot)", 1.0, order_clean, abs(order_clean - 1.0), None, "")
+    if res["clean_differs"]:
+        checks.add("tipping", f"order of the rate error at t = {res['t_clean']:g} s, before any contact event",
+                   "1 (velocity-level contact at a pivot)", 1.0, order_clean, abs(order_clean - 1.0), None, "")
+    return res, _tipping_figure(curves, rate, dts, errs, errs_clean, res)
 
+
+def _tipping_figure(curves, rate, dts, errs, errs_clean, res):
+    """Left: θ̇(θ) of each step (rk4's colour, a marker per dt) against the energy curve. Right: the rate error at
+    the end against dt with a slope-1 guide, and the error at ``res["t_clean"]``, the last sample before any
+    run's first contact event, only where that is before the end (``res["clean_differs"]``: else it is the same
+    line, and one label would be drawn twice)."""
     fig, (ax, axc) = plt.subplots(1, 2, figsize=(10, 3.6))
     th = np.linspace(0.0, max(float(np.max(c[1])) for c in curves.values()) * 1.05, 400)
     ax.plot(th, rate(th), color="k", lw=1, label="½ J_e θ̇² = m g ρ (cos φ₀ − cos(φ₀ + θ))")
     for (dt, (_, theta, thdot, _)), marker in zip(curves.items(), "osx^"):
-        ax.plot(theta, thdot, marker, ms=3, mfc="none", label=f"rk4, dt = {dt:g} s")
+        ax.plot(theta, thdot, marker, ms=3, mfc="none", color=COLORS["rk4"], label=f"rk4, dt = {dt:g} s")
     ax.set_xlabel("θ [rad]")
     ax.set_ylabel("θ̇ [rad/s]")
-    ax.set_title(f"box-tipping: the pivot, first {w.tipping_duration:g} s", fontsize=9)
+    ax.set_title(f"box-tipping: the pivot, first {res['duration']:g} s", fontsize=9)
     ax.legend(fontsize=7)
-    axc.loglog(dts, errs, "o-", color=COLORS["rk4"], label=f"at t = {w.tipping_duration:g} s (order {order:.2f})")
-    axc.loglog(dts, errs_clean, "s--", mfc="none", color="tab:green",
-               label=f"at t = {res['t_clean']:g} s (order {order_clean:.2f})")
-    axc.loglog(dts, errs_clean[-1] * dts / dts[-1], ":", color="grey", label="slope 1")
+    axc.loglog(dts, errs, "o-", color=COLORS["rk4"], label=f"at the end, t = {res['duration']:g} s "
+               f"(order {res['order']:.2f})")
+    if res["clean_differs"]:
+        axc.loglog(dts, errs_clean, "s--", mfc="none", color=COLORS["rk4"],
+                   label=f"at t = {res['t_clean']:g} s, before any contact event (order {res['order_clean']:.2f})")
+    axc.loglog(dts, errs[-1] * dts / dts[-1], ":", color="grey", label="slope 1 (first order)")
     axc.set_xlabel("dt [s]")
     axc.set_ylabel("|θ̇/θ̇_closed − 1|")
     axc.set_title("the rate error against dt", fontsize=9)
     axc.legend(fontsize=7)
     fig.tight_layout()
-    return res, fig
+    return fig
 
 
 FALL_DT = 2e-3  # s: the whole fall (0.8 s); at 1e-3 the slide off the edge costs ~10 s of wall time
@@ -856,6 +869,79 @@ def _fall_figure(res, run, scene_box, table_size):
     return fig
 
 
+# --- the captions: what to look at in each figure, with the figure's own numbers (from its results) ----------
+
+
+def incline_caption(inc):
+    """friction-incline's caption, from ``_incline``'s results."""
+    runs = inc["runs"]
+    ok = sum(1 for r in runs if (r["relative_error"] if r["slides"] else r["absolute_error"]) <= TOL_ACCELERATION)
+    held = [r for r in runs if not r["slides"]]
+    return (f"Acceleration down the incline over the tilt θ (μ = {inc['mu']:g}): look at the points on the curve "
+            f"g(sin θ − μ cos θ) above tan θ = μ (dotted, θ = {inc['boundary_deg']:.2f}°) and on 0 below it, where "
+            f"friction holds the box. Right: their error, {ok} of the {len(runs)} tilts under the dashed tolerance "
+            f"{TOL_ACCELERATION:g}: at most {_e(inc['max_relative_error_slide'])} relative where it slides"
+            + (f", |a| ≤ {_e(inc['max_acceleration_stick'])} m/s² where it is held" if held else "")
+            + f" (round-off; exact zeros drawn at {PLOT_FLOOR:g}). Remake: {remake(KEY)}.")
+
+
+def isotropy_caption(iso):
+    """friction-isotropy's caption, from ``_isotropy``'s results."""
+    ok = sum(1 for r in iso["runs"] if abs(r["deviation"]) <= TOL_ISOTROPY)
+    return (f"Left: look at |a(ψ)/a(0) − 1| of the {iso['tilt_deg']:g}° incline turned by ψ about the vertical against "
+            f"the dashed tolerance {TOL_ISOTROPY:g}: {ok} of the {len(iso['runs'])} yaws under it, at most "
+            f"{_e(iso['max_deviation'])} (exact zeros drawn at {PLOT_FLOOR:g}); the circular cone has no preferred "
+            f"direction. Right: the measured a(ψ)/a(0), within {_e(iso['max_deviation'])} of 1, against a pyramid on "
+            f"the solver's contact frame, which would slide up to {100 * iso['pyramid_inscribed_max_this_frame']:.1f} % "
+            f"faster (inscribed) or {-100 * iso['pyramid_circumscribed_min_this_frame']:.1f} % slower (circumscribed), "
+            f"with cusps where the frame switches its axis (ψ = 45° + k·90°). Remake: {remake(KEY)}.")
+
+
+def rolling_caption(rol):
+    """friction-rolling's caption, from ``_rolling``'s results."""
+    worst = max(max(r["slide_speed_error"], r["slide_spin_error"],
+                    rol["v_roll"] * max(r["roll_speed_error"], r["roll_spin_error"])) for r in rol["runs"])
+    return (f"sphere-roll: look at v falling as v₀ − μgt from v₀ = {rol['v0']:g} m/s and ω r rising as (5/2)μgt "
+            f"until they meet at t* = 2v₀/(7μg) = {rol['t_star']:.4f} s (dotted), at 5v₀/7 = {rol['v_roll']:.4f} m/s, "
+            "then both constant: the sphere rolls. Right: the errors against the closed form, at most "
+            f"{_e(worst)} m/s at dt = " + " and ".join(f"{r['dt']:g}" for r in rol["runs"]) + " s"
+            + f" (round-off; exact zeros drawn at {PLOT_FLOOR:g}). Remake: {remake(KEY)}.")
+
+
+def stop_caption(st):
+    """friction-stop's caption, from ``_stop``'s results."""
+    return (f"box-slide-stop: look at |v| falling linearly from v₀ = {st['v0']:g} m/s to zero at v₀/(μg) = "
+            f"{st['t_stop']:.4f} s (dotted) and staying 0: "
+            + "; ".join(f"{r['integrator']} stops at {r['t_stop']:.6f} s ({_e(r['time_relative_error'])} relative off "
+                        f"it) and moves {_e(r['drift_after_stop'])} m after" for r in st["runs"])
+            + f". Remake: {remake(KEY)}.")
+
+
+def rest_caption(rest):
+    """friction-rest's caption, from ``_at_rest``'s results."""
+    said = []
+    for scene_name, res in rest.items():
+        worst = max(res["runs"], key=lambda r: r["max_displacement"])
+        said.append(f"{scene_name} at most {_e(worst['max_displacement'])} m in {worst['duration']:g} s "
+                    f"({worst['integrator']}; tolerance {TOL_STACK if scene_name == 'box-stack' else TOL_STICK:g} m)")
+    return ("Displacement of each box of box-stack and of the box held on the incline (incline-stick): look at the "
+            "lines against their dashed tolerance: " + ", ".join(said) + f" (exact zeros drawn at {PLOT_FLOOR:g}). "
+            f"Remake: {remake(KEY)}.")
+
+
+def tipping_caption(tp):
+    """friction-tipping's caption, from ``_tipping``'s results."""
+    runs = sorted(tp["runs"], key=lambda r: r["dt"])
+    theta = max(r["theta_end"] for r in runs)
+    return (f"box-tipping: look at the points of each of the {len(runs)} steps lying on the energy curve θ̇(θ) over "
+            f"the pivot's first {tp['duration']:g} s (θ = 0 … {theta:.3f} rad). Right: the rate error at the end "
+            f"falling with dt at first order (fitted {tp['order']:.2f}, the dotted slope 1): "
+            + ", ".join(f"{_e(r['rate_error_end'], 2)} at dt = {r['dt']:g} s" for r in reversed(runs))
+            + (f"; dashed, at t = {tp['t_clean']:g} s, before the first contact event (order {tp['order_clean']:.2f})"
+               if tp["clean_differs"] else "")
+            + f". Remake: {remake(KEY)}.")
+
+
 # --- the subsections: each runs its measurement, then writes its text -----------------------------
 
 
@@ -894,9 +980,7 @@ def incline(progress, w, g):
         ["max \\|ω\\| [rad/s]", _e(inc["max_omega"]), "—", "—"],
         ["colliding events (restitution never acts)", inc["colliding_events"], "0", _verdict(inc["colliding_events"] == 0)],
     ]) + ["", "{figure:friction-incline}", ""]
-    figure = Figure("friction-incline", fig, f"Acceleration down the incline over the tilt θ (μ = {inc['mu']:g}), "
-                    "measured (points) against g(sin θ − μ cos θ) above tan θ = μ (dotted) and 0 below; right: its "
-                    f"error. Remake: {remake(KEY)}.")
+    figure = Figure("friction-incline", fig, incline_caption(inc))
     return _part("incline", "The incline: acceleration over the tilt", md, [figure], inc, checks)
 
 
@@ -938,15 +1022,15 @@ def isotropy(progress, w, g):
     ]
     cone, cone_seconds = timed(_cone_figure, iso["mu"])
     iso["cone_figure_seconds"] = cone_seconds
-    figure = Figure("friction-isotropy", fig, "Left: |a(ψ)/a(0) − 1| of the 30° incline turned by ψ about the "
-                    f"vertical (round-off zeros clipped at {PLOT_FLOOR:g}). Right: a(ψ)/a(0) measured against the "
-                    f"closed form for two friction pyramids on the solver's contact frame. Remake: {remake(KEY)}.")
+    figure = Figure("friction-isotropy", fig, isotropy_caption(iso))
+    diagonal = math.radians(CONE_SLIP_DEG)
     cone_figure = Figure("friction-cone", cone, "The circular cone we solve with against MuJoCo's pyramid, drawn "
                          f"from their formulas (μ = {iso['mu']:g}, no engine run). Left: the forces each admits. "
-                         "Right: cut at f_n = 1, with the friction each opposes a slip on the diagonal with: look "
-                         "for the red arrow stopping short of the circle (1/√2 of the cone's friction: MuJoCo's "
-                         "default slides faster there) and the dashed square's reaching past it (√2). Remake: "
-                         f"{remake(KEY)}.")
+                         f"Right: cut at f_n = 1, with the friction each opposes a slip at {CONE_SLIP_DEG:g}° with: "
+                         "look for the red arrow stopping short of the circle "
+                         f"({float(pyramid_support(diagonal, 'inscribed')):.3f} of the cone's friction: MuJoCo's "
+                         "default slides faster there) and the dashed square's reaching past it "
+                         f"({float(pyramid_support(diagonal, 'circumscribed')):.3f}). Remake: {remake(KEY)}.")
     return _part("isotropy", "Isotropy: the incline turned about the vertical", md, [cone_figure, figure], iso,
                  checks)
 
@@ -970,8 +1054,7 @@ def rolling(progress, w):
                    _e(r["roll_spin_error"]), _e(r["slide_speed_error"]), _e(r["slide_spin_error"]),
                    f"{r['energy_lost']:.9f}", _e(r["energy_relative_error"]), f"{r['seconds']:.2f}"]
                   for r in rol["runs"]]) + ["", "{figure:friction-rolling}", ""]
-    figure = Figure("friction-rolling", fig, "sphere-roll: v and ω r against v₀ − μgt, (5/2)μgt and 5v₀/7 after "
-                    f"t* = 2v₀/(7μg) (dotted); right: the errors. Remake: {remake(KEY)}.")
+    figure = Figure("friction-rolling", fig, rolling_caption(rol))
     return _part("rolling", "The sphere: from sliding to rolling", md, [figure], rol, checks)
 
 
@@ -992,7 +1075,7 @@ def stop(progress, w):
                    _e(r["distance_relative_error"]), _e(r["drift_after_stop"]), _e(r["speed_after_stop"]),
                    _e(r["off_course"]), _e(r["omega_max"]), r["events"], f"{r['seconds']:.2f}"]
                   for r in st["runs"]]) + ["", "{figure:friction-stop}", ""]
-    figure = Figure("friction-stop", fig, f"box-slide-stop: |v(t)| against max(v₀ − μgt, 0). Remake: {remake(KEY)}.")
+    figure = Figure("friction-stop", fig, stop_caption(st))
     return _part("stop", "The box sliding to a stop", md, [figure], st, checks)
 
 
@@ -1043,8 +1126,7 @@ def at_rest(progress, w):
                           f"{r['seconds']:.2f}"])
     md += _table(["scene", "integrator", "dt [s]", "duration [s]", "max displacement [m]", "energy rise [J]",
                   "energy drop [J]", "residual [m/s]", "events", "wall [s]"], table) + ["", "{figure:friction-rest}", ""]
-    figure = Figure("friction-rest", fig, "Displacement of each box of box-stack (10 s) and of the box held on "
-                    f"the incline (incline-stick, 2 s). Remake: {remake(KEY)}.")
+    figure = Figure("friction-rest", fig, rest_caption(rest))
     return _part("at_rest", "At rest: the stack and the box held on the incline", md, [figure], rest, checks)
 
 
@@ -1059,9 +1141,12 @@ def tipping(progress, w):
         f"rk4 for the first {tp['duration']:g} s of the pivot at {len(tp['runs'])} steps. The velocity-level "
         "contact is first order at a pivot, whatever the integrator's order (why: "
         + docs_link("friction.md", FRICTION_LIMITS) + "). Fitted order "
-        f"of the rate error at t = {tp['duration']:g} s: {tp['order']:.3f}; at t = {tp['t_clean']:g} s, the last "
-        f"sample before any run's first contact event: {tp['order_clean']:.3f}. (The tolerances hold dt = 1e-3 "
-        "s, as the test does.)",
+        f"of the rate error at t = {tp['duration']:g} s: {tp['order']:.3f}"
+        + (f"; at t = {tp['t_clean']:g} s, the last sample before any run's first contact event: "
+           f"{tp['order_clean']:.3f}" if tp["clean_differs"] else
+           " (no run has a contact event in this span: the edge stays held throughout, and the error at the end is "
+           "the clean first-order one)")
+        + ". (The tolerances hold dt = 1e-3 s, as the test does.)",
         "",
     ]
     for r in tp["runs"]:
@@ -1081,17 +1166,18 @@ def tipping(progress, w):
                + ", ".join(f"{r['energy_rise_max']:.1e} J (dt = {r['dt']:g} s)" for r in held_runs)
                + ": small and falling fast with the step, but not the \"energy never rising\" the scene's "
                "description asks for; it is shown here, held to no tolerance.", ""]
+    clean = tp["clean_differs"]  # the error before the first contact event: a column only if it is not the end's
     md += _table(["dt [s]", "steps", "θ at the end [rad]", "θ̇ [rad/s]", "θ̇ closed [rad/s]",
-                  "\\|θ̇/θ̇_closed − 1\\| at the end", f"max after {PIVOT_SETTLE:g} s",
-                  f"at t = {tp['t_clean']:g} s", "max off the circle [m]",
-                  "max rise of T + V per sample [J]", "events (first at [s])", "wall [s]"],
+                  "\\|θ̇/θ̇_closed − 1\\| at the end", f"max after {PIVOT_SETTLE:g} s"]
+                 + [f"at t = {tp['t_clean']:g} s"] * clean
+                 + ["max off the circle [m]", "max rise of T + V per sample [J]", "events (first at [s])", "wall [s]"],
                  [[f"{r['dt']:g}", r["steps"], f"{r['theta_end']:.6f}", f"{r['rate_end']:.6f}",
-                   f"{r['rate_closed_end']:.6f}", _e(r["rate_error_end"], 2), _e(r["rate_error_max"], 2),
-                   _e(r["rate_error_clean"], 2), _e(r["circle_error_max"]), _e(r["energy_rise_max"]),
-                   f"{r['events']}" + ("" if r["first_event"] is None else f" ({r['first_event']:.4f})"),
-                   f"{r['seconds']:.2f}"] for r in tp["runs"]]) + ["", "{figure:friction-tipping}", ""]
-    figure = Figure("friction-tipping", fig, "box-tipping: θ̇(θ) during the pivot against the energy curve, at "
-                    f"three steps; right: the relative rate error at the end against dt. Remake: {remake(KEY)}.")
+                   f"{r['rate_closed_end']:.6f}", _e(r["rate_error_end"], 2), _e(r["rate_error_max"], 2)]
+                  + [_e(r["rate_error_clean"], 2)] * clean
+                  + [_e(r["circle_error_max"]), _e(r["energy_rise_max"]),
+                     f"{r['events']}" + ("" if r["first_event"] is None else f" ({r['first_event']:.4f})"),
+                     f"{r['seconds']:.2f}"] for r in tp["runs"]]) + ["", "{figure:friction-tipping}", ""]
+    figure = Figure("friction-tipping", fig, tipping_caption(tp))
     fall, run = _fall(progress)
     tp["fall"] = fall
     scene = builtin.resolve("box-tipping")
@@ -1100,7 +1186,10 @@ def tipping(progress, w):
                          "centre ρ from it at φ₀ from the vertical, and the lever arm ρ sin(φ₀ + θ) of gravity about "
                          "the pivot. Middle: the box at equal times over the run; orange where the edge lets go. Right: "
                          "θ(t) against the closed-form pivot; look for the line leaving the dashed curve at the "
-                         f"orange line, where friction can no longer hold the edge. Remake: {remake(KEY)}.")
+                         f"orange line, where friction can no longer hold the edge: θ = {fall['theta_let_go']:.3f} rad "
+                         f"at t = {fall['t_let_go']:.3f} s along the closed form"
+                         + (f", the floor reached at t = {fall['t_floor']:.3f} s" if fall["t_floor"] is not None else "")
+                         + f". Remake: {remake(KEY)}.")
     leaves = ("" if fall["t_leaves_circle"] is None else
               f" In the run the centre leaves its circle about the edge (by more than {TOL_FALL_CIRCLE:g} m) at "
               f"t = {fall['t_leaves_circle']:.3f} s, θ = {fall['theta_leaves_circle']:.3f} rad: the slide takes a "
