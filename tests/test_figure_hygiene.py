@@ -168,3 +168,159 @@ def test_a_sample_alone_between_two_impacts_is_drawn_as_a_point():
     t, v = speed.get_data()
     assert np.isnan(v[1]) and v[0] == pytest.approx(1.0)
     assert speed.get_marker() == "o" and 0 in list(speed.get_markevery())
+
+
+# --- no legend on the data (the free-flight and collisions figures) ------------------------------------------
+
+def _drawn(ax, artist):
+    """What ``artist`` draws, in display coordinates: [(points (n, 2), joined?)], one entry per polyline (a line's
+    samples, or each segment of a line collection); joined: drawn with a line style, so its segments count too."""
+    from matplotlib.collections import LineCollection
+
+    if isinstance(artist, LineCollection):
+        return [(artist.get_transform().transform(np.asarray(seg, dtype=float)), True)
+                for seg in artist.get_segments()]
+    xy = artist.get_transform().transform(np.asarray(artist.get_xydata(), dtype=float))
+    return [(xy, artist.get_linestyle() not in ("None", "", " ", "none"))]
+
+
+def _segments_cross(p, q, box):
+    """Which segments p[k]→q[k] (display coordinates, (n, 2) each) pass through the open rectangle ``box``: the
+    part of each inside the box's x and y slabs (Liang–Barsky) is not empty."""
+    lo, hi = np.zeros(len(p)), np.ones(len(p))
+    d = q - p
+    for axis, (a, b) in enumerate(((box.x0, box.x1), (box.y0, box.y1))):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t0, t1 = (a - p[:, axis]) / d[:, axis], (b - p[:, axis]) / d[:, axis]
+        flat = d[:, axis] == 0
+        inside = (p[:, axis] > a) & (p[:, axis] < b)
+        lo = np.where(flat, np.where(inside, lo, np.inf), np.maximum(lo, np.minimum(t0, t1)))
+        hi = np.where(flat, np.where(inside, hi, -np.inf), np.minimum(hi, np.maximum(t0, t1)))
+    return lo < hi
+
+
+def _covers(ax, artist, box):
+    """Whether ``box`` covers a point or a segment that ``artist`` draws inside ``ax`` (NaN breaks left out; what
+    lies outside the axes is clipped, so only the part inside the axes counts)."""
+    frame = ax.bbox
+    clip = type(box).from_extents(max(box.x0, frame.x0), max(box.y0, frame.y0), min(box.x1, frame.x1),
+                                  min(box.y1, frame.y1))
+    if clip.x0 >= clip.x1 or clip.y0 >= clip.y1:
+        return False
+    for xy, joined in _drawn(ax, artist):
+        ok = np.all(np.isfinite(xy), axis=1)
+        pts = xy[ok]
+        if np.any((pts[:, 0] > clip.x0) & (pts[:, 0] < clip.x1) & (pts[:, 1] > clip.y0) & (pts[:, 1] < clip.y1)):
+            return True
+        if joined and len(xy) > 1:
+            both = ok[:-1] & ok[1:]
+            if np.any(_segments_cross(xy[:-1][both], xy[1:][both], clip)):
+                return True
+    return False
+
+
+def legends_on_data(fig):
+    """[(legend's first entry, line label)] for every legend box (the figure's and the axes') that covers a drawn
+    point or segment of some line or line collection: empty when every legend lies off the data."""
+    from matplotlib.collections import LineCollection
+
+    if not hasattr(fig.canvas, "get_renderer"):  # a figure closed by pyplot (the fixture above) has lost its canvas
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        FigureCanvasAgg(fig)
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    legends = list(fig.legends) + [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
+    assert legends, "the figure has no legend"
+    found = []
+    for legend in legends:
+        box = legend.get_window_extent(renderer)
+        for ax in fig.axes:
+            artists = list(ax.get_lines()) + [c for c in ax.collections if isinstance(c, LineCollection)]
+            found += [(legend.get_texts()[0].get_text(), a.get_label()) for a in artists if _covers(ax, a, box)]
+    return found
+
+
+def test_the_helper_finds_a_legend_on_the_data():
+    """The check can fail: a legend put in the middle of a line is found, one beside the panel is not."""
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(layout="constrained")
+    t = np.linspace(0.0, 1.0, 50)
+    ax.plot(t, 0.5 + 0.0 * t, label="level")  # across the middle, sampled densely
+    ax.axvline(0.95, label="vertical")  # two samples, at the bottom and the top: only its segment is inside
+    ax.set_xlim(0.0, 1.0)
+    ax.legend(loc="center")
+    assert legends_on_data(fig) == [("level", "level")]
+    ax.get_legend().remove()
+    ax.legend(loc="upper right")
+    assert legends_on_data(fig) == [("level", "vertical")]
+    ax.get_legend().remove()
+    fig.legend(loc="outside right center")
+    assert legends_on_data(fig) == []
+
+
+RACKET_CHECK = 3.0  # s of the tennis racket: past its first flip (~2 s), a few seconds of runs for every integrator
+
+
+@pytest.fixture(scope="module")
+def racket_runs():
+    from validation.report import free_flight
+
+    racket = builtin.resolve("tennis-racket").replace(duration=RACKET_CHECK)
+    runs, seconds = free_flight._racket_runs(lambda m: None, racket)
+    return racket, runs, seconds
+
+
+def _figure(section, name):
+    return next(f for f in section.figures if f.name == name)
+
+
+def test_the_free_flight_legends_lie_off_the_data(racket_runs):
+    from validation.report import free_flight
+
+    racket, runs, seconds = racket_runs
+    for section, name in ((free_flight.conservation(racket, runs, seconds), "conservation"),
+                          (free_flight.orthonormality(lambda m: None, runs), "orthonormality"),
+                          (free_flight.flip(racket, runs, seconds), "tennis-racket-flip")):
+        assert legends_on_data(_figure(section, name).fig) == [], name
+
+
+# A small collisions workload (a few seconds): the figures' layout does not depend on how many integrators ran
+SMALL_COLLISIONS = dict(rest_integrators=("exact", "rk4", "symplectic_euler", "euler"), elastic_duration=10.0,
+                        bounce_integrators=("exact", "rk4", "rkmk4"), bounce_dts=(1e-2,), fine_dt=None)
+
+
+@pytest.fixture(scope="module")
+def collision_sections():
+    from validation.report import collisions
+
+    w = collisions.Workload(**SMALL_COLLISIONS)
+    quiet = lambda m: None  # noqa: E731
+    return {s.key: s for s in (collisions.rest(quiet, w), collisions.elastic(quiet, w), collisions.corner(quiet, w),
+                               collisions.bounces(quiet, w), collisions.steps(quiet, w))}
+
+
+@pytest.mark.parametrize("part, name", [("rest", "rest"), ("elastic", "elastic"), ("corner", "corner-energy"),
+                                        ("bounces", "bounce-apex"), ("steps", "kollisionsart")])
+def test_the_collisions_legends_lie_off_the_data(collision_sections, part, name):
+    assert legends_on_data(_figure(collision_sections[part], name).fig) == []
+
+
+def test_rk4_and_rkmk4_are_both_visible_on_the_bounces_and_the_caption_says_they_coincide(collision_sections):
+    """rkmk4 moves the centre of mass with rk4's tableau: the same apexes, so rkmk4 is drawn on top, dashed with
+    open markers (rk4 shows through), and the caption says the two coincide."""
+    from validation.report import collisions
+
+    section = collision_sections["bounces"]
+    for name in ("bounce-apex", "bounce-impact-times"):
+        figure = _figure(section, name)
+        for ax in figure.fig.axes:
+            lines = {ln.get_label(): ln for ln in ax.get_lines()}
+            top, under = lines["rkmk4"], lines["rk4"]
+            np.testing.assert_array_equal(top.get_ydata(), under.get_ydata())  # the curves do coincide
+            assert top.get_marker() != under.get_marker() and top.get_linestyle() != under.get_linestyle()
+            assert top.get_zorder() > under.get_zorder() and top.get_markerfacecolor() == "none"
+        assert "rk4 (blue dots) and rkmk4 (green, dashed, open diamonds) coincide" in figure.caption
+    worst = collisions.overlap(section.data["bounces"], "apex_relative_error", "rkmk4", "rk4")
+    assert worst == {1e-2: 0.0}

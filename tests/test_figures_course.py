@@ -45,6 +45,36 @@ def test_the_kollisionsart_figure_shows_the_simulators_own_classes():
     assert t[-1] > res["t_inf"]  # the whole run, past the rest
 
 
+# The launched ball's contact is found touching: its distance is round-off of the 0.1 m radius (the centre is set
+# one radius above the plane, exactly representable here), far below the narrow phase's 1e-9 m margin.
+TOL_TOUCHING = 1e-12  # m
+
+
+def test_the_kollisionsart_figure_has_a_contact_of_each_of_the_three_kinds():
+    """The lecture's 4. Schritt sorts a contact by v_rel against v_rest: colliding, resting, separating. The
+    figure's contacts (the bouncing ball's events and the ball launched up from the plane) hold all three, as
+    the simulator's own ``classify`` sorts them, and each kind is drawn as a labelled dot at its v_rel⁻."""
+    res, _ = collisions._steps_run(lambda what: None, collisions.WORKLOAD)
+    contacts = collisions.kollisionsart_contacts(res)
+    v_rest = res["resting_speed"]
+    assert {classify(e["v_rel_before"], v_rest) for e in contacts} == {"colliding", "resting", "separating"}
+    sep = res["separating"]
+    assert abs(sep["distance"]) <= TOL_TOUCHING  # touching at the instant ...
+    assert sep["v_rel_before"] == pytest.approx(math.sqrt(2.0 * G * res["h0"]), rel=1e-12)  # ... moving apart
+    assert sep["v_rel_before"] > v_rest and sep["impulse"] == 0.0
+    fig = collisions._kinds_figure(res)
+    (ax,) = fig.axes
+    dots = {}
+    for ln in ax.get_lines():
+        if ln.get_marker() == "o":
+            dots.setdefault(ln.get_color(), []).extend(ln.get_ydata())
+    labels = {ln.get_label() for ln in ax.get_lines()}
+    assert {f"v_rel⁻: {kind}" for kind in ("colliding", "resting", "separating")} <= labels
+    green = np.array(dots["tab:green"])
+    assert len(green) == 1 and green[0] == pytest.approx(sep["v_rel_before"]) and green[0] > v_rest
+    matplotlib.pyplot.close(fig)
+
+
 def _thrown(dt, steps):
     ball = {"name": "ball", "shape": "sphere", "radius": 0.1, "mass": 2.0, "velocity": [3.0, 0.0, 8.0]}
     return scene_from_dict({"name": "thrown", "duration": dt * steps, "dt": dt, "effects": ["gravity"],

@@ -95,6 +95,9 @@ BOUND_CONSERVED = 1e-12  # relative: p and L of the two boxes, and their energy 
 # (an impulse pair changes neither p nor L in exact arithmetic: round-off only)
 BOUND_FLAT_SPIN = 1e-9  # rad/s: |ω| after the flat landing (four equal impulses: their torques cancel exactly)
 BOUND_FLAT_RATIO = 1e-9  # v⁺/v⁻ of the flat landing against −ε
+# A rise of T + V between two samples below this fraction of E(0) is round-off (each step adds ~1e-16 of it; a
+# thousand steps between impacts leave ~1e-13): the corner-energy caption calls such rises round-off.
+ROUNDOFF_ENERGY = 1e-12
 # The corner drop's description prints its closed form to 6 significant digits: agreement to half a unit
 # in the last digit is all a comparison with the printed value can show.
 DESCRIPTION_DIGITS = 6
@@ -104,6 +107,7 @@ FIRST_ORDER = ("euler", "symplectic_euler")  # not exact on a parabola: shown wi
 
 BOUNCE_OUTPUT_DT = 1e-3  # s: the shortest flight measured (ε = 0.5, k = 4: 2ε⁴t1 = 54 ms) has ~50 samples
 REST_OUTPUT_DT = 1e-3  # s: fine enough to see the last bounces before t∞
+REST_WINDOW = (0.6, 0.3)  # s before and after t∞ that the rest figure shows (the last bounces, then the rest)
 
 
 # --- closed forms ---------------------------------------------------------------------------------
@@ -270,26 +274,39 @@ def _bounces(progress, w):
     return results, figs["apex_relative_error"], figs["impact_time_error"]
 
 
-# symplectic_euler's errors on the bounces lie close to the lecture's euler's (both first order; measured: within
-# 1 % at dt = 1e-4 s, 6 % at 1e-3 s, 24 % at 1e-2 s), so on a log axis one line hides the other: symplectic_euler
-# is drawn dashed with open squares on top, and the caption says how close they are (``euler_overlap``).
-OVERLAP_STYLE = {"symplectic_euler": {"marker": "s", "ms": 7, "mfc": "none", "ls": "--", "zorder": 3}}
+# Two pairs of methods lie on one another on the bounces, so on a log axis one line would hide the other; the one
+# drawn on top is dashed with open markers, and the caption says how close they are (``overlap``):
+# symplectic_euler over the lecture's euler (both first order; measured: within 1 % at dt = 1e-4 s, 6 % at 1e-3 s,
+# 24 % at 1e-2 s), and rkmk4 over rk4 (the same RK4 tableau for the translation: the same parabola, the same
+# impacts, to the last digit).
+OVERLAP_STYLE = {"symplectic_euler": {"marker": "s", "ms": 7, "mfc": "none", "ls": "--", "zorder": 3},
+                 "rkmk4": {"marker": "D", "ms": 7, "mfc": "none", "ls": "--", "zorder": 3}}
+OVERLAPS = (("symplectic_euler", "euler"), ("rkmk4", "rk4"))  # (drawn on top, underneath)
 
 
-def euler_overlap(res_by_eps, what):
-    """{dt: the largest relative difference between symplectic_euler's and euler's ``what`` (apex or impact-time
-    errors) over both ε and every bounce where both are finite}, for each dt where both were run."""
+def overlap(res_by_eps, what, name, under):
+    """{dt: the largest relative difference between ``name``'s and ``under``'s ``what`` (apex or impact-time
+    errors) over both ε and every bounce where both are finite (two zeros: no difference)}, for each dt where
+    both were run."""
     worst = {}
     for res in res_by_eps.values():
         rows = {(r["integrator"], r["dt"]): np.asarray(r[what], dtype=float) for r in res["runs"]}
-        for (name, dt), a in rows.items():
-            b = rows.get(("euler", dt))
-            if name != "symplectic_euler" or b is None:
+        for (n, dt), a in rows.items():
+            b = rows.get((under, dt))
+            if n != name or b is None:
                 continue
-            ok = np.isfinite(a) & np.isfinite(b) & (b != 0)
-            if ok.any():
-                worst[dt] = max(worst.get(dt, 0.0), float(np.max(np.abs(a[ok] / b[ok] - 1.0))))
+            both = np.isfinite(a) & np.isfinite(b)
+            ok = both & (b != 0)
+            diff = [np.abs(a[ok] / b[ok] - 1.0)] + [np.zeros(int(np.sum(both & (a == 0) & (b == 0))))]
+            diff = np.concatenate(diff)
+            if diff.size:
+                worst[dt] = max(worst.get(dt, 0.0), float(np.max(diff)))
     return worst
+
+
+def euler_overlap(res_by_eps, what):
+    """``overlap`` of symplectic_euler over the lecture's euler."""
+    return overlap(res_by_eps, what, "symplectic_euler", "euler")
 
 
 def _rest(progress, w):
@@ -323,18 +340,50 @@ def _rest(progress, w):
                        within=None if name in FIRST_ORDER else False)
         rows.append(row)
         curves[name] = (traj.t, traj.x[:, ball, 2] - radius - plane_z)
-    fig, ax = plt.subplots(figsize=(8, 3.4))
+    t0, t1 = t_inf - REST_WINDOW[0], t_inf + REST_WINDOW[1]
+    fig, ax = plt.subplots(figsize=(9, 3.4), layout="constrained")
     for name, (t, z) in curves.items():
-        sel = (t > t_inf - 0.6) & (t < t_inf + 0.3)
+        sel = (t > t0) & (t < t1)
         ax.plot(t[sel], z[sel] * 1e3, color=COLORS[name], lw=1, label=name)
-    ax.axvline(t_inf, color="k", ls=":", lw=1)
-    ax.text(t_inf, ax.get_ylim()[1] * 0.9, " t∞", fontsize=8)
+    ax.axvline(t_inf, color="k", ls=":", lw=1, label="t∞ (closed form)")
+    ax.set_xlim(t0, t1)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("bottom height [mm]")
-    ax.set_title(f"ball-drop (ε = {eps:g}): the last bounces before t∞ = {t_inf:.6f} s, dt = {scene.dt:g} s")
-    ax.legend(fontsize=7, ncol=4, loc="upper right")
-    fig.tight_layout()
-    return {"t_inf": t_inf, "eps": eps, "g": g, "dt": scene.dt, "runs": rows}, fig
+    ax.set_title(f"ball-drop (ε = {eps:g}): t = {t0:.3g} … {t1:.3g} s of {float(scene.duration):g} s, around "
+                 f"t∞ = {t_inf:.6f} s; dt = {scene.dt:g} s", fontsize=9)
+    outside_legend(fig, ax, fontsize=8)
+    return {"t_inf": t_inf, "eps": eps, "g": g, "dt": scene.dt, "duration": float(scene.duration),
+            "window": [t0, t1], "runs": rows}, fig
+
+
+def rest_caption(res):
+    """What to look at in the rest figure, with its numbers: which runs rest within their bound of t∞ and how
+    early, and what the first-order ones do instead."""
+    runs = {r["integrator"]: r for r in res["runs"]}
+    meet = [n for n, r in runs.items() if r["within"]]
+    t0, t1 = res["window"]
+    parts = [f"Bottom height of the ball in ball-drop, t = {t0:.3g} … {t1:.3g} s of its {res['duration']:g} s "
+             "(the last bounces before t∞, dotted). "]
+    if meet:
+        worst = max((runs[n] for n in meet), key=lambda r: r["early"])
+        parts.append(f"Look at {', '.join(meet)} lying on one another (the last drawn on top) and coming to rest "
+                     f"at most {worst['early']:.1e} s before t∞, within the bound 2ε v_rest/(g(1 − ε)) "
+                     f"({worst['bound']:.1e} s at v_rest = {worst['resting_speed']:.3g} m/s)")
+        if "exact" in runs and runs["exact"]["t_rest"] is not None:
+            parts.append(f"; exact rests {abs(runs['exact']['early']):.1e} s from t∞")
+        parts.append(". ")
+    for n, r in runs.items():
+        if n in meet:
+            continue
+        if r["t_rest"] is None:
+            parts.append(f"{n} never rests: it keeps bouncing" + (
+                f", its impacts settling near g·dt/(1 − ε) = {r['euler_equilibrium']:.3g} m/s. " if n == "euler"
+                else ". "))
+        elif n in FIRST_ORDER:
+            parts.append(f"{n} (first order, held to no bound) rests {r['early']:.3g} s before t∞. ")
+        else:
+            parts.append(f"{n} misses its bound: it rests {r['early']:.3g} s before t∞. ")
+    return "".join(parts) + f"Remake: {remake(KEY)}."
 
 
 def _elastic(progress, w):
@@ -356,17 +405,30 @@ def _elastic(progress, w):
                      "seconds": seconds,
                      "meets_bound": bool(dev.size and np.nanmax(dev) <= BOUND_ELASTIC_APEX)})
         curves[f"{name}, dt = {traj.meta['dt']:g} s" if name != "exact" else name] = (name, dev)
-    fig, ax = plt.subplots(figsize=(8, 3.2))
+    fig, ax = plt.subplots(figsize=(9, 3.2), layout="constrained")
     for label, (name, dev) in curves.items():
         ax.semilogy(np.arange(1, len(dev) + 1), np.maximum(dev, PLOT_FLOOR), ".", ms=3, color=COLORS[name],
                     label=label)
-    ax.axhline(BOUND_ELASTIC_APEX, color="grey", ls="--", lw=0.8)
+    ax.axhline(BOUND_ELASTIC_APEX, color="grey", ls="--", lw=0.8, label=f"bound {BOUND_ELASTIC_APEX:g}")
     ax.set_xlabel("bounce k")
     ax.set_ylabel("|apex / h0 − 1|")
-    ax.set_title(f"elastic-ball (ε = 1): apex after every bounce; dashed: the bound {BOUND_ELASTIC_APEX:g}")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
+    ax.set_title("elastic-ball (ε = 1): apex after every bounce", fontsize=9)
+    outside_legend(fig, ax, fontsize=8, markerscale=3)
     return {"h0": h0, "runs": rows}, fig
+
+
+def elastic_caption(res):
+    """What to look at in the elastic figure: how far below its bound every apex stays."""
+    devs = [r["max_apex_deviation"] for r in res["runs"] if r["max_apex_deviation"] is not None]
+    bounces = max((r["bounces"] for r in res["runs"]), default=0)
+    if not devs:
+        return f"Apex deviation after each of the elastic ball's bounces (none measured). Remake: {remake(KEY)}."
+    worst = max(devs)
+    decades = math.floor(math.log10(BOUND_ELASTIC_APEX / worst)) if worst > 0 else None
+    below = f", {decades} decades under the dashed bound {BOUND_ELASTIC_APEX:g}" if decades else ""
+    return (f"Apex deviation |apex/h0 − 1| after each of the elastic ball's {bounces} bounces. Look at every "
+            f"apex of every run staying within {worst:.1e} of h0{below}: at ε = 1 each impact gives back "
+            f"the energy it takes, to round-off, and the apex h0 with it. Remake: {remake(KEY)}.")
 
 
 def _corner(progress, w):
@@ -420,21 +482,39 @@ def _corner(progress, w):
                                                  and e.classification == "colliding"),
         "omega_end": float(np.linalg.norm(traj.omega()[-1, 0])),
     }
-    fig, (ax, axd) = plt.subplots(1, 2, figsize=(10, 3.4))
-    ax.plot(traj.t, E, color=COLORS.get(name, "k"), lw=1)
-    ax.axhline(E_rest, color="grey", ls="--", lw=0.8)
+    changed = np.flatnonzero(rises != 0.0)
+    data["last_energy_change"] = float(traj.t[1:][changed[-1]]) if changed.size else 0.0
+    data["duration"], data["E_start"] = float(traj.t[-1]), float(E[0])
+    fig, (ax, axd) = plt.subplots(1, 2, figsize=(11, 3.4), sharex=True, layout="constrained")
+    ax.plot(traj.t, E, color=COLORS.get(name, "k"), lw=1, label="T + V")
+    ax.axhline(E_rest, color="grey", ls="--", lw=0.8, label="at rest on a face")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("T + V [J]")
-    ax.set_title(f"box-corner-drop, {name}, dt = {traj.meta['dt']:g} s; dashed: at rest on a face", fontsize=9)
+    ax.set_title(f"box-corner-drop, {name}, dt = {traj.meta['dt']:g} s", fontsize=9)
     up_, down = rises > 0.0, rises < 0.0  # unchanged samples (free flight, rest) are left out of the log plot
-    axd.semilogy(traj.t[1:][up_], rises[up_], ".", ms=2, color="tab:red", label="rise")
-    axd.semilogy(traj.t[1:][down], -rises[down], ".", ms=2, color="tab:blue", label="drop")
+    axd.semilogy(traj.t[1:][up_], rises[up_], ".", ms=2, color="tab:red", label="rise between samples")
+    axd.semilogy(traj.t[1:][down], -rises[down], ".", ms=2, color="0.35", label="drop between samples")
+    axd.axvline(data["last_energy_change"], color="k", ls=":", lw=0.8, label="last change of E")
     axd.set_xlabel("t [s]")
     axd.set_ylabel("|E(tᵢ) − E(tᵢ₋₁)| [J]")
-    axd.set_title("energy change between samples", fontsize=9)
-    axd.legend(fontsize=7, markerscale=4)
-    fig.tight_layout()
+    axd.set_title(f"energy change between samples: none after t = {data['last_energy_change']:.3g} s",
+                  fontsize=9)
+    ax.set_xlim(0.0, data["duration"])  # both panels, the whole run (shared x)
+    outside_legend(fig, (ax, axd), fontsize=8, markerscale=4)
     return data, fig
+
+
+def corner_caption(c):
+    """What to look at in the corner-energy figure, and where its right panel's points stop."""
+    rise = max(c["max_energy_rise_between_samples"], 0.0)
+    note = ", round-off" if rise <= ROUNDOFF_ENERGY * c["E_start"] else ""
+    return (f"Mechanical energy of the corner-first drop ({c['integrator']}, dt = {c['dt']:g} s) over the whole "
+            f"run, t = 0 … {c['duration']:g} s. Look at T + V falling only in steps, at the impacts, to the dashed "
+            f"level at rest on a face ({c['E_end']:.4f} J against {c['E_rest_face']:.4f} J), and never rising "
+            f"between samples by more than {rise:.1e} J (red{note}). Right: every sample where E changes; none "
+            f"changes after t = {c['last_energy_change']:.3g} s (dotted): T + V is constant from there, so the "
+            f"right panel is empty from there to {c['duration']:g} s. "
+            f"Remake: {remake(KEY)}.")
 
 
 def _cradles(progress, w):
@@ -696,12 +776,44 @@ def _steps_run(progress, w):
     t_k = impact_times(h0, g, eps, n + 1)
     h_k = apex_heights(h0, eps, n)
     v_rest = traj.meta["contact"]["resting_speed"]
-    return {"scene": STEPS_SCENE, "integrator": STEPS_INTEGRATOR, "dt": traj.meta["dt"], "h0": h0, "g": g,
-            "eps": eps, "t_inf": time_of_rest(h0, g, eps), "resting_speed": v_rest, "seconds": seconds,
-            "impact_times_closed": t_k.tolist(), "apexes_closed": h_k.tolist(),
-            "events": [{"time": e.time, "class": e.classification, "v_rel_before": e.v_rel_before,
-                        "v_rel_after": e.v_rel_after, "impulse": e.impulse} for e in traj.events]}, \
-        (traj.t, traj.x[:, ball, 2] - radius - plane_z)
+    res = {"scene": STEPS_SCENE, "integrator": STEPS_INTEGRATOR, "dt": traj.meta["dt"], "h0": h0, "g": g,
+           "eps": eps, "t_inf": time_of_rest(h0, g, eps), "resting_speed": v_rest, "seconds": seconds,
+           "impact_times_closed": t_k.tolist(), "apexes_closed": h_k.tolist(),
+           "events": [{"time": e.time, "class": e.classification, "v_rel_before": e.v_rel_before,
+                       "v_rel_after": e.v_rel_after, "impulse": e.impulse} for e in traj.events]}
+    res["separating"] = separating_example(res)
+    return res, (traj.t, traj.x[:, ball, 2] - radius - plane_z)
+
+
+def separating_example(res):
+    """The 4. Schritt on a contact that comes apart: the bouncing ball's ball set down on its plane, touching
+    (d = 0), and launched straight up at √(2 g h0) (the drop run backwards, at t = 0). The narrow phase finds
+    the contact, v_rel = n·(ẋa − ẋb) = +√(2 g h0) > v_rest, and ``classify`` calls it separating: no impulse.
+    -> an event like those of ``_steps_run``: {"time", "class", "v_rel_before", "v_rel_after", "impulse",
+    "distance"}."""
+    from reference.collision import narrow_phase
+    from reference.collision.impulse import classify, relative_velocity
+    from reference.collision.shapes import from_spec
+
+    scene = builtin.resolve(STEPS_SCENE)
+    ball, plane = scene.bodies
+    sphere, ground = from_spec({"shape": "sphere", "radius": ball.radius}), from_spec(
+        {"shape": "plane", "normal": plane.normal})
+    n_up = np.asarray(plane.normal, dtype=float) / np.linalg.norm(plane.normal)
+    x = np.asarray(plane.position, dtype=float) + ball.radius * n_up  # touching: the bottom on the plane
+    v = math.sqrt(2.0 * res["g"] * res["h0"]) * n_up
+    (c,) = narrow_phase.contacts(sphere, x, np.eye(3), ground, np.asarray(plane.position, dtype=float), np.eye(3),
+                                 margin=1e-9)
+    zero = np.zeros(3)
+    v_rel = float(relative_velocity(c.normal, v, zero, c.point_a - x, zero, zero, c.point_b - plane.position))
+    return {"time": 0.0, "class": classify(v_rel, res["resting_speed"]), "v_rel_before": v_rel,
+            "v_rel_after": v_rel, "impulse": 0.0, "distance": float(c.distance)}
+
+
+def kollisionsart_contacts(res):
+    """Every contact the Kollisionsart figure classifies: the bouncing ball's events, then the launched ball's
+    (``separating_example``), each with its "class" and v_rel⁻."""
+    return list(res["events"]) + [res["separating"]]
 
 
 def _bounce_figure(res, curve):
@@ -736,7 +848,7 @@ def _kinds_figure(res):
     ax.axhline(0.0, color="0.6", lw=0.6)
     colors = {"colliding": "tab:red", "resting": "tab:blue", "separating": "tab:green"}
     seen = set()
-    for e in res["events"]:
+    for e in kollisionsart_contacts(res):
         c = e["class"]
         ax.plot(e["time"], e["v_rel_before"], "o", color=colors[c], ms=5,
                 label=None if c in seen else f"v_rel⁻: {c}")
@@ -751,13 +863,35 @@ def _kinds_figure(res):
     ax.set_yticks(np.concatenate([-decades[::-1], [0.0], decades]))
     ax.text(res["events"][0]["time"], 0.5 * v_rest, f"  resting band: |v_rel| ≤ v_rest = {v_rest:.3g} m/s",
             va="center", fontsize=7, color="tab:blue")
+    sep = res["separating"]
+    ax.annotate("separating: the ball launched\nup from the plane (t = 0)", (sep["time"], sep["v_rel_before"]),
+                xytext=(8, -4), textcoords="offset points", fontsize=7, color=colors["separating"], va="top")
     ax.set_xlabel("t [s] of the event")
     ax.set_ylabel("v_rel = n·(ẋa − ẋb) [m/s]")
-    ax.set_title(f"Kollisionsart of every contact of {res['scene']} ({res['integrator']}, dt = {res['dt']:g} s):\n"
+    ax.set_title(f"Kollisionsart of every contact of {res['scene']} ({res['integrator']}, dt = {res['dt']:g} s) "
+                 "and of the ball launched up from its plane:\n"
                  "v_rel < −v_rest colliding, |v_rel| ≤ v_rest resting, v_rel > v_rest separating", fontsize=8.5)
     ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
     fig.tight_layout()
     return fig
+
+
+def kollisionsart_caption(res):
+    """What to look at in the Kollisionsart figure: one contact of each kind, with its v_rel."""
+    kinds = {}
+    for e in kollisionsart_contacts(res):
+        kinds.setdefault(e["class"], []).append(e)
+    n = {k: len(v) for k, v in kinds.items()}
+    sep = res["separating"]
+    return (f"v_rel of every contact of the bouncing ball, and of the ball launched up from the plane, against the "
+            f"resting band ±v_rest = ±{res['resting_speed']:.3g} m/s (blue; symmetric log scale): the three kinds "
+            f"of the 4. Schritt. Look for the {n.get('colliding', 0)} red impacts below the band (colliding), each "
+            "lifted by its impulse to a green triangle v_rel⁺ = −ε v_rel⁻ (above the band while the bounces are "
+            f"fast; the last rebounds, slower than v_rest, land inside it); the blue "
+            f"contact{'s' if n.get('resting', 0) != 1 else ''} inside the band (resting: the ball stays on the "
+            "plane from then on); and the green dot at "
+            f"t = 0, v_rel = +{sep['v_rel_before']:.3g} m/s above the band: the launched ball's contact, "
+            f"{sep['class']} from the start, with no impulse. Remake: {remake(KEY)}.")
 
 
 def _slow_rebounds(colliding, v_rest):
@@ -812,7 +946,11 @@ def steps(progress, w):
         + (f", at v_rel⁻ = {resting[0]['v_rel_before']:.2e} m/s inside the band, is resting: the ball stays on "
            "the plane from then on." if resting else " is resting.")
         + f" v_rest = |g|·dt = {res['resting_speed']:.3g} m/s here (why: "
-        + docs_link("contact.md", CONTACT_RESTING_SPEED) + ").",
+        + docs_link("contact.md", CONTACT_RESTING_SPEED) + "). The third kind, a contact that is already coming "
+        f"apart when it is found: the same ball set down on the plane and launched straight up at "
+        f"√(2 g h0) = {res['separating']['v_rel_before']:.3g} m/s (the drop run backwards) touches it at t = 0 "
+        f"(d = {res['separating']['distance']:g} m) with v_rel = +{res['separating']['v_rel_before']:.3g} m/s "
+        f"> v_rest: {res['separating']['class']}, and it gets no impulse.",
         "",
         "{figure:kollisionsart}",
         "",
@@ -826,11 +964,7 @@ def steps(progress, w):
                "the narrow phase finds them: body A blue, B grey, the contact point and its unit normal n (red, "
                "from B to A); right, the two edges e_a, e_b whose cross product is n. Look for n along the face's "
                f"normal on the left and across both edges on the right. Remake: {rk}."),
-        Figure("kollisionsart", _kinds_figure(res), "v_rel of every contact event of the bouncing ball against the "
-               "resting band ±v_rest (blue): look for the red impacts below the band, each lifted by its impulse to "
-               "a green v_rel⁺ = −ε v_rel⁻ > 0 (above the band while the bounces are fast; the last rebounds, "
-               "slower than v_rest, land inside it), and the last contact, inside the band, resting (symmetric "
-               f"log scale). Remake: {rk}."),
+        Figure("kollisionsart", _kinds_figure(res), kollisionsart_caption(res)),
     ]
     data = {"steps": {**res, "contact_examples": [
         {"title": ex["title"], "contacts": [{"kind": c.kind, "point": c.point_b.tolist(), "normal": c.normal.tolist(),
@@ -840,6 +974,27 @@ def steps(progress, w):
 
 
 # --- the subsections: each runs its measurement, then writes its text -----------------------------
+
+
+def _euler_overlap_text(worst):
+    if not worst:
+        return ""
+    return (" symplectic_euler (orange, dashed, open squares) differs from the lecture's euler (red) by at most "
+            + ", ".join(f"{100 * v:.1f} % at dt = {dt:g} s" for dt, v in sorted(worst.items()))
+            + ": where that is a few per cent their lines overlap (both are first order and err alike in the "
+            "flights), the squares show where symplectic_euler lies under euler.")
+
+
+def _rk4_overlap_text(worst):
+    """What the caption says of rkmk4 drawn over rk4: that they coincide, and how closely (``overlap``)."""
+    if not worst:
+        return ""
+    if max(worst.values()) == 0.0:
+        how = "identical at every bounce and dt"
+    else:
+        how = "within " + ", ".join(f"{v:.1e} (relative) at dt = {dt:g} s" for dt, v in sorted(worst.items()))
+    return (f" rk4 (blue dots) and rkmk4 (green, dashed, open diamonds) coincide, {how}: both move the centre "
+            "of mass with the same RK4 tableau, so the diamonds sit on rk4's dots.")
 
 
 def bounces(progress, w):
@@ -873,23 +1028,18 @@ def bounces(progress, w):
     md += ["{figure:bounce-apex}", "", "{figure:bounce-impact-times}", ""]
     rk = remake(KEY)
 
-    def overlap(what):
-        worst = euler_overlap(res_by_eps, what)
-        if not worst:
-            return ""
-        return (" symplectic_euler (orange, dashed, open squares) differs from the lecture's euler (red) by at most "
-                + ", ".join(f"{100 * v:.1f} % at dt = {dt:g} s" for dt, v in sorted(worst.items()))
-                + ": where that is a few per cent their lines overlap (both are first order and err alike in the "
-                "flights), the squares show where symplectic_euler lies under euler.")
+    def overlaps(what):
+        return _euler_overlap_text(euler_overlap(res_by_eps, what)) + _rk4_overlap_text(
+            overlap(res_by_eps, what, "rkmk4", "rk4"))
 
     figures = [
         Figure("bounce-apex", fig_apex, "Relative apex error |apex/(h0 ε^(2k)) − 1| of bounce k, every integrator "
                f"and dt (round-off zeros clipped at {PLOT_FLOOR:g}): look at the two first-order methods falling "
-               "tenfold with each tenfold smaller dt, the others at round-off." + overlap("apex_relative_error")
+               "tenfold with each tenfold smaller dt, the others at round-off." + overlaps("apex_relative_error")
                + (f" The panels at dt = {w.fine_dt:g} s show only {', '.join(w.fine_integrators)}."
                   if w.fine_dt is not None else "") + f" Remake: {rk}."),
         Figure("bounce-impact-times", fig_times, f"Impact time error |τ_k − t_k|, k = 1..{K + 1}."
-               + overlap("impact_time_error") + f" Remake: {rk}."),
+               + overlaps("impact_time_error") + f" Remake: {rk}."),
     ]
     return Section("bounces", "Bouncing ball: apex heights and impact times", "\n".join(md), figures,
                    {"bounces": {str(k): v for k, v in res_by_eps.items()}})
@@ -925,7 +1075,7 @@ def rest(progress, w):
                f"about g·dt/(1 − ε) = {row['euler_equilibrium']:.4f} m/s (the root-found impact inside a step "
                "shifts it a little).", ""]
     md += ["{figure:rest}", ""]
-    figure = Figure("rest", fig, f"Bottom height of the ball in ball-drop near t∞ (dotted). Remake: {remake(KEY)}.")
+    figure = Figure("rest", fig, rest_caption(res))
     return Section("rest", "Coming to rest: ε = 0.8", "\n".join(md), [figure], {"rest": res})
 
 
@@ -938,7 +1088,7 @@ def elastic(progress, w):
                  [[r["integrator"], "—" if r["integrator"] == "exact" else f"{r['dt']:g}", r["bounces"],
                    _e(r["max_apex_deviation"]), _e(r["max_impact_time_error"]), f"{r['seconds']:.2f}",
                    _verdict(r["meets_bound"])] for r in res["runs"]]) + ["", "{figure:elastic}", ""]
-    figure = Figure("elastic", fig, f"Apex deviation after each of the elastic ball's bounces. Remake: {remake(KEY)}.")
+    figure = Figure("elastic", fig, elastic_caption(res))
     return Section("elastic", "A perfectly elastic ball: 200 bounces", "\n".join(md), [figure], {"elastic": res})
 
 
@@ -977,8 +1127,7 @@ def corner(progress, w):
         "{figure:corner-energy}",
         "",
     ]
-    figure = Figure("corner-energy", fig, "Mechanical energy of the corner-first drop, and its change between "
-                    f"samples (a rise is red). Remake: {remake(KEY)}.")
+    figure = Figure("corner-energy", fig, corner_caption(c))
     return Section("corner", "The box dropped corner first", "\n".join(md), [figure], {"corner": c})
 
 

@@ -90,14 +90,25 @@ def flip(racket, runs, seconds):
         "{figure:tennis-racket-flip}",
         "",
     ]
-    figure = Figure("tennis-racket-flip", fig, f"Body-frame angular velocity of the tennis racket. Remake: {remake(KEY)}.")
+    figure = Figure("tennis-racket-flip", fig, flip_caption(racket, flips, float(np.max(np.abs(w_exact[:, 1]))),
+                                                            _max_orientation_error(runs["rk4"], exact)))
     return Section("flip", "The tennis racket (Dzhanibekov) flip", "\n".join(md), [figure],
                    {"tennis_racket_seconds": seconds, "tennis_racket_flips_exact": flips})
 
 
+def flip_caption(racket, flips, w2_max, rk4_orientation):
+    """What to look at in the flip figure: the sign changes of ω₂ (``flips`` of them, between ±``w2_max`` rad/s),
+    and rk4 on the exact lines (``rk4_orientation``: its largest orientation error, rad)."""
+    return (f"Body-frame angular velocity of the tennis racket, t = 0 … {racket.duration:g} s. Look at ω₂ (orange) "
+            f"turning over between ±{w2_max:.3g} rad/s, {flips} sign change{'' if flips == 1 else 's'}, while ω₁ and ω₃ peak only during "
+            "each flip, and at rk4 (black, dashed) lying on the exact lines through every flip: at dt = "
+            f"{racket.dt:g} s it stays within {rk4_orientation:.1e} rad of the exact orientation. "
+            f"Remake: {remake(KEY)}.")
+
+
 def conservation(racket, runs, seconds):
     """Energy and |L| error of every integrator."""
-    fig, (axE, axL) = plt.subplots(1, 2, figsize=(10, 3.8), sharex=True)
+    fig, (axE, axL) = plt.subplots(1, 2, figsize=(11, 3.8), sharex=True, layout="constrained")
     table_drift = []
     for name, traj in runs.items():
         dE, dL = _energy_and_L_errors(traj)
@@ -110,8 +121,7 @@ def conservation(racket, runs, seconds):
     for a in (axE, axL):
         a.set_xlabel("t [s]")
         a.set_ylim(PLOT_FLOOR / 2, None)
-    axE.legend(fontsize=7, ncol=2)
-    fig.tight_layout()
+    outside_legend(fig, (axE, axL), fontsize=8)
     errors = {n: {"energy": e, "body_L": l, "orthonormality_max": o, "orientation_max": a}
               for n, e, l, o, a in table_drift}
     md = [
@@ -189,32 +199,56 @@ def orthonormality(progress, runs):
     measured = orthonormality_error(euler_spin.R[:, 0])
     res = {"omega": w, "dt": h, "final_measured": float(measured[-1]), "final_closed_form": float(closed[-1]),
            "max_relative_difference": float(np.max(np.abs(measured[1:] / closed[1:] - 1)))}
-    fig, (axR, axS) = plt.subplots(1, 2, figsize=(10, 3.8))
+    fig, (axR, axS) = plt.subplots(1, 2, figsize=(10, 4.6), layout="constrained")
+    worst = {}
     for name, traj in runs.items():
-        axR.semilogy(traj.t, np.maximum(orthonormality_error(traj.R[:, 0]), PLOT_FLOOR), color=COLORS[name],
-                     label=name, lw=1)
-    axR.set_title("‖RᵀR − I‖, tennis racket, dt = 1 ms")
+        err = orthonormality_error(traj.R[:, 0])
+        worst[name] = float(np.max(err))
+        axR.semilogy(traj.t, np.maximum(err, PLOT_FLOOR), color=COLORS[name], label=name, lw=1)
+    racket_dt = next((tr.meta.get("dt") for n, tr in runs.items() if n != "exact"), None)
+    axR.set_title("‖RᵀR − I‖, tennis racket" + (f", dt = {racket_dt:g} s" if racket_dt else ""), fontsize=9)
     axR.set_xlabel("t [s]")
-    axR.legend(fontsize=7, ncol=2)
     axS.plot(euler_spin.t, measured, color=COLORS["euler"], lw=2.5, label="euler, measured")
     axS.plot(euler_spin.t, closed, "k--", lw=1, label="√2((1 + h²|ω|²)ⁿ − 1)")
-    axS.set_title(f"lecture's Euler, pure spin |ω| = {w:g} rad/s, h = {h:g} s")
+    axS.set_title(f"lecture's Euler, pure spin |ω| = {w:g} rad/s, h = {h:g} s", fontsize=9)
     axS.set_xlabel("t [s]")
-    axS.legend(fontsize=8)
-    fig.tight_layout()
+    for a, ncol in ((axR, 4), (axS, 1)):  # each panel's legend below it, off the data
+        a.legend(fontsize=7, ncol=ncol, loc="upper center", bbox_to_anchor=(0.5, -0.16), frameon=False)
     md = [
         "The slide's update R ← R + h (J⁻¹L)× R stretches R off SO(3) at every step (why, and the proof: "
         + docs_link("errata.md", ERRATUM_EULER) + "): for a pure spin about a principal axis, after n steps "
         "‖RᵀR − I‖ = √2((1 + h²|ω|²)ⁿ − 1) exactly. Measured and closed "
         f"form differ by at most {res['max_relative_difference']:.1e} (relative) here. "
-        "`rkmk4`, `splitting` and `exact` stay on SO(3) to round-off.",
+        + ", ".join(f"`{n}`" for n, v in worst.items() if v <= TOL_SO3_ROUNDOFF)
+        + f" stay on SO(3) to round-off (‖RᵀR − I‖ ≤ {TOL_SO3_ROUNDOFF:g} on the racket).",
         "",
         "{figure:orthonormality}",
         "",
     ]
-    figure = Figure("orthonormality", fig, f"Left: ‖RᵀR − I‖ for every integrator. Right: the lecture's Euler "
-                    f"against its closed form. Remake: {remake(KEY)}.")
-    return Section("orthonormality", "Leaving SO(3): ‖RᵀR − I‖", "\n".join(md), [figure], {"euler_pure_spin": res})
+    figure = Figure("orthonormality", fig, orthonormality_caption(res, worst))
+    return Section("orthonormality", "Leaving SO(3): ‖RᵀR − I‖", "\n".join(md), [figure],
+                   {"euler_pure_spin": res, "tennis_racket_orthonormality_max": worst})
+
+
+# ‖RᵀR − I‖ below this over the racket's 2e4 steps is round-off: ~1e-16 per step, adding up as a random walk to
+# ~1e-14; an integrator that leaves SO(3) by its truncation error (rk4: h⁴ per step) is far above it.
+TOL_SO3_ROUNDOFF = 1e-13
+
+
+def orthonormality_caption(res, worst):
+    """What to look at in the orthonormality figure, with its numbers. worst: {integrator: max ‖RᵀR − I‖}."""
+    kept = [n for n, v in worst.items() if v <= TOL_SO3_ROUNDOFF]
+    drift = [n for n, v in worst.items() if v > TOL_SO3_ROUNDOFF and n != "euler"]
+    left = ""
+    if "euler" in worst:
+        left = f"Left: look at the lecture's euler climbing to ‖RᵀR − I‖ = {worst['euler']:.2g}"
+        if kept:
+            left += f", while {', '.join(kept)} stay at round-off (below {TOL_SO3_ROUNDOFF:g})"
+        if drift:
+            left += f" and {', '.join(drift)} drift to at most {max(worst[n] for n in drift):.1e}"
+        left += ". "
+    return (left + "Right: look at the measured line and the closed form √2((1 + h²|ω|²)ⁿ − 1) lying on one "
+            f"another, at most {res['max_relative_difference']:.1e} apart (relative). Remake: {remake(KEY)}.")
 
 
 ENERGY_SCENE = "spinning-projectile"  # under gravity: the translation's energy error has a closed form
