@@ -46,6 +46,28 @@ def test_mixed_bodies_alternate_spheres_and_boxes_and_start_apart():
     assert piles.min_separation(scene) > MIN_PILE_GAP
 
 
+@pytest.mark.parametrize("n", piles.COLUMN_COUNTS)
+def test_a_column_is_spheres_one_above_another_between_four_walls_apart_at_the_start(n):
+    scene = piles.column(n)
+    spheres = [b for b in scene.bodies if not b.static]
+    walls = [b for b in scene.bodies if b.static]
+    r, half = piles.EDGE / 2, piles.COLUMN_WIDTH / 2
+    assert len(spheres) == n and all(b.shape == "sphere" and b.radius == r for b in spheres)
+    assert piles.COLUMN_WIDTH == pytest.approx(3 * r)  # Horak and Trinkle's column: 3 r wide
+    # four walls facing the axis at ±3r/2 and the ground, every normal pointing into the column
+    assert len(walls) == 5 and all(b.shape == "plane" for b in walls)
+    for b in walls:
+        assert np.dot(b.normal, -np.asarray(b.position)) >= 0.0
+        assert abs(np.dot(b.normal, b.position)) == pytest.approx(half if b.normal[2] == 0.0 else 0.0)
+    heights = [float(b.position[2]) for b in spheres]
+    assert np.all(np.diff(heights) == pytest.approx(piles.COLUMN_PITCH))
+    # each sphere inside the column's play and nothing touches at t = 0 (neighbours 0.2 r apart at least, the
+    # walls as far as the jitter leaves)
+    assert all(abs(c) < half - r for b in spheres for c in b.position[:2])
+    assert piles.min_separation(scene) > 0.0
+    assert (scene.dt, scene.contact.friction, scene.contact.restitution) == (1e-2, 0.3, 0.0)
+
+
 def test_the_tower_and_the_row_touch_without_overlapping():
     for scene in (piles.tower(10), piles.row(100)):
         assert abs(piles.min_separation(scene)) <= TOL_TOUCHING  # resting: touching, not apart, not inside
@@ -73,9 +95,10 @@ def test_a_generated_scene_written_as_a_file_reads_back_the_same(tmp_path):
 
 
 def test_scenes_lists_each_kind_in_order_and_refuses_an_unknown_one():
-    made = piles.scenes(("pile", "tower", "row", "mixed"), counts=(4, 9))
+    made = piles.scenes(("pile", "tower", "row", "mixed", "column"), counts=(4, 9), column_counts=(1, 15))
     assert [(k, s.name) for k, s in made] == [("pile", "pile-4"), ("pile", "pile-9"), ("tower", "tower-10"),
-                                              ("row", "row-100"), ("mixed", "mixed-9")]
+                                              ("row", "row-100"), ("mixed", "mixed-9"), ("column", "column-1"),
+                                              ("column", "column-15")]
     with pytest.raises(ValueError, match="known"):
         piles.scenes(("heap",))
 
@@ -121,3 +144,31 @@ def test_bad_contact_scale_options_are_one_line(capsys, bad):
     assert main(["bench", "--only", "contact-scale", *bad]) == EXIT_BAD_INPUT
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and bad[0] in err
+
+
+def _row(kind, n, figures):
+    """A made-up contact_scale row: {label: (status, wall per simulated second)}."""
+    return {"scene": f"{kind}-{n}", "kind": kind, "bodies": n, "methods": {
+        label: {"status": status, "seconds_per_simulated_second": value} for label, (status, value) in figures.items()}}
+
+
+def test_the_growth_exponent_is_fitted_per_kind_over_the_runs_that_reached_the_end():
+    # wall ∝ N² for "ours" over the columns, ∝ N for the engine; a run over the cap is left out of the fit
+    rows = [_row("column", n, {"mujoco rk4": ("done", 0.01 * n), "ours rk4": ("done", 3.0 * n * n)}) for n in (1, 2, 4)]
+    rows.append(_row("column", 8, {"mujoco rk4": ("done", 0.08), "ours rk4": ("over the cap", 1.0)}))
+    rows.append(_row("pile", 4, {"mujoco rk4": ("done", 0.1), "ours rk4": ("done", 5.0)}))
+    column = bench.growth_exponents(rows, "column")
+    assert column["ours rk4"]["exponent"] == pytest.approx(2.0) and column["ours rk4"]["over"] == [1, 2, 4]
+    assert column["mujoco rk4"]["exponent"] == pytest.approx(1.0) and column["mujoco rk4"]["over"] == [1, 2, 4, 8]
+    assert math.isnan(bench.growth_exponents(rows, "pile")["ours rk4"]["exponent"])  # one pile: no slope
+
+
+def test_the_plot_draws_each_kind_run_at_several_counts_and_refuses_none(tmp_path):
+    rows = [_row("column", n, {"mujoco rk4": ("done", 0.01 * n), "ours rk4": ("done", 3.0 * n)}) for n in (1, 2, 4)]
+    rows.append(_row("column", 8, {"mujoco rk4": ("done", 0.08), "ours rk4": ("over the cap", 20.0)}))
+    result = {"duration": 1.0, "rows": rows}
+    path = tmp_path / "scale.png"
+    bench.plot_contact_scale(result, path)
+    assert path.stat().st_size > 0
+    with pytest.raises(ValueError, match="two or more counts"):
+        bench.plot_contact_scale({"duration": 1.0, "rows": rows[:1]}, tmp_path / "none.png")

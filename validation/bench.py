@@ -518,6 +518,8 @@ def noise_note(section, shortest, repeats):
 
 SCALE_KINDS = piles.KINDS  # the scenes of ``validation.piles.scenes``
 SCALE_PILES = piles.PILE_COUNTS  # boxes per pile
+SCALE_COLUMNS = piles.COLUMN_COUNTS  # spheres per column
+GROWN_KINDS = ("pile", "column")  # the kinds run at several N: a growth exponent each, and a panel of the plot
 SCALE_INTEGRATORS = piles.BENCH_INTEGRATORS  # ours
 SCALE_DURATION = piles.BENCH_DURATION  # s simulated per run
 SCALE_CAP = piles.BENCH_CAP  # s of wall time per run of ours, from its first step
@@ -745,25 +747,78 @@ def contact_scale_row(kind, scene, integrators=SCALE_INTEGRATORS, duration=SCALE
 
 
 def contact_scale(kinds=SCALE_KINDS, counts=SCALE_PILES, integrators=SCALE_INTEGRATORS, duration=SCALE_DURATION,
-                  cap=SCALE_CAP, repeats=SCALE_REPEATS, progress=None):
-    """The section: a ``contact_scale_row`` per scene of ``piles.scenes(kinds, counts)``, the growth exponent in N
-    of each method over the piles it ran to the end (slope of log wall-per-simulated-second over log N), and the BLAS
-    this ran on (threadpoolctl: threads and the kernel OpenBLAS chose, with OPENBLAS_CORETYPE and
+                  cap=SCALE_CAP, repeats=SCALE_REPEATS, progress=None, column_counts=SCALE_COLUMNS):
+    """The section: a ``contact_scale_row`` per scene of ``piles.scenes(kinds, counts, column_counts=...)``, the
+    growth exponent in N of each method over the piles and over the columns it ran to the end (slope of log
+    wall-per-simulated-second over log N: "exponent" for the piles, "column_exponent" for the columns), and the
+    BLAS this ran on (threadpoolctl: threads and the kernel OpenBLAS chose, with OPENBLAS_CORETYPE and
     OPENBLAS_L2_SIZE as they were set)."""
     from .parallel import blas_info
 
     blas = blas_info()
     threads = min((lib["num_threads"] for lib in blas), default=None)
     rows = [contact_scale_row(kind, scene, integrators, duration, cap, repeats=repeats, blas_threads=threads,
-                              progress=progress) for kind, scene in piles.scenes(kinds, counts)]
-    exponent = {}
-    for label in (rows[0]["methods"] if rows else ()):
-        done = [(r["bodies"], r["methods"][label]["seconds_per_simulated_second"]) for r in rows
-                if r["kind"] == "pile" and r["methods"].get(label, {}).get("status") == "done"]
-        exponent[label] = {"exponent": fitted_exponent(*zip(*done), low=0) if len(done) >= 2 else math.nan,
-                           "over": [n for n, _ in done]}
-    return {"duration": duration, "cap": cap, "repeats": repeats, "rows": rows, "exponent": exponent,
+                              progress=progress)
+            for kind, scene in piles.scenes(kinds, counts, column_counts=column_counts)]
+    return {"duration": duration, "cap": cap, "repeats": repeats, "rows": rows,
+            "exponent": growth_exponents(rows, "pile"), "column_exponent": growth_exponents(rows, "column"),
             "blas": blas, "openblas_env": {k: os.environ.get(k) for k in OPENBLAS_ENV}}
+
+
+def growth_exponents(rows, kind):
+    """{method: {"exponent", "over": [N]}}: the slope of log(wall per simulated second) over log N of the
+    ``kind``'s rows that method ran to the end (NaN with fewer than two)."""
+    labels = next((r["methods"] for r in rows), {})
+    out = {}
+    for label in labels:
+        done = [(r["bodies"], r["methods"][label]["seconds_per_simulated_second"]) for r in rows
+                if r["kind"] == kind and r["methods"].get(label, {}).get("status") == "done"]
+        out[label] = {"exponent": fitted_exponent(*zip(*done), low=0) if len(done) >= 2 else math.nan,
+                      "over": [n for n, _ in done]}
+    return out
+
+
+def plot_contact_scale(result, path):
+    """The section's figure at ``path`` (written whole): for each kind run at several N (piles of boxes, columns
+    of spheres), the wall time per simulated second against N, log–log, one line per method, a run that did not
+    reach the end drawn as an open marker at the figure it had when it stopped (a lower bound)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .files import save_figure
+    from .plots import method_color
+
+    kinds = [k for k in GROWN_KINDS if sum(r["kind"] == k for r in result["rows"]) >= 2]
+    if not kinds:
+        raise ValueError("no kind was run at two or more counts: nothing to plot against N (run pile or column)")
+    fig, axes = plt.subplots(1, len(kinds), figsize=(5.2 * len(kinds), 4.2), squeeze=False, constrained_layout=True)
+    what = {"pile": "boxes in the pile (dt = 1e-3)", "column": "spheres in the column (dt = 1e-2)"}
+    for ax, kind in zip(axes[0], kinds):
+        rows = [r for r in result["rows"] if r["kind"] == kind]
+        for label in rows[0]["methods"]:
+            runs = [(r["bodies"], r["methods"][label]) for r in rows if label in r["methods"]]
+            color = method_color(label.removeprefix("ours ") if label.startswith("ours ") else label)
+            done = [(n, s["seconds_per_simulated_second"]) for n, s in runs if s["status"] == "done"]
+            short = [(n, s["seconds_per_simulated_second"]) for n, s in runs
+                     if s["status"] != "done" and math.isfinite(s["seconds_per_simulated_second"])]
+            if done:
+                ax.plot(*zip(*done), "o-", color=color, label=label)
+            if short:
+                ax.plot(*zip(*short), "o", mfc="none", color=color,
+                        label=f"{label}: stopped early (a lower bound)")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xticks([r["bodies"] for r in rows], [str(r["bodies"]) for r in rows])
+        ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
+        ax.set_xlabel(f"N, {what.get(kind, kind)}")
+        ax.set_ylabel("wall time per simulated second [s]")
+        ax.set_title(f"{kind}: {result['duration']:g} s simulated per run")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7, loc="upper left")
+    save_figure(fig, path)
+    plt.close(fig)
 
 
 OPENBLAS_ENV = ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE")  # set on some machines for older OpenBLAS builds
@@ -783,9 +838,10 @@ def format_contact_scale(result, title="contact at scale"):
             lines.append(f"{head}  {label:<34}{_g(s['seconds_per_simulated_second'], 's'):>12}"
                          f"{_g(s['ratio_to_mujoco'], '×'):>10}{_g(s['max_penetration']):>13}"
                          f"{_g(s['max_energy_rise']):>12}{_g(s['slowest_over_median'], '×'):>16}  {status}")
-    growth = [f"{label} {_g(e['exponent'])} (N = {', '.join(map(str, e['over'])) or '—'})"
-              for label, e in result["exponent"].items()]
-    lines.append("growth exponent in N over the piles run to the end: " + "; ".join(growth))
+    for key, what in (("exponent", "piles"), ("column_exponent", "columns")):
+        growth = [f"{label} {_g(e['exponent'])} (N = {', '.join(map(str, e['over'])) or '—'})"
+                  for label, e in result.get(key, {}).items()]
+        lines.append(f"growth exponent in N over the {what} run to the end: " + "; ".join(growth))
     kernels = ", ".join(f"{lib['file']}: {lib['num_threads']} thread(s), kernel {lib['architecture']}"
                         for lib in result["blas"])
     env = ", ".join(f"{k}={v}" if v is not None else f"{k} unset" for k, v in result["openblas_env"].items())
@@ -812,6 +868,7 @@ def contact_scale_without_openblas_env(options):
 
     argv = [sys.executable, "-m", "validation.cli", "bench", "--only", "contact-scale", "--json",
             "--scenes", *options["kinds"], "--counts", *map(str, options["counts"]),
+            "--column-counts", *map(str, options["column_counts"]),
             "--integrators", *options["integrators"], "--duration", repr(options["duration"]),
             "--cap", repr(options["cap"]), "--repeats", str(options["repeats"])]
     env = {k: v for k, v in os.environ.items() if k not in OPENBLAS_ENV}

@@ -4,6 +4,7 @@
     scene = tower(10)              # 10 cubes standing still, each on the one below
     scene = row(100)               # 100 boxes resting flat on a plane, apart from each other
     scene = mixed(9, seed=0)       # spheres and boxes alternating in one dropped layer
+    scene = column(15, seed=0)     # 15 spheres dropped into a square column 3 r wide between four walls
     min_separation(scene)          # the smallest signed distance between two bodies, m (< 0: overlap)
     text = to_toml(scene)          # the scene as a scene file, for ``rigid simulate FILE.toml``
 
@@ -20,6 +21,16 @@ with a jitter uniform in ±JITTER and a tilt about a random axis by an angle uni
 of half edge a tilted by θ reaches at most a·(1 + √2 sin θ) from its centre along any world axis (+3.5 mm at
 θ = 0.05 rad), far inside the gaps PITCH_XY − EDGE = 20 mm and PITCH_Z − EDGE = 30 mm: nothing touches at
 t = 0, and the first layer lands after √(2·DROP/g) ≈ 45 ms.
+
+The column is the stacking experiment of Horak and Trinkle's comparison of contact models ("On the
+similarities and differences among contact models in robot simulation", IEEE RA-L 2019): spheres of radius
+r = EDGE/2 dropped one above another into a square column COLUMN_WIDTH = 3 r wide between four static walls
+(planes), μ = 0.3, ε = 0, dt = 1e-2. Sphere k starts at z = r + DROP + COLUMN_PITCH·k, offset from the axis by a
+jitter uniform in ±COLUMN_JITTER in x and y (inside the play COLUMN_WIDTH/2 − r = r/2, so it touches no wall);
+COLUMN_PITCH = 2.2 r keeps neighbours 0.2 r apart whatever the jitter: nothing touches at t = 0. A column
+cannot hold a straight stack: each sphere falls off the one below to a wall, and the spheres settle in a
+zigzag, each touching a wall or two, its neighbours and (the lowest) the ground — a heavily indeterminate
+load.
 """
 
 from __future__ import annotations
@@ -28,7 +39,7 @@ import json
 
 import numpy as np
 
-__all__ = ["pile", "tower", "row", "mixed", "scenes", "min_separation", "to_toml", "KINDS", "PILE_COUNTS", "EDGE",
+__all__ = ["pile", "tower", "row", "mixed", "column", "scenes", "min_separation", "to_toml", "KINDS", "PILE_COUNTS", "EDGE",
            "FRICTION", "RESTITUTION"]
 
 EDGE = 0.1  # m: the edge of every box (and the diameter of every sphere)
@@ -43,8 +54,14 @@ ROW_PITCH = EDGE + 0.05  # m: box to box along the row (apart: each touches only
 PILE_DT, RESTING_DT = 1e-3, 1e-2  # s: dropped bodies, and bodies that stand still (the tower, the row)
 OUTPUT_DT = 1e-2  # s: every scene is sampled every 10 ms
 
-KINDS = ("pile", "tower", "row", "mixed")  # the scenes of ``scenes``
+COLUMN_WIDTH = 1.5 * EDGE  # m: 3 r between opposite walls (r = EDGE/2)
+COLUMN_PITCH = 1.1 * EDGE  # m: sphere to sphere at the start (2.2 r)
+COLUMN_JITTER = 0.25 * EDGE  # m: the largest offset of a sphere from the column's axis, in x and in y (r/2)
+COLUMN_FRICTION, COLUMN_RESTITUTION = 0.3, 0.0  # μ and ε of Horak and Trinkle's stacking experiment
+
+KINDS = ("pile", "tower", "row", "mixed", "column")  # the scenes of ``scenes``
 PILE_COUNTS = (4, 9, 18, 36, 72)  # boxes per pile (issue 22)
+COLUMN_COUNTS = (1, 2, 4, 8, 15)  # spheres per column (the paper plots 1 to 15)
 
 # What ``rigid bench --only contact-scale`` runs by default (``validation.bench`` reads these; they are here, in a
 # module that imports only numpy, so that the command line names them in its help without importing the simulator)
@@ -79,11 +96,12 @@ def row(n=100, dt=RESTING_DT, duration=1.0):
     return _scene(f"row-{n}", f"{n} boxes of {EDGE:g} m resting on a plane in a row", bodies, dt, duration)
 
 
-def scenes(kinds=KINDS, counts=PILE_COUNTS, seed=0):
+def scenes(kinds=KINDS, counts=PILE_COUNTS, seed=0, column_counts=COLUMN_COUNTS):
     """[(kind, scene)]: a pile per N in ``counts``, the tower of 10 cubes, the row of 100 boxes, 9 mixed spheres
-    and boxes, for each of ``kinds`` in that order."""
+    and boxes, a column per N in ``column_counts``, for each of ``kinds`` in that order."""
     made = {"pile": lambda: [pile(n, seed=seed) for n in counts], "tower": lambda: [tower(10)],
-            "row": lambda: [row(100)], "mixed": lambda: [mixed(9, seed=seed)]}
+            "row": lambda: [row(100)], "mixed": lambda: [mixed(9, seed=seed)],
+            "column": lambda: [column(n, seed=seed) for n in column_counts]}
     unknown = [k for k in kinds if k not in made]
     if unknown:
         raise ValueError(f"unknown scene kind(s) {unknown}; known: {', '.join(KINDS)}")
@@ -140,6 +158,24 @@ def _toml(value):
 # --- building blocks --------------------------------------------------------------------------------------
 
 
+def column(n, seed=0, dt=RESTING_DT, duration=1.0):
+    """n spheres of radius EDGE/2 dropped one above another into a square column COLUMN_WIDTH wide between four
+    static walls, on the plane z = 0 (module docstring): gravity, contact and friction, μ = 0.3, ε = 0."""
+    gen = np.random.default_rng(seed)
+    r = EDGE / 2
+    bodies = []
+    for k in range(n):
+        x, y = gen.uniform(-COLUMN_JITTER, COLUMN_JITTER, 2)
+        bodies.append(_body(f"s{k}", "sphere", [x, y, r + DROP + COLUMN_PITCH * k]))
+    half = COLUMN_WIDTH / 2
+    walls = [{"name": name, "shape": "plane", "position": [sx * half, sy * half, 0.0], "normal": [-sx, -sy, 0.0]}
+             for name, sx, sy in (("wall-x-", -1.0, 0.0), ("wall-x+", 1.0, 0.0), ("wall-y-", 0.0, -1.0),
+                                  ("wall-y+", 0.0, 1.0))]
+    return _scene(f"column-{n}", f"{n} spheres of radius {r:g} m dropped into a column {COLUMN_WIDTH:g} m wide "
+                  f"between four walls (seed {seed})", bodies + walls, dt, duration,
+                  contact={"restitution": COLUMN_RESTITUTION, "friction": COLUMN_FRICTION})
+
+
 def _dropped(name, shapes, seed, dt, duration, description):
     gen = np.random.default_rng(seed)
     bodies = []
@@ -166,12 +202,13 @@ def _body(name, shape, position, orientation=(1.0, 0.0, 0.0, 0.0)):
             "orientation": list(orientation)}
 
 
-def _scene(name, description, bodies, dt, duration):
+def _scene(name, description, bodies, dt, duration, contact=None):
     from reference.scene import scene_from_dict
 
     ground = {"name": "ground", "shape": "plane", "position": [0.0, 0.0, 0.0], "normal": [0.0, 0.0, 1.0]}
     return scene_from_dict({
         "name": name, "description": description, "duration": float(duration), "dt": float(dt),
         "output_dt": max(OUTPUT_DT, float(dt)), "effects": ["gravity", "contact", "friction"],
-        "gravity": [0.0, 0.0, -9.81], "contact": {"restitution": RESTITUTION, "friction": FRICTION},
+        "gravity": [0.0, 0.0, -9.81],
+        "contact": contact or {"restitution": RESTITUTION, "friction": FRICTION},
         "bodies": bodies + [ground]}, source=f"<validation.piles:{name}>")

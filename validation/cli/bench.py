@@ -2,8 +2,8 @@
 
     rigid bench [--only steps|growth|resting|contact|effects|race|switches|contact-scale …] [--counts N …]
                 [--steps N] [--repeats N] [--json]
-    rigid bench --only contact-scale [--scenes pile tower row mixed] [--counts N …] [--integrators NAME …]
-                [--duration S] [--cap S] [--openblas-unset-too] [--json]
+    rigid bench --only contact-scale [--scenes pile tower row mixed column] [--counts N …] [--column-counts N …]
+                [--integrators NAME …] [--duration S] [--cap S] [--plot FILE.png] [--openblas-unset-too] [--json]
     rigid bench --only profile [--scenes pile …] [--counts N …] [--integrators NAME …] [--duration S]
 
 Sections (default: all but ``contact-scale``): ``steps`` µs per step of every integrator for 1 and 64 bodies;
@@ -13,8 +13,9 @@ against MuJoCo; ``contact`` what declaring contact costs for bodies apart; ``eff
 and without each effect; ``race`` who reaches 1e-6 rad first on the torque-free scenes; ``switches`` each mechanism
 of the contact step beyond the slide on a scene where it acts, on against off (``validation.beyond``);
 ``contact-scale`` (not in the default run: it takes minutes, and up to --cap per run of ours) piles of 4 … 72
-boxes, a tower of 10 cubes, a row of 100 boxes and mixed spheres and boxes (``validation.piles``), ours beside
-MuJoCo and pybullet, each run of ours in a child process and bounded in wall time; ``profile`` (also only when
+boxes, a tower of 10 cubes, a row of 100 boxes, mixed spheres and boxes, and columns of 1 … 15 spheres between
+four walls (``validation.piles``), ours beside MuJoCo and pybullet (``--plot``: the piles' and the columns' wall
+time against N), each run of ours in a child process and bounded in wall time; ``profile`` (also only when
 named) one run of ours per scene, count and integrator under Python's profiler: the time of each stage of the
 contact step's column and of the solvers inside them (``validation.profile``). Figures are printed, never
 asserted.
@@ -57,6 +58,10 @@ def register(sub):
     scale = be.add_argument_group("contact-scale", "piles, a tower, a row and mixed bodies; ours bounded per run")
     scale.add_argument("--scenes", nargs="+", choices=piles.KINDS, default=None,
                        help="which scenes (default: all: " + " ".join(piles.KINDS) + ")")
+    scale.add_argument("--column-counts", nargs="+", type=int, default=None, metavar="N",
+                       help="spheres per column (default " + " ".join(map(str, piles.COLUMN_COUNTS)) + ")")
+    scale.add_argument("--plot", default=None, metavar="FILE.png",
+                       help="also draw the wall time per simulated second against N of the piles and the columns")
     scale.add_argument("--integrators", nargs="+", default=None, metavar="NAME",
                        help="our fixed-step integrators (default " + " ".join(piles.BENCH_INTEGRATORS) + ")")
     scale.add_argument("--duration", type=float, default=piles.BENCH_DURATION, metavar="S",
@@ -83,6 +88,8 @@ def cmd_bench(args):
             raise UserError(f"--{name} must be a whole number >= 1, got {getattr(args, name)}")
     if args.counts is not None and min(args.counts) < 1:
         raise UserError(f"--counts must be whole numbers >= 1, got {args.counts}")
+    if args.column_counts is not None and min(args.column_counts) < 1:
+        raise UserError(f"--column-counts must be whole numbers >= 1, got {args.column_counts}")
     sections = args.only or DEFAULT_SECTIONS
     if "contact-scale" in sections or "profile" in sections:
         _check_contact_scale(args)
@@ -174,10 +181,14 @@ def _contact_scale(args, doc, text, progress):
     from .. import bench
 
     options = {"kinds": args.scenes or bench.SCALE_KINDS, "counts": args.counts or bench.SCALE_PILES,
+               "column_counts": args.column_counts or bench.SCALE_COLUMNS,
                "integrators": args.integrators or bench.SCALE_INTEGRATORS, "duration": args.duration,
                "cap": args.cap, "repeats": args.repeats}
     doc["contact_scale"] = bench.contact_scale(**options, progress=progress)
     text.append(bench.format_contact_scale(doc["contact_scale"]))
+    if args.plot:
+        bench.plot_contact_scale(doc["contact_scale"], args.plot)
+        text[-1] += f"\nfigure: {args.plot}"
     if not args.openblas_unset_too:
         return
     was = {k: v for k, v in doc["contact_scale"]["openblas_env"].items() if v is not None}
