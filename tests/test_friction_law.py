@@ -870,6 +870,10 @@ def test_contact_problem_in_any_tangent_basis_gives_the_same_world_impulses(prob
 @given(st.floats(0.2, 5.0, **finite), spd_inertias(), rotations(), vectors(2.0), vectors(2.0),
        st.lists(vectors(0.5), min_size=1, max_size=4), st.floats(0.0, 2 * np.pi, **finite),
        st.floats(0.0, 2.0, **finite), st.floats(0.0, 1.0, **finite))
+# ε the smallest normal double: the restitution's friction disc ~1e-309 wide, whose rim multiplier overflowed to
+# inf and gave brentq a NaN (found by the fuzzing profile)
+@example(m=2.0, J0=np.eye(3) / 6.0, R=np.eye(3), v=np.zeros(3), w=np.array([0.0, 1.0, 0.0]),
+         offsets=[np.array([0.125, 0.0, 0.0])], phi=0.0, mu=1.0, eps=2.2250738585072014e-308)
 def test_turning_the_scene_about_the_normal_turns_the_impulses(m, J0, R, v, w, offsets, phi, mu, eps):
     # One body touching the floor z = 0 at 1–4 points (normal +z) and the same scene turned by φ about the
     # z axis: the normals are unchanged, so the contact frames are too, and the world impulses turn with the

@@ -126,6 +126,7 @@ MAX_MODE_ROUNDS = 30
 # speeds (round-off), or after so many sweeps.
 TOL_RESTITUTION = 1e-13
 MAX_RESTITUTION_SWEEPS = 1000
+RIM_RANGE = 1e300  # |c|/radius beyond which the rim's multiplier κ ~ |c|/radius would overflow its bracket
 # Projected Gauss–Seidel sweeps (fallback only) and its stopping residual, relative to the speed scale.
 MAX_PGS_SWEEPS = 20000
 TOL_PGS = 1e-12
@@ -723,8 +724,9 @@ class ContactProblem:
     def solve(self, u_free, u_before=None, keep_sliding=None, closing=None):
         """Coulomb's law for body velocities u_free (N, 6) before the contact impulses; u_before (N, 6): the
         velocities at the start of the step, whose slip guesses the modes (default u_free); closing (K,) m/s
-        or None: the law is solved for v⁺ + c, c the contact velocities of a rigid motion nearest to normal
-        speeds `closing` (a loaded contact with a gap d approaches at d/h and closes it over the step).
+        or None: the law is solved for v⁺ + c, c the contact velocities of a motion of the bodies nearest to
+        normal speeds `closing` that approaches no contact faster than its own closing speed (a loaded contact
+        with a gap d approaches at d/h and closes it over the step; ``_closing_shift``).
         -> CoulombSolution, its velocity the true v⁺"""
         v_free = self.velocities(u_free)
         before = v_free if u_before is None else self.velocities(u_before)
@@ -734,7 +736,7 @@ class ContactProblem:
         scale = max(float(np.max(np.abs(v_free))), 1e-300)  # the tolerances of the whole problem, for each part
         K = len(v_free)
         lam, velocity, modes = np.zeros((K, 3)), np.zeros((K, 3)), [None] * K
-        residual, methods, rounds = 0.0, set(), 0
+        residual, methods, rounds, stages = 0.0, set(), 0, set()
         for k in groups:
             rows = (3 * k[:, None] + np.arange(3)).reshape(-1)
             part = self._solve_island(self.W[np.ix_(rows, rows)], v_free[k], before[k],
@@ -745,26 +747,67 @@ class ContactProblem:
                 modes[j] = m
             residual, rounds = max(residual, part.residual), max(rounds, part.rounds)
             methods.add(part.method)
+            stages.add(part.fallback)
         method = "projected Gauss-Seidel" if "projected Gauss-Seidel" in methods else "active set"
-        return CoulombSolution(lam, velocity, tuple(modes), residual, method, rounds)
+        stage = next((s for s in ("Gauss-Seidel", "fixed point", "Newton") if s in stages), "")  # the costliest
+        return CoulombSolution(lam, velocity, tuple(modes), residual, method, rounds, stage)
 
     def _solve_island(self, W, v_free, before, keep_sliding, closing, scale):
         if closing is None:
             return solve_coulomb(W, v_free, self.mu, before[:, 1:], keep_sliding, self.redistribute,
                                  self.gauss_seidel, scale)
-        # v⁺ + c with c the nearest to (closing, 0, 0) of the contact velocities a motion of the bodies can
-        # have (c = W W⁺ t): closing that no rigid motion gives while the other contacts hold would make the
-        # law unsolvable
-        target = np.zeros_like(v_free)
-        target[:, 0] = closing
-        shift = (W @ np.linalg.lstsq(W, target.reshape(-1), rcond=None)[0]).reshape(-1, 3)
+        shift = _closing_shift(W, np.asarray(closing, dtype=float))
         sol = solve_coulomb(W, v_free + shift, self.mu, before[:, 1:], keep_sliding, self.redistribute,
                             self.gauss_seidel, scale)
-        return CoulombSolution(sol.impulse, sol.velocity - shift, sol.modes, sol.residual, sol.method, sol.rounds)
+        return CoulombSolution(sol.impulse, sol.velocity - shift, sol.modes, sol.residual, sol.method, sol.rounds,
+                               sol.fallback)
 
     def impulses(self, lam):
         """World impulse vectors (K, 3) of contact-frame impulses λ (K, 3)."""
         return world_impulses(self.contacts, lam, self.frames)
+
+
+def _closing_shift(W, closing):
+    """c (K, 3): the contact velocities of a motion of the bodies (c = W y: then the law for v⁺ + c is as
+    solvable as for v⁺) nearest to the closing speeds t = (closing_k, 0, 0), with no contact approached faster
+    than its own: 0 ≤ c_n,k ≤ closing_k,
+
+        min ½ |W y − t|²   over   0 ≤ (W y)_n,k ≤ closing_k
+
+    a convex quadratic program (unique c): the nearest motion itself, c = W W⁺ t by least squares, where it keeps
+    the bounds (to TOL_MODE of the closing speeds), else solved by Clarabel (CLARABEL_TOL). The law then holds for
+    ṽ = v⁺ + c: a loaded contact with a gap closes it at c_n (its closing speed where a rigid motion can give
+    it), and no contact is pushed in by another's closing (the nearest motion alone, c = W W⁺ t, hands part of
+    one contact's closing to the others where contacts share a load: a sphere wedged in a column was driven
+    4.7e-6 m into a wall whose gap was 9e-7 m) nor pulled apart (c_n < 0 would make it leave: energy).
+    Where nothing closes, 0."""
+    K = len(closing)
+    if not np.any(closing > 0.0):
+        return np.zeros((K, 3))
+    target = np.zeros((K, 3))
+    target[:, 0] = closing
+    nearest = (W @ np.linalg.lstsq(W, target.reshape(-1), rcond=None)[0]).reshape(K, 3)  # W W⁺ t
+    slack = TOL_MODE * float(np.max(closing))
+    if np.all(nearest[:, 0] >= -slack) and np.all(nearest[:, 0] <= closing + slack):  # within the bounds already
+        return nearest
+    import clarabel
+    from scipy import sparse
+
+    unit = float(np.max(closing))
+    target = target.reshape(-1) / unit
+    Wn = W[0::3]  # (K, 3K): the normal rows
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = CLARABEL_TOL
+    P = sparse.triu(sparse.csc_matrix(W.T @ W)).tocsc()
+    A = sparse.csc_matrix(np.vstack([-Wn, Wn]))
+    b = np.concatenate([np.zeros(K), closing / unit])
+    found = clarabel.DefaultSolver(P, -(W.T @ target), A, b, [clarabel.NonnegativeConeT(2 * K)], settings).solve()
+    if found.status not in (clarabel.SolverStatus.Solved, clarabel.SolverStatus.AlmostSolved):
+        return np.zeros((K, 3))  # (y = 0 is feasible: never expected) no closing rather than an unbounded one
+    c = (W @ np.asarray(found.x)).reshape(K, 3) * unit
+    c[:, 0] = np.clip(c[:, 0], 0.0, closing)  # the interior point's round-off off its bounds
+    return c
 
 
 def contact_impulses(model, state, contacts, u_free, mu, u_before=None, redistribute=True, gauss_seidel=True):
@@ -820,8 +863,12 @@ def restitution_friction(W, v1, lam_n, mu, start=None):
 
                     def rim(kappa):
                         return math.hypot(c0 / (a0 + kappa), c1 / (a1 + kappa)) - radius
-                    if not math.isfinite(math.hypot(c0, c1) / radius):  # a disc of radius ~1e-308: no friction
+                    # a disc ~1e-300 of the velocity it would stop (ε or λ_n at the bottom of the doubles): no
+                    # friction, where the doubling below would overflow to κ = inf
+                    if not math.hypot(c0, c1) / radius < RIM_RANGE:
                         new = np.zeros(2)
+                    elif rim(0.0) <= 0.0:  # the Newton point lies on the rim to round-off (the two solves disagree)
+                        new = free * min(1.0, radius / np.linalg.norm(free))
                     else:  # |x(κ)| < |c|/κ: the doubling ends by κ = 2|c|/radius
                         hi = 1.0
                         while rim(hi) > 0.0:
