@@ -16,8 +16,11 @@ from validation.report import stability as section  # noqa: E402
 def _result(name, figure, engines=None, contrast=None, notes=None):
     """A run_case result for case ``name`` with the figures given (the shape run_case returns)."""
     case = stability.get_case(name)
+    engines = dict(engines or {})
     return {"name": name, "criterion": case.criterion, "figure": figure, "bound": case.bound, "unit": case.unit,
-            "passed": bool(figure <= case.bound), "engines": dict(engines or {}), "engine_notes": dict(notes or {}),
+            "passed": bool(figure <= case.bound), "engines": engines, "engine_notes": dict(notes or {}),
+            "engine_tuning": {k: stability.tuning(k) for k in engines},
+            "engine_verdicts": {k: stability.verdict(v, case.bound) for k, v in engines.items()},
             "contrast": dict(contrast or {}), "contrast_notes": {}, "seconds": 0.0}
 
 
@@ -69,19 +72,65 @@ def test_every_figure_within_the_bound_is_a_pass_wherever_it_is_drawn(value):
         assert lo <= row["x"] <= panel["bound"]
 
 
+# The measured blow-up: pybullet's tumble fraction on fast-spin-1-100 (1 would be a full tumble).
+PYBULLET_BLOW_UP = 2.3872064939086387e17
+
+
+def _blown_up_result():
+    return _result("fast-spin-1-100", 0.004586, engines={"mujoco defaults": math.nan, "mujoco rk4": 0.004586,
+                                                          "pybullet defaults": 199.0, "pybullet": PYBULLET_BLOW_UP},
+                   contrast={"splitting": 1.05},
+                   notes={"mujoco defaults": "blew up by t = 0.95 s and reset its state (its figure ...)"})
+
+
 def test_a_blow_up_is_clipped_at_the_edge_with_its_value_and_a_failure_is_named():
-    r = _result("fast-spin-1-100", 0.004586, engines={"mujoco rk4": 0.004586, "pybullet": 2.3872e17,
-                                                       "mujoco euler": math.nan},
-                contrast={"splitting": 1.05},
-                notes={"mujoco euler": "blew up by t = 0.95 s and reset its state (its figure ...)"})
+    r = _blown_up_result()
     rows = _rows(section.panel_data(r))
     lo, hi = section.panel_data(r)["xlim"]
     assert rows["ours"]["verdict"] == rows["mujoco rk4"]["verdict"] == "pass"
     assert rows["pybullet"]["verdict"] == "blew up" and rows["pybullet"]["x"] == hi
-    assert "2.39e+17" in rows["pybullet"]["text"] and "blew up" in rows["pybullet"]["text"]
+    assert rows["pybullet"]["text"].startswith("blew up: 2.4e17") and "e+" not in rows["pybullet"]["text"]
     assert hi < 1e6  # the axis is not stretched to the blow-up
-    assert rows["mujoco euler"]["verdict"] == "failed" and "blew up by t = 0.95 s" in rows["mujoco euler"]["text"]
+    assert rows["mujoco defaults"]["verdict"] == "failed"
+    assert "blew up by t = 0.95 s" in rows["mujoco defaults"]["text"]
+    assert rows["pybullet defaults"]["verdict"] == "fail" and rows["pybullet defaults"]["text"].endswith("fail")
     assert rows["splitting"]["verdict"] == "fail" and rows["splitting"]["x"] == 1.05 > 0.1
+
+
+@pytest.mark.parametrize("unit,bound", [("", 0.1), ("m", 1e-9), ("rad/s", 1e-9), ("×", 2.0)])
+def test_a_blow_up_reads_as_one_with_its_unit_and_bound(unit, bound):
+    """Any figure past 10⁶ × max(bound, 1) reads "blew up: <value> <unit> (bound ...)", never a bare number; a
+    figure that is not finite reads "failed"; a measured one is the number with its unit."""
+    text = stability.value_text(PYBULLET_BLOW_UP, unit, bound)
+    assert text.startswith("blew up: 2.4e17") and "e+" not in text
+    assert (f"2.4e17 {unit} (bound" in text) if unit else ("2.4e17 (bound" in text)
+    for value in (math.nan, math.inf):
+        assert stability.value_text(value, unit, bound).startswith("failed")
+    measured = stability.value_text(0.5 * bound, unit, bound)
+    assert "blew up" not in measured and "failed" not in measured and measured.endswith(unit)
+
+
+def test_the_table_reads_a_blow_up_as_one_and_every_engine_run_with_its_verdict():
+    """The case table's engine cells, out of the box and tuned apart: a blow-up reads "blew up" (not 2.39e+17),
+    a failed run "failed" with its reason, a measured one its value and pass or fail."""
+    out_of_the_box, tuned = section.engine_cells(_blown_up_result())
+    assert "mujoco defaults: failed (blew up by t = 0.95 s" in out_of_the_box
+    assert "pybullet defaults: 199 — fail" in out_of_the_box
+    assert "mujoco rk4: 0.00459 — pass" in tuned
+    assert "pybullet: blew up: 2.4e17 (bound 0.1)" in tuned
+    assert "2.39e+17" not in out_of_the_box + tuned and "defaults" not in tuned
+
+
+def test_out_of_the_box_rows_are_drawn_apart_from_the_tuned_ones():
+    """In each panel an engine's out-of-the-box row is labelled in its own colour, not as a tuned one."""
+    fig, panels = section._figure([_blown_up_result()])
+    ax = fig.get_axes()[0]
+    colors = {t.get_text(): t.get_color() for t in ax.get_yticklabels()}
+    assert colors["mujoco defaults"] == colors["pybullet defaults"] == section.TICK_COLORS["out of the box"]
+    assert colors["mujoco rk4"] == colors["pybullet"] == section.TICK_COLORS["tuned"]
+    assert section.TICK_COLORS["out of the box"] != section.TICK_COLORS["tuned"]
+    assert [row["kind"] for row in panels[0]["rows"]][:3] == ["ours", "out of the box", "tuned"]
+    matplotlib.pyplot.close(fig)
 
 
 def test_a_count_that_must_be_zero_passes_at_zero_and_fails_at_one():

@@ -55,6 +55,17 @@ def test_energy_drift_ratio_tells_bounded_from_growing():
     assert stability.energy_drift_ratio(_NoGravity(), _trajectory_with_energy(blown)) == math.inf
 
 
+def test_energy_drift_ratio_does_not_call_a_lost_energy_bounded():
+    """A run that loses most of its energy in its first tenth (pybullet's default clamp and damping on the
+    200 rad/s spin: 750 J to 182 J in one step) has an error ratio near 1, which would read as bounded: once the
+    error reaches half the energy the figure is ∞, while an error of 40 % stays a ratio."""
+    t = np.linspace(0.0, 10.0, 1001)
+    lost = 750.0 * np.where(t > 0.0, 0.25 * np.exp(-0.8 * t), 1.0)
+    assert stability.energy_drift_ratio(_NoGravity(), _trajectory_with_energy(lost)) == math.inf
+    forty = 1.0 - 0.4 * np.minimum(t, 0.5) / 0.5
+    assert stability.energy_drift_ratio(_NoGravity(), _trajectory_with_energy(forty)) == pytest.approx(1.0)
+
+
 def test_a_method_that_fails_a_case_fails_its_criterion():
     """The contrast runs are the known failures: splitting and rkmk4 tumble at |ω|dt = 0.5 on the 1:100
     body, and the lecture's Euler blows up on the fast spin — each beyond the case's bound."""
@@ -147,3 +158,33 @@ def test_cli_rejects_an_unknown_case_in_one_line(capsys):
     assert main(["stability", "--only", "no-such-case"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "unknown case no-such-case" in err
+
+
+def test_a_ball_that_stops_bouncing_has_lost_its_whole_drop_height():
+    """apex_error measures apexes in flight, so a ball that comes to rest inside the plane (MuJoCo's default
+    contact rests it 0.37 mm deep) leaves no flight to measure: it must read the whole drop height h0 = 0.9 m, not
+    the small error of the flights it made before. A ball bouncing on for ever (the exact run) stays at round-off."""
+    from dataclasses import replace
+
+    import reference as rb
+
+    scene = stability._builtin("elastic-ball", duration=5.0)()
+    traj = rb.simulate(scene, integrator="exact")
+    h0 = float(scene.initial_state().x[0, 2]) - scene.bodies[0].radius
+    assert stability.apex_error(scene, traj) < stability.TOL_APEX
+    resting = traj.t > 2.5
+    x, p = traj.x.copy(), traj.p.copy()
+    x[resting, 0, 2] = scene.bodies[0].radius - 3.7e-4  # at rest, 0.37 mm inside the plane
+    p[resting, 0] = 0.0
+    stopped = replace(traj, x=x, p=p)
+    assert stability.apex_error(scene, stopped) == pytest.approx(h0)
+
+
+def test_the_command_lines_table_reads_a_blow_up_as_one():
+    # the report's words, not a bare 2.39e+17: a finite figure far past its bound is a run that blew up
+    from validation.cli.stability import format_table
+
+    row = {"name": "case", "figure": 0.1, "bound": 0.1, "passed": True, "unit": "m",
+           "engines": {"pybullet": 2.39e17, "mujoco": 0.05}, "engine_notes": {}}
+    text = format_table([row])
+    assert "pybullet blew up: 2.4e17 m" in text and "mujoco 0.05 m" in text and "e+17" not in text

@@ -5,13 +5,17 @@ A case is a small declarative record (``Case``): a scene (a function that builds
 it (``reference.simulate`` options), a metric of the trajectory and the bound it must stay within; or, for a
 case that is not one simulation (the loader under fuzzing, a run that must stop with a clear error), a probe
 that returns the figure. The engines that can represent the scene run it too, at the same step, and their
-figure stands beside ours — including where they fail, which is the point. ``contrast`` runs show the same
-scene with a method that is known to fail it (the lecture's explicit Euler), beside, not judged.
+figure stands beside ours — including where they fail, which is the point. Each engine runs twice or more:
+out of the box (``compare.OUT_OF_THE_BOX``: every setting at the engine's own default) and in the tuned
+configurations of ``rigid compare``, so that what the tuning buys, or costs, is in the table. ``contrast`` runs
+show the same scene with a method that is known to fail it (the lecture's explicit Euler), beside, not judged.
 
     CASES                      the suite, in the order of the report
     run_case(case) -> dict     {"name", "criterion", "figure", "bound", "passed", "dt", "duration", "engines",
-                                "engine_settings", "contrast", "seconds"}
+                                "engine_tuning", "engine_verdicts", "engine_settings", "contrast", "seconds"}
     run_cases(cases, ...)      all of them (in a process pool with ``jobs``), in order
+    verdict(value, bound)      "pass" | "fail" | "blew up" | "failed" (no finite figure)
+    stack_contact_time(...)    why MuJoCo's tuned contact does not let box-stack rest (the report's figure)
 
 Every bound below is named and justified where it is defined.
 """
@@ -24,7 +28,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Case", "CASES", "FAST", "run_case", "run_cases", "case_names", "get_case"]
+from .compare import OUT_OF_THE_BOX as _COMPARED_OUT_OF_THE_BOX
+
+__all__ = ["Case", "CASES", "FAST", "run_case", "run_cases", "case_names", "get_case", "verdict", "value_text",
+           "BLOW_UP_FACTOR", "OUT_OF_THE_BOX", "tuning", "beside_defaults", "stack_contact_time"]
 
 
 @dataclass(frozen=True)
@@ -106,7 +113,58 @@ def _engine_figure(case, engine, options):
     if "engine_unstable_at" in traj.meta:
         return math.nan, (f"blew up by t = {traj.meta['engine_unstable_at']:.4g} s and reset its state "
                           "(its figure from the reset run would be meaningless)"), settings
-    return value, "" if math.isfinite(value) else "not finite (the run blew up)", settings
+    return value, "" if math.isfinite(value) else f"∞: {INFINITE.get(case.metric.__name__, INFINITE[None])}", settings
+
+
+# What a metric's ∞ means, where it is more than a state that left double precision.
+INFINITE = {None: "the run blew up", "stack_drift": "the energy rose above its start",
+            "energy_drift_ratio": "the run blew up, or its energy error reached half its energy"}
+# A finite figure this far above the bound (or above 1, for bounds below 1) is a run that blew up, not a
+# measurement: no metric here reaches 10⁶ × its bound but by leaving the physics (pybullet's tumble fraction
+# 2.4e17 on fast-spin-1-100, where 1 is a full tumble); the report draws it at the panel's edge.
+BLOW_UP_FACTOR = 1e6
+PASS, FAIL, BLEW_UP, FAILED = "pass", "fail", "blew up", "failed"
+
+
+def verdict(value, bound):
+    """A run's figure against its case's bound: PASS (≤ bound), FAIL, BLEW_UP (a finite figure more than
+    BLOW_UP_FACTOR × max(bound, 1): not a measurement) or FAILED (no finite figure: it raised, blew up and was
+    reset, or its metric is ∞)."""
+    if value is None or not math.isfinite(value):
+        return FAILED
+    if value > BLOW_UP_FACTOR * max(bound, 1.0):
+        return BLEW_UP
+    return PASS if value <= bound else FAIL
+
+
+def _number(value, digits=3):
+    """A figure in the tables' style, its exponent without "+" or leading zeros: 2.39e+17 → "2.39e17"."""
+    mantissa, _, exponent = f"{value:.{digits}g}".partition("e")
+    return mantissa + (f"e{int(exponent)}" if exponent else "")
+
+
+def value_text(value, unit, bound, note=""):
+    """A run's figure in words for the tables and the figure: "0.00339 m"; a blow-up as one, "blew up: 2.4e17
+    (bound 0.1)" with the unit; no finite figure as "failed" with the first words of ``note`` (why)."""
+    suffix = f" {unit}" if unit else ""
+    kind = verdict(value, bound)
+    if kind == FAILED:
+        return "failed" + (f": {_short(note)}" if note else "")
+    if kind == BLEW_UP:
+        return f"blew up: {_number(value, 2)}{suffix} (bound {_number(bound)}{suffix})"
+    return _number(value) + suffix
+
+
+def _short(note):
+    """A failed run's note in a few words: when it blew up, or the error's first clause."""
+    import re
+
+    found = re.search(r"(blew up by t = \S+ s|no longer finite at t = \S+ s)", note or "")
+    if found:
+        return found.group(1)
+    if note.startswith("∞: "):
+        return note
+    return note.split(" (")[0][:40]
 
 
 def _contrast_figure(case, options):
@@ -127,11 +185,13 @@ def run_case(case, engines=True):
     dt, duration = case.steps()
     out = {"name": case.name, "criterion": case.criterion, "figure": figure, "bound": case.bound,
            "unit": case.unit, "passed": bool(figure <= case.bound), "dt": dt, "duration": duration,
-           "step": case.step, "engines": {}, "engine_notes": {}, "engine_settings": {},
-           "contrast": {}, "contrast_notes": {}}
+           "step": case.step, "engines": {}, "engine_tuning": {}, "engine_verdicts": {}, "engine_notes": {},
+           "engine_settings": {}, "contrast": {}, "contrast_notes": {}}
     if engines:
         for label, engine, options in case.engines:
             out["engines"][label], note, out["engine_settings"][label] = _engine_figure(case, engine, options)
+            out["engine_tuning"][label] = tuning(label)
+            out["engine_verdicts"][label] = verdict(out["engines"][label], case.bound)
             if note:
                 out["engine_notes"][label] = note
     for label, options in case.contrast:
@@ -194,14 +254,23 @@ def _energy(scene, traj):
     return mechanical_energy(scene, traj)
 
 
+# A ratio of energy errors measures their growth only while the error is small against the energy itself: at
+# half of E0 the motion is another one. On the 200 rad/s spin pybullet blows up at t = 0.885 s, within the first
+# tenth, its |ω| held at the 1e10 rad/s clamp per axis (E = 4.9e18 J), and its defaults' 100 rad/s clamp takes 3/4
+# of the energy in the first step: ratios of 1.03 and 1.01, which would read as bounded.
+ENERGY_GONE = 0.5
+
+
 def energy_drift_ratio(scene, traj):
     """max |E − E0| over the run / max |E − E0| over its first tenth: ≤ 2 for an error that stays bounded
     (it reaches its size within the first tenth and does not grow), ~10 for one that grows linearly.
-    A run whose energy is not finite gives inf."""
+    A run whose energy is not finite, or whose error reaches ENERGY_GONE × |E0|, gives inf."""
     E = _energy(scene, traj)
     if not np.all(np.isfinite(E)):
         return math.inf
     err = np.abs(E - E[0])
+    if err.max() >= ENERGY_GONE * abs(E[0]):
+        return math.inf
     first = err[: max(2, len(err) // 10)].max()
     return float(err.max() / first) if first > 0.0 else (0.0 if err.max() == 0.0 else math.inf)
 
@@ -443,7 +512,10 @@ ELASTIC_BOUNCES = 200  # the built-in elastic-ball's: its 171.5 s hold 200 impac
 def apex_error(scene, traj):
     """max over the run of |z + v_z²/(2g) − h0| (m) of the first body, a sphere: the apex of its bottom's parabola
     through every sample, exact in flight whatever the sampling; with ε = 1 it is the drop height h0 (the bottom's
-    initial height, from the scene) for ever. Samples within 1e-9 m of the plane (at an impact) are left out."""
+    initial height, from the scene) for ever. Samples within 1e-9 m of the plane (at an impact) are left out.
+    A ball that stops bouncing leaves no flight to measure, so it is held to the flights it no longer makes: not
+    found flying for a whole flight period 2√(2h0/g) (or up to the end), it has lost the whole drop height, h0
+    (MuJoCo's default contact rests the ball 0.37 mm inside the plane, where no sample is a flight)."""
     g = float(np.linalg.norm(scene.gravity))
     radius = scene.bodies[0].radius
     h0 = float(scene.initial_state().x[0, 2]) - radius
@@ -452,7 +524,9 @@ def apex_error(scene, traj):
     if not (np.all(np.isfinite(bottom)) and np.all(np.isfinite(vz))):
         return math.inf
     flying = bottom > 1e-9
-    return float(np.max(np.abs(bottom[flying] + vz[flying] ** 2 / (2.0 * g) - h0)))
+    error = float(np.max(np.abs(bottom[flying] + vz[flying] ** 2 / (2.0 * g) - h0))) if flying.any() else h0
+    seen = np.concatenate([traj.t[:1], traj.t[flying], traj.t[-1:]])
+    return max(error, h0) if np.max(np.diff(seen)) > 2.0 * math.sqrt(2.0 * h0 / g) else error
 
 
 def bounces_counted(scene, traj):
@@ -480,6 +554,60 @@ def stack_drift(scene, traj):
     if not np.all(np.isfinite(E)) or np.max(E - E[0]) > 1e-9 * abs(E[0]):
         return math.inf
     return float(np.max(np.linalg.norm(traj.x[:, top] - traj.x[0, top], axis=1)))
+
+
+# MuJoCo's contact times of the stack study: 2 to 20 steps of box-stack's dt = 1e-2 s (0.1 s is the tuned 10 dt).
+STACK_CONTACT_TIMES = (0.02, 0.05, 0.1, 0.2)
+STACK_FINE_DT = 1e-3  # s: the tuned contact of 0.1 s resolved by 100 steps instead of 10
+
+
+def stack_contact_time(duration=10.0, taus=STACK_CONTACT_TIMES):
+    """Why MuJoCo's tuned contact moves box-stack's top box by millimetres where its defaults let it rest: its
+    height z − z0 (m) at every step, and the largest |z − z0| over every step against the contact time τ.
+
+    The tuned contact is a spring–damper of duration τ = 10 dt (0.1 s here), K = (π/τ)², damped only as much as
+    ε = 0.5 asks (ζ ≈ 0.26: ``mujoco_adapter.damping_ratio``); MuJoCo's default is critically damped (ζ = 1,
+    time constant 0.02 s). Runs (MuJoCo RK4 unless said): "tuned" (the rk4 row), "defaults" (the out-of-the-box
+    row, MuJoCo's Euler), "tuned, dt = 1e-3" (τ held at 0.1 s), and per τ at dt = 1e-2 the restitution mapping
+    ("ε-damped") and the same K critically damped ("ζ = 1").
+
+    Returns {"dt", "series": {label: (t, dz)}, "taus", "drift": {"ε-damped": [m per τ], "ζ = 1": [...]},
+    "still_moving": {the same: highest − lowest dz over the last second, m; 0 at rest}, "settled": {label:
+    (lowest, highest) dz over the last second, m}}: a run at rest has lowest = highest.
+    """
+    from .engines import run
+    from .engines.mujoco_adapter import CONTACT_STEPS
+
+    dt = float(_builtin("box-stack")().dt)
+
+    def top_dz(scene, **options):
+        with np.errstate(all="ignore"):
+            traj = run(scene, "mujoco", **options)
+        dz = traj.x[:, traj.names.index("top"), 2] - traj.x[0, traj.names.index("top"), 2]
+        last = dz[traj.t >= traj.t[-1] - 1.0]
+        return traj.t, dz, (float(last.min()), float(last.max()))
+
+    every_step = _builtin("box-stack", duration=duration, output_dt=dt)()
+    fine = _builtin("box-stack", duration=duration, output_dt=dt, dt=STACK_FINE_DT)()
+    tau = CONTACT_STEPS * dt
+    runs = {f"tuned (τ = {CONTACT_STEPS} dt = {tau:g} s, ε-damped)": (every_step, {"integrator": "rk4"}),
+            "defaults (Euler, time constant 0.02 s, ζ = 1)": (every_step, OUT_OF_THE_BOX["mujoco"][2]),
+            f"tuned at dt = {STACK_FINE_DT:g} s (τ held at {tau:g} s)":
+                (fine, {"integrator": "rk4", "settings": {"contact_time": tau}})}
+    series, settled = {}, {}
+    for name, (scene, opts) in runs.items():
+        t, dz, settled[name] = top_dz(scene, **opts)
+        series[name] = (t, dz)
+    drift, still = {"ε-damped": [], "ζ = 1": []}, {"ε-damped": [], "ζ = 1": []}
+    for contact_time in taus:
+        K = (math.pi / contact_time) ** 2
+        for name, settings in (("ε-damped", {"contact_time": contact_time}),
+                               ("ζ = 1", {"solref": (-K, -2.0 * math.sqrt(K))})):  # direct form, B = 2√K
+            _, dz, (lowest, highest) = top_dz(every_step, integrator="rk4", settings=settings)
+            drift[name].append(float(np.max(np.abs(dz))))
+            still[name].append(highest - lowest)
+    return {"dt": dt, "series": series, "taus": list(taus), "drift": drift, "still_moving": still,
+            "settled": settled}
 
 
 # ---- scale: the same dimensionless result at 1 mm and 1 km, 1 g and 1 t --------------------------------
@@ -571,11 +699,30 @@ TOL_STACK_DRIFT = 1e-6  # m over 10⁵ steps, the box-stack scene's own criterio
 # brackets it), an error of up to 1e-10 of t1 at any scale; three impacts accumulate it: 1e-9.
 TOL_SCALE = 1e-9
 
+# An engine run: (label, engine, options of validation.engines.run), labelled as ``rigid compare`` labels them.
 MUJOCO_RK4 = ("mujoco rk4", "mujoco", {"integrator": "rk4"})
-MUJOCO_EULER = ("mujoco euler", "mujoco", {"integrator": "euler"})
 PYBULLET = ("pybullet", "pybullet", {})
 PYBULLET_MAXIMAL = ("pybullet maximal", "pybullet", {"bodies": "maximal"})
+# Each engine as a user gets it, every setting at the engine's own default (``compare.OUT_OF_THE_BOX``: MuJoCo's
+# Euler, solref (0.02, 1), solimp (0.9, 0.95, …), pyramidal cone; pybullet's damping 0.04, restitution threshold
+# 0.2 m/s, the 100 m/s and rad/s clamp, sleeping). In free flight MuJoCo's contact settings act on nothing, so
+# there "mujoco defaults" is MuJoCo's Euler; pybullet's damping, clamp and sleeping act in free flight too.
+OUT_OF_THE_BOX = {c.engine: (c.label, c.engine, c.options) for c in _COMPARED_OUT_OF_THE_BOX}
 EULER = (("lecture's euler", {"integrator": "euler"}),)
+
+
+def tuning(label):
+    """"out of the box" for an engine's own defaults, "tuned" for a configuration chosen here."""
+    return "out of the box" if label in {row[0] for row in OUT_OF_THE_BOX.values()} else "tuned"
+
+
+def beside_defaults(*tuned):
+    """A case's engine runs: for each engine among the ``tuned`` ones its out-of-the-box row first, then its
+    tuned ones (the order of ``rigid compare``)."""
+    rows = []
+    for engine in dict.fromkeys(row[1] for row in tuned):
+        rows += [OUT_OF_THE_BOX[engine], *(row for row in tuned if row[1] == engine)]
+    return tuple(rows)
 
 CASES = (
     Case("intermediate-axis-long",
@@ -583,7 +730,7 @@ CASES = (
          f"{RACKET_STEPS_PER_PERIOD} steps per period: the energy error stays bounded "
          "(max over the run ≤ 2 × max over its first tenth)",
          2.0, "×", scene=lambda: _racket(RACKET_PERIODS), options={"integrator": "splitting"},
-         metric=energy_drift_ratio, engines=(MUJOCO_RK4,),
+         metric=energy_drift_ratio, engines=beside_defaults(MUJOCO_RK4),
          contrast=(("lecture's euler (100× smaller step, 5 periods)",
                     {"integrator": "euler", "dt": _racket_period() / (100 * RACKET_STEPS_PER_PERIOD),
                      "duration": 5 * _racket_period()}),),
@@ -592,11 +739,13 @@ CASES = (
          "a box spinning at 200 rad/s 0.01 rad off its major axis, `splitting` at dt = 1e-3 for 10 s "
          "(|ω|dt = 0.2): the energy error stays bounded (max over the run ≤ 2 × max over its first tenth)",
          2.0, "×", scene=lambda: _fast_spin(200.0, 1e-3, 10.0), options={"integrator": "splitting"},
-         metric=energy_drift_ratio, engines=(MUJOCO_RK4, MUJOCO_EULER, PYBULLET), contrast=EULER, fast=True),
+         # "mujoco defaults" is MuJoCo's Euler here (free flight): it blows up, and MuJoCo resets the state
+         metric=energy_drift_ratio, engines=beside_defaults(MUJOCO_RK4, PYBULLET), contrast=EULER, fast=True),
     Case("fast-spin-orthonormal",
          "the same box: R stays a rotation, max ‖RᵀR − I‖ ≤ 1e-10 over the 10⁴ steps",
          1e-10, "", scene=lambda: _fast_spin(200.0, 1e-3, 10.0), options={"integrator": "splitting"},
-         metric=orthonormality, engines=(MUJOCO_RK4,), contrast=(("rk4 (R as 9 numbers)", {"integrator": "rk4"}),),
+         metric=orthonormality, engines=beside_defaults(MUJOCO_RK4),
+         contrast=(("rk4 (R as 9 numbers)", {"integrator": "rk4"}),),
          fast=True),
     Case("fast-spin-1-100",
          "inertia ratio 1:100 (moments 1, 99.5, 100 kg m²), |ω|dt = 0.5, 0.01 rad off the major axis, "
@@ -605,65 +754,66 @@ CASES = (
          "and a bounded energy error, "
          "yet cross it (the axes' turns of 0.5 rad do not commute)",
          0.1, "", scene=lambda: _fast_spin(500.0, 1e-3, 10.0, moments=[1.0, 99.5, 100.0]),
-         options={"integrator": "rk4_body"}, metric=tumble_fraction, engines=(MUJOCO_RK4, PYBULLET),
+         options={"integrator": "rk4_body"}, metric=tumble_fraction, engines=beside_defaults(MUJOCO_RK4, PYBULLET),
          contrast=(("splitting", {"integrator": "splitting"}), ("rkmk4", {"integrator": "rkmk4"}), *EULER),
          fast=True),
     *(Case(f"so3-1e6-{method}",
            f"`{method}` keeps R on SO(3) over 10⁶ steps of a tumbling box (dt = 1e-3, |ω| = 5 rad/s): "
            f"max ‖RᵀR − I‖ ≤ {TOL_SO3:g}",
            TOL_SO3, "", scene=lambda: _fast_spin(5.0, 1e-3, 1000.0, tilt=0.7), options={"integrator": method},
-           metric=orthonormality, engines=(MUJOCO_RK4, PYBULLET), short=({"duration": 50.0}, "5·10⁴ steps"))
+           metric=orthonormality, engines=beside_defaults(MUJOCO_RK4, PYBULLET),
+           short=({"duration": 50.0}, "5·10⁴ steps"))
       for method in ("symplectic_euler", "splitting", "rk4_body", "rkmk4")),
     Case("degenerate-bodies-exact",
          "`exact` on a thin rod (principal moments J_min/J_max = 1e-6), a plate with J1 + J2 = J3, a symmetric "
          "top and a sphere, "
          f"10 s: max orientation error against an independent DOP853 solve ≤ {TOL_EXACT:g} rad, nothing NaN",
          TOL_EXACT, "rad", scene=_degenerate_bodies, options={"integrator": "exact"}, metric=referee_error,
-         engines=(MUJOCO_RK4,), fast=True),
+         engines=beside_defaults(MUJOCO_RK4), fast=True),
     Case("separatrix-exact",
          "`exact` on spins on the separatrix (|L|² = 2E·J2) and within 1e-12 of it on either side, 5 s: max "
          f"orientation error against the independent solve ≤ {TOL_EXACT:g} rad, nothing NaN",
          TOL_EXACT, "rad", scene=_separatrix_bodies, options={"integrator": "exact"}, metric=referee_error,
-         engines=(MUJOCO_RK4,), fast=True),
+         engines=beside_defaults(MUJOCO_RK4), fast=True),
     Case("mass-ratio-1e6",
          "a 1 g sphere hits a 1 t sphere at 1 m/s (ε = 0.5): v_rel⁺ = −ε v_rel⁻ and total momentum, each to "
          f"{TOL_IMPACT_LAW:g} relative",
          TOL_IMPACT_LAW, "", scene=lambda: _two_spheres(1e-3, 1e3), options={"integrator": "exact"},
-         metric=impact_law_error, engines=(MUJOCO_RK4, PYBULLET_MAXIMAL), fast=True),
+         metric=impact_law_error, engines=beside_defaults(MUJOCO_RK4, PYBULLET_MAXIMAL), fast=True),
     Case("grazing-impact",
          f"a ball meeting the plane at {GRAZING_SPEED:g} m/s while sliding at 1 m/s (ε = 0.5, no gravity): it "
          "rebounds at ε times that (relative error ≤ 1e-6) and never ends below the plane",
          1e-6, "", scene=_grazing, options={"integrator": "rk4"}, metric=grazing_error,
-         engines=(MUJOCO_RK4, PYBULLET), fast=True),
+         engines=beside_defaults(MUJOCO_RK4, PYBULLET), fast=True),
     Case("box-flat-landing",
          "a box landing exactly flat on its four corners at once (simultaneous contacts): max |ω| ≤ 1e-9 rad/s",
          1e-9, "rad/s", scene=_builtin("box-flat-drop"), options={"integrator": "rk4"}, metric=spin_after_landing,
-         engines=(MUJOCO_RK4, PYBULLET, PYBULLET_MAXIMAL), fast=True),
+         engines=beside_defaults(MUJOCO_RK4, PYBULLET, PYBULLET_MAXIMAL), fast=True),
     Case("box-edge-landing",
          "a box landing on an edge (tilted 30°): the mechanical energy never rises (max (E − E0)/E0 ≤ 1e-9)",
          1e-9, "", scene=_edge_landing, options={"integrator": "rk4"}, metric=energy_gain,
-         engines=(MUJOCO_RK4, PYBULLET), fast=True),
+         engines=beside_defaults(MUJOCO_RK4, PYBULLET), fast=True),
     Case("box-corner-balance",
          f"a cube balanced on one corner at rest stays balanced for 1 s: tilt of its diagonal ≤ {TOL_CORNER_TILT:g} rad",
          TOL_CORNER_TILT, "rad", scene=_corner_balance, options={"integrator": "rk4"}, metric=corner_tilt,
-         engines=(MUJOCO_RK4, PYBULLET), fast=True),
+         engines=beside_defaults(MUJOCO_RK4, PYBULLET), fast=True),
     Case("elastic-ball-200",
          f"the built-in `elastic-ball` (ε = 1, its bottom dropped from 0.9 m), {ELASTIC_BOUNCES} bounces: every apex "
          f"within {TOL_APEX:g} m of the drop height",
          TOL_APEX, "m", scene=_builtin("elastic-ball"), options={"integrator": "exact"}, metric=apex_error,
-         engines=(MUJOCO_RK4, PYBULLET, PYBULLET_MAXIMAL),
+         engines=beside_defaults(MUJOCO_RK4, PYBULLET, PYBULLET_MAXIMAL),
          contrast=(("symplectic_euler", {"integrator": "symplectic_euler"}),)),
     Case("bullet-thin-wall",
          "a 1 cm sphere at 100 m/s against a 1 cm wall at dt = 1e-2 (1 m per step): it is never found beyond "
          f"the wall's near face (its surface's largest x over the samples minus the face ≤ {TOL_WALL:g} m; "
          "a tunnelling one ends 0.5 m beyond)",
          TOL_WALL, "m", scene=_builtin("bullet-wall"), options={"integrator": "rk4"}, metric=tunnelled,
-         engines=(MUJOCO_RK4, PYBULLET, PYBULLET_MAXIMAL), fast=True),
+         engines=beside_defaults(MUJOCO_RK4, PYBULLET, PYBULLET_MAXIMAL), fast=True),
     Case("box-stack-1e5",
          f"three boxes stacked on the ground with friction, 10⁵ steps of dt = 1e-2: the top box moves ≤ "
          f"{TOL_STACK_DRIFT:g} m and the energy never rises",
          TOL_STACK_DRIFT, "m", scene=_builtin("box-stack", duration=1000.0, output_dt=1.0),
-         options={"integrator": "symplectic_euler"}, metric=stack_drift, engines=(MUJOCO_RK4,),
+         options={"integrator": "symplectic_euler"}, metric=stack_drift, engines=beside_defaults(MUJOCO_RK4),
          short=({"duration": 10.0}, "10³ steps: a step of this stack costs ~13 ms")),
     Case("scale-invariance",
          "a bouncing ball (ε = 0.5) at 1 mm, 1 m and 1 km and at 1 g, 1 kg and 1 t: the dimensionless impact "

@@ -50,9 +50,12 @@ def _number(x):
 
 
 def format_table(results):
+    from .. import stability
+
     lines = [f"{'case':<28}{'figure':>12}{'bound':>10}  {'':<6}engines"]
     for r in results:
-        engines = ", ".join(f"{k} {_number(v)}" for k, v in r["engines"].items())
+        engines = ", ".join(f"{k} {stability.value_text(v, r.get('unit', ''), r['bound'], r.get('engine_notes', {}).get(k, ''))}"
+                            for k, v in r["engines"].items())
         lines.append(f"{r['name']:<28}{_number(r['figure']):>12}{_number(r['bound']):>10}  "
                      f"{'pass' if r['passed'] else 'FAIL':<6}{engines}")
     failed = [r["name"] for r in results if not r["passed"]]

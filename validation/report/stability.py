@@ -41,17 +41,12 @@ METRICS = {
 UNIT_WORDS = {"": "dimensionless", "×": "ratio"}
 # Figures without a unit that are not ratios: what the number counts.
 COUNTS = {"overflow_message": "0 or 1", "loader_failures": "count"}
-# A finite figure this far above the bound (or above 1, for bounds below 1) is a run that blew up, not a
-# measurement: drawn clipped at the panel's right edge with its value written beside it, never as a bar.
-BLOW_UP_FACTOR = 1e6
+# A run that blew up (``stability.verdict``: a finite figure more than 10⁶ × the bound) is drawn clipped at the
+# panel's right edge with its value written beside it, never as a bar.
+BLOW_UP_FACTOR = stability.BLOW_UP_FACTOR
 DECADES_AROUND = 1.0  # each panel spans its values and its bound with this many decades to spare on each side
-PASS, FAIL, BLEW_UP, FAILED = "pass", "fail", "blew up", "failed"
-
-
-def _cell(value, unit=""):
-    if value is None or (isinstance(value, float) and not math.isfinite(value)):
-        return "failed"
-    return f"{value:.3g}" + (f" {unit}" if unit else "")
+PASS, FAIL, BLEW_UP, FAILED = stability.PASS, stability.FAIL, stability.BLEW_UP, stability.FAILED
+KINDS = ("ours", "out of the box", "tuned", "known to fail")  # the rows of a panel, in this order
 
 
 def _measure(name):
@@ -67,37 +62,21 @@ def metric_of(name):
     return METRICS.get(fn.__name__) or ((fn.__doc__ or "").strip().splitlines() or [fn.__name__])[0]
 
 
-def _short(note):
-    """A failed run's note in a few words: when it blew up, or the error's first clause."""
-    import re
-
-    found = re.search(r"(blew up by t = \S+ s|no longer finite at t = \S+ s)", note or "")
-    if found:
-        return found.group(1)
-    return (note or "no finite figure").split(" (")[0][:40]
-
-
-def _verdict(value, bound):
-    if value is None or not math.isfinite(value):
-        return FAILED
-    if value > BLOW_UP_FACTOR * max(bound, 1.0):
-        return BLEW_UP
-    return PASS if value <= bound else FAIL
-
-
 def panel_data(r):
     """What one case's panel shows, from its ``run_case`` result ``r``: every field the drawing reads.
 
     {"name", "title", "metric", "unit", "bound", "bound_text", "passed", "xlim": (lo, hi), "rows": [{"label",
-    "kind" (ours | engine | known to fail), "value", "verdict" (pass | fail | blew up | failed), "x" (where the
-    marker is drawn), "text" (written beside it)}]}. A value ≤ 0 is drawn at lo, a blow-up or failure at hi.
+    "kind" (ours | out of the box | tuned | known to fail), "value", "verdict" (pass | fail | blew up | failed),
+    "x" (where the marker is drawn), "text" (written beside it)}]}. A value ≤ 0 is drawn at lo, a blow-up or
+    failure at hi; an engine's row is "out of the box" (its own defaults) or "tuned" (``stability.tuning``).
     """
     unit = r["unit"]
     runs = [("ours", "ours", r["figure"], "")]
-    runs += [(k, "engine", v, r.get("engine_notes", {}).get(k, "")) for k, v in r["engines"].items()]
+    runs += [(k, r.get("engine_tuning", {}).get(k) or stability.tuning(k), v, r.get("engine_notes", {}).get(k, ""))
+             for k, v in r["engines"].items()]
     runs += [(k, "known to fail", v, r.get("contrast_notes", {}).get(k, "")) for k, v in r["contrast"].items()]
     bound = float(r["bound"])
-    verdicts = [_verdict(v, bound) for _, _, v, _ in runs]
+    verdicts = [stability.verdict(v, bound) for _, _, v, _ in runs]
     shown = [v for (_, _, v, _), vd in zip(runs, verdicts) if vd in (PASS, FAIL) and v > 0.0]
     if bound > 0.0:
         shown.append(bound)
@@ -106,23 +85,26 @@ def panel_data(r):
         hi = 10.0 ** (math.ceil(math.log10(max(shown))) + DECADES_AROUND)
     else:  # every figure is 0 against a bound of 0 (a count): a decade either side of 1
         lo, hi = 0.1, 10.0
-    suffix = f" {unit}" if unit not in ("", "×") else ("×" if unit == "×" else "")
+    suffix = unit
     rows = []
     for (label, kind, value, note), vd in zip(runs, verdicts):
-        if vd == FAILED:
-            x, text = hi, "failed: " + _short(note)
-        elif vd == BLEW_UP:
-            x, text = hi, f"blew up: {value:.3g}{suffix} (clipped)"
+        text = stability.value_text(value, suffix, bound, note)
+        if vd in (FAILED, BLEW_UP):
+            x = hi
         else:
             x = value if value > 0.0 else lo
-            text = (f"{value:.3g}{suffix}" if value != 0.0 else "0").replace("-", "−") + " — " + vd
+            text = (text if value != 0.0 else "0").replace("-", "−") + " — " + vd
         rows.append({"label": label, "kind": kind, "value": value, "verdict": vd, "x": x, "text": text})
-    bound_text = (f"passes at ≤ {bound:g}{suffix}" if bound > 0.0 else "passes only at 0")
+    bound_text = (f"passes at ≤ {bound:g}" + (f" {suffix}" if suffix else "") if bound > 0.0 else "passes only at 0")
     return {"name": r["name"], "title": f"{r['name']}: ours {'passes' if r['passed'] else 'FAILS'}",
             "metric": metric_of(r["name"]),
             "unit": COUNTS.get(_measure(r["name"]), "dimensionless") if unit == "" else UNIT_WORDS.get(unit, unit),
             "bound": bound,
             "bound_text": bound_text, "passed": bool(r["passed"]), "xlim": (lo, hi), "rows": rows}
+
+
+# The colour of a row's label by its kind: ours, an engine out of the box, an engine tuned, a known failure.
+TICK_COLORS = {"ours": "black", "out of the box": "darkorange", "tuned": "tab:blue", "known to fail": "dimgrey"}
 
 
 def _panel(ax, d):
@@ -151,9 +133,8 @@ def _panel(ax, d):
                            ha="right" if right else "left", va="center", fontsize=6.5, color=style["color"])
         note.set_in_layout(False)
     ax.set_yticks(y, [textwrap.fill(row["label"], 22) for row in d["rows"]], fontsize=7)
-    colors = {"ours": "black", "engine": "tab:blue", "known to fail": "dimgrey"}
     for tick, row in zip(ax.get_yticklabels(), d["rows"]):
-        tick.set_color(colors[row["kind"]])
+        tick.set_color(TICK_COLORS[row["kind"]])
         tick.set_fontweight("bold" if row["kind"] == "ours" else "normal")
         tick.set_fontstyle("italic" if row["kind"] == "known to fail" else "normal")
     ax.set_ylim(len(d["rows"]) - 0.5, -0.5)
@@ -177,7 +158,8 @@ def _figure(results):
         fig.delaxes(ax)
     fig.suptitle("Each hard case against its bound: green dot = passes, red cross = fails, red ▶ at the right edge "
                  "= blew up or failed (value written);\ngreen shading = the passing side of the bound (dashed). "
-                 "Rows: ours (bold), engines (blue), methods known to fail (grey, italic).", fontsize=9)
+                 "Rows: ours (bold), engines out of the box (\"… defaults\", orange), engines tuned (blue), "
+                 "methods known to fail (grey, italic).", fontsize=9)
     return fig, data
 
 
@@ -211,51 +193,178 @@ def settings_rows(results):
     return rows
 
 
+def run_cell(r, label):
+    """One engine run of case ``r`` in the table: "mujoco rk4: 3.39e-3 m — fail"; a blow-up as one ("blew up:
+    2.4e17 (bound 0.1)"), a run without a finite figure as "failed" with its reason."""
+    value, note = r["engines"][label], r.get("engine_notes", {}).get(label, "")
+    kind = stability.verdict(value, r["bound"])
+    if kind == FAILED:
+        return f"{label}: failed" + (f" ({note})" if note else "")
+    text = stability.value_text(value, r["unit"], r["bound"])
+    return f"{label}: {text}" + ("" if kind == BLEW_UP else f" — {kind}")
+
+
+def engine_cells(r):
+    """The case's engine runs for the table: (out of the box, tuned), each "; "-joined or "—"."""
+    tuning = {k: r.get("engine_tuning", {}).get(k) or stability.tuning(k) for k in r["engines"]}
+    return tuple("; ".join(run_cell(r, k) for k in r["engines"] if tuning[k] == which) or "—"
+                 for which in ("out of the box", "tuned"))
+
+
+SETTLED = 1e-9  # m: a box whose height stays this close to its last value is at rest (MuJoCo's sag is ~1e-4 m)
+FIRST_DIP = 0.2  # s: the stack's first drop onto its contact springs (τ ≤ 0.1 s) is over by then
+
+
+def _mm(x):
+    return f"{1e3 * abs(x):.2g} mm"
+
+
+def stack_paragraph(study, case_result=None):
+    """Why MuJoCo's tuned contact moves box-stack's top box by millimetres and its defaults do not, in numbers
+    from ``stability.stack_contact_time`` (and the case's row, if given)."""
+    import numpy as np
+
+    (tuned, (t_lo, t_hi)), (defaults, (d_lo, _)), (fine, (f_lo, _)) = study["settled"].items()
+    eps, crit = study["drift"]["ε-damped"], study["drift"]["ζ = 1"]
+    t, dz = (np.asarray(a) for a in study["series"][defaults])
+    moving = np.flatnonzero(np.abs(dz - dz[-1]) > SETTLED)
+    settles = float(t[moving[-1] + 1]) if len(moving) else 0.0
+    early = t <= FIRST_DIP
+    dips = [float(np.max(np.abs(np.asarray(z)[early]))) for label, (_, z) in study["series"].items() if label != fine]
+    tenth = np.isclose((t * 10.0) % 1.0, 0.0, atol=1e-6) | np.isclose((t * 10.0) % 1.0, 1.0, atol=1e-6)
+    at_tenths = float(np.max(np.abs(dz[tenth])))  # the defaults sampled as the contact section's table samples
+    taus = ", ".join(f"{tau:g}" for tau in study["taus"])
+    rows = ""
+    if case_result is not None:
+        got = {k: v for k, v in case_result["engines"].items() if k.startswith("mujoco")}
+        rows = ("In the table (`box-stack-1e5`, its samples 1 s apart): " +
+                ", ".join(f"{k} {_mm(v)}" for k, v in got.items()) + ". ")
+    return (
+        "**Why MuJoCo's tuned contact moves the stack and its defaults do not** (`box-stack-1e5`; the three boxes "
+        "weigh 3, 2 and 1 kg: the 1e5 is the number of steps, not a mass ratio). " + rows +
+        "The tuned contact is a spring of contact time τ = 10 dt = 0.1 s at this case's dt = 1e-2 s, damped only "
+        "as much as ε = 0.5 asks (ζ ≈ 0.26), and resolved by 10 steps: it never comes to rest — the boxes keep "
+        f"bouncing on it, the top box between {_mm(t_hi)} and {_mm(t_lo)} below its start in the last second as "
+        f"in the first. MuJoCo's default contact (time constant 0.02 s, critically damped) settles within "
+        f"{settles:.2g} s to a {_mm(d_lo)} sag. It is the under-damped spring against too few steps, not the "
+        "stiffness alone: the "
+        f"same tuned contact at dt = 1e-3 s (τ held at 0.1 s) rests at a {_mm(f_lo)} sag, and at dt = 1e-2 s over "
+        f"τ = {taus} s the top box's deepest dip grows with τ, {' → '.join(_mm(x) for x in eps)} ε-damped, "
+        f"{' → '.join(_mm(x) for x in crit)} critically damped (which then rests). Tuned and defaults "
+        f"first sink {' and '.join(_mm(x) for x in dips)} within {FIRST_DIP:g} s, as the stack drops onto its "
+        "springs at "
+        "t = 0; a sample a second apart misses that dip, and samples 0.1 s apart, as the contact section's "
+        f"box-stack table takes them, catch the defaults at {_mm(at_tenths)} on the way back up (figure below).")
+
+
+def _stack_figure(study):
+    """Left: the top box's height over the whole run in MuJoCo, tuned, defaults and tuned at dt = 1e-3, with the
+    case's samples a second apart marked. Right: its deepest dip against the contact time, ε-damped and
+    critically damped, and how much the ε-damped one still moves in the last second."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True,
+                                 gridspec_kw={"width_ratios": [1.6, 1]})
+    from ..plots import method_color
+
+    colors = (method_color("mujoco rk4"), method_color("mujoco defaults"), "tab:purple")  # one colour per method
+    for k, ((label, (t, dz)), color) in enumerate(zip(study["series"].items(), colors)):
+        t, dz = np.asarray(t), np.asarray(dz) * 1e3
+        ax.plot(t, dz, color=color, lw=1.0, label=label)
+        if k < 2:  # what the case sees: one sample a second
+            each = np.flatnonzero(np.isclose(t % 1.0, 0.0, atol=1e-9) | np.isclose(t % 1.0, 1.0, atol=1e-9))
+            ax.plot(t[each], dz[each], ls="none", marker="o", ms=4, color=color, mec="black", mew=0.5,
+                    label=f"{label.split(' (')[0]}: the case's samples, 1 s apart")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("top box z − z₀ [mm]")
+    ax.set_title("box-stack in MuJoCo (dt = 1e-2 s): the tuned contact never comes to rest", fontsize=9, loc="left")
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.17), ncol=2, frameon=False)
+    taus = np.asarray(study["taus"])
+    bx.plot(taus, np.asarray(study["drift"]["ε-damped"]) * 1e3, color=colors[0], marker="o", lw=1.2,
+            label="ε-damped (the tuned mapping): deepest dip")
+    bx.plot(taus, np.asarray(study["still_moving"]["ε-damped"]) * 1e3, color=colors[0], marker="o", ls=":",
+            mfc="none", lw=1.0, label="ε-damped: still moving in the last second (range)")
+    bx.plot(taus, np.asarray(study["drift"]["ζ = 1"]) * 1e3, color="tab:green", marker="s", lw=1.2,
+            label="ζ = 1, the same spring: deepest dip (then at rest)")
+    bx.axvline(0.1, color="grey", lw=0.8, ls="--")
+    bx.annotate("tuned: τ = 10 dt", (0.1, 0.0), xytext=(4, 4), textcoords="offset points", fontsize=7, color="grey")
+    bx.set_xticks(taus, [f"{x:g}" for x in taus])
+    bx.set_ylim(bottom=0.0)
+    bx.set_xlabel("contact time τ [s]")
+    bx.set_ylabel("|z − z₀| of the top box [mm]")
+    bx.set_title("against the contact time τ (every step)", fontsize=9, loc="left")
+    bx.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.17), frameon=False)
+    return fig
+
+
 def section(progress, runner=None):
     runner = runner or Runner(jobs=1)
     results = stability.run_cases(jobs=runner.jobs, scheduler=runner.scheduler, progress=progress, short=True)
+    progress and progress("stability: box-stack in MuJoCo against its contact time")
+    study = stability.stack_contact_time()
     passed = sum(r["passed"] for r in results)
     md = [
         "The cases that break simulators, each with its pass criterion, our figure and the engines' on the same "
         "scene at the same step (`validation.stability`: a case is a record of scene, method, metric and bound). "
         "Engines that fail a case are the point: their figure stands beside ours, and where their run failed "
-        "(it blew up, or MuJoCo reset a state that blew up) the table says so instead of a number. The grey rows "
-        "of the figure are methods known to fail the case, run on the same scene for contrast.", "",
+        "(it blew up, or MuJoCo reset a state that blew up) the table says so instead of a number. Each engine "
+        "runs out of the box (\"mujoco defaults\", \"pybullet defaults\": every setting at the engine's own "
+        "default, `compare.OUT_OF_THE_BOX`) and in `rigid compare`'s tuned configurations, so what the tuning "
+        "buys is in the table. The grey rows of the figure are methods known to fail the case, run on the same "
+        "scene for contrast.", "",
+        "Two metrics are held to what they mean where an engine run slipped past them: an energy error that "
+        f"reaches {stability.ENERGY_GONE:g} of the energy is ∞, not a ratio (pybullet blows up on the 200 rad/s "
+        "spin within the first tenth of the run, where the ratio of errors alone read 1.03, a pass), and an "
+        "elastic ball not found flying for a whole flight period has lost its whole drop height (MuJoCo's default "
+        "contact rests it inside the plane, where no sample is a flight to measure).", "",
         f"**{passed} of {len(results)} cases pass.** The longest cases run shortened here, to keep the report "
         "within its time (each says how in its criterion); `rigid stability` runs them in full.", "",
         "How to read the figure: each panel is one case, its axis the case's own metric and unit, its bound the "
         "dashed line with the passing side shaded green. A green dot passes, a red cross fails, whatever the "
         "size of the number: in `bullet-thin-wall` ours is −0.25 m (the sphere's surface never gets closer "
         "than 0.25 m to the wall's face at a sample: it bounced back in the step it hit), which passes and sits at "
-        "the left edge. A figure more than "
-        f"{BLOW_UP_FACTOR:g} times the bound (or 1) is a run that blew up: drawn at the right edge with its value "
-        "written, not as a measurement.", "",
+        "the left edge. A figure more than 10⁶ times the bound (or 1) is a run that blew up: it reads \"blew up\" "
+        "with its value in the table and is drawn at the right edge with its value written, not as a measurement.",
+        "",
     ]
     rows = []
     for r in results:
-        engines = "; ".join(f"{k}: {_cell(v, r['unit'])}" + (f" ({r['engine_notes'][k]})" if k in r["engine_notes"] else "")
-                            for k, v in r["engines"].items()) or "—"
-        contrast = "; ".join(f"{k}: {_cell(v, r['unit'])}" for k, v in r["contrast"].items()) or "—"
-        rows.append([f"`{r['name']}`", r["criterion"], step_cell(r), _cell(r["figure"], r["unit"]),
-                     f"{r['bound']:g}", "yes" if r["passed"] else "**no**", engines, contrast,
+        out_of_the_box, tuned = engine_cells(r)
+        contrast = "; ".join(f"{k}: {stability.value_text(v, r['unit'], r['bound'], r['contrast_notes'].get(k, ''))}"
+                             for k, v in r["contrast"].items()) or "—"
+        ours = stability.value_text(r["figure"], r["unit"], r["bound"])
+        rows.append([f"`{r['name']}`", r["criterion"], step_cell(r), ours,
+                     f"{r['bound']:g}", "yes" if r["passed"] else "**no**", out_of_the_box, tuned, contrast,
                      f"{r['seconds']:.1f}"])
     md += ["**Every case's step**: the dt and duration that ours and every engine ran at (the column *dt, "
            "duration*, as run here, shortened cases included); a probe that is not one simulation says how it "
-           "steps. *wall [s]* is one run of the case with its engine and contrast runs, not a minimum of repeats: "
-           "an order of magnitude" + ("; the cases ran side by side on several processes, sharing the machine"
-                                      if runner.parallel else "") + ".", ""]
-    md += md_table(["case", "criterion", "dt, duration", "ours", "bound", "passes", "engines", "known to fail",
-                    "wall [s]"], rows)
+           "steps. Each engine run reads pass or fail against the case's bound. *wall [s]* is one run of the case "
+           "with its engine and contrast runs, not a minimum of repeats: an order of magnitude" +
+           ("; the cases ran side by side on several processes, sharing the machine" if runner.parallel else "") +
+           ".", ""]
+    md += md_table(["case", "criterion", "dt, duration", "ours", "bound", "passes", "engines out of the box",
+                    "engines tuned", "known to fail", "wall [s]"], rows)
     md += ["", "**The engines' settings in these cases** (what the adapters used, from each run's meta: "
-           "`compare.run_settings`), in the names of `rigid compare`'s tuned configurations, whose settings the contact "
-           "section explains; MuJoCo's contact time is 10 dt, so it follows each case's dt. A setting that differs "
-           "between cases is listed per case.", ""]
+           "`compare.run_settings`), in the names of `rigid compare`'s configurations: \"… defaults\" out of the "
+           "box, the others tuned, whose settings the contact section explains; the tuned MuJoCo contact time is "
+           "10 dt, so it follows each case's dt. A setting that differs between cases is listed per case.", ""]
     md += md_table(["engine configuration", "settings in every case it ran", "per case"], settings_rows(results))
     md += ["", "{figure:stability-cases}", "",
+           stack_paragraph(study, next((r for r in results if r["name"] == "box-stack-1e5"), None)), "",
+           "{figure:stability-stack-contact}", "",
            f"Remake: `rigid stability --out DIR` (JSON; `--only NAME` for one case, `--fast` for those the default "
            f"tests run), or {remake(KEY)}.", ""]
     fig, panels = _figure(results)
     figure = Figure("stability-cases", fig, "Every hard case against its bound, one panel each with its metric, "
                     "unit and bound: look for red — a green dot is a pass, however large or negative its number; a "
-                    "red ▶ at the right edge is a run that blew up, its value written beside it.")
-    return Section(KEY, TITLE, "\n".join(md), [figure], {"cases": results, "panels": panels})
+                    "red ▶ at the right edge is a run that blew up, its value written beside it; orange rows are the "
+                    "engines out of the box, blue ones tuned.")
+    stack = Figure("stability-stack-contact", _stack_figure(study),
+                   "box-stack's top box in MuJoCo, every step of 10 s at dt = 1e-2 s: look for the tuned contact's "
+                   "bounce that never dies (left, pink) against the defaults and the tuned contact at dt = 1e-3 s "
+                   "coming to rest, and (right) for the deepest dip growing with the contact time τ, the ε-damped "
+                   "spring still moving at the end.")
+    summary = {k: study[k] for k in ("dt", "taus", "drift", "still_moving", "settled")}
+    return Section(KEY, TITLE, "\n".join(md), [figure, stack], {"cases": results, "panels": panels,
+                                                                "stack_contact_time": summary})
