@@ -18,7 +18,9 @@ sizes, ε, g); the measured value comes from the trajectory and its events. Subs
 
 ``section`` is the column of the subsections, each a function of that name that runs its measurement
 (``_bounces`` …) and returns its text and figures as a ``Section``, then ``join``; how contact is simulated is in
-docs/contact.md, which the text links to.
+docs/contact.md, which the text links to. Wall times (``timed_wall``, shared with the friction and free-flight
+sections): the minimum of a few runs with its spread where a run is cheap, else one run, and every wall column's
+header says which (``wall_header``).
 
 Remake: ``rigid report --only collisions`` (about a minute on two cores; ``WORKLOAD`` sets what runs).
 """
@@ -39,6 +41,7 @@ from .. import builtin
 from ..closed_forms import apex_heights, drop_geometry, impact_times, time_of_rest  # noqa: F401
 from ..compare import mechanical_energy
 from ..plots import outside_legend
+from ..timing import Timing, format_seconds, timed_runs
 from .common import COLORS, PLOT_FLOOR, Figure, Section, docs_link, join, md_table, remake, sci, timed, verdict
 
 KEY = "collisions"
@@ -78,6 +81,79 @@ class Workload:
 
 
 WORKLOAD = Workload()
+
+# --- wall times -----------------------------------------------------------------------------------
+# A run of at most CHEAP_RUN s is timed as the minimum of up to WALL_REPEATS runs after an untimed warm-up, with
+# its slowest run (the spread), as everywhere in the report (``timing.timed_runs``); a longer one is timed once,
+# its first run being the measurement. The repeats of one run stop at WALL_BUDGET s, so they add at most that
+# to the report per run: ~40 cheap runs in the collisions, friction and free-flight tables, under 20 s in all,
+# where repeating every run (the slowest take 5–15 s) would add minutes to a report that must stay under 10.
+CHEAP_RUN = 0.25  # s
+WALL_REPEATS = 5
+WALL_BUDGET = 2 * CHEAP_RUN  # s: a run over CHEAP_RUN is then never repeated, one at most is timed at least twice
+
+
+def timed_wall(fn, *args, **kwargs):
+    """(fn(*args, **kwargs), ``Timing``): the minimum and spread of up to WALL_REPEATS runs where one takes at
+    most CHEAP_RUN s, else that one run (Timing.runs = 1)."""
+    return timed_runs(lambda: fn(*args, **kwargs), WALL_REPEATS, budget=WALL_BUDGET, long_run=CHEAP_RUN)
+
+
+def wall_fields(timing):
+    """A row's wall time for results.json: {"seconds": the minimum, "seconds_max": the slowest run, "runs"}."""
+    return {"seconds": timing.min, "seconds_max": timing.max, "runs": timing.runs}
+
+
+def wall_timing(row):
+    """The ``Timing`` of a row written by ``wall_fields``."""
+    return Timing(row["seconds"], row.get("seconds_max", row["seconds"]), row.get("runs", 1))
+
+
+def wall_kind(timings):
+    """How a column of wall times was taken: "one run" where every run was timed once, "min of 5 runs" (or "min
+    of 2–5 runs") where every one was repeated, "min of 2–5 runs or one run" where the column has both."""
+    counts = sorted({t.runs for t in timings})
+    repeated = [n for n in counts if n > 1]
+    if not repeated:
+        return "one run"
+    span = f"{repeated[0]}" if len(repeated) == 1 else f"{repeated[0]}–{repeated[-1]}"
+    return f"min of {span} runs" + (" or one run" if 1 in counts else "")
+
+
+def wall_header(timings, name="wall"):
+    """A wall column's header, saying how its cells were timed (``wall_kind``): "wall [s], one run" (cells in
+    seconds), else "wall, min of 5 runs" (each cell with its unit, spread and runs: ``wall_cell``)."""
+    kind = wall_kind(timings)
+    return f"{name} [s], {kind}" if kind == "one run" else f"{name}, {kind}"
+
+
+def wall_cell(timing, timings):
+    """One cell of the column ``wall_header(timings)`` heads: the seconds alone under "one run", else the
+    minimum with its spread and number of runs (``timing.format_seconds``)."""
+    if all(t.runs == 1 for t in timings):
+        return f"{timing.min:.2f}"
+    return format_seconds(timing)
+
+
+def wall_text(timing):
+    """A wall time in prose: "1.23 s of wall time, one run on this machine", or "wall time min 25.1 ms, spread
+    25.1–26.0 ms over 5 runs"."""
+    if timing.runs == 1:
+        return f"{timing.min:.2f} s of wall time, one run on this machine"
+    return f"wall time {format_seconds(timing)}"
+
+
+def wall_note(timings, name="wall"):
+    """What a table's text says of its column ``name`` of wall times: repeated runs, single runs, or both."""
+    if all(t.runs == 1 for t in timings):
+        return (f"*{name}* is one run of each on this machine (an order of magnitude, not a minimum of repeats): "
+                f"every run here takes over {CHEAP_RUN:g} s, too long to repeat within the report's time.")
+    rule = (f"*{name}* is the minimum of up to {WALL_REPEATS} runs after a warm-up, with the spread to the "
+            "slowest, on this machine")
+    if any(t.runs == 1 for t in timings):
+        return rule + f", where a run takes at most {CHEAP_RUN:g} s; a longer one is timed once (\"1 run\")."
+    return rule + "."
+
 
 # --- bounds ---------------------------------------------------------------------------------------
 # Each table says whether a run meets its bound; the reasons. `exact` advances closed forms from impact to
@@ -230,7 +306,7 @@ def _bounces(progress, w):
         rows = []
         for name, dt in runs:
             progress(f"collisions: {scene_name} {name} dt={dt:g}")
-            traj, seconds = timed(rb.simulate, scene, integrator=name, dt=dt, duration=duration)
+            traj, timing = timed_wall(rb.simulate, scene, integrator=name, dt=dt, duration=duration)
             fl = flights(traj, ball, traj.t[-1])[:K]
             apex = _padded([apex_at_mid_flight(traj, ball, f, g, radius + plane_z) for f in fl], K)
             apex_err = np.abs(apex / h_k - 1.0)
@@ -242,7 +318,7 @@ def _bounces(progress, w):
             else:
                 ok = bool(np.all(apex_err <= BOUND_APEX) and np.all(time_err <= BOUND_IMPACT_TIME))
             rows.append({"integrator": name, "dt": dt, "apex_relative_error": apex_err.tolist(),
-                         "impact_time_error": time_err.tolist(), "seconds": seconds, "meets_bound": ok})
+                         "impact_time_error": time_err.tolist(), **wall_fields(timing), "meets_bound": ok})
         results[eps] = {"scene": scene_name, "h0": h0, "g": g, "t1": float(t_k[0]),
                         "impact_times": t_k[: K + 1].tolist(), "apexes": h_k.tolist(), "duration": duration,
                         "runs": rows}
@@ -317,13 +393,13 @@ def _rest(progress, w):
     rows, curves = [], {}
     for name in w.rest_integrators:
         progress(f"collisions: ball-drop {name}")
-        traj, seconds = timed(rb.simulate, scene, integrator=name)
+        traj, timing = timed_wall(rb.simulate, scene, integrator=name)
         v_rest = traj.meta["contact"]["resting_speed"]
         bound = rest_bound(eps, g, v_rest)
         name_ball = traj.names[ball]
         resting = [e.time for e in traj.events if name_ball in e.bodies and e.classification == "resting"]
         t_rest = resting[0] if resting else None
-        row = {"integrator": name, "resting_speed": v_rest, "bound": bound, "t_rest": t_rest, "seconds": seconds,
+        row = {"integrator": name, "resting_speed": v_rest, "bound": bound, "t_rest": t_rest, **wall_fields(timing),
                "events": len(traj.events)}
         if t_rest is not None:
             after = traj.t > t_rest
@@ -393,7 +469,7 @@ def _elastic(progress, w):
     rows, curves = [], {}
     for name, dt in w.elastic_runs:
         progress(f"collisions: elastic-ball {name}" + ("" if dt is None else f" dt={dt:g}"))
-        traj, seconds = timed(rb.simulate, scene, integrator=name, dt=dt, duration=w.elastic_duration)
+        traj, timing = timed_wall(rb.simulate, scene, integrator=name, dt=dt, duration=w.elastic_duration)
         fl = flights(traj, ball, traj.t[-1])
         apex = np.array([apex_at_mid_flight(traj, ball, f, g, radius + plane_z) for f in fl])
         dev = np.abs(apex / h0 - 1.0)
@@ -402,7 +478,7 @@ def _elastic(progress, w):
         rows.append({"integrator": name, "dt": traj.meta["dt"], "bounces": len(hits),
                      "max_apex_deviation": float(np.nanmax(dev)) if dev.size else None,
                      "max_impact_time_error": float(np.max(np.abs(hits - t_k))) if hits.size else None,
-                     "seconds": seconds,
+                     **wall_fields(timing),
                      "meets_bound": bool(dev.size and np.nanmax(dev) <= BOUND_ELASTIC_APEX)})
         curves[f"{name}, dt = {traj.meta['dt']:g} s" if name != "exact" else name] = (name, dev)
     fig, ax = plt.subplots(figsize=(9, 3.2), layout="constrained")
@@ -771,13 +847,13 @@ def _steps_run(progress, w):
     scene = builtin.resolve(STEPS_SCENE).replace(output_dt=STEPS_OUTPUT_DT)
     ball, h0, g, eps, radius, plane_z = drop_geometry(scene)
     progress(f"collisions: {STEPS_SCENE} {STEPS_INTEGRATOR} (the lecture's steps)")
-    traj, seconds = timed(rb.simulate, scene, integrator=STEPS_INTEGRATOR, duration=STEPS_DURATION)
+    traj, timing = timed_wall(rb.simulate, scene, integrator=STEPS_INTEGRATOR, duration=STEPS_DURATION)
     n = sum(1 for e in traj.events if e.classification == "colliding")
     t_k = impact_times(h0, g, eps, n + 1)
     h_k = apex_heights(h0, eps, n)
     v_rest = traj.meta["contact"]["resting_speed"]
     res = {"scene": STEPS_SCENE, "integrator": STEPS_INTEGRATOR, "dt": traj.meta["dt"], "h0": h0, "g": g,
-           "eps": eps, "t_inf": time_of_rest(h0, g, eps), "resting_speed": v_rest, "seconds": seconds,
+           "eps": eps, "t_inf": time_of_rest(h0, g, eps), "resting_speed": v_rest, **wall_fields(timing),
            "impact_times_closed": t_k.tolist(), "apexes_closed": h_k.tolist(),
            "events": [{"time": e.time, "class": e.classification, "v_rel_before": e.v_rel_before,
                        "v_rel_after": e.v_rel_after, "impulse": e.impulse} for e in traj.events]}
@@ -907,7 +983,7 @@ def steps(progress, w):
     """The lecture's six steps (1.–6. Schritt) on small examples: z(t) of one bounce, both contact kinds with
     their normals, and the three Kollisionsarten."""
     res, curve = _steps_run(progress, w)
-    examples, contact_seconds = timed(contact_examples)
+    examples, contact_timing = timed_wall(contact_examples)
     colliding = [e for e in res["events"] if e["class"] == "colliding"]
     resting = [e for e in res["events"] if e["class"] == "resting"]
     md = [
@@ -927,7 +1003,7 @@ def steps(progress, w):
         "(body B with the opposite sign).",
         "",
         f"One run shows them all: `{res['scene']}` (Stoßzahl ε = {res['eps']:g}) with {res['integrator']} at dt = "
-        f"{res['dt']:g} s for {STEPS_DURATION:g} s ({res['seconds']:.2f} s of wall time). Look at how each "
+        f"{res['dt']:g} s for {STEPS_DURATION:g} s ({wall_text(wall_timing(res))}). Look at how each "
         "flight's apex meets the closed form h0 ε^(2k) and each landing the closed-form t_k, until the flights "
         f"shrink to nothing at t∞ = {res['t_inf']:.6f} s:",
         "",
@@ -935,7 +1011,7 @@ def steps(progress, w):
         "",
         "The two kinds of contact of the 2. Schritt, drawn from what the narrow phase returns for two small "
         "configurations (the box of `box-corner-drop` on one corner, and the two boxes of `boxes-edge-on-edge` "
-        f"moved until their edges touch; {contact_seconds * 1e3:.0f} ms): the contact point and its normal n, "
+        f"moved until their edges touch; {wall_text(contact_timing)}): the contact point and its normal n, "
         "from B to A (3. Schritt).",
         "",
         "{figure:contact-kinds}",
@@ -969,7 +1045,8 @@ def steps(progress, w):
     data = {"steps": {**res, "contact_examples": [
         {"title": ex["title"], "contacts": [{"kind": c.kind, "point": c.point_b.tolist(), "normal": c.normal.tolist(),
                                              "distance": c.distance} for c in ex["contacts"]]}
-        for ex in examples], "contact_examples_seconds": contact_seconds}}
+        for ex in examples], "contact_examples_seconds": contact_timing.min,
+        "contact_examples_seconds_max": contact_timing.max, "contact_examples_runs": contact_timing.runs}}
     return Section("steps", "The lecture's six steps on one bounce", "\n".join(md), figures, data)
 
 
@@ -1011,20 +1088,21 @@ def bounces(progress, w):
         "and (adaptive) the resting speed |g|·dt. Columns k = 1..4: |apex/(h0 ε^(2k)) − 1|; then the largest "
         f"|τ_k − t_k| over impacts k = 1..{K + 1}; — where the run has no such flight (it came to rest "
         f"earlier). Bounds: exact {BOUND_EXACT:g} (both); "
-        f"{', '.join(PARABOLA_EXACT)} {BOUND_APEX:g} (apex) and {BOUND_IMPACT_TIME:g} s (times).",
+        f"{', '.join(PARABOLA_EXACT)} {BOUND_APEX:g} (apex) and {BOUND_IMPACT_TIME:g} s (times). "
+        + wall_note([wall_timing(row) for res in res_by_eps.values() for row in res["runs"]]),
         "",
     ]
     for eps, res in res_by_eps.items():
         md += [f"**ε = {eps:g}** (`{res['scene']}`; apexes "
                + ", ".join(f"{h:.6g}" for h in res["apexes"]) + " m; impacts at "
                + ", ".join(f"{t:.6f}" for t in res["impact_times"]) + " s)", ""]
-        table = []
-        for row in res["runs"]:
+        table, walls = [], [wall_timing(row) for row in res["runs"]]
+        for row, wall in zip(res["runs"], walls):
             table.append([row["integrator"], f"{row['dt']:g}"] + [_e(v) for v in row["apex_relative_error"]]
                          + [_e(np.nanmax(row["impact_time_error"]) if np.any(np.isfinite(row["impact_time_error"]))
-                               else None), f"{row['seconds']:.2f}", _verdict(row["meets_bound"])])
+                               else None), wall_cell(wall, walls), _verdict(row["meets_bound"])])
         md += _table(["integrator", "dt [s]"] + [f"k = {k}" for k in range(1, K + 1)]
-                     + ["max \\|τ_k − t_k\\| [s]", "wall [s]", "meets"], table) + [""]
+                     + ["max \\|τ_k − t_k\\| [s]", wall_header(walls), "meets"], table) + [""]
     md += ["{figure:bounce-apex}", "", "{figure:bounce-impact-times}", ""]
     rk = remake(KEY)
 
@@ -1054,20 +1132,21 @@ def rest(progress, w):
         "is chosen: " + docs_link("contact.md", CONTACT_RESTING_SPEED) + f"). dt = {res['dt']:g} s. \"meets\": "
         f"t∞ − bound − {BOUND_REST_EXACT:g} s ≤ τ_rest ≤ t∞ + {BOUND_REST_EXACT:g} s, and for exact |τ_rest − t∞| ≤ "
         f"{BOUND_REST_EXACT:g} s (the bound assumes flights integrated exactly, so the first-order methods are "
-        "not held to it). Drift: the largest displacement of the ball after the first resting event.",
+        "not held to it). Drift: the largest displacement of the ball after the first resting event. "
+        + wall_note([wall_timing(row) for row in res["runs"]]),
         "",
     ]
-    table = []
-    for row in res["runs"]:
+    table, walls = [], [wall_timing(row) for row in res["runs"]]
+    for row, wall in zip(res["runs"], walls):
         if row["t_rest"] is None:
             table.append([row["integrator"], _e(row["resting_speed"], 2), _e(row["bound"], 2), "never", "—", "—",
-                          row["events"], f"{row['seconds']:.2f}", _verdict(row["within"])])
+                          row["events"], wall_cell(wall, walls), _verdict(row["within"])])
         else:
             table.append([row["integrator"], _e(row["resting_speed"], 2), _e(row["bound"], 2),
                           f"{row['t_rest']:.9f}", f"{row['early']:+.2e}", _e(row["drift_after_rest"]),
-                          row["events"], f"{row['seconds']:.2f}", _verdict(row["within"])])
+                          row["events"], wall_cell(wall, walls), _verdict(row["within"])])
     md += _table(["integrator", "v_rest [m/s]", "bound [s]", "τ_rest [s]", "t∞ − τ_rest [s]",
-                  "drift after rest [m]", "events", "wall [s]", "meets"], table) + [""]
+                  "drift after rest [m]", "events", wall_header(walls), "meets"], table) + [""]
     for row in [r for r in res["runs"] if r["t_rest"] is None]:
         md += [f"`{row['integrator']}` never rests: its last impacts come at {row['last_impact_speed']:.4f} m/s, "
                f"well above v_rest. The explicit Euler parabola returns each flight g·dt faster than it left "
@@ -1081,13 +1160,14 @@ def rest(progress, w):
 
 def elastic(progress, w):
     res, fig = _elastic(progress, w)
+    walls = [wall_timing(r) for r in res["runs"]]
     md = [f"`elastic-ball` (ε = 1): every apex is h0 = {res['h0']:g} m and impact k is at t1(2k − 1). "
-          f"Bound: {BOUND_ELASTIC_APEX:g} relative.", ""]
+          f"Bound: {BOUND_ELASTIC_APEX:g} relative. " + wall_note(walls), ""]
     md += _table(["integrator", "dt [s]", "bounces", "max \\|apex/h0 − 1\\|", "max \\|τ_k − t1(2k − 1)\\| [s]",
-                  "wall [s]", "meets"],
+                  wall_header(walls), "meets"],
                  [[r["integrator"], "—" if r["integrator"] == "exact" else f"{r['dt']:g}", r["bounces"],
-                   _e(r["max_apex_deviation"]), _e(r["max_impact_time_error"]), f"{r['seconds']:.2f}",
-                   _verdict(r["meets_bound"])] for r in res["runs"]]) + ["", "{figure:elastic}", ""]
+                   _e(r["max_apex_deviation"]), _e(r["max_impact_time_error"]), wall_cell(wall, walls),
+                   _verdict(r["meets_bound"])] for r, wall in zip(res["runs"], walls)]) + ["", "{figure:elastic}", ""]
     figure = Figure("elastic", fig, elastic_caption(res))
     return Section("elastic", "A perfectly elastic ball: 200 bounces", "\n".join(md), [figure], {"elastic": res})
 

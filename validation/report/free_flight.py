@@ -21,6 +21,7 @@ from reference.algebra import orthonormality_error, quat_wxyz_to_matrix, rotatio
 from reference.integrators import INTEGRATORS
 
 from .. import builtin
+from .collisions import timed_wall, wall_cell, wall_header, wall_kind, wall_note
 from .common import COLORS, FIXED_STEP, PLOT_FLOOR, Figure, Section, docs_link, join, remake, timed
 from ..plots import outside_legend
 
@@ -52,7 +53,8 @@ def _fit_order(dts, errors):
 
 
 def _racket_runs(progress, racket):
-    """The tennis racket with every integrator at the scene's dt -> ({name: trajectory}, {name: wall time, s})."""
+    """The tennis racket with every integrator at the scene's dt -> ({name: trajectory}, {name: ``Timing``}),
+    each run timed by ``timed_wall`` (exact, the referee, untimed)."""
     progress("tennis racket: exact")
     exact = rb.simulate(racket, integrator="exact")
     runs, seconds = {}, {}
@@ -60,7 +62,7 @@ def _racket_runs(progress, racket):
         if name == "exact":
             continue
         progress(f"tennis racket: {name}")
-        runs[name], seconds[name] = timed(rb.simulate, racket, integrator=name)
+        runs[name], seconds[name] = timed_wall(rb.simulate, racket, integrator=name)
     runs["exact"] = exact
     return runs, seconds
 
@@ -93,7 +95,9 @@ def flip(racket, runs, seconds):
     figure = Figure("tennis-racket-flip", fig, flip_caption(racket, flips, float(np.max(np.abs(w_exact[:, 1]))),
                                                             _max_orientation_error(runs["rk4"], exact)))
     return Section("flip", "The tennis racket (Dzhanibekov) flip", "\n".join(md), [figure],
-                   {"tennis_racket_seconds": seconds, "tennis_racket_flips_exact": flips})
+                   {"tennis_racket_seconds": {n: t.min for n, t in seconds.items()},
+                    "tennis_racket_seconds_max": {n: t.max for n, t in seconds.items()},
+                    "tennis_racket_runs": {n: t.runs for n, t in seconds.items()}, "tennis_racket_flips_exact": flips})
 
 
 def flip_caption(racket, flips, w2_max, rk4_orientation):
@@ -136,13 +140,16 @@ def conservation(racket, runs, seconds):
         "{figure:conservation}",
         "",
         "| integrator | \\|E(T)/E(0) − 1\\| | \\|RᵀL\\|/\\|L\\| − 1 at T | max ‖RᵀR − I‖ | max orientation error [rad] "
-        "| wall time [s] |",
+        f"| {wall_header(seconds.values(), 'wall time')} |",
         "|---|---|---|---|---|---|",
     ]
     for name, e, l, o, a in table_drift:
-        secs = seconds.get(name)
-        md.append(f"| {name} | {e:.2e} | {l:.2e} | {o:.2e} | {a:.2e} | {'' if secs is None else f'{secs:.2f}'} |")
+        wall = seconds.get(name)  # exact is the referee, run untimed
+        md.append(f"| {name} | {e:.2e} | {l:.2e} | {o:.2e} | {a:.2e} | "
+                  f"{'—' if wall is None else wall_cell(wall, seconds.values())} |")
     md += [
+        "",
+        wall_note(seconds.values(), "wall time") + " `exact` (—) is the referee and is not timed.",
         "",
         "Reading the table. L is the world-frame angular momentum about the centre of mass — the state "
         "variable, constant here; RᵀL is the same vector in body coordinates, whose length changes only when "
@@ -335,7 +342,7 @@ def convergence(progress):
         errs, secs = [], []
         for dt in ORDER_DTS:
             progress(f"order: {name} dt={dt:g}")
-            traj, s = timed(rb.simulate, proj, integrator=name, dt=dt)
+            traj, s = timed_wall(rb.simulate, proj, integrator=name, dt=dt)
             errs.append(_max_orientation_error(traj, proj_exact))
             secs.append(s)
         cost[name] = (secs, errs)
@@ -343,13 +350,16 @@ def convergence(progress):
     errs, secs = [], []
     for rtol in ADAPTIVE_RTOLS:
         progress(f"adaptive rtol={rtol:g}")
-        traj, s = timed(rb.simulate, proj, integrator="adaptive", rtol=rtol, atol=rtol * 1e-2)
+        traj, s = timed_wall(rb.simulate, proj, integrator="adaptive", rtol=rtol, atol=rtol * 1e-2)
         errs.append(_max_orientation_error(traj, proj_exact))
         secs.append(s)
     cost["adaptive"] = (secs, errs)
-    data = {"orders": {n: {"declared": d, "measured": m, "finest_error": e, "finest_seconds": s}
+    walls = [t for s, _ in cost.values() for t in s]  # every timed run, the figure's points
+    data = {"orders": {n: {"declared": d, "measured": m, "finest_error": e, "finest_seconds": s.min,
+                           "finest_seconds_max": s.max, "finest_runs": s.runs}
                        for n, d, m, e, s in order_rows},
-            "work_precision": {n: {"seconds": s, "error": e} for n, (s, e) in cost.items()}}
+            "work_precision": {n: {"seconds": [t.min for t in s], "seconds_max": [t.max for t in s],
+                                   "runs": [t.runs for t in s], "error": e} for n, (s, e) in cost.items()}}
 
     fig, (axO, axW) = plt.subplots(1, 2, figsize=(11.5, 3.8), layout="constrained")
     for name in FIXED_STEP:
@@ -370,9 +380,10 @@ def convergence(progress):
     axO.set_xlabel("dt [s]")
     axO.set_ylabel("max orientation error [rad]")
     axO.set_title("error against step")
-    for name, (s, e) in cost.items():
-        axW.loglog(s, e, "o-", color=COLORS[name], label=name)
-    axW.set_xlabel("wall time [s]")
+    for name, (s, e) in cost.items():  # each point at its minimum, a bar to its slowest run (the spread)
+        axW.loglog([t.min for t in s], e, "o-", color=COLORS[name], label=name)
+        axW.hlines(e, [t.min for t in s], [t.max for t in s], color=COLORS[name], lw=2.5, alpha=0.5)
+    axW.set_xlabel(f"wall time [s], {wall_kind(walls)}")
     axW.set_title("what accuracy costs in time")
     outside_legend(fig, (axO, axW))
     md = [
@@ -380,14 +391,15 @@ def convergence(progress):
         f"{proj.duration:g} s; error = largest orientation error against `exact` over all output samples; "
         f"order = least-squares slope over dt = {', '.join(f'{d:g}' for d in ORDER_DTS)} s. "
         f"`adaptive` is run at rtol = {', '.join(f'{r:g}' for r in ADAPTIVE_RTOLS)} (atol = rtol/100). "
-        "Wall times are of this machine and run; they vary by a few percent between runs.",
+        + wall_note(walls, "wall time") + " In the figure each point sits at its minimum, with a bar to its slowest run.",
         "",
         "| integrator | declared order | measured order | error at dt = "
-        f"{ORDER_DTS[-1]:g} s [rad] | wall time [s] | preserves |",
+        f"{ORDER_DTS[-1]:g} s [rad] | {wall_header([r[4] for r in order_rows], 'wall time')} | preserves |",
         "|---|---|---|---|---|---|",
     ]
     for name, d, m, e, s in order_rows:
-        md.append(f"| {name} | {d} | {m:.2f} | {e:.2e} | {s:.2f} | {INTEGRATORS[name].preserves} |")
+        md.append(f"| {name} | {d} | {m:.2f} | {e:.2e} | {wall_cell(s, [r[4] for r in order_rows])} "
+                  f"| {INTEGRATORS[name].preserves} |")
     md += ["", "{figure:convergence}", ""]
     figure = Figure("convergence", fig, "Left: the error against the step, with guides of slope 1, 2 and 4: look "
                     "for each method's line parallel to the guide of its order. Right: the same runs (and `adaptive` "

@@ -40,6 +40,7 @@ from .. import builtin
 from ..closed_forms import (backspin_closed, incline_acceleration, incline_frame, pivot_closed,  # noqa: F401
                             sphere_roll_closed)
 from ..compare import mechanical_energy
+from .collisions import timed_wall, wall_cell, wall_fields, wall_header, wall_note, wall_text, wall_timing
 from .common import COLORS, PLOT_FLOOR, Figure, Section, docs_link, join, md_table, remake, sci, timed, verdict
 
 KEY = "friction"
@@ -407,7 +408,7 @@ def _rolling(progress, w, checks):
     rows, curves = [], {}
     for dt in w.roll_dts:
         progress(f"friction: sphere-roll rk4 dt={dt:g}")
-        traj, seconds = timed(rb.simulate, scene, integrator="rk4", dt=dt)
+        traj, timing = timed_wall(rb.simulate, scene, integrator="rk4", dt=dt)
         checks.residual(f"sphere-roll dt={dt:g}", traj)
         sticks = [e.time for e in traj.events if e.classification == "stick"]
         t_stick = sticks[0] if sticks else float("nan")
@@ -424,7 +425,7 @@ def _rolling(progress, w, checks):
                "slide_spin_error": float(np.max(np.abs(wr[sliding] - 2.5 * mu * g * traj.t[sliding]))),
                "energy_lost": float(E[0] - E[-1]),
                "x_at_stick": float(np.interp(t_stick, traj.t, traj.x[:, 0, 0])) if np.isfinite(t_stick) else None,
-               "seconds": seconds}
+               **wall_fields(timing)}
         row["energy_relative_error"] = abs(row["energy_lost"] / closed["energy_lost"] - 1.0)
         rows.append(row)
         curves[dt] = (traj.t, v, wr)
@@ -479,7 +480,7 @@ def _stop(progress, w, checks):
     rows, curves = [], {}
     for name in w.stop_integrators:
         progress(f"friction: box-slide-stop {name}")
-        traj, seconds = timed(rb.simulate, scene, integrator=name)
+        traj, timing = timed_wall(rb.simulate, scene, integrator=name)
         checks.residual(f"box-slide-stop {name}", traj)
         x = traj.x[:, 0]
         stops = [e.time for e in traj.events if e.classification == "stick"]
@@ -494,7 +495,7 @@ def _stop(progress, w, checks):
                "time_relative_error": abs(t_s / t_stop - 1.0), "drift_after_stop": drift,
                "speed_after_stop": speed_after,
                "off_course": float(np.linalg.norm(direction - u0 / v0)),
-               "omega_max": float(np.max(np.linalg.norm(traj.omega()[:, 0], axis=1))), "seconds": seconds}
+               "omega_max": float(np.max(np.linalg.norm(traj.omega()[:, 0], axis=1))), **wall_fields(timing)}
         rows.append(row)
         curves[name] = (traj.t, np.linalg.norm(traj.p[:, 0], axis=1) / m)
         checks.add("stop", f"distance, {name}", "v₀²/(2μg)", d_stop, distance, row["distance_relative_error"],
@@ -530,7 +531,7 @@ def _backspin(progress, w, checks):
     rows = []
     for name in w.bounce_integrators:
         progress(f"friction: backspin-bounce {name}")
-        traj, seconds = timed(rb.simulate, scene, integrator=name, duration=w.bounce_duration)
+        traj, timing = timed_wall(rb.simulate, scene, integrator=name, duration=w.bounce_duration)
         checks.residual(f"backspin-bounce {name}", traj)
         hits = [e for e in traj.events if e.classification == "colliding"]
         first = hits[0]
@@ -543,7 +544,7 @@ def _backspin(progress, w, checks):
         second = hits[1].time if len(hits) > 1 else float("nan")
         row = {"integrator": name, "t1": first.time, "impulse": first.impulse, "v_after": v_after.tolist(),
                "omega_after": w_after.tolist(), "energy_change": dE, "t2": second, "colliding_events": len(hits),
-               "seconds": seconds,
+               **wall_fields(timing),
                "v_x_error": abs(v_after[0] / closed["v_x"] - 1.0), "v_z_error": abs(v_after[2] / closed["v_z"] - 1.0),
                "omega_error": abs(w_after[1] / closed["omega_y"] - 1.0),
                "impulse_error": abs(first.impulse / closed["impulse"] - 1.0),
@@ -576,7 +577,7 @@ def _at_rest(progress, w, checks):
         rows, curves = [], {}
         for name in integrators:
             progress(f"friction: {scene_name} {name}")
-            traj, seconds = timed(rb.simulate, scene, integrator=name, duration=duration)
+            traj, timing = timed_wall(rb.simulate, scene, integrator=name, duration=duration)
             checks.residual(f"{scene_name} {name}", traj)
             disp = {traj.names[i]: float(np.max(np.linalg.norm(traj.x[:, i] - traj.x[0, i], axis=1))) for i in dynamic}
             E = mechanical_energy(scene, traj)
@@ -584,7 +585,7 @@ def _at_rest(progress, w, checks):
                          "displacement": disp, "max_displacement": max(disp.values()),
                          "energy_rise": float(np.max(E - E[0])), "energy_drop": float(np.max(E[0] - E)),
                          "energy": float(E[0]), "events": len(traj.events),
-                         "residual": float(traj.meta["contact"]["max_residual"]), "seconds": seconds})
+                         "residual": float(traj.meta["contact"]["max_residual"]), **wall_fields(timing)})
             curves[name] = (traj.t, {traj.names[i]: np.linalg.norm(traj.x[:, i] - traj.x[0, i], axis=1) for i in dynamic})
             T = float(traj.t[-1])
             checks.add(label, f"{scene_name}: largest displacement in {T:g} s, {name}", "0 m", 0.0,
@@ -625,7 +626,7 @@ def _tipping(progress, w, checks):
     for dt in w.tipping_dts:
         progress(f"friction: box-tipping rk4 dt={dt:g}")
         sc = scene.replace(output_dt=max(w.tipping_output_dt, dt))
-        traj, seconds = timed(rb.simulate, sc, integrator="rk4", dt=dt, duration=w.tipping_duration)
+        traj, timing = timed_wall(rb.simulate, sc, integrator="rk4", dt=dt, duration=w.tipping_duration)
         checks.residual(f"box-tipping dt={dt:g}", traj)
         R = traj.R[:, 0]
         theta = np.arctan2(R[:, 0, 2], R[:, 2, 2])
@@ -644,7 +645,7 @@ def _tipping(progress, w, checks):
                      "energy_rise_max": float(np.max(np.diff(E))), "energy_change": float(E[-1] - E[0]),
                      "sideways": float(np.max(np.abs(x[:, 1]))),
                      "colliding_events": sum(1 for e in traj.events if e.classification == "colliding"),
-                     "events": len(traj.events), "steps": int(round(w.tipping_duration / dt)), "seconds": seconds})
+                     "events": len(traj.events), "steps": int(round(w.tipping_duration / dt)), **wall_fields(timing)})
         rows[-1]["first_event"] = traj.events[0].time if traj.events else None
         rows[-1]["hold_band"] = hold_band(size, rb.build_pipeline(sc, "rk4", dt=dt).contact, dt)
         rows[-1]["rate_at_first_event"] = (float(np.interp(traj.events[0].time, traj.t, thdot)) if traj.events
@@ -773,14 +774,14 @@ def _fall(progress):
     t_go = quad(lambda th: 1.0 / rate(th), 0.0, theta_go)[0]  # t(θ) = ∫ dθ/θ̇ along the closed form
     progress(f"friction: box-tipping rk4 dt={FALL_DT:g}, the whole fall")
     sc = scene.replace(output_dt=FALL_DT)
-    traj, seconds = timed(rb.simulate, sc, integrator="rk4", dt=FALL_DT)
+    traj, timing = timed_wall(rb.simulate, sc, integrator="rk4", dt=FALL_DT)
     R = traj.R[:, 0]
     theta = np.unwrap(np.arctan2(R[:, 0, 2], R[:, 2, 2]))
     x = traj.x[:, 0]
     off = np.abs(np.hypot(x[:, 0] - edge_x, x[:, 2] - top_z) - rho)
     leaves = int(np.argmax(off > TOL_FALL_CIRCLE)) if np.any(off > TOL_FALL_CIRCLE) else None
     floor = [e.time for e in traj.events if "floor" in e.bodies]
-    res = {"dt": FALL_DT, "duration": float(traj.t[-1]), "seconds": seconds, "rho": rho, "phi0": phi0,
+    res = {"dt": FALL_DT, "duration": float(traj.t[-1]), **wall_fields(timing), "rho": rho, "phi0": phi0,
            "lever_arm_start": rho * math.sin(phi0), "theta_let_go": theta_go, "how": how, "t_let_go": t_go,
            "t_leaves_circle": None if leaves is None else float(traj.t[leaves]),
            "theta_leaves_circle": None if leaves is None else float(theta[leaves]),
@@ -1038,22 +1039,24 @@ def isotropy(progress, w, g):
 def rolling(progress, w):
     checks = Checks()
     rol, fig = _rolling(progress, w, checks)
+    walls = [wall_timing(r) for r in rol["runs"]]
     md = [
         f"`sphere-roll`: a solid ball (r = {rol['radius']:g} m, {rol['mass']:g} kg) launched at v₀ = {rol['v0']:g} "
         f"m/s without spin, μ = {rol['mu']:g}. While it slides v = v₀ − μgt and ω r = (5/2)μgt; the slip "
         f"vanishes at t* = 2v₀/(7μg) = {rol['t_star']:.9f} s (after {rol['x_star']:.6f} m) and from then on it "
         f"rolls at 5v₀/7 = {rol['v_roll']:.9f} m/s, having lost m v₀²/7 = {rol['energy_lost']:.9f} J to slip. "
         "rk4 (exact refuses it: friction exerts a torque) at two steps; the stick event is the one the step "
-        "cut at the stop (above).",
+        "cut at the stop (above). " + wall_note(walls),
         "",
     ]
     md += _table(["dt [s]", "stick event [s]", "\\|t/t* − 1\\|", "max \\|v/(5v₀/7) − 1\\| after",
                   "max \\|ω r/(5v₀/7) − 1\\| after", "max \\|v − (v₀ − μgt)\\| before [m/s]",
-                  "max \\|ω r − (5/2)μgt\\| before [m/s]", "energy lost [J]", "\\|ΔE/(m v₀²/7) − 1\\|", "wall [s]"],
+                  "max \\|ω r − (5/2)μgt\\| before [m/s]", "energy lost [J]", "\\|ΔE/(m v₀²/7) − 1\\|",
+                  wall_header(walls)],
                  [[f"{r['dt']:g}", f"{r['t_stick']:.9f}", _e(r["time_relative_error"]), _e(r["roll_speed_error"]),
                    _e(r["roll_spin_error"]), _e(r["slide_speed_error"]), _e(r["slide_spin_error"]),
-                   f"{r['energy_lost']:.9f}", _e(r["energy_relative_error"]), f"{r['seconds']:.2f}"]
-                  for r in rol["runs"]]) + ["", "{figure:friction-rolling}", ""]
+                   f"{r['energy_lost']:.9f}", _e(r["energy_relative_error"]), wall_cell(wall, walls)]
+                  for r, wall in zip(rol["runs"], walls)]) + ["", "{figure:friction-rolling}", ""]
     figure = Figure("friction-rolling", fig, rolling_caption(rol))
     return _part("rolling", "The sphere: from sliding to rolling", md, [figure], rol, checks)
 
@@ -1061,20 +1064,22 @@ def rolling(progress, w):
 def stop(progress, w):
     checks = Checks()
     st, fig = _stop(progress, w, checks)
+    walls = [wall_timing(r) for r in st["runs"]]
     md = [
         f"`box-slide-stop`: launched at v₀ = {st['v0']:g} m/s on flat ground, μ = {st['mu']:g}. It decelerates at "
         f"μg and stops at v₀/(μg) = {st['t_stop']:.9f} s after v₀²/(2μg) = {st['distance']:.9f} m, then stays. "
         "The stop time is the first stick event (four corners at once); \"after\" is the largest displacement "
-        "from the final position after it; \"off course\" is |direction of travel − v₀/|v₀||.",
+        "from the final position after it; \"off course\" is |direction of travel − v₀/|v₀||. "
+        + wall_note(walls),
         "",
     ]
     md += _table(["integrator", "stop [s]", "\\|t/t_stop − 1\\|", "distance [m]", "\\|d/d_stop − 1\\|",
                   "motion after the stop [m]", "max speed after [m/s]", "off course", "max \\|ω\\| [rad/s]",
-                  "events", "wall [s]"],
+                  "events", wall_header(walls)],
                  [[r["integrator"], f"{r['t_stop']:.9f}", _e(r["time_relative_error"]), f"{r['distance']:.9f}",
                    _e(r["distance_relative_error"]), _e(r["drift_after_stop"]), _e(r["speed_after_stop"]),
-                   _e(r["off_course"]), _e(r["omega_max"]), r["events"], f"{r['seconds']:.2f}"]
-                  for r in st["runs"]]) + ["", "{figure:friction-stop}", ""]
+                   _e(r["off_course"]), _e(r["omega_max"]), r["events"], wall_cell(wall, walls)]
+                  for r, wall in zip(st["runs"], walls)]) + ["", "{figure:friction-stop}", ""]
     figure = Figure("friction-stop", fig, stop_caption(st))
     return _part("stop", "The box sliding to a stop", md, [figure], st, checks)
 
@@ -1082,6 +1087,7 @@ def stop(progress, w):
 def backspin(progress, w):
     checks = Checks()
     b = _backspin(progress, w, checks)
+    walls = [wall_timing(r) for r in b["runs"]]
     md = [
         f"`backspin-bounce`: it lands at t₁ = V/g = {b['t1']:.9f} s with V = {b['V']:.9f} m/s; its contact point "
         f"slips forward at s⁻ = v_x − ω_y r = {b['slip_before']:g} m/s, more than (7/2)μ(1 + ε)V = "
@@ -1093,39 +1099,42 @@ def backspin(progress, w):
         f"m/s) and lands again at t₁ + 2εV/g = {b['t2']:.9f} s. Energy: ΔE = −(1 − ε²)mV²/2 − Δp_t(s⁻ + s⁺)/2 = "
         f"{b['energy_change']:.9f} J (the slip is linear in the impulse). v⁺ is the sample after the impact "
         f"carried back to it along the parabola; ΔE is the change of T + V between the samples around it; "
-        f"the run is extended to {w.bounce_duration:g} s to see the second landing.",
+        f"the run is extended to {w.bounce_duration:g} s to see the second landing. "
+        + wall_note(walls),
         "",
     ]
     md += _table(["integrator", "t₁ [s]", "λ_n [N s]", "v⁺ [m/s]", "ω⁺ [rad/s]", "ΔE [J]", "max rel. error",
-                  "second landing [s]", "wall [s]"],
+                  "second landing [s]", wall_header(walls)],
                  [[r["integrator"], f"{r['t1']:.9f}", f"{r['impulse']:.9f}",
                    "(" + ", ".join(f"{v:+.9f}" for v in r["v_after"]) + ")",
                    "(" + ", ".join(f"{v:+.6f}" for v in r["omega_after"]) + ")", f"{r['energy_change']:.9f}",
                    _e(max(r["v_x_error"], r["v_z_error"], r["omega_error"], r["impulse_error"], r["energy_error"])),
-                   _g(r["t2"]), f"{r['seconds']:.2f}"] for r in b["runs"]]) + [""]
+                   _g(r["t2"]), wall_cell(wall, walls)] for r, wall in zip(b["runs"], walls)]) + [""]
     return _part("backspin", "The ball with backspin bouncing back", md, [], b, checks)
 
 
 def at_rest(progress, w):
     checks = Checks()
     rest, fig = _at_rest(progress, w, checks)
+    rows = [(scene_name, r) for scene_name, res in rest.items() for r in res["runs"]]
+    walls = [wall_timing(r) for _, r in rows]
     md = [
         "`box-stack`: three boxes stacked on the ground, resting on four corners per pair, friction 0.5, for "
         "10 s; `incline-stick`: the box on the 30° incline with μ = 0.7 > tan 30°, for 2 s. Closed form: "
         "nothing moves, the energy does not change, and no contact events happen. Displacement: the largest "
         "|x(t) − x(0)| of each box; energy: the largest rise and drop of T + V; residual: the run's "
-        "`meta[\"contact\"][\"max_residual\"]`.",
+        "`meta[\"contact\"][\"max_residual\"]`. "
+        + wall_note(walls),
         "",
     ]
     table = []
-    for scene_name, res in rest.items():
-        for r in res["runs"]:
-            table.append([scene_name, r["integrator"], f"{r['dt']:g}", f"{r['duration']:g}",
-                          ", ".join(f"{k} {_e(v)}" for k, v in r["displacement"].items()),
-                          _e(r["energy_rise"]), _e(r["energy_drop"]), _e(r["residual"]), r["events"],
-                          f"{r['seconds']:.2f}"])
+    for (scene_name, r), wall in zip(rows, walls):
+        table.append([scene_name, r["integrator"], f"{r['dt']:g}", f"{r['duration']:g}",
+                      ", ".join(f"{k} {_e(v)}" for k, v in r["displacement"].items()),
+                      _e(r["energy_rise"]), _e(r["energy_drop"]), _e(r["residual"]), r["events"],
+                      wall_cell(wall, walls)])
     md += _table(["scene", "integrator", "dt [s]", "duration [s]", "max displacement [m]", "energy rise [J]",
-                  "energy drop [J]", "residual [m/s]", "events", "wall [s]"], table) + ["", "{figure:friction-rest}", ""]
+                  "energy drop [J]", "residual [m/s]", "events", wall_header(walls)], table) + ["", "{figure:friction-rest}", ""]
     figure = Figure("friction-rest", fig, rest_caption(rest))
     return _part("at_rest", "At rest: the stack and the box held on the incline", md, [figure], rest, checks)
 
@@ -1133,6 +1142,7 @@ def at_rest(progress, w):
 def tipping(progress, w):
     checks = Checks()
     tp, fig = _tipping(progress, w, checks)
+    walls = [wall_timing(r) for r in tp["runs"]]
     md = [
         f"`box-tipping`: while friction (μ = {tp['mu']:g}) holds the edge, the box turns about it, its centre on "
         f"the circle of radius ρ = {tp['rho']:.6f} m, with ½ J_e θ̇² = m g ρ (cos φ₀ − cos(φ₀ + θ)), "
@@ -1146,7 +1156,8 @@ def tipping(progress, w):
            f"{tp['order_clean']:.3f}" if tp["clean_differs"] else
            " (no run has a contact event in this span: the edge stays held throughout, and the error at the end is "
            "the clean first-order one)")
-        + ". (The tolerances hold dt = 1e-3 s, as the test does.)",
+        + ". (The tolerances hold dt = 1e-3 s, as the test does.) "
+        + wall_note(walls),
         "",
     ]
     for r in tp["runs"]:
@@ -1170,13 +1181,14 @@ def tipping(progress, w):
     md += _table(["dt [s]", "steps", "θ at the end [rad]", "θ̇ [rad/s]", "θ̇ closed [rad/s]",
                   "\\|θ̇/θ̇_closed − 1\\| at the end", f"max after {PIVOT_SETTLE:g} s"]
                  + [f"at t = {tp['t_clean']:g} s"] * clean
-                 + ["max off the circle [m]", "max rise of T + V per sample [J]", "events (first at [s])", "wall [s]"],
+                 + ["max off the circle [m]", "max rise of T + V per sample [J]", "events (first at [s])",
+                    wall_header(walls)],
                  [[f"{r['dt']:g}", r["steps"], f"{r['theta_end']:.6f}", f"{r['rate_end']:.6f}",
                    f"{r['rate_closed_end']:.6f}", _e(r["rate_error_end"], 2), _e(r["rate_error_max"], 2)]
                   + [_e(r["rate_error_clean"], 2)] * clean
                   + [_e(r["circle_error_max"]), _e(r["energy_rise_max"]),
                      f"{r['events']}" + ("" if r["first_event"] is None else f" ({r['first_event']:.4f})"),
-                     f"{r['seconds']:.2f}"] for r in tp["runs"]]) + ["", "{figure:friction-tipping}", ""]
+                     wall_cell(wall, walls)] for r, wall in zip(tp["runs"], walls)]) + ["", "{figure:friction-tipping}", ""]
     figure = Figure("friction-tipping", fig, tipping_caption(tp))
     fall, run = _fall(progress)
     tp["fall"] = fall
@@ -1195,7 +1207,7 @@ def tipping(progress, w):
               f"t = {fall['t_leaves_circle']:.3f} s, θ = {fall['theta_leaves_circle']:.3f} rad: the slide takes a "
               "few steps to carry it off the circle.")
     md += [
-        f"The whole run, at dt = {fall['dt']:g} s ({fall['seconds']:.1f} s of wall time; the finer steps above stop "
+        f"The whole run, at dt = {fall['dt']:g} s ({wall_text(wall_timing(fall))}; the finer steps above stop "
         "at 0.16 s, before the slide off the edge, the costly part): the box pivots about the edge, driven by the torque "
         "m g ρ sin(φ₀ + θ) of gravity about it (lever arm ρ sin(φ₀ + θ), "
         f"{fall['lever_arm_start']:.3f} m at the start). The edge lets go where the force it must supply leaves the "
