@@ -98,6 +98,16 @@ def test_growth_times_every_method_on_the_same_bodies_beside_mujoco():
     assert np.isnan(result["exponent"]["euler"])  # no counts >= 100: no fit
 
 
+def test_growth_and_effect_costs_keep_the_slowest_round_beside_the_minimum():
+    # the spread the report's bench tables show: each figure the minimum of its rounds, beside their slowest
+    result = bench.free_growth(counts=(1, 2), repeats=3)
+    for label, values in result["us_per_step"].items():
+        slowest = result["us_per_step_max"][label]
+        assert len(slowest) == len(values) and all(m >= v > 0 for v, m in zip(values, slowest)), label
+    for row in bench.effect_costs(n=2, steps=5, repeats=3):
+        assert row["us_per_step_max"] >= row["us_per_step"] > 0, row["effects"]
+
+
 def test_fitted_exponent_recovers_a_power_law():
     counts = [100, 1000, 10000]
     assert bench.fitted_exponent(counts, [3e-4 * n**1.3 for n in counts]) == pytest.approx(1.3)

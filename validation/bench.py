@@ -33,7 +33,7 @@ from reference.integrators import INTEGRATORS, integrate
 from reference.state import State
 
 from . import piles
-from .timing import LONG_RUN, interleaved_min, timed_min
+from .timing import LONG_RUN, interleaved_min, interleaved_runs, timed_min
 
 BODY_COUNTS = (1, 64)
 GROWTH_COUNTS = (1, 10, 100, 1000, 10000)
@@ -260,9 +260,11 @@ def growth(make_scene, methods, counts, repeats=GROWTH_REPEATS, progress=None, b
     """µs per step of each (label, "reference" | "mujoco", integrator) in ``methods`` at each N in ``counts``.
 
     Per N, every method is built once and warmed up, then timed in ``repeats`` interleaved rounds; its figure
-    is the minimum. Returns {"counts", "us_per_step": {label: [...]}, "steps": [...]}.
+    is the minimum, and its slowest round the spread. Returns {"counts", "us_per_step": {label: [...]},
+    "us_per_step_max": {label: [...]}, "steps": [...]}.
     """
     table = {label: [] for label, _, _ in methods}
+    slowest = {label: [] for label, _, _ in methods}
     steps_used = []
     for n in counts:
         scene = make_scene(n)
@@ -270,10 +272,11 @@ def growth(make_scene, methods, counts, repeats=GROWTH_REPEATS, progress=None, b
         steps_used.append(steps)
         runners = {label: (_mujoco_runner if side == "mujoco" else _reference_runner)(scene, integrator, steps)
                    for label, side, integrator in methods}
-        best = interleaved_min(runners, repeats, progress and (lambda what: progress(f"{n} bodies: {what}")))
+        timed = interleaved_runs(runners, repeats, progress and (lambda what: progress(f"{n} bodies: {what}")))
         for label in runners:
-            table[label].append(best[label] / steps * 1e6)
-    return {"counts": list(counts), "steps": steps_used, "us_per_step": table}
+            table[label].append(timed[label].min / steps * 1e6)
+            slowest[label].append(timed[label].max / steps * 1e6)
+    return {"counts": list(counts), "steps": steps_used, "us_per_step": table, "us_per_step_max": slowest}
 
 
 FREE_METHODS = [(name, "reference", name) for name, it in INTEGRATORS.items() if it.fixed_step]
@@ -447,10 +450,11 @@ def effect_costs(n=EFFECT_BODIES, steps=100, repeats=GROWTH_REPEATS, progress=No
     scenes = effect_scenes(n)
     runs = {label: (lambda s=s: rb.simulate(s, integrator=EFFECT_INTEGRATOR, duration=steps * s.dt))
             for label, s in scenes}
-    best = interleaved_min(runs, repeats, progress and (lambda what: progress(f"effect cost: {what}")))
-    free = best["free flight"]
+    timed = interleaved_runs(runs, repeats, progress and (lambda what: progress(f"effect cost: {what}")))
+    free = timed["free flight"].min
     return [{"effects": label, "bodies": n, "integrator": EFFECT_INTEGRATOR, "steps": steps,
-             "us_per_step": best[label] / steps * 1e6, "over_free_flight": best[label] / free} for label, _ in scenes]
+             "us_per_step": timed[label].min / steps * 1e6, "us_per_step_max": timed[label].max / steps * 1e6,
+             "over_free_flight": timed[label].min / free} for label, _ in scenes]
 
 
 def format_effect_costs(rows):
@@ -793,7 +797,7 @@ def plot_contact_scale(result, path):
     kinds = [k for k in GROWN_KINDS if sum(r["kind"] == k for r in result["rows"]) >= 2]
     if not kinds:
         raise ValueError("no kind was run at two or more counts: nothing to plot against N (run pile or column)")
-    fig, axes = plt.subplots(1, len(kinds), figsize=(5.2 * len(kinds), 4.2), squeeze=False, constrained_layout=True)
+    fig, axes = plt.subplots(1, len(kinds), figsize=(7.6 * len(kinds), 4.2), squeeze=False, constrained_layout=True)
     what = {"pile": "boxes in the pile (dt = 1e-3)", "column": "spheres in the column (dt = 1e-2)"}
     for ax, kind in zip(axes[0], kinds):
         rows = [r for r in result["rows"] if r["kind"] == kind]
@@ -816,7 +820,7 @@ def plot_contact_scale(result, path):
         ax.set_ylabel("wall time per simulated second [s]")
         ax.set_title(f"{kind}: {result['duration']:g} s simulated per run")
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7, loc="upper left")
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))  # beside the panel, off the data
     save_figure(fig, path)
     plt.close(fig)
 

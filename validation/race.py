@@ -32,6 +32,7 @@ import numpy as np
 
 from reference.algebra import quat_wxyz_to_matrix, rotation_angle_between
 
+from .referee import referee_error
 from .timing import format_seconds, timed_runs
 
 __all__ = ["race", "format_race", "framing", "per_step_us", "mujoco_settings", "RACE_SCENES", "RACE_TARGET"]
@@ -92,15 +93,6 @@ class _MujocoRollout:
         return R
 
 
-def _referee_error(scene, exact, ids):
-    """``exact``'s largest orientation error against the independent referee, over its dynamic bodies."""
-    from .referee import torque_free_referee
-
-    model, s0 = scene.model(), scene.initial_state()
-    return max(float(np.max(rotation_angle_between(
-        exact.R[:, i], torque_free_referee(model.J0[i], s0.R[i], s0.L[i], exact.t - exact.t[0])))) for i in ids)
-
-
 def _ladder(scene, candidate, best_time, repeats):
     """Halve the step from the output interval until ``candidate(dt)`` -> (Timing, error[, extra fields]) reaches
     the target or costs more than ``best_time``; the points tried."""
@@ -145,7 +137,7 @@ def race_scene(scene, repeats=RACE_REPEATS, progress=None):
     exact, t_exact = timed_runs(lambda: rb.simulate(scene, integrator="exact"), repeats, RACE_BUDGET)
     ids = np.flatnonzero(np.isfinite(exact.m))
     points = [{"side": "reference", "method": "exact", **_times(t_exact),
-               "orientation_error": _referee_error(scene, exact, ids), "error_against": "referee"}]
+               "orientation_error": referee_error(scene, exact, ids), "error_against": "referee"}]
     best = {"reference": t_exact.min, "mujoco": math.inf}
 
     for rtol in ADAPTIVE_RTOLS:

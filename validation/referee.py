@@ -14,7 +14,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
-__all__ = ["torque_free_referee", "REFEREE_RTOL"]
+__all__ = ["torque_free_referee", "referee_error", "REFEREE_RTOL"]
 
 REFEREE_RTOL = 1e-13
 
@@ -41,3 +41,13 @@ def torque_free_referee(J0, R0, L, t):
         raise RuntimeError(f"referee: solve_ivp failed: {sol.message}")
     q = sol.y[3:].T
     return Rotation.from_quat(np.column_stack([q[:, 1:], q[:, :1]])).as_matrix()
+
+
+def referee_error(scene, traj, ids):
+    """``traj``'s largest orientation error (rad) against the referee, over the bodies ``ids`` of ``scene`` (torque-free
+    from its initial state): what the race and the work-precision sweep measure the exact flow by."""
+    from reference.algebra import rotation_angle_between
+
+    model, s0 = scene.model(), scene.initial_state()
+    return max(float(np.max(rotation_angle_between(
+        traj.R[:, i], torque_free_referee(model.J0[i], s0.R[i], s0.L[i], traj.t - traj.t[0])))) for i in ids)

@@ -248,14 +248,14 @@ def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repea
         except SimulationError as err:
             say(f"{scene.name}: exact refuses it ({err})")
     else:  # exact: timed as every point, its error against the independent referee (not against itself)
-        from .race import _referee_error
+        from .referee import referee_error
 
         say(f"{scene.name}: exact (against the referee)")
         _, t_exact = timed_runs(lambda: rb.simulate(scene, integrator="exact"), repeats, budget)
         ids = np.flatnonzero(np.isfinite(exact.m))
         points.append({"method": "exact", "engine": "reference", "seconds": t_exact.min, "seconds_max": t_exact.max,
                        "runs": t_exact.runs, "timed": "simulate", "error_against": "referee",
-                       "orientation_error": _referee_error(scene, exact, ids),
+                       "orientation_error": referee_error(scene, exact, ids),
                        "energy_error": _energy_error(scene, exact)})
         for rtol in rtols:
             say(f"{scene.name}: adaptive rtol={rtol:g}")
