@@ -33,6 +33,18 @@ def test_baseline_round_trips_settings_and_dt(tmp_path):
     assert compare.baseline_verdicts([_result()], [], str(tmp_path)) == {"one": {"mujoco rk4": "pass"}}
 
 
+def test_a_baseline_says_where_and_when_it_was_made(tmp_path):
+    # so that it pairs with a report, whose header gives the same commit and machine
+    import datetime
+
+    from validation import provenance
+
+    (path,) = compare.save_baseline([_result()], str(tmp_path))
+    made = json.loads(open(path).read())["made"]
+    assert made["commit"] == provenance.commit() and made["machine"] == provenance.machine()
+    assert made["date"] == datetime.date.today().isoformat()
+
+
 def test_a_changed_setting_is_reported_as_a_setting_not_as_a_regression(tmp_path):
     compare.save_baseline([_result()], str(tmp_path))
     changed = _result(settings={**SETTINGS, "cone": "pyramidal"}, metrics={"a": 1.5, "b": 2.0})

@@ -841,11 +841,18 @@ def save_baseline(results, directory):
     """Write every engine row's metrics of ``results`` to ``directory/<engine>-<version>.json``; returns the paths.
 
     The file maps scene → configuration label → metric → value ("scenes"), and scene → configuration label →
-    {dt, duration, settings} ("runs": what the run used, ``run_settings``), with the versions that made it.
+    {dt, duration, settings} ("runs": what the run used, ``run_settings``), with the versions that made it and
+    where and when ("made": the commit, the date and the machine, ``validation.provenance``).
     Scenes this run did not touch are kept from the file already there.
     """
+    import datetime
+
     from reference.simulate import package_versions
 
+    from .provenance import commit, machine
+
+    # where and when the figures were made (as a report's header says), so that a baseline pairs with a report
+    made = {"commit": commit(), "date": datetime.date.today().isoformat(), "machine": machine()}
     per_engine = {}
     for result in results:
         for row in result["rows"]:
@@ -860,7 +867,8 @@ def save_baseline(results, directory):
     for (engine, version), (scenes, runs) in sorted(per_engine.items()):
         path = _baseline_path(directory, engine, version)
         doc = {"engine": engine, "version": version, "format": BASELINE_FORMAT, "versions": package_versions(),
-               "tolerance": {"rtol": BASELINE_RTOL, "atol": BASELINE_ATOL}, "scenes": scenes, "runs": runs}
+               "made": made, "tolerance": {"rtol": BASELINE_RTOL, "atol": BASELINE_ATOL}, "scenes": scenes,
+               "runs": runs}
         if os.path.exists(path):  # keep the scenes this run did not touch
             with open(path, encoding="utf-8") as f:
                 old = json.load(f)

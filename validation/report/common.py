@@ -7,8 +7,6 @@ neither, so there is no import circle.
 from __future__ import annotations
 
 import os
-import platform
-import subprocess
 import time
 from dataclasses import dataclass, field
 
@@ -22,7 +20,6 @@ __all__ = ["Figure", "Section", "Runner", "PLOT_FLOOR", "COLORS", "FIXED_STEP", 
            "join", "docs_link", "commit", "machine"]
 
 # Energy and momentum errors below this are round-off; the log plots clip there so a zero stays visible.
-from ..timing import cpu_model  # noqa: E402  (one reader of the CPU's model, for the header and the timings)
 from ..plots import METHOD_COLORS, PLOT_FLOOR  # noqa: E402  (one floor and one colour table for every figure)
 
 # One colour per integrator, the same in every figure of the report.
@@ -138,37 +135,6 @@ def md_table(headers, rows):
 
 
 # --- where a report was made: the commit and the machine, for its header and results.json ------------------
+# (``validation.provenance``, which the engine baselines record too)
 
-REPOSITORY = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # validation/report/ → root
-
-
-def _git(*args):
-    """stdout of a read-only git command in the repository, or None (no git, not a checkout, an error)."""
-    env = {**os.environ, "GIT_OPTIONAL_LOCKS": "0"}  # `git status` must not refresh (write) the index
-    try:
-        done = subprocess.run(["git", "-C", REPOSITORY, *args], capture_output=True, text=True, timeout=10, env=env)
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return done.stdout.strip() if done.returncode == 0 else None
-
-
-def commit():
-    """The commit the report was made from: ``git rev-parse --short HEAD``, with " (with uncommitted changes)"
-    when tracked files differ from it; "unknown" outside a git checkout."""
-    head = _git("rev-parse", "--short", "HEAD")
-    if not head:
-        return "unknown"
-    changes = _git("status", "--porcelain", "--untracked-files=no")
-    return head + (" (with uncommitted changes)" if changes else "")
-
-
-def machine():
-    """The machine a report ran on: operating system, architecture, CPU model and count (timings depend on it)."""
-    return {"system": f"{platform.system()} {platform.release()}", "architecture": platform.machine() or "unknown",
-            "processor": cpu_model(), "cpus": os.cpu_count() or 1}
-
-
-def machine_line(m=None):
-    """One line for a header: "Linux 6.1 x86_64, AMD EPYC, 2 CPUs"."""
-    m = machine() if m is None else m
-    return f"{m['system']} {m['architecture']}, {m['processor']}, {m['cpus']} CPU" + ("" if m["cpus"] == 1 else "s")
+from ..provenance import REPOSITORY, commit, machine, machine_line  # noqa: E402,F401
