@@ -258,9 +258,16 @@ QUOTES = [
                      mapping_miss(r, "pybullet exact-eps")),
           (absolute(f(1)), f(1)),
           "engine-contact → scenes → ball-drop → rows → pybullet → errors → bottom apex 2 [m]; restitution_mapping"),
-    Quote("engines.md", "the first bounce is within {} %, later ones much worse",
-          lambda r: (ec_relative(r, "ball-drop", "pybullet", "bottom apex 1 [m]"),), (absolute(f(0)),),
-          "engine-contact → scenes → ball-drop → rows → pybullet → errors → bottom apex 1 [m]"),
+    Quote("engines.md", "the ε it achieves on the first bounce is within {}–{} % of the scene's ({} % high at ε = 1, "
+          "{} % at ε = 0.5), while that bounce's apex misses by {} % (ball-drop) and {} % (bouncing-ball-05)",
+          lambda r: (min(100 * abs(row["pybullet"] - row["restitution"]) / row["restitution"] for row in mapping(r)),
+                     mapping_miss(r, "pybullet"), mapping_miss(r, "pybullet", only=1.0),
+                     mapping_miss(r, "pybullet", only=0.5),
+                     ec_relative(r, "ball-drop", "pybullet", "bottom apex 1 [m]"),
+                     ec_relative(r, "bouncing-ball-05", "pybullet", "bottom apex 1 [m]")),
+          (f(1), f(1), f(1), f(1), absolute(f(1)), absolute(f(1))),
+          "restitution_mapping; engine-contact → scenes → ball-drop, bouncing-ball-05 → rows → pybullet → errors → "
+          "bottom apex 1 [m]"),
     Quote("engines.md", "soft: bodies sink (a resting box {} m)",
           lambda r: (ec_error(r, "box-resting", "mujoco rk4", "drift at rest [m]"),), (e0,),
           "engine-contact → scenes → box-resting → rows → mujoco rk4 → errors → drift at rest [m]"),
@@ -585,6 +592,8 @@ def test_report_header_gives_date_commit_machine_and_versions(tmp_path, monkeypa
 def test_commit_is_unknown_outside_a_checkout(tmp_path, monkeypatch):
     from validation.report import common
 
-    monkeypatch.setattr(common, "REPOSITORY", str(tmp_path))  # no .git here (nor, in a tmp dir, above)
+    from validation import provenance
+
+    monkeypatch.setattr(provenance, "REPOSITORY", str(tmp_path))  # no .git here (nor, in a tmp dir, above)
     monkeypatch.setenv("GIT_CEILING_DIRECTORIES", str(tmp_path.parent))
     assert common.commit() == "unknown"

@@ -258,10 +258,12 @@ def comparison_figure(result, scene):
         if c is not None:
             tc, yc = break_at(tr.t, spin[row["label"]], cuts)
             c.plot(tc, yc, **_dots(kw, yc))
-    if events:  # the reference's impacts, as ticks on the time axis: one artist, one legend entry
-        a.vlines([e.time for e in events], 0, 1, transform=a.get_xaxis_transform(), color=REFERENCE_EVENTS_COLOR,
-                 lw=0.6, zorder=0, label="reference's contact events")
     t_end = max(float(r["traj"].t[-1]) for r in result["rows"])
+    # the reference's impacts inside the first panel's window: a tick at its left edge (t = 0) is the axis itself
+    ticks = [e.time for e in events if (span[0] if span is not None else 0.0) < e.time <= t_end]
+    if ticks:  # the reference's impacts, as ticks on the time axis: one artist, one legend entry
+        a.vlines(ticks, 0, 1, transform=a.get_xaxis_transform(), color=REFERENCE_EVENTS_COLOR,
+                 lw=0.6, zorder=0, label="reference's contact events")
     for ax in axes:
         ax.set_xlabel("t [s]")
         ax.set_xlim(0.0, t_end)
@@ -269,7 +271,7 @@ def comparison_figure(result, scene):
         a.set_xlim(span[0], span[1])
     a.set_ylabel(label)
     b.set_ylabel("E(t) − E(0) [J]  (T + V)")
-    a.set_title(f"{scene.name}: {label.split(' [')[0]}" + (" (grey: the reference's contact events)" if events else "")
+    a.set_title(f"{scene.name}: {label.split(' [')[0]}" + (" (grey: the reference's contact events)" if ticks else "")
                 + (f"\nt = {span[0]:.4g} … {span[1]:.4g} s only: the last {span[2]} of {span[3]} impacts"
                    if span is not None else ""), fontsize=9)
     b.set_title("energy", fontsize=9)

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from decimal import Decimal
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -178,7 +179,7 @@ ROUNDOFF_ENERGY = 1e-12
 # in the last digit is all a comparison with the printed value can show.
 DESCRIPTION_DIGITS = 6
 # The box-corner-drop description's closed form of the first impact: s, m/s, N s, J.
-CORNER_DESCRIPTION = {"time": 0.319275, "impact_speed": 3.13209, "impulse": 3.61478, "energy_change": -2.83045}
+CORNER_DESCRIPTION = {"time": 0.319275, "impact_speed": 3.13209, "impulse": 3.61477, "energy_change": -2.83045}
 FIRST_ORDER = ("euler", "symplectic_euler")  # not exact on a parabola: shown with their error, held to no bound
 
 BOUNCE_OUTPUT_DT = 1e-3  # s: the shortest flight measured (ε = 0.5, k = 4: 2ε⁴t1 = 54 ms) has ~50 samples
@@ -507,6 +508,28 @@ def elastic_caption(res):
             f"the energy it takes, to round-off, and the apex h0 with it. Remake: {remake(KEY)}.")
 
 
+def matches_written(measured, written):
+    """Whether ``measured`` agrees with a number as the description writes it to half a unit in its last written
+    digit: |measured − written| ≤ ½ · 10^(exponent of its last digit), i.e. ``measured`` rounds to ``written``
+    (3.614771925 against 3.61478: 8.1e-6 > 5e-6, no). The digits are ``written``'s shortest repr, as the
+    description prints it; a NaN never matches."""
+    if not math.isfinite(measured):
+        return False
+    digits = Decimal(repr(float(written)))
+    half_unit = Decimal(5).scaleb(digits.as_tuple().exponent - 1)
+    return bool(abs(Decimal(float(measured)) - digits) <= half_unit)
+
+
+def description_misprints(c):
+    """[(quantity, written, closed form)] for each row of the corner table whose description number is not the
+    closed form (from the state) rounded to the written digits (``matches_written``)."""
+    desc = c["description"]
+    rows = (("impact time", "time", c["t1_closed"]), ("|v_rel⁻|", "impact_speed", -c["v_rel_before_closed"]),
+            ("Δp", "impulse", c["impulse_closed"]), ("ΔE", "energy_change", c["energy_change_closed"]))
+    return [(q, desc[key], closed) for q, key, closed in rows
+            if not c["matches_description"][key] and not matches_written(closed, desc[key])]
+
+
 def _corner(progress, w):
     """The box dropped corner first: the first impact against the closed form, and E(t)."""
     scene = builtin.resolve("box-corner-drop")
@@ -534,7 +557,6 @@ def _corner(progress, w):
     impulse_closed = (1.0 + eps) * -v_minus / w_a
     dE_closed = -(1.0 - eps**2) * v_minus**2 / (2.0 * w_a)
     dE_measured = float(E[after] - E[before]) if not others else float("nan")
-    half_digit = 0.5 * 10.0 ** (1 - DESCRIPTION_DIGITS)  # half a unit in the 6th significant digit, relative
     desc = CORNER_DESCRIPTION
     # resting energy: on the face whose normal ends up vertical, the COM is that half-size above the plane
     up = int(np.argmax(np.abs(traj.R[-1, 0][2])))
@@ -549,10 +571,10 @@ def _corner(progress, w):
         "impulse": first.impulse, "impulse_closed": impulse_closed,
         "energy_change": dE_measured, "energy_change_closed": dE_closed, "description": desc,
         "matches_description": {
-            "time": bool(abs(first.time / desc["time"] - 1) <= half_digit),
-            "impact_speed": bool(abs(-first.v_rel_before / desc["impact_speed"] - 1) <= half_digit),
-            "impulse": bool(abs(first.impulse / desc["impulse"] - 1) <= half_digit),
-            "energy_change": bool(abs(dE_measured / desc["energy_change"] - 1) <= half_digit)},
+            "time": matches_written(first.time, desc["time"]),
+            "impact_speed": matches_written(-first.v_rel_before, desc["impact_speed"]),
+            "impulse": matches_written(first.impulse, desc["impulse"]),
+            "energy_change": matches_written(dE_measured, desc["energy_change"])},
         "max_energy_rise_between_samples": float(np.max(rises)), "E_end": float(E[-1]), "E_rest_face": E_rest,
         "colliding_events_last_half_second": sum(1 for e in traj.events if e.time > late
                                                  and e.classification == "colliding"),
@@ -1053,11 +1075,20 @@ def steps(progress, w):
 # --- the subsections: each runs its measurement, then writes its text -----------------------------
 
 
+def percent(fraction):
+    """A relative difference in per cent that shows its size: "2.3 %" to one decimal from 0.05 % up, below that
+    with two significant digits ("2.3e-05 %"), and an exact zero as "0 %"."""
+    if fraction == 0.0:
+        return "0 %"
+    value = 100.0 * fraction
+    return f"{value:.1f} %" if abs(value) >= 0.05 else f"{value:.2g} %"
+
+
 def _euler_overlap_text(worst):
     if not worst:
         return ""
     return (" symplectic_euler (orange, dashed, open squares) differs from the lecture's euler (red) by at most "
-            + ", ".join(f"{100 * v:.1f} % at dt = {dt:g} s" for dt, v in sorted(worst.items()))
+            + ", ".join(f"{percent(v)} at dt = {dt:g} s" for dt, v in sorted(worst.items()))
             + ": where that is a few per cent their lines overlap (both are first order and err alike in the "
             "flights), the squares show where symplectic_euler lies under euler.")
 
@@ -1197,6 +1228,12 @@ def corner(progress, w):
         ["ΔE [J]", f"{c['energy_change']:.9f}", f"{c['energy_change_closed']:.9f}",
          f"{desc['energy_change']}", _verdict(c["matches_description"]["energy_change"])],
     ]) + [""]
+    misprinted = description_misprints(c)
+    if misprinted:
+        md += ["Where a row says no, the description's own number is off: " + "; ".join(
+            f"its {q} = {written} is not the closed form {closed:.9f} rounded to its digits" for q, written, closed
+            in misprinted) + " (the scene's description rounds it wrongly).",
+            ""]
     md += [
         f"Over the whole run ({c['events']} events): T + V ends at {c['E_end']:.6f} J against "
         f"{c['E_rest_face']:.6f} J at rest on the face it lies on; between two samples it rises by at most "

@@ -39,6 +39,61 @@ TIMING_REPEATS = 3
 TIMING_BUDGET = 1.0
 
 
+# Two error curves closer than this (relative, sample by sample) are one line on the figure's log axis, which
+# spans many decades: the one drawn later hides the other.
+SAME_LINE = 1e-3
+# rad: errors both below this are round-off alike (a few ulps of a rotation angle), drawn on one line whatever
+# their ratio (at t = 0 two exact starts differ as 8.6e-16 and 1.1e-15 do).
+ROUNDOFF_ANGLE = 1e-14
+# Why two configurations draw one line, where it is known.
+WHY_ONE_LINE = {frozenset({"mujoco defaults", "pybullet"}): "the same semi-implicit Euler step"}
+
+
+def colour_name(label):
+    """The words for a configuration's colour in ``METHOD_COLORS`` ("darkviolet" → "dark violet", "tab:blue" →
+    "blue"), so that a caption names the colour the figure draws."""
+    name = method_color(label).removeprefix("tab:")
+    for prefix in ("dark", "light", "slate", "deep", "medium", "pale"):
+        if name.startswith(prefix) and len(name) > len(prefix):
+            return f"{prefix} {name[len(prefix):]}"
+    return name
+
+
+def hidden_lines(curves):
+    """[(hidden, over)]: each configuration whose error curve lies on a later-drawn one's (within SAME_LINE on
+    the same samples, or both round-off below ROUNDOFF_ANGLE), with the topmost line that hides it.
+    ``curves``: {label: (t, err)} in the order drawn."""
+    labels = list(curves)
+    out = []
+    for i, a in enumerate(labels):
+        ta, ea = curves[a]
+        over = [b for b in labels[i + 1:] if len(curves[b][0]) == len(ta) and np.allclose(curves[b][0], ta)
+                and np.allclose(np.maximum(curves[b][1], PLOT_FLOOR), np.maximum(ea, PLOT_FLOOR),
+                                rtol=SAME_LINE, atol=ROUNDOFF_ANGLE)]
+        if over:
+            out.append((a, over[-1]))
+    return out
+
+
+def figure_caption(curves, duration):
+    """engines.png's caption: what to look at, with the lines that hide others named by their colours
+    (``METHOD_COLORS``) as the data has them."""
+    pairs = hidden_lines(curves)
+    furthest = max(curves, key=lambda label: float(curves[label][1][-1]))
+    hidden = "; ".join(
+        f"{a} and {b} lie on one line" + (f" ({WHY_ONE_LINE[frozenset({a, b})]})"
+                                          if frozenset({a, b}) in WHY_ONE_LINE else "")
+        + f": the {colour_name(a)} line of {a} is under the {colour_name(b)} one of {b}" for a, b in pairs)
+    return ("spinning-projectile: look at how far apart the orders are over the whole "
+            f"run (t = 0 … {duration:g} s, log axis; exact zeros at {PLOT_FLOOR:g}): the fourth-order ones "
+            "(reference rk4, MuJoCo's RK4) stay many decades below the first-order ones; "
+            + (hidden + "; " if hidden else "every configuration's line is visible; ")
+            + f"{furthest} ({colour_name(furthest)})"
+            + (", pybullet out of the box with its damping 0.04," if furthest == "pybullet defaults" else "")
+            + " drifts furthest. "
+            f"Colours as in every figure. Remake: {remake(KEY)}.")
+
+
 def section(progress):
     from .. import engines as adapters
 
@@ -111,11 +166,5 @@ def section(progress):
         "",
     ]
     data = {"rows": rows}
-    figures = [Figure("engines", fig, "spinning-projectile: look at how far apart the orders are over the whole "
-                      f"run (t = 0 … {builtin.resolve('spinning-projectile').duration:g} s, log axis; exact zeros at "
-                      f"{PLOT_FLOOR:g}): the fourth-order ones (reference rk4, MuJoCo's RK4) stay many decades below "
-                      "the first-order ones; MuJoCo's default Euler and the tuned pybullet lie on one line (the same "
-                      "semi-implicit Euler step: the slate-grey line is under the gold one), and pybullet out of the "
-                      "box, with its damping 0.04, drifts furthest. Colours as in every figure. "
-                      f"Remake: {remake(KEY)}.")]
+    figures = [Figure("engines", fig, figure_caption(curves, builtin.resolve("spinning-projectile").duration))]
     return Section(KEY, "The same scenes in MuJoCo and pybullet", "\n".join(md), figures, data)

@@ -257,6 +257,9 @@ def stack_paragraph(study, case_result=None):
         f"box-stack table takes them, catch the defaults at {_mm(at_tenths)} on the way back up (figure below).")
 
 
+NEUTRAL_GREY = "0.3"  # a line that is no method's (METHOD_COLORS, SPARE_COLORS and the event ticks are others)
+
+
 def _stack_figure(study):
     """Left: the top box's height over the whole run in MuJoCo, tuned, defaults and tuned at dt = 1e-3, with the
     case's samples a second apart marked. Right: its deepest dip against the contact time, ε-damped and
@@ -268,10 +271,14 @@ def _stack_figure(study):
                                  gridspec_kw={"width_ratios": [1.6, 1]})
     from ..plots import method_color
 
-    colors = (method_color("mujoco rk4"), method_color("mujoco defaults"), "tab:purple")  # one colour per method
-    for k, ((label, (t, dz)), color) in enumerate(zip(study["series"].items(), colors)):
+    # One colour per method across figures: tuned and defaults in MuJoCo's colours ("mujoco rk4" is the tuned
+    # configuration), the tuned contact at the finer step in the tuned colour, dotted; the ζ = 1 spring, which
+    # no configuration uses, in NEUTRAL_GREY, dash-dotted.
+    colors = (method_color("mujoco rk4"), method_color("mujoco defaults"), method_color("mujoco rk4"))
+    styles = ("-", "-", ":")
+    for k, ((label, (t, dz)), color, ls) in enumerate(zip(study["series"].items(), colors, styles)):
         t, dz = np.asarray(t), np.asarray(dz) * 1e3
-        ax.plot(t, dz, color=color, lw=1.0, label=label)
+        ax.plot(t, dz, color=color, ls=ls, lw=1.0 if ls == "-" else 1.4, label=label)
         if k < 2:  # what the case sees: one sample a second
             each = np.flatnonzero(np.isclose(t % 1.0, 0.0, atol=1e-9) | np.isclose(t % 1.0, 1.0, atol=1e-9))
             ax.plot(t[each], dz[each], ls="none", marker="o", ms=4, color=color, mec="black", mew=0.5,
@@ -285,7 +292,7 @@ def _stack_figure(study):
             label="ε-damped (the tuned mapping): deepest dip")
     bx.plot(taus, np.asarray(study["still_moving"]["ε-damped"]) * 1e3, color=colors[0], marker="o", ls=":",
             mfc="none", lw=1.0, label="ε-damped: still moving in the last second (range)")
-    bx.plot(taus, np.asarray(study["drift"]["ζ = 1"]) * 1e3, color="tab:green", marker="s", lw=1.2,
+    bx.plot(taus, np.asarray(study["drift"]["ζ = 1"]) * 1e3, color=NEUTRAL_GREY, marker="s", ls="-.", lw=1.2,
             label="ζ = 1, the same spring: deepest dip (then at rest)")
     bx.axvline(0.1, color="grey", lw=0.8, ls="--")
     bx.annotate("tuned: τ = 10 dt", (0.1, 0.0), xytext=(4, 4), textcoords="offset points", fontsize=7, color="grey")
@@ -363,8 +370,8 @@ def section(progress, runner=None):
     stack = Figure("stability-stack-contact", _stack_figure(study),
                    "box-stack's top box in MuJoCo, every step of 10 s at dt = 1e-2 s: look for the tuned contact's "
                    "bounce that never dies (left, pink) against the defaults and the tuned contact at dt = 1e-3 s "
-                   "coming to rest, and (right) for the deepest dip growing with the contact time τ, the ε-damped "
-                   "spring still moving at the end.")
+                   "(dotted) coming to rest, and (right) for the deepest dip growing with the contact time τ, the "
+                   "ε-damped spring still moving at the end (the ζ = 1 spring, grey dash-dot, then at rest).")
     summary = {k: study[k] for k in ("dt", "taus", "drift", "still_moving", "settled")}
     return Section(KEY, TITLE, "\n".join(md), [figure, stack], {"cases": results, "panels": panels,
                                                                 "stack_contact_time": summary})

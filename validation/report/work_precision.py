@@ -28,6 +28,8 @@ import math
 
 import numpy as np
 
+from reference.integrators import INTEGRATORS
+
 from .. import bench, builtin, race, sweep, timing
 from ..engines.mujoco_adapter import CONTACT_STEPS
 from .common import Figure, Section, md_table
@@ -46,6 +48,43 @@ CONTACT_METHODS = ("symplectic_euler", "rk4")
 # The racket's 20 s at N = 1 are numpy's per-call overhead many times over: the report sweeps the lecture's rk4
 # beside rk4_body, the Euler methods and splitting there (rkmk4 is swept on the other two free scenes).
 METHODS = {"tennis-racket": ("euler", "symplectic_euler", "rk4", "rk4_body", "splitting")}
+# Why the report leaves a fixed-step integrator out of a scene's sweep (METHODS).
+WHY_LEFT_OUT = {"tennis-racket": "to keep the section within the report's time budget: the racket's 20 s at N = 1 "
+                                 "are numpy's per-call overhead many times over"}
+
+
+def swept_methods(scene):
+    """The reference integrators the report sweeps over dt on ``scene``: CONTACT_METHODS with contact, METHODS'
+    list where it has one, else every fixed-step integrator."""
+    if "contact" in scene.effects:
+        return CONTACT_METHODS
+    return METHODS.get(scene.name) or tuple(name for name, it in INTEGRATORS.items() if it.fixed_step)
+
+
+def swept_sentence(scenes):
+    """The section's first sentence: which reference integrators run at 4, 2 and 1 × the step on which scenes,
+    and why any fixed-step one is left out (from ``swept_methods``)."""
+    every = tuple(name for name, it in INTEGRATORS.items() if it.fixed_step)
+    groups = {}
+    for scene in scenes:
+        groups.setdefault(swept_methods(scene), []).append(scene)
+    parts = []
+    for methods, group in groups.items():
+        names = ", ".join(s.name for s in group)
+        if methods == every:
+            parts.append(f"on {names} every one ({', '.join(methods)})")
+        elif all("contact" in s.effects for s in group):
+            parts.append(f"on the contact scenes ({names}) {' and '.join(methods)} only, one of each order: there "
+                         "the error is that of an event, the same for every fourth-order method")
+        else:
+            out = [m for m in every if m not in methods]
+            why = "; ".join(WHY_LEFT_OUT[s.name] for s in group if s.name in WHY_LEFT_OUT)
+            parts.append(f"on {names} all but {' and '.join(out)} ({', '.join(methods)}"
+                         + (f"; {' and '.join(out)} is left out {why}" if why else "") + ")")
+    return ("The reference's fixed-step integrators run at 4, 2 and 1 × the scene's step: "
+            + "; ".join(parts) + " (`rigid sweep SCENE` runs every one on every scene)")
+
+
 # In free flight pybullet's step is MuJoCo's semi-implicit Euler to the digit (the sweeps show it, and the
 # engines section): the report sweeps pybullet where the two differ, on the contact scenes.
 FREE_FLIGHT_ENGINES = ("mujoco",)
@@ -318,8 +357,8 @@ def _engine_span(result):
 def section(progress):
     here = timing.machine()
     md = [
-        "Every reference integrator runs at 4, 2 and 1 × the scene's step (`adaptive` "
-        "over rtol, `exact` once), every MuJoCo and pybullet configuration of `rigid compare` at the same steps; "
+        swept_sentence([builtin.resolve(name) for name in SWEEP_SCENES]) + "; `adaptive` runs "
+        "over rtol, `exact` once; every MuJoCo and pybullet configuration of `rigid compare` at the same steps; "
         f"each point's wall time is the minimum of up to {SWEEP_REPEATS} timed runs after an untimed warm-up "
         f"(a point whose runs would pass {SWEEP_BUDGET:g} s is timed fewer times, down to one), drawn with a thin bar "
         "to its slowest run (the spread; `rigid sweep SCENE` and results.json give every point's runs and spread), "
@@ -346,7 +385,7 @@ def section(progress):
     figures, data = [], {"sweeps": {}, "machine": here}
     for name in SWEEP_SCENES:
         scene = builtin.resolve(name)
-        methods = CONTACT_METHODS if "contact" in scene.effects else METHODS.get(name)
+        methods = swept_methods(scene)
         engines = ("mujoco", "pybullet") if "contact" in scene.effects else FREE_FLIGHT_ENGINES
         result = sweep.sweep(scene, engines=engines, repeats=SWEEP_REPEATS, methods=methods, budget=SWEEP_BUDGET,
                              progress=lambda m: progress(f"work-precision: {m}"))
@@ -355,6 +394,8 @@ def section(progress):
         look = CAPTION.get(name, "where each method's points fall against the slope guides") \
             + (_engine_span(result) if "quantity" in result else "")
         left_out = sweep.undrawn(result)
+        skipped = [] if "contact" in scene.effects else [m for m, it in INTEGRATORS.items()
+                                                         if it.fixed_step and m not in methods]
         figures.append(Figure(f"work-precision-{name}", sweep.figure(result),
                               f"{name} ({scene.duration:g} s, the whole run): look at {look}. Grey guides of slope "
                               "−1, −2, −4: an order-p method's points fall along (wall time)^−p. MuJoCo at its "
@@ -365,6 +406,8 @@ def section(progress):
                                  if result.get("contact_time") else "")
                               + (". Not drawn, no finite error at any step: " + ", ".join(
                                   f"{m} ({_why_undrawn(result, m)})" for m in left_out) if left_out else "")
+                              + (f". Not swept here: {', '.join(skipped)} (the section's first paragraph says why)"
+                                 if skipped else "")
                               + f". Remake: `rigid sweep {name} --out DIR`."))
         md += [f"### {name}", "", f"{{figure:work-precision-{name}}}", "", _paragraph(result), "",
                *_timing_table(result), *_settings_table(result["settings"]),
