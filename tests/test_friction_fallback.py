@@ -112,3 +112,28 @@ def test_an_active_set_that_settles_has_no_fallback_stage():
     W = np.diag([2.0, 7.0, 7.0])
     sol = friction.solve_coulomb(W, np.array([-1.0, 0.1, 0.0]), 0.5)
     assert (sol.method, sol.fallback, sol.modes) == ("active set", "", ("stick",))
+
+
+def test_a_fixed_point_whose_cone_program_fails_gives_no_start_and_the_fallback_goes_on(monkeypatch):
+    # a round Clarabel does not solve yields None (not NaN handed to Newton); the fallback then ends in
+    # Gauss–Seidel's sweeps, with a finite answer
+    import clarabel
+
+    class Failed:
+        status = clarabel.SolverStatus.NumericalError
+        x = [float("nan")] * 3
+
+    class Solver:
+        def __init__(self, *args):
+            pass
+
+        def solve(self):
+            return Failed()
+
+    monkeypatch.setattr(clarabel, "DefaultSolver", Solver)
+    W = np.diag([2.0, 7.0, 7.0])
+    v_free = np.array([-1.0, 0.3, 0.0])
+    assert friction._slip_term_fixed_point(W, v_free, 0.5) is None
+    monkeypatch.setattr(friction, "_natural_map_newton", lambda *a: None)  # Newton fails: the fixed point is tried
+    lam, v, stage = friction._fallback(W, v_free, 0.5, 1e-30)
+    assert stage == "Gauss-Seidel" and np.all(np.isfinite(lam)) and np.all(np.isfinite(v))

@@ -497,7 +497,8 @@ def _fallback(W, v_free, mu, tol):
     if coulomb_residual(W, lam, v, mu) <= tol:
         return lam, v, "Gauss-Seidel"
     for stage, start in (("Newton", lambda: lam), ("fixed point", lambda: _slip_term_fixed_point(W, v_free, mu))):
-        found = _natural_map_newton(W, v_free, mu, start(), tol)
+        begin = start()
+        found = None if begin is None else _natural_map_newton(W, v_free, mu, begin, tol)
         if found is not None:
             return (*found, stage)
     lam, v = _projected_gauss_seidel(W, v_free, mu, lam, tol, MAX_PGS_SWEEPS - PGS_WARM_SWEEPS)
@@ -560,10 +561,8 @@ def _natural_map_newton(W, v_free, mu, lam, tol):
     lam = np.array(lam, dtype=float).reshape(-1)
     F, J = _natural_map(W, v_free, mu, lam, w, True, tol)
     for _ in range(MAX_NATURAL_NEWTON_STEPS + 1):
-        if np.max(np.linalg.norm(F.reshape(K, 3), axis=1)) <= tol:
-            v = (v_free + W @ lam).reshape(K, 3)
-            if coulomb_residual(W, lam, v, mu) <= tol:
-                return lam.reshape(K, 3), v
+        if np.max(np.linalg.norm(F.reshape(K, 3), axis=1)) <= tol:  # w_k |F_k| is coulomb_residual's misfit
+            return lam.reshape(K, 3), (v_free + W @ lam).reshape(K, 3)
         merit = F @ F
         newton = np.linalg.lstsq(J, -F, rcond=None)[0]
         JtJ, JtF = J.T @ J, J.T @ F
@@ -590,7 +589,7 @@ def _slip_term_fixed_point(W, v_free, mu):
 
     (its multiplier is ũ = v⁺ + s in the dual cone, complementary to λ), solved by Clarabel; s is then updated,
     MAX_FIXED_POINT_ROUNDS times or until λ stops changing. A start for Newton, not an answer: the interior
-    point leaves its own tolerance in λ."""
+    point leaves its own tolerance in λ. None where a round's cone program is not solved."""
     import clarabel
     from scipy import sparse
 
@@ -608,6 +607,8 @@ def _slip_term_fixed_point(W, v_free, mu):
         shift[:, 0] = mu * np.hypot(v[:, 1], v[:, 2])
         found = clarabel.DefaultSolver(P, (v_free + shift.reshape(-1)) / scale, A, np.zeros(3 * K),
                                        [clarabel.SecondOrderConeT(3)] * K, settings).solve()
+        if found.status not in (clarabel.SolverStatus.Solved, clarabel.SolverStatus.AlmostSolved):
+            return None  # no start: the fallback goes on to Gauss–Seidel's sweeps
         new = scale * np.asarray(found.x)
         done = np.max(np.abs(new - lam)) <= 1e-10 * max(float(np.max(np.abs(new))), 1e-300)
         lam = new
