@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from reference.collision import friction
 from reference.collision.friction import ContactProblem
 
-from .test_friction_law import G, TOL_LAW, _assert_coulomb, _box_flat_on_incline, _velocities, constructed_solutions
+from .test_friction_law import G, TOL_LAW, _assert_coulomb, _coulomb_misfits, _box_flat_on_incline, _velocities, constructed_solutions
 
 # Central differences of step ε on a piecewise smooth map of O(1) data: truncation ε² · |F'''| and round-off
 # eps/ε, both ~1e-10 at ε = 1e-5; a wrong term of the derivative is O(μ · |W|) ≥ 0.05. Points within ε of a
@@ -89,8 +89,13 @@ def test_the_fallback_answers_constructed_problems_by_the_law(solution):
     got, v_got, stage = friction._fallback(W, v_free, mu, friction.TOL_PGS * scale)
     assert stage in ("Gauss-Seidel", "Newton", "fixed point")
     assert np.allclose(v_got.reshape(-1), v_free + W @ got.reshape(-1), rtol=0, atol=1e-12 * (1 + scale))
+    w = np.diag(W)[0::3]
     if stage != "Gauss-Seidel":
-        _assert_coulomb(got, v_got, mu, np.diag(W)[0::3], max(scale, np.abs(np.diag(W)[0::3, None] * got).max()))
+        _assert_coulomb(got, v_got, mu, w, max(scale, np.abs(w[:, None] * got).max()))
+    else:  # Gauss–Seidel's answer may not have converged, but every sweep ends in the cones: λ_n ≥ 0, |λ_t| ≤ μ λ_n
+        misfit = _coulomb_misfits(got, v_got, mu, w)
+        size = max(scale, np.abs(w[:, None] * got).max())
+        assert misfit["cone"].max() <= TOL_LAW * size and misfit["pull"].max() <= TOL_LAW * size, misfit
 
 
 def test_the_yawed_box_near_its_limit_is_solved_by_the_fallback_to_the_law():
