@@ -84,6 +84,10 @@ def test_contact_sweep_holds_each_method_against_the_closed_form():
     assert err[("euler", 1e-3)] > 1e-3 and err[("euler", 2e-3)] > err[("euler", 1e-3)]
     assert abs(result["orders"]["euler"]["measured"] - 1.0) < TOL_ORDER
     assert "bottom apex 1" in sweep.format_table(result)
+    # each point keeps its signed error (which side of the closed form), the error its magnitude
+    for p in result["points"]:
+        assert abs(p["quantity_signed"]) == p["quantity_error"]
+    assert next(p for p in result["points"] if p["method"] == "euler")["quantity_signed"] != 0.0
 
 
 def test_sweep_writes_json_csv_and_png_whole(tmp_path, monkeypatch):
@@ -175,3 +179,26 @@ def test_a_step_that_does_not_divide_the_output_interval_is_named_with_the_steps
     assert by_dt[2 * scene.dt]["nstep"] == 5 * intervals  # 2 ms divides 10 ms: steps of dt itself
     assert wp._where(by_dt[4 * scene.dt], scene.duration) == f"dt = 0.004: {3 * intervals} steps of 3.33 ms"
     assert wp._where(by_dt[2 * scene.dt], scene.duration) == "dt = 0.002"
+
+
+def test_an_order_well_above_the_declared_one_says_why():
+    """A measured order ORDER_ABOVE or more above the declared one would be read as a higher order: the note gives
+    the slopes between successive steps and names the fall no order-p error makes as a cancellation. The points are
+    mujoco euler's on the incline in the committed report (8.3e-3, 4.0e-3, 5.6e-5 m/s² at 4, 2, 1 ms: fit 3.61,
+    declared 1). A fit of the declared order gets no note."""
+    incline = _result([8.297e-3, 4.014e-3, 5.588e-5], 1, contact=True)
+    assert incline["orders"]["m"]["measured"] == pytest.approx(3.61, abs=0.01)
+    note = sweep.order_note(incline, "m")
+    assert "slopes 1.05, then 6.17" in note and "falls 72×" in note and "falls 2×" in note
+    assert "cancellation" in note and "contact model" in note
+    # free flight, a first-order method whose error falls 16× per halving at every step: no cancellation to blame
+    steep = sweep.order_note(_result([1.6e-3, 1e-4, 6.25e-6], 1), "m")
+    assert "at every step" in steep and "cancellation" not in steep and "contact" not in steep
+    # where the points carry their signed errors, a change of sign is named
+    for p, signed in zip(incline["points"], (8.297e-3, -4.014e-3, -5.588e-5)):
+        p["quantity_signed"] = signed
+    assert "changes sign between 0.004 and 0.002 s" in sweep.order_note(incline, "m")
+    # the declared order, and within ORDER_ABOVE above it: no note
+    assert sweep.order_note(_result([8e-3, 4e-3, 2e-3], 1, contact=True), "m") == ""
+    assert sweep.order_note(_result([8e-3, 3.6e-3, 1.6e-3], 1), "m") == ""  # 1.16 for a declared 1
+    assert sweep.order_note(_result([1e-4, 6.25e-6, 3.9e-7], 4), "m") == ""  # 4.00

@@ -15,7 +15,9 @@ points are one ``stepSimulation`` (C) per step from Python (``timed = "python lo
 against the exact motion
 (``reference`` ``exact``): the largest orientation angle over all output samples, and the largest relative
 energy error |E(t)/E(0) − 1| (T + V). The **measured order** of a fixed-step method is the least-squares slope
-of log error against log dt over its points above ``NOISE_FLOOR``, printed beside the declared one.
+of log error against log dt over its points above ``NOISE_FLOOR``, printed beside the declared one, and where it
+falls short of the declared one or lies well above it (``ORDER_SLACK``, ``ORDER_ABOVE``) ``order_note`` says why
+from the points' own slopes.
 
 A built-in contact scene with a closed form (``compare.CLOSED_FORMS``) is swept the same way, its error the
 first closed-form quantity (a drop's first apex, an incline's acceleration, a resting box's drift), with
@@ -58,6 +60,11 @@ NOISE_FLOOR = 1e-12  # rad: errors below it are round-off amplified by the motio
 # factor 2 apart the first-order methods on the stable spin and the spinning projectile fit 0.80–0.95 (the
 # committed report's sweeps), first order as declared; 0.25 lets them pass without a comment.
 ORDER_SLACK = 0.25
+# A measured order this far or more above the declared one would be read as the next order up (3.61 for a
+# first-order Euler: "fourth order"), so it gets a reason too (``order_note``). The committed report's fourth-order
+# rk4 on the racket fits 4.34 (slopes 3.69, then 5.00: pre-asymptotic near the separatrix), symplectic Euler on the
+# stable spin 1.20: fits of the declared order, left without a comment.
+ORDER_ABOVE = 0.5
 EXACT_FLOOR_FACTOR = 10.0  # an error within this factor of exact's own (against the referee) is at its floor
 
 
@@ -201,7 +208,8 @@ def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repea
 
         def errors(traj):
             measured = MEASURES[kind](scene, traj).get(key, float("nan"))
-            return {"quantity_error": abs(measured - value)}  # NaN: the run never showed the quantity
+            # NaN: the run never showed the quantity; the signed error says on which side (``order_note``)
+            return {"quantity_error": abs(measured - value), "quantity_signed": measured - value}
         main_error, floor = "quantity_error", 1e-14
     else:
         say(f"{scene.name}: exact")
@@ -273,32 +281,38 @@ def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repea
 
 
 def order_note(result, name):
-    """Why ``name``'s measured order falls short of its declared one, in one line from the sweep's own points
-    ("" where it does not fall short by ``ORDER_SLACK``, or has no measured order):
+    """Why ``name``'s measured order falls short of its declared one, or lies well above it, in one line from the
+    sweep's own points ("" where it is within ``ORDER_SLACK`` below and ``ORDER_ABOVE`` above, or has no measured
+    order):
 
-    * contact scene: the error is the contact's (a soft contact, the contact found at a step's start: first
-      order in dt at best), not the integrator's;
-    * free flight: the slopes between successive steps; the finest one steeper than the coarsest: the coarsest
-      step is not yet in the asymptotic range; shallower: the error flattens at a floor that is not the
-      truncation error (round-off accumulated over the steps, or exact's own error);
+    * short of it on a contact scene: the error is the contact's (a soft contact, the contact found at a step's
+      start: first order in dt at best), not the integrator's;
+    * short of it in free flight: the slopes between successive steps; the finest one steeper than the coarsest:
+      the coarsest step is not yet in the asymptotic range; shallower: the error flattens at a floor that is not
+      the truncation error (round-off accumulated over the steps, or exact's own error);
     * and where the smallest error is within ``EXACT_FLOOR_FACTOR`` of exact's own against the referee, that:
-      there a measurement against exact stops resolving the method's error.
+      there a measurement against exact stops resolving the method's error;
+    * well above it (``_above_note``): the slopes between successive steps, and which fall is faster than the
+      declared order allows; where one is (the error falls k× for a step r× smaller, k far above rᵖ), the finer
+      error is a near-cancellation, not a higher order.
     """
     o = result["orders"][name]
     m, declared = o["measured"], o["declared"]
-    if m is None or m != m or m > declared - ORDER_SLACK:
+    if m is None or m != m or declared - ORDER_SLACK < m < declared + ORDER_ABOVE:
         return ""
     key = "quantity_error" if "quantity" in result else "orientation_error"
     pts = sorted((p for p in result["points"] if p["method"] == name and p.get("dt") and not p.get("diverged")),
                  key=lambda p: -p["dt"])
     dts, errs = [p["dt"] for p in pts], [p[key] for p in pts]
+    slopes = [math.log(e1 / e2) / math.log(d1 / d2) for d1, d2, e1, e2 in zip(dts, dts[1:], errs, errs[1:])
+              if e1 > 0 and e2 > 0]
+    if m >= declared + ORDER_ABOVE:
+        return _above_note(result, pts, key, declared)
     if "quantity" in result:
         return ("the contact limits it: the error is that of the contact (a soft contact, or one found at a step's "
                 "start, first order in dt at best), not of the free-flight integrator")
     exact = next((p for p in result["points"] if p["method"] == "exact" and p.get("error_against") == "referee"),
                  None)
-    slopes = [math.log(e1 / e2) / math.log(d1 / d2) for d1, d2, e1, e2 in zip(dts, dts[1:], errs, errs[1:])
-              if e1 > 0 and e2 > 0]
     parts = []
     steepening = len(slopes) >= 2 and slopes[-1] > slopes[0]
     if len(slopes) >= 2:
@@ -310,6 +324,45 @@ def order_note(result, name):
                      f"{EXACT_FLOOR_FACTOR:g}× of exact's own ({exact[key]:.1e} rad against the referee), where a "
                      "measurement against exact stops resolving it")
     return "; ".join(parts)
+
+
+def _above_note(result, pts, key, declared):
+    """``order_note`` for an order ``ORDER_ABOVE`` or more above the declared one: the slopes between successive
+    steps ``pts`` (coarsest first), the steepest fall (k× for a step r× smaller, where the declared order p gives
+    rᵖ×), and why: a fall far faster than the order allows where the other slopes are not is a near-cancellation
+    at the finer step (the error passing close to zero there; where the signed errors are known, whether they change
+    sign),
+    not a higher order; on a contact scene the error is the contact model's, which need not follow a power of dt.
+    """
+    unit = result["quantity"].split("[")[-1].rstrip("]") if "quantity" in result and "[" in result["quantity"] \
+        else ("rad" if key == "orientation_error" else "")
+    pairs = [(a, b, math.log(a[key] / b[key]) / math.log(a["dt"] / b["dt"])) for a, b in zip(pts, pts[1:])
+             if a[key] > 0 and b[key] > 0]  # NaN (never seen) and exact zeros have no slope
+    if not pairs:
+        return ""
+    slopes = [s for _, _, s in pairs]
+    steps = ", ".join(f"{p['dt'] * 1e3:g}" for p in pts)
+    text = (f"slope{'s' if len(slopes) > 1 else ''} {', then '.join(f'{s:.2f}' for s in slopes)} between "
+            f"successive steps ({steps} ms)")
+    coarse, fine, _ = max(pairs, key=lambda pair: pair[2])
+    r, k = coarse["dt"] / fine["dt"], coarse[key] / fine[key]
+    text += (f": from dt = {coarse['dt']:g} to {fine['dt']:g} s the error falls {k:.0f}×, where an order-{declared} "
+             f"error falls {r ** declared:.0f}×")
+    if min(slopes) < declared + ORDER_ABOVE:  # one steep fall among slopes of the declared order: a cancellation
+        text += (f", so the error at {fine['dt']:g} s ({fine[key]:.1e} {unit}".rstrip() + ") is a near-cancellation "
+                 "at that step (the error passing close to zero there), not a higher order")
+    else:
+        text += ", at every step: what falls is not the method's truncation error"
+    signed = [p.get("quantity_signed") for p in pts]
+    if all(v is not None and v == v for v in signed):
+        flips = [f"{a['dt']:g} and {b['dt']:g} s" for a, b, u, v in zip(pts, pts[1:], signed, signed[1:])
+                 if (u > 0) != (v > 0)]
+        text += (f" (signed errors {', '.join(f'{v:+.1e}' for v in signed)}"
+                 + (f": it changes sign between {'; '.join(flips)})" if flips else ")"))
+    if "quantity" in result:
+        text += ("; on a contact scene the error is the contact model's (a soft contact's settling and chatter "
+                 "differ at every step), which need not follow a power of dt at all")
+    return text
 
 
 def timing_of(p, prefix=""):

@@ -38,10 +38,15 @@ KEY = "work-precision"
 
 SWEEP_SCENES = ("tennis-racket", "major-axis-spin", "spinning-projectile", "bouncing-ball-05", "incline-slide")
 SWEEP_REPEATS = 2  # timed runs per point after the warm-up, as ``rigid sweep`` takes them (MuJoCo's C runs: 5)
-# s: a point's timed runs stop once they would pass this (``timing.timed_runs``): the reference's contact runs at
-# dt = 1 ms take seconds each, where the noise is a small part of the figure, and a second run of each would add
-# about a minute to the section (the report's budget is 10 minutes); such a point says "1 run"
-SWEEP_BUDGET = 1.5
+# s: a point whose run takes at most this is the minimum of at least two timed runs, with the spread; a longer one
+# (the racket's rk4_body at 2 and 1 ms, the stable spin's at 1 ms: 3.3–6.5 s) is timed once, its only run the
+# figure, where the run-to-run noise is a small part of it. A run over ``timing.LONG_RUN`` counts its first (cold)
+# run as one of the two, so each such point costs one run more than it did at a 1.5 s budget: ~21 points, ~25 s
+# of the section's ~145 s (the report's budget is 10 minutes), where a second run above 3 s would add ~10 s more
+SWEEP_ONCE_ABOVE = 3.0
+# s: the timed runs of a point stop once they would pass this (``timing.timed_runs``: no further run once the runs
+# so far and one more of the fastest would pass it): twice SWEEP_ONCE_ABOVE gives a run of at most that a second
+SWEEP_BUDGET = 2 * SWEEP_ONCE_ABOVE
 # On contact scenes the error is that of an event (an apex, an acceleration), the same for every 4th-order
 # method: the report sweeps one of each kind there (``rigid sweep`` takes them all).
 CONTACT_METHODS = ("symplectic_euler", "rk4")
@@ -194,33 +199,54 @@ def _timing_table(result):
                        "Python loop of the adapter", "loop / C"], rows), ""]
 
 
+# The error a "fastest within" names its winner at: in free flight the race's 1e-6 rad (``TARGET``), so that the
+# sweep's fastest and the race's entry (below) answer one question; on a contact scene the same 1e-6, relative of
+# the closed form (its quantity has a unit of its own: m, s, m/s²), and of one unit where the closed form is
+# smaller (a drift at rest has the closed form 0, where a relative target would ask for an exact zero)
+CONTACT_TARGET = 1e-6
+
+
+def target(result):
+    """(error, the words that say it and why) a sweep's "fastest of ours within …" is measured at."""
+    if "quantity" not in result:
+        return TARGET, f"{TARGET:g} rad of the exact motion (the race's target, so that the two compare)"
+    unit = result["quantity"].split("[")[-1].rstrip("]") if "[" in result["quantity"] else ""
+    cf = abs(result["closed_form"])
+    if cf >= 1.0:
+        return CONTACT_TARGET * cf, (f"{CONTACT_TARGET:g} relative of the closed form ({CONTACT_TARGET * cf:.2g} "
+                                     f"{unit}: the free-flight sweeps' {CONTACT_TARGET:g}, relative for a quantity "
+                                     "with a unit of its own)").replace(" :", ":")
+    return CONTACT_TARGET, (f"{CONTACT_TARGET:g} {unit} ({CONTACT_TARGET:g} of the closed form or of 1 "
+                            f"{unit or 'unit'}, whichever is larger, so that a closed form near 0 does not ask for an "
+                            f"exact zero; the closed form is {cf:.3g} {unit})").replace("  ", " ").replace(" )", ")")
+
+
 def _paragraph(result):
     """What the diagram shows, from its own numbers."""
     key = _error_key(result)
     pts = result["points"]
     if "quantity" in result:
         what = f"the error of {result['quantity'].replace('_', ' ')} against its closed form {result['closed_form']:.9g}"
-        target = 1e-6 * max(abs(result["closed_form"]), 1.0)
     else:
         what = "the largest orientation error against the exact motion"
-        target = TARGET
-    ours, theirs = _fastest(pts, key, target, "reference"), _fastest(pts, key, target, "engine")
+    goal, said = target(result)
+    ours, theirs = _fastest(pts, key, goal, "reference"), _fastest(pts, key, goal, "engine")
     text = [f"Each point is one method at one step: its wall time (x) and {what} (y)."]
     if ours:
         duration = result.get("duration")
-        text.append(f"The fastest of ours within {target:.0e} is {ours['method']} ({_where(ours, duration)}, "
+        text.append(f"The fastest of ours within {said} is {ours['method']} ({_where(ours, duration)}, "
                     f"{_time(ours)})")
         text.append(f"and of the engines {theirs['method']} ({_where(theirs, duration)}, {_time(theirs)})." if theirs
                     else "and no engine configuration reaches it at the steps swept.")
-    single = sum(1 for p in pts if p.get("runs") == 1 and not p.get("diverged"))
-    if single:
-        text.append(f"{single} point(s) took longer than the {SWEEP_BUDGET:g} s budget per point and were timed "
-                    "once (1 run).")
+    runs = _runs_sentence(pts)
+    if runs:
+        text.append(runs)
     diverged = sorted({p["method"] for p in pts if p.get("diverged")})
     if diverged:
         text.append(f"{', '.join(diverged)} diverged at the coarsest step (state no longer finite): left out.")
     orders = [f"{m} {o['measured']:.2f} (declared {o['declared']}"
-              + (f"; short of it: {sweep.order_note(result, m)})" if sweep.order_note(result, m) else ")")
+              + (f"; {'short of' if o['measured'] < o['declared'] else 'well above'} it: "
+                 f"{sweep.order_note(result, m)})" if sweep.order_note(result, m) else ")")
               for m, o in result["orders"].items() if o["measured"] is not None and o["measured"] == o["measured"]]
     flat = [m for m, o in result["orders"].items() if (o["measured"] is None or o["measured"] != o["measured"])
             and m not in sweep.undrawn(result)]
@@ -247,6 +273,27 @@ def _paragraph(result):
                     "event location, not of free flight; engines' errors include their contact models' own. The "
                     f"report sweeps {' and '.join(CONTACT_METHODS)} here (`rigid sweep` all of them).")
     return " ".join(text)
+
+
+def _runs_sentence(points):
+    """How the points were timed, plainly: each the minimum of its runs with the spread, and those timed once named
+    (over SWEEP_ONCE_ABOVE s a run: their only run is the figure); "" where no point records its runs."""
+    timed = [p for p in points if not p.get("diverged") and p.get("runs")]
+    repeated, once = [p for p in timed if p["runs"] > 1], [p for p in timed if p["runs"] == 1]
+    long = all(p["seconds"] > SWEEP_ONCE_ABOVE for p in once)  # the rule held: only runs over it timed once
+    which = "Every point" if not once else f"Every point of at most {SWEEP_ONCE_ABOVE:g} s a run" if long \
+        else "Every other point"
+    text = []
+    if repeated:
+        text.append(f"{which} is the minimum of at least {min(p['runs'] for p in repeated)} timed runs, with the "
+                    f"spread to the slowest (a run over {timing.LONG_RUN:g} s counts its first, cold run as one of "
+                    "them)")
+    if once:
+        names = ", ".join(f"{p['method']} at {_where(p)}" for p in once)
+        text.append(f"{len(once)} point(s) ({names}) "
+                    + (f"take longer than {SWEEP_ONCE_ABOVE:g} s a run and " if long else "")
+                    + "were timed once: that one run is the figure, with no spread")
+    return "; ".join(text) + "." if text else ""
 
 
 def _growth_table(result, per_body=False, dt=None):
@@ -359,8 +406,9 @@ def section(progress):
     md = [
         swept_sentence([builtin.resolve(name) for name in SWEEP_SCENES]) + "; `adaptive` runs "
         "over rtol, `exact` once; every MuJoCo and pybullet configuration of `rigid compare` at the same steps; "
-        f"each point's wall time is the minimum of up to {SWEEP_REPEATS} timed runs after an untimed warm-up "
-        f"(a point whose runs would pass {SWEEP_BUDGET:g} s is timed fewer times, down to one), drawn with a thin bar "
+        f"each point's wall time is the minimum of {SWEEP_REPEATS} timed runs after an untimed warm-up "
+        f"(a run over {timing.LONG_RUN:g} s counts its first, cold run as one of the {SWEEP_REPEATS}, and a point "
+        f"whose run takes over {SWEEP_ONCE_ABOVE:g} s is timed once, that run its figure), drawn with a thin bar "
         "to its slowest run (the spread; `rigid sweep SCENE` and results.json give every point's runs and spread), "
         "its error is measured against the exact motion "
         "or the scene's closed form; in free flight `exact` is a point too, its error against an independent "
