@@ -91,8 +91,8 @@ def _seconds(line, name):
 
 
 def _comparison_tables(markdown):
-    """The tables that compare configurations on metrics (a "configuration" column and a wall time)."""
-    return [t for t in _tables(markdown) if "configuration" in t[2] and any(h.startswith("wall") for h in t[2])]
+    """The tables that compare configurations on metrics (a "configuration" column and a COM error)."""
+    return [t for t in _tables(markdown) if "configuration" in t[2] and any("COM" in h for h in t[2])]
 
 
 # --- item 1: dt, duration and settings in every table; an out-of-the-box row per engine --------------------------
@@ -182,6 +182,34 @@ def test_engines_section_table_has_dt_duration_and_a_settings_table(engines_sect
     assert "linearDamping=0.04" in pb[2] and "maxJointVelocity=100" in pb[2]
 
 
+def test_the_contact_tables_have_no_wall_time_and_say_where_the_fair_timings_are(contact_section):
+    """One run of each configuration, taken while other scenes ran beside it, is no fair timing (issue 24, item 6):
+    no scene table has a wall column, and the section says once where the engines are timed fairly."""
+    from validation.report import engine_contact, work_precision
+
+    text, _ = contact_section
+    tables = _comparison_tables(text)
+    assert {t[0] for t in tables} == set(CONTACT_SCENES)
+    for heading, _, header, _ in tables:
+        assert not any("wall" in h for h in header), (heading, header)
+    assert text.count(engine_contact.timings_sentence()) == 1  # jobs=1: no "beside other scenes' runs"
+    assert f"(#{work_precision.KEY})" in engine_contact.timings_sentence() and "`rigid bench`" in text
+    assert "**one run**" not in text and "order of magnitude" not in text
+
+
+def test_every_contact_scene_says_why_its_closed_form_is_what_it_is(contact_section):
+    """Under each scene's closed-form values, its "Why:" line (``engine_contact.why_closed_form``), before the
+    table."""
+    from validation.report import engine_contact
+
+    text, _ = contact_section
+    for name in CONTACT_SCENES:
+        block = text[text.index(f"### {name}"):]
+        block = block[: block.index("| configuration")]
+        why = engine_contact.why_closed_form(builtin.resolve(name))
+        assert why.startswith("Why: ") and why in block, name
+
+
 # --- item 2: every configuration's worst failure ------------------------------------------------------------
 
 
@@ -225,7 +253,7 @@ def test_every_metric_has_a_reference_kind(contact_section):
     assert kinds["ball-drop"]["impact 1 [s]"] == compare.CLOSED
     for heading, _, header, _ in _comparison_tables(text):  # every metric column carries its kind
         for h in header:
-            if h in ("configuration", "wall [s]") or h.startswith("settings"):
+            if h == "configuration" or h.startswith("settings"):
                 continue
             assert h.endswith(TAGS), (heading, h)
             assert " error " not in h or h.endswith(f"[{compare.KIND_TAGS[compare.CLOSED]}]"), (heading, h)

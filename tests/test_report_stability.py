@@ -138,3 +138,23 @@ def test_a_count_that_must_be_zero_passes_at_zero_and_fails_at_one():
     panel = section.panel_data(_result("loader-fuzz", 1.0))
     assert panel["rows"][0]["verdict"] == "fail" and panel["title"].endswith("FAILS")
     assert panel["unit"] == "count"
+
+
+def test_the_cases_table_has_no_wall_time_and_says_where_the_fair_timings_are():
+    """A case's run is ours, its engines' and its contrast runs together, beside other cases on the other
+    processes: no fair timing of any of them (issue 24, item 6). The table has no wall column, and the paragraph
+    above it says so and where the fair timings are (the work-precision section, ``rigid bench``)."""
+    from validation.report import work_precision
+
+    results = [_result(c.name, 0.5 * c.bound, engines={"mujoco rk4": 0.5 * c.bound}) for c in stability.CASES[:3]]
+    for parallel in (False, True):
+        lines = section.case_table(results, parallel)
+        header = next(line for line in lines if line.startswith("| case"))
+        cells = [c.strip() for c in header.strip("|").split("|")]
+        assert cells == section.TABLE_HEADERS and not any("wall" in c or "[s]" in c for c in cells)
+        rows = [line for line in lines if line.startswith("| `")]
+        assert len(rows) == len(results) and all(row.endswith("| — |") for row in rows)  # last: known to fail
+        prose = lines[0]
+        assert section.timings_sentence(parallel) in prose and "no wall times" in prose
+        assert f"[What accuracy costs in time](#{work_precision.KEY})" in prose and "`rigid bench`" in prose
+        assert ("beside other cases" in prose) == parallel

@@ -1,9 +1,10 @@
 """Report section "engine-contact": every built-in contact scene in MuJoCo and pybullet, against closed forms.
 
 What ``rigid compare SCENE`` prints, for each scene with contact: each engine configuration's error on the
-scene's closed-form quantity, its distance from the reference's best, energy change, penetration and wall
-time, with a plot; and above them a list of what each engine gets wrong and why, each item with its
-number from this run.
+scene's closed-form quantity, its distance from the reference's best, energy change and penetration (not its
+wall time, one run beside other scenes' runs: ``timings_sentence`` says where the fair timings are), with a
+plot and why the closed form is what it is (``why_closed_form``); and above them a list of what each engine
+gets wrong and why, each item with its number from this run.
 
 Remake: ``rigid report --only engine-contact`` (or one scene: ``rigid compare SCENE --out DIR``).
 """
@@ -72,18 +73,113 @@ LOOK_FOR = {
 }
 
 
+# Why each scene's closed-form values (``compare.expected``, from ``validation.closed_forms``) are what the physics
+# gives, in a sentence or two under the scene's "closed form:" line; its numbers the scene's own (``scene_facts``).
+# A scene missing here gets the "Closed form:" part of its description (``why_closed_form``).
+BALL_DROP_WHY = ("the ball falls from rest, its bottom h₀ = {h0:.4g} m above the plane, and lands at t₁ = √(2h₀/g); "
+                 "each impact is on the one point below its centre and frictionless, so it only sends the ball back "
+                 "up at ε = {eps:g} times its landing speed, without spin: each flight is the one before scaled by "
+                 "ε, the bottom's apex after bounce k is h₀ ε^(2k), and impact k comes at t₁(1 + 2 Σ_(j<k) ε^j) "
+                 "(`closed_forms.apex_heights`, `impact_times`)")
+WHY_CLOSED_FORM = {
+    "ball-drop": BALL_DROP_WHY,
+    "bouncing-ball-05": BALL_DROP_WHY,
+    "bouncing-ball-09": BALL_DROP_WHY,
+    "elastic-ball": BALL_DROP_WHY,
+    "box-flat-drop": "the box falls from rest without turning, its bottom h₀ = {h0:.4g} m above the plane, and "
+                     "lands flat, its four bottom corners at once and at one speed. The simultaneous impact sends "
+                     "each corner back up at ε = {eps:g} times that speed; a rigid box whose four bottom corners "
+                     "rise alike does not tilt, and frictionless (vertical) impulses cannot turn it about the "
+                     "vertical, so it leaves without spin, lands flat again, and bounces as a point mass would: the "
+                     "bottom's apex after bounce k is h₀ ε^(2k), impact k at t₁(1 + 2 Σ_(j<k) ε^j) with "
+                     "t₁ = √(2h₀/g) (`closed_forms.apex_heights`, `impact_times`)",
+    "box-corner-drop": "the box falls from rest without turning until its lowest corner, r from the centre, "
+                       "touches at t₁ = √(2 z/g) (z that corner's height) at V = g t₁; that impact is at one point "
+                       "and frictionless, so its impulse along the normal n is the slide's "
+                       "Δp = (1 + ε) V / w, w = 1/m + (r × n)ᵀ J⁻¹ (r × n), ε = {eps:g} "
+                       "(`closed_forms.corner_impact`); the later landings, on several corners at once, are our "
+                       "law's",
+    "backspin-bounce": "the ball lands at V = √(2gh) with its contact point slipping forwards at v_x − ω_y r, "
+                       "faster than the impact's friction can stop ((7/2) μ (1 + ε) V, μ = {mu:g}), so it slips "
+                       "through the whole impact: the normal impulse is (1 + ε) m V and friction's μ times that, "
+                       "against the slip, which give v_x and ω_y after it (I = 2/5 m r²) and the apex "
+                       "(εV)²/(2g) (`closed_forms.backspin_closed`)",
+    "billiard-break": "every ball–ball normal is horizontal (all centres at one height) and the frictionless table "
+                      "pushes only vertically, so no horizontal impulse comes from outside: whatever the impact "
+                      "law, the horizontal momentum cannot change (the break itself is chaotic: only such conserved "
+                      "quantities compare)",
+    "boxes-edge-on-edge": "in free space the only impulse is the one between the boxes, equal and opposite at the "
+                          "one point where the edges cross, so the total momentum and the angular momentum about "
+                          "any point cannot change, whatever that impulse is",
+    "box-tipping": "while friction holds the edge the box turns about it as an inverted pendulum, and the edge's "
+                   "force does no work, so energy gives the rate: ½ I_e θ̇² = m g ρ (cos φ₀ − cos(φ₀ + θ)), ρ the centre's "
+                   "distance from the edge, φ₀ its angle from the vertical at rest, I_e the inertia about the edge "
+                   "(`closed_forms.pivot_closed`), taken at θ = {pivot_angle:g} rad, while it still pivots",
+    "incline-slide": "on a plane tilted by θ = {theta:g}° the box slides (tan θ > μ = {mu:g}) under gravity's "
+                     "m g sin θ down the slope and kinetic friction μ m g cos θ against it: "
+                     "a = g (sin θ − μ cos θ) (`closed_forms.incline_acceleration`)",
+    "incline-yawed": "incline-slide's incline (θ = {theta:g}°, μ = {mu:g}) turned about the vertical: Coulomb's "
+                     "cone |f_t| ≤ μ f_n is round, so no direction of sliding is favoured and the box slides "
+                     "straight down the turned slope at the same a = g (sin θ − μ cos θ)",
+    "incline-stick": "on a plane tilted by θ = {theta:g}°, tan θ < μ = {mu:g}: the slope's pull m g sin θ is inside "
+                     "the friction cone μ m g cos θ, so static friction holds the box and nothing moves (drift 0)",
+    "box-resting": "the plane's contact forces carry the weight m g at rest and do no work, so nothing moves "
+                   "(drift 0; how the four corners share the weight is not determined, and not measured)",
+    "box-stack": "each contact carries the weight of everything above it and friction needs no force between flat "
+                 "faces at rest, so no box moves (drift 0)",
+    "box-slide-stop": "on flat ground kinetic friction μ m g (μ = {mu:g}) acts against the motion, a constant "
+                      "deceleration μ g along a straight line, so the box stops after v₀²/(2 μ g); then static "
+                      "friction needs no force, so it stays (final speed 0)",
+    "sphere-roll": "friction at the contact point slows the slide and spins the ball up until v = ω r; it acts at "
+                   "that point, and gravity and the normal force along the vertical through it, so no force has a "
+                   "torque about it and the angular momentum about that point, m v₀ r, is kept: "
+                   "m v r + (2/5) m r² v/r = m v₀ r gives the rolling speed 5 v₀/7, whatever μ is",
+    "cradle-gaps": "with the gaps the impacts come one pair at a time, each between two equal masses with "
+                   "ε = {eps:g}, which exchanges their velocities: the first ball's velocity passes down the row to "
+                   "the last, the others end at rest",
+    "cradle-touching": "these are our law's values, not a closed form: the balls touch, so the impact is "
+                       "simultaneous and several laws fit it; the reference's impacts in rounds pass the velocity "
+                       "along as the gaps do (the last ball at v₀), one complementarity solve over all contacts "
+                       "would set several balls moving",
+    "bullet-wall": "a frictionless head-on impact on a fixed wall reverses the velocity along the normal times "
+                   "ε = {eps:g}, v⁺ = −ε v⁻, and a rigid ball cannot pass through the wall (tunnelled 0)",
+}
+
+
 def scene_facts(scene):
-    """The scene's own numbers a LOOK_FOR entry quotes ({eps}, {eps2}; for a drop {h0}, {offset}, {apex_centre},
-    {t_inf}), computed from the scene, never typed in: ε, ε², the bottom's drop height h₀ and its depth below the
-    centre (m), the centre's apex at ε = 1 (plane + offset + h₀, m) and the time the bounces accumulate,
-    t∞ = t₁(1 + ε)/(1 − ε) with t₁ = √(2h₀/g) (s)."""
-    facts = {"eps": float(scene.contact.restitution), "eps2": float(scene.contact.restitution) ** 2}
+    """The scene's own numbers a LOOK_FOR or WHY_CLOSED_FORM entry quotes ({eps}, {eps2}; {mu} with friction;
+    {theta} on a tilted plane; {pivot_angle}; for a drop {h0}, {offset}, {apex_centre}, {t_inf}), computed from
+    the scene, never typed in: ε, ε², μ, the plane's tilt θ (degrees), the angle box-tipping's rate is taken at
+    (``compare.PIVOT_ANGLE``, rad), the bottom's drop height h₀ and its depth below the centre (m), the centre's
+    apex at ε = 1 (plane + offset + h₀, m) and the time the bounces accumulate, t∞ = t₁(1 + ε)/(1 − ε) with
+    t₁ = √(2h₀/g) (s)."""
+    facts = {"eps": float(scene.contact.restitution), "eps2": float(scene.contact.restitution) ** 2,
+             "pivot_angle": compare.PIVOT_ANGLE}
+    if scene.contact.friction is not None:
+        facts["mu"] = float(scene.contact.friction)
+    plane = next((b for b in scene.bodies if b.shape == "plane"), None)
+    if plane is not None and "gravity" in scene.effects and not math.isclose(abs(float(plane.normal[2])), 1.0):
+        facts["theta"] = math.degrees(math.acos(abs(float(plane.normal[2])) / math.hypot(*map(float, plane.normal))))
     if compare.CLOSED_FORMS.get(scene.name) == "drop":
         _, h0, g, eps, offset, plane_z = drop_geometry(scene)
         t1 = math.sqrt(2.0 * h0 / g)
         facts.update(h0=h0, offset=offset, apex_centre=plane_z + offset + h0,
                      t_inf=t1 * (1.0 + eps) / (1.0 - eps) if eps < 1.0 else float("inf"))
     return facts
+
+
+def why_closed_form(scene):
+    """Why the scene's closed-form values are what the physics gives, in a sentence or two: WHY_CLOSED_FORM's entry
+    with the scene's numbers (``scene_facts``), else the "Closed form:" part of its description (up to its "Look
+    for:"), else "" (a scene without a closed form)."""
+    why = WHY_CLOSED_FORM.get(scene.name)
+    if why is not None:
+        return "Why: " + why.format(**scene_facts(scene)) + "."
+    d = " ".join((scene.description or "").split())
+    if "Closed form" not in d:
+        return ""
+    why = d[d.find("Closed form"):]
+    return "Why: " + why[: why.find("Look for:")].strip() if "Look for:" in why else "Why: " + why
 
 
 def _value(v, digits=4):
@@ -594,6 +690,27 @@ def damping_check(progress):
     return out
 
 
+def without_wall(headers, rows):
+    """``compare.table_rows``' (headers, rows) without its wall-time column: one run of each configuration, taken
+    while other scenes ran beside it, is no fair timing (``timings_sentence`` says where the fair ones are)."""
+    keep = [k for k, h in enumerate(headers) if not h.startswith("wall")]
+    return [headers[k] for k in keep], [[r[k] for k in keep] for r in rows]
+
+
+def timings_sentence(parallel=False):
+    """Where the engines' fair timings are, since these tables have none: the work-precision section's sweeps of
+    the contact scenes (``work_precision.SWEEP_SCENES``), each run alone, the minimum of repeats with its spread.
+    ``parallel``: the scenes ran side by side on several processes."""
+    from . import work_precision
+
+    swept = [n for n in work_precision.SWEEP_SCENES if "contact" in builtin.resolve(n).effects]
+    return ("**No wall times here**: one run of each configuration (translation and compilation included"
+            + (", beside other scenes' runs on the other processes" if parallel else "") + ") is no fair timing; "
+            "the engines are timed fairly, each run alone and as the minimum of repeats with its spread, in "
+            f"[What accuracy costs in time](#{work_precision.KEY}) (these configurations"
+            + (f" on {' and '.join(swept)}" if swept else "") + ", over a range of steps) and by `rigid bench`.")
+
+
 def _eps(value):
     return "no rebound" if value != value else f"{value:.4f}"
 
@@ -623,16 +740,15 @@ def section(progress, runner=None):
         "settings each configuration actually ran with, from its trajectories' meta, are in the table below and, "
         "where they depend on the scene, in each scene's table. The columns are each configuration's error on "
         "the scene's closed-form quantity (`validation.closed_forms`; an expected 0 shows the value itself), its "
-        "largest COM distance and orientation angle from the reference's best, the change of T + V, the deepest "
-        "penetration and the wall time (**one run** of each configuration, translation and compilation "
-        "included, not a minimum of repeats: an order of magnitude; \"What accuracy costs in time\" times "
-        "the engines as minima of repeats with their spread). **≈** marks a configuration that only approximates the scene's contact "
+        "largest COM distance and orientation angle from the reference's best, the change of T + V and the "
+        "deepest penetration; under each scene's closed-form values, why they are what the physics gives. **≈** "
+        "marks a configuration that only approximates the scene's contact "
         "law (every engine does: MuJoCo's contact is soft, pybullet's restitution depends on its thresholds); the "
         "reasons are in the trajectory's `meta[\"approximate\"]`. `rigid compare SCENE` prints the same table, "
         "`rigid compare --all --check-baseline` holds it against `validation/baselines/` (settings and dt "
-        "included)."
-        + (" The scenes ran side by side on several processes: their wall times share the machine."
-           if runner.parallel else ""),
+        "included).",
+        "",
+        timings_sentence(runner.parallel),
         "",
         "Every column is tagged with what its reference is: **[closed form]** — unique physics (a difference is "
         "an error, and only here is an engine called *off*); **[our law]** — our law (one of several): the "
@@ -676,11 +792,12 @@ def section(progress, runner=None):
                      [[f"{r['restitution']:g}"] + [_eps(r[label]) for label in labels]
                       + [f"{r['penetration'] * 1e3:.1f}"] for r in mapping]), ""]
     for name in names:
-        result = results[name]
-        headers, rows = compare.table_rows(result, settings=varying)
+        result, scene = results[name], scenes[name]
+        headers, rows = without_wall(*compare.table_rows(result, settings=varying))
         headers[-1] = "settings set for this scene"
         md += [f"### {name}", "", compare.step_line(result) + ".", "",
                *[line + "." if not line.endswith(".") else line for line in compare.reference_lines(result)], "",
+               *([why_closed_form(scene), ""] if why_closed_form(scene) else []),
                *md_table(headers, rows), "", f"{{figure:engine-contact-{name}}}", ""]
     md.append(f"Remake: {remake(KEY)}.")
     data = {"scenes": {n: compare.serialisable(r) for n, r in results.items()},

@@ -211,6 +211,39 @@ def engine_cells(r):
                  for which in ("out of the box", "tuned"))
 
 
+# The cases' table: what each case asks and how every run fares, no wall time (``timings_sentence``).
+TABLE_HEADERS = ["case", "criterion", "dt, duration", "ours", "bound", "passes", "engines out of the box",
+                 "engines tuned", "known to fail"]
+
+
+def timings_sentence(parallel=False):
+    """Why the cases' table has no wall time, and where the fair timings are: a case's run is ours, its engines'
+    and its contrast runs together (``parallel``: beside other cases on several processes), no one method's time."""
+    from .work_precision import KEY as TIMED
+
+    return ("The table has no wall times: a case's run times ours, every engine's and the contrast runs together, "
+            + ("beside other cases on the other processes, " if parallel else "")
+            + "which is no fair timing of any of them; the fair ones, each run alone and as the minimum of repeats "
+            f"with its spread, are in [What accuracy costs in time](#{TIMED}) and from `rigid bench`.")
+
+
+def case_table(results, parallel=False):
+    """The lines of the cases' table (``TABLE_HEADERS``) from ``run_cases``' results, with the paragraph above it:
+    how each case steps, and why no wall time (``timings_sentence``)."""
+    rows = []
+    for r in results:
+        out_of_the_box, tuned = engine_cells(r)
+        contrast = "; ".join(f"{k}: {stability.value_text(v, r['unit'], r['bound'], r['contrast_notes'].get(k, ''))}"
+                             for k, v in r["contrast"].items()) or "—"
+        ours = stability.value_text(r["figure"], r["unit"], r["bound"])
+        rows.append([f"`{r['name']}`", r["criterion"], step_cell(r), ours,
+                     f"{r['bound']:g}", "yes" if r["passed"] else "**no**", out_of_the_box, tuned, contrast])
+    return ["**Every case's step**: the dt and duration that ours and every engine ran at (the column *dt, "
+            "duration*, as run here, shortened cases included); a probe that is not one simulation says how it "
+            "steps. Each engine run reads pass or fail against the case's bound. " + timings_sentence(parallel),
+            "", *md_table(TABLE_HEADERS, rows)]
+
+
 SETTLED = 1e-9  # m: a box whose height stays this close to its last value is at rest (MuJoCo's sag is ~1e-4 m)
 FIRST_DIP = 0.2  # s: the stack's first drop onto its contact springs (τ ≤ 0.1 s) is over by then
 
@@ -335,23 +368,7 @@ def section(progress, runner=None):
         "with its value in the table and is drawn at the right edge with its value written, not as a measurement.",
         "",
     ]
-    rows = []
-    for r in results:
-        out_of_the_box, tuned = engine_cells(r)
-        contrast = "; ".join(f"{k}: {stability.value_text(v, r['unit'], r['bound'], r['contrast_notes'].get(k, ''))}"
-                             for k, v in r["contrast"].items()) or "—"
-        ours = stability.value_text(r["figure"], r["unit"], r["bound"])
-        rows.append([f"`{r['name']}`", r["criterion"], step_cell(r), ours,
-                     f"{r['bound']:g}", "yes" if r["passed"] else "**no**", out_of_the_box, tuned, contrast,
-                     f"{r['seconds']:.1f}"])
-    md += ["**Every case's step**: the dt and duration that ours and every engine ran at (the column *dt, "
-           "duration*, as run here, shortened cases included); a probe that is not one simulation says how it "
-           "steps. Each engine run reads pass or fail against the case's bound. *wall [s]* is one run of the case "
-           "with its engine and contrast runs, not a minimum of repeats: an order of magnitude" +
-           ("; the cases ran side by side on several processes, sharing the machine" if runner.parallel else "") +
-           ".", ""]
-    md += md_table(["case", "criterion", "dt, duration", "ours", "bound", "passes", "engines out of the box",
-                    "engines tuned", "known to fail", "wall [s]"], rows)
+    md += case_table(results, runner.parallel)
     md += ["", "**The engines' settings in these cases** (what the adapters used, from each run's meta: "
            "`compare.run_settings`), in the names of `rigid compare`'s configurations: \"… defaults\" out of the "
            "box, the others tuned, whose settings the contact section explains; the tuned MuJoCo contact time is "
