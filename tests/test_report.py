@@ -308,3 +308,21 @@ def test_work_precision_section_renders_diagrams_tables_and_commands(tmp_path, m
     assert data["race"][0]["scene"] == "spinning-projectile" and data["race"][0]["ratio"] > 0
     assert data["growth"]["counts"] == [1, 2] and "mujoco euler" in data["growth"]["us_per_step"]
     assert [r["effects"] for r in data["effects"]][0] == "free flight"
+
+
+# Dependencies that make no figure of the report: a progress bar, the test generator, the BLAS thread limit.
+NOT_A_RESULT = {"tqdm", "hypothesis", "threadpoolctl"}
+
+
+def test_the_report_records_the_version_of_every_dependency_that_makes_its_results():
+    # a report pairs with a baseline by its versions; clarabel solves the contact step's cone programs, so a
+    # change of it can move a figure and must show in the header
+    import re
+    import tomllib
+
+    from validation.report import versions
+
+    with open(os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "pyproject.toml"), "rb") as f:
+        deps = tomllib.load(f)["project"]["dependencies"]
+    names = {re.split(r"[<>=!~ \[]", d, maxsplit=1)[0].lower() for d in deps} - NOT_A_RESULT
+    assert names <= set(versions()), names - set(versions())

@@ -76,7 +76,7 @@ def versions():
     from reference.simulate import package_versions
 
     out = package_versions()
-    for pkg in ("sympy", "matplotlib", "mujoco", "pybullet"):
+    for pkg in ("clarabel", "sympy", "matplotlib", "mujoco", "pybullet"):  # clarabel: the contact step's cone programs
         try:
             out[pkg] = md.version(pkg)
         except md.PackageNotFoundError:
