@@ -1,9 +1,11 @@
 """Every wall time of the collisions, friction and free-flight tables says how it was taken: the minimum of N
-runs with its spread (a cheap run), or one run (a run too long to repeat within the report's time).
+runs with its spread (a run of at most ``collisions.LONG`` s), or one run (a run over LONG, too long to repeat
+within the report's time); and every table of the collisions and friction sections states the duration its runs
+simulated, as a column or in the text right above it.
 
 Computed from the sections' own functions on small cases: the headers and prose of the markdown they return,
-and, with the rule of ``collisions.timed_wall`` pushed to either end (nothing cheap, everything cheap), that
-each header says what its runs were.
+and, with the rule of ``collisions.timed_wall`` pushed to one end (everything cheap), that each header says what
+its runs were. tests/test_report_wall_repeats.py holds the rule itself, and the other end (every run over LONG).
 """
 
 import math
@@ -19,10 +21,14 @@ QUIET = lambda *a, **k: None  # noqa: E731
 
 # Small workloads (each section a few seconds); the report's own are run by the slow report test.
 COLLISIONS = collisions.Workload(bounce_integrators=("exact", "rk4", "euler"), bounce_dts=(1e-2,), fine_dt=None,
-                                 rest_integrators=("exact",), elastic_runs=(("exact", None),), elastic_duration=10.0)
-FRICTION = friction.Workload(roll_dts=(1e-2,), stop_integrators=("exact",), bounce_integrators=("exact",),
+                                 rest_integrators=("exact",), elastic_runs=(("exact", None),), elastic_duration=10.0,
+                                 corner_duration=0.6, cradle_integrators=("exact",), two_box_integrators=("exact",),
+                                 flat_integrators=("exact",), bullet_integrators=("exact",))
+FRICTION = friction.Workload(tilts_deg=(10.0, 30.0), yaws_deg=(0.0, 45.0), roll_dts=(1e-2,),
+                             stop_integrators=("exact",), bounce_integrators=("exact",),
                              stack_integrators=("exact",), stack_duration=1.0, stick_integrators=("exact",),
                              stick_duration=0.5, tipping_dts=(2e-3, 1e-3), tipping_duration=0.06)
+G = 9.81  # m/s², the friction scenes' gravity (``friction.section``)
 RACKET_DURATION = 0.5  # s of the tennis racket: every integrator, a fraction of a second each
 
 # A header that names how its cells were timed (``collisions.wall_kind``).
@@ -57,6 +63,37 @@ SECTIONS = {
     "free_flight.convergence": small_convergence,
 }
 WITH_TABLE = [name for name in SECTIONS if name != "collisions.steps"]  # steps has its wall times in prose only
+# name -> (monkeypatch) -> Section: every subsection of collisions and friction with a table (issue 24, item 1)
+WITH_DURATION = {
+    **{name: SECTIONS[name] for name in WITH_TABLE if not name.startswith("free_flight")},
+    "collisions.corner": lambda mp: collisions.corner(QUIET, COLLISIONS),
+    "collisions.cradles": lambda mp: collisions.cradles(QUIET, COLLISIONS),
+    "collisions.two_boxes": lambda mp: collisions.two_boxes(QUIET, COLLISIONS),
+    "collisions.flat": lambda mp: collisions.flat(QUIET, COLLISIONS),
+    "collisions.bullet": lambda mp: collisions.bullet(QUIET, COLLISIONS),
+    "collisions.events": lambda mp: collisions.events(QUIET, COLLISIONS),
+    "friction.incline": lambda mp: friction.incline(QUIET, FRICTION, G),
+    "friction.every_check": lambda mp: friction.every_check([friction.incline(QUIET, FRICTION, G),
+                                                             friction.stop(QUIET, FRICTION)]),
+}
+# How the text right above a table states the one duration of all its runs ("every run for 1.07 s", "rk4 at
+# dt = 0.01 s for 0.3 s", "for the first 0.16 s", "for the scene's 5 s").
+DURATION_SAID = re.compile(r"\bfor (the (first|scene's) )?\d[\d.]*(e[+-]?\d+)? s\b")
+
+
+def tables(markdown):
+    """[(header cells, the text above)] of every markdown table: the text is every line since the previous
+    table (or the start), the paragraphs that introduce it."""
+    lines = markdown.splitlines()
+    out, above = [], []
+    for i, line in enumerate(lines):
+        if line.startswith("|"):
+            if i + 1 < len(lines) and lines[i + 1].startswith("|---"):
+                out.append(([c.strip() for c in line.strip().strip("|").split(" | ")], "\n".join(above)))
+            above = []
+        else:
+            above.append(line)
+    return out
 
 
 def wall_columns(markdown):
@@ -130,19 +167,7 @@ def test_every_wall_time_in_prose_says_whether_it_is_one_run_or_a_minimum(name, 
     assert len(said) == text.count("wall time") >= 1, re.findall(r".{60}wall time.{60}", text)
 
 
-# --- the headers say what the runs were: nothing cheap, and everything cheap ------------------------------
-
-
-@pytest.mark.parametrize("name", WITH_TABLE + ["collisions.steps"])
-def test_runs_too_long_to_repeat_are_labelled_one_run(name, monkeypatch):
-    monkeypatch.setattr(collisions, "CHEAP_RUN", 0.0)  # every run is too long to repeat
-    monkeypatch.setattr(collisions, "WALL_BUDGET", 0.0)
-    section = run(name, monkeypatch)
-    for header, _ in wall_columns(section.markdown):
-        assert header.endswith("[s], one run"), (name, header)
-    text = prose(section.markdown)
-    assert "min of" not in text and "over 5 runs" not in text and "minimum of up to" not in text, name
-    assert "one run" in text, name
+# --- the headers say what the runs were: everything cheap ------------------------------------------------
 
 
 @pytest.mark.parametrize("name", WITH_TABLE + ["collisions.steps"])
@@ -172,3 +197,17 @@ def test_the_work_precision_axis_says_how_its_points_were_timed(monkeypatch):
     for point in section.data["work_precision"].values():
         assert point["runs"] == [2] * len(point["seconds"])
         assert all(lo <= hi for lo, hi in zip(point["seconds"], point["seconds_max"]))
+
+
+# --- every table states the duration its runs simulated ---------------------------------------------------
+
+
+@pytest.mark.parametrize("name", WITH_DURATION)
+def test_every_table_states_the_duration_of_its_runs(name, monkeypatch):
+    section = WITH_DURATION[name](monkeypatch)
+    plt.close("all")
+    found = tables(section.markdown)
+    assert found, f"{name}: no table"
+    for header, above in found:
+        assert any(h.startswith("duration") for h in header) or DURATION_SAID.search(above), (
+            f"{name}: the table {header[:3]}… states no duration, in a column or above it: {above[-200:]!r}")

@@ -36,6 +36,43 @@ def test_a_long_run_counts_its_warm_up_and_stops_at_the_budget():
     assert t.runs == 3
 
 
+class Clock:
+    """A stand-in for ``time`` under which run k (the warm-up is run 0) takes ``seconds[k]``, the last value for
+    every later run: each perf_counter() call that ends a run advances it by that run's time, so a test of how
+    runs are timed needs no real run."""
+
+    def __init__(self, *seconds):
+        self.seconds, self.now, self.calls = seconds, 0.0, 0
+
+    def perf_counter(self):
+        if self.calls % 2:  # the end of a run
+            self.now += self.seconds[min(self.calls // 2, len(self.seconds) - 1)]
+        self.calls += 1
+        return self.now
+
+
+def test_at_least_that_many_runs_are_timed_whatever_the_budget(monkeypatch):
+    """A run of 0.375 s after an untimed warm-up of 0.125 s: the budget (0.5 s) allows one timed run, ``at_least``
+    asks for two. (Times in binary fractions: their sums are exact.)"""
+    monkeypatch.setattr(timing, "time", Clock(0.125, 0.375))
+    _, t = timing.timed_runs(lambda: None, 5, budget=0.5, long_run=0.25, at_least=2)
+    assert t.runs == 2 and t.min == t.max == 0.375
+    monkeypatch.setattr(timing, "time", Clock(0.125, 0.375))
+    _, t = timing.timed_runs(lambda: None, 5, budget=0.5, long_run=0.25)  # the default, one at least
+    assert t.runs == 1
+
+
+def test_a_run_over_once_over_is_timed_once_and_a_long_first_run_counts(monkeypatch):
+    calls = []
+    monkeypatch.setattr(timing, "time", Clock(4.0))
+    _, t = timing.timed_runs(lambda: calls.append(1), 5, budget=0.5, long_run=0.25, at_least=2, once_over=3.0)
+    assert t.runs == 1 and t.min == 4.0 and len(calls) == 1  # the first run is the measurement, never repeated
+    calls.clear()
+    monkeypatch.setattr(timing, "time", Clock(2.0, 1.5))  # a cold first run of 2 s, then 1.5 s
+    _, t = timing.timed_runs(lambda: calls.append(1), 5, budget=0.5, long_run=0.25, at_least=2, once_over=3.0)
+    assert (t.runs, t.min, t.max) == (2, 1.5, 2.0) and len(calls) == 2  # one run more than its result needs
+
+
 def test_a_timing_is_written_as_minimum_and_spread_over_the_runs():
     assert timing.format_seconds(timing.Timing(0.0123, 0.0141, 5)) == "min 12.3 ms, spread 12.3–14.1 ms over 5 runs"
     assert timing.format_seconds(timing.Timing(2.5, 2.5, 1)) == "2.5 s, 1 run"

@@ -45,19 +45,27 @@ def format_seconds(timing):
             f"over {timing.runs} runs")
 
 
-def timed_runs(run, repeats, budget=math.inf, long_run=LONG_RUN):
+def timed_runs(run, repeats, budget=math.inf, long_run=LONG_RUN, at_least=1, once_over=math.inf):
     """(result, ``Timing``) of up to ``repeats`` timed runs after one untimed warm-up.
 
     A warm-up longer than ``long_run`` is itself a measurement (the first-call costs a warm-up is for, imports,
     caches, compiling a model, are then far below the run-to-run noise). No further run starts once the runs
-    timed so far and one more of the fastest would pass ``budget`` seconds: a run of several seconds is timed
-    once or twice, where its noise is a small part of it, and ``Timing.runs`` says how many it had.
+    timed so far and one more of the fastest would pass ``budget`` seconds, unless fewer than ``at_least`` are
+    timed: a run of several seconds is timed ``at_least`` times, where its noise is a small part of it. A run
+    over ``once_over`` seconds is never repeated (its first timed run is the figure). ``Timing.runs`` says how
+    many it had.
     """
     start = time.perf_counter()
     result = run()
     first = time.perf_counter() - start
     times = [first] if first > long_run else []
-    while len(times) < repeats and (not times or sum(times) + min(times) <= budget):
+
+    def another():
+        if len(times) >= repeats or (times and min(times) > once_over):
+            return False
+        return len(times) < max(at_least, 1) or sum(times) + min(times) <= budget
+
+    while another():
         start = time.perf_counter()
         result = run()
         times.append(time.perf_counter() - start)

@@ -19,10 +19,10 @@ sizes, ε, g); the measured value comes from the trajectory and its events. Subs
 ``section`` is the column of the subsections, each a function of that name that runs its measurement
 (``_bounces`` …) and returns its text and figures as a ``Section``, then ``join``; how contact is simulated is in
 docs/contact.md, which the text links to. Wall times (``timed_wall``, shared with the friction and free-flight
-sections): the minimum of a few runs with its spread where a run is cheap, else one run, and every wall column's
-header says which (``wall_header``).
+sections): the minimum of 2–5 runs with its spread where a run takes at most LONG = 3 s, else one run, and every
+wall column's header says which (``wall_header``).
 
-Remake: ``rigid report --only collisions`` (about a minute on two cores; ``WORKLOAD`` sets what runs).
+Remake: ``rigid report --only collisions`` (about 70 s on two cores; ``WORKLOAD`` sets what runs).
 """
 
 from __future__ import annotations
@@ -84,20 +84,30 @@ class Workload:
 WORKLOAD = Workload()
 
 # --- wall times -----------------------------------------------------------------------------------
-# A run of at most CHEAP_RUN s is timed as the minimum of up to WALL_REPEATS runs after an untimed warm-up, with
-# its slowest run (the spread), as everywhere in the report (``timing.timed_runs``); a longer one is timed once,
-# its first run being the measurement. The repeats of one run stop at WALL_BUDGET s, so they add at most that
-# to the report per run: ~40 cheap runs in the collisions, friction and free-flight tables, under 20 s in all,
-# where repeating every run (the slowest take 5–15 s) would add minutes to a report that must stay under 10.
+# Every wall time of the collisions, friction and free-flight tables is the minimum of at least MIN_RUNS timed
+# runs, with its slowest run (the spread), as everywhere in the report (``timing.timed_runs``), wherever one run
+# takes at most LONG s. A run of at most CHEAP_RUN s is timed after an untimed warm-up, up to WALL_REPEATS times
+# while they stay within WALL_BUDGET s; a longer one counts its first run (its first-call costs are then small
+# beside it) and is run once more: MIN_RUNS runs, one more than it needs for its result. A run over LONG s is
+# timed once, and its cell and note say so.
 CHEAP_RUN = 0.25  # s
 WALL_REPEATS = 5
-WALL_BUDGET = 2 * CHEAP_RUN  # s: a run over CHEAP_RUN is then never repeated, one at most is timed at least twice
+WALL_BUDGET = 2 * CHEAP_RUN  # s: the repeats of a cheap run stop here (a run over CHEAP_RUN gets MIN_RUNS only)
+MIN_RUNS = 2  # the fewest timed runs a wall time of a run up to LONG s is the minimum of
+# s: in the committed report (docs/report/results.json) the runs of 0.25–3 s in these tables take ~34 s in all,
+# which their second runs add once; the six over 3 s (the racket's rkmk4 and rk4_body, ball-drop's adaptive,
+# bouncing-ball-09's rk4 at 1e-4 s, the 10 s box-stack and the 2 s incline-stick with rk4: 3.3–6.5 s each,
+# ~27 s in all) would add almost as much again to a report that must stay under REPORT_MINUTES, for runs whose
+# noise is a small part of them.
+LONG = 3.0
+REPORT_MINUTES = 10  # the whole report's budget, min
 
 
 def timed_wall(fn, *args, **kwargs):
-    """(fn(*args, **kwargs), ``Timing``): the minimum and spread of up to WALL_REPEATS runs where one takes at
-    most CHEAP_RUN s, else that one run (Timing.runs = 1)."""
-    return timed_runs(lambda: fn(*args, **kwargs), WALL_REPEATS, budget=WALL_BUDGET, long_run=CHEAP_RUN)
+    """(fn(*args, **kwargs), ``Timing``): the minimum and spread of MIN_RUNS to WALL_REPEATS runs where one takes
+    at most LONG s, else that one run (Timing.runs = 1)."""
+    return timed_runs(lambda: fn(*args, **kwargs), WALL_REPEATS, budget=WALL_BUDGET, long_run=CHEAP_RUN,
+                      at_least=MIN_RUNS, once_over=LONG)
 
 
 def wall_fields(timing):
@@ -110,15 +120,19 @@ def wall_timing(row):
     return Timing(row["seconds"], row.get("seconds_max", row["seconds"]), row.get("runs", 1))
 
 
+def _runs_span(timings):
+    """"5 runs" or "2–5 runs": how many runs the repeated wall times of ``timings`` are the minimum of."""
+    counts = sorted({t.runs for t in timings if t.runs > 1})
+    return f"{counts[0]} runs" if len(counts) == 1 else f"{counts[0]}–{counts[-1]} runs"
+
+
 def wall_kind(timings):
     """How a column of wall times was taken: "one run" where every run was timed once, "min of 5 runs" (or "min
     of 2–5 runs") where every one was repeated, "min of 2–5 runs or one run" where the column has both."""
-    counts = sorted({t.runs for t in timings})
-    repeated = [n for n in counts if n > 1]
-    if not repeated:
+    timings = list(timings)
+    if all(t.runs == 1 for t in timings):
         return "one run"
-    span = f"{repeated[0]}" if len(repeated) == 1 else f"{repeated[0]}–{repeated[-1]}"
-    return f"min of {span} runs" + (" or one run" if 1 in counts else "")
+    return f"min of {_runs_span(timings)}" + (" or one run" if any(t.runs == 1 for t in timings) else "")
 
 
 def wall_header(timings, name="wall"):
@@ -130,29 +144,38 @@ def wall_header(timings, name="wall"):
 
 def wall_cell(timing, timings):
     """One cell of the column ``wall_header(timings)`` heads: the seconds alone under "one run", else the
-    minimum with its spread and number of runs (``timing.format_seconds``)."""
+    minimum with its spread and number of runs (``timing.format_seconds``; a single run: "4.2 s, 1 run")."""
     if all(t.runs == 1 for t in timings):
         return f"{timing.min:.2f}"
     return format_seconds(timing)
 
 
+def _why_once():
+    """Why a run over LONG s is timed once, as every single-run wall time says it."""
+    return f"the report must stay under {REPORT_MINUTES} minutes"
+
+
 def wall_text(timing):
-    """A wall time in prose: "1.23 s of wall time, one run on this machine", or "wall time min 25.1 ms, spread
-    25.1–26.0 ms over 5 runs"."""
+    """A wall time in prose: "4.23 s of wall time, one run on this machine (over 3 s: …)", or "wall time min
+    25.1 ms, spread 25.1–26.0 ms over 5 runs"."""
     if timing.runs == 1:
-        return f"{timing.min:.2f} s of wall time, one run on this machine"
+        return (f"{timing.min:.2f} s of wall time, one run on this machine (over {LONG:g} s: timed once, because "
+                f"{_why_once()})")
     return f"wall time {format_seconds(timing)}"
 
 
 def wall_note(timings, name="wall"):
     """What a table's text says of its column ``name`` of wall times: repeated runs, single runs, or both."""
+    timings = list(timings)
     if all(t.runs == 1 for t in timings):
-        return (f"*{name}* is one run of each on this machine (an order of magnitude, not a minimum of repeats): "
-                f"every run here takes over {CHEAP_RUN:g} s, too long to repeat within the report's time.")
-    rule = (f"*{name}* is the minimum of up to {WALL_REPEATS} runs after a warm-up, with the spread to the "
-            "slowest, on this machine")
+        return (f"*{name}* is one run of each on this machine, not a minimum of repeats: every run here takes "
+                f"over {LONG:g} s, and is timed once because {_why_once()}.")
+    rule = (f"*{name}* is the minimum of {_runs_span(timings)} on this machine, with the spread to the slowest "
+            f"(a run of at most {CHEAP_RUN:g} s: {MIN_RUNS} to {WALL_REPEATS} runs after an untimed warm-up, as many "
+            f"as fit in {WALL_BUDGET:g} s; a longer one: its first run and "
+            f"{'one' if MIN_RUNS == 2 else MIN_RUNS - 1} more)")
     if any(t.runs == 1 for t in timings):
-        return rule + f", where a run takes at most {CHEAP_RUN:g} s; a longer one is timed once (\"1 run\")."
+        return rule + f"; a run over {LONG:g} s is timed once (\"1 run\"), because {_why_once()}."
     return rule + "."
 
 
@@ -491,7 +514,8 @@ def _elastic(progress, w):
     ax.set_ylabel("|apex / h0 − 1|")
     ax.set_title("elastic-ball (ε = 1): apex after every bounce", fontsize=9)
     outside_legend(fig, ax, fontsize=8, markerscale=3)
-    return {"h0": h0, "runs": rows}, fig
+    return {"h0": h0, "duration": float(scene.duration if w.elastic_duration is None else w.elastic_duration),
+            "runs": rows}, fig
 
 
 def elastic_caption(res):
@@ -642,7 +666,7 @@ def _cradles(progress, w):
                          "impact_times": times.tolist(),
                          "impact_time_error": float(np.max(np.abs(times - t_hits))) if (
                              scene_name == "cradle-gaps" and len(times) == len(t_hits)) else None,
-                         "events": len(traj.events), "seconds": seconds,
+                         "events": len(traj.events), "seconds": seconds, "duration": float(traj.t[-1]),
                          "meets_bound": bool(np.max(np.abs(v - expected)) <= BOUND_CRADLE)})
         out[scene_name] = {"v0": v0, "gaps": gaps.tolist(), "impact_times_closed": t_hits.tolist(), "runs": rows}
     return out
@@ -700,10 +724,11 @@ def _two_boxes(progress, w):
                      "energy_change": dT, "energy_change_closed": dT_closed, "energy_relative_error": dT_rel,
                      "momentum_relative_change": dp_rel, "angular_momentum_relative_change": dL_rel,
                      "point_offset_from_ideal_crossing": offset,
-                     "seconds": seconds,
+                     "seconds": seconds, "duration": float(traj.t[-1]),
                      "meets_bound": bool(dp_rel <= BOUND_CONSERVED and dL_rel <= BOUND_CONSERVED
                                          and dT_rel <= BOUND_CONSERVED)})
     return {"eps": eps, "v_closing": v_closing, "time_closed": t_closed, "w_ideal": w_ideal,
+            "duration": float(scene.duration),
             "impulse_ideal": impulse_ideal, "runs": rows}
 
 
@@ -733,8 +758,10 @@ def _flat(progress, w):
                      "impulses_spread": float((max(impulses) - min(impulses)) / max(impulses)),
                      "v_minus": float(v_minus), "v_plus": float(v_plus), "ratio": ratio,
                      "omega_after_first": spin_after, "omega_max": spin_max, "seconds": seconds,
+                     "duration": float(traj.t[-1]),
                      "meets_bound": bool(spin_max <= BOUND_FLAT_SPIN and abs(ratio + eps) <= BOUND_FLAT_RATIO)})
-    return {"eps": eps, "t1_closed": t1, "v_minus_closed": g[2] * t1, "runs": rows}
+    return {"eps": eps, "t1_closed": t1, "v_minus_closed": g[2] * t1, "duration": float(scene.duration),
+            "runs": rows}
 
 
 def _bullet(progress, w):
@@ -756,8 +783,10 @@ def _bullet(progress, w):
                      "time_error": abs(hits[0].time - t_closed) if hits else None,
                      "contact_point_x": hits[0].point[0] if hits else None,
                      "max_front_x": float(np.max(front)), "v_after": float(traj.p[-1, 0, 0] / traj.m[0]),
-                     "seconds": seconds, "stays_in_front": bool(np.all(front <= near_face) and hits)})
-    return {"v0": v0, "eps": eps, "near_face": near_face, "time_closed": t_closed, "runs": rows}
+                     "seconds": seconds, "duration": float(traj.t[-1]),
+                     "stays_in_front": bool(np.all(front <= near_face) and hits)})
+    return {"v0": v0, "eps": eps, "near_face": near_face, "time_closed": t_closed,
+            "duration": float(scene.duration), "runs": rows}
 
 
 def _events_table(progress, w):
@@ -770,6 +799,7 @@ def _events_table(progress, w):
         rows.append([k, f"{e.time:.9f}", f"{e.bodies[0]}, {e.bodies[1]}", e.kind, e.classification, vec(e.point),
                      vec(e.normal), f"{e.v_rel_before:+.6f}", f"{e.v_rel_after:+.6f}", f"{e.impulse:.6f}"])
     return {"scene": w.events_scene, "integrator": w.events_integrator, "events": len(traj.events),
+            "duration": float(traj.t[-1]),
             "shown": [dict(e.__dict__) for e in traj.events[: w.events_rows]]}, rows
 
 
@@ -1118,13 +1148,14 @@ def bounces(progress, w):
         "the run's own events. `exact` and `adaptive` take no fixed step: for them dt only sets the output grid "
         "and (adaptive) the resting speed |g|·dt. Columns k = 1..4: |apex/(h0 ε^(2k)) − 1|; then the largest "
         f"|τ_k − t_k| over impacts k = 1..{K + 1}; — where the run has no such flight (it came to rest "
-        f"earlier). Bounds: exact {BOUND_EXACT:g} (both); "
+        f"earlier). Each run lasts until the middle of flight {K + 1} (its duration above each table). "
+        f"Bounds: exact {BOUND_EXACT:g} (both); "
         f"{', '.join(PARABOLA_EXACT)} {BOUND_APEX:g} (apex) and {BOUND_IMPACT_TIME:g} s (times). "
         + wall_note([wall_timing(row) for res in res_by_eps.values() for row in res["runs"]]),
         "",
     ]
     for eps, res in res_by_eps.items():
-        md += [f"**ε = {eps:g}** (`{res['scene']}`; apexes "
+        md += [f"**ε = {eps:g}** (`{res['scene']}`, every run for {res['duration']:.6g} s; apexes "
                + ", ".join(f"{h:.6g}" for h in res["apexes"]) + " m; impacts at "
                + ", ".join(f"{t:.6f}" for t in res["impact_times"]) + " s)", ""]
         table, walls = [], [wall_timing(row) for row in res["runs"]]
@@ -1160,7 +1191,8 @@ def rest(progress, w):
         f"`ball-drop`: the bounces accumulate at t∞ = t1(1 + 2ε/(1 − ε)) = {res['t_inf']:.9f} s. A contact slower "
         "than the resting speed v_rest rests instead of bouncing, so the first resting event may come early by "
         "the flights left out, at most 2ε v_rest/(g(1 − ε)) (v_rest from the run's `meta[\"contact\"]`; how it "
-        "is chosen: " + docs_link("contact.md", CONTACT_RESTING_SPEED) + f"). dt = {res['dt']:g} s. \"meets\": "
+        "is chosen: " + docs_link("contact.md", CONTACT_RESTING_SPEED) + f"). dt = {res['dt']:g} s, every run for "
+        f"the scene's {res['duration']:g} s. \"meets\": "
         f"t∞ − bound − {BOUND_REST_EXACT:g} s ≤ τ_rest ≤ t∞ + {BOUND_REST_EXACT:g} s, and for exact |τ_rest − t∞| ≤ "
         f"{BOUND_REST_EXACT:g} s (the bound assumes flights integrated exactly, so the first-order methods are "
         "not held to it). Drift: the largest displacement of the ball after the first resting event. "
@@ -1192,7 +1224,8 @@ def rest(progress, w):
 def elastic(progress, w):
     res, fig = _elastic(progress, w)
     walls = [wall_timing(r) for r in res["runs"]]
-    md = [f"`elastic-ball` (ε = 1): every apex is h0 = {res['h0']:g} m and impact k is at t1(2k − 1). "
+    md = [f"`elastic-ball` (ε = 1), every run for {res['duration']:g} s: every apex is h0 = {res['h0']:g} m and "
+          "impact k is at t1(2k − 1). "
           f"Bound: {BOUND_ELASTIC_APEX:g} relative. " + wall_note(walls), ""]
     md += _table(["integrator", "dt [s]", "bounces", "max \\|apex/h0 − 1\\|", "max \\|τ_k − t1(2k − 1)\\| [s]",
                   wall_header(walls), "meets"],
@@ -1207,7 +1240,8 @@ def corner(progress, w):
     c, fig = _corner(progress, w)
     desc = c["description"]
     md = [
-        f"`box-corner-drop`, {c['integrator']} at dt = {c['dt']:g} s (exact refuses this scene: once the box "
+        f"`box-corner-drop`, {c['integrator']} at dt = {c['dt']:g} s for {c['duration']:g} s (exact refuses this "
+        "scene: once the box "
         "rests on an edge the contact force exerts a torque, which has no closed form here). The closed form of "
         "the first impact is computed from the state just before it (the last sample before the impact, carried "
         "to the impact time along the exact free flight): the lever arm r from the centre of mass to the "
@@ -1258,10 +1292,11 @@ def cradles(progress, w):
     table = []
     for scene_name, res in res_by_scene.items():
         for r in res["runs"]:
-            table.append([scene_name, r["integrator"], ", ".join(f"{v:+.3g}" for v in r["velocities"]),
+            table.append([scene_name, r["integrator"], f"{r['duration']:g}",
+                          ", ".join(f"{v:+.3g}" for v in r["velocities"]),
                           _e(r["max_velocity_error"]), _e(r["momentum_error"]), _e(r["energy_error"]),
                           _e(r["impact_time_error"]), r["events"], _verdict(r["meets_bound"])])
-    md += _table(["scene", "integrator", "final v_x of balls 1–5 [m/s]", "max velocity error [m/s]",
+    md += _table(["scene", "integrator", "duration [s]", "final v_x of balls 1–5 [m/s]", "max velocity error [m/s]",
                   "\\|Δp_x\\|/p_x", "\\|ΔT\\|/T", "impact time error [s]", "events", "meets"], table) + [""]
     gaps = res_by_scene.get("cradle-gaps")
     if gaps:
@@ -1273,7 +1308,8 @@ def cradles(progress, w):
 def two_boxes(progress, w):
     boxes = _two_boxes(progress, w)
     md = [
-        f"`boxes-edge-on-edge` (ε = {boxes['eps']:g}, no gravity): the edges meet at t = gap/closing speed = "
+        f"`boxes-edge-on-edge` (ε = {boxes['eps']:g}, no gravity), every run for {boxes['duration']:g} s: the edges "
+        "meet at t = gap/closing speed = "
         f"{boxes['time_closed']:.9f} s with v_rel⁻ = {boxes['v_closing']:g} m/s. wa and wb are computed here from "
         "the state just before the impact and the event's point and normal; the energy loss is compared with "
         "−(1 − ε²)(v_rel⁻)²/(2(wa + wb)), total p and L about the origin (Σ x × p + L) between the samples "
@@ -1302,7 +1338,8 @@ def two_boxes(progress, w):
 
 def flat(progress, w):
     res = _flat(progress, w)
-    md = [f"`box-flat-drop`: it lands on four corners at once at t1 = {res['t1_closed']:.9f} s with "
+    md = [f"`box-flat-drop`, every run for {res['duration']:g} s: it lands on four corners at once at "
+          f"t1 = {res['t1_closed']:.9f} s with "
           f"v⁻ = {res['v_minus_closed']:.6f} m/s. v⁻ and v⁺ of the centre of mass are the samples around the "
           "impact carried to it along the parabola; |ω| is the largest over the whole run (it should stay "
           f"at round-off). Bounds: |ω| ≤ {BOUND_FLAT_SPIN:g} rad/s, |v⁺/v⁻ + ε| ≤ {BOUND_FLAT_RATIO:g}.", ""]
@@ -1317,7 +1354,8 @@ def flat(progress, w):
 def bullet(progress, w):
     res = _bullet(progress, w)
     md = [f"`bullet-wall`: a 1 cm sphere at {res['v0']:g} m/s, a wall 1 cm thick with its near face at "
-          f"x = {res['near_face']:g} m, dt = 1e-2 s (1 m per step). Closed form: the impact at "
+          f"x = {res['near_face']:g} m, dt = 1e-2 s (1 m per step), every run for {res['duration']:g} s. Closed "
+          "form: the impact at "
           f"{res['time_closed']:g} s, then −ε v0 = {-res['eps'] * res['v0']:g} m/s. \"front\" is the "
           "sphere's leading point x + r at the samples (every step); the contact point is the event's.", ""]
     md += _table(["integrator", "impacts", "τ [s]", "\\|τ − t\\| [s]", "contact point x [m]", "max front x [m]",
@@ -1330,7 +1368,8 @@ def bullet(progress, w):
 
 def events(progress, w):
     res, rows = _events_table(progress, w)
-    md = [f"The first {len(rows)} of its {res['events']} events, as `rigid simulate {res['scene']} "
+    md = [f"The first {len(rows)} of its {res['events']} events in a run for {res['duration']:g} s, as "
+          f"`rigid simulate {res['scene']} "
           f"--integrator {res['integrator']} --events` prints them all: four corners at each landing, "
           "resolved together.", ""]
     md += _table(["#", "time [s]", "bodies (A, B)", "kind", "class", "point [m]", "normal (B→A)", "v_rel⁻ [m/s]",

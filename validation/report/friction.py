@@ -215,18 +215,23 @@ def incline_scene(tilt, yaw, mu, g, duration, dt, eps=0.5):
 
 
 class Checks:
-    """Every check of the section: (name, closed form, expected, measured, error, tolerance, verdict), and the
-    largest complementarity residual of all runs."""
+    """Every check of the section: (name, closed form, expected, measured, error, tolerance, verdict, the
+    duration of the runs it is measured on), and the largest complementarity residual of all runs.
+
+    ``duration``: s simulated by the runs the checks added next are measured on, set by the measurement before
+    it adds them (None: runs of several durations)."""
 
     def __init__(self):
         self.rows = []
         self.residuals = {}
+        self.duration = None
 
     def add(self, group, name, closed, expected, measured, error, tol, unit=""):
         """A check that holds when error ≤ tol (tol None: shown, held to nothing)."""
         ok = None if tol is None else bool(np.isfinite(error) and error <= tol)
         row = {"group": group, "check": name, "closed_form": closed, "expected": _num(expected),
-               "measured": _num(measured), "error": _num(error), "tolerance": tol, "unit": unit, "meets_bound": ok}
+               "measured": _num(measured), "error": _num(error), "tolerance": tol, "unit": unit, "meets_bound": ok,
+               "duration": _num(self.duration)}
         self.rows.append(row)
         return ok
 
@@ -296,6 +301,7 @@ def _incline(progress, w, checks, g):
            "max_across_slope": max((r["across_slope"] for r in slide), default=float("nan")),
            "max_omega": max(r["omega_max"] for r in rows),
            "colliding_events": sum(r["colliding_events"] for r in rows)}
+    checks.duration = w.incline_duration
     checks.add("incline", f"a(θ), {len(slide)} tilts with tan θ > μ", "g (sin θ − μ cos θ)", None, None,
                res["max_relative_error_slide"], TOL_ACCELERATION, "relative")
     if stick:
@@ -358,6 +364,7 @@ def _isotropy(progress, w, checks, g):
            "max_across_slope": max(r["across_slope"] for r in rows),
            "pyramid_inscribed_max": float(pyramid_ratio(tilt, mu, math.pi / 4, "inscribed") - 1.0),
            "pyramid_circumscribed_min": float(pyramid_ratio(tilt, mu, math.pi / 4, "circumscribed") - 1.0)}
+    checks.duration = w.incline_duration
     checks.add("isotropy", f"a(ψ) / a(0) − 1 over {len(rows)} yaws", "0", 0.0, None, res["max_deviation"],
                TOL_ISOTROPY, "relative")
     checks.add("isotropy", "a(0), θ = 30°", "g (sin θ − μ cos θ)", a_closed, a0, res["a0_relative_error"],
@@ -406,6 +413,7 @@ def _rolling(progress, w, checks):
     v0, r, m = float(ball.velocity[0]), float(ball.radius), float(ball.mass)
     closed = sphere_roll_closed(v0, mu, g, r, m)
     rows, curves = [], {}
+    checks.duration = float(scene.duration)
     for dt in w.roll_dts:
         progress(f"friction: sphere-roll rk4 dt={dt:g}")
         traj, timing = timed_wall(rb.simulate, scene, integrator="rk4", dt=dt)
@@ -435,7 +443,8 @@ def _rolling(progress, w, checks):
                    max(row["roll_speed_error"], row["roll_spin_error"]), TOL_ROLL_SPEED, "relative")
         checks.add("rolling", f"energy lost, dt = {dt:g} s", "m v₀²/7", closed["energy_lost"], row["energy_lost"],
                    row["energy_relative_error"], TOL_ROLL_ENERGY, "relative")
-    res = {"v0": v0, "mu": mu, "g": g, "radius": r, "mass": m, **closed, "runs": rows}
+    res = {"v0": v0, "mu": mu, "g": g, "radius": r, "mass": m, **closed, "duration": float(scene.duration),
+           "runs": rows}
 
     fig, (ax, axe) = plt.subplots(1, 2, figsize=(10, 3.6))
     t = np.linspace(0.0, float(scene.duration), 500)
@@ -478,6 +487,7 @@ def _stop(progress, w, checks):
     v0 = float(np.linalg.norm(u0))
     t_stop, d_stop = v0 / (mu * g), v0**2 / (2.0 * mu * g)
     rows, curves = [], {}
+    checks.duration = float(scene.duration)
     for name in w.stop_integrators:
         progress(f"friction: box-slide-stop {name}")
         traj, timing = timed_wall(rb.simulate, scene, integrator=name)
@@ -503,7 +513,8 @@ def _stop(progress, w, checks):
         checks.add("stop", f"stop time (stick event), {name}", "v₀/(μg)", t_stop, t_s, row["time_relative_error"],
                    TOL_STOP_TIME, "relative")
         checks.add("stop", f"motion after the stop, {name}", "0 m", 0.0, drift, drift, TOL_AFTER_STOP, "m")
-    res = {"v0": v0, "mu": mu, "g": g, "t_stop": t_stop, "distance": d_stop, "runs": rows}
+    res = {"v0": v0, "mu": mu, "g": g, "t_stop": t_stop, "distance": d_stop, "duration": float(scene.duration),
+           "runs": rows}
 
     fig, ax = plt.subplots(figsize=(8, 3.2))
     t = np.linspace(0.0, float(scene.duration), 500)
@@ -529,6 +540,7 @@ def _backspin(progress, w, checks):
     closed = backspin_closed(m, r, float(ball.velocity[0]), float(ball.angular_velocity[1]), h, mu, eps, g)
     gvec = np.asarray(scene.gravity, dtype=float)
     rows = []
+    checks.duration = float(scene.duration if w.bounce_duration is None else w.bounce_duration)
     for name in w.bounce_integrators:
         progress(f"friction: backspin-bounce {name}")
         traj, timing = timed_wall(rb.simulate, scene, integrator=name, duration=w.bounce_duration)
@@ -563,7 +575,7 @@ def _backspin(progress, w, checks):
                    closed["energy_change"], dE, row["energy_error"], TOL_BOUNCE, "relative")
         checks.add("backspin", f"second landing, {name}", "t₁ + 2εV/g", closed["t2"], second,
                    abs(second - closed["t2"]), None, "s")
-    return {"mu": mu, "eps": eps, "g": g, "h": h, **closed, "runs": rows}
+    return {"mu": mu, "eps": eps, "g": g, "h": h, **closed, "duration": checks.duration, "runs": rows}
 
 
 def _at_rest(progress, w, checks):
@@ -588,6 +600,7 @@ def _at_rest(progress, w, checks):
                          "residual": float(traj.meta["contact"]["max_residual"]), **wall_fields(timing)})
             curves[name] = (traj.t, {traj.names[i]: np.linalg.norm(traj.x[:, i] - traj.x[0, i], axis=1) for i in dynamic})
             T = float(traj.t[-1])
+            checks.duration = T
             checks.add(label, f"{scene_name}: largest displacement in {T:g} s, {name}", "0 m", 0.0,
                        rows[-1]["max_displacement"], rows[-1]["max_displacement"], tol, "m")
             checks.add(label, f"{scene_name}: energy rise, {name}", "0 J", 0.0, rows[-1]["energy_rise"],
@@ -672,6 +685,7 @@ def _tipping(progress, w, checks):
            "duration": w.tipping_duration, "runs": rows, "order": order, "t_clean": min(r["t_clean"] for r in rows),
            "order_clean": order_clean,
            "clean_differs": bool(firsts)}  # a contact event before the end: the error before it is another fit
+    checks.duration = w.tipping_duration
     for row in rows:
         at_1ms = abs(row["dt"] - 1e-3) < 1e-12
         checks.add("tipping", f"θ̇ at t = {w.tipping_duration:g} s, dt = {row['dt']:g} s", "energy curve θ̇(θ)",
@@ -1045,7 +1059,8 @@ def rolling(progress, w):
         f"m/s without spin, μ = {rol['mu']:g}. While it slides v = v₀ − μgt and ω r = (5/2)μgt; the slip "
         f"vanishes at t* = 2v₀/(7μg) = {rol['t_star']:.9f} s (after {rol['x_star']:.6f} m) and from then on it "
         f"rolls at 5v₀/7 = {rol['v_roll']:.9f} m/s, having lost m v₀²/7 = {rol['energy_lost']:.9f} J to slip. "
-        "rk4 (exact refuses it: friction exerts a torque) at two steps; the stick event is the one the step "
+        "rk4 (exact refuses it: friction exerts a torque) at two steps, each run for the scene's "
+        f"{rol['duration']:g} s; the stick event is the one the step "
         "cut at the stop (above). " + wall_note(walls),
         "",
     ]
@@ -1067,7 +1082,8 @@ def stop(progress, w):
     walls = [wall_timing(r) for r in st["runs"]]
     md = [
         f"`box-slide-stop`: launched at v₀ = {st['v0']:g} m/s on flat ground, μ = {st['mu']:g}. It decelerates at "
-        f"μg and stops at v₀/(μg) = {st['t_stop']:.9f} s after v₀²/(2μg) = {st['distance']:.9f} m, then stays. "
+        f"μg and stops at v₀/(μg) = {st['t_stop']:.9f} s after v₀²/(2μg) = {st['distance']:.9f} m, then stays; "
+        f"every run for the scene's {st['duration']:g} s. "
         "The stop time is the first stick event (four corners at once); \"after\" is the largest displacement "
         "from the final position after it; \"off course\" is |direction of travel − v₀/|v₀||. "
         + wall_note(walls),
@@ -1099,7 +1115,7 @@ def backspin(progress, w):
         f"m/s) and lands again at t₁ + 2εV/g = {b['t2']:.9f} s. Energy: ΔE = −(1 − ε²)mV²/2 − Δp_t(s⁻ + s⁺)/2 = "
         f"{b['energy_change']:.9f} J (the slip is linear in the impulse). v⁺ is the sample after the impact "
         f"carried back to it along the parabola; ΔE is the change of T + V between the samples around it; "
-        f"the run is extended to {w.bounce_duration:g} s to see the second landing. "
+        f"every run goes on for {b['duration']:g} s, past the second landing. "
         + wall_note(walls),
         "",
     ]
@@ -1247,7 +1263,8 @@ def every_check(parts):
         f"{TOL_BOUNCE:g}, residual {TOL_RESIDUAL:g} m/s, energy rise {TOL_ENERGY_ROUNDOFF:g} relative. And the "
         f"pivot's first-order error: its rate {TOL_PIVOT_RATE:g} and circle {TOL_PIVOT_CIRCLE:g} m at dt = 1e-3 s, "
         "about twice the error the velocity-level contact makes at a pivot at that step (it halves with dt, "
-        "see the tipping table). — : shown, held to nothing.",
+        "see the tipping table). — : shown, held to nothing. *duration* is the time simulated by the runs a "
+        "check is measured on (— for the residual, taken over every run of the section).",
         "",
     ]
     table = []
@@ -1255,8 +1272,10 @@ def every_check(parts):
         unit = f" {c['unit']}" if c["unit"] and c["unit"] != "relative" else ""
         table.append([c["group"], c["check"], c["closed_form"], _g(c["expected"]), _g(c["measured"]),
                       _e(c["error"]) + (" (rel.)" if c["unit"] == "relative" else unit),
-                      "—" if c["tolerance"] is None else f"{c['tolerance']:g}", _verdict(c["meets_bound"])])
-    md += _table(["group", "check", "closed form", "expected", "measured", "error", "tolerance", "meets"], table)
+                      "—" if c["tolerance"] is None else f"{c['tolerance']:g}",
+                      "—" if c.get("duration") is None else f"{c['duration']:g}", _verdict(c["meets_bound"])])
+    md += _table(["group", "check", "closed form", "expected", "measured", "error", "tolerance", "duration [s]",
+                  "meets"], table)
     failed = [c["check"] for c in rows if c["meets_bound"] is False]
     held = [c for c in rows if c["meets_bound"] is not None]
     md += ["", f"{len(held) - len(failed)} of {len(held)} checks meet their tolerance"
