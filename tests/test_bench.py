@@ -183,3 +183,27 @@ def test_bench_growth_reports_the_users_path_in_text_and_json(monkeypatch, capsy
     assert main(["bench", "--only", "growth", "--counts", "1", "2", "--repeats", "1"]) == 0
     out = capsys.readouterr().out
     assert out.index("N free boxes under gravity") < out.index("the user's path: simulate on 2 free boxes")
+
+
+def test_resting_bench_runs_mujoco_tuned_and_out_of_the_box_and_says_how_it_is_timed():
+    """Beside the tuned "mujoco euler" (the adapter's contact) the resting bench runs "mujoco defaults", MuJoCo's own
+    solref and pyramidal cone; its text says MuJoCo runs in C and that the exponent is of the whole step's cost."""
+    pytest.importorskip("mujoco")
+    result = bench.resting_growth(counts=(1, 2), repeats=1)
+    assert list(result["us_per_step"]) == ["symplectic_euler", "mujoco euler", "mujoco defaults"]
+    assert all(v > 0 for v in result["us_per_step"]["mujoco defaults"])
+    scene = bench.resting_scene(2)
+    defaults = bench._MujocoSteps(scene, bench.MUJOCO_OUT_OF_THE_BOX, 1).session.settings
+    tuned = bench._MujocoSteps(scene, "euler", 1).session.settings
+    assert defaults["cone"] == "pyramidal" and list(defaults["solref"]) == [0.02, 1.0]
+    assert tuned["cone"] == "elliptic" and defaults["integrator"] == tuned["integrator"] == "mujoco Euler"
+    text = bench.format_growth(result, "resting", per_body=True)
+    assert "mujoco defaults" in text and "mujoco.mj_step(m, d, nstep)" in text
+    assert "the cost of a whole step of all N bodies (1 + the slope of the per-body cells)" in text
+
+
+def test_effect_costs_record_the_step_and_the_time_simulated():
+    rows = bench.effect_costs(n=2, steps=5, repeats=1)
+    for row in rows:
+        assert row["dt"] == 1e-3 and row["simulated"] == pytest.approx(5e-3), row["effects"]
+    assert "5 steps of dt = 0.001 s (0.005 s simulated)" in bench.format_effect_costs(rows)

@@ -85,3 +85,112 @@ def test_a_sweep_point_of_at_most_3_s_is_timed_at_least_twice(monkeypatch, secon
 
     _, t = timing.timed_runs(run, wp.SWEEP_REPEATS, wp.SWEEP_BUDGET)
     assert (t.runs, len(done)) == (runs, calls)
+
+
+# --- the whole section, from constructed results: what each table states, and what is said once -------------------
+
+
+def _fake_sweep(scene, engines=(), methods=None, **kwargs):
+    """A sweep result of the shape ``sweep.sweep`` returns, at the steps it would run (no run)."""
+    dts = sweep.sweep_steps(scene)
+    key = "quantity_error" if "contact" in scene.effects else "orientation_error"
+    points = []
+    for method, engine, order in (("rk4", "reference", 4), ("mujoco euler", "mujoco", 1)):
+        for dt in dts:
+            p = _point(method, 1e-2 * (dt / dts[-1]) ** order, seconds=1e-3, runs=2, engine=engine, key=key, dt=dt,
+                       steps=sweep.steps_of(scene, dt))
+            if engine == "mujoco":
+                p.update(timed="C", nstep=p["steps"], loop_seconds=1e-2, loop_seconds_max=1e-2, loop_runs=1)
+            points.append(p)
+    result = {"scene": scene.name, "duration": scene.duration, "repeats": 2, "dts": dts, "points": points,
+              "tuning": {"mujoco euler": "tuned"},
+              "orders": {m: {"declared": o, "measured": float(o)} for m, o in (("rk4", 4), ("mujoco euler", 1))}}
+    if "contact" in scene.effects:
+        result.update(quantity="bottom apex 1 [m]", closed_form=0.225, contact_time=0.01)
+        result["tuning"]["mujoco defaults"] = "out of the box"
+    return result
+
+
+def _growth(labels, counts):
+    return {"counts": list(counts), "steps": [1000 // n for n in counts], "baseline": "mujoco euler",
+            "us_per_step": {m: [float(n) for n in counts] for m in labels},
+            "us_per_step_max": {m: [float(n) for n in counts] for m in labels},
+            "ratio": {m: [1.0 for _ in counts] for m in labels}, "exponent": {m: 1.0 for m in labels}}
+
+
+@pytest.fixture
+def section_text(monkeypatch):
+    """The section's markdown, every sweep, race and bench replaced by constructed results of their shapes."""
+    pytest.importorskip("mujoco")  # the bench's MuJoCo settings are read from a compiled session
+    import matplotlib.pyplot as plt
+
+    from validation import bench, race
+
+    monkeypatch.setattr(wp.sweep, "sweep", _fake_sweep)
+    monkeypatch.setattr(wp.sweep, "figure", lambda result: plt.figure())
+    monkeypatch.setattr(wp, "engine_settings", lambda scene, engines: {"mujoco euler": {"integrator": "mujoco Euler"}})
+    monkeypatch.setattr(wp, "Figure", lambda name, fig, caption: plt.close(fig))
+    euler = {"side": "mujoco", "method": "mujoco euler", "dt": 0.0025, "nstep": 8000, "seconds": 0.01,
+             "orientation_error": 7.4e-4}
+    rk4 = {"side": "mujoco", "method": "mujoco rk4", "dt": 0.01, "nstep": 1000, "seconds": 0.005, "seconds_max": 0.005,
+           "runs": 7, "orientation_error": 4.5e-9}
+    exact = {"side": "reference", "method": "exact", "seconds": 0.0015, "seconds_max": 0.0016, "runs": 7,
+             "orientation_error": 8e-13}
+    rows = [{"scene": "symmetric-top", "duration": 10.0, "output_dt": 0.01, "ours": exact, "mujoco": rk4,
+             "ratio": 0.3, "points": [euler, rk4, exact]}]
+    monkeypatch.setattr(race, "race", lambda **kwargs: rows)
+    monkeypatch.setattr(bench, "free_growth", lambda **kwargs: _growth([m for m, _, _ in bench.FREE_METHODS],
+                                                                       wp.GROWTH_COUNTS))
+    monkeypatch.setattr(bench, "resting_growth", lambda **kwargs: _growth([m for m, _, _ in bench.RESTING_METHODS],
+                                                                          wp.RESTING_COUNTS))
+    monkeypatch.setattr(bench, "effect_costs", lambda **kwargs: [
+        {"effects": label, "bodies": 10, "steps": 100, "dt": 1e-3, "simulated": 0.1, "us_per_step": 50.0,
+         "us_per_step_max": 51.0, "over_free_flight": 1.0} for label in ("free flight", "gravity")])
+    text = wp.section(lambda message: None).markdown
+    plt.close("all")
+    return text
+
+
+def _subsection(text, title):
+    return text.split(f"### {title}")[1].split("\n### ")[0]
+
+
+def test_what_the_sweeps_repeat_is_said_once_in_the_section(section_text):
+    """The C run against the Python loop, and why MuJoCo's contact time is held, are each said once, in the
+    section's opening paragraphs; each sweep refers back to them."""
+    assert section_text.count("one `mj_step` per step from Python") == 1
+    assert section_text.count("would change the contact's stiffness") == 1
+    assert section_text.count("every other setting as `rigid compare` sets it") == 1  # and 5 settings tables:
+    assert section_text.count("| mujoco euler | integrator=mujoco Euler |") == len(wp.SWEEP_SCENES)
+    assert section_text.count("each engine out of the box (every setting at its own default)") == 0
+    assert section_text.count("is that of one event-driven quantity") == 1
+    for name in ("bouncing-ball-05", "incline-slide"):
+        assert "(held, as the section's first paragraph says)" in _subsection(section_text, name)
+    for name in wp.SWEEP_SCENES:
+        assert "**C** beside the **Python loop**" in _subsection(section_text, name)
+
+
+def test_the_section_says_which_pybullet_steps_as_mujocos_euler(section_text):
+    """Only tuned pybullet steps as MuJoCo's Euler in free flight: out of the box its damping 0.04 acts there."""
+    intro = section_text.split("### ")[0]
+    assert "In free flight pybullet's step is MuJoCo's Euler" not in intro
+    assert "tuned pybullet (no damping, no velocity clamp) steps as MuJoCo's Euler to the digit" in intro
+    assert "default damping 0.04" in intro and "100 rad/s" in intro
+
+
+def test_every_bench_and_race_table_states_its_settings(section_text):
+    """The race says why it has no out-of-the-box and no pybullet row; the growth and resting benches say MuJoCo
+    is timed in C; the resting bench gives its dt, its out-of-the-box MuJoCo row and settings, and that its
+    exponent is of the whole step's cost; the effects table its steps, dt and simulated time."""
+    race_text = _subsection(section_text, "The accuracy race")
+    assert "no out-of-the-box row" in race_text and "no pybullet row" in race_text
+    assert "MuJoCo's Euler's smallest error in the race: 7.4e-04 rad" in race_text
+    growth = _subsection(section_text, "What a step costs, beside MuJoCo")
+    assert "`mujoco.mj_step(m, d, nstep)`" in growth and "timed in C" in growth
+    resting = _subsection(section_text, "Resting contact, beside MuJoCo")
+    assert "at dt = 0.001 s" in resting and "timed in C" in resting
+    assert "| mujoco defaults |" in resting and "out of the box: integrator=mujoco Euler" in resting
+    assert "cone=pyramidal" in resting and "solref=(0.02, 1)" in resting
+    assert "exponent of the step's cost" in resting and "the whole step's cost in N" in resting
+    effects = _subsection(section_text, "What each effect costs")
+    assert "100 steps of dt = 0.001 s (0.1 s simulated)" in effects

@@ -14,10 +14,12 @@ import pytest
 from validation import builtin, sweep
 from validation.cli import main
 
-# Slopes over dt = 4, 2, 1 × 1 ms on 0.5 s of the spinning projectile: the largest steps are not yet in the
-# asymptotic range (|ω| dt up to 0.03), measured 0.85–0.88 for the first-order methods, 3.5–3.6 for RK4-type
-# ones and 1.74 for splitting over 2 s; 0.6 allows that and still tells order 1 from 2 from 4.
-TOL_ORDER = 0.6
+# Slopes over the steps taken, 3.33, 2, 1 ms, on 0.5 s of the spinning projectile: measured 1.00–1.01 for the
+# first-order methods, 4.00–4.01 for the RK4-type ones and 2.00 for splitting (over 2 s: 0.98–1.01, 4.00–4.12,
+# 2.00). Fitted against the nominal 4, 2, 1 ms they were 0.85–0.88, 3.47–3.57 and 1.74, which 0.6 let pass as
+# "the largest steps are not yet asymptotic"; 0.15 fails them and still allows rk4_body's 4.12.
+TOL_ORDER = 0.15
+TOL_ORDER_CONTACT = 0.6  # the lecture's Euler on a drop: the apex is an event's error (measured 1.00 over 2, 1 ms)
 
 
 def test_fitted_order_is_the_slope_and_ignores_the_noise_floor():
@@ -50,8 +52,9 @@ def test_sweep_points_and_orders_of_the_spinning_projectile():
     # exact is a point, measured against the independent referee (not against itself, which would give 0)
     (exact,) = by.pop("exact")
     assert exact["error_against"] == "referee" and 0.0 < exact["orientation_error"] < TOL_EXACT_VS_REFEREE
-    for name, o in result["orders"].items():
+    for name, o in result["orders"].items():  # fitted against the steps taken: the declared orders, no note
         assert abs(o["measured"] - o["declared"]) < TOL_ORDER, (name, o)
+        assert sweep.order_note(result, name) == "", name
     # smaller steps, smaller errors, for every fixed-step method
     for name, pts in by.items():
         if "dt" in pts[0]:
@@ -82,7 +85,7 @@ def test_contact_sweep_holds_each_method_against_the_closed_form():
     err = {(p["method"], p.get("dt")): p["quantity_error"] for p in result["points"]}
     assert err[("exact", None)] < TOL_DROP_APEX and err[("rk4", 1e-3)] < TOL_DROP_APEX
     assert err[("euler", 1e-3)] > 1e-3 and err[("euler", 2e-3)] > err[("euler", 1e-3)]
-    assert abs(result["orders"]["euler"]["measured"] - 1.0) < TOL_ORDER
+    assert abs(result["orders"]["euler"]["measured"] - 1.0) < TOL_ORDER_CONTACT
     assert "bottom apex 1" in sweep.format_table(result)
     # each point keeps its signed error (which side of the closed form), the error its magnitude
     for p in result["points"]:
@@ -165,8 +168,9 @@ def test_an_order_short_of_the_declared_one_says_why():
 
 def test_a_step_that_does_not_divide_the_output_interval_is_named_with_the_steps_it_took():
     """dt = 4 ms does not divide the projectile's 10 ms output interval: the sweep (as the adapter) splits each
-    interval into the fewest equal steps no longer than dt, 3 of 3.33 ms, so its "dt = 0.004" point is 3 steps per
-    interval, and the report names it so. This is why the race (10 ms halved: 5 ms, 2.5 ms) and the sweep name
+    interval into the fewest equal steps no longer than dt, 3 of 3.33 ms, so the point asked for 4 ms is the point
+    at dt = 3.33 ms, 3 steps per interval, and the report names it so (it was "dt = 0.004: … steps of 3.33 ms",
+    and its order was fitted against 4 ms). This is why the race (10 ms halved: 5 ms, 2.5 ms) and the sweep name
     different MuJoCo steps on the same scene."""
     pytest.importorskip("mujoco")
     from validation.report import work_precision as wp
@@ -174,10 +178,11 @@ def test_a_step_that_does_not_divide_the_output_interval_is_named_with_the_steps
     scene = builtin.resolve("spinning-projectile").replace(duration=0.1)
     result = sweep.sweep(scene, engines=("mujoco",), factors=(4.0, 2.0), rtols=(), repeats=1, methods=())
     intervals = round(scene.duration / scene.output_dt)
+    assert result["dts"] == [scene.output_dt / 3, 2 * scene.dt]
     by_dt = {p["dt"]: p for p in result["points"] if p["method"] == "mujoco rk4"}
-    assert by_dt[4 * scene.dt]["nstep"] == 3 * intervals  # ceil(10 ms / 4 ms) = 3 equal steps per interval
+    assert by_dt[scene.output_dt / 3]["nstep"] == by_dt[scene.output_dt / 3]["steps"] == 3 * intervals
     assert by_dt[2 * scene.dt]["nstep"] == 5 * intervals  # 2 ms divides 10 ms: steps of dt itself
-    assert wp._where(by_dt[4 * scene.dt], scene.duration) == f"dt = 0.004: {3 * intervals} steps of 3.33 ms"
+    assert wp._where(by_dt[scene.output_dt / 3], scene.duration) == "dt = 0.00333"
     assert wp._where(by_dt[2 * scene.dt], scene.duration) == "dt = 0.002"
 
 

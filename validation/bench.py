@@ -6,11 +6,14 @@ as N grows; the benchmark prints both and their ratio. Wall-clock figures belong
 
 * ``bench``: µs per step of every fixed-step integrator, 1 and 64 tumbling bodies (no forces).
 * ``free_growth``: µs per step for N = 1 … 10000 free boxes under gravity, every fixed-step integrator and
-  MuJoCo's ``mj_step`` on the same bodies in the same run (rounds interleaved, so a slow spell of the
-  machine hits both), the ratio to ``mj_step`` and the fitted exponent of cost in N.
+  MuJoCo's ``mj_step`` (in C: one ``mj_step(m, d, nstep)`` per timed run) on the same bodies in the same run
+  (rounds interleaved, so a slow spell of the machine hits both), the ratio to ``mj_step`` and the fitted exponent
+  of cost in N.
 * ``simulate_path``: the user's path beside that bare step: ``simulate`` on 1000 free boxes (500 steps), split
   into its set-up and its loop (``integrators.march``, the recorded samples, the checks), and over ``mj_step``.
-* ``resting_growth``: the same for N spheres resting on a plane (contact declared), per body-step.
+* ``resting_growth``: the same for N spheres resting on a plane (contact declared), per body-step, beside MuJoCo
+  tuned ("mujoco euler": the adapter's contact) and out of the box ("mujoco defaults"); the exponent is that of
+  the whole step's cost, as in ``free_growth``.
 * ``contact_overhead``: what declaring "contact" costs while every body is apart.
 * ``contact_scale``: piles of 4 … 72 boxes, a tower of 10 cubes, a row of 100 boxes and mixed spheres and
   boxes (``validation.piles``), ours (each run bounded in wall time, in a child process) beside MuJoCo and
@@ -33,6 +36,7 @@ from reference.integrators import INTEGRATORS, integrate
 from reference.state import State
 
 from . import piles
+from .engines.mujoco_adapter import MUJOCO_DEFAULT_INTEGRATOR, MUJOCO_DEFAULTS
 from .timing import LONG_RUN, interleaved_min, interleaved_runs, timed_min
 
 BODY_COUNTS = (1, 64)
@@ -228,16 +232,18 @@ def _reference_runner(scene, integrator, steps):
 
 
 class _MujocoSteps:
-    """A callable that takes ``steps`` mj_steps (in C, one call) on the compiled scene (``session``)."""
+    """A callable that takes ``steps`` mj_steps (in C, one call: ``mujoco.mj_step(m, d, nstep)``) on the compiled
+    scene (``session``). ``options``: an integrator name (every other setting at the adapter's, the tuned contact),
+    or the adapter's options {"integrator", "settings"} (``MUJOCO_OUT_OF_THE_BOX``: MuJoCo's own defaults)."""
 
-    def __init__(self, scene, integrator, steps):
+    def __init__(self, scene, options, steps):
         import mujoco
 
         from .engines import mujoco_adapter
 
+        options = {"integrator": options} if isinstance(options, str) else options
         self._mj_step = mujoco.mj_step
-        self.session = mujoco_adapter.Session(scene, scene.model(), scene.initial_state(), dt=scene.dt,
-                                              integrator=integrator)
+        self.session = mujoco_adapter.Session(scene, scene.model(), scene.initial_state(), dt=scene.dt, **options)
         self.steps = steps
 
     def __call__(self):
@@ -281,7 +287,12 @@ def growth(make_scene, methods, counts, repeats=GROWTH_REPEATS, progress=None, b
 
 FREE_METHODS = [(name, "reference", name) for name, it in INTEGRATORS.items() if it.fixed_step]
 FREE_METHODS += [("mujoco euler", "mujoco", "euler"), ("mujoco rk4", "mujoco", "rk4")]
-RESTING_METHODS = [("symplectic_euler", "reference", "symplectic_euler"), ("mujoco euler", "mujoco", "euler")]
+# MuJoCo out of the box, as ``compare.OUT_OF_THE_BOX``'s "mujoco defaults": its own solref, solimp, pyramidal cone,
+# solver tolerance (the resting bench's row beside the tuned "mujoco euler"; in free flight it is "mujoco euler"
+# bit for bit, its settings acting on contacts only, so the free bench has no such row)
+MUJOCO_OUT_OF_THE_BOX = {"integrator": MUJOCO_DEFAULT_INTEGRATOR, "settings": dict(MUJOCO_DEFAULTS)}
+RESTING_METHODS = [("symplectic_euler", "reference", "symplectic_euler"), ("mujoco euler", "mujoco", "euler"),
+                   ("mujoco defaults", "mujoco", MUJOCO_OUT_OF_THE_BOX)]
 
 
 def free_growth(counts=GROWTH_COUNTS, repeats=GROWTH_REPEATS, progress=None):
@@ -291,8 +302,9 @@ def free_growth(counts=GROWTH_COUNTS, repeats=GROWTH_REPEATS, progress=None):
 
 
 def resting_growth(counts=RESTING_COUNTS, repeats=GROWTH_REPEATS, progress=None, shape="sphere"):
-    """``growth`` of N spheres (or cubes: ``shape="box"``) resting on a plane (``resting_scene``), per
-    body-step, against MuJoCo."""
+    """``growth`` of N spheres (or cubes: ``shape="box"``) resting on a plane (``resting_scene``) against MuJoCo
+    tuned and out of the box (``RESTING_METHODS``). Its "us_per_step" is of the whole step, as ``free_growth``'s
+    (a table per body-step divides by N), and so is its exponent."""
     result = growth(lambda n: resting_scene(n, shape=shape), RESTING_METHODS, counts, repeats, progress,
                     budget=RESTING_BUDGET)
     return _with_ratios(result, "mujoco euler")
@@ -317,8 +329,10 @@ def format_growth(result, title, per_body=False):
             v = v / n if per_body else v
             cells.append(f"{v:>10.{2 if per_body else 1}f} ({r:>5.2f}×)")
         lines.append(f"{label:<18}" + "".join(f"{c:>20}" for c in cells) + f"{result['exponent'][label]:>10.2f}")
-    lines.append(f"(exponent: slope of log cost over log N from N = 100 up; steps per run: "
-                 f"{', '.join(map(str, result['steps']))})")
+    lines.append("(exponent: slope of log cost over log N from N = 100 up, the cost of a whole step of all N bodies"
+                 + (" (1 + the slope of the per-body cells)" if per_body else "")
+                 + f"; steps per run: {', '.join(map(str, result['steps']))}; MuJoCo timed in C, one "
+                 "mujoco.mj_step(m, d, nstep) call per run)")
     return "\n".join(lines)
 
 
@@ -452,13 +466,15 @@ def effect_costs(n=EFFECT_BODIES, steps=100, repeats=GROWTH_REPEATS, progress=No
             for label, s in scenes}
     timed = interleaved_runs(runs, repeats, progress and (lambda what: progress(f"effect cost: {what}")))
     free = timed["free flight"].min
-    return [{"effects": label, "bodies": n, "integrator": EFFECT_INTEGRATOR, "steps": steps,
+    return [{"effects": label, "bodies": n, "integrator": EFFECT_INTEGRATOR, "steps": steps, "dt": s.dt,
+             "simulated": steps * s.dt,  # s
              "us_per_step": timed[label].min / steps * 1e6, "us_per_step_max": timed[label].max / steps * 1e6,
-             "over_free_flight": timed[label].min / free} for label, _ in scenes]
+             "over_free_flight": timed[label].min / free} for label, s in scenes]
 
 
 def format_effect_costs(rows):
-    lines = [f"what each effect costs: {rows[0]['bodies']} spheres, {rows[0]['integrator']}, through simulate",
+    lines = [f"what each effect costs: {rows[0]['bodies']} spheres, {rows[0]['integrator']}, through simulate, "
+             f"{rows[0]['steps']} steps of dt = {rows[0]['dt']:g} s ({rows[0]['simulated']:g} s simulated)",
              f"{'effects':<58}{'µs/step':>10}{'× free flight':>15}"]
     for r in rows:
         lines.append(f"{r['effects']:<58}{r['us_per_step']:>10.1f}{r['over_free_flight']:>14.2f}×")

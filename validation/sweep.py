@@ -15,7 +15,10 @@ points are one ``stepSimulation`` (C) per step from Python (``timed = "python lo
 against the exact motion
 (``reference`` ``exact``): the largest orientation angle over all output samples, and the largest relative
 energy error |E(t)/E(0) − 1| (T + V). The **measured order** of a fixed-step method is the least-squares slope
-of log error against log dt over its points above ``NOISE_FLOOR``, printed beside the declared one, and where it
+of log error against log dt over its points above ``NOISE_FLOOR``, dt being the step each run took
+(``step_taken``: the output interval split into equal steps no longer than the dt asked, as the reference and both
+engines split it; every point records it as ``dt`` and its number of steps as ``steps``), printed beside the
+declared one, and where it
 falls short of the declared one or lies well above it (``ORDER_SLACK``, ``ORDER_ABOVE``) ``order_note`` says why
 from the points' own slopes.
 
@@ -30,7 +33,7 @@ duration τ (``mujoco_adapter``), by default τ = 10 dt: swept over dt, that wou
 every point, so the error would mix the step's error with a different contact model per step. The sweep passes
 ``settings={"contact_time": τ}`` with τ = ``CONTACT_STEPS`` × the scene's own dt (``held_contact_time``) to every
 tuned MuJoCo configuration on a contact scene: the point at the scene's own step is the ``rigid compare`` row,
-and the coarser steps resolve the same contact with fewer steps (4 ms steps: 2.5 per contact of 10 ms).
+and the coarser steps resolve the same contact with fewer steps (3.33 ms steps: 3 per contact of 10 ms).
 
 **Out-of-the-box rows**: each engine as a user gets it (``compare.OUT_OF_THE_BOX``) beside the tuned
 configurations. "mujoco defaults" only on contact scenes: in free flight its settings (solref, solimp, cone,
@@ -50,20 +53,25 @@ from reference.integrators import INTEGRATORS
 from .timing import timed_runs
 
 __all__ = ["sweep", "format_table", "fitted_order", "MujocoCRun", "STEP_FACTORS", "RTOLS", "NOISE_FLOOR",
-           "held_contact_time", "engine_configurations", "order_note", "undrawn"]
+           "held_contact_time", "engine_configurations", "order_note", "undrawn", "step_taken", "steps_of",
+           "sweep_steps"]
 
-STEP_FACTORS = (4.0, 2.0, 1.0)  # dt = factor × the scene's dt: up to the scene's own step, never finer (cost)
+# dt asked = factor × the scene's dt: up to the scene's own step, never finer (cost). The step run is
+# ``step_taken`` of it: on the built-ins' 10 ms output interval 4 ms becomes 3 steps of 3.33 ms (the sweep's steps
+# are 3.33, 2 and 1 ms, ``sweep_steps``), the same runs and cost as at "4 ms", named and fitted at the step taken.
+STEP_FACTORS = (4.0, 2.0, 1.0)
 RTOLS = (1e-4, 1e-6, 1e-8, 1e-10)  # adaptive's points (atol = rtol/100)
 C_REPEATS = 5  # timed runs of a MuJoCo C run at least: each takes milliseconds, where the machine's jitter is large
 NOISE_FLOOR = 1e-12  # rad: errors below it are round-off amplified by the motion, not the method's error
-# A measured order this far or more below the declared one gets a reason (``order_note``): over three steps a
-# factor 2 apart the first-order methods on the stable spin and the spinning projectile fit 0.80–0.95 (the
-# committed report's sweeps), first order as declared; 0.25 lets them pass without a comment.
+# A measured order this far or more below the declared one gets a reason (``order_note``): fitted against the
+# steps taken (3.33, 2, 1 ms) the first-order engine methods and the projectile's Euler methods fit 0.92–1.09 (the
+# committed report's errors; against the nominal 4, 2, 1 ms they fitted 0.80–0.95), first order as declared; 0.25
+# lets them pass without a comment.
 ORDER_SLACK = 0.25
-# A measured order this far or more above the declared one would be read as the next order up (3.61 for a
-# first-order Euler: "fourth order"), so it gets a reason too (``order_note``). The committed report's fourth-order
-# rk4 on the racket fits 4.34 (slopes 3.69, then 5.00: pre-asymptotic near the separatrix), symplectic Euler on the
-# stable spin 1.20: fits of the declared order, left without a comment.
+# A measured order this far or more above the declared one would be read as the next order up (4.27 for the
+# first-order mujoco euler on the incline: "fourth order"), so it gets a reason too (``order_note``). Symplectic
+# Euler on the stable spin fits 1.38 against the steps taken (the committed report's errors): a fit of the declared
+# order, left without a comment; the racket's rk4 fits 5.0 there (near the separatrix), which gets one.
 ORDER_ABOVE = 0.5
 EXACT_FLOOR_FACTOR = 10.0  # an error within this factor of exact's own (against the referee) is at its floor
 
@@ -133,6 +141,39 @@ class MujocoCRun:
         return self.session.state()
 
 
+def step_taken(scene, dt):
+    """s: the step a run of ``scene`` asked for step ``dt`` takes, the reference's ``simulate`` and both engines'
+    adapters alike: each output interval split into the fewest equal steps no longer than dt
+    (``integrators.output_steps``), h = interval / ⌈interval / dt⌉. A dt that does not divide the output interval
+    is not the step run: 4 ms on a 10 ms interval is 3 steps of 3.33 ms. (The longest of them where the intervals
+    differ, a shorter last one.)"""
+    from reference.simulate import sampling
+
+    grid = sampling(scene, dt, None)
+    h = np.diff(grid.t) / grid.steps
+    i = int(np.argmax(h))
+    for clean in (float(dt), grid.output_dt / int(grid.steps[i])):  # the output times' ulps off: 1 ms, not 1 ms + ulp
+        if math.isclose(h[i], clean, rel_tol=1e-9):
+            return clean
+    return float(h[i])
+
+
+def steps_of(scene, dt):
+    """The number of steps a run of ``scene`` at ``dt`` takes over its duration (the output intervals' sum)."""
+    from reference.simulate import sampling
+
+    return int(sampling(scene, dt, None).steps.sum())
+
+
+def sweep_steps(scene, factors=None):
+    """The steps a sweep of ``scene`` runs, largest first, each once: ``step_taken`` of factor × scene.dt for each
+    of ``factors`` (default ``STEP_FACTORS``). Every point is run, labelled and fitted at its step as taken, so that
+    the measured order is the slope against the step the method took (fitted against the nominal 4, 2, 1 ms, exact
+    fourth-order errors at 3.33, 2, 1 ms give 3.47, second order 1.74, first 0.87)."""
+    factors = STEP_FACTORS if factors is None else factors
+    return sorted({step_taken(scene, f * scene.dt) for f in factors}, reverse=True)
+
+
 def held_contact_time(scene):
     """τ, s: the MuJoCo contact time every point of a sweep of ``scene`` uses, ``CONTACT_STEPS`` × the scene's
     own dt (the contact ``rigid compare`` gives MuJoCo at that step); None for a scene without contact."""
@@ -168,8 +209,9 @@ def engine_configurations(scene, engines):
 
 def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repeats=2, progress=None, methods=None,
           budget=math.inf):
-    """Every reference integrator (fixed-step ones at dt = factor × scene.dt, ``adaptive`` at each rtol in free
-    flight) and every engine configuration of ``engines`` at the same steps, against the exact answer.
+    """Every reference integrator (fixed-step ones at each step of ``sweep_steps``: factor × scene.dt as the runs
+    take it, ``adaptive`` at each rtol in free flight) and every engine configuration of ``engines`` at the same
+    steps, against the exact answer.
 
     Free flight: the errors are the orientation angle and relative energy against ``exact``, and ``exact`` is a
     point of its own, its angle against the independent ``referee`` (and "error_against": "referee"). A built-in contact
@@ -177,7 +219,8 @@ def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repea
     (a drop's first apex, an incline's acceleration, a resting box's drift), and ``exact`` (event-driven) is a
     point of its own.
 
-    Returns {"scene", "dts", "points": [{method, engine, dt | rtol, seconds, errors…}], "orders": {method:
+    Returns {"scene", "dts" (the steps taken, s), "points": [{method, engine, dt (the step taken) and steps |
+    rtol, seconds, errors…}], "orders": {method:
     {"declared", "measured"}}, "tuning": {configuration: "tuned" | "out of the box"}} (contact: also "quantity",
     "closed_form", and with MuJoCo "contact_time", s: the τ held at every step). ``methods``: the fixed-step reference
     integrators to sweep (default all). ``budget``: seconds a point's timed runs may take (``timing.timed_runs``:
@@ -241,7 +284,8 @@ def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repea
         points.append(p)
         return points[-1][main_error]
 
-    dts = [f * scene.dt for f in factors]
+    dts = sweep_steps(scene, factors)  # the steps the runs take (``step_taken``), not factor × dt
+    steps = {dt: steps_of(scene, dt) for dt in dts}  # steps per run at each dt, every point's "steps"
     runs = [(name, "reference", {"integrator": name}, it.order) for name, it in INTEGRATORS.items()
             if it.fixed_step and (methods is None or name in methods)]
     configurations = engine_configurations(scene, engines)
@@ -274,7 +318,8 @@ def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repea
         for dt in dts:
             say(f"{scene.name}: {label} dt={dt:g}")
             c_run = (lambda: MujocoCRun(scene, dt, **options)) if engine == "mujoco" else None
-            errs.append(point(label, engine, lambda: adapters.run(scene, engine, dt=dt, **options), c_run, dt=dt))
+            errs.append(point(label, engine, lambda: adapters.run(scene, engine, dt=dt, **options), c_run, dt=dt,
+                              steps=steps[dt]))
         orders[label] = {"declared": declared, "measured": fitted_order(dts, errs, floor=floor)}
     result.update(dts=dts, points=points, orders=orders)
     return result
@@ -341,21 +386,22 @@ def _above_note(result, pts, key, declared):
     if not pairs:
         return ""
     slopes = [s for _, _, s in pairs]
-    steps = ", ".join(f"{p['dt'] * 1e3:g}" for p in pts)
+    steps = ", ".join(f"{p['dt'] * 1e3:.3g}" for p in pts)
     text = (f"slope{'s' if len(slopes) > 1 else ''} {', then '.join(f'{s:.2f}' for s in slopes)} between "
             f"successive steps ({steps} ms)")
     coarse, fine, _ = max(pairs, key=lambda pair: pair[2])
     r, k = coarse["dt"] / fine["dt"], coarse[key] / fine[key]
-    text += (f": from dt = {coarse['dt']:g} to {fine['dt']:g} s the error falls {k:.0f}×, where an order-{declared} "
+    text += (f": from dt = {coarse['dt']:.3g} to {fine['dt']:.3g} s the error falls {k:.0f}×, where an "
+             f"order-{declared} "
              f"error falls {r ** declared:.0f}×")
     if min(slopes) < declared + ORDER_ABOVE:  # one steep fall among slopes of the declared order: a cancellation
-        text += (f", so the error at {fine['dt']:g} s ({fine[key]:.1e} {unit}".rstrip() + ") is a near-cancellation "
+        text += (f", so the error at {fine['dt']:.3g} s ({fine[key]:.1e} {unit}".rstrip() + ") is a near-cancellation "
                  "at that step (the error passing close to zero there), not a higher order")
     else:
         text += ", at every step: what falls is not the method's truncation error"
     signed = [p.get("quantity_signed") for p in pts]
     if all(v is not None and v == v for v in signed):
-        flips = [f"{a['dt']:g} and {b['dt']:g} s" for a, b, u, v in zip(pts, pts[1:], signed, signed[1:])
+        flips = [f"{a['dt']:.3g} and {b['dt']:.3g} s" for a, b, u, v in zip(pts, pts[1:], signed, signed[1:])
                  if (u > 0) != (v > 0)]
         text += (f" (signed errors {', '.join(f'{v:+.1e}' for v in signed)}"
                  + (f": it changes sign between {'; '.join(flips)})" if flips else ")"))
@@ -412,7 +458,8 @@ def format_table(result):
                          + (f"{err:>14.3e}" if err is not None and err == err else f"{'not seen':>14}")
                          + f"  {spread(p)}")
         lines += _held_lines(result)
-        lines.append("orders (slope of log error over log dt, where the error is not round-off):")
+        lines.append("orders (slope of log error over log dt, dt the step each run took, where the error is not "
+                     "round-off):")
         for name, o in result["orders"].items():
             m, note = o["measured"], order_note(result, name)
             lines.append(f"  {name:<22} declared (free flight) {o['declared']}, measured "
@@ -432,7 +479,7 @@ def format_table(result):
     lines += _held_lines(result)
     if any(p.get("error_against") == "referee" for p in result["points"]):
         lines.append("exact: its orientation error against an independent solve of Euler's equations (referee)")
-    lines.append("orders (slope of log error over log dt, points above the noise floor "
+    lines.append("orders (slope of log error over log dt, dt the step each run took, points above the noise floor "
                  f"{NOISE_FLOOR:g} rad):")
     for name, o in result["orders"].items():
         m, note = o["measured"], order_note(result, name)

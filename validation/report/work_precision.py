@@ -5,7 +5,7 @@
                orders, and a paragraph saying what it shows
     race       ``validation.race``: who reaches 1e-6 rad first on the torque-free scenes (MuJoCo in its C rollout)
     growth     ``validation.bench.free_growth``: µs per step for N free boxes beside ``mj_step``, the exponent
-    resting    ``validation.bench.resting_growth``: N spheres resting on a plane beside MuJoCo
+    resting    ``validation.bench.resting_growth``: N spheres resting on a plane beside MuJoCo tuned and out of the box
     effects    ``validation.bench.effect_costs``: the same bodies with and without each effect
 
 Timings are wall-clock on the machine that made the report (the section says which: ``timing.machine``, also in
@@ -13,9 +13,10 @@ Timings are wall-clock on the machine that made the report (the section says whi
 timed in C (``sweep.MujocoCRun``: ``mj_step(m, d, nstep)``; the race: ``mujoco.rollout``). The ratios,
 measured side by side in one run, are what carries over to another machine.
 
-Every timing table says what was simulated (duration, steps; a sweep point whose dt does not divide the output
-interval is named with the steps it took, ``_where``) and with which engine settings (``engine_settings``: read
-from the compiled model's session; the race's from its own sessions; the bench's from ``_bench_settings``).
+Every timing table says what was simulated (duration, steps, dt; a sweep point's dt is the step its run took,
+``sweep.step_taken``, named so by ``_where``, and its order is fitted against it) and with which engine settings
+(``engine_settings``: read from the compiled model's session; the race's from its own sessions; the bench's from
+``_bench_settings``).
 ``race_and_sweep`` says, from their numbers, why the race and a sweep may name different MuJoCo steps on one
 scene: they try different steps, with the same error measure and the same C step (both timings per step given).
 The bench tables show their spread where ``validation.bench`` records it (``us_per_step_max``), else say it
@@ -66,9 +67,32 @@ def swept_methods(scene):
     return METHODS.get(scene.name) or tuple(name for name, it in INTEGRATORS.items() if it.fixed_step)
 
 
+def steps_sentence(scenes):
+    """The steps the sweeps run, as the runs take them (``sweep.sweep_steps``): the factors of
+    ``sweep.STEP_FACTORS`` × the scene's dt, each output interval split into the fewest equal steps no longer than
+    that, so "4 ms" on a 10 ms interval is run, labelled and fitted as 3.33 ms."""
+    groups = {}
+    for scene in scenes:
+        key = (scene.dt, scene.output_dt, tuple(float(f"{h:.9g}") for h in sweep.sweep_steps(scene)))  # ulps apart
+        groups.setdefault(key, []).append(scene.name)
+    factors = ", ".join(f"{f:g}" for f in sweep.STEP_FACTORS)
+    parts = []
+    for (dt, output_dt, steps), names in groups.items():
+        ms = ", ".join(f"{h * 1e3:.3g}" for h in steps)
+        asked = [f * dt for f in sweep.STEP_FACTORS]
+        off = [(a, h) for a, h in zip(asked, steps) if not math.isclose(a, h, rel_tol=1e-9)]
+        why = "; ".join(f"{a * 1e3:g} ms does not divide the {output_dt * 1e3:g} ms output interval, so each interval "
+                        f"is {round(output_dt / h)} steps of {h * 1e3:.3g} ms" for a, h in off)
+        parts.append(f"{ms} ms" + (f" on {', '.join(names)}" if len(groups) > 1 else "")
+                     + f" ({factors} × the scene's {dt * 1e3:g} ms step as the runs take it"
+                     + (f": {why}, in our runs and the engines' alike" if why else "") + ")")
+    return ("The fixed-step points run at steps of " + "; ".join(parts) + ": every point is labelled, and every "
+            "order fitted, at the step it took")
+
+
 def swept_sentence(scenes):
-    """The section's first sentence: which reference integrators run at 4, 2 and 1 × the step on which scenes,
-    and why any fixed-step one is left out (from ``swept_methods``)."""
+    """The section's first sentence: which reference integrators run at the sweep's steps on which scenes, and why
+    any fixed-step one is left out (from ``swept_methods``)."""
     every = tuple(name for name, it in INTEGRATORS.items() if it.fixed_step)
     groups = {}
     for scene in scenes:
@@ -86,12 +110,13 @@ def swept_sentence(scenes):
             why = "; ".join(WHY_LEFT_OUT[s.name] for s in group if s.name in WHY_LEFT_OUT)
             parts.append(f"on {names} all but {' and '.join(out)} ({', '.join(methods)}"
                          + (f"; {' and '.join(out)} is left out {why}" if why else "") + ")")
-    return ("The reference's fixed-step integrators run at 4, 2 and 1 × the scene's step: "
+    return ("The reference's fixed-step integrators run at the sweep's steps (below): "
             + "; ".join(parts) + " (`rigid sweep SCENE` runs every one on every scene)")
 
 
-# In free flight pybullet's step is MuJoCo's semi-implicit Euler to the digit (the sweeps show it, and the
-# engines section): the report sweeps pybullet where the two differ, on the contact scenes.
+# In free flight tuned pybullet's step (no damping, no velocity clamp) is MuJoCo's semi-implicit Euler to the digit
+# (the sweeps show it, and the engines section), and pybullet out of the box adds its damping 0.04, an error of the
+# model that no step removes: the report sweeps pybullet where it differs from MuJoCo, on the contact scenes.
 FREE_FLIGHT_ENGINES = ("mujoco",)
 TARGET = race.RACE_TARGET
 RACE_SCENES = race.RACE_SCENES
@@ -112,11 +137,11 @@ def _fastest(points, key, target, engine=None):
 
 
 def _where(p, duration=None):
-    """"dt = 0.002", or for a point whose steps are not of dt (the output interval split into equal steps <= dt),
-    "dt = 0.004: 6000 steps of 3.33 ms"; "rtol = 1e-08"; "closed form"."""
+    """"dt = 0.002" (a sweep's dt is the step the run took, ``sweep.step_taken``: "dt = 0.00333"), or for a point
+    whose steps are not all of its dt, "dt = 0.004: 6000 steps of 3.33 ms"; "rtol = 1e-08"; "closed form"."""
     if not p.get("dt"):
         return f"rtol = {p['rtol']:g}" if p.get("rtol") else "closed form"
-    where = f"dt = {p['dt']:g}"
+    where = f"dt = {p['dt']:.3g}"
     if duration and p.get("nstep"):
         h = duration / p["nstep"]
         if not math.isclose(h, p["dt"], rel_tol=1e-9):
@@ -148,13 +173,24 @@ def engine_settings(scene, engines):
     return out
 
 
-def _bench_settings(scene, integrator):
-    """What ``validation.bench`` runs MuJoCo with on ``scene``: the adapter's session at the scene's dt with
-    ``integrator`` and every other setting at the adapter's default (``bench._MujocoSteps``)."""
-    from ..engines import mujoco_adapter
-
-    session = mujoco_adapter.Session(scene, scene.model(), scene.initial_state(), dt=scene.dt, integrator=integrator)
+def _bench_settings(scene, options):
+    """What ``validation.bench`` runs MuJoCo with on ``scene``, read from the session it compiles
+    (``bench._MujocoSteps``): at the scene's dt with ``options``, an integrator name (every other setting at the
+    adapter's default) or the adapter's options (``bench.MUJOCO_OUT_OF_THE_BOX``)."""
+    session = bench._MujocoSteps(scene, options, 1).session
     return ", ".join(f"{k}={_value(v)}" for k, v in mujoco_settings(session).items())
+
+
+def race_left_out(rows):
+    """Why the race has no out-of-the-box row and no pybullet row, one sentence from its own points."""
+    euler = [p["orientation_error"] for r in rows for p in r.get("points", [])
+             if p.get("method") == "mujoco euler" and p.get("orientation_error") is not None]
+    best = f" (MuJoCo's Euler's smallest error in the race: {min(euler):.1e} rad)" if euler else ""
+    return ("The race has no out-of-the-box row, as in free flight MuJoCo out of the box is `mujoco euler` bit for "
+            "bit (its settings act on contacts only), which the race already runs, and no pybullet row, as tuned "
+            "pybullet steps as that same first-order Euler in free flight, which is nowhere near "
+            f"{TARGET:g} rad at the race's steps{best}, and pybullet out of the box adds a damping of 0.04 that no "
+            "step removes.")
 
 
 def _value(v):
@@ -169,9 +205,8 @@ def _settings_table(settings):
         return []
     rows = [[label, ", ".join(f"{k}={_value(v)}" for k, v in values.items()) or "the adapter's defaults"]
             for label, values in settings.items()]
-    return ["Each engine configuration's settings at the scene's step (MuJoCo: as its compiled model ran them, from "
-            "the session the sweep times; pybullet: the options the sweep passes, every other setting as "
-            "`rigid compare` sets it, listed in the section \"Contact scenes in MuJoCo and pybullet\"):", "",
+    return ["Each engine configuration's settings at the scene's step (how they are read: \"How each side is "
+            "timed\" above):", "",
             *md_table(["configuration", "settings"], rows), ""]
 
 
@@ -190,11 +225,8 @@ def _timing_table(result):
              timing.format_seconds(sweep.timing_of(p)), timing.format_seconds(sweep.timing_of(p, "loop_")),
              f"{p['loop_seconds'] / p['seconds']:.0f}×"]
             for p in pts]
-    return ["MuJoCo at the scene's step, the two ways it was timed: **C** is `mujoco.mj_step(m, d, nstep)` on the "
-            "compiled model over the same steps, no state read (the diagram's time); **Python loop** is the "
-            "adapter's session (`validation.engines.run`), one `mj_step` per step from Python and every output "
-            "state read and converted (what the errors were measured on; the C run ends in the same state, bit "
-            "for bit).", "",
+    return ["MuJoCo at the scene's step, **C** beside the **Python loop** of the adapter (the two are described "
+            "under \"How each side is timed\" above):", "",
             *md_table(["configuration", "dt [s]", "steps", "simulated [s]", "C: mj_step × nstep",
                        "Python loop of the adapter", "loop / C"], rows), ""]
 
@@ -259,19 +291,9 @@ def _paragraph(result):
     if left_out:
         text.append(f"{', '.join(left_out)} never showed {result.get('quantity', 'the quantity').replace('_', ' ')} "
                     "at any step (no bounce clear of the plane, or no such event): not drawn.")
-    if result.get("contact_time"):
-        text.append(f"MuJoCo's tuned rows hold their contact time at τ = {result['contact_time'] * 1e3:g} ms at "
-                    f"every step ({CONTACT_STEPS} × the scene's own dt, the contact of `rigid compare` at that "
-                    "step): with the "
-                    f"adapter's default τ = {CONTACT_STEPS} dt the contact's stiffness would change with every "
-                    "point.")
-    out = [m for m, tuning in result.get("tuning", {}).items() if tuning == "out of the box"]
-    if out:
-        text.append(f"{' and '.join(out)}: each engine out of the box (every setting at its own default).")
-    if "quantity" in result:
-        text.append("A contact scene's error is that of one event-driven quantity, so orders are those of the "
-                    "event location, not of free flight; engines' errors include their contact models' own. The "
-                    f"report sweeps {' and '.join(CONTACT_METHODS)} here (`rigid sweep` all of them).")
+    if result.get("contact_time"):  # why it is held: said once, in the section's first paragraph
+        text.append(f"MuJoCo's tuned rows: τ = {result['contact_time'] * 1e3:g} ms at every step (held, as the "
+                    "section's first paragraph says).")
     return " ".join(text)
 
 
@@ -301,7 +323,8 @@ def _growth_table(result, per_body=False, dt=None):
     minimum where ``validation.bench`` records it (``us_per_step_max``), and a last row of the steps each N ran
     (and the time they simulate, ``dt`` given)."""
     counts = result["counts"]
-    head = ["method"] + [f"N = {n}" for n in counts] + ["exponent (N ≥ 100)"]
+    head = ["method"] + [f"N = {n}" for n in counts] + ["exponent of the step's cost (N ≥ 100)" if per_body
+                                                        else "exponent (N ≥ 100)"]
     digits = 2 if per_body else 1
     slowest = result.get("us_per_step_max", {})
     rows = []
@@ -355,14 +378,15 @@ def race_and_sweep(sweeps, rows):
         if best["method"] == theirs["method"] and best.get("nstep") == theirs.get("nstep"):
             text.append(f"On {r['scene']} the sweep and the race agree: {race_where}.{clocks}")
             continue
-        factors = ", ".join(f"{dt / min(result['dts']):g}" for dt in result["dts"])
+        factors = ", ".join(f"{f:g}" for f in sweep.STEP_FACTORS)
+        taken = ", ".join(f"{dt * 1e3:.3g}" for dt in result["dts"])
         text.append(
             f"On {r['scene']} the sweep's fastest MuJoCo point within {TARGET:g} rad is {best['method']} "
             f"({_where(best, result.get('duration'))}), the race's {race_where}: the race halves the {out_ms:g} ms "
-            f"output interval ({out_ms:g}, {out_ms / 2:g}, {out_ms / 4:g} ms, …), the sweep takes {factors} × the "
-            "scene's dt and splits each output interval into equal steps no longer than that, so neither tries the "
-            "other's winning step. The error is the same measure in both (the largest orientation angle against "
-            f"`exact` over the output samples).{clocks}")
+            f"output interval ({out_ms:g}, {out_ms / 2:g}, {out_ms / 4:g} ms, …), the sweep asks {factors} × the "
+            "scene's dt and splits each output interval into the fewest equal steps no longer than that "
+            f"({taken} ms), so neither tries the other's winning step. The error is the same measure in both (the "
+            f"largest orientation angle against `exact` over the output samples).{clocks}")
     return " ".join(text)
 
 
@@ -405,27 +429,40 @@ def section(progress):
     here = timing.machine()
     md = [
         swept_sentence([builtin.resolve(name) for name in SWEEP_SCENES]) + "; `adaptive` runs "
-        "over rtol, `exact` once; every MuJoCo and pybullet configuration of `rigid compare` at the same steps; "
-        f"each point's wall time is the minimum of {SWEEP_REPEATS} timed runs after an untimed warm-up "
+        "over rtol, `exact` once; every MuJoCo and pybullet configuration of `rigid compare` at the same steps. "
+        + steps_sentence([builtin.resolve(name) for name in SWEEP_SCENES]) + ". "
+        f"Each point's wall time is the minimum of {SWEEP_REPEATS} timed runs after an untimed warm-up "
         f"(a run over {timing.LONG_RUN:g} s counts its first, cold run as one of the {SWEEP_REPEATS}, and a point "
         f"whose run takes over {SWEEP_ONCE_ABOVE:g} s is timed once, that run its figure), drawn with a thin bar "
-        "to its slowest run (the spread; `rigid sweep SCENE` and results.json give every point's runs and spread), "
+        "to its slowest run (the spread; `rigid sweep SCENE` and results.json give every point's runs and spread); "
         "its error is measured against the exact motion "
         "or the scene's closed form; in free flight `exact` is a point too, its error against an independent "
-        "solve of Euler's equations (`validation.referee`), as the race measures it. In free flight pybullet's "
-        "step is MuJoCo's Euler to the digit, so pybullet is swept on the contact scenes only (`rigid sweep` runs "
-        "it everywhere). Each engine's out-of-the-box row (\"mujoco defaults\", \"pybullet defaults\") runs beside "
-        "its tuned ones on the contact scenes; in free flight \"mujoco defaults\" is \"mujoco euler\" bit for bit "
-        "(its settings act on contacts only), so it is not repeated there. MuJoCo's tuned rows hold the contact "
-        f"time τ fixed in seconds over the sweep ({CONTACT_STEPS} × the scene's own dt), not at the adapter's "
-        f"default {CONTACT_STEPS} dt per point, so every point of a line is the same contact model.",
+        "solve of Euler's equations (`validation.referee`), as the race measures it. On a contact scene the error "
+        "is that of one event-driven quantity (an apex, an acceleration), so its orders are those of the event's "
+        "location, not of free flight, and the engines' errors include their contact models' own. "
+        "In free flight tuned pybullet (no damping, no velocity clamp) steps as MuJoCo's Euler to the digit, "
+        "and pybullet out of the box adds its default damping 0.04, an error of the model that no step removes "
+        "(its 100 m/s and 100 rad/s clamp on base velocities too, for a faster body), so pybullet is swept on the "
+        "contact scenes only (`rigid sweep` runs both everywhere). Each engine's out-of-the-box row "
+        "(\"mujoco defaults\", \"pybullet defaults\": every setting at the engine's own default) runs beside "
+        "its tuned ones on the contact scenes; in free flight \"mujoco defaults\" is \"mujoco euler\" bit for "
+        "bit (its settings act on contacts only), so it is not repeated there. **MuJoCo's contact time is held.** "
+        f"Its tuned rows hold the contact time τ fixed in seconds over the sweep ({CONTACT_STEPS} × the scene's own "
+        f"dt, the contact of `rigid compare` at that step), not at the adapter's default {CONTACT_STEPS} dt per "
+        "point, which would change the contact's stiffness with every point: every point of a line is the same "
+        "contact model (the out-of-the-box row keeps MuJoCo's own solref).",
         "",
-        "**How each side is timed.** Ours: the whole `reference.simulate` call (scene to trajectory). MuJoCo: in C, "
-        f"`mujoco.mj_step(m, d, nstep)` on the compiled model over the same steps (at least {sweep.C_REPEATS} runs, "
-        "compilation excluded); its errors come from the adapter's session (`validation.engines.run`), a Python "
-        "loop of `mj_step` that reads every output state, timed too (once: it is context) and shown beside the C "
-        "time under each diagram. pybullet has no multi-step call: each step is one `stepSimulation` (C) from "
-        "Python, so its times include that loop. Diagrams go down and to the left: more accuracy for less time.",
+        "**How each side is timed.** Ours: the whole `reference.simulate` call (scene to trajectory). MuJoCo: "
+        f"**C** is `mujoco.mj_step(m, d, nstep)` on the compiled model over the same steps, no state read (at least "
+        f"{sweep.C_REPEATS} runs, compilation excluded): the diagrams' time. Its errors come from the adapter's "
+        "session (`validation.engines.run`), the **Python loop**: one `mj_step` per step from Python, every output "
+        "state read and converted, timed too (once: it is context; the C run ends in the same state, bit for bit), "
+        "and shown beside the C time in a table under each diagram. pybullet has no multi-step call: each step is "
+        "one `stepSimulation` (C) from Python, so its times include that loop. The settings table under each "
+        "diagram gives each engine configuration's settings at the scene's step: MuJoCo's as its compiled model "
+        "ran them, from the session the sweep times; pybullet's the options the sweep passes, every other setting "
+        "as `rigid compare` sets it (listed in the section \"Contact scenes in MuJoCo and pybullet\"). Diagrams go "
+        "down and to the left: more accuracy for less time.",
         "",
         timing.machine_line(here),
         "",
@@ -471,7 +508,7 @@ def section(progress):
            "output interval until it reaches the target or costs more than the best so far. `exact`'s own error "
            "is measured against an independent solve of Euler's equations (`validation.referee`). Each time is the "
            f"minimum of {race.RACE_REPEATS} runs after a warm-up, with the spread; the ratio is of the minima. "
-           f"MuJoCo's settings: {_race_settings(rows)}.", ""]
+           f"MuJoCo's settings: {_race_settings(rows)}. {race_left_out(rows)}", ""]
     md += (md_table(["scene", "simulated [s]", "ours", "MuJoCo", "ours / MuJoCo"],
                        [[r["scene"], f"{r['duration']:g}", race._entry(r["ours"]), race._entry(r["mujoco"]),
                          "—" if r["ratio"] != r["ratio"] else f"{r['ratio']:.2f}×"] for r in rows]))
@@ -485,14 +522,18 @@ def section(progress):
     data["growth"] = growth
     md += ["### What a step costs, beside MuJoCo", "",
            "µs per step for N free boxes under gravity (dt = 1e-3, no contact), and in brackets the ratio to "
-           "MuJoCo's `mj_step` (Euler) on the same bodies, timed in interleaved rounds of the same run. For few "
+           "MuJoCo's `mj_step` (Euler) on the same bodies, timed in interleaved rounds of the same run. MuJoCo is "
+           "timed in C here and in the next table: one `mujoco.mj_step(m, d, nstep)` call per timed run on the "
+           "compiled model, no state read (compilation excluded, as our model's building is). For few "
            "bodies numpy's per-call overhead dominates ours; from a thousand bodies on the vectorised steps meet "
            "MuJoCo's. The exponent is the slope of log cost over log N from N = 100 (`rigid bench --only growth` runs "
            "N = 1 … 10000 and fits it over 100 … 10000). Each figure in this and the next two tables is the "
            "minimum "
            f"of interleaved rounds ({GROWTH_REPEATS} here, {bench.GROWTH_REPEATS} for resting contact and the effects) "
            "(`timing.interleaved_runs`: every run in turn, so a slow spell of the machine hits all alike); "
-           f"{_spread_note(growth)}. MuJoCo here: {_bench_settings(bench.boxes_scene(1), 'euler')} (and RK4). The "
+           f"{_spread_note(growth)}. MuJoCo here: {_bench_settings(bench.boxes_scene(1), 'euler')} (and RK4; "
+           "MuJoCo out of the box would be `mujoco euler` bit for bit here, its settings acting on contacts "
+           "only). The "
            "last row gives the steps each N was timed over and the time they simulate.", "",
            _growth_table(growth, dt=bench.boxes_scene(1).dt), "", "Remake: `rigid bench --only growth`.", ""]
 
@@ -502,15 +543,22 @@ def section(progress):
                                  shape="box")
     data["resting"], data["resting_boxes"] = resting, cubes
     md += ["### Resting contact, beside MuJoCo", "",
-           "µs per body-step for N spheres resting on a plane (contact declared, every sphere touching it), and "
-           "for N cubes resting flat on it (four corners each), symplectic Euler beside MuJoCo's Euler on the "
-           "same bodies. The contact stages work on all contacts at once: the broad phase picks a uniform grid "
-           "or the sweep, whichever has fewer candidates; sphere–plane and polyhedron–plane contacts are found "
-           "in one call each; the resting problem splits into islands (bodies joined through moving bodies), "
+           f"µs per body-step (the step's time over N) for N spheres resting on a plane (contact declared, every "
+           f"sphere touching it), and for N cubes resting flat on it (four corners each), at dt = "
+           f"{bench.resting_scene(1).dt:g} s, symplectic Euler beside MuJoCo's Euler on the same bodies, tuned "
+           "(\"mujoco euler\": the adapter's contact, as `rigid compare` runs it) and out of the box (\"mujoco "
+           "defaults\": MuJoCo's own solref, solimp, cone and tolerance), each timed in C as above; the ratios are "
+           "to the tuned row. The exponent is that of the whole step's cost in N, as in the table above (one more "
+           "than the slope of the per-body cells): 1 is linear in N. The last row gives the steps each N was "
+           "timed over and the time they simulate. The contact stages work on all contacts at once: the broad "
+           "phase picks a uniform grid or the sweep, whichever has fewer candidates; sphere–plane and "
+           "polyhedron–plane contacts are found in one call each; the resting problem splits into islands (bodies joined through moving bodies), "
            "one-contact islands in closed form and islands of one shape as one stack. What is left is numpy's "
            "per-call cost (it dominates for few bodies) and, for cubes, the least-squares solve of each "
            "four-corner island (see docs/performance.md).", "",
-           f"MuJoCo here: {_bench_settings(bench.resting_scene(1), 'euler')}; {_spread_note(resting, cubes)}.", "",
+           f"MuJoCo tuned: {_bench_settings(bench.resting_scene(1), 'euler')}; out of the box: "
+           f"{_bench_settings(bench.resting_scene(1), bench.MUJOCO_OUT_OF_THE_BOX)}; "
+           f"{_spread_note(resting, cubes)}.", "",
            "Spheres:", "", _growth_table(resting, per_body=True, dt=bench.resting_scene(1).dt), "",
            "Cubes:", "", _growth_table(cubes, per_body=True, dt=bench.resting_scene(1, shape="box").dt), "",
            "Remake: `rigid bench --only resting`.", ""]
@@ -521,14 +569,22 @@ def section(progress):
     md += ["### What each effect costs", "",
            f"The same {EFFECT_BODIES} spheres with one effect added at a time, `{bench.EFFECT_INTEGRATOR}` through "
            "`simulate`. A table given in the scene but not declared in `effects` is never read by the pipeline: "
-           f"its row costs what free flight costs. Each row is timed over {effects[0]['steps'] if effects else '—'} "
-           f"steps; {_spread_note(*effects)}.", "",
+           f"its row costs what free flight costs. Each row is timed over {_effect_run(effects)}; "
+           f"{_spread_note(*effects)}.", "",
            "\n".join(md_table(["effects", "µs per step", "× free flight"],
                                [[r["effects"], f"{r['us_per_step']:.1f}" + (f"–{r['us_per_step_max']:.1f}"
                                                                               if r.get("us_per_step_max") else ""),
                                  f"{r['over_free_flight']:.2f}×"] for r in effects])),
            "", "Remake: `rigid bench --only effects`.", ""]
     return Section(KEY, "What accuracy costs in time", "\n".join(md), figures, _finite(data))
+
+
+def _effect_run(effects):
+    """"100 steps of dt = 0.001 s (0.1 s simulated)": what each row of the effects table ran."""
+    if not effects:
+        return "—"
+    steps, dt = effects[0]["steps"], effects[0]["dt"]
+    return f"{steps} steps of dt = {dt:g} s ({steps * dt:g} s simulated)"
 
 
 def _race_settings(rows):
