@@ -226,7 +226,9 @@ def test_summary_lists_every_configurations_worst_failure(contact_section):
     drift = next(r for r in stack if r["label"] == "pybullet exact-eps")["metrics"]["drift at rest [m]"]
     if drift > 0.05:
         assert "box-stack" in [f["scene"] for f in worst["pybullet exact-eps"]["worst"]]
-        assert "box-stack: drift at rest" in next(r[2] for r in table[3] if r[0] == "pybullet exact-eps")
+        cell = next(r[2] for r in table[3] if r[0] == "pybullet exact-eps")
+        # the collapse shows in the drift and in the boxes sunk into each other: whichever is the larger miss
+        assert "box-stack: drift at rest" in cell or "box-stack: penetration" in cell
     for label, w in worst.items():  # worst first, one per scene, always against a closed form
         misses = [f["miss"] for f in w["worst"]]
         assert misses == sorted(misses, reverse=True) and len({f["scene"] for f in w["worst"]}) == len(misses)
@@ -269,9 +271,10 @@ def test_off_is_said_only_against_closed_forms(contact_section):
         block = text[text.index(f"### {name}"):]
         block = block[: block.find("\n### ", 1)] if "\n### " in block[1:] else block
         assert not re.search(r"\boff\b", block.replace("it is not off", "")), name
-    # the first impact is the free fall before any contact, and the report says so beside its number
-    drop = text[text.index("### ball-drop"):]
-    assert "impact 1 [s] is the free fall from the release to the first contact" in drop[: drop.index("| configuration")]
+    # the first impact is the free fall before any contact, and the report says so once, in the section's intro
+    # above every scene (not under each of the scenes that have the column)
+    note = "impact 1 [s] is the free fall from the release to the first contact"
+    assert text.count(note) == 1 and text.index(note) < text.index("### ball-drop")
     first_order = next(f["text"] for f in data["findings"] if "First-order" in f["text"])
     assert "free fall" in first_order and "penetration" in first_order
 

@@ -111,9 +111,9 @@ def test_the_caption_names_the_closest_and_farthest_configuration_and_the_energy
     # apex 2 is missed most (mujoco rk4 by 30 %); pybullet is closest to it (0.29 against 0.3)
     assert "bottom apex 2: closed form 0.3, the reference 0.3, closest pybullet 0.29, farthest mujoco rk4 0.21" in text
     assert "the reference -7.25 J" in text and "from -7.5 J (mujoco rk4) to +1.25 J (pybullet)" in text
-    # a quantity an engine never reached is its worst miss, said as such
+    # a bounce an engine never made (no damping: no rebound clear of the plane) is its worst miss, said as such
     result["rows"][1]["metrics"]["bottom apex 1 [m]"] = None
-    assert "farthest mujoco rk4 never (no free flight)" in engine_contact.in_numbers(result, scene)
+    assert "farthest mujoco rk4 no rebound clear of the plane by 2 mm" in engine_contact.in_numbers(result, scene)
 
 
 def test_our_law_is_not_called_a_closed_form_in_a_caption():

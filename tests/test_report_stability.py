@@ -91,8 +91,8 @@ def test_a_blow_up_is_clipped_at_the_edge_with_its_value_and_a_failure_is_named(
     assert rows["pybullet"]["verdict"] == "blew up" and rows["pybullet"]["x"] == hi
     assert rows["pybullet"]["text"].startswith("blew up: 2.4e17") and "e+" not in rows["pybullet"]["text"]
     assert hi < 1e6  # the axis is not stretched to the blow-up
-    assert rows["mujoco defaults"]["verdict"] == "failed"
-    assert "blew up by t = 0.95 s" in rows["mujoco defaults"]["text"]
+    assert rows["mujoco defaults"]["verdict"] == "blew up" and rows["mujoco defaults"]["x"] == hi  # reset by MuJoCo
+    assert rows["mujoco defaults"]["text"] == "blew up by t = 0.95 s"
     assert rows["pybullet defaults"]["verdict"] == "fail" and rows["pybullet defaults"]["text"].endswith("fail")
     assert rows["splitting"]["verdict"] == "fail" and rows["splitting"]["x"] == 1.05 > 0.1
 
@@ -114,7 +114,7 @@ def test_the_table_reads_a_blow_up_as_one_and_every_engine_run_with_its_verdict(
     """The case table's engine cells, out of the box and tuned apart: a blow-up reads "blew up" (not 2.39e+17),
     a failed run "failed" with its reason, a measured one its value and pass or fail."""
     out_of_the_box, tuned = section.engine_cells(_blown_up_result())
-    assert "mujoco defaults: failed (blew up by t = 0.95 s" in out_of_the_box
+    assert "mujoco defaults: blew up by t = 0.95 s" in out_of_the_box
     assert "pybullet defaults: 199 — fail" in out_of_the_box
     assert "mujoco rk4: 0.00459 — pass" in tuned
     assert "pybullet: blew up: 2.4e17 (bound 0.1)" in tuned
@@ -122,13 +122,16 @@ def test_the_table_reads_a_blow_up_as_one_and_every_engine_run_with_its_verdict(
 
 
 def test_out_of_the_box_rows_are_drawn_apart_from_the_tuned_ones():
-    """In each panel an engine's out-of-the-box row is labelled in its own colour, not as a tuned one."""
+    """In each panel every engine row is labelled in its configuration's colour of every figure
+    (``plots.method_color``), so an engine's out-of-the-box row differs from its tuned ones."""
+    from validation.plots import method_color
+
     fig, panels = section._figure([_blown_up_result()])
     ax = fig.get_axes()[0]
     colors = {t.get_text(): t.get_color() for t in ax.get_yticklabels()}
-    assert colors["mujoco defaults"] == colors["pybullet defaults"] == section.TICK_COLORS["out of the box"]
-    assert colors["mujoco rk4"] == colors["pybullet"] == section.TICK_COLORS["tuned"]
-    assert section.TICK_COLORS["out of the box"] != section.TICK_COLORS["tuned"]
+    for label in ("mujoco defaults", "pybullet defaults", "mujoco rk4", "pybullet"):
+        assert colors[label] == method_color(label), label
+    assert colors["mujoco defaults"] != colors["mujoco rk4"] and colors["pybullet defaults"] != colors["pybullet"]
     assert [row["kind"] for row in panels[0]["rows"]][:3] == ["ours", "out of the box", "tuned"]
     matplotlib.pyplot.close(fig)
 

@@ -36,7 +36,8 @@ def test_the_out_of_the_box_rows_run_at_the_engines_own_settings_and_record_them
     rows differ from them."""
     r = stability.run_case(stability.get_case("mass-ratio-1e6"))
     assert r["engine_tuning"] == {"mujoco defaults": "out of the box", "mujoco rk4": "tuned",
-                                  "pybullet defaults": "out of the box", "pybullet maximal": "tuned"}
+                                  "pybullet defaults": "out of the box", "pybullet": "tuned",
+                                  "pybullet maximal": "tuned"}
     mj, pb = r["engine_settings"]["mujoco defaults"], r["engine_settings"]["pybullet defaults"]
     assert mj["integrator"] == "mujoco Euler"
     for key, value in MUJOCO_OWN.items():
@@ -46,18 +47,21 @@ def test_the_out_of_the_box_rows_run_at_the_engines_own_settings_and_record_them
     assert r["engine_settings"]["mujoco rk4"]["cone"] == "elliptic"
     assert r["engine_settings"]["pybullet maximal"]["restitutionVelocityThreshold"] != pytest.approx(0.2)
     for label, value in r["engines"].items():  # every run has its verdict against the case's bound
-        assert r["engine_verdicts"][label] == stability.verdict(value, r["bound"])
+        assert r["engine_verdicts"][label] == stability.verdict(value, r["bound"], r["engine_notes"].get(label, ""))
 
 
 def test_no_engine_that_loses_the_fast_spin_passes_it():
     """On the 200 rad/s spin: "mujoco defaults" (in free flight MuJoCo's Euler) overflows and is reset by MuJoCo,
     so the figure is withheld, not the reset run's perfect 0; pybullet tuned blows up at t = 0.885 s (inside the
     first tenth, where the ratio of errors alone reads 1.03) and its defaults clamp the spin to 100 rad/s and damp
-    it away (a ratio of 1.01): every one of them fails, none reads as a bounded energy error."""
+    it away (a ratio of 1.01): every one of them fails, none reads as a bounded energy error. The first two blew
+    up; pybullet's defaults did not (their state stays finite, they lose half the energy): "failed", not "blew up"."""
     r = stability.run_case(stability.get_case("fast-spin-energy"))
     assert math.isnan(r["engines"]["mujoco defaults"]) and "blew up" in r["engine_notes"]["mujoco defaults"]
-    for label in ("mujoco defaults", "pybullet", "pybullet defaults"):
-        assert r["engine_verdicts"][label] == "failed", (label, r["engines"][label])
+    for label in ("mujoco defaults", "pybullet"):
+        assert r["engine_verdicts"][label] == "blew up", (label, r["engines"][label], r["engine_notes"].get(label))
+    assert r["engine_verdicts"]["pybullet defaults"] == "failed", r["engine_notes"].get("pybullet defaults")
+    assert "half its energy, the state finite" in r["engine_notes"]["pybullet defaults"]
     assert r["engine_verdicts"]["mujoco rk4"] in ("pass", "fail")
 
 

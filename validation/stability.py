@@ -53,6 +53,11 @@ class Case:
                 (``rigid stability`` always runs the case in full)
     step      : for a probe (no one scene), its step in words for the tables ("1 s"); a case with a scene
                 takes dt and duration from its options, else its scene (``steps``)
+    reference : what the figure is held against (REFERENCE_KINDS: a closed form, an independent solve, the
+                run's own growth, a count of faults)
+    why       : the bound's reason, one short phrase (the named tolerance's comment, said for the tables)
+    not_run   : (label, why) of the configurations of ENGINE_CONFIGURATIONS the case does not run
+                (``not_run_reasons`` adds a probe's, which runs no engine at all)
     """
 
     name: str
@@ -68,6 +73,14 @@ class Case:
     fast: bool = False
     short: tuple = ()
     step: str = ""
+    reference: str = ""
+    why: str = ""
+    not_run: tuple = ()
+
+    def builtin(self):
+        """(the built-in scene this case runs, {what it changes}) if its scene is a built-in one under the case's
+        own name (``_builtin``), else None."""
+        return getattr(self.scene, "builtin", None)
 
     def steps(self):
         """(dt, duration) in s that the reference and every engine run this case at (its options', else its
@@ -113,12 +126,30 @@ def _engine_figure(case, engine, options):
     if "engine_unstable_at" in traj.meta:
         return math.nan, (f"blew up by t = {traj.meta['engine_unstable_at']:.4g} s and reset its state "
                           "(its figure from the reset run would be meaningless)"), settings
-    return value, "" if math.isfinite(value) else f"∞: {INFINITE.get(case.metric.__name__, INFINITE[None])}", settings
+    if math.isfinite(value):
+        return value, "", settings
+    if _blew_up(scene, traj):
+        return value, f"∞: {INFINITE[None]}", settings
+    return value, f"∞: {INFINITE.get(case.metric.__name__, INFINITE_FINITE)}", settings
 
 
-# What a metric's ∞ means, where it is more than a state that left double precision.
-INFINITE = {None: "the run blew up", "stack_drift": "the energy rose above its start",
-            "energy_drift_ratio": "the run blew up, or its energy error reached half its energy"}
+def _blew_up(scene, traj):
+    """Did the run blow up: a sample of its state (x, p, R, L) not finite, or its mechanical energy's size more
+    than BLOW_UP_FACTOR × its start's (pybullet's 200 rad/s box, held at its 1e10 rad/s clamp: E = 4.9e18 J)?"""
+    if not all(bool(np.all(np.isfinite(getattr(traj, name)))) for name in ("x", "p", "R", "L")):
+        return True
+    with np.errstate(all="ignore"):
+        E = _energy(scene, traj)
+    return bool(not np.all(np.isfinite(E)) or (E[0] != 0.0 and np.max(np.abs(E)) > BLOW_UP_FACTOR * abs(E[0])))
+
+
+# What a metric's ∞ means: None's where the state left double precision (a blow-up); the metric's own where the
+# state stayed finite and the metric calls the run lost (a failure, not a blow-up).
+INFINITE = {None: "the run blew up (its state no longer finite, or its energy above 10⁶ × its start)",
+            "stack_drift": "the energy rose above its start, the state finite",
+            "energy_drift_ratio": "its energy error reached half its energy, the state finite"}
+INFINITE_FINITE = "its metric is ∞, the state finite"
+BLEW_UP_WORDS = ("blew up", "no longer finite")  # in a run's note: its state left the numbers (a blow-up)
 # A finite figure this far above the bound (or above 1, for bounds below 1) is a run that blew up, not a
 # measurement: no metric here reaches 10⁶ × its bound but by leaving the physics (pybullet's tumble fraction
 # 2.4e17 on fast-spin-1-100, where 1 is a full tumble); the report draws it at the panel's edge.
@@ -126,12 +157,14 @@ BLOW_UP_FACTOR = 1e6
 PASS, FAIL, BLEW_UP, FAILED = "pass", "fail", "blew up", "failed"
 
 
-def verdict(value, bound):
+def verdict(value, bound, note=""):
     """A run's figure against its case's bound: PASS (≤ bound), FAIL, BLEW_UP (a finite figure more than
-    BLOW_UP_FACTOR × max(bound, 1): not a measurement) or FAILED (no finite figure: it raised, blew up and was
-    reset, or its metric is ∞)."""
+    BLOW_UP_FACTOR × max(bound, 1), or no finite figure because the state blew up: its ``note`` says so, as
+    ``_engine_figure`` and ``reference.simulate``'s error word it, BLEW_UP_WORDS) or FAILED (no finite figure
+    from a run that did not blow up: it raised, or its metric is ∞ with the state finite, such as an energy
+    error of half the energy)."""
     if value is None or not math.isfinite(value):
-        return FAILED
+        return BLEW_UP if any(w in (note or "") for w in BLEW_UP_WORDS) else FAILED
     if value > BLOW_UP_FACTOR * max(bound, 1.0):
         return BLEW_UP
     return PASS if value <= bound else FAIL
@@ -147,9 +180,12 @@ def value_text(value, unit, bound, note=""):
     """A run's figure in words for the tables and the figure: "0.00339 m"; a blow-up as one, "blew up: 2.4e17
     (bound 0.1)" with the unit; no finite figure as "failed" with the first words of ``note`` (why)."""
     suffix = f" {unit}" if unit else ""
-    kind = verdict(value, bound)
+    kind = verdict(value, bound, note)
     if kind == FAILED:
         return "failed" + (f": {_short(note)}" if note else "")
+    if kind == BLEW_UP and not (value is not None and math.isfinite(value)):
+        words = _short(note)
+        return words if words.startswith("blew up") else "blew up: " + words
     if kind == BLEW_UP:
         return f"blew up: {_number(value, 2)}{suffix} (bound {_number(bound)}{suffix})"
     return _number(value) + suffix
@@ -162,6 +198,8 @@ def _short(note):
     found = re.search(r"(blew up by t = \S+ s|no longer finite at t = \S+ s)", note or "")
     if found:
         return found.group(1)
+    if note == f"∞: {INFINITE[None]}":
+        return "∞, " + INFINITE[None].removeprefix("the run blew up (").rstrip(")")
     if note.startswith("∞: "):
         return note
     return note.split(" (")[0][:40]
@@ -186,12 +224,13 @@ def run_case(case, engines=True):
     out = {"name": case.name, "criterion": case.criterion, "figure": figure, "bound": case.bound,
            "unit": case.unit, "passed": bool(figure <= case.bound), "dt": dt, "duration": duration,
            "step": case.step, "engines": {}, "engine_tuning": {}, "engine_verdicts": {}, "engine_notes": {},
-           "engine_settings": {}, "contrast": {}, "contrast_notes": {}}
+           "engine_settings": {}, "contrast": {}, "contrast_notes": {}, "reference": case.reference,
+           "why": case.why, "not_run": not_run_reasons(case), "builtin": builtin_text(case)}
     if engines:
         for label, engine, options in case.engines:
             out["engines"][label], note, out["engine_settings"][label] = _engine_figure(case, engine, options)
             out["engine_tuning"][label] = tuning(label)
-            out["engine_verdicts"][label] = verdict(out["engines"][label], case.bound)
+            out["engine_verdicts"][label] = verdict(out["engines"][label], case.bound, note)
             if note:
                 out["engine_notes"][label] = note
     for label, options in case.contrast:
@@ -451,6 +490,7 @@ def _builtin(name, **changes):
         data = builtin.load(name).to_dict()
         data.update(changes)
         return scene_from_dict(data, source=f"<stability:{name}>")
+    make.builtin = (name, dict(changes))
     return make
 
 
@@ -539,11 +579,22 @@ TOL_WALL = 1e-9
 
 def tunnelled(scene, traj):
     """How far (m) the bullet's surface was found beyond the wall's near face over the samples (≤ TOL_WALL:
-    never inside or beyond it; a bullet that tunnels ends 0.5 m beyond)."""
+    never inside or beyond it; a bullet that tunnels flies on, and ends ``tunnel_distances()[1]`` beyond)."""
     x = traj.x[:, 0, 0]
     if not np.all(np.isfinite(x)):
         return math.inf
     return float(x.max() - (0.0 - 0.005))
+
+
+def tunnel_distances(scene=None):
+    """(after the first step, at the end of the run) in m: how far beyond the wall's near face the surface of a
+    bullet that never meets the wall is, flying on at its speed from its start (bullet-wall's numbers)."""
+    scene = scene or _builtin("bullet-wall")()
+    ball, wall = scene.bodies[0], scene.bodies[1]
+    face = float(wall.position[0]) - 0.5 * float(wall.size[0])
+    start = float(ball.position[0]) + float(ball.radius) - face
+    v = float(ball.velocity[0])
+    return start + v * scene.dt, start + v * scene.duration
 
 
 def stack_drift(scene, traj):
@@ -724,13 +775,56 @@ def beside_defaults(*tuned):
         rows += [OUT_OF_THE_BOX[engine], *(row for row in tuned if row[1] == engine)]
     return tuple(rows)
 
+# Every engine configuration a case with a scene runs, each engine out of the box first: a case that leaves one
+# out says why (``Case.not_run``).
+ENGINE_CONFIGURATIONS = beside_defaults(MUJOCO_RK4, PYBULLET, PYBULLET_MAXIMAL)
+ALL_ENGINES = ENGINE_CONFIGURATIONS
+
+# What a case's figure is held against, as the tables tag it (the contact section's tags, and two of this suite's).
+CLOSED_FORM = "closed form"  # unique physics: an exact property or value of the motion (R ∈ SO(3), v⁺ = −ε v⁻)
+INDEPENDENT = "independent solve"  # validation.referee: Euler's equations by DOP853 at rtol 1e-13, no shared code
+GROWTH = "growth ratio"  # the run against itself: its error over the run over its error in the first tenth
+COUNT = "count"  # faults counted: any is one too many
+REFERENCE_KINDS = (CLOSED_FORM, INDEPENDENT, GROWTH, COUNT)
+
+
+def not_run_reasons(case):
+    """{label: why} of every configuration of ENGINE_CONFIGURATIONS the case does not run: a probe runs none (it
+    is no one scene an engine could be given); otherwise the case's own ``not_run`` (tests/test_stability_engines.py
+    checks that a configuration left out always has its reason there)."""
+    labels = [row[0] for row in ENGINE_CONFIGURATIONS]
+    if case.scene is None:
+        return {label: "a probe, not one scene: nothing for an engine to run" for label in labels}
+    run = {row[0] for row in case.engines}
+    given = dict(case.not_run)
+    return {label: given.get(label, "") for label in labels if label not in run}
+
+
+def builtin_text(case):
+    """"the built-in `NAME`" where the case runs a built-in scene under its own name, with what it changes
+    (duration, sampling), else ""."""
+    found = case.builtin()
+    if not found:
+        return ""
+    name, changes = found
+    said = ", ".join(f"{k} {v:g} s" if isinstance(v, (int, float)) else f"{k} {v}" for k, v in changes.items())
+    own = float(_builtin(name)().duration)
+    _, duration = case.steps()
+    if "duration" in changes and duration is not None and duration != changes["duration"]:
+        said += f"; run here for {duration:g} s" + (", the built-in's own duration" if duration == own else "")
+    return f"the built-in `{name}`" + (f", {said}" if said else "")
+
+
 CASES = (
     Case("intermediate-axis-long",
          f"a spin about the intermediate axis for {RACKET_PERIODS} periods of ω(t) with `splitting` at "
          f"{RACKET_STEPS_PER_PERIOD} steps per period: the energy error stays bounded "
          "(max over the run ≤ 2 × max over its first tenth)",
          2.0, "×", scene=lambda: _racket(RACKET_PERIODS), options={"integrator": "splitting"},
-         metric=energy_drift_ratio, engines=beside_defaults(MUJOCO_RK4),
+         metric=energy_drift_ratio, engines=ALL_ENGINES,
+         reference=GROWTH,
+         why=("a bounded error reaches its size in the first tenth and stays (1); one growing linearly "
+              "reads ~10"),
          contrast=(("lecture's euler (100× smaller step, 5 periods)",
                     {"integrator": "euler", "dt": _racket_period() / (100 * RACKET_STEPS_PER_PERIOD),
                      "duration": 5 * _racket_period()}),),
@@ -740,11 +834,17 @@ CASES = (
          "(|ω|dt = 0.2): the energy error stays bounded (max over the run ≤ 2 × max over its first tenth)",
          2.0, "×", scene=lambda: _fast_spin(200.0, 1e-3, 10.0), options={"integrator": "splitting"},
          # "mujoco defaults" is MuJoCo's Euler here (free flight): it blows up, and MuJoCo resets the state
-         metric=energy_drift_ratio, engines=beside_defaults(MUJOCO_RK4, PYBULLET), contrast=EULER, fast=True),
+         metric=energy_drift_ratio, engines=ALL_ENGINES,
+         reference=GROWTH,
+         why=("a bounded error reaches its size in the first tenth and stays (1); one growing linearly "
+              "reads ~10"), contrast=EULER, fast=True),
     Case("fast-spin-orthonormal",
          "the same box: R stays a rotation, max ‖RᵀR − I‖ ≤ 1e-10 over the 10⁴ steps",
          1e-10, "", scene=lambda: _fast_spin(200.0, 1e-3, 10.0), options={"integrator": "splitting"},
-         metric=orthonormality, engines=beside_defaults(MUJOCO_RK4),
+         metric=orthonormality, engines=ALL_ENGINES,
+         reference=CLOSED_FORM,
+         why=("a rotation has RᵀR = I exactly; a rounding of 1e-16 repeated every step adds to 1e-12 over "
+              "10⁴ steps, and 1e-10 leaves a factor 100"),
          contrast=(("rk4 (R as 9 numbers)", {"integrator": "rk4"}),),
          fast=True),
     Case("fast-spin-1-100",
@@ -754,14 +854,19 @@ CASES = (
          "and a bounded energy error, "
          "yet cross it (the axes' turns of 0.5 rad do not commute)",
          0.1, "", scene=lambda: _fast_spin(500.0, 1e-3, 10.0, moments=[1.0, 99.5, 100.0]),
-         options={"integrator": "rk4_body"}, metric=tumble_fraction, engines=beside_defaults(MUJOCO_RK4, PYBULLET),
+         options={"integrator": "rk4_body"}, metric=tumble_fraction, engines=ALL_ENGINES,
+         reference=CLOSED_FORM,
+         why=("the exact motion keeps T and |L| (0 of the way); 1 is a tumble, a tenth tells drifting from"
+              " holding"),
          contrast=(("splitting", {"integrator": "splitting"}), ("rkmk4", {"integrator": "rkmk4"}), *EULER),
          fast=True),
     *(Case(f"so3-1e6-{method}",
            f"`{method}` keeps R on SO(3) over 10⁶ steps of a tumbling box (dt = 1e-3, |ω| = 5 rad/s): "
            f"max ‖RᵀR − I‖ ≤ {TOL_SO3:g}",
            TOL_SO3, "", scene=lambda: _fast_spin(5.0, 1e-3, 1000.0, tilt=0.7), options={"integrator": method},
-           metric=orthonormality, engines=beside_defaults(MUJOCO_RK4, PYBULLET),
+           metric=orthonormality, engines=ALL_ENGINES,
+         reference=CLOSED_FORM,
+         why="a rotation has RᵀR = I exactly; round-off walking √(10⁶)·1e-16 = 1e-13, a factor 10 above",
            short=({"duration": 50.0}, "5·10⁴ steps"))
       for method in ("symplectic_euler", "splitting", "rk4_body", "rkmk4")),
     Case("degenerate-bodies-exact",
@@ -769,65 +874,95 @@ CASES = (
          "top and a sphere, "
          f"10 s: max orientation error against an independent DOP853 solve ≤ {TOL_EXACT:g} rad, nothing NaN",
          TOL_EXACT, "rad", scene=_degenerate_bodies, options={"integrator": "exact"}, metric=referee_error,
-         engines=beside_defaults(MUJOCO_RK4), fast=True),
+         engines=ALL_ENGINES,
+         reference=INDEPENDENT,
+         why="the referee's own error over 10–20 s: ~1e-9 rad near the separatrix, 1e-11 elsewhere",
+         fast=True),
     Case("separatrix-exact",
          "`exact` on spins on the separatrix (|L|² = 2E·J2) and within 1e-12 of it on either side, 5 s: max "
          f"orientation error against the independent solve ≤ {TOL_EXACT:g} rad, nothing NaN",
          TOL_EXACT, "rad", scene=_separatrix_bodies, options={"integrator": "exact"}, metric=referee_error,
-         engines=beside_defaults(MUJOCO_RK4), fast=True),
+         engines=ALL_ENGINES,
+         reference=INDEPENDENT,
+         why=("the referee's own error: ~1e-9 rad near the separatrix; over 5 s round-off grows only to "
+              "~1e-13 rad"), fast=True),
     Case("mass-ratio-1e6",
          "a 1 g sphere hits a 1 t sphere at 1 m/s (ε = 0.5): v_rel⁺ = −ε v_rel⁻ and total momentum, each to "
          f"{TOL_IMPACT_LAW:g} relative",
          TOL_IMPACT_LAW, "", scene=lambda: _two_spheres(1e-3, 1e3), options={"integrator": "exact"},
-         metric=impact_law_error, engines=beside_defaults(MUJOCO_RK4, PYBULLET_MAXIMAL), fast=True),
+         metric=impact_law_error, engines=ALL_ENGINES,
+         reference=CLOSED_FORM,
+         why=("round-off of the speeds (~1e-16) times the mass ratio's conditioning (1e6), a factor 10 "
+              "above"), fast=True),
     Case("grazing-impact",
          f"a ball meeting the plane at {GRAZING_SPEED:g} m/s while sliding at 1 m/s (ε = 0.5, no gravity): it "
          "rebounds at ε times that (relative error ≤ 1e-6) and never ends below the plane",
          1e-6, "", scene=_grazing, options={"integrator": "rk4"}, metric=grazing_error,
-         engines=beside_defaults(MUJOCO_RK4, PYBULLET), fast=True),
+         engines=ALL_ENGINES,
+         reference=CLOSED_FORM,
+         why="1e-6 of the 5e-8 m/s rebound is 5e-14 m/s, a few hundred ulps of the 1 m/s sliding speed",
+         fast=True),
     Case("box-flat-landing",
          "a box landing exactly flat on its four corners at once (simultaneous contacts): max |ω| ≤ 1e-9 rad/s",
          1e-9, "rad/s", scene=_builtin("box-flat-drop"), options={"integrator": "rk4"}, metric=spin_after_landing,
-         engines=beside_defaults(MUJOCO_RK4, PYBULLET, PYBULLET_MAXIMAL), fast=True),
+         engines=ALL_ENGINES,
+         reference=CLOSED_FORM,
+         why=("by symmetry the simultaneous impulses give no spin; their round-off, ~1e-16 of the landing "
+              "speed over the box's half-size, is ~1e-14 rad/s"), fast=True),
     Case("box-edge-landing",
          "a box landing on an edge (tilted 30°): the mechanical energy never rises (max (E − E0)/E0 ≤ 1e-9)",
          1e-9, "", scene=_edge_landing, options={"integrator": "rk4"}, metric=energy_gain,
-         engines=beside_defaults(MUJOCO_RK4, PYBULLET), fast=True),
+         engines=ALL_ENGINES,
+         reference=CLOSED_FORM,
+         why="contact only takes energy; round-off of E over 1500 steps stays ~1e-13 of E0", fast=True),
     Case("box-corner-balance",
          f"a cube balanced on one corner at rest stays balanced for 1 s: tilt of its diagonal ≤ {TOL_CORNER_TILT:g} rad",
          TOL_CORNER_TILT, "rad", scene=_corner_balance, options={"integrator": "rk4"}, metric=corner_tilt,
-         engines=beside_defaults(MUJOCO_RK4, PYBULLET), fast=True),
+         engines=ALL_ENGINES,
+         reference=CLOSED_FORM,
+         why="round-off (1e-16 rad) grown by e^(λt), λ ≈ 9/s over 1 s, is ~1e-12 rad; falling is 0.6 rad",
+         fast=True),
     Case("elastic-ball-200",
          f"the built-in `elastic-ball` (ε = 1, its bottom dropped from 0.9 m), {ELASTIC_BOUNCES} bounces: every apex "
          f"within {TOL_APEX:g} m of the drop height",
          TOL_APEX, "m", scene=_builtin("elastic-ball"), options={"integrator": "exact"}, metric=apex_error,
-         engines=beside_defaults(MUJOCO_RK4, PYBULLET, PYBULLET_MAXIMAL),
+         engines=ALL_ENGINES,
+         reference=CLOSED_FORM,
+         why="a micrometre after 200 bounces; the exact flow's event times keep it to ~1e-13 m",
          contrast=(("symplectic_euler", {"integrator": "symplectic_euler"}),)),
     Case("bullet-thin-wall",
          "a 1 cm sphere at 100 m/s against a 1 cm wall at dt = 1e-2 (1 m per step): it is never found beyond "
          f"the wall's near face (its surface's largest x over the samples minus the face ≤ {TOL_WALL:g} m; "
-         "a tunnelling one ends 0.5 m beyond)",
+         f"a tunnelling one flies on: {tunnel_distances()[0]:.3g} m beyond after the first step, "
+         f"{tunnel_distances()[1]:.3g} m at the end of the run)",
          TOL_WALL, "m", scene=_builtin("bullet-wall"), options={"integrator": "rk4"}, metric=tunnelled,
-         engines=beside_defaults(MUJOCO_RK4, PYBULLET, PYBULLET_MAXIMAL), fast=True),
+         engines=ALL_ENGINES,
+         reference=CLOSED_FORM, why="the time of impact leaves a touching pair within 1e-9 of its size", fast=True),
     Case("box-stack-1e5",
          f"three boxes stacked on the ground with friction, 10⁵ steps of dt = 1e-2: the top box moves ≤ "
          f"{TOL_STACK_DRIFT:g} m and the energy never rises",
          TOL_STACK_DRIFT, "m", scene=_builtin("box-stack", duration=1000.0, output_dt=1.0),
-         options={"integrator": "symplectic_euler"}, metric=stack_drift, engines=beside_defaults(MUJOCO_RK4),
+         options={"integrator": "symplectic_euler"}, metric=stack_drift, engines=ALL_ENGINES,
+         reference=CLOSED_FORM,
+         why="the box-stack scene's own criterion: a micrometre over 10⁵ steps, where rest is exact",
          short=({"duration": 10.0}, "10³ steps: a step of this stack costs ~13 ms")),
     Case("scale-invariance",
          "a bouncing ball (ε = 0.5) at 1 mm, 1 m and 1 km and at 1 g, 1 kg and 1 t: the dimensionless impact "
          f"times t_k √(g/h0) against the closed form, largest relative deviation ≤ {TOL_SCALE:g}",
-         TOL_SCALE, "", probe=scale_spread, fast=True,
+         TOL_SCALE, "", probe=scale_spread, reference=CLOSED_FORM,
+         why=("an impact is placed within 1e-10 of t₁ at any scale (the contact distance, 1e-9 of the "
+              "size); three accumulate to 1e-9"), fast=True,
          step="dt = t₁/300 at each scale (t₁ the first impact; `exact`, event-driven), 3 t₁"),
     Case("overflow-stops-clearly",
          "the lecture's Euler at dt = 1 s on a fast spin leaves double precision: one error naming the body "
          "and the time (0 = it does)",
-         0.0, "", probe=overflow_message, fast=True, step="dt = 1 s, 200 s (stops long before)"),
+         0.0, "", probe=overflow_message, reference=COUNT,
+         why="any other outcome is a fault", fast=True, step="dt = 1 s, 200 s (stops long before)"),
     Case("loader-fuzz",
          f"{FUZZ_SCENES} built-in scenes mutated at random (wrong types, extreme and subnormal numbers, missing "
          "and extra keys, duplicated bodies): tracebacks plus rejections that name no field = 0",
-         0.0, "", probe=loader_failures, step="— (loads scenes, simulates none)"),
+         0.0, "", probe=loader_failures, reference=COUNT,
+         why="any traceback or unnamed rejection is a fault", step="— (loads scenes, simulates none)"),
 )
 
 FAST = tuple(c for c in CASES if c.fast)

@@ -183,7 +183,78 @@ def why_closed_form(scene):
 
 
 def _value(v, digits=4):
-    return "never (no free flight)" if v != v else f"{v:.{digits}g}"
+    return "not found" if v != v else f"{v:.{digits}g}"
+
+
+# The quantities ``compare`` reads from ballistic flights (``compare._flights``: v_z falling by exactly g Δt between
+# samples): an apex, an impact time extrapolated from the last free sample, an impulse between two flights, the
+# velocities after a bounce.
+FLIGHT_MEASURED = ("bottom apex", "impact", "impulse", "v_x after", "omega_y after")
+DAMPED = "not measurable: the flight is damped, not ballistic"
+
+
+def damped(row):
+    """Does the row's configuration damp the motion in flight (a linear or angular damping above 0 among the
+    settings it ran with: pybullet's defaults, 0.04)? Then no flight is ballistic, and nothing FLIGHT_MEASURED
+    can be read from it."""
+    for name, value in (row.get("settings") or {}).items():
+        if name.endswith("Damping"):
+            try:
+                if float(value) > 0.0:
+                    return True
+            except (TypeError, ValueError):
+                continue
+    return False
+
+
+def not_found(row, metric, expected):
+    """Why ``metric`` has no value in ``row`` (NaN, or None once serialised), and what that scores:
+    (words, miss), miss None where the quantity is not measurable rather than missed.
+
+    * damped flight (``damped``): the body lands and bounces, but no flight is ballistic: not measurable;
+    * an apex without damping: no flight rose clear of the plane by compare.FLIGHT_GAP, so the apex is below it:
+      a miss of at least (expected − gap)/expected;
+    * a later impact without damping: no rebound came before it, so it never came: a 100 % miss;
+    * anything else (the first impact, an impulse or the velocities after a bounce with no free flight on either
+      side to read them from): not measurable."""
+    if damped(row) and metric.startswith(FLIGHT_MEASURED):
+        return DAMPED, None
+    gap = compare.FLIGHT_GAP
+    if metric.startswith("bottom apex"):
+        return (f"no rebound clear of the plane by {gap * 1e3:g} mm",
+                max(abs(expected) - gap, 0.0) / abs(expected) if expected else 1.0)
+    if metric.startswith("impact") and not metric.startswith("impact 1 "):
+        return "never came: no rebound before it", 1.0
+    if metric.startswith("impact"):
+        return "not measurable: no free fall before it to read it from", None
+    return "not measurable: no free flight after the contact to read it from", None
+
+
+def missing_line(result):
+    """What each "—" of an engine row in the scene's table means (``not_found``), one clause per reason:
+    "" if every engine row has every closed-form quantity."""
+    reasons = {}
+    for row in result["rows"]:
+        if row["engine"] == "reference":
+            continue
+        for metric, exp in result["expected"].items():
+            v = row["metrics"].get(metric)
+            if v is None or v != v:
+                words, _ = not_found(row, metric, exp)
+                reasons.setdefault(words, {}).setdefault(row["label"], []).append(metric.split(" [")[0])
+    if not reasons:
+        return ""
+    return "— in an engine row: " + "; ".join(
+        f"{words}: " + ", ".join(f"{label} ({', '.join(metrics)})" for label, metrics in rows.items())
+        for words, rows in reasons.items()) + "."
+
+
+def _unmeasured_clause(unmeasured):
+    """" (not measurable in A: why; in B: why)" from {words: [labels]} (``not_found``'s words), or ""."""
+    if not unmeasured:
+        return ""
+    return " (not measurable in " + "; in ".join(
+        f"{', '.join(labels)}: {words.removeprefix('not measurable: ')}" for words, labels in unmeasured.items()) + ")"
 
 
 def in_numbers(result, scene):
@@ -206,20 +277,33 @@ def in_numbers(result, scene):
         v = row["metrics"].get(metric)
         return float("nan") if v is None else v
 
-    def miss(v, exp, scale):  # as the table of worst failures counts it: a quantity never found is 100 %
-        return 1.0 if v != v else abs(v - exp) / scale
+    def miss(row, metric, exp):  # as the table of worst failures counts it (``not_found`` where there is no value)
+        v = value(row, metric)
+        if v != v:
+            words, m = not_found(row, metric, exp)
+            return m, words
+        return abs(v - exp) / _scale(scene, metric, exp), _value(v)
 
-    misses = {metric: sorted((miss(value(r, metric), exp, _scale(scene, metric, exp)), value(r, metric), r["label"])
-                             for r in engines if metric in r["metrics"])
-              for metric, exp in result["expected"].items() if kinds.get(metric, compare.CLOSED) != compare.CHAOTIC}
-    misses = {metric: m for metric, m in misses.items() if m}
+    misses, unmeasured = {}, {}
+    for metric, exp in result["expected"].items():
+        if kinds.get(metric, compare.CLOSED) == compare.CHAOTIC:
+            continue
+        for r in engines:
+            if metric not in r["metrics"]:
+                continue
+            m, said_value = miss(r, metric, exp)
+            if m is None:
+                unmeasured.setdefault(metric, {}).setdefault(said_value, []).append(r["label"])
+            else:
+                misses.setdefault(metric, []).append((m, said_value, r["label"]))
+    misses = {metric: sorted(m) for metric, m in misses.items()}
     if misses:
         metric = max(misses, key=lambda k: misses[k][-1][0])  # the quantity the engines miss most
         kind = "closed form" if kinds.get(metric, compare.CLOSED) == compare.CLOSED else "our law"
         (_, best, best_label), (_, worst, worst_label) = misses[metric][0], misses[metric][-1]
         said.append(f"{metric.split(' [')[0]}: {kind} {_value(result['expected'][metric])}, the reference "
-                    f"{_value(value(ref, metric))}, closest {best_label} {_value(best)}, "
-                    f"farthest {worst_label} {_value(worst)}")
+                    f"{_value(value(ref, metric))}, closest {best_label} {best}, farthest {worst_label} {worst}"
+                    + _unmeasured_clause(unmeasured.get(metric)))
     energy = sorted((r["metrics"]["energy change [J]"], r["label"]) for r in engines)
     (low, low_label), (high, high_label) = energy[0], energy[-1]
     said.append(f"E − E(0) at the end (closed form {result.get('energy', '≤ 0')} J): the reference "
@@ -255,17 +339,65 @@ def caption(scene, result=None):
     lone = plots.lone_samples(result, scene) if result is not None else {}
     engines = [label for label in lone if not label.startswith("reference")]
     dots = ""
-    if lone:
-        dots = " Dots on the energy lines are lone samples, with an impact on either side (a line needs two): " + "; ".join(
-            [f"{', '.join(engines)}: samples taken while the engine's soft contact lasts (it spans several steps; "
-             "on ball-drop every such sample has the ball's bottom below the plane, as tests/test_plots.py "
-             "checks), where T + V leaves out the energy the contact stores, so E dips"] * bool(engines)
-            + ["the reference: samples between impacts less than one output interval apart, where the bounces "
-               "accumulate"] * any(label.startswith("reference") for label in lone)) + "."
+    if lone:  # what the dots are is said once, in the section's intro (HOW_TO_READ)
+        dots = " Dots on the energy lines are lone samples (see the section's intro): " + "; ".join(
+            [f"{', '.join(engines)} while the engine's soft contact lasts"] * bool(engines)
+            + ["the reference where the bounces accumulate"] * any(label.startswith("reference") for label in lone)
+        ) + "."
     numbers = in_numbers(result, scene) if result is not None else ""
-    return (f"{scene.name}: look at {look}. " + (numbers + " " if numbers else "") + f"{where}; the reference solid, "
-            "engines dashed, each configuration in its colour of every figure; velocities, energy and |ω| break at "
-            f"each impact (an instant).{dots} Remake: `rigid compare {scene.name} --out DIR`.")
+    return (f"{scene.name}: look at {look}. " + (numbers + " " if numbers else "") + f"{where}.{dots} "
+            f"Remake: `rigid compare {scene.name} --out DIR`.")
+
+
+# How to read every scene's figure and table, said once above them (the captions and tables refer back to it).
+HOW_TO_READ = (
+    "**How to read each scene below.** Its figure draws the reference solid and the engines dashed, each "
+    "configuration in its colour of every figure; velocities, energy and |ω| break at each impact (an instant). "
+    "Dots on the energy lines are lone samples, with an impact on either side (a line needs two): an engine's are "
+    "samples taken while its soft contact lasts (it spans several steps; on ball-drop every such sample has the "
+    "ball's bottom below the plane, as tests/test_plots.py checks), where T + V leaves out the energy the contact "
+    "stores, so E dips; the reference's are samples between impacts less than one output interval apart, where "
+    "the bounces accumulate. In the tables, {notes}; a \"—\" in an engine row is a quantity the run does not "
+    "give, and the line under the table says why (a damped flight is no ballistic one to read an apex or an "
+    "impact time from; no rebound clear of the plane leaves no apex).")
+
+
+VS_BEST = ("COM vs best [m]", "orientation vs best [rad]")
+
+
+def best_is_a_run(result):
+    """Is the scene's reference best a time-stepped run that ``compare`` counts as the closed-form motion
+    (``compare.OWN_BEST_IS_CLOSED_FORM``: sphere-roll's rk4), rather than the exact flow? Then its "vs best"
+    columns are closed-form distances only through that run."""
+    kinds = result.get("kinds", {})
+    return (result.get("contact", True) and result.get("best") != "reference exact"
+            and any(kinds.get(m) == compare.CLOSED for m in VS_BEST))
+
+
+def scene_reference_lines(result):
+    """``compare.reference_lines`` for the section: without the metric notes (said once in the intro,
+    HOW_TO_READ), and where the best is a run counted as the closed form (``best_is_a_run``) saying so, with how
+    far that run is from the closed-form quantities."""
+    notes = set(compare.METRIC_NOTES.values())
+    lines = [line for line in compare.reference_lines(result) if line not in notes]
+    if best_is_a_run(result) and lines:
+        ref = result["rows"][0]
+        off = max((abs(v) for v in (ref.get("errors") or {}).values() if v is not None and v == v), default=None)
+        lines[-1] += (", which `compare` counts as the closed-form motion (`OWN_BEST_IS_CLOSED_FORM`: the exact flow "
+                      "refuses this scene, and rk4 integrates the slip's constant forces exactly"
+                      + (f", {sci(off)} off the closed-form quantity here" if off is not None else "")
+                      + f"), so those columns are tagged [closed form, via {result['best']}]")
+    return lines
+
+
+def retagged(headers, rows, result):
+    """The table's (headers, rows) with the "vs best" columns tagged [closed form, via reference rk4] where the
+    best is a run counted as the closed form (``best_is_a_run``), not the closed-form motion itself."""
+    if not best_is_a_run(result):
+        return headers, rows
+    tag = f"[{compare.KIND_TAGS[compare.CLOSED]}]"
+    via = f"[{compare.KIND_TAGS[compare.CLOSED]}, via {result['best']}]"
+    return [h.replace(tag, via) if h.startswith(VS_BEST) else h for h in headers], rows
 
 
 def _row(results, scene, label):
@@ -326,13 +458,19 @@ def findings(results, steps=None, damping=None):
                 + f" and sinks {g('ball-drop', 'mujoco defaults', 'penetration [m]') * 1e3:.1f} mm: the restitution "
                 "mapping of the tuned rows is what makes MuJoCo bounce at all.")
     if "box-resting" in results:
-        add("MuJoCo", f"**Soft contact at rest.** A box resting on the plane sinks "
-            f"{g('box-resting', 'mujoco rk4', 'drift at rest [m]'):.2e} m (RK4) and "
-            f"{g('box-resting', 'mujoco euler', 'drift at rest [m]'):.2e} m (Euler) over 10 s with the tuned "
-            "solimp 0.99"
+        defaults = _row(results, "box-resting", "mujoco defaults") is not None
+        add("MuJoCo", "**Soft contact at rest.** A box resting on the plane moves (it sinks into the soft contact) "
+            f"up to {g('box-resting', 'mujoco rk4', 'drift at rest [m]'):.2e} m from where it started (mujoco rk4) "
+            f"and {g('box-resting', 'mujoco euler', 'drift at rest [m]'):.2e} m (mujoco euler) over 10 s with the "
+            "tuned solimp 0.99"
             + (f", {g('box-resting', 'mujoco defaults', 'drift at rest [m]'):.2e} m with MuJoCo's defaults"
-               if _row(results, "box-resting", "mujoco defaults") else "")
-            + "; the reference's resting contact holds it to round-off.")
+               if defaults else "")
+            + " (the drift column); its deepest contact is "
+            f"{g('box-resting', 'mujoco rk4', 'penetration [m]'):.2e} m and "
+            f"{g('box-resting', 'mujoco euler', 'penetration [m]'):.2e} m into the plane"
+            + (f", {g('box-resting', 'mujoco defaults', 'penetration [m]'):.2e} m" if defaults else "")
+            + " (the penetration column, MuJoCo's deepest contact distance, which need not be the centre's drift)"
+            "; the reference's resting contact holds it to round-off.")
     if "box-slide-stop" in results:
         add("MuJoCo", f"**The pyramidal cone depends on direction.** A box launched along (2.4, 1, 0) "
             f"stops {g('box-slide-stop', 'mujoco rk4 pyramidal', 'stopping distance [m]', error=True):+.3f}"
@@ -414,14 +552,14 @@ def findings(results, steps=None, damping=None):
         add("both", "**The touching cradle has no unique answer.** When the balls touch, the impact is "
             "simultaneous and its outcome depends on the law: the reference's impacts in rounds send the last "
             "ball away at 1 m/s, one law of several. Its table shows each engine's velocities beside that law's "
-            f"(MuJoCo RK4's last ball: {g('cradle-touching', 'mujoco rk4', 'v ball5 [m/s]'):.3f} m/s, pybullet's "
+            f"(mujoco rk4's last ball: {g('cradle-touching', 'mujoco rk4', 'v ball5 [m/s]'):.3f} m/s, pybullet's "
             f"{g('cradle-touching', 'pybullet', 'v ball5 [m/s]'):.3f} m/s), differences, not errors.")
     if "billiard-break" in results:
         key = "horizontal momentum change [N s]"
         change = {r["label"]: g("billiard-break", r["label"], key) for r in results["billiard-break"]["rows"]}
         kept = [v for v in change.values() if v <= MOMENTUM_KEPT]
         lost = {label: v for label, v in change.items() if v > MOMENTUM_KEPT}
-        add("both", "**The billiard break is chaotic.** Its distances from the reference's run (MuJoCo RK4 "
+        add("both", "**The billiard break is chaotic.** Its distances from the reference's run (mujoco rk4 "
             f"{g('billiard-break', 'mujoco rk4', 'COM vs best [m]'):.2f} m) say nothing about correctness; only "
             "statistics and conserved quantities compare: "
             + (f"{len(kept)} of the {len(change)} rows (the reference's included) conserve the horizontal momentum to "
@@ -518,33 +656,112 @@ def _scale(scene, metric, expected):
 WORST = 3  # misses listed per configuration, each in another scene (tunnelling alone would hide the rest)
 
 
+def _reach(result, scene):
+    """m: what a COM distance from the best run is measured against: the farthest any moving body of the best run
+    gets from where it started (its rows' "traj"), at least the smallest body's size (``_size``; all there is
+    without the trajectory)."""
+    import numpy as np
+
+    from ..compare import _moving
+
+    size = _size(scene)
+    traj = result["rows"][0].get("traj") if result["rows"] else None
+    if traj is None:
+        return size
+    ids = _moving(scene)
+    reach = float(np.nanmax(np.linalg.norm(traj.x[:, ids] - traj.x[:1, ids], axis=-1)))
+    return max(reach, size)
+
+
+def _energy_scale(result, scene):
+    """J: what an energy change is measured against: the largest kinetic energy of the best run (its rows'
+    "traj"; without it the initial one), at least Σ m |g| × the smallest body's size (a body at rest), else 1."""
+    import numpy as np
+
+    from ..compare import _g, _moving
+
+    moving = [scene.bodies[i] for i in _moving(scene)]
+    floor = sum(float(b.mass) for b in moving) * _g(scene) * _size(scene)
+    traj = result["rows"][0].get("traj") if result["rows"] else None
+    if traj is not None:
+        T = float(np.nanmax(np.nansum(traj.kinetic_energy()[:, _moving(scene)], axis=1)))
+    else:
+        T = sum(0.5 * float(b.mass) * float(np.dot(b.velocity, b.velocity)) for b in moving)
+    return max(T, floor) or 1.0
+
+
+def scored_columns(result, scene):
+    """{metric: (expected, scale, what the scale is)} of every column of the scene's table tagged [closed form]
+    (``result["kinds"]``), as the table of worst failures scores them: a closed-form quantity against |expected|
+    (or, where that is 0, the scene's scale: ``_scale``); a COM distance from the best against the farthest the
+    best run's bodies travel (``_reach``); an orientation angle against π (the largest angle between two
+    orientations); a penetration against the smallest body (``_size``); an energy change against the best run's
+    largest kinetic energy (``_energy_scale``), where it must be 0 its size, where it must be ≤ 0 only a gain.
+    The "vs best" columns are scored only where ``compare.metric_kinds`` tags them closed form (the best run is
+    the closed-form motion); elsewhere they are our law's or chaotic, no error."""
+    kinds = result.get("kinds", {})
+    out = {}
+    for metric, exp in result["expected"].items():
+        if kinds.get(metric, compare.CLOSED) == compare.CLOSED:
+            out[metric] = (exp, _scale(scene, metric, exp), None)
+    if kinds.get("COM vs best [m]") == compare.CLOSED:
+        reach = _reach(result, scene)
+        out["COM vs best [m]"] = (0.0, reach, f"of the {reach:.3g} m the bodies travel")
+    if kinds.get("orientation vs best [rad]") == compare.CLOSED:
+        out["orientation vs best [rad]"] = (0.0, math.pi, "of π")
+    if kinds.get("penetration [m]") == compare.CLOSED:
+        size = _size(scene)
+        out["penetration [m]"] = (0.0, size, f"of the {size:.3g} m smallest body")
+    if kinds.get("energy change [J]") == compare.CLOSED:
+        scale = _energy_scale(result, scene)
+        out["energy change [J]"] = (0.0, scale, f"of the {scale:.3g} J the motion carries")
+    return out
+
+
 def worst_failures(results, scenes, count=WORST):
-    """Per engine configuration, over every scene it ran: its ``count`` worst misses of a closed-form quantity, each
-    in a different scene (relative to the expected value, or to the scene's scale where that is 0; a quantity
-    that never happened, such as a bounce that does not come, counts as a 100 % miss), and its largest energy
-    gain (nothing in these scenes adds energy). Returns [{label, engine, tuning, worst: [{scene, metric, value,
-    expected, miss}, …] worst first, gain: {scene, joules} | None}] in the order of compare.COMPARED."""
+    """Per engine configuration, over every scene it ran: its ``count`` worst misses of a column tagged [closed
+    form], each in a different scene, scored as ``scored_columns`` says (a quantity the run does not give is scored
+    as ``not_found`` says: a bounce that never came is a miss, a flight that is damped rather than ballistic is not
+    measurable and not ranked); its quantities not measurable; and its largest energy gain (nothing in these
+    scenes adds energy). Returns [{label, engine, tuning, worst: [{scene, metric, value, expected, miss, of,
+    why}, …] worst first, unmeasured: [{scene, metric, why}], gain: {scene, joules} | None}] in the order of
+    compare.COMPARED."""
     out = {c.label: None for c in compare.COMPARED}  # the order of the configurations
     for name, result in results.items():
         scene = scenes[name]
+        columns = scored_columns(result, scene)
+        energy = result.get("energy", "≤ 0")
         for row in result["rows"]:
             if row["engine"] == "reference":
                 continue
             if out.get(row["label"]) is None:
                 out[row["label"]] = {"label": row["label"], "engine": row["engine"],
-                                     "tuning": row.get("tuning", "tuned"), "per_scene": {}, "gain": None}
+                                     "tuning": row.get("tuning", "tuned"), "per_scene": {}, "unmeasured": [],
+                                     "gain": None}
             entry = out[row["label"]]
-            for metric, exp in result["expected"].items():
-                if result.get("kinds", {}).get(metric, compare.CLOSED) != compare.CLOSED:
-                    continue
+            for metric, (exp, scale, of) in columns.items():
                 value = row["metrics"].get(metric, float("nan"))
-                miss = 1.0 if value != value else abs(value - exp) / _scale(scene, metric, exp)
+                value = float("nan") if value is None else value
+                why = None
+                if value != value:
+                    if metric not in row["metrics"] and metric not in result["expected"]:
+                        continue  # a column this engine has no value for (no penetration recorded)
+                    why, miss = not_found(row, metric, exp)
+                    if miss is None:
+                        entry["unmeasured"].append({"scene": name, "metric": metric, "why": why})
+                        continue
+                elif metric == "energy change [J]":
+                    miss = (abs(value) if energy.startswith("=") else max(value, 0.0)) / scale
+                else:
+                    miss = abs(value - exp) / scale
                 best = entry["per_scene"].get(name)
                 if best is None or miss > best["miss"]:
                     entry["per_scene"][name] = {"scene": name, "metric": metric, "value": value, "expected": exp,
-                                                "miss": miss}
+                                                "miss": miss, "of": of, "why": why,
+                                                "bound": energy if metric == "energy change [J]" else None}
             gain = row["metrics"].get("energy change [J]", 0.0)
-            if gain > ENERGY_GAIN_FLOOR and (entry["gain"] is None or gain > entry["gain"]["joules"]):
+            if gain is not None and gain > ENERGY_GAIN_FLOOR and (entry["gain"] is None
+                                                                   or gain > entry["gain"]["joules"]):
                 entry["gain"] = {"scene": name, "joules": gain}
     done = []
     for entry in out.values():
@@ -560,18 +777,31 @@ ENERGY_GAIN_FLOOR = 1e-6  # J: an energy change above it is a gain (round-off ov
 
 
 def _miss(f):
-    return (f"{f['scene']}: {f['metric']} " + ("not found (no free flight)"
-                                             if f["value"] != f["value"] else
-                                             f"{f['value']:.4g} (closed form {f['expected']:.4g})")
-            + f", {f['miss'] * 100:.0f} %")
+    share = f"{f['miss'] * 100:.0f} %" + (f" {f['of']}" if f.get("of") else "")
+    if f["value"] != f["value"]:
+        at_least = "≥ " if f["metric"].startswith("bottom apex") else ""
+        return f"{f['scene']}: {f['metric']} {f['why']}, {at_least}{share}"
+    closed = f"closed form {f['bound']}" if f.get("bound") else f"closed form {f['expected']:.4g}"
+    return f"{f['scene']}: {f['metric']} {f['value']:.4g} ({closed}), {share}"
+
+
+def _unmeasured(w):
+    """The configuration's quantities not measurable (not ranked), grouped by why: each scene with the quantities
+    (their number where more than two)."""
+    by_why = {}
+    for u in w.get("unmeasured", []):
+        by_why.setdefault(u["why"], {}).setdefault(u["scene"], []).append(u["metric"].split(" [")[0])
+    return "; ".join(f"{why.removeprefix('not measurable: ')}: " + ", ".join(
+        f"{scene} ({', '.join(metrics) if len(metrics) <= 2 else f'{len(metrics)} quantities'})"
+        for scene, metrics in scenes.items()) for why, scenes in by_why.items()) or "—"
 
 
 def _worst_table(worst):
-    rows = [[w["label"], w["tuning"], "; ".join(_miss(f) for f in w["worst"]) or "—",
+    rows = [[w["label"], w["tuning"], "; ".join(_miss(f) for f in w["worst"]) or "—", _unmeasured(w),
              "none" if w["gain"] is None else f"{w['gain']['joules']:+.3g} J ({w['gain']['scene']})"]
             for w in worst]
     return md_table(["configuration", "tuning", f"worst closed-form misses (the {WORST} worst scenes, worst first)",
-                     "largest energy gain"], rows)
+                     "not measurable (not ranked)", "largest energy gain"], rows)
 
 
 def settings_split(results):
@@ -618,6 +848,10 @@ def restitution_mapping(progress):
             traj = engines.run(scene, config.engine, **config.options)
             apex = compare.measure_drop(scene, traj)["bottom apex 1 [m]"]
             row[label] = math.sqrt(apex / h0) if apex == apex else float("nan")
+            if apex != apex and damped({"settings": compare.run_settings(traj)}):
+                rebound = damped_rebound(scene, traj)  # m: the bounce no ballistic fit reads
+                if rebound > compare.FLIGHT_GAP:  # below it, no rebound at all: said as such
+                    row[label + " rebound"] = rebound
             if label == "mujoco rk4":
                 row["penetration"] = traj.meta["engine_contact"]["max_penetration"]
         rows.append(row)
@@ -711,8 +945,29 @@ def timings_sentence(parallel=False):
             + (f" on {' and '.join(swept)}" if swept else "") + ", over a range of steps) and by `rigid bench`.")
 
 
-def _eps(value):
-    return "no rebound" if value != value else f"{value:.4f}"
+def damped_rebound(scene, traj):
+    """m: the highest the bottom rises above the plane after the first impact, within a full rebound's flight time
+    (a damped flight is no parabola to fit: the largest sample is all there is)."""
+    import numpy as np
+
+    i, h0, g, _, offset, plane_z = drop_geometry(scene)
+    z, vz, t = traj.x[:, i, 2] - offset - plane_z, traj.p[:, i, 2], traj.t
+    up = np.flatnonzero(vz > 0.0)
+    if not len(up):
+        return 0.0
+    hit = int(up[0])
+    flight = (t >= t[hit]) & (t <= t[hit] + 2.0 * math.sqrt(2.0 * g * h0) / g)
+    return float(max(np.max(z[flight]), 0.0))
+
+
+def _eps(row, label):
+    value = row[label]
+    if value == value:
+        return f"{value:.4f}"
+    rebound = row.get(label + " rebound")
+    if rebound is not None:
+        return f"not measurable: the flight is damped (rebound to {rebound * 1e3:.3g} mm, not ballistic)"
+    return f"no rebound clear of the plane by {compare.FLIGHT_GAP * 1e3:g} mm"
 
 
 def section(progress, runner=None):
@@ -750,6 +1005,8 @@ def section(progress, runner=None):
         "",
         timings_sentence(runner.parallel),
         "",
+        HOW_TO_READ.format(notes="; ".join(compare.METRIC_NOTES.values())),
+        "",
         "Every column is tagged with what its reference is: **[closed form]** — unique physics (a difference is "
         "an error, and only here is an engine called *off*); **[our law]** — our law (one of several): the "
         "reference's answer where the mechanics leaves a choice (a simultaneous impact, how contacts share an "
@@ -769,12 +1026,18 @@ def section(progress, runner=None):
     ]
     md += [f"- *{engine}*: {text}" for engine, text, _ in found]
     md += ["", "### Each configuration's worst failure", "",
-           f"Over every scene above, each engine configuration's {WORST} worst misses of a closed-form quantity, "
-           "each in another scene (relative to the expected value, or where that is 0 to the scene's scale: a drift to the smallest body, a "
-           "velocity to the initial speed, a momentum to Σ m|v₀|; a quantity that never happened, such as a "
-           "bounce that does not come or a flight that is not ballistic, is a 100 % miss), and its largest energy "
-           "gain. A configuration that fixes "
-           "one scene can break another.", "",
+           f"Over every scene above, each engine configuration's {WORST} worst misses of a column tagged "
+           "[closed form], each in another scene, ranked by the miss as a share of the quantity's scale: a "
+           "closed-form quantity relative to its expected value, or where that is 0 to the scene's scale (a drift "
+           "to the smallest body, a velocity to the initial speed, a momentum to Σ m|v₀|); a COM distance from the "
+           "best run (closed form only where that run is the closed-form motion) relative to the farthest the best "
+           "run's bodies travel; an orientation angle from it relative to π; a penetration relative to the "
+           "smallest body; an energy change relative to the largest kinetic energy of the best run (its size where "
+           "it must be 0, only a gain where it must be ≤ 0). A bounce that never came is a miss (an apex missing "
+           f"for want of a rebound clear of the plane by {compare.FLIGHT_GAP * 1e3:g} mm, at least (h − "
+           f"{compare.FLIGHT_GAP * 1e3:g} mm)/h); a quantity read from ballistic flights where the flight is "
+           "damped (pybullet's default damping) is not measurable, listed apart and not ranked. Beside them, its "
+           "largest energy gain. A configuration that fixes one scene can break another.", "",
            *_worst_table(worst), ""]
     mapping = restitution_mapping(progress)
     labels = list(MAPPING_LABELS)
@@ -787,18 +1050,23 @@ def section(progress, runner=None):
            "contactERP 0.08, contactBreakingThreshold 0.02, the restitution threshold at the resting speed), with "
            "contactBreakingThreshold 1e-4, contactERP = erp = 0 (exact-eps), and out of the box (restitution "
            "threshold 0.2 m/s, damping 0.04: the damping is what stops its bounce, as the pybullet finding above "
-           "measures). \"no rebound\": no free flight after the first impact.", "",
-           *md_table(["scene ε"] + [f"{label} ε" for label in labels] + ["MuJoCo rk4 penetration [mm]"],
-                     [[f"{r['restitution']:g}"] + [_eps(r[label]) for label in labels]
+           "measures). Where no ε is given, the cell says why: no rebound clear of the plane by "
+           f"{compare.FLIGHT_GAP * 1e3:g} mm (MuJoCo's critically damped default contact), or a damped flight, "
+           "with the height the bottom did rebound to (pybullet's default damping: no flight is ballistic, so no "
+           "apex can be fitted and no ε read from it).", "",
+           *md_table(["scene ε"] + [f"{label} ε" for label in labels] + ["mujoco rk4 penetration [mm]"],
+                     [[f"{r['restitution']:g}"] + [_eps(r, label) for label in labels]
                       + [f"{r['penetration'] * 1e3:.1f}"] for r in mapping]), ""]
     for name in names:
         result, scene = results[name], scenes[name]
         headers, rows = without_wall(*compare.table_rows(result, settings=varying))
         headers[-1] = "settings set for this scene"
+        missing = missing_line(result)
         md += [f"### {name}", "", compare.step_line(result) + ".", "",
-               *[line + "." if not line.endswith(".") else line for line in compare.reference_lines(result)], "",
+               *[line + "." if not line.endswith(".") else line for line in scene_reference_lines(result)], "",
                *([why_closed_form(scene), ""] if why_closed_form(scene) else []),
-               *md_table(headers, rows), "", f"{{figure:engine-contact-{name}}}", ""]
+               *md_table(*retagged(headers, rows, result)), "", *([missing, ""] if missing else []),
+               f"{{figure:engine-contact-{name}}}", ""]
     md.append(f"Remake: {remake(KEY)}.")
     data = {"scenes": {n: compare.serialisable(r) for n, r in results.items()},
             "restitution_mapping": compare.clean(mapping),

@@ -25,7 +25,7 @@ ENGINE_SCENES = ("spinning-projectile", "tumbling-projectile", "symmetric-top", 
 # (label, engine, options, tuning). "mujoco defaults" is MuJoCo as it comes (its default integrator Euler, every
 # setting at MuJoCo's value: in free flight nothing else of the adapter applies); "pybullet defaults" is pybullet
 # as it comes (damping 0.04, the 100 rad/s clamp, sleeping allowed), "pybullet" the adapter's tuning (all three off).
-ENGINE_RUNS = (("mujoco RK4", "mujoco", {"integrator": "RK4"}, "tuned"),
+ENGINE_RUNS = (("mujoco rk4", "mujoco", {"integrator": "RK4"}, "tuned"),
                ("mujoco defaults", "mujoco", {"integrator": MUJOCO_DEFAULT_INTEGRATOR,
                                               "settings": dict(MUJOCO_DEFAULTS)}, "out of the box"),
                ("pybullet defaults", "pybullet", {"settings": dict(PYBULLET_DEFAULTS)}, "out of the box"),
@@ -112,7 +112,7 @@ def figure_caption(curves, duration):
         + f": the {colour_name(a)} line of {a} is under the {colour_name(b)} one of {b}" for a, b in pairs)
     return ("spinning-projectile: look at how far apart the orders are over the whole "
             f"run (t = 0 … {duration:g} s, log axis; exact zeros at {PLOT_FLOOR:g}): the fourth-order ones "
-            "(reference rk4, MuJoCo's RK4) stay many decades below the first-order ones; "
+            "(reference rk4, mujoco rk4) stay many decades below the first-order ones; "
             + (hidden + "; " if hidden else "every configuration's line is visible; ")
             + f"{furthest} ({colour_name(furthest)})"
             + (", pybullet out of the box with its damping 0.04," if furthest == "pybullet defaults" else "")

@@ -76,7 +76,7 @@ def panel_data(r):
              for k, v in r["engines"].items()]
     runs += [(k, "known to fail", v, r.get("contrast_notes", {}).get(k, "")) for k, v in r["contrast"].items()]
     bound = float(r["bound"])
-    verdicts = [stability.verdict(v, bound) for _, _, v, _ in runs]
+    verdicts = [stability.verdict(v, bound, note) for _, _, v, note in runs]
     shown = [v for (_, _, v, _), vd in zip(runs, verdicts) if vd in (PASS, FAIL) and v > 0.0]
     if bound > 0.0:
         shown.append(bound)
@@ -103,8 +103,29 @@ def panel_data(r):
             "bound_text": bound_text, "passed": bool(r["passed"]), "xlim": (lo, hi), "rows": rows}
 
 
-# The colour of a row's label by its kind: ours, an engine out of the box, an engine tuned, a known failure.
-TICK_COLORS = {"ours": "black", "out of the box": "darkorange", "tuned": "tab:blue", "known to fail": "dimgrey"}
+# The colour of a row's label: an engine configuration's its colour of every figure (``plots.method_color``), ours
+# black and bold, a method known to fail grey and italic (neither is one configuration of the other figures).
+OURS_COLOR, KNOWN_TO_FAIL_COLOR = "black", "dimgrey"
+
+
+def label_color(row):
+    """The colour of a panel row's label: its configuration's colour of every figure for an engine row."""
+    from ..plots import method_color
+
+    if row["kind"] == "ours":
+        return OURS_COLOR
+    if row["kind"] == "known to fail":
+        return KNOWN_TO_FAIL_COLOR
+    return method_color(row["label"])
+
+
+# The marker of each verdict: a pass, a fail, a blow-up (its state not finite, or a figure above BLOW_UP_FACTOR ×
+# the bound) and a failure with a finite state (a run that raised, or a metric ∞ by its definition: half the
+# energy lost); the last two at the panel's right edge, told apart by their marker.
+VERDICT_STYLES = {PASS: dict(marker="o", color="tab:green", mfc="tab:green"),
+                  FAIL: dict(marker="X", color="tab:red", mfc="tab:red"),
+                  BLEW_UP: dict(marker=">", color="tab:red", mfc="tab:red"),
+                  FAILED: dict(marker="s", color="tab:red", mfc="none")}
 
 
 def _panel(ax, d):
@@ -121,12 +142,11 @@ def _panel(ax, d):
     else:
         ax.axvspan(lo, lo * 10 ** 0.15, color="tab:green", alpha=0.25, lw=0)  # only 0, drawn at the left edge
     y = np.arange(len(d["rows"]))
-    styles = {PASS: dict(marker="o", color="tab:green"), FAIL: dict(marker="X", color="tab:red"),
-              BLEW_UP: dict(marker=">", color="tab:red"), FAILED: dict(marker=">", color="tab:red")}
     for k, row in enumerate(d["rows"]):
-        style = styles[row["verdict"]]
+        style = VERDICT_STYLES[row["verdict"]]
         marker = "<" if row["verdict"] == PASS and row["value"] <= 0.0 else style["marker"]
-        ax.plot([row["x"]], [k], ls="none", marker=marker, ms=8, color=style["color"], clip_on=False, zorder=3)
+        ax.plot([row["x"]], [k], ls="none", marker=marker, ms=8, color=style["color"], mfc=style["mfc"],
+                mew=1.5, clip_on=False, zorder=3)
         frac = (math.log10(row["x"]) - math.log10(lo)) / (math.log10(hi) - math.log10(lo))
         right = frac > 0.55
         note = ax.annotate(row["text"], (row["x"], k), xytext=(-9 if right else 9, 0), textcoords="offset points",
@@ -134,7 +154,7 @@ def _panel(ax, d):
         note.set_in_layout(False)
     ax.set_yticks(y, [textwrap.fill(row["label"], 22) for row in d["rows"]], fontsize=7)
     for tick, row in zip(ax.get_yticklabels(), d["rows"]):
-        tick.set_color(TICK_COLORS[row["kind"]])
+        tick.set_color(label_color(row))
         tick.set_fontweight("bold" if row["kind"] == "ours" else "normal")
         tick.set_fontstyle("italic" if row["kind"] == "known to fail" else "normal")
     ax.set_ylim(len(d["rows"]) - 0.5, -0.5)
@@ -156,11 +176,19 @@ def _figure(results):
         _panel(ax, d)
     for ax in axes.ravel()[len(data):]:
         fig.delaxes(ax)
-    fig.suptitle("Each hard case against its bound: green dot = passes, red cross = fails, red ▶ at the right edge "
-                 "= blew up or failed (value written);\ngreen shading = the passing side of the bound (dashed). "
-                 "Rows: ours (bold), engines out of the box (\"… defaults\", orange), engines tuned (blue), "
-                 "methods known to fail (grey, italic).", fontsize=9)
+    fig.suptitle("Each hard case against its bound: green dot = passes, red cross = fails; at the right edge, red ▶ "
+                 "= blew up (state not finite, or > 10⁶ × the bound), red □ = failed with a finite state (reason "
+                 "written);\ngreen shading = the passing side of the bound (dashed). Row labels: ours (black, bold), "
+                 "each engine configuration in its colour of every figure (\"… defaults\" out of the box), methods "
+                 "known to fail (grey, italic).", fontsize=9)
     return fig, data
+
+
+def failed_finite(panels):
+    """["LABEL on CASE (why)", …]: the runs of ``panel_data``'s panels that failed with their state finite (FAILED,
+    not BLEW_UP), as the caption names them."""
+    return [f"{row['label']} on `{d['name']}` ({row['text'].removeprefix('failed: ')})"
+            for d in panels for row in d["rows"] if row["verdict"] == FAILED]
 
 
 def step_cell(r):
@@ -197,9 +225,12 @@ def run_cell(r, label):
     """One engine run of case ``r`` in the table: "mujoco rk4: 3.39e-3 m — fail"; a blow-up as one ("blew up:
     2.4e17 (bound 0.1)"), a run without a finite figure as "failed" with its reason."""
     value, note = r["engines"][label], r.get("engine_notes", {}).get(label, "")
-    kind = stability.verdict(value, r["bound"])
+    kind = stability.verdict(value, r["bound"], note)
     if kind == FAILED:
         return f"{label}: failed" + (f" ({note})" if note else "")
+    if kind == BLEW_UP and not (value is not None and math.isfinite(value)):
+        return f"{label}: " + (note if note.startswith("blew up")
+                               else stability.value_text(value, "", r["bound"], note))
     text = stability.value_text(value, r["unit"], r["bound"])
     return f"{label}: {text}" + ("" if kind == BLEW_UP else f" — {kind}")
 
@@ -212,8 +243,33 @@ def engine_cells(r):
 
 
 # The cases' table: what each case asks and how every run fares, no wall time (``timings_sentence``).
-TABLE_HEADERS = ["case", "criterion", "dt, duration", "ours", "bound", "passes", "engines out of the box",
-                 "engines tuned", "known to fail"]
+TABLE_HEADERS = ["case", "criterion", "dt, duration", "ours", "bound, and why", "passes", "engines out of the box",
+                 "engines tuned", "not run, and why", "known to fail"]
+
+
+def case_cell(r):
+    """The case's name, and the built-in scene it is where it runs one under its own name
+    (``stability.builtin_text``)."""
+    said = r.get("builtin") or ""
+    return f"`{r['name']}`" + (f" ({said})" if said else "")
+
+
+def bound_cell(r):
+    """The bound with its unit, the metric's reference kind as a tag ("[closed form]", "[independent solve]",
+    "[growth ratio]", "[count]") and the bound's reason (``Case.why``)."""
+    unit = f" {r['unit']}" if r.get("unit") else ""
+    tag = f" [{r['reference']}]" if r.get("reference") else ""
+    return f"{r['bound']:g}{unit}{tag}" + (f": {r['why']}" if r.get("why") else "")
+
+
+def not_run_cell(r):
+    """The configurations the case leaves out, grouped by why (``stability.not_run_reasons``), or "—"."""
+    by_why = {}
+    for label, why in (r.get("not_run") or {}).items():
+        by_why.setdefault(why or "no reason given", []).append(label)
+    if len(by_why) == 1 and len(next(iter(by_why.values()))) == len(stability.ENGINE_CONFIGURATIONS):
+        return f"every engine: {next(iter(by_why))}"
+    return "; ".join(f"{', '.join(labels)}: {why}" for why, labels in by_why.items()) or "—"
 
 
 def timings_sentence(parallel=False):
@@ -236,11 +292,16 @@ def case_table(results, parallel=False):
         contrast = "; ".join(f"{k}: {stability.value_text(v, r['unit'], r['bound'], r['contrast_notes'].get(k, ''))}"
                              for k, v in r["contrast"].items()) or "—"
         ours = stability.value_text(r["figure"], r["unit"], r["bound"])
-        rows.append([f"`{r['name']}`", r["criterion"], step_cell(r), ours,
-                     f"{r['bound']:g}", "yes" if r["passed"] else "**no**", out_of_the_box, tuned, contrast])
+        rows.append([case_cell(r), r["criterion"], step_cell(r), ours, bound_cell(r),
+                     "yes" if r["passed"] else "**no**", out_of_the_box, tuned, not_run_cell(r), contrast])
     return ["**Every case's step**: the dt and duration that ours and every engine ran at (the column *dt, "
             "duration*, as run here, shortened cases included); a probe that is not one simulation says how it "
-            "steps. Each engine run reads pass or fail against the case's bound. " + timings_sentence(parallel),
+            "steps. Each engine run reads pass or fail against the case's bound; the bound is tagged with what "
+            "the figure is held against — **[closed form]**: an exact property or value of the motion (R a "
+            "rotation, v⁺ = −ε v⁻, a body at rest, |L| and T kept), **[independent solve]**: the DOP853 referee "
+            "(`validation.referee`), **[growth ratio]**: the run's own error over the run against its first tenth, "
+            "**[count]**: faults counted — and given its reason. A case that runs a built-in scene under its own "
+            "name says which; a configuration a case does not run is listed with why. " + timings_sentence(parallel),
             "", *md_table(TABLE_HEADERS, rows)]
 
 
@@ -364,8 +425,11 @@ def section(progress, runner=None):
         "dashed line with the passing side shaded green. A green dot passes, a red cross fails, whatever the "
         "size of the number: in `bullet-thin-wall` ours is −0.25 m (the sphere's surface never gets closer "
         "than 0.25 m to the wall's face at a sample: it bounced back in the step it hit), which passes and sits at "
-        "the left edge. A figure more than 10⁶ times the bound (or 1) is a run that blew up: it reads \"blew up\" "
-        "with its value in the table and is drawn at the right edge with its value written, not as a measurement.",
+        "the left edge. A run that blew up — its state no longer finite (MuJoCo resetting it included), or a "
+        "figure more than 10⁶ times the bound (or 1) — reads \"blew up\" in the table and is a red ▶ at the right "
+        "edge with its value or its time written, not a measurement; a run that failed with its state finite (it "
+        "raised, or its metric is ∞ by definition, such as an energy error of half the energy) reads \"failed\" "
+        "with its reason and is a hollow red □ there.",
         "",
     ]
     md += case_table(results, runner.parallel)
@@ -381,9 +445,14 @@ def section(progress, runner=None):
            f"tests run), or {remake(KEY)}.", ""]
     fig, panels = _figure(results)
     figure = Figure("stability-cases", fig, "Every hard case against its bound, one panel each with its metric, "
-                    "unit and bound: look for red — a green dot is a pass, however large or negative its number; a "
-                    "red ▶ at the right edge is a run that blew up, its value written beside it; orange rows are the "
-                    "engines out of the box, blue ones tuned.")
+                    "unit and bound: look for red — a green dot is a pass, however large or negative its number, a "
+                    "red cross a fail; at the right edge a red ▶ is a run that blew up (its state no longer finite, "
+                    "or its figure more than 10⁶ × the bound), its value or when written beside it, and a hollow red "
+                    "□ a run that failed with its state finite (it raised, or its metric is ∞ by definition)"
+                    + (", here " + "; ".join(failed_finite(panels)) if failed_finite(panels) else "")
+                    + ", its reason written beside it. Each engine row's label is in its "
+                    "configuration's colour of every figure (\"… defaults\" out of the box, the others tuned); "
+                    "ours black and bold, the methods known to fail grey and italic.")
     stack = Figure("stability-stack-contact", _stack_figure(study),
                    "box-stack's top box in MuJoCo, every step of 10 s at dt = 1e-2 s: look for the tuned contact's "
                    "bounce that never dies (left, pink) against the defaults and the tuned contact at dt = 1e-3 s "
