@@ -60,7 +60,7 @@ def test_the_stability_criteria_and_the_backspin_check_use_the_lectures_symbols(
         assert not CLASH.search(case.criterion), (case.name, case.criterion)
     for name, label in report_stability.METRICS.items():
         assert not CLASH.search(label), (name, label)
-    assert "m V / J, J = ⅖ m r²" in open(friction.__file__, encoding="utf-8").read()
+    assert "m V / J_e, J_e = ⅖ m r²" in open(friction.__file__, encoding="utf-8").read()  # J_e: a moment about an axis
     assert CLASH.search("L²/(2 I2)") and CLASH.search("ω_y + r μ(1 + ε) m V / I")  # the check can fail
 
 

@@ -254,7 +254,7 @@ def test_the_captions_quote_the_figures_own_numbers():
           "runs": [{"dt": 2e-3, "rate_error_end": 2.4e-3, "theta_end": 0.23},
                    {"dt": 1e-3, "rate_error_end": 1.2e-3, "theta_end": 0.231}]}
     text = friction.tipping_caption(tp)
-    assert "each of the 2 steps" in text and "θ = 0 … 0.231 rad" in text and "fitted 0.99" in text
+    assert "each of the 2 step sizes" in text and "θ = 0 … 0.231 rad" in text and "fitted 0.99" in text
     assert "2.40e-03 at dt = 0.002 s, 1.20e-03 at dt = 0.001 s" in text and "before the first contact" not in text
     tp.update(clean_differs=True, t_clean=0.12)
     assert "at t = 0.12 s, before the first contact event" in friction.tipping_caption(tp)

@@ -76,6 +76,7 @@ class Workload:
     two_box_integrators: tuple = ("exact", "rk4")
     flat_integrators: tuple = ("exact", "rk4")
     bullet_integrators: tuple = ("exact", "rk4", "euler")
+    bullet_dt: float | None = None  # None: the scene's (1e-2 s, the sphere's diameter a hundred times per step)
     events_scene: str = "box-flat-drop"
     events_integrator: str = "exact"
     events_rows: int = 8
@@ -164,12 +165,19 @@ def wall_text(timing):
     return f"wall time {format_seconds(timing)}"
 
 
-def wall_note(timings, name="wall"):
-    """What a table's text says of its column ``name`` of wall times: repeated runs, single runs, or both."""
+def wall_note(timings, name="wall", again=False):
+    """What a table's text says of its column ``name`` of wall times: repeated runs, single runs, or both.
+
+    The rule (how many runs, after which warm-up, within which budget) is said once per section, under its first
+    table with a wall column; ``again=True`` for each later one: then only how many runs this table's cells are
+    the minimum of, "as above"."""
     timings = list(timings)
     if all(t.runs == 1 for t in timings):
         return (f"*{name}* is one run of each on this machine, not a minimum of repeats: every run here takes "
                 f"over {LONG:g} s, and is timed once because {_why_once()}.")
+    if again:
+        single = f", or one run where a run takes over {LONG:g} s" if any(t.runs == 1 for t in timings) else ""
+        return f"*{name}* is the minimum of {_runs_span(timings)}{single}, timed as above."
     rule = (f"*{name}* is the minimum of {_runs_span(timings)} on this machine, with the spread to the slowest "
             f"(a run of at most {CHEAP_RUN:g} s: {MIN_RUNS} to {WALL_REPEATS} runs after an untimed warm-up, as many "
             f"as fit in {WALL_BUDGET:g} s; a longer one: its first run and "
@@ -189,12 +197,25 @@ BOUND_APEX = 1e-6  # relative, apex k = 1..4, integrators exact on a parabola
 BOUND_IMPACT_TIME = 1e-9  # s, impact times, integrators exact on a parabola
 BOUND_EXACT = 1e-12  # exact: apex (relative) and impact times (s)
 BOUND_ELASTIC_APEX = 1e-6  # relative, ε = 1, over 200 bounces: 200 impacts' round-off and placement, with room
-BOUND_REST_EXACT = 1e-6  # s: exact comes to rest at t∞ to this
+BOUND_REST_EXACT = 1e-6  # s: the slack of the rest time, for every run, and how close exact comes to rest at t∞
+# (above what the impacts before it add: each placed to ≤ BOUND_IMPACT_TIME, ≤ 136 of them in ball-drop, ~1e-7 s,
+# and exact's own early rest 2ε v_rest/(g(1 − ε)) ≈ 8e-8 s at its v_rest ≈ 1e-7 m/s)
 BOUND_CRADLE = 1e-9  # m/s: the cradle's final velocities (round-off of the impulse solves, with room)
 BOUND_CONSERVED = 1e-12  # relative: p and L of the two boxes, and their energy loss against the closed form
 # (an impulse pair changes neither p nor L in exact arithmetic: round-off only)
 BOUND_FLAT_SPIN = 1e-9  # rad/s: |ω| after the flat landing (four equal impulses: their torques cancel exactly)
 BOUND_FLAT_RATIO = 1e-9  # v⁺/v⁻ of the flat landing against −ε
+# Each bound's reason, in the words the text prints beside it (where the bound is used).
+WHY = {
+    "rest": "ten times the ~1e-7 s that the impacts before the rest (each placed to 1e-9 s) and exact's own "
+            "early rest (at its v_rest ≈ 1e-7 m/s) add up to",
+    "elastic": "the round-off and placement of 200 impacts, each placed to 1e-9 of the pair's size, with room",
+    "cradle": "round-off of the impulse solves, with room",
+    "conserved": "an impulse pair changes neither p nor L in exact arithmetic, and the loss is the closed form "
+                 "from the same state: round-off only",
+    "flat": "the four equal impulses cancel their torques exactly, so both are round-off; a corner left out of "
+            "the simultaneous impact would leave an O(1) spin and ratio error",
+}
 # A rise of T + V between two samples below this fraction of E(0) is round-off (each step adds ~1e-16 of it; a
 # thousand steps between impacts leave ~1e-13): the corner-energy caption calls such rises round-off.
 ROUNDOFF_ENERGY = 1e-12
@@ -309,6 +330,11 @@ def angular_momentum_about_origin(traj, k):
 
 
 _e, _verdict, _table = sci, verdict, md_table  # common formatting
+
+
+def _dt_cell(row):
+    """A table's dt cell: the run's step, s, or — for exact, which takes no step (its dt sets the output grid)."""
+    return "—" if row["integrator"] == "exact" else f"{row['dt']:g}"
 
 
 # --- subsections ----------------------------------------------------------------------------------
@@ -659,7 +685,7 @@ def _cradles(progress, w):
             E = traj.kinetic_energy().sum(axis=1)
             P = traj.p.sum(axis=1)
             times = np.array([e.time for e in traj.events if e.classification == "colliding"])
-            rows.append({"integrator": name, "velocities": v.tolist(),
+            rows.append({"integrator": name, "dt": traj.meta["dt"], "velocities": v.tolist(),
                          "max_velocity_error": float(np.max(np.abs(v - expected))),
                          "momentum_error": float(np.max(np.abs(P[:, 0] / P[0, 0] - 1))),
                          "energy_error": float(np.max(np.abs(E / E[0] - 1))),
@@ -717,7 +743,8 @@ def _two_boxes(progress, w):
         # the ideal crossing: x of the lower box's centre (its edge runs along y), y of the upper's (along x)
         offset = float(math.hypot(point[0] - x[1, 0], point[1] - x[0, 1]))
         dT_rel = abs(dT / dT_closed - 1.0)
-        rows.append({"integrator": name, "events": len(traj.events), "time": e.time, "time_closed": t_closed,
+        rows.append({"integrator": name, "dt": traj.meta["dt"], "events": len(traj.events), "time": e.time,
+                     "time_closed": t_closed,
                      "kind": e.kind, "normal": list(e.normal), "v_rel_before": e.v_rel_before,
                      "v_rel_before_from_state": v_rel, "v_rel_after": e.v_rel_after, "wa": wa, "wb": wb,
                      "impulse": e.impulse, "impulse_closed": (1.0 + eps) * -v_rel / (wa + wb),
@@ -754,7 +781,7 @@ def _flat(progress, w):
         spin_max = float(np.max(np.linalg.norm(traj.omega()[:, 0], axis=1)))
         ratio = float(v_plus / v_minus)
         impulses = [e.impulse for e in first]
-        rows.append({"integrator": name, "t1": t_hit, "t1_closed": t1, "contacts": len(first),
+        rows.append({"integrator": name, "dt": traj.meta["dt"], "t1": t_hit, "t1_closed": t1, "contacts": len(first),
                      "impulses_spread": float((max(impulses) - min(impulses)) / max(impulses)),
                      "v_minus": float(v_minus), "v_plus": float(v_plus), "ratio": ratio,
                      "omega_after_first": spin_after, "omega_max": spin_max, "seconds": seconds,
@@ -765,7 +792,8 @@ def _flat(progress, w):
 
 
 def _bullet(progress, w):
-    """The 1 cm sphere at 100 m/s against a 1 cm wall at dt = 1e-2: impact at 5 ms, never beyond the face."""
+    """The 1 cm sphere at 100 m/s against a 1 cm wall at a step of many diameters (the scene's dt, or the workload's):
+    the impact at the closed-form time, never beyond the face."""
     scene = builtin.resolve("bullet-wall")
     ball, wall = scene.bodies
     eps = float(scene.contact.restitution)
@@ -775,7 +803,7 @@ def _bullet(progress, w):
     rows = []
     for name in w.bullet_integrators:
         progress(f"collisions: bullet-wall {name}")
-        traj, seconds = timed(rb.simulate, scene, integrator=name)
+        traj, seconds = timed(rb.simulate, scene, integrator=name, dt=w.bullet_dt)
         hits = [e for e in traj.events if e.classification == "colliding"]
         front = traj.x[:, 0, 0] + ball.radius
         rows.append({"integrator": name, "dt": traj.meta["dt"], "impacts": len(hits),
@@ -786,7 +814,8 @@ def _bullet(progress, w):
                      "seconds": seconds, "duration": float(traj.t[-1]),
                      "stays_in_front": bool(np.all(front <= near_face) and hits)})
     return {"v0": v0, "eps": eps, "near_face": near_face, "time_closed": t_closed,
-            "duration": float(scene.duration), "runs": rows}
+            "dt": float(scene.dt if w.bullet_dt is None else w.bullet_dt), "duration": float(scene.duration),
+            "runs": rows}
 
 
 def _events_table(progress, w):
@@ -873,10 +902,10 @@ def _contact_figure(examples):
             p, n = np.asarray(c.point_b), np.asarray(c.normal)
             ax.scatter(*p, color="tab:red", s=25, depthshade=False)
             ax.quiver(*p, *(0.25 * n), color="tab:red", lw=2, arrow_length_ratio=0.25)
-        if ex["contacts"]:
+        if ex["contacts"]:  # the normal's value in the panel's top-left corner, off the bodies' edges
             c = ex["contacts"][0]
-            tip = np.asarray(c.point_b) + 0.27 * np.asarray(c.normal)
-            ax.text(*tip, f"n = ({', '.join(f'{round(v, 2) + 0.0:.2f}' for v in c.normal)})", color="tab:red", fontsize=8)
+            ax.text2D(0.0, 0.97, f"red arrow: n = ({', '.join(f'{round(v, 2) + 0.0:.2f}' for v in c.normal)})",
+                      transform=ax.transAxes, color="tab:red", fontsize=8, va="top")
         pts = np.vstack([x + shape.vertices @ R.T for shape, x, R in ex["bodies"]])
         centre, half = pts.mean(axis=0), 0.5 * float(np.max(np.ptp(pts, axis=0)))
         for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre):
@@ -1015,11 +1044,22 @@ def kollisionsart_caption(res):
             f"resting band ±v_rest = ±{res['resting_speed']:.3g} m/s (blue; symmetric log scale): the three kinds "
             f"of the 4. Schritt. Look for the {n.get('colliding', 0)} red impacts below the band (colliding), each "
             "lifted by its impulse to a green triangle v_rel⁺ = −ε v_rel⁻ (above the band while the bounces are "
-            f"fast; the last rebounds, slower than v_rest, land inside it); the blue "
+            f"fast{_slow_rebounds_caption(kinds.get('colliding', []), res['resting_speed'])}); the blue "
             f"contact{'s' if n.get('resting', 0) != 1 else ''} inside the band (resting: the ball stays on the "
             "plane from then on); and the green dot at "
             f"t = 0, v_rel = +{sep['v_rel_before']:.3g} m/s above the band: the launched ball's contact, "
             f"{sep['class']} from the start, with no impulse. Remake: {remake(KEY)}.")
+
+
+def _slow_rebounds_caption(colliding, v_rest):
+    """The Kollisionsart caption's words for the rebounds slower than v_rest, as many as there are (``_slow_rebounds``
+    says the same in the text): "; the last rebound, slower than v_rest, lands inside it", "; the last 2 …", or ""."""
+    slow = [e for e in colliding if e["v_rel_after"] <= v_rest]
+    if not slow:
+        return ""
+    if len(slow) == 1:
+        return "; the last rebound, slower than v_rest, lands inside it"
+    return f"; the last {len(slow)} rebounds, slower than v_rest, land inside it"
 
 
 def _slow_rebounds(colliding, v_rest):
@@ -1194,9 +1234,10 @@ def rest(progress, w):
         "is chosen: " + docs_link("contact.md", CONTACT_RESTING_SPEED) + f"). dt = {res['dt']:g} s, every run for "
         f"the scene's {res['duration']:g} s. \"meets\": "
         f"t∞ − bound − {BOUND_REST_EXACT:g} s ≤ τ_rest ≤ t∞ + {BOUND_REST_EXACT:g} s, and for exact |τ_rest − t∞| ≤ "
-        f"{BOUND_REST_EXACT:g} s (the bound assumes flights integrated exactly, so the first-order methods are "
-        "not held to it). Drift: the largest displacement of the ball after the first resting event. "
-        + wall_note([wall_timing(row) for row in res["runs"]]),
+        f"{BOUND_REST_EXACT:g} s (the slack {BOUND_REST_EXACT:g} s: {WHY['rest']}; the bound "
+        "assumes flights integrated exactly, so the first-order methods are not held to it). Drift: the largest "
+        "displacement of the ball after the first resting event. "
+        + wall_note([wall_timing(row) for row in res["runs"]], again=True),
         "",
     ]
     table, walls = [], [wall_timing(row) for row in res["runs"]]
@@ -1226,10 +1267,10 @@ def elastic(progress, w):
     walls = [wall_timing(r) for r in res["runs"]]
     md = [f"`elastic-ball` (ε = 1), every run for {res['duration']:g} s: every apex is h0 = {res['h0']:g} m and "
           "impact k is at t1(2k − 1). "
-          f"Bound: {BOUND_ELASTIC_APEX:g} relative. " + wall_note(walls), ""]
+          f"Bound: {BOUND_ELASTIC_APEX:g} relative ({WHY['elastic']}). " + wall_note(walls, again=True), ""]
     md += _table(["integrator", "dt [s]", "bounces", "max \\|apex/h0 − 1\\|", "max \\|τ_k − t1(2k − 1)\\| [s]",
                   wall_header(walls), "meets"],
-                 [[r["integrator"], "—" if r["integrator"] == "exact" else f"{r['dt']:g}", r["bounces"],
+                 [[r["integrator"], _dt_cell(r), r["bounces"],
                    _e(r["max_apex_deviation"]), _e(r["max_impact_time_error"]), wall_cell(wall, walls),
                    _verdict(r["meets_bound"])] for r, wall in zip(res["runs"], walls)]) + ["", "{figure:elastic}", ""]
     figure = Figure("elastic", fig, elastic_caption(res))
@@ -1288,15 +1329,16 @@ def cradles(progress, w):
           "ball 5 at v0 (with gaps: four exchanges of velocity at t = cumulative gap / v0; touching: what the "
           "impact law in rounds promises, " + docs_link("contact.md", CONTACT_IMPACTS) + "). Errors: largest "
           f"|v_i − v_i,closed|, and the relative change of total p_x and kinetic energy over the run. Bound: "
-          f"{BOUND_CRADLE:g} m/s.", ""]
+          f"{BOUND_CRADLE:g} m/s ({WHY['cradle']}).", ""]
     table = []
     for scene_name, res in res_by_scene.items():
         for r in res["runs"]:
-            table.append([scene_name, r["integrator"], f"{r['duration']:g}",
+            table.append([scene_name, r["integrator"], _dt_cell(r), f"{r['duration']:g}",
                           ", ".join(f"{v:+.3g}" for v in r["velocities"]),
                           _e(r["max_velocity_error"]), _e(r["momentum_error"]), _e(r["energy_error"]),
                           _e(r["impact_time_error"]), r["events"], _verdict(r["meets_bound"])])
-    md += _table(["scene", "integrator", "duration [s]", "final v_x of balls 1–5 [m/s]", "max velocity error [m/s]",
+    md += _table(["scene", "integrator", "dt [s]", "duration [s]", "final v_x of balls 1–5 [m/s]",
+                  "max velocity error [m/s]",
                   "\\|Δp_x\\|/p_x", "\\|ΔT\\|/T", "impact time error [s]", "events", "meets"], table) + [""]
     gaps = res_by_scene.get("cradle-gaps")
     if gaps:
@@ -1314,7 +1356,8 @@ def two_boxes(progress, w):
         "the state just before the impact and the event's point and normal; the energy loss is compared with "
         "−(1 − ε²)(v_rel⁻)²/(2(wa + wb)), total p and L about the origin (Σ x × p + L) between the samples "
         "around the impact and over the whole run, relative to Σ|p| and Σ(|x||p| + |L|). "
-        f"Bound: {BOUND_CONSERVED:g} (relative). The ideal geometry (edges exactly along x and y) would give "
+        f"Bound: {BOUND_CONSERVED:g} (relative; {WHY['conserved']}). The ideal geometry (edges exactly along x "
+        "and y) would give "
         f"wa + wb = {boxes['w_ideal']:.6f} 1/kg and Δp = {boxes['impulse_ideal']:.10f} N s; the scene's "
         "quaternions are written to 9 digits, so its "
         f"edges are off the axes by about 1e-9 rad and the contact point lies "
@@ -1322,11 +1365,11 @@ def two_boxes(progress, w):
         "the ideal crossing: hence the few 1e-10 in Δp and ΔT, which the closed form from the state accounts for.",
         "",
     ]
-    md += _table(["integrator", "kind", "normal", "τ − t_closed [s]", "v_rel⁻ [m/s]", "v_rel⁺/v_rel⁻",
+    md += _table(["integrator", "dt [s]", "kind", "normal", "τ − t_closed [s]", "v_rel⁻ [m/s]", "v_rel⁺/v_rel⁻",
                   "wa, wb [1/kg]",
                   "Δp [N s] (closed form)", "\\|ΔP\\| rel.", "\\|ΔL_O\\| rel.", "ΔT [J] (closed form)",
                   "ΔT rel. error", "meets"],
-                 [[r["integrator"], r["kind"], "(" + ", ".join(f"{v:.3g}" for v in r["normal"]) + ")",
+                 [[r["integrator"], _dt_cell(r), r["kind"], "(" + ", ".join(f"{v:.3g}" for v in r["normal"]) + ")",
                    f"{r['time'] - r['time_closed']:+.1e}", f"{r['v_rel_before']:.12f}",
                    f"{r['v_rel_after'] / r['v_rel_before']:.12f}", f"{r['wa']:.6f}, {r['wb']:.6f}",
                    f"{r['impulse']:.10f} ({r['impulse_closed']:.10f})", _e(r["momentum_relative_change"]),
@@ -1342,10 +1385,12 @@ def flat(progress, w):
           f"t1 = {res['t1_closed']:.9f} s with "
           f"v⁻ = {res['v_minus_closed']:.6f} m/s. v⁻ and v⁺ of the centre of mass are the samples around the "
           "impact carried to it along the parabola; |ω| is the largest over the whole run (it should stay "
-          f"at round-off). Bounds: |ω| ≤ {BOUND_FLAT_SPIN:g} rad/s, |v⁺/v⁻ + ε| ≤ {BOUND_FLAT_RATIO:g}.", ""]
-    md += _table(["integrator", "τ1 − t1 [s]", "contacts at τ1", "impulse spread (rel.)", "v⁺/v⁻",
+          f"at round-off). Bounds: |ω| ≤ {BOUND_FLAT_SPIN:g} rad/s, |v⁺/v⁻ + ε| ≤ {BOUND_FLAT_RATIO:g} "
+          f"({WHY['flat']}).", ""]
+    md += _table(["integrator", "dt [s]", "τ1 − t1 [s]", "contacts at τ1", "impulse spread (rel.)", "v⁺/v⁻",
                   "v⁺/v⁻ + ε", "\\|ω\\| after τ1 [rad/s]", "max \\|ω\\| [rad/s]", "meets"],
-                 [[r["integrator"], f"{r['t1'] - r['t1_closed']:+.1e}", r["contacts"], _e(r["impulses_spread"]),
+                 [[r["integrator"], _dt_cell(r), f"{r['t1'] - r['t1_closed']:+.1e}", r["contacts"],
+                   _e(r["impulses_spread"]),
                    f"{r['ratio']:.12f}", _e(r["ratio"] + res["eps"]), _e(r["omega_after_first"]),
                    _e(r["omega_max"]), _verdict(r["meets_bound"])] for r in res["runs"]]) + [""]
     return Section("flat", "The box landing flat", "\n".join(md), [], {"flat": res})
@@ -1354,7 +1399,8 @@ def flat(progress, w):
 def bullet(progress, w):
     res = _bullet(progress, w)
     md = [f"`bullet-wall`: a 1 cm sphere at {res['v0']:g} m/s, a wall 1 cm thick with its near face at "
-          f"x = {res['near_face']:g} m, dt = 1e-2 s (1 m per step), every run for {res['duration']:g} s. Closed "
+          f"x = {res['near_face']:g} m, dt = {res['dt']:g} s ({res['v0'] * res['dt']:g} m per step), every run for "
+          f"{res['duration']:g} s. Closed "
           "form: the impact at "
           f"{res['time_closed']:g} s, then −ε v0 = {-res['eps'] * res['v0']:g} m/s. \"front\" is the "
           "sphere's leading point x + r at the samples (every step); the contact point is the event's.", ""]
@@ -1399,7 +1445,8 @@ def intro():
         "where an impact is placed inside a step, to 1e-9 of the pair's size, and are held to "
         f"{BOUND_IMPACT_TIME:g} s in time and {BOUND_APEX:g} in apex (which still catches a Stoßzahl off by "
         "1e-6: apex k moves by 2k δε/ε). A dash (—) under \"meets\" marks a method held to no bound: "
-        f"{' and '.join(sorted(FIRST_ORDER))} are first order, and a parabola is not exact for them. Remake: "
+        f"{' and '.join(sorted(FIRST_ORDER))} are first order, and a parabola is not exact for them; under "
+        "\"dt\" it marks `exact`, which takes no step (its dt only sets the output grid). Remake: "
         + remake(KEY) + ".",
         "",
     ]

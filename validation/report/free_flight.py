@@ -24,6 +24,7 @@ from .. import builtin
 from .collisions import timed_wall, wall_cell, wall_header, wall_kind, wall_note
 from .common import COLORS, FIXED_STEP, PLOT_FLOOR, Figure, Section, docs_link, join, remake, timed
 from ..plots import outside_legend
+from ..referee import REFEREE_RTOL, referee_error
 
 KEY = "free-flight"
 ORDER_DTS = (1e-2, 5e-3, 2.5e-3, 1.25e-3)
@@ -76,9 +77,11 @@ def flip(racket, runs, seconds):
     w_exact = exact.body_omega()[:, 0]
     w_rk4 = runs["rk4"].body_omega()[:, 0]
     fig, ax = plt.subplots(figsize=(8, 4.0))
-    for k, c in zip(range(3), ("tab:blue", "tab:orange", "tab:green")):
-        ax.plot(exact.t, w_exact[:, k], color=c, lw=1.6, label=f"ω{k + 1} exact")
-        ax.plot(runs["rk4"].t, w_rk4[:, k], color="k", lw=0.7, ls="--", label="rk4, dt = 1 ms" if k == 0 else None)
+    for k, c in enumerate(COMPONENT_COLORS):  # the exact components in colours no method has; rk4 in its own
+        ax.plot(exact.t, w_exact[:, k], color=c, lw=2.6, alpha=0.6, label=f"ω{k + 1} exact")
+    for k in range(3):
+        ax.plot(runs["rk4"].t, w_rk4[:, k], color=COLORS["rk4"], lw=1.0, ls="--",
+                label=f"rk4, dt = {racket.dt:g} s" if k == 0 else None)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("body-frame ω [rad/s]")
     ax.set_title("Tennis racket 0.1×0.4×0.8 m spun about its intermediate axis")
@@ -100,12 +103,20 @@ def flip(racket, runs, seconds):
                     "tennis_racket_runs": {n: t.runs for n, t in seconds.items()}, "tennis_racket_flips_exact": flips})
 
 
+# The flip figure's colours of ω₁, ω₂, ω₃ (exact): none of them a method's (``plots.METHOD_COLORS``), so that blue
+# stays rk4's and black exact's as in every other figure; the caption names them.
+COMPONENT_COLORS = ("tab:olive", "tab:pink", "tab:gray")
+COMPONENT_NAMES = ("olive", "pink", "grey")
+
+
 def flip_caption(racket, flips, w2_max, rk4_orientation):
     """What to look at in the flip figure: the sign changes of ω₂ (``flips`` of them, between ±``w2_max`` rad/s),
     and rk4 on the exact lines (``rk4_orientation``: its largest orientation error, rad)."""
-    return (f"Body-frame angular velocity of the tennis racket, t = 0 … {racket.duration:g} s. Look at ω₂ (orange) "
-            f"turning over between ±{w2_max:.3g} rad/s, {flips} sign change{'' if flips == 1 else 's'}, while ω₁ and ω₃ peak only during "
-            "each flip, and at rk4 (black, dashed) lying on the exact lines through every flip: at dt = "
+    c1, c2, c3 = COMPONENT_NAMES
+    return (f"Body-frame angular velocity of the tennis racket, t = 0 … {racket.duration:g} s, exact (ω₁ {c1}, ω₂ "
+            f"{c2}, ω₃ {c3}). Look at ω₂ turning over between ±{w2_max:.3g} rad/s, {flips} sign "
+            f"change{'' if flips == 1 else 's'}, while ω₁ and ω₃ peak only during "
+            "each flip, and at rk4 (blue, dashed) lying on the exact lines through every flip: at dt = "
             f"{racket.dt:g} s it stays within {rk4_orientation:.1e} rad of the exact orientation. "
             f"Remake: {remake(KEY)}.")
 
@@ -118,17 +129,21 @@ def conservation(racket, runs, seconds):
         dE, dL = _energy_and_L_errors(traj)
         axE.semilogy(traj.t, np.maximum(dE, PLOT_FLOOR), color=COLORS[name], label=name, lw=1)
         axL.semilogy(traj.t, np.maximum(dL, PLOT_FLOOR), color=COLORS[name], label=name, lw=1)
-        table_drift.append((name, dE[-1], dL[-1], float(np.max(orthonormality_error(traj.R))),
-                            _max_orientation_error(traj, runs["exact"])))
+        # every run against exact; exact itself (0 against itself by construction) against the independent referee
+        orientation = (referee_error(racket, traj, [0]) if name == "exact"
+                       else _max_orientation_error(traj, runs["exact"]))
+        table_drift.append((name, dE[-1], dL[-1], float(np.max(orthonormality_error(traj.R))), orientation))
     axE.set_title("|E(t)/E(0) − 1|")
     axL.set_title("| |RᵀL| / |L| − 1 |  (body-frame angular momentum)")
     for a in (axE, axL):
         a.set_xlabel("t [s]")
         a.set_ylim(PLOT_FLOOR / 2, None)
     outside_legend(fig, (axE, axL), fontsize=8)
-    errors = {n: {"energy": e, "body_L": l, "orthonormality_max": o, "orientation_max": a}
+    errors = {n: {"energy": e, "body_L": l, "orthonormality_max": o, "orientation_max": a,
+                  "orientation_against": "referee" if n == "exact" else "exact"}
               for n, e, l, o, a in table_drift}
     md = [
+        f"Every integrator runs the racket for {racket.duration:g} s (to t_end) at dt = {racket.dt:g} s. "
         "Torque-free, both E and the world-frame L are constants. Why every integrator that steps L keeps the "
         "world L exactly, so that what differs is the body's view of it, |RᵀL|, and what each integrator keeps "
         "and how it fails: " + docs_link("index.md", INTEGRATORS_AT_A_GLANCE) + ". Near the separatrix the "
@@ -139,17 +154,22 @@ def conservation(racket, runs, seconds):
         "",
         "{figure:conservation}",
         "",
-        "| integrator | \\|E(T)/E(0) − 1\\| | \\|RᵀL\\|/\\|L\\| − 1 at T | max ‖RᵀR − I‖ | max orientation error [rad] "
+        "| integrator | \\|E(t_end)/E(0) − 1\\| | \\|RᵀL\\|/\\|L\\| − 1 at t_end | max ‖RᵀR − I‖ "
+        "| max orientation error [rad] "
         f"| {wall_header(seconds.values(), 'wall time')} |",
         "|---|---|---|---|---|---|",
     ]
     for name, e, l, o, a in table_drift:
         wall = seconds.get(name)  # exact is the referee, run untimed
-        md.append(f"| {name} | {e:.2e} | {l:.2e} | {o:.2e} | {a:.2e} | "
+        against = " (against the referee)" if name == "exact" else ""
+        md.append(f"| {name} | {e:.2e} | {l:.2e} | {o:.2e} | {a:.2e}{against} | "
                   f"{'—' if wall is None else wall_cell(wall, seconds.values())} |")
     md += [
         "",
-        wall_note(seconds.values(), "wall time") + " `exact` (—) is the referee and is not timed.",
+        wall_note(seconds.values(), "wall time") + " `exact` (—) is the referee and is not timed. The orientation "
+        "error of every run is against `exact`; exact's own, against itself 0 by construction, is measured against "
+        "an independent solve of Euler's equations (`validation.referee`: DOP853 at rtol "
+        f"{REFEREE_RTOL:g}, sharing no code with `reference/`), as the race and the sweep measure it.",
         "",
         "Reading the table. L is the world-frame angular momentum about the centre of mass — the state "
         "variable, constant here; RᵀL is the same vector in body coordinates, whose length changes only when "
@@ -325,11 +345,17 @@ def euler_energy(progress):
         "",
     ]
     figure = Figure("euler-energy", fig, "Energy of the translation of the spinning projectile, E_t(t) − E_t(0), "
-                    "with the lecture's Euler (gains) and symplectic Euler (loses), at two steps, against the closed "
+                    "with the lecture's Euler (gains) and symplectic Euler (loses), at dt = "
+                    f"{' and '.join(f'{d:g}' for d in ENERGY_DTS)} s, against the closed "
                     "form ±½ m|g|² h t (dotted): look for each thick line on its dotted one, and for the slope "
-                    f"falling tenfold with the step. Remake: {remake(KEY)}.")
+                    f"falling with the step as h does. Remake: {remake(KEY)}.")
     return Section("euler_energy", "The lecture's Euler under gravity: its energy in closed form", "\n".join(md),
                    [figure], {"euler_energy": {"scene": ENERGY_SCENE, "runs": rows, "seconds": seconds}})
+
+
+def guide_label(order):
+    """The legend entry of the convergence figure's guides of ``order``, in both panels (one entry)."""
+    return f"guide, order {order}: slope {order} against dt, −{order} against wall time"
 
 
 def convergence(progress):
@@ -372,7 +398,7 @@ def convergence(progress):
         if not of_order:
             continue
         guide = 3.0 * max(of_order) * (dts / dts[-1]) ** order
-        axO.loglog(dts, guide, color="0.45", ls=ls, lw=1.0, label=f"guide: slope {order} (order {order})")
+        axO.loglog(dts, guide, color="0.45", ls=ls, lw=1.0, label=guide_label(order))
         axO.annotate(str(order), (dts[0], guide[0]), xytext=(3, 0), textcoords="offset points", fontsize=7,
                      color="0.35", va="center")
     axO.minorticks_off()
@@ -383,15 +409,30 @@ def convergence(progress):
     for name, (s, e) in cost.items():  # each point at its minimum, a bar to its slowest run (the spread)
         axW.loglog([t.min for t in s], e, "o-", color=COLORS[name], label=name)
         axW.hlines(e, [t.min for t in s], [t.max for t in s], color=COLORS[name], lw=2.5, alpha=0.5)
+    # slope guides: a run of a fixed-step method of order p costs ∝ 1/dt, so its error ∝ (wall time)^−p; each guide
+    # runs 3× above the method of order p with the largest error, over that method's span of wall time, labelled at
+    # its dear (finest) end
+    for order, ls in ((1, ":"), (2, "--"), (4, "-.")):
+        of_order = [n for n in FIXED_STEP if INTEGRATORS[n].order == order]
+        if not of_order:
+            continue
+        secs, errs = cost[max(of_order, key=lambda n: cost[n][1][-1])]
+        span = np.array([secs[0].min, secs[-1].min])  # coarsest (cheapest) and finest run
+        guide = 3.0 * errs[-1] * (span / span[1]) ** -order
+        axW.loglog(span, guide, color="0.45", ls=ls, lw=1.0, label=guide_label(order))  # one legend entry for both
+        axW.annotate(f"−{order}", (span[1], guide[1]), xytext=(3, 0), textcoords="offset points", fontsize=7,
+                     color="0.35", va="center")
     axW.set_xlabel(f"wall time [s], {wall_kind(walls)}")
     axW.set_title("what accuracy costs in time")
     outside_legend(fig, (axO, axW))
     md = [
         f"Scene `spinning-projectile` (full non-diagonal inertia, tilted, off-axis spin, under gravity), "
-        f"{proj.duration:g} s; error = largest orientation error against `exact` over all output samples; "
+        f"every run for {proj.duration:g} s; error = largest orientation error against `exact` over all output "
+        "samples; "
         f"order = least-squares slope over dt = {', '.join(f'{d:g}' for d in ORDER_DTS)} s. "
         f"`adaptive` is run at rtol = {', '.join(f'{r:g}' for r in ADAPTIVE_RTOLS)} (atol = rtol/100). "
-        + wall_note(walls, "wall time") + " In the figure each point sits at its minimum, with a bar to its slowest run.",
+        + wall_note(walls, "wall time", again=True) + " In the figure each point sits at its minimum, with a bar to "
+        "its slowest run.",
         "",
         "| integrator | declared order | measured order | error at dt = "
         f"{ORDER_DTS[-1]:g} s [rad] | {wall_header([r[4] for r in order_rows], 'wall time')} | preserves |",
@@ -403,8 +444,10 @@ def convergence(progress):
     md += ["", "{figure:convergence}", ""]
     figure = Figure("convergence", fig, "Left: the error against the step, with guides of slope 1, 2 and 4: look "
                     "for each method's line parallel to the guide of its order. Right: the same runs (and `adaptive` "
-                    "over rtol) as error against wall time: lower left is better; look for where the fourth-order "
-                    f"methods overtake the cheap first-order ones. Remake: {remake(KEY)}.")
+                    "over rtol) as error against wall time, with the same guides at slopes −1, −2 and −4 (a run of "
+                    "a fixed-step method costs ∝ 1/dt, so error ∝ dt^p ∝ (wall time)^−p): lower left is better; "
+                    "look for where the fourth-order methods overtake the cheap first-order ones. "
+                    f"Remake: {remake(KEY)}.")
     return Section("convergence", "Convergence order and cost", "\n".join(md), [figure], data)
 
 

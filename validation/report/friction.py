@@ -253,6 +253,12 @@ def _g(value, digits=9):
 _e, _verdict, _table = sci, verdict, md_table  # common formatting
 
 
+def _dts(runs):
+    """The steps of ``runs`` (rows with "dt") as the text says them: "0.001 and 0.01", "0.002, 0.001 and 0.0005"."""
+    dts = [f"{r['dt']:g}" for r in runs]
+    return dts[0] if len(dts) == 1 else ", ".join(dts[:-1]) + " and " + dts[-1]
+
+
 def _g_of(scene):
     return float(np.linalg.norm(scene.gravity))
 
@@ -400,7 +406,8 @@ def _isotropy(progress, w, checks, g):
     axr.set_ylabel("a(ψ) / a(0)")
     axr.set_xticks(np.arange(0, 361, 45))
     axr.set_title("pyramids on this solver's contact frame (closed form)", fontsize=9)
-    axr.legend(fontsize=7, loc="lower left")
+    # the legend below the panel, off the curves (inside, it would hide the circumscribed pyramid's dips)
+    axr.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2, frameon=False)
     fig.tight_layout()
     return res, fig
 
@@ -455,7 +462,12 @@ def _rolling(progress, w, checks):
     dt0 = w.roll_dts[0]
     tt, v, wr = curves[dt0]
     ax.plot(tt, v, "o", ms=3, color=COLORS["rk4"], label=f"v, rk4 dt = {dt0:g} s")
-    ax.plot(tt, wr, "s", ms=3, mfc="none", color=COLORS["rk4"], label=f"ω r, rk4 dt = {dt0:g} s")
+    # ω r with open squares while it slides; from t* on it equals v (rolling), so there it is a dashed line over
+    # v's dots, which stay visible
+    slide = tt <= closed["t_star"]
+    ax.plot(tt[slide], wr[slide], "s", ms=3, mfc="none", color=COLORS["rk4"], label=f"ω r, rk4 dt = {dt0:g} s")
+    ax.plot(tt[~slide], wr[~slide], "--", lw=1.3, color="0.2", zorder=3,
+            label="ω r after t*, dashed: = v (they coincide)")
     ax.axvline(closed["t_star"], color="grey", ls=":", lw=1)
     ax.text(closed["t_star"], 0.2, " t*", fontsize=8)
     ax.set_xlabel("t [s]")
@@ -467,8 +479,11 @@ def _rolling(progress, w, checks):
         wc = np.where(tt < closed["t_star"], 2.5 * mu * g * tt, closed["v_roll"])
         axe.semilogy(tt, np.maximum(np.abs(v - vc), PLOT_FLOOR), "-", marker=marker, ms=3, lw=0.6,
                      color=COLORS["rk4"], label=f"|v − closed|, dt = {dt:g} s")
-        axe.semilogy(tt, np.maximum(np.abs(wr - wc), PLOT_FLOOR), "--", marker=marker, ms=3, lw=0.6,
-                     color="0.45", label=f"|ω r − closed|, dt = {dt:g} s")
+        slide = tt <= closed["t_star"]  # after t*, ω r = v: its error a dashed line without markers over v's
+        axe.semilogy(tt[slide], np.maximum(np.abs(wr - wc), PLOT_FLOOR)[slide], "--", marker=marker, ms=3, lw=0.6,
+                     color="0.45", label=f"|ω r − closed|, dt = {dt:g} s (after t*: dashed, = |v − closed|)")
+        axe.semilogy(tt[~slide], np.maximum(np.abs(wr - wc), PLOT_FLOOR)[~slide], "--", lw=1.3, color="0.2",
+                     zorder=3)
     axe.axvline(closed["t_star"], color="grey", ls=":", lw=1)
     axe.set_xlabel("t [s]")
     axe.set_ylabel("error [m/s]")
@@ -514,7 +529,7 @@ def _stop(progress, w, checks):
                    TOL_STOP_TIME, "relative")
         checks.add("stop", f"motion after the stop, {name}", "0 m", 0.0, drift, drift, TOL_AFTER_STOP, "m")
     res = {"v0": v0, "mu": mu, "g": g, "t_stop": t_stop, "distance": d_stop, "duration": float(scene.duration),
-           "runs": rows}
+           "dt": float(scene.dt), "runs": rows}
 
     fig, ax = plt.subplots(figsize=(8, 3.2))
     t = np.linspace(0.0, float(scene.duration), 500)
@@ -569,13 +584,15 @@ def _backspin(progress, w, checks):
                    TOL_BOUNCE, "relative")
         checks.add("backspin", f"v_z⁺, {name}", "εV", closed["v_z"], v_after[2], row["v_z_error"], TOL_BOUNCE,
                    "relative")
-        checks.add("backspin", f"ω_y⁺, {name}", "ω_y + r μ(1 + ε) m V / J, J = ⅖ m r²", closed["omega_y"], w_after[1],
+        checks.add("backspin", f"ω_y⁺, {name}", "ω_y + r μ(1 + ε) m V / J_e, J_e = ⅖ m r²", closed["omega_y"],
+                   w_after[1],
                    row["omega_error"], TOL_BOUNCE, "relative")
         checks.add("backspin", f"ΔE of the bounce, {name}", "−(1 − ε²)mV²/2 − Δp_t(s⁻ + s⁺)/2",
                    closed["energy_change"], dE, row["energy_error"], TOL_BOUNCE, "relative")
         checks.add("backspin", f"second landing, {name}", "t₁ + 2εV/g", closed["t2"], second,
                    abs(second - closed["t2"]), None, "s")
-    return {"mu": mu, "eps": eps, "g": g, "h": h, **closed, "duration": checks.duration, "runs": rows}
+    return {"mu": mu, "eps": eps, "g": g, "h": h, **closed, "duration": checks.duration, "dt": float(scene.dt),
+            "runs": rows}
 
 
 def _at_rest(progress, w, checks):
@@ -697,7 +714,7 @@ def _tipping(progress, w, checks):
                        row["rate_error_max"], TOL_PIVOT_RATE, "relative")
             checks.add("tipping", "centre on its circle about the edge, dt = 1e-3 s", "ρ", rho, None,
                        row["circle_error_max"], TOL_PIVOT_CIRCLE, "m")
-    checks.add("tipping", f"order of the rate error at t = {w.tipping_duration:g} s ({len(rows)} steps)",
+    checks.add("tipping", f"order of the rate error at t = {w.tipping_duration:g} s ({len(rows)} step sizes)",
                "1 (velocity-level contact at a pivot)", 1.0, order, abs(order - 1.0), None, "")
     if res["clean_differs"]:
         checks.add("tipping", f"order of the rate error at t = {res['t_clean']:g} s, before any contact event",
@@ -813,7 +830,7 @@ def _fall_figure(res, run, scene_box, table_size):
     from scipy.integrate import quad
 
     traj, theta, x, edge_x, top_z, rate = run
-    fig, (ax, axf, axt) = plt.subplots(1, 3, figsize=(15, 4.6), gridspec_kw={"width_ratios": [1.1, 0.9, 1.2]})
+    fig, (ax, axf, axt) = plt.subplots(1, 3, figsize=(16, 5.0), gridspec_kw={"width_ratios": [1.1, 1.1, 1.2]})
     hx, hz = 0.5 * scene_box.size[0], 0.5 * scene_box.size[2]
     corners = np.array([[-hx, -hz], [hx, -hz], [hx, hz], [-hx, hz], [-hx, -hz]])
 
@@ -833,12 +850,14 @@ def _fall_figure(res, run, scene_box, table_size):
     ax.plot(*outline(0).T, color="k", lw=1.5, label="t = 0")
     ax.plot(*outline(go).T, color="tab:orange", lw=1.3, label=f"t = {traj.t[go]:.3f} s, the first sample after\nthe edge lets go (t = {res['t_let_go']:.4f} s)")
     ax.plot(edge_x, top_z, "o", color="tab:red", ms=6, zorder=5)
-    ax.annotate("pivot: the table's edge", (edge_x, top_z), xytext=(-125, 28), textcoords="offset points",
+    ax.annotate("pivot: the table's edge", (edge_x, top_z), xytext=(-120, -22), textcoords="offset points",
                 fontsize=7.5, color="tab:red", arrowprops=dict(arrowstyle="->", color="tab:red", lw=0.8))
     ax.plot([edge_x, x[0, 0]], [top_z, x[0, 2]], color="tab:red", lw=1.4)
     ax.plot(x[0, 0], x[0, 2], "k+", ms=8)
-    ax.text(x[0, 0] + 0.01, x[0, 2] + 0.012, f"centre; ρ = {res['rho']:.4f} m from the pivot", fontsize=7,
-            color="tab:red")
+    ax.annotate(f"centre; ρ = {res['rho']:.4f} m from the pivot", (x[0, 0], x[0, 2]),
+                xytext=(edge_x + 0.1, top_z + 0.33),
+                fontsize=7, color="tab:red", va="top",
+                arrowprops=dict(arrowstyle="->", color="tab:red", lw=0.6, shrinkA=1, shrinkB=3))
     ax.plot([edge_x, edge_x], [top_z, top_z + 0.26], color="tab:red", lw=0.6, ls="--")
     ax.text(edge_x + 0.005, top_z + 0.245, f"φ₀ = {res['phi0']:.3f} rad: ρ from the vertical", fontsize=7,
             color="tab:red")
@@ -846,25 +865,34 @@ def _fall_figure(res, run, scene_box, table_size):
     ax.text(x[0, 0] + 0.008, x[0, 2] - 0.07, "m g", fontsize=8)
     ax.annotate("", (edge_x, top_z - 0.035), (x[0, 0], top_z - 0.035),
                 arrowprops=dict(arrowstyle="<->", color="tab:purple", lw=1, shrinkA=0, shrinkB=0))
-    ax.text(x[0, 0] + 0.06, top_z - 0.07, f"lever arm of m g: ρ sin(φ₀ + θ)\n= {res['lever_arm_start']:.3f} m "
-            "at θ = 0", fontsize=7, color="tab:purple")
+    # the lever arm's label below the table top, under every outline (the lowest corner drawn is ~0.13 m down)
+    ax.text(edge_x + 0.06, top_z - 0.16, f"lever arm of m g: ρ sin(φ₀ + θ)\n= {res['lever_arm_start']:.3f} m "
+            "at θ = 0 (arrow above)", fontsize=7, color="tab:purple", va="top")
     ax.set_xlim(edge_x - 0.3, edge_x + 0.35)
-    ax.set_ylim(top_z - 0.15, top_z + 0.3)
+    ax.set_ylim(top_z - 0.25, top_z + 0.35)
     ax.set_ylabel("z [m]")
     ax.set_title("the pivot: torque m g ρ sin(φ₀ + θ) about the edge", fontsize=9)
     ax.legend(fontsize=7, loc="lower left")
-    # middle: the whole fall
-    for k in np.unique(np.linspace(0, len(traj.t) - 1, FALL_SNAPSHOTS).astype(int)):
+    # middle: the whole fall; a few outlines labelled with their time, the labels in a column right of every
+    # outline (each with an arrow to its outline's rightmost corner), the legend below the panel
+    snapshots = np.unique(np.linspace(0, len(traj.t) - 1, FALL_SNAPSHOTS).astype(int))
+    for k in snapshots:
         axf.plot(*outline(k).T, color="0.55", lw=0.7)
     axf.plot(*outline(go).T, color="tab:orange", lw=1.3)
     axf.plot(x[:, 0], x[:, 2], color=COLORS["rk4"], lw=0.9, ls=":", label="path of the centre")
+    label_x = max(float(np.max(outline(k)[:, 0])) for k in list(snapshots) + [go]) + 0.05
+    for ks in fall_labels(traj.t, x, theta, snapshots):
+        corner = outline(ks[0])[np.argmax(outline(ks[0])[:, 0])]
+        axf.annotate("t = " + ", ".join(f"{traj.t[k]:.1f}" for k in ks) + " s", corner,
+                     xytext=(label_x, x[ks[0], 2]), fontsize=7, color="0.3", va="center",
+                     arrowprops=dict(arrowstyle="-", color="0.6", lw=0.6, shrinkA=1, shrinkB=1))
     axf.text(edge_x - 0.02, 0.4 * top_z, "table", ha="right", fontsize=8, color="0.3")
-    axf.text(edge_x + 0.35, 0.015, "floor", fontsize=8, color="0.3")
-    axf.set_xlim(edge_x - 0.25, edge_x + 0.6)
+    axf.text(label_x, 0.015, "floor", fontsize=8, color="0.3")
+    axf.set_xlim(edge_x - 0.25, label_x + 0.3)
     axf.set_ylim(-0.05, x[0, 2] + 0.15)
     axf.set_title(f"the whole fall: the box every {traj.t[-1] / (FALL_SNAPSHOTS - 1):.2f} s (orange: it lets go)",
                   fontsize=9)
-    axf.legend(fontsize=7, loc="upper right")
+    axf.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), frameon=False)
 
     axt.plot(traj.t, theta, color=COLORS["rk4"], lw=1.2, label=f"θ(t), rk4, dt = {res['dt']:g} s")
     th = np.linspace(1e-6, res["theta_let_go"], 200)
@@ -879,9 +907,31 @@ def _fall_figure(res, run, scene_box, table_size):
     axt.set_xlabel("t [s]")
     axt.set_ylabel("θ: the box's turn about y [rad]")
     axt.set_title("the whole run: pivot, slide off the edge, fall, landing", fontsize=9)
-    axt.legend(fontsize=7, loc="upper left")
+    axt.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), frameon=False, ncol=2)  # off the lines
     fig.tight_layout()
     return fig
+
+
+FALL_LABEL_GAP = 0.1  # m: a labelled outline's centre at least this far (in height) from every other labelled one
+
+
+def fall_labels(t, x, theta, snapshots):
+    """Which outlines of the fall figure get a time label: [[snapshot indices]], each list one outline (the
+    snapshots that coincide with it: the box at rest on the floor, drawn once per snapshot). The first and the
+    last are labelled, then each other in time whose centre lies FALL_LABEL_GAP in height from every label."""
+    groups = []
+    for k in snapshots:
+        same = groups and np.allclose([x[k, 0], x[k, 2], theta[k]], [x[groups[-1][0], 0], x[groups[-1][0], 2],
+                                                                      theta[groups[-1][0]]], atol=1e-9)
+        if same:
+            groups[-1].append(int(k))
+        else:
+            groups.append([int(k)])
+    chosen = [groups[0]] + ([groups[-1]] if len(groups) > 1 else [])
+    for g in groups[1:-1]:
+        if all(abs(x[g[0], 2] - x[c[0], 2]) >= FALL_LABEL_GAP for c in chosen):
+            chosen.append(g)
+    return sorted(chosen)
 
 
 # --- the captions: what to look at in each figure, with the figure's own numbers (from its results) ----------
@@ -918,7 +968,8 @@ def rolling_caption(rol):
                     rol["v_roll"] * max(r["roll_speed_error"], r["roll_spin_error"])) for r in rol["runs"])
     return (f"sphere-roll: look at v falling as v₀ − μgt from v₀ = {rol['v0']:g} m/s and ω r rising as (5/2)μgt "
             f"until they meet at t* = 2v₀/(7μg) = {rol['t_star']:.4f} s (dotted), at 5v₀/7 = {rol['v_roll']:.4f} m/s, "
-            "then both constant: the sphere rolls. Right: the errors against the closed form, at most "
+            "then both constant: the sphere rolls, and ω r, dashed from t* on, lies on v (they coincide). Right: "
+            "the errors against the closed form, at most "
             f"{_e(worst)} m/s at dt = " + " and ".join(f"{r['dt']:g}" for r in rol["runs"]) + " s"
             + f" (round-off; exact zeros drawn at {PLOT_FLOOR:g}). Remake: {remake(KEY)}.")
 
@@ -948,7 +999,8 @@ def tipping_caption(tp):
     """friction-tipping's caption, from ``_tipping``'s results."""
     runs = sorted(tp["runs"], key=lambda r: r["dt"])
     theta = max(r["theta_end"] for r in runs)
-    return (f"box-tipping: look at the points of each of the {len(runs)} steps lying on the energy curve θ̇(θ) over "
+    return (f"box-tipping: look at the points of each of the {len(runs)} step sizes lying on the energy curve θ̇(θ) "
+            "over "
             f"the pivot's first {tp['duration']:g} s (θ = 0 … {theta:.3f} rad). Right: the rate error at the end "
             f"falling with dt at first order (fitted {tp['order']:.2f}, the dotted slope 1): "
             + ", ".join(f"{_e(r['rate_error_end'], 2)} at dt = {r['dt']:g} s" for r in reversed(runs))
@@ -1059,8 +1111,8 @@ def rolling(progress, w):
         f"m/s without spin, μ = {rol['mu']:g}. While it slides v = v₀ − μgt and ω r = (5/2)μgt; the slip "
         f"vanishes at t* = 2v₀/(7μg) = {rol['t_star']:.9f} s (after {rol['x_star']:.6f} m) and from then on it "
         f"rolls at 5v₀/7 = {rol['v_roll']:.9f} m/s, having lost m v₀²/7 = {rol['energy_lost']:.9f} J to slip. "
-        "rk4 (exact refuses it: friction exerts a torque) at two steps, each run for the scene's "
-        f"{rol['duration']:g} s; the stick event is the one the step "
+        f"rk4 (exact refuses it: friction exerts a torque) at dt = {_dts(rol['runs'])} s, "
+        f"each run for the scene's {rol['duration']:g} s; the stick event is the one the step "
         "cut at the stop (above). " + wall_note(walls),
         "",
     ]
@@ -1083,10 +1135,11 @@ def stop(progress, w):
     md = [
         f"`box-slide-stop`: launched at v₀ = {st['v0']:g} m/s on flat ground, μ = {st['mu']:g}. It decelerates at "
         f"μg and stops at v₀/(μg) = {st['t_stop']:.9f} s after v₀²/(2μg) = {st['distance']:.9f} m, then stays; "
-        f"every run for the scene's {st['duration']:g} s. "
+        f"every run for the scene's {st['duration']:g} s at its dt = {st['dt']:g} s (exact takes no step: for it dt "
+        "only sets the output grid). "
         "The stop time is the first stick event (four corners at once); \"after\" is the largest displacement "
         "from the final position after it; \"off course\" is |direction of travel − v₀/|v₀||. "
-        + wall_note(walls),
+        + wall_note(walls, again=True),
         "",
     ]
     md += _table(["integrator", "stop [s]", "\\|t/t_stop − 1\\|", "distance [m]", "\\|d/d_stop − 1\\|",
@@ -1108,18 +1161,19 @@ def backspin(progress, w):
         f"`backspin-bounce`: it lands at t₁ = V/g = {b['t1']:.9f} s with V = {b['V']:.9f} m/s; its contact point "
         f"slips forward at s⁻ = v_x − ω_y r = {b['slip_before']:g} m/s, more than (7/2)μ(1 + ε)V = "
         f"{3.5 * b['mu'] * (1 + b['eps']) * b['V']:.4g} m/s, so it slips through the whole impact "
-        f"(gross slip: {_verdict(b['gross_slip'])}): the normal impulse is (1 + ε)mV = {b['impulse']:.9f} N s and "
+        f"(gross slip: {_verdict(b['gross_slip'])}): the normal impulse is Δp = (1 + ε)mV = {b['impulse']:.9f} N s "
+        "and "
         f"the friction impulse Δp_t = μ(1 + ε)mV = {b['J_t']:.9f} N s backwards, so it leaves at "
         f"v = ({b['v_x']:.6g}, 0, "
         f"{b['v_z']:.6g}) m/s with ω_y = {b['omega_y']:.6g} rad/s (the slip falls to s⁺ = {b['slip_after']:.6g} "
         f"m/s) and lands again at t₁ + 2εV/g = {b['t2']:.9f} s. Energy: ΔE = −(1 − ε²)mV²/2 − Δp_t(s⁻ + s⁺)/2 = "
         f"{b['energy_change']:.9f} J (the slip is linear in the impulse). v⁺ is the sample after the impact "
         f"carried back to it along the parabola; ΔE is the change of T + V between the samples around it; "
-        f"every run goes on for {b['duration']:g} s, past the second landing. "
-        + wall_note(walls),
+        f"every run goes on for {b['duration']:g} s, past the second landing, at the scene's dt = {b['dt']:g} s "
+        "(as above, exact takes no step). " + wall_note(walls, again=True),
         "",
     ]
-    md += _table(["integrator", "t₁ [s]", "λ_n [N s]", "v⁺ [m/s]", "ω⁺ [rad/s]", "ΔE [J]", "max rel. error",
+    md += _table(["integrator", "t₁ [s]", "Δp [N s]", "v⁺ [m/s]", "ω⁺ [rad/s]", "ΔE [J]", "max rel. error",
                   "second landing [s]", wall_header(walls)],
                  [[r["integrator"], f"{r['t1']:.9f}", f"{r['impulse']:.9f}",
                    "(" + ", ".join(f"{v:+.9f}" for v in r["v_after"]) + ")",
@@ -1140,7 +1194,7 @@ def at_rest(progress, w):
         "nothing moves, the energy does not change, and no contact events happen. Displacement: the largest "
         "|x(t) − x(0)| of each box; energy: the largest rise and drop of T + V; residual: the run's "
         "`meta[\"contact\"][\"max_residual\"]`. "
-        + wall_note(walls),
+        + wall_note(walls, again=True),
         "",
     ]
     table = []
@@ -1164,7 +1218,8 @@ def tipping(progress, w):
         f"the circle of radius ρ = {tp['rho']:.6f} m, with ½ J_e θ̇² = m g ρ (cos φ₀ − cos(φ₀ + θ)), "
         f"φ₀ = {tp['phi0']:.6f} rad, J_e = {tp['I_e']:.7f} kg m² (the moment of inertia about the edge: J, as "
         "in the lecture, is the inertia tensor; the scene's description writes I_e). θ from R (atan2(R_xz, R_zz)), θ̇ = ω_y. "
-        f"rk4 for the first {tp['duration']:g} s of the pivot at {len(tp['runs'])} steps. The velocity-level "
+        f"rk4 for the first {tp['duration']:g} s of the pivot at {len(tp['runs'])} step sizes, dt = "
+        f"{_dts(tp['runs'])} s. The velocity-level "
         "contact is first order at a pivot, whatever the integrator's order (why: "
         + docs_link("friction.md", FRICTION_LIMITS) + "). Fitted order "
         f"of the rate error at t = {tp['duration']:g} s: {tp['order']:.3f}"
@@ -1173,7 +1228,7 @@ def tipping(progress, w):
            " (no run has a contact event in this span: the edge stays held throughout, and the error at the end is "
            "the clean first-order one)")
         + ". (The tolerances hold dt = 1e-3 s, as the test does.) "
-        + wall_note(walls),
+        + wall_note(walls, again=True),
         "",
     ]
     for r in tp["runs"]:
@@ -1212,7 +1267,8 @@ def tipping(progress, w):
     fall_figure = Figure("friction-tipping-fall", _fall_figure(fall, run, scene.bodies[0], scene.bodies[1].size),
                          "box-tipping over its whole run. Left: the geometry — the pivot at the table's edge, the "
                          "centre ρ from it at φ₀ from the vertical, and the lever arm ρ sin(φ₀ + θ) of gravity about "
-                         "the pivot. Middle: the box at equal times over the run; orange where the edge lets go. Right: "
+                         "the pivot. Middle: the box at equal times over the run, a few outlines labelled with their time t (right "
+                         "of them); orange where the edge lets go. Right: "
                          "θ(t) against the closed-form pivot; look for the line leaving the dashed curve at the "
                          f"orange line, where friction can no longer hold the edge: θ = {fall['theta_let_go']:.3f} rad "
                          f"at t = {fall['t_let_go']:.3f} s along the closed form"
