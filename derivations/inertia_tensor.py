@@ -49,7 +49,7 @@ ERRATUM = (
     "Misleading: the state slide says l (angular momentum) \"entspricht Winkelgeschwindigkeit\", as p "
     "\"entspricht linearer Geschwindigkeit\". But p = m v is parallel to v, while L = J ω is parallel to ω "
     "only along a principal axis. Counterexample: J = diag(1, 2, 3), ω = (1, 1, 0) gives L = (1, 2, 0), "
-    "L × ω = (0, 0, −1) ≠ 0. ω must be computed as J⁻¹ L, never as L/I."
+    "L × ω = (0, 0, −1) ≠ 0. ω must be computed as J⁻¹ L, never as L divided by one moment of inertia (L/J_e)."
 )
 
 N = 4
