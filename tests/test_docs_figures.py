@@ -311,7 +311,7 @@ QUOTES += [
           "is {} m off the circle about the edge, both halving with dt (fitted order {})",
           lambda r: (friction_check(r, "θ̇ at t = 0.16 s, dt = 0.001 s")["error"],
                      friction_check(r, "centre on its circle about the edge, dt = 1e-3 s")["error"],
-                     friction_check(r, "order of the rate error at t = 0.16 s (3 steps)")["measured"]),
+                     friction_check(r, "order of the rate error at t = 0.16 s (3 step sizes)")["measured"]),
           (e0, e1_short, f(2)), "friction → checks → θ̇ at t = 0.16 s, dt = 0.001 s; centre on its circle …; order …"),
     Quote("friction.md", "here the sliding box stays on the plane to {} m (the report's incline, every tilt)",
           lambda r: (friction_check(r, "on the plane (every tilt)")["error"],), (e0,),
@@ -393,14 +393,14 @@ QUOTES += [
           "engines → rows → spinning-projectile, pybullet → x"),
     Quote("engines.md", "MuJoCo with RK4 reproduces the exact motion to {} rad or better over 10–20 s",
           lambda r: (max(row["orientation"] for row in at(r, "sections", "engines", "rows")
-                         if row["engine"] == "mujoco RK4" and row["duration"] >= 10),), (e0,),
+                         if row["engine"] == "mujoco rk4" and row["duration"] >= 10),), (e0,),
           "engines → rows → mujoco RK4 (10–20 s) → orientation"),
     Quote("engines.md", "so the first-order engines' orientation differs by up to {} rad there",
           lambda r: (max(free_flight_row(r, "tennis-racket", e)["orientation"]
                          for e in ("pybullet", "mujoco defaults")),), (f(2),),
           "engines → rows → tennis-racket, pybullet and mujoco defaults → orientation"),
     Quote("engines.md", "tumbling projectile (MuJoCo RK4 at dt = 1e-3: {} rad over 10 s; pybullet at dt = 1e-4: {} rad)",
-          lambda r: (free_flight_row(r, "tumbling-projectile", "mujoco RK4", dt=1e-3)["orientation"],
+          lambda r: (free_flight_row(r, "tumbling-projectile", "mujoco rk4", dt=1e-3)["orientation"],
                      free_flight_row(r, "tumbling-projectile", "pybullet", dt=1e-4)["orientation"]), (e1_short, f(3)),
           "engines → rows → tumbling-projectile, mujoco RK4 (dt 1e-3) and pybullet (dt 1e-4) → orientation"),
 ]
@@ -439,7 +439,7 @@ QUOTES += [
 # time) comes from the snippet under it.
 FREE_FLIGHT_TABLE = "| scene (duration) | engine | orientation, rad | x, m | L, rel. | E_rot drift |"
 # page's name -> the report's ("mujoco defaults" in free flight is MuJoCo's Euler: its other defaults act on contacts)
-FREE_FLIGHT_ENGINES = {"mujoco RK4": "mujoco RK4", "mujoco Euler": "mujoco defaults", "pybullet": "pybullet"}
+FREE_FLIGHT_ENGINES = {"mujoco rk4": "mujoco rk4", "mujoco Euler": "mujoco defaults", "pybullet": "pybullet"}
 
 
 def _fold(text):
