@@ -194,3 +194,15 @@ def test_every_bench_and_race_table_states_its_settings(section_text):
     assert "exponent of the step's cost" in resting and "the whole step's cost in N" in resting
     effects = _subsection(section_text, "What each effect costs")
     assert "100 steps of dt = 0.001 s (0.1 s simulated)" in effects
+
+
+def test_an_order_above_the_declared_one_at_every_step_is_called_a_cancelled_leading_term():
+    """rk4 on the racket fits 5.00 at both slopes: a steady order above 4 is the method's error with its leading
+    term cancelled on that motion, not "not the truncation error" (which the first note said of it)."""
+    points = [_point("rk4", e, dt=d, seconds=0.5, key="orientation_error")
+              for d, e in zip((4e-3, 2e-3, 1e-3), (32e-9, 1e-9, 1e-9 / 32))]
+    result = {"scene": "s", "duration": 2.0, "dts": [4e-3, 2e-3, 1e-3], "points": points, "tuning": {},
+              "orders": {"rk4": {"declared": 4, "measured": 5.0}}}
+    note = sweep.order_note(result, "rk4")
+    assert "a steady order 5.0, so the leading term of the order-4 error cancels" in note
+    assert "lower bound" in note and "not the method's truncation error" not in note

@@ -398,7 +398,11 @@ def _above_note(result, pts, key, declared):
         text += (f", so the error at {fine['dt']:.3g} s ({fine[key]:.1e} {unit}".rstrip() + ") is a near-cancellation "
                  "at that step (the error passing close to zero there), not a higher order")
     else:
-        text += ", at every step: what falls is not the method's truncation error"
+        # as steady a slope at every step is the method's error with its leading term cancelled on this motion
+        # (the declared order is what the method guarantees for every motion, not what every error shows)
+        text += (f", and as fast at every step: a steady order {min(slopes):.1f}, so the leading term of the "
+                 f"order-{declared} error cancels on this motion and quantity; the declared order is what the "
+                 "method guarantees for every motion, a lower bound of what one error shows")
     signed = [p.get("quantity_signed") for p in pts]
     if all(v is not None and v == v for v in signed):
         flips = [f"{a['dt']:.3g} and {b['dt']:.3g} s" for a, b, u, v in zip(pts, pts[1:], signed, signed[1:])
