@@ -40,6 +40,7 @@ from .. import builtin
 from ..closed_forms import (backspin_closed, incline_acceleration, incline_frame, pivot_closed,  # noqa: F401
                             sphere_roll_closed)
 from ..compare import mechanical_energy
+from ..plots import METHOD_COLORS
 from .collisions import timed_wall, wall_cell, wall_fields, wall_header, wall_note, wall_text, wall_timing
 from .common import COLORS, PLOT_FLOOR, Figure, Section, docs_link, join, md_table, remake, sci, timed, verdict
 
@@ -134,6 +135,14 @@ def pyramid_ratio(theta, mu, phi, kind):
 CONE_SLIP_DEG = 45.0  # the slip direction drawn in the cone figure: the diagonal, where the pyramids differ most
 
 
+# The friction models drawn in the cone and isotropy figures, in colours no integrator uses (one colour per method
+# across the figures): our circular cone black, as the reference is; MuJoCo's inscribed pyramid in the colour of
+# its pyramidal configuration; the circumscribed pyramid, which no configuration here uses, grey.
+CONE_COLOR = "black"
+INSCRIBED_COLOR = METHOD_COLORS["mujoco rk4 pyramidal"]
+CIRCUMSCRIBED_COLOR = "tab:gray"
+
+
 def _cone_figure(mu):
     """The circular friction cone |f_t| ≤ μ f_n against MuJoCo's pyramid (edges n ± μ dᵢ), drawn from the
     formulas (``pyramid_support``): in 3D, and cut at f_n = 1 with the friction each opposes a diagonal slip with."""
@@ -143,13 +152,13 @@ def _cone_figure(mu):
     # constrained layout: the margins are set by hand)
     ax = fig.add_subplot(1, 2, 1, projection="3d")
     a, r = np.meshgrid(np.linspace(0.0, 2.0 * math.pi, 61), np.linspace(0.0, 1.0, 2))
-    ax.plot_surface(mu * r * np.cos(a), mu * r * np.sin(a), r, color="tab:blue", alpha=0.25, lw=0)
-    ax.plot(mu * np.cos(a[0]), mu * np.sin(a[0]), np.ones_like(a[0]), color="tab:blue", lw=1.2)
+    ax.plot_surface(mu * r * np.cos(a), mu * r * np.sin(a), r, color=CONE_COLOR, alpha=0.25, lw=0)
+    ax.plot(mu * np.cos(a[0]), mu * np.sin(a[0]), np.ones_like(a[0]), color=CONE_COLOR, lw=1.2)
     tips = np.array([[mu, 0, 1], [0, mu, 1], [-mu, 0, 1], [0, -mu, 1]], dtype=float)  # n + μ dᵢ
     ax.add_collection3d(Poly3DCollection([[np.zeros(3), tips[k], tips[(k + 1) % 4]] for k in range(4)],
-                                         facecolor="tab:red", alpha=0.18, edgecolor="tab:red"))
+                                         facecolor=INSCRIBED_COLOR, alpha=0.18, edgecolor=INSCRIBED_COLOR))
     for tip in tips:
-        ax.plot(*np.stack([np.zeros(3), tip]).T, color="tab:red", lw=1.5)
+        ax.plot(*np.stack([np.zeros(3), tip]).T, color=INSCRIBED_COLOR, lw=1.5)
     ax.quiver(0, 0, 0, 0, 0, 1.25, color="k", lw=1, arrow_length_ratio=0.08)
     ax.text(0, 0, 1.3, "n (f_n)", fontsize=8)
     ax.set_xlabel("f_t1 / f_n", fontsize=7)
@@ -161,18 +170,18 @@ def _cone_figure(mu):
 
     ax2 = fig.add_subplot(1, 2, 2)
     t = np.linspace(0.0, 2.0 * math.pi, 361)
-    ax2.plot(mu * np.cos(t), mu * np.sin(t), color="tab:blue", lw=1.5, label="circular cone |f_t| ≤ μ f_n (ours)")
-    ax2.fill(tips[:, 0], tips[:, 1], facecolor="tab:red", alpha=0.12, lw=0)
-    ax2.plot(*np.vstack([tips, tips[:1]])[:, :2].T, color="tab:red", lw=1.5,
+    ax2.plot(mu * np.cos(t), mu * np.sin(t), color=CONE_COLOR, lw=1.5, label="circular cone |f_t| ≤ μ f_n (ours)")
+    ax2.fill(tips[:, 0], tips[:, 1], facecolor=INSCRIBED_COLOR, alpha=0.12, lw=0)
+    ax2.plot(*np.vstack([tips, tips[:1]])[:, :2].T, color=INSCRIBED_COLOR, lw=1.5,
              label="MuJoCo's pyramid, edges n ± μ dᵢ on the cone: |f₁| + |f₂| ≤ μ f_n")
     square = mu * np.array([[1, 1], [-1, 1], [-1, -1], [1, -1], [1, 1]])
-    ax2.plot(square[:, 0], square[:, 1], color="tab:orange", ls="--", lw=1.2,
+    ax2.plot(square[:, 0], square[:, 1], color=CIRCUMSCRIBED_COLOR, ls="--", lw=1.2,
              label="pyramid clamping each tangent: |fᵢ| ≤ μ f_n")
     phi = math.radians(CONE_SLIP_DEG)
     u = np.array([math.cos(phi), math.sin(phi)])  # the direction the friction opposes the slip in (−ŝ)
     ax2.plot([-1.4 * mu * u[0], 1.4 * mu * u[0]], [-1.4 * mu * u[1], 1.4 * mu * u[1]], color="0.6", lw=0.6, ls=":")
-    for kind, color, lw in (("circumscribed", "tab:orange", 4.0), ("cone", "tab:blue", 2.5),
-                            ("inscribed", "tab:red", 1.5)):
+    for kind, color, lw in (("circumscribed", CIRCUMSCRIBED_COLOR, 4.0), ("cone", CONE_COLOR, 2.5),
+                            ("inscribed", INSCRIBED_COLOR, 1.5)):
         h = 1.0 if kind == "cone" else float(pyramid_support(phi, kind))  # the friction along −ŝ, in μ f_n
         ax2.annotate("", mu * h * u, (0.0, 0.0), arrowprops=dict(arrowstyle="-|>", color=color, lw=lw))
         ax2.annotate(f"{h:.3f} μ f_n", mu * h * u, xytext=(6, -10), textcoords="offset points", fontsize=7,
@@ -397,9 +406,9 @@ def _isotropy(progress, w, checks, g):
     res["pyramid_circumscribed_min_this_frame"] = float(np.min(pyramid_ratio(tilt, mu, phis, "circumscribed")) - 1.0)
     folded = math.degrees(phis[np.argmin(np.abs(np.degrees(dense) - 45.0))]) % 90.0
     res["frame_angle_at_45_deg"] = float(min(folded, 90.0 - folded))  # from the nearest facet tangent
-    axr.plot(np.degrees(dense), pyramid_ratio(tilt, mu, phis, "inscribed"), color="tab:red", lw=1,
+    axr.plot(np.degrees(dense), pyramid_ratio(tilt, mu, phis, "inscribed"), color=INSCRIBED_COLOR, lw=1,
              label="inscribed pyramid (edges n ± μ tᵢ)")
-    axr.plot(np.degrees(dense), pyramid_ratio(tilt, mu, phis, "circumscribed"), color="tab:orange", lw=1,
+    axr.plot(np.degrees(dense), pyramid_ratio(tilt, mu, phis, "circumscribed"), color=CIRCUMSCRIBED_COLOR, lw=1,
              label="circumscribed pyramid (|f_tᵢ| ≤ μ f_n)")
     axr.plot(yaws, [r["a"] / a0 for r in rows], "o", ms=4, color=COLORS["rk4"], label="measured (circular cone)")
     axr.set_xlabel("yaw ψ [°]")
