@@ -187,6 +187,10 @@ def test_every_bench_and_race_table_states_its_settings(section_text):
     assert "MuJoCo's Euler's smallest error in the race: 7.4e-04 rad" in race_text
     growth = _subsection(section_text, "What a step costs, beside MuJoCo")
     assert "`mujoco.mj_step(m, d, nstep)`" in growth and "timed in C" in growth
+    # the exponent as the table computes it: the slope between the counts that ran (N = 100 and 1000), not a fit
+    # "over 100 … 10000", which only `rigid bench --only growth` makes
+    assert "slope of log cost over log N between N = 100 and 1000" in growth
+    assert "fits it over 100 … 10000" not in growth
     resting = _subsection(section_text, "Resting contact, beside MuJoCo")
     assert "at dt = 0.001 s" in resting and "timed in C" in resting
     assert "| mujoco defaults |" in resting and "out of the box: integrator=mujoco Euler" in resting

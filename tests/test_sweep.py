@@ -166,6 +166,33 @@ def test_an_order_short_of_the_declared_one_says_why():
     assert "not yet asymptotic" in near and "exact's own" in near
 
 
+# mujoco rk4 on the racket in the committed report (20 s): 1.41e-08, 1.15e-08, 2.68e-09 rad at the steps taken, 3.33,
+# 2, 1 ms (slopes 0.40, then 2.10), exact's own 1.98e-09 rad; the race's point at 5 ms, 7.80e-08 rad, lies a slope
+# 4.2 above the 3.33 ms one: fourth order at the coarse step already, then a stall near 1e-8
+RACKET_DTS = (0.01 / 3, 2e-3, 1e-3)
+RACKET_MUJOCO_RK4 = (1.4126502e-08, 1.1518548e-08, 2.6835737e-09)
+
+
+def test_a_steepening_that_stops_short_of_the_order_is_not_called_pre_asymptotic():
+    """"The coarsest step is not yet asymptotic" only where the finest slope reaches the declared order (within
+    ORDER_SLACK): mujoco rk4's 0.40, then 2.10 on the racket is no fourth-order error yet at any step, and the race's
+    5 ms point shows the coarse step is fourth order already; the note gives the slopes and names no cause, and
+    keeps the floor of exact's own error."""
+    racket = sweep.order_note(_result(RACKET_MUJOCO_RK4, 4, exact=1.978e-09, dts=RACKET_DTS), "m")
+    assert "not yet asymptotic" not in racket and "flattens" not in racket
+    assert "the error does not follow one power of dt over these steps (slopes 0.40, then 2.10)" in racket
+    assert "within 10× of exact's own (2.0e-09 rad against the referee)" in racket
+    # at the edge: a finest slope of 3.8 is within ORDER_SLACK of 4, one of 3.7 is not (slopes 1, then each)
+    dts = (4e-3, 2e-3, 1e-3)
+    reached = sweep.order_note(_result([1e-4, 5e-5, 5e-5 / 2 ** 3.8], 4, dts=dts), "m")
+    assert "slope 1.00, then 3.80 between the two finest steps: the coarsest step is not yet asymptotic" in reached
+    short = sweep.order_note(_result([1e-4, 5e-5, 5e-5 / 2 ** 3.7], 4, dts=dts), "m")
+    assert "not yet asymptotic" not in short and "(slopes 1.00, then 3.70)" in short
+    # the mirror: a flattening is "at a floor" only where the coarsest slope is of the declared order
+    stall = sweep.order_note(_result([1e-4, 5e-5, 4e-5], 4, dts=dts), "m")  # slopes 1.00, then 0.32
+    assert "flattens" not in stall and "(slopes 1.00, then 0.32)" in stall
+
+
 def test_a_step_that_does_not_divide_the_output_interval_is_named_with_the_steps_it_took():
     """dt = 4 ms does not divide the projectile's 10 ms output interval: the sweep (as the adapter) splits each
     interval into the fewest equal steps no longer than dt, 3 of 3.33 ms, so the point asked for 4 ms is the point

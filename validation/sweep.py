@@ -332,9 +332,13 @@ def order_note(result, name):
 
     * short of it on a contact scene: the error is the contact's (a soft contact, the contact found at a step's
       start: first order in dt at best), not the integrator's;
-    * short of it in free flight: the slopes between successive steps; the finest one steeper than the coarsest:
-      the coarsest step is not yet in the asymptotic range; shallower: the error flattens at a floor that is not
-      the truncation error (round-off accumulated over the steps, or exact's own error);
+    * short of it in free flight (``_slopes_note``): the slopes between successive steps; the finest one steeper
+      than the coarsest and within ``ORDER_SLACK`` of the declared order: the coarsest step is not yet in the
+      asymptotic range; the coarsest within it and the finest shallower: the error flattens at a floor that is not
+      the truncation error (round-off accumulated over the steps, or exact's own error); neither: only that the
+      error follows no one power of dt over the steps (mujoco rk4 on the racket: slopes 0.40, then 2.10 over
+      3.33, 2, 1 ms, while from the race's 5 ms point to 3.33 ms the slope is 4.2: fourth order already at the
+      coarse step, the error stalls near 1e-8, then falls again);
     * and where the smallest error is within ``EXACT_FLOOR_FACTOR`` of exact's own against the referee, that:
       there a measurement against exact stops resolving the method's error;
     * well above it (``_above_note``): the slopes between successive steps, and which fall is faster than the
@@ -359,16 +363,32 @@ def order_note(result, name):
     exact = next((p for p in result["points"] if p["method"] == "exact" and p.get("error_against") == "referee"),
                  None)
     parts = []
-    steepening = len(slopes) >= 2 and slopes[-1] > slopes[0]
     if len(slopes) >= 2:
-        parts.append(f"slope {slopes[0]:.2f}, then {slopes[-1]:.2f} between the two finest steps: "
-                     + ("the coarsest step is not yet asymptotic" if steepening
-                        else "the error flattens at a floor there, not the truncation error"))
+        parts.append(_slopes_note(slopes, declared))
     if exact is not None and min(errs) <= EXACT_FLOOR_FACTOR * exact[key]:
         parts.append(f"{'and ' if parts else ''}its smallest error, {min(errs):.1e} rad, is within "
                      f"{EXACT_FLOOR_FACTOR:g}× of exact's own ({exact[key]:.1e} rad against the referee), where a "
                      "measurement against exact stops resolving it")
     return "; ".join(parts)
+
+
+def _slopes_note(slopes, declared):
+    """What the slopes between successive steps (coarsest first) of an order short of the ``declared`` one show:
+    the finest slope within ``ORDER_SLACK`` of the declared order, the coarser ones shallower: the coarsest step is
+    not yet asymptotic (the steepening reaches the order); the coarsest slope within it, the finer ones shallower:
+    the error flattens at a floor that is not the truncation error; neither: only that the error follows no one
+    power of dt over these steps (a slope between two points cannot tell a pre-asymptotic step from a stall of the
+    error between them, so no cause is named).
+    """
+    coarsest, finest = slopes[0], slopes[-1]
+    of_order = declared - ORDER_SLACK  # a slope above it is of the declared order (or steeper)
+    shown = f"slope {coarsest:.2f}, then {finest:.2f} between the two finest steps"
+    if finest > of_order and finest > coarsest:
+        return f"{shown}: the coarsest step is not yet asymptotic"
+    if coarsest > of_order and finest < coarsest:
+        return f"{shown}: the error flattens at a floor there, not the truncation error"
+    return (f"the error does not follow one power of dt over these steps (slopes "
+            f"{', then '.join(f'{s:.2f}' for s in slopes)})")
 
 
 def _above_note(result, pts, key, declared):

@@ -53,6 +53,33 @@ def _fit_order(dts, errors):
     return float(np.polyfit(np.log(dts), np.log(errors), 1)[0])
 
 
+# An orientation error is an angle between two rotations, at most π (half a turn): one above this fraction of π is
+# near that ceiling, where the largest angle over the run grows ever slower with the step and bends a fitted order
+# below the method's. The lecture's Euler at dt = 0.01 s on the projectile: 2.46 rad (0.78 π), its fit 0.86 against
+# a slope of 0.98 between its two finest steps; symplectic_euler's coarsest, 0.36 rad (0.12 π), is far from it.
+NEAR_CEILING = 0.5
+
+
+def ceiling_note(name, declared, dts, errors):
+    """Where a fit over ``dts`` (coarsest first) includes an orientation error above ``NEAR_CEILING`` × π, one
+    sentence saying so, with the slope between the two finest steps whose errors are both below it (what the order
+    is where the angle still grows freely); "" where no error is near the ceiling."""
+    near = [(d, e) for d, e in zip(dts, errors) if e > NEAR_CEILING * np.pi]
+    if not near:
+        return ""
+    sizes = ", ".join(f"{e:.2f} rad ({e / np.pi:.2f} π)" for _, e in near)
+    which = (f"its coarsest error {sizes} is" if len(near) == 1 and near[0][0] == dts[0] else
+             f"its error{'s' if len(near) > 1 else ''} at dt = {', '.join(f'{d:g}' for d, _ in near)} s, {sizes}, "
+             f"{'are' if len(near) > 1 else 'is'}")
+    text = (f"{name}'s measured order {_fit_order(dts, errors):.2f} (declared {declared}): {which} near the ceiling "
+            "π (a rotation angle is at most π), where the angle stops growing")
+    free = [(d, e) for d, e in zip(dts, errors) if e <= NEAR_CEILING * np.pi]
+    if len(free) >= 2:
+        (d1, e1), (d2, e2) = free[-2:]
+        text += f"; between the two finest steps the slope is {np.log(e1 / e2) / np.log(d1 / d2):.2f}"
+    return text + "."
+
+
 def _racket_runs(progress, racket):
     """The tennis racket with every integrator at the scene's dt -> ({name: trajectory}, {name: ``Timing``}),
     each run timed by ``timed_wall`` (exact, the referee, untimed)."""
@@ -441,7 +468,9 @@ def convergence(progress):
     for name, d, m, e, s in order_rows:
         md.append(f"| {name} | {d} | {m:.2f} | {e:.2e} | {wall_cell(s, [r[4] for r in order_rows])} "
                   f"| {INTEGRATORS[name].preserves} |")
-    md += ["", "{figure:convergence}", ""]
+    ceiling = [n for n in (ceiling_note(name, INTEGRATORS[name].order, ORDER_DTS, cost[name][1])
+                           for name in FIXED_STEP) if n]
+    md += ["", *([" ".join(ceiling), ""] if ceiling else []), "{figure:convergence}", ""]
     figure = Figure("convergence", fig, "Left: the error against the step, with guides of slope 1, 2 and 4: look "
                     "for each method's line parallel to the guide of its order. Right: the same runs (and `adaptive` "
                     "over rtol) as error against wall time, with the same guides at slopes −1, −2 and −4 (a run of "

@@ -25,6 +25,7 @@ does not.
 
 from __future__ import annotations
 
+import inspect
 import math
 
 import numpy as np
@@ -120,7 +121,7 @@ def swept_sentence(scenes):
 FREE_FLIGHT_ENGINES = ("mujoco",)
 TARGET = race.RACE_TARGET
 RACE_SCENES = race.RACE_SCENES
-GROWTH_COUNTS = (100, 1000)  # 1 … 10000 and the exponent over 100 … 10000: rigid bench --only growth
+GROWTH_COUNTS = (100, 1000)  # the exponent is the slope between the two; rigid bench --only growth fits 100 … 10000
 GROWTH_REPEATS = 2
 RESTING_COUNTS = (10, 100, 1000)
 EFFECT_BODIES = 10
@@ -341,6 +342,29 @@ def _growth_table(result, per_body=False, dt=None):
     return "\n".join(md_table(head, rows))
 
 
+# N: the exponent is fitted over the counts from here up (``bench.fitted_exponent``'s ``low``, read, not copied)
+GROWTH_FROM = inspect.signature(bench.fitted_exponent).parameters["low"].default
+
+
+def growth_exponent_sentence(result):
+    """What the growth table's exponent is, from the counts ``result`` ran: between two counts from ``GROWTH_FROM``
+    up, the slope of log cost over log N between them; over more, the least-squares slope; and what
+    ``rigid bench --only growth`` runs (``bench.GROWTH_COUNTS``) and fits over."""
+    ran = [n for n in result["counts"] if n >= GROWTH_FROM]
+    bench_fit = [n for n in bench.GROWTH_COUNTS if n >= GROWTH_FROM]
+    bench_runs = (f"`rigid bench --only growth` runs N = {', '.join(map(str, bench.GROWTH_COUNTS))} and fits it by "
+                  f"least squares over N = {', '.join(map(str, bench_fit))}")
+    if len(ran) == 2:
+        what = (f"the slope of log cost over log N between N = {ran[0]} and {ran[1]}, the two counts from "
+                f"{GROWTH_FROM} up that ran here: two points, not a least-squares fit")
+    elif len(ran) > 2:
+        what = (f"the least-squares slope of log cost over log N over N = {', '.join(map(str, ran))}, the counts "
+                f"from {GROWTH_FROM} up run here")
+    else:
+        what = f"not measured here (—): fewer than two counts from {GROWTH_FROM} up ran"
+    return f"The exponent is {what}" + ("" if ran == bench_fit else f"; {bench_runs}") + "."
+
+
 def _spread_note(*results):
     """What a bench table says of its spread: min–slowest round where ``validation.bench`` records it (a
     ``us_per_step_max`` beside each ``us_per_step``), else that it does not."""
@@ -526,8 +550,7 @@ def section(progress):
            "timed in C here and in the next table: one `mujoco.mj_step(m, d, nstep)` call per timed run on the "
            "compiled model, no state read (compilation excluded, as our model's building is). For few "
            "bodies numpy's per-call overhead dominates ours; from a thousand bodies on the vectorised steps meet "
-           "MuJoCo's. The exponent is the slope of log cost over log N from N = 100 (`rigid bench --only growth` runs "
-           "N = 1 … 10000 and fits it over 100 … 10000). Each figure in this and the next two tables is the "
+           f"MuJoCo's. {growth_exponent_sentence(growth)} Each figure in this and the next two tables is the "
            "minimum "
            f"of interleaved rounds ({GROWTH_REPEATS} here, {bench.GROWTH_REPEATS} for resting contact and the effects) "
            "(`timing.interleaved_runs`: every run in turn, so a slow spell of the machine hits all alike); "
