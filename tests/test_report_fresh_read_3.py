@@ -185,16 +185,18 @@ def test_the_isotropy_legend_leaves_the_pyramids_dips_visible():
     assert legends_on_data(fig) == []
 
 
-def test_the_racket_flip_draws_rk4_in_its_colour_and_the_components_in_none_of_the_methods(racket):
+def test_the_racket_flip_draws_rk4_in_its_colour_and_the_exact_components_in_exacts(racket):
+    # rk4 blue (it had been drawn black, exact's colour); the exact components in exact's black, told apart by line
+    # style (a colour each had come close to a configuration's: olive to darkkhaki, pink to deeppink)
     scene, runs, seconds, _ = racket
     fig = _figure(free_flight.flip(scene, runs, seconds), "tennis-racket-flip").fig
     (ax,) = fig.axes
-    method_colours = {to_rgba(c) for c in METHOD_COLORS.values()}
     exact = [ln for ln in ax.get_lines() if ln.get_label().startswith("ω")]  # "ω1 exact" …
     rk4 = [ln for ln in ax.get_lines() if ln not in exact]
     assert len(rk4) == 3 and len(exact) == 3
     assert all(to_rgba(ln.get_color()) == to_rgba(COLORS["rk4"]) for ln in rk4)
-    assert all(to_rgba(ln.get_color(), 1.0) not in method_colours for ln in exact)  # nor black, which is exact's
+    assert all(to_rgba(ln.get_color(), 1.0) == to_rgba(METHOD_COLORS["exact"]) for ln in exact)
+    assert len({ln.get_linestyle() for ln in exact}) == 3
 
 
 def test_the_cost_axis_of_the_convergence_figure_has_slope_guides(monkeypatch):

@@ -104,10 +104,10 @@ def flip(racket, runs, seconds):
     w_exact = exact.body_omega()[:, 0]
     w_rk4 = runs["rk4"].body_omega()[:, 0]
     fig, ax = plt.subplots(figsize=(8, 4.0))
-    for k, c in enumerate(COMPONENT_COLORS):  # the exact components in colours no method has; rk4 in its own
-        ax.plot(exact.t, w_exact[:, k], color=c, lw=2.6, alpha=0.6, label=f"ω{k + 1} exact")
-    for k in range(3):
-        ax.plot(runs["rk4"].t, w_rk4[:, k], color=COLORS["rk4"], lw=1.0, ls="--",
+    for k, style in enumerate(COMPONENT_STYLES):  # exact in its colour, as in every figure, one style a component
+        ax.plot(exact.t, w_exact[:, k], color=COLORS["exact"], lw=2.4, alpha=0.45, ls=style, label=f"ω{k + 1} exact")
+    for k in range(3):  # rk4 in its own colour, thin and solid on top
+        ax.plot(runs["rk4"].t, w_rk4[:, k], color=COLORS["rk4"], lw=0.9,
                 label=f"rk4, dt = {racket.dt:g} s" if k == 0 else None)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("body-frame ω [rad/s]")
@@ -117,7 +117,7 @@ def flip(racket, runs, seconds):
     flips = int(np.sum(np.diff(np.sign(w_exact[:, 1])) != 0))
     md = [
         f"Spun about its intermediate axis, the box turns over again and again: the exact solution changes the "
-        f"sign of ω₂ {flips} times in {racket.duration:g} s. rk4 at the scene's step (dashed) lies on it.",
+        f"sign of ω₂ {flips} times in {racket.duration:g} s. rk4 at the scene's step (thin blue) lies on it.",
         "",
         "{figure:tennis-racket-flip}",
         "",
@@ -130,20 +130,20 @@ def flip(racket, runs, seconds):
                     "tennis_racket_runs": {n: t.runs for n, t in seconds.items()}, "tennis_racket_flips_exact": flips})
 
 
-# The flip figure's colours of ω₁, ω₂, ω₃ (exact): none of them a method's (``plots.METHOD_COLORS``), so that blue
-# stays rk4's and black exact's as in every other figure; the caption names them.
-COMPONENT_COLORS = ("tab:olive", "tab:pink", "tab:gray")
-COMPONENT_NAMES = ("olive", "pink", "grey")
+# The flip figure's ω₁, ω₂, ω₃ (exact): all in exact's black, as in every other figure, told apart by line style (a
+# colour for each would take a colour some method or configuration has, or one close to it); the caption names them.
+COMPONENT_STYLES = ("-", "--", ":")
+COMPONENT_NAMES = ("solid", "dashed", "dotted")
 
 
 def flip_caption(racket, flips, w2_max, rk4_orientation):
     """What to look at in the flip figure: the sign changes of ω₂ (``flips`` of them, between ±``w2_max`` rad/s),
     and rk4 on the exact lines (``rk4_orientation``: its largest orientation error, rad)."""
     c1, c2, c3 = COMPONENT_NAMES
-    return (f"Body-frame angular velocity of the tennis racket, t = 0 … {racket.duration:g} s, exact (ω₁ {c1}, ω₂ "
-            f"{c2}, ω₃ {c3}). Look at ω₂ turning over between ±{w2_max:.3g} rad/s, {flips} sign "
+    return (f"Body-frame angular velocity of the tennis racket, t = 0 … {racket.duration:g} s, exact in black (ω₁ "
+            f"{c1}, ω₂ {c2}, ω₃ {c3}). Look at ω₂ turning over between ±{w2_max:.3g} rad/s, {flips} sign "
             f"change{'' if flips == 1 else 's'}, while ω₁ and ω₃ peak only during "
-            "each flip, and at rk4 (blue, dashed) lying on the exact lines through every flip: at dt = "
+            "each flip, and at rk4 (thin blue) lying on the exact lines through every flip: at dt = "
             f"{racket.dt:g} s it stays within {rk4_orientation:.1e} rad of the exact orientation. "
             f"Remake: {remake(KEY)}.")
 
