@@ -436,6 +436,7 @@ def convergence(progress):
     for name, (s, e) in cost.items():  # each point at its minimum, a bar to its slowest run (the spread)
         axW.loglog([t.min for t in s], e, "o-", color=COLORS[name], label=name)
         axW.hlines(e, [t.min for t in s], [t.max for t in s], color=COLORS[name], lw=2.5, alpha=0.5)
+    axW.plot([], [], color="0.5", lw=2.5, alpha=0.5, label="bar: from the fastest run to the slowest (the spread)")
     # slope guides: a run of a fixed-step method of order p costs ∝ 1/dt, so its error ∝ (wall time)^−p; each guide
     # runs 3× above the method of order p with the largest error, over that method's span of wall time, labelled at
     # its dear (finest) end
