@@ -45,7 +45,7 @@ def test_the_drawn_panel_is_labelled_with_metric_unit_and_bound():
         label = ax.get_xlabel().replace("\n", " ")
         assert panel["metric"] in label and f"[{panel['unit']}]" in label and panel["bound_text"] in label
         assert panel["name"] in ax.get_title(loc="left")
-        assert ax.get_xscale() == "log"
+        assert ax.get_xscale() == ("linear" if panel["unit"] in section.COUNTS.values() else "log")
         assert [t.get_text().replace("\n", " ") for t in ax.get_yticklabels()] == [r["label"] for r in panel["rows"]]
     matplotlib.pyplot.close(fig)
 

@@ -77,11 +77,12 @@ def sphere_roll_closed(v0, mu, g, r, m):
 
 
 def backspin_closed(m, r, v_x, omega_y, h, mu, eps, g):
-    """The solid ball (I = 2/5 m r²) dropped from rest in z with its bottom h above the ground, v_x, ω_y.
+    """The solid ball (J_e = ⅖ m r², its moment of inertia about a diameter) dropped from rest in z with its bottom
+    h above the ground, v_x, ω_y.
 
     V = √(2gh) at t₁ = V/g; slip s⁻ = v_x − ω_y r. Gross slip through the impact if s⁻ > (7/2) μ (1 + ε) V
-    (the slip falls by J_t (1/m + r²/I) = (7/2) J_t/m): then λ_n = (1 + ε) m V, J_t = μ λ_n against the slip,
-    v_x⁺ = v_x − J_t/m, ω_y⁺ = ω_y + r J_t/I, v_z⁺ = εV, the next landing at t₁ + 2εV/g, and
+    (the slip falls by J_t (1/m + r²/J_e) = (7/2) J_t/m): then λ_n = (1 + ε) m V, J_t = μ λ_n against the slip,
+    v_x⁺ = v_x − J_t/m, ω_y⁺ = ω_y + r J_t/J_e, v_z⁺ = εV, the next landing at t₁ + 2εV/g, and
     ΔE = −(1 − ε²) m V²/2 − J_t (s⁻ + s⁺)/2 (the slip is linear in the impulse: J_t times the mean slip).
     """
     I = 0.4 * m * r * r
@@ -98,7 +99,7 @@ def backspin_closed(m, r, v_x, omega_y, h, mu, eps, g):
 
 
 def pivot_closed(size, mass, overhang, g):
-    """The box of box-tipping pivoting on the table's edge: ρ, φ₀, I_e and θ̇(θ) from ½ I_e θ̇² = m g ρ (cos φ₀ −
+    """The box of box-tipping pivoting on the table's edge: ρ, φ₀, J_e and θ̇(θ) from ½ J_e θ̇² = m g ρ (cos φ₀ −
     cos(φ₀ + θ)). overhang: the centre's distance beyond the edge, m; c = half the height."""
     c = 0.5 * size[2]
     rho, phi0 = math.hypot(overhang, c), math.atan2(overhang, c)

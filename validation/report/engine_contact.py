@@ -99,11 +99,12 @@ WHY_CLOSED_FORM = {
                        "Δp = (1 + ε) V / w, w = 1/m + (r × n)ᵀ J⁻¹ (r × n), ε = {eps:g} "
                        "(`closed_forms.corner_impact`); the later landings, on several corners at once, are our "
                        "law's",
-    "backspin-bounce": "the ball lands at V = √(2gh) with its contact point slipping forwards at v_x − ω_y r, "
+    "backspin-bounce": "the ball, dropped from rest with its bottom h above the plane, lands at V = √(2gh) "
+                       "with its contact point slipping forwards at v_x − ω_y r, "
                        "faster than the impact's friction can stop ((7/2) μ (1 + ε) V, μ = {mu:g}), so it slips "
                        "through the whole impact: the normal impulse is (1 + ε) m V and friction's μ times that, "
-                       "against the slip, which give v_x and ω_y after it (I = 2/5 m r²) and the apex "
-                       "(εV)²/(2g) (`closed_forms.backspin_closed`)",
+                       "against the slip, which give v_x and ω_y after it (J_e = ⅖ m r², the ball's moment of "
+                       "inertia about a diameter) and the apex (εV)²/(2g) (`closed_forms.backspin_closed`)",
     "billiard-break": "every ball–ball normal is horizontal (all centres at one height) and the frictionless table "
                       "pushes only vertically, so no horizontal impulse comes from outside: whatever the impact "
                       "law, the horizontal momentum cannot change (the break itself is chaotic: only such conserved "
@@ -112,9 +113,10 @@ WHY_CLOSED_FORM = {
                           "one point where the edges cross, so the total momentum and the angular momentum about "
                           "any point cannot change, whatever that impulse is",
     "box-tipping": "while friction holds the edge the box turns about it as an inverted pendulum, and the edge's "
-                   "force does no work, so energy gives the rate: ½ I_e θ̇² = m g ρ (cos φ₀ − cos(φ₀ + θ)), ρ the centre's "
-                   "distance from the edge, φ₀ its angle from the vertical at rest, I_e the inertia about the edge "
-                   "(`closed_forms.pivot_closed`), taken at θ = {pivot_angle:g} rad, while it still pivots",
+                   "force does no work, so energy gives the rate: ½ J_e θ̇² = m g ρ (cos φ₀ − cos(φ₀ + θ)), ρ the "
+                   "centre's distance from the edge, φ₀ its angle from the vertical at rest, J_e the box's moment of "
+                   "inertia about the edge (`closed_forms.pivot_closed`), taken at θ = {pivot_angle:g} rad, while it "
+                   "still pivots",
     "incline-slide": "on a plane tilted by θ = {theta:g}° the box slides (tan θ > μ = {mu:g}) under gravity's "
                      "m g sin θ down the slope and kinetic friction μ m g cos θ against it: "
                      "a = g (sin θ − μ cos θ) (`closed_forms.incline_acceleration`)",
@@ -849,9 +851,9 @@ def restitution_mapping(progress):
             apex = compare.measure_drop(scene, traj)["bottom apex 1 [m]"]
             row[label] = math.sqrt(apex / h0) if apex == apex else float("nan")
             if apex != apex and damped({"settings": compare.run_settings(traj)}):
-                rebound = damped_rebound(scene, traj)  # m: the bounce no ballistic fit reads
-                if rebound > compare.FLIGHT_GAP:  # below it, no rebound at all: said as such
-                    row[label + " rebound"] = rebound
+                # not_found's classification: a configuration that damps its flights has no ballistic apex to
+                # read, however high (or low) it rebounds; the height it did rise to is said beside
+                row[label + " rebound"] = damped_rebound(scene, traj)  # m: the bounce no ballistic fit reads
             if label == "mujoco rk4":
                 row["penetration"] = traj.meta["engine_contact"]["max_penetration"]
         rows.append(row)
@@ -964,9 +966,11 @@ def _eps(row, label):
     value = row[label]
     if value == value:
         return f"{value:.4f}"
-    rebound = row.get(label + " rebound")
+    rebound = row.get(label + " rebound")  # present where the configuration damps its flights (``damped``)
     if rebound is not None:
-        return f"not measurable: the flight is damped (rebound to {rebound * 1e3:.3g} mm, not ballistic)"
+        height = (f"rebound to {rebound * 1e3:.3g} mm" if rebound > compare.FLIGHT_GAP
+                  else f"no rebound above {compare.FLIGHT_GAP * 1e3:g} mm")
+        return f"{DAMPED.split(',')[0]} ({height}, not ballistic)"
     return f"no rebound clear of the plane by {compare.FLIGHT_GAP * 1e3:g} mm"
 
 
@@ -1052,8 +1056,9 @@ def section(progress, runner=None):
            "threshold 0.2 m/s, damping 0.04: the damping is what stops its bounce, as the pybullet finding above "
            "measures). Where no ε is given, the cell says why: no rebound clear of the plane by "
            f"{compare.FLIGHT_GAP * 1e3:g} mm (MuJoCo's critically damped default contact), or a damped flight, "
-           "with the height the bottom did rebound to (pybullet's default damping: no flight is ballistic, so no "
-           "apex can be fitted and no ε read from it).", "",
+           "with the height the bottom did rebound to, however low (pybullet's default damping: no flight is "
+           "ballistic, so no apex can be fitted and no ε read from it; the scene tables class the same runs "
+           "alike).", "",
            *md_table(["scene ε"] + [f"{label} ε" for label in labels] + ["mujoco rk4 penetration [mm]"],
                      [[f"{r['restitution']:g}"] + [_eps(r, label) for label in labels]
                       + [f"{r['penetration'] * 1e3:.1f}"] for r in mapping]), ""]

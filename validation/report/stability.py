@@ -80,7 +80,10 @@ def panel_data(r):
     shown = [v for (_, _, v, _), vd in zip(runs, verdicts) if vd in (PASS, FAIL) and v > 0.0]
     if bound > 0.0:
         shown.append(bound)
-    if shown:
+    count = _measure(r["name"]) in COUNTS
+    if count:  # a count of faults, 0 or a few: a linear axis of whole numbers, half a count to spare each side
+        lo, hi = -0.5, max([1.0, *shown]) + 0.5
+    elif shown:
         lo = 10.0 ** (math.floor(math.log10(min(shown))) - DECADES_AROUND)
         hi = 10.0 ** (math.ceil(math.log10(max(shown))) + DECADES_AROUND)
     else:  # every figure is 0 against a bound of 0 (a count): a decade either side of 1
@@ -89,10 +92,12 @@ def panel_data(r):
     rows = []
     for (label, kind, value, note), vd in zip(runs, verdicts):
         text = stability.value_text(value, suffix, bound, note)
+        if vd == BLEW_UP and kind != "known to fail" and _blow_up_words(r, label, value):
+            text = _blow_up_words(r, label, value)
         if vd in (FAILED, BLEW_UP):
             x = hi
         else:
-            x = value if value > 0.0 else lo
+            x = value if value > 0.0 or count else lo
             text = (text if value != 0.0 else "0").replace("-", "−") + " — " + vd
         rows.append({"label": label, "kind": kind, "value": value, "verdict": vd, "x": x, "text": text})
     bound_text = (f"passes at ≤ {bound:g}" + (f" {suffix}" if suffix else "") if bound > 0.0 else "passes only at 0")
@@ -100,7 +105,8 @@ def panel_data(r):
             "metric": metric_of(r["name"]),
             "unit": COUNTS.get(_measure(r["name"]), "dimensionless") if unit == "" else UNIT_WORDS.get(unit, unit),
             "bound": bound,
-            "bound_text": bound_text, "passed": bool(r["passed"]), "xlim": (lo, hi), "rows": rows}
+            "bound_text": bound_text, "passed": bool(r["passed"]), "xlim": (lo, hi), "rows": rows,
+            "scale": "linear" if count else "log"}
 
 
 # The colour of a row's label: an engine configuration's its colour of every figure (``plots.method_color``), ours
@@ -133,25 +139,36 @@ def _panel(ax, d):
     import numpy as np
 
     lo, hi = d["xlim"]
-    ax.set_xscale("log")
+    linear = d.get("scale") == "linear"
+    ax.set_xscale("linear" if linear else "log")
     ax.set_xlim(lo, hi)
-    if d["bound"] > 0.0:
+    if linear:  # a count: the whole numbers up to the bound pass (0 only, for a bound of 0)
+        ax.axvspan(lo, d["bound"] + 0.5, color="tab:green", alpha=0.10, lw=0)
+        ax.axvspan(d["bound"] + 0.5, hi, color="tab:red", alpha=0.05, lw=0)
+        ax.set_xticks(range(math.ceil(lo), math.floor(hi) + 1))
+    elif d["bound"] > 0.0:
         ax.axvspan(lo, d["bound"], color="tab:green", alpha=0.10, lw=0)
         ax.axvspan(d["bound"], hi, color="tab:red", alpha=0.05, lw=0)
         ax.axvline(d["bound"], color="tab:green", ls="--", lw=1.2)
     else:
         ax.axvspan(lo, lo * 10 ** 0.15, color="tab:green", alpha=0.25, lw=0)  # only 0, drawn at the left edge
     y = np.arange(len(d["rows"]))
+    edge_notes = []  # (annotation, x left of which it must not reach): the runs written at the right edge
     for k, row in enumerate(d["rows"]):
         style = VERDICT_STYLES[row["verdict"]]
-        marker = "<" if row["verdict"] == PASS and row["value"] <= 0.0 else style["marker"]
+        marker = "<" if row["verdict"] == PASS and row["value"] <= 0.0 and not linear else style["marker"]
         ax.plot([row["x"]], [k], ls="none", marker=marker, ms=8, color=style["color"], mfc=style["mfc"],
                 mew=1.5, clip_on=False, zorder=3)
-        frac = (math.log10(row["x"]) - math.log10(lo)) / (math.log10(hi) - math.log10(lo))
+        if linear:
+            frac = (row["x"] - lo) / (hi - lo)
+        else:
+            frac = (math.log10(row["x"]) - math.log10(lo)) / (math.log10(hi) - math.log10(lo))
         right = frac > 0.55
         note = ax.annotate(row["text"], (row["x"], k), xytext=(-9 if right else 9, 0), textcoords="offset points",
                            ha="right" if right else "left", va="center", fontsize=6.5, color=style["color"])
         note.set_in_layout(False)
+        if row["verdict"] in (FAILED, BLEW_UP):
+            edge_notes.append((note, _clear_of(d)))
     ax.set_yticks(y, [textwrap.fill(row["label"], 22) for row in d["rows"]], fontsize=7)
     for tick, row in zip(ax.get_yticklabels(), d["rows"]):
         tick.set_color(label_color(row))
@@ -161,6 +178,35 @@ def _panel(ax, d):
     ax.set_title(d["title"], fontsize=8.5, color="tab:green" if d["passed"] else "tab:red", loc="left")
     ax.set_xlabel(textwrap.fill(f"{d['metric']} [{d['unit']}]; {d['bound_text']}", 75), fontsize=6.5)
     ax.tick_params(axis="x", labelsize=6.5)
+    return edge_notes
+
+
+def _clear_of(d):
+    """The x (data) that a label written leftwards from the panel's right edge must stay right of: the bound's
+    line and the green band (for a count, the band's edge half a count above the bound; for a bound of 0 on a log
+    axis, the band at the left edge)."""
+    lo, _ = d["xlim"]
+    if d.get("scale") == "linear":
+        return d["bound"] + 0.5
+    return d["bound"] if d["bound"] > 0.0 else lo * 10 ** 0.15
+
+
+LABEL_PAD = 3.0  # pt: the least gap between a right-edge label and the bound's line
+WRAP_WIDTHS = (60, 48, 40, 34, 28, 24, 20, 16)  # characters a line: tried in turn until the label fits
+
+
+def fit_edge_notes(fig, notes):
+    """Wrap each right-edge label (``_panel``'s (annotation, x)) to the widest of WRAP_WIDTHS at which it stays
+    clear of x, the bound's line and the green band, by LABEL_PAD; drawn once the layout is done."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    for note, x in notes:
+        text = note.get_text().replace("\n", " ")
+        limit = note.axes.transData.transform((x, 0.0))[0] + LABEL_PAD * fig.dpi / 72.0
+        for width in (len(text), *WRAP_WIDTHS):
+            note.set_text(textwrap.fill(text, width))
+            if note.get_window_extent(renderer).x0 >= limit:
+                break
 
 
 def _figure(results):
@@ -172,10 +218,10 @@ def _figure(results):
     heights = [max(len(d["rows"]) for d in data[i:i + cols]) + 1.6 for i in range(0, len(data), cols)]
     fig, axes = plt.subplots(rows, cols, figsize=(16, 0.42 * sum(heights) + 0.8), constrained_layout=True,
                              gridspec_kw={"height_ratios": heights}, squeeze=False)
-    for ax, d in zip(axes.ravel(), data):
-        _panel(ax, d)
+    edge_notes = [note for ax, d in zip(axes.ravel(), data) for note in _panel(ax, d)]
     for ax in axes.ravel()[len(data):]:
         fig.delaxes(ax)
+    fit_edge_notes(fig, edge_notes)
     fig.suptitle("Each hard case against its bound: green dot = passes, red cross = fails; at the right edge, red ▶ "
                  "= blew up (state not finite, or > 10⁶ × the bound), red □ = failed with a finite state (reason "
                  "written);\ngreen shading = the passing side of the bound (dashed). Row labels: ours (black, bold), "
@@ -221,11 +267,82 @@ def settings_rows(results):
     return rows
 
 
+# The note ``stability._engine_figure`` gives a run whose state blew up without saying which way; the report
+# finds which of ``stability._blew_up``'s two conditions the run met first, and when (``blow_up_found``).
+UNSAID_BLOW_UP = f"∞: {stability.INFINITE[None]}"
+
+
+def blow_up_found(name, label, short=True):
+    """Which condition of ``stability._blew_up`` engine run ``label`` of case ``name`` met first, and when, from a
+    rerun of that run as the case runs it (``short``: as the report does): {"condition": "state" (a sample of x,
+    p, R or L not finite) | "energy" (|E| above BLOW_UP_FACTOR × |E₀|, the state finite), "t": s, "ratio":
+    |E|/|E₀| there (energy only)}, or None if the rerun does not blow up."""
+    import numpy as np
+
+    from ..engines import run
+
+    case = stability.get_case(name)
+    case = case.shortened() if short else case
+    engine, options = next((e, o) for k, e, o in case.engines if k == label)
+    scene = case.scene()
+    keep = {k: case.options[k] for k in ("dt", "duration") if k in case.options}
+    with np.errstate(all="ignore"):
+        traj = run(scene, engine, **keep, **options)
+        finite = np.all([np.all(np.isfinite(getattr(traj, q)).reshape(len(traj.t), -1), axis=1)
+                         for q in ("x", "p", "R", "L")], axis=0)
+        ratio = np.abs(stability._energy(scene, traj)) / abs(stability._energy(scene, traj)[0])
+    lost = np.flatnonzero(~finite)
+    high = np.flatnonzero(finite & (ratio > BLOW_UP_FACTOR))
+    if len(high) and (not len(lost) or high[0] < lost[0]):
+        return {"condition": "energy", "t": float(traj.t[high[0]]), "ratio": float(ratio[high[0]])}
+    if len(lost):
+        return {"condition": "state", "t": float(traj.t[lost[0]])}
+    return None
+
+
+def blow_up_text(found):
+    """A blow-up in words from ``blow_up_found``: which condition it met, and when."""
+    if found is None:
+        return "blew up: ∞ (its state no longer finite, or its energy above 10⁶ × its start; a rerun did not say which)"
+    if found["condition"] == "state":
+        return f"blew up by t = {found['t']:.4g} s: its state no longer finite"
+    return (f"blew up by t = {found['t']:.4g} s: its energy {stability._number(found['ratio'], 2)} × its start "
+            f"(above {BLOW_UP_FACTOR:.0e} ×), its state finite").replace("1e+06", "10⁶")
+
+
+def finite_blow_up_text(value, unit, bound):
+    """A finite figure that reads as a blow-up (``stability.verdict``): its value, and the condition it meets."""
+    limit = "the bound" if bound >= 1.0 else "1, the bound being below 1"
+    return stability.value_text(value, unit, bound) + f": above 10⁶ × {limit}"
+
+
+def add_blow_ups(results, short=True):
+    """Put into each result, as "engine_blow_ups" {label: ``blow_up_found``}, how each engine run that blew up
+    without saying how (note UNSAID_BLOW_UP) did."""
+    for r in results:
+        for label, note in r.get("engine_notes", {}).items():
+            if note == UNSAID_BLOW_UP:
+                r.setdefault("engine_blow_ups", {})[label] = blow_up_found(r["name"], label, short)
+    return results
+
+
+def _blow_up_words(r, label, value):
+    """The words of an engine run of ``r`` that blew up, or None where ``stability.value_text``'s are the ones:
+    which condition and when (``add_blow_ups``), or a finite figure with the condition it meets."""
+    if label in r.get("engine_blow_ups", {}):
+        return blow_up_text(r["engine_blow_ups"][label])
+    if value is not None and math.isfinite(value) and stability.verdict(value, r["bound"]) == BLEW_UP:
+        return finite_blow_up_text(value, r["unit"], r["bound"])
+    return None
+
+
 def run_cell(r, label):
     """One engine run of case ``r`` in the table: "mujoco rk4: 3.39e-3 m — fail"; a blow-up as one ("blew up:
     2.4e17 (bound 0.1)"), a run without a finite figure as "failed" with its reason."""
     value, note = r["engines"][label], r.get("engine_notes", {}).get(label, "")
     kind = stability.verdict(value, r["bound"], note)
+    if kind == BLEW_UP and _blow_up_words(r, label, value):
+        return f"{label}: {_blow_up_words(r, label, value)}"
     if kind == FAILED:
         return f"{label}: failed" + (f" ({note})" if note else "")
     if kind == BLEW_UP and not (value is not None and math.isfinite(value)):
@@ -254,6 +371,55 @@ def case_cell(r):
     return f"`{r['name']}`" + (f" ({said})" if said else "")
 
 
+CORNER_CASE = "box-corner-balance"
+
+
+def corner_tilts(short=True):
+    """(true, read, below): our run of box-corner-balance at its end — the tilt of the cube's diagonal d from its
+    horizontal part, atan2(|d_xy|, d_z) (rad); the tilt the case's metric reads, arccos(d_z) (``stability.corner_tilt``,
+    rad); and how far d_z is below 1 (R's round-off: |d| is 1 only to a few ulps)."""
+    import numpy as np
+
+    import reference as rb
+
+    case = stability.get_case(CORNER_CASE)
+    case = case.shortened() if short else case
+    scene = case.scene()
+    traj = rb.simulate(scene, **case.options)
+    d = traj.R[-1, 0] @ (np.ones(3) / math.sqrt(3.0))
+    return float(math.atan2(math.hypot(d[0], d[1]), d[2])), float(stability.corner_tilt(scene, traj)), float(1.0 - d[2])
+
+
+def corner_why(true, read, below):
+    """box-corner-balance's bound reason as measured (``corner_tilts``): the tilt grows from round-off at
+    λ = √(3√3 g/a) (the frictionless corner: J_e = m a²/6 about the centre, the weight's lever ℓ θ with
+    ℓ = a√3/2), yet arccos(d_z) resolves no tilt below arccos(1 − ulp) ≈ √(2 ulp) = 1.5e-8 rad, so the figure
+    is R's round-off read through arccos, not a tilt."""
+    import numpy as np
+
+    floor = math.acos(1.0 - float(np.finfo(float).epsneg))
+    scene = stability.get_case(CORNER_CASE).scene()
+    a, g = float(scene.bodies[0].size[0]), float(np.linalg.norm(scene.gravity))
+    rate = math.sqrt(3.0 * math.sqrt(3.0) * g / a)
+    return (f"the cube's tilt itself, round-off grown by e^(λt) with λ = √(3√3 g/a) = {rate:.2g}/s (the "
+            f"frictionless corner, a = {a:g} m), "
+            f"is {stability._number(true, 2)} rad at the end (from the diagonal's horizontal part); the figure reads "
+            f"{stability._number(read, 3)} rad because arccos of the diagonal's vertical part d_z resolves no tilt below "
+            f"arccos(1 − 1 ulp) = {stability._number(floor, 2)} rad: R's round-off leaves d_z "
+            f"{stability._number(below, 2)} below 1, which arccos reads as √(2 × {stability._number(below, 2)}); "
+            "the engines' d_z rounds to 1 (or 1 ulp above it, clipped), read as 0; the bound 1e-6 rad sits above "
+            "that floor and far below falling (0.6 rad)")
+
+
+def measured_reasons(results, short=True):
+    """Replace a case's bound reason (``Case.why``) where the report measures what the figure is: box-corner-balance's
+    predicts a tilt of ~1e-12 rad, yet its figure is the arccos floor (``corner_why``). Returns ``results``."""
+    for r in results:
+        if r["name"] == CORNER_CASE:
+            r["why"] = corner_why(*corner_tilts(short))
+    return results
+
+
 def bound_cell(r):
     """The bound with its unit, the metric's reference kind as a tag ("[closed form]", "[independent solve]",
     "[growth ratio]", "[count]") and the bound's reason (``Case.why``)."""
@@ -262,14 +428,86 @@ def bound_cell(r):
     return f"{r['bound']:g}{unit}{tag}" + (f": {r['why']}" if r.get("why") else "")
 
 
+def _flat_options(config):
+    """A ``compare.Configuration``'s options as one flat {name: value} (its engine settings beside the rest)."""
+    flat = {k: v for k, v in config.options.items() if k != "settings"}
+    flat.update(config.options.get("settings") or {})
+    return flat
+
+
+def left_out():
+    """{label: (nearest, {option: value})} for every configuration of ``rigid compare`` (``compare.COMPARED``)
+    that no stability case runs (none of ``stability.ENGINE_CONFIGURATIONS``): the configuration that runs,
+    of the same engine, from which it differs in the fewest options, and those options as it sets them."""
+    from .. import compare
+
+    by_label = {c.label: c for c in compare.COMPARED}
+    run = [by_label[row[0]] for row in stability.ENGINE_CONFIGURATIONS if row[0] in by_label]
+    out = {}
+    for config in compare.COMPARED:
+        if config in run:
+            continue
+        mine = _flat_options(config)
+
+        def differing(other):
+            theirs = _flat_options(other)
+            return {k: mine.get(k) for k in dict.fromkeys([*mine, *theirs]) if mine.get(k) != theirs.get(k)}
+
+        nearest = min((c for c in run if c.engine == config.engine), key=lambda c: len(differing(c)))
+        out[config.label] = (nearest.label, differing(nearest))
+    return out
+
+
+def _applies(label, scene):
+    """Would ``rigid compare`` run configuration ``label`` on ``scene`` at all (``Configuration.applies``: a
+    contact or friction setting only where the scene has contact or friction)?"""
+    from .. import compare
+
+    return next(c for c in compare.COMPARED if c.label == label).applies(scene)
+
+
+def left_out_text(scene=None, brief=False):
+    """Why the stability cases do not run ``left_out``'s configurations, from the configuration lists: each
+    differs from one that runs in the options named alone (and, with ``scene``, one that would not act in it
+    says so); they are compared on every contact scene in the engine-contact section. ``brief``: for a cell."""
+    from .engine_contact import KEY as CONTACT
+
+    groups = {}
+    for label, (nearest, options) in left_out().items():
+        said = ", ".join(f"{k} {v:g}" if isinstance(v, (int, float)) and not isinstance(v, bool) else f"{k} {v}"
+                         for k, v in options.items())
+        idle = scene is not None and not _applies(label, scene)
+        groups.setdefault(nearest, []).append(f"{label} ({said}" + ("; it would not act here" if idle else "")
+                                              + ")")
+    parts = [f"{', '.join(labels)}: differ{'s' if len(labels) == 1 else ''} from {nearest} only in the options named"
+             for nearest, labels in groups.items()]
+    where = f"compared in [the engines on contact](#{CONTACT})"
+    if brief:
+        return "; ".join(parts) + f"; {where}" if parts else ""
+    return ("; ".join(parts) + f" — each is {where}, on every built-in contact scene it acts in") if parts else ""
+
+
+def tuned_run_text():
+    """The tuned configurations the cases run (``stability.ENGINE_CONFIGURATIONS``), in words."""
+    labels = [f"\"{row[0]}\"" for row in stability.ENGINE_CONFIGURATIONS if stability.tuning(row[0]) == "tuned"]
+    count = {1: "one", 2: "two", 3: "three", 4: "four", 5: "five"}.get(len(labels), str(len(labels)))
+    return f"{count} of `rigid compare`'s tuned configurations, " + ", ".join(labels)
+
+
 def not_run_cell(r):
-    """The configurations the case leaves out, grouped by why (``stability.not_run_reasons``), or "—"."""
+    """The configurations the case leaves out, grouped by why (``stability.not_run_reasons``), then those of
+    ``rigid compare`` that no case runs (``left_out_text``), or "—"."""
     by_why = {}
     for label, why in (r.get("not_run") or {}).items():
         by_why.setdefault(why or "no reason given", []).append(label)
     if len(by_why) == 1 and len(next(iter(by_why.values()))) == len(stability.ENGINE_CONFIGURATIONS):
         return f"every engine: {next(iter(by_why))}"
-    return "; ".join(f"{', '.join(labels)}: {why}" for why, labels in by_why.items()) or "—"
+    own = "; ".join(f"{', '.join(labels)}: {why}" for why, labels in by_why.items())
+    try:
+        scene = stability.get_case(r["name"]).scene()
+    except Exception:  # noqa: BLE001 — a result of a case no longer defined: the reasons without the scene's
+        scene = None
+    return "; ".join(x for x in (own, left_out_text(scene, brief=True)) if x) or "—"
 
 
 def timings_sentence(parallel=False):
@@ -402,6 +640,9 @@ def _stack_figure(study):
 def section(progress, runner=None):
     runner = runner or Runner(jobs=1)
     results = stability.run_cases(jobs=runner.jobs, scheduler=runner.scheduler, progress=progress, short=True)
+    progress and progress("stability: how the engine runs that blew up did (rerun)")
+    add_blow_ups(results)
+    measured_reasons(results)
     progress and progress("stability: box-stack in MuJoCo against its contact time")
     study = stability.stack_contact_time()
     passed = sum(r["passed"] for r in results)
@@ -411,8 +652,9 @@ def section(progress, runner=None):
         "Engines that fail a case are the point: their figure stands beside ours, and where their run failed "
         "(it blew up, or MuJoCo reset a state that blew up) the table says so instead of a number. Each engine "
         "runs out of the box (\"mujoco defaults\", \"pybullet defaults\": every setting at the engine's own "
-        "default, `compare.OUT_OF_THE_BOX`) and in `rigid compare`'s tuned configurations, so what the tuning "
-        "buys is in the table. The grey rows of the figure are methods known to fail the case, run on the same "
+        "default, `compare.OUT_OF_THE_BOX`) and in " + tuned_run_text() + ", so what the tuning buys is in the "
+        "table; `rigid compare`'s other tuned configurations are not run here (the column *not run, and why*): "
+        + left_out_text() + ". The grey rows of the figure are methods known to fail the case, run on the same "
         "scene for contrast.", "",
         "Two metrics are held to what they mean where an engine run slipped past them: an energy error that "
         f"reaches {stability.ENERGY_GONE:g} of the energy is ∞, not a ratio (pybullet blows up on the 200 rad/s "
