@@ -5,15 +5,17 @@
 2. a blow-up says which condition it met (its state not finite, or its energy above 10⁶ × its start) and when,
    or, for a finite figure, its value and the condition that value meets;
 3. `rigid compare`'s tuned configurations that no stability case runs are named with why, from the lists;
-4. box-corner-balance's bound reason says what its figure is: the arccos floor over R's round-off, not a tilt;
+4. box-corner-balance's tilt is read from the diagonal's horizontal part (arccos had a floor of 1.5e-8 rad over R's round-off);
 5. moments of inertia are J_e, never I, and the backspin "Why:" defines its h;
 6. the figure's right-edge labels stay clear of the bound's line and the green band, and a count has a linear axis.
 """
 
 import math
+import types
 
 import matplotlib
 import numpy as np
+from scipy.spatial.transform import Rotation
 import pytest
 
 matplotlib.use("Agg")
@@ -122,19 +124,25 @@ def test_the_paragraph_names_the_tuned_configurations_the_cases_run():
         assert (f'"{row[0]}"' in text) == (stability.tuning(row[0]) == "tuned")
 
 
-# --- 4. box-corner-balance: what its figure is --------------------------------------------------------------------
+# --- 4. box-corner-balance: the metric resolves the tilt ---------------------------------------------------------
 
 
-def test_the_corner_balance_reason_says_its_figure_is_the_arccos_floor_not_a_tilt():
-    """Ours reads 5.4e-8 rad, yet the diagonal's horizontal part gives a tilt of ~1e-13: arccos(d_z) resolves
-    no angle below arccos(1 − 1 ulp) = 1.5e-8 rad, and R's round-off puts d_z a few ulps below 1."""
-    true, read, below = section.corner_tilts()
+def test_the_corner_tilt_is_read_from_the_diagonals_horizontal_part_not_through_arccos():
+    """Ours had read 5.4e-8 rad: arccos(d_z) resolves no angle below arccos(1 − 1 ulp) = 1.5e-8 rad, and R's
+    round-off puts d_z a few ulps below 1. From d's horizontal part the tilt is what it is, ~1e-13 rad; a real tilt
+    reads the same either way."""
+    import reference as rb
+
+    case = stability.get_case("box-corner-balance").shortened()
+    scene = case.scene()
+    traj = rb.simulate(scene, **case.options)
     floor = math.acos(1.0 - float(np.finfo(float).epsneg))
-    assert true < 1e-11 < floor <= read < stability.TOL_CORNER_TILT
-    assert math.isclose(read, math.acos(1.0 - below), rel_tol=1e-6)
-    r = section.measured_reasons([_result("box-corner-balance", read)])[0]
-    assert "arccos" in r["why"] and stability._number(read, 3) in r["why"] and "1.5e-8" in r["why"]
-    assert "~1e-12" not in r["why"] and r["why"] in section.bound_cell(r)
+    assert stability.corner_tilt(scene, traj) < 1e-11 < floor
+    tilted = types.SimpleNamespace(R=np.array([[[Rotation.from_rotvec([0.3, -0.2, 0.1]).as_matrix()]]])[0])
+    d = tilted.R[-1, 0] @ (np.ones(3) / math.sqrt(3.0))
+    assert math.isclose(stability.corner_tilt(scene, tilted), math.acos(d[2]), rel_tol=1e-12)
+    why = stability.get_case("box-corner-balance").why
+    assert "16/s" in why and "9/s" not in why
 
 
 # --- 5. symbols: J_e for a moment of inertia; h defined ------------------------------------------------------------

@@ -524,7 +524,8 @@ def _edge_landing():
 
 def _corner_balance():
     """A cube balanced on one corner: its body diagonal vertical, at rest, under gravity (an equilibrium,
-    unstable: tilt grows like e^(t √(3g/(2√3 a)))... from round-off only)."""
+    unstable: on the frictionless corner the tilt grows like e^(λt), λ = √(3√3 g/a) ≈ 16/s for a = 0.2 m
+    (J_e = m a²/6 about the centre, the weight's lever ℓθ with ℓ = a√3/2), from round-off only)."""
     from scipy.spatial.transform import Rotation
 
     a = 0.2
@@ -538,12 +539,14 @@ def _corner_balance():
 
 
 def corner_tilt(scene, traj):
-    """The angle (rad) between the cube's body diagonal and the vertical at the end of the run."""
+    """The angle (rad) between the cube's body diagonal d and the vertical at the end of the run, atan2(|d_xy|, d_z):
+    from d's horizontal part, so that a tilt of 1e-13 rad reads as such (arccos(d_z) resolves no angle below
+    arccos(1 − 1 ulp) = 1.5e-8 rad, and R's round-off alone puts d_z a few ulps below 1: it read 5.4e-8 rad)."""
     R = traj.R[-1, 0]
     if not np.all(np.isfinite(R)):
         return math.inf
     d = R @ (np.array([1.0, 1.0, 1.0]) / math.sqrt(3.0))
-    return float(np.arccos(np.clip(d[2], -1.0, 1.0)))
+    return float(math.atan2(math.hypot(d[0], d[1]), d[2]))
 
 
 ELASTIC_BOUNCES = 200  # the built-in elastic-ball's: its 171.5 s hold 200 impacts and half a flight after the last
@@ -740,8 +743,9 @@ TOL_EXACT = 1e-8
 # The simultaneous Newton law holds to round-off of the speeds: ~1e-16 relative, times the mass ratio's
 # conditioning (1e6): 1e-9.
 TOL_IMPACT_LAW = 1e-9
-# A cube on a corner is held by a force through its COM: tilt grows only from round-off (~1e-16 rad) at
-# e^(λt), λ = √(g/ℓ)·… ≈ 9/s for a 0.2 m cube over 1 s: ~1e-12; 1e-6 still tells balance from falling (0.6 rad).
+# A cube on a corner is held by a force through its COM: tilt grows only from round-off at e^(λt), λ = √(3√3 g/a)
+# ≈ 16/s for a 0.2 m cube on the frictionless corner (measured: ~2e-13 rad after 1 s); 1e-6 is far above that and
+# far below falling (0.6 rad).
 TOL_CORNER_TILT = 1e-6
 TOL_APEX = 1e-6  # m, the issue's figure: the apex of an elastic ball after 200 bounces
 TOL_STACK_DRIFT = 1e-6  # m over 10⁵ steps, the box-stack scene's own criterion
@@ -920,7 +924,8 @@ CASES = (
          TOL_CORNER_TILT, "rad", scene=_corner_balance, options={"integrator": "rk4"}, metric=corner_tilt,
          engines=ALL_ENGINES,
          reference=CLOSED_FORM,
-         why="round-off (1e-16 rad) grown by e^(λt), λ ≈ 9/s over 1 s, is ~1e-12 rad; falling is 0.6 rad",
+         why="round-off grown by e^(λt), λ = √(3√3 g/a) ≈ 16/s on the frictionless corner, is ~1e-13 rad after 1 s; "
+             "falling is 0.6 rad",
          fast=True),
     Case("elastic-ball-200",
          f"the built-in `elastic-ball` (ε = 1, its bottom dropped from 0.9 m), {ELASTIC_BOUNCES} bounces: every apex "

@@ -371,55 +371,6 @@ def case_cell(r):
     return f"`{r['name']}`" + (f" ({said})" if said else "")
 
 
-CORNER_CASE = "box-corner-balance"
-
-
-def corner_tilts(short=True):
-    """(true, read, below): our run of box-corner-balance at its end — the tilt of the cube's diagonal d from its
-    horizontal part, atan2(|d_xy|, d_z) (rad); the tilt the case's metric reads, arccos(d_z) (``stability.corner_tilt``,
-    rad); and how far d_z is below 1 (R's round-off: |d| is 1 only to a few ulps)."""
-    import numpy as np
-
-    import reference as rb
-
-    case = stability.get_case(CORNER_CASE)
-    case = case.shortened() if short else case
-    scene = case.scene()
-    traj = rb.simulate(scene, **case.options)
-    d = traj.R[-1, 0] @ (np.ones(3) / math.sqrt(3.0))
-    return float(math.atan2(math.hypot(d[0], d[1]), d[2])), float(stability.corner_tilt(scene, traj)), float(1.0 - d[2])
-
-
-def corner_why(true, read, below):
-    """box-corner-balance's bound reason as measured (``corner_tilts``): the tilt grows from round-off at
-    λ = √(3√3 g/a) (the frictionless corner: J_e = m a²/6 about the centre, the weight's lever ℓ θ with
-    ℓ = a√3/2), yet arccos(d_z) resolves no tilt below arccos(1 − ulp) ≈ √(2 ulp) = 1.5e-8 rad, so the figure
-    is R's round-off read through arccos, not a tilt."""
-    import numpy as np
-
-    floor = math.acos(1.0 - float(np.finfo(float).epsneg))
-    scene = stability.get_case(CORNER_CASE).scene()
-    a, g = float(scene.bodies[0].size[0]), float(np.linalg.norm(scene.gravity))
-    rate = math.sqrt(3.0 * math.sqrt(3.0) * g / a)
-    return (f"the cube's tilt itself, round-off grown by e^(λt) with λ = √(3√3 g/a) = {rate:.2g}/s (the "
-            f"frictionless corner, a = {a:g} m), "
-            f"is {stability._number(true, 2)} rad at the end (from the diagonal's horizontal part); the figure reads "
-            f"{stability._number(read, 3)} rad because arccos of the diagonal's vertical part d_z resolves no tilt below "
-            f"arccos(1 − 1 ulp) = {stability._number(floor, 2)} rad: R's round-off leaves d_z "
-            f"{stability._number(below, 2)} below 1, which arccos reads as √(2 × {stability._number(below, 2)}); "
-            "the engines' d_z rounds to 1 (or 1 ulp above it, clipped), read as 0; the bound 1e-6 rad sits above "
-            "that floor and far below falling (0.6 rad)")
-
-
-def measured_reasons(results, short=True):
-    """Replace a case's bound reason (``Case.why``) where the report measures what the figure is: box-corner-balance's
-    predicts a tilt of ~1e-12 rad, yet its figure is the arccos floor (``corner_why``). Returns ``results``."""
-    for r in results:
-        if r["name"] == CORNER_CASE:
-            r["why"] = corner_why(*corner_tilts(short))
-    return results
-
-
 def bound_cell(r):
     """The bound with its unit, the metric's reference kind as a tag ("[closed form]", "[independent solve]",
     "[growth ratio]", "[count]") and the bound's reason (``Case.why``)."""
@@ -642,7 +593,6 @@ def section(progress, runner=None):
     results = stability.run_cases(jobs=runner.jobs, scheduler=runner.scheduler, progress=progress, short=True)
     progress and progress("stability: how the engine runs that blew up did (rerun)")
     add_blow_ups(results)
-    measured_reasons(results)
     progress and progress("stability: box-stack in MuJoCo against its contact time")
     study = stability.stack_contact_time()
     passed = sum(r["passed"] for r in results)
