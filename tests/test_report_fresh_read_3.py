@@ -341,3 +341,9 @@ def test_the_bullet_text_quotes_the_step_it_ran():
     text = prose(section.markdown)
     assert "dt = 0.005 s (0.5 m per step)" in text and "1e-2" not in text
     assert all(r["dt"] == 5e-3 for r in section.data["bullet"]["runs"] if r["integrator"] != "exact")
+
+
+def test_the_bullet_table_states_its_bound_and_why():
+    # "stays in front" had no bound beside it: it is 0 m, no slack, because one step moves the sphere 1 m
+    section = collisions.bullet(lambda *a, **k: None, collisions.WORKLOAD)
+    assert "never beyond the near face at any sample (bound 0 m, no slack: a step moves the sphere 1 m" in section.markdown

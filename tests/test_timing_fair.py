@@ -193,8 +193,13 @@ def test_the_section_says_why_the_race_and_the_sweep_name_different_mujoco_steps
     assert "mujoco rk4 (dt = 0.004: 6000 steps of 3.33 ms)" in text  # the steps the sweep's point really took
     assert "mujoco rk4 at dt = 0.005 (4000 steps)" in text
     assert "halves the 10 ms output interval" in text and "4, 2, 1 × the scene's dt" in text
-    assert "`mujoco.rollout` took 5.62 µs per step and `mj_step(m, d, nstep)` (the sweep's call) 6.00 µs" in text
+    assert "`mujoco.rollout` 5.62 µs per step, `mj_step(m, d, nstep)` (the sweep's call) 6.00 µs" in text
     assert "7.67 µs per step" in text  # the sweep's own point: 0.046 s / 6000
+    # two scenes whose steps differ: why is said once, each scene's own steps and timings each
+    sweeps["major-axis-spin"] = sweeps["tennis-racket"]
+    both = wp.race_and_sweep(sweeps, [_row("tennis-racket", exact, theirs), _row("major-axis-spin", exact, theirs)])
+    assert both.count("halves the 10 ms output interval") == 1 and both.count("µs per step") == 4
+    assert "On tennis-racket" in both and "On major-axis-spin" in both
     # where both name the same configuration and steps, it says they agree
     same = dict(theirs, dt=0.004, nstep=6000)
     assert "agree" in wp.race_and_sweep(sweeps, [_row("tennis-racket", exact, same)])

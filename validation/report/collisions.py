@@ -1403,7 +1403,10 @@ def bullet(progress, w):
           f"{res['duration']:g} s. Closed "
           "form: the impact at "
           f"{res['time_closed']:g} s, then −ε v0 = {-res['eps'] * res['v0']:g} m/s. \"front\" is the "
-          "sphere's leading point x + r at the samples (every step); the contact point is the event's.", ""]
+          "sphere's leading point x + r at the samples (every step); the contact point is the event's. \"stays in "
+          "front\": an impact is found and the front is never beyond the near face at any sample (bound 0 m, "
+          f"no slack: a step moves the sphere {res['v0'] * res['dt']:g} m, so one that passed the wall would be "
+          "beyond its face at the next sample).", ""]
     md += _table(["integrator", "impacts", "τ [s]", "\\|τ − t\\| [s]", "contact point x [m]", "max front x [m]",
                   "v_x after [m/s]", "stays in front"],
                  [[r["integrator"], r["impacts"], "—" if r["time"] is None else f"{r['time']:.9f}",

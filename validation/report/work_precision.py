@@ -376,20 +376,20 @@ def _spread_note(*results):
 
 def race_and_sweep(sweeps, rows):
     """Where the race's MuJoCo entry and the sweep's fastest MuJoCo point within the target name different steps,
-    why, from their own numbers: the steps each tries, the same error measure, and both C timings per step."""
-    text = []
+    why, from their own numbers: the steps each tries, the same error measure (said once), and both C timings per
+    step."""
+    text, differ = [], []
     for r in rows:
         result, theirs = sweeps.get(r["scene"]), r.get("mujoco")
         if result is None or theirs is None:
             continue
         best = _fastest(result["points"], "orientation_error", TARGET, "engine")
-        out_ms = r.get("output_dt", 0.0) * 1e3
         rollout = race.per_step_us(theirs)
         mj_step = race.per_step_us({"seconds": theirs.get("mj_step_seconds"), "nstep": theirs.get("mj_step_nstep")})
         clocks = ""
         if rollout is not None and mj_step is not None:
-            clocks = (f" Both time MuJoCo in C: on the race's model at its step, `mujoco.rollout` took {rollout:.2f} "
-                      f"µs per step and `mj_step(m, d, nstep)` (the sweep's call) {mj_step:.2f} µs, in the same run")
+            clocks = (f" In C, on the race's model at its step: `mujoco.rollout` {rollout:.2f} µs per step, "
+                      f"`mj_step(m, d, nstep)` (the sweep's call) {mj_step:.2f} µs, in the same run")
             if best is not None and best.get("nstep"):
                 clocks += (f"; the sweep's point, timed earlier in the section: "
                            f"{best['seconds'] / best['nstep'] * 1e6:.2f} µs per step")
@@ -402,15 +402,19 @@ def race_and_sweep(sweeps, rows):
         if best["method"] == theirs["method"] and best.get("nstep") == theirs.get("nstep"):
             text.append(f"On {r['scene']} the sweep and the race agree: {race_where}.{clocks}")
             continue
+        differ.append((r, result))
+        text.append(f"On {r['scene']} the sweep's fastest MuJoCo point within {TARGET:g} rad is {best['method']} "
+                    f"({_where(best, result.get('duration'))}), the race's {race_where}.{clocks}")
+    if differ:  # why they differ, once: the steps each tries
+        r, result = differ[0]
+        out_ms = r.get("output_dt", 0.0) * 1e3
         factors = ", ".join(f"{f:g}" for f in sweep.STEP_FACTORS)
         taken = ", ".join(f"{dt * 1e3:.3g}" for dt in result["dts"])
-        text.append(
-            f"On {r['scene']} the sweep's fastest MuJoCo point within {TARGET:g} rad is {best['method']} "
-            f"({_where(best, result.get('duration'))}), the race's {race_where}: the race halves the {out_ms:g} ms "
-            f"output interval ({out_ms:g}, {out_ms / 2:g}, {out_ms / 4:g} ms, …), the sweep asks {factors} × the "
-            "scene's dt and splits each output interval into the fewest equal steps no longer than that "
-            f"({taken} ms), so neither tries the other's winning step. The error is the same measure in both (the "
-            f"largest orientation angle against `exact` over the output samples).{clocks}")
+        text.append(f"They name different steps because the race halves the {out_ms:g} ms output interval ({out_ms:g}, "
+                    f"{out_ms / 2:g}, {out_ms / 4:g} ms, …) and the sweep asks {factors} × the scene's dt and splits "
+                    f"each output interval into the fewest equal steps no longer than that ({taken} ms): neither tries "
+                    "the other's winning step. The error is the same measure in both (the largest orientation angle "
+                    "against `exact` over the output samples), and both time MuJoCo in C.")
     return " ".join(text)
 
 
