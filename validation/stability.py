@@ -924,8 +924,8 @@ CASES = (
          TOL_CORNER_TILT, "rad", scene=_corner_balance, options={"integrator": "rk4"}, metric=corner_tilt,
          engines=ALL_ENGINES,
          reference=CLOSED_FORM,
-         why="round-off grown by e^(λt), λ = √(3√3 g/a) ≈ 16/s on the frictionless corner, is ~1e-13 rad after 1 s; "
-             "falling is 0.6 rad",
+         why="only round-off tips it, grown at λ = √(3√3 g/a) ≈ 16/s (frictionless corner): ~2e-13 rad after 1 s, "
+             "measured; falling is 0.6 rad",
          fast=True),
     Case("elastic-ball-200",
          f"the built-in `elastic-ball` (ε = 1, its bottom dropped from 0.9 m), {ELASTIC_BOUNCES} bounces: every apex "

@@ -99,7 +99,8 @@ WHY_CLOSED_FORM = {
                        "Δp = (1 + ε) V / w, w = 1/m + (r × n)ᵀ J⁻¹ (r × n), ε = {eps:g} "
                        "(`closed_forms.corner_impact`); the later landings, on several corners at once, are our "
                        "law's",
-    "backspin-bounce": "the ball, dropped from rest with its bottom h above the plane, lands at V = √(2gh) "
+    "backspin-bounce": "the ball, released with its bottom h above the plane, no vertical speed, a forward v_x and backspin "
+                       "ω_y, lands at V = √(2gh) "
                        "with its contact point slipping forwards at v_x − ω_y r, "
                        "faster than the impact's friction can stop ((7/2) μ (1 + ε) V, μ = {mu:g}), so it slips "
                        "through the whole impact: the normal impulse is (1 + ε) m V and friction's μ times that, "

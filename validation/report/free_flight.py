@@ -140,7 +140,7 @@ def flip_caption(racket, flips, w2_max, rk4_orientation):
     """What to look at in the flip figure: the sign changes of ω₂ (``flips`` of them, between ±``w2_max`` rad/s),
     and rk4 on the exact lines (``rk4_orientation``: its largest orientation error, rad)."""
     c1, c2, c3 = COMPONENT_NAMES
-    return (f"Body-frame angular velocity of the tennis racket, t = 0 … {racket.duration:g} s, exact in black (ω₁ "
+    return (f"Body-frame angular velocity of the tennis racket, t = 0 … {racket.duration:g} s, exact in translucent black (ω₁ "
             f"{c1}, ω₂ {c2}, ω₃ {c3}). Look at ω₂ turning over between ±{w2_max:.3g} rad/s, {flips} sign "
             f"change{'' if flips == 1 else 's'}, while ω₁ and ω₃ peak only during "
             "each flip, and at rk4 (thin blue) lying on the exact lines through every flip: at dt = "

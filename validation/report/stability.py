@@ -223,7 +223,8 @@ def _figure(results):
         fig.delaxes(ax)
     fit_edge_notes(fig, edge_notes)
     fig.suptitle("Each hard case against its bound: green dot = passes, red cross = fails; at the right edge, red ▶ "
-                 "= blew up (state not finite, or > 10⁶ × the bound), red □ = failed with a finite state (reason "
+                 "= blew up (state not finite, energy > 10⁶ × its start, or figure > 10⁶ × the bound), red □ = failed with a "
+                 "finite state (reason "
                  "written);\ngreen shading = the passing side of the bound (dashed). Row labels: ours (black, bold), "
                  "each engine configuration in its colour of every figure (\"… defaults\" out of the box), methods "
                  "known to fail (grey, italic).", fontsize=9)
@@ -617,8 +618,8 @@ def section(progress, runner=None):
         "dashed line with the passing side shaded green. A green dot passes, a red cross fails, whatever the "
         "size of the number: in `bullet-thin-wall` ours is −0.25 m (the sphere's surface never gets closer "
         "than 0.25 m to the wall's face at a sample: it bounced back in the step it hit), which passes and sits at "
-        "the left edge. A run that blew up — its state no longer finite (MuJoCo resetting it included), or a "
-        "figure more than 10⁶ times the bound (or 1) — reads \"blew up\" in the table and is a red ▶ at the right "
+        "the left edge. A run that blew up — its state no longer finite (MuJoCo resetting it included), its "
+        "energy more than 10⁶ times its start, or its figure more than 10⁶ times the bound (or 1) — reads \"blew up\" in the table and is a red ▶ at the right "
         "edge with its value or its time written, not a measurement; a run that failed with its state finite (it "
         "raised, or its metric is ∞ by definition, such as an energy error of half the energy) reads \"failed\" "
         "with its reason and is a hollow red □ there.",
@@ -639,7 +640,7 @@ def section(progress, runner=None):
     figure = Figure("stability-cases", fig, "Every hard case against its bound, one panel each with its metric, "
                     "unit and bound: look for red — a green dot is a pass, however large or negative its number, a "
                     "red cross a fail; at the right edge a red ▶ is a run that blew up (its state no longer finite, "
-                    "or its figure more than 10⁶ × the bound), its value or when written beside it, and a hollow red "
+                    "its energy more than 10⁶ × its start, or its figure more than 10⁶ × the bound), its value or when written beside it, and a hollow red "
                     "□ a run that failed with its state finite (it raised, or its metric is ∞ by definition)"
                     + (", here " + "; ".join(failed_finite(panels)) if failed_finite(panels) else "")
                     + ", its reason written beside it. Each engine row's label is in its "
