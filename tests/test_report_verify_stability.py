@@ -204,3 +204,16 @@ def test_a_count_has_a_linear_axis_with_its_zero_drawn_at_zero():
         if count:
             assert d["rows"][0]["x"] == 0.0 and d["xlim"][0] < 0.0 < 1.0 < d["xlim"][1]
     matplotlib.pyplot.close(fig)
+
+
+def test_every_value_label_sits_on_a_white_ground_over_the_bound_line_and_the_band():
+    # a pass near its bound had its label run across the dashed line and the green band's edge (the third check)
+    fig, panels = section._figure(_edge_results())
+    notes = [t for ax in fig.axes for t in ax.texts if t.get_text()]
+    assert notes
+    for t in notes:
+        box = t.get_bbox_patch()
+        assert box is not None and box.get_facecolor()[:3] == (1.0, 1.0, 1.0) and t.get_zorder() > 3
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)

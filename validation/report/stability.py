@@ -128,6 +128,9 @@ def label_color(row):
 # The marker of each verdict: a pass, a fail, a blow-up (its state not finite, or a figure above BLOW_UP_FACTOR ×
 # the bound) and a failure with a finite state (a run that raised, or a metric ∞ by its definition: half the
 # energy lost); the last two at the panel's right edge, told apart by their marker.
+# A value's label sits on a white ground over the bound's dashed line and the green band, which a value near its
+# bound would otherwise run across.
+LABEL_BOX = dict(boxstyle="square,pad=0.15", facecolor="white", edgecolor="none", alpha=0.85)
 VERDICT_STYLES = {PASS: dict(marker="o", color="tab:green", mfc="tab:green"),
                   FAIL: dict(marker="X", color="tab:red", mfc="tab:red"),
                   BLEW_UP: dict(marker=">", color="tab:red", mfc="tab:red"),
@@ -165,7 +168,8 @@ def _panel(ax, d):
             frac = (math.log10(row["x"]) - math.log10(lo)) / (math.log10(hi) - math.log10(lo))
         right = frac > 0.55
         note = ax.annotate(row["text"], (row["x"], k), xytext=(-9 if right else 9, 0), textcoords="offset points",
-                           ha="right" if right else "left", va="center", fontsize=6.5, color=style["color"])
+                           ha="right" if right else "left", va="center", fontsize=6.5, color=style["color"],
+                           zorder=4, bbox=LABEL_BOX)  # over the bound line and the band, not crossed by them
         note.set_in_layout(False)
         if row["verdict"] in (FAILED, BLEW_UP):
             edge_notes.append((note, _clear_of(d)))
