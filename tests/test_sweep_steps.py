@@ -10,6 +10,8 @@ they took and the orders to the declared ones.
 
 import math
 
+import re
+
 import pytest
 
 from validation import builtin, sweep
@@ -50,7 +52,10 @@ def test_free_flight_points_are_labelled_and_fitted_at_the_step_they_took():
     for name, o in result["orders"].items():
         assert abs(o["measured"] - o["declared"]) < TOL_ORDER, (name, o)
         assert "not yet asymptotic" not in sweep.order_note(result, name), name
-    assert "0.00333333" in sweep.format_table(result) and "0.004" not in sweep.format_table(result)
+    # the table labels the coarsest points by the step taken, 3.33 ms, never the 4 ms asked for (a token of its own:
+    # a wall time such as 0.0047 s contains the digits "0.004", as a CI run showed)
+    table = sweep.format_table(result)
+    assert "0.00333333" in table and not re.search(r"(?<![\d.])0\.004(?![\d])", table)
 
 
 def test_contact_points_are_labelled_and_fitted_at_the_step_they_took():
