@@ -95,3 +95,17 @@ def test_the_friction_law_is_explained_in_docs_friction_md_only(line):
 def test_the_friction_module_links_the_explanation_rather_than_repeating_it():
     text = (ROOT / "reference" / "collision" / "friction.py").read_text(encoding="utf-8")
     assert "Painlevé's paradox" not in text and "Anitescu (2006)" not in text
+
+
+def test_every_link_within_the_report_points_to_a_heading_on_it():
+    # "[…](#work-precision)" had used a section's key, not its heading's anchor: the site's build (sphinx -W) fails on
+    # it, and a reader's click goes nowhere
+    import re
+
+    from validation.report.common import heading_anchor
+
+    page = pathlib.Path(__file__).resolve().parent.parent / "docs" / "report" / "index.md"
+    text = page.read_text()
+    anchors = {heading_anchor(line.lstrip("#").strip()) for line in text.splitlines() if line.startswith("#")}
+    targets = set(re.findall(r"\]\(#([^)]+)\)", text))
+    assert targets and targets <= anchors, sorted(targets - anchors)

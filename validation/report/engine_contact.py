@@ -17,9 +17,10 @@ from .. import builtin, compare, plots
 from ..closed_forms import drop_geometry
 from ..engines.mujoco_adapter import CONTACT_STEPS
 from ..plots import comparison_figure
-from .common import Figure, Runner, Section, md_table, remake, sci
+from .common import Figure, Runner, Section, heading_anchor, md_table, remake, sci
 
 KEY = "engine-contact"
+TITLE = "Contact scenes in MuJoCo and pybullet"  # the heading; links use heading_anchor(TITLE)
 SCENES = None  # the built-in scenes to run (None: every one with contact); the tests run a few
 
 # What to look at in each scene's figure (its panels: the scene's own quantity, E(t) − E(0), |ω|), from the
@@ -944,7 +945,7 @@ def timings_sentence(parallel=False):
     return ("**No wall times here**: one run of each configuration (translation and compilation included"
             + (", beside other scenes' runs on the other processes" if parallel else "") + ") is no fair timing; "
             "the engines are timed fairly, each run alone and as the minimum of repeats with its spread, in "
-            f"[What accuracy costs in time](#{work_precision.KEY}) (these configurations"
+            f"[What accuracy costs in time](#{heading_anchor(work_precision.TITLE)}) (these configurations"
             + (f" on {' and '.join(swept)}" if swept else "") + ", over a range of steps) and by `rigid bench`.")
 
 
@@ -1084,4 +1085,4 @@ def section(progress, runner=None):
             "worst_failures": compare.clean(worst),
             "configurations": {label: {"tuning": tuning, "settings": st, "set per scene": varying[label]}
                                for label, (tuning, st) in common.items()}}
-    return Section(KEY, "Contact scenes in MuJoCo and pybullet", "\n".join(md), figures, data)
+    return Section(KEY, TITLE, "\n".join(md), figures, data)

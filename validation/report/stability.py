@@ -14,7 +14,7 @@ import math
 import textwrap
 
 from .. import stability
-from .common import Figure, Runner, Section, md_table, remake
+from .common import Figure, Runner, Section, heading_anchor, md_table, remake
 
 KEY = "stability"
 TITLE = "Hard cases: what stays stable"
@@ -426,7 +426,7 @@ def left_out_text(scene=None, brief=False):
     """Why the stability cases do not run ``left_out``'s configurations, from the configuration lists: each
     differs from one that runs in the options named alone (and, with ``scene``, one that would not act in it
     says so); they are compared on every contact scene in the engine-contact section. ``brief``: for a cell."""
-    from .engine_contact import KEY as CONTACT
+    from .engine_contact import TITLE as CONTACT
 
     groups = {}
     for label, (nearest, options) in left_out().items():
@@ -437,7 +437,7 @@ def left_out_text(scene=None, brief=False):
                                               + ")")
     parts = [f"{', '.join(labels)}: differ{'s' if len(labels) == 1 else ''} from {nearest} only in the options named"
              for nearest, labels in groups.items()]
-    where = f"compared in [the engines on contact](#{CONTACT})"
+    where = f"compared in [the engines on contact](#{heading_anchor(CONTACT)})"
     if brief:
         return "; ".join(parts) + f"; {where}" if parts else ""
     return ("; ".join(parts) + f" — each is {where}, on every built-in contact scene it acts in") if parts else ""
@@ -469,12 +469,12 @@ def not_run_cell(r):
 def timings_sentence(parallel=False):
     """Why the cases' table has no wall time, and where the fair timings are: a case's run is ours, its engines'
     and its contrast runs together (``parallel``: beside other cases on several processes), no one method's time."""
-    from .work_precision import KEY as TIMED
+    from .work_precision import TITLE as TIMED
 
     return ("The table has no wall times: a case's run times ours, every engine's and the contrast runs together, "
             + ("beside other cases on the other processes, " if parallel else "")
             + "which is no fair timing of any of them; the fair ones, each run alone and as the minimum of repeats "
-            f"with its spread, are in [What accuracy costs in time](#{TIMED}) and from `rigid bench`.")
+            f"with its spread, are in [What accuracy costs in time](#{heading_anchor(TIMED)}) and from `rigid bench`.")
 
 
 def case_table(results, parallel=False):

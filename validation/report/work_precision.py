@@ -37,6 +37,7 @@ from ..engines.mujoco_adapter import CONTACT_STEPS
 from .common import Figure, Section, md_table
 
 KEY = "work-precision"
+TITLE = "What accuracy costs in time"  # the heading; links use heading_anchor(TITLE)
 
 SWEEP_SCENES = ("tennis-racket", "major-axis-spin", "spinning-projectile", "bouncing-ball-05", "incline-slide")
 SWEEP_REPEATS = 2  # timed runs per point after the warm-up, as ``rigid sweep`` takes them (MuJoCo's C runs: 5)
@@ -603,7 +604,7 @@ def section(progress):
                                                                               if r.get("us_per_step_max") else ""),
                                  f"{r['over_free_flight']:.2f}×"] for r in effects])),
            "", "Remake: `rigid bench --only effects`.", ""]
-    return Section(KEY, "What accuracy costs in time", "\n".join(md), figures, _finite(data))
+    return Section(KEY, TITLE, "\n".join(md), figures, _finite(data))
 
 
 def _effect_run(effects):
