@@ -12,6 +12,8 @@ import re
 
 import pytest
 
+from validation.report.common import heading_anchor
+
 from validation import builtin, compare, report
 from validation.engines.mujoco_adapter import MUJOCO_DEFAULTS
 from validation.engines.pybullet_adapter import PYBULLET_DEFAULTS
@@ -193,7 +195,7 @@ def test_the_contact_tables_have_no_wall_time_and_say_where_the_fair_timings_are
     for heading, _, header, _ in tables:
         assert not any("wall" in h for h in header), (heading, header)
     assert text.count(engine_contact.timings_sentence()) == 1  # jobs=1: no "beside other scenes' runs"
-    assert f"(#{work_precision.KEY})" in engine_contact.timings_sentence() and "`rigid bench`" in text
+    assert f"(#{heading_anchor(work_precision.TITLE)})" in engine_contact.timings_sentence() and "`rigid bench`" in text
     assert "**one run**" not in text and "order of magnitude" not in text
 
 

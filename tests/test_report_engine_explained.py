@@ -14,6 +14,8 @@ from dataclasses import replace
 
 import pytest
 
+from validation.report.common import heading_anchor
+
 from validation import builtin, compare, timing
 from validation.closed_forms import drop_geometry
 from validation.report import engine_contact, engines
@@ -221,7 +223,7 @@ def test_the_timings_sentence_points_to_the_fair_timings():
     from validation.report import work_precision
 
     text = engine_contact.timings_sentence(parallel=True)
-    assert f"[What accuracy costs in time](#{work_precision.KEY})" in text and "`rigid bench`" in text
+    assert f"[What accuracy costs in time](#{heading_anchor(work_precision.TITLE)})" in text and "`rigid bench`" in text
     assert "beside other scenes' runs" in text and "beside" not in engine_contact.timings_sentence()
     swept = [n for n in work_precision.SWEEP_SCENES if "contact" in builtin.resolve(n).effects]
     assert swept and all(n in text for n in swept)

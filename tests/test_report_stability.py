@@ -7,6 +7,8 @@ import math
 import matplotlib
 import pytest
 
+from validation.report.common import heading_anchor
+
 matplotlib.use("Agg")
 
 from validation import stability  # noqa: E402
@@ -159,5 +161,5 @@ def test_the_cases_table_has_no_wall_time_and_says_where_the_fair_timings_are():
         assert len(rows) == len(results) and all(row.endswith("| — |") for row in rows)  # last: known to fail
         prose = lines[0]
         assert section.timings_sentence(parallel) in prose and "no wall times" in prose
-        assert f"[What accuracy costs in time](#{work_precision.KEY})" in prose and "`rigid bench`" in prose
+        assert f"[What accuracy costs in time](#{heading_anchor(work_precision.TITLE)})" in prose and "`rigid bench`" in prose
         assert ("beside other cases" in prose) == parallel
