@@ -112,7 +112,7 @@ def test_every_compared_configuration_a_case_leaves_out_is_named_with_why():
             continue
         cell = section.not_run_cell(_result(case.name, 0.0))
         assert cell != "—" and all(label in cell for label in missing), case.name
-        assert "only in the options named" in cell and "#engine-contact" in cell
+        assert "only in the options named" in cell and "#contact-scenes-in-mujoco-and-pybullet" in cell
     mujoco_euler = section.left_out()["mujoco euler"]
     assert mujoco_euler == ("mujoco rk4", {"integrator": "euler"})
     assert "integrator euler" in section.left_out_text()
