@@ -53,6 +53,9 @@ __all__ = [
 EFFECTS = ("gravity", "contact", "friction", "damping")  # known in v1; "friction" needs "contact"
 SHAPES = ("box", "sphere", "plane", "convex")
 TOI_METHODS = ("root", "bisection")  # [contact] toi: exact root of the signed distance | the slide's bisection
+# [contact] persistent: how resting contact is held between impacts: impulses λ/h held over the step
+# (the default) | forces from the state at the acceleration level, with events where modes change
+PERSISTENT_LEVELS = ("velocity", "acceleration")
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)  # m/s², used only with the "gravity" effect
 
 # A quaternion typed to 7 significant digits has |q| within about 1e-7 of 1; 1e-6 accepts that and
@@ -101,7 +104,7 @@ CONTACT_SWITCHES = {
     "redistribute": "impulses that move the bodies alike are shared out least-norm inside the cones (a cone program, Clarabel)",
     "gauss_seidel": "when the active set's modes cycle, projected Gauss-Seidel finds them (friction)",
 }
-CONTACT_KEYS = ("restitution", "friction", "toi", "resting_speed", *CONTACT_SWITCHES)
+CONTACT_KEYS = ("restitution", "friction", "toi", "resting_speed", "persistent", *CONTACT_SWITCHES)
 DAMPING_KEYS = ("linear", "angular")
 BODY_KEYS = (
     "name", "shape", "static", "size", "radius", "normal", "vertices", "mass", "inertia",
@@ -223,6 +226,9 @@ class ContactSpec:
     resting_speed : m/s, |v_rel| at or below it is resting contact; None: the documented default from the
                     scene's g and dt (|g|·dt for fixed-step integrators, see docs/contact.md)
     off           : the switches of CONTACT_SWITCHES turned off (a frozenset of names; empty by default)
+    persistent    : one of PERSISTENT_LEVELS: "velocity" (resting contact by impulses λ/h held over the step)
+                    or "acceleration" (forces from the state, ``collision.acceleration``); None: not given
+                    (the velocity level)
     """
 
     restitution: float
@@ -230,6 +236,7 @@ class ContactSpec:
     toi: str = "root"
     resting_speed: float | None = None
     off: frozenset = frozenset()
+    persistent: str | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -401,6 +408,8 @@ class Scene:
                 data["contact"]["friction"] = self.contact.friction
             if self.contact.resting_speed is not None:
                 data["contact"]["resting_speed"] = self.contact.resting_speed
+            if self.contact.persistent is not None:
+                data["contact"]["persistent"] = self.contact.persistent
             for name in CONTACT_SWITCHES:
                 if name in self.contact.off:
                     data["contact"][name] = False
@@ -629,6 +638,12 @@ def _contact(w, table):
         resting_speed = _number(w, "contact.resting_speed", table["resting_speed"], allowed_v)
         if not resting_speed > 0.0:
             w.fail("contact.resting_speed", f"must be {allowed_v}, got {_show(table['resting_speed'])}")
+    persistent = table.get("persistent")
+    if persistent is not None and persistent not in PERSISTENT_LEVELS:
+        hint = _did_you_mean(persistent, PERSISTENT_LEVELS) if isinstance(persistent, str) else ""
+        w.fail("contact.persistent",
+               f'must be "velocity" (impulses held over the step) or "acceleration" (forces from the state, '
+               f'events where modes change){hint}, got {_show(persistent)}')
     off = set()
     for name, meaning in CONTACT_SWITCHES.items():
         if name in table:
@@ -636,7 +651,8 @@ def _contact(w, table):
                 w.fail(f"contact.{name}", f"must be true or false (a switch: {meaning}), got {_show(table[name])}")
             if not table[name]:
                 off.add(name)
-    return ContactSpec(restitution=e, friction=mu, toi=toi, resting_speed=resting_speed, off=frozenset(off))
+    return ContactSpec(restitution=e, friction=mu, toi=toi, resting_speed=resting_speed, off=frozenset(off),
+                       persistent=persistent)
 
 
 def _damping(w, table):

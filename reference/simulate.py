@@ -195,8 +195,13 @@ def contact_settings(scene, method, dt=None):
                 f"so that landing would be treated as resting contact, with no bounce; {advice(speed)}"), stacklevel=2)
     toi = getattr(scene.contact, "toi", None) or "root"
     mu = float(scene.contact.friction) if "friction" in scene.effects else 0.0
+    # the acceleration level needs the integrator to evaluate the forces in its stages: the closed form
+    # ("exact") and the splitting's exact kicks (which hold x, R fixed) cannot, and keep the velocity level
+    persistent = getattr(scene.contact, "persistent", None) or "velocity"
+    if method.name in ("exact", "splitting"):
+        persistent = "velocity"
     return ContactSettings(restitution=scene.contact.restitution, toi=toi, resting_speed=v_rest, friction=mu,
-                           off=frozenset(getattr(scene.contact, "off", frozenset())))
+                           off=frozenset(getattr(scene.contact, "off", frozenset())), persistent=persistent)
 
 
 def _contact_stages(contact, method, how):

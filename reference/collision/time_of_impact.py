@@ -231,12 +231,11 @@ def first_impact(world, system, state, end, h, pairs, held, leaving, known=None,
                 visited.add(key)
                 continue
         idx = [i, j]
-        sub = system.subset(idx)
-        sub0 = state.subset(idx)
+        sub, sub0 = _pair_system(system, state, idx)
         a, b = world.shapes[i], world.shapes[j]
 
-        def d(tau, sub=sub, sub0=sub0, a=a, b=b, key=key, V=V):
-            s = world.motion(sub, sub0, tau) if tau > 0.0 else sub0
+        def d(tau, sub=sub, sub0=sub0, a=a, b=b, key=key, V=V, idx=idx):
+            s = _pair_motion(world, system, state, sub, sub0, idx, tau) if tau > 0.0 else sub0
             out = narrow_phase.distance(a, s.x[0], s.R[0], b, s.x[1], s.R[1])
             if tau == 0.0:
                 known[key] = (now, out, V)
@@ -277,15 +276,15 @@ def new_contact_in_held(world, system, state, h, pairs, resting, end=None):
         if not np.any(resting_keys == world.keys(i, j)):
             continue
         idx = [i, j]
-        sub = system.subset(idx)
-        sub0 = state.subset(idx)
+        sub, sub0 = _pair_system(system, state, idx)
         touch = world.touch(i, j)
         a_shape, b_shape = world.shapes[i], world.shapes[j]
 
         def new_point_penetrates(tau, sub=sub, sub0=sub0, touch=touch, a_shape=a_shape, b_shape=b_shape, idx=idx,
                                  i=i, j=j):
             nonlocal calls
-            s = end.subset(idx) if end is not None and tau == h else world.motion(sub, sub0, tau)
+            s = end.subset(idx) if end is not None and tau == h else _pair_motion(world, system, state, sub, sub0, idx,
+                                                                                  tau)
             calls += 1
             found = narrow_phase.contacts(a_shape, s.x[0], s.R[0], b_shape, s.x[1], s.R[1], margin=-touch)
             rows = [(i, j, narrow_phase.KIND_CODE[c.kind], *c.features) for c in found]
@@ -296,6 +295,22 @@ def new_contact_in_held(world, system, state, h, pairs, resting, end=None):
             continue
         best = bisect(new_point_penetrates, 0.0, horizon)
     return best, calls
+
+
+def _pair_system(system, state, idx):
+    """The pair's own system and state (None for the system where an effect couples the bodies, such as the
+    contact forces of the acceleration level, which depend on every body held with them)."""
+    if any(getattr(e, "couples", False) for e in system.effects):
+        return None, state.subset(idx)
+    return system.subset(idx), state.subset(idx)
+
+
+def _pair_motion(world, system, state, sub, sub0, idx, tau):
+    """The pair's state τ along the motion: its own motion, or the whole system's read off for the pair where
+    the bodies are coupled (``_pair_system`` gave no system of its own)."""
+    if sub is None:
+        return world.motion(system, state, tau).subset(idx)
+    return world.motion(sub, sub0, tau)
 
 
 def new_point_at(world, end, pairs, held):

@@ -40,7 +40,7 @@ from ..dynamics import System
 from ..effects import Gravity
 from ..state import State
 from ..trajectory import Event
-from . import broad_phase, friction, narrow_phase, response, time_of_impact
+from . import acceleration, broad_phase, friction, narrow_phase, response, time_of_impact
 from .contact_space import among, distinct, member, pair_keys
 from .impulse import COLLIDING, RESTING, SEPARATING, classify
 from .shapes import from_spec
@@ -128,13 +128,15 @@ class ContactWrench:
 class ContactSettings:
     """restitution ε; toi "root" | "bisection"; resting_speed v_rest (m/s): impacts with |v_rel| ≤ v_rest rest;
     friction: Coulomb μ (0: frictionless, the normal-only solves of ``response``); off: the mechanisms beyond
-    the slide that are switched off (names of ``scene.CONTACT_SWITCHES``; docs/contact.md, "Beyond the slide")."""
+    the slide that are switched off (names of ``scene.CONTACT_SWITCHES``; docs/contact.md, "Beyond the slide");
+    persistent: how resting contact is held, "velocity" | "acceleration" (``scene.PERSISTENT_LEVELS``)."""
 
     restitution: float
     toi: str = "root"
     resting_speed: float = 0.0
     friction: float = 0.0
     off: frozenset = frozenset()
+    persistent: str = "velocity"  # "velocity": λ/h held over the step; "acceleration": ``acceleration``
 
     def on(self, switch):
         """Is the mechanism ``switch`` (a name of ``scene.CONTACT_SWITCHES``) in use?"""
@@ -199,6 +201,7 @@ def _pair(c):
 
 
 _NO_KEYS = np.zeros(0, dtype=int)
+_NOT_IMPACTS = (STICK, *acceleration.FORCE_EVENTS)  # events that are no impact: a stop, a lift-off, a slip
 _NO_ROWS = np.zeros((0, 5), dtype=np.int64)
 
 
@@ -339,9 +342,10 @@ class _Step:
     events of the step, and what a stage hands the next (``stopping``). Built from a memory, read off as
     the next one; nothing of it outlives the step."""
 
-    def __init__(self, world, memory, h):
+    def __init__(self, world, memory, h, t=0.0):
         self.world = world
         self.h = h  # the step being taken, s
+        self.t0 = t  # the time at its start, s
         self.held = memory.held  # the pairs held in the last stage; ``_respond`` sets this stage's
         self.held_before = memory.held  # the pairs held before this stage (``_friction_forces`` reads it)
         self.loaded = memory.loaded
@@ -359,13 +363,18 @@ class _Step:
         # later sub-step can rule a pair out without the narrow phase (``time_of_impact.first_impact``;
         # emptied by a lift-out)
         self.distances = {}
+        # the acceleration level (``acceleration``), within the step: rows of contacts that lifted off at an
+        # event (open at once, unless they would close), and {row: direction} of slips that started from rest
+        self.released = set()
+        self.slip_starts = {}
 
     def memory(self):
         return ContactMemory(
             held=self.held, loaded=self.loaded, sliding=self.sliding, apart_until=self.apart_until,
             horizon=self.horizon, speed_floor=self.speed_floor,
             tally=ContactTally(self.substeps, self.narrow_calls, self.lifts, self.stick_events,
-                               self.impacts + len(self.events) - sum(e.classification == STICK for e in self.events),
+                               self.impacts + len(self.events) - sum(e.classification in _NOT_IMPACTS
+                                                                     for e in self.events),
                                self.max_residual))
 
     def residual(self, value):
@@ -380,7 +389,7 @@ def advance(world, state, memory, t, h):
     world : ContactWorld (constant);  state : State at t;  memory : ContactMemory of the last step (a fresh
     ``ContactMemory()`` at the start of a run);  t, h : s.  -> (State at t + h, ContactMemory, tuple of Event)
     """
-    step = _Step(world, memory, h)
+    step = _Step(world, memory, h, t)
     if step.speed_floor is None:  # the round-off level of v_rel, from the scene's speeds at the start
         step.speed_floor = TOL_SPEED_ROUNDOFF * _speed_scale(world, state, h)
     if t + h <= step.apart_until:  # the broad phase already cleared this step
@@ -456,6 +465,10 @@ def _first_event(step, system, state, end, span, rest, predicted, pairs, resting
         step.narrow_calls += calls
         if rocking is not None:
             hit = rocking
+    if world.settings.persistent == "acceleration":  # a mode that stops holding: lift-off, slip, stop
+        change = _force_event(step, system, state, end, span, step.t0 + done, span if hit is None else hit)
+        if change is not None:
+            hit = change
     return hit, hit is None and span < rest
 
 
@@ -592,6 +605,10 @@ def _resting_forces(step, state, resting, h):
     step.stopping = []
     if not resting:
         return None, h
+    if world.settings.persistent == "acceleration":
+        forces = _acceleration_forces(step, state, resting)
+        if forces is not None:
+            return forces, h
     f, tau = world.system.force_torque(state)
     J_inv_tau = mat_vec(state.R, model.body_rate(mat_T_vec(state.R, tau)))  # J⁻¹τ = R J0⁻¹ Rᵀ τ
     F = np.concatenate([model.inv_m[:, None] * f, J_inv_tau], axis=1)
@@ -674,6 +691,71 @@ def _friction_forces(step, state, resting, u, F, h):
         return None, span
     P, H = response.vector_wrench(state, resting, impulses, model.n)
     return ContactWrench(P / span, H / span, world.radius), span
+
+
+def _slip_floor(step):
+    """The slip speed below which a contact is still (as ``_friction_forces`` reads it), m/s."""
+    settings = step.world.settings
+    floor = step.speed_floor if settings.on("speed_floor") else 0.0
+    return max(TOL_LEAVE * max(settings.resting_speed, floor), floor)
+
+
+def _acceleration_forces(step, state, resting):
+    """The resting contacts held at the acceleration level (``acceleration``): their features held, their
+    modes chosen by the acceleration-level complementarity problem at this state, the forces a function of
+    the state in every stage of the motion. None where the stage does not apply (a contact whose features
+    have no gap form there, or modes it cannot choose): the velocity level then takes the sub-step."""
+    world = step.world
+    model, settings = world.system.model, world.settings
+    held = [acceleration.held_contact(world, c, state) for c in resting]
+    if any(c is None for c in held):
+        return None
+    floor = _slip_floor(step)
+    directions = np.array([step.slip_starts.get(c.row, np.zeros(3)) for c in held]).reshape(-1, 3)
+    chosen = acceleration.choose(model, state, held, settings.friction, world.system.effects, floor,
+                                 step.released, directions)
+    if chosen is None:
+        return None
+    modes, sol = chosen
+    step.sliding = frozenset(_pair(c) for c, m in zip(resting, modes) if m == acceleration.SLIDE)
+    step.loaded = resting[sol.normal > 0.0].rows()
+    return acceleration.AccelerationContact(tuple(held), modes, world.system.effects, settings.friction,
+                                            directions, floor)
+
+
+def _force_event(step, system, state, end, span, t, horizon):
+    """The first change of mode of the contacts held at the acceleration level within ``horizon`` (≤ span):
+    a lift-off, a slip, a stop or an open contact coming down (``acceleration.first_change``), or None. The
+    lift-off or slip is recorded as an event, and the next sub-step starts with the new mode."""
+    world = step.world
+    effect = next((e for e in system.effects if isinstance(e, acceleration.AccelerationContact)), None)
+    if effect is None:
+        return None
+    touch = np.array([world.touch(c.one, c.two) for c in effect.held])
+    probe = end if horizon >= span else world.motion(system, state, horizon)
+    found = acceleration.first_change(effect, world.system.model, world.motion, system, state, probe, horizon, touch)
+    if found is None:
+        return None
+    tau, k, kind, sol = found
+    c = effect.held[k]
+    names = world.system.model.names
+    if kind == acceleration.LIFT_OFF:
+        step.released.add(c.row)
+    elif kind == acceleration.SLIP:
+        f_t = sol.friction[k]
+        step.slip_starts[c.row] = -f_t / np.linalg.norm(f_t)  # it slips against the friction that held it
+    if kind in acceleration.FORCE_EVENTS:
+        a, b = c.row[0], c.row[1]
+        model = world.system.model
+        moved = world.motion(system, state, tau) if tau > 0.0 else state
+        v, w = moved.v(model), moved.omega(model)
+        g = acceleration.geometry(c, moved.x, moved.R, v, w)  # the point and normal of the held features then
+        n = g.n if c.one == a else -g.n
+        v_n = float(n @ (v[a] + np.cross(w[a], g.p - moved.x[a]) - v[b] - np.cross(w[b], g.p - moved.x[b])))
+        step.events.append(Event(time=float(t + tau), bodies=(names[a], names[b]), kind=narrow_phase.KINDS[c.row[2]],
+                                 impulse=0.0, classification=kind, point=tuple(float(v) for v in g.p),
+                                 normal=tuple(float(v) for v in n), v_rel_before=v_n, v_rel_after=v_n))
+    return tau
 
 
 def _record_stops(step, t, state):

@@ -1,0 +1,509 @@
+"""Persistent contact at the acceleration level: contact forces as a function of the state (beyond the slide).
+
+The slides treat resting contact in one sentence; the velocity-level stage (``world._resting_forces``) holds a
+resting body with impulses λ/h kept constant over the step, which follows a pivot, an edge or a rolling curve
+only to first order. Here, with ``[contact] persistent = "acceleration"``, the contacts and their modes are
+fixed between events and the forces follow from the state (Baraff 1994; Pfeiffer and Glocker 1996): in every
+stage of the integrator, for the state s of that stage,
+
+    u̇ = u̇_free(s) + M⁻¹ Hᵀ λ,      u̇_free = (f/m, J⁻¹(τ − ω × L))         (the smooth forces alone)
+    held normal:      g̈  = G_n u̇ + κ_n(s) = 0                            (the gap's second derivative)
+    sticking:         d/dt v_t = G_t u̇ + κ_t(s) = 0                      (the slip stays zero)
+    sliding:          g̈ = 0, friction −μ f_n ŝ at the point, ŝ = v_t/|v_t|  (Coulomb, kinetic)
+
+one linear solve A λ = −(G u̇_free + κ) with A = G M⁻¹ Hᵀ per evaluation (least squares of minimum norm: four
+corners of a face hold a box with forces that are not unique, but its motion is). G is the gap's velocity
+row, ġ = G u, at the two material points that make the gap, so the forces Hᵀλ = Gᵀλ of a normal or sticking
+contact do no work on any motion the contacts allow: the constrained motion conserves energy exactly, and an
+integrator of order p conserves it to O(hᵖ).
+
+The curvature terms κ are what a velocity-level step leaves out. For each pair of features the gap g has a
+closed form in the two poses (n from body two to body one, "one" the body the normal points to):
+
+    point–face   (a vertex or a sphere's centre P over a face or a plane, normal ν = R₂ν̄):
+                 g = ν·(P − y) − r,   κ = 2 ν̇·ẇ − (g + r)|ν̇|²,            ν̇ = ω₂ × ν, w = P − y
+    point–point  (sphere–sphere, sphere–vertex):  g = |w| − r₁ − r₂, w = P₁ − P₂,
+                 κ = (|ẇ|² − (n·ẇ)²)/|w|
+    point–edge   (a sphere's centre over an edge, direction e, nearest point y):  w = P − y ⊥ e, g = |w| − r,
+                 κ = (|u̇|² − (n·u̇)²)/|w| − 2 (ẇ·e + w·ė)(n·ė),   u̇ = ẇ − (ẇ·e + w·ė) e
+    edge–edge    (n = ±(e₁ × e₂)/|e₁ × e₂|, nearest points y₁, y₂):  g = n·(y₁ − y₂),
+                 κ = 2 ṅ·ẇ − g|ṅ|²,  w = y₁ − y₂
+
+with ẇ the difference of the material velocities of the two points (each point fixed in its body at that
+instant), so that g̈ = n·(a₁ − a₂) + κ with a = v̇ + ω̇ × r + ω × (ω × r) the material accelerations. The
+slip v_t = t·(v₁(p) − v₂(p)) at the contact point p moves with p: d/dt v_rel = a₁(p) − a₂(p) + ω₁ × (ṗ − v₁(p))
+− ω₂ × (ṗ − v₂(p)), with ṗ of each kind (a vertex: its own velocity; a sphere: ċ − r ṅ; two edges: the
+nearest points sliding along them). ``tests/test_acceleration_kinematics.py`` checks every κ and ṗ against
+derivatives of the same gap, written from its definition, taken by mpmath at 40 digits along a prescribed motion.
+
+What it does not do (yet): two parallel edges (a line of contact), and modes it cannot choose (a slip that starts from rest against a force it cannot
+balance, Painlevé), are left to the velocity level for that sub-step (``choose`` returns None).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..algebra import cross
+from .contact_space import tangent_basis
+
+__all__ = ["Held", "held_contact", "Geometry", "geometry", "AccelerationContact", "choose", "NORMAL", "STICK",
+           "SLIDE", "OFF", "TOL_RANK", "TOL_FORCE", "TOL_CONE", "MAX_MODE_ROUNDS"]
+
+NORMAL, STICK, SLIDE, OFF = "normal", "stick", "slide", "off"  # the modes: normal only, sticking, sliding, open
+
+# Singular values of A below TOL_RANK of its largest are zero: the forces that move nothing (four corners
+# pressing a box against itself) are left at zero, the minimum-norm share. A's conditioning on the scenes
+# here is ~1e4 (a tall box's pivot); its round-off null space ~1e-16.
+TOL_RANK = 1e-10
+# A normal force above −TOL_FORCE × (the scale of the forces: Σ m|g| + |f_ext|) is not pulling; an open
+# contact accelerating apart faster than −TOL_FORCE × |g| is not closing.
+TOL_FORCE = 1e-9
+# A sticking force inside the cone to this fraction: |f_t| ≤ μ f_n (1 + TOL_CONE).
+TOL_CONE = 1e-9
+# Two edges closer to parallel than this (sine of their angle) touch along a line, not at a point.
+TOL_PARALLEL = 1e-6
+# The active set on the normal forces: rounds before it gives up (then the velocity level takes the sub-step).
+MAX_MODE_ROUNDS = 64
+
+
+@dataclass(frozen=True, eq=False)
+class Held:
+    """One contact held between events, by its features, in the body frames of its two bodies.
+
+    kind    : "point-face" | "point-point" | "point-edge" | "edge-edge"
+    one, two: body indices; the normal points from two to one
+    point   : (3,) body-frame point of one (a vertex, or a sphere's centre); or (2, 3) its edge (edge–edge)
+    radius  : r of one (a sphere), 0 for a vertex or an edge
+    other   : body-frame feature of two: (4,) face normal and offset (point–face: ν̄·y = offset on the face),
+              (3,) point (point–point), (2, 3) edge ends (point–edge, edge–edge)
+    radius2 : r of two (point–point with a sphere), else 0
+    sign    : edge–edge: n = sign · (e₁ × e₂)/|e₁ × e₂|
+    row     : (5,) the contact's ``ContactSet.rows`` row (a, b, kind, features): what identifies it over time
+    """
+
+    kind: str
+    one: int
+    two: int
+    point: np.ndarray
+    radius: float
+    other: np.ndarray
+    radius2: float = 0.0
+    sign: float = 1.0
+    row: tuple = ()
+
+
+def _feature(shape, number):
+    """("vertex" | "edge" | "face", index) of a polytope's feature number (``narrow_phase.feature_number``)."""
+    V, E = len(shape.vertices), len(shape.edges)
+    if number < V:
+        return "vertex", number
+    if number < V + E:
+        return "edge", number - V
+    return "face", number - V - E
+
+
+def _side(world, state, body, number):
+    """A body's feature as (what, body-frame data): ("sphere", centre 0), ("face", (ν̄, offset)),
+    ("vertex", point), ("edge", (2, 3) ends); a plane is a face through its position with its normal."""
+    shape = world.shapes[body]
+    if shape.kind == "sphere":
+        return "sphere", np.zeros(3)
+    if shape.kind == "plane":  # its normal is given in the world: in its body frame, Rᵀ n
+        return "face", np.concatenate([state.R[body].T @ np.asarray(shape.normal, dtype=float), [0.0]])
+    what, k = _feature(shape, int(number))
+    if what == "vertex":
+        return what, np.asarray(shape.vertices[k], dtype=float)
+    if what == "edge":
+        return what, np.asarray(shape.vertices[shape.edges[k]], dtype=float)
+    return what, np.concatenate([shape.face_normals[k], [shape.face_offsets[k]]])
+
+
+def held_contact(world, contact, state):
+    """The Held form of a ContactPoint of the narrow phase (its features), or None where the gap of its
+    features has no form here (a clipped edge crossing a face's side; a contact made by hand)."""
+    code, fa, fb = contact.feature
+    if code < 0:
+        return None
+    a, b = contact.a, contact.b
+    (wa, da), (wb, db) = _side(world, state, a, fa), _side(world, state, b, fb)
+    radius = {i: (world.shapes[i].radius if world.shapes[i].kind == "sphere" else 0.0) for i in (a, b)}
+    row = tuple(int(v) for v in (a, b, code, fa, fb))
+    pointlike = ("sphere", "vertex")
+    if wa in pointlike and wb == "face":
+        return Held("point-face", a, b, da, radius[a], db, row=row)
+    if wb in pointlike and wa == "face":
+        return Held("point-face", b, a, db, radius[b], da, row=row)
+    if wa in pointlike and wb in pointlike and "sphere" in (wa, wb):
+        return Held("point-point", a, b, da, radius[a], db, radius[b], row=row)
+    if wa == "sphere" and wb == "edge":
+        return Held("point-edge", a, b, da, radius[a], db, row=row)
+    if wb == "sphere" and wa == "edge":
+        return Held("point-edge", b, a, db, radius[b], da, row=row)
+    if wa == "edge" and wb == "edge":  # two edges crossing (kind edge-edge, or a clipped point of face contact)
+        ea, eb = state.R[a] @ (da[1] - da[0]), state.R[b] @ (db[1] - db[0])
+        if np.linalg.norm(cross(ea, eb)) <= TOL_PARALLEL * np.linalg.norm(ea) * np.linalg.norm(eb):
+            return None  # parallel: a line of contact, not a point (the velocity level holds it)
+        held = Held("edge-edge", a, b, da, 0.0, db, row=row)
+        n = geometry(held, state.x, state.R, np.zeros((len(state.x), 3)), np.zeros((len(state.x), 3))).n
+        sign = 1.0 if n @ np.asarray(contact.normal) >= 0.0 else -1.0
+        return Held("edge-edge", a, b, da, 0.0, db, sign=sign, row=row)
+    return None
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """A held contact at one state: normal n (two → one), gap g, the material points y1, y2 whose normal
+    velocities make ġ, the curvature κ of g̈ beyond the material accelerations, the contact point p and ṗ."""
+
+    n: np.ndarray
+    g: float
+    y1: np.ndarray
+    y2: np.ndarray
+    kappa: float
+    p: np.ndarray
+    pdot: np.ndarray
+
+
+def _unit(v):
+    return v / np.linalg.norm(v)
+
+
+def geometry(held, x, R, v, w):
+    """The Geometry of ``held`` at the poses x (N, 3), R (N, 3, 3) and velocities v, ω (N, 3) (world)."""
+    i, j = held.one, held.two
+
+    def at(k, y):  # the material velocity of body k at the world point y: v + ω × (y − x)
+        return v[k] + cross(w[k], y - x[k])
+
+    if held.kind == "point-face":
+        P = x[i] + R[i] @ held.point
+        nu = R[j] @ held.other[:3]  # the face's outward normal, world
+        height = nu @ (P - x[j]) - held.other[3]  # ν·(P − y) for y on the face
+        y2 = P - height * nu  # the face point under P
+        nudot = cross(w[j], nu)
+        wdot = at(i, P) - at(j, y2)
+        kappa = 2.0 * nudot @ wdot - height * (nudot @ nudot)
+        p = P - held.radius * nu
+        pdot = at(i, P) - held.radius * nudot
+        return Geometry(nu, height - held.radius, P, y2, kappa, p, pdot)
+    if held.kind == "point-point":
+        P1, P2 = x[i] + R[i] @ held.point, x[j] + R[j] @ held.other
+        d = P1 - P2
+        size = np.linalg.norm(d)
+        n = d / size
+        wdot = at(i, P1) - at(j, P2)
+        ndot = (wdot - n * (n @ wdot)) / size
+        kappa = (wdot @ wdot - (n @ wdot) ** 2) / size
+        p = P1 - held.radius * n
+        return Geometry(n, size - held.radius - held.radius2, P1, P2, kappa, p, at(i, P1) - held.radius * ndot)
+    if held.kind == "point-edge":
+        P = x[i] + R[i] @ held.point
+        E0, E1 = x[j] + R[j] @ held.other[0], x[j] + R[j] @ held.other[1]
+        e = _unit(E1 - E0)
+        y2 = E0 + ((P - E0) @ e) * e  # the nearest point of the edge's line
+        d = P - y2
+        size = np.linalg.norm(d)
+        n = d / size
+        edot = cross(w[j], e)
+        wdot = at(i, P) - at(j, y2)
+        along = wdot @ e + d @ edot  # d/dt (w·e)
+        udot = wdot - along * e
+        kappa = (udot @ udot - (n @ udot) ** 2) / size - 2.0 * along * (n @ edot)
+        ndot = (udot - n * (n @ udot)) / size
+        p = P - held.radius * n
+        return Geometry(n, size - held.radius, P, y2, kappa, p, at(i, P) - held.radius * ndot)
+    # edge–edge
+    A0, A1 = x[i] + R[i] @ held.point[0], x[i] + R[i] @ held.point[1]
+    B0, B1 = x[j] + R[j] @ held.other[0], x[j] + R[j] @ held.other[1]
+    ea, eb = _unit(A1 - A0), _unit(B1 - B0)
+    c = cross(ea, eb)
+    size = np.linalg.norm(c)
+    n = held.sign * c / size
+    # the nearest points of the two lines: (y1 − y2)·ea = (y1 − y2)·eb = 0
+    M = np.array([[ea @ ea, -(eb @ ea)], [ea @ eb, -(eb @ eb)]])
+    s, t = np.linalg.solve(M, [-(A0 - B0) @ ea, -(A0 - B0) @ eb])
+    y1, y2 = A0 + s * ea, B0 + t * eb
+    gap = n @ (y1 - y2)
+    ea_dot, eb_dot = cross(w[i], ea), cross(w[j], eb)
+    cdot = cross(ea_dot, eb) + cross(ea, eb_dot)
+    ndot = held.sign * (cdot - (c / size) * ((c / size) @ cdot)) / size
+    wdot = at(i, y1) - at(j, y2)
+    kappa = 2.0 * ndot @ wdot - gap * (ndot @ ndot)
+    # how the nearest points slide along their edges: d/dt of the two conditions, y1, y2 material at this instant
+    d = y1 - y2
+    sdot, tdot = np.linalg.solve(M, [-(wdot @ ea + d @ ea_dot), -(wdot @ eb + d @ eb_dot)])
+    pdot = 0.5 * (at(i, y1) + sdot * ea + at(j, y2) + tdot * eb)
+    return Geometry(n, gap, y1, y2, kappa, 0.5 * (y1 + y2), pdot)
+
+
+def _row(r1, r2, d):
+    """The Jacobian row of d·(v₁(at r1) − v₂(at r2)) on the two bodies: [d, r1 × d], −[d, r2 × d]."""
+    return np.concatenate([d, cross(r1, d)]), -np.concatenate([d, cross(r2, d)])
+
+
+def _centripetal(w, r):
+    return cross(w, cross(w, r))
+
+
+@dataclass(frozen=True)
+class Solution:
+    """The contact forces at one state: per held contact its normal force f_n (N), its friction force
+    (3,) (N, world; 0 unless sticking or sliding), the normal acceleration g̈ that results (m/s²: 0 where held,
+    ≥ 0 where open), and the slip velocity (3,) at the point; and the wrench on the bodies, f and τ (N, 3)."""
+
+    normal: np.ndarray
+    friction: np.ndarray
+    gap_acceleration: np.ndarray
+    slip: np.ndarray
+    gap: np.ndarray
+    f: np.ndarray
+    tau: np.ndarray
+
+
+def _slip_direction(slip, direction, floor):
+    """ŝ = v_t/|v_t|; for a slide that starts from rest (``direction`` given) that direction while |v_t| ≤ floor."""
+    speed = np.linalg.norm(slip)
+    if np.any(direction) and speed <= floor:
+        return np.asarray(direction, dtype=float)
+    return slip / speed
+
+
+def solve(model, state, held, modes, friction, f_ext, tau_ext, directions=None, slip_floor=0.0):
+    """The contact forces of the held contacts in the given modes at ``state``, with the smooth forces
+    f_ext, τ_ext (N, 3) acting: ``Solution``. ``directions``: (K, 3) the slip direction of a slide that starts
+    from rest (used while |v_t| ≤ slip_floor); None: none."""
+    n_bodies = model.n
+    directions = np.zeros((len(held), 3)) if directions is None else directions
+    v = state.v(model)
+    w = state.omega(model)
+    J_inv = state.J_inv(model)
+    a_free = np.concatenate([model.inv_m[:, None] * f_ext,
+                             np.einsum("nij,nj->ni", J_inv, tau_ext - cross(w, state.L))], axis=1)
+    K = len(held)
+    geo = [geometry(c, state.x, state.R, v, w) for c in held]
+    G, H, bias, owner = [], [], [], []  # rows of the constraints, columns of the forces (each: body → 6-vector)
+    for k, (c, m, gk) in enumerate(zip(held, modes, geo)):
+        if m == OFF:
+            continue
+        i, j = c.one, c.two
+        r1, r2 = gk.y1 - state.x[i], gk.y2 - state.x[j]
+        g1, g2 = _row(r1, r2, gk.n)
+        normal_bias = gk.n @ (_centripetal(w[i], r1) - _centripetal(w[j], r2)) + gk.kappa
+        q1, q2 = gk.p - state.x[i], gk.p - state.x[j]
+        slip = (v[i] + cross(w[i], q1)) - (v[j] + cross(w[j], q2))
+        column = {i: g1.copy(), j: g2.copy()} if i != j else {i: g1 + g2}
+        if m == SLIDE:
+            s_hat = _slip_direction(slip - gk.n * (gk.n @ slip), directions[k], slip_floor)
+            h1, h2 = _row(q1, q2, -friction * s_hat)
+            column[i] = column[i] + h1
+            column[j] = column[j] + h2
+        G.append({i: g1, j: g2})
+        H.append(column)
+        bias.append(normal_bias)
+        owner.append((k, "n"))
+        if m == STICK:
+            t1, t2 = tangent_basis(gk.n)
+            turn = (cross(w[i], gk.pdot - (v[i] + cross(w[i], q1)))
+                    - cross(w[j], gk.pdot - (v[j] + cross(w[j], q2))))
+            for t, name in ((t1[0], "t1"), (t2[0], "t2")):
+                h1, h2 = _row(q1, q2, t)
+                G.append({i: h1, j: h2})
+                H.append({i: h1, j: h2})
+                bias.append(t @ (_centripetal(w[i], q1) - _centripetal(w[j], q2) + turn))
+                owner.append((k, name))
+    f = np.zeros((n_bodies, 3))
+    tau = np.zeros((n_bodies, 3))
+    lam = np.zeros(len(G))
+    if G:
+        moving = sorted({b for row in G for b in row if model.inv_m[b] > 0.0})
+        col = {b: q for q, b in enumerate(moving)}
+        Gm = np.zeros((len(G), 6 * len(moving)))
+        Hm = np.zeros((len(H), 6 * len(moving)))
+        for r, (grow, hcol) in enumerate(zip(G, H)):
+            for b, vec in grow.items():
+                if b in col:
+                    Gm[r, 6 * col[b]:6 * col[b] + 6] += vec
+            for b, vec in hcol.items():
+                if b in col:
+                    Hm[r, 6 * col[b]:6 * col[b] + 6] += vec
+        # M⁻¹ per moving body: m⁻¹ I and J⁻¹
+        Minv_H = np.zeros_like(Hm)
+        for b, q in col.items():
+            Minv_H[:, 6 * q:6 * q + 3] = model.inv_m[b] * Hm[:, 6 * q:6 * q + 3]
+            Minv_H[:, 6 * q + 3:6 * q + 6] = Hm[:, 6 * q + 3:6 * q + 6] @ J_inv[b].T
+        A = Gm @ Minv_H.T
+        u_free = np.concatenate([a_free[b] for b in moving]) if moving else np.zeros(0)
+        rhs = -(Gm @ u_free + np.array(bias))
+        lam = np.linalg.lstsq(A, rhs, rcond=TOL_RANK)[0] if len(moving) else np.zeros(len(G))
+        for r, hcol in enumerate(H):
+            for b, vec in hcol.items():
+                f[b] += lam[r] * vec[:3]
+                tau[b] += lam[r] * vec[3:]
+        f[model.inv_m == 0.0] = 0.0
+        tau[model.inv_m == 0.0] = 0.0
+    normal = np.zeros(K)
+    fric = np.zeros((K, 3))
+    for r, (k, name) in enumerate(owner):
+        if name == "n":
+            normal[k] = lam[r]
+    u_dot = np.concatenate([a_free[:, :3] + model.inv_m[:, None] * f,
+                            a_free[:, 3:] + np.einsum("nij,nj->ni", J_inv, tau)], axis=1)
+    accel = np.zeros(K)
+    slips = np.zeros((K, 3))
+    for k, (c, m, gk) in enumerate(zip(held, modes, geo)):
+        i, j = c.one, c.two
+        r1, r2 = gk.y1 - state.x[i], gk.y2 - state.x[j]
+        g1, g2 = _row(r1, r2, gk.n)
+        accel[k] = (g1 @ u_dot[i] + g2 @ u_dot[j] + gk.n @ (_centripetal(w[i], r1) - _centripetal(w[j], r2))
+                    + gk.kappa)
+        q1, q2 = gk.p - state.x[i], gk.p - state.x[j]
+        slip = (v[i] + cross(w[i], q1)) - (v[j] + cross(w[j], q2))
+        slips[k] = slip - gk.n * (gk.n @ slip)
+        if m == STICK:
+            t1, t2 = tangent_basis(gk.n)
+            rows = [r for r, (kk, name) in enumerate(owner) if kk == k and name != "n"]
+            fric[k] = lam[rows[0]] * t1[0] + lam[rows[1]] * t2[0]
+        elif m == SLIDE:
+            s_hat = _slip_direction(slips[k], directions[k], slip_floor)
+            fric[k] = -friction * normal[k] * s_hat
+    gaps = np.array([gk.g for gk in geo])
+    return Solution(normal, fric, accel, slips, gaps, f, tau)
+
+
+@dataclass(frozen=True, eq=False)
+class AccelerationContact:
+    """The effect of the held contacts in fixed modes: ``force_torque(model, state)`` solves for the contact
+    forces at that state (``solve``), with the other effects' forces as the smooth ones.
+
+    held : tuple of Held;  modes : tuple of mode names;  others : the system's other effects;
+    friction : μ;  directions : (K, 3) start directions of slides from rest (zeros where none)."""
+
+    held: tuple
+    modes: tuple
+    others: tuple
+    friction: float
+    directions: np.ndarray
+    slip_floor: float = 0.0
+    name: str = "contact forces (acceleration level)"
+    couples: bool = True  # the forces of one body depend on the others': motions of part of the system are wrong
+
+    @property
+    def explain(self):
+        return "contact forces from the state at the acceleration level (held contacts in fixed modes)"
+
+    def smooth(self, model, state):
+        f, tau = np.zeros((model.n, 3)), np.zeros((model.n, 3))
+        for e in self.others:
+            fe, te = e.force_torque(model, state)
+            f, tau = f + fe, tau + te
+        return f, tau
+
+    def solution(self, model, state):
+        return solve(model, state, self.held, self.modes, self.friction, *self.smooth(model, state),
+                     directions=self.directions, slip_floor=self.slip_floor)
+
+    def force_torque(self, model, state):
+        s = self.solution(model, state)
+        return s.f, s.tau
+
+
+def choose(model, state, held, friction, others, slip_floor, released=frozenset(), directions=None):
+    """The modes of the held contacts at ``state``: the acceleration-level complementarity problem
+    (f_n ≥ 0, g̈ ≥ 0, f_n g̈ = 0; a contact slipping faster than ``slip_floor`` slides, a still one sticks if
+    its force lies in the cone), by an active set on the normal forces. ``released``: rows of contacts that
+    have just lifted off (f_n = 0 and g̈ = 0 at once): open unless they would close.
+    -> (modes tuple, Solution) or None where no consistent modes are found."""
+    f_ext, tau_ext = np.zeros((model.n, 3)), np.zeros((model.n, 3))
+    for e in others:
+        fe, te = e.force_torque(model, state)
+        f_ext, tau_ext = f_ext + fe, tau_ext + te
+    K = len(held)
+    directions = np.zeros((K, 3)) if directions is None else directions
+    v = state.v(model)
+    w = state.omega(model)
+    weight = float(np.sum(np.abs(model.m[model.inv_m > 0.0]))) * max(1.0, float(np.max(np.linalg.norm(f_ext, axis=1)
+                                                                                          / np.maximum(model.m, 1e-300))))
+    scale_f = TOL_FORCE * (weight + float(np.sum(np.linalg.norm(f_ext, axis=1))))
+    scale_a = TOL_FORCE * max(1.0, float(np.max(np.linalg.norm(f_ext, axis=1) * model.inv_m)))
+    base = []
+    for c in held:
+        gk = geometry(c, state.x, state.R, v, w)
+        q1, q2 = gk.p - state.x[c.one], gk.p - state.x[c.two]
+        slip = (v[c.one] + cross(w[c.one], q1)) - (v[c.two] + cross(w[c.two], q2))
+        slip = slip - gk.n * (gk.n @ slip)
+        if friction <= 0.0:
+            base.append(NORMAL)
+        elif np.linalg.norm(slip) > slip_floor or np.any(directions[len(base)]):
+            base.append(SLIDE)
+        else:
+            base.append(STICK)
+    active = [c.row not in released for c in held]
+    for _ in range(MAX_MODE_ROUNDS):
+        modes = tuple(m if on else OFF for m, on in zip(base, active))
+        sol = solve(model, state, held, modes, friction, f_ext, tau_ext, directions, slip_floor)
+        pulling = [k for k in range(K) if active[k] and sol.normal[k] < -scale_f]
+        closing = [k for k in range(K) if not active[k] and sol.gap_acceleration[k] < -scale_a]
+        if pulling:
+            active[min(pulling, key=lambda k: sol.normal[k])] = False
+            continue
+        if closing:
+            active[min(closing, key=lambda k: sol.gap_acceleration[k])] = True
+            continue
+        for k in range(K):
+            if modes[k] == STICK and np.linalg.norm(sol.friction[k]) > friction * max(sol.normal[k], 0.0) * (1 + TOL_CONE) + scale_f:
+                return None  # it starts to slip: the velocity level decides this sub-step
+        return modes, sol
+    return None
+
+
+# what a force event is called in ``Trajectory.events`` (classification), by indicator
+LIFT_OFF, SLIP, STOP, CLOSE = "lift-off", "slip", "stop", "close"
+FORCE_EVENTS = (LIFT_OFF, SLIP)  # the events this stage adds (a stop is recorded as friction's "stick")
+
+
+def indicators(effect, model, state, touch):
+    """The signed margins by which the modes still hold at ``state``, (M,), with what each one is:
+    [(k, what)]. Each is ≥ 0 while the mode holds: an active normal force f_n (lift-off at 0), μ f_n − |f_t|
+    of a sticking one (slip at 0), the slip along its start direction of a sliding one (stop at 0), and the
+    gap + touch of an open one (it comes down)."""
+    sol = effect.solution(model, state)
+    values, what = [], []
+    for k, m in enumerate(effect.modes):
+        if m == OFF:
+            values.append(sol.gap[k] + touch[k])
+            what.append((k, CLOSE))
+            continue
+        values.append(sol.normal[k])
+        what.append((k, LIFT_OFF))
+        if m == STICK:
+            values.append(effect.friction * sol.normal[k] - np.linalg.norm(sol.friction[k]))
+            what.append((k, SLIP))
+    return np.array(values), what, sol
+
+
+def first_change(effect, model, motion, system, state, end, span, touch):
+    """The first τ in (0, span] at which a mode stops holding along the motion, to round-off (Brent's method
+    on that margin along motion(system, state, τ)), or None: (τ, k, what, Solution at τ). Only margins that
+    are negative at the end are searched (one that dips and recovers within the step is not seen)."""
+    from scipy.optimize import brentq
+
+    start, what, _ = indicators(effect, model, state, touch)
+    at_end, _, _ = indicators(effect, model, end, touch)
+    crossed = [q for q in range(len(at_end)) if at_end[q] < 0.0 <= start[q] or (at_end[q] < 0.0 and start[q] < 0.0
+                                                                                 and at_end[q] < start[q])]
+    best = None
+    for q in crossed:
+        def margin(tau, q=q):
+            return indicators(effect, model, motion(system, state, tau) if tau > 0.0 else state, touch)[0][q]
+        lo = margin(0.0)
+        tau = 0.0 if lo < 0.0 else brentq(margin, 0.0, span, xtol=1e-300, rtol=4 * np.finfo(float).eps)
+        if best is None or tau < best[0]:
+            best = (tau, what[q][0], what[q][1])
+    if best is None:
+        return None
+    tau, k, kind = best
+    sol = indicators(effect, model, motion(system, state, tau) if tau > 0.0 else state, touch)[2]
+    return tau, k, kind, sol
