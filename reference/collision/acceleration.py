@@ -9,7 +9,6 @@ stage of the integrator, for the state s of that stage,
     u̇ = u̇_free(s) + M⁻¹ Hᵀ λ,      u̇_free = (f/m, J⁻¹(τ − ω × L))         (the smooth forces alone)
     held normal:      g̈  = G_n u̇ + κ_n(s) = 0                            (the gap's second derivative)
     sticking:         d/dt v_t = G_t u̇ + κ_t(s) = 0                      (the slip stays zero)
-    sliding:          g̈ = 0, friction −μ f_n ŝ at the point, ŝ = v_t/|v_t|  (Coulomb, kinetic)
 
 one linear solve A λ = −(G u̇_free + κ) with A = G M⁻¹ Hᵀ per evaluation (least squares of minimum norm: four
 corners of a face hold a box with forces that are not unique, but its motion is). G is the gap's velocity
@@ -36,8 +35,15 @@ slip v_t = t·(v₁(p) − v₂(p)) at the contact point p moves with p: d/dt v_
 nearest points sliding along them). ``tests/test_acceleration_kinematics.py`` checks every κ and ṗ against
 derivatives of the same gap, written from its definition, taken by mpmath at 40 digits along a prescribed motion.
 
-What it does not do (yet): two parallel edges (a line of contact), and modes it cannot choose (a slip that starts from rest against a force it cannot
-balance, Painlevé), are left to the velocity level for that sub-step (``choose`` returns None).
+What it does not do (yet): a sliding contact is left to the velocity level. Kinetic friction −μ f_n ŝ with
+ŝ = v_t/|v_t| is stiff near zero slip: a sideways slip v_y is damped at the rate μ|g|/|v_t|, which an explicit
+stage cannot follow once |v_t| < μ|g|h (on ``box-tipping``, following ŝ in the stages kicked the box 3e-5 m/s
+off its mirror plane at the slip). So a contact that slips, or that starts to slip from rest, makes ``choose``
+return None and the velocity level (implicit in the slip) takes that sub-step; the slip itself is an event,
+located here to round-off. Two parallel edges (a line of contact, not a point) are left to it too, as is the
+exact closed form, whose stages evaluate no forces. Painlevé's paradox and the impulse it calls for are not
+told apart from other modes it cannot choose.
+
 """
 
 from __future__ import annotations
@@ -50,9 +56,9 @@ from ..algebra import cross
 from .contact_space import tangent_basis
 
 __all__ = ["Held", "held_contact", "Geometry", "geometry", "AccelerationContact", "choose", "NORMAL", "STICK",
-           "SLIDE", "OFF", "TOL_RANK", "TOL_FORCE", "TOL_CONE", "MAX_MODE_ROUNDS"]
+           "OFF", "TOL_RANK", "TOL_FORCE", "TOL_CONE", "MAX_MODE_ROUNDS"]
 
-NORMAL, STICK, SLIDE, OFF = "normal", "stick", "slide", "off"  # the modes: normal only, sticking, sliding, open
+NORMAL, STICK, OFF = "normal", "stick", "off"  # the modes: normal only (frictionless), sticking, open
 
 # Singular values of A below TOL_RANK of its largest are zero: the forces that move nothing (four corners
 # pressing a box against itself) are left at zero, the minimum-norm share. A's conditioning on the scenes
@@ -263,20 +269,10 @@ class Solution:
     tau: np.ndarray
 
 
-def _slip_direction(slip, direction, floor):
-    """ŝ = v_t/|v_t|; for a slide that starts from rest (``direction`` given) that direction while |v_t| ≤ floor."""
-    speed = np.linalg.norm(slip)
-    if np.any(direction) and speed <= floor:
-        return np.asarray(direction, dtype=float)
-    return slip / speed
-
-
-def solve(model, state, held, modes, friction, f_ext, tau_ext, directions=None, slip_floor=0.0):
+def solve(model, state, held, modes, f_ext, tau_ext):
     """The contact forces of the held contacts in the given modes at ``state``, with the smooth forces
-    f_ext, τ_ext (N, 3) acting: ``Solution``. ``directions``: (K, 3) the slip direction of a slide that starts
-    from rest (used while |v_t| ≤ slip_floor); None: none."""
+    f_ext, τ_ext (N, 3) acting: ``Solution``."""
     n_bodies = model.n
-    directions = np.zeros((len(held), 3)) if directions is None else directions
     v = state.v(model)
     w = state.omega(model)
     J_inv = state.J_inv(model)
@@ -293,15 +289,8 @@ def solve(model, state, held, modes, friction, f_ext, tau_ext, directions=None, 
         g1, g2 = _row(r1, r2, gk.n)
         normal_bias = gk.n @ (_centripetal(w[i], r1) - _centripetal(w[j], r2)) + gk.kappa
         q1, q2 = gk.p - state.x[i], gk.p - state.x[j]
-        slip = (v[i] + cross(w[i], q1)) - (v[j] + cross(w[j], q2))
-        column = {i: g1.copy(), j: g2.copy()} if i != j else {i: g1 + g2}
-        if m == SLIDE:
-            s_hat = _slip_direction(slip - gk.n * (gk.n @ slip), directions[k], slip_floor)
-            h1, h2 = _row(q1, q2, -friction * s_hat)
-            column[i] = column[i] + h1
-            column[j] = column[j] + h2
         G.append({i: g1, j: g2})
-        H.append(column)
+        H.append({i: g1, j: g2})
         bias.append(normal_bias)
         owner.append((k, "n"))
         if m == STICK:
@@ -366,9 +355,6 @@ def solve(model, state, held, modes, friction, f_ext, tau_ext, directions=None, 
             t1, t2 = tangent_basis(gk.n)
             rows = [r for r, (kk, name) in enumerate(owner) if kk == k and name != "n"]
             fric[k] = lam[rows[0]] * t1[0] + lam[rows[1]] * t2[0]
-        elif m == SLIDE:
-            s_hat = _slip_direction(slips[k], directions[k], slip_floor)
-            fric[k] = -friction * normal[k] * s_hat
     gaps = np.array([gk.g for gk in geo])
     return Solution(normal, fric, accel, slips, gaps, f, tau)
 
@@ -379,14 +365,12 @@ class AccelerationContact:
     forces at that state (``solve``), with the other effects' forces as the smooth ones.
 
     held : tuple of Held;  modes : tuple of mode names;  others : the system's other effects;
-    friction : μ;  directions : (K, 3) start directions of slides from rest (zeros where none)."""
+    friction : μ (the cone the sticking forces must stay in: ``indicators``)."""
 
     held: tuple
     modes: tuple
     others: tuple
     friction: float
-    directions: np.ndarray
-    slip_floor: float = 0.0
     name: str = "contact forces (acceleration level)"
     couples: bool = True  # the forces of one body depend on the others': motions of part of the system are wrong
 
@@ -402,18 +386,16 @@ class AccelerationContact:
         return f, tau
 
     def solution(self, model, state):
-        return solve(model, state, self.held, self.modes, self.friction, *self.smooth(model, state),
-                     directions=self.directions, slip_floor=self.slip_floor)
+        return solve(model, state, self.held, self.modes, *self.smooth(model, state))
 
     def force_torque(self, model, state):
         s = self.solution(model, state)
         return s.f, s.tau
 
 
-def choose(model, state, held, friction, others, slip_floor, released=frozenset(), directions=None):
+def choose(model, state, held, friction, others, slip_floor, released=frozenset()):
     """The modes of the held contacts at ``state``: the acceleration-level complementarity problem
-    (f_n ≥ 0, g̈ ≥ 0, f_n g̈ = 0; a contact slipping faster than ``slip_floor`` slides, a still one sticks if
-    its force lies in the cone), by an active set on the normal forces. ``released``: rows of contacts that
+    (f_n ≥ 0, g̈ ≥ 0, f_n g̈ = 0; with friction, every contact sticks, its force in the cone), by an active set on the normal forces. ``released``: rows of contacts that
     have just lifted off (f_n = 0 and g̈ = 0 at once): open unless they would close.
     -> (modes tuple, Solution) or None where no consistent modes are found."""
     f_ext, tau_ext = np.zeros((model.n, 3)), np.zeros((model.n, 3))
@@ -421,7 +403,6 @@ def choose(model, state, held, friction, others, slip_floor, released=frozenset(
         fe, te = e.force_torque(model, state)
         f_ext, tau_ext = f_ext + fe, tau_ext + te
     K = len(held)
-    directions = np.zeros((K, 3)) if directions is None else directions
     v = state.v(model)
     w = state.omega(model)
     weight = float(np.sum(np.abs(model.m[model.inv_m > 0.0]))) * max(1.0, float(np.max(np.linalg.norm(f_ext, axis=1)
@@ -436,14 +417,14 @@ def choose(model, state, held, friction, others, slip_floor, released=frozenset(
         slip = slip - gk.n * (gk.n @ slip)
         if friction <= 0.0:
             base.append(NORMAL)
-        elif np.linalg.norm(slip) > slip_floor or np.any(directions[len(base)]):
-            base.append(SLIDE)
+        elif np.linalg.norm(slip) > slip_floor:
+            return None  # it slides: the velocity level holds it (see the module's "What it does not do")
         else:
             base.append(STICK)
     active = [c.row not in released for c in held]
     for _ in range(MAX_MODE_ROUNDS):
         modes = tuple(m if on else OFF for m, on in zip(base, active))
-        sol = solve(model, state, held, modes, friction, f_ext, tau_ext, directions, slip_floor)
+        sol = solve(model, state, held, modes, f_ext, tau_ext)
         pulling = [k for k in range(K) if active[k] and sol.normal[k] < -scale_f]
         closing = [k for k in range(K) if not active[k] and sol.gap_acceleration[k] < -scale_a]
         if pulling:
@@ -454,21 +435,20 @@ def choose(model, state, held, friction, others, slip_floor, released=frozenset(
             continue
         for k in range(K):
             if modes[k] == STICK and np.linalg.norm(sol.friction[k]) > friction * max(sol.normal[k], 0.0) * (1 + TOL_CONE) + scale_f:
-                return None  # it starts to slip: the velocity level decides this sub-step
+                return None  # it starts to slip: the velocity level takes this sub-step
         return modes, sol
     return None
 
 
 # what a force event is called in ``Trajectory.events`` (classification), by indicator
-LIFT_OFF, SLIP, STOP, CLOSE = "lift-off", "slip", "stop", "close"
-FORCE_EVENTS = (LIFT_OFF, SLIP)  # the events this stage adds (a stop is recorded as friction's "stick")
+LIFT_OFF, SLIP, CLOSE = "lift-off", "slip", "close"
+FORCE_EVENTS = (LIFT_OFF, SLIP)  # the events this stage adds to ``Trajectory.events`` (impulse 0)
 
 
 def indicators(effect, model, state, touch):
     """The signed margins by which the modes still hold at ``state``, (M,), with what each one is:
     [(k, what)]. Each is ≥ 0 while the mode holds: an active normal force f_n (lift-off at 0), μ f_n − |f_t|
-    of a sticking one (slip at 0), the slip along its start direction of a sliding one (stop at 0), and the
-    gap + touch of an open one (it comes down)."""
+    of a sticking one (slip at 0), and the gap + touch of an open one (it comes down)."""
     sol = effect.solution(model, state)
     values, what = [], []
     for k, m in enumerate(effect.modes):

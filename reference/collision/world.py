@@ -364,9 +364,10 @@ class _Step:
         # emptied by a lift-out)
         self.distances = {}
         # the acceleration level (``acceleration``), within the step: rows of contacts that lifted off at an
-        # event (open at once, unless they would close), and {row: direction} of slips that started from rest
+        # event (open at once, unless they would close), and of contacts that started to slip (the velocity
+        # level holds them from there: a slide is not held at the acceleration level)
         self.released = set()
-        self.slip_starts = {}
+        self.slipped = set()
 
     def memory(self):
         return ContactMemory(
@@ -708,24 +709,21 @@ def _acceleration_forces(step, state, resting):
     world = step.world
     model, settings = world.system.model, world.settings
     held = [acceleration.held_contact(world, c, state) for c in resting]
-    if any(c is None for c in held):
+    if any(c is None or c.row in step.slipped for c in held):
         return None
-    floor = _slip_floor(step)
-    directions = np.array([step.slip_starts.get(c.row, np.zeros(3)) for c in held]).reshape(-1, 3)
-    chosen = acceleration.choose(model, state, held, settings.friction, world.system.effects, floor,
-                                 step.released, directions)
+    chosen = acceleration.choose(model, state, held, settings.friction, world.system.effects, _slip_floor(step),
+                                 step.released)
     if chosen is None:
         return None
     modes, sol = chosen
-    step.sliding = frozenset(_pair(c) for c, m in zip(resting, modes) if m == acceleration.SLIDE)
+    step.sliding = frozenset()
     step.loaded = resting[sol.normal > 0.0].rows()
-    return acceleration.AccelerationContact(tuple(held), modes, world.system.effects, settings.friction,
-                                            directions, floor)
+    return acceleration.AccelerationContact(tuple(held), modes, world.system.effects, settings.friction)
 
 
 def _force_event(step, system, state, end, span, t, horizon):
     """The first change of mode of the contacts held at the acceleration level within ``horizon`` (≤ span):
-    a lift-off, a slip, a stop or an open contact coming down (``acceleration.first_change``), or None. The
+    a lift-off, a slip or an open contact coming down (``acceleration.first_change``), or None. The
     lift-off or slip is recorded as an event, and the next sub-step starts with the new mode."""
     world = step.world
     effect = next((e for e in system.effects if isinstance(e, acceleration.AccelerationContact)), None)
@@ -742,8 +740,7 @@ def _force_event(step, system, state, end, span, t, horizon):
     if kind == acceleration.LIFT_OFF:
         step.released.add(c.row)
     elif kind == acceleration.SLIP:
-        f_t = sol.friction[k]
-        step.slip_starts[c.row] = -f_t / np.linalg.norm(f_t)  # it slips against the friction that held it
+        step.slipped.add(c.row)
     if kind in acceleration.FORCE_EVENTS:
         a, b = c.row[0], c.row[1]
         model = world.system.model
