@@ -126,6 +126,48 @@ def test_pivot_slips_when_friction_cannot_hold_it(tmp_path):
         assert e.impulse == 0.0
 
 
+def test_builtin_box_tipping_pivots_on_its_energy_curve_until_it_slips(tmp_path):
+    """``box-tipping`` with the switch on: the box (0.4 × 0.2 in x, z; 2 kg) turns about the table's edge, its
+    centre ρ = √(0.05² + 0.1²) from it at φ0 = atan(0.05/0.1) past the vertical; I_e θ̈ = m g ρ sin(φ0 + θ)
+    solved independently; it slips where μ f_n = |f_t| (μ = 0.8) about the box's face normal. The velocity level turns 1e-3 (relative)
+    slower than this energy curve (docs/friction.md)."""
+    from validation.builtin import scene_path
+
+    text = scene_path("box-tipping").read_text().replace("friction = 0.8\n", 'friction = 0.8\npersistent = "acceleration"\n')
+    path = tmp_path / "box-tipping.toml"
+    path.write_text(text)
+    scene = load_scene(path)
+    m, mu = 2.0, 0.8
+    rho, phi0 = np.hypot(0.05, 0.1), np.arctan2(0.05, 0.1)
+    I_e = m * (0.4 ** 2 + 0.2 ** 2) / 12.0 + m * rho ** 2
+
+    def rhs(t, y):
+        return [y[1], m * G * rho * np.sin(phi0 + y[0]) / I_e]
+
+    sol = solve_ivp(rhs, (0.0, 0.3), [0.0, 0.0], rtol=1e-13, atol=1e-14, method="DOP853", dense_output=True)
+
+    def force(t):
+        th, om = sol.sol(t)
+        al, phi = rhs(t, [th, om])[1], phi0 + th
+        acc = rho * al * np.array([np.cos(phi), -np.sin(phi)]) - rho * om * om * np.array([np.sin(phi), np.cos(phi)])
+        return m * acc + m * np.array([0.0, G])
+
+    def margin(t):  # μ f_n − |f_t| about the contact normal: the box's face normal (sin θ, cos θ) (the table's
+        th = sol.sol(t)[0]  # edge touches the box's face), not the vertical
+        f = force(t)
+        return mu * (f[0] * np.sin(th) + f[1] * np.cos(th)) - abs(f[0] * np.cos(th) - f[1] * np.sin(th))
+
+    t_slip = brentq(margin, 0.05, 0.3, xtol=1e-15)
+    traj = simulate(scene, "rk4", duration=0.3)
+    slips = [e for e in traj.events if e.classification == "slip"]
+    assert slips and abs(slips[0].time - t_slip) <= TOL_EVENT * t_slip
+    before = traj.t < slips[0].time
+    assert np.max(np.abs(_tilt(traj)[before] - sol.sol(traj.t[before])[0])) <= TOL_ANGLE
+    E = traj.mechanical_energy(scene.gravity)
+    assert np.max(np.abs(E[before] - E[0])) <= TOL_ENERGY * abs(E[0])
+    assert np.max(np.abs(traj.x[:, 0, 1])) <= TOL_PATH  # the scene is symmetric under y → −y: so is the run
+
+
 def _ball_scene(tmp_path, persistent="acceleration"):
     c = np.array([0.5 + R_BALL * np.sin(TH_B0), 0.0, 1.0 + R_BALL * np.cos(TH_B0)])
     v = V0 * np.array([np.cos(TH_B0), 0.0, -np.sin(TH_B0)])

@@ -64,8 +64,8 @@ NORMAL, STICK, OFF = "normal", "stick", "off"  # the modes: normal only (frictio
 # pressing a box against itself) are left at zero, the minimum-norm share. A's conditioning on the scenes
 # here is ~1e4 (a tall box's pivot); its round-off null space ~1e-16.
 TOL_RANK = 1e-10
-# A normal force above −TOL_FORCE × (the scale of the forces: Σ m|g| + |f_ext|) is not pulling; an open
-# contact accelerating apart faster than −TOL_FORCE × |g| is not closing.
+# A normal force above −TOL_FORCE × Σ|f_ext| (the weights) is not pulling; an open contact whose gap
+# accelerates above −TOL_FORCE × max |f_ext|/m (|g|) is not closing (``choose``).
 TOL_FORCE = 1e-9
 # A sticking force inside the cone to this fraction: |f_t| ≤ μ f_n (1 + TOL_CONE).
 TOL_CONE = 1e-9
@@ -395,8 +395,9 @@ class AccelerationContact:
 
 def choose(model, state, held, friction, others, slip_floor, released=frozenset()):
     """The modes of the held contacts at ``state``: the acceleration-level complementarity problem
-    (f_n ≥ 0, g̈ ≥ 0, f_n g̈ = 0; with friction, every contact sticks, its force in the cone), by an active set on the normal forces. ``released``: rows of contacts that
-    have just lifted off (f_n = 0 and g̈ = 0 at once): open unless they would close.
+    (f_n ≥ 0, g̈ ≥ 0, f_n g̈ = 0; with friction every loaded contact sticks, its force in the cone), by an
+    active set on the normal forces. ``released``: rows of contacts that have just lifted off (f_n = 0 and
+    g̈ = 0 at once): open unless they would close.
     -> (modes tuple, Solution) or None where no consistent modes are found."""
     f_ext, tau_ext = np.zeros((model.n, 3)), np.zeros((model.n, 3))
     for e in others:
@@ -405,25 +406,23 @@ def choose(model, state, held, friction, others, slip_floor, released=frozenset(
     K = len(held)
     v = state.v(model)
     w = state.omega(model)
-    weight = float(np.sum(np.abs(model.m[model.inv_m > 0.0]))) * max(1.0, float(np.max(np.linalg.norm(f_ext, axis=1)
-                                                                                          / np.maximum(model.m, 1e-300))))
-    scale_f = TOL_FORCE * (weight + float(np.sum(np.linalg.norm(f_ext, axis=1))))
-    scale_a = TOL_FORCE * max(1.0, float(np.max(np.linalg.norm(f_ext, axis=1) * model.inv_m)))
-    base = []
+    # round-off scales: of the forces, Σ|f_ext| (N: the weights, under gravity), and of the accelerations,
+    # the largest |f_ext|/m (m/s²: |g|); a normal force above −TOL_FORCE of the one is not pulling, a gap
+    # accelerating above −TOL_FORCE of the other is not closing
+    scale_f = TOL_FORCE * float(np.sum(np.linalg.norm(f_ext, axis=1)))
+    scale_a = TOL_FORCE * float(np.max(np.linalg.norm(f_ext, axis=1) * model.inv_m, initial=0.0))
+    # with friction every contact that carries load sticks; one that slips can only be open (a slide is left
+    # to the velocity level: see the module's "What it does not do")
+    base = STICK if friction > 0.0 else NORMAL
+    slipping = []
     for c in held:
         gk = geometry(c, state.x, state.R, v, w)
         q1, q2 = gk.p - state.x[c.one], gk.p - state.x[c.two]
         slip = (v[c.one] + cross(w[c.one], q1)) - (v[c.two] + cross(w[c.two], q2))
-        slip = slip - gk.n * (gk.n @ slip)
-        if friction <= 0.0:
-            base.append(NORMAL)
-        elif np.linalg.norm(slip) > slip_floor:
-            return None  # it slides: the velocity level holds it (see the module's "What it does not do")
-        else:
-            base.append(STICK)
-    active = [c.row not in released for c in held]
+        slipping.append(friction > 0.0 and float(np.linalg.norm(slip - gk.n * (gk.n @ slip))) > slip_floor)
+    active = [c.row not in released and not slips for c, slips in zip(held, slipping)]
     for _ in range(MAX_MODE_ROUNDS):
-        modes = tuple(m if on else OFF for m, on in zip(base, active))
+        modes = tuple(base if on else OFF for on in active)
         sol = solve(model, state, held, modes, f_ext, tau_ext)
         pulling = [k for k in range(K) if active[k] and sol.normal[k] < -scale_f]
         closing = [k for k in range(K) if not active[k] and sol.gap_acceleration[k] < -scale_a]
@@ -433,6 +432,8 @@ def choose(model, state, held, friction, others, slip_floor, released=frozenset(
         if closing:
             active[min(closing, key=lambda k: sol.gap_acceleration[k])] = True
             continue
+        if any(on and slips for on, slips in zip(active, slipping)):
+            return None  # a slipping contact carries load: it slides, and the velocity level takes this sub-step
         for k in range(K):
             if modes[k] == STICK and np.linalg.norm(sol.friction[k]) > friction * max(sol.normal[k], 0.0) * (1 + TOL_CONE) + scale_f:
                 return None  # it starts to slip: the velocity level takes this sub-step
