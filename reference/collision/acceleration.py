@@ -61,8 +61,8 @@ __all__ = ["Held", "held_contact", "Geometry", "geometry", "AccelerationContact"
 NORMAL, STICK, OFF = "normal", "stick", "off"  # the modes: normal only (frictionless), sticking, open
 
 # Singular values of A below TOL_RANK of its largest are zero: the forces that move nothing (four corners
-# pressing a box against itself) are left at zero, the minimum-norm share. A's conditioning on the scenes
-# here is ~1e4 (a tall box's pivot); its round-off null space ~1e-16.
+# pressing a box against itself) are left at zero, the minimum-norm share. A's nonzero singular values on
+# the scenes here span a factor of ~40 (a tall box's pivot); its round-off null space is ~1e-16 of them.
 TOL_RANK = 1e-10
 # A normal force above −TOL_FORCE × Σ|f_ext| (the weights) is not pulling; an open contact whose gap
 # accelerates above −TOL_FORCE × max |f_ext|/m (|g|) is not closing (``choose``).
@@ -71,8 +71,9 @@ TOL_FORCE = 1e-9
 TOL_CONE = 1e-9
 # Two edges closer to parallel than this (sine of their angle) touch along a line, not at a point.
 TOL_PARALLEL = 1e-6
-# The active set on the normal forces: rounds before it gives up (then the velocity level takes the sub-step).
-MAX_MODE_ROUNDS = 64
+# The active set on the normal forces: rounds (plus 4 per contact) before it gives up (then the velocity
+# level takes the sub-step); it gives up at once when an active set comes round again.
+MAX_MODE_ROUNDS = 16
 
 
 @dataclass(frozen=True, eq=False)
@@ -88,6 +89,8 @@ class Held:
     radius2 : r of two (point–point with a sphere), else 0
     sign    : edge–edge: n = sign · (e₁ × e₂)/|e₁ × e₂|
     row     : (5,) the contact's ``ContactSet.rows`` row (a, b, kind, features): what identifies it over time
+    sides   : point–face on a polytope's face: (S, 4) its side planes m̄, offset in two's frame (m̄·ȳ ≤ offset
+              inside the face); None for a plane (no sides)
     """
 
     kind: str
@@ -99,6 +102,7 @@ class Held:
     radius2: float = 0.0
     sign: float = 1.0
     row: tuple = ()
+    sides: np.ndarray | None = None
 
 
 def _feature(shape, number):
@@ -109,6 +113,19 @@ def _feature(shape, number):
     if number < V + E:
         return "edge", number - V
     return "face", number - V - E
+
+
+def _face_sides(world, body, number):
+    """The side planes (S, 4) of a polytope's face (``narrow_phase`` topology), body frame; None for a plane."""
+    shape = world.shapes[body]
+    if shape.kind == "plane":
+        return None
+    from .narrow_phase import _topology
+
+    top = _topology(shape)
+    k = _feature(shape, int(number))[1]
+    span = slice(top.side_start[k], top.side_start[k + 1])
+    return np.concatenate([top.side_normal[span], top.side_offset[span, None]], axis=1)
 
 
 def _side(world, state, body, number):
@@ -139,9 +156,9 @@ def held_contact(world, contact, state):
     row = tuple(int(v) for v in (a, b, code, fa, fb))
     pointlike = ("sphere", "vertex")
     if wa in pointlike and wb == "face":
-        return Held("point-face", a, b, da, radius[a], db, row=row)
+        return Held("point-face", a, b, da, radius[a], db, row=row, sides=_face_sides(world, b, fb))
     if wb in pointlike and wa == "face":
-        return Held("point-face", b, a, db, radius[b], da, row=row)
+        return Held("point-face", b, a, db, radius[b], da, row=row, sides=_face_sides(world, a, fa))
     if wa in pointlike and wb in pointlike and "sphere" in (wa, wb):
         return Held("point-point", a, b, da, radius[a], db, radius[b], row=row)
     if wa == "sphere" and wb == "edge":
@@ -162,7 +179,9 @@ def held_contact(world, contact, state):
 @dataclass(frozen=True)
 class Geometry:
     """A held contact at one state: normal n (two → one), gap g, the material points y1, y2 whose normal
-    velocities make ġ, the curvature κ of g̈ beyond the material accelerations, the contact point p and ṗ."""
+    velocities make ġ, the curvature κ of g̈ beyond the material accelerations, the contact point p and ṗ;
+    and ``extent`` (m), how far the nearest points lie inside their features (the foot inside the face's
+    polygon, on the edge segments): the gap's form holds while it is ≥ 0 (+inf: a plane, a point)."""
 
     n: np.ndarray
     g: float
@@ -171,6 +190,7 @@ class Geometry:
     kappa: float
     p: np.ndarray
     pdot: np.ndarray
+    extent: float = np.inf
 
 
 def _unit(v):
@@ -194,7 +214,11 @@ def geometry(held, x, R, v, w):
         kappa = 2.0 * nudot @ wdot - height * (nudot @ nudot)
         p = P - held.radius * nu
         pdot = at(i, P) - held.radius * nudot
-        return Geometry(nu, height - held.radius, P, y2, kappa, p, pdot)
+        extent = np.inf
+        if held.sides is not None:  # the foot inside the face's polygon: offset − m̄·ȳ₂ ≥ 0 for every side
+            foot = R[j].T @ (y2 - x[j])
+            extent = float(np.min(held.sides[:, 3] - held.sides[:, :3] @ foot))
+        return Geometry(nu, height - held.radius, P, y2, kappa, p, pdot, extent)
     if held.kind == "point-point":
         P1, P2 = x[i] + R[i] @ held.point, x[j] + R[j] @ held.other
         d = P1 - P2
@@ -209,7 +233,8 @@ def geometry(held, x, R, v, w):
         P = x[i] + R[i] @ held.point
         E0, E1 = x[j] + R[j] @ held.other[0], x[j] + R[j] @ held.other[1]
         e = _unit(E1 - E0)
-        y2 = E0 + ((P - E0) @ e) * e  # the nearest point of the edge's line
+        along_edge = (P - E0) @ e
+        y2 = E0 + along_edge * e  # the nearest point of the edge's line
         d = P - y2
         size = np.linalg.norm(d)
         n = d / size
@@ -220,7 +245,8 @@ def geometry(held, x, R, v, w):
         kappa = (udot @ udot - (n @ udot) ** 2) / size - 2.0 * along * (n @ edot)
         ndot = (udot - n * (n @ udot)) / size
         p = P - held.radius * n
-        return Geometry(n, size - held.radius, P, y2, kappa, p, at(i, P) - held.radius * ndot)
+        extent = min(along_edge, np.linalg.norm(E1 - E0) - along_edge)  # the foot on the segment
+        return Geometry(n, size - held.radius, P, y2, kappa, p, at(i, P) - held.radius * ndot, extent)
     # edge–edge
     A0, A1 = x[i] + R[i] @ held.point[0], x[i] + R[i] @ held.point[1]
     B0, B1 = x[j] + R[j] @ held.other[0], x[j] + R[j] @ held.other[1]
@@ -242,12 +268,8 @@ def geometry(held, x, R, v, w):
     d = y1 - y2
     sdot, tdot = np.linalg.solve(M, [-(wdot @ ea + d @ ea_dot), -(wdot @ eb + d @ eb_dot)])
     pdot = 0.5 * (at(i, y1) + sdot * ea + at(j, y2) + tdot * eb)
-    return Geometry(n, gap, y1, y2, kappa, 0.5 * (y1 + y2), pdot)
-
-
-def _row(r1, r2, d):
-    """The Jacobian row of d·(v₁(at r1) − v₂(at r2)) on the two bodies: [d, r1 × d], −[d, r2 × d]."""
-    return np.concatenate([d, cross(r1, d)]), -np.concatenate([d, cross(r2, d)])
+    extent = min(s, np.linalg.norm(A1 - A0) - s, t, np.linalg.norm(B1 - B0) - t)  # both on their segments
+    return Geometry(n, gap, y1, y2, kappa, 0.5 * (y1 + y2), pdot, extent)
 
 
 def _centripetal(w, r):
@@ -267,96 +289,95 @@ class Solution:
     gap: np.ndarray
     f: np.ndarray
     tau: np.ndarray
+    gap_rate: np.ndarray = None  # ġ, m/s
+    extent: np.ndarray = None  # Geometry.extent of each, m
+    residual: float = 0.0  # max |g̈| over the held normals and |d/dt v_t| over the sticking ones, m/s²
 
 
 def solve(model, state, held, modes, f_ext, tau_ext):
     """The contact forces of the held contacts in the given modes at ``state``, with the smooth forces
-    f_ext, τ_ext (N, 3) acting: ``Solution``."""
+    f_ext, τ_ext (N, 3) acting: ``Solution``.
+
+    Per held contact (arrays over the K contacts, i = one, j = two): the normal row G_n = [n, r₁ × n] on i and
+    −[n, r₂ × n] on j at the material points y₁, y₂ (r = y − x), with the bias n·(ω_i × (ω_i × r₁) − ω_j × (ω_j ×
+    r₂)) + κ; a sticking one adds the rows of t₁, t₂ at the contact point p (r = p − x), with the bias
+    t·(ω_i × (ω_i × q₁) − ω_j × (ω_j × q₂) + ω_i × (ṗ − v_i(p)) − ω_j × (ṗ − v_j(p))). Then A = G M⁻¹ Gᵀ, and λ
+    the least squares of minimum norm of A λ = −(G u̇_free + bias); the forces are Gᵀ λ."""
     n_bodies = model.n
+    K = len(held)
     v = state.v(model)
     w = state.omega(model)
     J_inv = state.J_inv(model)
     a_free = np.concatenate([model.inv_m[:, None] * f_ext,
                              np.einsum("nij,nj->ni", J_inv, tau_ext - cross(w, state.L))], axis=1)
-    K = len(held)
     geo = [geometry(c, state.x, state.R, v, w) for c in held]
-    G, H, bias, owner = [], [], [], []  # rows of the constraints, columns of the forces (each: body → 6-vector)
-    for k, (c, m, gk) in enumerate(zip(held, modes, geo)):
-        if m == OFF:
-            continue
-        i, j = c.one, c.two
-        r1, r2 = gk.y1 - state.x[i], gk.y2 - state.x[j]
-        g1, g2 = _row(r1, r2, gk.n)
-        normal_bias = gk.n @ (_centripetal(w[i], r1) - _centripetal(w[j], r2)) + gk.kappa
-        q1, q2 = gk.p - state.x[i], gk.p - state.x[j]
-        G.append({i: g1, j: g2})
-        H.append({i: g1, j: g2})
-        bias.append(normal_bias)
-        owner.append((k, "n"))
-        if m == STICK:
-            t1, t2 = tangent_basis(gk.n)
-            turn = (cross(w[i], gk.pdot - (v[i] + cross(w[i], q1)))
-                    - cross(w[j], gk.pdot - (v[j] + cross(w[j], q2))))
-            for t, name in ((t1[0], "t1"), (t2[0], "t2")):
-                h1, h2 = _row(q1, q2, t)
-                G.append({i: h1, j: h2})
-                H.append({i: h1, j: h2})
-                bias.append(t @ (_centripetal(w[i], q1) - _centripetal(w[j], q2) + turn))
-                owner.append((k, name))
+    one = np.array([c.one for c in held], dtype=int)
+    two = np.array([c.two for c in held], dtype=int)
+    n = np.array([gk.n for gk in geo]).reshape(K, 3)
+    r1 = np.array([gk.y1 for gk in geo]).reshape(K, 3) - state.x[one]
+    r2 = np.array([gk.y2 for gk in geo]).reshape(K, 3) - state.x[two]
+    p = np.array([gk.p for gk in geo]).reshape(K, 3)
+    pdot = np.array([gk.pdot for gk in geo]).reshape(K, 3)
+    kappa = np.array([gk.kappa for gk in geo])
+    q1, q2 = p - state.x[one], p - state.x[two]
+    w1, w2 = w[one], w[two]
+    normal_bias = np.einsum("ki,ki->k", n, _centripetal(w1, r1) - _centripetal(w2, r2)) + kappa
+    t1, t2 = tangent_basis(n) if K else (np.zeros((0, 3)), np.zeros((0, 3)))
+    turn = cross(w1, pdot - (v[one] + cross(w1, q1))) - cross(w2, pdot - (v[two] + cross(w2, q2)))
+    slip_bias = _centripetal(w1, q1) - _centripetal(w2, q2) + turn  # the slip's rate beyond the material rows
+    # the rows: (contact, direction, lever on one, lever on two, bias)
+    modes = np.asarray(modes, dtype=object)
+    on = np.flatnonzero(modes != OFF)
+    stick = np.flatnonzero(modes == STICK)
+    rows_k = np.concatenate([on, stick, stick])
+    d = np.concatenate([n[on], t1[stick], t2[stick]]).reshape(-1, 3)
+    lever1 = np.concatenate([r1[on], q1[stick], q1[stick]]).reshape(-1, 3)
+    lever2 = np.concatenate([r2[on], q2[stick], q2[stick]]).reshape(-1, 3)
+    bias = np.concatenate([normal_bias[on], np.einsum("ki,ki->k", t1[stick], slip_bias[stick]),
+                           np.einsum("ki,ki->k", t2[stick], slip_bias[stick])])
+    lam = np.zeros(len(rows_k))
     f = np.zeros((n_bodies, 3))
     tau = np.zeros((n_bodies, 3))
-    lam = np.zeros(len(G))
-    if G:
-        moving = sorted({b for row in G for b in row if model.inv_m[b] > 0.0})
-        col = {b: q for q, b in enumerate(moving)}
-        Gm = np.zeros((len(G), 6 * len(moving)))
-        Hm = np.zeros((len(H), 6 * len(moving)))
-        for r, (grow, hcol) in enumerate(zip(G, H)):
-            for b, vec in grow.items():
-                if b in col:
-                    Gm[r, 6 * col[b]:6 * col[b] + 6] += vec
-            for b, vec in hcol.items():
-                if b in col:
-                    Hm[r, 6 * col[b]:6 * col[b] + 6] += vec
-        # M⁻¹ per moving body: m⁻¹ I and J⁻¹
-        Minv_H = np.zeros_like(Hm)
-        for b, q in col.items():
-            Minv_H[:, 6 * q:6 * q + 3] = model.inv_m[b] * Hm[:, 6 * q:6 * q + 3]
-            Minv_H[:, 6 * q + 3:6 * q + 6] = Hm[:, 6 * q + 3:6 * q + 6] @ J_inv[b].T
-        A = Gm @ Minv_H.T
-        u_free = np.concatenate([a_free[b] for b in moving]) if moving else np.zeros(0)
-        rhs = -(Gm @ u_free + np.array(bias))
-        lam = np.linalg.lstsq(A, rhs, rcond=TOL_RANK)[0] if len(moving) else np.zeros(len(G))
-        for r, hcol in enumerate(H):
-            for b, vec in hcol.items():
-                f[b] += lam[r] * vec[:3]
-                tau[b] += lam[r] * vec[3:]
-        f[model.inv_m == 0.0] = 0.0
-        tau[model.inv_m == 0.0] = 0.0
+    moving = np.flatnonzero(model.inv_m > 0.0)
+    moving = moving[np.isin(moving, np.concatenate([one[rows_k], two[rows_k]]))]
+    if len(rows_k) and len(moving):
+        column = np.full(n_bodies, -1)
+        column[moving] = np.arange(len(moving))
+        G = np.zeros((len(rows_k), len(moving), 6))
+        for body, lever, sign in ((one[rows_k], lever1, 1.0), (two[rows_k], lever2, -1.0)):
+            r = np.flatnonzero(column[body] >= 0)
+            np.add.at(G, (r, column[body[r]]), sign * np.concatenate([d[r], cross(lever[r], d[r])], axis=1))
+        Minv_G = np.concatenate([model.inv_m[moving][None, :, None] * G[:, :, :3],
+                                 np.einsum("bij,rbj->rbi", J_inv[moving], G[:, :, 3:])], axis=2)
+        A = G.reshape(len(rows_k), -1) @ Minv_G.reshape(len(rows_k), -1).T
+        rhs = -(G.reshape(len(rows_k), -1) @ a_free[moving].reshape(-1) + bias)
+        lam = np.linalg.lstsq(A, rhs, rcond=TOL_RANK)[0]
+        wrench = np.einsum("r,rbi->bi", lam, G)  # Gᵀ λ per moving body: (force, torque)
+        f[moving], tau[moving] = wrench[:, :3], wrench[:, 3:]
     normal = np.zeros(K)
+    normal[on] = lam[:len(on)]
     fric = np.zeros((K, 3))
-    for r, (k, name) in enumerate(owner):
-        if name == "n":
-            normal[k] = lam[r]
+    m_stick = len(stick)
+    fric[stick] = (lam[len(on):len(on) + m_stick, None] * t1[stick]
+                   + lam[len(on) + m_stick:, None] * t2[stick])
+    # what results: g̈, ġ, the slip and its rate, with the forces acting
     u_dot = np.concatenate([a_free[:, :3] + model.inv_m[:, None] * f,
                             a_free[:, 3:] + np.einsum("nij,nj->ni", J_inv, tau)], axis=1)
-    accel = np.zeros(K)
-    slips = np.zeros((K, 3))
-    for k, (c, m, gk) in enumerate(zip(held, modes, geo)):
-        i, j = c.one, c.two
-        r1, r2 = gk.y1 - state.x[i], gk.y2 - state.x[j]
-        g1, g2 = _row(r1, r2, gk.n)
-        accel[k] = (g1 @ u_dot[i] + g2 @ u_dot[j] + gk.n @ (_centripetal(w[i], r1) - _centripetal(w[j], r2))
-                    + gk.kappa)
-        q1, q2 = gk.p - state.x[i], gk.p - state.x[j]
-        slip = (v[i] + cross(w[i], q1)) - (v[j] + cross(w[j], q2))
-        slips[k] = slip - gk.n * (gk.n @ slip)
-        if m == STICK:
-            t1, t2 = tangent_basis(gk.n)
-            rows = [r for r, (kk, name) in enumerate(owner) if kk == k and name != "n"]
-            fric[k] = lam[rows[0]] * t1[0] + lam[rows[1]] * t2[0]
-    gaps = np.array([gk.g for gk in geo])
-    return Solution(normal, fric, accel, slips, gaps, f, tau)
+
+    def material(body, r, what):  # the material velocity (what = v) or acceleration (u̇, less ω × (ω × r))
+        return what[body, :3] + cross(what[body, 3:], r)
+
+    u = np.concatenate([v, w], axis=1)
+    accel = (np.einsum("ki,ki->k", n, material(one, r1, u_dot) - material(two, r2, u_dot)) + normal_bias)
+    rate = np.einsum("ki,ki->k", n, material(one, r1, u) - material(two, r2, u))
+    slip = material(one, q1, u) - material(two, q2, u)
+    slip = slip - n * np.einsum("ki,ki->k", n, slip)[:, None]
+    slip_rate = material(one, q1, u_dot) - material(two, q2, u_dot) + slip_bias
+    slip_rate = slip_rate - n * np.einsum("ki,ki->k", n, slip_rate)[:, None]
+    residual = float(max(np.max(np.abs(accel[on]), initial=0.0),
+                         np.max(np.linalg.norm(slip_rate[stick], axis=1), initial=0.0)))
+    return Solution(normal, fric, accel, slip, np.array([gk.g for gk in geo]), f, tau, rate,
+                    np.array([gk.extent for gk in geo]), residual)
 
 
 @dataclass(frozen=True, eq=False)
@@ -393,12 +414,15 @@ class AccelerationContact:
         return s.f, s.tau
 
 
-def choose(model, state, held, friction, others, slip_floor, released=frozenset()):
+def choose(model, state, held, friction, others, speed_floor, released=frozenset()):
     """The modes of the held contacts at ``state``: the acceleration-level complementarity problem
     (f_n ≥ 0, g̈ ≥ 0, f_n g̈ = 0; with friction every loaded contact sticks, its force in the cone), by an
     active set on the normal forces. ``released``: rows of contacts that have just lifted off (f_n = 0 and
-    g̈ = 0 at once): open unless they would close.
-    -> (modes tuple, Solution) or None where no consistent modes are found."""
+    g̈ = 0 at once): open unless they would close. ``speed_floor`` (m/s): slower slips and normal speeds are
+    round-off. An open contact closes if ġ < −speed_floor, or if ġ is round-off and g̈ < 0.
+    -> (modes tuple, Solution) or None where no consistent modes are found: an active set seen before (the
+    rounds cycle), a solution whose rows are not met (drift or an over-constrained set: the least squares
+    leave a residual), a slip, or a sticking force outside its cone."""
     f_ext, tau_ext = np.zeros((model.n, 3)), np.zeros((model.n, 3))
     for e in others:
         fe, te = e.force_torque(model, state)
@@ -419,19 +443,26 @@ def choose(model, state, held, friction, others, slip_floor, released=frozenset(
         gk = geometry(c, state.x, state.R, v, w)
         q1, q2 = gk.p - state.x[c.one], gk.p - state.x[c.two]
         slip = (v[c.one] + cross(w[c.one], q1)) - (v[c.two] + cross(w[c.two], q2))
-        slipping.append(friction > 0.0 and float(np.linalg.norm(slip - gk.n * (gk.n @ slip))) > slip_floor)
+        slipping.append(friction > 0.0 and float(np.linalg.norm(slip - gk.n * (gk.n @ slip))) > speed_floor)
     active = [c.row not in released and not slips for c, slips in zip(held, slipping)]
-    for _ in range(MAX_MODE_ROUNDS):
+    seen = set()
+    for _ in range(MAX_MODE_ROUNDS + 4 * K):
+        if tuple(active) in seen:
+            return None  # the rounds cycle
+        seen.add(tuple(active))
         modes = tuple(base if on else OFF for on in active)
         sol = solve(model, state, held, modes, f_ext, tau_ext)
         pulling = [k for k in range(K) if active[k] and sol.normal[k] < -scale_f]
-        closing = [k for k in range(K) if not active[k] and sol.gap_acceleration[k] < -scale_a]
+        closing = [k for k in range(K) if not active[k] and (sol.gap_rate[k] < -speed_floor or (
+            sol.gap_rate[k] <= speed_floor and sol.gap_acceleration[k] < -scale_a))]
         if pulling:
             active[min(pulling, key=lambda k: sol.normal[k])] = False
             continue
         if closing:
             active[min(closing, key=lambda k: sol.gap_acceleration[k])] = True
             continue
+        if sol.residual > scale_a:
+            return None  # the rows are not met (drift, or more constraints than the motion allows)
         if any(on and slips for on, slips in zip(active, slipping)):
             return None  # a slipping contact carries load: it slides, and the velocity level takes this sub-step
         for k in range(K):
@@ -442,14 +473,16 @@ def choose(model, state, held, friction, others, slip_floor, released=frozenset(
 
 
 # what a force event is called in ``Trajectory.events`` (classification), by indicator
-LIFT_OFF, SLIP, CLOSE = "lift-off", "slip", "close"
-FORCE_EVENTS = (LIFT_OFF, SLIP)  # the events this stage adds to ``Trajectory.events`` (impulse 0)
+LIFT_OFF, SLIP, FEATURE, CLOSE = "lift-off", "slip", "feature", "close"
+FORCE_EVENTS = (LIFT_OFF, SLIP, FEATURE)  # the events this stage adds to ``Trajectory.events`` (impulse 0)
 
 
 def indicators(effect, model, state, touch):
     """The signed margins by which the modes still hold at ``state``, (M,), with what each one is:
     [(k, what)]. Each is ≥ 0 while the mode holds: an active normal force f_n (lift-off at 0), μ f_n − |f_t|
-    of a sticking one (slip at 0), and the gap + touch of an open one (it comes down)."""
+    of a sticking one (slip at 0), the gap + touch of an open one (it comes down), and of every one how far
+    its nearest points lie inside their features (``Geometry.extent``: at 0 a feature changes, a ball's foot
+    reaching the end of an edge, a vertex the side of a face)."""
     sol = effect.solution(model, state)
     values, what = [], []
     for k, m in enumerate(effect.modes):
@@ -462,6 +495,10 @@ def indicators(effect, model, state, touch):
         if m == STICK:
             values.append(effect.friction * sol.normal[k] - np.linalg.norm(sol.friction[k]))
             what.append((k, SLIP))
+    for k in range(len(effect.modes)):  # (within the touching distance of the boundary is on it: a corner
+        if np.isfinite(sol.extent[k]):  # exactly on a corner of a flush face stays there)
+            values.append(sol.extent[k] + touch[k])
+            what.append((k, FEATURE))
     return np.array(values), what, sol
 
 

@@ -364,10 +364,11 @@ class _Step:
         # emptied by a lift-out)
         self.distances = {}
         # the acceleration level (``acceleration``), within the step: rows of contacts that lifted off at an
-        # event (open at once, unless they would close), and of contacts that started to slip (the velocity
-        # level holds them from there: a slide is not held at the acceleration level)
+        # event (open at once, unless they would close), and of contacts handed to the velocity level for the
+        # rest of the step: one that started to slip (a slide is not held at the acceleration level), one whose
+        # feature ended (the narrow phase finds the next one in the next step)
         self.released = set()
-        self.slipped = set()
+        self.handed = set()
 
     def memory(self):
         return ContactMemory(
@@ -709,7 +710,7 @@ def _acceleration_forces(step, state, resting):
     world = step.world
     model, settings = world.system.model, world.settings
     held = [acceleration.held_contact(world, c, state) for c in resting]
-    if any(c is None or c.row in step.slipped for c in held):
+    if any(c is None or c.row in step.handed for c in held):
         return None
     chosen = acceleration.choose(model, state, held, settings.friction, world.system.effects, _slip_floor(step),
                                  step.released)
@@ -723,7 +724,7 @@ def _acceleration_forces(step, state, resting):
 
 def _force_event(step, system, state, end, span, t, horizon):
     """The first change of mode of the contacts held at the acceleration level within ``horizon`` (≤ span):
-    a lift-off, a slip or an open contact coming down (``acceleration.first_change``), or None. The
+    a lift-off, a slip, the end of a feature or an open contact coming down (``acceleration.first_change``), or None. The
     lift-off or slip is recorded as an event, and the next sub-step starts with the new mode."""
     world = step.world
     effect = next((e for e in system.effects if isinstance(e, acceleration.AccelerationContact)), None)
@@ -739,8 +740,10 @@ def _force_event(step, system, state, end, span, t, horizon):
     names = world.system.model.names
     if kind == acceleration.LIFT_OFF:
         step.released.add(c.row)
-    elif kind == acceleration.SLIP:
-        step.slipped.add(c.row)
+    elif kind in (acceleration.SLIP, acceleration.FEATURE):
+        step.handed.add(c.row)
+    elif kind == acceleration.CLOSE:  # it comes down: held again from the next sub-step (or an impact there)
+        step.released.discard(c.row)
     if kind in acceleration.FORCE_EVENTS:
         a, b = c.row[0], c.row[1]
         model = world.system.model
