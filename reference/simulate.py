@@ -74,6 +74,9 @@ class Pipeline:
             lines += ["beyond the slide (switches in [contact]; docs/contact.md, \"Beyond the slide\"):"]
             lines += [f"  - {name} = {'false' if name in self.contact.off else 'true'}: {meaning}"
                       for name, meaning in CONTACT_SWITCHES.items()]
+            lines += [f'  - persistent = "{self.contact.persistent}": resting contact held by '
+                      + ("forces from the state at the acceleration level (collision.acceleration)"
+                         if self.contact.persistent == "acceleration" else "impulses λ/h over the step (the velocity level)")]
         if self.skipped:
             lines += ["not run:"]
             lines += [f"  - {s.name}: {s.why}" for s in self.skipped]
@@ -332,6 +335,8 @@ def simulate(scene, integrator=None, dt=None, duration=None, progress=None, resu
                            "position_corrections": tally.lifts}
         if c.off:  # the mechanisms beyond the slide that were switched off
             meta["contact"]["off"] = sorted(c.off)
+        if c.persistent != "velocity":  # (recorded only when not the default, so earlier files read the same)
+            meta["contact"]["persistent"] = c.persistent
         events = start.events + tuple(found)
     carried = None
     if pipeline.integrator.fixed_step or memory is not None:  # what a resumed run needs to go on bit for bit

@@ -242,3 +242,10 @@ def test_the_switch_is_checked_and_defaults_to_the_velocity_level(tmp_path):
         load_scene(path)
     path.write_text((tmp_path / "ball-acceleration.toml").read_text().replace('persistent = "acceleration"\n', ""))
     assert build_pipeline(load_scene(path), "rk4").contact.persistent == "velocity"
+
+
+def test_engines_are_held_against_the_acceleration_level_where_a_scene_asks_for_it(tmp_path):
+    from validation.compare import best_method
+
+    assert best_method(_ball_scene(tmp_path)) == ("rk4", {})  # not "exact", which keeps the velocity level
+    assert best_method(_ball_scene(tmp_path, "velocity")) == ("exact", {})

@@ -208,9 +208,13 @@ BASELINE_ATOL = 1e-9
 
 def best_method(scene):
     """The reference's most accurate method for ``scene`` and its options: the exact flow when the scene has
-    no damping (free flight and contact between torque-free flights), else the scene's own method."""
+    no damping (free flight and contact between torque-free flights), else the scene's own method; a scene
+    that holds resting contact at the acceleration level (``[contact] persistent``) is run by its own stepping
+    method (rk4 unless it names one): ``exact`` keeps the velocity level, first order at a pivot."""
     if "damping" in scene.effects:
         return "adaptive", {"rtol": 1e-12, "atol": 1e-14}
+    if "contact" in scene.effects and getattr(scene.contact, "persistent", None) == "acceleration":
+        return (scene.integrator if scene.integrator not in (None, "exact", "splitting") else "rk4"), {}
     return "exact", {}
 
 

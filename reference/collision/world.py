@@ -810,6 +810,17 @@ def _impulse_line(settings):
 
 
 def _resting_line(settings):
+    if settings.persistent == "acceleration":
+        return ("acceleration level (persistent = \"acceleration\"): the resting contacts' features held, their modes "
+                "(" + ("normal" if not settings.friction else f"sticking, μ = {settings.friction:g}")
+                + ") chosen by the acceleration-level complementarity problem, the forces solved from the state in "
+                "every stage of the integrator (with the gaps' curvature terms); a lift-off, a slip or the end of a "
+                "feature is an event, found by Brent's method; where it does not apply (a slide, two parallel "
+                "edges) the velocity level: " + _velocity_line(settings))
+    return _velocity_line(settings)
+
+
+def _velocity_line(settings):
     if not settings.friction:
         return "velocity-level complementarity (ε = 0) over the step: forces λ/h ≥ 0 that hold, zero where the contact opens"
     return (f"velocity-level Coulomb complementarity (μ = {settings.friction:g}, circular cone, active set) over the "
