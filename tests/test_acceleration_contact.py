@@ -249,3 +249,36 @@ def test_engines_are_held_against_the_acceleration_level_where_a_scene_asks_for_
 
     assert best_method(_ball_scene(tmp_path)) == ("rk4", {})  # not "exact", which keeps the velocity level
     assert best_method(_ball_scene(tmp_path, "velocity")) == ("exact", {})
+
+
+def test_no_force_acts_across_a_gap(tmp_path, monkeypatch):
+    """Every contact the acceleration level loads at the start of a sub-step (where ``choose`` picks the modes,
+    on the states the run reports) touches: its gap is within the touching distance TOL_TOUCH (ρa + ρb)
+    (docs/contact.md), far inside the hold band (1e-6 of the size) that the velocity level lets a loaded
+    contact drift to. (Inside a step the integrator's stages are off the contacts by O(h²), as any
+    Runge–Kutta stage is off the solution.) Checked on the pivot, the ball over the edge and box-tipping."""
+    from reference.collision import acceleration
+    from reference.collision.world import TOL_TOUCH
+    from validation.builtin import scene_path
+
+    worst = []
+    choose = acceleration.choose
+
+    def recording(*args, **kwargs):
+        chosen = choose(*args, **kwargs)
+        if chosen is not None:
+            sol = chosen[1]
+            loaded = sol.normal > 0.0
+            if np.any(loaded):
+                worst.append(float(np.max(np.abs(sol.gap[loaded]))))
+        return chosen
+
+    monkeypatch.setattr(acceleration, "choose", recording)
+    tipping = tmp_path / "tipping.toml"
+    tipping.write_text(scene_path("box-tipping").read_text().replace("friction = 0.8\n",
+                                                                      'friction = 0.8\npersistent = "acceleration"\n'))
+    for scene, size in ((_box_scene(tmp_path, 0.3), 0.5 * np.sqrt(W ** 2 + 0.3 ** 2 + H ** 2)),
+                        (_ball_scene(tmp_path), R_BALL + np.sqrt(0.75)), (load_scene(tipping), 0.5)):
+        worst.clear()
+        simulate(scene, "rk4", duration=0.25)
+        assert len(worst) >= 100 and max(worst) <= TOL_TOUCH * size  # (the ball leaves at 0.157 s)
