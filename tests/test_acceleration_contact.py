@@ -282,3 +282,21 @@ def test_no_force_acts_across_a_gap(tmp_path, monkeypatch):
         worst.clear()
         simulate(scene, "rk4", duration=0.25)
         assert len(worst) >= 100 and max(worst) <= TOL_TOUCH * size  # (the ball leaves at 0.157 s)
+
+
+@pytest.mark.parametrize("tilt", [10.0, 25.0])
+def test_a_rocking_box_never_gains_energy(tmp_path, tilt):
+    """A 0.2 × 0.3 × 0.6 box released at rest on one bottom edge, tilted below its balance angle (18.4°:
+    it falls back, lands flat with ε = 0) or above it at 25° (it tips over): between samples the mechanical
+    energy never rises by more than TOL_ENERGY of m g H (pivoting conserves it, landings only take it)."""
+    global TH0
+    saved, TH0 = TH0, np.radians(tilt)
+    try:
+        scene = _box_scene(tmp_path, 0.6)
+    finally:
+        TH0 = saved
+    traj = simulate(scene, "rk4")
+    E = traj.mechanical_energy(scene.gravity)
+    assert np.max(np.diff(E)) <= TOL_ENERGY * M * G * H
+    if tilt < np.degrees(ALPHA):  # it falls back and lands on its face: the landing takes energy
+        assert np.min(np.diff(E)) < -1e-3 * M * G * H
