@@ -300,3 +300,24 @@ def test_a_rocking_box_never_gains_energy(tmp_path, tilt):
     assert np.max(np.diff(E)) <= TOL_ENERGY * M * G * H
     if tilt < np.degrees(ALPHA):  # it falls back and lands on its face: the landing takes energy
         assert np.min(np.diff(E)) < -1e-3 * M * G * H
+
+
+@pytest.mark.slow  # 70 s: eight runs of the pivot
+@pytest.mark.parametrize("method, order", [("rkmk4", 4), ("rk4_body", 4), ("symplectic_euler", 1), ("adaptive", None)])
+def test_every_stepping_method_holds_the_pivot_at_its_order(tmp_path, method, order):
+    """The pivot (0–0.3 s) with each method: the tilt error against the independent solve falls by 2^order when
+    dt halves (ORDER_RANGE for order 4; 1.6–2.5 for order 1), and DOP853 (``adaptive``, to its tolerances)
+    is within 1e-11 rad. Measured: rkmk4 3.8e-11 → 2.4e-12, rk4_body 3.9e-11 → 2.5e-12, symplectic Euler
+    2.1e-3 → 1.1e-3, adaptive 1.0e-13 rad."""
+    scene = _box_scene(tmp_path, 0.3)
+    sol, _ = _pivot_solution()
+    errors = []
+    for dt in ((2e-3, 1e-3) if order else (1e-3,)):
+        traj = simulate(scene, method, dt=dt)
+        assert not traj.events
+        errors.append(np.max(np.abs(_tilt(traj) - sol.sol(traj.t)[0])))
+    if order is None:
+        assert errors[0] <= 1e-11
+        return
+    low, high = ORDER_RANGE if order == 4 else (1.6, 2.5)
+    assert low <= errors[0] / errors[1] <= high
