@@ -18,6 +18,9 @@ as N grows; the benchmark prints both and their ratio. Wall-clock figures belong
 * ``contact_scale``: piles of 4 … 72 boxes, a tower of 10 cubes, a row of 100 boxes and mixed spheres and
   boxes (``validation.piles``), ours (each run bounded in wall time, in a child process) beside MuJoCo and
   pybullet: wall per simulated second, the ratio, the growth in N, depth, energy rise, the slowest step.
+* ``persistent_costs``: what ``[contact] persistent = "acceleration"`` costs beside the default "velocity" and
+  beside MuJoCo and pybullet, on the box pivoting on its edge and the ball round a block's edge
+  (``validation.persistent``), with each run's error against the independent answer.
 * the accuracy race is ``validation.race``.
 """
 
@@ -511,6 +514,8 @@ def shortest_runs(section, data):
         return min(min(r["seconds_on"], r["seconds_off"]) for r in data)
     if section == "race":  # its figures are each scene's two entries (the fastest run of each side in reach)
         return min((row[side]["seconds"] for row in data for side in ("ours", "mujoco") if row[side]), default=math.inf)
+    if section == "persistent":  # whole calls of ours and of the engines that ran (a refusal has no time)
+        return min((r["wall"] for r in data if math.isfinite(r["wall"])), default=math.inf)
     raise ValueError(section)
 
 
@@ -896,3 +901,128 @@ def contact_scale_without_openblas_env(options):
     env["PYTHONPATH"] = os.pathsep.join([here] + [p for p in [env.get("PYTHONPATH")] if p])
     done = subprocess.run(argv, env=env, stdout=subprocess.PIPE, check=True, text=True)
     return json.loads(done.stdout)["contact_scale"]
+
+
+# --------------------------------------------------------------------------------------------------
+# What persistent contact at the acceleration level costs
+# --------------------------------------------------------------------------------------------------
+
+PERSISTENT_LEVELS = ("velocity", "acceleration")
+PERSISTENT_INTEGRATOR = "rk4"
+PERSISTENT_ENGINES = ("mujoco", "pybullet")  # through ``run_engine``: the adapters' sessions, default integrators
+PERSISTENT_REPEATS = 3
+
+
+def persistent_costs(repeats=PERSISTENT_REPEATS, progress=None, duration=None, engines=PERSISTENT_ENGINES):
+    """What ``[contact] persistent = "acceleration"`` costs beside the default "velocity", and beside MuJoCo
+    (and pybullet), on the two scenes of ``validation.persistent`` (the box on its edge, the ball round the
+    block's edge), with each run's accuracy against the scene's independent answer.
+
+    Per scene (``duration``: s simulated, default the scene's own), ours at both levels (``simulate`` with
+    ``PERSISTENT_INTEGRATOR``, the whole call) and each engine (``run_engine``, the whole call: the session's
+    set-up and its steps) are each warmed up once, then timed in ``repeats`` interleaved rounds
+    (``timing.interleaved_runs``): the figure is the minimum, the slowest round the spread. The engines are
+    given the velocity-level scene (they have their own contact; the switch is ours). Accuracy: the largest
+    error over the output times of the tilt (box, rad) or of the centre (ball, m), and max |E(t) − E(0)| / |E(0)|;
+    an engine's energy is its timed run's (``ScaleRun.energies``), its path from ``engines.run`` on the same
+    scene (``ScaleRun`` carries no states; the adapters' loop is the same, so its energies agree bit for bit).
+
+    Rows of dicts, scene by scene: scene, method, engine, persistent, status ("done" | "refused"), message,
+    duration, dt, integrator, repeats, wall, wall_max, runs, seconds_per_simulated_second, ratio_to_mujoco,
+    error, error_of, energy_error, engine_steps_wall (an engine's steps alone, its fastest round).
+    """
+    import reference as rb
+
+    from . import engines as adapters
+    from . import persistent
+
+    rows = []
+    for name, make in persistent.SCENES.items():
+        scenes = {level: make(level, **({} if duration is None else {"duration": duration}))
+                  for level in PERSISTENT_LEVELS}
+        simulated = scenes["velocity"].duration
+        last, runs, refused = {}, {}, {}
+        for level, scene in scenes.items():
+            label = f"ours {PERSISTENT_INTEGRATOR}, {level}"
+            runs[label] = lambda label=label, scene=scene: last.__setitem__(
+                label, [rb.simulate(scene, integrator=PERSISTENT_INTEGRATOR)])
+        engine_scene = scenes["velocity"]
+        for engine in engines:
+            try:
+                adapters.check_supported(engine_scene, engine)
+                adapters._adapter(engine).version()  # ImportError if the engine is not installed
+            except (adapters.EngineError, ImportError) as err:
+                refused[engine] = f"{type(err).__name__}: {err}" if isinstance(err, ImportError) else str(err)
+                continue
+            label = f"mujoco {adapters.mujoco_adapter.DEFAULT_INTEGRATOR}" if engine == "mujoco" else engine
+            runs[label] = lambda label=label, engine=engine: last.setdefault(label, []).append(
+                run_engine(engine_scene, engine, simulated))
+        timed = interleaved_runs(runs, repeats, progress and (lambda what: progress(f"persistent, {name}: {what}")))
+        out = {}
+        for label, t in timed.items():
+            row = {"scene": name, "method": label, "duration": simulated, "dt": engine_scene.dt,
+                   "integrator": PERSISTENT_INTEGRATOR if label.startswith("ours") else label.partition(" ")[2] or None,
+                   "repeats": repeats, "status": "done", "message": "", "wall": t.min, "wall_max": t.max,
+                   "runs": t.runs, "seconds_per_simulated_second": t.min / simulated, "engine_steps_wall": None}
+            if label.startswith("ours"):
+                level = label.rpartition(", ")[2]
+                traj = last[label][-1]
+                row.update(engine="reference", persistent=level)
+                row["error"], row["error_of"] = persistent.path_error(name, traj)
+                row["energy_error"] = persistent.energy_error(traj.mechanical_energy(scenes[level].gravity))
+            else:
+                engine = "mujoco" if label.startswith("mujoco") else label
+                row.update(engine=engine, persistent=None)
+                done = [r for r in last[label] if r.status == "done"]
+                if len(done) < len(last[label]):  # the engine said no to a step: no time, no accuracy
+                    bad = next(r for r in last[label] if r.status != "done")
+                    row.update(status=bad.status, message=bad.message, wall=math.nan, wall_max=math.nan,
+                               seconds_per_simulated_second=math.nan, error=math.nan, error_of=None,
+                               energy_error=math.nan)
+                else:
+                    row["engine_steps_wall"] = min(r.summary()["wall"] for r in done)
+                    row["energy_error"] = persistent.energy_error(done[-1].energies)
+                    if progress:
+                        progress(f"persistent, {name}: {label}: its trajectory for the path error (untimed)")
+                    traj = adapters.run(engine_scene, engine, duration=simulated)
+                    row["error"], row["error_of"] = persistent.path_error(name, traj)
+            out[label] = row
+        for engine, message in refused.items():
+            label = f"mujoco {adapters.mujoco_adapter.DEFAULT_INTEGRATOR}" if engine == "mujoco" else engine
+            out[label] = {"scene": name, "method": label, "engine": engine, "persistent": None, "duration": simulated,
+                          "dt": engine_scene.dt, "integrator": None, "repeats": repeats, "status": "refused",
+                          "message": message, "wall": math.nan, "wall_max": math.nan, "runs": 0,
+                          "seconds_per_simulated_second": math.nan, "engine_steps_wall": None, "error": math.nan,
+                          "error_of": None, "energy_error": math.nan}
+        mujoco = next((r for label, r in out.items() if label.startswith("mujoco") and r["status"] == "done"), None)
+        for r in out.values():
+            r["ratio_to_mujoco"] = r["wall"] / mujoco["wall"] if mujoco else math.nan
+        rows += list(out.values())
+    return rows
+
+
+def format_persistent_costs(rows):
+    """The section's table: per scene, ours at both levels and the engines, wall time and accuracy."""
+    from .timing import cpu_model
+
+    r0 = rows[0]
+    scenes = list(dict.fromkeys(r["scene"] for r in rows))
+    lasting = ", ".join(f"{s} {next(r['duration'] for r in rows if r['scene'] == s):g} s" for s in scenes)
+    lines = [f"persistent contact, velocity against acceleration level — ours {r0['integrator'] or 'rk4'} through "
+             f"simulate, dt = {r0['dt']:g} s, {lasting} simulated; wall: the minimum of {r0['repeats']} interleaved "
+             f"runs (after a warm-up) on this machine ({os.cpu_count()} CPUs, {cpu_model()}), whole calls",
+             f"{'scene':<16}{'method':<26}{'wall [s]':>10}{'spread [s]':>18}{'s per sim s':>13}{'× MuJoCo':>10}"
+             f"{'max error':>22}{'max |ΔE|/E0':>13}  status"]
+    for r in rows:
+        spread = (f"{r['wall']:.3g}–{r['wall_max']:.3g}" if math.isfinite(r["wall"]) else "—")
+        what, _, unit = (r["error_of"] or "").partition(" ")
+        error = f"{r['error']:.2g} {unit.strip('[]')} ({what})" if what and math.isfinite(r["error"]) else "—"
+        status = "to the end" if r["status"] == "done" else r["message"]
+        lines.append(f"{r['scene']:<16}{r['method']:<26}{_g(r['wall']):>10}{spread:>18}"
+                     f"{_g(r['seconds_per_simulated_second']):>13}{_g(r['ratio_to_mujoco'], '×'):>10}{error:>22}"
+                     f"{_g(r['energy_error']):>13}  {status}")
+    lines.append("(max error: over the output times, of the box's tilt against the 1-DOF solve about its edge, or "
+                 "of the ball's centre against the circle and then the parabola (validation.persistent); ΔE: "
+                 "E(t) − E(0), both scenes conserve energy; the engines run the velocity-level scene with their own "
+                 "contact, their energy from the timed run, their path from validation.engines.run)")
+    return "\n".join(lines)

@@ -5,8 +5,10 @@
     rigid bench --only contact-scale [--scenes pile tower row mixed column] [--counts N …] [--column-counts N …]
                 [--integrators NAME …] [--duration S] [--cap S] [--plot FILE.png] [--openblas-unset-too] [--json]
     rigid bench --only profile [--scenes pile …] [--counts N …] [--integrators NAME …] [--duration S]
+    rigid bench --only persistent [--repeats N] [--json]
 
-Sections (default: all but ``contact-scale``): ``steps`` µs per step of every integrator for 1 and 64 bodies;
+Sections (default: all but ``contact-scale``, ``profile`` and ``persistent``): ``steps`` µs per step of every
+integrator for 1 and 64 bodies;
 ``growth`` N free boxes under gravity against ``mj_step`` with the fitted exponent, then the user's path (``simulate`` on 1000 of
 them: its loop and set-up beside the bare step, and over ``mj_step``); ``resting`` N spheres, and N cubes, resting on a plane
 against MuJoCo; ``contact`` what declaring contact costs for bodies apart; ``effects`` the same bodies with
@@ -17,7 +19,10 @@ boxes, a tower of 10 cubes, a row of 100 boxes, mixed spheres and boxes, and col
 four walls (``validation.piles``), ours beside MuJoCo and pybullet (``--plot``: the piles' and the columns' wall
 time against N), each run of ours in a child process and bounded in wall time; ``profile`` (also only when
 named) one run of ours per scene, count and integrator under Python's profiler: the time of each stage of the
-contact step's column and of the solvers inside them (``validation.profile``). Figures are printed, never
+contact step's column and of the solvers inside them (``validation.profile``); ``persistent`` (also only when
+named: a couple of minutes) what ``[contact] persistent = "acceleration"`` costs beside "velocity" and beside
+MuJoCo and pybullet on a box pivoting on its edge and a ball round a block's edge, with each run's error against
+the independent answer (``bench.persistent_costs``, ``validation.persistent``). Figures are printed, never
 asserted.
 The text ends with the versions they belong to; a section whose timed runs are too short to measure a cost
 (``bench.noise_note``: a timed run under 1 ms, or one repeat of a run under 0.5 s) says so under its table, and in
@@ -38,8 +43,10 @@ BLAS_NOTE = ("BLAS threads: `python -m validation.cli` runs numpy's and scipy's 
              "share the cores would otherwise fight); set RIGID_BLAS_THREADS=all to leave BLAS as it starts (a thread "
              "per core), or RIGID_BLAS_THREADS=N for N threads. --json reports what the run had under \"blas\".")
 
-SECTIONS = ("steps", "growth", "resting", "contact", "effects", "race", "switches", "contact-scale", "profile")
-DEFAULT_SECTIONS = SECTIONS[:-2]  # contact-scale and profile only when asked for: minutes of runs (issue 22)
+SECTIONS = ("steps", "growth", "resting", "contact", "effects", "race", "switches", "contact-scale", "profile",
+            "persistent")
+ONLY_WHEN_NAMED = ("contact-scale", "profile", "persistent")  # minutes of runs (issue 22)
+DEFAULT_SECTIONS = tuple(s for s in SECTIONS if s not in ONLY_WHEN_NAMED)
 
 
 def register(sub):
@@ -48,10 +55,12 @@ def register(sub):
     be = sub.add_parser("bench", help="µs per step per integrator and beside MuJoCo's mj_step for N = 1 … 10000 bodies, "
                                       "resting contact, and the accuracy race",
                         description="Cost per step and scaling, beside MuJoCo in the same run (ratios). Sections: "
-                                    "all but contact-scale by default; contact-scale only with --only contact-scale "
-                                    "(minutes: each run of ours is bounded by --cap).", epilog=BLAS_NOTE)
+                                    "all but contact-scale, profile and persistent by default; those only when "
+                                    "named with --only (minutes: contact-scale bounds each run of ours by --cap).",
+                        epilog=BLAS_NOTE)
     be.add_argument("--only", nargs="+", choices=SECTIONS, default=None,
-                    help="run only these sections (default: all but contact-scale, which runs only when named here)")
+                    help="run only these sections (default: all but contact-scale, profile and persistent, which "
+                         "run only when named here)")
     be.add_argument("--counts", nargs="+", type=int, default=None,
                     help="body counts for growth and resting (default 1 10 100 1000 10000, and 10 100 1000); "
                          "boxes per pile for contact-scale (default 4 9 18 36 72)")
@@ -146,6 +155,10 @@ def cmd_bench(args):
         _contact_scale(args, doc, text, progress)
     if "profile" in sections:
         _profile(args, doc, text, progress)
+    if "persistent" in sections:
+        doc["persistent"] = bench.persistent_costs(repeats=args.repeats, progress=progress)
+        text.append(bench.format_persistent_costs(doc["persistent"]))
+        judged("persistent", "persistent", args.repeats)
     doc["versions"] = versions()
     doc["blas"] = blas_info()
     doc["noise"] = noise
