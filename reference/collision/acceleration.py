@@ -354,6 +354,11 @@ def solve(model, state, held, modes, f_ext, tau_ext):
         lam = np.linalg.lstsq(A, rhs, rcond=TOL_RANK)[0]
         wrench = np.einsum("r,rbi->bi", lam, G)  # Gᵀ λ per moving body: (force, torque)
         f[moving], tau[moving] = wrench[:, :3], wrench[:, 3:]
+        # a static body takes the reaction into its momentum, as at the velocity level (it does not move)
+        for body, lever, sign in ((one[rows_k], lever1, 1.0), (two[rows_k], lever2, -1.0)):
+            r = np.flatnonzero((column[body] < 0) & (model.inv_m[body] == 0.0))
+            np.add.at(f, body[r], sign * lam[r, None] * d[r])
+            np.add.at(tau, body[r], sign * lam[r, None] * cross(lever[r], d[r]))
     normal = np.zeros(K)
     normal[on] = lam[:len(on)]
     fric = np.zeros((K, 3))
