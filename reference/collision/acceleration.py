@@ -6,15 +6,18 @@ only to first order. Here, with ``[contact] persistent = "acceleration"``, the c
 fixed between events and the forces follow from the state (Baraff 1994; Pfeiffer and Glocker 1996): in every
 stage of the integrator, for the state s of that stage,
 
-    u̇ = u̇_free(s) + M⁻¹ Hᵀ λ,      u̇_free = (f/m, J⁻¹(τ − ω × L))         (the smooth forces alone)
+    u̇ = u̇_free(s) + M⁻¹ Gᵀ λ,      u̇_free = (f/m, J⁻¹(τ − ω × L))         (the smooth forces alone)
     held normal:      g̈  = G_n u̇ + κ_n(s) = 0                            (the gap's second derivative)
     sticking:         d/dt v_t = G_t u̇ + κ_t(s) = 0                      (the slip stays zero)
 
-one linear solve A λ = −(G u̇_free + κ) with A = G M⁻¹ Hᵀ per evaluation (least squares of minimum norm: four
-corners of a face hold a box with forces that are not unique, but its motion is). G is the gap's velocity
-row, ġ = G u, at the two material points that make the gap, so the forces Hᵀλ = Gᵀλ of a normal or sticking
-contact do no work on any motion the contacts allow: the constrained motion conserves energy exactly, and an
-integrator of order p conserves it to O(hᵖ).
+one linear solve A λ = −(G u̇_free + κ) with A = G M⁻¹ Gᵀ per evaluation (``solve``: least squares of minimum
+norm; four corners of a face hold a box with forces that are not unique, but its motion is). G is the gap's
+velocity row, ġ = G u, at the two material points that make the gap, so the forces Gᵀλ do no work on any
+motion the contacts allow: the constrained motion conserves energy exactly, and an integrator of order p
+conserves it to O(hᵖ). The modes are chosen at each sub-step's start (``choose``: the acceleration-level
+complementarity problem, by an active set); a mode that stops holding within the sub-step — a lift-off, a
+slip, a foot reaching the end of its face or edge, an open contact coming down — is an event, found by
+Brent's method along the motion (``first_change``), and the step is cut there.
 
 The curvature terms κ are what a velocity-level step leaves out. For each pair of features the gap g has a
 closed form in the two poses (n from body two to body one, "one" the body the normal points to):
@@ -43,7 +46,6 @@ return None and the velocity level (implicit in the slip) takes that sub-step; t
 located here to round-off. Two parallel edges (a line of contact, not a point) are left to it too, as is the
 exact closed form, whose stages evaluate no forces. Painlevé's paradox and the impulse it calls for are not
 told apart from other modes it cannot choose.
-
 """
 
 from __future__ import annotations
@@ -55,8 +57,9 @@ import numpy as np
 from ..algebra import cross
 from .contact_space import tangent_basis
 
-__all__ = ["Held", "held_contact", "Geometry", "geometry", "AccelerationContact", "choose", "NORMAL", "STICK",
-           "OFF", "TOL_RANK", "TOL_FORCE", "TOL_CONE", "MAX_MODE_ROUNDS"]
+__all__ = ["Held", "held_contact", "Geometry", "geometry", "Solution", "solve", "AccelerationContact", "choose",
+           "indicators", "first_change", "NORMAL", "STICK", "OFF", "LIFT_OFF", "SLIP", "FEATURE", "CLOSE",
+           "FORCE_EVENTS", "TOL_RANK", "TOL_FORCE", "TOL_CONE", "TOL_PARALLEL", "MAX_MODE_ROUNDS"]
 
 NORMAL, STICK, OFF = "normal", "stick", "off"  # the modes: normal only (frictionless), sticking, open
 
