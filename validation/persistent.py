@@ -13,6 +13,7 @@ forces from the state in every integrator stage (``reference.collision.accelerat
 
   (I_e: the box's moment about its edge, parallel axes; d: edge to centre; α: the angle of the centre off
   the box's axis, so the centre is upright at θ = α), by scipy's DOP853 at rtol 1e-13.
+
 * ``ball_scene``: a frictionless ball (r = 0.1 m, 0.5 kg) sliding round the sharp top edge (0.5, ·, 1) of a
   static 1 m block from θ0 = 0.05 rad off the top at v0 = 0.3 m/s along the circle, 0.4 s. On the circle,
   energy gives v(θ)² = v0² + 2 g r (cos θ0 − cos θ); the normal force m g cos θ − m v²/r vanishes at
