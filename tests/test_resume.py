@@ -19,7 +19,7 @@ import pytest
 import reference as rb
 from reference.scene import scene_from_dict
 from reference.simulate import SimulationError
-from validation import builtin
+from validation import builtin, persistent
 from validation.beyond import pivoting_box as _pivoting_box
 from validation.beyond import short_slide, switched_off
 
@@ -70,6 +70,12 @@ CASES = [  # scene, integrator, split, end; the memory the split falls in
     pytest.param(short_slide, "symplectic_euler", 0.025, 0.04, id="box about to stop sliding"),
     # 74 impacts, 8 stops and 57 closed gaps in 0.16 s: every kind of memory; the straight run alone takes
     # ~4 min on 2 loaded cores and the test runs it twice over, so its guard is longer than the default 300 s
+    # the acceleration level: its within-step memory (lift-offs, slips) is rebuilt each step, so a split at any
+    # step goes on bit for bit; the pivot runs through its slip (0.4699 s), the ball is split on its edge
+    pytest.param(lambda: persistent.box_scene("acceleration", 0.48), "rk4", 0.2, 0.48,
+                 id="box pivoting at the acceleration level, through its slip"),
+    pytest.param(lambda: persistent.ball_scene("acceleration"), "rk4", 0.1, 0.2,
+                 id="ball round an edge at the acceleration level, through its lift-off"),
     pytest.param(_falling_pile, "symplectic_euler", 0.08, 0.16, id="falling pile of boxes",
                  marks=[pytest.mark.slow, pytest.mark.timeout(1800)]),
 ]
