@@ -9,10 +9,10 @@ under it), so any asymmetry a stage brings in shows at once.
 """
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from reference.scene import load_scene
+from reference.scene import scene_from_dict
 from reference.simulate import simulate
 
 TOL_MIRROR = 1e-9
@@ -29,60 +29,32 @@ def _mirror_quat(q):
     return [q[0], -q[1], q[2], -q[3]]
 
 
-def _list(a):
-    return "[" + ", ".join(repr(float(v)) for v in a) + "]"
-
-
-def _scene(tmp_path, name, size, q, x, v, w, mu):
-    text = f"""name = "{name}"
-duration = 0.15
-dt = 1e-3
-output_dt = 1e-2
-effects = ["gravity", "contact", "friction"]
-gravity = [0.0, 0.0, -9.81]
-
-[contact]
-restitution = 0.0
-friction = {mu!r}
-persistent = "acceleration"
-
-[[bodies]]
-name = "box"
-shape = "box"
-size = {_list(size)}
-mass = 1.0
-position = {_list(x)}
-orientation = {_list(q)}
-velocity = {_list(v)}
-angular_velocity = {_list(w)}
-
-[[bodies]]
-name = "ground"
-shape = "plane"
-position = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-"""
-    path = tmp_path / f"{name}.toml"
-    path.write_text(text)
-    return load_scene(path)
+def _scene(name, size, q, x, v, w, mu):
+    floats = lambda a: [float(c) for c in a]  # noqa: E731
+    return scene_from_dict({
+        "name": name, "duration": 0.15, "dt": 1e-3, "output_dt": 1e-2, "effects": ["gravity", "contact", "friction"],
+        "gravity": [0.0, 0.0, -9.81], "contact": {"restitution": 0.0, "friction": mu, "persistent": "acceleration"},
+        "bodies": [
+            {"name": "box", "shape": "box", "size": floats(size), "mass": 1.0, "position": floats(x),
+             "orientation": floats(q), "velocity": floats(v), "angular_velocity": floats(w)},
+            {"name": "ground", "shape": "plane", "position": [0.0, 0.0, 0.0], "normal": [0.0, 0.0, 1.0]}]})
 
 
 floats = dict(allow_nan=False, allow_infinity=False)
 
 
-@settings(max_examples=3, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=3, deadline=None)
 @given(st.tuples(*[st.floats(0.1, 0.4, **floats)] * 3), st.tuples(*[st.floats(-1, 1, **floats)] * 3).filter(
     lambda a: np.linalg.norm(a) > 0.1), st.floats(0.0, 1.0, **floats), st.tuples(*[st.floats(-2, 2, **floats)] * 3),
        st.floats(0.2, 1.0, **floats))
-def test_a_tumbling_box_and_its_mirror_image(tmp_path, size, axis, angle, w, mu):
+def test_a_tumbling_box_and_its_mirror_image(size, axis, angle, w, mu):
     size = [float(s) for s in size]
     q = _quat(axis, angle)
     x = [0.05, 0.02, 0.5 * float(np.linalg.norm(size)) + 0.01]  # above the ground whatever the tilt
     v = [0.3, -0.2, 0.0]
-    scene = _scene(tmp_path, "box", size, q, x, v, list(w), mu)
+    scene = _scene("box", size, q, x, v, w, mu)
     Mw = list(-(M @ np.asarray(w, dtype=float)))  # ω is a pseudovector: ω → det(M) M ω
-    mirror = _scene(tmp_path, "mirror", size, _mirror_quat(q), list(M @ np.asarray(x)), list(M @ np.asarray(v)),
-                    Mw, mu)
+    mirror = _scene("mirror", size, _mirror_quat(q), M @ np.asarray(x), M @ np.asarray(v), Mw, mu)
     a, b = simulate(scene, "rk4"), simulate(mirror, "rk4")
     assert np.max(np.abs(np.einsum("ij,tnj->tni", M, a.x) - b.x)) <= TOL_MIRROR
     assert np.max(np.abs(M @ a.R[:, 0] @ M - b.R[:, 0])) <= TOL_MIRROR / max(size)

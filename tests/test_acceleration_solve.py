@@ -27,53 +27,56 @@ from reference.collision.contact_space import ContactPoint
 from reference.collision.world import ContactSettings, ContactWorld
 from reference.dynamics import System
 from reference.effects import Gravity
-from reference.scene import load_scene
+from reference.scene import load_scene, scene_from_dict
 from reference.simulate import simulate
 
 TOL = 1e-10
 TOL_ROLL = 1e-9
 TOL_SLIDE = 1e-9
+# the box of the mode tests: 2 kg under 9.81 m/s²; an active set takes a normal force above −TOL_FORCE·m g and
+# a gap acceleration above −TOL_FORCE·g as zero (``acceleration.choose``), so two sets it would both accept
+# give wrenches that differ by up to about that force: TOL_WRENCH is twice it (N, and N m at levers < 1 m)
+TOL_F = acc.TOL_FORCE * 2.0 * 9.81
+TOL_A = acc.TOL_FORCE * 9.81
+TOL_WRENCH = 2.0 * TOL_F
 
 
-def _two_spheres(tmp_path, seed):
+def _scene(bodies, friction=None, persistent=None, duration=0.1, output_dt=None):
+    """A scene under gravity with contact (ε = 0) and the given bodies (``scene_from_dict``)."""
+    contact = {"restitution": 0.0}
+    if friction is not None:
+        contact["friction"] = friction
+    if persistent is not None:
+        contact["persistent"] = persistent
+    data = {"name": "case", "duration": duration, "dt": 1e-3, "gravity": [0.0, 0.0, -9.81], "contact": contact,
+            "effects": ["gravity", "contact"] + (["friction"] if friction is not None else []), "bodies": bodies}
+    if output_dt is not None:
+        data["output_dt"] = output_dt
+    return scene_from_dict(data)
+
+
+def _floats(a):
+    return [float(v) for v in a]
+
+
+GROUND = {"name": "ground", "shape": "plane", "position": [0.0, 0.0, 0.0], "normal": [0.0, 0.0, 1.0]}
+
+
+def _two_spheres(seed):
+    """Two free spheres touching (r = 0.3 and 0.2), with random velocities and spins."""
     rng = np.random.default_rng(seed)
-    v1, v2, w1, w2 = (rng.normal(size=3) for _ in range(4))
-    text = f"""name = "pair"
-duration = 0.1
-dt = 1e-3
-effects = ["gravity", "contact"]
-gravity = [0.0, 0.0, -9.81]
-
-[contact]
-restitution = 0.0
-
-[[bodies]]
-name = "a"
-shape = "sphere"
-radius = 0.3
-mass = 2.0
-position = [0.0, 0.0, 0.5]
-velocity = {v1.tolist()}
-angular_velocity = {w1.tolist()}
-
-[[bodies]]
-name = "b"
-shape = "sphere"
-radius = 0.2
-mass = 0.7
-position = [0.1, -0.2, {float(0.5 - np.sqrt(0.25 - 0.05))!r}]
-velocity = {v2.tolist()}
-angular_velocity = {w2.tolist()}
-"""
-    path = tmp_path / "pair.toml"
-    path.write_text(text)
-    return load_scene(path)
+    v1, v2, w1, w2 = (_floats(rng.normal(size=3)) for _ in range(4))
+    return _scene([
+        {"name": "a", "shape": "sphere", "radius": 0.3, "mass": 2.0, "position": [0.0, 0.0, 0.5],
+         "velocity": v1, "angular_velocity": w1},
+        {"name": "b", "shape": "sphere", "radius": 0.2, "mass": 0.7,
+         "position": [0.1, -0.2, float(0.5 - np.sqrt(0.25 - 0.05))], "velocity": v2, "angular_velocity": w2}])
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 @pytest.mark.parametrize("mode", [acc.NORMAL, acc.STICK])
-def test_forces_between_free_bodies_obey_the_third_law_and_meet_their_rows(tmp_path, seed, mode):
-    scene = _two_spheres(tmp_path, seed)
+def test_forces_between_free_bodies_obey_the_third_law_and_meet_their_rows(seed, mode):
+    scene = _two_spheres(seed)
     model, state = scene.model(), scene.initial_state()
     held = (acc.Held("point-point", 0, 1, np.zeros(3), 0.3, np.zeros(3), 0.2),)
     assert abs(acc.geometry(held[0], state.x, state.R, state.v(model), state.omega(model)).g) <= TOL
@@ -90,40 +93,14 @@ def test_forces_between_free_bodies_obey_the_third_law_and_meet_their_rows(tmp_p
 def _box_on_plane(seed):
     """A frictionless box on the plane z = 0 with its four corners touching, a random spin and velocity."""
     rng = np.random.default_rng(seed)
-    from reference.bodies import Model  # noqa: F401  (the model comes from a scene below)
-
-    text = f"""name = "box"
-duration = 0.1
-dt = 1e-3
-effects = ["gravity", "contact"]
-gravity = [0.0, 0.0, -9.81]
-
-[contact]
-restitution = 0.0
-
-[[bodies]]
-name = "box"
-shape = "box"
-size = [0.4, 0.3, 0.2]
-mass = 2.0
-position = [0.0, 0.0, 0.1]
-velocity = [{rng.normal():.6f}, {rng.normal():.6f}, 0.0]
-angular_velocity = [{3 * rng.normal():.6f}, {3 * rng.normal():.6f}, {rng.normal():.6f}]
-
-[[bodies]]
-name = "ground"
-shape = "plane"
-position = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-"""
-    return text
+    return _scene([{"name": "box", "shape": "box", "size": [0.4, 0.3, 0.2], "mass": 2.0, "position": [0.0, 0.0, 0.1],
+                    "velocity": [float(rng.normal()), float(rng.normal()), 0.0],
+                    "angular_velocity": _floats([3 * rng.normal(), 3 * rng.normal(), rng.normal()])}, GROUND])
 
 
 @pytest.mark.parametrize("seed", range(6))
-def test_choose_gives_the_motion_of_the_complementarity_problem(tmp_path, seed):
-    path = tmp_path / "box.toml"
-    path.write_text(_box_on_plane(seed))
-    scene = load_scene(path)
+def test_choose_gives_the_motion_of_the_complementarity_problem(seed):
+    scene = _box_on_plane(seed)
     model, state = scene.model(), scene.initial_state()
     gravity = Gravity(np.array(scene.gravity))
     world = ContactWorld.of(System(model, (gravity,)), None, ContactSettings(restitution=0.0))
@@ -137,26 +114,23 @@ def test_choose_gives_the_motion_of_the_complementarity_problem(tmp_path, seed):
     valid = []
     for on in itertools.product([False, True], repeat=4):
         trial = acc.solve(model, state, held, tuple(acc.NORMAL if a else acc.OFF for a in on), f_ext, tau_ext)
-        tol_f, tol_a = 1e-9 * 2.0 * 9.81, 1e-9 * 9.81
-        if (all(trial.normal[k] >= -tol_f for k in range(4) if on[k])
-                and all(trial.gap_acceleration[k] >= -tol_a for k in range(4) if not on[k])
-                and trial.residual <= tol_a):
+        if (all(trial.normal[k] >= -TOL_F for k in range(4) if on[k])
+                and all(trial.gap_acceleration[k] >= -TOL_A for k in range(4) if not on[k])
+                and trial.residual <= TOL_A):
             valid.append(trial)
     assert valid
     for trial in valid:  # the motion is unique though the forces need not be: the same wrench on the box
-        assert np.allclose(trial.f[0], sol.f[0], atol=1e-8) and np.allclose(trial.tau[0], sol.tau[0], atol=1e-8)
+        assert np.allclose(trial.f[0], sol.f[0], atol=TOL_WRENCH) and np.allclose(trial.tau[0], sol.tau[0], atol=TOL_WRENCH)
     # and the chosen modes satisfy complementarity themselves
     for k, m in enumerate(modes):
         if m == acc.OFF:
-            assert sol.gap_acceleration[k] >= -1e-8
+            assert sol.gap_acceleration[k] >= -TOL_A
         else:
-            assert sol.normal[k] >= -1e-8
+            assert sol.normal[k] >= -TOL_F
 
 
-def test_a_contact_with_its_bodies_the_other_way_round_is_the_same_contact(tmp_path):
-    path = tmp_path / "box.toml"
-    path.write_text(_box_on_plane(0))
-    scene = load_scene(path)
+def test_a_contact_with_its_bodies_the_other_way_round_is_the_same_contact():
+    scene = _box_on_plane(0)
     model, state = scene.model(), scene.initial_state()
     world = ContactWorld.of(System(model, ()), None, ContactSettings(restitution=0.0))
     found = narrow_phase.pair_contacts(world, state, np.array([[0, 1]]), np.array([1e-9]))
@@ -173,38 +147,14 @@ def test_a_contact_with_its_bodies_the_other_way_round_is_the_same_contact(tmp_p
     assert np.allclose(g1.n, g2.n) and np.allclose(g1.n, c.normal) and abs(g1.g - c.distance) <= TOL
 
 
-def test_a_ball_rolls_down_a_rough_incline_spinning_about_the_normal(tmp_path):
+def test_a_ball_rolls_down_a_rough_incline_spinning_about_the_normal():
     th, r, spin = np.radians(20.0), 0.1, 7.0
     n = np.array([np.sin(th), 0.0, np.cos(th)])
-    text = f"""name = "roll"
-duration = 0.5
-dt = 1e-3
-output_dt = 1e-2
-effects = ["gravity", "contact", "friction"]
-gravity = [0.0, 0.0, -9.81]
-
-[contact]
-restitution = 0.0
-friction = 1.0
-persistent = "acceleration"
-
-[[bodies]]
-name = "ball"
-shape = "sphere"
-radius = {r}
-mass = 1.0
-position = {(r * n).tolist()}
-angular_velocity = {(spin * n).tolist()}
-
-[[bodies]]
-name = "incline"
-shape = "plane"
-position = [0.0, 0.0, 0.0]
-normal = {n.tolist()}
-"""
-    path = tmp_path / "roll.toml"
-    path.write_text(text)
-    traj = simulate(load_scene(path), "rk4")
+    scene = _scene([{"name": "ball", "shape": "sphere", "radius": r, "mass": 1.0, "position": _floats(r * n),
+                     "angular_velocity": _floats(spin * n)},
+                    {"name": "incline", "shape": "plane", "position": [0.0, 0.0, 0.0], "normal": _floats(n)}],
+                   friction=1.0, persistent="acceleration", duration=0.5, output_dt=1e-2)
+    traj = simulate(scene, "rk4")
     down = np.array([np.cos(th), 0.0, -np.sin(th)])
     a = 5.0 / 7.0 * 9.81 * np.sin(th)
     expected = r * n + 0.5 * a * traj.t[:, None] ** 2 * down

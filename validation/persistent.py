@@ -46,21 +46,22 @@ EDGE = np.array([0.5, 0.0, 1.0])
 BALL_DURATION, BALL_OUTPUT_DT = 0.4, 5e-3
 
 
-def box_scene(persistent="velocity", duration=BOX_DURATION):
-    """The tall box on its edge as a ``reference.scene.Scene`` at the ``persistent`` level."""
+def box_scene(persistent="velocity", duration=BOX_DURATION, tilt0=BOX_TH0, mu=MU):
+    """The tall box on its edge as a ``reference.scene.Scene`` at the ``persistent`` level, released at rest
+    tilted by ``tilt0`` (rad) on ground of friction ``mu``."""
     from reference.scene import scene_from_dict
 
-    c, s = np.cos(BOX_TH0), np.sin(BOX_TH0)
+    c, s = np.cos(tilt0), np.sin(tilt0)
     R = np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])  # about y: the top tips toward +x
     x = np.array([W / 2, 0, 0]) - R @ np.array([W / 2, 0, -H / 2])  # the edge x = W/2 on the ground
     return scene_from_dict({
         "name": "box-pivot", "duration": duration, "dt": DT, "output_dt": BOX_OUTPUT_DT,
         "effects": ["gravity", "contact", "friction"], "gravity": [0.0, 0.0, -G],
-        "contact": {"restitution": 0.0, "friction": MU, "persistent": persistent},
+        "contact": {"restitution": 0.0, "friction": mu, "persistent": persistent},
         "bodies": [
             {"name": "box", "shape": "box", "size": [W, DEPTH, H], "mass": M,
              "position": [float(x[0]), 0.0, float(x[2])],
-             "orientation": [float(np.cos(BOX_TH0 / 2)), 0.0, float(np.sin(BOX_TH0 / 2)), 0.0]},
+             "orientation": [float(np.cos(tilt0 / 2)), 0.0, float(np.sin(tilt0 / 2)), 0.0]},
             {"name": "ground", "shape": "plane", "position": [0.0, 0.0, 0.0], "normal": [0.0, 0.0, 1.0]},
         ]})
 
@@ -93,15 +94,29 @@ def _pivot_rhs(t, y):
     return [omega, M * G * D * np.sin(theta - ALPHA) / I_EDGE]
 
 
-_PIVOT = {}
+_PIVOT = {}  # tilt0 -> the dense solution of the pivot
 
 
-def box_tilt(t):
-    """θ(t), rad: the tilt of the box about its edge (0: upright), from the 1-DOF solve (DOP853, rtol 1e-13)."""
-    if "sol" not in _PIVOT:
-        _PIVOT["sol"] = solve_ivp(_pivot_rhs, (0.0, 0.6), [BOX_TH0, 0.0], rtol=1e-13, atol=1e-14, method="DOP853",
+def _pivot(tilt0):
+    if tilt0 not in _PIVOT:
+        _PIVOT[tilt0] = solve_ivp(_pivot_rhs, (0.0, 0.6), [tilt0, 0.0], rtol=1e-13, atol=1e-14, method="DOP853",
                                   dense_output=True).sol
-    return _PIVOT["sol"](np.asarray(t, dtype=float))[0]
+    return _PIVOT[tilt0]
+
+
+def box_tilt(t, tilt0=BOX_TH0):
+    """θ(t), rad: the tilt of the box about its edge (0: upright), from the 1-DOF solve (DOP853, rtol 1e-13)."""
+    return _pivot(tilt0)(np.asarray(t, dtype=float))[0]
+
+
+def box_ground_force(t, tilt0=BOX_TH0):
+    """The ground's force on the box (x, z), N, while the edge holds: f = m a_cm − m g, the centre at
+    d (sin φ, cos φ) from the edge, φ = θ − α, so a_cm = d θ̈ (cos φ, −sin φ) − d θ̇² (sin φ, cos φ)."""
+    theta, omega = _pivot(tilt0)(float(t))
+    alpha = _pivot_rhs(t, [theta, omega])[1]
+    phi = theta - ALPHA
+    acc = D * alpha * np.array([np.cos(phi), -np.sin(phi)]) - D * omega * omega * np.array([np.sin(phi), np.cos(phi)])
+    return M * acc + M * np.array([0.0, G])
 
 
 def tilt(traj, body=0):

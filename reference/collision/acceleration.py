@@ -55,6 +55,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..algebra import cross
+from ..dynamics import System
 from .contact_space import tangent_basis
 
 __all__ = ["Held", "held_contact", "Geometry", "geometry", "Solution", "solve", "AccelerationContact", "choose",
@@ -407,15 +408,8 @@ class AccelerationContact:
     def explain(self):
         return "contact forces from the state at the acceleration level (held contacts in fixed modes)"
 
-    def smooth(self, model, state):
-        f, tau = np.zeros((model.n, 3)), np.zeros((model.n, 3))
-        for e in self.others:
-            fe, te = e.force_torque(model, state)
-            f, tau = f + fe, tau + te
-        return f, tau
-
     def solution(self, model, state):
-        return solve(model, state, self.held, self.modes, *self.smooth(model, state))
+        return solve(model, state, self.held, self.modes, *System(model, self.others).force_torque(state))
 
     def force_torque(self, model, state):
         s = self.solution(model, state)
@@ -431,13 +425,8 @@ def choose(model, state, held, friction, others, speed_floor, released=frozenset
     -> (modes tuple, Solution) or None where no consistent modes are found: an active set seen before (the
     rounds cycle), a solution whose rows are not met (drift or an over-constrained set: the least squares
     leave a residual), a slip, or a sticking force outside its cone."""
-    f_ext, tau_ext = np.zeros((model.n, 3)), np.zeros((model.n, 3))
-    for e in others:
-        fe, te = e.force_torque(model, state)
-        f_ext, tau_ext = f_ext + fe, tau_ext + te
+    f_ext, tau_ext = System(model, others).force_torque(state)
     K = len(held)
-    v = state.v(model)
-    w = state.omega(model)
     # round-off scales: of the forces, Σ|f_ext| (N: the weights, under gravity), and of the accelerations,
     # the largest |f_ext|/m (m/s²: |g|); a normal force above −TOL_FORCE of the one is not pulling, a gap
     # accelerating above −TOL_FORCE of the other is not closing
@@ -446,12 +435,8 @@ def choose(model, state, held, friction, others, speed_floor, released=frozenset
     # with friction every contact that carries load sticks; one that slips can only be open (a slide is left
     # to the velocity level: see the module's "What it does not do")
     base = STICK if friction > 0.0 else NORMAL
-    slipping = []
-    for c in held:
-        gk = geometry(c, state.x, state.R, v, w)
-        q1, q2 = gk.p - state.x[c.one], gk.p - state.x[c.two]
-        slip = (v[c.one] + cross(w[c.one], q1)) - (v[c.two] + cross(w[c.two], q2))
-        slipping.append(friction > 0.0 and float(np.linalg.norm(slip - gk.n * (gk.n @ slip))) > speed_floor)
+    slip = solve(model, state, held, (OFF,) * K, f_ext, tau_ext).slip  # (no rows: the geometry's slips alone)
+    slipping = (friction > 0.0) & (np.linalg.norm(slip, axis=1) > speed_floor)
     active = [c.row not in released and not slips for c, slips in zip(held, slipping)]
     seen = set()
     for _ in range(MAX_MODE_ROUNDS + 4 * K):
@@ -518,8 +503,7 @@ def first_change(effect, model, motion, system, state, end, span, touch):
 
     start, what, _ = indicators(effect, model, state, touch)
     at_end, _, _ = indicators(effect, model, end, touch)
-    crossed = [q for q in range(len(at_end)) if at_end[q] < 0.0 <= start[q] or (at_end[q] < 0.0 and start[q] < 0.0
-                                                                                 and at_end[q] < start[q])]
+    crossed = [q for q in range(len(at_end)) if at_end[q] < min(start[q], 0.0)]  # (below 0 at the start: at once)
     best = None
     for q in crossed:
         def margin(tau, q=q):

@@ -654,8 +654,7 @@ def _friction_forces(step, state, resting, u, F, h):
     step.residual(sol.residual)
     slip0 = problem.velocities(u)[:, 1:]
     speed0 = np.linalg.norm(slip0, axis=1)
-    floor = step.speed_floor if settings.on("speed_floor") else 0.0
-    v_slip = max(TOL_LEAVE * max(settings.resting_speed, floor), floor)
+    v_slip = _slip_floor(step)
     # a contact stops if it slid: in the last solve (its pair had a sliding contact), or since it landed
     # (its pair was not held). A contact that stuck in the last solve starts the next with a slip of
     # O(|ω|² r h) — the constant-force step leaves a pivot's material point off its circle — which the
@@ -696,7 +695,8 @@ def _friction_forces(step, state, resting, u, F, h):
 
 
 def _slip_floor(step):
-    """The slip speed below which a contact is still (as ``_friction_forces`` reads it), m/s."""
+    """The slip speed below which a contact is still, m/s (``_friction_forces``, and the acceleration level's
+    choice of modes): TOL_LEAVE of the resting speed, and not below the round-off floor."""
     settings = step.world.settings
     floor = step.speed_floor if settings.on("speed_floor") else 0.0
     return max(TOL_LEAVE * max(settings.resting_speed, floor), floor)
