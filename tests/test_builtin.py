@@ -13,10 +13,11 @@ from validation import builtin
 
 FREE_FLIGHT = ["damped-spin", "major-axis-spin", "spinning-projectile", "symmetric-top", "tennis-racket",
                "tumbling-projectile"]
-CONTACT = ["ball-drop", "billiard-break", "bouncing-ball-05", "bouncing-ball-09", "box-corner-drop", "box-flat-drop",
-           "box-resting", "boxes-edge-on-edge", "bullet-wall", "cradle-gaps", "cradle-touching", "elastic-ball"]
-FRICTION = ["backspin-bounce", "box-slide-stop", "box-stack", "box-tipping", "incline-slide", "incline-stick",
-            "incline-yawed", "sphere-roll"]
+CONTACT = ["ball-drop", "ball-over-edge", "billiard-break", "bouncing-ball-05", "bouncing-ball-09", "box-corner-drop",
+           "box-flat-drop", "box-resting", "boxes-edge-on-edge", "bullet-wall", "cradle-gaps", "cradle-touching",
+           "elastic-ball"]
+FRICTION = ["backspin-bounce", "box-pivot", "box-rocking", "box-slide-stop", "box-stack", "box-tipping", "incline-slide",
+            "incline-stick", "incline-yawed", "sphere-roll"]
 EXPECTED = sorted(FREE_FLIGHT + CONTACT + FRICTION)
 
 # A built-in scene must stay cheap for a fixed-step run: rk4 in numpy takes some 100 µs a step for one body.

@@ -234,3 +234,17 @@ def test_an_order_well_above_the_declared_one_says_why():
     assert sweep.order_note(_result([8e-3, 4e-3, 2e-3], 1, contact=True), "m") == ""
     assert sweep.order_note(_result([8e-3, 3.6e-3, 1.6e-3], 1), "m") == ""  # 1.16 for a declared 1
     assert sweep.order_note(_result([1e-4, 6.25e-6, 3.9e-7], 4), "m") == ""  # 4.00
+
+
+# rk4 on a pivot and on a ball over an edge at the acceleration level, fitted over 3.33, 2 and 1 ms: measured 3.97
+# (the ball) and 3.9–4.0 (the pivot); the velocity level would fit about 1 (docs/contact.md)
+TOL_ORDER_PERSISTENT = 0.3
+
+
+@pytest.mark.slow  # ~30 s: rk4 at three steps on two scenes, each run twice
+@pytest.mark.parametrize("name", ["box-pivot", "ball-over-edge"])
+def test_a_contact_sweep_at_the_acceleration_level_converges_at_rk4s_order(name):
+    result = sweep.sweep(builtin.resolve(name), engines=(), methods=("rk4",), repeats=1)
+    assert abs(result["orders"]["rk4"]["measured"] - 4.0) < TOL_ORDER_PERSISTENT
+    assert all(p["method"] != "exact" for p in result["points"])  # exact would run the velocity level
+    assert result["exact_left_out"] in sweep.format_table(result)

@@ -114,6 +114,7 @@ CLOSED_FORMS = {
     "cradle-gaps": "cradle", "cradle-touching": "cradle", "bullet-wall": "rebound",
     "box-corner-drop": "corner", "backspin-bounce": "backspin", "billiard-break": "momentum",
     "boxes-edge-on-edge": "momentum", "box-tipping": "pivot",
+    "box-pivot": "edge-pivot", "ball-over-edge": "over-edge", "box-rocking": "rocking",
 }
 
 # --- what each metric is held against ----------------------------------------------------------------------------
@@ -158,8 +159,8 @@ def conserves_energy(scene):
     """Does T + V stay constant in ``scene`` (no contact, or ε = 1 without friction or damping, or at rest)?"""
     if "damping" in scene.effects:
         return False
-    if "contact" not in scene.effects or CLOSED_FORMS.get(scene.name) == "rest":
-        return True
+    if "contact" not in scene.effects or CLOSED_FORMS.get(scene.name) in ("rest", "over-edge"):
+        return True  # over-edge: a frictionless ball slides round the edge and leaves it, no impact
     return scene.contact.restitution == 1.0 and "friction" not in scene.effects
 
 
@@ -419,10 +420,60 @@ def measure_pivot(scene, traj):
     return {f"pivot rate at {PIVOT_ANGLE:g} rad [rad/s]": float(omega[k - 1] + s * (omega[k] - omega[k - 1]))}
 
 
+PIVOT_TIME = 0.4  # s: where box-pivot's tilt is compared (58.5°; the edge lets go at 0.47 s, validation.persistent)
+
+
+def _sample_at(traj, t):
+    """The index of the output sample at time ``t`` (the output grid holds it to round-off); ValueError else."""
+    k = int(np.argmin(np.abs(np.asarray(traj.t) - t)))
+    if abs(traj.t[k] - t) > 1e-9:
+        raise ValueError(f"no output sample at t = {t:g} s")
+    return k
+
+
+def measure_edge_pivot(scene, traj):
+    """box-pivot: the box's tilt about y at PIVOT_TIME while its edge holds, and E(PIVOT_TIME) − E(0), J."""
+    from .persistent import tilt
+
+    k = _sample_at(traj, PIVOT_TIME)
+    E = mechanical_energy(scene, traj)
+    return {f"tilt at {PIVOT_TIME:g} s [rad]": float(tilt(traj)[k]),
+            f"energy change to {PIVOT_TIME:g} s [J]": float(E[k] - E[0])}
+
+
+def measure_over_edge(scene, traj):
+    """ball-over-edge: the largest distance of the ball's centre from its exact path over the output samples (the
+    circle about the edge, then the parabola: ``validation.persistent.ball_centre``), m; and E(end) − E(0), J."""
+    from .persistent import ball_centre, over_edge_of
+
+    th0, v0, r, g, edge = over_edge_of(scene)
+    exact = ball_centre(traj.t, th0, v0, r, g, edge)
+    E = mechanical_energy(scene, traj)
+    return {"centre off the exact path [m]": float(np.max(np.linalg.norm(traj.x[:, 0] - exact, axis=1))),
+            "energy change [J]": float(E[-1] - E[0])}
+
+
+def measure_rocking(scene, traj):
+    """box-rocking: the mechanical energy after impacts 1 and 2, J, each at the output sample nearest the middle
+    of the rock that follows it (between the closed-form impact times: the energy is constant there)."""
+    from .persistent import pivot_of, rocking_closed
+
+    tilt0, w, h, g, m, _ = pivot_of(scene)
+    times = rocking_closed(tilt0, w, h, g, m, impacts=3)["times"]
+    E = mechanical_energy(scene, traj)
+    out = {}
+    for k in (1, 2):
+        middle = 0.5 * (times[k - 1] + times[k])
+        i = int(np.argmin(np.abs(traj.t - middle)))
+        out[f"energy after impact {k} [J]"] = float(E[i]) if middle <= traj.t[-1] else float("nan")
+    return out
+
+
 MEASURES = {"drop": measure_drop, "corner": measure_corner, "backspin": measure_backspin,
             "momentum": measure_momentum, "pivot": measure_pivot, "incline": measure_incline, "rest": measure_rest,
             "slide-stop": measure_slide_stop, "roll": measure_roll, "cradle": measure_cradle,
-            "rebound": measure_rebound}
+            "rebound": measure_rebound, "edge-pivot": measure_edge_pivot, "over-edge": measure_over_edge,
+            "rocking": measure_rocking}
 
 
 def expected(scene, kind):
@@ -480,6 +531,20 @@ def expected(scene, kind):
         i = _moving(scene)[0]
         return {"velocity after [m/s]": -scene.contact.restitution * float(scene.bodies[i].velocity[0]),
                 "tunnelled": 0.0}
+    if kind == "edge-pivot":
+        from .persistent import box_tilt, pivot_of
+
+        tilt0, w, h, g, _, _ = pivot_of(scene)
+        return {f"tilt at {PIVOT_TIME:g} s [rad]": float(box_tilt(PIVOT_TIME, tilt0, w, h, g)),
+                f"energy change to {PIVOT_TIME:g} s [J]": 0.0}
+    if kind == "over-edge":
+        return {"centre off the exact path [m]": 0.0, "energy change [J]": 0.0}
+    if kind == "rocking":
+        from .persistent import pivot_of, rocking_closed
+
+        tilt0, w, h, g, m, _ = pivot_of(scene)
+        E = rocking_closed(tilt0, w, h, g, m, impacts=2)["energies"]
+        return {"energy after impact 1 [J]": E[0], "energy after impact 2 [J]": E[1]}
     raise ValueError(kind)
 
 

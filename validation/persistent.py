@@ -89,34 +89,54 @@ SCENES = {"box-pivot": box_scene, "ball-over-edge": ball_scene}
 # --- the box: a pendulum about its edge ---------------------------------------------------------------------
 
 
-def _pivot_rhs(t, y):
+def _pivot_rhs(t, y, w=W, h=H, g=G):
     theta, omega = y
-    return [omega, M * G * D * np.sin(theta - ALPHA) / I_EDGE]
+    d, alpha = 0.5 * np.hypot(w, h), np.arctan2(w, h)
+    return [omega, 3.0 * g * d * np.sin(theta - alpha) / (w * w + h * h)]  # m g d sin(θ − α) / I_e, I_e = m (w² + h²)/3
 
 
-_PIVOT = {}  # tilt0 -> the dense solution of the pivot
+_PIVOT = {}  # (tilt0, w, h, g) -> the dense solution of the pivot
 
 
-def _pivot(tilt0):
-    if tilt0 not in _PIVOT:
-        _PIVOT[tilt0] = solve_ivp(_pivot_rhs, (0.0, 0.6), [tilt0, 0.0], rtol=1e-13, atol=1e-14, method="DOP853",
-                                  dense_output=True).sol
-    return _PIVOT[tilt0]
+def _pivot(tilt0, w=W, h=H, g=G):
+    key = (float(tilt0), float(w), float(h), float(g))
+    if key not in _PIVOT:
+        _PIVOT[key] = solve_ivp(_pivot_rhs, (0.0, 0.6), [tilt0, 0.0], args=(w, h, g), rtol=1e-13, atol=1e-14,
+                                method="DOP853", dense_output=True).sol
+    return _PIVOT[key]
 
 
-def box_tilt(t, tilt0=BOX_TH0):
-    """θ(t), rad: the tilt of the box about its edge (0: upright), from the 1-DOF solve (DOP853, rtol 1e-13)."""
-    return _pivot(tilt0)(np.asarray(t, dtype=float))[0]
+def box_tilt(t, tilt0=BOX_TH0, w=W, h=H, g=G):
+    """θ(t), rad: the tilt of the box about its edge (0: upright), from the 1-DOF solve (DOP853, rtol 1e-13), for
+    a box of width ``w`` and height ``h`` (m) released at rest at ``tilt0`` under gravity ``g``; t ≤ 0.6 s."""
+    return _pivot(tilt0, w, h, g)(np.asarray(t, dtype=float))[0]
 
 
-def box_ground_force(t, tilt0=BOX_TH0):
+def box_ground_force(t, tilt0=BOX_TH0, w=W, h=H, g=G, m=M):
     """The ground's force on the box (x, z), N, while the edge holds: f = m a_cm − m g, the centre at
     d (sin φ, cos φ) from the edge, φ = θ − α, so a_cm = d θ̈ (cos φ, −sin φ) − d θ̇² (sin φ, cos φ)."""
-    theta, omega = _pivot(tilt0)(float(t))
-    alpha = _pivot_rhs(t, [theta, omega])[1]
-    phi = theta - ALPHA
-    acc = D * alpha * np.array([np.cos(phi), -np.sin(phi)]) - D * omega * omega * np.array([np.sin(phi), np.cos(phi)])
-    return M * acc + M * np.array([0.0, G])
+    theta, omega = _pivot(tilt0, w, h, g)(float(t))
+    alpha = _pivot_rhs(t, [theta, omega], w, h, g)[1]
+    d, phi = 0.5 * np.hypot(w, h), theta - np.arctan2(w, h)
+    acc = d * alpha * np.array([np.cos(phi), -np.sin(phi)]) - d * omega * omega * np.array([np.sin(phi), np.cos(phi)])
+    return m * acc + m * np.array([0.0, g])
+
+
+def slip_time(tilt0=BOX_TH0, w=W, h=H, g=G, mu=MU):
+    """When the edge lets go: the first t where |f_t| = μ f_n on the pivot's ground force (Brent, to 1e-14 s),
+    searched on a 1 ms grid up to 0.6 s; None if friction holds that long."""
+    from scipy.optimize import brentq
+
+    def margin(t):
+        fx, fz = box_ground_force(t, tilt0, w, h, g)
+        return mu * fz - abs(fx)
+
+    grid = np.arange(0.0, 0.6, 1e-3)
+    vals = np.array([margin(t) for t in grid])
+    k = np.flatnonzero(vals < 0.0)
+    if k.size == 0:
+        return None
+    return float(brentq(margin, grid[k[0] - 1], grid[k[0]], xtol=1e-14, rtol=4 * np.finfo(float).eps))
 
 
 def tilt(traj, body=0):
@@ -125,42 +145,120 @@ def tilt(traj, body=0):
     return np.arctan2(R[:, 0, 2], R[:, 2, 2])
 
 
+def pivot_of(scene):
+    """(tilt0, w, h, g, m, μ) of a scene whose first body is a box released at rest tilted about y on its bottom
+    edge, on the horizontal plane z = 0 (``box_scene``, the built-ins box-pivot and box-rocking); ValueError else."""
+    from reference.algebra import quat_wxyz_to_matrix
+
+    box = scene.bodies[0]
+    if box.shape != "box" or np.any(box.velocity) or np.any(box.angular_velocity):
+        raise ValueError(f"{scene.name}: the first body is not a box released at rest")
+    R = quat_wxyz_to_matrix(box.orientation)
+    tilt0 = float(np.arctan2(R[0, 2], R[2, 2]))
+    w, h = float(box.size[0]), float(box.size[2])
+    edge = np.asarray(box.position) + R @ np.array([np.sign(tilt0) * w / 2, 0.0, -h / 2])
+    g = -float(scene.gravity[2])
+    if not (np.allclose(R[1], [0, 1, 0], atol=1e-12) and abs(edge[2]) < 1e-12 and np.allclose(scene.gravity[:2], 0)):
+        raise ValueError(f"{scene.name}: the box is not tilted about y with its bottom edge on z = 0")
+    return tilt0, w, h, g, float(box.mass), float(scene.contact.friction)
+
+
+# --- the rocking box: pivots joined by plastic impacts (Housner 1963) --------------------------------------
+
+
+def rocking_ratio(w=W, h=H):
+    """r = ω⁺/ω⁻ = 1 − (3/2) sin²α, sin α = w / √(w² + h²): a box rocking about one bottom edge lands on the other
+    with ε = 0 and pivots on about it, the first edge lifting off. The impulse acts at the new edge only, so the
+    angular momentum about it is kept: I_e ω⁺ = I_e ω⁻ − m d² ω⁻ (1 − cos 2α), I_e = (4/3) m d², d the half
+    diagonal (Housner, "The behavior of inverted pendulum structures during earthquakes", 1963)."""
+    return 1.0 - 1.5 * w * w / (w * w + h * h)
+
+
+def _fall_time(amplitude, w, h, g):
+    """T(θa): the time to pivot from rest at tilt θa (0 < θa < α) down to θ = 0, where the other edge lands
+    (DOP853 at rtol 1e-13 on the pendulum about the edge, stopped at θ = 0)."""
+    def upright(t, y, *args):
+        return y[0]
+    upright.terminal, upright.direction = True, -1
+    sol = solve_ivp(_pivot_rhs, (0.0, 10.0), [amplitude, 0.0], args=(w, h, g), rtol=1e-13, atol=1e-14,
+                    method="DOP853", events=upright)
+    return float(sol.t_events[0][0])
+
+
+def rocking_closed(tilt0=BOX_TH0, w=W, h=H, g=G, m=M, impacts=2):
+    """The box released at rest at tilt ``tilt0`` (< α) rocking on rough ground with ε = 0: the impact times
+    t_1 = T(θ0), t_{k+1} = t_k + 2 T(θ_k), and the mechanical energy after impact k (zero of potential at
+    z = 0), E_k = m g h/2 + r^(2k) (E_0 − m g h/2): each impact keeps r² of the energy above the rest, and
+    the amplitude θ_k after it has m g d (cos(α − θ_k) − cos α) = r^(2k) (E_0 − m g h/2).
+    -> {"times": [t_1..], "energies": [E_1..], "ratio": r}."""
+    d, alpha = 0.5 * np.hypot(w, h), np.arctan2(w, h)
+    r = rocking_ratio(w, h)
+    above = m * g * d * (np.cos(alpha - tilt0) - np.cos(alpha))  # E_0 − m g h/2: the energy above the rest
+    times, energies, t, amplitude = [], [], 0.0, tilt0
+    for k in range(1, impacts + 1):
+        t += _fall_time(amplitude, w, h, g) * (1.0 if k == 1 else 2.0)
+        times.append(t)
+        left = r ** (2 * k) * above
+        energies.append(float(m * g * h / 2 + left))
+        amplitude = alpha - np.arccos(np.cos(alpha) + left / (m * g * d))
+    return {"times": times, "energies": energies, "ratio": r}
+
+
 # --- the ball: the circle about the edge, then the parabola -----------------------------------------------
 
 
-def ball_speed(theta):
+def ball_speed(theta, th0=BALL_TH0, v0=V0, r=R_BALL, g=G):
     """v(θ), m/s, on the circle: energy, v² = v0² + 2 g r (cos θ0 − cos θ)."""
-    return np.sqrt(V0 ** 2 + 2.0 * G * R_BALL * (np.cos(BALL_TH0) - np.cos(theta)))
+    return np.sqrt(v0 ** 2 + 2.0 * g * r * (np.cos(th0) - np.cos(theta)))
 
 
-def ball_leave():
+def ball_leave(th0=BALL_TH0, v0=V0, r=R_BALL, g=G):
     """(θ*, t*): where the normal force m g cos θ − m v²/r vanishes, and when (the quadrature of r dθ / v)."""
-    th = np.arccos((V0 ** 2 / (G * R_BALL) + 2.0 * np.cos(BALL_TH0)) / 3.0)
-    t = quad(lambda a: R_BALL / ball_speed(a), BALL_TH0, th, epsabs=0.0, epsrel=1e-13, limit=200)[0]
+    th = np.arccos((v0 ** 2 / (g * r) + 2.0 * np.cos(th0)) / 3.0)
+    t = quad(lambda a: r / ball_speed(a, th0, v0, r, g), th0, th, epsabs=0.0, epsrel=1e-13, limit=200)[0]
     return th, t
 
 
-def _on_circle(theta):
-    return EDGE + R_BALL * np.array([np.sin(theta), 0.0, np.cos(theta)])
+def _on_circle(theta, edge, r):
+    return edge + r * np.array([np.sin(theta), 0.0, np.cos(theta)])
 
 
-def ball_centre(t):
+def ball_centre(t, th0=BALL_TH0, v0=V0, r=R_BALL, g=G, edge=EDGE):
     """The exact centre at times ``t`` (s), (len(t), 3): on the circle (θ̇ = v(θ)/r, DOP853 at rtol 1e-13) up
     to t*, then the parabola p* + v* s − ½ g s² ẑ, s = t − t*, from the point and velocity where it leaves."""
     t = np.atleast_1d(np.asarray(t, dtype=float))
-    th_leave, t_leave = ball_leave()
+    edge = np.asarray(edge, dtype=float)
+    th_leave, t_leave = ball_leave(th0, v0, r, g)
     out = np.empty((len(t), 3))
     early = t <= t_leave
     if early.any():
-        sol = solve_ivp(lambda s, y: [ball_speed(y[0]) / R_BALL], (0.0, t_leave), [BALL_TH0], rtol=1e-13,
+        sol = solve_ivp(lambda s, y: [ball_speed(y[0], th0, v0, r, g) / r], (0.0, t_leave), [th0], rtol=1e-13,
                         atol=1e-15, method="DOP853", dense_output=True).sol
         for k in np.flatnonzero(early):
-            out[k] = _on_circle(sol(t[k])[0])
-    p = _on_circle(th_leave)
-    v = ball_speed(th_leave) * np.array([np.cos(th_leave), 0.0, -np.sin(th_leave)])
+            out[k] = _on_circle(sol(t[k])[0], edge, r)
+    p = _on_circle(th_leave, edge, r)
+    v = ball_speed(th_leave, th0, v0, r, g) * np.array([np.cos(th_leave), 0.0, -np.sin(th_leave)])
     s = t[~early] - t_leave
-    out[~early] = p + v * s[:, None] - 0.5 * G * (s * s)[:, None] * np.array([0.0, 0.0, 1.0])
+    out[~early] = p + v * s[:, None] - 0.5 * g * (s * s)[:, None] * np.array([0.0, 0.0, 1.0])
     return out
+
+
+def over_edge_of(scene):
+    """(θ0, v0, r, g, edge) of a scene whose first body is a ball on the top +x edge of the static box that is
+    its second body, moving along the circle about that edge in the x–z plane (``ball_scene``, the built-in
+    ball-over-edge); ValueError else."""
+    ball, block = scene.bodies[0], scene.bodies[1]
+    if ball.shape != "sphere" or block.shape != "box" or not block.static:
+        raise ValueError(f"{scene.name}: not a ball (first body) on the edge of a static box (second body)")
+    edge = np.asarray(block.position, dtype=float) + 0.5 * np.array([block.size[0], 0.0, block.size[2]])
+    edge[1] = float(ball.position[1])
+    rel, v = np.asarray(ball.position) - edge, np.asarray(ball.velocity, dtype=float)
+    r = float(ball.radius)
+    if not (abs(np.linalg.norm(rel) - r) < 1e-12 * max(r, 1.0) and abs(rel @ v) < 1e-12 and abs(v[1]) < 1e-15
+            and np.allclose(scene.gravity[:2], 0) and not np.any(ball.angular_velocity)):
+        raise ValueError(f"{scene.name}: the ball is not on the block's edge moving along the circle about it")
+    th0 = float(np.arctan2(rel[0], rel[2]))
+    return th0, float(np.linalg.norm(v)), r, -float(scene.gravity[2]), edge
 
 
 # --- a run against the answer -----------------------------------------------------------------------------

@@ -73,6 +73,8 @@ ORDER_SLACK = 0.25
 # Euler on the stable spin fits 1.38 against the steps taken (the committed report's errors): a fit of the declared
 # order, left without a comment; the racket's rk4 fits 5.0 there (near the separatrix), which gets one.
 ORDER_ABOVE = 0.5
+EXACT_LEFT_OUT = ("exact is left out: the scene holds persistent contact at the acceleration level, and exact would run it "
+                  "at the velocity level (a pivot or an edge has no closed-form motion between events)")
 EXACT_FLOOR_FACTOR = 10.0  # an error within this factor of exact's own (against the referee) is at its floor
 
 
@@ -293,7 +295,11 @@ def sweep(scene, engines=("mujoco", "pybullet"), factors=None, rtols=None, repea
     result["tuning"] = {c.label: c.tuning for c, _, _ in configurations}
     if any(c.engine == "mujoco" for c, _, _ in configurations) and "contact" in scene.effects:
         result["contact_time"] = held_contact_time(scene)  # s, every tuned MuJoCo point's (out of the box: solref)
-    if "contact" in scene.effects:
+    if "contact" in scene.effects and getattr(scene.contact, "persistent", "velocity") == "acceleration":
+        # exact runs persistent contact at the velocity level (a pivot or an edge has no closed-form motion
+        # between events): its point would be another formulation's error, not the exact flow's
+        result["exact_left_out"] = EXACT_LEFT_OUT
+    elif "contact" in scene.effects:
         say(f"{scene.name}: exact")
         try:
             point("exact", "reference", lambda: rb.simulate(scene, integrator="exact"))
@@ -482,6 +488,8 @@ def format_table(result):
                          + (f"{err:>14.3e}" if err is not None and err == err else f"{'not seen':>14}")
                          + f"  {spread(p)}")
         lines += _held_lines(result)
+        if result.get("exact_left_out"):
+            lines.append(result["exact_left_out"])
         lines.append("orders (slope of log error over log dt, dt the step each run took, where the error is not "
                      "round-off):")
         for name, o in result["orders"].items():

@@ -51,6 +51,12 @@ LOOK_FOR = {
     "box-stack": "the top box's drift (log axis): the reference at round-off, which engines creep and which collapse "
                  "the stack (energy lost)",
     "box-tipping": "the height of the box while it pivots over its edge and falls, and the energy never rising",
+    "box-pivot": "the height of the box while it pivots about its edge (the energy flat until the edge lets go at "
+                 "the slip), then the slide, the landing on its side, and the energy never rising",
+    "ball-over-edge": "the energy staying flat (no friction, no impact) while the ball slides round the edge and "
+                      "flies off: any drift is the contact model's",
+    "box-rocking": "the energy flat between landings and falling by the same fraction r² of what is above the rest "
+                   "at each, never rising; the engines' soft or velocity-level contact rocking with other losses",
     "boxes-edge-on-edge": "the upper box's height and |ω| across the edge–edge impact (|ω| jumps at the impact "
                           "instant) and the energy lost in it (ε = {eps:g}: (1 − ε²) of the normal part)",
     "bullet-wall": "the speed at the impact (the grey tick): a configuration whose speed never changes let the ball "
@@ -119,6 +125,19 @@ WHY_CLOSED_FORM = {
                    "centre's distance from the edge, φ₀ its angle from the vertical at rest, J_e the box's moment of "
                    "inertia about the edge (`closed_forms.pivot_closed`), taken at θ = {pivot_angle:g} rad, while it "
                    "still pivots",
+    "box-pivot": "while friction holds the edge the box is a pendulum about it and the edge's force does no work: "
+                 "I_e θ̈ = m g d sin(θ − α), I_e = m (w² + h²)/3 its moment about the edge, d = ½ √(w² + h²), "
+                 "α = atan(w/h), solved independently to rtol 1e-13 (`persistent.box_tilt`) and taken at "
+                 "{pivot_time:g} s, before the edge lets go; and the energy is conserved until then",
+    "ball-over-edge": "on the circle about the edge the frictionless ball keeps its energy, "
+                      "v² = v₀² + 2 g r (cos θ₀ − cos θ), and its normal force m g cos θ − m v²/r vanishes at "
+                      "cos θ* = (v₀²/(g r) + 2 cos θ₀)/3; from there it flies on the parabola from that point and "
+                      "velocity (`persistent.ball_centre`): the largest distance from that path is the error, and "
+                      "with no friction and no impact the energy cannot change",
+    "box-rocking": "between landings the box is a pendulum about one bottom edge (energy conserved); each landing "
+                   "is a plastic impact at the new edge only, which keeps the angular momentum about it, so "
+                   "ω⁺ = r ω⁻, r = 1 − (3/2) sin²α, and the energy above the rest falls by r² per landing "
+                   "(Housner 1963; `persistent.rocking_closed`, the landing times from independent 1-DOF solves)",
     "incline-slide": "on a plane tilted by θ = {theta:g}° the box slides (tan θ > μ = {mu:g}) under gravity's "
                      "m g sin θ down the slope and kinetic friction μ m g cos θ against it: "
                      "a = g (sin θ − μ cos θ) (`closed_forms.incline_acceleration`)",
@@ -152,13 +171,13 @@ WHY_CLOSED_FORM = {
 
 def scene_facts(scene):
     """The scene's own numbers a LOOK_FOR or WHY_CLOSED_FORM entry quotes ({eps}, {eps2}; {mu} with friction;
-    {theta} on a tilted plane; {pivot_angle}; for a drop {h0}, {offset}, {apex_centre}, {t_inf}), computed from
+    {theta} on a tilted plane; {pivot_angle}, {pivot_time}; for a drop {h0}, {offset}, {apex_centre}, {t_inf}), computed from
     the scene, never typed in: ε, ε², μ, the plane's tilt θ (degrees), the angle box-tipping's rate is taken at
     (``compare.PIVOT_ANGLE``, rad), the bottom's drop height h₀ and its depth below the centre (m), the centre's
     apex at ε = 1 (plane + offset + h₀, m) and the time the bounces accumulate, t∞ = t₁(1 + ε)/(1 − ε) with
     t₁ = √(2h₀/g) (s)."""
     facts = {"eps": float(scene.contact.restitution), "eps2": float(scene.contact.restitution) ** 2,
-             "pivot_angle": compare.PIVOT_ANGLE}
+             "pivot_angle": compare.PIVOT_ANGLE, "pivot_time": compare.PIVOT_TIME}
     if scene.contact.friction is not None:
         facts["mu"] = float(scene.contact.friction)
     plane = next((b for b in scene.bodies if b.shape == "plane"), None)

@@ -1,0 +1,192 @@
+"""The built-in scenes of persistent contact at the acceleration level (box-pivot, ball-over-edge, box-rocking)
+against answers found without the simulator (``validation.persistent``).
+
+The fast tests check that each scene is the one its answer is for and that the answers hold what the
+mechanics says of them (the rocking ratio from the impulse written out with vectors, not from its formula);
+the slow ones run each scene as a user gets it (``rigid simulate NAME``: rk4, dt = 1e-3) and hold it to the
+answer at the tolerances of issue 21's Done-when.
+"""
+
+import numpy as np
+import pytest
+
+import reference as rb
+from reference.collision.world import TOL_TOUCH
+from validation import builtin, compare, persistent
+
+# rad, m, relative: issue 21's bounds for rk4 at dt = 1e-3 (measured: tilt 4.7e-12 rad, the ball's path 5.6e-11 m,
+# the energies 6e-13 and 5e-11 relative)
+TOL_TILT = 1e-8
+TOL_PATH = 1e-8
+TOL_ENERGY = 1e-9
+# relative: the lift-off and the slip are located by Brent on the force's indicator to round-off of the step's
+# motion (measured 2e-12 s on the slip, 9e-11 relative on the lift-off)
+TOL_EVENT = 1e-9
+# A landing is located inside the touching band (world.TOL_TOUCH × the sizes, δ = 3.5e-10 m for this box on a plane):
+# at 0.27 m/s the impact comes δ/v ≈ 1.3e-9 s after the closed form's instant, and the held edge stays that deep until
+# the lift-out moves it out (positions only), which raises the potential energy by at most m|g|δ (3.4e-9 J) per
+# landing: the energies after landing k are held to k m|g|δ, the largest rise between samples to m|g|δ.
+LANDING_SPEED_FLOOR = 0.2  # m/s: the rocking box lands at 0.27 and 0.23 m/s, above this
+ROUNDOFF = 1e-12  # the closed forms' own arithmetic (a few float operations on the scene's numbers)
+
+
+def _touch_depth(scene):
+    box = scene.bodies[0]
+    return TOL_TOUCH * 0.5 * float(np.linalg.norm(box.size))  # the plane's own size counts 0
+
+
+def _same_scene(name, made):
+    a, b = builtin.resolve(name).to_dict(), made.to_dict()
+    for key in ("name", "description", "duration"):
+        a.pop(key), b.pop(key)
+    assert a == b
+
+
+# --- fast: the scenes are those of the answers, and the answers are right --------------------------------------
+
+
+def test_box_pivot_is_validation_persistents_box():
+    _same_scene("box-pivot", persistent.box_scene("acceleration"))
+    tilt0, w, h, g, m, mu = persistent.pivot_of(builtin.resolve("box-pivot"))
+    assert abs(tilt0 - persistent.BOX_TH0) < ROUNDOFF and (w, h, g, m, mu) == (0.2, 0.6, 9.81, 1.0, 1.0)
+
+
+def test_box_rocking_is_the_box_released_at_ten_degrees():
+    _same_scene("box-rocking", persistent.box_scene("acceleration", tilt0=np.radians(10.0)))
+    tilt0, w, h, *_ = persistent.pivot_of(builtin.resolve("box-rocking"))
+    assert abs(tilt0 - np.radians(10.0)) < ROUNDOFF and tilt0 < np.arctan2(w, h)  # its centre is over its base
+
+
+def test_ball_over_edge_is_validation_persistents_ball():
+    _same_scene("ball-over-edge", persistent.ball_scene("acceleration"))
+    th0, v0, r, g, edge = persistent.over_edge_of(builtin.resolve("ball-over-edge"))
+    assert abs(th0 - persistent.BALL_TH0) < ROUNDOFF and abs(v0 - persistent.V0) < ROUNDOFF
+    np.testing.assert_allclose(edge, persistent.EDGE, atol=ROUNDOFF)
+
+
+def test_the_rocking_ratio_is_the_impulse_at_the_new_edge():
+    """ω⁺/ω⁻ from the impulse written out: the box flat, turning at ω⁻ about the edge O = (+w/2, −h/2) (relative
+    to the centre, x–z plane), lands on O' = (−w/2, −h/2); an impulse P at O' alone (plastic: O' stops; the box
+    turns about O' after it). Solve m Δv = P, J Δω = r' × P with v⁺(O') = 0 for P (3 unknowns in the plane), then
+    ω⁺. Against 1 − (3/2) sin²α."""
+    w, h, m = 0.2, 0.6, 1.0
+    J = m * (w * w + h * h) / 12.0  # about y, through the centre
+    omega = -1.0  # about y; the top moves toward −x: the box falls back about O onto O'
+    O, O2 = np.array([w / 2, -h / 2]), np.array([-w / 2, -h / 2])
+
+    def velocity(v, om, r):  # v + ω ŷ × r in the x–z plane: ŷ × (x, z) = (z, −x)
+        return v + om * np.array([r[1], -r[0]])
+
+    v = -velocity(np.zeros(2), omega, O)  # the centre's velocity so that O is at rest
+    # unknowns P = (Px, Pz): v⁺ = v + P/m, ω⁺ = ω + (r' × P)_y / J with (r × P)_y = r_z P_x − r_x P_z
+    A = np.array([[1.0 / m + O2[1] * O2[1] / J, -O2[1] * O2[0] / J],
+                  [-O2[0] * O2[1] / J, 1.0 / m + O2[0] * O2[0] / J]])
+    P = np.linalg.solve(A, -velocity(v, omega, O2))
+    omega_after = omega + (O2[1] * P[0] - O2[0] * P[1]) / J
+    assert omega_after / omega == pytest.approx(persistent.rocking_ratio(w, h), abs=ROUNDOFF)
+    assert P[1] > 0.0  # the ground pushes up: a real impulse, not a pull
+
+
+def test_the_rocking_closed_form_adds_up():
+    """The energies fall by r² of what is above the rest; the later landings come after twice the fall from the
+    amplitude (the rise and the fall are mirror images)."""
+    c = persistent.rocking_closed(np.radians(10.0), impacts=3)
+    rest = persistent.M * persistent.G * persistent.H / 2
+    above0 = persistent.M * persistent.G * persistent.D * (np.cos(persistent.ALPHA - np.radians(10.0))
+                                                           - np.cos(persistent.ALPHA))
+    for k, E in enumerate(c["energies"], start=1):
+        assert E - rest == pytest.approx(c["ratio"] ** (2 * k) * above0, rel=1e-12)
+    gaps = np.diff(c["times"])
+    assert np.all(gaps < 2 * c["times"][0]) and np.all(np.diff(gaps) < 0)  # lower amplitudes rock faster
+
+
+def test_the_slip_time_is_where_the_ground_force_leaves_the_cone():
+    t = persistent.slip_time()
+    for s, inside in ((t - 1e-6, True), (t + 1e-6, False)):
+        fx, fz = persistent.box_ground_force(s)
+        assert (abs(fx) < persistent.MU * fz) == inside
+    assert persistent.slip_time(mu=100.0) is None or persistent.slip_time(mu=100.0) > t
+
+
+# --- slow: each scene as a user runs it, against its answer -------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def runs():
+    out = {}
+    for name in ("box-pivot", "ball-over-edge", "box-rocking"):
+        scene = builtin.resolve(name)
+        out[name] = (scene, rb.simulate(scene))
+    return out
+
+
+def _rock_sensitivity(above, w=persistent.W, h=persistent.H, g=persistent.G, m=persistent.M):
+    """|dlnT/dlnE| of the fall time T from the amplitude whose energy above the rest is ``above`` (J): the
+    pendulum's own, by central differences of ``persistent._fall_time`` (an independent 1-DOF solve) at ±1e-4."""
+    d, alpha = 0.5 * np.hypot(w, h), np.arctan2(w, h)
+
+    def fall(E):
+        return persistent._fall_time(alpha - np.arccos(np.cos(alpha) + E / (m * g * d)), w, h, g)
+
+    step = 1e-4
+    return abs(np.log(fall(above * (1 + step)) / fall(above * (1 - step)))) / (2 * step)
+
+
+def _energy(scene, traj):
+    return compare.mechanical_energy(scene, traj)
+
+
+@pytest.mark.slow  # 18 s: the three scenes
+def test_box_pivot_follows_the_pendulum_until_the_slip_and_never_gains_energy(runs):
+    scene, traj = runs["box-pivot"]
+    slips = [e.time for e in traj.events if e.classification == "slip"]
+    assert len(slips) == 1 and abs(slips[0] - persistent.slip_time()) <= TOL_EVENT * slips[0]
+    held = traj.t <= slips[0]
+    tilt = persistent.tilt(traj)
+    assert np.max(np.abs(tilt[held] - persistent.box_tilt(traj.t[held]))) <= TOL_TILT
+    E = _energy(scene, traj)
+    assert np.max(np.abs(E[held] - E[0])) <= TOL_ENERGY * E[0]
+    assert np.max(np.diff(E)) <= TOL_ENERGY * E[0]  # the slide and the landing only take energy away
+    kind = compare.CLOSED_FORMS["box-pivot"]
+    m, e = compare.MEASURES[kind](scene, traj), compare.expected(scene, kind)
+    assert abs(m["tilt at 0.4 s [rad]"] - e["tilt at 0.4 s [rad]"]) <= TOL_TILT
+    assert np.isclose(tilt[-1], np.pi / 2, atol=1e-6)  # it ends on its side
+
+
+@pytest.mark.slow
+def test_ball_over_edge_leaves_at_the_closed_form_and_follows_the_parabola(runs):
+    scene, traj = runs["ball-over-edge"]
+    leaves = [e.time for e in traj.events if e.classification == "lift-off"]
+    _, t_leave = persistent.ball_leave()
+    assert len(leaves) == 1 and abs(leaves[0] - t_leave) <= TOL_EVENT * t_leave
+    assert np.max(np.linalg.norm(traj.x[:, 0] - persistent.ball_centre(traj.t), axis=1)) <= TOL_PATH
+    E = _energy(scene, traj)
+    assert np.max(np.abs(E - E[0])) <= TOL_ENERGY * E[0]
+    assert not [e for e in traj.events if e.classification == "colliding"]  # no impact anywhere
+
+
+@pytest.mark.slow
+def test_box_rocking_loses_the_closed_forms_energy_at_each_landing_and_never_gains(runs):
+    scene, traj = runs["box-rocking"]
+    closed = persistent.rocking_closed(np.radians(10.0), impacts=3)
+    landings = sorted({round(e.time, 12) for e in traj.events if e.classification == "colliding"})
+    assert len(landings) == 2  # 0.29 and 0.71 s; the third (1.02 s) is after the run's 1.0 s
+    delta = _touch_depth(scene)
+    weight = float(scene.bodies[0].mass) * 9.81
+    rest = weight * float(scene.bodies[0].size[2]) / 2
+    # landing 1: late by the band's δ/v; landing k > 1 also by the rock before it, lengthened by the energy the
+    # lift-out gave it: relative (k − 1) m|g|δ / (E − rest), times the rock's sensitivity dlnT/dlnE (measured below)
+    sensitivity = _rock_sensitivity(closed["energies"][0] - rest)
+    assert 0.0 < sensitivity < 1.0
+    for k, (t, t_closed) in enumerate(zip(landings, closed["times"]), start=1):
+        late = delta / LANDING_SPEED_FLOOR
+        if k > 1:
+            rock = closed["times"][k - 1] - closed["times"][k - 2]
+            late += rock * sensitivity * (k - 1) * weight * delta / (closed["energies"][k - 2] - rest)
+        assert 0.0 <= t - t_closed <= late, k
+    kind = compare.CLOSED_FORMS["box-rocking"]
+    m, e = compare.MEASURES[kind](scene, traj), compare.expected(scene, kind)
+    for k in (1, 2):
+        key = f"energy after impact {k} [J]"
+        assert abs(m[key] - e[key]) <= k * weight * delta
+    assert np.max(np.diff(_energy(scene, traj))) <= weight * delta
