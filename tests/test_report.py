@@ -109,7 +109,7 @@ def test_every_section_is_a_module_with_its_key():
         module = importlib.import_module(fn.__module__)
         assert module.KEY == key and module.section is fn
     assert list(report.SECTIONS) == ["free-flight", "engines", "derivations", "collisions", "friction",
-                                     "engine-contact", "work-precision", "stability"]
+                                     "persistent", "engine-contact", "work-precision", "stability"]
 
 
 # --- collisions: the closed forms the section compares with --------------------------------------------------

@@ -16,6 +16,7 @@ report is never half written.
     derivations.py    the sympy checks and the slides' errata
     collisions.py     bounces, resting, impacts and the conserved quantities against closed forms
     friction.py       Coulomb friction: inclines, isotropy, rolling, stopping, backspin, stacking, tipping
+    persistent.py     persistent contact at the velocity and the acceleration level beside the engines: pivot, ball
     engine_contact.py the contact scenes in MuJoCo and pybullet against closed forms, what each gets wrong
     work_precision.py what accuracy costs in time: sweeps, the accuracy race, cost beside mj_step, each effect
     stability.py      the hard cases: criterion, our figure, the engines' beside, methods known to fail
@@ -41,7 +42,7 @@ from reference.trajectory import jsonable  # noqa: E402
 
 from ..errors import UserError  # noqa: E402
 from . import (collisions, derivations, engine_contact, engines, free_flight, friction, gallery,  # noqa: E402
-               stability, work_precision)
+               persistent, stability, work_precision)
 
 __all__ = ["Figure", "Section", "SECTIONS", "PAGES", "write_report", "versions", "provenance", "default_folder"]
 
@@ -52,6 +53,7 @@ SECTIONS = {
     derivations.KEY: derivations.section,
     collisions.KEY: collisions.section,
     friction.KEY: friction.section,
+    persistent.KEY: persistent.section,
     engine_contact.KEY: engine_contact.section,
     work_precision.KEY: work_precision.section,
     stability.KEY: stability.section,
