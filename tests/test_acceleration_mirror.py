@@ -9,11 +9,13 @@ under it), so any asymmetry a stage brings in shows at once.
 """
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from reference.scene import scene_from_dict
 from reference.simulate import simulate
+from validation import builtin
 
 TOL_MIRROR = 1e-9
 M = np.diag([1.0, -1.0, 1.0])
@@ -58,3 +60,27 @@ def test_a_tumbling_box_and_its_mirror_image(size, axis, angle, w, mu):
     a, b = simulate(scene, "rk4"), simulate(mirror, "rk4")
     assert np.max(np.abs(np.einsum("ij,tnj->tni", M, a.x) - b.x)) <= TOL_MIRROR
     assert np.max(np.abs(M @ a.R[:, 0] @ M - b.R[:, 0])) <= TOL_MIRROR / max(size)
+
+
+# --- the order of the bodies -------------------------------------------------------------------------------
+
+TOL_PERMUTED = 1e-12  # m, N s: test_collision's bound for the velocity level's permutation property
+
+
+@pytest.mark.slow  # ~12 s: billiard-break's rack and break at the acceleration level, in two orders
+def test_permuting_the_bodies_permutes_the_result_at_the_acceleration_level():
+    """billiard-break at the acceleration level, its bodies in two orders, to just after the break (0.0886 s). The
+    rack's balls touch with no load between them (the table carries their weight): their normal forces are
+    round-off about 0, which once crossed 0 as lift-off events — 16 of them before the cue ball arrived, in one
+    order and none in the other, and 12× the time. A force within round-off of zero at the start of a sub-step
+    now lifts off only when it would pull beyond it (``first_change``)."""
+    d = builtin.resolve("billiard-break").to_dict()
+    d["contact"]["persistent"], d["duration"] = "acceleration", 0.1
+    scene = scene_from_dict(d)
+    perm = np.random.default_rng(3).permutation(len(scene.bodies))
+    other = scene.replace(bodies=tuple(scene.bodies[k] for k in perm))
+    a, b = simulate(scene, integrator="rk4"), simulate(other, integrator="rk4")
+    np.testing.assert_allclose(b.x, a.x[:, perm], atol=TOL_PERMUTED)
+    np.testing.assert_allclose(b.p, a.p[:, perm], atol=TOL_PERMUTED)
+    assert len(a.events) == len(b.events)
+    assert not [e for e in a.events + b.events if e.classification == "lift-off"]  # none in 0.1 s: the rack rests

@@ -465,6 +465,8 @@ def choose(model, state, held, friction, others, speed_floor, released=frozenset
     return None
 
 
+BRENT_ITERATIONS = 200  # first_change's root search: enough to halve a 1 s span to 1e-60 s, far past any step's
+# round-off (Brent's bisection steps guarantee its bracket halves at least every few iterations)
 # what a force event is called in ``Trajectory.events`` (classification), by indicator
 LIFT_OFF, SLIP, FEATURE, CLOSE = "lift-off", "slip", "feature", "close"
 FORCE_EVENTS = (LIFT_OFF, SLIP, FEATURE)  # the events this stage adds to ``Trajectory.events`` (impulse 0)
@@ -502,14 +504,26 @@ def first_change(effect, model, motion, system, state, end, span, touch):
     from scipy.optimize import brentq
 
     start, what, _ = indicators(effect, model, state, touch)
-    at_end, _, _ = indicators(effect, model, end, touch)
+    # a normal force within round-off of 0 at the start carries no load (choose's scale: TOL_FORCE of the
+    # weights): it lifts off when it would pull beyond that, not each time round-off crosses 0 (a rack of
+    # touching balls at rest: lift-offs by round-off, and which ones depends on the order of the bodies)
+    f_ext, _ = System(model, effect.others).force_torque(state)
+    slack = TOL_FORCE * float(np.sum(np.linalg.norm(f_ext, axis=1)))
+    shift = np.array([slack if kind == LIFT_OFF and abs(start[q]) <= slack else 0.0
+                      for q, (_, kind) in enumerate(what)])
+    start = start + shift
+    at_end = indicators(effect, model, end, touch)[0] + shift
     crossed = [q for q in range(len(at_end)) if at_end[q] < min(start[q], 0.0)]  # (below 0 at the start: at once)
     best = None
     for q in crossed:
         def margin(tau, q=q):
-            return indicators(effect, model, motion(system, state, tau) if tau > 0.0 else state, touch)[0][q]
+            at = motion(system, state, tau) if tau > 0.0 else state
+            return indicators(effect, model, at, touch)[0][q] + shift[q]
         lo = margin(0.0)
-        tau = 0.0 if lo < 0.0 else brentq(margin, 0.0, span, xtol=1e-300, rtol=4 * np.finfo(float).eps)
+        # to round-off; a crossing within ~1e-30 s of the start (a margin at 0 to round-off when the sub-step
+        # begins) takes Brent more than its iterations at this xtol: its last bracket end, which has crossed
+        tau = 0.0 if lo < 0.0 else brentq(margin, 0.0, span, xtol=1e-300, rtol=4 * np.finfo(float).eps,
+                                          maxiter=BRENT_ITERATIONS, full_output=True, disp=False)[0]
         if best is None or tau < best[0]:
             best = (tau, what[q][0], what[q][1])
     if best is None:
