@@ -16,6 +16,9 @@ KEYS = {"scene", "method", "engine", "persistent", "status", "message", "duratio
         "energy_error", "engine_steps_wall"}
 
 
+ERROR_OF = {"box-pivot": "tilt [rad]", "ball-over-edge": "centre [m]", "box-rocking": "energy after landing 1 [J]"}
+
+
 @pytest.fixture(scope="module")
 def rows():
     return bench.persistent_costs(repeats=1, duration=0.05)
@@ -29,15 +32,18 @@ def test_rows_have_every_figure_for_both_levels_on_both_scenes(rows):
         if r["status"] == "done":
             assert r["runs"] == 1 and 0 < r["wall"] <= r["wall_max"]
             assert r["seconds_per_simulated_second"] == pytest.approx(r["wall"] / r["duration"])
-            assert math.isfinite(r["error"]) and math.isfinite(r["energy_error"])
-            assert r["error_of"] == ("tilt [rad]" if r["scene"] == "box-pivot" else "centre [m]")
+            assert math.isfinite(r["energy_error"])
+            # the rocking box's error is its energy after the first landing (at 0.29 s): after this short run
+            assert math.isfinite(r["error"]) != (r["scene"] == "box-rocking")
+            assert r["error_of"] == ERROR_OF[r["scene"]]
         else:
             assert r["message"]  # an engine that refused says why
     for scene in persistent.SCENES:
         levels = {r["persistent"]: r for r in rows if r["scene"] == scene and r["engine"] == "reference"}
         assert set(levels) == {"velocity", "acceleration"}
         vel, acc = levels["velocity"], levels["acceleration"]
-        assert acc["error"] < vel["error"] and acc["energy_error"] < vel["energy_error"]
+        assert acc["energy_error"] < vel["energy_error"]
+        assert scene == "box-rocking" or acc["error"] < vel["error"]
         mujoco = [r for r in rows if r["scene"] == scene and r["engine"] == "mujoco"]
         if mujoco and mujoco[0]["status"] == "done":
             assert mujoco[0]["ratio_to_mujoco"] == pytest.approx(1.0)

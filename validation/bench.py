@@ -915,8 +915,8 @@ PERSISTENT_REPEATS = 3
 
 def persistent_costs(repeats=PERSISTENT_REPEATS, progress=None, duration=None, engines=PERSISTENT_ENGINES):
     """What ``[contact] persistent = "acceleration"`` costs beside the default "velocity", and beside MuJoCo
-    (and pybullet), on the two scenes of ``validation.persistent`` (the box on its edge, the ball round the
-    block's edge), with each run's accuracy against the scene's independent answer.
+    (and pybullet), on the three scenes of ``validation.persistent`` (the box on its edge, the ball round the
+    block's edge, the rocking box), with each run's accuracy against the scene's independent answer.
 
     Per scene (``duration``: s simulated, default the scene's own), ours at both levels (``simulate`` with
     ``PERSISTENT_INTEGRATOR``, the whole call) and each engine (``run_engine``, the whole call: the session's
@@ -1015,14 +1015,16 @@ def format_persistent_costs(rows):
              f"{'max error':>22}{'max |ΔE|/E0':>13}  status"]
     for r in rows:
         spread = (f"{r['wall']:.3g}–{r['wall_max']:.3g}" if math.isfinite(r["wall"]) else "—")
-        what, _, unit = (r["error_of"] or "").partition(" ")
+        what, _, unit = (r["error_of"] or "").rpartition(" ")
         error = f"{r['error']:.2g} {unit.strip('[]')} ({what})" if what and math.isfinite(r["error"]) else "—"
         status = "to the end" if r["status"] == "done" else r["message"]
         lines.append(f"{r['scene']:<16}{r['method']:<26}{_g(r['wall']):>10}{spread:>18}"
                      f"{_g(r['seconds_per_simulated_second']):>13}{_g(r['ratio_to_mujoco'], '×'):>10}{error:>22}"
                      f"{_g(r['energy_error']):>13}  {status}")
     lines.append("(max error: over the output times, of the box's tilt against the 1-DOF solve about its edge, or "
-                 "of the ball's centre against the circle and then the parabola (validation.persistent); ΔE: "
-                 "E(t) − E(0), both scenes conserve energy; the engines run the velocity-level scene with their own "
-                 "contact, their energy from the timed run, their path from validation.engines.run)")
+                 "of the ball's centre against the circle and then the parabola; the rocking box's: of its energy "
+                 "after the first landing against Housner's r² (validation.persistent); ΔE: E(t) − E(0), which the "
+                 "pivot and the ball conserve and the rocking box loses at its landings only; the engines run the "
+                 "velocity-level scene with their own contact, their energy from the timed run, their path from "
+                 "validation.engines.run)")
     return "\n".join(lines)

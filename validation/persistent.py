@@ -83,7 +83,16 @@ def ball_scene(persistent="velocity", duration=BALL_DURATION):
         ]})
 
 
-SCENES = {"box-pivot": box_scene, "ball-over-edge": ball_scene}
+ROCK_TH0, ROCK_DURATION = np.radians(10.0), 1.0  # the rocking box: released at 10° (< α), two landings in 1 s
+
+
+def rocking_scene(persistent="velocity", duration=ROCK_DURATION):
+    """The tall box released at rest tilted by ROCK_TH0 on its edge, its centre over its base: it rocks
+    (``rocking_closed``); the built-in box-rocking at the ``persistent`` level."""
+    return box_scene(persistent, duration=duration, tilt0=ROCK_TH0).replace(name="box-rocking")
+
+
+SCENES = {"box-pivot": box_scene, "ball-over-edge": ball_scene, "box-rocking": rocking_scene}
 
 
 # --- the box: a pendulum about its edge ---------------------------------------------------------------------
@@ -265,9 +274,17 @@ def over_edge_of(scene):
 
 
 def path_error(scene_name, traj):
-    """The largest error over the output times: of the tilt (rad) for the box, of the centre (m) for the ball.
-    -> (value, what)."""
+    """The largest error over the output times: of the tilt (rad) for the box, of the centre (m) for the ball;
+    for the rocking box the error of its energy after the first landing (J, ``rocking_closed``). -> (value, what)."""
     t = np.asarray(traj.t)
+    if scene_name == "box-rocking":  # the energy after the first landing, in the middle of the rock after it
+        closed = rocking_closed(ROCK_TH0, impacts=2)
+        middle = 0.5 * sum(closed["times"])
+        if t[-1] < middle:  # the run ends before the rock after the first landing: nothing to measure
+            return float("nan"), "energy after landing 1 [J]"
+        k = int(np.argmin(np.abs(t - middle)))
+        E = traj.mechanical_energy(np.array([0.0, 0.0, -G]))
+        return float(abs(E[k] - closed["energies"][0])), "energy after landing 1 [J]"
     if scene_name == "box-pivot":
         return float(np.max(np.abs(tilt(traj) - box_tilt(t)))), "tilt [rad]"
     x = np.asarray(traj.x)[:, 0]
