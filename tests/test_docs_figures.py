@@ -95,8 +95,10 @@ def free_flight_row(r, scene, engine, dt=None):
 
 
 def friction_check(r, name):
-    """The friction section's check named ``name`` (its "check" column: "distance, rk4", …)."""
-    rows = [c for c in at(r, "sections", "friction", "checks") if c["check"] == name]
+    """The friction section's check named ``name`` (its "check" column: "distance, rk4", …); a name ending in "…"
+    is a prefix (the rest says which run, which round-off decides)."""
+    rows = [c for c in at(r, "sections", "friction", "checks")
+            if (c["check"].startswith(name[:-1]) if name.endswith("…") else c["check"] == name)]
     assert rows, f"results: no check {name!r} in sections → friction → checks"
     return rows[0]
 
@@ -302,10 +304,10 @@ QUOTES += [
                      len(at(r, "sections", "friction", "isotropy", "runs"))), (e0, str),
           "friction → checks → a(ψ) / a(0) − 1 over 24 yaws; friction → isotropy → runs"),
     Quote("friction.md", "and {} m/s where four corners share a load at the friction limit",
-          lambda r: (friction_check(r, "largest De Saxcé residual of all 58 runs (incline-stick rk4)")["error"],),
+          lambda r: (friction_check(r, "largest De Saxcé residual of all 58 runs …")["error"],),
           (e0,), "friction → checks → largest De Saxcé residual …"),
     Quote("friction.md", "the report's verdict is at {} m/s",
-          lambda r: (friction_check(r, "largest De Saxcé residual of all 58 runs (incline-stick rk4)")["tolerance"],),
+          lambda r: (friction_check(r, "largest De Saxcé residual of all 58 runs …")["tolerance"],),
           (e0,), "friction → checks → largest De Saxcé residual … → tolerance"),
     Quote("friction.md", "turns {} (relative) slower than its energy curve at t = 0.16 s at dt = 1e-3 and its centre "
           "is {} m off the circle about the edge, both halving with dt (fitted order {})",

@@ -200,8 +200,8 @@ def test_the_figure_draws_every_run_and_keeps_an_exact_zero_on_the_log_axis():
 def test_the_error_series_peaks_at_persistent_path_error():
     from validation import engines
 
-    for name, make in P.SCENES.items():
-        traj = engines.run(make("velocity"), "mujoco", dt=P.DT, integrator="rk4")
+    for name in ("box-pivot", "ball-over-edge"):  # the section's two scenes
+        traj = engines.run(P.SCENES[name]("velocity"), "mujoco", dt=P.DT, integrator="rk4")
         series = section_module.error_series(name, traj)
         assert len(series) == len(traj.t) and series.max() == pytest.approx(P.path_error(name, traj)[0], rel=1e-15)
 

@@ -126,7 +126,7 @@ WHY_CLOSED_FORM = {
                    "inertia about the edge (`closed_forms.pivot_closed`), taken at θ = {pivot_angle:g} rad, while it "
                    "still pivots",
     "box-pivot": "while friction holds the edge the box is a pendulum about it and the edge's force does no work: "
-                 "I_e θ̈ = m g d sin(θ − α), I_e = m (w² + h²)/3 its moment about the edge, d = ½ √(w² + h²), "
+                 "J_e θ̈ = m g d sin(θ − α), J_e = m (w² + h²)/3 its moment of inertia about the edge, d = ½ √(w² + h²), "
                  "α = atan(w/h), solved independently to rtol 1e-13 (`persistent.box_tilt`) and taken at "
                  "{pivot_time:g} s, before the edge lets go; and the energy is conserved until then",
     "ball-over-edge": "on the circle about the edge the frictionless ball keeps its energy, "

@@ -198,7 +198,7 @@ def box_checks(res):
     velocity level and the engines shown."""
     acc, T = _row(res, ACCELERATION), res["duration"]
     rows = [
-        check("pivot", "tilt, acceleration level", "1-DOF solve I_e θ̈ = m g d sin(θ − α)", 0.0, None,
+        check("pivot", "tilt, acceleration level", "1-DOF solve J_e θ̈ = m g d sin(θ − α)", 0.0, None,
               acc["path_error"], TOL_TILT, "rad", duration=T),
         check("pivot", "energy, acceleration level", "E(0) (ε = 0, the edge holds)", 0.0, None, acc["energy_error"],
               TOL_ENERGY, "relative", duration=T),
