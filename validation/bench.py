@@ -1011,15 +1011,19 @@ def format_persistent_costs(rows):
     lines = [f"persistent contact, velocity against acceleration level — ours {r0['integrator'] or 'rk4'} through "
              f"simulate, dt = {r0['dt']:g} s, {lasting} simulated; wall: the minimum of {r0['repeats']} interleaved "
              f"runs (after a warm-up) on this machine ({os.cpu_count()} CPUs, {cpu_model()}), whole calls",
-             f"{'scene':<16}{'method':<26}{'wall [s]':>10}{'spread [s]':>18}{'s per sim s':>13}{'× MuJoCo':>10}"
-             f"{'max error':>22}{'max |ΔE|/E0':>13}  status"]
+             None]
+    errors = []
     for r in rows:
-        spread = (f"{r['wall']:.3g}–{r['wall_max']:.3g}" if math.isfinite(r["wall"]) else "—")
         what, _, unit = (r["error_of"] or "").rpartition(" ")
-        error = f"{r['error']:.2g} {unit.strip('[]')} ({what})" if what and math.isfinite(r["error"]) else "—"
+        errors.append(f"{r['error']:.2g} {unit.strip('[]')} ({what})" if what and math.isfinite(r["error"]) else "—")
+    width = max(22, 2 + max(map(len, errors)))
+    lines[-1] = (f"{'scene':<16}{'method':<26}{'wall [s]':>10}{'spread [s]':>18}{'s per sim s':>13}{'× MuJoCo':>10}"
+                 f"{'max error':>{width}}{'max |ΔE|/E0':>13}  status")
+    for r, error in zip(rows, errors):
+        spread = (f"{r['wall']:.3g}–{r['wall_max']:.3g}" if math.isfinite(r["wall"]) else "—")
         status = "to the end" if r["status"] == "done" else r["message"]
         lines.append(f"{r['scene']:<16}{r['method']:<26}{_g(r['wall']):>10}{spread:>18}"
-                     f"{_g(r['seconds_per_simulated_second']):>13}{_g(r['ratio_to_mujoco'], '×'):>10}{error:>22}"
+                     f"{_g(r['seconds_per_simulated_second']):>13}{_g(r['ratio_to_mujoco'], '×'):>10}{error:>{width}}"
                      f"{_g(r['energy_error']):>13}  {status}")
     lines.append("(max error: over the output times, of the box's tilt against the 1-DOF solve about its edge, or "
                  "of the ball's centre against the circle and then the parabola; the rocking box's: of its energy "
