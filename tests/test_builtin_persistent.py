@@ -12,10 +12,11 @@ import pytest
 
 import reference as rb
 from reference.collision.world import TOL_TOUCH
+from reference.scene import scene_from_dict
 from validation import builtin, compare, persistent
 
-# rad, m, relative: issue 21's bounds for rk4 at dt = 1e-3 (measured: tilt 4.7e-12 rad, the ball's path 5.6e-11 m,
-# the energies 6e-13 and 5e-11 relative)
+# rad, m, relative: the bounds for rk4 at dt = 1e-3 (measured: tilt 4.7e-12 rad, the ball's path 5.6e-11 m, the
+# energies 6e-13 and 4.3e-12 relative)
 TOL_TILT = 1e-8
 TOL_PATH = 1e-8
 TOL_ENERGY = 1e-9
@@ -98,6 +99,44 @@ def test_the_rocking_closed_form_adds_up():
         assert E - rest == pytest.approx(c["ratio"] ** (2 * k) * above0, rel=1e-12)
     gaps = np.diff(c["times"])
     assert np.all(gaps < 2 * c["times"][0]) and np.all(np.diff(gaps) < 0)  # lower amplitudes rock faster
+
+
+def test_the_rocking_times_are_the_quadrature_of_the_pendulum():
+    """Each rock's fall time from rest at the amplitude θa to the landing, T(θa) = ∫₀^θa dθ / θ̇(θ) with θ̇ from
+    energy, θ̇² = (2 m g d / J_e)(cos(α − θ) − cos(α − θa)) — with θ = θa (1 − u²) to take the root singularity
+    at θa out of the integrand — against rocking_closed's landing times (an ODE with a terminal event): t₁ = T(θ0),
+    then twice T(θ_k) between landings k and k + 1 (a rise and a mirror-image fall)."""
+    from scipy.integrate import quad
+
+    w, h, g, m = persistent.W, persistent.H, persistent.G, persistent.M
+    d, alpha, J_e = 0.5 * np.hypot(w, h), np.arctan2(w, h), m * (w * w + h * h) / 3.0
+
+    def fall(amplitude):
+        def integrand(u):
+            theta = amplitude * (1.0 - u * u)
+            drop = np.cos(alpha - amplitude) - np.cos(alpha - theta)  # ≥ 0: the centre is lower at θ < θa
+            return 2.0 * amplitude * u / np.sqrt(2.0 * m * g * d * drop / J_e)
+        return quad(integrand, 0.0, 1.0, epsabs=0.0, epsrel=1e-12, limit=200)[0]
+
+    closed = persistent.rocking_closed(np.radians(10.0), impacts=3)
+    rest = m * g * h / 2
+    amplitudes = [np.radians(10.0)] + [alpha - np.arccos(np.cos(alpha) + (E - rest) / (m * g * d))
+                                      for E in closed["energies"][:2]]
+    expected = np.cumsum([fall(amplitudes[0]), 2 * fall(amplitudes[1]), 2 * fall(amplitudes[2])])
+    np.testing.assert_allclose(closed["times"], expected, rtol=1e-9)  # the ODE's rtol 1e-13, the quadrature's 1e-12
+
+
+def test_the_answers_refuse_scenes_they_do_not_fit():
+    mirrored = persistent.box_scene().to_dict()  # x → −x: on its −x edge, tipping toward −x
+    box = mirrored["bodies"][0]
+    box["position"][0], box["orientation"][2] = -box["position"][0], -box["orientation"][2]
+    with pytest.raises(ValueError, match="tilted toward"):  # the pendulum is the +x edge's
+        persistent.pivot_of(scene_from_dict(mirrored))
+    with pytest.raises(ValueError, match="plastic rocking box"):  # its centre beyond its base: it tips over
+        persistent.rocking_of(persistent.box_scene(tilt0=np.radians(30.0)))
+    with pytest.raises(ValueError, match="slips at"):  # friction lets go before the tilt is compared
+        compare.expected(persistent.box_scene(mu=0.3).replace(name="box-pivot"), "edge-pivot")
+    assert persistent.slip_time(mu=0.1) == 0.0  # |f_t| > μ f_n at the release
 
 
 def test_the_slip_time_is_where_the_ground_force_leaves_the_cone():
@@ -189,4 +228,5 @@ def test_box_rocking_loses_the_closed_forms_energy_at_each_landing_and_never_gai
     for k in (1, 2):
         key = f"energy after impact {k} [J]"
         assert abs(m[key] - e[key]) <= k * weight * delta
+    assert persistent.path_error("box-rocking", traj)[0] <= weight * delta  # the bench's figure of the same run
     assert np.max(np.diff(_energy(scene, traj))) <= weight * delta

@@ -456,17 +456,10 @@ def measure_over_edge(scene, traj):
 def measure_rocking(scene, traj):
     """box-rocking: the mechanical energy after impacts 1 and 2, J, each at the output sample nearest the middle
     of the rock that follows it (between the closed-form impact times: the energy is constant there)."""
-    from .persistent import pivot_of, rocking_closed
+    from .persistent import energy_after_landing, rocking_of
 
-    tilt0, w, h, g, m, _ = pivot_of(scene)
-    times = rocking_closed(tilt0, w, h, g, m, impacts=3)["times"]
-    E = mechanical_energy(scene, traj)
-    out = {}
-    for k in (1, 2):
-        middle = 0.5 * (times[k - 1] + times[k])
-        i = int(np.argmin(np.abs(traj.t - middle)))
-        out[f"energy after impact {k} [J]"] = float(E[i]) if middle <= traj.t[-1] else float("nan")
-    return out
+    where = rocking_of(scene)
+    return {f"energy after impact {k} [J]": energy_after_landing(traj, k, *where) for k in (1, 2)}
 
 
 MEASURES = {"drop": measure_drop, "corner": measure_corner, "backspin": measure_backspin,
@@ -532,18 +525,21 @@ def expected(scene, kind):
         return {"velocity after [m/s]": -scene.contact.restitution * float(scene.bodies[i].velocity[0]),
                 "tunnelled": 0.0}
     if kind == "edge-pivot":
-        from .persistent import box_tilt, pivot_of
+        from .persistent import box_tilt, pivot_of, slip_time
 
-        tilt0, w, h, g, _, _ = pivot_of(scene)
+        tilt0, w, h, g, _, mu = pivot_of(scene)
+        slips = slip_time(tilt0, w, h, g, mu)
+        if slips is not None and slips <= PIVOT_TIME:
+            raise ValueError(f"{scene.name}: the edge slips at {slips:g} s, before the tilt is compared "
+                             f"({PIVOT_TIME:g} s)")
         return {f"tilt at {PIVOT_TIME:g} s [rad]": float(box_tilt(PIVOT_TIME, tilt0, w, h, g)),
                 f"energy change to {PIVOT_TIME:g} s [J]": 0.0}
     if kind == "over-edge":
         return {"centre off the exact path [m]": 0.0, "energy change [J]": 0.0}
     if kind == "rocking":
-        from .persistent import pivot_of, rocking_closed
+        from .persistent import rocking_closed, rocking_of
 
-        tilt0, w, h, g, m, _ = pivot_of(scene)
-        E = rocking_closed(tilt0, w, h, g, m, impacts=2)["energies"]
+        E = rocking_closed(*rocking_of(scene), impacts=2)["energies"]
         return {"energy after impact 1 [J]": E[0], "energy after impact 2 [J]": E[1]}
     raise ValueError(kind)
 

@@ -145,6 +145,8 @@ def slip_time(tilt0=BOX_TH0, w=W, h=H, g=G, mu=MU):
     k = np.flatnonzero(vals < 0.0)
     if k.size == 0:
         return None
+    if k[0] == 0:
+        return 0.0  # friction cannot hold the edge at the release
     return float(brentq(margin, grid[k[0] - 1], grid[k[0]], xtol=1e-14, rtol=4 * np.finfo(float).eps))
 
 
@@ -169,6 +171,8 @@ def pivot_of(scene):
     g = -float(scene.gravity[2])
     if not (np.allclose(R[1], [0, 1, 0], atol=1e-12) and abs(edge[2]) < 1e-12 and np.allclose(scene.gravity[:2], 0)):
         raise ValueError(f"{scene.name}: the box is not tilted about y with its bottom edge on z = 0")
+    if tilt0 <= 0.0:  # the pendulum's θ̈ = m g d sin(θ − α)/J_e is the +x edge's (a mirrored box: mirror it back)
+        raise ValueError(f"{scene.name}: the box must be tilted toward +x (tilt {tilt0:g} rad)")
     return tilt0, w, h, g, float(box.mass), float(scene.contact.friction)
 
 
@@ -211,6 +215,26 @@ def rocking_closed(tilt0=BOX_TH0, w=W, h=H, g=G, m=M, impacts=2):
         energies.append(float(m * g * h / 2 + left))
         amplitude = alpha - np.arccos(np.cos(alpha) + left / (m * g * d))
     return {"times": times, "energies": energies, "ratio": r}
+
+
+def rocking_of(scene):
+    """(tilt0, w, h, g, m) of a rocking box (``pivot_of``) for which ``rocking_closed`` holds: ε = 0 (plastic
+    landings) and 0 < tilt0 < α (its centre over its base, so it falls back); ValueError else."""
+    tilt0, w, h, g, m, _ = pivot_of(scene)
+    if scene.contact.restitution != 0.0 or tilt0 >= np.arctan2(w, h):
+        raise ValueError(f"{scene.name}: not a plastic rocking box (ε = 0 and a tilt below atan(w/h) are needed)")
+    return tilt0, w, h, g, m
+
+
+def energy_after_landing(traj, k, tilt0=ROCK_TH0, w=W, h=H, g=G, m=M):
+    """The mechanical energy (J) of a rocking run after its landing k, at the output sample nearest the middle of
+    the rock that follows (between the closed-form landings k and k + 1, where the energy is constant); NaN if
+    the run ends before that middle."""
+    times = rocking_closed(tilt0, w, h, g, m, impacts=k + 1)["times"]
+    middle, t = 0.5 * (times[k - 1] + times[k]), np.asarray(traj.t)
+    if t[-1] < middle:
+        return float("nan")
+    return float(traj.mechanical_energy(np.array([0.0, 0.0, -g]))[int(np.argmin(np.abs(t - middle)))])
 
 
 # --- the ball: the circle about the edge, then the parabola -----------------------------------------------
@@ -257,8 +281,10 @@ def over_edge_of(scene):
     its second body, moving along the circle about that edge in the x–z plane (``ball_scene``, the built-in
     ball-over-edge); ValueError else."""
     ball, block = scene.bodies[0], scene.bodies[1]
-    if ball.shape != "sphere" or block.shape != "box" or not block.static:
-        raise ValueError(f"{scene.name}: not a ball (first body) on the edge of a static box (second body)")
+    if ball.shape != "sphere" or block.shape != "box" or not block.static or \
+            not np.allclose(np.abs(block.orientation), [1.0, 0.0, 0.0, 0.0]):
+        raise ValueError(f"{scene.name}: not a ball (first body) on the edge of a static, axis-aligned box "
+                         "(second body)")
     edge = np.asarray(block.position, dtype=float) + 0.5 * np.array([block.size[0], 0.0, block.size[2]])
     edge[1] = float(ball.position[1])
     rel, v = np.asarray(ball.position) - edge, np.asarray(ball.velocity, dtype=float)
@@ -277,14 +303,9 @@ def path_error(scene_name, traj):
     """The largest error over the output times: of the tilt (rad) for the box, of the centre (m) for the ball;
     for the rocking box the error of its energy after the first landing (J, ``rocking_closed``). -> (value, what)."""
     t = np.asarray(traj.t)
-    if scene_name == "box-rocking":  # the energy after the first landing, in the middle of the rock after it
-        closed = rocking_closed(ROCK_TH0, impacts=2)
-        middle = 0.5 * sum(closed["times"])
-        if t[-1] < middle:  # the run ends before the rock after the first landing: nothing to measure
-            return float("nan"), "energy after landing 1 [J]"
-        k = int(np.argmin(np.abs(t - middle)))
-        E = traj.mechanical_energy(np.array([0.0, 0.0, -G]))
-        return float(abs(E[k] - closed["energies"][0])), "energy after landing 1 [J]"
+    if scene_name == "box-rocking":  # the energy after the first landing (NaN: the run ends before its rock)
+        error = abs(energy_after_landing(traj, 1) - rocking_closed(ROCK_TH0, impacts=1)["energies"][0])
+        return float(error), "energy after landing 1 [J]"
     if scene_name == "box-pivot":
         return float(np.max(np.abs(tilt(traj) - box_tilt(t)))), "tilt [rad]"
     x = np.asarray(traj.x)[:, 0]

@@ -73,8 +73,8 @@ ORDER_SLACK = 0.25
 # Euler on the stable spin fits 1.38 against the steps taken (the committed report's errors): a fit of the declared
 # order, left without a comment; the racket's rk4 fits 5.0 there (near the separatrix), which gets one.
 ORDER_ABOVE = 0.5
-EXACT_LEFT_OUT = ("exact is left out: the scene holds persistent contact at the acceleration level, and exact would run it "
-                  "at the velocity level (a pivot or an edge has no closed-form motion between events)")
+EXACT_LEFT_OUT = ("exact is left out: the scene holds persistent contact at the acceleration level, and exact would "
+                  "run it at the velocity level (a pivot or an edge has no closed-form motion between events)")
 EXACT_FLOOR_FACTOR = 10.0  # an error within this factor of exact's own (against the referee) is at its floor
 
 

@@ -60,7 +60,8 @@ from .contact_space import tangent_basis
 
 __all__ = ["Held", "held_contact", "Geometry", "geometry", "Solution", "solve", "AccelerationContact", "choose",
            "indicators", "first_change", "NORMAL", "STICK", "OFF", "LIFT_OFF", "SLIP", "FEATURE", "CLOSE",
-           "FORCE_EVENTS", "TOL_RANK", "TOL_FORCE", "TOL_CONE", "TOL_PARALLEL", "MAX_MODE_ROUNDS"]
+           "FORCE_EVENTS", "round_off_scales", "TOL_RANK", "TOL_FORCE", "TOL_CONE", "TOL_PARALLEL",
+           "MAX_MODE_ROUNDS"]
 
 NORMAL, STICK, OFF = "normal", "stick", "off"  # the modes: normal only (frictionless), sticking, open
 
@@ -416,6 +417,14 @@ class AccelerationContact:
         return s.f, s.tau
 
 
+def round_off_scales(model, f_ext):
+    """(N, m/s²): TOL_FORCE of Σ|f_ext| (the weights, under gravity) and of the largest |f_ext|/m (|g|). A
+    normal force above −the first is not pulling, a gap accelerating above −the second is not closing
+    (``choose``); a normal force within the first of 0 carries no load (``first_change``)."""
+    norms = np.linalg.norm(f_ext, axis=1)
+    return TOL_FORCE * float(np.sum(norms)), TOL_FORCE * float(np.max(norms * model.inv_m, initial=0.0))
+
+
 def choose(model, state, held, friction, others, speed_floor, released=frozenset()):
     """The modes of the held contacts at ``state``: the acceleration-level complementarity problem
     (f_n ≥ 0, g̈ ≥ 0, f_n g̈ = 0; with friction every loaded contact sticks, its force in the cone), by an
@@ -427,11 +436,7 @@ def choose(model, state, held, friction, others, speed_floor, released=frozenset
     leave a residual), a slip, or a sticking force outside its cone."""
     f_ext, tau_ext = System(model, others).force_torque(state)
     K = len(held)
-    # round-off scales: of the forces, Σ|f_ext| (N: the weights, under gravity), and of the accelerations,
-    # the largest |f_ext|/m (m/s²: |g|); a normal force above −TOL_FORCE of the one is not pulling, a gap
-    # accelerating above −TOL_FORCE of the other is not closing
-    scale_f = TOL_FORCE * float(np.sum(np.linalg.norm(f_ext, axis=1)))
-    scale_a = TOL_FORCE * float(np.max(np.linalg.norm(f_ext, axis=1) * model.inv_m, initial=0.0))
+    scale_f, scale_a = round_off_scales(model, f_ext)
     # with friction every contact that carries load sticks; one that slips can only be open (a slide is left
     # to the velocity level: see the module's "What it does not do")
     base = STICK if friction > 0.0 else NORMAL
@@ -465,8 +470,10 @@ def choose(model, state, held, friction, others, speed_floor, released=frozenset
     return None
 
 
-BRENT_ITERATIONS = 200  # first_change's root search: enough to halve a 1 s span to 1e-60 s, far past any step's
-# round-off (Brent's bisection steps guarantee its bracket halves at least every few iterations)
+# first_change's root search: its xtol 4 ε span is 52 halvings of the span, and Brent takes a bisection step
+# whenever interpolation does not shrink the bracket enough, so 200 iterations are never reached
+BRENT_ITERATIONS = 200
+
 # what a force event is called in ``Trajectory.events`` (classification), by indicator
 LIFT_OFF, SLIP, FEATURE, CLOSE = "lift-off", "slip", "feature", "close"
 FORCE_EVENTS = (LIFT_OFF, SLIP, FEATURE)  # the events this stage adds to ``Trajectory.events`` (impulse 0)
@@ -507,8 +514,7 @@ def first_change(effect, model, motion, system, state, end, span, touch):
     # a normal force within round-off of 0 at the start carries no load (choose's scale: TOL_FORCE of the
     # weights): it lifts off when it would pull beyond that, not each time round-off crosses 0 (a rack of
     # touching balls at rest: lift-offs by round-off, and which ones depends on the order of the bodies)
-    f_ext, _ = System(model, effect.others).force_torque(state)
-    slack = TOL_FORCE * float(np.sum(np.linalg.norm(f_ext, axis=1)))
+    slack = round_off_scales(model, System(model, effect.others).force_torque(state)[0])[0]
     shift = np.array([slack if kind == LIFT_OFF and abs(start[q]) <= slack else 0.0
                       for q, (_, kind) in enumerate(what)])
     start = start + shift
@@ -520,10 +526,10 @@ def first_change(effect, model, motion, system, state, end, span, touch):
             at = motion(system, state, tau) if tau > 0.0 else state
             return indicators(effect, model, at, touch)[0][q] + shift[q]
         lo = margin(0.0)
-        # to round-off; a crossing within ~1e-30 s of the start (a margin at 0 to round-off when the sub-step
-        # begins) takes Brent more than its iterations at this xtol: its last bracket end, which has crossed
-        tau = 0.0 if lo < 0.0 else brentq(margin, 0.0, span, xtol=1e-300, rtol=4 * np.finfo(float).eps,
-                                          maxiter=BRENT_ITERATIONS, full_output=True, disp=False)[0]
+        # to round-off of the span (4 ε span: 1e-18 s in a 1 ms step, below the round-off of t itself): an
+        # absolute xtol bounds Brent's iterations, where 1e-300 did not for a crossing at ~1e-30 s of the start
+        tau = 0.0 if lo < 0.0 else brentq(margin, 0.0, span, xtol=4 * np.finfo(float).eps * span,
+                                          rtol=4 * np.finfo(float).eps, maxiter=BRENT_ITERATIONS)
         if best is None or tau < best[0]:
             best = (tau, what[q][0], what[q][1])
     if best is None:
