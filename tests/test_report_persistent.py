@@ -197,15 +197,6 @@ def test_the_figure_draws_every_run_and_keeps_an_exact_zero_on_the_log_axis():
     assert len(legend) == len(set(legend)) and set(labels) <= set(legend)
 
 
-def test_the_error_series_peaks_at_persistent_path_error():
-    from validation import engines
-
-    for name in ("box-pivot", "ball-over-edge"):  # the section's two scenes
-        traj = engines.run(P.SCENES[name]("velocity"), "mujoco", dt=P.DT, integrator="rk4")
-        series = section_module.error_series(name, traj)
-        assert len(series) == len(traj.t) and series.max() == pytest.approx(P.path_error(name, traj)[0], rel=1e-15)
-
-
 def test_the_section_is_a_column_of_its_parts_plus_a_join():
     import inspect
 

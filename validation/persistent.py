@@ -299,20 +299,31 @@ def over_edge_of(scene):
 # --- a run against the answer -----------------------------------------------------------------------------
 
 
-def path_error(scene_name, traj):
-    """The largest error over the output times: of the tilt (rad) for the box, of the centre (m) for the ball;
-    for the rocking box the error of its energy after the first landing (J, ``rocking_closed``). -> (value, what)."""
+def path_errors(scene_name, traj):
+    """The error at each output time: |θ − θ_exact| (rad) for the box on its edge, |x − x_exact| (m) for the
+    ball. -> (values, what)."""
     t = np.asarray(traj.t)
+    if scene_name == "box-pivot":
+        return np.abs(tilt(traj) - box_tilt(t)), "tilt [rad]"
+    return np.linalg.norm(np.asarray(traj.x)[:, 0] - ball_centre(t), axis=1), "centre [m]"
+
+
+def path_error(scene_name, traj):
+    """The largest of ``path_errors`` over the output times; for the rocking box the error of its energy after
+    the first landing (J, ``rocking_closed``). -> (value, what)."""
     if scene_name == "box-rocking":  # the energy after the first landing (NaN: the run ends before its rock)
         error = abs(energy_after_landing(traj, 1) - rocking_closed(ROCK_TH0, impacts=1)["energies"][0])
         return float(error), "energy after landing 1 [J]"
-    if scene_name == "box-pivot":
-        return float(np.max(np.abs(tilt(traj) - box_tilt(t)))), "tilt [rad]"
-    x = np.asarray(traj.x)[:, 0]
-    return float(np.max(np.linalg.norm(x - ball_centre(t), axis=1))), "centre [m]"
+    errors, what = path_errors(scene_name, traj)
+    return float(np.max(errors)), what
+
+
+def energy_errors(energies):
+    """|E(t) − E(0)| / |E(0)| at each of a run's output times."""
+    E = np.asarray(energies, dtype=float)
+    return np.abs(E - E[0]) / abs(E[0])
 
 
 def energy_error(energies):
     """max |E(t) − E(0)| / |E(0)| over a run's output times."""
-    E = np.asarray(energies, dtype=float)
-    return float(np.max(np.abs(E - E[0])) / abs(E[0]))
+    return float(np.max(energy_errors(energies)))

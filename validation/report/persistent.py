@@ -107,21 +107,6 @@ def _simulate(scene, run, dt=None):
     return engines.run(scene, run.engine, dt=P.DT if dt is None else dt, **run.options)
 
 
-def error_series(scene_name, traj):
-    """The error at each output time: |θ − θ_exact| (rad) for the pivot, |x − x_exact| (m) for the ball
-    (``persistent.path_error`` is its largest)."""
-    t = np.asarray(traj.t)
-    if scene_name == "box-pivot":
-        return np.abs(P.tilt(traj) - P.box_tilt(t))
-    return np.linalg.norm(np.asarray(traj.x)[:, 0] - P.ball_centre(t), axis=1)
-
-
-def energy_series(energies):
-    """|E(t) − E(0)| / |E(0)| at each output time (``persistent.energy_error`` is its largest)."""
-    E = np.asarray(energies, dtype=float)
-    return np.abs(E - E[0]) / abs(E[0])
-
-
 def _events(traj):
     """What a run's events say: their number, the lift-off's time and normal angle (first), the slips, the last."""
     events = list(traj.events)
@@ -150,7 +135,7 @@ def _measure(progress, scene_name, runs=RUNS):
         rows.append({"label": run.label, "engine": run.engine, "persistent": run.persistent, "contact": run.contact,
                      "path_error": error, "energy_error": P.energy_error(E),
                      **_events(traj), **wall_fields(timing)})
-        series[run.label] = (np.asarray(traj.t), error_series(scene_name, traj), energy_series(E))
+        series[run.label] = (np.asarray(traj.t), P.path_errors(scene_name, traj)[0], P.energy_errors(E))
     scene = make("velocity")
     res = {"scene": scene_name, "dt": float(scene.dt), "duration": float(scene.duration),
            "quantity": quantity, "runs": rows}  # quantity: what ``persistent.path_error`` measures
