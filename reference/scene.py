@@ -101,6 +101,8 @@ CONTACT_SWITCHES = {
     "stop_in_step": "a slide that stops within the step ends the sub-step there (with friction)",
     "rocking": "a new contact point of a held pair coming down is an event, found by bisection",
     "lift_out": "a contact deeper than the touching distance is lifted out, positions only (post-stabilisation)",
+    "project": "after each sub-step the contacts held at the acceleration level are put back on them: gaps to 0 "
+               "(positions), then normal velocities and sticking slips to 0 (kinetic energy never added)",
     "redistribute": "impulses that move the bodies alike are shared out least-norm inside the cones (a cone program, Clarabel)",
     "gauss_seidel": "when the active set's modes cycle, projected Gauss-Seidel finds them (friction)",
 }

@@ -333,6 +333,9 @@ def simulate(scene, integrator=None, dt=None, duration=None, progress=None, resu
                            "substeps": tally.substeps,
                            "max_residual": tally.max_residual, "narrow_phase_calls": tally.narrow_calls,
                            "position_corrections": tally.lifts}
+        if c.persistent == "acceleration":  # what the projection onto the held contacts moved (at most)
+            meta["contact"].update(max_projected_gap=tally.max_projected_gap,
+                                   max_projected_speed=tally.max_projected_speed)
         if c.off:  # the mechanisms beyond the slide that were switched off
             meta["contact"]["off"] = sorted(c.off)
         if c.persistent != "velocity":  # (recorded only when not the default, so earlier files read the same)

@@ -36,11 +36,14 @@ def test_a_column_of_spheres_wedged_between_walls_never_goes_inside_a_wall_or_an
     for _ in range(round(0.2 / scene.dt)):
         state, memory, _ = advance(world, state, memory, t, scene.dt)
         t += scene.dt
-        for a in range(model.n):
-            for b in range(a + 1, model.n):
-                if model.dynamic[a] or model.dynamic[b]:
-                    d = narrow_phase.distance(shapes[a], state.x[a], state.R[a], shapes[b], state.x[b], state.R[b])
-                    assert d >= -TOL_INSIDE, (t, scene.bodies[a].name, scene.bodies[b].name, d)
+        d, a, b = deepest(model, shapes, state)
+        assert d >= -TOL_INSIDE, (t, scene.bodies[a].name, scene.bodies[b].name, d)
+
+
+def deepest(model, shapes, state):
+    """(the smallest distance of any pair with a moving body, m; its two bodies)."""
+    return min((narrow_phase.distance(shapes[a], state.x[a], state.R[a], shapes[b], state.x[b], state.R[b]), a, b)
+               for a in range(model.n) for b in range(a + 1, model.n) if model.dynamic[a] or model.dynamic[b])
 
 
 def _pressed_box():

@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-__all__ = ["pivoting_box", "rocking_box", "short_slide", "spinning_stack", "falling_ball", "CASES", "switched_off",
+__all__ = ["pivoting_box", "rocking_box", "short_slide", "spinning_stack", "falling_ball", "sphere_column", "CASES", "switched_off",
            "measure", "format_switches"]
 
 GROUND = {"name": "ground", "shape": "plane", "position": [0.0, 0.0, 0.0], "normal": [0.0, 0.0, 1.0]}
@@ -88,6 +88,15 @@ def falling_ball():
                    GROUND]})
 
 
+def sphere_column():
+    """Four spheres wedged in a column between two walls (``validation.piles.column``), held at the acceleration
+    level, 0.2 s at dt = 1e-2: between events the integrator follows g̈ = 0 only to its order."""
+    from . import piles
+
+    scene = piles.column(4, duration=0.2)
+    return scene.replace(contact=dataclasses.replace(scene.contact, persistent="acceleration"))
+
+
 def _builtin(name):
     def make():
         from . import builtin
@@ -109,6 +118,7 @@ CASES = {
     "stop_in_step": (short_slide, "no stop event: the slide is seen stopped only at a step's end"),
     "rocking": (rocking_box, "the next edge lands at the step's end, sunk in, and is lifted out"),
     "lift_out": (rocking_box, "(with rocking off) an edge that sank in stays sunk"),
+    "project": (sphere_column, "the held spheres sink into the walls by the integrator's drift"),
     "redistribute": (_builtin("incline-stick"), "the same motion; modes settle through more rounds or the fallback"),
     "gauss_seidel": (_builtin("box-tipping"), "modes that cycle are an error"),
 }

@@ -54,14 +54,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..algebra import cross
+from ..algebra import cross, exp_so3
 from ..dynamics import System
 from .contact_space import tangent_basis
 
 __all__ = ["Held", "held_contact", "Geometry", "geometry", "Solution", "solve", "AccelerationContact", "choose",
            "indicators", "first_change", "NORMAL", "STICK", "OFF", "LIFT_OFF", "SLIP", "FEATURE", "CLOSE",
            "FORCE_EVENTS", "round_off_scales", "TOL_RANK", "TOL_FORCE", "TOL_CONE", "TOL_PARALLEL",
-           "MAX_MODE_ROUNDS"]
+           "MAX_MODE_ROUNDS", "project", "PROJECT_ROUNDS", "TOL_GAP_ROUNDOFF"]
 
 NORMAL, STICK, OFF = "normal", "stick", "off"  # the modes: normal only (frictionless), sticking, open
 
@@ -299,6 +299,26 @@ class Solution:
     residual: float = 0.0  # max |g̈| over the held normals and |d/dt v_t| over the sticking ones, m/s²
 
 
+def _rows(model, J_inv, one, two, d, lever1, lever2):
+    """The rows of the contacts on the moving bodies they touch: (moving, column, G, A). Row r acts along d_r
+    at the levers lever1_r on body one_r and lever2_r on two_r: G_r = [d, lever1 × d] on one, −[d, lever2 × d]
+    on two, (R, B, 6) over the B moving bodies ``moving`` (``column``: each body's index among them, −1 if
+    static or untouched); A = G M⁻¹ Gᵀ (R, R)."""
+    moving = np.flatnonzero(model.inv_m > 0.0)
+    moving = moving[np.isin(moving, np.concatenate([one, two]))]
+    column = np.full(model.n, -1)
+    column[moving] = np.arange(len(moving))
+    G = np.zeros((len(d), len(moving), 6))
+    for body, lever, sign in ((one, lever1, 1.0), (two, lever2, -1.0)):
+        r = np.flatnonzero(column[body] >= 0)
+        np.add.at(G, (r, column[body[r]]), sign * np.concatenate([d[r], cross(lever[r], d[r])], axis=1))
+    Minv_G = np.concatenate([model.inv_m[moving][None, :, None] * G[:, :, :3],
+                             np.einsum("bij,rbj->rbi", J_inv[moving], G[:, :, 3:])], axis=2)
+    width = 6 * len(moving)
+    A = G.reshape(len(d), width) @ Minv_G.reshape(len(d), width).T
+    return moving, column, G, A
+
+
 def solve(model, state, held, modes, f_ext, tau_ext):
     """The contact forces of the held contacts in the given modes at ``state``, with the smooth forces
     f_ext, τ_ext (N, 3) acting: ``Solution``.
@@ -343,18 +363,8 @@ def solve(model, state, held, modes, f_ext, tau_ext):
     lam = np.zeros(len(rows_k))
     f = np.zeros((n_bodies, 3))
     tau = np.zeros((n_bodies, 3))
-    moving = np.flatnonzero(model.inv_m > 0.0)
-    moving = moving[np.isin(moving, np.concatenate([one[rows_k], two[rows_k]]))]
+    moving, column, G, A = _rows(model, J_inv, one[rows_k], two[rows_k], d, lever1, lever2)
     if len(rows_k) and len(moving):
-        column = np.full(n_bodies, -1)
-        column[moving] = np.arange(len(moving))
-        G = np.zeros((len(rows_k), len(moving), 6))
-        for body, lever, sign in ((one[rows_k], lever1, 1.0), (two[rows_k], lever2, -1.0)):
-            r = np.flatnonzero(column[body] >= 0)
-            np.add.at(G, (r, column[body[r]]), sign * np.concatenate([d[r], cross(lever[r], d[r])], axis=1))
-        Minv_G = np.concatenate([model.inv_m[moving][None, :, None] * G[:, :, :3],
-                                 np.einsum("bij,rbj->rbi", J_inv[moving], G[:, :, 3:])], axis=2)
-        A = G.reshape(len(rows_k), -1) @ Minv_G.reshape(len(rows_k), -1).T
         rhs = -(G.reshape(len(rows_k), -1) @ a_free[moving].reshape(-1) + bias)
         lam = np.linalg.lstsq(A, rhs, rcond=TOL_RANK)[0]
         wrench = np.einsum("r,rbi->bi", lam, G)  # Gᵀ λ per moving body: (force, torque)
@@ -388,6 +398,88 @@ def solve(model, state, held, modes, f_ext, tau_ext):
                          np.max(np.linalg.norm(slip_rate[stick], axis=1), initial=0.0)))
     return Solution(normal, fric, accel, slip, np.array([gk.g for gk in geo]), f, tau, rate,
                     np.array([gk.extent for gk in geo]), residual)
+
+
+# ``project``'s Gauss–Newton rounds on the held gaps: they stop once no gap is above round-off of the positions
+# (TOL_GAP_ROUNDOFF × (1 + the largest |x| of the bodies involved), m), and after PROJECT_ROUNDS at most. A round
+# leaves O(|Δq|²/ρ) of the gap: from a drift of 1e-6 m on a 0.1 m body, ~1e-11, then ~1e-21 m.
+PROJECT_ROUNDS = 3
+TOL_GAP_ROUNDOFF = 8 * np.finfo(float).eps
+
+
+def project(model, state, held, modes):
+    """Drift held on the manifold (beyond the slide): ``state`` put back onto the held contacts.
+
+    Between events the integrator follows g̈ = 0 (and d/dt v_t = 0 where a contact sticks) to its order, so the
+    gaps and their rates drift by its error, O(hᵖ) over a unit of time: a column of spheres under symplectic
+    Euler at dt = 1e-2 sinks by ~1e-6 m a second, under rk4 by ~1e-17. After each sub-step the positions go back
+    onto g = 0 for every contact not open, by Gauss–Newton rounds in the metric of the masses,
+
+        Δq = −M⁻¹G_nᵀ (G_n M⁻¹ G_nᵀ)⁺ g,    x ← x + Δx,    R ← exp([Δθ]×) R,
+
+    and then the velocities onto ġ = 0 (and v_t = 0 where sticking), by the impulse P = −Gᵀ (G M⁻¹ Gᵀ)⁺ G u: the
+    projection orthogonal in the kinetic metric, which takes ½ (G u)ᵀ (G M⁻¹ Gᵀ)⁺ (G u) of kinetic energy away
+    and never adds any (``solve``'s rows, at the moved state). There is no velocity feedback (Baumgarte) that
+    would push the gaps shut and add energy: positions are moved, velocities only lose what breaks a contact.
+
+    -> (State, (largest |g| put back, m; largest |ġ| or |v_t| taken away, m/s))"""
+    on = [k for k, m in enumerate(modes) if m != OFF]
+    if not on:
+        return state, (0.0, 0.0)
+    stick = [k for k, m in enumerate(modes) if m == STICK]
+    one_on = np.array([held[k].one for k in on], dtype=int)
+    two_on = np.array([held[k].two for k in on], dtype=int)
+    still = np.zeros_like(state.x)
+    floor = TOL_GAP_ROUNDOFF * (1.0 + float(np.max(np.abs(state.x[np.concatenate([one_on, two_on])]))))
+    gap_moved = 0.0
+    for _ in range(PROJECT_ROUNDS):
+        geo = [geometry(held[k], state.x, state.R, still, still) for k in on]
+        g = np.array([gk.g for gk in geo])
+        gap_moved = max(gap_moved, float(np.max(np.abs(g))))
+        if np.max(np.abs(g)) <= floor:
+            break
+        n = np.array([gk.n for gk in geo])
+        r1 = np.array([gk.y1 for gk in geo]) - state.x[one_on]
+        r2 = np.array([gk.y2 for gk in geo]) - state.x[two_on]
+        J_inv = state.J_inv(model)
+        moving, _, G, A = _rows(model, J_inv, one_on, two_on, n, r1, r2)
+        if not len(moving):
+            break
+        lam = np.linalg.lstsq(A, -g, rcond=TOL_RANK)[0]
+        wrench = np.einsum("r,rbi->bi", lam, G)  # M Δq = G_nᵀ λ per moving body
+        dx = model.inv_m[moving, None] * wrench[:, :3]
+        dtheta = np.einsum("bij,bj->bi", J_inv[moving], wrench[:, 3:])
+        x, R = state.x.copy(), state.R.copy()
+        x[moving] += dx
+        R[moving] = exp_so3(dtheta) @ R[moving]
+        state = state.replace(x=x, R=R)
+    # the velocities: the normal rows of the contacts not open, the tangent rows of the sticking ones
+    v, w = state.v(model), state.omega(model)
+    geo = {k: geometry(held[k], state.x, state.R, v, w) for k in on}
+    n = np.array([geo[k].n for k in on])
+    t1, t2 = tangent_basis(np.array([geo[k].n for k in stick]).reshape(-1, 3))
+    one = np.array([held[k].one for k in on] + [held[k].one for k in stick] * 2, dtype=int)
+    two = np.array([held[k].two for k in on] + [held[k].two for k in stick] * 2, dtype=int)
+    d = np.concatenate([n, t1, t2]).reshape(-1, 3)
+    point = np.array([geo[k].p for k in stick] * 2).reshape(-1, 3)
+    lever1 = np.concatenate([np.array([geo[k].y1 for k in on]), point]) - state.x[one]
+    lever2 = np.concatenate([np.array([geo[k].y2 for k in on]), point]) - state.x[two]
+    J_inv = state.J_inv(model)
+    moving, column, G, A = _rows(model, J_inv, one, two, d, lever1, lever2)
+    u = np.concatenate([v, w], axis=1)
+    Gu = np.einsum("rbi,bi->r", G, u[moving])  # the rows' rates: ġ, and the slips (static bodies do not move)
+    if not len(moving) or not np.any(Gu):
+        return state, (gap_moved, 0.0)
+    lam = np.linalg.lstsq(A, -Gu, rcond=TOL_RANK)[0]
+    impulse = np.einsum("r,rbi->bi", lam, G)  # Gᵀ λ per moving body: (linear, angular) impulse
+    p, L = state.p.copy(), state.L.copy()
+    p[moving] += impulse[:, :3]
+    L[moving] += impulse[:, 3:]
+    for body, lever, sign in ((one, lever1, 1.0), (two, lever2, -1.0)):  # a static body takes the reaction
+        r = np.flatnonzero((column[body] < 0) & (model.inv_m[body] == 0.0))
+        np.add.at(p, body[r], sign * lam[r, None] * d[r])
+        np.add.at(L, body[r], sign * lam[r, None] * cross(lever[r], d[r]))
+    return state.replace(p=p, L=L), (gap_moved, float(np.max(np.abs(Gu))))
 
 
 @dataclass(frozen=True, eq=False)

@@ -16,6 +16,8 @@ Each sub-step is a column of stages, the lecture's collision steps in the order 
     motion with those forces                                            world.motion
     the first event in the sub-step: an impact (step 1), a new corner   _first_event (time_of_impact)
         that comes down, or a slide that stops
+    drift held on the manifold (acceleration level): positions and     _onto_contacts (acceleration.project)
+        velocities of the held contacts put back on them
     … and again from that event, until the step is done
 
 This is the order Guendelman, Bridson and Fedkiw (2003) give a time step — collisions, then the velocity
@@ -285,6 +287,8 @@ class ContactTally:
     stick_events: int = 0  # sliding contacts that stopped within a step (and stick from then on)
     impacts: int = 0  # events other than stops
     max_residual: float = 0.0  # largest complementarity residual of any solve, m/s
+    max_projected_gap: float = 0.0  # largest held gap the projection put back to 0 (acceleration level), m
+    max_projected_speed: float = 0.0  # largest normal speed or slip it took away, m/s
 
 
 @dataclass(frozen=True, eq=False)
@@ -319,6 +323,7 @@ class ContactMemory:
             "clock": np.array([self.apart_until, self.horizon,
                                np.nan if self.speed_floor is None else self.speed_floor, t.max_residual]),
             "counts": np.array([t.substeps, t.narrow_calls, t.lifts, t.stick_events, t.impacts], dtype=np.int64),
+            "projected": np.array([t.max_projected_gap, t.max_projected_speed]),
         }
 
     @classmethod
@@ -331,10 +336,11 @@ class ContactMemory:
         loaded = np.asarray(a["loaded"], dtype=np.int64).reshape(-1, 5)
         apart_until, horizon, floor, residual = (float(v) for v in a["clock"])
         substeps, narrow, lifts, sticks, impacts = (int(v) for v in a["counts"])
+        gap, speed = (float(v) for v in a.get("projected", (0.0, 0.0)))  # (none in files from before it)
         return cls(held=np.asarray(a["held"], dtype=int), loaded=loaded,
                    sliding=frozenset(tuple(p) for p in np.asarray(a["sliding"]).tolist()),
                    apart_until=apart_until, horizon=horizon, speed_floor=None if np.isnan(floor) else floor,
-                   tally=ContactTally(substeps, narrow, lifts, sticks, impacts, residual))
+                   tally=ContactTally(substeps, narrow, lifts, sticks, impacts, residual, gap, speed))
 
 
 class _Step:
@@ -356,6 +362,7 @@ class _Step:
         t = memory.tally
         self.substeps, self.narrow_calls, self.lifts = t.substeps, t.narrow_calls, t.lifts
         self.stick_events, self.impacts, self.max_residual = t.stick_events, t.impacts, t.max_residual
+        self.projected = (t.max_projected_gap, t.max_projected_speed)
         self.events = []
         self.stopping = []  # contacts whose slip stops at the end of the current sub-step
         self.never_left = _NO_KEYS  # pairs found moving apart that never got apart: held from here
@@ -377,7 +384,7 @@ class _Step:
             tally=ContactTally(self.substeps, self.narrow_calls, self.lifts, self.stick_events,
                                self.impacts + len(self.events) - sum(e.classification in _NOT_IMPACTS
                                                                      for e in self.events),
-                               self.max_residual))
+                               self.max_residual, *self.projected))
 
     def residual(self, value):
         self.max_residual = max(self.max_residual, value)
@@ -420,14 +427,17 @@ def advance(world, state, memory, t, h):
         end = world.motion(moved, state, span)
         # the first event in the sub-step: an impact (step 1), a new corner coming down, a slide that stops
         hit, stops = _first_event(step, moved, state, end, span, rest, predicted, pairs, resting, leaving, done)
+        if hit is not None:  # the sub-step ends at the event
+            end = world.motion(moved, state, hit) if hit > 0.0 else state
+        # drift held on the manifold (acceleration level): the held contacts' gaps and their rates back to 0
+        end = _onto_contacts(step, moved, end)
         if stops:  # a sliding contact stopped: it sticks from here
             _record_stops(step, t + done + span, end)
             state, done = end, done + span
         elif hit is None:
             return end, step.memory(), tuple(step.events)
         else:
-            state = world.motion(moved, state, hit) if hit > 0.0 else state
-            done += hit
+            state, done = end, done + hit
         step.substeps += 1
     raise ContactError(f"more than {MAX_SUBSTEPS} impacts within one step at t = {t:g} s: bounces accumulate "
                        "faster than the step resolves them (raise [contact] resting_speed or lower dt)")
@@ -758,6 +768,21 @@ def _force_event(step, system, state, end, span, t, horizon):
     return tau
 
 
+def _onto_contacts(step, system, state):
+    """The sub-step's end with the contacts held at the acceleration level put back on them: their gaps to 0
+    by moving positions, then their normal velocities (and slips, where sticking) to 0 by the projection
+    that takes kinetic energy away and adds none (``acceleration.project``); the size of the largest move is
+    kept in the tally. The velocity level's own drift is closed by the next step's solve (close_gaps,
+    lift_out), so there and with the switch ``project`` off, the state as it is."""
+    effect = next((e for e in system.effects if isinstance(e, acceleration.AccelerationContact)), None)
+    if effect is None or not step.world.settings.on("project"):
+        return state
+    state, (gap, speed) = acceleration.project(step.world.system.model, state, effect.held, effect.modes)
+    step.projected = (max(step.projected[0], gap), max(step.projected[1], speed))
+    step.distances = {}  # the bodies moved otherwise than along a sub-step's motion: no kept distance bounds
+    return state
+
+
 def _record_stops(step, t, state):
     """A "stick" event for each contact whose slip stopped at t: its point is the contact point at t (of the
     pair's contacts now, the one nearest to where A's material point went), v_rel the normal velocity of the
@@ -820,6 +845,16 @@ def _resting_line(settings):
     return _velocity_line(settings)
 
 
+def _projection_line(settings):
+    if settings.persistent != "acceleration":
+        return "none at the velocity level (the next step's solve closes a held gap; a penetration is lifted out)"
+    if not settings.on("project"):
+        return "off (project): the held contacts drift by the integrator's error"
+    return ("the held contacts' gaps put back to 0 (Gauss-Newton on positions, in the metric of the masses), then "
+            "their normal velocities and sticking slips to 0 by the impulse orthogonal in the kinetic metric: "
+            "kinetic energy is never added; the largest move is meta[\"contact\"][\"max_projected_gap\"]")
+
+
 def _velocity_line(settings):
     if not settings.friction:
         return "velocity-level complementarity (ε = 0) over the step: forces λ/h ≥ 0 that hold, zero where the contact opens"
@@ -841,4 +876,5 @@ COLUMN = (
     ColumnStage("resting contact", "_resting_forces", _resting_forces, _resting_line),
     ColumnStage("integrate", "world.motion", None, None),
     ColumnStage("time of impact (step 1)", "_first_event", _first_event, _toi_line),
+    ColumnStage("drift held on the manifold", "_onto_contacts", _onto_contacts, _projection_line),
 )
