@@ -142,6 +142,64 @@ def test_a_box_on_four_corners_is_put_back_on_them_and_never_gains_kinetic_energ
             assert np.linalg.norm(point) <= TOL_SPEED * (1 + np.max(np.abs(u)))
 
 
+unit = st.lists(st.floats(-1.0, 1.0, allow_nan=False), min_size=4, max_size=4).filter(
+    lambda q: np.linalg.norm(q) > 0.1)
+
+
+def _tilted_box(q, gap, u):
+    """The box at the orientation of quaternion q (w, x, y, z), its lowest corner ``gap`` above the ground, moving
+    with (v, ω) = u, and that corner held (point-face): (model, state, held)."""
+    from reference.algebra import quat_wxyz_to_matrix
+
+    scene, model, state = _box(0.0, 0.0, u[:3], u[3:])
+    R = quat_wxyz_to_matrix(np.asarray(q, dtype=float))
+    corners = np.array([[sx * 0.2, sy * 0.15, sz * 0.1] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+    low = corners[int(np.argmin((corners @ R.T)[:, 2]))]
+    x = state.x.copy()
+    x[0] = [0.1, 0.2, gap - (R @ low)[2]]
+    Rs = state.R.copy()
+    Rs[0] = R
+    L = state.L.copy()
+    L[0] = R @ (np.linalg.inv(model.J0_inv[0]) @ (R.T @ np.asarray(u[3:])))  # ω given in the world
+    face = np.concatenate([state.R[1].T @ np.array([0.0, 0.0, 1.0]), [0.0]])
+    return model, state.replace(x=x, R=Rs, L=L), (acc.Held("point-face", 0, 1, low, 0.0, face),)
+
+
+@given(unit, small, st.lists(speed, min_size=6, max_size=6))
+@settings(max_examples=40, deadline=None)
+def test_a_spinning_box_at_any_orientation_is_put_back_without_gaining_kinetic_energy(q, gap, u):
+    # the corner moving along the plane (ġ = 0): the velocity stage has nothing to take, so the position stage
+    # alone must keep the kinetic energy — turning R under a fixed world L would change it to first order
+    model, state, held = _tilted_box(q, gap, u)
+    g = acc.geometry(held[0], state.x, state.R, state.v(model), state.omega(model))
+    p = state.p.copy()
+    p[0] -= model.m[0] * (g.n @ (state.v(model)[0] + np.cross(state.omega(model)[0], g.p - state.x[0]))) * g.n
+    state = state.replace(p=p)
+    moved, _ = acc.project(model, state, held, (acc.NORMAL,))
+    assert _kinetic(model, moved) <= _kinetic(model, state) * (1 + TOL_ENERGY) + 1e-300
+    assert abs(acc.geometry(held[0], moved.x, moved.R, moved.v(model), moved.omega(model)).g) <= TOL_GAP
+
+
+@given(unit, st.lists(speed, min_size=6, max_size=6))
+@settings(max_examples=40, deadline=None)
+def test_the_velocity_stage_keeps_the_momentum_of_the_box_and_the_ground_together(q, u):
+    # on the contact (g = 0: no position move), the impulse acts on the box and its reaction on the static ground:
+    # Σ p and Σ (x × p + L) over both are unchanged
+    model, state, held = _tilted_box(q, 0.0, u)
+    moved, _ = acc.project(model, state, held, (acc.STICK,))
+
+    def momenta(s):
+        return s.p.sum(axis=0), (np.cross(s.x, s.p) + s.L).sum(axis=0)
+
+    (p0, h0), (p1, h1) = momenta(state), momenta(moved)
+    scale = 1.0 + np.max(np.abs(u)) * model.m[0]
+    assert np.allclose(p1, p0, rtol=0, atol=TOL_SPEED * scale) and np.allclose(h1, h0, rtol=0, atol=TOL_SPEED * scale)
+    slip = state.v(model)[0] + np.cross(state.omega(model)[0], acc.geometry(
+        held[0], state.x, state.R, state.v(model), state.omega(model)).p - state.x[0])
+    if np.linalg.norm(slip) > 1e-6:  # (the box's own momentum did change: the slip is taken away)
+        assert not np.allclose(moved.p[0], state.p[0], rtol=0, atol=1e-9)
+
+
 def _deepest_in_a_column(off=()):
     scene = piles.column(4, duration=0.2)
     scene = dataclasses.replace(scene, contact=dataclasses.replace(scene.contact, persistent="acceleration",
@@ -162,7 +220,7 @@ def _deepest_in_a_column(off=()):
 def test_a_column_of_spheres_under_symplectic_euler_stays_out_of_the_walls_with_the_projection_only():
     deepest, tally = _deepest_in_a_column()
     assert deepest >= -TOL_INSIDE
-    assert tally.max_projected_gap > 1e-7  # the drift it put back (measured 1.0e-5 m in one sub-step)
+    assert tally.max_projected_gap > 1e-7  # the drift it put back (measured 1.0e-5 m in one step)
     without, tally = _deepest_in_a_column(off=("project",))
     assert without < -100 * TOL_INSIDE  # measured −9.1e-7 m
     assert tally.max_projected_gap == 0.0
@@ -172,5 +230,7 @@ def test_the_run_reports_what_the_projection_moved_and_the_velocity_level_does_n
     ball = {"name": "ball", "shape": "sphere", "radius": R_BALL, "mass": M_BALL, "position": [0.0, 0.0, R_BALL],
             "velocity": [0.5, 0.0, 0.0], "angular_velocity": [0.0, 5.0, 0.0]}  # rolling: v = ω r
     meta = simulate(_scene(ball), "symplectic_euler", duration=0.05).meta["contact"]
-    assert 0.0 <= meta["max_projected_gap"] <= 1e-9 and 0.0 <= meta["max_projected_speed"] <= 1e-6
-    assert "max_projected_gap" not in simulate(_scene(ball, persistent="velocity"), "rk4", duration=0.05).meta["contact"]
+    assert 0.0 <= meta["max_projected_gap"] <= 1e-9 and 0.0 <= meta["max_projected_speed"] <= 1e-6  # (no drift here)
+    on, off = (simulate(_scene(ball, persistent="velocity", off=o), "rk4", duration=0.05) for o in ((), ("project",)))
+    assert "max_projected_gap" not in on.meta["contact"]
+    assert np.array_equal(on.x, off.x) and np.array_equal(on.L, off.L)  # the velocity level: the switch does nothing

@@ -411,16 +411,21 @@ def project(model, state, held, modes):
     """Drift held on the manifold (beyond the slide): ``state`` put back onto the held contacts.
 
     Between events the integrator follows g̈ = 0 (and d/dt v_t = 0 where a contact sticks) to its order, so the
-    gaps and their rates drift by its error, O(hᵖ) over a unit of time: a column of spheres under symplectic
-    Euler at dt = 1e-2 sinks by ~1e-6 m a second, under rk4 by ~1e-17. After each sub-step the positions go back
-    onto g = 0 for every contact not open, by Gauss–Newton rounds in the metric of the masses,
+    gaps and their rates drift by its error, O(hᵖ) per step: under symplectic Euler at dt = 1e-2 a sphere of a
+    wedged column went 1.0e-5 m into its neighbour in one step, under rk4 at 1e-3 the pivot drifts ~1e-13 m.
+    After each sub-step the positions go back onto g = 0 for every contact not open, by Gauss–Newton rounds in
+    the metric of the masses,
 
-        Δq = −M⁻¹G_nᵀ (G_n M⁻¹ G_nᵀ)⁺ g,    x ← x + Δx,    R ← exp([Δθ]×) R,
+        Δq = −M⁻¹G_nᵀ (G_n M⁻¹ G_nᵀ)⁺ g,    x ← x + Δx,    R ← exp([Δθ]×) R,   L ← exp([Δθ]×) L,
 
-    and then the velocities onto ġ = 0 (and v_t = 0 where sticking), by the impulse P = −Gᵀ (G M⁻¹ Gᵀ)⁺ G u: the
-    projection orthogonal in the kinetic metric, which takes ½ (G u)ᵀ (G M⁻¹ Gᵀ)⁺ (G u) of kinetic energy away
-    and never adds any (``solve``'s rows, at the moved state). There is no velocity feedback (Baumgarte) that
-    would push the gaps shut and add energy: positions are moved, velocities only lose what breaks a contact.
+    the body-frame spin Rᵀ L kept (so the kinetic energy ½ Lᵀ J⁻¹ L is: turning R under a fixed L would change
+    ω = J⁻¹ L of a body spinning off a principal axis); and then the velocities onto ġ = 0 (and v_t = 0 where
+    sticking), by the impulse P = −Gᵀ (G M⁻¹ Gᵀ)⁺ G u: the projection orthogonal in the kinetic metric, which
+    takes ½ (G u)ᵀ (G M⁻¹ Gᵀ)⁺ (G u) of kinetic energy away (``solve``'s rows, at the moved state). So the
+    projection never adds kinetic energy; the potential energy changes by the move (m g·Δx), as the drift it
+    undoes had changed it. There is no velocity feedback (Baumgarte) that would push the gaps shut and add
+    energy. A held contact is held at g = 0 both ways: one open by a gap within the hold band, or just starting
+    to separate, is closed (the modes say it is held; a lift-off is an event of its own).
 
     -> (State, (largest |g| put back, m; largest |ġ| or |v_t| taken away, m/s))"""
     on = [k for k, m in enumerate(modes) if m != OFF]
@@ -449,10 +454,12 @@ def project(model, state, held, modes):
         wrench = np.einsum("r,rbi->bi", lam, G)  # M Δq = G_nᵀ λ per moving body
         dx = model.inv_m[moving, None] * wrench[:, :3]
         dtheta = np.einsum("bij,bj->bi", J_inv[moving], wrench[:, 3:])
-        x, R = state.x.copy(), state.R.copy()
+        x, R, L = state.x.copy(), state.R.copy(), state.L.copy()
+        turn = exp_so3(dtheta)
         x[moving] += dx
-        R[moving] = exp_so3(dtheta) @ R[moving]
-        state = state.replace(x=x, R=R)
+        R[moving] = turn @ R[moving]
+        L[moving] = np.einsum("bij,bj->bi", turn, L[moving])  # the body-frame spin Rᵀ L kept: so is ½ Lᵀ J⁻¹ L
+        state = state.replace(x=x, R=R, L=L)
     # the velocities: the normal rows of the contacts not open, the tangent rows of the sticking ones
     v, w = state.v(model), state.omega(model)
     geo = {k: geometry(held[k], state.x, state.R, v, w) for k in on}
