@@ -63,6 +63,36 @@ def test_a_failing_section_writes_nothing(tmp_path, sections):
     assert (tmp_path / "index.md").read_text() == "old report"
 
 
+def test_sections_made_at_the_same_time_are_said_so_and_the_others_are_not(tmp_path):
+    alone = report.Section("alone", "Alone", "Ran alone.", data={"seconds": 1.0})
+    together = report.Section("together", "Together", "Ran beside another.", data={"seconds": 2.0,
+                                                                                   "concurrent": ["other"]})
+    (tmp_path / "figures").mkdir()
+    text = report._render([alone, together], str(tmp_path))
+    assert "Sections together were made at the same time, one per core" in text
+    assert "alone" not in text.split("were made at the same time")[0].split("Sections")[-1]
+    assert "made at the same time" not in report._render([alone], str(tmp_path))
+
+
+def test_the_concurrent_sections_are_the_ones_whose_wall_times_are_context():
+    # the timing sections and those that share out their own runs on every core run alone
+    assert set(report.CONCURRENT) <= set(report.SECTIONS)
+    assert not {"work-precision", "engines", "engine-contact", "stability"} & set(report.CONCURRENT)
+
+
+@pytest.mark.slow  # ~45 s: the derivations and persistent sections on two spawned workers
+def test_sections_made_at_the_same_time_give_the_numbers_of_one_made_here():
+    here = report.SECTIONS["derivations"](lambda what: None)
+    made = report._concurrent_sections(["derivations", "persistent"], 2, lambda what: None)
+    section = made["derivations"]
+    assert section.markdown == here.markdown
+    assert {k: v for k, v in section.data.items() if k not in ("seconds", "concurrent")} == here.data
+    assert section.data["concurrent"] == ["persistent"] and made["persistent"].data["concurrent"] == ["derivations"]
+    assert made["persistent"].figures  # a section's figures come back from its worker
+    assert report._concurrent_sections(["derivations"], 2, lambda what: None) == {}  # one alone: made with the rest
+    assert report._concurrent_sections(["derivations", "persistent"], 1, lambda what: None) == {}  # one worker
+
+
 def test_unknown_section_is_a_clear_error(tmp_path, sections):
     from validation.errors import UserError
 

@@ -35,9 +35,10 @@ class FakeClock:
         return self.now
 
 
-@pytest.mark.parametrize("seconds", [0.02, 0.3, 0.94, 1.86, 2.9])
-def test_every_engine_run_up_to_once_above_is_timed_at_least_twice(seconds, monkeypatch):
-    """The reference's rk4 takes 0.9–1.9 s a run on these scenes: it was timed once at the old 1 s budget."""
+@pytest.mark.parametrize("fraction", [0.02, 0.3, 0.6, 0.94, 1.0])
+def test_every_engine_run_up_to_once_above_is_timed_at_least_twice(fraction, monkeypatch):
+    """A run of at most ONCE_ABOVE s (the report's one rule, ``timing.ONCE_ABOVE``) is timed at least twice."""
+    seconds = fraction * engines.ONCE_ABOVE
     clock = FakeClock()
     monkeypatch.setattr(timing, "time", clock)
 

@@ -71,11 +71,12 @@ def test_how_the_points_were_timed_is_said_plainly():
     assert wp._runs_sentence(points[:1] + points[2:]).startswith("Every point is the minimum of at least 2")
 
 
-@pytest.mark.parametrize("seconds, runs, calls", [(0.2, 2, 3), (1.6, 2, 2), (2.9, 2, 2), (3.1, 1, 1)])
-def test_a_sweep_point_of_at_most_3_s_is_timed_at_least_twice(monkeypatch, seconds, runs, calls):
+@pytest.mark.parametrize("seconds, runs, calls", [(0.2, 2, 3), (0.8 * wp.SWEEP_ONCE_ABOVE, 2, 2),
+                                                   (wp.SWEEP_ONCE_ABOVE, 2, 2), (1.1 * wp.SWEEP_ONCE_ABOVE, 1, 1)])
+def test_a_sweep_point_of_at_most_once_above_is_timed_at_least_twice(monkeypatch, seconds, runs, calls):
     """With the report's repeats and budget a run of at most SWEEP_ONCE_ABOVE s is timed at least twice, a longer
     one once; a run over timing.LONG_RUN counts its cold first run as one of them, so it costs one run more, not
-    two (a run of 1.6 s: two runs in all; at the old 1.5 s budget it had one)."""
+    two (a run of 0.8 s: two runs in all)."""
     clock, done = [0.0], []
     monkeypatch.setattr(timing, "time", types.SimpleNamespace(perf_counter=lambda: clock[0]))
 

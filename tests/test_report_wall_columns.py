@@ -173,6 +173,7 @@ def test_every_wall_time_in_prose_says_whether_it_is_one_run_or_a_minimum(name, 
 @pytest.mark.parametrize("name", WITH_TABLE + ["collisions.steps"])
 def test_cheap_runs_are_the_minimum_of_several_with_their_spread(name, monkeypatch):
     monkeypatch.setattr(collisions, "CHEAP_RUN", math.inf)  # every run is cheap
+    monkeypatch.setattr(collisions, "LONG", math.inf)  # and none is too long to repeat
     monkeypatch.setattr(collisions, "WALL_BUDGET", math.inf)
     monkeypatch.setattr(collisions, "WALL_REPEATS", 2)
     section = run(name, monkeypatch)
@@ -187,6 +188,7 @@ def test_cheap_runs_are_the_minimum_of_several_with_their_spread(name, monkeypat
 
 def test_the_work_precision_axis_says_how_its_points_were_timed(monkeypatch):
     monkeypatch.setattr(collisions, "CHEAP_RUN", math.inf)
+    monkeypatch.setattr(collisions, "LONG", math.inf)
     monkeypatch.setattr(collisions, "WALL_BUDGET", math.inf)
     monkeypatch.setattr(collisions, "WALL_REPEATS", 2)
     section = SECTIONS["free_flight.convergence"](monkeypatch)

@@ -15,9 +15,15 @@ import time
 from dataclasses import dataclass
 
 __all__ = ["timed_min", "timed_runs", "interleaved_min", "interleaved_runs", "Timing", "format_seconds", "machine", "machine_line", "cpu_model",
-           "LONG_RUN"]
+           "LONG_RUN", "ONCE_ABOVE"]
 
 LONG_RUN = 0.5  # s: a warm-up this long is itself the measurement (see ``timed_min``)
+# s: the report's one rule for how often a run is timed (its collisions, friction, free-flight, engines tables and
+# its work-precision sweeps): a run of at most ONCE_ABOVE s is the minimum of at least two timed runs, with the
+# spread; a longer one is timed once, its only run the figure, where the run-to-run noise (a few per cent on this
+# machine) is a small part of it. At 3 s the second runs of the 1–3 s runs cost ~75 s of a report that must stay
+# under 10 minutes (measured on the 25 December 2026 report's runs), for figures whose noise is a few per cent.
+ONCE_ABOVE = 1.0
 
 
 @dataclass(frozen=True)

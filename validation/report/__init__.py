@@ -59,6 +59,15 @@ SECTIONS = {
     stability.KEY: stability.section,
 }
 
+# The sections whose wall times are context beside their checks (what a run cost), not the figures themselves:
+# with more than one worker they run at the same time, one per core, before the others (``write_report``).
+# The rest run alone, one after another: work-precision and engines, whose figures are timings, and
+# engine-contact and stability, which share out their own runs on every core. On this 2-core machine two runs at
+# once each take ~1.3× as long as alone (measured: the racket's rk4 at 2 ms over 10 s, 1.82 s alone, 2.34 s
+# each with two at once), so these sections' wall times read up to that much slower than alone; their ratios
+# within a table hold. The report's header says which sections ran so.
+CONCURRENT = (collisions.KEY, free_flight.KEY, persistent.KEY, friction.KEY, derivations.KEY)
+
 # key -> section(progress) -> Section with a page of its own: made only when asked for (--only), never as part
 # of the whole report (the gallery's 26 animations would take the main job past its time budget).
 PAGES = {
@@ -123,8 +132,12 @@ def write_report(out=None, only=None, progress=None, jobs=None, scheduler=None):
     work = tempfile.mkdtemp(prefix=".report-partial-", dir=out)  # same file system: renames are atomic
     try:
         os.makedirs(os.path.join(work, "figures"))
+        made_together = _concurrent_sections([k for k in keys if k in CONCURRENT], jobs, progress)
         sections = []
         for k in keys:
+            if k in made_together:
+                sections.append(made_together[k])
+                continue
             t0 = time.perf_counter()
             fn = makers[k]
             if "runner" in inspect.signature(fn).parameters:  # a section with independent runs to share out
@@ -162,6 +175,39 @@ def write_report(out=None, only=None, progress=None, jobs=None, scheduler=None):
     return os.path.join(out, page)
 
 
+def _concurrent_sections(keys, jobs, progress):
+    """{key: Section} of the CONCURRENT sections among ``keys``, made at the same time on ``jobs`` worker
+    processes (``parallel.run_tasks``: spawned, one BLAS thread each), each with ``data["seconds"]`` its own wall
+    time and ``data["concurrent"]`` the sections it ran beside; {} where there are fewer than two or one worker
+    (they are then made one after another with the rest, alone)."""
+    from ..parallel import default_jobs, run_tasks
+
+    lanes = min(default_jobs() if jobs is None else jobs, len(keys))
+    if lanes < 2:
+        return {}
+    progress(f"{', '.join(keys)}: {lanes} at a time, one per core")
+    made = run_tasks(_section_task, keys, jobs=lanes,
+                     progress=lambda done, total, key: progress(f"section {key} done ({done}/{total} at a time)"))
+    out = {}
+    for key, (section, seconds) in zip(keys, made):
+        section.data["seconds"] = seconds
+        section.data["concurrent"] = [k for k in keys if k != key]
+        out[key] = section
+    return out
+
+
+def _section_task(key):
+    """(Section, wall time in s) of one section, made in a worker: its progress goes to stderr, named."""
+    t0 = time.perf_counter()
+
+    def progress(what):
+        if what is not None:
+            print(f"[report {key} {time.perf_counter() - t0:6.1f}s] {what}", file=sys.stderr, flush=True)
+
+    section = SECTIONS[key](progress)
+    return section, time.perf_counter() - t0
+
+
 def _render(sections, folder, made=None):
     lines = [
         "# Rigid-body reference: report",
@@ -174,6 +220,11 @@ def _render(sections, folder, made=None):
         "Contents: " + ", ".join(f"[{s.title}](#{heading_anchor(s.title)})" for s in sections),
         "",
     ]
+    together = [s.key for s in sections if s.data.get("concurrent")]
+    if together:
+        lines += [f"Sections {', '.join(together)} were made at the same time, one per core: their wall times "
+                  "(context beside their checks, not the section's figures) read up to ~1.3× slower than alone on "
+                  "this machine, their ratios within a table hold. The others ran alone, one after another.", ""]
     for s in sections:
         _write_assets(s, folder)
         lines += [f'<a id="{s.key}"></a>', "", f"## {s.title}", ""]

@@ -19,7 +19,7 @@ sizes, ε, g); the measured value comes from the trajectory and its events. Subs
 ``section`` is the column of the subsections, each a function of that name that runs its measurement
 (``_bounces`` …) and returns its text and figures as a ``Section``, then ``join``; how contact is simulated is in
 docs/contact.md, which the text links to. Wall times (``timed_wall``, shared with the friction and free-flight
-sections): the minimum of 2–5 runs with its spread where a run takes at most LONG = 3 s, else one run, and every
+sections): the minimum of 2–5 runs with its spread where a run takes at most LONG = timing.ONCE_ABOVE = 1 s, else one run, and every
 wall column's header says which (``wall_header``).
 
 Remake: ``rigid report --only collisions`` (about 70 s on two cores; ``WORKLOAD`` sets what runs).
@@ -38,7 +38,7 @@ import reference as rb
 from reference.algebra import quat_wxyz_to_matrix
 from reference.free_rotation import torque_free_rotation
 
-from .. import builtin
+from .. import builtin, timing
 from ..closed_forms import apex_heights, drop_geometry, impact_times, time_of_rest  # noqa: F401
 from ..compare import mechanical_energy
 from ..plots import outside_legend
@@ -95,12 +95,7 @@ CHEAP_RUN = 0.25  # s
 WALL_REPEATS = 5
 WALL_BUDGET = 2 * CHEAP_RUN  # s: the repeats of a cheap run stop here (a run over CHEAP_RUN gets MIN_RUNS only)
 MIN_RUNS = 2  # the fewest timed runs a wall time of a run up to LONG s is the minimum of
-# s: in the committed report (docs/report/results.json) the runs of 0.25–3 s in these tables take ~34 s in all,
-# which their second runs add once; the six over 3 s (the racket's rkmk4 and rk4_body, ball-drop's adaptive,
-# bouncing-ball-09's rk4 at 1e-4 s, the 10 s box-stack and the 2 s incline-stick with rk4: 3.3–6.5 s each,
-# ~27 s in all) would add almost as much again to a report that must stay under REPORT_MINUTES, for runs whose
-# noise is a small part of them.
-LONG = 3.0
+LONG = timing.ONCE_ABOVE  # s: a run over this is timed once (the report's one rule, ``timing.ONCE_ABOVE``)
 REPORT_MINUTES = 10  # the whole report's budget, min
 
 
@@ -157,7 +152,7 @@ def _why_once():
 
 
 def wall_text(timing):
-    """A wall time in prose: "4.23 s of wall time, one run on this machine (over 3 s: …)", or "wall time min
+    """A wall time in prose: "4.23 s of wall time, one run on this machine (over 1 s: …)", or "wall time min
     25.1 ms, spread 25.1–26.0 ms over 5 runs"."""
     if timing.runs == 1:
         return (f"{timing.min:.2f} s of wall time, one run on this machine (over {LONG:g} s: timed once, because "

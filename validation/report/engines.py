@@ -39,9 +39,8 @@ KIND = compare.CLOSED  # every metric here is held against the exact torque-free
 # spread), the section's runs one after another in this process (``timing.timed_runs``; a run over
 # ``timing.LONG_RUN`` counts its first run). No further run starts once they would pass TIMING_BUDGET =
 # 2 ONCE_ABOVE s, so every run of at most ONCE_ABOVE s is timed at least twice and a longer one once ("1 run").
-# The reference's rk4, 0.9–1.9 s a run, was timed once at a 1 s budget; three times now, ~9 s more report time.
 TIMING_REPEATS = 3
-ONCE_ABOVE = 3.0  # s
+ONCE_ABOVE = timing.ONCE_ABOVE  # s (the report's one rule)
 TIMING_BUDGET = 2 * ONCE_ABOVE
 
 

@@ -42,11 +42,8 @@ TITLE = "What accuracy costs in time"  # the heading; links use heading_anchor(T
 SWEEP_SCENES = ("tennis-racket", "major-axis-spin", "spinning-projectile", "bouncing-ball-05", "incline-slide")
 SWEEP_REPEATS = 2  # timed runs per point after the warm-up, as ``rigid sweep`` takes them (MuJoCo's C runs: 5)
 # s: a point whose run takes at most this is the minimum of at least two timed runs, with the spread; a longer one
-# (the racket's rk4_body at 2 and 1 ms, the stable spin's at 1 ms: 3.3–6.5 s) is timed once, its only run the
-# figure, where the run-to-run noise is a small part of it. A run over ``timing.LONG_RUN`` counts its first (cold)
-# run as one of the two, so each such point costs one run more than it did at a 1.5 s budget: ~21 points, ~25 s
-# of the section's ~145 s (the report's budget is 10 minutes), where a second run above 3 s would add ~10 s more
-SWEEP_ONCE_ABOVE = 3.0
+# is timed once, its only run the figure (the report's one rule, ``timing.ONCE_ABOVE``)
+SWEEP_ONCE_ABOVE = timing.ONCE_ABOVE
 # s: the timed runs of a point stop once they would pass this (``timing.timed_runs``: no further run once the runs
 # so far and one more of the fastest would pass it): twice SWEEP_ONCE_ABOVE gives a run of at most that a second
 SWEEP_BUDGET = 2 * SWEEP_ONCE_ABOVE
@@ -55,10 +52,15 @@ SWEEP_BUDGET = 2 * SWEEP_ONCE_ABOVE
 CONTACT_METHODS = ("symplectic_euler", "rk4")
 # The racket's 20 s at N = 1 are numpy's per-call overhead many times over: the report sweeps the lecture's rk4
 # beside rk4_body, the Euler methods and splitting there (rkmk4 is swept on the other two free scenes).
-METHODS = {"tennis-racket": ("euler", "symplectic_euler", "rk4", "rk4_body", "splitting")}
+# The stable spin's 10 s likewise: rk4_body and rkmk4 (28 and 21 s of its ~52 s) are swept on the racket and the
+# projectile, so the report leaves them out there.
+METHODS = {"tennis-racket": ("euler", "symplectic_euler", "rk4", "rk4_body", "splitting"),
+           "major-axis-spin": ("euler", "symplectic_euler", "rk4", "splitting")}
 # Why the report leaves a fixed-step integrator out of a scene's sweep (METHODS).
 WHY_LEFT_OUT = {"tennis-racket": "to keep the section within the report's time budget: the racket's 20 s at N = 1 "
-                                 "are numpy's per-call overhead many times over"}
+                                 "are numpy's per-call overhead many times over",
+                "major-axis-spin": "to keep the section within the report's time budget (rk4_body is swept on "
+                                   "the racket, both on the projectile)"}
 
 
 def swept_methods(scene):
@@ -111,7 +113,8 @@ def swept_sentence(scenes):
             out = [m for m in every if m not in methods]
             why = "; ".join(WHY_LEFT_OUT[s.name] for s in group if s.name in WHY_LEFT_OUT)
             parts.append(f"on {names} all but {' and '.join(out)} ({', '.join(methods)}"
-                         + (f"; {' and '.join(out)} is left out {why}" if why else "") + ")")
+                         + (f"; {' and '.join(out)} {'are' if len(out) > 1 else 'is'} left out {why}" if why else "")
+                         + ")")
     return ("The reference's fixed-step integrators run at the sweep's steps (below): "
             + "; ".join(parts) + " (`rigid sweep SCENE` runs every one on every scene)")
 
