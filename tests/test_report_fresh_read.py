@@ -123,7 +123,10 @@ def test_work_precision_text_names_the_integrators_each_sweep_runs_and_why_rkmk4
     racket = builtin.resolve("tennis-racket")
     assert "rkmk4" not in work_precision.swept_methods(racket)
     assert re.search(r"on tennis-racket all but rkmk4 \([^)]*rkmk4 is left out to keep the section within", text)
-    assert "rkmk4" in work_precision.swept_methods(builtin.resolve("major-axis-spin"))
+    spin = work_precision.swept_methods(builtin.resolve("major-axis-spin"))
+    assert "rkmk4" not in spin and "rk4_body" not in spin  # left to the racket and the projectile
+    assert re.search(r"on major-axis-spin all but rk4_body and rkmk4 \([^)]*rk4_body and rkmk4 are left out", text)
+    assert {"rkmk4", "rk4_body"} <= set(work_precision.swept_methods(builtin.resolve("spinning-projectile")))
     for scene in scenes:  # every scene named with exactly the methods it sweeps
         assert scene.name in text
     assert "Every reference integrator runs" not in inspect.getsource(work_precision.section)
@@ -248,7 +251,8 @@ def test_ball_drop_title_names_the_grey_ticks_it_draws_after_t0():
 
 
 def test_a_free_flight_sweeps_caption_names_the_integrators_it_does_not_sweep(monkeypatch):
-    """The racket's figure says rkmk4 is not swept there; the stable spin's, which sweeps every one, says none."""
+    """The racket's figure says rkmk4 is not swept there, the stable spin's rk4_body and rkmk4; the projectile's,
+    which sweeps every one, says none."""
     import matplotlib.pyplot as plt
 
     captions = {}
@@ -266,7 +270,7 @@ def test_a_free_flight_sweeps_caption_names_the_integrators_it_does_not_sweep(mo
     def stop(**kwargs):
         raise Stop
 
-    monkeypatch.setattr(work_precision, "SWEEP_SCENES", ("tennis-racket", "major-axis-spin"))
+    monkeypatch.setattr(work_precision, "SWEEP_SCENES", ("tennis-racket", "major-axis-spin", "spinning-projectile"))
     monkeypatch.setattr(work_precision.sweep, "sweep", fake_sweep)
     monkeypatch.setattr(work_precision.sweep, "figure", lambda result: plt.figure())
     monkeypatch.setattr(work_precision.sweep, "undrawn", lambda result: [])
@@ -277,4 +281,5 @@ def test_a_free_flight_sweeps_caption_names_the_integrators_it_does_not_sweep(mo
     with pytest.raises(Stop):
         work_precision.section(lambda message: None)
     assert "Not swept here: rkmk4" in captions["work-precision-tennis-racket"]
-    assert "Not swept here" not in captions["work-precision-major-axis-spin"]
+    assert "Not swept here: rk4_body, rkmk4" in captions["work-precision-major-axis-spin"]
+    assert "Not swept here" not in captions["work-precision-spinning-projectile"]

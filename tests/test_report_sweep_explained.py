@@ -65,8 +65,8 @@ def test_how_the_points_were_timed_is_said_plainly():
               _point("rk4_body", 1e-9, seconds=3.3, runs=1, dt=2e-3),
               _point("mujoco rk4", 1e-9, seconds=0.01, runs=5, engine="mujoco", dt=1e-3)]
     text = wp._runs_sentence(points)
-    assert text.startswith("Every point of at most 3 s a run is the minimum of at least 2 timed runs")
-    assert "1 point(s) (rk4_body at dt = 0.002) take longer than 3 s a run and were timed once" in text
+    assert text.startswith(f"Every point of at most {wp.SWEEP_ONCE_ABOVE:g} s a run is the minimum of at least 2 timed runs")
+    assert f"1 point(s) (rk4_body at dt = 0.002) take longer than {wp.SWEEP_ONCE_ABOVE:g} s a run and were timed once" in text
     assert "budget" not in text
     assert wp._runs_sentence(points[:1] + points[2:]).startswith("Every point is the minimum of at least 2")
 

@@ -19,8 +19,8 @@ sizes, ε, g); the measured value comes from the trajectory and its events. Subs
 ``section`` is the column of the subsections, each a function of that name that runs its measurement
 (``_bounces`` …) and returns its text and figures as a ``Section``, then ``join``; how contact is simulated is in
 docs/contact.md, which the text links to. Wall times (``timed_wall``, shared with the friction and free-flight
-sections): the minimum of 2–5 runs with its spread where a run takes at most LONG = timing.ONCE_ABOVE = 1 s, else one run, and every
-wall column's header says which (``wall_header``).
+sections): the minimum of 2–5 runs with its spread where a run takes at most LONG = timing.ONCE_ABOVE = 1 s,
+else one run, and every wall column's header says which (``wall_header``).
 
 Remake: ``rigid report --only collisions`` (about 70 s on two cores; ``WORKLOAD`` sets what runs).
 """
@@ -167,6 +167,9 @@ def wall_note(timings, name="wall", again=False):
     table with a wall column; ``again=True`` for each later one: then only how many runs this table's cells are
     the minimum of, "as above"."""
     timings = list(timings)
+    if all(t.runs == 1 for t in timings) and again:
+        return (f"*{name}* is one run of each: every run here takes over {LONG:g} s, timed as above: once, because "
+                f"{_why_once()}.")
     if all(t.runs == 1 for t in timings):
         return (f"*{name}* is one run of each on this machine, not a minimum of repeats: every run here takes "
                 f"over {LONG:g} s, and is timed once because {_why_once()}.")
