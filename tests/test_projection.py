@@ -80,7 +80,8 @@ def test_a_ball_off_its_plane_goes_straight_back_and_loses_only_its_normal_veloc
         assert abs(moved.p[0, 2]) <= TOL_SPEED * M_BALL  # the normal velocity is gone
         assert np.allclose(moved.p[0, :2], state.p[0, :2], rtol=0, atol=TOL_SPEED * M_BALL)
         assert np.allclose(moved.L[0], state.L[0], rtol=0, atol=TOL_SPEED)
-        assert np.isclose(gap, abs(z - R_BALL), rtol=1e-6) and np.isclose(speed, 0.05, rtol=1e-12)
+        # (the gap of a 3e-6 m offset of 0.1 m coordinates carries ~1e-16 / 3e-6 = 3e-11 of round-off)
+        assert np.isclose(gap, abs(z - R_BALL), rtol=1e-9) and np.isclose(speed, 0.05, rtol=1e-12)
 
 
 def test_a_sticking_ball_with_a_slip_is_left_rolling_by_the_rolling_impulse():

@@ -21,8 +21,9 @@ LONG_RUN = 0.5  # s: a warm-up this long is itself the measurement (see ``timed_
 # s: the report's one rule for how often a run is timed (its collisions, friction, free-flight, engines tables and
 # its work-precision sweeps): a run of at most ONCE_ABOVE s is the minimum of at least two timed runs, with the
 # spread; a longer one is timed once, its only run the figure, where the run-to-run noise (a few per cent on this
-# machine) is a small part of it. At 3 s the second runs of the 1–3 s runs cost ~75 s of a report that must stay
-# under 10 minutes (measured on the 25 December 2026 report's runs), for figures whose noise is a few per cent.
+# machine) is a small part of it. At 3 s the second runs of the 1–3 s runs cost ~65 s of a report that must stay
+# under 10 minutes (from the runs and seconds of the 25 December 2026 report's rows), for figures whose noise is
+# a few per cent.
 ONCE_ABOVE = 1.0
 
 

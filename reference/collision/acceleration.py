@@ -299,6 +299,21 @@ class Solution:
     residual: float = 0.0  # max |g̈| over the held normals and |d/dt v_t| over the sticking ones, m/s²
 
 
+def _mode_rows(modes, n, t1, t2, r1, r2, q1, q2):
+    """The rows of the held contacts in their modes, from the per-contact arrays (K, 3): a normal row along n at
+    the material points (levers r1, r2) for each contact not open, and two tangent rows along t1, t2 at the
+    contact point (levers q1, q2) for each sticking one. -> (on, stick, rows_k: each row's contact, d, lever1,
+    lever2)."""
+    modes = np.asarray(modes, dtype=object)
+    on = np.flatnonzero(modes != OFF)
+    stick = np.flatnonzero(modes == STICK)
+    rows_k = np.concatenate([on, stick, stick])
+    d = np.concatenate([n[on], t1[stick], t2[stick]]).reshape(-1, 3)
+    lever1 = np.concatenate([r1[on], q1[stick], q1[stick]]).reshape(-1, 3)
+    lever2 = np.concatenate([r2[on], q2[stick], q2[stick]]).reshape(-1, 3)
+    return on, stick, rows_k, d, lever1, lever2
+
+
 def _rows(model, J_inv, one, two, d, lever1, lever2):
     """The rows of the contacts on the moving bodies they touch: (moving, column, G, A). Row r acts along d_r
     at the levers lever1_r on body one_r and lever2_r on two_r: G_r = [d, lever1 × d] on one, −[d, lever2 × d]
@@ -351,13 +366,7 @@ def solve(model, state, held, modes, f_ext, tau_ext):
     turn = cross(w1, pdot - (v[one] + cross(w1, q1))) - cross(w2, pdot - (v[two] + cross(w2, q2)))
     slip_bias = _centripetal(w1, q1) - _centripetal(w2, q2) + turn  # the slip's rate beyond the material rows
     # the rows: (contact, direction, lever on one, lever on two, bias)
-    modes = np.asarray(modes, dtype=object)
-    on = np.flatnonzero(modes != OFF)
-    stick = np.flatnonzero(modes == STICK)
-    rows_k = np.concatenate([on, stick, stick])
-    d = np.concatenate([n[on], t1[stick], t2[stick]]).reshape(-1, 3)
-    lever1 = np.concatenate([r1[on], q1[stick], q1[stick]]).reshape(-1, 3)
-    lever2 = np.concatenate([r2[on], q2[stick], q2[stick]]).reshape(-1, 3)
+    on, stick, rows_k, d, lever1, lever2 = _mode_rows(modes, n, t1, t2, r1, r2, q1, q2)
     bias = np.concatenate([normal_bias[on], np.einsum("ki,ki->k", t1[stick], slip_bias[stick]),
                            np.einsum("ki,ki->k", t2[stick], slip_bias[stick])])
     lam = np.zeros(len(rows_k))
@@ -431,7 +440,6 @@ def project(model, state, held, modes):
     on = [k for k, m in enumerate(modes) if m != OFF]
     if not on:
         return state, (0.0, 0.0)
-    stick = [k for k, m in enumerate(modes) if m == STICK]
     one_on = np.array([held[k].one for k in on], dtype=int)
     two_on = np.array([held[k].two for k in on], dtype=int)
     still = np.zeros_like(state.x)
@@ -460,17 +468,18 @@ def project(model, state, held, modes):
         R[moving] = turn @ R[moving]
         L[moving] = np.einsum("bij,bj->bi", turn, L[moving])  # the body-frame spin Rᵀ L kept: so is ½ Lᵀ J⁻¹ L
         state = state.replace(x=x, R=R, L=L)
-    # the velocities: the normal rows of the contacts not open, the tangent rows of the sticking ones
+    # the velocities: the normal rows of the contacts not open, the tangent rows of the sticking ones (``solve``'s)
     v, w = state.v(model), state.omega(model)
-    geo = {k: geometry(held[k], state.x, state.R, v, w) for k in on}
-    n = np.array([geo[k].n for k in on])
-    t1, t2 = tangent_basis(np.array([geo[k].n for k in stick]).reshape(-1, 3))
-    one = np.array([held[k].one for k in on] + [held[k].one for k in stick] * 2, dtype=int)
-    two = np.array([held[k].two for k in on] + [held[k].two for k in stick] * 2, dtype=int)
-    d = np.concatenate([n, t1, t2]).reshape(-1, 3)
-    point = np.array([geo[k].p for k in stick] * 2).reshape(-1, 3)
-    lever1 = np.concatenate([np.array([geo[k].y1 for k in on]), point]) - state.x[one]
-    lever2 = np.concatenate([np.array([geo[k].y2 for k in on]), point]) - state.x[two]
+    geo = [geometry(c, state.x, state.R, v, w) for c in held]
+    every_one = np.array([c.one for c in held], dtype=int)
+    every_two = np.array([c.two for c in held], dtype=int)
+    n = np.array([gk.n for gk in geo]).reshape(-1, 3)
+    point = np.array([gk.p for gk in geo]).reshape(-1, 3)
+    t1, t2 = tangent_basis(n)
+    _, _, rows_k, d, lever1, lever2 = _mode_rows(
+        modes, n, t1, t2, np.array([gk.y1 for gk in geo]) - state.x[every_one],
+        np.array([gk.y2 for gk in geo]) - state.x[every_two], point - state.x[every_one], point - state.x[every_two])
+    one, two = every_one[rows_k], every_two[rows_k]
     J_inv = state.J_inv(model)
     moving, column, G, A = _rows(model, J_inv, one, two, d, lever1, lever2)
     u = np.concatenate([v, w], axis=1)

@@ -732,12 +732,18 @@ def _acceleration_forces(step, state, resting):
     return acceleration.AccelerationContact(tuple(held), modes, world.system.effects, settings.friction)
 
 
+def _held_at_acceleration(system):
+    """The sub-step's ``acceleration.AccelerationContact`` (its held contacts and modes), or None where the
+    velocity level holds the contacts."""
+    return next((e for e in system.effects if isinstance(e, acceleration.AccelerationContact)), None)
+
+
 def _force_event(step, system, state, end, span, t, horizon):
     """The first change of mode of the contacts held at the acceleration level within ``horizon`` (≤ span):
     a lift-off, a slip, the end of a feature or an open contact coming down (``acceleration.first_change``), or None. The
     lift-off or slip is recorded as an event, and the next sub-step starts with the new mode."""
     world = step.world
-    effect = next((e for e in system.effects if isinstance(e, acceleration.AccelerationContact)), None)
+    effect = _held_at_acceleration(system)
     if effect is None:
         return None
     touch = np.array([world.touch(c.one, c.two) for c in effect.held])
@@ -774,7 +780,7 @@ def _onto_contacts(step, system, state):
     that takes kinetic energy away and adds none (``acceleration.project``); the size of the largest move is
     kept in the tally. The velocity level's own drift is closed by the next step's solve (close_gaps,
     lift_out), so there and with the switch ``project`` off, the state as it is."""
-    effect = next((e for e in system.effects if isinstance(e, acceleration.AccelerationContact)), None)
+    effect = _held_at_acceleration(system)
     if effect is None or not step.world.settings.on("project"):
         return state
     state, (gap, speed) = acceleration.project(step.world.system.model, state, effect.held, effect.modes)

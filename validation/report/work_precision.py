@@ -52,8 +52,9 @@ SWEEP_BUDGET = 2 * SWEEP_ONCE_ABOVE
 CONTACT_METHODS = ("symplectic_euler", "rk4")
 # The racket's 20 s at N = 1 are numpy's per-call overhead many times over: the report sweeps the lecture's rk4
 # beside rk4_body, the Euler methods and splitting there (rkmk4 is swept on the other two free scenes).
-# The stable spin's 10 s likewise: rk4_body and rkmk4 (28 and 21 s of its ~52 s) are swept on the racket and the
-# projectile, so the report leaves them out there.
+# The stable spin's 10 s likewise: rk4_body and rkmk4 (18 and 15 s of its 62 s in the report's run of 25 December
+# 2026, warm-ups included) are swept on the racket (rk4_body) and the projectile (both), so the report leaves them
+# out there.
 METHODS = {"tennis-racket": ("euler", "symplectic_euler", "rk4", "rk4_body", "splitting"),
            "major-axis-spin": ("euler", "symplectic_euler", "rk4", "splitting")}
 # Why the report leaves a fixed-step integrator out of a scene's sweep (METHODS).
