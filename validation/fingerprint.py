@@ -10,7 +10,8 @@ chaos makes of a few ulps). This records each scene's run in one file and compar
 
 ``write`` simulates every built-in scene for min(its duration, ``--seconds``) with its own integrator
 and dt and keeps x, R, p, L at every sample, the event times, kinds and v_rel before/after, and the
-contact counters of ``meta["contact"]``. ``compare`` prints per scene "identical" or the largest absolute
+contact counters of ``meta["contact"]``; ``--persistent acceleration`` runs every scene with contact at the
+acceleration level (a change to that level is then seen on all of them, not only on the scenes that name it). ``compare`` prints per scene "identical" or the largest absolute
 difference of each array, and exits 1 if any scene differs (``--tolerance`` allows a difference).
 """
 
@@ -27,13 +28,19 @@ __all__ = ["record", "write", "compare", "main"]
 STATE_FIELDS = ("x", "R", "p", "L")
 
 
-def record(name, seconds=3.0):
-    """The fingerprint of the built-in scene ``name``: {field: array} (state samples, events, counters)."""
+def record(name, seconds=3.0, persistent=None):
+    """The fingerprint of the built-in scene ``name``: {field: array} (state samples, events, counters);
+    ``persistent`` ("velocity" | "acceleration"), if given, holds its resting contact at that level instead of
+    the scene's own ([contact] persistent)."""
+    import dataclasses
+
     from reference.simulate import simulate
 
     from .builtin import load
 
     scene = load(name)
+    if persistent is not None and "contact" in scene.effects:
+        scene = scene.replace(contact=dataclasses.replace(scene.contact, persistent=persistent))
     traj = simulate(scene, duration=min(scene.duration, seconds))
     out = {f: np.asarray(getattr(traj, f)) for f in STATE_FIELDS}
     out["t"] = np.asarray(traj.t)
@@ -46,8 +53,9 @@ def record(name, seconds=3.0):
     return out
 
 
-def write(path, names=None, seconds=3.0, progress=print):
-    """Fingerprint every built-in scene (or ``names``) into one .npz at ``path``, written whole."""
+def write(path, names=None, seconds=3.0, progress=print, persistent=None):
+    """Fingerprint every built-in scene (or ``names``) into one .npz at ``path``, written whole (``persistent``:
+    as ``record``)."""
     import io
 
     from .builtin import scene_names
@@ -56,7 +64,7 @@ def write(path, names=None, seconds=3.0, progress=print):
     arrays = {}
     for name in names or scene_names():
         progress(f"  {name}")
-        for field, value in record(name, seconds).items():
+        for field, value in record(name, seconds, persistent).items():
             arrays[f"{name}/{field}"] = value
     buffer = io.BytesIO()
     np.savez(buffer, **arrays)
@@ -96,13 +104,15 @@ def main(argv=None):
     w.add_argument("path")
     w.add_argument("--scenes", nargs="+", default=None)
     w.add_argument("--seconds", type=float, default=3.0, help="simulate at most this long per scene (default 3)")
+    w.add_argument("--persistent", choices=("velocity", "acceleration"), default=None,
+                   help="hold resting contact at this level in every scene with contact (default: each scene's own)")
     c = sub.add_parser("compare", help="compare two fingerprint files")
     c.add_argument("before")
     c.add_argument("after")
     c.add_argument("--tolerance", type=float, default=0.0, help="largest absolute difference allowed (default 0)")
     args = parser.parse_args(argv)
     if args.command == "write":
-        write(args.path, args.scenes, args.seconds)
+        write(args.path, args.scenes, args.seconds, persistent=args.persistent)
         return 0
     rows = compare(args.before, args.after, args.tolerance)
     for scene, verdict, diffs in rows:
