@@ -50,15 +50,15 @@ told apart from other modes it cannot choose.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..algebra import cross, exp_so3
+from ..algebra import cross, exp_so3, mat_T_vec, mat_vec
 from ..dynamics import System
 from .contact_space import tangent_basis
 
-__all__ = ["Held", "held_contact", "Geometry", "geometry", "Solution", "solve", "AccelerationContact", "choose",
+__all__ = ["Held", "held_contact", "Geometry", "geometry", "Geometries", "geometries", "slips", "Solution", "solve", "AccelerationContact", "choose",
            "indicators", "first_change", "NORMAL", "STICK", "OFF", "LIFT_OFF", "SLIP", "FEATURE", "CLOSE",
            "FORCE_EVENTS", "round_off_scales", "TOL_RANK", "TOL_FORCE", "TOL_CONE", "TOL_PARALLEL",
            "MAX_MODE_ROUNDS", "project", "PROJECT_ROUNDS", "TOL_GAP_ROUNDOFF"]
@@ -202,6 +202,69 @@ def _unit(v):
     return v / np.linalg.norm(v)
 
 
+@dataclass(frozen=True)
+class Geometries:
+    """The Geometry of K held contacts at one state, as arrays over them: n, y1, y2, p, pdot (K, 3); g, kappa,
+    extent (K,)."""
+
+    n: np.ndarray
+    g: np.ndarray
+    y1: np.ndarray
+    y2: np.ndarray
+    kappa: np.ndarray
+    p: np.ndarray
+    pdot: np.ndarray
+    extent: np.ndarray
+
+    def __getitem__(self, k):
+        return Geometry(self.n[k], float(self.g[k]), self.y1[k], self.y2[k], float(self.kappa[k]), self.p[k],
+                        self.pdot[k], float(self.extent[k]))
+
+
+def _dot(a, b):
+    return np.einsum("ki,ki->k", a, b)
+
+
+def _point_faces(held, x, R, v, w):
+    """``Geometries`` of point–face contacts (a vertex or a sphere's centre P over a face or a plane), all K at
+    once: the contacts of a box on the ground, of a pile on its floor, are this kind."""
+    i = np.array([c.one for c in held], dtype=int)
+    j = np.array([c.two for c in held], dtype=int)
+    point = np.array([c.point for c in held], dtype=float).reshape(-1, 3)
+    face = np.array([c.other for c in held], dtype=float).reshape(-1, 4)
+    radius = np.array([c.radius for c in held], dtype=float)[:, None]
+    P = x[i] + mat_vec(R[i], point)
+    nu = mat_vec(R[j], face[:, :3])  # the face's outward normal, world
+    height = _dot(nu, P - x[j]) - face[:, 3]  # ν·(P − y) for y on the face
+    y2 = P - height[:, None] * nu  # the face point under P
+    nudot = cross(w[j], nu)
+    v_P = v[i] + cross(w[i], P - x[i])  # the material velocities at P (of one) and y2 (of two)
+    wdot = v_P - (v[j] + cross(w[j], y2 - x[j]))
+    kappa = 2.0 * _dot(nudot, wdot) - height * _dot(nudot, nudot)
+    extent = np.full(len(held), np.inf)
+    foot = mat_T_vec(R[j], y2 - x[j])
+    for k, c in enumerate(held):  # the foot inside the face's polygon: offset − m̄·ȳ₂ ≥ 0 for every side
+        if c.sides is not None:
+            extent[k] = np.min(c.sides[:, 3] - c.sides[:, :3] @ foot[k])
+    return Geometries(nu, height - radius[:, 0], P, y2, kappa, P - radius * nu, v_P - radius * nudot, extent)
+
+
+def geometries(held, x, R, v, w):
+    """``Geometries`` of the held contacts at the poses x (N, 3), R (N, 3, 3) and velocities v, ω (N, 3): the
+    point–face ones at once (``_point_faces``), the others one by one (``geometry``)."""
+    if all(c.kind == "point-face" for c in held):
+        return _point_faces(held, x, R, v, w)
+    parts = [None if c.kind == "point-face" else geometry(c, x, R, v, w) for c in held]
+    faces = [k for k, gk in enumerate(parts) if gk is None]
+    if faces:
+        batch = _point_faces([held[k] for k in faces], x, R, v, w)
+        for q, k in enumerate(faces):
+            parts[k] = batch[q]
+    vectors = ("n", "y1", "y2", "p", "pdot")
+    return Geometries(**{f: np.array([getattr(gk, f) for gk in parts], dtype=float).reshape(
+        (len(held), 3) if f in vectors else (len(held),)) for f in ("n", "g", "y1", "y2", "kappa", "p", "pdot", "extent")})
+
+
 def geometry(held, x, R, v, w):
     """The Geometry of ``held`` at the poses x (N, 3), R (N, 3, 3) and velocities v, ω (N, 3) (world)."""
     i, j = held.one, held.two
@@ -210,20 +273,7 @@ def geometry(held, x, R, v, w):
         return v[k] + cross(w[k], y - x[k])
 
     if held.kind == "point-face":
-        P = x[i] + R[i] @ held.point
-        nu = R[j] @ held.other[:3]  # the face's outward normal, world
-        height = nu @ (P - x[j]) - held.other[3]  # ν·(P − y) for y on the face
-        y2 = P - height * nu  # the face point under P
-        nudot = cross(w[j], nu)
-        wdot = at(i, P) - at(j, y2)
-        kappa = 2.0 * nudot @ wdot - height * (nudot @ nudot)
-        p = P - held.radius * nu
-        pdot = at(i, P) - held.radius * nudot
-        extent = np.inf
-        if held.sides is not None:  # the foot inside the face's polygon: offset − m̄·ȳ₂ ≥ 0 for every side
-            foot = R[j].T @ (y2 - x[j])
-            extent = float(np.min(held.sides[:, 3] - held.sides[:, :3] @ foot))
-        return Geometry(nu, height - held.radius, P, y2, kappa, p, pdot, extent)
+        return _point_faces((held,), x, R, v, w)[0]
     if held.kind == "point-point":
         P1, P2 = x[i] + R[i] @ held.point, x[j] + R[j] @ held.other
         d = P1 - P2
@@ -299,19 +349,20 @@ class Solution:
     residual: float = 0.0  # max |g̈| over the held normals and |d/dt v_t| over the sticking ones, m/s²
 
 
-def _mode_rows(modes, n, t1, t2, r1, r2, q1, q2):
+def _mode_rows(modes, n, r1, r2, q1, q2):
     """The rows of the held contacts in their modes, from the per-contact arrays (K, 3): a normal row along n at
-    the material points (levers r1, r2) for each contact not open, and two tangent rows along t1, t2 at the
-    contact point (levers q1, q2) for each sticking one. -> (on, stick, rows_k: each row's contact, d, lever1,
-    lever2)."""
+    the material points (levers r1, r2) for each contact not open, and two tangent rows along t1, t2
+    (``tangent_basis`` of n) at the contact point (levers q1, q2) for each sticking one. -> (on, stick, rows_k:
+    each row's contact, d, lever1, lever2, t1, t2 of the sticking ones)."""
     modes = np.asarray(modes, dtype=object)
     on = np.flatnonzero(modes != OFF)
     stick = np.flatnonzero(modes == STICK)
+    t1, t2 = tangent_basis(n[stick]) if len(stick) else (np.zeros((0, 3)), np.zeros((0, 3)))
     rows_k = np.concatenate([on, stick, stick])
-    d = np.concatenate([n[on], t1[stick], t2[stick]]).reshape(-1, 3)
+    d = np.concatenate([n[on], t1, t2]).reshape(-1, 3)
     lever1 = np.concatenate([r1[on], q1[stick], q1[stick]]).reshape(-1, 3)
     lever2 = np.concatenate([r2[on], q2[stick], q2[stick]]).reshape(-1, 3)
-    return on, stick, rows_k, d, lever1, lever2
+    return on, stick, rows_k, d, lever1, lever2, t1, t2
 
 
 def _rows(model, J_inv, one, two, d, lever1, lever2):
@@ -319,14 +370,15 @@ def _rows(model, J_inv, one, two, d, lever1, lever2):
     at the levers lever1_r on body one_r and lever2_r on two_r: G_r = [d, lever1 × d] on one, −[d, lever2 × d]
     on two, (R, B, 6) over the B moving bodies ``moving`` (``column``: each body's index among them, −1 if
     static or untouched); A = G M⁻¹ Gᵀ (R, R)."""
-    moving = np.flatnonzero(model.inv_m > 0.0)
-    moving = moving[np.isin(moving, np.concatenate([one, two]))]
+    touched = np.zeros(model.n, dtype=bool)
+    touched[one] = touched[two] = True
+    moving = np.flatnonzero(touched & (model.inv_m > 0.0))
     column = np.full(model.n, -1)
     column[moving] = np.arange(len(moving))
     G = np.zeros((len(d), len(moving), 6))
-    for body, lever, sign in ((one, lever1, 1.0), (two, lever2, -1.0)):
-        r = np.flatnonzero(column[body] >= 0)
-        np.add.at(G, (r, column[body[r]]), sign * np.concatenate([d[r], cross(lever[r], d[r])], axis=1))
+    for body, lever, sign in ((one, lever1, 1.0), (two, lever2, -1.0)):  # (a row's two bodies differ: each
+        r = np.flatnonzero(column[body] >= 0)                              #  entry of G is set once)
+        G[r, column[body[r]]] = sign * np.concatenate([d[r], cross(lever[r], d[r])], axis=1)
     Minv_G = np.concatenate([model.inv_m[moving][None, :, None] * G[:, :, :3],
                              np.einsum("bij,rbj->rbi", J_inv[moving], G[:, :, 3:])], axis=2)
     width = 6 * len(moving)
@@ -334,9 +386,10 @@ def _rows(model, J_inv, one, two, d, lever1, lever2):
     return moving, column, G, A
 
 
-def solve(model, state, held, modes, f_ext, tau_ext):
+def solve(model, state, held, modes, f_ext, tau_ext, forces_only=False):
     """The contact forces of the held contacts in the given modes at ``state``, with the smooth forces
-    f_ext, τ_ext (N, 3) acting: ``Solution``.
+    f_ext, τ_ext (N, 3) acting: ``Solution`` (``forces_only``: its wrench f, τ alone, the rest None, for an
+    integrator's stage).
 
     Per held contact (arrays over the K contacts, i = one, j = two): the normal row G_n = [n, r₁ × n] on i and
     −[n, r₂ × n] on j at the material points y₁, y₂ (r = y − x), with the bias n·(ω_i × (ω_i × r₁) − ω_j × (ω_j ×
@@ -350,25 +403,21 @@ def solve(model, state, held, modes, f_ext, tau_ext):
     J_inv = state.J_inv(model)
     a_free = np.concatenate([model.inv_m[:, None] * f_ext,
                              np.einsum("nij,nj->ni", J_inv, tau_ext - cross(w, state.L))], axis=1)
-    geo = [geometry(c, state.x, state.R, v, w) for c in held]
+    geo = geometries(held, state.x, state.R, v, w)
     one = np.array([c.one for c in held], dtype=int)
     two = np.array([c.two for c in held], dtype=int)
-    n = np.array([gk.n for gk in geo]).reshape(K, 3)
-    r1 = np.array([gk.y1 for gk in geo]).reshape(K, 3) - state.x[one]
-    r2 = np.array([gk.y2 for gk in geo]).reshape(K, 3) - state.x[two]
-    p = np.array([gk.p for gk in geo]).reshape(K, 3)
-    pdot = np.array([gk.pdot for gk in geo]).reshape(K, 3)
-    kappa = np.array([gk.kappa for gk in geo])
+    n, p = geo.n, geo.p
+    r1, r2 = geo.y1 - state.x[one], geo.y2 - state.x[two]
     q1, q2 = p - state.x[one], p - state.x[two]
     w1, w2 = w[one], w[two]
-    normal_bias = np.einsum("ki,ki->k", n, _centripetal(w1, r1) - _centripetal(w2, r2)) + kappa
-    t1, t2 = tangent_basis(n) if K else (np.zeros((0, 3)), np.zeros((0, 3)))
-    turn = cross(w1, pdot - (v[one] + cross(w1, q1))) - cross(w2, pdot - (v[two] + cross(w2, q2)))
-    slip_bias = _centripetal(w1, q1) - _centripetal(w2, q2) + turn  # the slip's rate beyond the material rows
-    # the rows: (contact, direction, lever on one, lever on two, bias)
-    on, stick, rows_k, d, lever1, lever2 = _mode_rows(modes, n, t1, t2, r1, r2, q1, q2)
-    bias = np.concatenate([normal_bias[on], np.einsum("ki,ki->k", t1[stick], slip_bias[stick]),
-                           np.einsum("ki,ki->k", t2[stick], slip_bias[stick])])
+    normal_bias = _dot(n, _centripetal(w1, r1) - _centripetal(w2, r2)) + geo.kappa
+    # the rows: (contact, direction, lever on one, lever on two, bias); the tangents t1, t2 of the sticking ones
+    on, stick, rows_k, d, lever1, lever2, t1, t2 = _mode_rows(modes, n, r1, r2, q1, q2)
+    i, j = one[stick], two[stick]  # the slip's rate beyond the material rows, of the sticking contacts
+    turn = cross(w[i], geo.pdot[stick] - (v[i] + cross(w[i], q1[stick]))) - cross(
+        w[j], geo.pdot[stick] - (v[j] + cross(w[j], q2[stick])))
+    slip_bias = _centripetal(w[i], q1[stick]) - _centripetal(w[j], q2[stick]) + turn
+    bias = np.concatenate([normal_bias[on], _dot(t1, slip_bias), _dot(t2, slip_bias)])
     lam = np.zeros(len(rows_k))
     f = np.zeros((n_bodies, 3))
     tau = np.zeros((n_bodies, 3))
@@ -383,30 +432,44 @@ def solve(model, state, held, modes, f_ext, tau_ext):
             r = np.flatnonzero((column[body] < 0) & (model.inv_m[body] == 0.0))
             np.add.at(f, body[r], sign * lam[r, None] * d[r])
             np.add.at(tau, body[r], sign * lam[r, None] * cross(lever[r], d[r]))
+    if forces_only:
+        return Solution(None, None, None, None, None, f, tau)
     normal = np.zeros(K)
     normal[on] = lam[:len(on)]
     fric = np.zeros((K, 3))
     m_stick = len(stick)
-    fric[stick] = (lam[len(on):len(on) + m_stick, None] * t1[stick]
-                   + lam[len(on) + m_stick:, None] * t2[stick])
+    fric[stick] = lam[len(on):len(on) + m_stick, None] * t1 + lam[len(on) + m_stick:, None] * t2
     # what results: g̈, ġ, the slip and its rate, with the forces acting
     u_dot = np.concatenate([a_free[:, :3] + model.inv_m[:, None] * f,
                             a_free[:, 3:] + np.einsum("nij,nj->ni", J_inv, tau)], axis=1)
-
-    def material(body, r, what):  # the material velocity (what = v) or acceleration (u̇, less ω × (ω × r))
-        return what[body, :3] + cross(what[body, 3:], r)
-
     u = np.concatenate([v, w], axis=1)
-    accel = (np.einsum("ki,ki->k", n, material(one, r1, u_dot) - material(two, r2, u_dot)) + normal_bias)
-    rate = np.einsum("ki,ki->k", n, material(one, r1, u) - material(two, r2, u))
-    slip = material(one, q1, u) - material(two, q2, u)
-    slip = slip - n * np.einsum("ki,ki->k", n, slip)[:, None]
-    slip_rate = material(one, q1, u_dot) - material(two, q2, u_dot) + slip_bias
-    slip_rate = slip_rate - n * np.einsum("ki,ki->k", n, slip_rate)[:, None]
+    accel = _dot(n, _material(one, r1, u_dot) - _material(two, r2, u_dot)) + normal_bias
+    rate = _dot(n, _material(one, r1, u) - _material(two, r2, u))
+    slip = _tangential(n, _material(one, q1, u) - _material(two, q2, u))
+    slip_rate = _tangential(n[stick], _material(i, q1[stick], u_dot) - _material(j, q2[stick], u_dot) + slip_bias)
     residual = float(max(np.max(np.abs(accel[on]), initial=0.0),
-                         np.max(np.linalg.norm(slip_rate[stick], axis=1), initial=0.0)))
-    return Solution(normal, fric, accel, slip, np.array([gk.g for gk in geo]), f, tau, rate,
-                    np.array([gk.extent for gk in geo]), residual)
+                         np.max(np.linalg.norm(slip_rate, axis=1), initial=0.0)))
+    return Solution(normal, fric, accel, slip, geo.g, f, tau, rate, geo.extent, residual)
+
+
+def _material(body, r, what):
+    """The material velocity (what = u = (v, ω)) or acceleration (u̇, less ω × (ω × r)) of the points r − x."""
+    return what[body, :3] + cross(what[body, 3:], r)
+
+
+def _tangential(n, a):
+    """a less its part along n, per row."""
+    return a - n * _dot(n, a)[:, None]
+
+
+def slips(model, state, held):
+    """The slip velocities (K, 3) of the held contacts at ``state``: the relative velocity at the contact point
+    p, tangent to n (``solve``'s slip, with no forces to find)."""
+    u = np.concatenate([state.v(model), state.omega(model)], axis=1)
+    geo = geometries(held, state.x, state.R, u[:, :3], u[:, 3:])
+    one = np.array([c.one for c in held], dtype=int)
+    two = np.array([c.two for c in held], dtype=int)
+    return _tangential(geo.n, _material(one, geo.p - state.x[one], u) - _material(two, geo.p - state.x[two], u))
 
 
 # ``project``'s Gauss–Newton rounds on the held gaps: they stop once no gap is above round-off of the positions
@@ -446,14 +509,12 @@ def project(model, state, held, modes):
     floor = TOL_GAP_ROUNDOFF * (1.0 + float(np.max(np.abs(state.x[np.concatenate([one_on, two_on])]))))
     gap_moved = 0.0
     for _ in range(PROJECT_ROUNDS):
-        geo = [geometry(held[k], state.x, state.R, still, still) for k in on]
-        g = np.array([gk.g for gk in geo])
+        geo = geometries([held[k] for k in on], state.x, state.R, still, still)
+        g = geo.g
         gap_moved = max(gap_moved, float(np.max(np.abs(g))))
         if np.max(np.abs(g)) <= floor:
             break
-        n = np.array([gk.n for gk in geo])
-        r1 = np.array([gk.y1 for gk in geo]) - state.x[one_on]
-        r2 = np.array([gk.y2 for gk in geo]) - state.x[two_on]
+        n, r1, r2 = geo.n, geo.y1 - state.x[one_on], geo.y2 - state.x[two_on]
         J_inv = state.J_inv(model)
         moving, _, G, A = _rows(model, J_inv, one_on, two_on, n, r1, r2)
         if not len(moving):
@@ -470,15 +531,13 @@ def project(model, state, held, modes):
         state = state.replace(x=x, R=R, L=L)
     # the velocities: the normal rows of the contacts not open, the tangent rows of the sticking ones (``solve``'s)
     v, w = state.v(model), state.omega(model)
-    geo = [geometry(c, state.x, state.R, v, w) for c in held]
+    geo = geometries(held, state.x, state.R, v, w)
     every_one = np.array([c.one for c in held], dtype=int)
     every_two = np.array([c.two for c in held], dtype=int)
-    n = np.array([gk.n for gk in geo]).reshape(-1, 3)
-    point = np.array([gk.p for gk in geo]).reshape(-1, 3)
-    t1, t2 = tangent_basis(n)
-    _, _, rows_k, d, lever1, lever2 = _mode_rows(
-        modes, n, t1, t2, np.array([gk.y1 for gk in geo]) - state.x[every_one],
-        np.array([gk.y2 for gk in geo]) - state.x[every_two], point - state.x[every_one], point - state.x[every_two])
+    point = geo.p
+    _, _, rows_k, d, lever1, lever2, _, _ = _mode_rows(
+        modes, geo.n, geo.y1 - state.x[every_one], geo.y2 - state.x[every_two], point - state.x[every_one],
+        point - state.x[every_two])
     one, two = every_one[rows_k], every_two[rows_k]
     J_inv = state.J_inv(model)
     moving, column, G, A = _rows(model, J_inv, one, two, d, lever1, lever2)
@@ -498,6 +557,9 @@ def project(model, state, held, modes):
     return state.replace(p=p, L=L), (gap_moved, float(np.max(np.abs(Gu))))
 
 
+MEMO = 2  # states whose Solution an AccelerationContact keeps
+
+
 @dataclass(frozen=True, eq=False)
 class AccelerationContact:
     """The effect of the held contacts in fixed modes: ``force_torque(model, state)`` solves for the contact
@@ -512,16 +574,31 @@ class AccelerationContact:
     friction: float
     name: str = "contact forces (acceleration level)"
     couples: bool = True  # the forces of one body depend on the others': motions of part of the system are wrong
+    # the Solutions at the last MEMO states solved at, by the state's identity (a State is not changed in
+    # place): the sub-step's start is solved by ``choose``, by the event search's margins and by the
+    # integrator's first stage, its end by the search and by the projection's next sub-step
+    memo: dict = field(default_factory=dict, repr=False)
 
     @property
     def explain(self):
         return "contact forces from the state at the acceleration level (held contacts in fixed modes)"
 
     def solution(self, model, state):
-        return solve(model, state, self.held, self.modes, *System(model, self.others).force_torque(state))
+        kept = self.memo.get(id(state))
+        if kept is not None and kept[0] is state:
+            return kept[1]
+        sol = solve(model, state, self.held, self.modes, *System(model, self.others).force_torque(state))
+        if len(self.memo) >= MEMO:
+            self.memo.pop(next(iter(self.memo)))
+        self.memo[id(state)] = (state, sol)
+        return sol
 
     def force_torque(self, model, state):
-        s = self.solution(model, state)
+        kept = self.memo.get(id(state))
+        if kept is not None and kept[0] is state:
+            return kept[1].f, kept[1].tau
+        s = solve(model, state, self.held, self.modes, *System(model, self.others).force_torque(state),
+                  forces_only=True)
         return s.f, s.tau
 
 
@@ -548,7 +625,7 @@ def choose(model, state, held, friction, others, speed_floor, released=frozenset
     # with friction every contact that carries load sticks; one that slips can only be open (a slide is left
     # to the velocity level: see the module's "What it does not do")
     base = STICK if friction > 0.0 else NORMAL
-    slip = solve(model, state, held, (OFF,) * K, f_ext, tau_ext).slip  # (no rows: the geometry's slips alone)
+    slip = slips(model, state, held)
     slipping = (friction > 0.0) & (np.linalg.norm(slip, axis=1) > speed_floor)
     active = [c.row not in released and not slips for c, slips in zip(held, slipping)]
     seen = set()

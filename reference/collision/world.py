@@ -729,7 +729,8 @@ def _acceleration_forces(step, state, resting):
     modes, sol = chosen
     step.sliding = frozenset()
     step.loaded = resting[sol.normal > 0.0].rows()
-    return acceleration.AccelerationContact(tuple(held), modes, world.system.effects, settings.friction)
+    return acceleration.AccelerationContact(tuple(held), modes, world.system.effects, settings.friction,
+                                            memo={id(state): (state, sol)})
 
 
 def _held_at_acceleration(system):
