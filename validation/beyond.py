@@ -25,13 +25,21 @@ def _scene(data):
     return scene_from_dict(data)
 
 
+# The mechanisms the scenes below show (hold band, hysteresis, closing gaps, rocking, lift-out, the speed floor)
+# are the velocity level's: impulses held over a step, whose drift they undo. At the acceleration level the
+# held contacts and their modes are fixed between events and the projection closes the drift, so these
+# failures do not appear there; the scenes hold their contacts at the velocity level by name ([contact]
+# persistent), whatever the default.
+VELOCITY_LEVEL = "velocity"
+
+
 def pivoting_box():
     """A tall box set tipping about its bottom edge on rough ground (μ = 1, ε = 0), 0.1 s: held, its edge
     never leaves the ground."""
     return _scene({
         "name": "pivoting-box", "duration": 0.1, "dt": 1e-3, "output_dt": 1e-2,
         "effects": ["gravity", "contact", "friction"], "gravity": [0.0, 0.0, -9.81],
-        "contact": {"restitution": 0.0, "friction": 1.0},
+        "contact": {"restitution": 0.0, "friction": 1.0, "persistent": VELOCITY_LEVEL},
         "bodies": [
             {"name": "box", "shape": "box", "size": [0.1, 0.1, 0.4], "mass": 1.0, "position": [0.0, 0.0, 0.2],
              # tipping about the edge x = 0.05, z = 0: ω about y, v = ω × (x − edge)
@@ -48,7 +56,7 @@ def rocking_box():
     return _scene({
         "name": "rocking-box", "duration": 0.1, "dt": 1e-3, "output_dt": 1e-2,
         "effects": ["gravity", "contact", "friction"], "gravity": [0.0, 0.0, -9.81],
-        "contact": {"restitution": 0.0, "friction": 1.0},
+        "contact": {"restitution": 0.0, "friction": 1.0, "persistent": VELOCITY_LEVEL},
         "bodies": [{"name": "box", "shape": "box", "size": [0.2, 0.2, 0.1], "mass": 1.0, "position": x.tolist(),
                     "orientation": [float(np.cos(tilt / 2)), 0.0, float(np.sin(tilt / 2)), 0.0]}, GROUND]})
 
@@ -74,7 +82,7 @@ def spinning_stack():
            "angular_velocity": [0.0, 0.0, 3.0]}
     return _scene({
         "name": "spinning-stack", "duration": 0.1, "dt": 1e-3, "effects": ["contact"],
-        "contact": {"restitution": 0.5},
+        "contact": {"restitution": 0.5, "persistent": VELOCITY_LEVEL},
         "bodies": [{"name": "a", **box, "mass": 0.3, "position": [0.0, 0.0, 0.0]},
                    {"name": "b", **box, "mass": 0.7, "position": [0.0, 0.0, 0.1]}]})
 

@@ -50,13 +50,14 @@ told apart from other modes it cannot choose.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..algebra import cross, exp_so3, mat_T_vec, mat_vec
 from ..dynamics import System
-from .contact_space import tangent_basis
+from .contact_space import island_of, tangent_basis
 
 __all__ = ["Held", "held_contact", "Geometry", "geometry", "Geometries", "geometries", "slips", "Solution", "solve", "AccelerationContact", "choose",
            "indicators", "first_change", "NORMAL", "STICK", "OFF", "LIFT_OFF", "SLIP", "FEATURE", "CLOSE",
@@ -225,14 +226,31 @@ def _dot(a, b):
     return np.einsum("ki,ki->k", a, b)
 
 
+def _frozen(a):
+    a.setflags(write=False)
+    return a
+
+
+@functools.lru_cache(maxsize=64)
+def _bodies(held):
+    """The bodies one, two (K,) of a tuple of held contacts: kept, as a sub-step solves them at many states."""
+    return (_frozen(np.array([c.one for c in held], dtype=int)), _frozen(np.array([c.two for c in held], dtype=int)))
+
+
+@functools.lru_cache(maxsize=64)
+def _face_features(held):
+    """The body-frame features of point–face contacts: points (K, 3), faces ν̄, offset (K, 4), radii (K, 1)."""
+    return (_frozen(np.array([c.point for c in held], dtype=float).reshape(-1, 3)),
+            _frozen(np.array([c.other for c in held], dtype=float).reshape(-1, 4)),
+            _frozen(np.array([c.radius for c in held], dtype=float).reshape(-1, 1)))
+
+
 def _point_faces(held, x, R, v, w):
     """``Geometries`` of point–face contacts (a vertex or a sphere's centre P over a face or a plane), all K at
     once: the contacts of a box on the ground, of a pile on its floor, are this kind."""
-    i = np.array([c.one for c in held], dtype=int)
-    j = np.array([c.two for c in held], dtype=int)
-    point = np.array([c.point for c in held], dtype=float).reshape(-1, 3)
-    face = np.array([c.other for c in held], dtype=float).reshape(-1, 4)
-    radius = np.array([c.radius for c in held], dtype=float)[:, None]
+    held = tuple(held)
+    i, j = _bodies(held)
+    point, face, radius = _face_features(held)
     P = x[i] + mat_vec(R[i], point)
     nu = mat_vec(R[j], face[:, :3])  # the face's outward normal, world
     height = _dot(nu, P - x[j]) - face[:, 3]  # ν·(P − y) for y on the face
@@ -349,14 +367,19 @@ class Solution:
     residual: float = 0.0  # max |g̈| over the held normals and |d/dt v_t| over the sticking ones, m/s²
 
 
+@functools.lru_cache(maxsize=64)
+def _mode_index(modes):
+    """The contacts not open, and the sticking ones, of a tuple of modes: (on, stick) index arrays."""
+    modes = np.asarray(modes, dtype=object)
+    return _frozen(np.flatnonzero(modes != OFF)), _frozen(np.flatnonzero(modes == STICK))
+
+
 def _mode_rows(modes, n, r1, r2, q1, q2):
     """The rows of the held contacts in their modes, from the per-contact arrays (K, 3): a normal row along n at
     the material points (levers r1, r2) for each contact not open, and two tangent rows along t1, t2
     (``tangent_basis`` of n) at the contact point (levers q1, q2) for each sticking one. -> (on, stick, rows_k:
     each row's contact, d, lever1, lever2, t1, t2 of the sticking ones)."""
-    modes = np.asarray(modes, dtype=object)
-    on = np.flatnonzero(modes != OFF)
-    stick = np.flatnonzero(modes == STICK)
+    on, stick = _mode_index(tuple(modes))
     t1, t2 = tangent_basis(n[stick]) if len(stick) else (np.zeros((0, 3)), np.zeros((0, 3)))
     rows_k = np.concatenate([on, stick, stick])
     d = np.concatenate([n[on], t1, t2]).reshape(-1, 3)
@@ -365,25 +388,79 @@ def _mode_rows(modes, n, r1, r2, q1, q2):
     return on, stick, rows_k, d, lever1, lever2, t1, t2
 
 
-def _rows(model, J_inv, one, two, d, lever1, lever2):
-    """The rows of the contacts on the moving bodies they touch: (moving, column, G, A). Row r acts along d_r
-    at the levers lever1_r on body one_r and lever2_r on two_r: G_r = [d, lever1 × d] on one, −[d, lever2 × d]
-    on two, (R, B, 6) over the B moving bodies ``moving`` (``column``: each body's index among them, −1 if
-    static or untouched); A = G M⁻¹ Gᵀ (R, R)."""
-    touched = np.zeros(model.n, dtype=bool)
-    touched[one] = touched[two] = True
-    moving = np.flatnonzero(touched & (model.inv_m > 0.0))
-    column = np.full(model.n, -1)
-    column[moving] = np.arange(len(moving))
-    G = np.zeros((len(d), len(moving), 6))
-    for body, lever, sign in ((one, lever1, 1.0), (two, lever2, -1.0)):  # (a row's two bodies differ: each
-        r = np.flatnonzero(column[body] >= 0)                              #  entry of G is set once)
-        G[r, column[body[r]]] = sign * np.concatenate([d[r], cross(lever[r], d[r])], axis=1)
-    Minv_G = np.concatenate([model.inv_m[moving][None, :, None] * G[:, :, :3],
-                             np.einsum("bij,rbj->rbi", J_inv[moving], G[:, :, 3:])], axis=2)
-    width = 6 * len(moving)
-    A = G.reshape(len(d), width) @ Minv_G.reshape(len(d), width).T
-    return moving, column, G, A
+class Rows:
+    """The rows of the held contacts, row r along d_r at the levers lever1_r on body one_r and lever2_r on two_r:
+
+        G_r u = g1_r · u_one + g2_r · u_two,    g1 = [d, lever1 × d],  g2 = −[d, lever2 × d]    (u = (v, ω))
+
+    kept by row (G has two blocks of 6 per row, whatever the number of bodies), with A = G M⁻¹ Gᵀ solved by
+    islands: rows that share no moving body do not couple (A is block diagonal over the islands, the sets of
+    moving bodies linked by rows), so each island's λ is the least squares of minimum norm of its own block,
+    its own singular values cut at TOL_RANK of its own largest. Islands of the same number of rows are solved
+    together (a row of boxes on the ground: one stacked solve of 4 × 4 blocks)."""
+
+    def __init__(self, model, J_inv, one, two, d, lever1, lever2):
+        self.one, self.two = one, two
+        self.g1 = np.concatenate([d, cross(lever1, d)], axis=1)
+        self.g2 = -np.concatenate([d, cross(lever2, d)], axis=1)
+        moving = model.inv_m > 0.0
+        weight = np.zeros((model.n, 6, 6))  # M⁻¹ per body: (1/m) I and J⁻¹; 0 for a static body
+        weight[moving, :3, :3] = model.inv_m[moving, None, None] * np.eye(3)
+        weight[moving, 3:, 3:] = J_inv[moving]
+        self.h1 = np.einsum("rij,rj->ri", weight[one], self.g1)  # M⁻¹ g per row and side
+        self.h2 = np.einsum("rij,rj->ri", weight[two], self.g2)
+        touched = np.zeros(model.n, dtype=bool)
+        touched[one] = touched[two] = True
+        self.moving = np.flatnonzero(touched & moving)  # the moving bodies the rows touch
+        self.islands = _islands(moving.tobytes(), one.tobytes(), two.tobytes())
+
+    def rates(self, u):
+        """G u, (R,), for per-body 6-vectors u (N, 6)."""
+        return _dot(self.g1, u[self.one]) + _dot(self.g2, u[self.two])
+
+    def wrench(self, lam, n_bodies):
+        """Gᵀ λ per body, (N, 6): the force and torque (or impulse) of the rows; a static body takes the
+        reaction into its momentum (it does not move)."""
+        out = np.zeros((n_bodies, 6))
+        np.add.at(out, self.one, lam[:, None] * self.g1)
+        np.add.at(out, self.two, lam[:, None] * self.g2)
+        return out
+
+    def solve(self, b):
+        """λ = A⁺ b (R,), island by island (rows on static bodies only: 0)."""
+        lam = np.zeros(len(b))
+        for rows in self.islands:  # (I, R_i): the rows of I islands of R_i rows each
+            A = self._block(rows)
+            lam[rows] = np.einsum("kij,kj->ki", np.linalg.pinv(A, rcond=TOL_RANK), b[rows])
+        return lam
+
+    def _block(self, rows):
+        """A = G M⁻¹ Gᵀ of each island of ``rows`` (I, R_i): A_rs = Σ over the moving bodies rows r and s
+        share of g_r · M⁻¹ g_s (the static sides carry h = 0)."""
+        one, two = self.one[rows], self.two[rows]
+        A = np.zeros(rows.shape + rows.shape[1:])
+        for body_r, g in ((one, self.g1[rows]), (two, self.g2[rows])):
+            for body_s, h in ((one, self.h1[rows]), (two, self.h2[rows])):
+                shared = body_r[:, :, None] == body_s[:, None, :]
+                A += np.where(shared, np.einsum("kri,ksi->krs", g, h), 0.0)
+        return A
+
+
+@functools.lru_cache(maxsize=16)
+def _islands(moving, one, two):
+    """The rows grouped by island: [(I, R_i) index arrays], each group the islands with R_i rows
+    (``contact_space.island_of``: a set of moving bodies linked by rows; a row between two static bodies is in
+    none). From the bytes of the mask of moving bodies and of the rows' bodies: kept, as every stage of a
+    sub-step has the same rows."""
+    moving = np.frombuffer(moving, dtype=bool)
+    of_row = island_of(moving, np.frombuffer(one, dtype=int), np.frombuffer(two, dtype=int))
+    order = np.argsort(of_row, kind="stable")
+    order = order[of_row[order] >= 0]
+    islands = np.split(order, np.flatnonzero(np.diff(of_row[order])) + 1) if len(order) else []
+    groups = {}
+    for rows in islands:
+        groups.setdefault(len(rows), []).append(rows)
+    return [np.array(g) for _, g in sorted(groups.items())]
 
 
 def solve(model, state, held, modes, f_ext, tau_ext, forces_only=False):
@@ -404,8 +481,7 @@ def solve(model, state, held, modes, f_ext, tau_ext, forces_only=False):
     a_free = np.concatenate([model.inv_m[:, None] * f_ext,
                              np.einsum("nij,nj->ni", J_inv, tau_ext - cross(w, state.L))], axis=1)
     geo = geometries(held, state.x, state.R, v, w)
-    one = np.array([c.one for c in held], dtype=int)
-    two = np.array([c.two for c in held], dtype=int)
+    one, two = _bodies(tuple(held))
     n, p = geo.n, geo.p
     r1, r2 = geo.y1 - state.x[one], geo.y2 - state.x[two]
     q1, q2 = p - state.x[one], p - state.x[two]
@@ -414,24 +490,16 @@ def solve(model, state, held, modes, f_ext, tau_ext, forces_only=False):
     # the rows: (contact, direction, lever on one, lever on two, bias); the tangents t1, t2 of the sticking ones
     on, stick, rows_k, d, lever1, lever2, t1, t2 = _mode_rows(modes, n, r1, r2, q1, q2)
     i, j = one[stick], two[stick]  # the slip's rate beyond the material rows, of the sticking contacts
-    turn = cross(w[i], geo.pdot[stick] - (v[i] + cross(w[i], q1[stick]))) - cross(
-        w[j], geo.pdot[stick] - (v[j] + cross(w[j], q2[stick])))
-    slip_bias = _centripetal(w[i], q1[stick]) - _centripetal(w[j], q2[stick]) + turn
+    slip_bias = np.zeros((0, 3))
+    if len(stick):
+        turn = cross(w[i], geo.pdot[stick] - (v[i] + cross(w[i], q1[stick]))) - cross(
+            w[j], geo.pdot[stick] - (v[j] + cross(w[j], q2[stick])))
+        slip_bias = _centripetal(w[i], q1[stick]) - _centripetal(w[j], q2[stick]) + turn
     bias = np.concatenate([normal_bias[on], _dot(t1, slip_bias), _dot(t2, slip_bias)])
-    lam = np.zeros(len(rows_k))
-    f = np.zeros((n_bodies, 3))
-    tau = np.zeros((n_bodies, 3))
-    moving, column, G, A = _rows(model, J_inv, one[rows_k], two[rows_k], d, lever1, lever2)
-    if len(rows_k) and len(moving):
-        rhs = -(G.reshape(len(rows_k), -1) @ a_free[moving].reshape(-1) + bias)
-        lam = np.linalg.lstsq(A, rhs, rcond=TOL_RANK)[0]
-        wrench = np.einsum("r,rbi->bi", lam, G)  # Gᵀ λ per moving body: (force, torque)
-        f[moving], tau[moving] = wrench[:, :3], wrench[:, 3:]
-        # a static body takes the reaction into its momentum, as at the velocity level (it does not move)
-        for body, lever, sign in ((one[rows_k], lever1, 1.0), (two[rows_k], lever2, -1.0)):
-            r = np.flatnonzero((column[body] < 0) & (model.inv_m[body] == 0.0))
-            np.add.at(f, body[r], sign * lam[r, None] * d[r])
-            np.add.at(tau, body[r], sign * lam[r, None] * cross(lever[r], d[r]))
+    rows = Rows(model, J_inv, one[rows_k], two[rows_k], d, lever1, lever2)
+    lam = rows.solve(-(rows.rates(a_free) + bias))
+    wrench = rows.wrench(lam, n_bodies)  # Gᵀ λ: (force, torque) per body, the static ones' reactions included
+    f, tau = wrench[:, :3], wrench[:, 3:]
     if forces_only:
         return Solution(None, None, None, None, None, f, tau)
     normal = np.zeros(K)
@@ -467,8 +535,7 @@ def slips(model, state, held):
     p, tangent to n (``solve``'s slip, with no forces to find)."""
     u = np.concatenate([state.v(model), state.omega(model)], axis=1)
     geo = geometries(held, state.x, state.R, u[:, :3], u[:, 3:])
-    one = np.array([c.one for c in held], dtype=int)
-    two = np.array([c.two for c in held], dtype=int)
+    one, two = _bodies(tuple(held))
     return _tangential(geo.n, _material(one, geo.p - state.x[one], u) - _material(two, geo.p - state.x[two], u))
 
 
@@ -516,11 +583,11 @@ def project(model, state, held, modes):
             break
         n, r1, r2 = geo.n, geo.y1 - state.x[one_on], geo.y2 - state.x[two_on]
         J_inv = state.J_inv(model)
-        moving, _, G, A = _rows(model, J_inv, one_on, two_on, n, r1, r2)
+        rows = Rows(model, J_inv, one_on, two_on, n, r1, r2)
+        moving = rows.moving
         if not len(moving):
             break
-        lam = np.linalg.lstsq(A, -g, rcond=TOL_RANK)[0]
-        wrench = np.einsum("r,rbi->bi", lam, G)  # M Δq = G_nᵀ λ per moving body
+        wrench = rows.wrench(rows.solve(-g), model.n)[moving]  # M Δq = G_nᵀ λ per moving body
         dx = model.inv_m[moving, None] * wrench[:, :3]
         dtheta = np.einsum("bij,bj->bi", J_inv[moving], wrench[:, 3:])
         x, R, L = state.x.copy(), state.R.copy(), state.L.copy()
@@ -532,29 +599,18 @@ def project(model, state, held, modes):
     # the velocities: the normal rows of the contacts not open, the tangent rows of the sticking ones (``solve``'s)
     v, w = state.v(model), state.omega(model)
     geo = geometries(held, state.x, state.R, v, w)
-    every_one = np.array([c.one for c in held], dtype=int)
-    every_two = np.array([c.two for c in held], dtype=int)
+    every_one, every_two = _bodies(tuple(held))
     point = geo.p
     _, _, rows_k, d, lever1, lever2, _, _ = _mode_rows(
         modes, geo.n, geo.y1 - state.x[every_one], geo.y2 - state.x[every_two], point - state.x[every_one],
         point - state.x[every_two])
     one, two = every_one[rows_k], every_two[rows_k]
-    J_inv = state.J_inv(model)
-    moving, column, G, A = _rows(model, J_inv, one, two, d, lever1, lever2)
-    u = np.concatenate([v, w], axis=1)
-    Gu = np.einsum("rbi,bi->r", G, u[moving])  # the rows' rates: ġ, and the slips (static bodies do not move)
-    if not len(moving) or not np.any(Gu):
+    rows = Rows(model, state.J_inv(model), one, two, d, lever1, lever2)
+    Gu = rows.rates(np.concatenate([v, w], axis=1))  # the rows' rates: ġ, and the slips (static bodies do not move)
+    if not len(rows.moving) or not np.any(Gu):
         return state, (gap_moved, 0.0)
-    lam = np.linalg.lstsq(A, -Gu, rcond=TOL_RANK)[0]
-    impulse = np.einsum("r,rbi->bi", lam, G)  # Gᵀ λ per moving body: (linear, angular) impulse
-    p, L = state.p.copy(), state.L.copy()
-    p[moving] += impulse[:, :3]
-    L[moving] += impulse[:, 3:]
-    for body, lever, sign in ((one, lever1, 1.0), (two, lever2, -1.0)):  # a static body takes the reaction
-        r = np.flatnonzero((column[body] < 0) & (model.inv_m[body] == 0.0))
-        np.add.at(p, body[r], sign * lam[r, None] * d[r])
-        np.add.at(L, body[r], sign * lam[r, None] * cross(lever[r], d[r]))
-    return state.replace(p=p, L=L), (gap_moved, float(np.max(np.abs(Gu))))
+    impulse = rows.wrench(rows.solve(-Gu), model.n)  # Gᵀ λ per body: (linear, angular); a static one's reaction
+    return state.replace(p=state.p + impulse[:, :3], L=state.L + impulse[:, 3:]), (gap_moved, float(np.max(np.abs(Gu))))
 
 
 MEMO = 2  # states whose Solution an AccelerationContact keeps

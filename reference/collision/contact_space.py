@@ -43,6 +43,7 @@ __all__ = [
     "normal_speeds",
     "relative_velocities",
     "tangent_basis",
+    "island_of",
     "contact_frames",
     "jacobian",
     "contact_jacobian",
@@ -250,16 +251,21 @@ def islands(model, contacts):
     The contact problem splits over islands (W = G M⁻¹ Gᵀ is block diagonal in them), so each is solved
     on its own: the same λ and u⁺ as one solve over all, at the cost of the islands, not of their product.
     """
+    s = ContactSet.of(contacts)
+    return island_of(model.dynamic, s.a, s.b)
+
+
+def island_of(dynamic, a, b):
+    """(K,) the island of each link between bodies a[k] and b[k] (contacts, or the rows of held contacts),
+    with ``dynamic`` (N,) the bodies that move: as ``islands``."""
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 
-    s = ContactSet.of(contacts)
-    a, b = s.a, s.b
-    dyn = model.dynamic
+    dyn = dynamic
     both = dyn[a] & dyn[b]
     if not np.any(both):  # every contact joins one moving body to a static one: that body is its island
         return np.where(dyn[a], a, np.where(dyn[b], b, -1))
-    graph = coo_matrix((np.ones(int(both.sum())), (a[both], b[both])), shape=(model.n, model.n))
+    graph = coo_matrix((np.ones(int(both.sum())), (a[both], b[both])), shape=(len(dyn), len(dyn)))
     _, label = connected_components(graph, directed=False)
     return np.where(dyn[a], label[a], np.where(dyn[b], label[b], -1))
 
