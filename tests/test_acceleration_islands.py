@@ -63,16 +63,19 @@ def test_the_islands_solve_is_the_dense_minimum_norm_solve(seed, n_bodies, n_row
     rows = Rows(*args)
     G, Minv = _dense(*args)
     A = G @ Minv @ G.T
-    b = rng.normal(size=n_rows)
-    # the rows of each island ask for a b in the range of its block (else the least squares leave a residual
-    # that differs with how a rank-deficient block is cut); rows between static bodies only get λ = 0
+    # b in the range of A (rows that share a body may be dependent: more than 6 on one body, or a row between
+    # two static bodies, which is 0): the least squares of minimum norm is then unique, and block diagonal over
+    # the islands, so the islands' λ must be the dense one whatever A's rank
     b = A @ rng.normal(size=n_rows)
     expected = np.linalg.lstsq(A, b, rcond=1e-10)[0]
     lam = rows.solve(b)
+    sigma = np.linalg.svd(A, compute_uv=False)
+    kept = sigma[sigma > 1e-10 * sigma[0]] if sigma[0] > 0 else np.ones(1)
     scale = max(1.0, np.max(np.abs(expected)))
     np.testing.assert_allclose(A @ lam, b, atol=TOL_SOLVE * scale * max(1.0, np.max(np.abs(A))))
-    if np.linalg.matrix_rank(A) == n_rows:  # full rank: λ is unique
-        np.testing.assert_allclose(lam, expected, atol=TOL_SOLVE * scale * np.linalg.cond(A))
+    np.testing.assert_allclose(lam, expected, atol=TOL_SOLVE * scale * kept[0] / kept[-1])
+    static_only = (model.inv_m[args[2]] == 0.0) & (model.inv_m[args[3]] == 0.0)
+    assert np.all(lam[static_only] == 0.0)
     # the wrench Gᵀ λ per body, the static ones' reactions included
     u = rng.normal(size=(model.n, 6))
     np.testing.assert_allclose(rows.rates(u), G @ u.reshape(-1), atol=1e-12 * np.max(np.abs(G)) * 6 * model.n)
@@ -93,7 +96,8 @@ def test_two_rows_on_one_moving_body_and_rows_on_static_bodies_only():
     np.testing.assert_allclose(lam, [0.5, 0.5, 0.0], atol=1e-15)
 
 
-def test_a_row_of_boxes_is_one_island_per_box():
+def test_a_row_of_boxes_is_one_island_per_box(monkeypatch):
+    # (a whole run: it also depends on the modes the scene's contacts take, sticking at μ = 0.5)
     import dataclasses
 
     import reference as rb
@@ -108,11 +112,8 @@ def test_a_row_of_boxes_is_one_island_per_box():
         seen.append([g.shape for g in self.islands])
         return original(self, b)
 
-    acceleration.Rows.solve = recording
-    try:
-        rb.simulate(scene, "rk4")
-    finally:
-        acceleration.Rows.solve = original
+    monkeypatch.setattr(acceleration.Rows, "solve", recording)
+    rb.simulate(scene, "rk4")
     # each box rests on its four bottom corners, sticking (μ = 0.5): a normal and two tangent rows each, so five
     # islands of twelve rows, solved as one stack (the projection's positions: the four normal rows of each)
     assert [(5, 12)] in seen and all(shapes in ([(5, 12)], [(5, 4)]) for shapes in seen)

@@ -397,7 +397,12 @@ class Rows:
     islands: rows that share no moving body do not couple (A is block diagonal over the islands, the sets of
     moving bodies linked by rows), so each island's λ is the least squares of minimum norm of its own block,
     its own singular values cut at TOL_RANK of its own largest. Islands of the same number of rows are solved
-    together (a row of boxes on the ground: one stacked solve of 4 × 4 blocks)."""
+    together (a row of frictionless boxes on the ground: one stacked solve of 4 × 4 blocks).
+
+    The cut per island is a change from one solve over all rows, whose cut was relative to the largest singular
+    value of all of A: there, an island whose A is below TOL_RANK of another's (a 1e-10 lighter or softer
+    scale) had its forces set to 0; here it is solved at its own scale, so a result does not depend on which
+    other bodies are in the scene."""
 
     def __init__(self, model, J_inv, one, two, d, lever1, lever2):
         self.one, self.two = one, two
@@ -412,7 +417,7 @@ class Rows:
         touched = np.zeros(model.n, dtype=bool)
         touched[one] = touched[two] = True
         self.moving = np.flatnonzero(touched & moving)  # the moving bodies the rows touch
-        self.islands = _islands(moving.tobytes(), one.tobytes(), two.tobytes())
+        self.islands = _islands(moving.tobytes(), _index_bytes(one), _index_bytes(two))
 
     def rates(self, u):
         """G u, (R,), for per-body 6-vectors u (N, 6)."""
@@ -453,20 +458,25 @@ def _islands(moving, one, two):
     none). From the bytes of the mask of moving bodies and of the rows' bodies: kept, as every stage of a
     sub-step has the same rows."""
     moving = np.frombuffer(moving, dtype=bool)
-    of_row = island_of(moving, np.frombuffer(one, dtype=int), np.frombuffer(two, dtype=int))
+    of_row = island_of(moving, np.frombuffer(one, dtype=np.intp), np.frombuffer(two, dtype=np.intp))
     order = np.argsort(of_row, kind="stable")
     order = order[of_row[order] >= 0]
     islands = np.split(order, np.flatnonzero(np.diff(of_row[order])) + 1) if len(order) else []
     groups = {}
     for rows in islands:
         groups.setdefault(len(rows), []).append(rows)
-    return [np.array(g) for _, g in sorted(groups.items())]
+    return [_frozen(np.array(g)) for _, g in sorted(groups.items())]
+
+
+def _index_bytes(index):
+    """The bytes of an index array as ``_islands`` reads them back (np.intp)."""
+    return np.ascontiguousarray(index, dtype=np.intp).tobytes()
 
 
 def solve(model, state, held, modes, f_ext, tau_ext, forces_only=False):
     """The contact forces of the held contacts in the given modes at ``state``, with the smooth forces
-    f_ext, τ_ext (N, 3) acting: ``Solution`` (``forces_only``: its wrench f, τ alone, the rest None, for an
-    integrator's stage).
+    f_ext, τ_ext (N, 3) acting: ``Solution`` (``forces_only``: its wrench (f, τ) alone, for an integrator's
+    stage).
 
     Per held contact (arrays over the K contacts, i = one, j = two): the normal row G_n = [n, r₁ × n] on i and
     −[n, r₂ × n] on j at the material points y₁, y₂ (r = y − x), with the bias n·(ω_i × (ω_i × r₁) − ω_j × (ω_j ×
@@ -501,7 +511,7 @@ def solve(model, state, held, modes, f_ext, tau_ext, forces_only=False):
     wrench = rows.wrench(lam, n_bodies)  # Gᵀ λ: (force, torque) per body, the static ones' reactions included
     f, tau = wrench[:, :3], wrench[:, 3:]
     if forces_only:
-        return Solution(None, None, None, None, None, f, tau)
+        return f, tau
     normal = np.zeros(K)
     normal[on] = lam[:len(on)]
     fric = np.zeros((K, 3))
@@ -632,7 +642,7 @@ class AccelerationContact:
     couples: bool = True  # the forces of one body depend on the others': motions of part of the system are wrong
     # the Solutions at the last MEMO states solved at, by the state's identity (a State is not changed in
     # place): the sub-step's start is solved by ``choose``, by the event search's margins and by the
-    # integrator's first stage, its end by the search and by the projection's next sub-step
+    # integrator's first stage; its end by the search (margins at the end, then again if a margin crossed)
     memo: dict = field(default_factory=dict, repr=False)
 
     @property
@@ -653,9 +663,8 @@ class AccelerationContact:
         kept = self.memo.get(id(state))
         if kept is not None and kept[0] is state:
             return kept[1].f, kept[1].tau
-        s = solve(model, state, self.held, self.modes, *System(model, self.others).force_torque(state),
-                  forces_only=True)
-        return s.f, s.tau
+        return solve(model, state, self.held, self.modes, *System(model, self.others).force_torque(state),
+                     forces_only=True)
 
 
 def round_off_scales(model, f_ext):
