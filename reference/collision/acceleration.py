@@ -245,6 +245,21 @@ def _face_features(held):
             _frozen(np.array([c.radius for c in held], dtype=float).reshape(-1, 1)))
 
 
+@functools.lru_cache(maxsize=64)
+def _side_planes(held):
+    """The side planes of point–face contacts' faces, (K, S, 4) (``Held.sides``, padded with planes that bound
+    nothing: m̄ = 0, offset ∞; a plane's contact has only those), or None when no face has sides."""
+    if all(c.sides is None for c in held):
+        return None
+    S = max(len(c.sides) for c in held if c.sides is not None)
+    sides = np.zeros((len(held), S, 4))
+    sides[:, :, 3] = np.inf
+    for k, c in enumerate(held):
+        if c.sides is not None:
+            sides[k, :len(c.sides)] = c.sides
+    return _frozen(sides)
+
+
 def _point_faces(held, x, R, v, w):
     """``Geometries`` of point–face contacts (a vertex or a sphere's centre P over a face or a plane), all K at
     once: the contacts of a box on the ground, of a pile on its floor, are this kind."""
@@ -259,11 +274,12 @@ def _point_faces(held, x, R, v, w):
     v_P = v[i] + cross(w[i], P - x[i])  # the material velocities at P (of one) and y2 (of two)
     wdot = v_P - (v[j] + cross(w[j], y2 - x[j]))
     kappa = 2.0 * _dot(nudot, wdot) - height * _dot(nudot, nudot)
-    extent = np.full(len(held), np.inf)
-    foot = mat_T_vec(R[j], y2 - x[j])
-    for k, c in enumerate(held):  # the foot inside the face's polygon: offset − m̄·ȳ₂ ≥ 0 for every side
-        if c.sides is not None:
-            extent[k] = np.min(c.sides[:, 3] - c.sides[:, :3] @ foot[k])
+    sides = _side_planes(held)
+    if sides is None:  # all on planes: no sides
+        extent = np.full(len(held), np.inf)
+    else:  # the foot inside the face's polygon: offset − m̄·ȳ₂ ≥ 0 for every side
+        foot = mat_T_vec(R[j], y2 - x[j])
+        extent = np.min(sides[:, :, 3] - (sides[:, :, :3] @ foot[:, :, None])[:, :, 0], axis=1)
     return Geometries(nu, height - radius[:, 0], P, y2, kappa, P - radius * nu, v_P - radius * nudot, extent)
 
 
@@ -408,16 +424,17 @@ class Rows:
         self.one, self.two = one, two
         self.g1 = np.concatenate([d, cross(lever1, d)], axis=1)
         self.g2 = -np.concatenate([d, cross(lever2, d)], axis=1)
-        moving = model.inv_m > 0.0
-        weight = np.zeros((model.n, 6, 6))  # M⁻¹ per body: (1/m) I and J⁻¹; 0 for a static body
-        weight[moving, :3, :3] = model.inv_m[moving, None, None] * np.eye(3)
-        weight[moving, 3:, 3:] = J_inv[moving]
-        self.h1 = np.einsum("rij,rj->ri", weight[one], self.g1)  # M⁻¹ g per row and side
-        self.h2 = np.einsum("rij,rj->ri", weight[two], self.g2)
-        touched = np.zeros(model.n, dtype=bool)
-        touched[one] = touched[two] = True
-        self.moving = np.flatnonzero(touched & moving)  # the moving bodies the rows touch
-        self.islands = _islands(moving.tobytes(), _index_bytes(one), _index_bytes(two))
+        self.h1 = _inverse_mass_times(model.inv_m[one], J_inv[one], self.g1)  # M⁻¹ g per row and side
+        self.h2 = _inverse_mass_times(model.inv_m[two], J_inv[two], self.g2)
+        self._moving_mask = model.inv_m > 0.0
+        self.islands = _islands(self._moving_mask.tobytes(), _index_bytes(one), _index_bytes(two))
+
+    @functools.cached_property
+    def moving(self):
+        """The moving bodies the rows touch (indices)."""
+        touched = np.zeros(len(self._moving_mask), dtype=bool)
+        touched[self.one] = touched[self.two] = True
+        return np.flatnonzero(touched & self._moving_mask)
 
     def rates(self, u):
         """G u, (R,), for per-body 6-vectors u (N, 6)."""
@@ -441,14 +458,19 @@ class Rows:
 
     def _block(self, rows):
         """A = G M⁻¹ Gᵀ of each island of ``rows`` (I, R_i): A_rs = Σ over the moving bodies rows r and s
-        share of g_r · M⁻¹ g_s (the static sides carry h = 0)."""
-        one, two = self.one[rows], self.two[rows]
-        A = np.zeros(rows.shape + rows.shape[1:])
-        for body_r, g in ((one, self.g1[rows]), (two, self.g2[rows])):
-            for body_s, h in ((one, self.h1[rows]), (two, self.h2[rows])):
-                shared = body_r[:, :, None] == body_s[:, None, :]
-                A += np.where(shared, np.einsum("kri,ksi->krs", g, h), 0.0)
-        return A
+        share of g_r · M⁻¹ g_s (the static sides carry h = 0). The two sides of every row at once: the products
+        of the 2 R_i sides, kept where two sides are on one body, then summed side with side."""
+        R = rows.shape[1]
+        body = np.concatenate([self.one[rows], self.two[rows]], axis=1)  # (I, 2 R_i): one's sides, then two's
+        g = np.concatenate([self.g1[rows], self.g2[rows]], axis=1)
+        h = np.concatenate([self.h1[rows], self.h2[rows]], axis=1)
+        sides = np.where(body[:, :, None] == body[:, None, :], np.einsum("kri,ksi->krs", g, h), 0.0)
+        return sides[:, :R, :R] + sides[:, :R, R:] + sides[:, R:, :R] + sides[:, R:, R:]
+
+
+def _inverse_mass_times(inv_m, J_inv, g):
+    """M⁻¹ g of each row's body, (R, 6): (1/m) g_v and J⁻¹ g_ω; 0 for a static body (1/m = 0, J0⁻¹ = 0)."""
+    return np.concatenate([inv_m[:, None] * g[:, :3], np.einsum("rij,rj->ri", J_inv, g[:, 3:])], axis=1)
 
 
 @functools.lru_cache(maxsize=16)
@@ -707,12 +729,13 @@ def choose(model, state, held, friction, others, speed_floor, released=frozenset
             active[min(pulling, key=lambda k: sol.normal[k])] = False
             continue
         if closing:
-            active[min(closing, key=lambda k: sol.gap_acceleration[k])] = True
+            k = min(closing, key=lambda k: sol.gap_acceleration[k])
+            if slipping[k]:
+                return None  # a slipping contact comes to carry load: it slides (the velocity level's sub-step)
+            active[k] = True
             continue
         if sol.residual > scale_a:
             return None  # the rows are not met (drift, or more constraints than the motion allows)
-        if any(on and slips for on, slips in zip(active, slipping)):
-            return None  # a slipping contact carries load: it slides, and the velocity level takes this sub-step
         for k in range(K):
             if modes[k] == STICK and np.linalg.norm(sol.friction[k]) > friction * max(sol.normal[k], 0.0) * (1 + TOL_CONE) + scale_f:
                 return None  # it starts to slip: the velocity level takes this sub-step
