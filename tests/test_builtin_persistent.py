@@ -1,5 +1,5 @@
-"""The built-in scenes of persistent contact at the acceleration level (box-pivot, ball-over-edge, box-rocking)
-against answers found without the simulator (``validation.persistent``).
+"""The built-in scenes of persistent contact at the acceleration level (box-pivot, ball-over-edge, box-rocking,
+ball-incline-flat) against answers found without the simulator (``validation.persistent``).
 
 The fast tests check that each scene is the one its answer is for and that the answers hold what the
 mechanics says of them (the rocking ratio from the impulse written out with vectors, not from its formula);
@@ -147,6 +147,96 @@ def test_the_slip_time_is_where_the_ground_force_leaves_the_cone():
     assert persistent.slip_time(mu=100.0) is None or persistent.slip_time(mu=100.0) > t
 
 
+# --- the ball from the incline onto the flat -------------------------------------------------------------------
+
+# rk4 is exact on a constant acceleration (the roll down the slope, the roll on the flat) and the landing is a root
+# of the exact time of impact: a run at any dt is the closed form to round-off of its steps (measured at dt = 1e-2,
+# 100 steps: 4e-16 m, 3e-16 s, 1.3e-15 m/s, either level; at 1e-3, 1000 steps: 7e-15 m, 2e-15 s, 1e-14 m/s).
+TOL_ROLL = 1e-12
+
+
+def _roll():
+    scene = builtin.resolve("ball-incline-flat")
+    return scene, persistent.roll_of(scene)
+
+
+def test_the_roll_and_the_landing_are_newton_euler_written_out():
+    """The rolling acceleration from the three equations of rolling as one linear system, and the landing from
+    the impulse–momentum equations with vectors (the ground's normal impulse and friction at the point r below
+    the centre; ε = 0 and no slip after), not from ``roll_closed``'s formulas."""
+    scene, (c0, theta, r, k, g, z_ground) = _roll()
+    m = float(scene.bodies[0].mass)
+    I = k * m * r * r
+    closed = persistent.roll_closed(c0, theta, r, k, g, z_ground)
+    # rolling: m a = m g sin θ − f, I α = f r, a = α r  (unknowns a, α, f; f up the slope)
+    a, _, f = np.linalg.solve([[m, 0.0, 1.0], [0.0, I, -r], [1.0, -r, 0.0]], [m * g * np.sin(theta), 0.0, 0.0])
+    assert abs(a - closed["a"]) <= ROUNDOFF * a and abs(a - 5.0 / 7.0 * g * np.sin(theta)) <= ROUNDOFF * a
+    assert abs(f / (m * g * np.cos(theta)) - closed["rolling_friction"]) <= ROUNDOFF
+    assert closed["rolling_friction"] <= scene.contact.friction and closed["friction_ratio"] <= scene.contact.friction
+    # where it lands: the centre r above the ground, still r from the slope's plane
+    n_slope = np.array([np.sin(theta), 0.0, np.cos(theta)])
+    c = closed["c_land"]
+    assert abs(c[2] - (z_ground + r)) <= ROUNDOFF and abs(n_slope @ c - r) <= ROUNDOFF
+    assert abs(0.5 * a * closed["t_land"] ** 2 - np.linalg.norm(c - c0)) <= ROUNDOFF
+    # the landing: rolling down the slope before it (the contact point on the slope still), then the impulse
+    v = closed["v_land"] * closed["slope"]
+    w = closed["v_land"] / r * np.array([0.0, 1.0, 0.0])
+    assert np.allclose(v + np.cross(w, -r * n_slope), 0.0, atol=ROUNDOFF)
+    rho = np.array([0.0, 0.0, -r])  # centre → the ground's contact point
+
+    def after(P):
+        return v + P / m, w + np.cross(rho, P) / I
+
+    def conditions(P):  # normal velocity 0 (ε = 0), and no slip at the ground's point
+        v1, w1 = after(P)
+        return np.array([v1[2], (v1 + np.cross(w1, rho))[0]])
+
+    zero = conditions(np.zeros(3))
+    M = np.column_stack([conditions(np.array([0.0, 0.0, 1.0])) - zero, conditions(np.array([1.0, 0.0, 0.0])) - zero])
+    P_n, P_t = np.linalg.solve(M, -zero)
+    v1, w1 = after(np.array([P_t, 0.0, P_n]))
+    assert abs(v1[0] - closed["v_after"]) <= ROUNDOFF and abs(v1[2]) <= ROUNDOFF
+    assert abs(P_t / P_n - closed["friction_ratio"]) <= ROUNDOFF and P_n > 0.0
+    assert n_slope @ v1 > 0.0  # the slope's contact leaves: it takes no impulse
+    lost = 0.5 * m * (v @ v - v1 @ v1) + 0.5 * I * (w @ w - w1 @ w1)
+    assert abs(lost - m * closed["energy_lost_per_kg"]) <= ROUNDOFF
+
+
+def test_roll_of_refuses_scenes_it_does_not_fit():
+    scene = builtin.resolve("ball-incline-flat")
+    moving, hovering, flat = (scene.to_dict() for _ in range(3))
+    moving["bodies"][0]["velocity"] = [0.1, 0.0, 0.0]
+    hovering["bodies"][0]["position"][2] += 1e-3
+    flat["bodies"][1]["normal"] = [-0.5, 0.0, 0.8660254037844386]  # falls toward −x
+    for changed, what in ((moving, "at rest"), (hovering, "at rest"), (flat, "normal")):
+        with pytest.raises(ValueError, match=what):
+            persistent.roll_of(scene_from_dict(changed))
+    with pytest.raises(ValueError, match="before the ball lands"):
+        compare.expected(scene.replace(duration=0.5), "incline-to-flat")
+
+
+@pytest.mark.parametrize("level", ["acceleration", "velocity"])
+def test_the_ball_rolls_lands_and_rolls_on_as_the_closed_form(level):
+    """At dt = 1e-2 (rk4 is exact here: ``TOL_ROLL``), either level of persistent contact."""
+    import dataclasses
+
+    scene, where = _roll()
+    scene = scene.replace(dt=1e-2, contact=dataclasses.replace(scene.contact, persistent=level))
+    traj = rb.simulate(scene, "rk4")
+    kind = compare.CLOSED_FORMS["ball-incline-flat"]
+    measured, exact = compare.MEASURES[kind](scene, traj), compare.expected(scene, kind)
+    for key, value in exact.items():
+        assert abs(measured[key] - value) <= TOL_ROLL * max(1.0, abs(value)), (key, measured[key], value)
+    v_exact, w_exact = persistent.roll_velocity(traj.t, *where)
+    v = traj.p[:, 0] / traj.m[0]
+    assert np.max(np.abs(v - v_exact)) <= TOL_ROLL and np.max(np.abs(traj.omega()[:, 0] - w_exact)) <= TOL_ROLL / 0.1
+    landings = [e for e in traj.events if e.classification == "colliding"]
+    assert len(landings) == 1 and set(landings[0].bodies) == {"ball", "ground"}  # one landing, no chatter
+    E = compare.mechanical_energy(scene, traj)
+    before, after = traj.t < exact["landing time [s]"], traj.t > exact["landing time [s]"]
+    assert np.ptp(E[before]) <= TOL_ROLL * E[0] and np.ptp(E[after]) <= TOL_ROLL * E[0]  # rolling does no work
+
+
 # --- slow: each scene as a user runs it, against its answer -------------------------------------------------
 
 
@@ -230,3 +320,14 @@ def test_box_rocking_loses_the_closed_forms_energy_at_each_landing_and_never_gai
         assert abs(m[key] - e[key]) <= k * weight * delta
     assert persistent.path_error("box-rocking", traj)[0] <= weight * delta  # the bench's figure of the same run
     assert np.max(np.diff(_energy(scene, traj))) <= weight * delta
+
+
+@pytest.mark.slow  # 7 s
+def test_ball_incline_flat_as_a_user_runs_it_is_the_closed_form():
+    scene = builtin.resolve("ball-incline-flat")
+    traj = rb.simulate(scene)
+    kind = compare.CLOSED_FORMS["ball-incline-flat"]
+    measured, exact = compare.MEASURES[kind](scene, traj), compare.expected(scene, kind)
+    for key, value in exact.items():
+        assert abs(measured[key] - value) <= TOL_ROLL * max(1.0, abs(value)), (key, measured[key], value)
+    assert traj.meta["contact"]["max_projected_gap"] <= TOL_ROLL  # nothing to put back: rk4 is exact here

@@ -115,6 +115,7 @@ CLOSED_FORMS = {
     "box-corner-drop": "corner", "backspin-bounce": "backspin", "billiard-break": "momentum",
     "boxes-edge-on-edge": "momentum", "box-tipping": "pivot",
     "box-pivot": "edge-pivot", "ball-over-edge": "over-edge", "box-rocking": "rocking",
+    "ball-incline-flat": "incline-to-flat",
 }
 
 # --- what each metric is held against ----------------------------------------------------------------------------
@@ -462,11 +463,29 @@ def measure_rocking(scene, traj):
     return {f"energy after impact {k} [J]": energy_after_landing(traj, k, *where) for k in (1, 2)}
 
 
+def measure_incline_to_flat(scene, traj):
+    """ball-incline-flat: the largest distance of the ball's centre from its exact path over the output samples
+    (rolling down the slope, the landing, rolling on the flat: ``validation.persistent.roll_centre``), m; the
+    time of its first impact on the ground (``traj.events``; NaN if none), s; its speed at the end, m/s; and the
+    energy lost, E(0) − E(end), J."""
+    from .persistent import roll_centre, roll_of
+
+    i = 0
+    exact = roll_centre(traj.t, *roll_of(scene))
+    ball, ground = scene.bodies[0].name, scene.bodies[2].name
+    landings = [e.time for e in traj.events if set(e.bodies) == {ball, ground} and e.impulse > 0.0]
+    E = mechanical_energy(scene, traj)
+    return {"centre off the exact path [m]": float(np.max(np.linalg.norm(traj.x[:, i] - exact, axis=1))),
+            "landing time [s]": float(landings[0]) if landings else float("nan"),
+            "speed at the end [m/s]": float(np.linalg.norm(traj.p[-1, i] / traj.m[i])),
+            "energy lost [J]": float(E[0] - E[-1])}
+
+
 MEASURES = {"drop": measure_drop, "corner": measure_corner, "backspin": measure_backspin,
             "momentum": measure_momentum, "pivot": measure_pivot, "incline": measure_incline, "rest": measure_rest,
             "slide-stop": measure_slide_stop, "roll": measure_roll, "cradle": measure_cradle,
             "rebound": measure_rebound, "edge-pivot": measure_edge_pivot, "over-edge": measure_over_edge,
-            "rocking": measure_rocking}
+            "rocking": measure_rocking, "incline-to-flat": measure_incline_to_flat}
 
 
 def expected(scene, kind):
@@ -541,6 +560,20 @@ def expected(scene, kind):
 
         E = rocking_closed(*rocking_of(scene), impacts=2)["energies"]
         return {"energy after impact 1 [J]": E[0], "energy after impact 2 [J]": E[1]}
+    if kind == "incline-to-flat":
+        from .persistent import roll_closed, roll_of
+
+        where = roll_of(scene)
+        motion = roll_closed(*where)
+        if scene.duration <= motion["t_land"]:
+            raise ValueError(f"{scene.name}: the run ends at {scene.duration:g} s, before the ball lands "
+                             f"({motion['t_land']:g} s)")
+        if max(motion["rolling_friction"], motion["friction_ratio"]) > scene.contact.friction:
+            raise ValueError(f"{scene.name}: friction {scene.contact.friction:g} cannot hold the roll "
+                             f"({motion['rolling_friction']:g}) or the landing ({motion['friction_ratio']:g})")
+        return {"centre off the exact path [m]": 0.0, "landing time [s]": float(motion["t_land"]),
+                "speed at the end [m/s]": float(motion["v_after"]),
+                "energy lost [J]": float(scene.bodies[0].mass * motion["energy_lost_per_kg"])}
     raise ValueError(kind)
 
 

@@ -51,6 +51,7 @@ class Entry:
 ENTRIES = (
     Entry("backspin-bounce", ("position", "omega")),
     Entry("ball-drop", ("height", "energy")),
+    Entry("ball-incline-flat", ("speed", "energy")),
     Entry("ball-over-edge", ("position", "energy-error")),
     Entry("billiard-break", ("speed", "position")),
     Entry("bouncing-ball-05", ("height", "energy")),

@@ -23,7 +23,12 @@ forces from the state in every integrator stage (``reference.collision.accelerat
   after which the centre follows the parabola from there at v(θ*) along the tangent: ``ball_centre``.
 
 Energy is conserved in both (ε = 0, the edge does no work: it does not slide; the ball is frictionless), so
-E(t) − E(0) is an error too. numpy and scipy only at import time; the simulator is imported by the builders.
+E(t) − E(0) is an error too.
+
+* ``roll_of`` / ``roll_closed`` (the built-in ball-incline-flat, where the level does not show: the contact
+  point of a ball rolling on a plane moves on no curve of a body, so both levels are exact): a ball rolls down
+  an incline at a = g sin θ/(1 + k) (k = J/(m r²), 2/5 for a solid ball), lands plastically on the flat at its
+  foot keeping its angular momentum about the ground's contact point, v' = v (cos θ + k)/(1 + k), and rolls on. numpy and scipy only at import time; the simulator is imported by the builders.
 """
 
 from __future__ import annotations
@@ -294,6 +299,81 @@ def over_edge_of(scene):
         raise ValueError(f"{scene.name}: the ball is not on the block's edge moving along the circle about it")
     th0 = float(np.arctan2(rel[0], rel[2]))
     return th0, float(np.linalg.norm(v)), r, -float(scene.gravity[2]), edge
+
+
+# --- the ball from an incline onto the flat: rolling, a plastic landing that sticks, rolling -------------------
+
+
+def roll_of(scene):
+    """(c0, θ, r, k, g, z_ground) of a scene whose first body is a ball at rest touching the static plane that is
+    its second body (normal (sin θ, 0, cos θ), 0 < θ < 90°: the slope falls toward +x), above the static horizontal
+    plane that is its third (z = z_ground): the built-in ball-incline-flat. k = J/(m r²) of the ball (2/5 for a
+    solid one); ValueError else."""
+    if len(scene.bodies) != 3:
+        raise ValueError(f"{scene.name}: not a ball, an incline and the ground (three bodies)")
+    ball, incline, ground = scene.bodies
+    if ball.shape != "sphere" or incline.shape != "plane" or ground.shape != "plane":
+        raise ValueError(f"{scene.name}: not a ball (first body) on an incline plane (second) above a ground "
+                         "plane (third)")
+    n, up = np.asarray(incline.normal, dtype=float), np.asarray(ground.normal, dtype=float)
+    c0, r, m = np.asarray(ball.position, dtype=float), float(ball.radius), float(ball.mass)
+    k = float(ball.J0[0, 0]) / (m * r * r)
+    if not (np.allclose(up, [0.0, 0.0, 1.0]) and abs(n[1]) < 1e-15 and n[0] > 0.0 and n[2] > 0.0
+            and np.allclose(ball.J0, k * m * r * r * np.eye(3), rtol=1e-12, atol=0.0)):
+        raise ValueError(f"{scene.name}: the incline's normal is not (sin θ, 0, cos θ) with 0 < θ < 90°, the "
+                         "ground's not +z, or the ball's inertia not isotropic")
+    if np.any(ball.velocity) or np.any(ball.angular_velocity) or \
+            abs(n @ (c0 - incline.position) - r) > 1e-12 * max(r, 1.0) or \
+            c0[2] - r <= float(ground.position[2]) or not np.allclose(scene.gravity[:2], 0.0):
+        raise ValueError(f"{scene.name}: the ball is not at rest on the incline above the ground, or gravity "
+                         "is not vertical")
+    return c0, float(np.arctan2(n[0], n[2])), r, k, -float(scene.gravity[2]), float(ground.position[2])
+
+
+def roll_closed(c0, theta, r, k, g, z_ground):
+    """The ball's motion (``roll_of``'s arguments) as a dict. Rolling without slipping down the slope
+    ŝ = (cos θ, 0, −sin θ), m a = m g sin θ − f and k m r² a/r = f r give a = g sin θ/(1 + k) ("a": 5/7 g sin θ
+    for a solid ball); its centre reaches z_ground + r after d = (z0 − z_ground − r)/sin θ along ŝ, at
+    "t_land" = √(2d/a) with "v_land" = a t. The landing is plastic (ε = 0) and sticks, and the incline's contact
+    separates at once (the centre's velocity turns horizontal, away from the slope), so the ground's impulse
+    acts alone, at its contact point: the angular momentum about that point, m r (v cos θ + k v) before and
+    m r (1 + k) v' after, is kept: "v_after" = v (cos θ + k)/(1 + k) (v (5 cos θ + 2)/7 for a solid ball), then
+    rolling at constant speed along +x. "energy_lost_per_kg" = ½ (1 + k)(v² − v'²), J/kg; "c_land" the
+    centre at the landing; "friction_ratio" the tangential impulse over the normal one the landing needs,
+    k (1 − cos θ)/((1 + k) sin θ), and "rolling_friction" the force ratio on the slope, k tan θ/(1 + k): both
+    must be within μ for the answer to hold."""
+    slope = np.array([np.cos(theta), 0.0, -np.sin(theta)])
+    a = g * np.sin(theta) / (1.0 + k)
+    d = (c0[2] - z_ground - r) / np.sin(theta)
+    t_land = np.sqrt(2.0 * d / a)
+    v_land = a * t_land
+    v_after = v_land * (np.cos(theta) + k) / (1.0 + k)
+    return {"a": a, "t_land": t_land, "v_land": v_land, "v_after": v_after, "slope": slope,
+            "c_land": c0 + d * slope, "energy_lost_per_kg": 0.5 * (1.0 + k) * (v_land ** 2 - v_after ** 2),
+            "friction_ratio": k * (1.0 - np.cos(theta)) / ((1.0 + k) * np.sin(theta)),
+            "rolling_friction": k * np.tan(theta) / (1.0 + k)}
+
+
+def roll_centre(t, c0, theta, r, k, g, z_ground):
+    """The exact centre at times ``t`` (s), (len(t), 3): c0 + ½ a t² ŝ on the slope up to the landing, then
+    c_land + v'(t − t*) x̂ on the flat (``roll_closed``)."""
+    t = np.atleast_1d(np.asarray(t, dtype=float))
+    m = roll_closed(c0, theta, r, k, g, z_ground)
+    on_slope = (t <= m["t_land"])[:, None]
+    slope = c0 + (0.5 * m["a"] * t * t)[:, None] * m["slope"]
+    flat = m["c_land"] + (m["v_after"] * (t - m["t_land"]))[:, None] * np.array([1.0, 0.0, 0.0])
+    return np.where(on_slope, slope, flat)
+
+
+def roll_velocity(t, c0, theta, r, k, g, z_ground):
+    """The exact velocity and spin at times ``t``, ((len(t), 3), (len(t), 3)): a t ŝ on the slope, v' x̂ on the
+    flat, and ω = (|v|/r) ŷ, rolling, throughout."""
+    t = np.atleast_1d(np.asarray(t, dtype=float))
+    m = roll_closed(c0, theta, r, k, g, z_ground)
+    on_slope = t <= m["t_land"]
+    speed = np.where(on_slope, m["a"] * t, m["v_after"])
+    v = np.where(on_slope[:, None], speed[:, None] * m["slope"], speed[:, None] * np.array([1.0, 0.0, 0.0]))
+    return v, (speed / r)[:, None] * np.array([0.0, 1.0, 0.0])
 
 
 # --- a run against the answer -----------------------------------------------------------------------------

@@ -138,7 +138,7 @@ def _quantity(result, scene):
         ids = _moving(scene)
         return "drift from the start [m]", lambda tr: np.maximum(np.max(np.linalg.norm(
             tr.x[:, ids] - tr.x[:1, ids], axis=-1), axis=1), PLOT_FLOOR), True
-    if kind in ("slide-stop", "roll", "cradle", "rebound"):
+    if kind in ("slide-stop", "roll", "cradle", "rebound", "incline-to-flat"):
         return f"speed of {scene.bodies[i].name} [m/s]", lambda tr: np.linalg.norm(tr.p[:, i] / tr.m[i], axis=-1), False
     if "contact" in scene.effects:
         return f"height of {scene.bodies[i].name}'s centre [m]", lambda tr: tr.x[:, i, 2], False

@@ -55,6 +55,9 @@ LOOK_FOR = {
                  "the slip), then the slide, the landing on its side, and the energy never rising",
     "ball-over-edge": "the energy staying flat (no friction, no impact) while the ball slides round the edge and "
                       "flies off: any drift is the contact model's",
+    "ball-incline-flat": "the speed rising in a straight line while the ball rolls down the slope ((5/7) g sin θ), "
+                         "the drop at the landing to v' = v (5 cos θ + 2)/7, constant after it; and the energy "
+                         "flat but for the one step at the landing (rolling does no work)",
     "box-rocking": "the energy flat between landings and falling by the same fraction r² of what is above the rest "
                    "at each, never rising; the engines' soft or velocity-level contact rocking with other losses",
     "boxes-edge-on-edge": "the upper box's height and |ω| across the edge–edge impact (|ω| jumps at the impact "
@@ -134,6 +137,13 @@ WHY_CLOSED_FORM = {
                       "cos θ* = (v₀²/(g r) + 2 cos θ₀)/3; from there it flies on the parabola from that point and "
                       "velocity (`persistent.ball_centre`): the largest distance from that path is the error, and "
                       "with no friction and no impact the energy cannot change",
+    "ball-incline-flat": "rolling without slipping, the contact point is still, so friction does no work: "
+                         "m a = m g sin θ − f and ⅖ m r² a/r = f r give a = (5/7) g sin θ. The ball lands on the "
+                         "ground when its centre is r above it, plastically (ε = 0) and sticking (it needs "
+                         "{landing_friction:.2g} of the normal impulse, inside μ = {mu:g}); the slope's contact "
+                         "leaves at once, so the ground's impulse acts alone at its contact point and keeps the "
+                         "angular momentum about it: v' = v (5 cos θ + 2)/7, and it rolls on at v' "
+                         "(`persistent.roll_closed`)",
     "box-rocking": "between landings the box is a pendulum about one bottom edge (energy conserved); each landing "
                    "is a plastic impact at the new edge only, which keeps the angular momentum about it, so "
                    "ω⁺ = r ω⁻, r = 1 − (3/2) sin²α, and the energy above the rest falls by r² per landing "
@@ -171,7 +181,8 @@ WHY_CLOSED_FORM = {
 
 def scene_facts(scene):
     """The scene's own numbers a LOOK_FOR or WHY_CLOSED_FORM entry quotes ({eps}, {eps2}; {mu} with friction;
-    {theta} on a tilted plane; {pivot_angle}, {pivot_time}; for a drop {h0}, {offset}, {apex_centre}, {t_inf}), computed from
+    {theta} on a tilted plane; {pivot_angle}, {pivot_time}; for a drop {h0}, {offset}, {apex_centre}, {t_inf}; for the
+    ball from the incline onto the flat {landing_friction}, the tangential over the normal impulse its landing needs), computed from
     the scene, never typed in: ε, ε², μ, the plane's tilt θ (degrees), the angle box-tipping's rate is taken at
     (``compare.PIVOT_ANGLE``, rad), the bottom's drop height h₀ and its depth below the centre (m), the centre's
     apex at ε = 1 (plane + offset + h₀, m) and the time the bounces accumulate, t∞ = t₁(1 + ε)/(1 − ε) with
@@ -183,6 +194,10 @@ def scene_facts(scene):
     plane = next((b for b in scene.bodies if b.shape == "plane"), None)
     if plane is not None and "gravity" in scene.effects and not math.isclose(abs(float(plane.normal[2])), 1.0):
         facts["theta"] = math.degrees(math.acos(abs(float(plane.normal[2])) / math.hypot(*map(float, plane.normal))))
+    if compare.CLOSED_FORMS.get(scene.name) == "incline-to-flat":
+        from ..persistent import roll_closed, roll_of
+
+        facts["landing_friction"] = float(roll_closed(*roll_of(scene))["friction_ratio"])
     if compare.CLOSED_FORMS.get(scene.name) == "drop":
         _, h0, g, eps, offset, plane_z = drop_geometry(scene)
         t1 = math.sqrt(2.0 * h0 / g)
