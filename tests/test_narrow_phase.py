@@ -788,3 +788,30 @@ def test_two_faces_overlapping_at_a_corner_give_a_vertex_of_each_and_two_crossin
     for c in cs:
         assert off_feature(UNIT_CUBE, x_a, rot(Z, turn), c.features[0], c.point_a) <= TOL_FRAME
         assert off_feature(UNIT_CUBE, np.zeros(3), I, c.features[1], c.point_b) <= TOL_FRAME
+
+
+# --------------------------------------------------------------------------------------------------
+# many pairs of polyhedra at once (``polytope_gaps``, the contact step's test of all pairs)
+# --------------------------------------------------------------------------------------------------
+
+
+@settings(max_examples=25)
+@given(st.lists(st.tuples(polytopes(), polytopes(), pair_poses()), min_size=1, max_size=6))
+def test_the_batched_separating_axis_test_is_each_pairs_own_bit_for_bit(pairs):
+    """Mixed shapes (boxes, hulls of 5 to 12 points: grouped by their counts), overlapping, touching or apart:
+    the separation is ``distance`` of each pair, the same float; and a pair has no contact within any margin
+    below its best gap (what lets ``pair_contacts`` skip it)."""
+    from reference.collision.narrow_phase import polytope_gaps
+
+    polys_a, polys_b, poses = [], [], []
+    for a, b, pose in pairs:
+        polys_a.append(a)
+        polys_b.append(b)
+        poses.append(pose(a.bounding_radius, b.bounding_radius))
+    x_a, R_a, x_b, R_b = (np.array([p[k] for p in poses]) for k in range(4))
+    best, separation = polytope_gaps(polys_a, x_a, R_a, polys_b, x_b, R_b)
+    for k, (a, b) in enumerate(zip(polys_a, polys_b)):
+        assert separation[k] == distance(a, x_a[k], R_a[k], b, x_b[k], R_b[k])
+        assert separation[k] <= best[k]  # the fade only lowers edge gaps
+        below = best[k] - 1e-9 * max(1.0, abs(best[k]))
+        assert contacts(a, x_a[k], R_a[k], b, x_b[k], R_b[k], margin=below) == []

@@ -714,31 +714,32 @@ def choose(model, state, held, friction, others, speed_floor, released=frozenset
     base = STICK if friction > 0.0 else NORMAL
     slip = slips(model, state, held)
     slipping = (friction > 0.0) & (np.linalg.norm(slip, axis=1) > speed_floor)
-    active = [c.row not in released and not slips for c, slips in zip(held, slipping)]
+    active = np.array([c.row not in released for c in held], dtype=bool) & ~slipping
     seen = set()
     for _ in range(MAX_MODE_ROUNDS + 4 * K):
-        if tuple(active) in seen:
+        if active.tobytes() in seen:
             return None  # the rounds cycle
-        seen.add(tuple(active))
-        modes = tuple(base if on else OFF for on in active)
+        seen.add(active.tobytes())
+        modes = tuple(base if on else OFF for on in active.tolist())
         sol = solve(model, state, held, modes, f_ext, tau_ext)
-        pulling = [k for k in range(K) if active[k] and sol.normal[k] < -scale_f]
-        closing = [k for k in range(K) if not active[k] and (sol.gap_rate[k] < -speed_floor or (
-            sol.gap_rate[k] <= speed_floor and sol.gap_acceleration[k] < -scale_a))]
-        if pulling:
-            active[min(pulling, key=lambda k: sol.normal[k])] = False
+        pulling = np.flatnonzero(active & (sol.normal < -scale_f))
+        closing = np.flatnonzero(~active & ((sol.gap_rate < -speed_floor) | (
+            (sol.gap_rate <= speed_floor) & (sol.gap_acceleration < -scale_a))))
+        if len(pulling):  # the one pulling hardest opens (the first of equals)
+            active[pulling[np.argmin(sol.normal[pulling])]] = False
             continue
-        if closing:
-            k = min(closing, key=lambda k: sol.gap_acceleration[k])
+        if len(closing):  # the one closing fastest is held
+            k = closing[np.argmin(sol.gap_acceleration[closing])]
             if slipping[k]:
                 return None  # a slipping contact comes to carry load: it slides (the velocity level's sub-step)
             active[k] = True
             continue
         if sol.residual > scale_a:
             return None  # the rows are not met (drift, or more constraints than the motion allows)
-        for k in range(K):
-            if modes[k] == STICK and np.linalg.norm(sol.friction[k]) > friction * max(sol.normal[k], 0.0) * (1 + TOL_CONE) + scale_f:
-                return None  # it starts to slip: the velocity level takes this sub-step
+        sticking = _open_and_sticking(modes)[1]
+        cone = friction * np.maximum(sol.normal, 0.0) * (1 + TOL_CONE) + scale_f
+        if np.any(sticking & (np.linalg.norm(sol.friction, axis=1) > cone)):
+            return None  # one starts to slip: the velocity level takes this sub-step
         return modes, sol
     return None
 
@@ -759,22 +760,40 @@ def indicators(effect, model, state, touch):
     its nearest points lie inside their features (``Geometry.extent``: at 0 a feature changes, a ball's foot
     reaching the end of an edge, a vertex the side of a face)."""
     sol = effect.solution(model, state)
-    values, what = [], []
-    for k, m in enumerate(effect.modes):
-        if m == OFF:
-            values.append(sol.gap[k] + touch[k])
-            what.append((k, CLOSE))
-            continue
-        values.append(sol.normal[k])
-        what.append((k, LIFT_OFF))
-        if m == STICK:
-            values.append(effect.friction * sol.normal[k] - np.linalg.norm(sol.friction[k]))
-            what.append((k, SLIP))
-    for k in range(len(effect.modes)):  # (within the touching distance of the boundary is on it: a corner
-        if np.isfinite(sol.extent[k]):  # exactly on a corner of a flush face stays there)
-            values.append(sol.extent[k] + touch[k])
-            what.append((k, FEATURE))
-    return np.array(values), what, sol
+    off, stick = _open_and_sticking(effect.modes)
+    featured = np.flatnonzero(np.isfinite(sol.extent))  # (within the touching distance of the boundary is on it:
+    # a corner exactly on a corner of a flush face stays there)
+    # per contact in order: an open one's gap + touch; a held one's f_n, and a sticking one's μ f_n − |f_t| after
+    first = np.where(off, sol.gap + touch, sol.normal)
+    start = np.cumsum(1 + stick) - (1 + stick)  # where each contact's margins begin
+    values = np.empty(len(first) + int(np.sum(stick)) + len(featured))
+    values[start] = first
+    values[start[stick] + 1] = (effect.friction * sol.normal - np.linalg.norm(sol.friction, axis=1))[stick]
+    values[len(values) - len(featured):] = sol.extent[featured] + touch[featured]
+    return values, _margins_named(effect.modes, featured.tobytes()), sol
+
+
+@functools.lru_cache(maxsize=64)
+def _open_and_sticking(modes):
+    """(K,) bool masks of a tuple of modes: which contacts are open, which stick."""
+    modes = np.asarray(modes, dtype=object)
+    return _frozen(modes == OFF), _frozen(modes == STICK)
+
+
+@functools.lru_cache(maxsize=64)
+def _margins_named(modes, featured):
+    """What each of ``indicators``' margins is, [(k, what)], for the modes and the contacts with a finite
+    extent (the bytes of their indices)."""
+    what = []
+    for k, m in enumerate(modes):
+        what += [(k, CLOSE)] if m == OFF else [(k, LIFT_OFF)] + ([(k, SLIP)] if m == STICK else [])
+    return tuple(what) + tuple((int(k), FEATURE) for k in np.frombuffer(featured, dtype=np.intp))
+
+
+@functools.lru_cache(maxsize=64)
+def _lift_offs(what):
+    """(M,) bool: which of ``indicators``' margins are normal forces (a lift-off at 0)."""
+    return _frozen(np.array([kind == LIFT_OFF for _, kind in what], dtype=bool))
 
 
 def first_change(effect, model, motion, system, state, end, span, touch):
@@ -788,11 +807,10 @@ def first_change(effect, model, motion, system, state, end, span, touch):
     # weights): it lifts off when it would pull beyond that, not each time round-off crosses 0 (a rack of
     # touching balls at rest: lift-offs by round-off, and which ones depends on the order of the bodies)
     slack = round_off_scales(model, System(model, effect.others).force_torque(state)[0])[0]
-    shift = np.array([slack if kind == LIFT_OFF and abs(start[q]) <= slack else 0.0
-                      for q, (_, kind) in enumerate(what)])
+    shift = np.where(_lift_offs(what) & (np.abs(start) <= slack), slack, 0.0)
     start = start + shift
     at_end = indicators(effect, model, end, touch)[0] + shift
-    crossed = [q for q in range(len(at_end)) if at_end[q] < min(start[q], 0.0)]  # (below 0 at the start: at once)
+    crossed = np.flatnonzero(at_end < np.minimum(start, 0.0)).tolist()  # (below 0 at the start: at once)
     best = None
     for q in crossed:
         def margin(tau, q=q):

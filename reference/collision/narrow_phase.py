@@ -519,45 +519,123 @@ class _Axes:
 
 def _separating_axes(a, b, R, t):
     """All candidate axes for A and B with B placed in A's frame by r̄ ↦ R r̄ + t (R = R_aᵀR_b,
-    t = R_aᵀ(x_b − x_a)): working relative to A keeps the round-off independent of where the pair is."""
-    top_a, top_b = _topology(a), _topology(b)
-    vb = b.vertices @ R.T + t  # (Vb, 3)
-    nb = b.face_normals @ R.T  # (Fb, 3)
-    ob = b.face_offsets + nb @ t  # (Fb,)
+    t = R_aᵀ(x_b − x_a)): working relative to A keeps the round-off independent of where the pair is.
+    (``_SeparatingAxes`` of the one pair.)"""
+    many = _SeparatingAxes.of((a,), (b,), R[None], t[None])
+    return _Axes(R, t, many.b_vertices[0], many.b_normals[0], many.b_offsets[0], many.gap_a[0], many.gap_b[0],
+                 np.stack([many.edge_a, many.edge_b], axis=1), many.edge_normals, many.edge_sine, many.gap_edge)
 
-    # face axes: g = (nearest vertex of the other body) − (the face's own offset)
-    gap_a = np.min(vb @ a.face_normals.T, axis=0) - a.face_offsets  # (Fa,)
-    gap_b = np.min(a.vertices @ nb.T, axis=0) - ob  # (Fb,)
 
-    # edge axes ea × eb, for the pairs whose Gauss arcs cross: the arc of A's edge (from normal p1 to p2)
-    # and the arc of B's edge negated (from −m1 to −m2; negating both ends keeps m1 × m2 as its normal)
-    p1, p2, u = top_a.arc_start, top_a.arc_end, top_a.arc_normal
-    q1, q2, w = -top_b.arc_start @ R.T, -top_b.arc_end @ R.T, top_b.arc_normal @ R.T
-    i, j = np.nonzero(_arcs_cross(p1, p2, u, q1, q2, w))  # (Ea, Eb) -> the pairs that form faces of M
-    ea, eb = top_a.edge_dir[i], top_b.edge_dir[j] @ R.T
-    length = np.linalg.norm(cross(ea, eb), axis=1)  # |ea × eb|
-    keep = length > TOL_PARALLEL
-    i, j, length = i[keep], j[keep], length[keep]
-    n = edge_edge_normal(ea[keep], eb[keep], toward=p1[i] + p2[i])  # on A's arc: out of A, toward B
-    a0 = a.vertices[a.edges[i, 0]]
-    b0 = vb[b.edges[j, 0]]
-    gap_edge = np.einsum("ij,ij->i", n, b0 - a0)  # n ⊥ both edges: any point of each edge will do
-    return _Axes(R, t, vb, nb, ob, gap_a, gap_b, np.stack([i, j], axis=1), n, length, gap_edge)
+@dataclass(frozen=True)
+class _SeparatingAxes:
+    """``_Axes`` of P pairs of polyhedra at once, each pair's B in its A's frame by (R, t) (P, 3, 3), (P, 3):
+    the face gaps stacked over the pairs, the edge pairs that form faces of M flattened over all of them
+    (``edge_pair``: which pair each belongs to). The pairs must share their shapes' vertex, face and edge counts
+    (``polytope_gaps`` groups them)."""
+
+    b_vertices: np.ndarray  # (P, Vb, 3)
+    b_normals: np.ndarray  # (P, Fb, 3)
+    b_offsets: np.ndarray  # (P, Fb)
+    gap_a: np.ndarray  # (P, Fa)
+    gap_b: np.ndarray  # (P, Fb)
+    edge_pair: np.ndarray  # (Q,) the pair of each edge axis
+    edge_a: np.ndarray  # (Q,) its edge of A
+    edge_b: np.ndarray  # (Q,) its edge of B
+    edge_normals: np.ndarray  # (Q, 3)
+    edge_sine: np.ndarray  # (Q,)
+    gap_edge: np.ndarray  # (Q,)
+
+    @classmethod
+    def of(cls, polys_a, polys_b, R, t):
+        top_a, top_b = [_topology(a) for a in polys_a], [_topology(b) for b in polys_b]
+        RT = np.swapaxes(R, 1, 2)
+        vb = _stack(polys_b, "vertices") @ RT + t[:, None, :]  # (P, Vb, 3)
+        nb = _stack(polys_b, "face_normals") @ RT  # (P, Fb, 3)
+        ob = _stack(polys_b, "face_offsets") + (nb @ t[:, :, None])[:, :, 0]  # (P, Fb)
+        a_vertices = _stack(polys_a, "vertices")
+
+        # face axes: g = (nearest vertex of the other body) − (the face's own offset)
+        gap_a = np.min(vb @ np.swapaxes(_stack(polys_a, "face_normals"), 1, 2), axis=1) - _stack(polys_a, "face_offsets")
+        gap_b = np.min(a_vertices @ np.swapaxes(nb, 1, 2), axis=1) - ob  # (P, Fb)
+
+        # edge axes ea × eb, for the pairs whose Gauss arcs cross: the arc of A's edge (from normal p1 to p2)
+        # and the arc of B's edge negated (from −m1 to −m2; negating both ends keeps m1 × m2 as its normal)
+        p1, p2, u = (_stack(top_a, f) for f in ("arc_start", "arc_end", "arc_normal"))
+        q1, q2, w = (sign * _stack(top_b, f) @ RT for sign, f in ((-1, "arc_start"), (-1, "arc_end"), (1, "arc_normal")))
+        k, i, j = np.nonzero(_arcs_cross(p1, p2, u, q1, q2, w))  # (P, Ea, Eb) -> the pairs that form faces of M
+        ea = _stack(top_a, "edge_dir")[k, i]
+        eb = (_stack(top_b, "edge_dir")[k, j][:, None, :] @ RT[k])[:, 0, :]
+        length = np.linalg.norm(cross(ea, eb), axis=1)  # |ea × eb|
+        keep = length > TOL_PARALLEL
+        k, i, j, length = k[keep], i[keep], j[keep], length[keep]
+        n = edge_edge_normal(ea[keep], eb[keep], toward=p1[k, i] + p2[k, i])  # on A's arc: out of A, toward B
+        a0 = a_vertices[k, _stack(polys_a, "edges")[k, i, 0]]
+        b0 = vb[k, _stack(polys_b, "edges")[k, j, 0]]
+        gap_edge = np.einsum("ij,ij->i", n, b0 - a0)  # n ⊥ both edges: any point of each edge will do
+        return cls(vb, nb, ob, gap_a, gap_b, k, i, j, n, length, gap_edge)
+
+    def best(self):
+        """(P,) the largest gap of each pair over its axes (``_Axes.best``)."""
+        best = np.maximum(self.gap_a.max(axis=1), self.gap_b.max(axis=1))
+        np.maximum.at(best, self.edge_pair, self.gap_edge)
+        return best
+
+    def separation(self):
+        """(P,) ``distance`` of each pair: its edge gaps faded near parallel (``_faded``)."""
+        best = np.maximum(self.gap_a.max(axis=1), self.gap_b.max(axis=1))
+        np.maximum.at(best, self.edge_pair, _faded(self.gap_edge, self.edge_sine))
+        return best
+
+
+def _stack(items, field):
+    """One field of several shapes (or topologies) of one size, stacked: (P, ...)."""
+    return np.stack([getattr(x, field) for x in items])
+
+
+def _faded(gap_edge, edge_sine):
+    """A positive edge gap fades linearly to 0 as |ea × eb| falls from 2·TOL_PARALLEL to TOL_PARALLEL, where the
+    pair is skipped: still a lower bound, and the maximum stays continuous (see ``distance``)."""
+    fade = np.clip(edge_sine / TOL_PARALLEL - 1.0, 0.0, 1.0)
+    return np.where(gap_edge > 0.0, gap_edge * fade, gap_edge)
+
+
+def polytope_gaps(polys_a, x_a, R_a, polys_b, x_b, R_b):
+    """The separating-axis test of P pairs of polyhedra at once: (best, separation), each (P,): the largest gap
+    over each pair's candidate axes (a pair has no contact within any margin below it: ``_polytope_polytope``
+    returns none) and its ``distance``. Pair by pair the same numbers as ``contacts`` and ``distance`` find, bit for
+    bit (``_separating_axes`` is this with one pair), the pairs grouped by their shapes' vertex, face and edge
+    counts. polys_a, polys_b : P Polytopes each;  x_a, x_b : (P, 3);  R_a, R_b : (P, 3, 3)."""
+    best, separation = np.empty(len(polys_a)), np.empty(len(polys_a))
+    groups = {}
+    for k, (a, b) in enumerate(zip(polys_a, polys_b)):
+        groups.setdefault((len(a.vertices), len(a.faces), len(a.edges), len(b.vertices), len(b.faces),
+                           len(b.edges)), []).append(k)
+    for ks in groups.values():
+        ks = np.array(ks)
+        Rt_a = np.swapaxes(R_a[ks], 1, 2)
+        R, t = Rt_a @ R_b[ks], (Rt_a @ (x_b[ks] - x_a[ks])[:, :, None])[:, :, 0]  # ``_relative_pose`` of each
+        axes = _SeparatingAxes.of([polys_a[k] for k in ks], [polys_b[k] for k in ks], R, t)
+        best[ks], separation[ks] = axes.best(), axes.separation()
+    return best, separation
 
 
 def _arcs_cross(p1, p2, u, q1, q2, w):
-    """(Ea, Eb) whether the short great arc p1→p2 (rows of (Ea, 3)) and the arc q1→q2 (rows of (Eb, 3)) cross.
+    """(Ea, Eb) whether the short great arc p1→p2 (rows of (Ea, 3)) and the arc q1→q2 (rows of (Eb, 3)) cross
+    (or (P, Ea, Eb) for stacks of P such).
 
     With u = p1 × p2 and w = q1 × q2 the normals of their great circles: the p-arc crosses the q-circle iff
     p1 and p2 lie on opposite sides of it, at the point P = sign(p2·w)((p2·w) p1 − (p1·w) p2) (a positive
     combination of p1 and p2, so on the arc); likewise the q-arc crosses the p-circle at
     Q = sign(q2·u)((q2·u) q1 − (q1·u) q2). Both circles meet in ±P, so the arcs cross iff P·Q > 0.
     """
-    p1w, p2w = p1 @ w.T, p2 @ w.T  # (Ea, Eb)
-    q1u, q2u = (q1 @ u.T).T, (q2 @ u.T).T  # (Ea, Eb)
+    def T(m):  # the transpose of a matrix, or of each of a stack
+        return np.swapaxes(m, -1, -2)
+
+    p1w, p2w = p1 @ T(w), p2 @ T(w)  # (Ea, Eb)
+    q1u, q2u = T(q1 @ T(u)), T(q2 @ T(u))  # (Ea, Eb)
     # P·Q expanded with the Gram matrices pᵢ·qⱼ, so no (Ea, Eb, 3) arrays are needed
-    PQ = np.sign(p2w) * np.sign(q2u) * (p2w * q2u * (p1 @ q1.T) - p2w * q1u * (p1 @ q2.T)
-                                         - p1w * q2u * (p2 @ q1.T) + p1w * q1u * (p2 @ q2.T))
+    PQ = np.sign(p2w) * np.sign(q2u) * (p2w * q2u * (p1 @ T(q1)) - p2w * q1u * (p1 @ T(q2))
+                                         - p1w * q2u * (p2 @ T(q1)) + p1w * q1u * (p2 @ T(q2)))
     return (p1w * p2w < 0.0) & (q1u * q2u < 0.0) & (PQ > 0.0)
 
 
@@ -568,10 +646,7 @@ def _relative_pose(x_a, R_a, x_b, R_b):
 
 def _polytope_polytope_distance(a, x_a, R_a, b, x_b, R_b):
     axes = _separating_axes(a, b, *_relative_pose(x_a, R_a, x_b, R_b))
-    # a positive edge gap fades linearly to 0 as |ea × eb| falls from 2·TOL_PARALLEL to TOL_PARALLEL, where
-    # the pair is skipped: still a lower bound, and the maximum stays continuous (see `distance`)
-    fade = np.clip(axes.edge_sine / TOL_PARALLEL - 1.0, 0.0, 1.0)
-    edge = np.where(axes.gap_edge > 0.0, axes.gap_edge * fade, axes.gap_edge)
+    edge = _faded(axes.gap_edge, axes.edge_sine)
     return max(axes.gap_a.max(), axes.gap_b.max(), edge.max(initial=-np.inf))
 
 
@@ -794,7 +869,8 @@ def pair_contacts(world, state, pairs, margin):
     """Steps 2 and 3 for many pairs ((P, 2), rows i < j): every contact point within margin (P,) of each,
     as a ``contact_space.ContactSet`` in the order of the pairs (and within a pair, as ``contacts`` gives
     them). Sphere–plane and polyhedron–plane pairs (many bodies on the ground) are found in one vectorised
-    call each, the others pair by pair with ``contacts``.
+    call each; pairs of polyhedra are tested for a separating axis all at once (``polytope_gaps``), and those
+    within their margin, like the other pairs, found pair by pair with ``contacts``.
 
     world : the contact step's constants (``world.ContactWorld``: shapes, radius, is_sphere, is_plane,
     is_polytope, plane_normal, vertices, vertex_valid);  state : the bodies' State.
@@ -812,6 +888,12 @@ def pair_contacts(world, state, pairs, margin):
             part, row = contacts_of(world, state, i[k], j[k], flip, margin[k])
             parts.append(part)
             rank.append(k[row])
+    # two polyhedra: the separating-axis test of all such pairs at once, and only those within their margin on
+    polytopes = np.flatnonzero(~batched & world.is_polytope[i] & world.is_polytope[j])
+    if len(polytopes):
+        best, _ = polytope_gaps([world.shapes[a] for a in i[polytopes]], state.x[i[polytopes]], state.R[i[polytopes]],
+                                [world.shapes[b] for b in j[polytopes]], state.x[j[polytopes]], state.R[j[polytopes]])
+        batched[polytopes[best > margin[polytopes]]] = True  # apart: no contacts (``_polytope_polytope``'s test)
     for k in np.flatnonzero(~batched):
         a, b = int(i[k]), int(j[k])
         found = contacts(world.shapes[a], state.x[a], state.R[a], world.shapes[b], state.x[b], state.R[b],

@@ -220,8 +220,9 @@ def first_impact(world, system, state, end, h, pairs, held, leaving, known=None,
     free = ~member(keys, held)
     leaving = set(leaving.tolist())
     bounds = speed_bounds(world, state, end, pairs[free])
+    start = _polytope_distances(world, state, pairs[free])  # d(0) of the pairs of polyhedra, all at once
     visited = set()
-    for (i, j), key, V in zip(pairs[free].tolist(), keys[free].tolist(), bounds.tolist()):
+    for (i, j), key, V, d0 in zip(pairs[free].tolist(), keys[free].tolist(), bounds.tolist(), start.tolist()):
         horizon = h if best is None else best
         if key in known and key not in leaving:
             t, d_then, V_then = known[key]
@@ -234,9 +235,12 @@ def first_impact(world, system, state, end, h, pairs, held, leaving, known=None,
         sub, sub0 = _pair_system(system, state, idx)
         a, b = world.shapes[i], world.shapes[j]
 
-        def d(tau, sub=sub, sub0=sub0, a=a, b=b, key=key, V=V, idx=idx):
-            s = _pair_motion(world, system, state, sub, sub0, idx, tau) if tau > 0.0 else sub0
-            out = narrow_phase.distance(a, s.x[0], s.R[0], b, s.x[1], s.R[1])
+        def d(tau, sub=sub, sub0=sub0, a=a, b=b, key=key, V=V, idx=idx, d0=d0):
+            if tau == 0.0 and d0 == d0:  # known: the batch's (the same number ``distance`` gives)
+                out = d0
+            else:
+                s = _pair_motion(world, system, state, sub, sub0, idx, tau) if tau > 0.0 else sub0
+                out = narrow_phase.distance(a, s.x[0], s.R[0], b, s.x[1], s.R[1])
             if tau == 0.0:
                 known[key] = (now, out, V)
                 visited.add(key)
@@ -251,6 +255,18 @@ def first_impact(world, system, state, end, h, pairs, held, leaving, known=None,
     for key in [k for k in known if k not in visited]:  # not bounded over this sub-step: forgotten
         del known[key]
     return best, np.array(sorted(never_left), dtype=int)
+
+
+def _polytope_distances(world, state, pairs):
+    """``narrow_phase.distance`` of the pairs ((P, 2)) at ``state`` where both bodies are polyhedra, all at once
+    (``narrow_phase.polytope_gaps``: bit for bit the same numbers); NaN for the other pairs. (P,)"""
+    out = np.full(len(pairs), np.nan)
+    both = np.flatnonzero(world.is_polytope[pairs[:, 0]] & world.is_polytope[pairs[:, 1]]) if len(pairs) else []
+    if len(both):
+        i, j = pairs[both, 0], pairs[both, 1]
+        out[both] = narrow_phase.polytope_gaps([world.shapes[a] for a in i], state.x[i], state.R[i],
+                                               [world.shapes[b] for b in j], state.x[j], state.R[j])[1]
+    return out
 
 
 def new_contact_in_held(world, system, state, h, pairs, resting, end=None):
