@@ -139,6 +139,32 @@ def test_the_section_is_not_in_the_default_run_and_its_json_has_the_rows(capsys)
     assert "tower-10" in text and "ours symplectic_euler" in text and "growth exponent" in text
 
 
+def test_the_section_runs_ours_at_each_level_asked_for(capsys):
+    """--persistent: a row of ours per integrator and level, each run to the end."""
+    assert main(["bench", "--only", "contact-scale", "--scenes", "tower", "--duration", "0.03", "--repeats", "1",
+                 "--integrators", "symplectic_euler", "--persistent", "velocity", "acceleration", "--json"]) == 0
+    (row,) = json.loads(capsys.readouterr().out)["contact_scale"]["rows"]
+    ours = {label: s for label, s in row["methods"].items() if label.startswith("ours")}
+    assert set(ours) == {"ours symplectic_euler, velocity", "ours symplectic_euler, acceleration"}
+    assert all(s["status"] == "done" for s in ours.values())
+
+
+def test_a_run_of_ours_at_a_level_is_that_level():
+    seen = []
+
+    def fake(scene, integrator, duration, cap, blas_threads, label=None):
+        seen.append((scene.contact.persistent, label))
+        return bench.ScaleRun(label)
+
+    import unittest.mock
+
+    with unittest.mock.patch.object(bench, "run_ours", fake), unittest.mock.patch.object(
+            bench, "run_engine", lambda scene, engine, duration: bench.ScaleRun(engine)):
+        bench.contact_scale_row("tower", piles.tower(), integrators=("rk4",), engines=(), repeats=1,
+                                levels=(None, "acceleration"))
+    assert seen == [(piles.tower().contact.persistent, "ours rk4"), ("acceleration", "ours rk4, acceleration")]
+
+
 @pytest.mark.parametrize("bad", [["--cap", "0"], ["--duration", "-1"], ["--integrators", "adaptive"]])
 def test_bad_contact_scale_options_are_one_line(capsys, bad):
     assert main(["bench", "--only", "contact-scale", *bad]) == EXIT_BAD_INPUT

@@ -26,6 +26,7 @@ as N grows; the benchmark prints both and their ratio. Wall-clock figures belong
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import time
@@ -664,7 +665,7 @@ def _ours_in_child(conn, scene, integrator, duration, blas_threads):
         conn.close()
 
 
-def run_ours(scene, integrator, duration=SCALE_DURATION, cap=SCALE_CAP, blas_threads=None):
+def run_ours(scene, integrator, duration=SCALE_DURATION, cap=SCALE_CAP, blas_threads=None, label=None):
     """A ScaleRun of ours, bounded: in a spawned process, stopped when its wall time since the first step
     passes ``cap`` s ("over the cap", with the last output time it reached); a refusal is its message. Never
     raises for what the run does: the bench reports it and goes on."""
@@ -675,7 +676,7 @@ def run_ours(scene, integrator, duration=SCALE_DURATION, cap=SCALE_CAP, blas_thr
     child = ctx.Process(target=_ours_in_child, args=(send, scene, integrator, duration, blas_threads), daemon=True)
     child.start()
     send.close()
-    run, deadline = ScaleRun(f"ours {integrator}"), time.perf_counter() + START_UP_BOUND
+    run, deadline = ScaleRun(label or f"ours {integrator}"), time.perf_counter() + START_UP_BOUND
     try:
         while run.status == "running":
             if not receive.poll(max(0.0, deadline - time.perf_counter())):
@@ -740,11 +741,13 @@ def run_engine(scene, engine, duration=SCALE_DURATION):
 
 
 def contact_scale_row(kind, scene, integrators=SCALE_INTEGRATORS, duration=SCALE_DURATION, cap=SCALE_CAP,
-                      engines=SCALE_ENGINES, repeats=SCALE_REPEATS, blas_threads=None, progress=None):
+                      engines=SCALE_ENGINES, repeats=SCALE_REPEATS, blas_threads=None, progress=None, levels=(None,)):
     """One scene of the section: every engine ``repeats`` times around ours (half before, half after; the
     faster run kept, so a slow spell of the machine while ours runs does not make ours look better), ours
-    once per integrator (bounded, ``run_ours``); -> {"scene", "kind", "bodies", "dt", "duration", "methods":
-    {label: ScaleRun.summary() + "ratio_to_mujoco"}} in the order engines, then ours."""
+    once per integrator and level of persistent contact (bounded, ``run_ours``; ``levels``: None for the scene's
+    own, labelled "ours NAME"; "velocity" or "acceleration" in ``[contact] persistent``, "ours NAME, LEVEL");
+    -> {"scene", "kind", "bodies", "dt", "duration", "methods": {label: ScaleRun.summary() + "ratio_to_mujoco"}}
+    in the order engines, then ours."""
     say = progress or (lambda what: None)
     engine_runs = {e: [] for e in engines}
 
@@ -757,8 +760,11 @@ def contact_scale_row(kind, scene, integrators=SCALE_INTEGRATORS, duration=SCALE
         engines_round(which)
     ours = []
     for name in integrators:
-        say(f"{scene.name}: ours {name} (cap {cap:g} s)")
-        ours.append(run_ours(scene, name, duration, cap, blas_threads))
+        for level in levels:
+            label = f"ours {name}" if level is None else f"ours {name}, {level}"
+            at = scene if level is None else scene.replace(contact=dataclasses.replace(scene.contact, persistent=level))
+            say(f"{scene.name}: {label} (cap {cap:g} s)")
+            ours.append(run_ours(at, name, duration, cap, blas_threads, label=label))
     for which in range((repeats + 1) // 2 + 1, repeats + 1):
         engines_round(which)
     runs = [min(engine_runs[e], key=lambda r: r.summary()["wall"]) for e in engines] + ours
@@ -772,7 +778,7 @@ def contact_scale_row(kind, scene, integrators=SCALE_INTEGRATORS, duration=SCALE
 
 
 def contact_scale(kinds=SCALE_KINDS, counts=SCALE_PILES, integrators=SCALE_INTEGRATORS, duration=SCALE_DURATION,
-                  cap=SCALE_CAP, repeats=SCALE_REPEATS, progress=None, column_counts=SCALE_COLUMNS):
+                  cap=SCALE_CAP, repeats=SCALE_REPEATS, progress=None, column_counts=SCALE_COLUMNS, levels=(None,)):
     """The section: a ``contact_scale_row`` per scene of ``piles.scenes(kinds, counts, column_counts=...)``, the
     growth exponent in N of each method over the piles and over the columns it ran to the end (slope of log
     wall-per-simulated-second over log N: "exponent" for the piles, "column_exponent" for the columns), and the
@@ -783,7 +789,7 @@ def contact_scale(kinds=SCALE_KINDS, counts=SCALE_PILES, integrators=SCALE_INTEG
     blas = blas_info()
     threads = min((lib["num_threads"] for lib in blas), default=None)
     rows = [contact_scale_row(kind, scene, integrators, duration, cap, repeats=repeats, blas_threads=threads,
-                              progress=progress)
+                              progress=progress, levels=tuple(levels))
             for kind, scene in piles.scenes(kinds, counts, column_counts=column_counts)]
     return {"duration": duration, "cap": cap, "repeats": repeats, "rows": rows,
             "exponent": growth_exponents(rows, "pile"), "column_exponent": growth_exponents(rows, "column"),
@@ -896,6 +902,8 @@ def contact_scale_without_openblas_env(options):
             "--column-counts", *map(str, options["column_counts"]),
             "--integrators", *options["integrators"], "--duration", repr(options["duration"]),
             "--cap", repr(options["cap"]), "--repeats", str(options["repeats"])]
+    if any(level is not None for level in options.get("levels", (None,))):
+        argv += ["--persistent", *options["levels"]]
     env = {k: v for k, v in os.environ.items() if k not in OPENBLAS_ENV}
     here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # the checkout this code runs from
     env["PYTHONPATH"] = os.pathsep.join([here] + [p for p in [env.get("PYTHONPATH")] if p])

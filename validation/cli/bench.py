@@ -3,7 +3,8 @@
     rigid bench [--only steps|growth|resting|contact|effects|race|switches|contact-scale …] [--counts N …]
                 [--steps N] [--repeats N] [--json]
     rigid bench --only contact-scale [--scenes pile tower row mixed column] [--counts N …] [--column-counts N …]
-                [--integrators NAME …] [--duration S] [--cap S] [--plot FILE.png] [--openblas-unset-too] [--json]
+                [--integrators NAME …] [--persistent LEVEL …] [--duration S] [--cap S] [--plot FILE.png]
+                [--openblas-unset-too] [--json]
     rigid bench --only profile [--scenes pile …] [--counts N …] [--integrators NAME …] [--duration S]
     rigid bench --only persistent [--repeats N] [--json]
 
@@ -73,6 +74,10 @@ def register(sub):
                        help="also draw the wall time per simulated second against N of the piles and the columns")
     scale.add_argument("--integrators", nargs="+", default=None, metavar="NAME",
                        help="our fixed-step integrators (default " + " ".join(piles.BENCH_INTEGRATORS) + ")")
+    scale.add_argument("--persistent", nargs="+", choices=("velocity", "acceleration"), default=None,
+                       metavar="LEVEL",
+                       help="run ours with [contact] persistent at each of these levels (velocity, acceleration; "
+                            "default: each scene's own, the velocity level), each its own row 'ours NAME, LEVEL'")
     scale.add_argument("--duration", type=float, default=piles.BENCH_DURATION, metavar="S",
                        help=f"simulated seconds per run (default {piles.BENCH_DURATION:g}; the issue's figures: 1)")
     scale.add_argument("--cap", type=float, default=piles.BENCH_CAP, metavar="S",
@@ -196,7 +201,7 @@ def _contact_scale(args, doc, text, progress):
     options = {"kinds": args.scenes or bench.SCALE_KINDS, "counts": args.counts or bench.SCALE_PILES,
                "column_counts": args.column_counts or bench.SCALE_COLUMNS,
                "integrators": args.integrators or bench.SCALE_INTEGRATORS, "duration": args.duration,
-               "cap": args.cap, "repeats": args.repeats}
+               "cap": args.cap, "repeats": args.repeats, "levels": tuple(args.persistent or (None,))}
     doc["contact_scale"] = bench.contact_scale(**options, progress=progress)
     text.append(bench.format_contact_scale(doc["contact_scale"]))
     if args.plot:
