@@ -184,3 +184,36 @@ def test_a_box_that_must_slide_slides(tmp_path):
     down = np.array([np.cos(th), 0.0, -np.sin(th)])
     s = (traj.x[:, 0] - traj.x[0, 0]) @ down
     assert np.allclose(s, 0.5 * a * traj.t ** 2, rtol=0.0, atol=TOL_SLIDE * 0.5 * a * traj.t[-1] ** 2)
+
+
+def test_a_contact_held_again_is_one_held_in_its_world_but_two_crossing_edges_are_made_anew():
+    """``held_contact`` keeps the Held of given features per world (its body-frame data are constants of the
+    world, so a contact held step after step is one object and what is cached of it is made once); two edges
+    are made anew each time (whether they are parallel, and the sign of their normal, are the state's)."""
+    scene = _box_on_plane(0)
+    model, state = scene.model(), scene.initial_state()
+    world = ContactWorld.of(System(model, ()), None, ContactSettings(restitution=0.0))
+    found = narrow_phase.pair_contacts(world, state, np.array([[0, 1]]), np.array([1e-9]))
+    first = [acc.held_contact(world, c, state) for c in found]
+    moved = state.replace(x=state.x + np.array([0.3, -0.2, 0.0]))
+    assert all(acc.held_contact(world, c, moved) is h for c, h in zip(found, first))
+    other = ContactWorld.of(System(model, ()), None, ContactSettings(restitution=0.0))
+    for c, h in zip(found, first):
+        again = acc.held_contact(other, c, state)
+        assert again is not h and (again.kind, again.one, again.two, again.row) == (h.kind, h.one, h.two, h.row)
+        assert np.array_equal(again.point, h.point) and np.array_equal(again.other, h.other)
+    # two boxes edge on edge: the upper one turned 45° about y (an edge along y down), the lower 45° about x
+    s45 = np.sin(np.pi / 8)
+    c45 = np.cos(np.pi / 8)
+    d = 0.5 * np.sqrt(2.0)  # a unit cube's half diagonal of a face: its centre to a turned edge
+    crossed = scene_from_dict({"name": "edges", "duration": 0.1, "dt": 1e-3, "effects": ["contact"],
+                               "contact": {"restitution": 0.0}, "bodies": [
+        {"name": "upper", "shape": "box", "size": [1.0, 1.0, 1.0], "mass": 1.0, "position": [0.0, 0.0, 2 * d],
+         "orientation": [c45, 0.0, s45, 0.0]},
+        {"name": "lower", "shape": "box", "size": [1.0, 1.0, 1.0], "mass": 1.0, "position": [0.0, 0.0, 0.0],
+         "orientation": [c45, s45, 0.0, 0.0]}]})
+    model, state = crossed.model(), crossed.initial_state()
+    world = ContactWorld.of(System(model, ()), None, ContactSettings(restitution=0.0))
+    (c,) = narrow_phase.pair_contacts(world, state, np.array([[0, 1]]), np.array([1e-9]))
+    h1, h2 = acc.held_contact(world, c, state), acc.held_contact(world, c, state)
+    assert h1.kind == h2.kind == "edge-edge" and h1 is not h2 and h1.sign == h2.sign

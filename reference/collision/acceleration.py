@@ -51,6 +51,7 @@ told apart from other modes it cannot choose.
 from __future__ import annotations
 
 import functools
+import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -150,9 +151,25 @@ def _side(world, state, body, number):
     return what, np.concatenate([shape.face_normals[k], [shape.face_offsets[k]]])
 
 
+_HELD = weakref.WeakKeyDictionary()  # ContactWorld -> {row: Held}: the Held of given features is a constant of the
+#                                     world but for two edges (whether parallel, and the normal's sign, are the state's)
+
+
 def held_contact(world, contact, state):
     """The Held form of a ContactPoint of the narrow phase (its features), or None where the gap of its
-    features has no form here (a clipped edge crossing a face's side; a contact made by hand)."""
+    features has no form here (a clipped edge crossing a face's side; a contact made by hand). Kept per world
+    and contact, so that a contact held step after step is one Held (and what is cached of it, once)."""
+    row = (int(contact.a), int(contact.b), *(int(v) for v in contact.feature))
+    kept = _HELD.setdefault(world, {})
+    if row in kept:
+        return kept[row]
+    held = _held_contact(world, contact, state)
+    if held is not None and held.kind != "edge-edge":
+        kept[row] = held
+    return held
+
+
+def _held_contact(world, contact, state):
     code, fa, fb = contact.feature
     if code < 0:
         return None

@@ -65,6 +65,7 @@ edge axis gives one edge–edge contact: the closest points of the two edges.
 
 from __future__ import annotations
 
+import functools
 import weakref
 from dataclasses import dataclass
 
@@ -547,30 +548,29 @@ class _SeparatingAxes:
 
     @classmethod
     def of(cls, polys_a, polys_b, R, t):
-        top_a, top_b = [_topology(a) for a in polys_a], [_topology(b) for b in polys_b]
+        A, B = _stacked(tuple(polys_a)), _stacked(tuple(polys_b))
         RT = np.swapaxes(R, 1, 2)
-        vb = _stack(polys_b, "vertices") @ RT + t[:, None, :]  # (P, Vb, 3)
-        nb = _stack(polys_b, "face_normals") @ RT  # (P, Fb, 3)
-        ob = _stack(polys_b, "face_offsets") + (nb @ t[:, :, None])[:, :, 0]  # (P, Fb)
-        a_vertices = _stack(polys_a, "vertices")
+        vb = B["vertices"] @ RT + t[:, None, :]  # (P, Vb, 3)
+        nb = B["face_normals"] @ RT  # (P, Fb, 3)
+        ob = B["face_offsets"] + (nb @ t[:, :, None])[:, :, 0]  # (P, Fb)
 
         # face axes: g = (nearest vertex of the other body) − (the face's own offset)
-        gap_a = np.min(vb @ np.swapaxes(_stack(polys_a, "face_normals"), 1, 2), axis=1) - _stack(polys_a, "face_offsets")
-        gap_b = np.min(a_vertices @ np.swapaxes(nb, 1, 2), axis=1) - ob  # (P, Fb)
+        gap_a = np.min(vb @ np.swapaxes(A["face_normals"], 1, 2), axis=1) - A["face_offsets"]  # (P, Fa)
+        gap_b = np.min(A["vertices"] @ np.swapaxes(nb, 1, 2), axis=1) - ob  # (P, Fb)
 
         # edge axes ea × eb, for the pairs whose Gauss arcs cross: the arc of A's edge (from normal p1 to p2)
         # and the arc of B's edge negated (from −m1 to −m2; negating both ends keeps m1 × m2 as its normal)
-        p1, p2, u = (_stack(top_a, f) for f in ("arc_start", "arc_end", "arc_normal"))
-        q1, q2, w = (sign * _stack(top_b, f) @ RT for sign, f in ((-1, "arc_start"), (-1, "arc_end"), (1, "arc_normal")))
+        p1, p2, u = A["arc_start"], A["arc_end"], A["arc_normal"]
+        q1, q2, w = -B["arc_start"] @ RT, -B["arc_end"] @ RT, B["arc_normal"] @ RT
         k, i, j = np.nonzero(_arcs_cross(p1, p2, u, q1, q2, w))  # (P, Ea, Eb) -> the pairs that form faces of M
-        ea = _stack(top_a, "edge_dir")[k, i]
-        eb = (_stack(top_b, "edge_dir")[k, j][:, None, :] @ RT[k])[:, 0, :]
+        ea = A["edge_dir"][k, i]
+        eb = (B["edge_dir"][k, j][:, None, :] @ RT[k])[:, 0, :]
         length = np.linalg.norm(cross(ea, eb), axis=1)  # |ea × eb|
         keep = length > TOL_PARALLEL
         k, i, j, length = k[keep], i[keep], j[keep], length[keep]
         n = edge_edge_normal(ea[keep], eb[keep], toward=p1[k, i] + p2[k, i])  # on A's arc: out of A, toward B
-        a0 = a_vertices[k, _stack(polys_a, "edges")[k, i, 0]]
-        b0 = vb[k, _stack(polys_b, "edges")[k, j, 0]]
+        a0 = A["vertices"][k, A["edges"][k, i, 0]]
+        b0 = vb[k, B["edges"][k, j, 0]]
         gap_edge = np.einsum("ij,ij->i", n, b0 - a0)  # n ⊥ both edges: any point of each edge will do
         return cls(vb, nb, ob, gap_a, gap_b, k, i, j, n, length, gap_edge)
 
@@ -587,9 +587,17 @@ class _SeparatingAxes:
         return best
 
 
-def _stack(items, field):
-    """One field of several shapes (or topologies) of one size, stacked: (P, ...)."""
-    return np.stack([getattr(x, field) for x in items])
+@functools.lru_cache(maxsize=16)
+def _stacked(polys):
+    """The arrays of a tuple of polyhedra of one size, stacked (P, ...): their vertices, face normals and
+    offsets, edges, and of their topologies the Gauss arcs and edge directions. Kept: the pairs of a scene at
+    rest come back step after step."""
+    out = {f: np.stack([getattr(p, f) for p in polys]) for f in ("vertices", "face_normals", "face_offsets", "edges")}
+    tops = [_topology(p) for p in polys]
+    out.update({f: np.stack([getattr(x, f) for x in tops]) for f in ("arc_start", "arc_end", "arc_normal", "edge_dir")})
+    for a in out.values():
+        a.setflags(write=False)
+    return out
 
 
 def _faded(gap_edge, edge_sine):

@@ -231,6 +231,10 @@ def first_impact(world, system, state, end, h, pairs, held, leaving, known=None,
                 known[key] = (now, bound, V)  # from here the bound moves at this sub-step's V
                 visited.add(key)
                 continue
+        if d0 == d0 and key not in leaving and d0 > 0.0 and (V <= 0.0 or d0 / V >= horizon):
+            known[key] = (now, d0, V)  # apart throughout: what ``first_contact`` finds from d(0) alone
+            visited.add(key)
+            continue
         idx = [i, j]
         sub, sub0 = _pair_system(system, state, idx)
         a, b = world.shapes[i], world.shapes[j]
