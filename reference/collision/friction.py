@@ -547,6 +547,17 @@ def _natural_map(W, v_free, mu, lam, w, derivative, still=0.0):
     return F, J
 
 
+def _levenberg_marquardt(JtJ, JtF, nu):
+    """Levenberg–Marquardt's step δ of (JᵀJ + νI) δ = −JᵀF, or None where that matrix is singular to the
+    factorisation (a ν below the round-off of JᵀJ, whose null space is that of J where contacts share a load:
+    the 18-box pile's landing raised LinAlgError here at t = 0.1 s): no step at this ν, the next, larger ν is
+    tried."""
+    try:
+        return np.linalg.solve(JtJ + nu * np.eye(len(JtF)), -JtF)
+    except np.linalg.LinAlgError:
+        return None
+
+
 def _natural_map_newton(W, v_free, mu, lam, tol):
     """Newton's method on De Saxcé's equation from λ (K, 3); (λ, v⁺) once ``coulomb_residual`` ≤ tol, None if
     MAX_NATURAL_NEWTON_STEPS run out or no step lowers the misfit Σ w²|F|².
@@ -567,10 +578,13 @@ def _natural_map_newton(W, v_free, mu, lam, tol):
         newton = np.linalg.lstsq(J, -F, rcond=None)[0]
         JtJ, JtF = J.T @ J, J.T @ F
         tries = [(0.5 ** k, newton) for k in range(MAX_HALVINGS + 1)]
-        tries += [(1.0, lambda nu=nu: np.linalg.solve(JtJ + nu * np.eye(len(lam)), -JtF))
+        tries += [(1.0, lambda nu=nu: _levenberg_marquardt(JtJ, JtF, nu))
                   for nu in math.sqrt(merit) * 10.0 ** np.arange(-2, 10)]
         for alpha, step in tries:
-            trial = lam + alpha * (step() if callable(step) else step)
+            step = step() if callable(step) else step
+            if step is None:
+                continue
+            trial = lam + alpha * step
             F_trial = _natural_map(W, v_free, mu, trial, w, False)[0]
             if F_trial @ F_trial <= (1.0 - 1e-4 * alpha) * merit:
                 break
