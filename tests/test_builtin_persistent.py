@@ -168,6 +168,8 @@ def test_the_roll_and_the_landing_are_newton_euler_written_out():
     m = float(scene.bodies[0].mass)
     I = k * m * r * r
     closed = persistent.roll_closed(c0, theta, r, k, g, z_ground)
+    # energy, rolling: ½ m (1 + k) v² = m g Δz at the landing, the centre down from z0 to z_ground + r
+    assert abs(0.5 * (1.0 + k) * closed["v_land"] ** 2 - g * (c0[2] - z_ground - r)) <= ROUNDOFF
     # rolling: m a = m g sin θ − f, I α = f r, a = α r  (unknowns a, α, f; f up the slope)
     a, _, f = np.linalg.solve([[m, 0.0, 1.0], [0.0, I, -r], [1.0, -r, 0.0]], [m * g * np.sin(theta), 0.0, 0.0])
     assert abs(a - closed["a"]) <= ROUNDOFF * a and abs(a - 5.0 / 7.0 * g * np.sin(theta)) <= ROUNDOFF * a
@@ -204,11 +206,14 @@ def test_the_roll_and_the_landing_are_newton_euler_written_out():
 
 def test_roll_of_refuses_scenes_it_does_not_fit():
     scene = builtin.resolve("ball-incline-flat")
-    moving, hovering, flat = (scene.to_dict() for _ in range(3))
+    moving, hovering, flat, bouncy, smooth = (scene.to_dict() for _ in range(5))
     moving["bodies"][0]["velocity"] = [0.1, 0.0, 0.0]
     hovering["bodies"][0]["position"][2] += 1e-3
     flat["bodies"][1]["normal"] = [-0.5, 0.0, 0.8660254037844386]  # falls toward −x
-    for changed, what in ((moving, "at rest"), (hovering, "at rest"), (flat, "normal")):
+    bouncy["contact"]["restitution"] = 0.5
+    smooth["effects"] = ["gravity", "contact"]  # μ is then 0, whatever [contact] says
+    for changed, what in ((moving, "at rest"), (hovering, "at rest"), (flat, "normal"), (bouncy, "plastic"),
+                          (smooth, "plastic")):
         with pytest.raises(ValueError, match=what):
             persistent.roll_of(scene_from_dict(changed))
     with pytest.raises(ValueError, match="before the ball lands"):

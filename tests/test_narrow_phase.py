@@ -801,7 +801,7 @@ def test_the_batched_separating_axis_test_is_each_pairs_own_bit_for_bit(pairs):
     """Mixed shapes (boxes, hulls of 5 to 12 points: grouped by their counts), overlapping, touching or apart:
     the separation is ``distance`` of each pair, the same float; and a pair has no contact within any margin
     below its best gap (what lets ``pair_contacts`` skip it)."""
-    from reference.collision.narrow_phase import polytope_gaps
+    from reference.collision.narrow_phase import _relative_pose, _separating_axes, polytope_gaps
 
     polys_a, polys_b, poses = [], [], []
     for a, b, pose in pairs:
@@ -812,6 +812,25 @@ def test_the_batched_separating_axis_test_is_each_pairs_own_bit_for_bit(pairs):
     best, separation = polytope_gaps(polys_a, x_a, R_a, polys_b, x_b, R_b)
     for k, (a, b) in enumerate(zip(polys_a, polys_b)):
         assert separation[k] == distance(a, x_a[k], R_a[k], b, x_b[k], R_b[k])
+        assert best[k] == _separating_axes(a, b, *_relative_pose(x_a[k], R_a[k], x_b[k], R_b[k])).best()
         assert separation[k] <= best[k]  # the fade only lowers edge gaps
         below = best[k] - 1e-9 * max(1.0, abs(best[k]))
         assert contacts(a, x_a[k], R_a[k], b, x_b[k], R_b[k], margin=below) == []
+
+
+def test_the_batched_test_in_chunks_is_the_same(monkeypatch):
+    """A group of pairs taken in chunks (here one pair at a time: ``PAIRS_AT_ONCE`` of one box pair's 12 × 12 edge
+    pairs) gives the same floats as in one pass."""
+    from reference.collision import narrow_phase
+
+    rng = np.random.default_rng(3)
+    n = 40
+    polys_a = [box(rng.uniform(0.1, 1.0, 3)) for _ in range(n)]
+    polys_b = [box(rng.uniform(0.1, 1.0, 3)) for _ in range(n)]
+    x_a, x_b = rng.normal(size=(n, 3)), rng.normal(size=(n, 3))
+    R_a = Rotation.random(n, random_state=4).as_matrix()
+    R_b = Rotation.random(n, random_state=5).as_matrix()
+    whole = narrow_phase.polytope_gaps(polys_a, x_a, R_a, polys_b, x_b, R_b)
+    monkeypatch.setattr(narrow_phase, "PAIRS_AT_ONCE", 144)
+    chunked = narrow_phase.polytope_gaps(polys_a, x_a, R_a, polys_b, x_b, R_b)
+    assert all(np.array_equal(u, v) for u, v in zip(whole, chunked))

@@ -307,8 +307,8 @@ def over_edge_of(scene):
 def roll_of(scene):
     """(c0, θ, r, k, g, z_ground) of a scene whose first body is a ball at rest touching the static plane that is
     its second body (normal (sin θ, 0, cos θ), 0 < θ < 90°: the slope falls toward +x), above the static horizontal
-    plane that is its third (z = z_ground): the built-in ball-incline-flat. k = J/(m r²) of the ball (2/5 for a
-    solid one); ValueError else."""
+    plane that is its third (z = z_ground), with friction, a plastic contact (ε = 0) and no damping: the built-in
+    ball-incline-flat. k = J/(m r²) of the ball (2/5 for a solid one); ValueError else."""
     if len(scene.bodies) != 3:
         raise ValueError(f"{scene.name}: not a ball, an incline and the ground (three bodies)")
     ball, incline, ground = scene.bodies
@@ -322,6 +322,9 @@ def roll_of(scene):
             and np.allclose(ball.J0, k * m * r * r * np.eye(3), rtol=1e-12, atol=0.0)):
         raise ValueError(f"{scene.name}: the incline's normal is not (sin θ, 0, cos θ) with 0 < θ < 90°, the "
                          "ground's not +z, or the ball's inertia not isotropic")
+    if scene.contact.restitution != 0.0 or "friction" not in scene.effects or "damping" in scene.effects:
+        raise ValueError(f"{scene.name}: the answer is for a plastic landing (restitution 0) with friction and no "
+                         "damping")
     if np.any(ball.velocity) or np.any(ball.angular_velocity) or \
             abs(n @ (c0 - incline.position) - r) > 1e-12 * max(r, 1.0) or \
             c0[2] - r <= float(ground.position[2]) or not np.allclose(scene.gravity[:2], 0.0):

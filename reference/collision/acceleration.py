@@ -151,8 +151,10 @@ def _side(world, state, body, number):
     return what, np.concatenate([shape.face_normals[k], [shape.face_offsets[k]]])
 
 
-_HELD = weakref.WeakKeyDictionary()  # ContactWorld -> {row: Held}: the Held of given features is a constant of the
-#                                     world but for two edges (whether parallel, and the normal's sign, are the state's)
+# ContactWorld -> {row: Held}: the Held of given features is a constant of the world (body-frame features; a plane's
+# normal in its frame, Rᵀ n, is constant as a plane is always static), but for two edges (whether they are
+# parallel, and the sign of their normal, are the state's)
+_HELD = weakref.WeakKeyDictionary()
 
 
 def held_contact(world, contact, state):

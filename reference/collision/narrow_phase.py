@@ -522,7 +522,7 @@ def _separating_axes(a, b, R, t):
     """All candidate axes for A and B with B placed in A's frame by r̄ ↦ R r̄ + t (R = R_aᵀR_b,
     t = R_aᵀ(x_b − x_a)): working relative to A keeps the round-off independent of where the pair is.
     (``_SeparatingAxes`` of the one pair.)"""
-    many = _SeparatingAxes.of((a,), (b,), R[None], t[None])
+    many = _SeparatingAxes.of((a,), (b,), R[None], t[None], keep=False)
     return _Axes(R, t, many.b_vertices[0], many.b_normals[0], many.b_offsets[0], many.gap_a[0], many.gap_b[0],
                  np.stack([many.edge_a, many.edge_b], axis=1), many.edge_normals, many.edge_sine, many.gap_edge)
 
@@ -547,8 +547,11 @@ class _SeparatingAxes:
     gap_edge: np.ndarray  # (Q,)
 
     @classmethod
-    def of(cls, polys_a, polys_b, R, t):
-        A, B = _stacked(tuple(polys_a)), _stacked(tuple(polys_b))
+    def of(cls, polys_a, polys_b, R, t, keep=True):
+        """``keep``: the stacked arrays of the shapes are kept for the next call with the same shapes (a batch);
+        a single pair's are views, not kept (the many pairs of a stack would evict the batches')."""
+        stacked = _stacked if keep else _stacked_arrays
+        A, B = stacked(tuple(polys_a)), stacked(tuple(polys_b))
         RT = np.swapaxes(R, 1, 2)
         vb = B["vertices"] @ RT + t[:, None, :]  # (P, Vb, 3)
         nb = B["face_normals"] @ RT  # (P, Fb, 3)
@@ -587,16 +590,26 @@ class _SeparatingAxes:
         return best
 
 
+def _stacked_arrays(polys):
+    """The arrays of a tuple of polyhedra of one size, stacked (P, ...): their vertices, face normals and
+    offsets, edges, and of their topologies the Gauss arcs and edge directions (for one, views of its own)."""
+    tops = [_topology(p) for p in polys]
+    if len(polys) == 1:
+        out = {f: getattr(polys[0], f)[None] for f in ("vertices", "face_normals", "face_offsets", "edges")}
+        out.update({f: getattr(tops[0], f)[None] for f in ("arc_start", "arc_end", "arc_normal", "edge_dir")})
+        return out
+    out = {f: np.stack([getattr(p, f) for p in polys]) for f in ("vertices", "face_normals", "face_offsets", "edges")}
+    out.update({f: np.stack([getattr(x, f) for x in tops]) for f in ("arc_start", "arc_end", "arc_normal", "edge_dir")})
+    return out
+
+
 @functools.lru_cache(maxsize=16)
 def _stacked(polys):
-    """The arrays of a tuple of polyhedra of one size, stacked (P, ...): their vertices, face normals and
-    offsets, edges, and of their topologies the Gauss arcs and edge directions. Kept: the pairs of a scene at
-    rest come back step after step."""
-    out = {f: np.stack([getattr(p, f) for p in polys]) for f in ("vertices", "face_normals", "face_offsets", "edges")}
-    tops = [_topology(p) for p in polys]
-    out.update({f: np.stack([getattr(x, f) for x in tops]) for f in ("arc_start", "arc_end", "arc_normal", "edge_dir")})
+    """``_stacked_arrays``, kept (read-only): the pairs of a scene at rest come back step after step."""
+    out = _stacked_arrays(polys)
     for a in out.values():
-        a.setflags(write=False)
+        if a.flags.owndata:
+            a.setflags(write=False)
     return out
 
 
@@ -618,13 +631,26 @@ def polytope_gaps(polys_a, x_a, R_a, polys_b, x_b, R_b):
     for k, (a, b) in enumerate(zip(polys_a, polys_b)):
         groups.setdefault((len(a.vertices), len(a.faces), len(a.edges), len(b.vertices), len(b.faces),
                            len(b.edges)), []).append(k)
-    for ks in groups.values():
-        ks = np.array(ks)
-        Rt_a = np.swapaxes(R_a[ks], 1, 2)
-        R, t = Rt_a @ R_b[ks], (Rt_a @ (x_b[ks] - x_a[ks])[:, :, None])[:, :, 0]  # ``_relative_pose`` of each
-        axes = _SeparatingAxes.of([polys_a[k] for k in ks], [polys_b[k] for k in ks], R, t)
-        best[ks], separation[ks] = axes.best(), axes.separation()
+    for group in groups.values():
+        a, b = polys_a[group[0]], polys_b[group[0]]
+        chunk = max(1, PAIRS_AT_ONCE // (len(a.edges) * len(b.edges)))  # (P, Ea, Eb) arrays of bounded size
+        for start in range(0, len(group), chunk):
+            ks = np.array(group[start:start + chunk])
+            best[ks], separation[ks] = _gaps_of(polys_a, x_a, R_a, polys_b, x_b, R_b, ks)
     return best, separation
+
+
+# ``polytope_gaps`` takes a group of pairs in chunks of at most this many edge pairs (its (P, Ea, Eb) arrays of the
+# Gauss arcs: 1e6 doubles, 8 MB each; for boxes, 12 × 12 edges, 6 944 pairs at once)
+PAIRS_AT_ONCE = 1_000_000
+
+
+def _gaps_of(polys_a, x_a, R_a, polys_b, x_b, R_b, ks):
+    """``polytope_gaps`` of the pairs ks, whose shapes have the same counts."""
+    Rt_a = np.swapaxes(R_a[ks], 1, 2)
+    R, t = Rt_a @ R_b[ks], (Rt_a @ (x_b[ks] - x_a[ks])[:, :, None])[:, :, 0]  # ``_relative_pose`` of each
+    axes = _SeparatingAxes.of([polys_a[k] for k in ks], [polys_b[k] for k in ks], R, t)
+    return axes.best(), axes.separation()
 
 
 def _arcs_cross(p1, p2, u, q1, q2, w):
