@@ -234,7 +234,8 @@ def test_the_ball_rolls_lands_and_rolls_on_as_the_closed_form(level):
         assert abs(measured[key] - value) <= TOL_ROLL * max(1.0, abs(value)), (key, measured[key], value)
     v_exact, w_exact = persistent.roll_velocity(traj.t, *where)
     v = traj.p[:, 0] / traj.m[0]
-    assert np.max(np.abs(v - v_exact)) <= TOL_ROLL and np.max(np.abs(traj.omega()[:, 0] - w_exact)) <= TOL_ROLL / 0.1
+    r = where[2]  # ω = |v|/r: its tolerance is the speed's over r
+    assert np.max(np.abs(v - v_exact)) <= TOL_ROLL and np.max(np.abs(traj.omega()[:, 0] - w_exact)) <= TOL_ROLL / r
     landings = [e for e in traj.events if e.classification == "colliding"]
     assert len(landings) == 1 and set(landings[0].bodies) == {"ball", "ground"}  # one landing, no chatter
     E = compare.mechanical_energy(scene, traj)

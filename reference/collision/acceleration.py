@@ -403,10 +403,18 @@ class Solution:
 
 
 @functools.lru_cache(maxsize=64)
-def _mode_index(modes):
-    """The contacts not open, and the sticking ones, of a tuple of modes: (on, stick) index arrays."""
+def _open_and_sticking(modes):
+    """(K,) bool masks of a tuple of modes: which contacts are open, which stick."""
     modes = np.asarray(modes, dtype=object)
-    return _frozen(np.flatnonzero(modes != OFF)), _frozen(np.flatnonzero(modes == STICK))
+    return _frozen(modes == OFF), _frozen(modes == STICK)
+
+
+@functools.lru_cache(maxsize=64)
+def _mode_index(modes):
+    """The contacts not open, and the sticking ones, of a tuple of modes: (on, stick) index arrays (of
+    ``_open_and_sticking``'s masks)."""
+    off, stick = _open_and_sticking(modes)
+    return _frozen(np.flatnonzero(~off)), _frozen(np.flatnonzero(stick))
 
 
 def _mode_rows(modes, n, r1, r2, q1, q2):
@@ -790,13 +798,6 @@ def indicators(effect, model, state, touch):
     values[start[stick] + 1] = (effect.friction * sol.normal - np.linalg.norm(sol.friction, axis=1))[stick]
     values[len(values) - len(featured):] = sol.extent[featured] + touch[featured]
     return values, _margins_named(effect.modes, featured.tobytes()), sol
-
-
-@functools.lru_cache(maxsize=64)
-def _open_and_sticking(modes):
-    """(K,) bool masks of a tuple of modes: which contacts are open, which stick."""
-    modes = np.asarray(modes, dtype=object)
-    return _frozen(modes == OFF), _frozen(modes == STICK)
 
 
 @functools.lru_cache(maxsize=64)

@@ -522,7 +522,7 @@ def _separating_axes(a, b, R, t):
     """All candidate axes for A and B with B placed in A's frame by r̄ ↦ R r̄ + t (R = R_aᵀR_b,
     t = R_aᵀ(x_b − x_a)): working relative to A keeps the round-off independent of where the pair is.
     (``_SeparatingAxes`` of the one pair.)"""
-    many = _SeparatingAxes.of((a,), (b,), R[None], t[None], keep=False)
+    many = _SeparatingAxes.of((a,), (b,), R[None], t[None], cache=False)
     return _Axes(R, t, many.b_vertices[0], many.b_normals[0], many.b_offsets[0], many.gap_a[0], many.gap_b[0],
                  np.stack([many.edge_a, many.edge_b], axis=1), many.edge_normals, many.edge_sine, many.gap_edge)
 
@@ -547,10 +547,10 @@ class _SeparatingAxes:
     gap_edge: np.ndarray  # (Q,)
 
     @classmethod
-    def of(cls, polys_a, polys_b, R, t, keep=True):
-        """``keep``: the stacked arrays of the shapes are kept for the next call with the same shapes (a batch);
+    def of(cls, polys_a, polys_b, R, t, cache=True):
+        """``cache``: the stacked arrays of the shapes are kept for the next call with the same shapes (a batch);
         a single pair's are views, not kept (the many pairs of a stack would evict the batches')."""
-        stacked = _stacked if keep else _stacked_arrays
+        stacked = _stacked if cache else _stacked_arrays
         A, B = stacked(tuple(polys_a)), stacked(tuple(polys_b))
         RT = np.swapaxes(R, 1, 2)
         vb = B["vertices"] @ RT + t[:, None, :]  # (P, Vb, 3)
@@ -579,15 +579,17 @@ class _SeparatingAxes:
 
     def best(self):
         """(P,) the largest gap of each pair over its axes (``_Axes.best``)."""
-        best = np.maximum(self.gap_a.max(axis=1), self.gap_b.max(axis=1))
-        np.maximum.at(best, self.edge_pair, self.gap_edge)
-        return best
+        return self._largest(self.gap_edge)
 
     def separation(self):
         """(P,) ``distance`` of each pair: its edge gaps faded near parallel (``_faded``)."""
-        best = np.maximum(self.gap_a.max(axis=1), self.gap_b.max(axis=1))
-        np.maximum.at(best, self.edge_pair, _faded(self.gap_edge, self.edge_sine))
-        return best
+        return self._largest(_faded(self.gap_edge, self.edge_sine))
+
+    def _largest(self, edge_gaps):
+        """(P,) the largest of each pair's face gaps and of its ``edge_gaps`` (Q,)."""
+        largest = np.maximum(self.gap_a.max(axis=1), self.gap_b.max(axis=1))
+        np.maximum.at(largest, self.edge_pair, edge_gaps)
+        return largest
 
 
 def _stacked_arrays(polys):
@@ -922,7 +924,7 @@ def pair_contacts(world, state, pairs, margin):
             part, row = contacts_of(world, state, i[k], j[k], flip, margin[k])
             parts.append(part)
             rank.append(k[row])
-    # two polyhedra: the separating-axis test of all such pairs at once, and only those within their margin on
+    # two polyhedra: the separating-axis test of all such pairs at once; only those within their margin go on
     polytopes = np.flatnonzero(~batched & world.is_polytope[i] & world.is_polytope[j])
     if len(polytopes):
         best, _ = polytope_gaps([world.shapes[a] for a in i[polytopes]], state.x[i[polytopes]], state.R[i[polytopes]],

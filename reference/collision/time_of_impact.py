@@ -265,7 +265,7 @@ def _polytope_distances(world, state, pairs):
     """``narrow_phase.distance`` of the pairs ((P, 2)) at ``state`` where both bodies are polyhedra, all at once
     (``narrow_phase.polytope_gaps``: bit for bit the same numbers); NaN for the other pairs. (P,)"""
     out = np.full(len(pairs), np.nan)
-    both = np.flatnonzero(world.is_polytope[pairs[:, 0]] & world.is_polytope[pairs[:, 1]]) if len(pairs) else []
+    both = np.flatnonzero(world.is_polytope[pairs[:, 0]] & world.is_polytope[pairs[:, 1]])
     if len(both):
         i, j = pairs[both, 0], pairs[both, 1]
         out[both] = narrow_phase.polytope_gaps([world.shapes[a] for a in i], state.x[i], state.R[i],
