@@ -16,8 +16,8 @@ FREE_FLIGHT = ["damped-spin", "major-axis-spin", "spinning-projectile", "symmetr
 CONTACT = ["ball-drop", "ball-over-edge", "billiard-break", "bouncing-ball-05", "bouncing-ball-09", "box-corner-drop",
            "box-flat-drop", "box-resting", "boxes-edge-on-edge", "bullet-wall", "cradle-gaps", "cradle-touching",
            "elastic-ball"]
-FRICTION = ["backspin-bounce", "ball-incline-flat", "box-pivot", "box-rocking", "box-slide-stop", "box-stack", "box-tipping", "incline-slide",
-            "incline-stick", "incline-yawed", "sphere-roll"]
+FRICTION = ["backspin-bounce", "ball-incline-flat", "box-off-slab", "box-pivot", "box-rocking", "box-slide-stop",
+            "box-stack", "box-tipping", "incline-slide", "incline-stick", "incline-yawed", "sphere-roll"]
 EXPECTED = sorted(FREE_FLIGHT + CONTACT + FRICTION)
 
 # A built-in scene must stay cheap for a fixed-step run: rk4 in numpy takes some 100 µs a step for one body.

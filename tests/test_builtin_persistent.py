@@ -337,3 +337,141 @@ def test_ball_incline_flat_as_a_user_runs_it_is_the_closed_form():
     for key, value in exact.items():
         assert abs(measured[key] - value) <= TOL_ROLL * max(1.0, abs(value)), (key, measured[key], value)
     assert traj.meta["contact"]["max_projected_gap"] <= TOL_ROLL  # nothing to put back: rk4 is exact here
+
+
+# --- the box sliding off the slab ---------------------------------------------------------------------------------
+
+# rk4 is exact on the flat slide (a constant deceleration): measured 7e-16 m at dt = 2e-3, 2.3e-15 m at 1e-3
+TOL_SLIDE = 1e-12
+# s per s of dt: over the slab's end the box slides on the edge, and a slide is the velocity level's sub-step at
+# either level (docs/contact.md, "What it does not do"), first order: the first landing comes 0.457 dt (2e-3) and
+# 0.438 dt (1e-3) after the independent solve's, the same at both levels
+TOL_LANDING_PER_DT = 0.6
+# m: the box at rest on the ground, its centre h/2 above it: within the touching band of a box on a plane (3.5e-10 m
+# for a 0.2 m box, less for this one), measured 3e-11 m at worst (velocity level, dt = 2e-3)
+TOL_REST = 1e-9
+
+
+def _slab():
+    scene = builtin.resolve("box-off-slab")
+    return scene, persistent.slab_of(scene)
+
+
+def test_the_slab_answer_is_newton_euler_written_out():
+    """The flat slide's end from the two supports' forces as a linear system; the slide over the edge checked by
+    the geometry of its solution (the edge stays on the face), its energy against friction's work, and the flight
+    from the corner's state by the parabola."""
+    from scipy.integrate import quad
+    from scipy.spatial.transform import Rotation
+
+    scene, where = _slab()
+    x0, v0, mu, g, w, h, x_end, top = where
+    flat = persistent.slab_closed(*where)
+    assert abs(0.5 * (v0 ** 2 - flat["v_tip"] ** 2) - mu * g * (flat["x_tip"] - x0)) <= ROUNDOFF  # friction's work
+    assert abs(x0 + v0 * flat["t_tip"] - 0.5 * mu * g * flat["t_tip"] ** 2 - flat["x_tip"]) <= ROUNDOFF
+
+    def supports(xc):  # per unit weight: N_rear + N_front = 1, moments about the centre balance with friction's
+        # N at the rear edge (xc − w/2) and at the slab's end (the front of the contact), friction μ at h/2 below
+        return np.linalg.solve([[1.0, 1.0], [-(-0.5 * w), -(x_end - xc)]], [1.0, -mu * 0.5 * h])
+
+    assert abs(supports(flat["x_tip"])[0]) <= ROUNDOFF and supports(flat["x_tip"] - 1e-3)[0] > 0.0
+    tip = persistent.slab_tip(*where)
+    assert tip["n_min"] > 0.0 and flat["t_tip"] < tip["t_corner"] < tip["t_ground"] < scene.duration
+    edge = np.array([x_end, 0.0, top])
+    ts = np.linspace(flat["t_tip"], tip["t_corner"], 201)
+    k2 = (w * w + h * h) / 12.0
+    energy = []
+    for t in ts:
+        x, z, tilt, vx, vz, om = tip["on_edge"](t)
+        R = Rotation.from_rotvec([0.0, tilt, 0.0]).as_matrix()  # the box turned about y by the tilt
+        r_body = R.T @ (edge - np.array([x, 0.0, z]))
+        assert abs(r_body[2] + 0.5 * h) <= TOL_PATH  # the edge on the bottom face (z = −h/2 in the box's frame)
+        energy.append(0.5 * (vx * vx + vz * vz) + 0.5 * k2 * om * om + g * z)
+
+    def friction_power(t):  # μ N |slip|, per unit mass
+        n, _, slip, _ = persistent._on_the_edge(tip["on_edge"](t), edge[[0, 2]], mu, g, w, h)
+        return mu * n * abs(slip)
+
+    work = quad(friction_power, flat["t_tip"], tip["t_corner"], epsabs=1e-13, epsrel=1e-12, limit=200)[0]
+    assert abs(energy[0] - energy[-1] - work) <= TOL_ENERGY * energy[0]
+    x, z, tilt, vx, vz, om = tip["state_corner"]
+    assert abs(x - 0.5 * w * np.cos(tilt) - 0.5 * h * np.sin(tilt) - x_end) <= TOL_PATH  # its rear corner on the edge
+    tau = tip["t_ground"] - tip["t_corner"]
+    centre = np.array([x + vx * tau, z + vz * tau - 0.5 * g * tau * tau])
+    assert np.allclose(centre, tip["centre_ground"], atol=ROUNDOFF)
+    R = Rotation.from_rotvec([0.0, tip["tilt_ground"], 0.0]).as_matrix()
+    front_bottom = np.array([centre[0], 0.0, centre[1]]) + R @ np.array([0.5 * w, 0.0, -0.5 * h])
+    assert abs(front_bottom[2]) <= ROUNDOFF  # the front bottom corner touches the ground
+
+
+def test_slab_of_refuses_scenes_it_does_not_fit():
+    scene = builtin.resolve("box-off-slab")
+    sideways, spinning, bouncy, over, slow = (scene.to_dict() for _ in range(5))
+    sideways["bodies"][0]["velocity"] = [2.0, 0.1, 0.0]
+    spinning["bodies"][0]["angular_velocity"] = [0.0, 0.0, 1.0]
+    bouncy["contact"]["restitution"] = 0.5
+    over["bodies"][0]["position"][0] = 0.48  # its front beyond the slab's end
+    for changed, what in ((sideways, "along"), (spinning, "spin"), (bouncy, "plastic"), (over, "clear")):
+        with pytest.raises(ValueError, match=what):
+            persistent.slab_of(scene_from_dict(changed))
+    slow["bodies"][0]["velocity"] = [1.0, 0.0, 0.0]
+    with pytest.raises(ValueError, match="stops"):
+        persistent.slab_closed(*persistent.slab_of(scene_from_dict(slow)))
+    with pytest.raises(ValueError, match="before the box lands"):
+        compare.expected(scene.replace(duration=0.3), "off-slab")
+
+
+def _no_chatter(traj):
+    """No impact on the slab at all (the edge's force stays positive to the corner: the box never leaves it), the
+    ground's impacts at two instants (an edge, then the face), and no contact ever sunk beyond the touching band
+    (no lift-out: a box left to fall through the face it slides on sinks a little each step and is lifted out)."""
+    impacts = [e for e in traj.events if e.impulse > 0.0]
+    assert not [e for e in impacts if "slab" in e.bodies]
+    assert len({e.time for e in impacts}) == 2 and all(set(e.bodies) == {"box", "ground"} for e in impacts)
+    assert traj.meta["contact"]["position_corrections"] == 0
+
+
+def _slab_run(level, dt):
+    import dataclasses
+
+    scene, where = _slab()
+    scene = scene.replace(dt=dt, contact=dataclasses.replace(scene.contact, persistent=level))
+    return scene, where, rb.simulate(scene, "rk4")
+
+
+@pytest.mark.parametrize("level", ["acceleration", "velocity"])
+def test_the_box_slides_off_the_slab_and_rests_without_chatter(level):
+    """At dt = 2e-3, either level: the slide on the closed form, the first landing within first order of the
+    independent solve, no impact on the slab at all (the edge's force stays positive to the corner: the box never
+    leaves it), the ground's impacts at two instants (an edge, then the face) and no lift-out (``_no_chatter``), the
+    energy never rising, at rest on a face at the end, on its mirror plane y = 0."""
+    dt = 2e-3
+    scene, where, traj = _slab_run(level, dt)
+    m, e = compare.MEASURES["off-slab"](scene, traj), compare.expected(scene, "off-slab")
+    assert m["centre off the exact slide [m]"] <= TOL_SLIDE
+    assert abs(m["first landing [s]"] - e["first landing [s]"]) <= TOL_LANDING_PER_DT * dt
+    assert abs(m["height at the end [m]"] - e["height at the end [m]"]) <= TOL_REST
+    assert m["speed at the end [m/s]"] <= TOL_REST / scene.dt  # (at rest: no more than the band per step)
+    E = _energy(scene, traj)
+    assert m["largest energy rise [J]"] <= TOL_ENERGY * E[0]
+    _no_chatter(traj)
+    assert np.max(np.abs(traj.x[:, 0, 1])) <= TOL_PATH  # the mirror plane
+    up = traj.R[-1, 0] @ np.eye(3)
+    assert np.max(np.abs(np.abs(up) - np.round(np.abs(up)))) <= TOL_PATH  # flat on a face: its axes on the world's
+
+
+@pytest.mark.slow  # 10 s
+def test_box_off_slab_as_a_user_runs_it_and_its_landing_is_first_order():
+    scene = builtin.resolve("box-off-slab")
+    traj = rb.simulate(scene)
+    kind = compare.CLOSED_FORMS["box-off-slab"]
+    measured, exact = compare.MEASURES[kind](scene, traj), compare.expected(scene, kind)
+    assert measured["centre off the exact slide [m]"] <= TOL_SLIDE
+    assert measured["largest energy rise [J]"] <= TOL_ENERGY * _energy(scene, traj)[0]
+    assert abs(measured["height at the end [m]"] - exact["height at the end [m]"]) <= TOL_REST
+    _no_chatter(traj)
+    error = measured["first landing [s]"] - exact["first landing [s]"]
+    assert 0.0 < error <= TOL_LANDING_PER_DT * scene.dt
+    coarse = _slab_run("acceleration", 2 * scene.dt)[2]  # first order: twice the step, about twice the error
+    ratio = (compare.MEASURES[kind](scene, coarse)["first landing [s]"] - exact["first landing [s]"]) / error
+    assert 1.6 <= ratio <= 2.6, ratio

@@ -115,7 +115,7 @@ CLOSED_FORMS = {
     "box-corner-drop": "corner", "backspin-bounce": "backspin", "billiard-break": "momentum",
     "boxes-edge-on-edge": "momentum", "box-tipping": "pivot",
     "box-pivot": "edge-pivot", "ball-over-edge": "over-edge", "box-rocking": "rocking",
-    "ball-incline-flat": "incline-to-flat",
+    "ball-incline-flat": "incline-to-flat", "box-off-slab": "off-slab",
 }
 
 # --- what each metric is held against ----------------------------------------------------------------------------
@@ -481,11 +481,35 @@ def measure_incline_to_flat(scene, traj):
             "energy lost [J]": float(E[0] - E[-1])}
 
 
+def measure_off_slab(scene, traj):
+    """box-off-slab: the largest distance of the box's centre from its exact slide over the output samples while
+    it slides flat on the slab (up to ``validation.persistent.slab_closed``'s t_tip), m; the time of its first
+    impact on the ground (``traj.events``; NaN if none), s; the largest rise of the mechanical energy from one
+    output sample to the next over the run, J (0 if it never rises); and the height of its centre and its speed
+    at the end, m and m/s."""
+    from .persistent import slab_centre_x, slab_of
+
+    i = 0
+    where = slab_of(scene)
+    x = slab_centre_x(traj.t, *where)
+    on = np.isfinite(x)
+    start = np.asarray(scene.bodies[i].position, dtype=float)
+    exact = np.column_stack([x[on], np.full(on.sum(), start[1]), np.full(on.sum(), start[2])])
+    E = mechanical_energy(scene, traj)
+    box, ground = scene.bodies[0].name, scene.bodies[2].name
+    landings = [e.time for e in traj.events if set(e.bodies) == {box, ground} and e.impulse > 0.0]
+    return {"centre off the exact slide [m]": float(np.max(np.linalg.norm(traj.x[on, i] - exact, axis=1))),
+            "first landing [s]": float(landings[0]) if landings else float("nan"),
+            "largest energy rise [J]": float(max(0.0, np.max(np.diff(E)))),
+            "height at the end [m]": float(traj.x[-1, i, 2]),
+            "speed at the end [m/s]": float(np.linalg.norm(traj.p[-1, i] / traj.m[i]))}
+
+
 MEASURES = {"drop": measure_drop, "corner": measure_corner, "backspin": measure_backspin,
             "momentum": measure_momentum, "pivot": measure_pivot, "incline": measure_incline, "rest": measure_rest,
             "slide-stop": measure_slide_stop, "roll": measure_roll, "cradle": measure_cradle,
             "rebound": measure_rebound, "edge-pivot": measure_edge_pivot, "over-edge": measure_over_edge,
-            "rocking": measure_rocking, "incline-to-flat": measure_incline_to_flat}
+            "rocking": measure_rocking, "incline-to-flat": measure_incline_to_flat, "off-slab": measure_off_slab}
 
 
 def expected(scene, kind):
@@ -574,6 +598,16 @@ def expected(scene, kind):
         return {"centre off the exact path [m]": 0.0, "landing time [s]": float(motion["t_land"]),
                 "speed at the end [m/s]": float(motion["v_after"]),
                 "energy lost [J]": float(scene.bodies[0].mass * motion["energy_lost_per_kg"])}
+    if kind == "off-slab":  # it slides flat, tips over the end, lands, and rests on a face (ε = 0): h/2 up
+        from .persistent import slab_of, slab_tip
+
+        where = slab_of(scene)
+        t_ground = slab_tip(*where)["t_ground"]
+        if scene.duration <= t_ground:
+            raise ValueError(f"{scene.name}: the run ends at {scene.duration:g} s, before the box lands "
+                             f"({t_ground:g} s)")
+        return {"centre off the exact slide [m]": 0.0, "first landing [s]": t_ground, "largest energy rise [J]": 0.0,
+                "height at the end [m]": 0.5 * where[5], "speed at the end [m/s]": 0.0}
     raise ValueError(kind)
 
 

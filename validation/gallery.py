@@ -58,6 +58,7 @@ ENTRIES = (
     Entry("bouncing-ball-09", ("height",)),
     Entry("box-corner-drop", ("height", "omega")),
     Entry("box-flat-drop", ("height", "omega")),
+    Entry("box-off-slab", ("height", "energy")),
     Entry("box-pivot", ("height", "energy")),
     Entry("box-resting", ("height", "speed"), duration=2.0,
           why_short="a box at rest looks the same at 2 s as at 10 s"),

@@ -28,7 +28,14 @@ E(t) − E(0) is an error too.
 * ``roll_of`` / ``roll_closed`` (the built-in ball-incline-flat, where the level does not show: the contact
   point of a ball rolling on a plane moves on no curve of a body, so both levels are exact): a ball rolls down
   an incline at a = g sin θ/(1 + k) (k = J/(m r²), 2/5 for a solid ball), lands plastically on the flat at its
-  foot keeping its angular momentum about the ground's contact point, v' = v (cos θ + k)/(1 + k), and rolls on. numpy and scipy only at import time; the simulator is imported by the builders.
+  foot keeping its angular momentum about the ground's contact point, v' = v (cos θ + k)/(1 + k), and rolls on.
+
+* ``slab_of`` / ``slab_closed`` (the built-in box-off-slab): a box slides flat along a slab at x0 + v0 t − ½ μ g t²
+  until the centre of pressure of the slab's force, μ h/2 ahead of its centre, reaches the slab's end; then it
+  tips over the end while sliding (a slide: the acceleration level hands it to the velocity level, so that part
+  is first order at both), falls and comes to rest flat on the ground.
+
+numpy and scipy only at import time; the simulator is imported by the builders.
 """
 
 from __future__ import annotations
@@ -377,6 +384,150 @@ def roll_velocity(t, c0, theta, r, k, g, z_ground):
     speed = np.where(on_slope, m["a"] * t, m["v_after"])
     v = np.where(on_slope[:, None], speed[:, None] * m["slope"], speed[:, None] * np.array([1.0, 0.0, 0.0]))
     return v, (speed / r)[:, None] * np.array([0.0, 1.0, 0.0])
+
+
+# --- a box sliding along a slab and over its end -------------------------------------------------------------
+
+
+def slab_of(scene):
+    """(x0, v0, μ, g, w, h, x_end, top) of a scene whose first body is a box (width w along x, height h) sitting
+    flat on the top face (z = top) of the static box that is its second body (the slab), sliding along +x toward
+    the slab's end x_end without spin, above the static horizontal plane that is its third (the ground), with
+    friction, ε = 0 and no damping: the built-in box-off-slab; ValueError else."""
+    if len(scene.bodies) != 3:
+        raise ValueError(f"{scene.name}: not a box, a slab and the ground (three bodies)")
+    box, slab, ground = scene.bodies
+    if box.shape != "box" or slab.shape != "box" or not slab.static or ground.shape != "plane":
+        raise ValueError(f"{scene.name}: not a box (first body) on a static box (second) above a ground plane "
+                         "(third)")
+    c0, v0 = np.asarray(box.position, dtype=float), np.asarray(box.velocity, dtype=float)
+    size, top = np.asarray(box.size, dtype=float), float(slab.position[2] + 0.5 * slab.size[2])
+    x_end = float(slab.position[0] + 0.5 * slab.size[0])
+    if not (np.allclose(ground.normal, [0.0, 0.0, 1.0]) and np.allclose(scene.gravity[:2], 0.0)
+            and np.allclose(box.orientation, [1.0, 0.0, 0.0, 0.0])
+            and np.allclose(slab.orientation, [1.0, 0.0, 0.0, 0.0])):
+        raise ValueError(f"{scene.name}: the box and the slab are not axis-aligned, the ground's normal is not +z "
+                         "or gravity is not vertical")
+    if scene.contact.restitution != 0.0 or "friction" not in scene.effects or "damping" in scene.effects:
+        raise ValueError(f"{scene.name}: the answer is for a plastic contact (restitution 0) with friction and no "
+                         "damping")
+    if abs(c0[2] - 0.5 * size[2] - top) > 1e-12 or np.any(box.angular_velocity) or v0[0] <= 0.0 or \
+            np.any(v0[1:]) or abs(c0[1] - slab.position[1]) + 0.5 * size[1] > 0.5 * slab.size[1] or \
+            c0[0] + 0.5 * size[0] > x_end or float(ground.position[2]) != 0.0:
+        raise ValueError(f"{scene.name}: the box is not sitting on the slab, clear of its end, sliding along +x "
+                         "without spin, or the ground is not z = 0")
+    return (float(c0[0]), float(v0[0]), float(scene.contact.friction), -float(scene.gravity[2]), float(size[0]),
+            float(size[2]), x_end, top)
+
+
+def slab_closed(x0, v0, mu, g, w, h, x_end, top):
+    """The box's flat slide on the slab (``slab_of``'s arguments) as a dict. Sliding, the slab's normal force is
+    m g and its friction μ m g against the motion, at the bottom face, h/2 below the centre: x = x0 + v0 t −
+    ½ μ g t², v = v0 − μ g t. The friction's moment about the centre, μ m g h/2, is balanced by the normal
+    force's: the centre of pressure lies μ h/2 ahead of the centre, and the box slides flat while that point is
+    on the slab: until the centre reaches "x_tip" = x_end − μ h/2, at "t_tip" with "v_tip"
+    (√(v0² − 2 μ g (x_tip − x0))), where it starts to tip over the end. ValueError if it stops before that."""
+    x_tip = x_end - 0.5 * mu * h
+    v2 = v0 * v0 - 2.0 * mu * g * (x_tip - x0)
+    if v2 <= 0.0:
+        raise ValueError(f"the box stops after {v0 * v0 / (2.0 * mu * g):g} m, before it reaches the slab's end "
+                         f"({x_tip - x0:g} m)")
+    v_tip = float(np.sqrt(v2))
+    return {"x_tip": x_tip, "v_tip": v_tip, "t_tip": (v0 - v_tip) / (mu * g)}
+
+
+def slab_centre_x(t, *where):
+    """The exact x of the box's centre at times ``t`` (s) up to ``slab_closed``'s t_tip (NaN after it); ``where``
+    is ``slab_of``'s tuple."""
+    x0, v0, mu, g = where[:4]
+    t = np.atleast_1d(np.asarray(t, dtype=float))
+    return np.where(t <= slab_closed(*where)["t_tip"], x0 + v0 * t - 0.5 * mu * g * t * t, np.nan)
+
+
+def _box_axes(tilt):
+    """The box's x and z axes in the (x, z) plane, turned by ``tilt`` about y (its front, +x, going down)."""
+    return np.array([np.cos(tilt), -np.sin(tilt)]), np.array([np.sin(tilt), np.cos(tilt)])
+
+
+def _on_the_edge(y, edge, mu, g, w, h):
+    """The box sliding over the slab's end, its bottom face on the end's edge ``edge`` (x, z), at the state
+    y = (x, z, tilt, v_x, v_z, ω_y): (N/m, the accelerations (a_x, a_z, ω̇), the slip of the face's material
+    point over the edge along the face, where the edge is along the face from the centre). Newton–Euler per unit
+    mass (k² = (w² + h²)/12 the radius of gyration) with the edge's force N (ẑ_b − μ sign(s) x̂_b), N from the
+    gap g = −r·ẑ_b − h/2 (r: centre → edge) held at g̈ = a·ẑ_b + 2ω v·x̂_b − ω̇ r·x̂_b + ω² r·ẑ_b = 0, linear in N."""
+    x, z, tilt, vx, vz, om = y
+    xb, zb = _box_axes(tilt)
+    r, v = edge - np.array([x, z]), np.array([vx, vz])
+    s = (v + om * np.array([r[1], -r[0]])) @ xb  # v + ω × r along the face
+    d = zb - mu * np.sign(s) * xb  # the edge's force per unit N
+    k2 = (w * w + h * h) / 12.0
+    turn = (r[1] * d[0] - r[0] * d[1]) / k2  # ω̇ per unit N/m: (r × d)_y / k²
+    free = -g * zb[1] + 2.0 * om * (v @ xb) + om * om * (r @ zb)  # g̈ without the edge's force
+    n = -free / (d @ zb - turn * (r @ xb))
+    return n, np.array([n * d[0], n * d[1] - g, n * turn]), s, r @ xb
+
+
+FLIGHT_GRID = 1e-5  # s: the flight is checked against the slab at these times (a corner moves < 30 µm in one)
+
+
+def slab_tip(x0, v0, mu, g, w, h, x_end, top, rtol=1e-13):
+    """The box from where it starts to tip over the slab's end (``slab_closed``) to its first touch of the ground,
+    solved without the simulator, as a dict. On the edge: ``_on_the_edge``'s motion, by scipy's DOP853 at
+    ``rtol`` (atol 1e-15), until the box's rear bottom corner reaches the edge ("t_corner", a feature change;
+    the normal force stays positive throughout, its least per unit mass "n_min" in m/s², so the box never lifts
+    off the edge before that) or the normal force or the slip vanish (ValueError: not this scene's case). Then
+    the rear corner moves on past the edge and away from the slab, and the box flies: its centre on a parabola,
+    its tilt turning at a constant rate, until its lowest corner reaches z = 0 at "t_ground" (Brent's method on
+    the closed form) with "tilt_ground" (rad) and the centre "centre_ground" (x, z); "on_edge" is the dense
+    solution on the edge, y(t) for t_tip ≤ t ≤ t_corner. ValueError if the flying box would pass through the slab
+    before that."""
+    from scipy.optimize import brentq
+
+    start = slab_closed(x0, v0, mu, g, w, h, x_end, top)
+    edge = np.array([x_end, top])
+
+    def rhs(t, y):
+        return np.concatenate([y[3:], _on_the_edge(y, edge, mu, g, w, h)[1]])
+
+    events = [lambda t, y: _on_the_edge(y, edge, mu, g, w, h)[0],  # the edge's normal force
+              lambda t, y: _on_the_edge(y, edge, mu, g, w, h)[2],  # the slip
+              lambda t, y: _on_the_edge(y, edge, mu, g, w, h)[3] + 0.5 * w]  # the rear corner at the edge
+    for e in events:
+        e.terminal = True
+    y0 = np.array([start["x_tip"], top + 0.5 * h, 0.0, start["v_tip"], 0.0, 0.0])
+    sol = solve_ivp(rhs, (start["t_tip"], start["t_tip"] + 10.0), y0, method="DOP853", rtol=rtol, atol=1e-15,
+                    events=events, dense_output=True)
+    if not len(sol.t_events[2]) or len(sol.t_events[0]) or len(sol.t_events[1]):
+        raise ValueError("the box lifts off the edge, stops slipping on it or never leaves it: not the case solved")
+    t_c, y_c = float(sol.t_events[2][0]), sol.y_events[2][0]
+    n_min = min(_on_the_edge(y, edge, mu, g, w, h)[0] for y in sol.sol(np.linspace(start["t_tip"], t_c, 2001)).T)
+    # the flight: corners c ± (w/2) x̂_b ± (h/2) ẑ_b, at the times t (T,): (T, 4, 2), and c (T, 2)
+    signs = np.array([(sx, sz) for sx in (-0.5, 0.5) for sz in (-0.5, 0.5)])
+
+    def flight(t):
+        tau = np.atleast_1d(np.asarray(t, dtype=float)) - t_c
+        c = y_c[:2] + np.outer(tau, y_c[3:5]) - np.outer(0.5 * g * tau * tau, [0.0, 1.0])
+        tilt = y_c[2] + y_c[5] * tau
+        xb = np.stack([np.cos(tilt), -np.sin(tilt)], axis=1)
+        zb = np.stack([np.sin(tilt), np.cos(tilt)], axis=1)
+        p = c[:, None] + (signs[:, 0] * w)[None, :, None] * xb[:, None] + (signs[:, 1] * h)[None, :, None] * zb[:, None]
+        return p, c, xb, zb
+
+    fall = np.sqrt(2.0 * (top + h) / g) + 1.0  # s: longer than any fall from the slab (the lowest corner ≤ top + h)
+    ts = np.linspace(t_c, t_c + fall, int(fall / FLIGHT_GRID) + 1)
+    p, c, xb, zb = flight(ts)
+    hit = int(np.flatnonzero(p[:, :, 1].min(axis=1) < 0.0)[0])
+    r = edge - c[:hit + 1]
+    over = np.any((p[:hit + 1, :, 0] < x_end) & (p[:hit + 1, :, 1] < top), axis=1)  # a corner in the slab
+    under = (np.abs(np.sum(r * xb[:hit + 1], axis=1)) <= 0.5 * w) & (-np.sum(r * zb[:hit + 1], axis=1) < 0.5 * h)
+    if np.any(over[1:] | under[1:]):
+        raise ValueError(f"the flying box meets the slab again at {ts[1:][np.argmax(over[1:] | under[1:])]:g} s: "
+                         "not the case solved")
+    t_ground = brentq(lambda t: flight(t)[0][0, :, 1].min(), ts[hit - 1], ts[hit], xtol=1e-15,
+                      rtol=4 * np.finfo(float).eps)
+    return {"t_tip": start["t_tip"], "t_corner": t_c, "state_corner": y_c, "n_min": float(n_min), "on_edge": sol.sol,
+            "t_ground": float(t_ground), "tilt_ground": float(y_c[2] + y_c[5] * (t_ground - t_c)),
+            "centre_ground": flight(t_ground)[1][0]}
 
 
 # --- a run against the answer -----------------------------------------------------------------------------

@@ -729,7 +729,11 @@ def choose(model, state, held, friction, others, speed_floor, released=frozenset
     (f_n ≥ 0, g̈ ≥ 0, f_n g̈ = 0; with friction every loaded contact sticks, its force in the cone), by an
     active set on the normal forces. ``released``: rows of contacts that have just lifted off (f_n = 0 and
     g̈ = 0 at once): open unless they would close. ``speed_floor`` (m/s): slower slips and normal speeds are
-    round-off. An open contact closes if ġ < −speed_floor, or if ġ is round-off and g̈ < 0.
+    round-off. An open contact closes if ġ < −speed_floor, or if ġ is round-off and g̈ < 0; a slipping one
+    whenever g̈ < 0, however fast it moves apart (within the speeds of a held contact): a box sliding over the
+    end of a slab leaves the velocity level's sub-step moving off the edge at a few mm/s (the level's first-order
+    error in the turning face), and left open it would fall back onto the edge, a landing the sliding box never
+    makes.
     -> (modes tuple, Solution) or None where no consistent modes are found: an active set seen before (the
     rounds cycle), a solution whose rows are not met (drift or an over-constrained set: the least squares
     leave a residual), a slip, or a sticking force outside its cone."""
@@ -751,7 +755,7 @@ def choose(model, state, held, friction, others, speed_floor, released=frozenset
         sol = solve(model, state, held, modes, f_ext, tau_ext)
         pulling = np.flatnonzero(active & (sol.normal < -scale_f))
         closing = np.flatnonzero(~active & ((sol.gap_rate < -speed_floor) | (
-            (sol.gap_rate <= speed_floor) & (sol.gap_acceleration < -scale_a))))
+            ((sol.gap_rate <= speed_floor) | slipping) & (sol.gap_acceleration < -scale_a))))
         if len(pulling):  # the one pulling hardest opens (the first of equals)
             active[pulling[np.argmin(sol.normal[pulling])]] = False
             continue

@@ -58,6 +58,9 @@ LOOK_FOR = {
     "ball-incline-flat": "the speed rising in a straight line while the ball rolls down the slope ((5/7) g sin θ), "
                          "the drop at the landing to v' = v (5 cos θ + 2)/7, constant after it; and the energy "
                          "flat but for the one step at the landing (rolling does no work)",
+    "box-off-slab": "the height flat while the box slides along the slab, then its fall over the end and its landing, and "
+                    "the energy falling in a straight line while it slides (friction's work, μ m g v per second) and "
+                    "never rising: no bounce off the slab's edge, no chatter of landings on the ground",
     "box-rocking": "the energy flat between landings and falling by the same fraction r² of what is above the rest "
                    "at each, never rising; the engines' soft or velocity-level contact rocking with other losses",
     "boxes-edge-on-edge": "the upper box's height and |ω| across the edge–edge impact (|ω| jumps at the impact "
@@ -144,6 +147,15 @@ WHY_CLOSED_FORM = {
                          "leaves at once, so the ground's impulse acts alone at its contact point and keeps the "
                          "angular momentum about it: v' = v (5 cos θ + 2)/7, and it rolls on at v' "
                          "(`persistent.roll_closed`)",
+    "box-off-slab": "sliding flat, the slab pushes up with m g and friction pulls back with μ m g, so "
+                    "x = x₀ + v₀ t − ½ μ g t² exactly; friction acts at the bottom face, h/2 below the centre, and "
+                    "its moment is balanced by the normal force's, whose centre of pressure lies μ h/2 = "
+                    "{pressure_ahead:g} m ahead of the box's centre: it slides flat until that point reaches the "
+                    "slab's end (`persistent.slab_closed`). Then it slides over the end's edge, the edge's force "
+                    "found from holding the gap at g̈ = 0 (it stays positive: no lift-off), until its rear corner "
+                    "reaches the edge, and flies to the ground: solved independently (DOP853 at rtol 1e-13, then "
+                    "the parabola; `persistent.slab_tip`) for the first landing. With ε = 0 it comes to rest on a "
+                    "face, its centre h/2 above the ground, and nothing in it can add energy",
     "box-rocking": "between landings the box is a pendulum about one bottom edge (energy conserved); each landing "
                    "is a plastic impact at the new edge only, which keeps the angular momentum about it, so "
                    "ω⁺ = r ω⁻, r = 1 − (3/2) sin²α, and the energy above the rest falls by r² per landing "
@@ -182,7 +194,8 @@ WHY_CLOSED_FORM = {
 def scene_facts(scene):
     """The scene's own numbers a LOOK_FOR or WHY_CLOSED_FORM entry quotes ({eps}, {eps2}; {mu} with friction;
     {theta} on a tilted plane; {pivot_angle}, {pivot_time}; for a drop {h0}, {offset}, {apex_centre}, {t_inf}; for the
-    ball from the incline onto the flat {landing_friction}, the tangential over the normal impulse its landing needs), computed from
+    ball from the incline onto the flat {landing_friction}, the tangential over the normal impulse its landing needs;
+    for the box off the slab {pressure_ahead}, how far ahead of its centre the slab's centre of pressure lies, m), computed from
     the scene, never typed in: ε, ε², μ, the plane's tilt θ (degrees), the angle box-tipping's rate is taken at
     (``compare.PIVOT_ANGLE``, rad), the bottom's drop height h₀ and its depth below the centre (m), the centre's
     apex at ε = 1 (plane + offset + h₀, m) and the time the bounces accumulate, t∞ = t₁(1 + ε)/(1 − ε) with
@@ -198,6 +211,11 @@ def scene_facts(scene):
         from ..persistent import roll_closed, roll_of
 
         facts["landing_friction"] = float(roll_closed(*roll_of(scene))["friction_ratio"])
+    if compare.CLOSED_FORMS.get(scene.name) == "off-slab":
+        from ..persistent import slab_of
+
+        _, _, mu, _, _, h, _, _ = slab_of(scene)
+        facts["pressure_ahead"] = 0.5 * mu * h
     if compare.CLOSED_FORMS.get(scene.name) == "drop":
         _, h0, g, eps, offset, plane_z = drop_geometry(scene)
         t1 = math.sqrt(2.0 * h0 / g)
