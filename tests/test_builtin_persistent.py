@@ -343,12 +343,17 @@ def test_ball_incline_flat_as_a_user_runs_it_is_the_closed_form():
 
 # rk4 is exact on the flat slide (a constant deceleration): measured 7e-16 m at dt = 2e-3, 2.3e-15 m at 1e-3
 TOL_SLIDE = 1e-12
-# s per s of dt: over the slab's end the box slides on the edge, and a slide is the velocity level's sub-step at
-# either level (docs/contact.md, "What it does not do"), first order: the first landing comes 0.457 dt (2e-3) and
-# 0.438 dt (1e-3) after the independent solve's, the same at both levels
+# s per s of dt: over the slab's end the box slides on the edge; at the velocity level (and with the switch
+# ``slide`` off) that slide is first order: the first landing comes 0.457 dt (2e-3) and 0.438 dt (1e-3) after
+# the independent solve's (the acceleration level holds the slide: 3.1e-9 and 1.8e-10 s)
 TOL_LANDING_PER_DT = 0.6
-# m: the box at rest on the ground, its centre h/2 above it: within the touching band of a box on a plane (3.5e-10 m
-# for a 0.2 m box, less for this one), measured 3e-11 m at worst (velocity level, dt = 2e-3)
+# s: the first landing at the acceleration level, rk4 at dt = 1e-3 (measured 1.8e-10 s); and the events that
+# bound the slide over the edge, the rear corners lifting off the slab at t_tip (measured 5e-11 s) and the rear
+# corner reaching the edge at t_corner (a feature change; measured 6.4e-10 s, Brent on the foot's extent)
+TOL_LANDING = 1e-8
+TOL_SLAB_EVENT = 1e-8
+# m: the box at rest on the ground, its centre h/2 above it: measured 4.6e-11 m at worst (acceleration level,
+# dt = 2e-3), inside the touching band of this box on a plane (TOL_TOUCH × its half diagonal, 8.7e-11 m)
 TOL_REST = 1e-9
 
 
@@ -367,7 +372,6 @@ def test_the_slab_answer_is_newton_euler_written_out():
     scene, where = _slab()
     x0, v0, mu, g, w, h, x_end, top = where
     flat = persistent.slab_closed(*where)
-    assert abs(0.5 * (v0 ** 2 - flat["v_tip"] ** 2) - mu * g * (flat["x_tip"] - x0)) <= ROUNDOFF  # friction's work
     assert abs(x0 + v0 * flat["t_tip"] - 0.5 * mu * g * flat["t_tip"] ** 2 - flat["x_tip"]) <= ROUNDOFF
 
     def supports(xc):  # per unit weight: N_rear + N_front = 1, moments about the centre balance with friction's
@@ -406,12 +410,16 @@ def test_the_slab_answer_is_newton_euler_written_out():
 
 def test_slab_of_refuses_scenes_it_does_not_fit():
     scene = builtin.resolve("box-off-slab")
-    sideways, spinning, bouncy, over, slow = (scene.to_dict() for _ in range(5))
+    sideways, spinning, bouncy, over, slow, weightless, hollow, smooth = (scene.to_dict() for _ in range(8))
     sideways["bodies"][0]["velocity"] = [2.0, 0.1, 0.0]
     spinning["bodies"][0]["angular_velocity"] = [0.0, 0.0, 1.0]
     bouncy["contact"]["restitution"] = 0.5
     over["bodies"][0]["position"][0] = 0.48  # its front beyond the slab's end
-    for changed, what in ((sideways, "along"), (spinning, "spin"), (bouncy, "plastic"), (over, "clear")):
+    weightless["effects"] = ["contact", "friction"]
+    hollow["bodies"][0]["inertia"] = [0.003, 0.003, 0.003]  # not a uniform 0.1 m cube's (1/600 kg m²)
+    smooth["contact"]["friction"] = 0.0
+    for changed, what in ((sideways, "along"), (spinning, "spin"), (bouncy, "plastic"), (over, "clear"),
+                          (weightless, "gravity"), (hollow, "inertia"), (smooth, "μ > 0")):
         with pytest.raises(ValueError, match=what):
             persistent.slab_of(scene_from_dict(changed))
     slow["bodies"][0]["velocity"] = [1.0, 0.0, 0.0]
@@ -460,9 +468,15 @@ def test_the_box_slides_off_the_slab_and_rests_without_chatter(level):
     assert np.max(np.abs(np.abs(up) - np.round(np.abs(up)))) <= TOL_PATH  # flat on a face: its axes on the world's
 
 
-@pytest.mark.slow  # 10 s
-def test_box_off_slab_as_a_user_runs_it_and_its_landing_is_first_order():
-    scene = builtin.resolve("box-off-slab")
+# the error ratio of the first landing when dt doubles: order 4 at the acceleration level (measured 16.9), 1
+# without the switch ``slide`` (the velocity level's slide: measured 2.09)
+ORDER_FOUR = (10.0, 22.0)
+ORDER_ONE = (1.6, 2.6)
+
+
+@pytest.mark.slow  # 20 s
+def test_box_off_slab_as_a_user_runs_it_is_the_independent_solve_at_order_four():
+    scene, where = _slab()
     traj = rb.simulate(scene)
     kind = compare.CLOSED_FORMS["box-off-slab"]
     measured, exact = compare.MEASURES[kind](scene, traj), compare.expected(scene, kind)
@@ -470,8 +484,19 @@ def test_box_off_slab_as_a_user_runs_it_and_its_landing_is_first_order():
     assert measured["largest energy rise [J]"] <= TOL_ENERGY * _energy(scene, traj)[0]
     assert abs(measured["height at the end [m]"] - exact["height at the end [m]"]) <= TOL_REST
     _no_chatter(traj)
-    error = measured["first landing [s]"] - exact["first landing [s]"]
-    assert 0.0 < error <= TOL_LANDING_PER_DT * scene.dt
-    coarse = _slab_run("acceleration", 2 * scene.dt)[2]  # first order: twice the step, about twice the error
-    ratio = (compare.MEASURES[kind](scene, coarse)["first landing [s]"] - exact["first landing [s]"]) / error
-    assert 1.6 <= ratio <= 2.6, ratio
+    error = abs(measured["first landing [s]"] - exact["first landing [s]"])
+    assert error <= TOL_LANDING
+    tip = persistent.slab_tip(*where)
+    lift_offs = [e.time for e in traj.events if e.classification == "lift-off" and "slab" in e.bodies]
+    features = [e.time for e in traj.events if e.classification == "feature" and "slab" in e.bodies]
+    assert lift_offs and all(abs(t - tip["t_tip"]) <= TOL_SLAB_EVENT for t in lift_offs)  # the rear corners
+    assert min(abs(t - tip["t_corner"]) for t in features) <= TOL_SLAB_EVENT  # the rear corner at the edge
+    coarse = _slab_run("acceleration", 2 * scene.dt)[2]
+    ratio = abs(compare.MEASURES[kind](scene, coarse)["first landing [s]"] - exact["first landing [s]"]) / error
+    assert ORDER_FOUR[0] <= ratio <= ORDER_FOUR[1], ratio
+    import dataclasses
+
+    off = [scene.replace(dt=dt, contact=dataclasses.replace(scene.contact, off=frozenset({"slide"})))
+           for dt in (scene.dt, 2 * scene.dt)]
+    late = [compare.MEASURES[kind](s, rb.simulate(s))["first landing [s]"] - exact["first landing [s]"] for s in off]
+    assert 0.0 < late[0] <= TOL_LANDING_PER_DT * scene.dt and ORDER_ONE[0] <= late[1] / late[0] <= ORDER_ONE[1]

@@ -403,20 +403,27 @@ def slab_of(scene):
     c0, v0 = np.asarray(box.position, dtype=float), np.asarray(box.velocity, dtype=float)
     size, top = np.asarray(box.size, dtype=float), float(slab.position[2] + 0.5 * slab.size[2])
     x_end = float(slab.position[0] + 0.5 * slab.size[0])
-    if not (np.allclose(ground.normal, [0.0, 0.0, 1.0]) and np.allclose(scene.gravity[:2], 0.0)
+    from reference.bodies import box_inertia
+
+    gravity = np.asarray(scene.acting_gravity, dtype=float)
+    if not (np.allclose(ground.normal, [0.0, 0.0, 1.0]) and np.allclose(gravity[:2], 0.0) and gravity[2] < 0.0
             and np.allclose(box.orientation, [1.0, 0.0, 0.0, 0.0])
             and np.allclose(slab.orientation, [1.0, 0.0, 0.0, 0.0])):
         raise ValueError(f"{scene.name}: the box and the slab are not axis-aligned, the ground's normal is not +z "
-                         "or gravity is not vertical")
-    if scene.contact.restitution != 0.0 or "friction" not in scene.effects or "damping" in scene.effects:
-        raise ValueError(f"{scene.name}: the answer is for a plastic contact (restitution 0) with friction and no "
-                         "damping")
+                         "or gravity does not act straight down")
+    if not np.allclose(box.J0, box_inertia(box.mass, size), rtol=1e-12, atol=0.0):
+        raise ValueError(f"{scene.name}: the box's inertia is not a uniform box's")
+    if scene.contact.restitution != 0.0 or "friction" not in scene.effects or not scene.contact.friction > 0.0 \
+            or "damping" in scene.effects:
+        raise ValueError(f"{scene.name}: the answer is for a plastic contact (restitution 0) with friction (μ > 0) "
+                         "and no damping")
     if abs(c0[2] - 0.5 * size[2] - top) > 1e-12 or np.any(box.angular_velocity) or v0[0] <= 0.0 or \
             np.any(v0[1:]) or abs(c0[1] - slab.position[1]) + 0.5 * size[1] > 0.5 * slab.size[1] or \
-            c0[0] + 0.5 * size[0] > x_end or float(ground.position[2]) != 0.0:
-        raise ValueError(f"{scene.name}: the box is not sitting on the slab, clear of its end, sliding along +x "
+            c0[0] + 0.5 * size[0] > x_end or c0[0] - 0.5 * size[0] < x_end - float(slab.size[0]) or \
+            float(ground.position[2]) != 0.0:
+        raise ValueError(f"{scene.name}: the box is not sitting on the slab, clear of its ends, sliding along +x "
                          "without spin, or the ground is not z = 0")
-    return (float(c0[0]), float(v0[0]), float(scene.contact.friction), -float(scene.gravity[2]), float(size[0]),
+    return (float(c0[0]), float(v0[0]), float(scene.contact.friction), -float(gravity[2]), float(size[0]),
             float(size[2]), x_end, top)
 
 

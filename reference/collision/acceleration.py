@@ -38,14 +38,21 @@ slip v_t = t·(v₁(p) − v₂(p)) at the contact point p moves with p: d/dt v_
 nearest points sliding along them). ``tests/test_acceleration_kinematics.py`` checks every κ and ṗ against
 derivatives of the same gap, written from its definition, taken by mpmath at 40 digits along a prescribed motion.
 
-What it does not do (yet): a sliding contact is left to the velocity level. Kinetic friction −μ f_n ŝ with
-ŝ = v_t/|v_t| is stiff near zero slip: a sideways slip v_y is damped at the rate μ|g|/|v_t|, which an explicit
-stage cannot follow once |v_t| < μ|g|h (on ``box-tipping``, following ŝ in the stages kicked the box 3e-5 m/s
-off its mirror plane at the slip). So a contact that slips, or that starts to slip from rest, makes ``choose``
-return None and the velocity level (implicit in the slip) takes that sub-step; the slip itself is an event,
-located here to round-off. Two parallel edges (a line of contact, not a point) are left to it too, as is the
-exact closed form, whose stages evaluate no forces. Painlevé's paradox and the impulse it calls for are not
-told apart from other modes it cannot choose.
+Sliding (switch ``slide``): a contact that slips holds its normal row only, and its normal force f_n acts along
+n − μ ŝ at the contact point, ŝ = v_t/|v_t| at the stage's state, so kinetic friction −μ f_n ŝ follows the slip
+within the step. The forces' columns are then not the rows (A = G M⁻¹ Fᵀ, not symmetric), and a sliding
+contact whose own friction turns the normal acceleration of a unit f_n negative (``Solution.pivot`` ≤ 0) is
+Painlevé's case: ``choose`` says so (``Painleve``, an event "painlevé") and the velocity level, whose impulses
+always have a solution, takes the sub-step.
+
+What it does not do (yet): a slow slide is left to the velocity level. Kinetic friction along ŝ is stiff near
+zero slip: a sideways slip v_y is damped at the rate μ|g|/|v_t|, which an explicit stage cannot follow once
+|v_t| < μ|g|h (on ``box-tipping``, following ŝ in the stages from the slip's start kicked the box 3e-5 m/s off
+its mirror plane). So a slide is held here only while |v_t| ≥ SLIDE_STIFFNESS μ a h (``slide_floor``); a
+contact that starts to slip from rest, or slows below that (an event, "slow"), makes the pair's sub-steps the
+velocity level's (implicit in the slip) for the rest of the step, and the slip itself is an event, located
+here to round-off. Two parallel edges (a line of contact, not a point) are left to it too, as is the exact
+closed form, whose stages evaluate no forces.
 """
 
 from __future__ import annotations
@@ -61,11 +68,13 @@ from ..dynamics import System
 from .contact_space import island_of, tangent_basis
 
 __all__ = ["Held", "held_contact", "Geometry", "geometry", "Geometries", "geometries", "slips", "Solution", "solve", "AccelerationContact", "choose",
-           "indicators", "first_change", "NORMAL", "STICK", "OFF", "LIFT_OFF", "SLIP", "FEATURE", "CLOSE",
+           "indicators", "first_change", "NORMAL", "STICK", "SLIDE", "OFF", "LIFT_OFF", "SLIP", "FEATURE", "CLOSE",
+           "SLOW", "PAINLEVE", "SLIDE_STIFFNESS", "TOL_PAINLEVE", "Painleve", "painleve_margin", "slide_floor",
            "FORCE_EVENTS", "round_off_scales", "TOL_RANK", "TOL_FORCE", "TOL_CONE", "TOL_PARALLEL",
            "MAX_MODE_ROUNDS", "project", "PROJECT_ROUNDS", "TOL_GAP_ROUNDOFF"]
 
-NORMAL, STICK, OFF = "normal", "stick", "off"  # the modes: normal only (frictionless), sticking, open
+NORMAL, STICK, SLIDE, OFF = "normal", "stick", "slide", "off"  # the modes: normal only (frictionless), sticking,
+# sliding (the normal row held, friction −μ f_n ŝ along the slip), open
 
 # Singular values of A below TOL_RANK of its largest are zero: the forces that move nothing (four corners
 # pressing a box against itself) are left at zero, the minimum-norm share. A's nonzero singular values on
@@ -78,6 +87,14 @@ TOL_FORCE = 1e-9
 TOL_CONE = 1e-9
 # Two edges closer to parallel than this (sine of their angle) touch along a line, not at a point.
 TOL_PARALLEL = 1e-6
+# A slide is held at the acceleration level while h μ a/|v_t| ≤ 1/SLIDE_STIFFNESS (a: the largest |f_ext|/m, |g|
+# under gravity): kinetic friction along ŝ = v_t/|v_t| damps a sideways slip at the rate μ a/|v_t|, which an
+# explicit stage follows only while h times it is small (rk4 is stable to 2.8 on that axis, and accurate well
+# inside it). Slower, the velocity level (implicit in the slip) takes the slide: ``choose``'s slide_floor.
+SLIDE_STIFFNESS = 10.0
+# Sliding contacts are Painlevé's case at ``painleve_margin`` ≤ TOL_PAINLEVE (a relative quantity, 1 without
+# friction: the round-off of its eigenvalues is ~1e-15).
+TOL_PAINLEVE = 1e-9
 # The active set on the normal forces: rounds (plus 4 per contact) before it gives up (then the velocity
 # level takes the sub-step); it gives up at once when an active set comes round again.
 MAX_MODE_ROUNDS = 16
@@ -410,6 +427,12 @@ def _open_and_sticking(modes):
 
 
 @functools.lru_cache(maxsize=64)
+def _sliding(modes):
+    """(K,) bool mask of a tuple of modes: which contacts slide."""
+    return _frozen(np.asarray(modes, dtype=object) == SLIDE)
+
+
+@functools.lru_cache(maxsize=64)
 def _mode_index(modes):
     """The contacts not open, and the sticking ones, of a tuple of modes: (on, stick) index arrays (of
     ``_open_and_sticking``'s masks)."""
@@ -447,12 +470,15 @@ class Rows:
     scale) had its forces set to 0; here it is solved at its own scale, so a result does not depend on which
     other bodies are in the scene."""
 
-    def __init__(self, model, J_inv, one, two, d, lever1, lever2):
+    def __init__(self, model, J_inv, one, two, d, lever1, lever2, forces=None):
         self.one, self.two = one, two
         self.g1 = np.concatenate([d, cross(lever1, d)], axis=1)
         self.g2 = -np.concatenate([d, cross(lever2, d)], axis=1)
-        self.h1 = _inverse_mass_times(model.inv_m[one], J_inv[one], self.g1)  # M⁻¹ g per row and side
-        self.h2 = _inverse_mass_times(model.inv_m[two], J_inv[two], self.g2)
+        # the wrench each row's λ applies, per side: Gᵀ's rows, or ``forces`` (f1, f2), (R, 6) each, where a row's
+        # force is not along its own row (a sliding contact's n − μ ŝ); A = G M⁻¹ Fᵀ is then not symmetric
+        self.f1, self.f2 = (self.g1, self.g2) if forces is None else forces
+        self.h1 = _inverse_mass_times(model.inv_m[one], J_inv[one], self.f1)  # M⁻¹ f per row and side
+        self.h2 = _inverse_mass_times(model.inv_m[two], J_inv[two], self.f2)
         self._moving_mask = model.inv_m > 0.0
         self.islands = _islands(self._moving_mask.tobytes(), _index_bytes(one), _index_bytes(two))
 
@@ -468,11 +494,11 @@ class Rows:
         return _dot(self.g1, u[self.one]) + _dot(self.g2, u[self.two])
 
     def wrench(self, lam, n_bodies):
-        """Gᵀ λ per body, (N, 6): the force and torque (or impulse) of the rows; a static body takes the
-        reaction into its momentum (it does not move)."""
+        """Gᵀ λ (Fᵀ λ with ``forces``) per body, (N, 6): the force and torque (or impulse) of the rows; a static body
+        takes the reaction into its momentum (it does not move)."""
         out = np.zeros((n_bodies, 6))
-        np.add.at(out, self.one, lam[:, None] * self.g1)
-        np.add.at(out, self.two, lam[:, None] * self.g2)
+        np.add.at(out, self.one, lam[:, None] * self.f1)
+        np.add.at(out, self.two, lam[:, None] * self.f2)
         return out
 
     def solve(self, b):
@@ -484,8 +510,8 @@ class Rows:
         return lam
 
     def _block(self, rows):
-        """A = G M⁻¹ Gᵀ of each island of ``rows`` (I, R_i): A_rs = Σ over the moving bodies rows r and s
-        share of g_r · M⁻¹ g_s (the static sides carry h = 0). The two sides of every row at once: the products
+        """A = G M⁻¹ Fᵀ of each island of ``rows`` (I, R_i): A_rs = Σ over the moving bodies rows r and s
+        share of g_r · M⁻¹ f_s (the static sides carry h = 0; F = G but for sliding rows). The two sides of every row at once: the products
         of the 2 R_i sides, kept where two sides are on one body, then summed side with side."""
         R = rows.shape[1]
         body = np.concatenate([self.one[rows], self.two[rows]], axis=1)  # (I, 2 R_i): one's sides, then two's
@@ -522,16 +548,22 @@ def _index_bytes(index):
     return np.ascontiguousarray(index, dtype=np.intp).tobytes()
 
 
-def solve(model, state, held, modes, f_ext, tau_ext, forces_only=False):
+def solve(model, state, held, modes, f_ext, tau_ext, forces_only=False, friction=0.0):
     """The contact forces of the held contacts in the given modes at ``state``, with the smooth forces
     f_ext, τ_ext (N, 3) acting: ``Solution`` (``forces_only``: its wrench (f, τ) alone, for an integrator's
-    stage).
+    stage). ``friction``: μ, which a sliding contact's force reads.
 
     Per held contact (arrays over the K contacts, i = one, j = two): the normal row G_n = [n, r₁ × n] on i and
     −[n, r₂ × n] on j at the material points y₁, y₂ (r = y − x), with the bias n·(ω_i × (ω_i × r₁) − ω_j × (ω_j ×
     r₂)) + κ; a sticking one adds the rows of t₁, t₂ at the contact point p (r = p − x), with the bias
     t·(ω_i × (ω_i × q₁) − ω_j × (ω_j × q₂) + ω_i × (ṗ − v_i(p)) − ω_j × (ṗ − v_j(p))). Then A = G M⁻¹ Gᵀ, and λ
-    the least squares of minimum norm of A λ = −(G u̇_free + bias); the forces are Gᵀ λ."""
+    the least squares of minimum norm of A λ = −(G u̇_free + bias); the forces are Gᵀ λ.
+
+    A sliding contact holds its normal row only, and its λ pushes along n and pulls back along the slip, at the
+    contact point: its force is f_n (n − μ ŝ), ŝ = v_t/|v_t| the slip of one over two at p, at this state. Its
+    column of the forces is then not its row: F = G but for the sliding rows, A = G M⁻¹ Fᵀ (not symmetric), and
+    the forces are Fᵀ λ. What a sliding force does to its own normal acceleration, G M⁻¹ Fᵀ, μ can turn
+    negative: Painlevé's case (``painleve_margin``)."""
     n_bodies = model.n
     K = len(held)
     v = state.v(model)
@@ -548,6 +580,9 @@ def solve(model, state, held, modes, f_ext, tau_ext, forces_only=False):
     normal_bias = _dot(n, _centripetal(w1, r1) - _centripetal(w2, r2)) + geo.kappa
     # the rows: (contact, direction, lever on one, lever on two, bias); the tangents t1, t2 of the sticking ones
     on, stick, rows_k, d, lever1, lever2, t1, t2 = _mode_rows(modes, n, r1, r2, q1, q2)
+    u = np.concatenate([v, w], axis=1)
+    slip = _tangential(n, _material(one, q1, u) - _material(two, q2, u))
+    sliding = _sliding(tuple(modes))
     i, j = one[stick], two[stick]  # the slip's rate beyond the material rows, of the sticking contacts
     slip_bias = np.zeros((0, 3))
     if len(stick):
@@ -555,7 +590,13 @@ def solve(model, state, held, modes, f_ext, tau_ext, forces_only=False):
             w[j], geo.pdot[stick] - (v[j] + cross(w[j], q2[stick])))
         slip_bias = _centripetal(w[i], q1[stick]) - _centripetal(w[j], q2[stick]) + turn
     bias = np.concatenate([normal_bias[on], _dot(t1, slip_bias), _dot(t2, slip_bias)])
-    rows = Rows(model, J_inv, one[rows_k], two[rows_k], d, lever1, lever2)
+    s_hat = np.zeros((K, 3))
+    if np.any(sliding):
+        rows = Rows(model, J_inv, one[rows_k], two[rows_k], d, lever1, lever2,
+                    forces=_slide_forces(model, J_inv, on, sliding, one, two, d, lever1, lever2, q1, q2, slip,
+                                         friction, s_hat))
+    else:
+        rows = Rows(model, J_inv, one[rows_k], two[rows_k], d, lever1, lever2)
     lam = rows.solve(-(rows.rates(a_free) + bias))
     wrench = rows.wrench(lam, n_bodies)  # Gᵀ λ: (force, torque) per body, the static ones' reactions included
     f, tau = wrench[:, :3], wrench[:, 3:]
@@ -566,17 +607,30 @@ def solve(model, state, held, modes, f_ext, tau_ext, forces_only=False):
     fric = np.zeros((K, 3))
     m_stick = len(stick)
     fric[stick] = lam[len(on):len(on) + m_stick, None] * t1 + lam[len(on) + m_stick:, None] * t2
+    fric[sliding] = -friction * normal[sliding, None] * s_hat[sliding]
     # what results: g̈, ġ, the slip and its rate, with the forces acting
     u_dot = np.concatenate([a_free[:, :3] + model.inv_m[:, None] * f,
                             a_free[:, 3:] + np.einsum("nij,nj->ni", J_inv, tau)], axis=1)
-    u = np.concatenate([v, w], axis=1)
     accel = _dot(n, _material(one, r1, u_dot) - _material(two, r2, u_dot)) + normal_bias
     rate = _dot(n, _material(one, r1, u) - _material(two, r2, u))
-    slip = _tangential(n, _material(one, q1, u) - _material(two, q2, u))
     slip_rate = _tangential(n[stick], _material(i, q1[stick], u_dot) - _material(j, q2[stick], u_dot) + slip_bias)
     residual = float(max(np.max(np.abs(accel[on]), initial=0.0),
                          np.max(np.linalg.norm(slip_rate, axis=1), initial=0.0)))
     return Solution(normal, fric, accel, slip, geo.g, f, tau, rate, geo.extent, residual)
+
+
+def _slide_forces(model, J_inv, on, sliding, one, two, d, lever1, lever2, q1, q2, slip, mu, s_hat):
+    """The rows' forces (f1, f2) for ``Rows``: each row's own but for the normal rows of sliding contacts,
+    whose λ = f_n acts as f_n (n − μ ŝ), the friction at the contact point (levers q1, q2). Fills ``s_hat``
+    (K, 3) with ŝ of the sliding contacts."""
+    f1 = np.concatenate([d, cross(lever1, d)], axis=1)
+    f2 = -np.concatenate([d, cross(lever2, d)], axis=1)
+    k = np.flatnonzero(sliding)
+    s_hat[k] = slip[k] / np.linalg.norm(slip[k], axis=1)[:, None]
+    at = np.searchsorted(on, k)  # their normal rows (the first len(on) rows, in the order of ``on``)
+    f1[at] -= mu * np.concatenate([s_hat[k], cross(q1[k], s_hat[k])], axis=1)
+    f2[at] += mu * np.concatenate([s_hat[k], cross(q2[k], s_hat[k])], axis=1)
+    return f1, f2
 
 
 def _material(body, r, what):
@@ -681,12 +735,14 @@ class AccelerationContact:
     forces at that state (``solve``), with the other effects' forces as the smooth ones.
 
     held : tuple of Held;  modes : tuple of mode names;  others : the system's other effects;
-    friction : μ (the cone the sticking forces must stay in: ``indicators``)."""
+    friction : μ (the cone the sticking forces must stay in: ``indicators``; the sliding ones' friction);
+    slide_floor : m/s, the slip a sliding contact is held at this level down to (``choose``): below it, an event."""
 
     held: tuple
     modes: tuple
     others: tuple
     friction: float
+    slide_floor: float = np.inf
     name: str = "contact forces (acceleration level)"
     couples: bool = True  # the forces of one body depend on the others': motions of part of the system are wrong
     # the Solutions at the last MEMO states solved at, by the state's identity (a State is not changed in
@@ -702,7 +758,8 @@ class AccelerationContact:
         kept = self.memo.get(id(state))
         if kept is not None and kept[0] is state:
             return kept[1]
-        sol = solve(model, state, self.held, self.modes, *System(model, self.others).force_torque(state))
+        sol = solve(model, state, self.held, self.modes, *System(model, self.others).force_torque(state),
+                    friction=self.friction)
         if len(self.memo) >= MEMO:
             self.memo.pop(next(iter(self.memo)))
         self.memo[id(state)] = (state, sol)
@@ -713,7 +770,7 @@ class AccelerationContact:
         if kept is not None and kept[0] is state:
             return kept[1].f, kept[1].tau
         return solve(model, state, self.held, self.modes, *System(model, self.others).force_torque(state),
-                     forces_only=True)
+                     forces_only=True, friction=self.friction)
 
 
 def round_off_scales(model, f_ext):
@@ -724,35 +781,97 @@ def round_off_scales(model, f_ext):
     return TOL_FORCE * float(np.sum(norms)), TOL_FORCE * float(np.max(norms * model.inv_m, initial=0.0))
 
 
-def choose(model, state, held, friction, others, speed_floor, released=frozenset()):
+@dataclass(frozen=True)
+class Painleve:
+    """``choose``'s answer where sliding contacts would have to hold but their own friction turns the normal
+    acceleration their normal forces make negative (``painleve_margin`` ≤ TOL_PAINLEVE; k the first of them):
+    no nonnegative forces may hold them, or several may (Painlevé's paradox). The velocity level takes the
+    sub-step: its impulses always have a solution, and meet the case with a tangential impact (the slide
+    stops at once)."""
+
+    k: int
+    margin: float
+
+
+def painleve_margin(model, state, held, sliding, friction):
+    """How far the sliding contacts (indices ``sliding``) are from Painlevé's case: the least real part of the
+    eigenvalues λ of
+
+        B x = λ A x,    A = G M⁻¹ Gᵀ,  B = G M⁻¹ Fᵀ   (on A's range: C = S^-½ Uᵀ B U S^-½, A = U S Uᵀ)
+
+    over their normal rows G (forces F = G − μ [ŝ, q × ŝ]): normal forces x make the normal accelerations B x
+    with their friction acting, A x without; λ = 1 at μ = 0. At or below 0 some combination of normal forces,
+    pushing, draws its own contacts together instead: the forces that would hold them may not exist or not be
+    unique. For one contact λ = g_n·M⁻¹f_n / g_n·M⁻¹g_n; for a rod on two corners of its end, the pair pushing
+    together, whose friction tips the rod onto its foot (Painlevé's rod)."""
+    k = np.asarray(sliding, dtype=int)
+    v, w = state.v(model), state.omega(model)
+    sub = [held[i] for i in k]
+    geo = geometries(sub, state.x, state.R, v, w)
+    one, two = _bodies(tuple(sub))
+    J_inv = state.J_inv(model)
+    n, p = geo.n, geo.p
+    r1, r2, q1, q2 = geo.y1 - state.x[one], geo.y2 - state.x[two], p - state.x[one], p - state.x[two]
+    u = np.concatenate([v, w], axis=1)
+    slip = _tangential(n, _material(one, q1, u) - _material(two, q2, u))
+    everyone = np.arange(len(k))
+    rows = Rows(model, J_inv, one, two, n, r1, r2)
+    tilted = Rows(model, J_inv, one, two, n, r1, r2, forces=_slide_forces(
+        model, J_inv, everyone, np.ones(len(k), dtype=bool), one, two, n, r1, r2, q1, q2, slip, friction,
+        np.zeros((len(k), 3))))
+    A, B = rows._block(everyone[None, :])[0], tilted._block(everyone[None, :])[0]
+    s, U = np.linalg.eigh(A)
+    keep = s > TOL_RANK * max(float(s[-1]), 0.0)
+    if not np.any(keep):
+        return np.inf
+    T = U[:, keep] / np.sqrt(s[keep])
+    return float(np.min(np.linalg.eigvals(T.T @ B @ T).real))
+
+
+def slide_floor(model, f_ext, friction, h):
+    """m/s: the slowest slide held at the acceleration level, SLIDE_STIFFNESS μ a h (a: the largest |f_ext|/m)."""
+    norms = np.linalg.norm(f_ext, axis=1)
+    return SLIDE_STIFFNESS * friction * float(np.max(norms * model.inv_m, initial=0.0)) * h
+
+
+def choose(model, state, held, friction, others, speed_floor, released=frozenset(), slide_speed=np.inf):
     """The modes of the held contacts at ``state``: the acceleration-level complementarity problem
     (f_n ≥ 0, g̈ ≥ 0, f_n g̈ = 0; with friction every loaded contact sticks, its force in the cone), by an
     active set on the normal forces. ``released``: rows of contacts that have just lifted off (f_n = 0 and
     g̈ = 0 at once): open unless they would close. ``speed_floor`` (m/s): slower slips and normal speeds are
-    round-off. An open contact closes if ġ < −speed_floor, or if ġ is round-off and g̈ < 0; a slipping one
+    round-off. A contact slipping at ``slide_speed`` (m/s, ``slide_floor``) or faster slides (SLIDE: its normal
+    held, friction −μ f_n ŝ); one slipping slower can only be open. An open contact closes if ġ < −speed_floor, or if ġ is round-off and g̈ < 0; a slipping one
     whenever g̈ < 0, however fast it moves apart (within the speeds of a held contact): a box sliding over the
     end of a slab leaves the velocity level's sub-step moving off the edge at a few mm/s (the level's first-order
     error in the turning face), and left open it would fall back onto the edge, a landing the sliding box never
     makes.
-    -> (modes tuple, Solution) or None where no consistent modes are found: an active set seen before (the
-    rounds cycle), a solution whose rows are not met (drift or an over-constrained set: the least squares
-    leave a residual), a slip, or a sticking force outside its cone."""
+    -> (modes tuple, Solution); ``Painleve`` where sliding contacts may not be held (``painleve_margin``); or None
+    where no consistent modes are found: an active set seen before (the rounds cycle), a solution whose rows
+    are not met (drift or an over-constrained set: the least squares leave a residual), a slip slower than
+    ``slide_speed`` that would close, or a sticking force outside its cone."""
     f_ext, tau_ext = System(model, others).force_torque(state)
     K = len(held)
     scale_f, scale_a = round_off_scales(model, f_ext)
-    # with friction every contact that carries load sticks; one that slips can only be open (a slide is left
-    # to the velocity level: see the module's "What it does not do")
+    # with friction every contact that carries load sticks, or slides if it slips fast enough; one that slips
+    # slower can only be open (that slide is left to the velocity level: see the module's "What it does not do")
     base = STICK if friction > 0.0 else NORMAL
-    slip = slips(model, state, held)
-    slipping = (friction > 0.0) & (np.linalg.norm(slip, axis=1) > speed_floor)
-    active = np.array([c.row not in released for c in held], dtype=bool) & ~slipping
+    speed = np.linalg.norm(slips(model, state, held), axis=1)
+    slipping = (friction > 0.0) & (speed > speed_floor)
+    sliding = slipping & (speed >= slide_speed)
+    active = np.array([c.row not in released for c in held], dtype=bool) & (~slipping | sliding)
     seen = set()
     for _ in range(MAX_MODE_ROUNDS + 4 * K):
         if active.tobytes() in seen:
             return None  # the rounds cycle
         seen.add(active.tobytes())
-        modes = tuple(base if on else OFF for on in active.tolist())
-        sol = solve(model, state, held, modes, f_ext, tau_ext)
+        modes = tuple((SLIDE if slides else base) if on else OFF for on, slides in zip(active.tolist(),
+                                                                                      sliding.tolist()))
+        sol = solve(model, state, held, modes, f_ext, tau_ext, friction=friction)
+        held_sliding = np.flatnonzero(active & sliding)
+        if len(held_sliding):
+            margin = painleve_margin(model, state, held, held_sliding, friction)
+            if margin <= TOL_PAINLEVE:
+                return Painleve(int(held_sliding[0]), margin)
         pulling = np.flatnonzero(active & (sol.normal < -scale_f))
         closing = np.flatnonzero(~active & ((sol.gap_rate < -speed_floor) | (
             ((sol.gap_rate <= speed_floor) | slipping) & (sol.gap_acceleration < -scale_a))))
@@ -761,8 +880,8 @@ def choose(model, state, held, friction, others, speed_floor, released=frozenset
             continue
         if len(closing):  # the one closing fastest is held
             k = closing[np.argmin(sol.gap_acceleration[closing])]
-            if slipping[k]:
-                return None  # a slipping contact comes to carry load: it slides (the velocity level's sub-step)
+            if slipping[k] and not sliding[k]:
+                return None  # a slow slip comes to carry load: it slides at the velocity level
             active[k] = True
             continue
         if sol.residual > scale_a:
@@ -780,8 +899,9 @@ def choose(model, state, held, friction, others, speed_floor, released=frozenset
 BRENT_ITERATIONS = 200
 
 # what a force event is called in ``Trajectory.events`` (classification), by indicator
-LIFT_OFF, SLIP, FEATURE, CLOSE = "lift-off", "slip", "feature", "close"
-FORCE_EVENTS = (LIFT_OFF, SLIP, FEATURE)  # the events this stage adds to ``Trajectory.events`` (impulse 0)
+LIFT_OFF, SLIP, FEATURE, CLOSE, SLOW = "lift-off", "slip", "feature", "close", "slow"
+PAINLEVE = "painlevé"  # (``Painleve``: recorded when ``choose`` finds one)
+FORCE_EVENTS = (LIFT_OFF, SLIP, FEATURE, PAINLEVE)  # the events this stage adds to ``Trajectory.events`` (impulse 0)
 
 
 def indicators(effect, model, state, touch):
@@ -789,17 +909,22 @@ def indicators(effect, model, state, touch):
     [(k, what)]. Each is ≥ 0 while the mode holds: an active normal force f_n (lift-off at 0), μ f_n − |f_t|
     of a sticking one (slip at 0), the gap + touch of an open one (it comes down), and of every one how far
     its nearest points lie inside their features (``Geometry.extent``: at 0 a feature changes, a ball's foot
-    reaching the end of an edge, a vertex the side of a face)."""
+    reaching the end of an edge, a vertex the side of a face); a sliding one's f_n and |v_t| − slide_floor (at 0
+    the slide is slow enough for the velocity level)."""
     sol = effect.solution(model, state)
     off, stick = _open_and_sticking(effect.modes)
+    slide = _sliding(effect.modes)
+    second = stick | slide
     featured = np.flatnonzero(np.isfinite(sol.extent))  # (within the touching distance of the boundary is on it:
     # a corner exactly on a corner of a flush face stays there)
-    # per contact in order: an open one's gap + touch; a held one's f_n, and a sticking one's μ f_n − |f_t| after
+    # per contact in order: an open one's gap + touch; a held one's f_n, and after it a sticking one's
+    # μ f_n − |f_t| or a sliding one's |v_t| − slide_floor
     first = np.where(off, sol.gap + touch, sol.normal)
-    start = np.cumsum(1 + stick) - (1 + stick)  # where each contact's margins begin
-    values = np.empty(len(first) + int(np.sum(stick)) + len(featured))
+    start = np.cumsum(1 + second) - (1 + second)  # where each contact's margins begin
+    values = np.empty(len(first) + int(np.sum(second)) + len(featured))
     values[start] = first
     values[start[stick] + 1] = (effect.friction * sol.normal - np.linalg.norm(sol.friction, axis=1))[stick]
+    values[start[slide] + 1] = (np.linalg.norm(sol.slip, axis=1) - effect.slide_floor)[slide]
     values[len(values) - len(featured):] = sol.extent[featured] + touch[featured]
     return values, _margins_named(effect.modes, featured.tobytes()), sol
 
@@ -810,7 +935,8 @@ def _margins_named(modes, featured):
     extent (the bytes of their indices)."""
     what = []
     for k, m in enumerate(modes):
-        what += [(k, CLOSE)] if m == OFF else [(k, LIFT_OFF)] + ([(k, SLIP)] if m == STICK else [])
+        what += [(k, CLOSE)] if m == OFF else [(k, LIFT_OFF)] + (
+            [(k, SLIP)] if m == STICK else [(k, SLOW)] if m == SLIDE else [])
     return tuple(what) + tuple((int(k), FEATURE) for k in np.frombuffer(featured, dtype=np.intp))
 
 

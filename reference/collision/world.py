@@ -618,7 +618,7 @@ def _resting_forces(step, state, resting, h):
     if not resting:
         return None, h
     if world.settings.persistent == "acceleration":
-        forces = _acceleration_forces(step, state, resting)
+        forces = _acceleration_forces(step, state, resting, h)
         if forces is not None:
             return forces, h
     f, tau = world.system.force_torque(state)
@@ -712,7 +712,7 @@ def _slip_floor(step):
     return max(TOL_LEAVE * max(settings.resting_speed, floor), floor)
 
 
-def _acceleration_forces(step, state, resting):
+def _acceleration_forces(step, state, resting, h):
     """The resting contacts held at the acceleration level (``acceleration``): their features held, their
     modes chosen by the acceleration-level complementarity problem at this state, the forces a function of
     the state in every stage of the motion. None where the stage does not apply (a contact whose features
@@ -722,14 +722,22 @@ def _acceleration_forces(step, state, resting):
     held = [acceleration.held_contact(world, c, state) for c in resting]
     if any(c is None or c.row in step.handed for c in held):
         return None
+    slowest = np.inf  # the slowest slide held here (below it, or with the switch off, the velocity level's)
+    if settings.friction > 0.0 and settings.on("slide"):
+        slowest = max(_slip_floor(step), acceleration.slide_floor(
+            model, world.system.force_torque(state)[0], settings.friction, step.h))
     chosen = acceleration.choose(model, state, held, settings.friction, world.system.effects, _slip_floor(step),
-                                 step.released)
+                                 step.released, slowest)
+    if isinstance(chosen, acceleration.Painleve):  # said, and the velocity level takes the sub-step
+        _record_force_event(step, held[chosen.k], state, 0.0, step.t0 + (step.h - h), acceleration.PAINLEVE)
+        step.handed.add(held[chosen.k].row)
+        return None
     if chosen is None:
         return None
     modes, sol = chosen
-    step.sliding = frozenset()
+    step.sliding = frozenset(_pair(c) for c, m in zip(resting, modes) if m == acceleration.SLIDE)
     step.loaded = resting[sol.normal > 0.0].rows()
-    return acceleration.AccelerationContact(tuple(held), modes, world.system.effects, settings.friction,
+    return acceleration.AccelerationContact(tuple(held), modes, world.system.effects, settings.friction, slowest,
                                             memo={id(state): (state, sol)})
 
 
@@ -754,25 +762,32 @@ def _force_event(step, system, state, end, span, t, horizon):
         return None
     tau, k, kind, sol = found
     c = effect.held[k]
-    names = world.system.model.names
     if kind == acceleration.LIFT_OFF:
         step.released.add(c.row)
-    elif kind in (acceleration.SLIP, acceleration.FEATURE):
-        step.handed.add(c.row)
+    elif kind in (acceleration.SLIP, acceleration.FEATURE, acceleration.SLOW):
+        step.handed.add(c.row)  # (a slide slow enough for the velocity level: it takes the pair from here)
     elif kind == acceleration.CLOSE:  # it comes down: held again from the next sub-step (or an impact there)
         step.released.discard(c.row)
     if kind in acceleration.FORCE_EVENTS:
-        a, b = c.row[0], c.row[1]
-        model = world.system.model
         moved = world.motion(system, state, tau) if tau > 0.0 else state
-        v, w = moved.v(model), moved.omega(model)
-        g = acceleration.geometry(c, moved.x, moved.R, v, w)  # the point and normal of the held features then
-        n = g.n if c.one == a else -g.n
-        v_n = float(n @ (v[a] + np.cross(w[a], g.p - moved.x[a]) - v[b] - np.cross(w[b], g.p - moved.x[b])))
-        step.events.append(Event(time=float(t + tau), bodies=(names[a], names[b]), kind=narrow_phase.KINDS[c.row[2]],
-                                 impulse=0.0, classification=kind, point=tuple(float(v) for v in g.p),
-                                 normal=tuple(float(v) for v in n), v_rel_before=v_n, v_rel_after=v_n))
+        _record_force_event(step, c, moved, tau, t, kind)
     return tau
+
+
+def _record_force_event(step, c, moved, tau, t, kind):
+    """An event of the acceleration level (impulse 0) for the held contact c at ``moved``, the state at t + τ:
+    its point and normal those of the held features then, v_rel the normal velocity there."""
+    world = step.world
+    names = world.system.model.names
+    a, b = c.row[0], c.row[1]
+    model = world.system.model
+    v, w = moved.v(model), moved.omega(model)
+    g = acceleration.geometry(c, moved.x, moved.R, v, w)
+    n = g.n if c.one == a else -g.n
+    v_n = float(n @ (v[a] + np.cross(w[a], g.p - moved.x[a]) - v[b] - np.cross(w[b], g.p - moved.x[b])))
+    step.events.append(Event(time=float(t + tau), bodies=(names[a], names[b]), kind=narrow_phase.KINDS[c.row[2]],
+                             impulse=0.0, classification=kind, point=tuple(float(v) for v in g.p),
+                             normal=tuple(float(v) for v in n), v_rel_before=v_n, v_rel_after=v_n))
 
 
 def _onto_contacts(step, system, state):
