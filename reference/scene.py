@@ -103,8 +103,8 @@ CONTACT_SWITCHES = {
     "lift_out": "a contact deeper than the touching distance is lifted out, positions only (post-stabilisation)",
     "project": "after each sub-step the contacts held at the acceleration level are put back on them: gaps to 0 "
                "(positions), then normal velocities and sticking slips to 0 (kinetic energy never added)",
-    "slide": "a contact sliding faster than 10 mu |g| h is held at the acceleration level (its normal, friction "
-             "-mu f_n along the slip), not handed to the velocity level",
+    "slide": "a sliding contact is held at the acceleration level (its normal, friction -mu f_n along the slip) "
+             "while it slips fast enough for an explicit stage, not handed to the velocity level",
     "redistribute": "impulses that move the bodies alike are shared out least-norm inside the cones (a cone program, Clarabel)",
     "gauss_seidel": "when the active set's modes cycle, projected Gauss-Seidel finds them (friction)",
 }

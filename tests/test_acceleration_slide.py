@@ -85,7 +85,7 @@ def test_a_sliding_box_meets_its_rows_with_kinetic_friction_at_every_corner(seed
         point = state.x[0] + state.R[0] @ c.point
         margin = acc.painleve_margin(model, state, held, [k], mu)
         assert abs(margin - _pivot_written_out(model, state, point, slip_hat[k], mu)) <= TOL
-    assert 0.0 < acc.painleve_margin(model, state, held, range(4), mu) <= 1.0  # no paradox: a flat box, μ = 0.4
+    assert acc.painleve_margin(model, state, held, range(4), mu) > 0.0  # no paradox: a flat box, μ = 0.4
     if spin == 0.0:  # one slip: the box decelerates at μ g along it and does not turn
         a = sol.f[0] / model.m[0] + np.array(scene.gravity)
         assert np.allclose(a, -mu * G * slip_hat[0], atol=TOL * G)
@@ -125,9 +125,10 @@ def test_the_rods_critical_friction_is_painleves():
     vanishes at Painlevé's μ = (I_y/m + r_x²)/(r_x r_z), 1.3396 here (a line rod's (1 + 3 cos²θ)/(3 sin θ cos θ),
     1.347 at 60°). Pushing against each other, the corners' friction is a couple about the vertical that twists
     the thin rod about its long axis (its moment there is m t²/6), and that mode's eigenvalue vanishes first, at
-    μ* ≈ 0.58: above it the two corners' forces are not unique (B is no P-matrix: one corner alone, or both, hold
-    the foot). ``painleve_margin`` is the least eigenvalue, 0 at μ*; ``choose`` says Painlevé just above μ* and
-    slides just below it."""
+    μ* ≈ 0.58: above it the two corners' forces are not unique (det B < 0: B is no P-matrix; one corner alone,
+    or both, hold the foot). ``painleve_margin`` is the least principal minor of B over A's, det B/det A =
+    λ_together λ_against, 0 at μ* (a corner alone stays positive to μ ≈ 1.08); ``choose`` says Painlevé just
+    above μ* and slides just below it."""
     theta = np.radians(60.0)
     line = (1 + 3 * np.cos(theta) ** 2) / (3 * np.sin(theta) * np.cos(theta))
     model, state, _, held = _held(_rod(1.0))
@@ -145,11 +146,14 @@ def test_the_rods_critical_friction_is_painleves():
     assert abs(crossing[0] - planar) <= TOL * planar  # the pair pushing together: the planar rod's Painlevé
     mu_star = crossing[1]
     assert 0.0 < mu_star < crossing[0]  # the twisting pair comes first
+    for mu in (0.3, mu_star, 1.0, planar, 2.0):  # the least principal minor: a corner's own, or the pair's
+        A, B = _foot_matrices(model, state, held, mu)
+        written = min(B[0, 0] / A[0, 0], np.linalg.det(B) / np.linalg.det(A))
+        assert abs(acc.painleve_margin(model, state, held, [0, 1], mu) - written) <= TOL, mu
     assert abs(acc.painleve_margin(model, state, held, [0, 1], mu_star)) <= TOL
-    assert abs(acc.painleve_margin(model, state, held, [0, 1], planar) - eigen[0.0][1] * (1 - planar / mu_star)) <= TOL
     for scale, paradox in ((1 + TOL_RATIO, True), (1 - TOL_RATIO, False)):
         model, state, gravity, held = _held(_rod(mu_star * scale))
-        chosen = acc.choose(model, state, held, mu_star * scale, (gravity,), 1e-12, slide_speed=0.1)
+        chosen = acc.choose(model, state, held, mu_star * scale, (gravity,), 1e-12, step=1e-3)
         assert isinstance(chosen, acc.Painleve) == paradox, (scale, chosen)
         if not paradox:
             modes, sol = chosen
@@ -169,8 +173,39 @@ def test_painleves_rod_is_said_and_jams():
     assert E[-1] < E[0]
 
 
-def test_a_rod_below_painleves_friction_slides_with_its_foot_on_the_ground():
+@pytest.mark.parametrize("seed", range(6))
+def test_the_margin_is_positive_exactly_where_the_foot_is_a_p_matrix(seed):
+    """The rod's foot sliding in a random direction across the ground at a random μ: ``painleve_margin`` > 0
+    exactly where every principal minor of B (written out: ``_foot_matrices``) is positive."""
+    rng = np.random.default_rng(seed)
+    heading = rng.uniform(0.0, 2 * np.pi)
+    mu = float(rng.uniform(0.2, 2.0))
+    scene = _rod(mu, v=-1.0)
+    data = scene.to_dict()
+    data["bodies"][0]["velocity"] = [float(np.cos(heading)), float(np.sin(heading)), 0.0]
+    scene = scene_from_dict(data)
+    model, state, _, held = _held(scene)
+    s_hat = np.array([np.cos(heading), np.sin(heading), 0.0])  # the whole rod moves: the foot's slip
+    A, B = _foot_matrices(model, state, held, mu, s_hat=s_hat)
+    p_matrix = B[0, 0] > 0.0 and B[1, 1] > 0.0 and np.linalg.det(B) > 0.0
+    margin = acc.painleve_margin(model, state, held, [0, 1], mu)
+    written = min(B[0, 0] / A[0, 0], B[1, 1] / A[1, 1], np.linalg.det(B) / np.linalg.det(A))
+    assert abs(margin - written) <= TOL
+    assert (margin > 0.0) == p_matrix
+
+
+def test_a_rod_below_painleves_friction_slides_with_its_foot_on_the_ground(monkeypatch):
+    picked = []
+    choose = acc.choose
+
+    def recording(*args, **kwargs):
+        chosen = choose(*args, **kwargs)
+        picked.append(chosen if chosen is None or isinstance(chosen, acc.Painleve) else chosen[0])
+        return chosen
+
+    monkeypatch.setattr(acc, "choose", recording)
     traj = simulate(_rod(0.5), "rk4")
+    assert picked and all(modes == (acc.SLIDE, acc.SLIDE) for modes in picked)  # held sliding at every sub-step
     assert not [e for e in traj.events if e.classification == acc.PAINLEVE]
     R, x = traj.R[:, 0], traj.x[:, 0]
     low = np.min([np.einsum("tij,j->ti", R, [sx * 0.01, 0.0, -0.5])[:, 2] for sx in (-1, 1)], axis=0) + x[:, 2]

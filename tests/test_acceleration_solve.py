@@ -9,7 +9,7 @@ whose answers are known without it:
 - a ball rolling down a rough incline while it spins about the normal accelerates at 5/7 g sin θ on a
   straight line and keeps its spin (the contact point moves on the ball: the rate of the slip needs ṗ);
 - a box on a 45° incline with μ = 0.5 < 1 slides (its force would leave the cone), at g (sin θ − μ cos θ): the
-  velocity level takes the slide from rest, the acceleration level once it is fast (``acceleration.slide_floor``).
+  velocity level takes the slide from rest, the acceleration level once it is fast (``acceleration.slide_floors``).
 
 Tolerances: TOL = 1e-10 of the quantity's scale for the algebra (floats, solves of condition ≲ 1e3);
 TOL_ROLL = 1e-9 relative for the rolling ball (rk4 at dt = 1e-3 on a polynomial motion: round-off);

@@ -40,15 +40,16 @@ derivatives of the same gap, written from its definition, taken by mpmath at 40 
 
 Sliding (switch ``slide``): a contact that slips holds its normal row only, and its normal force f_n acts along
 n − μ ŝ at the contact point, ŝ = v_t/|v_t| at the stage's state, so kinetic friction −μ f_n ŝ follows the slip
-within the step. The forces' columns are then not the rows (A = G M⁻¹ Fᵀ, not symmetric), and a sliding
-contact whose own friction turns the normal acceleration of a unit f_n negative (``Solution.pivot`` ≤ 0) is
-Painlevé's case: ``choose`` says so (``Painleve``, an event "painlevé") and the velocity level, whose impulses
-always have a solution, takes the sub-step.
+within the step. The forces' columns are then not the rows (A = G M⁻¹ Fᵀ, not symmetric), and where the
+sliding contacts' B = G M⁻¹ Fᵀ is no P-matrix (``painleve_margin`` ≤ 0: a contact's own friction turns the
+normal acceleration of its force negative, Painlevé's rod) the forces may not exist or not be unique:
+``choose`` says so (``Painleve``, an event "painlevé") and the velocity level, whose impulses always have a
+solution, takes the sub-step.
 
 What it does not do (yet): a slow slide is left to the velocity level. Kinetic friction along ŝ is stiff near
 zero slip: a sideways slip v_y is damped at the rate μ|g|/|v_t|, which an explicit stage cannot follow once
 |v_t| < μ|g|h (on ``box-tipping``, following ŝ in the stages from the slip's start kicked the box 3e-5 m/s off
-its mirror plane). So a slide is held here only while |v_t| ≥ SLIDE_STIFFNESS μ a h (``slide_floor``); a
+its mirror plane). So a slide is held here only while |v_t| ≥ SLIDE_STIFFNESS h μ f_n w_t (``slide_floors``); a
 contact that starts to slip from rest, or slows below that (an event, "slow"), makes the pair's sub-steps the
 velocity level's (implicit in the slip) for the rest of the step, and the slip itself is an event, located
 here to round-off. Two parallel edges (a line of contact, not a point) are left to it too, as is the exact
@@ -58,6 +59,7 @@ closed form, whose stages evaluate no forces.
 from __future__ import annotations
 
 import functools
+import itertools
 import weakref
 from dataclasses import dataclass, field
 
@@ -69,7 +71,8 @@ from .contact_space import island_of, tangent_basis
 
 __all__ = ["Held", "held_contact", "Geometry", "geometry", "Geometries", "geometries", "slips", "Solution", "solve", "AccelerationContact", "choose",
            "indicators", "first_change", "NORMAL", "STICK", "SLIDE", "OFF", "LIFT_OFF", "SLIP", "FEATURE", "CLOSE",
-           "SLOW", "PAINLEVE", "SLIDE_STIFFNESS", "TOL_PAINLEVE", "Painleve", "painleve_margin", "slide_floor",
+           "SLOW", "PAINLEVE", "SLIDE_STIFFNESS", "TOL_PAINLEVE", "MINORS_UP_TO", "Painleve", "painleve_margin",
+           "slide_floors",
            "FORCE_EVENTS", "round_off_scales", "TOL_RANK", "TOL_FORCE", "TOL_CONE", "TOL_PARALLEL",
            "MAX_MODE_ROUNDS", "project", "PROJECT_ROUNDS", "TOL_GAP_ROUNDOFF"]
 
@@ -77,7 +80,9 @@ NORMAL, STICK, SLIDE, OFF = "normal", "stick", "slide", "off"  # the modes: norm
 # sliding (the normal row held, friction −μ f_n ŝ along the slip), open
 
 # Singular values of A below TOL_RANK of its largest are zero: the forces that move nothing (four corners
-# pressing a box against itself) are left at zero, the minimum-norm share. A's nonzero singular values on
+# pressing a box against itself) are left at zero, the minimum-norm share. (Where corners slide the share of
+# the normal forces moves the friction's resultant: a spinning face on four corners; the minimum-norm share
+# picks one motion of several, as the velocity level's least-norm share does.) A's nonzero singular values on
 # the scenes here span a factor of ~40 (a tall box's pivot); its round-off null space is ~1e-16 of them.
 TOL_RANK = 1e-10
 # A normal force above −TOL_FORCE × Σ|f_ext| (the weights) is not pulling; an open contact whose gap
@@ -87,14 +92,17 @@ TOL_FORCE = 1e-9
 TOL_CONE = 1e-9
 # Two edges closer to parallel than this (sine of their angle) touch along a line, not at a point.
 TOL_PARALLEL = 1e-6
-# A slide is held at the acceleration level while h μ a/|v_t| ≤ 1/SLIDE_STIFFNESS (a: the largest |f_ext|/m, |g|
-# under gravity): kinetic friction along ŝ = v_t/|v_t| damps a sideways slip at the rate μ a/|v_t|, which an
-# explicit stage follows only while h times it is small (rk4 is stable to 2.8 on that axis, and accurate well
-# inside it). Slower, the velocity level (implicit in the slip) takes the slide: ``choose``'s slide_floor.
+# A slide is held at the acceleration level while h μ f_n w_t/|v_t| ≤ 1/SLIDE_STIFFNESS: kinetic friction along
+# ŝ = v_t/|v_t| damps a sideways slip at the rate μ f_n w_t/|v_t| (w_t the inverse effective mass of the contact
+# along the slip, m/s² per N), which an explicit stage follows only while h times it is small (rk4 is stable to
+# 2.8 on that axis, and accurate well inside it). Slower, the velocity level (implicit in the slip) takes the
+# slide (``slide_floors``).
 SLIDE_STIFFNESS = 10.0
-# Sliding contacts are Painlevé's case at ``painleve_margin`` ≤ TOL_PAINLEVE (a relative quantity, 1 without
-# friction: the round-off of its eigenvalues is ~1e-15).
+# Sliding contacts are Painlevé's case at ``painleve_margin`` ≤ TOL_PAINLEVE (relative: 1 without friction; the
+# round-off of its determinants and eigenvalues is ~1e-15). Its principal minors are all taken up to MINORS_UP_TO
+# sliding contacts, beyond that those of one and two.
 TOL_PAINLEVE = 1e-9
+MINORS_UP_TO = 8
 # The active set on the normal forces: rounds (plus 4 per contact) before it gives up (then the velocity
 # level takes the sub-step); it gives up at once when an active set comes round again.
 MAX_MODE_ROUNDS = 16
@@ -417,6 +425,7 @@ class Solution:
     gap_rate: np.ndarray = None  # ġ, m/s
     extent: np.ndarray = None  # Geometry.extent of each, m
     residual: float = 0.0  # max |g̈| over the held normals and |d/dt v_t| over the sticking ones, m/s²
+    mobility: np.ndarray = None  # w_t of each sliding contact along its slip (0 for the others), m/s² per N
 
 
 @functools.lru_cache(maxsize=64)
@@ -608,6 +617,13 @@ def solve(model, state, held, modes, f_ext, tau_ext, forces_only=False, friction
     m_stick = len(stick)
     fric[stick] = lam[len(on):len(on) + m_stick, None] * t1 + lam[len(on) + m_stick:, None] * t2
     fric[sliding] = -friction * normal[sliding, None] * s_hat[sliding]
+    mobility = np.zeros(K)
+    if np.any(sliding):  # [ŝ, q × ŝ] · M⁻¹ [ŝ, q × ŝ] on each side
+        k = np.flatnonzero(sliding)
+        s1 = np.concatenate([s_hat[k], cross(q1[k], s_hat[k])], axis=1)
+        s2 = np.concatenate([s_hat[k], cross(q2[k], s_hat[k])], axis=1)
+        mobility[k] = _dot(s1, _inverse_mass_times(model.inv_m[one[k]], J_inv[one[k]], s1)) + _dot(
+            s2, _inverse_mass_times(model.inv_m[two[k]], J_inv[two[k]], s2))
     # what results: g̈, ġ, the slip and its rate, with the forces acting
     u_dot = np.concatenate([a_free[:, :3] + model.inv_m[:, None] * f,
                             a_free[:, 3:] + np.einsum("nij,nj->ni", J_inv, tau)], axis=1)
@@ -616,7 +632,7 @@ def solve(model, state, held, modes, f_ext, tau_ext, forces_only=False, friction
     slip_rate = _tangential(n[stick], _material(i, q1[stick], u_dot) - _material(j, q2[stick], u_dot) + slip_bias)
     residual = float(max(np.max(np.abs(accel[on]), initial=0.0),
                          np.max(np.linalg.norm(slip_rate, axis=1), initial=0.0)))
-    return Solution(normal, fric, accel, slip, geo.g, f, tau, rate, geo.extent, residual)
+    return Solution(normal, fric, accel, slip, geo.g, f, tau, rate, geo.extent, residual, mobility)
 
 
 def _slide_forces(model, J_inv, on, sliding, one, two, d, lever1, lever2, q1, q2, slip, mu, s_hat):
@@ -736,13 +752,17 @@ class AccelerationContact:
 
     held : tuple of Held;  modes : tuple of mode names;  others : the system's other effects;
     friction : μ (the cone the sticking forces must stay in: ``indicators``; the sliding ones' friction);
-    slide_floor : m/s, the slip a sliding contact is held at this level down to (``choose``): below it, an event."""
+    step : s, the step (a sliding contact is held while it slips faster than ``slide_floors`` of it);
+    least : m/s, the slowest slip held in any case; directions : (K, 3) each sliding contact's slip direction at
+    the sub-step's start (its margin is the slip along it: a slip that turns back is caught)."""
 
     held: tuple
     modes: tuple
     others: tuple
     friction: float
-    slide_floor: float = np.inf
+    step: float = 0.0
+    least: float = 0.0
+    directions: np.ndarray = None
     name: str = "contact forces (acceleration level)"
     couples: bool = True  # the forces of one body depend on the others': motions of part of the system are wrong
     # the Solutions at the last MEMO states solved at, by the state's identity (a State is not changed in
@@ -794,16 +814,17 @@ class Painleve:
 
 
 def painleve_margin(model, state, held, sliding, friction):
-    """How far the sliding contacts (indices ``sliding``) are from Painlevé's case: the least real part of the
-    eigenvalues λ of
-
-        B x = λ A x,    A = G M⁻¹ Gᵀ,  B = G M⁻¹ Fᵀ   (on A's range: C = S^-½ Uᵀ B U S^-½, A = U S Uᵀ)
-
-    over their normal rows G (forces F = G − μ [ŝ, q × ŝ]): normal forces x make the normal accelerations B x
-    with their friction acting, A x without; λ = 1 at μ = 0. At or below 0 some combination of normal forces,
-    pushing, draws its own contacts together instead: the forces that would hold them may not exist or not be
-    unique. For one contact λ = g_n·M⁻¹f_n / g_n·M⁻¹g_n; for a rod on two corners of its end, the pair pushing
-    together, whose friction tips the rod onto its foot (Painlevé's rod)."""
+    """How far the sliding contacts (indices ``sliding``) are from Painlevé's case, over their normal rows G with
+    forces F = G − μ [ŝ, q × ŝ] (A = G M⁻¹ Gᵀ, normal accelerations per unit normal forces without friction;
+    B = G M⁻¹ Fᵀ with it): the least of det B_SS / det A_SS over the sets S of sliding contacts whose A_SS is
+    not singular (all of them up to MINORS_UP_TO contacts, else those of one and two). Their normal forces have
+    one solution for every smooth force exactly when B is a P-matrix (every principal minor positive), so at or
+    below 0 the forces that would hold them may not exist, or not be unique. For one contact it is
+    g_n·M⁻¹f_n / g_n·M⁻¹g_n (Painlevé's rod on its end). Where the rows depend on each other (a face on four
+    corners: A singular) the least real part of the eigenvalues of B x = λ A x on A's range is taken too (there
+    the forces are not unique anyway, the motion is). It does not count the other held rows (a sticking contact
+    of the same bodies: B's Schur complement), and it is checked where ``choose`` picks the modes, not inside
+    a sub-step."""
     k = np.asarray(sliding, dtype=int)
     v, w = state.v(model), state.omega(model)
     sub = [held[i] for i in k]
@@ -820,58 +841,72 @@ def painleve_margin(model, state, held, sliding, friction):
         model, J_inv, everyone, np.ones(len(k), dtype=bool), one, two, n, r1, r2, q1, q2, slip, friction,
         np.zeros((len(k), 3))))
     A, B = rows._block(everyone[None, :])[0], tilted._block(everyone[None, :])[0]
+    margins = []
+    sizes = range(1, len(k) + 1) if len(k) <= MINORS_UP_TO else (1, 2)
+    for size in sizes:  # the principal minors, each over its frictionless one (where that one is not singular)
+        for S in itertools.combinations(range(len(k)), size):
+            S = list(S)
+            det_A = np.linalg.det(A[np.ix_(S, S)])
+            if det_A > TOL_RANK * float(np.prod(np.diag(A)[S])):
+                margins.append(np.linalg.det(B[np.ix_(S, S)]) / det_A)
     s, U = np.linalg.eigh(A)
     keep = s > TOL_RANK * max(float(s[-1]), 0.0)
-    if not np.any(keep):
-        return np.inf
-    T = U[:, keep] / np.sqrt(s[keep])
-    return float(np.min(np.linalg.eigvals(T.T @ B @ T).real))
+    if np.any(~keep) and np.any(keep):  # dependent rows (a face on four corners): the eigenvalues on A's range
+        T = U[:, keep] / np.sqrt(s[keep])
+        margins.append(float(np.min(np.linalg.eigvals(T.T @ B @ T).real)))
+    return float(min(margins)) if margins else np.inf
 
 
-def slide_floor(model, f_ext, friction, h):
-    """m/s: the slowest slide held at the acceleration level, SLIDE_STIFFNESS μ a h (a: the largest |f_ext|/m)."""
-    norms = np.linalg.norm(f_ext, axis=1)
-    return SLIDE_STIFFNESS * friction * float(np.max(norms * model.inv_m, initial=0.0)) * h
+def slide_floors(sol, friction, h, least):
+    """(K,) m/s: the slowest slip each sliding contact of ``sol`` is held at here, SLIDE_STIFFNESS h μ f_n w_t (the
+    rate at which kinetic friction damps a sideways slip is μ f_n w_t/|v_t|), and not below ``least``."""
+    return np.maximum(least, SLIDE_STIFFNESS * h * friction * np.maximum(sol.normal, 0.0) * sol.mobility)
 
 
-def choose(model, state, held, friction, others, speed_floor, released=frozenset(), slide_speed=np.inf):
+def choose(model, state, held, friction, others, speed_floor, released=frozenset(), step=None):
     """The modes of the held contacts at ``state``: the acceleration-level complementarity problem
     (f_n ≥ 0, g̈ ≥ 0, f_n g̈ = 0; with friction every loaded contact sticks, its force in the cone), by an
     active set on the normal forces. ``released``: rows of contacts that have just lifted off (f_n = 0 and
     g̈ = 0 at once): open unless they would close. ``speed_floor`` (m/s): slower slips and normal speeds are
-    round-off. A contact slipping at ``slide_speed`` (m/s, ``slide_floor``) or faster slides (SLIDE: its normal
-    held, friction −μ f_n ŝ); one slipping slower can only be open. An open contact closes if ġ < −speed_floor, or if ġ is round-off and g̈ < 0; a slipping one
+    round-off. With friction every held contact that does not slip sticks, its force in the cone; with ``step``
+    (s; None: no slide is held here) one that slips slides (SLIDE: its normal held, friction −μ f_n ŝ) if it
+    slips faster than ``slide_floors``, else the velocity level takes the sub-step; without, a slipping contact
+    can only be open. An open contact closes if ġ < −speed_floor, or if ġ is round-off and g̈ < 0; a slipping one
     whenever g̈ < 0, however fast it moves apart (within the speeds of a held contact): a box sliding over the
     end of a slab leaves the velocity level's sub-step moving off the edge at a few mm/s (the level's first-order
     error in the turning face), and left open it would fall back onto the edge, a landing the sliding box never
     makes.
-    -> (modes tuple, Solution); ``Painleve`` where sliding contacts may not be held (``painleve_margin``); or None
-    where no consistent modes are found: an active set seen before (the rounds cycle), a solution whose rows
-    are not met (drift or an over-constrained set: the least squares leave a residual), a slip slower than
-    ``slide_speed`` that would close, or a sticking force outside its cone."""
+    -> (modes tuple, Solution); ``Painleve`` where the sliding contacts of the modes found, or of any round when
+    none are found, may not have forces or unique ones (``painleve_margin``); or None where no consistent modes
+    are found: an active set seen before (the rounds cycle), a solution whose rows are not met (drift or an
+    over-constrained set: the least squares leave a residual), a slip that would close with no slide held here,
+    a slide too slow for it, or a sticking force outside its cone."""
     f_ext, tau_ext = System(model, others).force_torque(state)
     K = len(held)
     scale_f, scale_a = round_off_scales(model, f_ext)
-    # with friction every contact that carries load sticks, or slides if it slips fast enough; one that slips
-    # slower can only be open (that slide is left to the velocity level: see the module's "What it does not do")
+    # with friction every contact that carries load sticks, or slides if it slips; a slipping one with no slide
+    # held here can only be open (see the module's "What it does not do")
     base = STICK if friction > 0.0 else NORMAL
     speed = np.linalg.norm(slips(model, state, held), axis=1)
     slipping = (friction > 0.0) & (speed > speed_floor)
-    sliding = slipping & (speed >= slide_speed)
+    sliding = slipping if step is not None else np.zeros(K, dtype=bool)
     active = np.array([c.row not in released for c in held], dtype=bool) & (~slipping | sliding)
     seen = set()
+    ever = np.zeros(K, dtype=bool)  # the contacts held sliding in any round
+
+    def painleve(which):
+        k = np.flatnonzero(which)
+        margin = painleve_margin(model, state, held, k, friction) if len(k) else np.inf
+        return Painleve(int(k[0]), margin) if margin <= TOL_PAINLEVE else None
+
     for _ in range(MAX_MODE_ROUNDS + 4 * K):
         if active.tobytes() in seen:
-            return None  # the rounds cycle
+            return painleve(ever)  # the rounds cycle: Painlevé's, or no modes found
         seen.add(active.tobytes())
+        ever |= active & sliding
         modes = tuple((SLIDE if slides else base) if on else OFF for on, slides in zip(active.tolist(),
                                                                                       sliding.tolist()))
         sol = solve(model, state, held, modes, f_ext, tau_ext, friction=friction)
-        held_sliding = np.flatnonzero(active & sliding)
-        if len(held_sliding):
-            margin = painleve_margin(model, state, held, held_sliding, friction)
-            if margin <= TOL_PAINLEVE:
-                return Painleve(int(held_sliding[0]), margin)
         pulling = np.flatnonzero(active & (sol.normal < -scale_f))
         closing = np.flatnonzero(~active & ((sol.gap_rate < -speed_floor) | (
             ((sol.gap_rate <= speed_floor) | slipping) & (sol.gap_acceleration < -scale_a))))
@@ -885,11 +920,18 @@ def choose(model, state, held, friction, others, speed_floor, released=frozenset
             active[k] = True
             continue
         if sol.residual > scale_a:
-            return None  # the rows are not met (drift, or more constraints than the motion allows)
+            return painleve(ever)  # the rows are not met (drift, or more constraints than the motion allows)
         sticking = _open_and_sticking(modes)[1]
         cone = friction * np.maximum(sol.normal, 0.0) * (1 + TOL_CONE) + scale_f
         if np.any(sticking & (np.linalg.norm(sol.friction, axis=1) > cone)):
             return None  # one starts to slip: the velocity level takes this sub-step
+        held_sliding = active & sliding
+        if np.any(held_sliding):
+            said = painleve(held_sliding)  # modes found, but maybe not the only ones
+            if said is not None:
+                return said
+            if np.any(held_sliding & (speed < slide_floors(sol, friction, step, speed_floor))):
+                return None  # a slide too slow to follow here: the velocity level's (implicit in the slip)
         return modes, sol
     return None
 
@@ -909,8 +951,9 @@ def indicators(effect, model, state, touch):
     [(k, what)]. Each is ≥ 0 while the mode holds: an active normal force f_n (lift-off at 0), μ f_n − |f_t|
     of a sticking one (slip at 0), the gap + touch of an open one (it comes down), and of every one how far
     its nearest points lie inside their features (``Geometry.extent``: at 0 a feature changes, a ball's foot
-    reaching the end of an edge, a vertex the side of a face); a sliding one's f_n and |v_t| − slide_floor (at 0
-    the slide is slow enough for the velocity level)."""
+    reaching the end of an edge, a vertex the side of a face); a sliding one's f_n and its slip along its
+    direction at the sub-step's start less ``slide_floors`` (at 0 the slide is slow enough for the velocity
+    level, or turns back)."""
     sol = effect.solution(model, state)
     off, stick = _open_and_sticking(effect.modes)
     slide = _sliding(effect.modes)
@@ -918,13 +961,14 @@ def indicators(effect, model, state, touch):
     featured = np.flatnonzero(np.isfinite(sol.extent))  # (within the touching distance of the boundary is on it:
     # a corner exactly on a corner of a flush face stays there)
     # per contact in order: an open one's gap + touch; a held one's f_n, and after it a sticking one's
-    # μ f_n − |f_t| or a sliding one's |v_t| − slide_floor
+    # μ f_n − |f_t| or a sliding one's slip along its start direction less its floor
     first = np.where(off, sol.gap + touch, sol.normal)
     start = np.cumsum(1 + second) - (1 + second)  # where each contact's margins begin
     values = np.empty(len(first) + int(np.sum(second)) + len(featured))
     values[start] = first
     values[start[stick] + 1] = (effect.friction * sol.normal - np.linalg.norm(sol.friction, axis=1))[stick]
-    values[start[slide] + 1] = (np.linalg.norm(sol.slip, axis=1) - effect.slide_floor)[slide]
+    along = np.einsum("ki,ki->k", sol.slip, effect.directions) if np.any(slide) else np.zeros(len(slide))
+    values[start[slide] + 1] = (along - slide_floors(sol, effect.friction, effect.step, effect.least))[slide]
     values[len(values) - len(featured):] = sol.extent[featured] + touch[featured]
     return values, _margins_named(effect.modes, featured.tobytes()), sol
 

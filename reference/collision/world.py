@@ -372,8 +372,9 @@ class _Step:
         self.distances = {}
         # the acceleration level (``acceleration``), within the step: rows of contacts that lifted off at an
         # event (open at once, unless they would close), and of contacts handed to the velocity level for the
-        # rest of the step: one that started to slip (a slide is not held at the acceleration level), one whose
-        # feature ended (the narrow phase finds the next one in the next step)
+        # rest of the step: one that started to slip (it slides from rest at the velocity level), one whose
+        # slide slowed to what an explicit stage cannot follow, one of Painlevé's case, one whose feature ended
+        # (the narrow phase finds the next one in the next step)
         self.released = set()
         self.handed = set()
 
@@ -722,12 +723,9 @@ def _acceleration_forces(step, state, resting, h):
     held = [acceleration.held_contact(world, c, state) for c in resting]
     if any(c is None or c.row in step.handed for c in held):
         return None
-    slowest = np.inf  # the slowest slide held here (below it, or with the switch off, the velocity level's)
-    if settings.friction > 0.0 and settings.on("slide"):
-        slowest = max(_slip_floor(step), acceleration.slide_floor(
-            model, world.system.force_torque(state)[0], settings.friction, step.h))
+    slides = settings.friction > 0.0 and settings.on("slide")  # slides held here (else the velocity level's)
     chosen = acceleration.choose(model, state, held, settings.friction, world.system.effects, _slip_floor(step),
-                                 step.released, slowest)
+                                 step.released, step.h if slides else None)
     if isinstance(chosen, acceleration.Painleve):  # said, and the velocity level takes the sub-step
         _record_force_event(step, held[chosen.k], state, 0.0, step.t0 + (step.h - h), acceleration.PAINLEVE)
         step.handed.add(held[chosen.k].row)
@@ -737,8 +735,10 @@ def _acceleration_forces(step, state, resting, h):
     modes, sol = chosen
     step.sliding = frozenset(_pair(c) for c, m in zip(resting, modes) if m == acceleration.SLIDE)
     step.loaded = resting[sol.normal > 0.0].rows()
-    return acceleration.AccelerationContact(tuple(held), modes, world.system.effects, settings.friction, slowest,
-                                            memo={id(state): (state, sol)})
+    speeds = np.linalg.norm(sol.slip, axis=1)
+    directions = sol.slip / np.where(speeds > 0.0, speeds, 1.0)[:, None]
+    return acceleration.AccelerationContact(tuple(held), modes, world.system.effects, settings.friction, step.h,
+                                            _slip_floor(step), directions, memo={id(state): (state, sol)})
 
 
 def _held_at_acceleration(system):
