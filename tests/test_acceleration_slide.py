@@ -16,7 +16,7 @@
 
 Tolerances: TOL = 1e-10 of the quantity's scale for the algebra (floats, solves of condition ≲ 1e3); TOL_RATIO
 = 1e-6 around the critical μ (the pivot is linear in μ; its round-off is ~1e-16); TOL_LANDING = 1e-8 s for the
-first landing under rk4 at dt = 1e-3 (measured 4e-10 s, and 2.6e-9 at 2e-3; the velocity level's 4.4e-4 s).
+first landing under rk4 at dt = 1e-3 (measured 1.8e-10 s, and 3.1e-9 at 2e-3; the velocity level's 4.4e-4 s).
 """
 
 import dataclasses

@@ -128,7 +128,7 @@ CASES = {
     "lift_out": (rocking_box, "(with rocking off) an edge that sank in stays sunk"),
     "project": (sphere_column, "the held spheres sink into the walls by the integrator's drift"),
     "slide": (_builtin("box-off-slab"), "the slide over the slab's edge is the velocity level's sub-step: first "
-                                        "order (under rk4 its first landing 0.44 dt late, against 4e-10 s)"),
+                                        "order (under rk4 its first landing 0.44 dt late, against 1.8e-10 s)"),
     "redistribute": (_builtin("incline-stick"), "the same motion; modes settle through more rounds or the fallback"),
     "gauss_seidel": (_builtin("box-tipping"), "modes that cycle are an error"),
 }
