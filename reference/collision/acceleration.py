@@ -426,6 +426,9 @@ class Solution:
     extent: np.ndarray = None  # Geometry.extent of each, m
     residual: float = 0.0  # max |g̈| over the held normals and |d/dt v_t| over the sticking ones, m/s²
     mobility: np.ndarray = None  # w_t of each sliding contact along its slip (0 for the others), m/s² per N
+    # (A, B): G M⁻¹ Gᵀ and G M⁻¹ Fᵀ over the normal rows of the sliding contacts, in their order (``painleve_margin``);
+    # None if none slides
+    blocks: tuple = None
 
 
 @functools.lru_cache(maxsize=64)
@@ -518,14 +521,15 @@ class Rows:
             lam[rows] = np.einsum("kij,kj->ki", np.linalg.pinv(A, rcond=TOL_RANK), b[rows])
         return lam
 
-    def _block(self, rows):
+    def _block(self, rows, h1=None, h2=None):
         """A = G M⁻¹ Fᵀ of each island of ``rows`` (I, R_i): A_rs = Σ over the moving bodies rows r and s
         share of g_r · M⁻¹ f_s (the static sides carry h = 0; F = G but for sliding rows). The two sides of every row at once: the products
         of the 2 R_i sides, kept where two sides are on one body, then summed side with side."""
         R = rows.shape[1]
         body = np.concatenate([self.one[rows], self.two[rows]], axis=1)  # (I, 2 R_i): one's sides, then two's
         g = np.concatenate([self.g1[rows], self.g2[rows]], axis=1)
-        h = np.concatenate([self.h1[rows], self.h2[rows]], axis=1)
+        h1, h2 = (self.h1, self.h2) if h1 is None else (h1, h2)  # M⁻¹ f per row and side (given: other forces)
+        h = np.concatenate([h1[rows], h2[rows]], axis=1)
         sides = np.where(body[:, :, None] == body[:, None, :], np.einsum("kri,ksi->krs", g, h), 0.0)
         return sides[:, :R, :R] + sides[:, :R, R:] + sides[:, R:, :R] + sides[:, R:, R:]
 
@@ -618,8 +622,13 @@ def solve(model, state, held, modes, f_ext, tau_ext, forces_only=False, friction
     fric[stick] = lam[len(on):len(on) + m_stick, None] * t1 + lam[len(on) + m_stick:, None] * t2
     fric[sliding] = -friction * normal[sliding, None] * s_hat[sliding]
     mobility = np.zeros(K)
+    blocks = None
     if np.any(sliding):  # [ŝ, q × ŝ] · M⁻¹ [ŝ, q × ŝ] on each side
         k = np.flatnonzero(sliding)
+        at = np.searchsorted(on, k)[None, :]  # their normal rows, as one group of ``Rows._block``
+        frictionless = (_inverse_mass_times(model.inv_m[rows.one], J_inv[rows.one], rows.g1),
+                        _inverse_mass_times(model.inv_m[rows.two], J_inv[rows.two], rows.g2))
+        blocks = (rows._block(at, *frictionless)[0], rows._block(at)[0])
         s1 = np.concatenate([s_hat[k], cross(q1[k], s_hat[k])], axis=1)
         s2 = np.concatenate([s_hat[k], cross(q2[k], s_hat[k])], axis=1)
         mobility[k] = _dot(s1, _inverse_mass_times(model.inv_m[one[k]], J_inv[one[k]], s1)) + _dot(
@@ -632,7 +641,7 @@ def solve(model, state, held, modes, f_ext, tau_ext, forces_only=False, friction
     slip_rate = _tangential(n[stick], _material(i, q1[stick], u_dot) - _material(j, q2[stick], u_dot) + slip_bias)
     residual = float(max(np.max(np.abs(accel[on]), initial=0.0),
                          np.max(np.linalg.norm(slip_rate, axis=1), initial=0.0)))
-    return Solution(normal, fric, accel, slip, geo.g, f, tau, rate, geo.extent, residual, mobility)
+    return Solution(normal, fric, accel, slip, geo.g, f, tau, rate, geo.extent, residual, mobility, blocks)
 
 
 def _slide_forces(model, J_inv, on, sliding, one, two, d, lever1, lever2, q1, q2, slip, mu, s_hat):
@@ -825,30 +834,30 @@ def painleve_margin(model, state, held, sliding, friction):
     the forces are not unique anyway, the motion is). It does not count the other held rows (a sticking contact
     of the same bodies: B's Schur complement), and it is checked where ``choose`` picks the modes, not inside
     a sub-step."""
-    k = np.asarray(sliding, dtype=int)
-    v, w = state.v(model), state.omega(model)
-    sub = [held[i] for i in k]
-    geo = geometries(sub, state.x, state.R, v, w)
-    one, two = _bodies(tuple(sub))
-    J_inv = state.J_inv(model)
-    n, p = geo.n, geo.p
-    r1, r2, q1, q2 = geo.y1 - state.x[one], geo.y2 - state.x[two], p - state.x[one], p - state.x[two]
-    u = np.concatenate([v, w], axis=1)
-    slip = _tangential(n, _material(one, q1, u) - _material(two, q2, u))
-    everyone = np.arange(len(k))
-    rows = Rows(model, J_inv, one, two, n, r1, r2)
-    tilted = Rows(model, J_inv, one, two, n, r1, r2, forces=_slide_forces(
-        model, J_inv, everyone, np.ones(len(k), dtype=bool), one, two, n, r1, r2, q1, q2, slip, friction,
-        np.zeros((len(k), 3))))
-    A, B = rows._block(everyone[None, :])[0], tilted._block(everyone[None, :])[0]
+    sub = tuple(held[i] for i in np.asarray(sliding, dtype=int))
+    zero = np.zeros((model.n, 3))
+    sol = solve(model, state, sub, (SLIDE,) * len(sub), zero, zero, friction=friction)
+    return _margin_of(*sol.blocks)
+
+
+@functools.lru_cache(maxsize=64)
+def _subsets(K, size):
+    """The sets of ``size`` of K indices, (C(K, size), size)."""
+    return _frozen(np.array(list(itertools.combinations(range(K), size)), dtype=np.intp).reshape(-1, size))
+
+
+def _margin_of(A, B):
+    """``painleve_margin`` of the blocks A = G M⁻¹ Gᵀ and B = G M⁻¹ Fᵀ of the sliding normal rows."""
+    K = len(A)
     margins = []
-    sizes = range(1, len(k) + 1) if len(k) <= MINORS_UP_TO else (1, 2)
-    for size in sizes:  # the principal minors, each over its frictionless one (where that one is not singular)
-        for S in itertools.combinations(range(len(k)), size):
-            S = list(S)
-            det_A = np.linalg.det(A[np.ix_(S, S)])
-            if det_A > TOL_RANK * float(np.prod(np.diag(A)[S])):
-                margins.append(np.linalg.det(B[np.ix_(S, S)]) / det_A)
+    diag = np.diag(A)
+    for size in (range(1, K + 1) if K <= MINORS_UP_TO else (1, 2)):  # the principal minors, each over its
+        sets = _subsets(K, size)  # frictionless one (where that one is not singular)
+        rows, cols = sets[:, :, None], sets[:, None, :]  # (sets, size, size) submatrices
+        det_A = np.linalg.det(A[rows, cols])
+        fine = det_A > TOL_RANK * np.prod(diag[sets], axis=1)
+        if np.any(fine):
+            margins.append(float(np.min(np.linalg.det(B[rows, cols][fine]) / det_A[fine])))
     s, U = np.linalg.eigh(A)
     keep = s > TOL_RANK * max(float(s[-1]), 0.0)
     if np.any(~keep) and np.any(keep):  # dependent rows (a face on four corners): the eigenvalues on A's range
@@ -927,9 +936,9 @@ def choose(model, state, held, friction, others, speed_floor, released=frozenset
             return None  # one starts to slip: the velocity level takes this sub-step
         held_sliding = active & sliding
         if np.any(held_sliding):
-            said = painleve(held_sliding)  # modes found, but maybe not the only ones
-            if said is not None:
-                return said
+            margin = _margin_of(*sol.blocks)  # modes found, but maybe not the only ones
+            if margin <= TOL_PAINLEVE:
+                return Painleve(int(np.flatnonzero(held_sliding)[0]), margin)
             if np.any(held_sliding & (speed < slide_floors(sol, friction, step, speed_floor))):
                 return None  # a slide too slow to follow here: the velocity level's (implicit in the slip)
         return modes, sol
