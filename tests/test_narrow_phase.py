@@ -834,3 +834,32 @@ def test_the_batched_test_in_chunks_is_the_same(monkeypatch):
     monkeypatch.setattr(narrow_phase, "PAIRS_AT_ONCE", 144)
     chunked = narrow_phase.polytope_gaps(polys_a, x_a, R_a, polys_b, x_b, R_b)
     assert all(np.array_equal(u, v) for u, v in zip(whole, chunked))
+
+
+def test_the_time_of_impact_reads_the_separating_axes_the_contacts_found(monkeypatch):
+    """A row of boxes on the ground, apart from each other: each sub-step's time of impact takes the pairs'
+    d(0) from the test ``pair_contacts`` made at the same positions (``gaps``), so the batch runs once per
+    sub-step, not twice; where the positions differ (other arrays) it is made again, with the same numbers."""
+    import reference as rb
+    from reference.collision import narrow_phase, time_of_impact
+    from validation import piles
+
+    scene = piles.row(4, duration=0.01)
+    calls = []
+    batch = narrow_phase.polytope_gaps
+
+    def counting(*args):
+        calls.append(len(args[0]))
+        return batch(*args)
+
+    monkeypatch.setattr(narrow_phase, "polytope_gaps", counting)
+    traj = rb.simulate(scene, "rk4")
+    shared = len(calls)
+    assert shared > 0
+    made = time_of_impact._polytope_distances
+    monkeypatch.setattr(time_of_impact, "_polytope_distances",
+                        lambda world, state, pairs, gaps=None: made(world, state, pairs))  # never shared
+    calls.clear()
+    again = rb.simulate(scene, "rk4")
+    assert len(calls) > shared  # without the shared results, the time of impact makes the batch itself
+    assert np.array_equal(traj.x, again.x) and np.array_equal(traj.p, again.p)

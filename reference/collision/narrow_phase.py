@@ -901,7 +901,7 @@ def padded_vertices(shapes, is_polytope):
     return vertices, valid
 
 
-def pair_contacts(world, state, pairs, margin):
+def pair_contacts(world, state, pairs, margin, gaps=None):
     """Steps 2 and 3 for many pairs ((P, 2), rows i < j): every contact point within margin (P,) of each,
     as a ``contact_space.ContactSet`` in the order of the pairs (and within a pair, as ``contacts`` gives
     them). Sphere–plane and polyhedron–plane pairs (many bodies on the ground) are found in one vectorised
@@ -909,7 +909,9 @@ def pair_contacts(world, state, pairs, margin):
     within their margin, like the other pairs, found pair by pair with ``contacts``.
 
     world : the contact step's constants (``world.ContactWorld``: shapes, radius, is_sphere, is_plane,
-    is_polytope, plane_normal, vertices, vertex_valid);  state : the bodies' State.
+    is_polytope, plane_normal, vertices, vertex_valid);  state : the bodies' State;  gaps : a dict or None: given,
+    it is filled with what the separating-axis test found, {"x": state.x, "R": state.R, "pairs": (Q, 2),
+    "separation": (Q,)}, for a later step at the same positions (``time_of_impact.first_impact``).
     """
     pairs = np.asarray(pairs, dtype=int).reshape(-1, 2)
     i, j = pairs[:, 0], pairs[:, 1]
@@ -927,8 +929,11 @@ def pair_contacts(world, state, pairs, margin):
     # two polyhedra: the separating-axis test of all such pairs at once; only those within their margin go on
     polytopes = np.flatnonzero(~batched & world.is_polytope[i] & world.is_polytope[j])
     if len(polytopes):
-        best, _ = polytope_gaps([world.shapes[a] for a in i[polytopes]], state.x[i[polytopes]], state.R[i[polytopes]],
-                                [world.shapes[b] for b in j[polytopes]], state.x[j[polytopes]], state.R[j[polytopes]])
+        best, separation = polytope_gaps([world.shapes[a] for a in i[polytopes]], state.x[i[polytopes]],
+                                         state.R[i[polytopes]], [world.shapes[b] for b in j[polytopes]],
+                                         state.x[j[polytopes]], state.R[j[polytopes]])
+        if gaps is not None:
+            gaps.update(x=state.x, R=state.R, pairs=pairs[polytopes], separation=separation)
         batched[polytopes[best > margin[polytopes]]] = True  # apart: no contacts (``_polytope_polytope``'s test)
     for k in np.flatnonzero(~batched):
         a, b = int(i[k]), int(j[k])

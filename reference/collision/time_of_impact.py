@@ -199,7 +199,7 @@ def speed_bounds(world, s0, s1, pairs):
     return 1.1 * bound  # 10 % above the bound: the integrator's motion is not exactly the true one
 
 
-def first_impact(world, system, state, end, h, pairs, held, leaving, known=None, now=0.0):
+def first_impact(world, system, state, end, h, pairs, held, leaving, known=None, now=0.0, gaps=None):
     """Step 1 for the pairs ((P, 2)) not held: the earliest time of impact along the motion, or None
     (``first_contact`` on each pair's distance along its own motion, the horizon shrinking to the best);
     and the keys of the pairs that were moving apart but never got apart (touching again at τ = 0: they
@@ -212,7 +212,8 @@ def first_impact(world, system, state, end, h, pairs, held, leaving, known=None,
     out from d(now) — and is skipped without the narrow phase, its bound carried to now with this sub-step's
     V. Every pair this call measures or skips is entered; every other entry (a pair held, leaving, or not a
     candidate now: not bounded over this sub-step) is dropped. The caller empties it when something else
-    moves the bodies (a lift-out).
+    moves the bodies (a lift-out). gaps: ``narrow_phase.pair_contacts``' separating-axis results, or None: where
+    they are of these positions (the same x and R arrays), the pairs' d(0) are read from them, not made again.
     -> (τ or None, keys)"""
     best, never_left = None, []
     known = {} if known is None else known
@@ -220,7 +221,7 @@ def first_impact(world, system, state, end, h, pairs, held, leaving, known=None,
     free = ~member(keys, held)
     leaving = set(leaving.tolist())
     bounds = speed_bounds(world, state, end, pairs[free])
-    start = _polytope_distances(world, state, pairs[free])  # d(0) of the pairs of polyhedra, all at once
+    start = _polytope_distances(world, state, pairs[free], gaps)  # d(0) of the pairs of polyhedra, all at once
     visited = set()
     for (i, j), key, V, d0 in zip(pairs[free].tolist(), keys[free].tolist(), bounds.tolist(), start.tolist()):
         horizon = h if best is None else best
@@ -261,11 +262,20 @@ def first_impact(world, system, state, end, h, pairs, held, leaving, known=None,
     return best, np.array(sorted(never_left), dtype=int)
 
 
-def _polytope_distances(world, state, pairs):
+def _polytope_distances(world, state, pairs, gaps=None):
     """``narrow_phase.distance`` of the pairs ((P, 2)) at ``state`` where both bodies are polyhedra, all at once
-    (``narrow_phase.polytope_gaps``: bit for bit the same numbers); NaN for the other pairs. (P,)"""
+    (``narrow_phase.polytope_gaps``: bit for bit the same numbers; read from ``gaps`` where it holds them for
+    these positions); NaN for the other pairs. (P,)"""
     out = np.full(len(pairs), np.nan)
     both = np.flatnonzero(world.is_polytope[pairs[:, 0]] & world.is_polytope[pairs[:, 1]])
+    if len(both) and gaps and gaps["x"] is state.x and gaps["R"] is state.R and len(gaps["pairs"]):
+        keys = world.keys(gaps["pairs"][:, 0], gaps["pairs"][:, 1])
+        order = np.argsort(keys)
+        wanted = world.keys(pairs[both, 0], pairs[both, 1])
+        at = np.minimum(np.searchsorted(keys, wanted, sorter=order), len(keys) - 1)
+        found = keys[order[at]] == wanted
+        out[both[found]] = gaps["separation"][order[at[found]]]
+        both = both[~found]
     if len(both):
         i, j = pairs[both, 0], pairs[both, 1]
         out[both] = narrow_phase.polytope_gaps([world.shapes[a] for a in i], state.x[i], state.R[i],

@@ -377,6 +377,9 @@ class _Step:
         # (the narrow phase finds the next one in the next step)
         self.released = set()
         self.handed = set()
+        # the separating-axis test of the last contacts found (``narrow_phase.pair_contacts``), which the time
+        # of impact reads where the positions are still those (``time_of_impact.first_impact``)
+        self.gaps = {}
 
     def memory(self):
         return ContactMemory(
@@ -470,7 +473,7 @@ def _first_event(step, system, state, end, span, rest, predicted, pairs, resting
         pairs = np.stack([keys // world.system.model.n, keys % world.system.model.n], axis=1)
     held = step.held
     hit, step.never_left = time_of_impact.first_impact(world, system, state, end, span, pairs, held, leaving,
-                                                       known=step.distances, now=done)
+                                                       known=step.distances, now=done, gaps=step.gaps)
     if len(held) and world.settings.on("rocking"):
         rocking, calls = time_of_impact.new_contact_in_held(world, system, state, span if hit is None else hit,
                                                             pairs[member(keys, held)], resting,
@@ -506,7 +509,7 @@ def _contacts_now(step, state, pairs, margin=None):
     step.narrow_calls += len(pairs)
     if margin is None:
         margin = np.where(_held_mask(step, i, j), _hold(step, i, j), world.touch(i, j))
-    return narrow_phase.pair_contacts(world, state, pairs, margin)
+    return narrow_phase.pair_contacts(world, state, pairs, margin, gaps=step.gaps)
 
 
 def _lift_out(step, state, touching):
