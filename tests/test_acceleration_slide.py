@@ -168,7 +168,7 @@ def test_painleves_rod_is_said_and_jams():
     R, x = traj.R[:, 0], traj.x[:, 0]
     foot = np.einsum("tij,j->ti", R, [0.01, 0.0, -0.5]) + x  # a lower corner (body x +t/2 is the low side)
     v_foot = np.gradient(foot[:, 0], traj.t)
-    assert abs(v_foot[5]) < 1e-2  # the slide stopped within the first steps (it was −1 m/s): a tangential impact
+    assert abs(v_foot[5]) < 1e-2  # stopped at 5 ms to 1 % of its −1 m/s (measured 4e-4 m/s): a tangential impact
     E = traj.mechanical_energy(np.array([0.0, 0.0, -G]))
     assert E[-1] < E[0]
 
@@ -214,7 +214,9 @@ def test_a_rod_below_painleves_friction_slides_with_its_foot_on_the_ground(monke
     assert np.all(np.diff(E) < 0.0)  # kinetic friction only takes energy
 
 
-def test_the_slide_over_the_slabs_edge_is_order_four_at_the_acceleration_level():
+def test_the_slide_over_the_slabs_edge_is_held_at_the_acceleration_level():
+    """The first landing at dt = 1e-3 within TOL_LANDING of the independent solve with the switch, first order
+    without it (its order four: tests/test_builtin_persistent.py, slow)."""
     from validation import builtin, compare, persistent
 
     scene = builtin.resolve("box-off-slab")

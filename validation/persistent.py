@@ -452,7 +452,8 @@ def slab_centre_x(t, *where):
 
 
 def _box_axes(tilt):
-    """The box's x and z axes in the (x, z) plane, turned by ``tilt`` about y (its front, +x, going down)."""
+    """The box's x and z axes in the (x, z) plane, turned by ``tilt`` about y (its front, +x, going down); for an
+    array of tilts (T,), each axis (2, T)."""
     return np.array([np.cos(tilt), -np.sin(tilt)]), np.array([np.sin(tilt), np.cos(tilt)])
 
 
@@ -515,8 +516,7 @@ def slab_tip(x0, v0, mu, g, w, h, x_end, top, rtol=1e-13):
         tau = np.atleast_1d(np.asarray(t, dtype=float)) - t_c
         c = y_c[:2] + np.outer(tau, y_c[3:5]) - np.outer(0.5 * g * tau * tau, [0.0, 1.0])
         tilt = y_c[2] + y_c[5] * tau
-        xb = np.stack([np.cos(tilt), -np.sin(tilt)], axis=1)
-        zb = np.stack([np.sin(tilt), np.cos(tilt)], axis=1)
+        xb, zb = (axis.T for axis in _box_axes(tilt))  # (T, 2) each
         p = c[:, None] + (signs[:, 0] * w)[None, :, None] * xb[:, None] + (signs[:, 1] * h)[None, :, None] * zb[:, None]
         return p, c, xb, zb
 

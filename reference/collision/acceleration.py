@@ -47,8 +47,9 @@ normal acceleration of its force negative, Painlevé's rod) the forces may not e
 solution, takes the sub-step.
 
 What it does not do (yet): a slow slide is left to the velocity level. Kinetic friction along ŝ is stiff near
-zero slip: a sideways slip v_y is damped at the rate μ|g|/|v_t|, which an explicit stage cannot follow once
-|v_t| < μ|g|h (on ``box-tipping``, following ŝ in the stages from the slip's start kicked the box 3e-5 m/s off
+zero slip: a sideways slip v_y is damped at the rate μ f_n w_t/|v_t| (w_t: the contact's inverse effective
+mass along the slip; μ|g|/|v_t| for a block on the ground), which an explicit stage cannot follow once h times
+it is above ~1 (on ``box-tipping``, following ŝ in the stages from the slip's start kicked the box 3e-5 m/s off
 its mirror plane). So a slide is held here only while |v_t| ≥ SLIDE_STIFFNESS h μ f_n w_t (``slide_floors``); a
 contact that starts to slip from rest, or slows below that (an event, "slow"), makes the pair's sub-steps the
 velocity level's (implicit in the slip) for the rest of the step, and the slip itself is an event, located
@@ -482,13 +483,18 @@ class Rows:
     scale) had its forces set to 0; here it is solved at its own scale, so a result does not depend on which
     other bodies are in the scene."""
 
-    def __init__(self, model, J_inv, one, two, d, lever1, lever2, forces=None):
+    def __init__(self, model, J_inv, one, two, d, lever1, lever2, friction=None):
         self.one, self.two = one, two
         self.g1 = np.concatenate([d, cross(lever1, d)], axis=1)
         self.g2 = -np.concatenate([d, cross(lever2, d)], axis=1)
-        # the wrench each row's λ applies, per side: Gᵀ's rows, or ``forces`` (f1, f2), (R, 6) each, where a row's
-        # force is not along its own row (a sliding contact's n − μ ŝ); A = G M⁻¹ Fᵀ is then not symmetric
-        self.f1, self.f2 = (self.g1, self.g2) if forces is None else forces
+        # the wrench each row's λ applies, per side: Gᵀ's rows, or with ``friction`` (rows, e1, e2) those rows'
+        # own plus e1, e2 (a sliding contact's normal row: its force is n − μ ŝ); A = G M⁻¹ Fᵀ is then not symmetric
+        self.f1, self.f2 = self.g1, self.g2
+        if friction is not None:
+            at, e1, e2 = friction
+            self.f1, self.f2 = self.g1.copy(), self.g2.copy()
+            self.f1[at] += e1
+            self.f2[at] += e2
         self.h1 = _inverse_mass_times(model.inv_m[one], J_inv[one], self.f1)  # M⁻¹ f per row and side
         self.h2 = _inverse_mass_times(model.inv_m[two], J_inv[two], self.f2)
         self._moving_mask = model.inv_m > 0.0
@@ -506,7 +512,7 @@ class Rows:
         return _dot(self.g1, u[self.one]) + _dot(self.g2, u[self.two])
 
     def wrench(self, lam, n_bodies):
-        """Gᵀ λ (Fᵀ λ with ``forces``) per body, (N, 6): the force and torque (or impulse) of the rows; a static body
+        """Gᵀ λ (Fᵀ λ with ``friction``) per body, (N, 6): the force and torque (or impulse) of the rows; a static body
         takes the reaction into its momentum (it does not move)."""
         out = np.zeros((n_bodies, 6))
         np.add.at(out, self.one, lam[:, None] * self.f1)
@@ -604,12 +610,15 @@ def solve(model, state, held, modes, f_ext, tau_ext, forces_only=False, friction
         slip_bias = _centripetal(w[i], q1[stick]) - _centripetal(w[j], q2[stick]) + turn
     bias = np.concatenate([normal_bias[on], _dot(t1, slip_bias), _dot(t2, slip_bias)])
     s_hat = np.zeros((K, 3))
-    if np.any(sliding):
-        rows = Rows(model, J_inv, one[rows_k], two[rows_k], d, lever1, lever2,
-                    forces=_slide_forces(model, J_inv, on, sliding, one, two, d, lever1, lever2, q1, q2, slip,
-                                         friction, s_hat))
-    else:
-        rows = Rows(model, J_inv, one[rows_k], two[rows_k], d, lever1, lever2)
+    slid = None
+    if np.any(sliding):  # their normal rows (the first len(on) rows, in the order of ``on``) pull back along ŝ
+        k = np.flatnonzero(sliding)
+        at = np.searchsorted(on, k)
+        s_hat[k] = slip[k] / np.linalg.norm(slip[k], axis=1)[:, None]
+        s1 = np.concatenate([s_hat[k], cross(q1[k], s_hat[k])], axis=1)  # [ŝ, q × ŝ] on each side
+        s2 = np.concatenate([s_hat[k], cross(q2[k], s_hat[k])], axis=1)
+        slid = (at, -friction * s1, friction * s2)  # f_n (n − μ ŝ) on one, its reaction on two
+    rows = Rows(model, J_inv, one[rows_k], two[rows_k], d, lever1, lever2, friction=slid)
     lam = rows.solve(-(rows.rates(a_free) + bias))
     wrench = rows.wrench(lam, n_bodies)  # Gᵀ λ: (force, torque) per body, the static ones' reactions included
     f, tau = wrench[:, :3], wrench[:, 3:]
@@ -623,16 +632,13 @@ def solve(model, state, held, modes, f_ext, tau_ext, forces_only=False, friction
     fric[sliding] = -friction * normal[sliding, None] * s_hat[sliding]
     mobility = np.zeros(K)
     blocks = None
-    if np.any(sliding):  # [ŝ, q × ŝ] · M⁻¹ [ŝ, q × ŝ] on each side
-        k = np.flatnonzero(sliding)
-        at = np.searchsorted(on, k)[None, :]  # their normal rows, as one group of ``Rows._block``
-        frictionless = (_inverse_mass_times(model.inv_m[rows.one], J_inv[rows.one], rows.g1),
-                        _inverse_mass_times(model.inv_m[rows.two], J_inv[rows.two], rows.g2))
-        blocks = (rows._block(at, *frictionless)[0], rows._block(at)[0])
-        s1 = np.concatenate([s_hat[k], cross(q1[k], s_hat[k])], axis=1)
-        s2 = np.concatenate([s_hat[k], cross(q2[k], s_hat[k])], axis=1)
+    if slid is not None:  # w_t = [ŝ, q × ŝ] · M⁻¹ [ŝ, q × ŝ] on each side; A and B over their normal rows
         mobility[k] = _dot(s1, _inverse_mass_times(model.inv_m[one[k]], J_inv[one[k]], s1)) + _dot(
             s2, _inverse_mass_times(model.inv_m[two[k]], J_inv[two[k]], s2))
+        frictionless = np.zeros_like(rows.h1), np.zeros_like(rows.h2)  # M⁻¹ g of those rows
+        frictionless[0][at] = _inverse_mass_times(model.inv_m[rows.one[at]], J_inv[rows.one[at]], rows.g1[at])
+        frictionless[1][at] = _inverse_mass_times(model.inv_m[rows.two[at]], J_inv[rows.two[at]], rows.g2[at])
+        blocks = (rows._block(at[None, :], *frictionless)[0], rows._block(at[None, :])[0])
     # what results: g̈, ġ, the slip and its rate, with the forces acting
     u_dot = np.concatenate([a_free[:, :3] + model.inv_m[:, None] * f,
                             a_free[:, 3:] + np.einsum("nij,nj->ni", J_inv, tau)], axis=1)
@@ -642,20 +648,6 @@ def solve(model, state, held, modes, f_ext, tau_ext, forces_only=False, friction
     residual = float(max(np.max(np.abs(accel[on]), initial=0.0),
                          np.max(np.linalg.norm(slip_rate, axis=1), initial=0.0)))
     return Solution(normal, fric, accel, slip, geo.g, f, tau, rate, geo.extent, residual, mobility, blocks)
-
-
-def _slide_forces(model, J_inv, on, sliding, one, two, d, lever1, lever2, q1, q2, slip, mu, s_hat):
-    """The rows' forces (f1, f2) for ``Rows``: each row's own but for the normal rows of sliding contacts,
-    whose λ = f_n acts as f_n (n − μ ŝ), the friction at the contact point (levers q1, q2). Fills ``s_hat``
-    (K, 3) with ŝ of the sliding contacts."""
-    f1 = np.concatenate([d, cross(lever1, d)], axis=1)
-    f2 = -np.concatenate([d, cross(lever2, d)], axis=1)
-    k = np.flatnonzero(sliding)
-    s_hat[k] = slip[k] / np.linalg.norm(slip[k], axis=1)[:, None]
-    at = np.searchsorted(on, k)  # their normal rows (the first len(on) rows, in the order of ``on``)
-    f1[at] -= mu * np.concatenate([s_hat[k], cross(q1[k], s_hat[k])], axis=1)
-    f2[at] += mu * np.concatenate([s_hat[k], cross(q2[k], s_hat[k])], axis=1)
-    return f1, f2
 
 
 def _material(body, r, what):

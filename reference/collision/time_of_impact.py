@@ -268,14 +268,10 @@ def _polytope_distances(world, state, pairs, gaps=None):
     these positions); NaN for the other pairs. (P,)"""
     out = np.full(len(pairs), np.nan)
     both = np.flatnonzero(world.is_polytope[pairs[:, 0]] & world.is_polytope[pairs[:, 1]])
-    if len(both) and gaps and gaps["x"] is state.x and gaps["R"] is state.R and len(gaps["pairs"]):
-        keys = world.keys(gaps["pairs"][:, 0], gaps["pairs"][:, 1])
-        order = np.argsort(keys)
-        wanted = world.keys(pairs[both, 0], pairs[both, 1])
-        at = np.minimum(np.searchsorted(keys, wanted, sorter=order), len(keys) - 1)
-        found = keys[order[at]] == wanted
-        out[both[found]] = gaps["separation"][order[at[found]]]
-        both = both[~found]
+    if len(both) and gaps and gaps["x"] is state.x and gaps["R"] is state.R:
+        made = dict(zip(world.keys(gaps["pairs"][:, 0], gaps["pairs"][:, 1]).tolist(), gaps["separation"].tolist()))
+        out[both] = [made.get(key, np.nan) for key in world.keys(pairs[both, 0], pairs[both, 1]).tolist()]
+        both = both[np.isnan(out[both])]
     if len(both):
         i, j = pairs[both, 0], pairs[both, 1]
         out[both] = narrow_phase.polytope_gaps([world.shapes[a] for a in i], state.x[i], state.R[i],
